@@ -1,0 +1,40 @@
+"""The small protocol every SMCA mind and world speaks: agents, layers, minds, percepts,
+actions, the dominance graph and the decision trace."""
+
+from smca.core.action import COMPASS, STAY, Action, Move
+from smca.core.agent import Agent, Guard, MindState, Proposal
+from smca.core.dominance import build_dominance_graph, to_text, validate_dominance_graph
+from smca.core.errors import AgentError, MindError, SmcaError
+from smca.core.layer import Layer, ask
+from smca.core.levels import LEVELS, level_rank
+from smca.core.mind import DEFAULT_DECISION_COSTS, Mind
+from smca.core.percept import BORDER, Percept, RadioReading
+from smca.core.trace import CycleTrace, TraceEntry
+
+__all__ = [
+    "BORDER",
+    "COMPASS",
+    "DEFAULT_DECISION_COSTS",
+    "LEVELS",
+    "STAY",
+    "Action",
+    "Agent",
+    "AgentError",
+    "CycleTrace",
+    "Guard",
+    "Layer",
+    "Mind",
+    "MindError",
+    "MindState",
+    "Move",
+    "Percept",
+    "Proposal",
+    "RadioReading",
+    "SmcaError",
+    "TraceEntry",
+    "ask",
+    "build_dominance_graph",
+    "level_rank",
+    "to_text",
+    "validate_dominance_graph",
+]

@@ -1,0 +1,142 @@
+"""Agents, their proposals, and the mind's shared state.
+
+An agent is a small object with a name, a level and one job. Each cycle the mind may
+ask it for a :class:`Proposal`; it answers ``None`` to abstain and hand control down.
+A subclass overrides :meth:`Agent.propose` and nothing else.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from types import MappingProxyType
+from typing import Any, ClassVar
+
+import numpy as np
+
+from smca.core.action import Action, Move
+from smca.core.percept import Percept
+
+
+@dataclass(frozen=True, slots=True)
+class Proposal:
+    """What an agent offers the mind this cycle.
+
+    A proposal dominates in one of two ways (or both): by ``delegate``-ing control to a
+    lower agent it may dominate, or by ``adjust``-ing lower agents' parameters
+    (``{"agent_name.param": value}``; ``"body.perception_radius"`` asks the body).
+    A proposal with an ``action`` fixes the intended step, which the reflexive
+    layer still turns into a legal move. ``reason`` is kept in the decision trace.
+    """
+
+    reason: str
+    delegate: str | None = None
+    action: Action | None = None
+    adjust: Mapping[str, Any] = field(default_factory=lambda: MappingProxyType({}))
+
+    @classmethod
+    def select(cls, agent: str, reason: str, **adjust: Any) -> Proposal:
+        return cls(reason=reason, delegate=agent, adjust=dict(adjust))
+
+    @classmethod
+    def act(cls, move: Move, reason: str) -> Proposal:
+        return cls(reason=reason, action=Action(move=move))
+
+    @classmethod
+    def tune(cls, reason: str, changes: Mapping[str, Any]) -> Proposal:
+        return cls(reason=reason, adjust=dict(changes))
+
+
+class MindState:
+    """The blackboard a mind's agents share.
+
+    ``memory`` lives for the whole episode (beliefs, plans, monitors); ``scratch`` is
+    cleared every cycle (caches such as a path map). ``avoid`` lists kind names the
+    reflexive layer must treat as blocked this cycle. ``delegated`` tells the agent
+    being asked whether a higher layer chose it (so it should act on the higher
+    layer's behalf) or it is acting on its own initiative.
+    """
+
+    def __init__(self, seed: int | np.random.SeedSequence | None = None) -> None:
+        self.rng = np.random.default_rng(seed)
+        self.cycle = 0
+        self.memory: dict[str, Any] = {}
+        self.scratch: dict[str, Any] = {}
+        self.avoid: set[str] = set()
+        self.delegated = False
+        self.selected_by: str | None = None
+        self.intent: Move | None = None
+        self.body: dict[str, Any] = {}
+        self.last_percept: Percept | None = None
+
+    def begin_cycle(self, cycle: int) -> None:
+        self.cycle = cycle
+        self.scratch = {}
+        self.avoid = set()
+        self.delegated = False
+        self.selected_by = None
+        self.intent = None
+        self.body = {}
+
+
+def _snake(name: str) -> str:
+    return re.sub(r"(?<!^)(?=[A-Z])", "_", name).lower()
+
+
+class Agent:
+    """Base of every SMCA agent.
+
+    Attributes:
+        name: unique within a mind; defaults to the snake-cased class name.
+        level: one of :data:`smca.core.levels.LEVELS`, fixed by each layer's base class.
+        dominates: names of lower agents this agent may hand control to; ``None``
+            means every agent of the next lower layer in the mind.
+        tunable: attribute names a higher layer may change at run time.
+    """
+
+    level: ClassVar[str] = ""
+    tunable: ClassVar[tuple[str, ...]] = ()
+
+    def __init__(self, name: str | None = None, *, dominates: Sequence[str] | None = None):
+        self.name = name or _snake(type(self).__name__)
+        self.dominates = tuple(dominates) if dominates is not None else None
+
+    def propose(self, percept: Percept, state: MindState) -> Proposal | None:
+        """Offer a proposal for this cycle, or ``None`` to abstain."""
+        raise NotImplementedError(f"{type(self).__name__} must override propose()")
+
+    def reset(self) -> None:
+        """Forget per-episode state; called when the mind is reset."""
+
+    def on_end(self, state: MindState, died: bool) -> None:
+        """Called once when the body's episode ends (death or time out)."""
+
+    def parameters(self) -> dict[str, Any]:
+        """Current values of the tunable parameters."""
+        return {key: getattr(self, key) for key in self.tunable}
+
+    def describe(self) -> str:
+        """One line for listings: the first line of the class docstring."""
+        doc = (type(self).__doc__ or "").strip().splitlines()
+        return doc[0] if doc else type(self).__name__
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}(name={self.name!r})"
+
+
+class Guard(Agent):
+    """The reflexive agent that turns any intended step into a legal one.
+
+    Every mind has exactly one guard in its reflexive layer; the mind calls it last,
+    every cycle, whichever layer dominated.
+    """
+
+    level: ClassVar[str] = "reflexive"
+
+    def propose(self, percept: Percept, state: MindState) -> Proposal | None:
+        return None
+
+    def legalise(self, percept: Percept, state: MindState, move: Move) -> tuple[Move, str]:
+        """The legal move closest to ``move``, and why it was chosen."""
+        raise NotImplementedError

@@ -1,0 +1,78 @@
+"""The Additive Dominating Structure as a graph: agent -> agents it may dominate."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import networkx as nx
+
+from smca.core.errors import MindError
+from smca.core.layer import Layer
+from smca.core.levels import level_rank
+
+
+def build_dominance_graph(layers: Sequence[Layer]) -> nx.DiGraph:
+    """Build and validate the dominance graph of a mind's layers (bottom up).
+
+    Edges only point to lower layers, the graph has no cycles, and every agent is
+    reachable from an agent of the top layer. An agent with ``dominates=None``
+    dominates every agent of the next lower layer.
+    """
+    graph = nx.DiGraph()
+    for index, layer in enumerate(layers):
+        for agent in layer:
+            if agent.name in graph:
+                raise MindError(f"two agents are named {agent.name!r}")
+            graph.add_node(agent.name, level=layer.level, rank=index, cls=type(agent).__name__)
+    for index, layer in enumerate(layers):
+        for agent in layer:
+            if agent.dominates is None:
+                targets = [a.name for a in layers[index - 1]] if index > 0 else []
+            else:
+                targets = list(agent.dominates)
+            for target in targets:
+                if target not in graph:
+                    raise MindError(
+                        f"agent {agent.name!r} dominates {target!r}, which is not in the mind"
+                    )
+                graph.add_edge(agent.name, target)
+    validate_dominance_graph(graph)
+    return graph
+
+
+def validate_dominance_graph(graph: nx.DiGraph) -> None:
+    """Raise :class:`MindError` unless the graph is a proper dominating structure."""
+    for source, target in graph.edges:
+        if level_rank(graph.nodes[target]["level"]) >= level_rank(graph.nodes[source]["level"]):
+            raise MindError(
+                f"agent {source!r} ({graph.nodes[source]['level']}) may only dominate lower "
+                f"layers, not {target!r} ({graph.nodes[target]['level']})"
+            )
+    if not nx.is_directed_acyclic_graph(graph):
+        cycle = nx.find_cycle(graph)
+        raise MindError(f"the dominance graph has a cycle: {cycle}")
+    if graph.number_of_nodes() == 0:
+        raise MindError("a mind needs at least one agent")
+    top = max(level_rank(graph.nodes[n]["level"]) for n in graph)
+    roots = [n for n in graph if level_rank(graph.nodes[n]["level"]) == top]
+    reached = set(roots)
+    for root in roots:
+        reached |= nx.descendants(graph, root)
+    missing = sorted(set(graph) - reached)
+    if missing:
+        raise MindError(f"agents not reachable from the top layer: {', '.join(missing)}")
+
+
+def to_text(graph: nx.DiGraph) -> str:
+    """An indented listing, top layer first, of who dominates whom."""
+    lines = []
+    order = sorted(graph, key=lambda n: (-graph.nodes[n]["rank"], n))
+    current = None
+    for node in order:
+        level = graph.nodes[node]["level"]
+        if level != current:
+            lines.append(f"[{level}]")
+            current = level
+        targets = ", ".join(sorted(graph.successors(node))) or "-"
+        lines.append(f"  {node} ({graph.nodes[node]['cls']}) -> {targets}")
+    return "\n".join(lines)

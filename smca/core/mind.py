@@ -1,0 +1,232 @@
+"""A mind: a society of agents in layers, run top-down each cycle.
+
+The Additive Dominating Structure in code: each cycle control starts at the top
+layer. The layer's winning agent either hands control to a lower agent it may
+dominate (``Proposal.delegate``), fixes the intended step (``Proposal.action``), or
+only tunes lower agents and abstains from choosing. A layer that abstains hands
+control down. Last, the reflexive guard turns the intended step into a legal one.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import networkx as nx
+import numpy as np
+
+from smca.core.action import Action, Move
+from smca.core.agent import Agent, Guard, MindState, Proposal
+from smca.core.dominance import build_dominance_graph
+from smca.core.errors import AgentError, MindError
+from smca.core.layer import Layer
+from smca.core.levels import LEVELS, level_rank
+from smca.core.percept import Percept
+from smca.core.trace import CycleTrace
+
+DEFAULT_DECISION_COSTS: Mapping[str, float] = {
+    "reflexive": 0.0,
+    "reactive": 0.0,
+    "deliberative": 0.1,
+    "learning": 0.1,
+    "metacontrol": 0.2,
+    "metacognition": 0.2,
+}
+"""Energy a layer costs each cycle it is consulted. Our default, after the
+artificial-economics idea that higher layers think dearer; not from the SMCA papers."""
+
+BODY_PARAMETERS = ("perception_radius",)
+
+
+class Mind:
+    """A cumulative society of layers, bottom (reflexive) first.
+
+    Args:
+        layers: one :class:`Layer` per level, bottom up, starting with ``reflexive``.
+        name: what listings and traces call this mind.
+        seed: seeds the mind's own random generator (``state.rng``).
+        decision_costs: energy per consulted layer, by level name.
+        record_trace: keep every cycle's :class:`CycleTrace` in ``self.trace``.
+        trace_limit: keep at most this many cycles of trace (oldest dropped).
+    """
+
+    def __init__(
+        self,
+        layers: Sequence[Layer],
+        *,
+        name: str | None = None,
+        seed: int | np.random.SeedSequence | None = None,
+        decision_costs: Mapping[str, float] | None = None,
+        record_trace: bool = False,
+        trace_limit: int = 100_000,
+    ) -> None:
+        self.layers = list(layers)
+        self._check_layers()
+        self.name = name or self.layers[-1].level
+        self.decision_costs = dict(DEFAULT_DECISION_COSTS)
+        if decision_costs:
+            unknown = set(decision_costs) - set(LEVELS)
+            if unknown:
+                raise MindError(f"decision_costs names unknown levels: {', '.join(sorted(unknown))}")
+            self.decision_costs.update(decision_costs)
+        self.graph: nx.DiGraph = build_dominance_graph(self.layers)
+        self._agents: dict[str, Agent] = {a.name: a for layer in self.layers for a in layer}
+        self.guard: Guard = next(a for a in self.layers[0] if isinstance(a, Guard))
+        self.record_trace = record_trace
+        self.trace_limit = trace_limit
+        self.trace: list[CycleTrace] = []
+        self.last_trace: CycleTrace | None = None
+        self.seed = seed
+        self.state = MindState(seed)
+
+    def _check_layers(self) -> None:
+        if not self.layers:
+            raise MindError("a mind needs at least the reflexive layer")
+        ranks = [level_rank(layer.level) for layer in self.layers]
+        if ranks != sorted(set(ranks)):
+            raise MindError("layers must be given bottom up, one per level, without repeats")
+        if self.layers[0].level != "reflexive":
+            raise MindError("the bottom layer of a mind must be the reflexive layer")
+        guards = [a.name for a in self.layers[0] if isinstance(a, Guard)]
+        if len(guards) != 1:
+            raise MindError(
+                f"the reflexive layer needs exactly one Guard agent, found {len(guards)}"
+            )
+
+    # -- introspection -------------------------------------------------------------
+    @property
+    def level(self) -> str:
+        """The highest level in this mind."""
+        return self.layers[-1].level
+
+    @property
+    def levels(self) -> list[str]:
+        return [layer.level for layer in self.layers]
+
+    def agent(self, name: str) -> Agent:
+        try:
+            return self._agents[name]
+        except KeyError:
+            raise KeyError(f"this mind has no agent named {name!r}") from None
+
+    def agents(self) -> list[Agent]:
+        return list(self._agents.values())
+
+    def layer(self, level: str) -> Layer:
+        for layer in self.layers:
+            if layer.level == level:
+                return layer
+        raise KeyError(f"this mind has no {level} layer")
+
+    # -- running -------------------------------------------------------------------
+    def reset(self, seed: int | np.random.SeedSequence | None = None) -> None:
+        """Start a new episode: fresh state and generator, agents forget their episode."""
+        if seed is not None:
+            self.seed = seed
+        self.state = MindState(self.seed)
+        self.trace = []
+        self.last_trace = None
+        for agent in self._agents.values():
+            agent.reset()
+
+    def end(self, died: bool) -> None:
+        """Tell every agent the body's episode is over."""
+        for agent in self._agents.values():
+            agent.on_end(self.state, died)
+
+    def decide(self, percept: Percept) -> Action:
+        """Run one top-down cycle of the Additive Dominating Structure."""
+        state = self.state
+        state.begin_cycle(percept.cycle)
+        record = CycleTrace(percept.cycle)
+        selected: str | None = None
+        selector: str | None = None
+        intended: Action | None = None
+        cost = 0.0
+        for layer in reversed(self.layers):
+            if selected is not None and selected not in layer:
+                continue
+            if selected is not None:
+                candidates: Sequence[Agent] = [layer[selected]]
+                state.delegated, state.selected_by = True, selector
+            else:
+                candidates = [a for a in layer if a is not self.guard]
+                state.delegated, state.selected_by = False, None
+            if not candidates:
+                continue
+            cost += self.decision_costs[layer.level]
+            result = layer.arbitrate(candidates, percept, state)
+            if result is None:
+                if selected is not None:
+                    record.add(layer.level, selected, "abstain", "nothing to do; control handed down")
+                    selected = None
+                continue
+            agent, proposal = result
+            self._apply_adjustments(agent, proposal)
+            if proposal.delegate is not None:
+                if not self.graph.has_edge(agent.name, proposal.delegate):
+                    raise AgentError(
+                        agent.name,
+                        state.cycle,
+                        f"delegated to {proposal.delegate!r}, which it may not dominate",
+                    )
+                selected, selector = proposal.delegate, agent.name
+                record.add(layer.level, agent.name, f"select {selected}", proposal.reason)
+            elif proposal.action is not None:
+                if not isinstance(proposal.action, Action):
+                    raise AgentError(agent.name, state.cycle, "proposed an action that is not an Action")
+                intended = proposal.action
+                record.add(layer.level, agent.name, f"move {intended.move.name}", proposal.reason)
+                break
+            else:
+                changes = ", ".join(f"{k}={v}" for k, v in proposal.adjust.items()) or "nothing"
+                record.add(layer.level, agent.name, f"adjust {changes}", proposal.reason)
+                selected = None
+        intent = intended.move if intended is not None else Move.STAY
+        state.intent = intent
+        try:
+            move, why = self.guard.legalise(percept, state, intent)
+        except Exception as exc:
+            raise AgentError(self.guard.name, state.cycle, f"raised {type(exc).__name__}: {exc}") from exc
+        if not isinstance(move, Move):
+            raise AgentError(self.guard.name, state.cycle, "legalise() did not return a Move")
+        record.add("reflexive", self.guard.name, f"move {move.name}", why)
+        action = Action(
+            move=move,
+            power_level=intended.power_level if intended is not None else None,
+            perception_radius=state.body.get("perception_radius"),
+            decision_cost=cost,
+        )
+        record.action = action
+        record.decision_cost = cost
+        self.last_trace = record
+        if self.record_trace:
+            self.trace.append(record)
+            if len(self.trace) > self.trace_limit:
+                del self.trace[: len(self.trace) - self.trace_limit]
+        state.last_percept = percept
+        return action
+
+    def _apply_adjustments(self, agent: Agent, proposal: Proposal) -> None:
+        for key, value in proposal.adjust.items():
+            self.adjust(key, value, by=agent.name)
+
+    def adjust(self, key: str, value: Any, by: str = "user") -> None:
+        """Change ``"agent.param"`` (a tunable parameter) or ``"body.<request>"``."""
+        target, _, param = key.partition(".")
+        if target == "body":
+            if param not in BODY_PARAMETERS:
+                raise AgentError(by, self.state.cycle, f"unknown body request {param!r}")
+            self.state.body[param] = value
+            return
+        if target not in self._agents:
+            raise AgentError(by, self.state.cycle, f"adjusts {key!r}: no agent {target!r}")
+        agent = self._agents[target]
+        if param not in agent.tunable:
+            raise AgentError(
+                by, self.state.cycle, f"adjusts {key!r}: {param!r} is not tunable on {target!r}"
+            )
+        setattr(agent, param, value)
+
+    def __repr__(self) -> str:
+        return f"Mind({self.name!r}, levels={self.levels})"

@@ -1,0 +1,102 @@
+"""What a body senses in one cycle, in terms that know nothing of any particular world.
+
+A world fills a :class:`Percept` for each robot each cycle. Cells are integer codes
+with a legend of kind names, so agents are parameterised by name
+(``SeekResource(kind="ore")``) and work in any world that uses that name.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from types import MappingProxyType
+from typing import Any
+
+import numpy as np
+
+from smca.core.action import Move
+
+BORDER = "border"
+"""Kind name a world uses for cells outside its grid."""
+
+
+@dataclass(frozen=True, slots=True)
+class RadioReading:
+    """The radio measurements of the previous slot, for worlds with a channel."""
+
+    rssi_dbm: float
+    sinr_db: float
+    delivered: bool
+
+
+@dataclass(frozen=True, slots=True)
+class Percept:
+    """One robot's view of the world in one cycle.
+
+    Attributes:
+        cycle: the world's cycle number (0 before the first step).
+        position: (row, column) of the robot.
+        heading: the direction of the robot's last move (never STAY).
+        energy: current energy; ``energy_cap`` its maximum.
+        diseased: whether the robot is ill.
+        window: cell-kind codes of the square window centred on the robot,
+            shape (2 * radius + 1, 2 * radius + 1).
+        blocked: True where the body cannot step (blocking kinds, outside the world).
+        robots: True where another robot stands.
+        legend: kind name -> code used in ``window``.
+        radius: the window's Chebyshev radius.
+        score: value collected so far.
+        radio: last slot's radio measurements, if the world has a radio.
+        extras: anything else a world wants to tell its minds.
+    """
+
+    cycle: int
+    position: tuple[int, int]
+    heading: Move
+    energy: float
+    energy_cap: float
+    diseased: bool
+    window: np.ndarray
+    blocked: np.ndarray
+    robots: np.ndarray
+    legend: Mapping[str, int]
+    radius: int
+    score: float = 0.0
+    radio: RadioReading | None = None
+    extras: Mapping[str, Any] = field(default_factory=lambda: MappingProxyType({}))
+
+    def code(self, kind: str) -> int:
+        """The cell code of ``kind``, or -1 when this world has no such kind."""
+        return self.legend.get(kind, -1)
+
+    def kind_at(self, dr: int, dc: int) -> str:
+        """Name of the kind at offset (dr, dc) from the robot."""
+        code = int(self.window[self.radius + dr, self.radius + dc])
+        for name, value in self.legend.items():
+            if value == code:
+                return name
+        raise KeyError(f"cell code {code} has no name in the legend")
+
+    def is_free(self, dr: int, dc: int) -> bool:
+        """Whether the robot could step to offset (dr, dc): in view, not blocked, no robot."""
+        r, c = self.radius + dr, self.radius + dc
+        size = self.window.shape[0]
+        if not (0 <= r < size and 0 <= c < size):
+            return False
+        return not (self.blocked[r, c] or self.robots[r, c])
+
+    def offsets_of(self, kind: str) -> np.ndarray:
+        """(k, 2) offsets from the robot of every visible cell of ``kind``."""
+        code = self.code(kind)
+        if code < 0:
+            return np.empty((0, 2), dtype=int)
+        return np.argwhere(self.window == code) - self.radius
+
+    def sees(self, kind: str) -> bool:
+        """Whether any cell of ``kind`` is in view."""
+        code = self.code(kind)
+        return code >= 0 and bool((self.window == code).any())
+
+    @property
+    def energy_fraction(self) -> float:
+        return self.energy / self.energy_cap if self.energy_cap > 0 else 0.0

@@ -1,0 +1,123 @@
+"""Task agents that each steer toward the nearest visible cell of their target kinds."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import ClassVar
+
+import numpy as np
+
+from smca.core import Agent, MindState, Percept, Proposal
+from smca.reactive.pathing import path_map
+
+
+class ReactiveAgent(Agent):
+    """Base of the reactive layer's agents."""
+
+    level: ClassVar[str] = "reactive"
+
+
+class SeekKind(ReactiveAgent):
+    """Steers toward the nearest reachable visible cell of one of ``kinds``.
+
+    It never plans a path through cells of the ``avoid`` kinds, and the reflexive guard
+    treats them as blocked for the cycle. On its own initiative it acts only when
+    :meth:`wants` says so; chosen by a higher layer it always tries. With no target in
+    view it abstains and the reflexive layer wanders.
+    """
+
+    kinds: ClassVar[tuple[str, ...]] = ()
+    tunable: ClassVar[tuple[str, ...]] = ("avoid",)
+
+    def __init__(
+        self,
+        name: str | None = None,
+        *,
+        kinds: Sequence[str] | None = None,
+        avoid: Sequence[str] = ("bad_fungus",),
+        **kw,
+    ) -> None:
+        super().__init__(name, **kw)
+        if kinds is not None:
+            self.kinds = tuple(kinds)
+        if not self.kinds:
+            raise ValueError(f"{type(self).__name__} needs at least one target kind")
+        self.avoid = tuple(avoid)
+
+    def wants(self, percept: Percept, state: MindState) -> bool:
+        """Whether this agent's drive is active when nobody above chose it."""
+        return True
+
+    def propose(self, percept: Percept, state: MindState) -> Proposal | None:
+        if not state.delegated and not self.wants(percept, state):
+            return None
+        avoid = frozenset(self.avoid) - frozenset(self.kinds)
+        cells = [percept.offsets_of(kind) + percept.radius for kind in self.kinds]
+        targets = [c for c in cells if len(c)]
+        if not targets:
+            return None
+        found = path_map(percept, state, avoid).nearest(np.concatenate(targets))
+        if found is None:
+            return None
+        move, steps = found
+        state.avoid |= avoid
+        return Proposal.act(move, f"nearest {'/'.join(self.kinds)} {steps} steps away")
+
+
+class SeekStandardFungus(SeekKind):
+    """Eats standard fungus when hungry (energy at or below ``hungry_below``)."""
+
+    kinds = ("standard_fungus",)
+    tunable = ("avoid", "hungry_below")
+
+    def __init__(self, name: str | None = None, *, hungry_below: float = 60.0, **kw) -> None:
+        super().__init__(name, **kw)
+        self.hungry_below = hungry_below
+
+    def wants(self, percept: Percept, state: MindState) -> bool:
+        return percept.energy <= self.hungry_below
+
+
+class SeekSmallFungus(SeekStandardFungus):
+    """Eats small fungus when hungry (energy at or below ``hungry_below``)."""
+
+    kinds = ("small_fungus",)
+
+
+class SeekMedicine(SeekKind):
+    """Takes medicine when diseased."""
+
+    kinds = ("medicine",)
+
+    def wants(self, percept: Percept, state: MindState) -> bool:
+        return percept.diseased
+
+
+class SeekOre(SeekKind):
+    """Collects ore."""
+
+    kinds = ("ore",)
+
+
+class SeekGoldenOre(SeekKind):
+    """Collects golden ore."""
+
+    kinds = ("golden_ore",)
+
+
+class SeekCrystal(SeekKind):
+    """Collects crystal."""
+
+    kinds = ("crystal",)
+
+
+def reactive_agents() -> list[Agent]:
+    """The standard reactive society, in priority order: cure, eat, then collect by value."""
+    return [
+        SeekMedicine(),
+        SeekStandardFungus(),
+        SeekSmallFungus(),
+        SeekGoldenOre(),
+        SeekCrystal(),
+        SeekOre(),
+    ]

@@ -1,0 +1,48 @@
+"""The reflexive level: instinctive movement relative to the robot's heading."""
+
+from __future__ import annotations
+
+from typing import ClassVar
+
+from smca.core import Agent, Move, MindState, Percept
+
+RELATIVE: dict[str, int] = {
+    "forward": 0,
+    "forward_right": 1,
+    "right": 2,
+    "back_right": 3,
+    "backward": 4,
+    "back_left": 5,
+    "left": 6,
+    "forward_left": 7,
+}
+"""Relative direction -> clockwise turn from the heading, in eighths of a circle."""
+
+
+class ReflexiveAgent(Agent):
+    """Base of the reflexive layer's agents."""
+
+    level: ClassVar[str] = "reflexive"
+
+
+def step_is_open(percept: Percept, state: MindState, move: Move) -> bool:
+    """Whether ``move`` leads to a free cell whose kind this cycle does not avoid."""
+    if move is Move.STAY:
+        return True
+    dr, dc = move.offset
+    if not percept.is_free(dr, dc):
+        return False
+    if state.avoid:
+        return percept.kind_at(dr, dc) not in state.avoid
+    return True
+
+
+def open_moves(percept: Percept, state: MindState) -> list[Move]:
+    """The compass moves that lead to a free, unavoided cell."""
+    return [m for m in Move if m is not Move.STAY and step_is_open(percept, state, m)]
+
+
+def turn_distance(a: Move, b: Move) -> int:
+    """How many eighths of a turn separate two headings (0..4)."""
+    diff = abs(a.value - b.value) % 8
+    return min(diff, 8 - diff)
