@@ -22,10 +22,11 @@ class Layer:
             raise MindError(f"unknown level {level!r}; expected one of {', '.join(LEVELS)}")
         self.level = level
         self.agents: list[Agent] = list(agents)
-        names = [a.name for a in self.agents]
         for agent in self.agents:
             if not isinstance(agent, Agent):
                 raise MindError(f"layer {level!r}: {agent!r} is not an smca Agent")
+        names = [a.name for a in self.agents]
+        for agent in self.agents:
             if agent.level != level:
                 raise MindError(
                     f"agent {agent.name!r} is a {agent.level or 'level-less'} agent, "

@@ -3,6 +3,7 @@ visible target through the reflexive layer."""
 
 from smca.reactive.pathing import PathMap, path_map
 from smca.reactive.seek import (
+    AvoidHarm,
     ReactiveAgent,
     SeekCrystal,
     SeekGoldenOre,
@@ -15,6 +16,7 @@ from smca.reactive.seek import (
 )
 
 __all__ = [
+    "AvoidHarm",
     "PathMap",
     "ReactiveAgent",
     "SeekCrystal",

@@ -111,9 +111,29 @@ class SeekCrystal(SeekKind):
     kinds = ("crystal",)
 
 
+class AvoidHarm(ReactiveAgent):
+    """Keeps every step of the cycle off harmful kinds (bad fungus), whoever moves.
+
+    It never acts itself: it adds ``kinds`` to the cycle's avoid set, so even the
+    reflexive wander steps around them.
+    """
+
+    tunable: ClassVar[tuple[str, ...]] = ("kinds",)
+
+    def __init__(self, name: str | None = None, *, kinds: Sequence[str] = ("bad_fungus",), **kw):
+        super().__init__(name, **kw)
+        self.kinds = tuple(kinds)
+
+    def propose(self, percept: Percept, state: MindState) -> Proposal | None:
+        state.avoid.update(self.kinds)
+        return None
+
+
 def reactive_agents() -> list[Agent]:
-    """The standard reactive society, in priority order: cure, eat, then collect by value."""
+    """The standard reactive society, in priority order: avoid harm, cure, eat, then
+    collect by value."""
     return [
+        AvoidHarm(),
         SeekMedicine(),
         SeekStandardFungus(),
         SeekSmallFungus(),

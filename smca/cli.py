@@ -1,0 +1,258 @@
+"""The ``smca`` command: the application shell that composes minds, worlds and experiments.
+
+This is the one module of ``smca`` that imports ``fungus_world`` and ``experiments``.
+Every bad input ends in one line on stderr and exit status 2, never a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any, NoReturn
+
+from rich.console import Console
+from rich.table import Table
+
+from fungus_world.classic import FungusWorld, WorldConfig, render_rich, render_text
+from fungus_world.errors import ConfigError
+from fungus_world.hosting import mind_seeds, run_minds
+from smca.core import LEVELS, AgentError, Mind, SmcaError
+from smca.minds import LADDER, build_mind
+
+WORLDS = {"classic": "the classic Fungus World: fungus, ores, medicine and blocks on a grid"}
+
+EXIT_BAD_INPUT = 2
+
+
+class InputError(Exception):
+    """A command-line input the shell refuses, with the one line that says why."""
+
+
+class Parser(argparse.ArgumentParser):
+    """argparse with one-line errors (no usage dump) and exit status 2."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
+
+
+def non_negative_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must not be negative, got {value}")
+    return value
+
+
+def positive_int(text: str) -> int:
+    value = non_negative_int(text)
+    if value == 0:
+        raise argparse.ArgumentTypeError("must be at least 1, got 0")
+    return value
+
+
+def positive_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not value >= 0:
+        raise argparse.ArgumentTypeError(f"must not be negative, got {text}")
+    return value
+
+
+# -- smca run classic -------------------------------------------------------------------
+
+
+def world_config(args: argparse.Namespace) -> WorldConfig:
+    config = WorldConfig.from_file(args.config) if args.config else WorldConfig()
+    if args.robots is not None:
+        config = config.updated(robots=args.robots)
+    return config
+
+
+def classic_minds(args: argparse.Namespace, robots: int) -> list[Mind]:
+    return [
+        build_mind(args.mind, seed=seed, record_trace=False)
+        for seed in mind_seeds(args.seed, robots)
+    ]
+
+
+def run_classic(args: argparse.Namespace, console: Console) -> int:
+    config = world_config(args)
+    world = FungusWorld(config, seed=args.seed)
+    minds = classic_minds(args, config.robots)
+    hooks: list[Callable[..., None]] = []
+    if args.trace:
+        hooks.append(trace_printer(console, config.robots))
+    live = None
+    if args.live:
+        if console.is_terminal:
+            from rich.live import Live
+
+            live = Live(render_rich(world), console=console, auto_refresh=False)
+            hooks.append(live_updater(live, args.delay))
+        else:
+            hooks.append(text_snapshots(console, args.every))
+    on_cycle = (lambda *a: [hook(*a) for hook in hooks]) if hooks else None
+    started = time.perf_counter()
+    try:
+        if live is not None:
+            with live:
+                metrics = run_minds(world, minds, args.cycles, on_cycle=on_cycle)
+        else:
+            metrics = run_minds(world, minds, args.cycles, on_cycle=on_cycle)
+    except AgentError as error:
+        partial = getattr(error, "partial_metrics", None)
+        if partial is not None:
+            console.print(summary_table(f"classic / {args.mind} (stopped early)", partial.summary()))
+        raise
+    elapsed = time.perf_counter() - started
+    summary = metrics.summary()
+    summary["wall_seconds"] = round(elapsed, 3)
+    console.print(summary_table(f"classic world, {args.mind} mind, seed {args.seed}", summary))
+    if args.json:
+        write_json(Path(args.json), {"world": "classic", "mind": args.mind, "seed": args.seed,
+                                     "summary": summary})
+    return 0
+
+
+def trace_printer(console: Console, robots: int) -> Callable[..., None]:
+    def show(world: FungusWorld, minds: Sequence[Mind], result: Any) -> None:
+        for robot, mind in enumerate(minds):
+            if mind.last_trace is not None and mind.last_trace.cycle == result.cycle - 1:
+                prefix = f"robot {robot} " if robots > 1 else ""
+                console.print(f"{prefix}{mind.last_trace}", markup=False, highlight=False)
+
+    return show
+
+
+def live_updater(live: Any, delay: float) -> Callable[..., None]:
+    def update(world: FungusWorld, minds: Sequence[Mind], result: Any) -> None:
+        trace = minds[0].last_trace
+        line = None
+        if trace is not None and trace.dominant is not None:
+            line = str(trace.dominant)
+        live.update(render_rich(world, line), refresh=True)
+        if delay:
+            time.sleep(delay)
+
+    return update
+
+
+def text_snapshots(console: Console, every: int) -> Callable[..., None]:
+    def snapshot(world: FungusWorld, minds: Sequence[Mind], result: Any) -> None:
+        if result.cycle % every == 0 or result.done:
+            console.print(f"cycle {result.cycle}", markup=False, highlight=False)
+            console.print(render_text(world), markup=False, highlight=False)
+
+    return snapshot
+
+
+def summary_table(title: str, summary: dict[str, Any]) -> Table:
+    table = Table(title=title, show_header=True, header_style="bold")
+    table.add_column("metric")
+    table.add_column("value", justify="right")
+    for key, value in summary.items():
+        text = f"{value:.3f}" if isinstance(value, float) and not value.is_integer() else str(value)
+        table.add_row(key.replace("_", " "), text)
+    return table
+
+
+def write_json(path: Path, payload: dict[str, Any]) -> None:
+    """Write ``payload`` atomically: a crash mid-write leaves any old file intact."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(json.dumps(payload, indent=2, default=float))
+    tmp.replace(path)
+
+
+# -- smca list --------------------------------------------------------------------------
+
+
+def list_everything(args: argparse.Namespace, console: Console) -> int:
+    worlds = Table(title="worlds")
+    worlds.add_column("world")
+    worlds.add_column("what it is")
+    for name, text in WORLDS.items():
+        worlds.add_row(name, text)
+    console.print(worlds)
+
+    minds = Table(title="minds (each holds every layer below it)")
+    minds.add_column("mind")
+    minds.add_column("layers")
+    for name in LADDER:
+        minds.add_row(name, " + ".join(build_mind(name).levels))
+    console.print(minds)
+
+    full = build_mind(LADDER[-1])
+    agents = Table(title="layers and their agents")
+    agents.add_column("layer")
+    agents.add_column("agent")
+    agents.add_column("class")
+    agents.add_column("what it does")
+    for level in LEVELS:
+        if level not in full.levels:
+            agents.add_row(level, "-", "-", "not built yet")
+            continue
+        for agent in full.layer(level):
+            agents.add_row(level, agent.name, type(agent).__name__, agent.describe())
+    console.print(agents)
+    return 0
+
+
+# -- the parser -------------------------------------------------------------------------
+
+
+def build_parser() -> Parser:
+    parser = Parser(
+        prog="smca",
+        description="Society of Mind Cognitive Architecture: run minds in Fungus World.",
+    )
+    commands = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=Parser)
+    commands.required = True
+
+    run = commands.add_parser("run", help="run a world with a mind")
+    worlds = run.add_subparsers(dest="world", metavar="WORLD", parser_class=Parser)
+    worlds.required = True
+    classic = worlds.add_parser("classic", help=WORLDS["classic"])
+    classic.add_argument("--mind", choices=LADDER, default="reactive", help="which mind each robot runs")
+    classic.add_argument("--cycles", type=non_negative_int, default=500, help="cycles to run (default 500)")
+    classic.add_argument("--seed", type=int, default=0, help="seed of the world and the minds")
+    classic.add_argument("--robots", type=positive_int, help="number of robots (default: the config's)")
+    classic.add_argument("--config", metavar="FILE", help="world config (TOML or JSON)")
+    classic.add_argument("--live", action="store_true", help="animate the grid in the terminal")
+    classic.add_argument("--delay", type=positive_float, default=0.05, help="seconds between live frames")
+    classic.add_argument("--every", type=positive_int, default=50,
+                         help="cycles between text snapshots when --live has no terminal")
+    classic.add_argument("--trace", action="store_true", help="print each cycle's decision trace")
+    classic.add_argument("--json", metavar="FILE", help="also write the summary as JSON")
+    classic.set_defaults(handler=run_classic)
+
+    lister = commands.add_parser("list", help="list worlds, minds, layers and agents")
+    lister.set_defaults(handler=list_everything)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    console = Console()
+    errors = Console(stderr=True)
+    try:
+        return args.handler(args, console)
+    except (ConfigError, SmcaError, InputError) as error:
+        errors.print(f"smca: error: {error}", markup=False, highlight=False)
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        errors.print("smca: interrupted", markup=False, highlight=False)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,418 @@
+"""MADQRL: the mobility-aware deep Q-learner of the paper (Algorithm 1, eq. 9).
+
+A robot's slot observation t(l) is a d-vector (d = 2: [RSSI dBm, SINR dB] of the last
+slot). The learner keeps a window of its last W (t, y) pairs and feeds the state sequence
+
+    mu(l) = {t(l-W), y(l-W), ..., t(l-1), y(l-1), t(l)}          ((d+1)W + d values)
+
+normalised, zero-padded and reshaped to a side x side image (W = 11, d = 2: 35 values,
+one pad, 6 x 6), to a small CNN whose outputs are the Q-values of the actions. The first
+W slots act at random (the paper's steps 5-6), then epsilon-greedy. Each slot it stores
+(mu, y, v, mu') in a bounded replay memory and takes C minibatch SGD steps on eq. 9,
+
+    (v + beta * max_y' Q(mu', y'; theta(l-1)) - Q(mu, y; theta(l)))^2,
+
+bootstrapping from theta(l-1), the previous slot's weights, held as a target network
+synced every ``target_sync_interval`` slots (1 = the paper). Defaults the paper leaves
+open come from the GZHU-DVL code of the same group (``reference/radio_dqn_notes.md``
+1.2-1.4): beta 0.6, SGD with momentum 0.9 and weight decay 5e-7, epsilon 0.9 -> 0.1.
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+import os
+from typing import Literal
+
+import numpy as np
+import torch
+import torch.nn.functional as F
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+from torch import nn
+
+from smca.learning.checkpoint import (
+    FORMAT_VERSION,
+    CheckpointError,
+    atomic_write,
+    check_header,
+)
+from smca.learning.replay import ReplayMemory
+from smca.learning.schedule import EpsilonSchedule
+
+CHECKPOINT_FORMAT = "smca.learning.madqrl"
+
+
+# --- config ------------------------------------------------------------------------------
+
+
+class MADQRLConfig(BaseModel):
+    """Everything that defines a :class:`MADQRLLearner`."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    kind: Literal["madqrl"] = Field("madqrl", description="Selects this learner.")
+    n_actions: int = Field(ge=1, description="Number of discrete actions (CNN outputs).")
+
+    # state sequence mu(l)
+    observation_size: int = Field(2, ge=1, description="d: values per slot observation t(l).")
+    obs_offset: list[float] = Field(
+        [100.0, 0.0], description="Added to t(l) before scaling (RSSI dBm + 100, SINR dB + 0)."
+    )
+    obs_scale: list[float] = Field(
+        [50.0, 30.0], description="t(l) is divided by this after the offset (RSSI /50, SINR /30)."
+    )
+    window: int = Field(11, ge=0, description="W: past (t, y) pairs in the state sequence.")
+    grid_side: int = Field(6, ge=1, description="The sequence is zero-padded to side x side.")
+
+    # network (paper / Han et al.: conv 20@3x3, conv 40@2x2, FC 180, linear output)
+    conv1_channels: int = Field(20, ge=1, description="Filters of the first convolution.")
+    conv1_kernel: int = Field(3, ge=1, description="Kernel size of the first convolution.")
+    conv2_channels: int = Field(40, ge=1, description="Filters of the second convolution.")
+    conv2_kernel: int = Field(2, ge=1, description="Kernel size of the second convolution.")
+    hidden_units: int = Field(180, ge=1, description="Units of the hidden fully connected layer.")
+
+    # exploration
+    random_slots: int | None = Field(
+        None, ge=0, description="Uniformly random slots at the start (None: W, the paper)."
+    )
+    epsilon: EpsilonSchedule = Field(
+        EpsilonSchedule(start=0.9, end=0.1, decay_steps=300),
+        description="Epsilon-greedy schedule; its step 0 is the first slot after the random "
+        "ones (GZHU code: 0.9 -> 0.1 over 100 after 50).",
+    )
+
+    # learning (eq. 9)
+    gamma: float = Field(0.6, ge=0.0, le=1.0, description="beta, the discount (GZHU: 0.6).")
+    replay_capacity: int = Field(2000, ge=1, description="Transitions the replay memory keeps.")
+    batch_size: int = Field(
+        32,
+        ge=1,
+        description="Minibatch size; learning starts once the replay holds this many transitions.",
+    )
+    updates_per_slot: int = Field(1, ge=0, description="C: minibatch SGD steps per slot.")
+    target_sync_interval: int = Field(
+        1,
+        ge=0,
+        description="Slots between copies of the weights into the target network "
+        "(1: theta(l-1), the paper; 0: no target network, bootstrap from the online net).",
+    )
+    loss: Literal["mse", "huber"] = Field("mse", description="mse: eq. 9; huber: GZHU code.")
+    optimizer: Literal["sgd", "adam"] = Field("sgd", description="SGD (the paper) or Adam.")
+    learning_rate: float | None = Field(
+        None, gt=0.0, description="Step size (None: 0.01 for SGD, 1e-3 for Adam)."
+    )
+    momentum: float = Field(0.9, ge=0.0, lt=1.0, description="SGD momentum (GZHU: 0.9).")
+    weight_decay: float = Field(5e-7, ge=0.0, description="L2 weight decay (GZHU: 5e-7).")
+    grad_clip_norm: float | None = Field(
+        None, gt=0.0, description="Clip the gradient's global norm to this (None: no clipping)."
+    )
+    fused_optimizer: bool = Field(
+        True,
+        description="Use torch's fused optimiser kernel where available (about 2x "
+        "faster steps on CPU; same algorithm).",
+    )
+    seed: int = Field(0, description="Seeds the weights and the learner's own numpy Generator.")
+    num_threads: int | None = Field(
+        1,
+        ge=1,
+        description="torch.set_num_threads when built (process-wide; None: leave it). "
+        "Tiny nets run far slower on several threads.",
+    )
+
+    @model_validator(mode="after")
+    def _check_shapes(self) -> MADQRLConfig:
+        d = self.observation_size
+        if len(self.obs_offset) != d or len(self.obs_scale) != d:
+            raise ValueError(f"obs_offset and obs_scale need observation_size = {d} entries")
+        if any(scale == 0.0 for scale in self.obs_scale):
+            raise ValueError("obs_scale entries must be non-zero")
+        if self.sequence_length > self.grid_side**2:
+            raise ValueError(
+                f"the state sequence has (d+1)W + d = {self.sequence_length} values and does "
+                f"not fit a {self.grid_side}x{self.grid_side} grid; raise grid_side or lower window"
+            )
+        if self.conv_output_side < 1:
+            raise ValueError(
+                f"a {self.grid_side}x{self.grid_side} grid is too small for kernels "
+                f"{self.conv1_kernel} and {self.conv2_kernel}"
+            )
+        return self
+
+    @property
+    def sequence_length(self) -> int:
+        return (self.observation_size + 1) * self.window + self.observation_size
+
+    @property
+    def conv_output_side(self) -> int:
+        return self.grid_side - self.conv1_kernel - self.conv2_kernel + 2
+
+    @property
+    def effective_learning_rate(self) -> float:
+        if self.learning_rate is not None:
+            return self.learning_rate
+        return 0.01 if self.optimizer == "sgd" else 1e-3
+
+
+def q_network(config: MADQRLConfig) -> nn.Sequential:
+    """The CNN: (batch, 1, side, side) state images -> (batch, n_actions) Q-values."""
+    flat = config.conv2_channels * config.conv_output_side**2
+    return nn.Sequential(
+        nn.Conv2d(1, config.conv1_channels, config.conv1_kernel),
+        nn.ReLU(),
+        nn.Conv2d(config.conv1_channels, config.conv2_channels, config.conv2_kernel),
+        nn.ReLU(),
+        nn.Flatten(),
+        nn.Linear(flat, config.hidden_units),
+        nn.ReLU(),
+        nn.Linear(config.hidden_units, config.n_actions),
+    )
+
+
+def _tensor_bytes(tensors) -> int:
+    return sum(t.numel() * t.element_size() for t in tensors)
+
+
+# --- learner -----------------------------------------------------------------------------
+
+
+class MADQRLLearner:
+    """Algorithm 1 of the paper as a :class:`~smca.learning.protocol.Learner`.
+
+    Run-time knobs a metacognition layer may set: ``learning_rate`` (the optimiser's step
+    size) and ``epsilon`` (a fixed epsilon, or None to follow the random slots and then
+    the schedule).
+    """
+
+    def __init__(self, config: MADQRLConfig) -> None:
+        if config.num_threads is not None:
+            torch.set_num_threads(config.num_threads)
+        self.config = config
+        self.n_actions = config.n_actions
+        self.epsilon: float | None = None
+        self.steps = 0  # act() calls
+        self._learn_slots = 0  # slots that ran updates
+        self._rng = np.random.default_rng(config.seed)
+        self._random_slots = config.window if config.random_slots is None else config.random_slots
+
+        # Weights from a torch RNG of our own, leaving the global one untouched.
+        with torch.random.fork_rng(devices=[]):
+            torch.manual_seed(config.seed)
+            self.online = q_network(config)
+        self._target: nn.Module | None = None
+        if config.target_sync_interval > 0:
+            self._target = copy.deepcopy(self.online).requires_grad_(False)
+        self._online_params = list(self.online.parameters())
+        self._target_params = [] if self._target is None else list(self._target.parameters())
+        self._bootstrap_net = self.online if self._target is None else self._target
+        self.optimizer = self._make_optimizer()
+        self._loss = F.mse_loss if config.loss == "mse" else F.huber_loss
+
+        # Preallocated buffers: the (t, y) window and the two state images of a slot.
+        side, d = config.grid_side, config.observation_size
+        self._history = np.zeros((d + 1) * config.window, np.float32)
+        self._state = np.zeros((1, side, side), np.float32)  # mu(l), written in place
+        self._next_state = np.zeros((1, side, side), np.float32)  # mu(l+1)
+        self._state_input = torch.from_numpy(self._state).unsqueeze(0)  # shares memory
+        self._offset = np.asarray(config.obs_offset, np.float32)
+        self._inv_scale = 1.0 / np.asarray(config.obs_scale, np.float32)
+        self.replay = ReplayMemory(config.replay_capacity, (1, side, side))
+
+    def _make_optimizer(self) -> torch.optim.Optimizer:
+        c = self.config
+        kwargs: dict = {"lr": c.effective_learning_rate, "weight_decay": c.weight_decay}
+        if c.optimizer == "sgd":
+            kind, kwargs["momentum"] = torch.optim.SGD, c.momentum
+        else:
+            kind = torch.optim.Adam
+        if c.fused_optimizer:
+            try:
+                return kind(self._online_params, fused=True, **kwargs)
+            except (RuntimeError, TypeError, ValueError):  # no fused kernel in this torch
+                pass
+        return kind(self._online_params, **kwargs)
+
+    # --- run-time knobs ------------------------------------------------------------------
+
+    @property
+    def learning_rate(self) -> float:
+        return float(self.optimizer.param_groups[0]["lr"])
+
+    @learning_rate.setter
+    def learning_rate(self, value: float) -> None:
+        for group in self.optimizer.param_groups:
+            group["lr"] = float(value)
+
+    @property
+    def current_epsilon(self) -> float:
+        """The epsilon the next :meth:`act` uses: the override, else 1 in the random slots,
+        else the schedule's."""
+        if self.epsilon is not None:
+            return self.epsilon
+        if self.steps < self._random_slots:
+            return 1.0
+        return self.config.epsilon.value(self.steps - self._random_slots)
+
+    # --- the state sequence mu(l) --------------------------------------------------------
+
+    def _write_sequence(self, image: np.ndarray, observation: np.ndarray) -> None:
+        """mu = (window, normalised t) into ``image``; the pad cells stay zero."""
+        flat = image.reshape(-1)
+        h = len(self._history)
+        flat[:h] = self._history
+        t = flat[h : h + self.config.observation_size]
+        np.add(observation, self._offset, out=t)
+        t *= self._inv_scale
+
+    def _push_window(self, action: int) -> None:
+        """Drop the oldest (t, y) pair and append (t(l), y(l)); t(l) is in ``_state``."""
+        if not len(self._history):
+            return
+        d = self.config.observation_size
+        h = self._history
+        h[: -(d + 1)] = h[d + 1 :]
+        h[-(d + 1) : -1] = self._state.reshape(-1)[len(h) : len(h) + d]
+        h[-1] = action / self.n_actions
+
+    def begin_episode(self) -> None:
+        """Forget the (t, y) window (a new episode has no past); keep weights and replay."""
+        self._history[:] = 0.0
+
+    # --- acting --------------------------------------------------------------------------
+
+    def act(self, observation: np.ndarray) -> int:
+        """Random in the first slots, then epsilon-greedy; advances the step count."""
+        epsilon = self.current_epsilon
+        self.steps += 1
+        if self._rng.random() < epsilon:
+            return int(self._rng.integers(self.n_actions))
+        return self.greedy(observation)
+
+    @torch.no_grad()
+    def greedy(self, observation: np.ndarray) -> int:
+        """The action of highest Q-value for ``observation`` after the current window."""
+        self._write_sequence(self._state, observation)
+        return int(self.online(self._state_input).argmax())
+
+    @torch.no_grad()
+    def q_values(self, observation: np.ndarray) -> np.ndarray:
+        """Q-values of every action for ``observation`` after the current window."""
+        self._write_sequence(self._state, observation)
+        return self.online(self._state_input)[0].numpy().copy()
+
+    # --- learning (the algorithm) --------------------------------------------------------
+
+    def observe(
+        self,
+        observation: np.ndarray,
+        action: int,
+        reward: float,
+        next_observation: np.ndarray,
+        done: bool = False,
+    ) -> float | None:
+        """Store (mu, y, v, mu') and run C minibatch updates; returns their mean loss, or
+        None while the replay holds fewer than ``batch_size`` transitions."""
+        if not 0 <= action < self.n_actions:
+            raise ValueError(f"action {action} outside 0..{self.n_actions - 1}")
+        self._write_sequence(self._state, observation)  # mu(l)
+        self._push_window(action)
+        self._write_sequence(self._next_state, next_observation)  # mu(l+1)
+        self.replay.add(self._state, action, reward, self._next_state, done)
+        if len(self.replay) < self.config.batch_size or self.config.updates_per_slot == 0:
+            return None
+        if self._target is not None and self._learn_slots % self.config.target_sync_interval == 0:
+            with torch.no_grad():
+                torch._foreach_copy_(self._target_params, self._online_params)
+        self._learn_slots += 1
+        total = 0.0
+        for _ in range(self.config.updates_per_slot):
+            total += self._update()
+        return total / self.config.updates_per_slot
+
+    def _update(self) -> float:
+        """One SGD step on eq. 9 over a uniformly sampled minibatch."""
+        batch = self.replay.sample(self.config.batch_size, self._rng)
+        with torch.no_grad():
+            next_q = self._bootstrap_net(batch.next_states).max(dim=1).values
+            target = batch.rewards + self.config.gamma * (1.0 - batch.dones) * next_q
+        q = self.online(batch.states).gather(1, batch.actions.unsqueeze(1)).squeeze(1)
+        loss = self._loss(q, target)
+        self.optimizer.zero_grad(set_to_none=True)
+        loss.backward()
+        if self.config.grad_clip_norm is not None:
+            nn.utils.clip_grad_norm_(self._online_params, self.config.grad_clip_norm)
+        self.optimizer.step()
+        return loss.item()
+
+    # --- memory --------------------------------------------------------------------------
+
+    def memory_breakdown(self) -> dict[str, int]:
+        """Bytes by part, from the real tensors and arrays. Optimiser state (momentum, Adam
+        moments) exists only after the first update."""
+        optimizer_state = [
+            v for s in self.optimizer.state.values() for v in s.values() if torch.is_tensor(v)
+        ]
+        return {
+            "parameters": _tensor_bytes([*self.online.parameters(), *self.online.buffers()]),
+            "target_parameters": _tensor_bytes(self._target_params),
+            "optimizer_state": _tensor_bytes(optimizer_state),
+            "replay": self.replay.nbytes,
+            "state_window": self._history.nbytes + self._state.nbytes + self._next_state.nbytes,
+        }
+
+    def memory_bytes(self) -> int:
+        return sum(self.memory_breakdown().values())
+
+    # --- checkpoints: a dict of tensors + JSON, loaded with weights_only=True ------------
+
+    def save(self, path: str | os.PathLike[str]) -> None:
+        """Write weights, optimiser state, replay, window and run-time state, atomically."""
+        runtime = {
+            "steps": self.steps,
+            "learn_slots": self._learn_slots,
+            "epsilon": self.epsilon,
+            "rng": self._rng.bit_generator.state,
+        }
+        checkpoint = {
+            "format": CHECKPOINT_FORMAT,
+            "format_version": FORMAT_VERSION,
+            "config": self.config.model_dump_json(),
+            "runtime": json.dumps(runtime),
+            "online": self.online.state_dict(),
+            "target": {} if self._target is None else self._target.state_dict(),
+            "optimizer": self.optimizer.state_dict(),
+            "replay": self.replay.state_dict(),
+            "history": torch.from_numpy(self._history.copy()),
+        }
+        atomic_write(path, lambda handle: torch.save(checkpoint, handle))
+
+    @classmethod
+    def load(cls, path: str | os.PathLike[str]) -> MADQRLLearner:
+        """Read a checkpoint written by :meth:`save`; raise :class:`CheckpointError` for
+        any file that is not one. Only tensors and plain containers are unpickled
+        (``weights_only=True``): a file that would run code is refused, not run."""
+        try:
+            data = torch.load(path, map_location="cpu", weights_only=True)
+            if not isinstance(data, dict):
+                raise CheckpointError(f"{path} holds a {type(data).__name__}, not a checkpoint")
+            check_header(data.get("format"), data.get("format_version"), CHECKPOINT_FORMAT)
+            learner = cls(MADQRLConfig.model_validate_json(data["config"]))
+            learner.online.load_state_dict(data["online"])
+            if learner._target is not None:
+                learner._target.load_state_dict(data["target"])
+            learner.optimizer.load_state_dict(data["optimizer"])
+            learner.replay.load_state_dict(data["replay"])
+            history = data["history"]
+            if history.dtype != torch.float32 or history.shape != learner._history.shape:
+                raise CheckpointError("the (t, y) window does not match the config")
+            learner._history[:] = history.numpy()
+            runtime = json.loads(data["runtime"])
+            learner.steps = int(runtime["steps"])
+            learner._learn_slots = int(runtime["learn_slots"])
+            learner.epsilon = None if runtime["epsilon"] is None else float(runtime["epsilon"])
+            learner._rng.bit_generator.state = runtime["rng"]
+        except CheckpointError:
+            raise
+        except Exception as exc:
+            raise CheckpointError(f"cannot read MADQRL checkpoint {path}: {exc}") from exc
+        return learner

@@ -1,0 +1,110 @@
+"""What the learning layer asks of a learner, and how a config picks one.
+
+A learner maps an observation (a numpy vector) to one of ``n_actions`` discrete actions
+and improves from the transitions it is shown. :class:`TabularQLearner` and
+:class:`MADQRLLearner` both satisfy :class:`Learner`; :func:`make_learner` builds either
+from a config whose ``kind`` field names it, so swapping one for the other is a change of
+config only.
+
+Run-time knobs, the same names on every learner, for a metacognition layer to tune:
+
+- ``learner.learning_rate``: alpha of the table, or the optimiser's step size;
+- ``learner.epsilon``: a fixed exploration rate, or None to follow the learner's schedule
+  (``learner.current_epsilon`` is the value in effect).
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Mapping
+from typing import TYPE_CHECKING, Annotated, Any, Protocol, runtime_checkable
+
+import numpy as np
+from pydantic import Field, TypeAdapter
+
+from smca.learning.madqrl import MADQRLConfig, MADQRLLearner
+from smca.learning.tabular import TabularQConfig, TabularQLearner
+
+if TYPE_CHECKING:
+    from typing_extensions import Self
+
+
+@runtime_checkable
+class Learner(Protocol):
+    """A discrete-action learner the learning layer can drive, save and measure."""
+
+    n_actions: int
+    """Number of discrete actions; actions are ``0..n_actions-1``."""
+    steps: int
+    """How many times :meth:`act` has been called (drives the exploration schedule)."""
+    learning_rate: float
+    """Step size of the updates; may be set at run time."""
+    epsilon: float | None
+    """Exploration override: a fixed epsilon, or None to follow the schedule."""
+
+    def act(self, observation: np.ndarray) -> int:
+        """An action for ``observation``, exploring per the schedule; advances ``steps``."""
+        ...
+
+    def greedy(self, observation: np.ndarray) -> int:
+        """The best action for ``observation``, without exploration."""
+        ...
+
+    def observe(
+        self,
+        observation: np.ndarray,
+        action: int,
+        reward: float,
+        next_observation: np.ndarray,
+        done: bool = False,
+    ) -> float | None:
+        """Record a transition and run this step's update(s); the loss or TD error, or None
+        if no update ran."""
+        ...
+
+    def begin_episode(self) -> None:
+        """Forget per-episode history (e.g. MADQRL's state window); keep what was learned."""
+        ...
+
+    def q_values(self, observation: np.ndarray) -> np.ndarray:
+        """The Q-value of every action for ``observation``, shape ``(n_actions,)``."""
+        ...
+
+    def memory_bytes(self) -> int:
+        """Total bytes of the learner's arrays, tensors and buffers."""
+        ...
+
+    def memory_breakdown(self) -> dict[str, int]:
+        """Those bytes by part (table, parameters, optimiser state, replay, ...)."""
+        ...
+
+    def save(self, path: str | os.PathLike[str]) -> None:
+        """Write a checkpoint atomically, without pickle."""
+        ...
+
+    @classmethod
+    def load(cls, path: str | os.PathLike[str]) -> Self:
+        """Read a checkpoint; raise ``CheckpointError`` for anything else."""
+        ...
+
+
+LearnerConfig = Annotated[TabularQConfig | MADQRLConfig, Field(discriminator="kind")]
+"""Config of any learner, told apart by its ``kind``: "qlearning" or "madqrl"."""
+
+_LEARNER_CONFIG: TypeAdapter[TabularQConfig | MADQRLConfig] = TypeAdapter(LearnerConfig)
+
+
+def parse_learner_config(data: Mapping[str, Any] | TabularQConfig | MADQRLConfig):
+    """Validate a learner config from a mapping (e.g. a TOML table); raises pydantic's
+    ``ValidationError`` naming the bad field or the unknown ``kind``."""
+    if isinstance(data, TabularQConfig | MADQRLConfig):
+        return data
+    return _LEARNER_CONFIG.validate_python(data)
+
+
+def make_learner(config: Mapping[str, Any] | TabularQConfig | MADQRLConfig) -> Learner:
+    """Build the learner a config names by its ``kind``."""
+    config = parse_learner_config(config)
+    if isinstance(config, TabularQConfig):
+        return TabularQLearner(config)
+    return MADQRLLearner(config)

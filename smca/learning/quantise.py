@@ -1,0 +1,99 @@
+"""Turning a continuous observation into the row of a Q-table."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, model_validator
+
+
+class StateQuantiser(BaseModel):
+    """A regular grid over a box of observations: each dimension is clipped to
+    ``[low, high]`` and cut into ``bins`` equal intervals; the state is the row-major
+    flat index of the cell (the last dimension varies fastest).
+
+    Discrete integer features are one bin per value: ``StateQuantiser.discrete([3, 4])``
+    maps ``[2, 1]`` to ``2 * 4 + 1``.
+    """
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    low: list[float] = Field(description="Lower edge per dimension; lower values are clipped.")
+    high: list[float] = Field(description="Upper edge per dimension; higher values are clipped.")
+    bins: list[int] = Field(description="Number of equal-width bins per dimension (>= 1).")
+
+    _low: list[float] = PrivateAttr()
+    _high: list[float] = PrivateAttr()
+    _per_unit: list[float] = PrivateAttr()
+    _strides: list[int] = PrivateAttr()
+
+    @model_validator(mode="after")
+    def _check_and_precompute(self) -> StateQuantiser:
+        if not (len(self.low) == len(self.high) == len(self.bins)) or not self.bins:
+            raise ValueError("low, high and bins need one entry per dimension, at least one")
+        for dim, (lo, hi, n) in enumerate(zip(self.low, self.high, self.bins, strict=True)):
+            if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+                raise ValueError(f"dimension {dim}: need finite low < high, got {lo}, {hi}")
+            if n < 1:
+                raise ValueError(f"dimension {dim}: bins must be >= 1, got {n}")
+        # Plain Python lists: for the handful of dimensions a state has, a Python loop
+        # beats numpy's per-call overhead by about 5x.
+        self._low = list(self.low)
+        self._high = list(self.high)
+        self._per_unit = [
+            n / (hi - lo) for lo, hi, n in zip(self.low, self.high, self.bins, strict=True)
+        ]
+        strides, stride = [], 1
+        for n in reversed(self.bins):
+            strides.append(stride)
+            stride *= n
+        self._strides = strides[::-1]
+        return self
+
+    @classmethod
+    def discrete(cls, sizes: Sequence[int]) -> StateQuantiser:
+        """One bin per integer value ``0..size-1`` in each dimension."""
+        return cls(low=[-0.5] * len(sizes), high=[n - 0.5 for n in sizes], bins=list(sizes))
+
+    @property
+    def n_dims(self) -> int:
+        return len(self.bins)
+
+    @property
+    def n_states(self) -> int:
+        """Number of cells, i.e. rows of a dense Q-table."""
+        return math.prod(self.bins)
+
+    def index(self, observation: np.ndarray | Sequence[float]) -> int:
+        """The flat cell index of one observation of shape ``(n_dims,)``."""
+        values = observation.tolist() if isinstance(observation, np.ndarray) else observation
+        if len(values) != len(self.bins):
+            raise ValueError(f"observation has {len(values)} values, quantiser {len(self.bins)}")
+        flat = 0
+        for x, lo, hi, per_unit, n, stride in zip(
+            values, self._low, self._high, self._per_unit, self.bins, self._strides, strict=True
+        ):
+            if x <= lo:
+                continue  # bin 0
+            if x >= hi:
+                flat += (n - 1) * stride
+            elif lo < x < hi:
+                flat += min(int((x - lo) * per_unit), n - 1) * stride
+            else:
+                raise ValueError(f"observation {list(values)} contains NaN")
+        return flat
+
+    def indices(self, observations: np.ndarray) -> np.ndarray:
+        """Flat cell indices of a batch of observations, shape ``(batch, n_dims)``."""
+        obs = np.asarray(observations, dtype=np.float64)
+        if obs.ndim != 2 or obs.shape[1] != len(self.bins):
+            raise ValueError(f"expected shape (batch, {len(self.bins)}), got {obs.shape}")
+        if np.isnan(obs).any():
+            raise ValueError("observations contain NaN")
+        low = np.asarray(self.low)
+        bins = np.asarray(self.bins)
+        scaled = (np.clip(obs, low, np.asarray(self.high)) - low) * np.asarray(self._per_unit)
+        cells = np.minimum(np.floor(scaled).astype(np.int64), bins - 1)
+        return cells @ np.asarray(self._strides, dtype=np.int64)

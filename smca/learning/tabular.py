@@ -1,0 +1,259 @@
+"""Tabular Q-learning: the learner of the original SMCA, and MADQRL's baseline.
+
+One table row per quantised state, one column per action, and the one-step update
+
+    Q(s, a) += alpha * (r + gamma * max_a' Q(s', a') - Q(s, a))      (no bootstrap if done)
+
+with epsilon-greedy exploration and random tie-breaking. The defaults follow Xiao's
+group's tabular baseline (IIT-Lab ``anti_jamming_Q.m``: alpha = 0.5, discount 0.5, see
+``reference/radio_dqn_notes.md`` 1.7); epsilon decays 0.5 -> 0.05 over 1000 steps, the
+notes' recommended variant of that code's constant 0.5.
+
+The table is ``dense`` (a preallocated ``(n_states, n_actions)`` array) or ``sparse``
+(rows allocated on first update, kept in one growing 2-D array with a dict from state to
+row, so its footprint is still the real ``nbytes`` of an array).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+from typing import Literal
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
+
+from smca.learning.checkpoint import (
+    FORMAT_VERSION,
+    CheckpointError,
+    atomic_write,
+    check_header,
+)
+from smca.learning.quantise import StateQuantiser
+from smca.learning.schedule import EpsilonSchedule
+
+CHECKPOINT_FORMAT = "smca.learning.tabular"
+_FIRST_SPARSE_ROWS = 64
+
+
+# --- config ------------------------------------------------------------------------------
+
+
+class TabularQConfig(BaseModel):
+    """Everything that defines a :class:`TabularQLearner`."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    kind: Literal["qlearning"] = Field("qlearning", description="Selects this learner.")
+    n_actions: int = Field(ge=1, description="Number of discrete actions.")
+    quantiser: StateQuantiser = Field(description="Maps an observation to a table row.")
+    alpha: float = Field(0.5, gt=0.0, le=1.0, description="Learning rate (IIT-Lab: 0.5).")
+    gamma: float = Field(0.5, ge=0.0, le=1.0, description="Discount factor (IIT-Lab: 0.5).")
+    epsilon: EpsilonSchedule = Field(
+        EpsilonSchedule(start=0.5, end=0.05, decay_steps=1000),
+        description="Exploration schedule over the learner's own step count.",
+    )
+    table: Literal["dense", "sparse"] = Field(
+        "dense", description="dense: all rows preallocated; sparse: rows grown on first update."
+    )
+    dtype: Literal["float32", "float64"] = Field(
+        "float32", description="Q-value precision; float32 halves the table (4 bytes/entry)."
+    )
+    initial_q: float = Field(0.0, description="Q-value of every unvisited (state, action).")
+    seed: int = Field(0, description="Seed of the learner's own numpy Generator.")
+
+
+# --- learner -----------------------------------------------------------------------------
+
+
+class TabularQLearner:
+    """Epsilon-greedy tabular Q-learning over a :class:`StateQuantiser`.
+
+    Run-time knobs a metacognition layer may set: ``learning_rate`` (alpha) and
+    ``epsilon`` (a fixed epsilon, or None to follow the schedule).
+    """
+
+    def __init__(self, config: TabularQConfig) -> None:
+        self.config = config
+        self.n_actions = config.n_actions
+        self.learning_rate: float = config.alpha
+        self.epsilon: float | None = None
+        self.steps = 0
+        self._rng = np.random.default_rng(config.seed)
+        self._quantise = config.quantiser.index
+        self._gamma = config.gamma
+        dtype = np.dtype(config.dtype)
+        self._row_of: dict[int, int] | None
+        if config.table == "dense":
+            self._q = np.full((config.quantiser.n_states, self.n_actions), config.initial_q, dtype)
+            self._row_of = None
+        else:
+            # Row 0 stands for every unvisited state and is never updated.
+            self._q = np.full((_FIRST_SPARSE_ROWS, self.n_actions), config.initial_q, dtype)
+            self._row_of = {}
+
+    # --- acting --------------------------------------------------------------------------
+
+    @property
+    def current_epsilon(self) -> float:
+        """The epsilon the next :meth:`act` uses: the override, else the schedule's."""
+        return self.config.epsilon.value(self.steps) if self.epsilon is None else self.epsilon
+
+    def act(self, observation: np.ndarray) -> int:
+        """Epsilon-greedy action for ``observation``; advances the step count."""
+        epsilon = self.current_epsilon
+        self.steps += 1
+        if self._rng.random() < epsilon:
+            return int(self._rng.integers(self.n_actions))
+        return self._best(self._read_row(self._quantise(observation)))
+
+    def greedy(self, observation: np.ndarray) -> int:
+        """Best action for ``observation`` (ties broken at random), no exploration."""
+        return self._best(self._read_row(self._quantise(observation)))
+
+    def q_values(self, observation: np.ndarray) -> np.ndarray:
+        """A copy of the Q-values of ``observation``'s state, shape ``(n_actions,)``."""
+        return self._q[self._read_row(self._quantise(observation))].copy()
+
+    def _best(self, row: int) -> int:
+        values = self._q[row].tolist()
+        top = max(values)
+        ties = [a for a, v in enumerate(values) if v == top]
+        return ties[0] if len(ties) == 1 else ties[int(self._rng.integers(len(ties)))]
+
+    # --- learning (the algorithm) --------------------------------------------------------
+
+    def observe(
+        self,
+        observation: np.ndarray,
+        action: int,
+        reward: float,
+        next_observation: np.ndarray,
+        done: bool = False,
+    ) -> float:
+        """One Q-learning update from a transition; returns the TD error before it."""
+        if not 0 <= action < self.n_actions:
+            raise ValueError(f"action {action} outside 0..{self.n_actions - 1}")
+        next_row = self._read_row(self._quantise(next_observation))
+        row = self._write_row(self._quantise(observation))  # may grow (replace) the table
+        q = self._q
+        bootstrap = 0.0 if done else self._gamma * max(q[next_row].tolist())
+        td_error = reward + bootstrap - float(q[row, action])
+        q[row, action] += self.learning_rate * td_error
+        return td_error
+
+    def begin_episode(self) -> None:
+        """Nothing to forget: a table keeps no per-episode history."""
+
+    # --- table rows: dense index = state; sparse rows are allocated on first update ----
+
+    def _read_row(self, state: int) -> int:
+        return state if self._row_of is None else self._row_of.get(state, 0)
+
+    def _write_row(self, state: int) -> int:
+        if self._row_of is None:
+            return state
+        row = self._row_of.get(state)
+        if row is None:
+            row = len(self._row_of) + 1
+            if row == len(self._q):
+                self._grow()
+            self._row_of[state] = row
+        return row
+
+    def _grow(self) -> None:
+        old = self._q
+        rows = min(2 * len(old), self.config.quantiser.n_states + 1)
+        self._q = np.full((rows, self.n_actions), self.config.initial_q, old.dtype)
+        self._q[: len(old)] = old
+
+    @property
+    def visited_states(self) -> int:
+        """States with a row of their own: all of them for a dense table."""
+        return self.config.quantiser.n_states if self._row_of is None else len(self._row_of)
+
+    # --- memory --------------------------------------------------------------------------
+
+    def memory_breakdown(self) -> dict[str, int]:
+        """Bytes by part: the table's ``nbytes`` (allocated rows), and for a sparse table
+        CPython's own size of the state -> row dict plus its int keys and values."""
+        parts = {"q_table": int(self._q.nbytes)}
+        if self._row_of is not None:
+            index = sys.getsizeof(self._row_of)
+            index += sum(sys.getsizeof(s) + sys.getsizeof(r) for s, r in self._row_of.items())
+            parts["state_index"] = index
+        return parts
+
+    def memory_bytes(self) -> int:
+        return sum(self.memory_breakdown().values())
+
+    # --- checkpoints: numpy arrays + JSON, never pickle ----------------------------------
+
+    def save(self, path: str | os.PathLike[str]) -> None:
+        """Write the table, config and run-time state to one ``.npz`` file, atomically."""
+        runtime = {
+            "steps": self.steps,
+            "learning_rate": self.learning_rate,
+            "epsilon": self.epsilon,
+            "rng": self._rng.bit_generator.state,
+        }
+        arrays = {
+            "format": np.array(CHECKPOINT_FORMAT),
+            "format_version": np.array(FORMAT_VERSION),
+            "config": np.array(self.config.model_dump_json()),
+            "runtime": np.array(json.dumps(runtime)),
+        }
+        if self._row_of is None:
+            arrays["q"] = self._q
+        else:  # rows were allocated in insertion order: state i of the dict owns row i + 1
+            arrays["states"] = np.fromiter(self._row_of, dtype=np.int64, count=len(self._row_of))
+            arrays["q"] = self._q[1 : len(self._row_of) + 1]
+        atomic_write(path, lambda handle: np.savez(handle, **arrays))
+
+    @classmethod
+    def load(cls, path: str | os.PathLike[str]) -> TabularQLearner:
+        """Read a checkpoint written by :meth:`save`; raise :class:`CheckpointError` for
+        any file that is not one (pickled objects are refused, never loaded)."""
+        try:
+            with np.load(path, allow_pickle=False) as archive:
+                check_header(
+                    str(archive["format"]), int(archive["format_version"]), CHECKPOINT_FORMAT
+                )
+                config = TabularQConfig.model_validate_json(str(archive["config"]))
+                runtime = json.loads(str(archive["runtime"]))
+                q = archive["q"]
+                states = archive["states"] if config.table == "sparse" else None
+            learner = cls(config)
+            learner._restore(q, states, runtime)
+        except CheckpointError:
+            raise
+        except Exception as exc:
+            raise CheckpointError(f"cannot read tabular Q checkpoint {path}: {exc}") from exc
+        return learner
+
+    def _restore(self, q: np.ndarray, states: np.ndarray | None, runtime: dict) -> None:
+        dtype = np.dtype(self.config.dtype)
+        if q.dtype != dtype or q.ndim != 2 or q.shape[1] != self.n_actions:
+            raise CheckpointError(f"Q-table of {q.dtype} {q.shape} does not match the config")
+        if states is None:
+            if q.shape != self._q.shape:
+                raise CheckpointError(f"dense Q-table {q.shape}, config says {self._q.shape}")
+            self._q[...] = q
+        else:
+            n_states = self.config.quantiser.n_states
+            if states.dtype != np.int64 or states.shape != (len(q),):
+                raise CheckpointError("sparse checkpoint: states and Q rows do not match")
+            if len(np.unique(states)) != len(states) or (
+                len(states) and (states.min() < 0 or states.max() >= n_states)
+            ):
+                raise CheckpointError("sparse checkpoint: state indices repeat or are out of range")
+            self._q = np.full(
+                (max(len(q) + 1, _FIRST_SPARSE_ROWS), self.n_actions), self.config.initial_q, dtype
+            )
+            self._q[1 : len(q) + 1] = q
+            self._row_of = {int(s): row for row, s in enumerate(states.tolist(), start=1)}
+        self.steps = int(runtime["steps"])
+        self.learning_rate = float(runtime["learning_rate"])
+        self.epsilon = None if runtime["epsilon"] is None else float(runtime["epsilon"])
+        self._rng.bit_generator.state = runtime["rng"]
