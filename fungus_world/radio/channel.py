@@ -1,0 +1,301 @@
+"""The radio channel scenarios talk through: positions and powers in, what receivers hear out.
+
+Received power (notes 2.5): P_r = P_tx + G_t + G_r - PL(d) - L_foliage - X_shadow + 10 log10|h|^2.
+The path loss is log-distance over the 3-D distance between effective antennas, or two-ray
+over the ground distance with effective heights (antenna + terrain). Shadowing is read from
+one :class:`ShadowingMap` drawn at construction, so a spot stays good or bad. Fading of each
+wanted link is a :class:`FadingProcess` state kept per link id, so it is correlated across
+calls (one call = one slot). Interferers get independent Rayleigh fading each slot (no
+memory): they are other robots' transmissions of varying timing and position, and their
+exact fading history does not matter to the receiver. Every random draw comes from the one
+generator given at construction, in a fixed order, so a seed fixes every measurement.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Hashable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from fungus_world.radio.config import RadioConfig
+from fungus_world.radio.fading import FadingProcess, rayleigh_power, slot_correlation
+from fungus_world.radio.foliage import weissberger_loss_db
+from fungus_world.radio.grid import RegularGrid
+from fungus_world.radio.pathloss import log_distance_loss_db, two_ray_loss_db
+from fungus_world.radio.phy import (
+    ber,
+    ebn0_from_sinr,
+    packet_success_probability,
+    rssi_dbm,
+    sinr_db,
+)
+from fungus_world.radio.shadowing import ShadowingMap
+from fungus_world.radio.units import db_to_linear, dbm_to_mw, linear_to_db, mw_to_dbm
+
+TerrainHeight = Callable[[np.ndarray, np.ndarray], np.ndarray]
+"""Terrain height (m) at metre coordinates (x, y), arrays of one shape."""
+
+FoliageDepth = Callable[[np.ndarray, np.ndarray], np.ndarray]
+"""Canopy depth (m) crossed by each path, from tx positions (n, 2) to rx positions (n, 2)."""
+
+
+@dataclass(frozen=True)
+class LinkMeasurement:
+    """What each of k receivers measured in one slot; every field has shape (k,)."""
+
+    signal_dbm: np.ndarray
+    interference_dbm: np.ndarray
+    noise_dbm: np.ndarray
+    rssi_dbm: np.ndarray
+    sinr_db: np.ndarray
+    ber: np.ndarray
+    success_probability: np.ndarray
+    delivered: np.ndarray
+    delivered_bits: np.ndarray
+    distance_m: np.ndarray
+    large_scale_loss_db: np.ndarray
+    fading_db: np.ndarray
+
+    def __len__(self) -> int:
+        return int(self.signal_dbm.shape[0])
+
+
+def _positions(xy: ArrayLike, name: str) -> np.ndarray:
+    arr = np.atleast_2d(np.asarray(xy, dtype=float))
+    if arr.ndim != 2 or arr.shape[1] != 2:
+        raise ValueError(f"{name} must have shape (n, 2) in metres, got {np.shape(xy)}")
+    return arr
+
+
+class RadioChannel:
+    """OFDM radio channel over a ``width_m`` x ``height_m`` area.
+
+    Args:
+        config: physical-layer parameters.
+        width_m, height_m: the area the shadowing map covers (x in [0, width], y in [0, height]).
+        rng: the one source of randomness (shadowing map, fading, packet delivery).
+        terrain: heights (m) as a callable ``(x, y) -> z`` or an array ``[row = y, col = x]`` of
+            cell-centre values over the area. Heights count from the reflecting plane: an
+            array is shifted so its lowest cell is 0, a callable's negative values are
+            clipped to 0. The effective antenna height is antenna height + terrain height.
+        foliage_depth: canopy depth (m) crossed by each path; used when
+            ``config.foliage_enabled``. Without it the depth is ``foliage_density`` times the
+            ground distance.
+    """
+
+    def __init__(
+        self,
+        config: RadioConfig,
+        width_m: float,
+        height_m: float,
+        rng: np.random.Generator,
+        terrain: TerrainHeight | ArrayLike | None = None,
+        foliage_depth: FoliageDepth | None = None,
+    ) -> None:
+        if foliage_depth is not None and not config.foliage_enabled:
+            raise ValueError("foliage_depth was given but config.foliage_enabled is False")
+        self.config = config
+        self.width_m = float(width_m)
+        self.height_m = float(height_m)
+        self.rng = rng
+        self._terrain = self._terrain_function(terrain)
+        self._foliage_depth = foliage_depth
+        self.shadowing = ShadowingMap(
+            width_m,
+            height_m,
+            config.shadowing_sigma_db,
+            config.shadowing_decorrelation_m,
+            config.shadowing_resolution_m,
+            rng,
+        )
+        self.fading = FadingProcess(config.fading_model, config.rician_k_db, rng)
+        self._link_index: dict[Hashable, int] = {}
+
+    def _terrain_function(self, terrain: TerrainHeight | ArrayLike | None) -> TerrainHeight:
+        if terrain is None:
+            return lambda x, y: np.zeros(np.broadcast(x, y).shape)
+        if callable(terrain):
+            return lambda x, y: np.maximum(np.asarray(terrain(x, y), dtype=float), 0.0)
+        values = np.asarray(terrain, dtype=float)
+        grid = RegularGrid.cell_centred(values - values.min(), self.width_m, self.height_m)
+        return grid.sample
+
+    # --- geometry and large-scale loss --------------------------------------------------------
+    def terrain_height_m(self, xy: ArrayLike) -> np.ndarray:
+        """Terrain height above the reflecting plane at positions (..., 2)."""
+        xy = np.asarray(xy, dtype=float)
+        return self._terrain(xy[..., 0], xy[..., 1])
+
+    def effective_height_m(self, xy: ArrayLike) -> np.ndarray:
+        """Antenna height plus terrain height at positions (..., 2)."""
+        return self.config.antenna_height_m + self.terrain_height_m(xy)
+
+    def large_scale_loss_db(self, tx_xy: ArrayLike, rx_xy: ArrayLike) -> np.ndarray:
+        """Path loss + foliage + shadowing (dB) between broadcastable position arrays (..., 2)."""
+        cfg = self.config
+        tx = np.asarray(tx_xy, dtype=float)
+        rx = np.asarray(rx_xy, dtype=float)
+        tx, rx = np.broadcast_arrays(tx, rx)
+        delta = rx - tx
+        ground = np.hypot(delta[..., 0], delta[..., 1])
+        h_t = self.effective_height_m(tx)
+        h_r = self.effective_height_m(rx)
+        if cfg.path_loss_model == "two_ray":
+            loss = two_ray_loss_db(
+                np.maximum(ground, cfg.min_distance_m),
+                cfg.carrier_frequency_hz,
+                h_t,
+                h_r,
+                cfg.two_ray_null_floor_db,
+            )
+        else:
+            d3 = np.maximum(np.hypot(ground, h_r - h_t), cfg.min_distance_m)
+            loss = log_distance_loss_db(
+                d3, cfg.carrier_frequency_hz, cfg.path_loss_exponent, cfg.reference_distance_m
+            )
+        if cfg.foliage_enabled:
+            loss = loss + weissberger_loss_db(self._depth(tx, rx, ground), cfg.carrier_frequency_hz)
+        return loss + self._shadowing_db(tx, rx)
+
+    def _depth(self, tx: np.ndarray, rx: np.ndarray, ground: np.ndarray) -> np.ndarray:
+        if self._foliage_depth is None:
+            return self.config.foliage_density * ground
+        depth = self._foliage_depth(tx.reshape(-1, 2), rx.reshape(-1, 2))
+        return np.asarray(depth, dtype=float).reshape(ground.shape)
+
+    def _shadowing_db(self, tx: np.ndarray, rx: np.ndarray) -> np.ndarray:
+        if self.config.shadowing_ends == "receiver":
+            return self.shadowing.value_db(rx[..., 0], rx[..., 1])
+        both = np.stack([tx, rx])
+        at_tx, at_rx = self.shadowing.value_db(both[..., 0], both[..., 1])
+        return (at_tx + at_rx) / np.sqrt(2.0)
+
+    def mean_received_power_dbm(
+        self, tx_xy: ArrayLike, rx_xy: ArrayLike, tx_power_dbm: ArrayLike
+    ) -> np.ndarray:
+        """Received power without small-scale fading (its mean power is 1)."""
+        gains = 2.0 * self.config.antenna_gain_dbi
+        return (
+            np.asarray(tx_power_dbm, dtype=float) + gains - self.large_scale_loss_db(tx_xy, rx_xy)
+        )
+
+    # --- per-link fading state ----------------------------------------------------------------
+    def _fading_indices(self, link_ids: Sequence[Hashable]) -> tuple[np.ndarray, np.ndarray]:
+        """Fading indices of ``link_ids`` and a mask of those seen before (new ones are added)."""
+        if len(set(link_ids)) != len(link_ids):
+            raise ValueError("link_ids must be distinct within one measurement")
+        known = np.array([lid in self._link_index for lid in link_ids], dtype=bool)
+        new = [lid for lid, seen in zip(link_ids, known, strict=True) if not seen]
+        for offset, lid in enumerate(new):
+            self._link_index[lid] = self.fading.n_links + offset
+        self.fading.add_links(len(new))
+        idx = np.array([self._link_index[lid] for lid in link_ids], dtype=int)
+        return idx, known
+
+    def forget_links(self) -> None:
+        """Drop all fading states (e.g. at a new episode); the shadowing map is kept."""
+        cfg = self.config
+        self.fading = FadingProcess(cfg.fading_model, cfg.rician_k_db, self.rng)
+        self._link_index.clear()
+
+    # --- one slot -------------------------------------------------------------------------
+    def measure(
+        self,
+        tx_positions: ArrayLike,
+        rx_positions: ArrayLike,
+        tx_power_dbm: ArrayLike,
+        interferer_positions: ArrayLike | None = None,
+        interferer_power_dbm: ArrayLike | None = None,
+        *,
+        link_ids: Sequence[Hashable] | None = None,
+        interference_mask: ArrayLike | None = None,
+        speed_mps: ArrayLike | None = None,
+        dt_s: float | None = None,
+    ) -> LinkMeasurement:
+        """One slot on k links (tx i -> rx i) with m interferers heard by every receiver.
+
+        Args:
+            tx_positions, rx_positions: (k, 2) metres.
+            tx_power_dbm: (k,) or scalar; -inf means silent.
+            interferer_positions, interferer_power_dbm: (m, 2) and (m,) or scalar.
+            link_ids: a hashable id per link whose fading state carries over between calls;
+                default 0..k-1.
+            interference_mask: (k, m) bool, True where interferer j reaches receiver i (set
+                False for a link's own transmitter when all robots are listed); default all.
+            speed_mps: relative speed per link for the Doppler; default the robot speed.
+            dt_s: time since the previous slot; default the slot duration.
+        """
+        cfg = self.config
+        tx = _positions(tx_positions, "tx_positions")
+        rx = _positions(rx_positions, "rx_positions")
+        k = tx.shape[0]
+        if rx.shape[0] != k:
+            raise ValueError("tx_positions and rx_positions must have the same number of rows")
+        p_tx = np.broadcast_to(np.asarray(tx_power_dbm, dtype=float), (k,))
+        ids = list(range(k)) if link_ids is None else list(link_ids)
+        if len(ids) != k:
+            raise ValueError("link_ids must have one id per link")
+
+        idx, known = self._fading_indices(ids)
+        speed = cfg.robot_speed_mps if speed_mps is None else speed_mps
+        dt = cfg.slot_duration_s if dt_s is None else dt_s
+        rho = np.broadcast_to(slot_correlation(speed, cfg.carrier_frequency_hz, dt), (k,))
+        self.fading.advance(rho[known], idx[known])
+        fading_db = linear_to_db(self.fading.power(idx))
+
+        large_scale = self.large_scale_loss_db(tx, rx)
+        signal = p_tx + 2.0 * cfg.antenna_gain_dbi - large_scale + fading_db
+        interference = self._interference_dbm(
+            rx, interferer_positions, interferer_power_dbm, interference_mask
+        )
+        noise = np.full(k, cfg.noise_floor_dbm)
+
+        sinr = sinr_db(signal, interference, noise)
+        ebn0 = ebn0_from_sinr(db_to_linear(sinr), cfg.bandwidth_hz, cfg.bit_rate_bps)
+        bit_error = ber(cfg.modulation, ebn0)
+        success = packet_success_probability(bit_error, cfg.packet_bits)
+        delivered = self.rng.random(k) < success
+        interference_total = mw_to_dbm(np.sum(dbm_to_mw(interference), axis=-1))
+        return LinkMeasurement(
+            signal_dbm=signal,
+            interference_dbm=interference_total,
+            noise_dbm=noise,
+            rssi_dbm=rssi_dbm(signal, interference, noise),
+            sinr_db=sinr,
+            ber=bit_error,
+            success_probability=success,
+            delivered=delivered,
+            delivered_bits=np.where(delivered, cfg.packet_bits, 0),
+            distance_m=np.hypot(rx[:, 0] - tx[:, 0], rx[:, 1] - tx[:, 1]),
+            large_scale_loss_db=large_scale,
+            fading_db=fading_db,
+        )
+
+    def _interference_dbm(
+        self,
+        rx: np.ndarray,
+        positions: ArrayLike | None,
+        power_dbm: ArrayLike | None,
+        mask: ArrayLike | None,
+    ) -> np.ndarray:
+        """Received power (k, m) of each interferer at each receiver; -inf where masked out."""
+        k = rx.shape[0]
+        if positions is None or np.size(positions) == 0:
+            return np.full((k, 0), -np.inf)
+        src = _positions(positions, "interferer_positions")
+        m = src.shape[0]
+        if power_dbm is None:
+            raise ValueError("interferer_power_dbm is required with interferer_positions")
+        p = np.broadcast_to(np.asarray(power_dbm, dtype=float), (m,))
+        loss = self.large_scale_loss_db(src[None, :, :], rx[:, None, :])
+        if self.config.fading_model == "none":
+            fading_db = np.zeros((k, m))
+        else:
+            fading_db = linear_to_db(rayleigh_power(self.rng, (k, m)))
+        received = p[None, :] + 2.0 * self.config.antenna_gain_dbi - loss + fading_db
+        if mask is not None:
+            reach = np.broadcast_to(np.asarray(mask, dtype=bool), (k, m))
+            received = np.where(reach, received, -np.inf)
+        return received

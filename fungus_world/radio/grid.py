@@ -1,0 +1,57 @@
+"""Values sampled on a regular 2-D grid, read back anywhere by bilinear interpolation.
+
+Shared by the shadowing map and terrain heights. Arrays are indexed ``values[iy, ix]``
+(row along y, column along x, as in a grid world's (row, column) positions); node
+(iy, ix) sits at (x0 + ix * dx, y0 + iy * dy) metres. Points outside the grid take the
+value of the nearest edge.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+
+@dataclass(frozen=True)
+class RegularGrid:
+    """A field of values on grid nodes with bilinear read-out."""
+
+    values: np.ndarray
+    x0: float
+    y0: float
+    dx: float
+    dy: float
+
+    def __post_init__(self) -> None:
+        values = np.asarray(self.values, dtype=float)
+        if values.ndim != 2 or min(values.shape) < 1:
+            raise ValueError(f"grid values must be a non-empty 2-D array, got {values.shape}")
+        if self.dx <= 0 or self.dy <= 0:
+            raise ValueError("grid spacing must be positive")
+        object.__setattr__(self, "values", values)
+
+    @classmethod
+    def cell_centred(cls, values: ArrayLike, width_m: float, height_m: float) -> RegularGrid:
+        """A grid whose values belong to the centres of equal cells covering the area."""
+        values = np.asarray(values, dtype=float)
+        ny, nx = values.shape
+        dx, dy = width_m / nx, height_m / ny
+        return cls(values, x0=dx / 2.0, y0=dy / 2.0, dx=dx, dy=dy)
+
+    def sample(self, x: ArrayLike, y: ArrayLike) -> np.ndarray:
+        """Bilinearly interpolated values at metre coordinates (x, y), any matching shape."""
+        ny, nx = self.values.shape
+        fx = np.clip((np.asarray(x, dtype=float) - self.x0) / self.dx, 0.0, nx - 1.0)
+        fy = np.clip((np.asarray(y, dtype=float) - self.y0) / self.dy, 0.0, ny - 1.0)
+        ix = np.minimum(np.floor(fx).astype(int), max(nx - 2, 0))
+        iy = np.minimum(np.floor(fy).astype(int), max(ny - 2, 0))
+        tx = fx - ix
+        ty = fy - iy
+        ix1 = np.minimum(ix + 1, nx - 1)
+        iy1 = np.minimum(iy + 1, ny - 1)
+        v = self.values
+        top = v[iy, ix] * (1.0 - tx) + v[iy, ix1] * tx
+        bottom = v[iy1, ix] * (1.0 - tx) + v[iy1, ix1] * tx
+        return top * (1.0 - ty) + bottom * ty
