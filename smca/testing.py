@@ -8,7 +8,18 @@ from types import MappingProxyType
 
 import numpy as np
 
-from smca.core import BORDER, LEVELS, Action, Agent, Mind, MindState, Move, Percept, Proposal
+from smca.core import (
+    BORDER,
+    LEVELS,
+    Action,
+    Agent,
+    AgentError,
+    Mind,
+    MindState,
+    Move,
+    Percept,
+    Proposal,
+)
 from smca.core.layer import ask
 
 SYMBOLS: Mapping[str, str] = MappingProxyType(
@@ -94,7 +105,10 @@ def check_agent(agent: Agent, percepts: Sequence[Percept], seed: int = 0) -> Non
         for delegated in (False, True):
             state.begin_cycle(percept.cycle)
             state.delegated = delegated
-            proposal = ask(agent, percept, state)
+            try:
+                proposal = ask(agent, percept, state)
+            except AgentError as exc:
+                raise AssertionError(str(exc)) from exc
             if proposal is None:
                 continue
             assert isinstance(proposal.reason, str), f"{agent.name}: reason must be a string"

@@ -106,6 +106,10 @@ class Agent:
         """Offer a proposal for this cycle, or ``None`` to abstain."""
         raise NotImplementedError(f"{type(self).__name__} must override propose()")
 
+    def perceive(self, percept: Percept, state: MindState) -> None:
+        """Take in the percept before anyone decides; called every cycle on every agent
+        that overrides it, whichever layer dominates (senses, belief revision, hazards)."""
+
     def reset(self) -> None:
         """Forget per-episode state; called when the mind is reset."""
 

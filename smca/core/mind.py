@@ -4,7 +4,8 @@ The Additive Dominating Structure in code: each cycle control starts at the top
 layer. The layer's winning agent either hands control to a lower agent it may
 dominate (``Proposal.delegate``), fixes the intended step (``Proposal.action``), or
 only tunes lower agents and abstains from choosing. A layer that abstains hands
-control down. Last, the reflexive guard turns the intended step into a legal one.
+control down. Before that, every agent that perceives takes in the percept; last, the
+reflexive guard turns the intended step into a legal one.
 """
 
 from __future__ import annotations
@@ -72,6 +73,9 @@ class Mind:
         self.graph: nx.DiGraph = build_dominance_graph(self.layers)
         self._agents: dict[str, Agent] = {a.name: a for layer in self.layers for a in layer}
         self.guard: Guard = next(a for a in self.layers[0] if isinstance(a, Guard))
+        self._perceivers = [
+            a for a in self._agents.values() if type(a).perceive is not Agent.perceive
+        ]
         self.record_trace = record_trace
         self.trace_limit = trace_limit
         self.trace: list[CycleTrace] = []
@@ -143,6 +147,11 @@ class Mind:
         selector: str | None = None
         intended: Action | None = None
         cost = 0.0
+        for agent in self._perceivers:
+            try:
+                agent.perceive(percept, state)
+            except Exception as exc:
+                raise AgentError(agent.name, state.cycle, f"raised {type(exc).__name__}: {exc}") from exc
         for layer in reversed(self.layers):
             if selected is not None and selected not in layer:
                 continue

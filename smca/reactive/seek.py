@@ -114,8 +114,8 @@ class SeekCrystal(SeekKind):
 class AvoidHarm(ReactiveAgent):
     """Keeps every step of the cycle off harmful kinds (bad fungus), whoever moves.
 
-    It never acts itself: it adds ``kinds`` to the cycle's avoid set, so even the
-    reflexive wander steps around them.
+    It never acts itself: each cycle it adds ``kinds`` to the avoid set, so every step,
+    chosen by any layer, goes around them.
     """
 
     tunable: ClassVar[tuple[str, ...]] = ("kinds",)
@@ -124,8 +124,10 @@ class AvoidHarm(ReactiveAgent):
         super().__init__(name, **kw)
         self.kinds = tuple(kinds)
 
-    def propose(self, percept: Percept, state: MindState) -> Proposal | None:
+    def perceive(self, percept: Percept, state: MindState) -> None:
         state.avoid.update(self.kinds)
+
+    def propose(self, percept: Percept, state: MindState) -> Proposal | None:
         return None
 
 

@@ -15,10 +15,13 @@ class SenseBoundary(ReflexiveAgent):
     """
 
     def propose(self, percept: Percept, state: MindState) -> Proposal | None:
+        return None
+
+    def perceive(self, percept: Percept, state: MindState) -> None:
         border = percept.offsets_of(BORDER)
         if len(border) == 0:
             state.scratch.update(at_border=False, in_middle=True, toward_middle=None)
-            return None
+            return
         adjacent = bool((abs(border).max(axis=1) <= 1).any())
         mean = border.mean(axis=0)
         away = Move.from_offset(-round(float(mean[0])), -round(float(mean[1])))
@@ -27,4 +30,3 @@ class SenseBoundary(ReflexiveAgent):
             in_middle=False,
             toward_middle=away if away is not Move.STAY else None,
         )
-        return None

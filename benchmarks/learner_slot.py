@@ -1,0 +1,283 @@
+"""Learner overhead: smca's learners against plain loops doing the same work.
+
+MADQRL: slots per second of ``MADQRLLearner`` (one ``act`` + ``observe`` with one
+minibatch update of 32 on a pre-filled replay) against a plain torch loop written here:
+same CNN, batch, optimiser, gradient clipping and target sync, no state window. Tabular:
+steps per second of ``TabularQLearner`` (``act`` + ``observe``) against a plain numpy
+loop with the same quantisation, epsilon-greedy choice and Q update. The two sides of
+each pair run back to back, in alternating order, for several rounds in one process; the
+reported ratio is the median over rounds of learner rate / plain rate (targets: MADQRL
+>= 0.9, tabular >= 0.8).
+
+    python -m benchmarks.learner_slot [--rounds 7] [--slots 200] [--json FILE]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from time import perf_counter
+
+if __package__ in (None, ""):  # run as a script: make the repository importable
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+import numpy as np
+import torch
+import torch.nn.functional as F
+from rich.console import Console
+from rich.table import Table
+
+from smca.learning import (
+    EpsilonSchedule,
+    MADQRLConfig,
+    MADQRLLearner,
+    StateQuantiser,
+    TabularQConfig,
+    TabularQLearner,
+    q_network,
+)
+
+N_ACTIONS = 9  # stay + 8 moves
+MADQRL_TARGET = 0.9
+TABULAR_TARGET = 0.8
+
+
+def radio_observations(n: int, seed: int) -> np.ndarray:
+    """``n`` plausible [RSSI dBm, SINR dB] slot observations."""
+    rng = np.random.default_rng(seed)
+    return np.column_stack([rng.uniform(-100, -40, n), rng.uniform(-10, 30, n)])
+
+
+# --- MADQRL ------------------------------------------------------------------------------
+
+
+def madqrl_learner_loop(config: MADQRLConfig, observations: np.ndarray) -> Callable[[int], float]:
+    """A learner with a full replay; the returned function times ``slots`` slots."""
+    learner = MADQRLLearner(config)
+    images = np.random.default_rng(config.seed).random((2, *learner.replay.state_shape))
+    for i in range(config.replay_capacity):  # pre-fill without updates
+        learner.replay.add(images[0], i % N_ACTIONS, 1.0, images[1], False)
+    learner.epsilon = 0.0  # always the forward pass: the dearer branch of act
+    rows, rewards = list(observations), observations[:, 1].tolist()
+    cursor = [0]
+
+    def run(slots: int) -> float:
+        start = perf_counter()
+        for _ in range(slots):
+            i = cursor[0] = (cursor[0] + 1) % (len(rows) - 1)
+            action = learner.act(rows[i])
+            learner.observe(rows[i], action, rewards[i + 1], rows[i + 1])
+        return slots / (perf_counter() - start)
+
+    return run
+
+
+def madqrl_plain_loop(config: MADQRLConfig, observations: np.ndarray) -> Callable[[int], float]:
+    """The same slot as a plain torch loop over ready-made state images."""
+    torch.manual_seed(config.seed)
+    online, target = q_network(config), q_network(config)
+    params, target_params = list(online.parameters()), list(target.parameters())
+    opt = torch.optim.SGD(
+        params,
+        lr=config.effective_learning_rate,
+        momentum=config.momentum,
+        weight_decay=config.weight_decay,
+        fused=config.fused_optimizer,
+    )
+    side, cap, batch = config.grid_side, config.replay_capacity, config.batch_size
+    images = list(torch.rand(len(observations), 1, 1, side, side))
+    rewards = observations[:, 1].tolist()
+    states, next_states = torch.rand(cap, 1, side, side), torch.rand(cap, 1, side, side)
+    actions = torch.randint(0, N_ACTIONS, (cap,))
+    replay_rewards, dones = torch.ones(cap), torch.zeros(cap)
+    rng = np.random.default_rng(config.seed)
+    cursor = [0, 0]
+
+    def run(slots: int) -> float:
+        start = perf_counter()
+        for _ in range(slots):
+            i = cursor[0] = (cursor[0] + 1) % (len(images) - 1)
+            with torch.no_grad():
+                action = int(online(images[i]).argmax())
+            j = cursor[1] = (cursor[1] + 1) % cap
+            states[j], actions[j], replay_rewards[j] = images[i][0], action, rewards[i + 1]
+            next_states[j], dones[j] = images[i + 1][0], 0.0
+            with torch.no_grad():
+                torch._foreach_copy_(target_params, params)
+            index = torch.from_numpy(rng.integers(0, cap, size=batch))
+            s, a, r, s2, d = (
+                states[index],
+                actions[index],
+                replay_rewards[index],
+                next_states[index],
+                dones[index],
+            )
+            with torch.no_grad():
+                y = r + config.gamma * (1.0 - d) * target(s2).max(dim=1).values
+            q = online(s).gather(1, a.unsqueeze(1)).squeeze(1)
+            loss = F.mse_loss(q, y)
+            opt.zero_grad(set_to_none=True)
+            loss.backward()
+            torch.nn.utils.clip_grad_norm_(params, config.grad_clip_norm)
+            opt.step()
+            loss.item()
+        return slots / (perf_counter() - start)
+
+    return run
+
+
+# --- tabular -----------------------------------------------------------------------------
+
+
+def tabular_config() -> TabularQConfig:
+    quantiser = StateQuantiser(low=[-100.0, -10.0], high=[-40.0, 30.0], bins=[31, 21])
+    return TabularQConfig(n_actions=N_ACTIONS, quantiser=quantiser)
+
+
+def tabular_learner_loop(
+    config: TabularQConfig, observations: np.ndarray
+) -> Callable[[int], float]:
+    learner = TabularQLearner(config)
+    rows, rewards = list(observations), observations[:, 1].tolist()
+    cursor = [0]
+
+    def run(steps: int) -> float:
+        start = perf_counter()
+        for _ in range(steps):
+            i = cursor[0] = (cursor[0] + 1) % (len(rows) - 1)
+            action = learner.act(rows[i])
+            learner.observe(rows[i], action, rewards[i + 1], rows[i + 1])
+        return steps / (perf_counter() - start)
+
+    return run
+
+
+def tabular_plain_loop(config: TabularQConfig, observations: np.ndarray) -> Callable[[int], float]:
+    """Plain numpy Q-learning: the same per-step work, inlined, carrying s' to the next
+    step instead of quantising it twice."""
+    qz = config.quantiser
+    low, high, bins = qz.low, qz.high, qz.bins
+    per_unit = [n / (hi - lo) for lo, hi, n in zip(low, high, bins, strict=True)]
+    strides = [bins[1], 1]
+    q = np.zeros((qz.n_states, config.n_actions), np.float32)
+    rng = np.random.default_rng(config.seed)
+    schedule: EpsilonSchedule = config.epsilon
+    alpha, gamma, n_actions = config.alpha, config.gamma, config.n_actions
+    rows, rewards = list(observations), observations[:, 1].tolist()
+    cursor, step = [0], [0]
+
+    def quantise(o: np.ndarray) -> int:
+        flat = 0
+        for x, lo, hi, pu, n, st in zip(
+            o.tolist(), low, high, per_unit, bins, strides, strict=True
+        ):
+            flat += (0 if x <= lo else n - 1 if x >= hi else min(int((x - lo) * pu), n - 1)) * st
+        return flat
+
+    def run(steps: int) -> float:
+        start = perf_counter()
+        s = quantise(rows[(cursor[0] + 1) % (len(rows) - 1)])
+        for _ in range(steps):
+            i = cursor[0] = (cursor[0] + 1) % (len(rows) - 1)
+            epsilon = schedule.start + (schedule.end - schedule.start) * min(
+                1.0, step[0] / schedule.decay_steps
+            )
+            step[0] += 1
+            if rng.random() < epsilon:
+                a = int(rng.integers(n_actions))
+            else:
+                row = q[s].tolist()
+                top = max(row)
+                if row.count(top) == 1:
+                    a = row.index(top)
+                else:
+                    ties = [k for k, v in enumerate(row) if v == top]
+                    a = ties[int(rng.integers(len(ties)))]
+            s2 = quantise(rows[i + 1])
+            q[s, a] += alpha * (rewards[i + 1] + gamma * max(q[s2].tolist()) - float(q[s, a]))
+            s = s2
+        return steps / (perf_counter() - start)
+
+    return run
+
+
+# --- driver ------------------------------------------------------------------------------
+
+
+def compare(
+    learner: Callable[[int], float], plain: Callable[[int], float], n: int, rounds: int
+) -> dict[str, float | list[float]]:
+    """Interleaved rounds of both; rates are per second, ratio = learner / plain."""
+    learner(max(n // 4, 1))  # warm up both
+    plain(max(n // 4, 1))
+    ratios, learner_rates, plain_rates = [], [], []
+    for r in range(rounds):
+        if r % 2:
+            p, lr = plain(n), learner(n)
+        else:
+            lr, p = learner(n), plain(n)
+        learner_rates.append(lr)
+        plain_rates.append(p)
+        ratios.append(lr / p)
+    return {
+        "learner_per_s": statistics.median(learner_rates),
+        "plain_per_s": statistics.median(plain_rates),
+        "ratio": statistics.median(ratios),
+        "ratios": ratios,
+    }
+
+
+def main(argv: Sequence[str] | None = None) -> dict:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--rounds", type=int, default=7, help="interleaved rounds per pair")
+    parser.add_argument("--slots", type=int, default=200, help="MADQRL slots per round")
+    parser.add_argument("--steps", type=int, default=20000, help="tabular steps per round")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--json", type=Path, help="also write the results to this file")
+    args = parser.parse_args(argv)
+
+    torch.set_num_threads(1)
+    observations = radio_observations(4096, args.seed)
+    madqrl = MADQRLConfig(n_actions=N_ACTIONS, seed=args.seed)
+    tabular = tabular_config()
+    results = {
+        "madqrl": compare(
+            madqrl_learner_loop(madqrl, observations),
+            madqrl_plain_loop(madqrl, observations),
+            args.slots,
+            args.rounds,
+        )
+        | {"target": MADQRL_TARGET, "unit": "slots/s"},
+        "tabular": compare(
+            tabular_learner_loop(tabular, observations),
+            tabular_plain_loop(tabular, observations),
+            args.steps,
+            args.rounds,
+        )
+        | {"target": TABULAR_TARGET, "unit": "steps/s"},
+    }
+
+    table = Table(title=f"Learner overhead (median of {args.rounds} interleaved rounds)")
+    for column in ("learner", "smca", "plain loop", "ratio", "target"):
+        table.add_column(column, justify="left" if column == "learner" else "right")
+    for name, label in (("madqrl", "MADQRLLearner slot"), ("tabular", "TabularQLearner step")):
+        res = results[name]
+        table.add_row(
+            label,
+            f"{res['learner_per_s']:,.0f} {res['unit']}",
+            f"{res['plain_per_s']:,.0f} {res['unit']}",
+            f"{res['ratio']:.3f}",
+            f">= {res['target']}",
+        )
+    Console().print(table)
+    if args.json:
+        args.json.write_text(json.dumps(results, indent=2))
+    return results
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,299 @@
+"""Every parameter of the classic Fungus World in one validated model.
+
+The defaults follow the testbed notes (20x20 grid, about 10% blocks, the fungus,
+ore and medicine table, energy 50 of 100). Nothing the world does is a constant in
+code: a researcher changes a value here, in Python or in a TOML/JSON file.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+
+from fungus_world.errors import ConfigError
+from smca.core.percept import BORDER
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover - exercised on Python 3.10 only
+    import tomli as tomllib
+
+EMPTY = "empty"
+"""Kind name of a cell that holds nothing (code 0)."""
+
+REFERENCE_AREA = 20 * 20
+"""Area the default counts and respawn rates are meant for; :meth:`WorldConfig.scaled`
+multiplies them by area / REFERENCE_AREA."""
+
+MAX_KINDS = 120
+"""Cell codes are int8: empty, the kinds and the border must fit below 127."""
+
+
+class KindSpec(BaseModel):
+    """What one kind of cell content does to a robot that enters its cell."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, use_attribute_docstrings=True)
+
+    count: int | None = Field(default=0, ge=0)
+    """Items placed at reset. ``None`` (blocking kinds only): ``block_fraction`` of the cells."""
+    energy_delta: float = 0.0
+    """Energy gained on entry (negative for harmful fungus)."""
+    score: float = 0.0
+    """Value collected on entry; kinds with score > 0 count towards efficiency."""
+    diseases: bool = False
+    """Entering makes the robot diseased."""
+    cures: bool = False
+    """Entering cures the robot."""
+    blocks: bool = False
+    """Impassable: a move into it fails. Blocks are never consumed."""
+    respawn_rate: float = Field(default=0.0, ge=0.0)
+    """Expected new items per cycle (Poisson), each placed at a random empty, unoccupied cell."""
+
+    @model_validator(mode="after")
+    def _consistent(self) -> KindSpec:
+        if self.blocks and (
+            self.energy_delta or self.score or self.diseases or self.cures or self.respawn_rate
+        ):
+            raise ValueError(
+                "a blocking kind is never entered, so it takes no energy_delta, score, "
+                "diseases, cures or respawn_rate"
+            )
+        if self.count is None and not self.blocks:
+            raise ValueError("count: only a blocking kind may leave count unset")
+        return self
+
+
+DEFAULT_KINDS: Mapping[str, KindSpec] = {
+    "block": KindSpec(count=None, blocks=True),
+    "standard_fungus": KindSpec(count=12, energy_delta=10.0, respawn_rate=0.02),
+    "small_fungus": KindSpec(count=12, energy_delta=5.0, respawn_rate=0.02),
+    "bad_fungus": KindSpec(count=6, energy_delta=-10.0, diseases=True, respawn_rate=0.01),
+    "ore": KindSpec(count=10, score=1.0),
+    "golden_ore": KindSpec(count=4, score=5.0),
+    "crystal": KindSpec(count=4, score=3.0),
+    "medicine": KindSpec(count=3, cures=True, respawn_rate=0.005),
+}
+"""The notes' default cell table, in code order (code 1 is ``block``)."""
+
+
+def merge_kinds(base: Mapping[str, KindSpec], patch: Mapping[str, Any]) -> dict[str, Any]:
+    """``base`` updated by ``patch``: a table updates a known kind field by field,
+    a :class:`KindSpec` replaces it, a new name is appended."""
+    merged: dict[str, Any] = dict(base)
+    for name, spec in patch.items():
+        if isinstance(spec, Mapping) and isinstance(merged.get(name), KindSpec):
+            spec = {**merged[name].model_dump(), **spec}
+        merged[name] = spec
+    return merged
+
+
+class WorldConfig(BaseModel):
+    """Parameters of one classic Fungus World.
+
+    ``kinds`` is merged onto :data:`DEFAULT_KINDS`: ``[kinds.ore] count = 20`` in TOML
+    changes only the ore count; a new name adds a kind. A kind is left out of a run by
+    giving it ``count = 0`` and ``respawn_rate = 0``.
+
+    Loaders and the constructor raise :class:`~fungus_world.errors.ConfigError`.
+    """
+
+    model_config = ConfigDict(extra="forbid", frozen=True, use_attribute_docstrings=True)
+
+    size: int = Field(default=20, gt=0)
+    """Side of the square grid."""
+    height: int | None = Field(default=None, gt=0)
+    """Rows, when the grid is not square (default: ``size``)."""
+    width: int | None = Field(default=None, gt=0)
+    """Columns, when the grid is not square (default: ``size``)."""
+    robots: int = Field(default=1, gt=0)
+    """Robots sharing the world; no two stand in one cell."""
+    block_fraction: float = Field(default=0.10, ge=0.0, lt=1.0)
+    """Share of cells holding a blocking kind whose ``count`` is unset."""
+    kinds: dict[str, KindSpec] = Field(default_factory=lambda: dict(DEFAULT_KINDS))
+    """Kind name -> what its cells do; codes follow this order, starting at 1."""
+
+    energy_start: float = Field(default=50.0, gt=0.0)
+    """Energy of a robot at reset."""
+    energy_cap: float = Field(default=100.0, gt=0.0)
+    """Most energy a robot can hold; gains beyond it are lost."""
+    base_cost: float = Field(default=1.0, ge=0.0)
+    """Energy every living robot pays each cycle."""
+    move_cost: float = Field(default=1.0, ge=0.0)
+    """Extra energy for a cycle in which the robot tried to move (refused moves too)."""
+    disease_cost: float = Field(default=1.0, ge=0.0)
+    """Extra energy for a cycle spent diseased."""
+    charge_decision_cost: bool = True
+    """Charge each action's ``decision_cost`` (the cost of thinking) as energy."""
+
+    radius: int = Field(default=3, ge=0)
+    """Initial Chebyshev radius of the perception window."""
+    min_radius: int = Field(default=1, ge=0)
+    """Smallest radius a mind may request."""
+    max_radius: int = Field(default=5, ge=0)
+    """Largest radius a mind may request."""
+
+    max_cycles: int = Field(default=500, gt=0)
+    """The run ends after this many cycles."""
+    respawn_dead: bool = False
+    """Revive a dead robot with start energy at a random free cell (default: dead stays dead)."""
+    respawn_attempts: int = Field(default=8, gt=0)
+    """Random cells tried per new item before it is dropped (the world never scans for room)."""
+    record_energy_trace: bool = True
+    """Keep every robot's energy of every cycle in the metrics."""
+
+    def __init__(self, /, **data: Any) -> None:
+        try:
+            super().__init__(**data)
+        except ValidationError as exc:
+            raise ConfigError(describe(exc)) from None
+
+    @field_validator("kinds", mode="before")
+    @classmethod
+    def _onto_defaults(cls, value: Any) -> Any:
+        return merge_kinds(DEFAULT_KINDS, value) if isinstance(value, Mapping) else value
+
+    @field_validator("kinds")
+    @classmethod
+    def _kind_names(cls, kinds: dict[str, KindSpec]) -> dict[str, KindSpec]:
+        for name in kinds:
+            if name in (EMPTY, BORDER) or not name:
+                raise ValueError(f"{name!r} is not a usable kind name")
+        if len(kinds) > MAX_KINDS:
+            raise ValueError(f"at most {MAX_KINDS} kinds fit in the int8 cell codes")
+        return kinds
+
+    @model_validator(mode="after")
+    def _fits(self) -> WorldConfig:
+        if self.energy_start > self.energy_cap:
+            raise ValueError("energy_start: must not exceed energy_cap")
+        if self.min_radius > self.max_radius:
+            raise ValueError("min_radius: must not exceed max_radius")
+        if not self.min_radius <= self.radius <= self.max_radius:
+            raise ValueError("radius: must lie within [min_radius, max_radius]")
+        counts = self.counts()
+        blocks = sum(n for name, n in counts.items() if self.kinds[name].blocks)
+        items = sum(counts.values()) - blocks
+        if blocks + items + self.robots > self.cells:
+            raise ValueError(
+                f"robots: the {self.rows}x{self.cols} grid has {self.cells} cells, too few for "
+                f"{blocks} blocks, {items} items and {self.robots} robots"
+            )
+        return self
+
+    @property
+    def rows(self) -> int:
+        return self.height if self.height is not None else self.size
+
+    @property
+    def cols(self) -> int:
+        return self.width if self.width is not None else self.size
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return self.rows, self.cols
+
+    @property
+    def cells(self) -> int:
+        return self.rows * self.cols
+
+    def counts(self) -> dict[str, int]:
+        """Items of each kind placed at reset, with unset block counts resolved."""
+        blocks = round(self.block_fraction * self.cells)
+        return {
+            name: blocks if spec.count is None else spec.count for name, spec in self.kinds.items()
+        }
+
+    def updated(self, **changes: Any) -> WorldConfig:
+        """A validated copy with ``changes``; ``kinds`` changes merge onto this config's kinds."""
+        data = self.model_dump()
+        if "kinds" in changes:
+            changes = {**changes, "kinds": merge_kinds(self.kinds, changes["kinds"])}
+        return type(self)(**{**data, **changes})
+
+    @classmethod
+    def scaled(cls, size: int, robots: int, **changes: Any) -> WorldConfig:
+        """A ``size`` x ``size`` world whose item counts and respawn rates are the (default or
+        given) table's times area / 20x20, so big worlds keep the default density."""
+        rows = changes.get("height") or size
+        cols = changes.get("width") or size
+        factor = rows * cols / REFERENCE_AREA
+        kinds = {}
+        for name, spec in merge_kinds(DEFAULT_KINDS, changes.get("kinds", {})).items():
+            try:
+                spec = spec if isinstance(spec, KindSpec) else KindSpec.model_validate(spec)
+            except ValidationError as exc:
+                raise ConfigError(f"kinds.{name}: {describe(exc)}") from None
+            count = None if spec.count is None else round(spec.count * factor)
+            rate = spec.respawn_rate * factor
+            kinds[name] = spec.model_copy(update={"count": count, "respawn_rate": rate})
+        return cls(**{**changes, "size": size, "robots": robots, "kinds": kinds})
+
+    @classmethod
+    def from_mapping(cls, data: Mapping[str, Any], source: str | None = None) -> WorldConfig:
+        """Validate a plain mapping (parsed TOML/JSON); ``source`` names it in errors."""
+        if not isinstance(data, Mapping):
+            raise ConfigError(_prefix(source, "a world config must be a table of fields"))
+        try:
+            return cls.model_validate(dict(data))
+        except ValidationError as exc:
+            raise ConfigError(describe(exc, source)) from None
+
+    @classmethod
+    def from_file(cls, path: str | Path, section: str | None = None) -> WorldConfig:
+        """Load a ``.toml`` or ``.json`` file; ``section`` picks a table inside it."""
+        data = read_table(path)
+        if section is not None:
+            if section not in data:
+                raise ConfigError(f"{path}: no [{section}] table")
+            data = data[section]
+        return cls.from_mapping(data, source=str(path))
+
+
+def read_table(path: str | Path) -> dict[str, Any]:
+    """The top-level table of a TOML or JSON file, with one-line errors."""
+    file = Path(path)
+    suffix = file.suffix.lower()
+    if suffix not in (".toml", ".json"):
+        raise ConfigError(f"{path}: unknown config format {suffix!r} (use .toml or .json)")
+    if not file.exists():
+        raise ConfigError(f"{path}: no such file")
+    if not file.is_file():
+        raise ConfigError(f"{path}: not a file")
+    try:
+        text = file.read_text(encoding="utf-8")
+    except UnicodeDecodeError:
+        raise ConfigError(f"{path}: not UTF-8 text") from None
+    except OSError as exc:
+        raise ConfigError(f"{path}: cannot be read: {exc.strerror}") from None
+    try:
+        data = tomllib.loads(text) if suffix == ".toml" else json.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{path}: not valid TOML: {_one_line(str(exc))}") from None
+    except json.JSONDecodeError as exc:
+        raise ConfigError(f"{path}: not valid JSON: {_one_line(str(exc))}") from None
+    if not isinstance(data, dict):
+        raise ConfigError(f"{path}: a world config must be a table of fields")
+    return data
+
+
+def describe(exc: ValidationError, source: str | None = None) -> str:
+    """One line per pydantic error joined by '; ', each as ``field.path: message``."""
+    parts = []
+    for error in exc.errors(include_url=False):
+        where = ".".join(str(part) for part in error["loc"])
+        message = _one_line(error["msg"].removeprefix("Value error, "))
+        parts.append(f"{where}: {message}" if where else message)
+    return _prefix(source, "; ".join(parts))
+
+
+def _prefix(source: str | None, message: str) -> str:
+    return f"{source}: {message}" if source else message
+
+
+def _one_line(text: str) -> str:
+    return " ".join(text.split())

@@ -1,0 +1,48 @@
+"""Finding cells for new items and robots.
+
+Two ways on purpose: :func:`free_cells` scans the whole grid and is for reset only;
+:func:`sample_free_cells` tries a few random cells per item, so respawning during a
+run costs O(items), whatever the size of the grid.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+EMPTY_CODE = 0
+NO_ROBOT = -1
+
+
+def free_cells(cells: np.ndarray, occupancy: np.ndarray) -> np.ndarray:
+    """Flat indices of every empty cell without a robot (a full-grid scan)."""
+    return np.flatnonzero((cells == EMPTY_CODE) & (occupancy == NO_ROBOT))
+
+
+def sample_free_cells(
+    rng: np.random.Generator,
+    cells: np.ndarray,
+    occupancy: np.ndarray,
+    n: int,
+    attempts: int,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Distinct empty, unoccupied cells for up to ``n`` items, found by rejection.
+
+    Each item tries ``attempts`` uniform random cells and takes the first free one; an
+    item whose tries all fail (or whose cell an earlier item took) is dropped.
+    ``cells`` and ``occupancy`` are grids of one shape (unpadded views are fine).
+
+    Returns:
+        ``(where, items)``: (j, 2) row/column of each placed item and (j,) the index
+        (0..n-1, ascending) of the item placed there.
+    """
+    if n <= 0:
+        return np.empty((0, 2), dtype=np.int64), np.empty(0, dtype=np.int64)
+    rows, cols = cells.shape
+    tries = rng.integers(0, rows * cols, size=(n, attempts))
+    r, c = np.divmod(tries, cols)
+    free = (cells[r, c] == EMPTY_CODE) & (occupancy[r, c] == NO_ROBOT)
+    items = np.flatnonzero(free.any(axis=1))
+    picked = tries[items, free[items].argmax(axis=1)]
+    _, first = np.unique(picked, return_index=True)
+    first.sort()
+    return np.stack(np.divmod(picked[first], cols), axis=1), items[first]

@@ -1,0 +1,431 @@
+"""The classic Fungus World: many robots, one grid, one cycle at a time.
+
+A cycle follows the design's order: the robots' chosen actions, movement resolved for
+all robots at once, cell effects on entry, metabolism, death, respawn, metrics. Every
+step is array work over robots; nothing in a step scans the grid, so its cost grows
+with the number of robots, not the number of cells.
+
+The world speaks to minds only through :class:`smca.core.percept.Percept` and
+:class:`smca.core.action.Action`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from types import MappingProxyType
+
+import numpy as np
+
+from fungus_world.classic import movement, placement
+from fungus_world.classic.cells import CellTable
+from fungus_world.classic.config import WorldConfig
+from fungus_world.classic.layout import Layout, layout_config, parse_layout
+from fungus_world.classic.metrics import MetricsRecorder, WorldMetrics
+from fungus_world.classic.perception import WindowBatch, window_batch
+from smca.core.action import Action, Move
+from smca.core.percept import Percept
+
+MOVES: tuple[Move, ...] = tuple(Move)
+
+
+@dataclass(frozen=True, eq=False)
+class StepResult:
+    """What one cycle did; arrays are indexed by robot.
+
+    ``percepts`` are the next percepts of the living robots (``None`` when the step
+    was asked not to observe). ``entered`` is the code of the item a robot took this
+    cycle (0 for none).
+    """
+
+    cycle: int
+    percepts: list[Percept] | None
+    moved: np.ndarray
+    failed: np.ndarray
+    entered: np.ndarray
+    energy_change: np.ndarray
+    score_gained: np.ndarray
+    died: np.ndarray
+    done: bool
+
+
+class FungusWorld:
+    """A grid of cells shared by ``config.robots`` robots.
+
+    All randomness comes from one generator seeded by ``SeedSequence(seed)``: the same
+    config and seed give the same placements, moves, respawns and metrics. ``reset(seed)``
+    reseeds; ``reset()`` continues the current generator (a new, still determined, episode).
+    """
+
+    def __init__(self, config: WorldConfig | None = None, seed: int | None = None) -> None:
+        self._setup(config if config is not None else WorldConfig(), seed, None)
+
+    @classmethod
+    def from_layout(
+        cls, layout: Layout, config: WorldConfig | None = None, seed: int | None = None
+    ) -> FungusWorld:
+        """A world drawn in text (see :mod:`fungus_world.classic.layout`); ``config`` gives
+        everything else, and its shape, robot count and item counts are set from the
+        layout. ``reset`` restores the layout."""
+        base = config if config is not None else WorldConfig()
+        cells, positions = parse_layout(layout, CellTable.from_config(base))
+        world = cls.__new__(cls)
+        world._setup(layout_config(base, cells, len(positions)), seed, (cells, positions))
+        return world
+
+    def _setup(
+        self, config: WorldConfig, seed: int | None, layout: tuple[np.ndarray, np.ndarray] | None
+    ) -> None:
+        self.config = config
+        self.table = CellTable.from_config(config)
+        self.seed_sequence = np.random.SeedSequence(seed)
+        self._rng = np.random.default_rng(self.seed_sequence)
+        self._pad = max(config.max_radius, 1)
+        self._spawning = np.flatnonzero(self.table.respawn_rate > 0)
+        self._layout = layout
+        self._populate()
+
+    # -- life cycle -------------------------------------------------------------------
+
+    def reset(self, seed: int | None = None) -> list[Percept]:
+        """A fresh world; the percepts of its robots."""
+        if seed is not None:
+            self.seed_sequence = np.random.SeedSequence(seed)
+            self._rng = np.random.default_rng(self.seed_sequence)
+        self._populate()
+        return self.percepts()
+
+    def _populate(self) -> None:
+        cfg, table, rng, pad = self.config, self.table, self._rng, self._pad
+        rows, cols = cfg.shape
+        k = cfg.robots
+        self._cells = np.full((rows + 2 * pad, cols + 2 * pad), table.border, dtype=np.int8)
+        self._occupancy = np.full(self._cells.shape, placement.NO_ROBOT, dtype=np.int32)
+        self._cells_in = self._cells[pad : pad + rows, pad : pad + cols]
+        self._occupancy_in = self._occupancy[pad : pad + rows, pad : pad + cols]
+        if self._layout is None:
+            self._cells_in[...] = placement.EMPTY_CODE
+            free = placement.free_cells(self._cells_in, self._occupancy_in)
+            n_items = int(table.counts.sum())
+            chosen = rng.choice(free, size=n_items + k, replace=False)
+            item_r, item_c = np.divmod(chosen[:n_items], cols)
+            self._cells_in[item_r, item_c] = np.repeat(np.arange(table.counts.size), table.counts)
+            self._pos = np.stack(np.divmod(chosen[n_items:], cols), axis=1).astype(np.int64)
+        else:
+            self._cells_in[...] = self._layout[0]
+            self._pos = self._layout[1].copy()
+        self._occupancy_in[self._pos[:, 0], self._pos[:, 1]] = np.arange(k)
+
+        self._heading = rng.integers(1, len(MOVES), size=k)
+        self._energy = np.full(k, cfg.energy_start, dtype=np.float64)
+        self._diseased = np.zeros(k, dtype=bool)
+        self._alive = np.ones(k, dtype=bool)
+        self._radius = np.full(k, cfg.radius, dtype=np.int64)
+        self._failed = np.zeros(k, dtype=bool)
+        self.cycle = 0
+        self._recorder = MetricsRecorder(
+            table, self._energy, cfg.record_energy_trace, table.counts * table.consumable
+        )
+
+    # -- one cycle --------------------------------------------------------------------
+
+    def step(self, actions: Sequence[Action | None], *, observe: bool = True) -> StepResult:
+        """Advance one cycle with ``actions[i]`` for robot ``i`` (dead robots' are ignored;
+        ``None`` means stay). A requested perception radius applies from the next percept."""
+        k = self.n_robots
+        if len(actions) != k:
+            raise ValueError(f"step needs one action per robot ({k}), got {len(actions)}")
+        if self.done:
+            raise RuntimeError("the run is over (all robots dead or max_cycles reached)")
+        moves = np.zeros(k, dtype=np.int64)
+        cost = np.zeros(k)
+        for i, action in enumerate(actions):
+            if action is None or not self._alive[i]:
+                continue
+            moves[i] = action.move
+            cost[i] = action.decision_cost
+            if action.perception_radius is not None:
+                self.set_radius(i, action.perception_radius)
+        return self.step_batch(moves, cost, observe=observe)
+
+    def step_batch(
+        self,
+        moves: np.ndarray,
+        decision_cost: np.ndarray | None = None,
+        *,
+        observe: bool = True,
+    ) -> StepResult:
+        """:meth:`step` for minds that decide for all robots at once: ``moves`` (k,) move
+        codes, ``decision_cost`` (k,) energy spent thinking (default 0)."""
+        if self.done:
+            raise RuntimeError("the run is over (all robots dead or max_cycles reached)")
+        k = self.n_robots
+        moves = np.asarray(moves, dtype=np.int64)
+        cost = np.zeros(k) if decision_cost is None else np.asarray(decision_cost, dtype=float)
+        if moves.shape != (k,) or cost.shape != (k,):
+            raise ValueError(f"moves and decision_cost need shape ({k},)")
+        if moves.size and (moves.min() < 0 or moves.max() >= len(MOVES)):
+            raise ValueError("move codes must lie in 0..8")
+        if not np.all(np.isfinite(cost) & (cost >= 0)):
+            raise ValueError("decision costs must be finite and >= 0")
+
+        cfg = self.config
+        was_alive = self._alive.copy()
+        energy_before = self._energy.copy()
+        score_before = self._recorder.score.copy()
+        living = np.flatnonzero(was_alive)
+        moves = np.where(was_alive, moves, 0)
+        tried = moves != 0
+
+        moved_local, new = self._move(living, moves[living])
+        movers = living[moved_local]
+        entered = np.zeros(k, dtype=np.int8)
+        entered[movers] = self._consume(movers, new)
+
+        burn = cfg.base_cost + cfg.move_cost * tried + cfg.disease_cost * self._diseased
+        if cfg.charge_decision_cost:
+            burn = burn + cost
+        self._energy[living] -= burn[living]
+        died = was_alive & (self._energy <= 0)
+        self._kill(died)
+        self._respawn_items()
+        if cfg.respawn_dead:
+            self._revive()
+
+        moved = np.zeros(k, dtype=bool)
+        moved[movers] = True
+        self._failed = tried & ~moved
+        self.cycle += 1
+        self._recorder.cycle(
+            energy=self._energy,
+            alive=self._alive,
+            was_alive=was_alive,
+            diseased=self._diseased,
+            moved=moved,
+            failed=self._failed,
+            decision_cost=cost,
+            died=died,
+        )
+        return StepResult(
+            cycle=self.cycle,
+            percepts=self.percepts() if observe else None,
+            moved=moved,
+            failed=self._failed.copy(),
+            entered=entered,
+            energy_change=self._energy - energy_before,
+            score_gained=self._recorder.score - score_before,
+            died=died,
+            done=self.done,
+        )
+
+    def _move(self, living: np.ndarray, moves: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Resolve the living robots' moves; returns (moved mask over ``living``, the movers'
+        new cells), with positions, headings and occupancy updated."""
+        pad, cols = self._pad, self.config.cols
+        pos = self._pos[living]
+        target = pos + movement.OFFSETS[moves]
+        legal = ~self.table.blocks[self._cells[target[:, 0] + pad, target[:, 1] + pad]]
+        target[~legal] = pos[~legal]
+        start = pos[:, 0] * cols + pos[:, 1]
+        priority = self._rng.permutation(self.n_robots)[living]
+        final = movement.resolve(start, target[:, 0] * cols + target[:, 1], priority)
+        moved = final != start
+        old = pos[moved]
+        new = np.stack(np.divmod(final[moved], cols), axis=1)
+        # Clear every old cell before filling the new ones, so a chain of followers works.
+        self._occupancy_in[old[:, 0], old[:, 1]] = placement.NO_ROBOT
+        self._occupancy_in[new[:, 0], new[:, 1]] = living[moved]
+        self._pos[living[moved]] = new
+        turned = moves != 0
+        self._heading[living[turned]] = moves[turned]
+        return moved, new
+
+    def _consume(self, movers: np.ndarray, new: np.ndarray) -> np.ndarray:
+        """Apply the effect of each entered cell and empty it; returns the codes taken."""
+        table = self.table
+        codes = self._cells_in[new[:, 0], new[:, 1]]
+        take = table.consumable[codes]
+        got, got_codes, where = movers[take], codes[take], new[take]
+        self._energy[got] = np.minimum(
+            self._energy[got] + table.energy_delta[got_codes], self.config.energy_cap
+        )
+        sick, cured = table.diseases[got_codes], table.cures[got_codes]
+        self._diseased[got] = (self._diseased[got] | sick) & ~cured
+        self._cells_in[where[:, 0], where[:, 1]] = placement.EMPTY_CODE
+        self._recorder.entered(got, got_codes)
+        return np.where(take, codes, 0)
+
+    def _kill(self, died: np.ndarray) -> None:
+        dead = np.flatnonzero(died)
+        self._energy[dead] = 0.0
+        self._alive[dead] = False
+        self._occupancy_in[self._pos[dead, 0], self._pos[dead, 1]] = placement.NO_ROBOT
+
+    def _respawn_items(self) -> None:
+        """New items of each respawning kind: a Poisson count, placed by rejection."""
+        if self._spawning.size == 0:
+            return
+        counts = self._rng.poisson(self.table.respawn_rate[self._spawning])
+        total = int(counts.sum())
+        if total == 0:
+            return
+        where, items = placement.sample_free_cells(
+            self._rng,
+            self._cells_in,
+            self._occupancy_in,
+            total,
+            self.config.respawn_attempts,
+        )
+        codes = np.repeat(self._spawning, counts)[items]
+        self._cells_in[where[:, 0], where[:, 1]] = codes
+        self._recorder.respawned(codes)
+
+    def _revive(self) -> None:
+        """Dead robots come back with start energy at random free cells (when found)."""
+        dead = np.flatnonzero(~self._alive)
+        if dead.size == 0:
+            return
+        where, items = placement.sample_free_cells(
+            self._rng,
+            self._cells_in,
+            self._occupancy_in,
+            dead.size,
+            self.config.respawn_attempts,
+        )
+        back = dead[items]
+        self._pos[back] = where
+        self._occupancy_in[where[:, 0], where[:, 1]] = back
+        self._energy[back] = self.config.energy_start
+        self._diseased[back] = False
+        self._alive[back] = True
+
+    # -- perception -------------------------------------------------------------------
+
+    def set_radius(self, robot: int, radius: int) -> int:
+        """Set a robot's perception radius, clamped to [min_radius, max_radius]; returns it."""
+        cfg = self.config
+        clamped = int(min(max(radius, cfg.min_radius), cfg.max_radius))
+        self._radius[robot] = clamped
+        return clamped
+
+    def window_batches(self) -> list[WindowBatch]:
+        """The living robots' windows, one batch per radius in use (for batch minds)."""
+        living = np.flatnonzero(self._alive)
+        radii = self._radius[living]
+        batches = []
+        for radius in np.unique(radii):
+            robots = living[radii == radius]
+            batches.append(
+                window_batch(
+                    self._cells,
+                    self._occupancy,
+                    self._pad,
+                    self.table.blocks,
+                    robots,
+                    self._pos[robots],
+                    int(radius),
+                )
+            )
+        return batches
+
+    def percepts(self) -> list[Percept]:
+        """One percept per living robot, in robot order; ``extras`` holds ``robot`` (its
+        index) and ``move_failed`` (its last move was refused)."""
+        cfg, legend = self.config, self.table.legend
+        found: dict[int, Percept] = {}
+        for batch in self.window_batches():
+            robots = batch.robots
+            rows = zip(
+                robots.tolist(),
+                self._pos[robots].tolist(),
+                self._heading[robots].tolist(),
+                self._energy[robots].tolist(),
+                self._diseased[robots].tolist(),
+                self._recorder.score[robots].tolist(),
+                self._failed[robots].tolist(),
+                strict=True,
+            )
+            for j, (i, (r, c), heading, energy, diseased, score, failed) in enumerate(rows):
+                found[i] = Percept(
+                    cycle=self.cycle,
+                    position=(r, c),
+                    heading=MOVES[heading],
+                    energy=energy,
+                    energy_cap=cfg.energy_cap,
+                    diseased=diseased,
+                    window=batch.cells[j],
+                    blocked=batch.blocked[j],
+                    robots=batch.others[j],
+                    legend=legend,
+                    radius=batch.radius,
+                    score=score,
+                    extras=MappingProxyType({"robot": i, "move_failed": failed}),
+                )
+        return [found[i] for i in sorted(found)]
+
+    # -- state ------------------------------------------------------------------------
+
+    @property
+    def n_robots(self) -> int:
+        return self.config.robots
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return self.config.shape
+
+    @property
+    def legend(self) -> Mapping[str, int]:
+        return self.table.legend
+
+    @property
+    def grid(self) -> np.ndarray:
+        """Cell codes (rows, cols), a read-only view of the live grid."""
+        view = self._cells_in.view()
+        view.setflags(write=False)
+        return view
+
+    @property
+    def occupancy(self) -> np.ndarray:
+        """Robot index standing on each cell, -1 for none; a read-only view."""
+        view = self._occupancy_in.view()
+        view.setflags(write=False)
+        return view
+
+    @property
+    def positions(self) -> np.ndarray:
+        """(k, 2) row, column of each robot (a dead robot's last cell)."""
+        return self._pos.copy()
+
+    @property
+    def heading(self) -> np.ndarray:
+        """(k,) move code of each robot's last attempted move (never STAY)."""
+        return self._heading.copy()
+
+    @property
+    def energy(self) -> np.ndarray:
+        return self._energy.copy()
+
+    @property
+    def diseased(self) -> np.ndarray:
+        return self._diseased.copy()
+
+    @property
+    def alive(self) -> np.ndarray:
+        return self._alive.copy()
+
+    @property
+    def radius(self) -> np.ndarray:
+        return self._radius.copy()
+
+    @property
+    def score(self) -> np.ndarray:
+        return self._recorder.score.copy()
+
+    @property
+    def done(self) -> bool:
+        return self.cycle >= self.config.max_cycles or not self._alive.any()
+
+    @property
+    def metrics(self) -> WorldMetrics:
+        """A snapshot of the run's metrics so far."""
+        return self._recorder.snapshot()
