@@ -1,6 +1,8 @@
 """Throughput of the classic world's step: robot-cycles per second.
 
-Only the world's step is timed; the policy that chooses the actions runs outside the
+First the whole loop on the default 20x20 world with one reactive robot (its mind's
+decision and the world's step, episode after episode). Then, on big grids, only the
+world's step is timed; the policy that chooses the actions runs outside the
 clock. Robots get energy enough never to die, so every cycle moves every robot. The
 step should cost O(robots), so robot-cycles/s should stay flat as the grid grows.
 
@@ -18,7 +20,9 @@ from rich.console import Console
 from rich.table import Table
 
 from fungus_world.classic import FungusWorld, WorldConfig
+from fungus_world.hosting import run_minds
 from smca.core.action import Action, Move
+from smca.minds import build_mind
 
 Policy = Callable[[FungusWorld, np.random.Generator], "Sequence[Action] | np.ndarray"]
 """Chooses the next actions: a list of :class:`Action` (for ``step``) or an array of
@@ -74,6 +78,21 @@ def robot_cycles_per_second(
     return robot_cycles / elapsed
 
 
+def default_world_cycles_per_second(cycles: int, mind: str = "reactive", seed: int = 0) -> float:
+    """Cycles per second of the default world with one robot run by the standard ``mind``,
+    decision included, over as many episodes as it takes to run ``cycles`` cycles."""
+    world = FungusWorld(WorldConfig(), seed=seed)
+    robot_mind = build_mind(mind, seed=seed)
+    done = 0
+    start = perf_counter()
+    while done < cycles:
+        world.reset()
+        robot_mind.reset()
+        run_minds(world, [robot_mind], cycles - done)
+        done += world.cycle
+    return done / (perf_counter() - start)
+
+
 CASES: dict[str, tuple[Policy, bool]] = {
     # step(list of Action) | step_batch(move codes) | step(...) and every robot's Percept
     "step": (random_actions, False),
@@ -82,11 +101,17 @@ CASES: dict[str, tuple[Policy, bool]] = {
 }
 
 
-def main(argv: Sequence[str] | None = None) -> None:
+def main(argv: Sequence[str] | None = None) -> dict[str, float]:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--cycles", type=int, default=200)
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args(argv)
+    console = Console()
+
+    default = default_world_cycles_per_second(max(args.cycles, 1) * 10, seed=args.seed)
+    console.print(
+        f"default 20x20 world, one reactive robot (decision + step): {default:,.0f} cycles/s"
+    )
 
     results = {
         (size, robots, name): robot_cycles_per_second(
@@ -110,9 +135,12 @@ def main(argv: Sequence[str] | None = None) -> None:
                 smallest = results[SIZES[0], ROBOTS[0], name]
                 row += [f"{value:,.0f}", f"{value / smallest:.2f}"]
             table.add_row(*row)
-    console = Console()
     console.print(table)
     console.print(f"ratio: each case / the {SIZES[0]}x{SIZES[0]}, {ROBOTS[0]}-robot case")
+    out = {"default_world_reactive_cycles_per_s": default}
+    for (size, robots, name), value in results.items():
+        out[f"{name}_{size}x{size}_{robots}_robot_cycles_per_s"] = value
+    return out
 
 
 if __name__ == "__main__":

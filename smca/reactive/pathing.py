@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from collections import deque
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -30,22 +30,34 @@ class PathMap:
             code = percept.code(kind)
             if code >= 0:
                 passable &= percept.window != code
-        centre = percept.radius
-        distance = np.full((size, size), -1, dtype=np.int16)
-        first = np.zeros((size, size), dtype=np.int8)
-        distance[centre, centre] = 0
-        queue = deque([(centre, centre)])
-        while queue:
-            r, c = queue.popleft()
-            d = distance[r, c]
-            for move in COMPASS:
-                dr, dc = move.offset
-                nr, nc = r + dr, c + dc
-                if 0 <= nr < size and 0 <= nc < size and distance[nr, nc] < 0 and passable[nr, nc]:
-                    distance[nr, nc] = d + 1
-                    first[nr, nc] = move.value if d == 0 else first[r, c]
-                    queue.append((nr, nc))
-        return cls(distance, first)
+        open_cells = passable.ravel().tolist()
+        neighbours = _neighbours(size)
+        centre = percept.radius * size + percept.radius
+        distance = [-1] * (size * size)
+        first = [0] * (size * size)
+        distance[centre] = 0
+        for cell, move in neighbours[centre]:
+            if open_cells[cell]:
+                distance[cell] = 1
+                first[cell] = move
+        frontier = [cell for cell, _ in neighbours[centre] if distance[cell] == 1]
+        step = 1
+        while frontier:
+            step += 1
+            nxt = []
+            for cell in frontier:
+                origin = first[cell]
+                for other, _ in neighbours[cell]:
+                    if distance[other] < 0 and open_cells[other]:
+                        distance[other] = step
+                        first[other] = origin
+                        nxt.append(other)
+            frontier = nxt
+        shape = (size, size)
+        return cls(
+            np.array(distance, dtype=np.int16).reshape(shape),
+            np.array(first, dtype=np.int8).reshape(shape),
+        )
 
     def nearest(self, cells: np.ndarray) -> tuple[Move, int] | None:
         """First move and length of the shortest path to any of ``cells`` (window coords)."""
@@ -58,6 +70,21 @@ class PathMap:
         index = int(np.flatnonzero(reachable)[np.argmin(dist[reachable])])
         r, c = cells[index]
         return Move(int(self.first[r, c])), int(dist[index])
+
+
+@lru_cache(maxsize=16)
+def _neighbours(size: int) -> tuple[tuple[tuple[int, int], ...], ...]:
+    """For each flat cell of a size x size window: its (neighbour cell, move code) pairs."""
+    table = []
+    for r in range(size):
+        for c in range(size):
+            pairs = []
+            for move in COMPASS:
+                dr, dc = move.offset
+                if 0 <= r + dr < size and 0 <= c + dc < size:
+                    pairs.append(((r + dr) * size + c + dc, move.value))
+            table.append(tuple(pairs))
+    return tuple(table)
 
 
 def path_map(percept: Percept, state: MindState, avoid: frozenset[str]) -> PathMap:
