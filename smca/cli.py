@@ -20,7 +20,8 @@ from rich.table import Table
 from fungus_world.classic import FungusWorld, WorldConfig, render_rich, render_text
 from fungus_world.errors import ConfigError
 from fungus_world.hosting import mind_seeds, run_minds
-from smca.core import LEVELS, AgentError, Mind, SmcaError
+from smca.core import LEVELS, AgentError, Mind, MindError, SmcaError
+from smca.mindconfig import load_mind_spec
 from smca.minds import LADDER, build_mind
 
 WORLDS = {"classic": "the classic Fungus World: fungus, ores, medicine and blocks on a grid"}
@@ -77,10 +78,22 @@ def world_config(args: argparse.Namespace) -> WorldConfig:
 
 
 def classic_minds(args: argparse.Namespace, robots: int) -> list[Mind]:
-    return [
-        build_mind(args.mind, seed=seed, record_trace=False)
-        for seed in mind_seeds(args.seed, robots)
-    ]
+    seeds = mind_seeds(args.seed, robots)
+    if args.mind_config:
+        spec = load_mind_spec(args.mind_config)
+        try:
+            return [spec.build(seed=seed) for seed in seeds]
+        except MindError as error:
+            raise MindError(f"{args.mind_config}: {error}") from None
+    return [build_mind(args.mind, seed=seed) for seed in seeds]
+
+
+def mind_label(args: argparse.Namespace) -> str:
+    return (
+        f"{Path(args.mind_config).stem} (from {args.mind_config})"
+        if args.mind_config
+        else args.mind
+    )
 
 
 def run_classic(args: argparse.Namespace, console: Console) -> int:
@@ -110,15 +123,17 @@ def run_classic(args: argparse.Namespace, console: Console) -> int:
     except AgentError as error:
         partial = getattr(error, "partial_metrics", None)
         if partial is not None:
-            console.print(summary_table(f"classic / {args.mind} (stopped early)", partial.summary()))
+            title = f"classic / {mind_label(args)} (stopped early)"
+            console.print(summary_table(title, partial.summary()))
         raise
     elapsed = time.perf_counter() - started
     summary = metrics.summary()
     summary["wall_seconds"] = round(elapsed, 3)
-    console.print(summary_table(f"classic world, {args.mind} mind, seed {args.seed}", summary))
+    title = f"classic world, {mind_label(args)} mind, seed {args.seed}"
+    console.print(summary_table(title, summary))
     if args.json:
-        write_json(Path(args.json), {"world": "classic", "mind": args.mind, "seed": args.seed,
-                                     "summary": summary})
+        payload = {"world": "classic", "mind": mind_label(args), "seed": args.seed}
+        write_json(Path(args.json), {**payload, "summary": summary})
     return 0
 
 
@@ -221,15 +236,30 @@ def build_parser() -> Parser:
     worlds = run.add_subparsers(dest="world", metavar="WORLD", parser_class=Parser)
     worlds.required = True
     classic = worlds.add_parser("classic", help=WORLDS["classic"])
-    classic.add_argument("--mind", choices=LADDER, default="reactive", help="which mind each robot runs")
-    classic.add_argument("--cycles", type=non_negative_int, default=500, help="cycles to run (default 500)")
+    classic.add_argument(
+        "--mind", choices=LADDER, default="reactive", help="which mind each robot runs"
+    )
+    classic.add_argument(
+        "--mind-config", metavar="FILE", help="a mind described in TOML/JSON (instead of --mind)"
+    )
+    classic.add_argument(
+        "--cycles", type=non_negative_int, default=500, help="cycles to run (default 500)"
+    )
     classic.add_argument("--seed", type=int, default=0, help="seed of the world and the minds")
-    classic.add_argument("--robots", type=positive_int, help="number of robots (default: the config's)")
+    classic.add_argument(
+        "--robots", type=positive_int, help="number of robots (default: the config's)"
+    )
     classic.add_argument("--config", metavar="FILE", help="world config (TOML or JSON)")
     classic.add_argument("--live", action="store_true", help="animate the grid in the terminal")
-    classic.add_argument("--delay", type=positive_float, default=0.05, help="seconds between live frames")
-    classic.add_argument("--every", type=positive_int, default=50,
-                         help="cycles between text snapshots when --live has no terminal")
+    classic.add_argument(
+        "--delay", type=positive_float, default=0.05, help="seconds between live frames"
+    )
+    classic.add_argument(
+        "--every",
+        type=positive_int,
+        default=50,
+        help="cycles between text snapshots when --live has no terminal",
+    )
     classic.add_argument("--trace", action="store_true", help="print each cycle's decision trace")
     classic.add_argument("--json", metavar="FILE", help="also write the summary as JSON")
     classic.set_defaults(handler=run_classic)
@@ -243,14 +273,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     console = Console()
-    errors = Console(stderr=True)
     try:
         return args.handler(args, console)
     except (ConfigError, SmcaError, InputError) as error:
-        errors.print(f"smca: error: {error}", markup=False, highlight=False)
+        console.file.flush()
+        print(f"smca: error: {' '.join(str(error).split())}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
-        errors.print("smca: interrupted", markup=False, highlight=False)
+        print("smca: interrupted", file=sys.stderr)
         return 130
 
 

@@ -4,34 +4,41 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 
-from smca.core import Layer, Mind
+from smca.core import Agent, Layer, Mind
 from smca.reactive import reactive_agents
 from smca.reflexive import reflexive_agents
 
-LayerFactory = Callable[[], Layer]
+AgentsFactory = Callable[[], list[Agent]]
 
-LAYER_FACTORIES: dict[str, LayerFactory] = {
-    "reflexive": lambda: Layer("reflexive", reflexive_agents()),
-    "reactive": lambda: Layer("reactive", reactive_agents()),
+STANDARD_AGENTS: dict[str, AgentsFactory] = {
+    "reflexive": reflexive_agents,
+    "reactive": reactive_agents,
 }
-"""The standard layer of each level, built fresh each time (agents hold state)."""
+"""The standard agents of each level, built fresh each time (agents hold state)."""
 
-LADDER: tuple[str, ...] = tuple(LAYER_FACTORIES)
+LADDER: tuple[str, ...] = tuple(STANDARD_AGENTS)
 """Mind names, bottom up; each mind holds every layer up to its own."""
+
+
+def standard_layer(level: str) -> Layer:
+    """A fresh standard layer of ``level``."""
+    if level not in STANDARD_AGENTS:
+        raise KeyError(f"no standard {level} layer; levels: {', '.join(LADDER)}")
+    return Layer(level, STANDARD_AGENTS[level]())
 
 
 def build_mind(
     name: str,
     *,
-    seed: int | None = None,
+    seed: object = None,
     record_trace: bool = False,
     decision_costs: Mapping[str, float] | None = None,
 ) -> Mind:
     """The standard mind called ``name``: every standard layer up to that level."""
-    if name not in LAYER_FACTORIES:
+    if name not in STANDARD_AGENTS:
         raise KeyError(f"unknown mind {name!r}; choose one of {', '.join(LADDER)}")
     top = LADDER.index(name)
-    layers = [LAYER_FACTORIES[level]() for level in LADDER[: top + 1]]
+    layers = [standard_layer(level) for level in LADDER[: top + 1]]
     return Mind(
         layers, name=name, seed=seed, record_trace=record_trace, decision_costs=decision_costs
     )

@@ -68,7 +68,9 @@ class Mind:
         if decision_costs:
             unknown = set(decision_costs) - set(LEVELS)
             if unknown:
-                raise MindError(f"decision_costs names unknown levels: {', '.join(sorted(unknown))}")
+                raise MindError(
+                    f"decision_costs names unknown levels: {', '.join(sorted(unknown))}"
+                )
             self.decision_costs.update(decision_costs)
         self.graph: nx.DiGraph = build_dominance_graph(self.layers)
         self._agents: dict[str, Agent] = {a.name: a for layer in self.layers for a in layer}
@@ -151,7 +153,9 @@ class Mind:
             try:
                 agent.perceive(percept, state)
             except Exception as exc:
-                raise AgentError(agent.name, state.cycle, f"raised {type(exc).__name__}: {exc}") from exc
+                raise AgentError(
+                    agent.name, state.cycle, f"raised {type(exc).__name__}: {exc}"
+                ) from exc
         for layer in reversed(self.layers):
             if selected is not None and selected not in layer:
                 continue
@@ -167,7 +171,9 @@ class Mind:
             result = layer.arbitrate(candidates, percept, state)
             if result is None:
                 if selected is not None:
-                    record.add(layer.level, selected, "abstain", "nothing to do; control handed down")
+                    record.add(
+                        layer.level, selected, "abstain", "nothing to do; control handed down"
+                    )
                     selected = None
                 continue
             agent, proposal = result
@@ -183,7 +189,9 @@ class Mind:
                 record.add(layer.level, agent.name, f"select {selected}", proposal.reason)
             elif proposal.action is not None:
                 if not isinstance(proposal.action, Action):
-                    raise AgentError(agent.name, state.cycle, "proposed an action that is not an Action")
+                    raise AgentError(
+                        agent.name, state.cycle, "proposed an action that is not an Action"
+                    )
                 intended = proposal.action
                 record.add(layer.level, agent.name, f"move {intended.move.name}", proposal.reason)
                 break
@@ -196,7 +204,9 @@ class Mind:
         try:
             move, why = self.guard.legalise(percept, state, intent)
         except Exception as exc:
-            raise AgentError(self.guard.name, state.cycle, f"raised {type(exc).__name__}: {exc}") from exc
+            raise AgentError(
+                self.guard.name, state.cycle, f"raised {type(exc).__name__}: {exc}"
+            ) from exc
         if not isinstance(move, Move):
             raise AgentError(self.guard.name, state.cycle, "legalise() did not return a Move")
         record.add("reflexive", self.guard.name, f"move {move.name}", why)
@@ -239,3 +249,7 @@ class Mind:
 
     def __repr__(self) -> str:
         return f"Mind({self.name!r}, levels={self.levels})"
+
+
+def _raised(agent: Agent, state: MindState, exc: Exception) -> AgentError:
+    return AgentError(agent.name, state.cycle, f"raised {type(exc).__name__}: {exc}")

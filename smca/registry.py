@@ -1,0 +1,126 @@
+"""Agent classes by name, so a mind can be written down in a config file.
+
+Every concrete agent class of the standard layers is registered under its class name
+(``SeekOre``) and its default agent name (``seek_ore``). A researcher's own class is
+found by ``register_agent`` or, in a config, by a ``"package.module:ClassName"`` path.
+"""
+
+from __future__ import annotations
+
+import importlib
+import inspect
+from collections.abc import Iterable
+from types import ModuleType
+
+from smca.core import Agent, MindError
+from smca.core.agent import _snake
+
+_REGISTRY: dict[str, type[Agent]] = {}
+_LAYER_PACKAGES = (
+    "smca.reflexive",
+    "smca.reactive",
+    "smca.deliberative",
+    "smca.learning",
+    "smca.metacontrol",
+    "smca.metacognition",
+)
+
+
+def register_agent(cls: type[Agent], *names: str) -> type[Agent]:
+    """Make ``cls`` nameable in configs by its class name, snake name and ``names``."""
+    if not (inspect.isclass(cls) and issubclass(cls, Agent)):
+        raise MindError(f"{cls!r} is not an smca Agent class")
+    for name in (cls.__name__, _snake(cls.__name__), *names):
+        _REGISTRY[name] = cls
+    return cls
+
+
+def _register_module(module: ModuleType) -> None:
+    for value in vars(module).values():
+        if (
+            inspect.isclass(value)
+            and issubclass(value, Agent)
+            and value.level
+            and not inspect.isabstract(value)
+            and value.__module__.startswith("smca.")
+        ):
+            _REGISTRY.setdefault(value.__name__, value)
+            _REGISTRY.setdefault(_snake(value.__name__), value)
+
+
+def _load_standard() -> None:
+    if _REGISTRY.get("__loaded__") is not None:
+        return
+    for package in _LAYER_PACKAGES:
+        try:
+            _register_module(importlib.import_module(package))
+        except ModuleNotFoundError as error:
+            if error.name != package:
+                raise
+    _REGISTRY["__loaded__"] = Agent
+
+
+def agent_class(name: str) -> type[Agent]:
+    """The agent class a config calls ``name`` (a registered name or ``module:Class``)."""
+    _load_standard()
+    if ":" in name:
+        module_name, _, attribute = name.partition(":")
+        try:
+            cls = getattr(importlib.import_module(module_name), attribute)
+        except (ImportError, AttributeError) as error:
+            raise MindError(f"agent type {name!r} cannot be imported: {error}") from None
+        if not (inspect.isclass(cls) and issubclass(cls, Agent)):
+            raise MindError(f"agent type {name!r} is not an smca Agent class")
+        return cls
+    if name not in _REGISTRY or name == "__loaded__":
+        raise MindError(f"unknown agent type {name!r}; see `smca list` for the agent types")
+    return _REGISTRY[name]
+
+
+def agent_types() -> dict[str, type[Agent]]:
+    """Every registered class under its class name."""
+    _load_standard()
+    return {cls.__name__: cls for key, cls in _REGISTRY.items() if key == cls.__name__}
+
+
+def accepted_parameters(cls: type[Agent]) -> list[str]:
+    """Keyword arguments ``cls`` accepts, collected along its constructors."""
+    names: list[str] = []
+    for klass in cls.__mro__:
+        init = klass.__dict__.get("__init__")
+        if init is None:
+            continue
+        for parameter in inspect.signature(init).parameters.values():
+            if parameter.name == "self" or parameter.kind in (
+                parameter.VAR_KEYWORD,
+                parameter.VAR_POSITIONAL,
+            ):
+                continue
+            if parameter.name not in names:
+                names.append(parameter.name)
+        if not any(p.kind is p.VAR_KEYWORD for p in inspect.signature(init).parameters.values()):
+            break
+    return names
+
+
+def build_agent(type_name: str, params: dict[str, object], where: str) -> Agent:
+    """An agent of ``type_name`` built from config ``params``; errors name ``where``."""
+    cls = agent_class(type_name)
+    accepted = accepted_parameters(cls)
+    unknown = sorted(set(params) - set(accepted))
+    if unknown:
+        raise MindError(
+            f"{where} ({cls.__name__}): unknown parameter {', '.join(map(repr, unknown))}; "
+            f"accepted: {', '.join(accepted) or 'none'}"
+        )
+    try:
+        return cls(**params)
+    except MindError:
+        raise
+    except (TypeError, ValueError) as error:
+        text = " ".join(str(error).split())
+        raise MindError(f"{where} ({cls.__name__}): bad parameter: {text}") from None
+
+
+def names_of(agents: Iterable[Agent]) -> list[str]:
+    return [agent.name for agent in agents]
