@@ -1,0 +1,49 @@
+"""Experiment sweeps: many (config, seed) runs, recorded as they finish, resumable, summarised.
+
+Names load on first use, so importing the package (as every worker process does) pulls in
+neither numpy, rich, torch nor Ray.
+"""
+
+from __future__ import annotations
+
+from importlib import import_module
+from typing import TYPE_CHECKING, Any
+
+_EXPORTS = {
+    "RunSpec": "experiments.specs",
+    "make_specs": "experiments.specs",
+    "spawn_seeds": "experiments.specs",
+    "load_records": "experiments.records",
+    "CorruptRecordsError": "experiments.records",
+    "run_sweep": "experiments.runner",
+    "SweepError": "experiments.runner",
+    "Interval": "experiments.stats",
+    "mean_ci": "experiments.stats",
+    "t_quantile": "experiments.stats",
+}
+
+__all__ = [
+    "CorruptRecordsError",
+    "Interval",
+    "RunSpec",
+    "SweepError",
+    "load_records",
+    "make_specs",
+    "mean_ci",
+    "run_sweep",
+    "spawn_seeds",
+    "t_quantile",
+]
+
+if TYPE_CHECKING:
+    from experiments.records import CorruptRecordsError, load_records
+    from experiments.runner import SweepError, run_sweep
+    from experiments.specs import RunSpec, make_specs, spawn_seeds
+    from experiments.stats import Interval, mean_ci, t_quantile
+
+
+def __getattr__(name: str) -> Any:
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module 'experiments' has no attribute {name!r}")
+    return getattr(import_module(module), name)

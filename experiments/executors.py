@@ -1,0 +1,154 @@
+"""Where runs execute: in this process, on a local process pool, or on Ray.
+
+Each executor yields one `Outcome` per run as the run finishes, in finishing order, and
+never stops at a failed run: the others still finish and are recorded. Results cannot
+depend on the executor, because every run seeds itself from its spec.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+from collections.abc import Iterator, Sequence
+from concurrent.futures import Future, ProcessPoolExecutor, as_completed
+from contextlib import contextmanager
+from dataclasses import dataclass
+from typing import Any
+
+from experiments import _worker
+from experiments.specs import RunSpec
+
+EXECUTORS = ("local", "ray")
+
+START_METHOD = "spawn"
+"""Pool workers start fresh rather than forked: forking a process whose OpenMP (torch,
+numpy) threads are running can deadlock the child, and spawn behaves the same on Linux
+and macOS. The cost is that a script calling `run_sweep` needs an `if __name__ == "__main__":`
+guard, and each worker imports the experiment's modules once."""
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """How one run ended: a result, or the exception it raised."""
+
+    spec: RunSpec
+    result: Any = None
+    wall_seconds: float = 0.0
+    error: BaseException | None = None
+
+
+def available_cpus() -> int:
+    """CPUs this process may use (its affinity mask where the OS reports one)."""
+    if hasattr(os, "sched_getaffinity"):
+        return max(1, len(os.sched_getaffinity(0)))
+    return max(1, os.cpu_count() or 1)
+
+
+def run_inline(function: str, specs: Sequence[RunSpec]) -> Iterator[Outcome]:
+    """Runs one after another in this process: plain tracebacks and breakpoints work."""
+    with _single_threaded_torch():
+        for spec in specs:
+            try:
+                result, seconds = _worker.call(function, spec)
+            except Exception as error:
+                yield Outcome(spec, error=error)
+            else:
+                yield Outcome(spec, result, seconds)
+
+
+@contextmanager
+def _single_threaded_torch() -> Iterator[None]:
+    """Give in-process runs the single torch thread that pool workers have, then restore it.
+
+    Thread count can change the rounding of parallel reductions, so this keeps results
+    identical to the pool's.
+    """
+    try:
+        import torch
+    except ImportError:
+        yield
+        return
+    before = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        yield
+    finally:
+        torch.set_num_threads(before)
+
+
+def run_pool(function: str, specs: Sequence[RunSpec], workers: int) -> Iterator[Outcome]:
+    """Runs on `workers` fresh processes, each capped at one compute thread."""
+    pool = ProcessPoolExecutor(
+        max_workers=workers,
+        mp_context=multiprocessing.get_context(START_METHOD),
+        initializer=_worker.start_worker,
+    )
+    try:
+        running: dict[Future[tuple[Any, float]], RunSpec] = {
+            pool.submit(_worker.call, function, spec): spec for spec in specs
+        }
+        for future in as_completed(running):
+            spec = running[future]
+            error = future.exception()
+            if error is not None:
+                yield Outcome(spec, error=error)
+            else:
+                result, seconds = future.result()
+                yield Outcome(spec, result, seconds)
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
+
+
+def run_ray(
+    function: str, specs: Sequence[RunSpec], workers: int | None, address: str | None
+) -> Iterator[Outcome]:
+    """Runs as Ray tasks of one CPU each, gathered with `ray.wait` as they finish.
+
+    With `address`, joins that cluster (whose nodes must have this package installed);
+    without one, starts a private Ray on loopback with `workers` CPUs and stops it after.
+    A Ray already initialised in this process is used as it is and left running, which is
+    the way to pass other `ray.init` options such as a `runtime_env`.
+    """
+    ray = import_ray()
+    started = not ray.is_initialized()
+    if started:
+        if address is not None:
+            ray.init(address=address, log_to_driver=False)
+        else:
+            ray.init(
+                num_cpus=workers or available_cpus(),
+                include_dashboard=False,
+                log_to_driver=False,
+                _node_ip_address="127.0.0.1",
+            )
+    pending: dict[Any, RunSpec] = {}
+    try:
+        task = ray.remote(num_cpus=1, max_retries=0)(_worker.call_capped)
+        pending = {task.remote(function, spec): spec for spec in specs}
+        waiting = list(pending)
+        while waiting:
+            ready, waiting = ray.wait(waiting, num_returns=1)
+            for ref in ready:
+                spec = pending.pop(ref)
+                try:
+                    result, seconds = ray.get(ref)
+                except Exception as error:
+                    yield Outcome(spec, error=error)
+                else:
+                    yield Outcome(spec, result, seconds)
+    finally:
+        for ref in pending:
+            ray.cancel(ref, force=True)
+        if started:
+            ray.shutdown()
+
+
+def import_ray() -> Any:
+    """Ray, imported only when asked for; it is an optional dependency."""
+    try:
+        import ray
+    except ImportError as error:
+        raise ImportError(
+            "the ray executor needs Ray, which is not installed: pip install smca[distributed]"
+        ) from error
+    return ray

@@ -1,0 +1,142 @@
+"""Run a sweep of (config, seed) runs, recording each as it finishes and resuming after a crash.
+
+A sweep is a pure function named by its import path plus the list of `RunSpec`s to give
+it. The path, not the function object, travels to worker processes and Ray nodes, so any
+importable module can hold an experiment. Rerunning the same sweep on the same file runs
+only what is missing: finished runs are found by key, so interrupting costs at most the
+runs that were in flight.
+"""
+
+from __future__ import annotations
+
+import os
+import traceback
+from collections.abc import Generator, Sequence
+from contextlib import closing
+from pathlib import Path
+from typing import Any
+
+from experiments import _worker
+from experiments.executors import (
+    EXECUTORS,
+    Outcome,
+    available_cpus,
+    import_ray,
+    run_inline,
+    run_pool,
+    run_ray,
+)
+from experiments.progress import sweep_progress
+from experiments.records import RecordLog
+from experiments.specs import RunSpec, check_unique
+
+
+class SweepError(RuntimeError):
+    """Some runs failed; every other run finished and is saved, so a rerun retries only these."""
+
+    def __init__(self, message: str, failures: list[Outcome]) -> None:
+        super().__init__(message)
+        self.failures = failures
+
+
+def run_sweep(
+    function: str,
+    specs: Sequence[RunSpec],
+    out: str | os.PathLike[str],
+    *,
+    executor: str = "local",
+    workers: int | None = None,
+    address: str | None = None,
+    progress: bool = True,
+) -> list[dict[str, Any]]:
+    """Run every spec not yet in `out` and return all their records, in `specs` order.
+
+    Args:
+        function: `"package.module:name"` of a function taking a `RunSpec` and returning a
+            JSON-able dict (numpy scalars and arrays are converted).
+        specs: the runs; each must be distinct.
+        out: the JSON-lines results file, created if missing and appended to otherwise.
+        executor: `"local"` (a process pool) or `"ray"`.
+        workers: local pool size (default: the usable CPUs, at most one per pending run;
+            1 runs in this process without a pool), or the CPUs of a private local Ray.
+        address: a Ray cluster to join (`"auto"`, `"ray://host:10001"`, ...).
+        progress: draw a progress bar on stderr.
+
+    Raises:
+        SweepError: after all other runs finished, if any run raised or returned something
+            that is not a JSON-able dict.
+        CorruptRecordsError: if `out` is damaged before its last line.
+    """
+    if executor not in EXECUTORS:
+        raise ValueError(f"executor must be one of {', '.join(EXECUTORS)}, got {executor!r}")
+    if workers is not None and workers < 1:
+        raise ValueError(f"workers must be at least 1, got {workers}")
+    if address is not None and executor != "ray":
+        raise ValueError("address is only used by the ray executor")
+    if executor == "ray":
+        import_ray()
+    check_unique(specs)
+    _worker.resolve(function)
+    with RecordLog(out) as log:
+        pending = [spec for spec in specs if spec.key not in log.records]
+        failures: list[Outcome] = []
+        label = specs[0].experiment if specs else "sweep"
+        with sweep_progress(label, len(specs), len(specs) - len(pending), enabled=progress) as tick:
+            with closing(_outcomes(function, pending, executor, workers, address)) as outcomes:
+                for outcome in outcomes:
+                    if outcome.error is None:
+                        try:
+                            log.append(_record(outcome))
+                        except (TypeError, ValueError) as error:
+                            outcome = Outcome(outcome.spec, error=error)
+                    if outcome.error is not None:
+                        failures.append(outcome)
+                    tick()
+        if failures:
+            raise _sweep_error(function, failures, len(pending), log.path) from failures[0].error
+        return [log.records[spec.key] for spec in specs]
+
+
+def _outcomes(
+    function: str,
+    pending: Sequence[RunSpec],
+    executor: str,
+    workers: int | None,
+    address: str | None,
+) -> Generator[Outcome, None, None]:
+    if not pending:
+        return
+    if executor == "ray":
+        yield from run_ray(function, pending, workers, address)
+        return
+    count = min(workers or available_cpus(), len(pending))
+    if count == 1:
+        yield from run_inline(function, pending)
+    else:
+        yield from run_pool(function, pending, count)
+
+
+def _record(outcome: Outcome) -> dict[str, Any]:
+    spec, result = outcome.spec, outcome.result
+    if not isinstance(result, dict):
+        raise TypeError(f"a run must return a dict, got {type(result).__name__}")
+    return {
+        "key": spec.key,
+        "experiment": spec.experiment,
+        "config": spec.config,
+        "seed": spec.seed,
+        "result": result,
+        "wall_seconds": round(outcome.wall_seconds, 6),
+    }
+
+
+def _sweep_error(function: str, failures: list[Outcome], tried: int, path: Path) -> SweepError:
+    first = failures[0]
+    assert first.error is not None
+    detail = "".join(traceback.format_exception_only(type(first.error), first.error)).strip()
+    message = (
+        f"{len(failures)} of {tried} runs of {function} failed; the others are saved in "
+        f"{path}, and rerunning the sweep retries only the failed ones. First failure: "
+        f"seed={first.spec.seed} config={first.spec.config}: {detail}"
+    )
+    return SweepError(message, failures)
