@@ -20,7 +20,7 @@ from rich.table import Table
 from fungus_world.classic import FungusWorld, WorldConfig, render_rich, render_text
 from fungus_world.errors import ConfigError
 from fungus_world.hosting import mind_seeds, run_minds
-from smca.core import LEVELS, AgentError, Mind, MindError, SmcaError
+from smca.core import LEVELS, AgentError, Mind, MindError, SmcaError, to_dot, to_graphml, to_text
 from smca.mindconfig import load_mind_spec
 from smca.minds import LADDER, build_mind
 
@@ -180,11 +180,7 @@ def summary_table(title: str, summary: dict[str, Any]) -> Table:
 
 
 def write_json(path: Path, payload: dict[str, Any]) -> None:
-    """Write ``payload`` atomically: a crash mid-write leaves any old file intact."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(json.dumps(payload, indent=2, default=float))
-    tmp.replace(path)
+    write_text(path, json.dumps(payload, indent=2, default=float))
 
 
 # -- smca list --------------------------------------------------------------------------
@@ -219,6 +215,37 @@ def list_everything(args: argparse.Namespace, console: Console) -> int:
             agents.add_row(level, agent.name, type(agent).__name__, agent.describe())
     console.print(agents)
     return 0
+
+
+# -- smca graph -------------------------------------------------------------------------
+
+
+def show_graph(args: argparse.Namespace, console: Console) -> int:
+    if args.mind_config:
+        spec = load_mind_spec(args.mind_config)
+        mind = spec.build()
+    else:
+        mind = build_mind(args.mind)
+    if args.format == "text":
+        text = to_text(mind.graph)
+    elif args.format == "dot":
+        text = to_dot(mind.graph, mind.name)
+    else:
+        text = to_graphml(mind.graph)
+    if args.out:
+        write_text(Path(args.out), text + "\n")
+        console.print(f"wrote {args.format} of the {mind.name} mind to {args.out}")
+    else:
+        print(text)
+    return 0
+
+
+def write_text(path: Path, text: str) -> None:
+    """Write ``text`` atomically: a crash mid-write leaves any old file intact."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(text)
+    tmp.replace(path)
 
 
 # -- the parser -------------------------------------------------------------------------
@@ -263,6 +290,13 @@ def build_parser() -> Parser:
     classic.add_argument("--trace", action="store_true", help="print each cycle's decision trace")
     classic.add_argument("--json", metavar="FILE", help="also write the summary as JSON")
     classic.set_defaults(handler=run_classic)
+
+    graph = commands.add_parser("graph", help="print the dominance structure of a mind")
+    graph.add_argument("--mind", choices=LADDER, default=LADDER[-1], help="a standard mind")
+    graph.add_argument("--mind-config", metavar="FILE", help="a mind described in TOML/JSON")
+    graph.add_argument("--format", choices=("text", "dot", "graphml"), default="text")
+    graph.add_argument("--out", metavar="FILE", help="write to FILE instead of printing")
+    graph.set_defaults(handler=show_graph)
 
     lister = commands.add_parser("list", help="list worlds, minds, layers and agents")
     lister.set_defaults(handler=list_everything)

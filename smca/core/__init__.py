@@ -3,7 +3,13 @@ actions, the dominance graph and the decision trace."""
 
 from smca.core.action import COMPASS, STAY, Action, Move
 from smca.core.agent import Agent, Guard, MindState, Proposal
-from smca.core.dominance import build_dominance_graph, to_text, validate_dominance_graph
+from smca.core.dominance import (
+    build_dominance_graph,
+    to_dot,
+    to_graphml,
+    to_text,
+    validate_dominance_graph,
+)
 from smca.core.errors import AgentError, MindError, SmcaError
 from smca.core.layer import Layer, ask
 from smca.core.levels import LEVELS, level_rank
@@ -35,6 +41,8 @@ __all__ = [
     "ask",
     "build_dominance_graph",
     "level_rank",
+    "to_dot",
+    "to_graphml",
     "to_text",
     "validate_dominance_graph",
 ]

@@ -76,3 +76,24 @@ def to_text(graph: nx.DiGraph) -> str:
         targets = ", ".join(sorted(graph.successors(node))) or "-"
         lines.append(f"  {node} ({graph.nodes[node]['cls']}) -> {targets}")
     return "\n".join(lines)
+
+
+def to_dot(graph: nx.DiGraph, name: str = "mind") -> str:
+    """Graphviz DOT text, one cluster per layer, top layer first."""
+    lines = [f'digraph "{name}" {{', "  rankdir=TB;", "  node [shape=box, fontsize=10];"]
+    levels = sorted({graph.nodes[n]["rank"] for n in graph}, reverse=True)
+    for rank in levels:
+        members = sorted(n for n in graph if graph.nodes[n]["rank"] == rank)
+        level = graph.nodes[members[0]]["level"]
+        lines.append(f'  subgraph "cluster_{level}" {{')
+        lines.append(f'    label="{level}";')
+        lines += [f'    "{node}";' for node in members]
+        lines.append("  }")
+    lines += [f'  "{a}" -> "{b}";' for a, b in sorted(graph.edges)]
+    lines.append("}")
+    return "\n".join(lines)
+
+
+def to_graphml(graph: nx.DiGraph) -> str:
+    """GraphML text (node attributes: level, rank, class)."""
+    return "\n".join(nx.generate_graphml(graph))

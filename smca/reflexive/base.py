@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import ClassVar
 
-from smca.core import Agent, Move, MindState, Percept
+from smca.core import Agent, MindState, Move, Percept
 
 RELATIVE: dict[str, int] = {
     "forward": 0,
