@@ -9,7 +9,7 @@ each pair run back to back, in alternating order, for several rounds in one proc
 reported ratio is the median over rounds of learner rate / plain rate (targets: MADQRL
 >= 0.9, tabular >= 0.8).
 
-    python -m benchmarks.learner_slot [--rounds 7] [--slots 200] [--json FILE]
+    python -m benchmarks.learner_slot [--rounds 21] [--slots 60] [--steps 5000] [--json FILE]
 """
 
 from __future__ import annotations
@@ -107,7 +107,8 @@ def madqrl_plain_loop(config: MADQRLConfig, observations: np.ndarray) -> Callabl
             states[j], actions[j], replay_rewards[j] = images[i][0], action, rewards[i + 1]
             next_states[j], dones[j] = images[i + 1][0], 0.0
             with torch.no_grad():
-                torch._foreach_copy_(target_params, params)
+                for t, p in zip(target_params, params, strict=True):
+                    t.copy_(p)
             index = torch.from_numpy(rng.integers(0, cap, size=batch))
             s, a, r, s2, d = (
                 states[index],
@@ -211,7 +212,13 @@ def tabular_plain_loop(config: TabularQConfig, observations: np.ndarray) -> Call
 def compare(
     learner: Callable[[int], float], plain: Callable[[int], float], n: int, rounds: int
 ) -> dict[str, float | list[float]]:
-    """Interleaved rounds of both; rates are per second, ratio = learner / plain."""
+    """Interleaved rounds of both, ``n`` slots or steps each; rates are per second.
+
+    ``ratio`` is the median over rounds of learner rate / plain rate (each round's pair
+    ran back to back, so shared load on the machine mostly cancels); ``ratio_best`` is
+    the best learner rate over the best plain rate, the least noisy estimate on a busy
+    machine.
+    """
     learner(max(n // 4, 1))  # warm up both
     plain(max(n // 4, 1))
     ratios, learner_rates, plain_rates = [], [], []
@@ -227,15 +234,16 @@ def compare(
         "learner_per_s": statistics.median(learner_rates),
         "plain_per_s": statistics.median(plain_rates),
         "ratio": statistics.median(ratios),
+        "ratio_best": max(learner_rates) / max(plain_rates),
         "ratios": ratios,
     }
 
 
 def main(argv: Sequence[str] | None = None) -> dict:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--rounds", type=int, default=7, help="interleaved rounds per pair")
-    parser.add_argument("--slots", type=int, default=200, help="MADQRL slots per round")
-    parser.add_argument("--steps", type=int, default=20000, help="tabular steps per round")
+    parser.add_argument("--rounds", type=int, default=21, help="interleaved rounds per pair")
+    parser.add_argument("--slots", type=int, default=60, help="MADQRL slots per round")
+    parser.add_argument("--steps", type=int, default=5000, help="tabular steps per round")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--json", type=Path, help="also write the results to this file")
     args = parser.parse_args(argv)
@@ -261,16 +269,17 @@ def main(argv: Sequence[str] | None = None) -> dict:
         | {"target": TABULAR_TARGET, "unit": "steps/s"},
     }
 
-    table = Table(title=f"Learner overhead (median of {args.rounds} interleaved rounds)")
-    for column in ("learner", "smca", "plain loop", "ratio", "target"):
-        table.add_column(column, justify="left" if column == "learner" else "right")
-    for name, label in (("madqrl", "MADQRLLearner slot"), ("tabular", "TabularQLearner step")):
+    table = Table(title=f"Learner overhead, {args.rounds} interleaved rounds")
+    for column in ("per second", "smca", "plain loop", "median ratio", "best/best", "target"):
+        table.add_column(column, justify="left" if column == "per second" else "right")
+    for name, label in (("madqrl", "MADQRL slots"), ("tabular", "tabular steps")):
         res = results[name]
         table.add_row(
             label,
-            f"{res['learner_per_s']:,.0f} {res['unit']}",
-            f"{res['plain_per_s']:,.0f} {res['unit']}",
+            f"{res['learner_per_s']:,.0f}",
+            f"{res['plain_per_s']:,.0f}",
             f"{res['ratio']:.3f}",
+            f"{res['ratio_best']:.3f}",
             f">= {res['target']}",
         )
     Console().print(table)

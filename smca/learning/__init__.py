@@ -1,6 +1,7 @@
 """The learning layer's learners: a :class:`Learner` protocol, tabular Q-learning and
 MADQRL (the paper's deep Q-learner), interchangeable by config via :func:`make_learner`."""
 
+from smca.learning.agent import LearningAgent
 from smca.learning.checkpoint import CheckpointError, atomic_write
 from smca.learning.madqrl import MADQRLConfig, MADQRLLearner, q_network
 from smca.learning.protocol import Learner, LearnerConfig, make_learner, parse_learner_config
@@ -14,6 +15,7 @@ __all__ = [
     "EpsilonSchedule",
     "Learner",
     "LearnerConfig",
+    "LearningAgent",
     "MADQRLConfig",
     "MADQRLLearner",
     "ReplayBatch",

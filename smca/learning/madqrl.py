@@ -105,7 +105,10 @@ class MADQRLConfig(BaseModel):
     momentum: float = Field(0.9, ge=0.0, lt=1.0, description="SGD momentum (GZHU: 0.9).")
     weight_decay: float = Field(5e-7, ge=0.0, description="L2 weight decay (GZHU: 5e-7).")
     grad_clip_norm: float | None = Field(
-        None, gt=0.0, description="Clip the gradient's global norm to this (None: no clipping)."
+        10.0,
+        gt=0.0,
+        description="Clip the gradient's global norm to this (None: no clipping). The GZHU "
+        "code clamps gradients to +-1; unclipped SGD at 0.01 on squared dB errors diverges.",
     )
     fused_optimizer: bool = Field(
         True,
@@ -255,24 +258,31 @@ class MADQRLLearner:
 
     # --- the state sequence mu(l) --------------------------------------------------------
 
-    def _write_sequence(self, image: np.ndarray, observation: np.ndarray) -> None:
-        """mu = (window, normalised t) into ``image``; the pad cells stay zero."""
+    def _normalised(self, observation: np.ndarray) -> np.ndarray:
+        """t(l) scaled to about [0, 1]: (observation + obs_offset) / obs_scale."""
+        values = np.asarray(observation, np.float32)
+        if values.shape != self._offset.shape:
+            raise ValueError(f"observation of shape {values.shape}, expected {self._offset.shape}")
+        t = (values + self._offset) * self._inv_scale
+        if not np.isfinite(t).all():  # one NaN in the replay would poison every update
+            raise ValueError(f"observation {observation} is not finite")
+        return t
+
+    def _write_sequence(self, image: np.ndarray, t: np.ndarray) -> None:
+        """mu = (window, t) into ``image``, in place; the pad cells stay zero."""
         flat = image.reshape(-1)
         h = len(self._history)
         flat[:h] = self._history
-        t = flat[h : h + self.config.observation_size]
-        np.add(observation, self._offset, out=t)
-        t *= self._inv_scale
+        flat[h : h + len(t)] = t
 
-    def _push_window(self, action: int) -> None:
-        """Drop the oldest (t, y) pair and append (t(l), y(l)); t(l) is in ``_state``."""
-        if not len(self._history):
-            return
-        d = self.config.observation_size
+    def _push_window(self, t: np.ndarray, action: int) -> None:
+        """Drop the oldest (t, y) pair from the window and append (t(l), y(l))."""
         h = self._history
-        h[: -(d + 1)] = h[d + 1 :]
-        h[-(d + 1) : -1] = self._state.reshape(-1)[len(h) : len(h) + d]
-        h[-1] = action / self.n_actions
+        if len(h):
+            k = len(t) + 1
+            h[:-k] = h[k:]
+            h[-k:-1] = t
+            h[-1] = action / self.n_actions
 
     def begin_episode(self) -> None:
         """Forget the (t, y) window (a new episode has no past); keep weights and replay."""
@@ -291,13 +301,13 @@ class MADQRLLearner:
     @torch.no_grad()
     def greedy(self, observation: np.ndarray) -> int:
         """The action of highest Q-value for ``observation`` after the current window."""
-        self._write_sequence(self._state, observation)
+        self._write_sequence(self._state, self._normalised(observation))
         return int(self.online(self._state_input).argmax())
 
     @torch.no_grad()
     def q_values(self, observation: np.ndarray) -> np.ndarray:
         """Q-values of every action for ``observation`` after the current window."""
-        self._write_sequence(self._state, observation)
+        self._write_sequence(self._state, self._normalised(observation))
         return self.online(self._state_input)[0].numpy().copy()
 
     # --- learning (the algorithm) --------------------------------------------------------
@@ -314,15 +324,17 @@ class MADQRLLearner:
         None while the replay holds fewer than ``batch_size`` transitions."""
         if not 0 <= action < self.n_actions:
             raise ValueError(f"action {action} outside 0..{self.n_actions - 1}")
-        self._write_sequence(self._state, observation)  # mu(l)
-        self._push_window(action)
-        self._write_sequence(self._next_state, next_observation)  # mu(l+1)
+        t, t_next = self._normalised(observation), self._normalised(next_observation)
+        self._write_sequence(self._state, t)  # mu(l)
+        self._push_window(t, action)
+        self._write_sequence(self._next_state, t_next)  # mu(l+1)
         self.replay.add(self._state, action, reward, self._next_state, done)
         if len(self.replay) < self.config.batch_size or self.config.updates_per_slot == 0:
             return None
         if self._target is not None and self._learn_slots % self.config.target_sync_interval == 0:
             with torch.no_grad():
-                torch._foreach_copy_(self._target_params, self._online_params)
+                for target, online in zip(self._target_params, self._online_params, strict=True):
+                    target.copy_(online)
         self._learn_slots += 1
         total = 0.0
         for _ in range(self.config.updates_per_slot):

@@ -20,7 +20,7 @@ from collections.abc import Mapping
 from typing import TYPE_CHECKING, Annotated, Any, Protocol, runtime_checkable
 
 import numpy as np
-from pydantic import Field, TypeAdapter
+from pydantic import ConfigDict, Field, TypeAdapter
 
 from smca.learning.madqrl import MADQRLConfig, MADQRLLearner
 from smca.learning.tabular import TabularQConfig, TabularQLearner
@@ -91,10 +91,14 @@ class Learner(Protocol):
 LearnerConfig = Annotated[TabularQConfig | MADQRLConfig, Field(discriminator="kind")]
 """Config of any learner, told apart by its ``kind``: "qlearning" or "madqrl"."""
 
-_LEARNER_CONFIG: TypeAdapter[TabularQConfig | MADQRLConfig] = TypeAdapter(LearnerConfig)
+_LEARNER_CONFIG: TypeAdapter[TabularQConfig | MADQRLConfig] = TypeAdapter(
+    LearnerConfig, config=ConfigDict(title="LearnerConfig")
+)
 
 
-def parse_learner_config(data: Mapping[str, Any] | TabularQConfig | MADQRLConfig):
+def parse_learner_config(
+    data: Mapping[str, Any] | TabularQConfig | MADQRLConfig,
+) -> TabularQConfig | MADQRLConfig:
     """Validate a learner config from a mapping (e.g. a TOML table); raises pydantic's
     ``ValidationError`` naming the bad field or the unknown ``kind``."""
     if isinstance(data, TabularQConfig | MADQRLConfig):

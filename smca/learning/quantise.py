@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from functools import cached_property
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, model_validator
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 
 class StateQuantiser(BaseModel):
@@ -24,13 +25,8 @@ class StateQuantiser(BaseModel):
     high: list[float] = Field(description="Upper edge per dimension; higher values are clipped.")
     bins: list[int] = Field(description="Number of equal-width bins per dimension (>= 1).")
 
-    _low: list[float] = PrivateAttr()
-    _high: list[float] = PrivateAttr()
-    _per_unit: list[float] = PrivateAttr()
-    _strides: list[int] = PrivateAttr()
-
     @model_validator(mode="after")
-    def _check_and_precompute(self) -> StateQuantiser:
+    def _check(self) -> StateQuantiser:
         if not (len(self.low) == len(self.high) == len(self.bins)) or not self.bins:
             raise ValueError("low, high and bins need one entry per dimension, at least one")
         for dim, (lo, hi, n) in enumerate(zip(self.low, self.high, self.bins, strict=True)):
@@ -38,19 +34,18 @@ class StateQuantiser(BaseModel):
                 raise ValueError(f"dimension {dim}: need finite low < high, got {lo}, {hi}")
             if n < 1:
                 raise ValueError(f"dimension {dim}: bins must be >= 1, got {n}")
-        # Plain Python lists: for the handful of dimensions a state has, a Python loop
-        # beats numpy's per-call overhead by about 5x.
-        self._low = list(self.low)
-        self._high = list(self.high)
-        self._per_unit = [
-            n / (hi - lo) for lo, hi, n in zip(self.low, self.high, self.bins, strict=True)
-        ]
-        strides, stride = [], 1
-        for n in reversed(self.bins):
-            strides.append(stride)
-            stride *= n
-        self._strides = strides[::-1]
         return self
+
+    @cached_property
+    def _plan(self) -> tuple[tuple[float, float, float, int, int], ...]:
+        """(low, high, bins per unit, bins, stride) per dimension, as plain Python
+        numbers: for the few dimensions of a state a Python loop beats numpy's per-call
+        overhead about 5x."""
+        strides = [math.prod(self.bins[dim + 1 :]) for dim in range(len(self.bins))]
+        return tuple(
+            (lo, hi, n / (hi - lo), n, stride)
+            for lo, hi, n, stride in zip(self.low, self.high, self.bins, strides, strict=True)
+        )
 
     @classmethod
     def discrete(cls, sizes: Sequence[int]) -> StateQuantiser:
@@ -72,9 +67,7 @@ class StateQuantiser(BaseModel):
         if len(values) != len(self.bins):
             raise ValueError(f"observation has {len(values)} values, quantiser {len(self.bins)}")
         flat = 0
-        for x, lo, hi, per_unit, n, stride in zip(
-            values, self._low, self._high, self._per_unit, self.bins, self._strides, strict=True
-        ):
+        for x, (lo, hi, per_unit, n, stride) in zip(values, self._plan, strict=True):
             if x <= lo:
                 continue  # bin 0
             if x >= hi:
@@ -92,8 +85,9 @@ class StateQuantiser(BaseModel):
             raise ValueError(f"expected shape (batch, {len(self.bins)}), got {obs.shape}")
         if np.isnan(obs).any():
             raise ValueError("observations contain NaN")
-        low = np.asarray(self.low)
-        bins = np.asarray(self.bins)
-        scaled = (np.clip(obs, low, np.asarray(self.high)) - low) * np.asarray(self._per_unit)
+        low, high, per_unit, bins, strides = (
+            np.asarray(column) for column in zip(*self._plan, strict=True)
+        )
+        scaled = (np.clip(obs, low, high) - low) * per_unit
         cells = np.minimum(np.floor(scaled).astype(np.int64), bins - 1)
-        return cells @ np.asarray(self._strides, dtype=np.int64)
+        return cells @ strides.astype(np.int64)

@@ -100,27 +100,35 @@ class ReplayMemory:
     # --- checkpoints ---------------------------------------------------------------------
 
     def state_dict(self) -> dict[str, torch.Tensor | int]:
-        """The stored transitions, oldest first, as plain tensors (for ``torch.save``)."""
-        order = (np.arange(self._size) + (self._next - self._size)) % self.capacity
+        """The stored transitions in slot order and the write position, as plain tensors
+        and ints (for ``torch.save``); restoring them resumes sampling exactly."""
         state: dict[str, torch.Tensor | int] = {
-            name: torch.from_numpy(self._arrays[name][order].copy()) for name in self._COLUMNS
+            name: torch.from_numpy(self._arrays[name][: self._size].copy())
+            for name in self._COLUMNS
         }
+        state["next"] = self._next
         state["added"] = self.added
         return state
 
     def load_state_dict(self, state: dict[str, torch.Tensor | int]) -> None:
-        """Replace the contents with ``state`` from :meth:`state_dict` (keeps the newest
-        ``capacity`` if it holds more)."""
+        """Replace the contents with ``state`` from :meth:`state_dict` of a memory of the
+        same capacity and state shape."""
         columns = [state[name] for name in self._COLUMNS]
-        n = len(columns[0])
+        size, next_slot = len(columns[0]), int(state["next"])
         for name, column in zip(self._COLUMNS, columns, strict=True):
             expected = self._tensors[name]
             shape_ok = isinstance(column, torch.Tensor) and column.shape[1:] == expected.shape[1:]
-            if not shape_ok or column.dtype != expected.dtype or len(column) != n:
+            if not shape_ok or column.dtype != expected.dtype or len(column) != size:
                 raise ValueError(f"replay column {name!r} has the wrong dtype or shape")
-        keep = min(n, self.capacity)
+        full = size == self.capacity
+        if size > self.capacity or not (
+            0 <= next_slot < self.capacity if full else next_slot == size
+        ):
+            raise ValueError(
+                f"replay of {size} transitions, next slot {next_slot}, "
+                f"does not fit capacity {self.capacity}"
+            )
         for name, column in zip(self._COLUMNS, columns, strict=True):
-            self._arrays[name][:keep] = column[n - keep :].numpy()
-        self._size = keep
-        self._next = keep % self.capacity
+            self._arrays[name][:size] = column.numpy()
+        self._size, self._next = size, next_slot
         self.added = int(state["added"])

@@ -82,6 +82,12 @@ class TabularQLearner:
         self.steps = 0
         self._rng = np.random.default_rng(config.seed)
         self._quantise = config.quantiser.index
+        self._schedule = config.epsilon.value
+        # the last two observations binned, and their states (see _row)
+        self._newer_key: list | None = None
+        self._newer_state = 0
+        self._older_key: list | None = None
+        self._older_state = 0
         self._gamma = config.gamma
         dtype = np.dtype(config.dtype)
         self._row_of: dict[int, int] | None
@@ -90,7 +96,8 @@ class TabularQLearner:
             self._row_of = None
         else:
             # Row 0 stands for every unvisited state and is never updated.
-            self._q = np.full((_FIRST_SPARSE_ROWS, self.n_actions), config.initial_q, dtype)
+            rows = min(_FIRST_SPARSE_ROWS, config.quantiser.n_states + 1)
+            self._q = np.full((rows, self.n_actions), config.initial_q, dtype)
             self._row_of = {}
 
     # --- acting --------------------------------------------------------------------------
@@ -98,29 +105,31 @@ class TabularQLearner:
     @property
     def current_epsilon(self) -> float:
         """The epsilon the next :meth:`act` uses: the override, else the schedule's."""
-        return self.config.epsilon.value(self.steps) if self.epsilon is None else self.epsilon
+        return self._schedule(self.steps) if self.epsilon is None else self.epsilon
 
     def act(self, observation: np.ndarray) -> int:
         """Epsilon-greedy action for ``observation``; advances the step count."""
-        epsilon = self.current_epsilon
+        epsilon = self._schedule(self.steps) if self.epsilon is None else self.epsilon
         self.steps += 1
         if self._rng.random() < epsilon:
             return int(self._rng.integers(self.n_actions))
-        return self._best(self._read_row(self._quantise(observation)))
+        return self._best(self._row(observation))
 
     def greedy(self, observation: np.ndarray) -> int:
         """Best action for ``observation`` (ties broken at random), no exploration."""
-        return self._best(self._read_row(self._quantise(observation)))
+        return self._best(self._row(observation))
 
     def q_values(self, observation: np.ndarray) -> np.ndarray:
         """A copy of the Q-values of ``observation``'s state, shape ``(n_actions,)``."""
-        return self._q[self._read_row(self._quantise(observation))].copy()
+        return self._q[self._row(observation)].copy()
 
     def _best(self, row: int) -> int:
         values = self._q[row].tolist()
         top = max(values)
+        if values.count(top) == 1:
+            return values.index(top)
         ties = [a for a, v in enumerate(values) if v == top]
-        return ties[0] if len(ties) == 1 else ties[int(self._rng.integers(len(ties)))]
+        return ties[int(self._rng.integers(len(ties)))]
 
     # --- learning (the algorithm) --------------------------------------------------------
 
@@ -135,8 +144,8 @@ class TabularQLearner:
         """One Q-learning update from a transition; returns the TD error before it."""
         if not 0 <= action < self.n_actions:
             raise ValueError(f"action {action} outside 0..{self.n_actions - 1}")
-        next_row = self._read_row(self._quantise(next_observation))
-        row = self._write_row(self._quantise(observation))  # may grow (replace) the table
+        row = self._row(observation, True)  # allocate: may grow (replace) the table
+        next_row = self._row(next_observation)
         q = self._q
         bootstrap = 0.0 if done else self._gamma * max(q[next_row].tolist())
         td_error = reward + bootstrap - float(q[row, action])
@@ -146,20 +155,36 @@ class TabularQLearner:
     def begin_episode(self) -> None:
         """Nothing to forget: a table keeps no per-episode history."""
 
-    # --- table rows: dense index = state; sparse rows are allocated on first update ----
+    # --- table rows: dense row = state; sparse rows are allocated on first update ------
 
-    def _read_row(self, state: int) -> int:
-        return state if self._row_of is None else self._row_of.get(state, 0)
-
-    def _write_row(self, state: int) -> int:
+    def _row(self, observation: np.ndarray, allocate: bool = False) -> int:
+        """The table row of ``observation``'s state. The state of each of the last two
+        observations is remembered, so that in the usual act(o), observe(o, a, r, o'),
+        act(o') sequence each observation is binned once. Sparse tables answer row 0 (the
+        initial values) for an unvisited state, unless ``allocate`` gives it a row."""
+        try:
+            key = observation.tolist()
+        except AttributeError:
+            key = list(observation)
+        if key == self._newer_key:
+            state = self._newer_state
+        elif key == self._older_key:
+            state = self._older_state
+        else:
+            state = self._quantise(key)
+            self._older_key, self._older_state = self._newer_key, self._newer_state
+            self._newer_key, self._newer_state = key, state
         if self._row_of is None:
             return state
         row = self._row_of.get(state)
-        if row is None:
-            row = len(self._row_of) + 1
-            if row == len(self._q):
-                self._grow()
-            self._row_of[state] = row
+        if row is not None:
+            return row
+        if not allocate:
+            return 0
+        row = len(self._row_of) + 1
+        if row == len(self._q):
+            self._grow()
+        self._row_of[state] = row
         return row
 
     def _grow(self) -> None:
@@ -248,9 +273,8 @@ class TabularQLearner:
                 len(states) and (states.min() < 0 or states.max() >= n_states)
             ):
                 raise CheckpointError("sparse checkpoint: state indices repeat or are out of range")
-            self._q = np.full(
-                (max(len(q) + 1, _FIRST_SPARSE_ROWS), self.n_actions), self.config.initial_q, dtype
-            )
+            rows = max(len(q) + 1, min(_FIRST_SPARSE_ROWS, n_states + 1))
+            self._q = np.full((rows, self.n_actions), self.config.initial_q, dtype)
             self._q[1 : len(q) + 1] = q
             self._row_of = {int(s): row for row, s in enumerate(states.tolist(), start=1)}
         self.steps = int(runtime["steps"])
