@@ -217,6 +217,32 @@ def list_everything(args: argparse.Namespace, console: Console) -> int:
     return 0
 
 
+# -- smca experiment ----------------------------------------------------------------------
+
+
+def sweep_options(args: argparse.Namespace) -> dict[str, Any]:
+    if args.address and args.executor != "ray":
+        raise InputError("--address needs --executor ray")
+    return {
+        "executor": args.executor,
+        "workers": args.workers,
+        "address": args.address,
+        "root_seed": args.seed,
+    }
+
+
+def experiment_ladder(args: argparse.Namespace, console: Console) -> int:
+    from experiments.ladder import MEASURES, run_ladder
+    from experiments.report import summary_table as interval_table
+
+    out = Path(args.out)
+    result = run_ladder(out, seeds=args.seeds, cycles=args.cycles, **sweep_options(args))
+    title = f"SMCA ladder, classic world: mean [95% interval] over {args.seeds} seeds"
+    console.print(interval_table(title, "mind", result["minds"], MEASURES))
+    console.print(f"wrote {out}/ladder_summary.csv, ladder_summary.json, ladder.png")
+    return 0
+
+
 # -- smca graph -------------------------------------------------------------------------
 
 
@@ -291,6 +317,20 @@ def build_parser() -> Parser:
     classic.add_argument("--json", metavar="FILE", help="also write the summary as JSON")
     classic.set_defaults(handler=run_classic)
 
+    experiment = commands.add_parser("experiment", help="run a reproducible sweep of seeds")
+    experiments = experiment.add_subparsers(
+        dest="experiment", metavar="EXPERIMENT", parser_class=Parser
+    )
+    experiments.required = True
+    ladder = experiments.add_parser("ladder", help="the six cumulative minds in the classic world")
+    ladder.add_argument(
+        "--seeds", type=positive_int, default=30, help="seeds per mind (default 30)"
+    )
+    ladder.add_argument("--cycles", type=positive_int, default=500, help="cycles per run")
+    ladder.add_argument("--out", default="runs/ladder", help="results folder (resumable)")
+    add_sweep_arguments(ladder)
+    ladder.set_defaults(handler=experiment_ladder)
+
     graph = commands.add_parser("graph", help="print the dominance structure of a mind")
     graph.add_argument("--mind", choices=LADDER, default=LADDER[-1], help="a standard mind")
     graph.add_argument("--mind-config", metavar="FILE", help="a mind described in TOML/JSON")
@@ -303,13 +343,25 @@ def build_parser() -> Parser:
     return parser
 
 
+def add_sweep_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--seed", type=int, default=0, help="root seed the run seeds split from")
+    parser.add_argument(
+        "--executor",
+        choices=("local", "ray"),
+        default="local",
+        help="a local process pool (default) or Ray",
+    )
+    parser.add_argument("--address", help="Ray cluster address (default: start a local Ray)")
+    parser.add_argument("--workers", type=positive_int, help="worker processes (default: CPUs)")
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     console = Console()
     try:
         return args.handler(args, console)
-    except (ConfigError, SmcaError, InputError) as error:
+    except (ConfigError, SmcaError, InputError, ImportError) as error:
         console.file.flush()
         print(f"smca: error: {' '.join(str(error).split())}", file=sys.stderr)
         return EXIT_BAD_INPUT

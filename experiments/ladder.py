@@ -1,0 +1,101 @@
+"""The SMCA ladder: each cumulative mind in the classic world, over many seeds.
+
+Reflexive, reactive, deliberative, ... metacognition: each mind is the one below plus
+its own layer. For each mind and seed one robot lives in the default classic world
+until it dies or the cycles run out; we compare life expectancy, resources collected,
+efficiency (collected value / available value) and decision cost, with the mean and
+95% interval over seeds. Whether higher layers do better is measured, not assumed.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from experiments.report import Measure, summarise, write_csv, write_json
+from experiments.runner import run_sweep
+from experiments.specs import RunSpec, make_specs, spawn_seeds
+
+RUN_FUNCTION = "experiments.ladder:run_one"
+MEASURES: tuple[Measure, ...] = (
+    Measure("life_expectancy", "life expectancy (cycles)", "life (cycles)"),
+    Measure("resources_collected", "resources collected", "resources"),
+    Measure("efficiency", "efficiency (collected / available)", "efficiency"),
+    Measure("decision_cost", "decision cost (energy)", "decision cost"),
+)
+
+
+def run_one(spec: RunSpec) -> dict[str, Any]:
+    """One robot with mind ``spec.config["mind"]`` in the classic world, one seed."""
+    from fungus_world.classic import FungusWorld, WorldConfig
+    from fungus_world.hosting import mind_seeds, run_minds
+    from smca.minds import build_mind
+
+    config = spec.config
+    world_config = WorldConfig.from_mapping({**config.get("world", {}), "robots": 1})
+    world = FungusWorld(world_config, seed=spec.seed)
+    (mind_seed,) = mind_seeds(spec.seed, 1)
+    mind = build_mind(config["mind"], seed=mind_seed)
+    metrics = run_minds(world, [mind], config["cycles"])
+    robot = metrics.robots[0]
+    return {
+        "life_expectancy": robot.life_expectancy,
+        "resources_collected": int(sum(robot.resources_collected.values())),
+        "score": robot.score,
+        "efficiency": metrics.efficiency,
+        "decision_cost": robot.decision_cost,
+        "mean_energy": robot.mean_energy,
+        "bad_fungus_eaten": robot.bad_fungus_eaten,
+        "cycles_diseased": robot.cycles_diseased,
+        "fungus_eaten": int(sum(robot.fungus_eaten.values())),
+        "survived": robot.alive,
+    }
+
+
+def ladder_specs(minds: Sequence[str], seeds: int, cycles: int, root_seed: int) -> list[RunSpec]:
+    configs = [{"mind": mind, "cycles": cycles} for mind in minds]
+    return make_specs("ladder", configs, spawn_seeds(root_seed, seeds))
+
+
+def run_ladder(
+    out: Path,
+    *,
+    minds: Sequence[str] | None = None,
+    seeds: int = 30,
+    cycles: int = 500,
+    root_seed: int = 0,
+    executor: str = "local",
+    workers: int | None = None,
+    address: str | None = None,
+    progress: bool = True,
+) -> dict[str, Any]:
+    """Run (or resume) the ladder sweep into ``out`` and write its summary files."""
+    from smca.minds import LADDER
+
+    minds = list(minds or LADDER)
+    out.mkdir(parents=True, exist_ok=True)
+    specs = ladder_specs(minds, seeds, cycles, root_seed)
+    records = run_sweep(
+        RUN_FUNCTION,
+        specs,
+        out / "ladder_runs.jsonl",
+        executor=executor,
+        workers=workers,
+        address=address,
+        progress=progress,
+    )
+    groups = {mind: [r["result"] for r in records if r["config"]["mind"] == mind] for mind in minds}
+    summary = summarise(groups, MEASURES)
+    meta = {"experiment": "ladder", "seeds": seeds, "cycles": cycles, "root_seed": root_seed}
+    write_json(out / "ladder_summary.json", {**meta, "minds": summary})
+    write_csv(out / "ladder_summary.csv", "mind", summary, MEASURES)
+    from experiments.plots import grouped_bars
+
+    grouped_bars(
+        out / "ladder.png",
+        summary,
+        MEASURES,
+        title=f"SMCA ladder in the classic world ({seeds} seeds, up to {cycles} cycles)",
+    )
+    return {**meta, "minds": summary, "out": str(out)}

@@ -1,0 +1,98 @@
+"""PNG figures of sweep summaries: bars with 95% error bars (matplotlib, no display)."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+from experiments.report import Measure
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _errors(values: Sequence[Mapping[str, float]]) -> list[list[float]]:
+    low = [0.0 if math.isnan(v["low"]) else v["mean"] - v["low"] for v in values]
+    high = [0.0 if math.isnan(v["high"]) else v["high"] - v["mean"] for v in values]
+    return [low, high]
+
+
+def grouped_bars(
+    path: Path,
+    summary: Mapping[str, Mapping[str, Mapping[str, float]]],
+    measures: Sequence[Measure],
+    *,
+    title: str,
+) -> Path:
+    """One panel per measure, one bar per group, with its 95% interval."""
+    plt = _pyplot()
+    groups = list(summary)
+    fig, axes = plt.subplots(1, len(measures), figsize=(4.2 * len(measures), 4.2), squeeze=False)
+    for ax, measure in zip(axes[0], measures, strict=True):
+        values = [summary[g][measure.key] for g in groups]
+        ax.bar(
+            groups,
+            [v["mean"] for v in values],
+            yerr=_errors(values),
+            capsize=4,
+            color="#4C72B0",
+            edgecolor="black",
+            linewidth=0.5,
+        )
+        ax.set_title(measure.label, fontsize=10)
+        ax.tick_params(axis="x", labelrotation=45, labelsize=8)
+        ax.grid(axis="y", alpha=0.3)
+    fig.suptitle(title, fontsize=11)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def bars_by_iteration(
+    path: Path,
+    series: Mapping[str, Mapping[int, Mapping[str, float]]],
+    *,
+    title: str,
+    ylabel: str,
+) -> Path:
+    """Grouped bars: x = iteration, one bar per series (learner), with 95% intervals."""
+    plt = _pyplot()
+    names = list(series)
+    iterations = sorted({i for s in series.values() for i in s})
+    width = 0.8 / max(len(names), 1)
+    fig, ax = plt.subplots(figsize=(6.4, 4.2))
+    colours = ["#4C72B0", "#DD8452", "#55A868", "#C44E52"]
+    for k, name in enumerate(names):
+        values = [series[name][i] for i in iterations]
+        xs = [j + (k - (len(names) - 1) / 2) * width for j in range(len(iterations))]
+        ax.bar(
+            xs,
+            [v["mean"] for v in values],
+            width=width,
+            yerr=_errors(values),
+            capsize=4,
+            label=name,
+            color=colours[k % len(colours)],
+            edgecolor="black",
+            linewidth=0.5,
+        )
+    ax.set_xticks(range(len(iterations)), [str(i) for i in iterations])
+    ax.set_xlabel("iterations")
+    ax.set_ylabel(ylabel)
+    ax.set_title(title, fontsize=11)
+    ax.grid(axis="y", alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path

@@ -1,0 +1,109 @@
+"""Summaries of a sweep: mean and 95% interval per group, as JSON, CSV and rich tables."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import os
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from experiments.stats import mean_ci
+
+
+@dataclass(frozen=True)
+class Measure:
+    """A result field to summarise, and how tables and plots label it."""
+
+    key: str
+    label: str
+    short: str = ""
+
+    @property
+    def column(self) -> str:
+        """The header a table uses (the short name, else the label)."""
+        return self.short or self.label
+
+
+def summarise(
+    groups: Mapping[str, Sequence[Mapping[str, Any]]], measures: Sequence[Measure]
+) -> dict[str, dict[str, dict[str, float]]]:
+    """group -> measure -> {mean, low, high, n} over that group's results."""
+    out: dict[str, dict[str, dict[str, float]]] = {}
+    for group, results in groups.items():
+        out[group] = {}
+        for measure in measures:
+            interval = mean_ci(float(r[measure.key]) for r in results)
+            out[group][measure.key] = {
+                "mean": interval.mean,
+                "low": interval.low,
+                "high": interval.high,
+                "n": interval.n,
+            }
+    return out
+
+
+def atomic_write_text(path: Path, text: str) -> None:
+    """Write ``text`` so that a crash leaves either the old file or the new one."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    with open(tmp, "w", encoding="utf-8") as handle:
+        handle.write(text)
+        handle.flush()
+        os.fsync(handle.fileno())
+    os.replace(tmp, path)
+
+
+def write_json(path: Path, payload: Any) -> None:
+    atomic_write_text(path, json.dumps(payload, indent=2, default=float) + "\n")
+
+
+def write_csv(
+    path: Path,
+    group_name: str,
+    summary: Mapping[str, Mapping[str, Mapping[str, float]]],
+    measures: Sequence[Measure],
+) -> None:
+    buffer = io.StringIO()
+    writer = csv.writer(buffer)
+    header = [group_name]
+    for m in measures:
+        header += [f"{m.key}_mean", f"{m.key}_low", f"{m.key}_high"]
+    writer.writerow([*header, "n"])
+    for group, values in summary.items():
+        row: list[Any] = [group]
+        for m in measures:
+            v = values[m.key]
+            row += [v["mean"], v["low"], v["high"]]
+        writer.writerow([*row, next(iter(values.values()))["n"]])
+    atomic_write_text(path, buffer.getvalue())
+
+
+def format_interval(value: Mapping[str, float], digits: int = 3) -> str:
+    """``mean [low, high]`` (just the mean when the interval is undefined)."""
+    mean = value["mean"]
+    if math.isnan(value["low"]):
+        return f"{mean:.{digits}g}"
+    return f"{mean:.{digits}g} [{value['low']:.{digits}g}, {value['high']:.{digits}g}]"
+
+
+def summary_table(
+    title: str,
+    group_name: str,
+    summary: Mapping[str, Mapping[str, Mapping[str, float]]],
+    measures: Sequence[Measure],
+):
+    """A rich table: one row per group, one column per measure (mean [95% interval])."""
+    from rich.table import Table
+
+    table = Table(title=title, header_style="bold")
+    table.add_column(group_name)
+    for m in measures:
+        table.add_column(m.column, justify="right")
+    for group, values in summary.items():
+        table.add_row(group, *(format_interval(values[m.key]) for m in measures))
+    return table
