@@ -3,8 +3,8 @@
 The Additive Dominating Structure in code: each cycle control starts at the top
 layer. The layer's winning agent either hands control to a lower agent it may
 dominate (``Proposal.delegate``), fixes the intended step (``Proposal.action``), or
-only tunes lower agents and abstains from choosing. A layer that abstains hands
-control down. Before that, every agent that perceives takes in the percept; last, the
+only tunes lower agents and abstains from choosing. A chosen agent that abstains
+leaves the choice to the rest of its layer; a layer that abstains hands control down. Before that, every agent that perceives takes in the percept; last, the
 reflexive guard turns the intended step into a legal one.
 """
 
@@ -169,12 +169,13 @@ class Mind:
                 continue
             cost += self.decision_costs[layer.level]
             result = layer.arbitrate(candidates, percept, state)
+            if result is None and selected is not None:
+                record.add(layer.level, selected, "abstain", "nothing to do; its layer decides")
+                others = [a for a in layer if a is not self.guard and a.name != selected]
+                selected = None
+                state.delegated, state.selected_by = False, None
+                result = layer.arbitrate(others, percept, state) if others else None
             if result is None:
-                if selected is not None:
-                    record.add(
-                        layer.level, selected, "abstain", "nothing to do; control handed down"
-                    )
-                    selected = None
                 continue
             agent, proposal = result
             self._apply_adjustments(agent, proposal)

@@ -175,7 +175,7 @@ def test_a_delegated_agent_acts_even_when_its_own_drive_is_off():
     assert mind.last_trace.entries[1].agent == "seek_standard_fungus"
 
 
-def test_an_abstaining_selected_agent_hands_control_down():
+def test_an_abstaining_selected_agent_leaves_the_choice_to_its_layer():
     top = Scripted(script=Proposal.select("seek_crystal", "want crystal"))
     mind = mind_with_top(top)
     action = mind.decide(percept_from_rows(ORE_N_GOLD_S, energy=90))
@@ -183,10 +183,22 @@ def test_an_abstaining_selected_agent_hands_control_down():
     assert trace.entries[0].agent == "top"
     assert trace.entries[1].agent == "seek_crystal"
     assert trace.entries[1].choice == "abstain"
-    assert trace.entries[2].level == "reflexive"
-    assert trace.entries[2].agent == "wander"
+    assert trace.entries[2].level == "reactive"
+    assert trace.entries[2].agent == "seek_golden_ore"
     assert trace.entries[-1].agent == "collision_guard"
     assert trace.dominant is trace.entries[0]
+    assert action.move is Move.S
+
+
+def test_when_the_whole_layer_abstains_control_goes_down():
+    top = Scripted(script=Proposal.select("seek_crystal", "want crystal"))
+    mind = mind_with_top(top)
+    action = mind.decide(percept_from_rows(OPEN, energy=90))
+    trace = mind.last_trace
+    assert trace.entries[1].agent == "seek_crystal"
+    assert trace.entries[1].choice == "abstain"
+    assert trace.entries[2].level == "reflexive"
+    assert trace.entries[2].agent == "wander"
     assert action.move is not Move.STAY
 
 
