@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from smca.core import MindState, Move, Percept
+from smca.core import BORDER, MindState, Move, Percept
 
 Cell = tuple[int, int]
 """(row, column) in world coordinates."""
@@ -63,6 +63,7 @@ class Beliefs:
         self._blocked = np.zeros((0, 0), dtype=bool)
         self._seen = np.full((0, 0), -1, dtype=np.int64)
         self._bounds: tuple[int, int, int, int] | None = None
+        self._edges = [-(2**31), -(2**31), 2**31, 2**31]  # outside: row <= [0], col <= [1] ...
         self.position: Cell = (0, 0)
         self.heading: Move = Move.N
         self.energy = 0.0
@@ -109,10 +110,38 @@ class Beliefs:
         self._bounds = (
             window_bounds
             if b is None
-            else (min(b[0], top), min(b[1], left), max(b[2], top + size - 1), max(b[3], left + size - 1))
+            else (
+                min(b[0], top),
+                min(b[1], left),
+                max(b[2], top + size - 1),
+                max(b[3], left + size - 1),
+            )
         )
+        self._note_edges(percept, top, left)
         self.last_revision = Revision(int((~known_before).sum()), changed)
         return self.last_revision
+
+    def _note_edges(self, percept: Percept, top: int, left: int) -> None:
+        """Where the world ends: border cells in the robot's own row and column.
+
+        The robot stands inside the (rectangular) grid, so a border cell straight
+        above it means every row from there up is outside; likewise below, left, right.
+        """
+        code = percept.code(BORDER)
+        if code < 0:
+            return
+        k = percept.radius
+        column = np.flatnonzero(percept.window[:, k] == code)
+        row = np.flatnonzero(percept.window[k, :] == code)
+        edges = self._edges
+        if (column < k).any():
+            edges[0] = max(edges[0], top + int(column[column < k].max()))
+        if (column > k).any():
+            edges[2] = min(edges[2], top + int(column[column > k].min()))
+        if (row < k).any():
+            edges[1] = max(edges[1], left + int(row[row < k].max()))
+        if (row > k).any():
+            edges[3] = min(edges[3], left + int(row[row > k].min()))
 
     def _translate(self, window: np.ndarray, legend: Mapping[str, int]) -> np.ndarray:
         """The window's codes as this map's codes (a world's codes may differ)."""
@@ -121,7 +150,8 @@ class Beliefs:
         for name, code in legend.items():
             if code >= 0:
                 table[code] = self._code(name)
-        return table[window.astype(np.int64)]
+        codes = window.astype(np.int64)
+        return np.where(codes >= 0, table[np.clip(codes, 0, None)], UNKNOWN).astype(np.int16)
 
     def _code(self, kind: str) -> int:
         code = self._codes.get(kind)
@@ -185,6 +215,11 @@ class Beliefs:
         """Whether ``cell`` is inside the latest perception window."""
         return max(abs(cell[0] - self.position[0]), abs(cell[1] - self.position[1])) <= self.radius
 
+    def outside(self, cell: Cell) -> bool:
+        """Whether ``cell`` is known to lie outside the world (beyond a border seen)."""
+        top, left, bottom, right = self._edges
+        return not (top < cell[0] < bottom and left < cell[1] < right)
+
     def passable(self, cell: Cell, impassable: Iterable[str] = ()) -> bool:
         """Whether ``cell`` is known, not blocking, and of none of the ``impassable`` kinds."""
         index = self._index(cell)
@@ -228,7 +263,11 @@ class Beliefs:
         if i0 <= i1 and j0 <= j1:
             dst = (slice(i0 - top, i1 - top + 1), slice(j0 - left, j1 - left + 1))
             src = (slice(i0 - r0, i1 - r0 + 1), slice(j0 - c0, j1 - c0 + 1))
-            kind[dst], blocked[dst], seen[dst] = self._kind[src], self._blocked[src], self._seen[src]
+            kind[dst], blocked[dst], seen[dst] = (
+                self._kind[src],
+                self._blocked[src],
+                self._seen[src],
+            )
         return kind, blocked, seen
 
     def codes_of(self, kinds: Iterable[str]) -> list[int]:
@@ -247,9 +286,14 @@ class Beliefs:
     def open_and_unknown(
         self, top: int, left: int, bottom: int, right: int, impassable: Iterable[str] = ()
     ) -> tuple[np.ndarray, np.ndarray]:
-        """Masks over a rectangle: cells believed passable, and cells never seen."""
+        """Masks over a rectangle: cells believed passable, and cells never seen that
+        may lie inside the world (see :meth:`outside`)."""
         kind, blocked, _ = self.region(top, left, bottom, right)
-        return self._open_mask(kind, blocked, impassable), kind == UNKNOWN
+        rows = np.arange(top, bottom + 1)[:, None]
+        cols = np.arange(left, right + 1)[None, :]
+        t, lft, b, r = self._edges
+        inside = (rows > t) & (rows < b) & (cols > lft) & (cols < r)
+        return self._open_mask(kind, blocked, impassable), (kind == UNKNOWN) & inside
 
     def count_near(self, kind: str, cells: Iterable[Cell]) -> int:
         """How many distinct cells of ``kind`` touch (8-neighbourhood) any of ``cells``."""
