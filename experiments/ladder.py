@@ -27,16 +27,27 @@ MEASURES: tuple[Measure, ...] = (
 
 
 def run_one(spec: RunSpec) -> dict[str, Any]:
-    """One robot with mind ``spec.config["mind"]`` in the classic world, one seed."""
+    """One robot with mind ``spec.config["mind"]`` in the classic world, one seed.
+
+    The mind first lives ``train_episodes`` lives in other worlds (seeded from the run's
+    seed), keeping what its learner and K-lines learned; then the measured life."""
+    import numpy as np
+
     from fungus_world.classic import FungusWorld, WorldConfig
-    from fungus_world.hosting import mind_seeds, run_minds
+    from fungus_world.hosting import run_minds
     from smca.minds import build_mind
 
     config = spec.config
     world_config = WorldConfig.from_mapping({**config.get("world", {}), "robots": 1})
-    world = FungusWorld(world_config, seed=spec.seed)
-    (mind_seed,) = mind_seeds(spec.seed, 1)
+    children = np.random.SeedSequence(spec.seed).spawn(1 + config["train_episodes"])
+    mind_seed, *training = (int(child.generate_state(1)[0]) for child in children)
     mind = build_mind(config["mind"], seed=mind_seed)
+    for episode in training:
+        world = FungusWorld(world_config, seed=episode)
+        mind.reset(seed=episode)
+        run_minds(world, [mind], config["cycles"])
+    world = FungusWorld(world_config, seed=spec.seed)
+    mind.reset(seed=mind_seed)
     metrics = run_minds(world, [mind], config["cycles"])
     robot = metrics.robots[0]
     return {
@@ -53,8 +64,10 @@ def run_one(spec: RunSpec) -> dict[str, Any]:
     }
 
 
-def ladder_specs(minds: Sequence[str], seeds: int, cycles: int, root_seed: int) -> list[RunSpec]:
-    configs = [{"mind": mind, "cycles": cycles} for mind in minds]
+def ladder_specs(
+    minds: Sequence[str], seeds: int, cycles: int, root_seed: int, train_episodes: int = 0
+) -> list[RunSpec]:
+    configs = [{"mind": mind, "cycles": cycles, "train_episodes": train_episodes} for mind in minds]
     return make_specs("ladder", configs, spawn_seeds(root_seed, seeds))
 
 
@@ -64,6 +77,7 @@ def run_ladder(
     minds: Sequence[str] | None = None,
     seeds: int = 30,
     cycles: int = 500,
+    train_episodes: int = 20,
     root_seed: int = 0,
     executor: str = "local",
     workers: int | None = None,
@@ -75,7 +89,7 @@ def run_ladder(
 
     minds = list(minds or LADDER)
     out.mkdir(parents=True, exist_ok=True)
-    specs = ladder_specs(minds, seeds, cycles, root_seed)
+    specs = ladder_specs(minds, seeds, cycles, root_seed, train_episodes)
     records = run_sweep(
         RUN_FUNCTION,
         specs,
@@ -87,7 +101,13 @@ def run_ladder(
     )
     groups = {mind: [r["result"] for r in records if r["config"]["mind"] == mind] for mind in minds}
     summary = summarise(groups, MEASURES)
-    meta = {"experiment": "ladder", "seeds": seeds, "cycles": cycles, "root_seed": root_seed}
+    meta = {
+        "experiment": "ladder",
+        "seeds": seeds,
+        "cycles": cycles,
+        "train_episodes": train_episodes,
+        "root_seed": root_seed,
+    }
     write_json(out / "ladder_summary.json", {**meta, "minds": summary})
     write_csv(out / "ladder_summary.csv", "mind", summary, MEASURES)
     from experiments.plots import grouped_bars

@@ -236,7 +236,13 @@ def experiment_ladder(args: argparse.Namespace, console: Console) -> int:
     from experiments.report import summary_table as interval_table
 
     out = Path(args.out)
-    result = run_ladder(out, seeds=args.seeds, cycles=args.cycles, **sweep_options(args))
+    result = run_ladder(
+        out,
+        seeds=args.seeds,
+        cycles=args.cycles,
+        train_episodes=args.train_episodes,
+        **sweep_options(args),
+    )
     title = f"SMCA ladder, classic world: mean [95% interval] over {args.seeds} seeds"
     console.print(interval_table(title, "mind", result["minds"], MEASURES))
     console.print(f"wrote {out}/ladder_summary.csv, ladder_summary.json, ladder.png")
@@ -327,6 +333,12 @@ def build_parser() -> Parser:
         "--seeds", type=positive_int, default=30, help="seeds per mind (default 30)"
     )
     ladder.add_argument("--cycles", type=positive_int, default=500, help="cycles per run")
+    ladder.add_argument(
+        "--train-episodes",
+        type=non_negative_int,
+        default=20,
+        help="lives each mind lives before the measured one (default 20)",
+    )
     ladder.add_argument("--out", default="runs/ladder", help="results folder (resumable)")
     add_sweep_arguments(ladder)
     ladder.set_defaults(handler=experiment_ladder)
@@ -365,6 +377,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         console.file.flush()
         print(f"smca: error: {' '.join(str(error).split())}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except RuntimeError as error:
+        if type(error).__name__ != "SweepError":
+            raise
+        print(f"smca: {' '.join(str(error).split())}", file=sys.stderr)
+        return 1
     except KeyboardInterrupt:
         print("smca: interrupted", file=sys.stderr)
         return 130

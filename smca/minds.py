@@ -5,14 +5,39 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping
 
 from smca.core import Agent, Layer, Mind
+from smca.deliberative import deliberative_agents
 from smca.reactive import reactive_agents
 from smca.reflexive import reflexive_agents
+
+
+def learning_agents() -> list[Agent]:
+    """The standard learning layer: a Q-learner that picks the controlling BDI agent."""
+    from smca.learning.controller import ControllerLearner
+
+    return [ControllerLearner()]
+
+
+def metacontrol_agents() -> list[Agent]:
+    from smca.metacontrol import metacontrol_agents as standard
+
+    return standard()
+
+
+def metacognition_agents() -> list[Agent]:
+    from smca.metacognition import metacognition_agents as standard
+
+    return standard()
+
 
 AgentsFactory = Callable[[], list[Agent]]
 
 STANDARD_AGENTS: dict[str, AgentsFactory] = {
     "reflexive": reflexive_agents,
     "reactive": reactive_agents,
+    "deliberative": deliberative_agents,
+    "learning": learning_agents,
+    "metacontrol": metacontrol_agents,
+    "metacognition": metacognition_agents,
 }
 """The standard agents of each level, built fresh each time (agents hold state)."""
 

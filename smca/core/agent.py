@@ -69,6 +69,10 @@ class MindState:
         self.intent: Move | None = None
         self.body: dict[str, Any] = {}
         self.last_percept: Percept | None = None
+        self.last_trace: Any = None
+        """The previous cycle's :class:`~smca.core.trace.CycleTrace` (who was in control)."""
+        self.agents: Mapping[str, Agent] = MappingProxyType({})
+        """The mind's agents by name, so higher layers can read lower layers' parameters."""
 
     def begin_cycle(self, cycle: int) -> None:
         self.cycle = cycle

@@ -11,6 +11,7 @@ reflexive guard turns the intended step into a legal one.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from types import MappingProxyType
 from typing import Any
 
 import networkx as nx
@@ -29,12 +30,14 @@ DEFAULT_DECISION_COSTS: Mapping[str, float] = {
     "reflexive": 0.0,
     "reactive": 0.0,
     "deliberative": 0.1,
-    "learning": 0.1,
-    "metacontrol": 0.2,
-    "metacognition": 0.2,
+    "learning": 0.0,
+    "metacontrol": 0.1,
+    "metacognition": 0.0,
 }
-"""Energy a layer costs each cycle it is consulted. Our default, after the
-artificial-economics idea that higher layers think dearer; not from the SMCA papers."""
+"""Energy a layer costs each cycle it is consulted. Summed over a mind's layers they give
+the notes' per-mind thinking costs (0, 0, 0.1, 0.1, 0.2, 0.2 for the reflexive ...
+metacognition minds), after the artificial-economics idea that higher minds think dearer.
+Our default; the SMCA papers give none."""
 
 BODY_PARAMETERS = ("perception_radius",)
 
@@ -83,7 +86,12 @@ class Mind:
         self.trace: list[CycleTrace] = []
         self.last_trace: CycleTrace | None = None
         self.seed = seed
-        self.state = MindState(seed)
+        self.state = self._new_state()
+
+    def _new_state(self) -> MindState:
+        state = MindState(self.seed)
+        state.agents = MappingProxyType(self._agents)
+        return state
 
     def _check_layers(self) -> None:
         if not self.layers:
@@ -129,7 +137,7 @@ class Mind:
         """Start a new episode: fresh state and generator, agents forget their episode."""
         if seed is not None:
             self.seed = seed
-        self.state = MindState(self.seed)
+        self.state = self._new_state()
         self.trace = []
         self.last_trace = None
         for agent in self._agents.values():
@@ -225,6 +233,7 @@ class Mind:
             if len(self.trace) > self.trace_limit:
                 del self.trace[: len(self.trace) - self.trace_limit]
         state.last_percept = percept
+        state.last_trace = record
         return action
 
     def _apply_adjustments(self, agent: Agent, proposal: Proposal) -> None:

@@ -22,7 +22,7 @@ import sys
 from typing import Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from smca.learning.checkpoint import (
     FORMAT_VERSION,
@@ -60,8 +60,20 @@ class TabularQConfig(BaseModel):
     dtype: Literal["float32", "float64"] = Field(
         "float32", description="Q-value precision; float32 halves the table (4 bytes/entry)."
     )
-    initial_q: float = Field(0.0, description="Q-value of every unvisited (state, action).")
+    initial_q: float | list[float] = Field(
+        0.0,
+        description="Q-value of every unvisited (state, action); a list gives one prior per "
+        "action (a preferred default action starts ahead).",
+    )
     seed: int = Field(0, description="Seed of the learner's own numpy Generator.")
+
+    @model_validator(mode="after")
+    def _priors_fit(self) -> TabularQConfig:
+        if isinstance(self.initial_q, list) and len(self.initial_q) != self.n_actions:
+            raise ValueError(
+                f"initial_q has {len(self.initial_q)} priors for {self.n_actions} actions"
+            )
+        return self
 
 
 # --- learner -----------------------------------------------------------------------------

@@ -9,7 +9,7 @@ from experiments.ladder import ladder_specs, run_ladder, run_one
 
 
 def test_one_run_is_deterministic_and_measures_the_robot():
-    spec = ladder_specs(["reactive"], seeds=1, cycles=60, root_seed=3)[0]
+    spec = ladder_specs(["reactive"], seeds=1, cycles=60, root_seed=3, train_episodes=1)[0]
     first, second = run_one(spec), run_one(spec)
     assert first == second
     assert 0 < first["life_expectancy"] <= 60

@@ -1,0 +1,35 @@
+"""The metacognition layer: a monitor over the lower layers and the three SMCA strategies,
+metacomprehension (remedial action), metamanagement (self-tuning) and schema training
+(K-lines of what worked where)."""
+
+from smca.core import Agent
+from smca.metacognition.metacomprehension import Metacomprehension
+from smca.metacognition.metamanagement import Metamanagement
+from smca.metacognition.monitor import (
+    REPORT_KEY,
+    MetacognitiveAgent,
+    Monitor,
+    MonitorReport,
+    current_report,
+)
+from smca.metacognition.schema import SchemaTraining
+from smca.metacognition.situation import situation
+
+
+def metacognition_agents() -> list[Agent]:
+    """The standard metacognition layer: monitor first, then the three strategies."""
+    return [Monitor(), Metacomprehension(), Metamanagement(), SchemaTraining()]
+
+
+__all__ = [
+    "REPORT_KEY",
+    "Metacomprehension",
+    "MetacognitiveAgent",
+    "Metamanagement",
+    "Monitor",
+    "MonitorReport",
+    "SchemaTraining",
+    "current_report",
+    "metacognition_agents",
+    "situation",
+]

@@ -1,0 +1,116 @@
+"""Watching the lower layers over a window of cycles (the B-brain watching the A-brain).
+
+Every cycle the monitor records energy, score, health, position and how many items are
+in view; its report gives the energy trend (energy per cycle, least squares), the
+collection rate (score per cycle), bad fungus eaten (falls ill), cycles stuck (no
+change of cell) and how dense resources are in view, over the last ``window`` cycles.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any, ClassVar
+
+import numpy as np
+
+from smca.core import Agent, MindState, Percept, Proposal
+
+REPORT_KEY = "monitor_report"
+RESOURCE_KINDS: tuple[str, ...] = (
+    "standard_fungus",
+    "small_fungus",
+    "ore",
+    "golden_ore",
+    "crystal",
+    "medicine",
+)
+
+
+class MetacognitiveAgent(Agent):
+    """Base of the metacognition layer's agents."""
+
+    level: ClassVar[str] = "metacognition"
+
+
+@dataclass(frozen=True, slots=True)
+class MonitorReport:
+    cycles: int
+    energy_trend: float
+    collection_rate: float
+    bad_fungus_eaten: int
+    stuck_cycles: int
+    resource_density: float
+
+    @property
+    def full(self) -> bool:
+        return self.cycles > 0
+
+    def __str__(self) -> str:
+        return (
+            f"over {self.cycles} cycles: energy {self.energy_trend:+.2f}/cycle, "
+            f"collecting {self.collection_rate:.2f}/cycle, bad fungus {self.bad_fungus_eaten}, "
+            f"stuck {self.stuck_cycles}, {self.resource_density:.3f} items per cell in view"
+        )
+
+
+class Monitor(MetacognitiveAgent):
+    """Keeps the window of observations and writes a :class:`MonitorReport` each cycle.
+
+    It never acts; the strategies read its report from ``state.memory``.
+    """
+
+    tunable: ClassVar[tuple[str, ...]] = ("window",)
+
+    def __init__(
+        self,
+        name: str | None = None,
+        *,
+        window: int = 25,
+        resource_kinds: Sequence[str] = RESOURCE_KINDS,
+        **kw: Any,
+    ) -> None:
+        super().__init__(name, **kw)
+        if window < 2:
+            raise ValueError(f"window must be at least 2 cycles, got {window}")
+        self.window = window
+        self.resource_kinds = tuple(resource_kinds)
+        self.reset()
+
+    def reset(self) -> None:
+        self._rows: deque[tuple[float, float, bool, tuple[int, int], float]] = deque()
+        self._stuck = 0
+
+    def perceive(self, percept: Percept, state: MindState) -> None:
+        if self._rows and self._rows[-1][3] == percept.position:
+            self._stuck += 1
+        else:
+            self._stuck = 0
+        codes = [percept.code(kind) for kind in self.resource_kinds if percept.code(kind) >= 0]
+        items = int(np.isin(percept.window, codes).sum()) if codes else 0
+        density = items / percept.window.size
+        self._rows.append(
+            (percept.energy, percept.score, percept.diseased, percept.position, density)
+        )
+        while len(self._rows) > self.window:
+            self._rows.popleft()
+        state.memory[REPORT_KEY] = self.report()
+
+    def report(self) -> MonitorReport:
+        rows = list(self._rows)
+        if len(rows) < self.window:
+            return MonitorReport(0, 0.0, 0.0, 0, self._stuck, 0.0)
+        energy = np.array([r[0] for r in rows])
+        trend = float(np.polyfit(np.arange(len(rows)), energy, 1)[0])
+        rate = (rows[-1][1] - rows[0][1]) / (len(rows) - 1)
+        onsets = sum(1 for a, b in zip(rows, rows[1:], strict=False) if b[2] and not a[2])
+        density = float(np.mean([r[4] for r in rows]))
+        return MonitorReport(len(rows), trend, rate, onsets, self._stuck, density)
+
+    def propose(self, percept: Percept, state: MindState) -> Proposal | None:
+        return None
+
+
+def current_report(state: MindState) -> MonitorReport | None:
+    return state.memory.get(REPORT_KEY)

@@ -1,0 +1,105 @@
+"""Affect norms as metacontrol heuristics: each norm maps a feeling to a controller.
+
+The norms are tried in order (illness, hunger, boredom); the first whose affect passes
+its threshold picks the controlling agent. When none applies the default controller
+(the learner, when the mind has one) is in charge. Thresholds are parameters a
+metacognition layer may tune. Every default number is ours.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any, ClassVar
+
+from smca.core import Agent, MindState, Percept, Proposal
+from smca.metacontrol.affect import Affect, update_affect
+
+
+class MetacontrolAgent(Agent):
+    """Base of the metacontrol layer's agents."""
+
+    level: ClassVar[str] = "metacontrol"
+
+
+class AffectNorms(MetacontrolAgent):
+    """Picks the controlling BDI agent or learner from hunger, illness and boredom.
+
+    Args:
+        hunger_threshold: hunger (1 - energy / cap) above which ``eat_controller`` rules.
+        illness_threshold: illness above which ``cure_controller`` rules (1 = diseased).
+        boredom_threshold: cycles without collecting after which ``bored_controller``
+            rules (when not hungry).
+        default_controller: in charge when no norm applies; ``None`` lets the layer
+            below decide for itself.
+    """
+
+    tunable: ClassVar[tuple[str, ...]] = (
+        "hunger_threshold",
+        "illness_threshold",
+        "boredom_threshold",
+        "default_controller",
+    )
+
+    def __init__(
+        self,
+        name: str | None = None,
+        *,
+        hunger_threshold: float = 0.7,
+        illness_threshold: float = 0.5,
+        boredom_threshold: int = 60,
+        cure_controller: str = "bdi_cure",
+        eat_controller: str = "bdi_eat",
+        bored_controller: str = "bdi_explore",
+        default_controller: str | None = "q_learner",
+        dominates: Sequence[str] | None = None,
+        **kw: Any,
+    ) -> None:
+        for label, value in (
+            ("hunger_threshold", hunger_threshold),
+            ("illness_threshold", illness_threshold),
+        ):
+            if not 0.0 <= value <= 1.0:
+                raise ValueError(f"{label} must be within [0, 1], got {value}")
+        if boredom_threshold < 1:
+            raise ValueError(f"boredom_threshold must be at least 1, got {boredom_threshold}")
+        controllers = [cure_controller, eat_controller, bored_controller]
+        if default_controller is not None:
+            controllers.append(default_controller)
+        super().__init__(name, dominates=dominates if dominates is not None else controllers, **kw)
+        self.hunger_threshold = hunger_threshold
+        self.illness_threshold = illness_threshold
+        self.boredom_threshold = boredom_threshold
+        self.cure_controller = cure_controller
+        self.eat_controller = eat_controller
+        self.bored_controller = bored_controller
+        self.default_controller = default_controller
+
+    def perceive(self, percept: Percept, state: MindState) -> None:
+        update_affect(percept, state)
+
+    def norm(self, affect: Affect) -> tuple[str | None, str]:
+        """The controller the norms pick for ``affect``, and which norm fired."""
+        if affect.illness > self.illness_threshold:
+            return self.cure_controller, f"ill ({affect}): cure"
+        if affect.hunger > self.hunger_threshold:
+            return self.eat_controller, (
+                f"hungry (hunger {affect.hunger:.2f} > {self.hunger_threshold:.2f}): eat"
+            )
+        if affect.boredom > self.boredom_threshold:
+            return self.bored_controller, (
+                f"bored ({affect.boredom} cycles without collecting > "
+                f"{self.boredom_threshold}): explore"
+            )
+        return self.default_controller, f"content ({affect})"
+
+    def propose(self, percept: Percept, state: MindState) -> Proposal | None:
+        affect = state.memory.get("affect") or update_affect(percept, state)
+        controller, why = self.norm(affect)
+        if controller is None:
+            return None
+        return Proposal.select(controller, why)
+
+
+def metacontrol_agents(has_learner: bool = True) -> list[Agent]:
+    """The standard metacontrol layer: one set of affect norms."""
+    return [AffectNorms(default_controller="q_learner" if has_learner else None)]
