@@ -21,6 +21,7 @@ from fungus_world.classic import FungusWorld, WorldConfig, render_rich, render_t
 from fungus_world.errors import ConfigError
 from fungus_world.hosting import mind_seeds, run_minds
 from smca.core import LEVELS, AgentError, Mind, MindError, SmcaError, to_dot, to_graphml, to_text
+from smca.checkpoint import load_minds, save_minds
 from smca.mindconfig import load_mind_spec
 from smca.minds import LADDER, build_mind
 
@@ -100,6 +101,8 @@ def run_classic(args: argparse.Namespace, console: Console) -> int:
     config = world_config(args)
     world = FungusWorld(config, seed=args.seed)
     minds = classic_minds(args, config.robots)
+    if args.load:
+        load_minds(minds, args.load)
     hooks: list[Callable[..., None]] = []
     if args.trace:
         hooks.append(trace_printer(console, config.robots))
@@ -127,6 +130,8 @@ def run_classic(args: argparse.Namespace, console: Console) -> int:
             console.print(summary_table(title, partial.summary()))
         raise
     elapsed = time.perf_counter() - started
+    if args.save:
+        save_minds(minds, args.save)
     summary = metrics.summary()
     summary["wall_seconds"] = round(elapsed, 3)
     title = f"classic world, {mind_label(args)} mind, seed {args.seed}"
@@ -321,6 +326,8 @@ def build_parser() -> Parser:
     )
     classic.add_argument("--trace", action="store_true", help="print each cycle's decision trace")
     classic.add_argument("--json", metavar="FILE", help="also write the summary as JSON")
+    classic.add_argument("--load", metavar="FILE", help="start the minds from a checkpoint")
+    classic.add_argument("--save", metavar="FILE", help="save what the minds learned")
     classic.set_defaults(handler=run_classic)
 
     experiment = commands.add_parser("experiment", help="run a reproducible sweep of seeds")

@@ -15,11 +15,13 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import BinaryIO
 
+from smca.core.errors import SmcaError
+
 FORMAT_VERSION = 1
 """Version of the learner checkpoint layout; bump it when the layout changes."""
 
 
-class CheckpointError(Exception):
+class CheckpointError(SmcaError, ValueError):
     """A learner checkpoint could not be read: missing, truncated, corrupt, hostile or of
     another format or version. Nothing in the file was executed."""
 

@@ -142,3 +142,19 @@ def test_bad_mind_config_names_the_culprit(smca, tmp_path, text, named):
     assert done.returncode == 2, done.stdout
     lines = done.stderr.strip().splitlines()
     assert len(lines) == 1 and named in lines[0], done.stderr
+
+
+def test_save_then_load_a_learning_mind(smca, tmp_path):
+    saved = smca("run", "classic", "--mind", "learning", "--cycles", "80", "--save", "m.smca")
+    assert saved.returncode == 0, saved.stderr
+    assert (tmp_path / "m.smca").stat().st_size > 0
+    loaded = smca("run", "classic", "--mind", "learning", "--cycles", "20", "--load", "m.smca")
+    assert loaded.returncode == 0, loaded.stderr
+
+
+@pytest.mark.parametrize("content", [b"", b"not a checkpoint at all", b"PK\x03\x04broken"])
+def test_bad_checkpoint_gives_one_line_and_exit_2(smca, tmp_path, content):
+    (tmp_path / "bad.smca").write_bytes(content)
+    done = smca("run", "classic", "--mind", "learning", "--cycles", "5", "--load", "bad.smca")
+    assert done.returncode == 2
+    assert len(done.stderr.strip().splitlines()) == 1 and "bad.smca" in done.stderr
