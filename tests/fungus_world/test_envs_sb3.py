@@ -52,3 +52,26 @@ def test_dqn_trains_and_predicts_valid_moves():
     batch = np.stack([env.observation_space.sample() for _ in range(4)])
     actions, _ = model.predict(batch, deterministic=True)
     assert actions.shape == (4,) and np.all((actions >= 0) & (actions < 9))
+
+
+@pytest.mark.parametrize("control", ["receiver", "transmitter"])
+def test_dqn_trains_on_the_radio_link(control):
+    from fungus_world.envs import RadioLinkEnv
+
+    env = RadioLinkEnv({"slots": 50}, control=control, window=11)
+    sb3_check_env(env, warn=True)
+    model = sb3.DQN(
+        "MlpPolicy",
+        env,
+        learning_starts=50,
+        buffer_size=500,
+        batch_size=16,
+        policy_kwargs={"net_arch": [32]},
+        device="cpu",
+        seed=0,
+    )
+    model.learn(total_timesteps=200)
+    assert model.num_timesteps == 200
+    obs, _ = env.reset(seed=0)
+    action, _ = model.predict(obs, deterministic=True)
+    assert env.action_space.contains(int(action))

@@ -1,0 +1,66 @@
+"""Gymnasium and PettingZoo adapters of the testbed, for outside RL code.
+
+Importing this package registers the Gymnasium ids::
+
+    import gymnasium, fungus_world.envs
+    env = gymnasium.make("fungus_world/Classic-v0")      # FungusWorldEnv
+    env = gymnasium.make("fungus_world/RadioLink-v0")    # RadioLinkEnv
+
+and offers :class:`FungusWorldParallelEnv` for PettingZoo. Gymnasium and PettingZoo are an
+optional extra (``pip install smca[rl]``); the rest of ``fungus_world`` never imports them.
+"""
+
+from __future__ import annotations
+
+try:
+    import gymnasium
+    import pettingzoo  # noqa: F401
+except ImportError as exc:  # pragma: no cover - exercised in a subprocess test
+    raise ImportError(
+        f"fungus_world.envs needs gymnasium and pettingzoo ({exc.name} is missing): "
+        "pip install smca[rl]"
+    ) from exc
+
+from fungus_world.envs.classic import N_MOVES, FungusWorldEnv
+from fungus_world.envs.observation import ObservationParts, WindowObservation
+from fungus_world.envs.parallel import FungusWorldParallelEnv, agent_name
+from fungus_world.envs.reward import ClassicReward
+
+ENV_IDS: dict[str, str] = {
+    "fungus_world/Classic-v0": "fungus_world.envs.classic:FungusWorldEnv",
+    "fungus_world/RadioLink-v0": "fungus_world.envs.radio_link:RadioLinkEnv",
+}
+"""Gymnasium id -> entry point of every registered adapter."""
+
+
+def register_envs() -> None:
+    """Register :data:`ENV_IDS` with Gymnasium (done on import; repeating it is harmless)."""
+    for env_id, entry_point in ENV_IDS.items():
+        if env_id not in gymnasium.registry:
+            gymnasium.register(id=env_id, entry_point=entry_point)
+
+
+register_envs()
+
+
+def __getattr__(name: str) -> object:
+    # The radio link pulls in the learners (and torch); load it only when asked for.
+    if name == "RadioLinkEnv":
+        from fungus_world.envs.radio_link import RadioLinkEnv
+
+        return RadioLinkEnv
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+__all__ = [
+    "ENV_IDS",
+    "N_MOVES",
+    "ClassicReward",
+    "FungusWorldEnv",
+    "FungusWorldParallelEnv",
+    "RadioLinkEnv",
+    "ObservationParts",
+    "WindowObservation",
+    "agent_name",
+    "register_envs",
+]

@@ -1,0 +1,241 @@
+"""The paper's link scenario: robot A picks a transmit power, robot B picks where to stand.
+
+One slot (Algorithm 1, with both robots learning at once from the shared feedback):
+
+1. both robots observe t(l) = [RSSI(l-1), SINR(l-1)] of the previous slot (B measures it
+   and reports it to A on the feedback channel);
+2. A picks a power level y in 0..L, B picks stay or one of N moves of ``step_length_m``
+   (a move that would leave the field is refused: B stays and pays nothing);
+3. the channel measures the slot: path loss, the seed's shadowing map, fading, and the
+   K interferers that are active this slot at their random power;
+4. utilities v_A = SINR - D_U y and v_B = SINR - D_S [moved] (notes 1.5), and each
+   learner is shown its transition.
+
+An iteration is an episode of T slots. Learners persist across iterations; every iteration
+places A, B and the interferers afresh (A-B distance drawn from ``start_distance_m``) and
+starts a fresh fading state, while the shadowing map stays that of the seed, so what a
+learner learns about good and bad spots stays true. The first observation of an
+iteration is a probe packet at full power (not counted).
+
+Seeds: ``SeedSequence(seed)`` is split into channel (shadowing, fading, delivery),
+placement, learner (learners, and the random policy's choices) and traffic (interferer
+activity and power) streams. The channel and traffic streams draw the same numbers
+whatever the robots do, so two policies run on one seed meet the same channel.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from typing import Literal
+
+import numpy as np
+
+from fungus_world.link.config import LEARNER_KINDS, LinkConfig
+from fungus_world.link.result import SLOT_ARRAYS, LinkResult, window_summary
+from fungus_world.radio import RadioChannel, move_energy_j, transmit_energy_j
+from smca.learning import Learner, make_learner
+
+Policy = Literal["learn", "random"]
+POLICIES: tuple[str, ...] = ("learn", "random")
+
+
+class LinkScenario:
+    """Robots A and B, K interferers, one channel and (for ``policy="learn"``) two learners.
+
+    Call :meth:`run_iteration` once per iteration, then :meth:`result`.
+    """
+
+    def __init__(
+        self,
+        config: LinkConfig | None = None,
+        learner_kind: str = "madqrl",
+        seed: int = 0,
+        policy: Policy = "learn",
+    ) -> None:
+        if learner_kind not in LEARNER_KINDS:
+            raise ValueError(
+                f"unknown learner kind {learner_kind!r}; use one of {', '.join(LEARNER_KINDS)}"
+            )
+        if policy not in POLICIES:
+            raise ValueError(f"unknown policy {policy!r}; use one of {', '.join(POLICIES)}")
+        self.config = config if config is not None else LinkConfig()
+        self.learner_kind = learner_kind
+        self.policy = policy
+        self.seed = seed
+        cfg = self.config
+        channel_seq, placement_seq, learner_seq, traffic_seq = np.random.SeedSequence(seed).spawn(4)
+        size = cfg.field_size_m
+        self.channel = RadioChannel(cfg.radio, size, size, np.random.default_rng(channel_seq))
+        self._placement = np.random.default_rng(placement_seq)
+        self._traffic = np.random.default_rng(traffic_seq)
+        self._policy_rng = np.random.default_rng(learner_seq.spawn(1)[0])
+        seed_a, seed_b = (int(s.generate_state(1)[0]) for s in learner_seq.spawn(2))
+        self.learner_a: Learner | None = None
+        self.learner_b: Learner | None = None
+        if policy == "learn":
+            self.learner_a = make_learner(cfg.learner_config("a", learner_kind, seed_a))
+            self.learner_b = make_learner(cfg.learner_config("b", learner_kind, seed_b))
+        angles = 2.0 * np.pi * np.arange(cfg.moves) / cfg.moves
+        self._steps = cfg.step_length_m * np.stack(
+            [np.zeros(2), *np.stack([np.sin(angles), np.cos(angles)], axis=1)]
+        )
+        self._move_energy = float(move_energy_j(cfg.radio, cfg.step_length_m))
+        self._interferers: np.ndarray | None = None
+        self._records: list[dict[str, np.ndarray]] = []
+        self._memory: list[tuple[int, int]] = []
+        self._wall = 0.0
+
+    # --- placement ------------------------------------------------------------------------
+    def _place(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """A, B and the interferers for a new iteration; B lies inside the field."""
+        cfg, rng = self.config, self._placement
+        size = cfg.field_size_m
+        low, high = cfg.start_distance_m
+        for _ in range(1000):
+            a = rng.uniform(0.0, size, 2)
+            d = rng.uniform(low, high)
+            angle = rng.uniform(0.0, 2.0 * np.pi)
+            b = a + d * np.array([math.sin(angle), math.cos(angle)])
+            if np.all((b >= 0.0) & (b <= size)):
+                break
+        else:  # pragma: no cover - a range fitting the field is found long before
+            a = np.full(2, size / 2.0)
+            b = a + np.array([0.0, min(low, size / 2.0)])
+        if cfg.interferer_placement == "per_iteration" or self._interferers is None:
+            self._interferers = rng.uniform(0.0, size, (cfg.interferers, 2))
+        return a, b, self._interferers
+
+    # --- one slot's channel -----------------------------------------------------------------
+    def _measure(
+        self, a: np.ndarray, b: np.ndarray, interferers: np.ndarray, level: int
+    ) -> tuple[float, float, bool, float]:
+        """(RSSI dBm, reported SINR dB, delivered, packet success probability) of a slot."""
+        cfg = self.config
+        k = cfg.interferers
+        active = self._traffic.random(k) < cfg.interferer_activity
+        levels = self._traffic.integers(1, cfg.power_levels + 1, k)
+        power = np.where(active, cfg.radio.tx_power_dbm(levels), -np.inf)
+        m = self.channel.measure(
+            a,
+            b,
+            cfg.radio.tx_power_dbm(level),
+            interferers if k else None,
+            power if k else None,
+            link_ids=("ab",),
+            dt_s=cfg.slot_s,
+        )
+        sinr = max(float(m.sinr_db[0]), cfg.sinr_floor_db)
+        delivered = bool(m.delivered[0]) and level > 0
+        return float(m.rssi_dbm[0]), sinr, delivered, float(m.success_probability[0])
+
+    # --- choosing -------------------------------------------------------------------------
+    def _choose(self, observation: np.ndarray) -> tuple[int, int]:
+        cfg = self.config
+        if self.policy == "random":
+            rng = self._policy_rng
+            return int(rng.integers(cfg.power_levels + 1)), int(rng.integers(cfg.moves + 1))
+        assert self.learner_a is not None and self.learner_b is not None
+        return self.learner_a.act(observation), self.learner_b.act(observation)
+
+    # --- one iteration --------------------------------------------------------------------
+    def run_iteration(self) -> dict[str, float]:
+        """Run one episode of T slots; returns its summary."""
+        started = time.perf_counter()
+        cfg = self.config
+        size = cfg.field_size_m
+        slots = cfg.slots
+        rec = {
+            name: np.zeros(slots, dtype=bool if name == "delivered" else np.float64)
+            for name in SLOT_ARRAYS
+        }
+        a, b, interferers = self._place()
+        home = b.copy()
+        roam = cfg.roam_radius_m
+        self.channel.forget_links()
+        for learner in (self.learner_a, self.learner_b):
+            if learner is not None:
+                learner.begin_episode()
+        rssi, sinr, _, _ = self._measure(a, b, interferers, cfg.power_levels)  # probe
+        observation = np.array([rssi, sinr])
+        bits_per_slot = cfg.bits_per_slot
+        slot_s = cfg.slot_s
+        radio = cfg.radio
+        for slot in range(slots):
+            level, move = self._choose(observation)
+            moved = False
+            if move:
+                target = b + self._steps[move]
+                inside = bool(np.all((target >= 0.0) & (target <= size)))
+                if inside and (roam is None or np.hypot(*(target - home)) <= roam + 1e-9):
+                    b, moved = target, True
+            rssi, sinr, delivered, success = self._measure(a, b, interferers, level)
+            tx_energy = float(
+                transmit_energy_j(radio.tx_power_dbm(level), slot_s, radio.pa_efficiency)
+            )
+            if level > 0:
+                tx_energy += radio.circuit_power_w * slot_s
+            utility_a = sinr - cfg.power_cost_db * level
+            utility_b = sinr - cfg.move_cost_db * moved
+            next_observation = np.array([rssi, sinr])
+            if self.learner_a is not None and self.learner_b is not None:
+                self.learner_a.observe(observation, level, utility_a, next_observation)
+                self.learner_b.observe(observation, move, utility_b, next_observation)
+            observation = next_observation
+            rec["utility_a"][slot] = utility_a
+            rec["utility_b"][slot] = utility_b
+            rec["sinr_db"][slot] = sinr
+            rec["rssi_dbm"][slot] = rssi
+            rec["delivered"][slot] = delivered
+            rec["delivered_bits"][slot] = bits_per_slot * success if level > 0 else 0.0
+            rec["transmit_energy_j"][slot] = tx_energy
+            rec["motion_energy_j"][slot] = self._move_energy if moved else 0.0
+            rec["power_level"][slot] = level
+            rec["move"][slot] = move if moved else 0
+            rec["distance_m"][slot] = float(np.hypot(*(b - a)))
+        self._records.append(rec)
+        memory = tuple(
+            0 if learner is None else learner.memory_bytes()
+            for learner in (self.learner_a, self.learner_b)
+        )
+        self._memory.append(memory)
+        self._wall += time.perf_counter() - started
+        summary = window_summary(rec)
+        summary["iteration"] = len(self._records)
+        summary["learner_memory_bytes"] = sum(memory)
+        return summary
+
+    def result(self) -> LinkResult:
+        """Everything measured so far."""
+        arrays = {
+            name: np.stack([rec[name] for rec in self._records])
+            if self._records
+            else np.zeros((0, self.config.slots))
+            for name in SLOT_ARRAYS
+        }
+        memory = np.array(self._memory, dtype=np.int64).reshape(-1, 2)
+        return LinkResult(
+            learner_kind=self.learner_kind,
+            policy=self.policy,
+            seed=self.seed,
+            memory_bytes_a=memory[:, 0],
+            memory_bytes_b=memory[:, 1],
+            wall_time_s=self._wall,
+            **arrays,
+        )
+
+
+def run_link(
+    config: LinkConfig | None = None,
+    learner_kind: str = "madqrl",
+    seed: int = 0,
+    iterations: int = 1,
+    policy: Policy = "learn",
+) -> LinkResult:
+    """Run ``iterations`` episodes of the link scenario; learners persist across them."""
+    if iterations < 1:
+        raise ValueError(f"iterations must be >= 1, got {iterations}")
+    scenario = LinkScenario(config, learner_kind, seed, policy)
+    for _ in range(iterations):
+        scenario.run_iteration()
+    return scenario.result()
