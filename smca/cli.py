@@ -20,12 +20,15 @@ from rich.table import Table
 from fungus_world.classic import FungusWorld, WorldConfig, render_rich, render_text
 from fungus_world.errors import ConfigError
 from fungus_world.hosting import mind_seeds, run_minds
-from smca.core import LEVELS, AgentError, Mind, MindError, SmcaError, to_dot, to_graphml, to_text
 from smca.checkpoint import load_minds, save_minds
+from smca.core import LEVELS, AgentError, Mind, MindError, SmcaError, to_dot, to_graphml, to_text
 from smca.mindconfig import load_mind_spec
 from smca.minds import LADDER, build_mind
 
-WORLDS = {"classic": "the classic Fungus World: fungus, ores, medicine and blocks on a grid"}
+WORLDS = {
+    "classic": "the classic Fungus World: fungus, ores, medicine and blocks on a grid",
+    "link": "the paper's robots A and B: A picks transmit power, B moves for a better link",
+}
 
 EXIT_BAD_INPUT = 2
 
@@ -186,6 +189,26 @@ def summary_table(title: str, summary: dict[str, Any]) -> Table:
 
 def write_json(path: Path, payload: dict[str, Any]) -> None:
     write_text(path, json.dumps(payload, indent=2, default=float))
+
+
+# -- smca run link ------------------------------------------------------------------------
+
+
+def run_link_scenario(args: argparse.Namespace, console: Console) -> int:
+    from fungus_world.link import LinkConfig, run_link
+
+    config = LinkConfig.from_file(args.config) if args.config else LinkConfig()
+    if args.slots is not None:
+        config = config.model_copy(update={"slots": args.slots})
+    policy = "random" if args.learner == "random" else "learn"
+    kind = "madqrl" if args.learner == "random" else args.learner
+    result = run_link(config, kind, seed=args.seed, iterations=args.iterations, policy=policy)
+    summary = result.summary()
+    title = f"link scenario, {args.learner}, seed {args.seed}, {args.iterations} iteration(s)"
+    console.print(summary_table(title, summary))
+    if args.json:
+        write_json(Path(args.json), {"world": "link", "summary": summary})
+    return 0
 
 
 # -- smca list --------------------------------------------------------------------------
@@ -356,6 +379,25 @@ def build_parser() -> Parser:
     graph.add_argument("--format", choices=("text", "dot", "graphml"), default="text")
     graph.add_argument("--out", metavar="FILE", help="write to FILE instead of printing")
     graph.set_defaults(handler=show_graph)
+
+    link = worlds.add_parser("link", help=WORLDS["link"])
+    link.add_argument(
+        "--learner",
+        choices=("madqrl", "qlearning", "random"),
+        default="madqrl",
+        help="what controls A's power and B's moves (random: no learning)",
+    )
+    link.add_argument(
+        "--iterations",
+        type=positive_int,
+        default=5,
+        help="episodes of --slots slots; learners persist across them",
+    )
+    link.add_argument("--slots", type=positive_int, help="slots per iteration (default: config)")
+    link.add_argument("--seed", type=int, default=0)
+    link.add_argument("--config", metavar="FILE", help="link scenario config (TOML or JSON)")
+    link.add_argument("--json", metavar="FILE", help="also write the summary as JSON")
+    link.set_defaults(handler=run_link_scenario)
 
     lister = commands.add_parser("list", help="list worlds, minds, layers and agents")
     lister.set_defaults(handler=list_everything)
