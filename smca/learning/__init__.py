@@ -3,6 +3,7 @@ MADQRL (the paper's deep Q-learner), interchangeable by config via :func:`make_l
 
 from smca.learning.agent import LearningAgent
 from smca.learning.checkpoint import CheckpointError, atomic_write
+from smca.learning.controller import ControllerLearner
 from smca.learning.madqrl import MADQRLConfig, MADQRLLearner, q_network
 from smca.learning.protocol import Learner, LearnerConfig, make_learner, parse_learner_config
 from smca.learning.quantise import StateQuantiser
@@ -12,6 +13,7 @@ from smca.learning.tabular import TabularQConfig, TabularQLearner
 
 __all__ = [
     "CheckpointError",
+    "ControllerLearner",
     "EpsilonSchedule",
     "Learner",
     "LearnerConfig",

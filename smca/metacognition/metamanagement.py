@@ -3,7 +3,8 @@
 - The perception radius widens when resources in view are sparse (and, if
   ``dense_density`` is set, narrows back when they are dense: in a world that charges
   for perception, seeing less is cheaper).
-- The metacontrol hunger threshold falls (eat earlier) when energy drops fast, and
+- The metacontrol hunger threshold falls (eat earlier) when energy drops faster than
+  ``falling_energy`` per cycle (moving and thinking alone cost about 2.2), and
   rises (collect longer) when energy is high and nothing is collected.
 - The learner explores less while it collects and more when it is stuck.
 
@@ -32,7 +33,7 @@ class Metamanagement(MetacognitiveAgent):
         min_radius: int = 2,
         max_radius: int = 5,
         cooldown: int = 10,
-        falling_energy: float = -1.5,
+        falling_energy: float = -2.5,
         hunger_step: float = 0.05,
         hunger_bounds: tuple[float, float] = (0.3, 0.8),
         epsilon_bounds: tuple[float, float] = (0.01, 0.3),
