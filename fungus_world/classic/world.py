@@ -24,6 +24,7 @@ from fungus_world.classic.layout import Layout, layout_config, parse_layout
 from fungus_world.classic.metrics import MetricsRecorder, WorldMetrics
 from fungus_world.classic.perception import WindowBatch, window_batch
 from smca.core.action import Action, Move
+from smca.core.batch import PerceptBatch
 from smca.core.percept import Percept
 
 MOVES: tuple[Move, ...] = tuple(Move)
@@ -328,6 +329,45 @@ class FungusWorld:
             )
         return batches
 
+    def percept_batches(self) -> list[PerceptBatch]:
+        """The living robots' percepts as arrays over robots, one :class:`PerceptBatch` per
+        radius in use: what :meth:`percepts` holds, for minds that decide in batch."""
+        cap, legend, pad = self.config.energy_cap, self.table.legend, self._pad
+        living = np.flatnonzero(self._alive)
+        radii = self._radius[living]
+        out = []
+        single = radii.size and radii.min() == radii.max()
+        used = [int(radii[0])] if single else np.unique(radii).tolist()
+        for radius in used:
+            robots = living if len(used) == 1 else living[radii == radius]
+            pos = self._pos[robots]
+            corner_r, corner_c = pos[:, 0] + pad - radius, pos[:, 1] + pad - radius
+            windows = _windows(self._cells, radius)[corner_r, corner_c]
+            others = _windows(self._occupancy, radius)[corner_r, corner_c] >= 0
+            others[:, radius, radius] = False
+            blocked = np.take(self.table.blocks, windows)
+            for array in (windows, blocked, others):
+                array.setflags(write=False)
+            out.append(
+                PerceptBatch(
+                    cycle=self.cycle,
+                    index=robots,
+                    positions=pos,
+                    headings=self._heading[robots],
+                    energy=self._energy[robots],
+                    energy_cap=np.full(robots.size, cap),
+                    diseased=self._diseased[robots],
+                    windows=windows,
+                    blocked=blocked,
+                    robots=others,
+                    legend=legend,
+                    radius=radius,
+                    score=self._recorder.score[robots],
+                    extras=MappingProxyType({"move_failed": self._failed[robots]}),
+                )
+            )
+        return out
+
     def percepts(self) -> list[Percept]:
         """One percept per living robot, in robot order; ``extras`` holds ``robot`` (its
         index) and ``move_failed`` (its last move was refused)."""
@@ -429,3 +469,11 @@ class FungusWorld:
     def metrics(self) -> WorldMetrics:
         """A snapshot of the run's metrics so far."""
         return self._recorder.snapshot()
+
+
+def _windows(padded: np.ndarray, radius: int) -> np.ndarray:
+    """A read-only view (rows - 2r, cols - 2r, 2r + 1, 2r + 1) of every window of ``padded``;
+    ``[r0, c0]`` is the window whose top-left cell is (r0, c0)."""
+    size = 2 * radius + 1
+    shape = (padded.shape[0] - size + 1, padded.shape[1] - size + 1, size, size)
+    return np.lib.stride_tricks.as_strided(padded, shape, padded.strides * 2, writeable=False)

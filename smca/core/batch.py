@@ -13,12 +13,13 @@ A user's subclass that overrides a per-robot method a kernel mirrors (``propose`
 
 What a batch decision leaves out: it records no :class:`~smca.core.trace.CycleTrace`
 (``last_trace`` stays ``None``, and minds with ``record_trace`` are decided one by one),
-and it does not touch the per-cycle blackboard (``scratch``, ``last_percept``, ``cycle``).
+and it does not touch the per-cycle blackboard (``scratch``, ``cycle``, ``last_percept``,
+``last_trace``): only each mind's generator moves on, exactly as it would one by one.
 """
 
 from __future__ import annotations
 
-from collections.abc import Hashable, Mapping, Sequence
+from collections.abc import Hashable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import Any, ClassVar, NamedTuple
@@ -101,32 +102,84 @@ class PerceptBatch:
         return [self.percept(row) for row in range(len(self))]
 
 
+class _Generators:
+    """The generators of a group's minds, looked up once (``state.rng`` chases three
+    pointers per robot, every cycle, otherwise)."""
+
+    def __init__(self, minds: Sequence[Mind]) -> None:
+        self.generators = [mind.state.rng for mind in minds]
+        self.bit_generators = [rng.bit_generator for rng in self.generators]
+        # PCG64's random() is (next 64 bits >> 11) / 2**53: read the raw words directly.
+        self.raw_doubles = all(type(bits) is np.random.PCG64 for bits in self.bit_generators)
+
+
 class BatchState:
     """The blackboard of one batch decision: the batch twin of :class:`MindState`.
 
     ``pending`` marks the rows no layer has decided yet; ``intent`` the step chosen for
-    the decided ones; ``avoid`` (m, codes) the kinds each robot's guard treats as
-    blocked; ``scratch`` caches shared work (bit planes, path maps) for this decision.
+    the decided ones; :meth:`avoid` collects the kinds each robot's guard treats as
+    blocked (the per-robot ``state.avoid``); ``scratch`` caches shared work (bit planes,
+    path layers) for this decision. Row ``j`` is decided by ``minds[members[j]]``
+    (``minds[j]`` without ``members``).
     """
 
-    def __init__(self, batch: PerceptBatch, minds: Sequence[Mind]) -> None:
+    def __init__(
+        self,
+        batch: PerceptBatch,
+        minds: Sequence[Mind],
+        members: np.ndarray | None = None,
+        generators: _Generators | None = None,
+    ) -> None:
         m = len(batch)
         self.batch = batch
-        self.minds = minds
         self.rows = m
+        self._minds = minds
+        self._members = np.arange(m) if members is None else members
+        self._generators = generators
         self.pending = np.ones(m, dtype=bool)
         self.intent = np.zeros(m, dtype=np.int64)
-        self.avoid = np.zeros((m, max(batch.codes, 1)), dtype=bool)
+        self.avoided_everywhere: set[int] = set()
+        """Codes every row avoids."""
+        self.avoided_by_rows: list[tuple[np.ndarray, frozenset[int]]] = []
+        """(rows, codes) pairs: codes only those rows avoid."""
         self.scratch: dict[Hashable, Any] = {}
 
-    def rng(self, row: int) -> np.random.Generator:
-        """The generator of the mind deciding row ``row`` (the per-robot path's ``state.rng``)."""
-        return self.minds[row].state.rng
+    def mind(self, row: int) -> Mind:
+        return self._minds[self._members[row]]
+
+    def generators(self, rows: np.ndarray) -> list[np.random.Generator]:
+        """The generators (``state.rng``) of the minds deciding ``rows``, the ones the
+        per-robot path would draw from."""
+        members = self._members[rows].tolist()
+        if self._generators is not None:
+            known = self._generators.generators
+            return [known[i] for i in members]
+        minds = self._minds
+        return [minds[i].state.rng for i in members]
+
+    def uniforms(self, rows: np.ndarray) -> np.ndarray:
+        """One ``rng.random()`` from the generator of each of ``rows``, in row order."""
+        if self._generators is not None and self._generators.raw_doubles:
+            bits = self._generators.bit_generators
+            members = self._members[rows].tolist()
+            raw = np.fromiter((bits[i].random_raw() for i in members), np.uint64, len(members))
+            return (raw >> np.uint64(11)).astype(float) * 2.0**-53
+        return np.array([rng.random() for rng in self.generators(rows)], dtype=float)
 
     def decide(self, rows: np.ndarray, moves: np.ndarray) -> None:
         """Fix the intended step of ``rows`` (a mask or indices of pending rows)."""
         self.intent[rows] = moves
         self.pending[rows] = False
+
+    def avoid(self, codes: Iterable[int], rows: np.ndarray | None = None) -> None:
+        """Add cell codes to the avoid set of ``rows`` (a mask or indices; all rows)."""
+        codes = frozenset(codes) - self.avoided_everywhere
+        if not codes:
+            return
+        if rows is None:
+            self.avoided_everywhere |= codes
+        else:
+            self.avoided_by_rows.append((rows, codes))
 
     def avoid_codes(self, kinds: Sequence[str]) -> list[int]:
         """The codes of ``kinds`` in this batch's legend (unknown kinds left out)."""
@@ -134,7 +187,6 @@ class BatchState:
         return [code for code in codes if code >= 0]
 
 
-@dataclass(frozen=True, eq=False)
 class Slot:
     """One agent position of a group of minds, seen across the rows of a batch.
 
@@ -142,10 +194,17 @@ class Slot:
     agents at this position; ``ids[j]`` says which one row ``j``'s agent has.
     """
 
-    kernel: BatchKernel
-    level: str
-    values: tuple[Hashable, ...]
-    ids: np.ndarray
+    __slots__ = ("ids", "kernel", "level", "values")
+
+    def __init__(
+        self, kernel: BatchKernel, level: str, values: tuple[Hashable, ...], ids: np.ndarray
+    ) -> None:
+        self.kernel, self.level, self.values, self.ids = kernel, level, values, ids
+
+    @property
+    def uniform(self) -> bool:
+        """Whether every row's agent has the same parameters."""
+        return len(self.values) == 1
 
     def per_row(self, table: np.ndarray) -> np.ndarray:
         """``table[i]`` is something about ``values[i]``: the same, row by row."""
@@ -163,12 +222,19 @@ class BatchKernel:
 
     agent_class: ClassVar[type[Agent]] = Agent
     mirrors: ClassVar[tuple[str, ...]] = ("propose", "perceive")
+    mirrors_set: ClassVar[frozenset[str]] = frozenset(mirrors)
+    """Methods an agent must not replace on itself (its ``mirrors`` unless given)."""
     proposes: ClassVar[bool] = True
     perceives: ClassVar[bool] = False
 
-    def accepts(self, agent: Agent) -> bool:
-        """Whether ``agent`` behaves exactly as this kernel assumes."""
-        cls = type(agent)
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        if "mirrors_set" not in cls.__dict__:
+            cls.mirrors_set = frozenset(cls.mirrors)
+
+    def accepts(self, cls: type[Agent]) -> bool:
+        """Whether agents of class ``cls`` behave exactly as this kernel assumes (what
+        differs from agent to agent is read through :meth:`parameters`)."""
         return all(getattr(cls, name) is getattr(self.agent_class, name) for name in self.mirrors)
 
     def supports(self, batch: PerceptBatch) -> bool:
@@ -192,21 +258,31 @@ class BatchKernel:
 
 
 _KERNELS: dict[type[Agent], BatchKernel] = {}
+_BY_CLASS: dict[type[Agent], BatchKernel | None] = {}
 
 
 def register_kernel(kernel: BatchKernel) -> BatchKernel:
     """Make ``kernel`` the vectorised twin of ``kernel.agent_class`` and its subclasses."""
     _KERNELS[kernel.agent_class] = kernel
+    _BY_CLASS.clear()
     return kernel
 
 
 def kernel_for(agent: Agent) -> BatchKernel | None:
     """The kernel that decides exactly as ``agent`` does, or ``None``."""
-    for cls in type(agent).__mro__:
-        kernel = _KERNELS.get(cls)
-        if kernel is not None:
-            return kernel if kernel.accepts(agent) else None
-    return None
+    cls = type(agent)
+    try:
+        kernel = _BY_CLASS[cls]
+    except KeyError:
+        kernel = None
+        for base in cls.__mro__:
+            if base in _KERNELS:
+                kernel = _KERNELS[base] if _KERNELS[base].accepts(cls) else None
+                break
+        _BY_CLASS[cls] = kernel
+    if kernel is not None and not vars(agent).keys().isdisjoint(kernel.mirrors_set):
+        return None  # a method replaced on this one agent
+    return kernel
 
 
 def _structure(mind: Mind) -> tuple[Hashable, ...] | None:
@@ -214,17 +290,14 @@ def _structure(mind: Mind) -> tuple[Hashable, ...] | None:
     decided one by one."""
     if type(mind).decide is not Mind.decide or mind.record_trace:
         return None
-    shape: list[Hashable] = []
+    shape: list[Hashable] = [mind.layers[0].agents.index(mind.guard)]
     for layer in mind.layers:
         if type(layer).arbitrate is not Layer.arbitrate:
             return None
-        kernels = []
-        for agent in layer:
-            kernel = kernel_for(agent)
-            if kernel is None:
-                return None
-            kernels.append((id(kernel), agent is mind.guard))
-        shape.append((layer.level, tuple(kernels)))
+        kernels = tuple(map(kernel_for, layer.agents))
+        if None in kernels:
+            return None
+        shape.append((layer.level, kernels))
     if type(kernel_for(mind.guard)).legalise is BatchKernel.legalise:
         return None
     return tuple(shape)
@@ -268,52 +341,60 @@ class _Group:
         self.values: list[tuple[Hashable, ...]] = []
         self.ids = np.zeros((len(self.kernels), len(self.minds)), dtype=np.int64)
         for position, kernel in enumerate(self.kernels):
+            if type(kernel).parameters is BatchKernel.parameters:
+                self.values.append(((),))
+                continue
             seen: dict[Hashable, int] = {}
+            ids = self.ids[position]
             for member, agents in enumerate(self.agents):
-                value = kernel.parameters(agents[position])
-                self.ids[position, member] = seen.setdefault(value, len(seen))
+                ids[member] = seen.setdefault(kernel.parameters(agents[position]), len(seen))
             self.values.append(tuple(seen))
-        self.costs = {
-            level: np.array([m.decision_costs[level] for m in self.minds], dtype=float)
-            for level, _ in self.layers
-        }
+        self._slots: tuple[np.ndarray, list[Slot]] | None = None
+        self.generators = _Generators(self.minds)
+        self.costs: dict[str, float | np.ndarray] = {}
+        for level, _ in self.layers:
+            costs = np.array([m.decision_costs[level] for m in self.minds], dtype=float)
+            self.costs[level] = float(costs[0]) if (costs == costs[0]).all() else costs
 
-    def slot(self, position: int, members: np.ndarray) -> Slot:
-        ids = self.ids[position, members]
-        return Slot(self.kernels[position], self.levels[position], self.values[position], ids)
+    def slots(self, members: np.ndarray) -> list[Slot]:
+        """Every position's :class:`Slot` for rows ``members`` (reused while they stay)."""
+        cached = self._slots
+        if cached is not None and np.array_equal(cached[0], members):
+            return cached[1]
+        ids = self.ids[:, members]
+        slots = [
+            Slot(kernel, level, values, ids[p])
+            for p, (kernel, level, values) in enumerate(
+                zip(self.kernels, self.levels, self.values, strict=True)
+            )
+        ]
+        self._slots = (members.copy(), slots)
+        return slots
 
     def supports(self, batch: PerceptBatch) -> bool:
         return all(kernel.supports(batch) for kernel in set(self.kernels))
 
     def decide(self, batch: PerceptBatch, members: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Moves and decision costs of ``batch``, whose row ``j`` is member ``members[j]``."""
-        state = BatchState(batch, _MemberMinds(self.minds, members))
+        state = BatchState(batch, self.minds, members, self.generators)
+        slots = self.slots(members)
         for position in self.perceivers:
-            self.kernels[position].perceive(self.slot(position, members), state)
+            self.kernels[position].perceive(slots[position], state)
         cost = np.zeros(len(batch))
         for level, runs in self.layers:
             if not state.pending.any():
                 break
-            cost[state.pending] += self.costs[level][members[state.pending]]
+            level_cost = self.costs[level]
+            if isinstance(level_cost, np.ndarray):
+                cost[state.pending] += level_cost[members[state.pending]]
+            elif level_cost:
+                cost[state.pending] += level_cost
             for run in runs:
                 if not state.pending.any():
                     break
-                self.kernels[run[0]].propose([self.slot(p, members) for p in run], state)
-        moves = self.kernels[self.guard].legalise(self.slot(self.guard, members), state)
+                self.kernels[run[0]].propose([slots[p] for p in run], state)
+        moves = self.kernels[self.guard].legalise(slots[self.guard], state)
         return moves, cost
-
-
-class _MemberMinds(Sequence[Mind]):
-    """The minds of a batch's rows, without building a list every cycle."""
-
-    def __init__(self, minds: list[Mind], members: np.ndarray) -> None:
-        self._minds, self._members = minds, members
-
-    def __len__(self) -> int:
-        return len(self._members)
-
-    def __getitem__(self, row):  # type: ignore[override]
-        return self._minds[self._members[row]]
 
 
 class BatchDecision(NamedTuple):
@@ -331,9 +412,12 @@ class BatchDecision(NamedTuple):
 class BatchMinds:
     """Minds compiled for batch decisions: grouped by structure once, decided per batch.
 
-    The grouping and the agents' parameters are read when this is built and again on
-    :meth:`refresh` (a host calls it when someone may have changed a parameter, e.g. after
-    a user's per-cycle hook); the minds' structure must not change in between.
+    Minds of one structure made of agents with batch twins form a group, decided with
+    numpy over its robots; the others (and rows whose window the twins cannot handle)
+    are decided one by one. The grouping is fixed when this is built; the agents'
+    parameters, the decision costs and each mind's generator (``state.rng``) are read then
+    and again on :meth:`refresh`, which a host calls whenever someone else may have
+    changed them (e.g. after a user's per-cycle hook, which may even reset a mind).
     """
 
     def __init__(self, minds: Sequence[Mind]) -> None:

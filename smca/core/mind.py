@@ -4,8 +4,9 @@ The Additive Dominating Structure in code: each cycle control starts at the top
 layer. The layer's winning agent either hands control to a lower agent it may
 dominate (``Proposal.delegate``), fixes the intended step (``Proposal.action``), or
 only tunes lower agents and abstains from choosing. A chosen agent that abstains
-leaves the choice to the rest of its layer; a layer that abstains hands control down. Before that, every agent that perceives takes in the percept; last, the
-reflexive guard turns the intended step into a legal one.
+leaves the choice to the rest of its layer; a layer that abstains hands control down.
+Before all that, every agent that perceives takes in the percept; last, the reflexive
+guard turns the intended step into a legal one.
 """
 
 from __future__ import annotations

@@ -7,8 +7,9 @@ lexicographically smallest list of compass steps among the shortest paths, so th
 move to a cell at distance s is the smallest direction d whose neighbour starts some
 shortest path to it. :func:`path_layers` grows all eight "paths starting with d" sets at
 once as bit planes, one distance layer at a time, over every robot's window together;
-:func:`nearest` then picks, like ``PathMap.nearest``, the closest target, the first kind
-in the agent's order, then the first cell in row-major order.
+:func:`first_hits` and :func:`first_move` then pick, like ``PathMap.nearest``, the
+closest target, the first kind in the agent's order, then the first cell in row-major
+order.
 """
 
 from __future__ import annotations
@@ -40,59 +41,61 @@ class PathLayers:
     first: np.ndarray
 
 
-def path_layers(bits: WindowBits, avoid: frozenset[int]) -> PathLayers:
-    """The twin of ``PathMap.build`` for all rows: cells of ``avoid`` codes, blocks and
-    robots are impassable; the robot's own cell is never entered again."""
+def path_layers(
+    bits: WindowBits,
+    avoid: frozenset[int],
+    rows: np.ndarray | None = None,
+    until: np.ndarray | None = None,
+) -> PathLayers:
+    """The twin of ``PathMap.build`` for ``rows`` (all rows by default), in that order:
+    cells of ``avoid`` codes, blocks and robots are impassable; the robot's own cell is
+    never entered again. With ``until`` (one word per row) the search stops once every
+    passable cell of it has been reached; farther layers are not asked for."""
     geo = bits.geometry
-    passable = ~(bits.stop | bits.union(sorted(avoid))) & geo.full & ~geo.centre
-    first = passable[:, None] & geo.steps[None, :]
-    layer = passable & geo.near
+    stop = bits.stop if rows is None else bits.stop[rows]
+    passable = ~(stop | bits.union(sorted(avoid), rows)) & geo.full & ~geo.centre
+    # Column 0: the layer; columns 1-8: the layer split by first move. One spread grows all.
+    grown = passable[:, None] & np.concatenate(([geo.near], geo.steps))[None, :]
     unvisited = passable & ~geo.near
-    layers, firsts = [], []
-    while np.count_nonzero(layer):
-        layers.append(layer)
-        firsts.append(first)
-        layer = spread(layer) & unvisited
-        unvisited = unvisited ^ layer
-        first = spread(first) & layer[:, None]
-    m = len(passable)
-    if not layers:
-        return PathLayers(np.zeros((0, m), np.uint64), np.zeros((0, m, 8), np.uint64))
-    return PathLayers(np.stack(layers), np.stack(firsts))
+    found = []
+    while np.count_nonzero(grown[:, 0]):
+        found.append(grown)
+        if until is not None and not np.count_nonzero(until & unvisited):
+            break
+        grown = spread(grown)
+        layer = grown[:, 0] & unvisited
+        unvisited ^= layer
+        grown &= layer[:, None]
+    stacked = np.stack(found) if found else np.zeros((0, len(passable), 9), dtype=np.uint64)
+    return PathLayers(stacked[:, :, 0], stacked[:, :, 1:])
 
 
-def path_layers_of(state: BatchState, avoid: frozenset[int]) -> PathLayers:
-    """This decision's path layers for ``avoid``, built once (the ``path_map`` cache)."""
-    key = ("path_layers", avoid)
-    found = state.scratch.get(key)
-    if found is None:
-        found = state.scratch[key] = path_layers(WindowBits.of(state), avoid)
-    return found
-
-
-def nearest(paths: PathLayers, targets: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Twin of ``PathMap.nearest`` for many target sets at once.
-
-    ``targets`` (n, P, m) are n target sets, each split into P kinds in priority order
-    (empty planes pad shorter lists). Returns (n, m) whether a target is reachable and
-    the first move (a move code) toward the one ``PathMap.nearest`` picks.
-    """
-    n, kinds, m = targets.shape
+def first_hits(paths: PathLayers, targets: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """For n target sets (n, m): whether one is reachable, and the index of the first
+    layer that holds one (the distance of the nearest, less one)."""
     if len(paths.layers) == 0:
+        n, m = targets.shape
         return np.zeros((n, m), dtype=bool), np.zeros((n, m), dtype=np.int64)
-    union = targets[:, 0] if kinds == 1 else np.bitwise_or.reduce(targets, axis=1)
-    hits = (paths.layers[:, None, :] & union[None]) != 0
-    found = hits.any(axis=0)
-    step = hits.argmax(axis=0)
-    robots = np.arange(m)[None, :]
-    closest = paths.layers[step, robots] & union
-    if kinds > 1:  # the first kind (in the agent's order) among the closest cells
-        by_kind = closest[:, None, :] & targets
-        pick = (by_kind != 0).argmax(axis=1)
-        closest = np.take_along_axis(by_kind, pick[:, None, :], axis=1)[:, 0]
+    hits = (paths.layers[:, None, :] & targets[None]) != 0
+    return hits.any(axis=0), hits.argmax(axis=0)
+
+
+def first_move(
+    paths: PathLayers, rows: np.ndarray, layer: np.ndarray, targets: np.ndarray
+) -> np.ndarray:
+    """Twin of ``PathMap.nearest``'s move for ``rows`` whose nearest target lies in
+    ``layer``: ``targets`` (len(rows), P) are each row's target cells split into kinds
+    in the agent's order; the first kind among the closest cells wins, then the first
+    cell in row-major order, then the first move of its earliest-found path."""
+    closest = paths.layers[layer, rows][:, None] & targets
+    if targets.shape[1] > 1:
+        kind = (closest != 0).argmax(axis=1)
+        closest = closest[np.arange(rows.size), kind]
+    else:
+        closest = closest[:, 0]
     cell = closest & (~closest + np.uint64(1))  # lowest bit: first in row-major order
-    direction = ((paths.first[step, robots] & cell[..., None]) != 0).argmax(axis=-1)
-    return found, np.where(found, direction + 1, 0)
+    direction = ((paths.first[layer, rows] & cell[:, None]) != 0).argmax(axis=1)
+    return direction + 1
 
 
 class AvoidHarmKernel(WindowKernel):
@@ -108,12 +111,30 @@ class AvoidHarmKernel(WindowKernel):
     def perceive(self, slot: Slot, state: BatchState) -> None:
         for value, kinds in enumerate(slot.values):
             codes = state.avoid_codes(kinds)
-            if not codes:
-                continue
-            if len(slot.values) == 1:
-                state.avoid[:, codes] = True
-            else:
-                state.avoid[np.ix_(slot.ids == value, codes)] = True
+            state.avoid(codes, None if slot.uniform else slot.ids == value)
+
+
+@dataclass(frozen=True)
+class _Task:
+    """One seek agent position with one parameter value: what it wants and seeks."""
+
+    slot: int
+    value: int | None
+    """Which of the slot's parameter values (``None``: the slot has only one)."""
+    hungry: float
+    """Acts when energy <= hungry (+inf: always, -inf: only when diseased)."""
+    diseased: bool
+
+
+@dataclass(frozen=True)
+class _PathGroup:
+    """The tasks whose paths avoid the same codes, with their target codes (n, kinds)."""
+
+    avoid: frozenset[int]
+    tasks: tuple[_Task, ...]
+    codes: np.ndarray
+    thresholds: np.ndarray
+    diseased: np.ndarray
 
 
 class SeekKindKernel(WindowKernel):
@@ -122,9 +143,13 @@ class SeekKindKernel(WindowKernel):
 
     agent_class = SeekKind
     mirrors = ("propose", "perceive")
+    mirrors_set = frozenset({"propose", "perceive", "wants"})
 
-    def accepts(self, agent: Agent) -> bool:
-        return super().accepts(agent) and type(agent).wants in DRIVES
+    def __init__(self) -> None:
+        self._plans: dict[Hashable, tuple[_PathGroup, ...]] = {}
+
+    def accepts(self, cls: type[Agent]) -> bool:
+        return super().accepts(cls) and cls.wants in DRIVES
 
     def parameters(self, agent: SeekKind) -> Hashable:
         drive = DRIVES[type(agent).wants]
@@ -132,62 +157,126 @@ class SeekKindKernel(WindowKernel):
         avoid = frozenset(agent.avoid) - frozenset(agent.kinds)
         return drive, tuple(agent.kinds), avoid, hungry
 
-    def propose(self, slots: Sequence[Slot], state: BatchState) -> None:
-        batch = state.batch
-        bits = WindowBits.of(state)
-        m = state.rows
-        # One task per (agent, parameter value): its rows, drive and target planes.
-        tasks: list[tuple[int, np.ndarray | None, tuple, frozenset[int]]] = []
+    def plan(self, slots: Sequence[Slot], state: BatchState) -> tuple[_PathGroup, ...]:
+        """The run's tasks grouped by avoided codes, cached while the slots' parameter
+        values and the legend stay the same objects."""
+        legend = state.batch.legend
+        key = (tuple(id(slot.values) for slot in slots), id(legend))
+        cached = self._plans.get(key)
+        if cached is not None:
+            values, known, plan = cached
+            if known is legend and all(a is b.values for a, b in zip(values, slots, strict=True)):
+                return plan
+        grouped: dict[frozenset[int], list[tuple[_Task, list[int]]]] = {}
         for j, slot in enumerate(slots):
-            single = len(slot.values) == 1
-            for value, params in enumerate(slot.values):
-                rows = None if single else slot.ids == value
-                avoid = frozenset(state.avoid_codes(sorted(params[2])))
-                tasks.append((j, rows, params, avoid))
-        kinds = max(len(params[1]) for _, _, params, _ in tasks)
-        wants = np.zeros((len(slots), m), dtype=bool)
-        found = np.zeros((len(slots), m), dtype=bool)
-        moves = np.zeros((len(slots), m), dtype=np.int64)
-        avoid_of = np.zeros((len(slots), m), dtype=np.int64)
-        avoids: list[frozenset[int]] = []
-        by_avoid: dict[frozenset[int], list[int]] = {}
-        for t, (_, _, _, avoid) in enumerate(tasks):
-            by_avoid.setdefault(avoid, []).append(t)
-        for avoid, members in by_avoid.items():
-            paths = path_layers_of(state, avoid)
-            planes = np.zeros((len(members), kinds, m), dtype=np.uint64)
-            for i, t in enumerate(members):
-                for p, kind in enumerate(tasks[t][2][1]):
-                    planes[i, p] = bits.plane(batch.code(kind))
-            reach, step = nearest(paths, planes)
-            avoids.append(avoid)
-            for i, t in enumerate(members):
-                j, rows, (drive, _, _, hungry), _ = tasks[t]
-                want = _drive(drive, hungry, state)
-                where = slice(None) if rows is None else rows
-                wants[j, where] = want if np.ndim(want) == 0 else want[where]
-                found[j, where] = reach[i, where]
-                moves[j, where] = step[i, where]
-                avoid_of[j, where] = len(avoids) - 1
-        acts = wants & found & state.pending[None, :]
-        decided = acts.any(axis=0)
-        if not decided.any():
+            for value, (drive, kinds, avoid, hungry) in enumerate(slot.values):
+                threshold = {ALWAYS: np.inf, HUNGRY: hungry, DISEASED: -np.inf}[drive]
+                task = _Task(j, None if slot.uniform else value, threshold, drive == DISEASED)
+                codes = [state.batch.code(kind) for kind in kinds]
+                avoided = frozenset(state.avoid_codes(sorted(avoid)))
+                grouped.setdefault(avoided, []).append((task, codes))
+        width = max(len(codes) for group in grouped.values() for _, codes in group)
+        plan = tuple(
+            _PathGroup(
+                avoid=avoid,
+                tasks=tuple(task for task, _ in group),
+                codes=np.array([codes + [-1] * (width - len(codes)) for _, codes in group]),
+                thresholds=np.array([task.hungry for task, _ in group]),
+                diseased=np.array([task.diseased for task, _ in group]),
+            )
+            for avoid, group in grouped.items()
+        )
+        if len(self._plans) > 64:
+            self._plans.clear()
+        self._plans[key] = (tuple(slot.values for slot in slots), legend, plan)
+        return plan
+
+    def propose(self, slots: Sequence[Slot], state: BatchState) -> None:
+        batch, m = state.batch, state.rows
+        bits = WindowBits.of(state)
+        plan = self.plan(slots, state)
+        found = []  # per group: rows that seek, their paths, and per task: acts, first layer
+        for group in plan:
+            planes = bits.planes(group.codes)  # (tasks, kinds, m)
+            union = planes[:, 0] if planes.shape[1] == 1 else np.bitwise_or.reduce(planes, axis=1)
+            wants = batch.energy[None, :] <= group.thresholds[:, None]
+            if group.diseased.any():
+                wants |= group.diseased[:, None] & batch.diseased[None, :].astype(bool)
+            wants &= state.pending
+            sought = np.bitwise_or.reduce(np.where(wants, union, 0), axis=0)
+            rows = np.flatnonzero(sought)  # only rows that want a target in view search
+            paths = path_layers(bits, group.avoid, rows, sought[rows])
+            reach, layer = first_hits(paths, union[:, rows])
+            found.append(_Found(rows, paths, planes, reach & wants[:, rows], layer))
+        if len(plan) == 1 and all(task.value is None for task in plan[0].tasks):
+            # The common case: one set of avoided kinds, every slot alike for all rows,
+            # so the tasks are the slots, in order.
+            seeking = found[0]
+            local = np.flatnonzero(seeking.acts.any(axis=0))
+            if local.size:
+                won = seeking.acts[:, local].argmax(axis=0)
+                decided = seeking.rows[local]
+                targets = seeking.planes[won, :, decided]
+                moves = first_move(seeking.paths, local, seeking.layer[won, local], targets)
+                state.avoid(plan[0].avoid, decided)  # the winner's avoid set joins the guard's
+                state.decide(decided, moves)
             return
-        winner = acts.argmax(axis=0)
-        robots = np.arange(m)
-        state.decide(decided, moves[winner, robots][decided])
-        chosen = avoid_of[winner, robots]
-        for a, avoid in enumerate(avoids):
-            if avoid:
-                state.avoid[np.ix_(decided & (chosen == a), sorted(avoid))] = True
+        acts, layer, group_of, task_of, local_of = _by_slot(slots, m, plan, found)
+        decided = np.flatnonzero(acts.any(axis=0))
+        if decided.size == 0:
+            return
+        winner = acts[:, decided].argmax(axis=0)
+        moves = np.zeros(decided.size, dtype=np.int64)
+        group_won = group_of[winner, decided]
+        for g, group in enumerate(plan):
+            sel = np.flatnonzero(group_won == g)
+            rows, won = decided[sel], winner[sel]
+            targets = found[g].planes[task_of[won, rows], :, rows]
+            local = local_of[g, rows]
+            moves[sel] = first_move(found[g].paths, local, layer[won, rows], targets)
+            state.avoid(group.avoid, rows)
+        state.decide(decided, moves)
 
 
-def _drive(drive: int, hungry: float, state: BatchState) -> np.ndarray | bool:
-    if drive == HUNGRY:
-        return state.batch.energy <= hungry
-    if drive == DISEASED:
-        return state.batch.diseased.astype(bool)
-    return True
+@dataclass(frozen=True)
+class _Found:
+    """One path group's search: the rows that sought (``rows``), their paths, the target
+    planes of all rows, and per task and seeking row: acts, first layer with a target."""
+
+    rows: np.ndarray
+    paths: PathLayers
+    planes: np.ndarray
+    acts: np.ndarray
+    layer: np.ndarray
+
+
+def _by_slot(slots: Sequence[Slot], m: int, plan, found) -> tuple[np.ndarray, ...]:
+    """Per (slot, row): act, first layer, path group and task; per (group, row): the
+    row's place among the group's seeking rows."""
+    shape = (len(slots), m)
+    acts = np.zeros(shape, dtype=bool)
+    layer = np.zeros(shape, dtype=np.int64)
+    group_of = np.zeros(shape, dtype=np.int64)
+    task_of = np.zeros(shape, dtype=np.int64)
+    local_of = np.zeros((len(plan), m), dtype=np.int64)
+    for g, group in enumerate(plan):
+        seeking = found[g]
+        local_of[g, seeking.rows] = np.arange(seeking.rows.size)
+        for t, task in enumerate(group.tasks):
+            rows = seeking.rows
+            if task.value is not None:
+                mine = slots[task.slot].ids[rows] == task.value
+                rows, task_acts, task_layer = (
+                    rows[mine],
+                    seeking.acts[t, mine],
+                    seeking.layer[t, mine],
+                )
+            else:
+                task_acts, task_layer = seeking.acts[t], seeking.layer[t]
+            acts[task.slot, rows] = task_acts
+            layer[task.slot, rows] = task_layer
+            group_of[task.slot, rows], task_of[task.slot, rows] = g, t
+    return acts, layer, group_of, task_of, local_of
 
 
 for _kernel in (AvoidHarmKernel, SeekKindKernel):

@@ -18,6 +18,7 @@ import numpy as np
 
 from smca.core import BORDER, COMPASS, Move
 from smca.core.batch import BatchKernel, BatchState, PerceptBatch, Slot, register_kernel
+from smca.reflexive.base import turn_distance
 from smca.reflexive.guard import CollisionGuard
 from smca.reflexive.movement import MoveRelative, Wander
 from smca.reflexive.senses import SenseBoundary
@@ -41,6 +42,8 @@ class Geometry:
     """The eight cells around the centre (those inside the window)."""
     steps: np.ndarray
     """(8,) the cell one step away in each compass direction (0 outside the window)."""
+    moves: np.ndarray
+    """(9,) the cell each move code leads to (0 for STAY)."""
     offsets: np.ndarray
     """(w * w, 2) row and column offset of each window cell, row-major."""
 
@@ -61,20 +64,28 @@ def geometry(radius: int) -> Geometry:
         centre=np.uint64(bit(radius, radius)),
         near=np.uint64(sum(steps)),
         steps=np.array(steps, dtype=np.uint64),
+        moves=np.array([0, *steps], dtype=np.uint64),
         offsets=offsets.reshape(-1, 2),
     )
 
 
+_ONE, _ROW = np.uint64(1), np.uint64(STRIDE)
+
+
 def spread(cells: np.ndarray) -> np.ndarray:
     """Each set of cells grown by one step in all 8 directions (itself included)."""
-    row = cells | (cells << 1) | (cells >> 1)
-    return row | (row << STRIDE) | (row >> STRIDE)
+    row = cells | (cells << _ONE) | (cells >> _ONE)
+    return row | (row << _ROW) | (row >> _ROW)
 
 
 def _pack(mask: np.ndarray) -> np.ndarray:
-    """(m, 8, 8) booleans -> (m,) words, cell (r, c) at bit 8 r + c."""
+    """(..., m, 8, 8) booleans -> (..., m) words, cell (r, c) at bit 8 r + c."""
     words = np.packbits(mask.reshape(-1), bitorder="little").view("<u8")
-    return words.astype(np.uint64, copy=False)
+    return words.astype(np.uint64, copy=False).reshape(mask.shape[:-2])
+
+
+_SMALL = 1 << 16
+"""Bytes of temporary arrays below which building several planes at once pays off."""
 
 
 class WindowBits:
@@ -88,11 +99,14 @@ class WindowBits:
         self._codes = np.full((m, STRIDE, STRIDE), -1, dtype=batch.windows.dtype if signed else int)
         self._codes[:, :w, :w] = batch.windows
         stop = np.zeros((m, STRIDE, STRIDE), dtype=bool)
-        stop[:, :w, :w] = batch.blocked | batch.robots
+        np.logical_or(batch.blocked, batch.robots, out=stop[:, :w, :w])
         self.stop = _pack(stop)
         """Cells a body cannot step into: blocked or holding another robot."""
-        self._planes: dict[int, np.ndarray] = {}
-        self.zero = np.zeros(m, dtype=np.uint64)
+        # Row code + 1 holds the cells of that code; row 0 (code -1, unknown) stays empty.
+        self._table = np.zeros((batch.codes + 1, m), dtype=np.uint64)
+        self._built = np.zeros(batch.codes + 1, dtype=bool)
+        self._built[0] = True
+        self.zero = self._table[0]
 
     @staticmethod
     def of(state: BatchState) -> WindowBits:
@@ -101,28 +115,44 @@ class WindowBits:
             bits = state.scratch[WindowBits] = WindowBits(state.batch)
         return bits
 
+    def planes(self, codes: np.ndarray) -> np.ndarray:
+        """``codes.shape + (m,)``: the cells holding each code (none for -1)."""
+        index = np.asarray(codes) + 1
+        built = self._built[index]
+        if not built.all():
+            missing = np.array(sorted(set(index[~built].tolist())))
+            if missing.size * self._codes.size <= _SMALL:  # one pass while temporaries are small
+                wanted = (missing - 1).astype(self._codes.dtype)[:, None, None, None]
+                self._table[missing] = _pack(self._codes[None] == wanted)
+                self._built[missing] = True
+            else:
+                for code in (missing - 1).tolist():
+                    self.plane(code)
+        return self._table[index]
+
     def plane(self, code: int) -> np.ndarray:
         """(m,) the cells holding ``code`` (none for a negative code)."""
-        if code < 0:
-            return self.zero
-        plane = self._planes.get(code)
-        if plane is None:
-            plane = self._planes[code] = _pack(self._codes == code)
-        return plane
+        index = max(code, -1) + 1
+        if not self._built[index]:
+            self._table[index] = _pack(self._codes == code)
+            self._built[index] = True
+        return self._table[index]
 
-    def union(self, codes: Iterable[int]) -> np.ndarray:
-        out = self.zero
+    def union(self, codes: Iterable[int], rows: np.ndarray | None = None) -> np.ndarray:
+        """The cells holding any of ``codes``, for ``rows`` (all rows by default)."""
+        out = self.zero if rows is None else self.zero[: len(rows)]
         for code in codes:
-            out = out | self.plane(code)
+            plane = self.plane(code)
+            out = out | (plane if rows is None else plane[rows])
         return out
 
-    def avoided(self, avoid: np.ndarray) -> np.ndarray:
-        """(m,) the cells each row avoids, from an (m, codes) mask of avoided codes."""
-        out = self.zero
-        for code in np.flatnonzero(avoid.any(axis=0)).tolist():
-            column = avoid[:, code]
-            plane = self.plane(code)
-            out = out | (plane if column.all() else np.where(column, plane, 0))
+    def avoided(self, state: BatchState) -> np.ndarray:
+        """(m,) the cells each row avoids this cycle (``state.avoid``)."""
+        out = self.union(sorted(state.avoided_everywhere))
+        for rows, codes in state.avoided_by_rows:
+            mask = np.zeros(self.zero.size, dtype=bool)
+            mask[rows] = True
+            out = out | np.where(mask, self.union(sorted(codes)), 0)
         return out
 
 
@@ -140,33 +170,49 @@ for _move in COMPASS:
     _TOWARD[(_move.offset[0] + 1) * 3 + _move.offset[1] + 1] = _move.value
 
 
+class Boundary:
+    """What :class:`SenseBoundary` notes, computed only for the rows that ask: whether the
+    border is adjacent, and the step away from it (``scratch[Boundary]``)."""
+
+    def __init__(self, state: BatchState) -> None:
+        self.state = state
+
+    def toward_middle(self, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Of ``rows``, those at the border with a way toward the middle (positions in
+        ``rows``) and that step: where the per-robot ``at_border`` and ``toward_middle``
+        are set."""
+        batch = self.state.batch
+        border = batch.code(BORDER)
+        if border < 0 or rows.size == 0:
+            return _NONE, _NONE
+        bits = WindowBits.of(self.state)
+        near = np.flatnonzero(bits.plane(border)[rows] & bits.geometry.near)
+        if near.size == 0:
+            return _NONE, _NONE
+        seen = batch.windows[rows[near]] == border
+        # count, sum of row offsets, sum of column offsets of the visible border cells
+        sums = seen.reshape(near.size, -1) @ _moments(batch.radius)
+        # The per-robot sense steps away from round(mean offset): a component is nonzero
+        # exactly when |sum| > count / 2 (round half to even sends 0.5 to 0).
+        away = -np.sign(sums[:, 1:]) * (2 * np.abs(sums[:, 1:]) > sums[:, :1])
+        toward = _TOWARD[((away[:, 0] + 1) * 3 + away[:, 1] + 1).astype(np.int64)]
+        some = toward != 0
+        return near[some], toward[some]
+
+
+_NONE = np.zeros(0, dtype=np.int64)
+
+
 class SenseBoundaryKernel(WindowKernel):
-    """Batch twin of :class:`SenseBoundary`: writes ``scratch["at_border"]`` (m,) and
-    ``scratch["toward_middle"]`` (m,) move codes, 0 for none."""
+    """Batch twin of :class:`SenseBoundary`: makes :class:`Boundary` available to the
+    reflexive kernels (the per-robot sense only feeds :class:`Wander`)."""
 
     agent_class = SenseBoundary
     proposes = False
     perceives = True
 
     def perceive(self, slot: Slot, state: BatchState) -> None:
-        batch = state.batch
-        m = len(batch)
-        border = batch.code(BORDER)
-        if border < 0:
-            state.scratch["at_border"] = np.zeros(m, dtype=bool)
-            state.scratch["toward_middle"] = np.zeros(m, dtype=np.int64)
-            return
-        bits = WindowBits.of(state)
-        at_border = (bits.plane(border) & bits.geometry.near) != 0
-        # count, sum of row offsets, sum of column offsets of the visible border cells
-        seen = (batch.windows == border).reshape(m, -1)
-        sums = seen @ _moments(batch.radius)
-        # The per-robot sense steps away from round(mean offset): a component is nonzero
-        # exactly when |sum| > count / 2 (round half to even sends 0.5 to 0).
-        away = -np.sign(sums[:, 1:]) * (2 * np.abs(sums[:, 1:]) > sums[:, :1])
-        index = ((away[:, 0] + 1) * 3 + away[:, 1] + 1).astype(np.int64)
-        state.scratch["at_border"] = at_border
-        state.scratch["toward_middle"] = _TOWARD[index]
+        state.scratch[Boundary] = Boundary(state)
 
 
 @lru_cache(maxsize=8)
@@ -198,33 +244,50 @@ class WanderKernel(BatchKernel):
         slot = slots[0]  # Wander always proposes: the first one decides every pending row
         rows = np.flatnonzero(state.pending)
         heading = state.batch.headings[rows].astype(np.int64)
-        at_border = state.scratch.get("at_border")
-        if at_border is not None:
-            toward = state.scratch["toward_middle"][rows]
-            turn_back = at_border[rows] & (toward != 0)
-            heading = np.where(turn_back, toward, heading)
-        else:
-            turn_back = np.zeros(rows.size, dtype=bool)
-        chance = slot.per_row(np.array(slot.values, dtype=float))[rows]
-        free = np.flatnonzero(~turn_back)
-        turns = np.zeros(rows.size, dtype=np.int64)
-        minds = state.minds
-        draws = zip(free.tolist(), rows[free].tolist(), chance[free].tolist(), strict=True)
-        for k, row, p in draws:
-            rng = minds[row].state.rng
-            if rng.random() < p:
-                turns[k] = TURNS[int(rng.integers(len(TURNS)))]
-        heading = np.where(turns != 0, (heading - 1 + turns) % 8 + 1, heading)
+        boundary = state.scratch.get(Boundary)
+        back, toward = (_NONE, _NONE) if boundary is None else boundary.toward_middle(rows)
+        draw = np.ones(rows.size, dtype=bool)
+        draw[back] = False
+        drawing = np.flatnonzero(draw)
+        # Wander.propose draws rng.random() < p, then rng.choice([-2, -1, 1, 2]), which
+        # draws exactly rng.integers(4); each row draws from its own mind's generator.
+        chance = slot.values[0] if slot.uniform else slot.per_row(np.array(slot.values))[rows]
+        if not slot.uniform:
+            chance = chance[drawing]
+        turning = np.flatnonzero(state.uniforms(rows[drawing]) < chance)
+        if turning.size:
+            at = drawing[turning]
+            turns = _TURNS[[rng.integers(4) for rng in state.generators(rows[at])]]
+            heading[at] = (heading[at] - 1 + turns) % 8 + 1
+        heading[back] = toward
         state.decide(rows, heading)
+
+
+_TURNS = np.array(TURNS, dtype=np.int64)
 
 
 # -- the guard --------------------------------------------------------------------------
 
-_TURN_DISTANCE = np.zeros((9, 8), dtype=np.int64)
-for _a in Move:
-    for _j, _b in enumerate(COMPASS):
-        _diff = abs(_a.value - _b.value) % 8
-        _TURN_DISTANCE[_a.value, _j] = min(_diff, 8 - _diff)
+
+def _closest_steps() -> tuple[np.ndarray, np.ndarray]:
+    """For every intended move and every set of open steps (bit d: ``COMPASS[d]`` is open),
+    the open moves that turn least from it, in compass order (what ``CollisionGuard``
+    chooses among), and how many there are."""
+    count = np.zeros((9, 256), dtype=np.int64)
+    choices = np.zeros((9, 256, 8), dtype=np.int64)
+    for intent in Move:
+        for open_set in range(1, 256):
+            options = [m for d, m in enumerate(COMPASS) if open_set >> d & 1]
+            distance = [turn_distance(intent, m) for m in options] if intent else [0] * 8
+            closest = [m for m, t in zip(options, distance, strict=False) if t == min(distance)]
+            count[intent, open_set] = len(closest)
+            choices[intent, open_set, : len(closest)] = [m.value for m in closest]
+    return count.ravel(), choices.ravel()
+
+
+_CLOSEST_COUNT, _CLOSEST = _closest_steps()
+"""Flat tables: ``[intent * 256 + open_set]`` and ``[(intent * 256 + open_set) * 8 + k]``."""
+_BIT = 1 << np.arange(8)
 
 
 class CollisionGuardKernel(WindowKernel):
@@ -238,26 +301,22 @@ class CollisionGuardKernel(WindowKernel):
 
     def legalise(self, slot: Slot, state: BatchState) -> np.ndarray:
         bits = WindowBits.of(state)
-        steps = bits.geometry.steps
-        free = ~(bits.stop | bits.avoided(state.avoid))
-        open_steps = (free[:, None] & steps[None, :]) != 0
+        free = ~(bits.stop | bits.avoided(state))
         intent = state.intent
-        wanted = open_steps[np.arange(state.rows), (intent - 1) % 8]
-        blocked = np.flatnonzero((intent != 0) & ~wanted)
+        target = np.take(bits.geometry.moves, intent)
+        blocked = np.flatnonzero((intent != 0) & ((free & target) == 0))  # STAY is legal
         moves = intent.copy()
         if blocked.size == 0:
             return moves
-        options = open_steps[blocked]
-        distance = np.where(options, _TURN_DISTANCE[intent[blocked]], 9)
-        closest = distance == distance.min(axis=1, keepdims=True)
-        choice = closest.argmax(axis=1)
-        count = closest.sum(axis=1)
-        stuck = ~options.any(axis=1)
-        minds = state.minds
-        for k in np.flatnonzero((count > 1) & ~stuck).tolist():
-            pick = int(minds[int(blocked[k])].state.rng.integers(int(count[k])))
-            choice[k] = np.flatnonzero(closest[k])[pick]
-        moves[blocked] = np.where(stuck, 0, choice + 1)
+        open_steps = ((free[blocked, None] & bits.geometry.steps) != 0) @ _BIT
+        case = intent[blocked] * 256 + open_steps
+        count = np.take(_CLOSEST_COUNT, case)
+        nth = np.zeros(blocked.size, dtype=np.int64)
+        ties = np.flatnonzero(count > 1)  # the per-robot guard draws only here
+        if ties.size:
+            draws = zip(state.generators(blocked[ties]), count[ties].tolist(), strict=True)
+            nth[ties] = [rng.integers(n) for rng, n in draws]
+        moves[blocked] = np.take(_CLOSEST, case * 8 + nth)  # STAY when nothing is open
         return moves
 
 
