@@ -1,0 +1,277 @@
+"""Every parameter of the agriculture field in one validated, frozen model.
+
+The field is the paper's section III: a 1000 m x 1000 m coffee plantation on a grid of
+cells, robots of several task kinds, a task pipeline that is a DAG, and the radio they
+coordinate over. Values from the paper or the notes name their source; the rest say "ours".
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import networkx as nx
+import numpy as np
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    ValidationError,
+    field_validator,
+    model_validator,
+)
+
+from fungus_world.classic.config import describe, read_table
+from fungus_world.errors import ConfigError
+from fungus_world.radio import RadioConfig
+
+
+class TaskSpec(BaseModel):
+    """One task of the pipeline, the robots that do it, and how long a cell takes.
+
+    A cell's duration (slots) is
+    ``max(1, round(base_slots * (1 + moisture_factor * (moisture - 0.5))
+    * (1 + slope_factor * slope)))`` where moisture is the cell's soil moisture in [0, 1]
+    and slope its terrain grade (rise over run, m/m). A negative ``moisture_factor`` makes
+    wet soil faster: ploughing's -1 takes 0.5 x base on soaked soil and 1.5 x on dry soil.
+    """
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    name: str = Field(min_length=1, description="Task name, unique in the pipeline.")
+    robots: int = Field(2, ge=0, description="Robots of this kind (ours: 2 each).")
+    base_slots: int = Field(4, ge=1, description="Slots a cell takes at moisture 0.5, flat.")
+    moisture_factor: float = Field(
+        0.0, ge=-2.0, le=2.0, description="Duration change per unit of moisture above 0.5."
+    )
+    slope_factor: float = Field(0.0, ge=0.0, description="Duration change per unit of grade.")
+    work_energy_j: float = Field(
+        500.0, ge=0.0, description="Battery energy per slot of work (J); ours."
+    )
+
+
+DEFAULT_TASKS: tuple[TaskSpec, ...] = (
+    TaskSpec(name="ploughing", base_slots=6, moisture_factor=-1.0),
+    TaskSpec(name="levelling", base_slots=4, slope_factor=5.0),
+    TaskSpec(name="manuring", base_slots=2),
+    TaskSpec(name="sowing", base_slots=3),
+)
+"""The paper's four tasks (section III). Ours: the durations; ploughing is faster on wet
+soil (the paper's example), levelling slower on slopes."""
+
+DEFAULT_EDGES: tuple[tuple[str, str], ...] = (
+    ("ploughing", "levelling"),
+    ("levelling", "manuring"),
+    ("manuring", "sowing"),
+)
+"""ploughing -> levelling -> manuring -> sowing (DESIGN 4.2)."""
+
+DEFAULT_FIELD_RADIO = RadioConfig(
+    path_loss_model="two_ray",
+    foliage_enabled=True,
+    n_power_levels=10,
+)
+"""The field's radio: the radio defaults except two-ray path loss (so terrain height
+changes the link, notes 2.2), foliage loss through tree cells, and 10 power levels (ours,
+as in the link scenario). A message is one packet of ``packet_bits``."""
+
+
+class FieldConfig(BaseModel):
+    """Parameters of one agriculture field.
+
+    Loaders and the constructor raise :class:`~fungus_world.errors.ConfigError`.
+    """
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    size_m: float = Field(1000.0, gt=0, description="Side of the square field (m); the paper.")
+    rows: int = Field(20, ge=2, description="Cell rows (ours: 20 x 20 cells of 50 m).")
+    cols: int = Field(20, ge=2, description="Cell columns.")
+
+    tasks: tuple[TaskSpec, ...] = Field(DEFAULT_TASKS, description="The tasks, any order.")
+    edges: tuple[tuple[str, str], ...] = Field(
+        DEFAULT_EDGES,
+        description="Pipeline edges (before, after): a cell's task may start once all its "
+        "predecessors are done on that cell. Must form a DAG over the task names.",
+    )
+
+    terrain_relief_m: float = Field(
+        8.0, ge=0, description="Std of the smooth terrain height field (m); ours."
+    )
+    terrain_correlation_m: float = Field(
+        250.0, gt=0, description="Length scale of the terrain's hills (m); ours."
+    )
+    ridge_height_m: float = Field(
+        1.0, ge=0, description="Height of the coffee-row ridges (m); ours."
+    )
+    ridge_period_cells: int = Field(
+        2, ge=2, description="Rows between ridge crests (a ridge every other row); ours."
+    )
+    moisture_mean: float = Field(0.5, ge=0, le=1, description="Mean soil moisture; ours.")
+    moisture_std: float = Field(0.2, ge=0, description="Std of the moisture field; ours.")
+    moisture_correlation_m: float = Field(
+        150.0, gt=0, description="Length scale of the moisture field (m); ours."
+    )
+    moisture_downhill: float = Field(
+        0.5,
+        ge=0,
+        le=1,
+        description="Weight of lowness in moisture (water gathers downhill): moisture is "
+        "(1 - w) * random field + w * inverted height, each scaled to the mean and std; ours.",
+    )
+
+    rock_fraction: float = Field(0.03, ge=0, lt=1, description="Share of rock cells; ours.")
+    tree_fraction: float = Field(0.05, ge=0, lt=1, description="Share of tree cells; ours.")
+    tree_canopy_m: float = Field(
+        10.0,
+        ge=0,
+        description="Foliage depth (m) a path gains per tree cell it crosses (Weissberger "
+        "loss when radio.foliage_enabled); ours.",
+    )
+    chargers: int = Field(4, ge=0, description="Charging stations (in place of fungus); ours.")
+
+    battery_capacity_j: float = Field(
+        60_000.0, gt=0, description="Battery of every robot (J); its energy. Ours."
+    )
+    battery_start: float = Field(
+        1.0, gt=0, le=1, description="Battery at reset, as a fraction of capacity; ours."
+    )
+    charge_power_w: float = Field(
+        400.0, ge=0, description="Charging power on a charger cell (W); ours."
+    )
+
+    radius: int = Field(3, ge=1, description="Perception window radius (cells); ours.")
+    slots: int = Field(200, gt=0, description="T, slots per iteration; ours.")
+    slot_duration_s: float | None = Field(
+        None,
+        gt=0,
+        description="Length of a slot (s); None: the time to cross one cell at "
+        "radio.robot_speed_mps (50 s for the defaults).",
+    )
+    default_power_level: int | None = Field(
+        None, ge=0, description="Power level of an action without one (None: L, full power)."
+    )
+    sinr_floor_db: float = Field(
+        -30.0, description="Reported SINR never goes below this (dB); ours."
+    )
+    radio: RadioConfig = Field(DEFAULT_FIELD_RADIO, description="Physical layer.")
+
+    def __init__(self, /, **data: Any) -> None:
+        try:
+            super().__init__(**data)
+        except ValidationError as exc:
+            raise ConfigError(describe(exc)) from None
+
+    @field_validator("radio", mode="before")
+    @classmethod
+    def _onto_default_radio(cls, value: Any) -> Any:
+        """A radio table changes only the fields it names of DEFAULT_FIELD_RADIO."""
+        if isinstance(value, Mapping):
+            return {**DEFAULT_FIELD_RADIO.model_dump(), **value}
+        return value
+
+    @model_validator(mode="after")
+    def _consistent(self) -> FieldConfig:
+        names = [t.name for t in self.tasks]
+        if not names:
+            raise ValueError("tasks: the pipeline needs at least one task")
+        if len(set(names)) != len(names):
+            raise ValueError("tasks: task names must be unique")
+        for before, after in self.edges:
+            for name in (before, after):
+                if name not in names:
+                    raise ValueError(f"edges: {name!r} is not a task")
+            if before == after:
+                raise ValueError(f"edges: {before!r} cannot precede itself")
+        graph = self.pipeline()
+        if not nx.is_directed_acyclic_graph(graph):
+            cycle = " -> ".join(a for a, _ in nx.find_cycle(graph))
+            raise ValueError(f"edges: the task pipeline has a cycle ({cycle})")
+        if self.rock_fraction + self.tree_fraction >= 0.5:
+            raise ValueError("rock_fraction: rocks and trees must leave most cells workable")
+        cells = self.rows * self.cols
+        blocked = round(self.rock_fraction * cells) + round(self.tree_fraction * cells)
+        if blocked + self.chargers + self.n_robots > cells:
+            raise ValueError(f"tasks: {self.n_robots} robots do not fit the field's free cells")
+        if self.default_power_level is not None and self.default_power_level > self.power_levels:
+            raise ValueError(f"default_power_level: must lie in 0..{self.power_levels}")
+        if self.slot_duration_s is None and self.radio.robot_speed_mps <= 0:
+            raise ValueError("slot_duration_s: needed when radio.robot_speed_mps is 0")
+        return self
+
+    # --- derived ----------------------------------------------------------------------------
+    def pipeline(self) -> nx.DiGraph:
+        """The task DAG: nodes are task names (with their TaskSpec as ``spec``)."""
+        graph = nx.DiGraph()
+        for task in self.tasks:
+            graph.add_node(task.name, spec=task)
+        graph.add_edges_from(self.edges)
+        return graph
+
+    @property
+    def task_names(self) -> tuple[str, ...]:
+        return tuple(t.name for t in self.tasks)
+
+    @property
+    def n_robots(self) -> int:
+        return sum(t.robots for t in self.tasks)
+
+    @property
+    def cell_m(self) -> float:
+        """Side of one cell (m); rows and columns share it when the grid is square."""
+        return self.size_m / max(self.rows, self.cols)
+
+    @property
+    def cell_size_m(self) -> tuple[float, float]:
+        """(height, width) of a cell in metres."""
+        return self.size_m / self.rows, self.size_m / self.cols
+
+    @property
+    def slot_s(self) -> float:
+        if self.slot_duration_s is not None:
+            return self.slot_duration_s
+        return min(self.cell_size_m) / self.radio.robot_speed_mps
+
+    @property
+    def power_levels(self) -> int:
+        """L: transmit power levels are 0..L."""
+        return self.radio.n_power_levels
+
+    @property
+    def power_level(self) -> int:
+        """Level used for an action without one."""
+        return self.power_levels if self.default_power_level is None else self.default_power_level
+
+    def updated(self, **changes: Any) -> FieldConfig:
+        """A validated copy with ``changes``."""
+        return type(self)(**{**self.model_dump(), **changes})
+
+    # --- loading ----------------------------------------------------------------------------
+    @classmethod
+    def from_mapping(cls, data: Mapping[str, Any], source: str | None = None) -> FieldConfig:
+        """Validate a plain mapping (parsed TOML/JSON); ``source`` names it in errors."""
+        if not isinstance(data, Mapping):
+            raise ConfigError(f"{source or 'config'}: a field config must be a table of fields")
+        try:
+            return cls.model_validate(dict(data))
+        except ValidationError as exc:
+            raise ConfigError(describe(exc, source)) from None
+
+    @classmethod
+    def from_file(cls, path: str | Path, section: str | None = None) -> FieldConfig:
+        """Load a ``.toml`` or ``.json`` file; ``section`` picks a table inside it."""
+        data = read_table(path)
+        if section is not None:
+            if section not in data:
+                raise ConfigError(f"{path}: no [{section}] table")
+            data = data[section]
+        return cls.from_mapping(data, source=str(path))
+
+
+def duration_slots(spec: TaskSpec, moisture: Any, slope: Any) -> np.ndarray:
+    """Slots ``spec`` takes on cells of ``moisture`` and ``slope`` (arrays or numbers)."""
+    factor = (1.0 + spec.moisture_factor * (np.asarray(moisture) - 0.5)) * (
+        1.0 + spec.slope_factor * np.asarray(slope)
+    )
+    return np.maximum(1, np.round(spec.base_slots * factor)).astype(np.int64)

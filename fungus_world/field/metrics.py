@@ -1,0 +1,114 @@
+"""What a field run measured: task progress, radio traffic and every joule.
+
+Efficiencies are ratios of sums (notes 3.1): bits per joule = delivered bits / (transmit +
+motion energy), the paper's energy efficiency; ``radio_bits_per_joule`` divides by the
+transmit energy alone, the part the transmit-power learner controls (in the field motion
+is mostly the tasks' own driving and dwarfs the radio's millijoules).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, fields
+from typing import Any
+
+import numpy as np
+
+
+@dataclass
+class FieldMetrics:
+    """Totals of one episode (or of several, summed with :meth:`merged`)."""
+
+    slots: int = 0
+    robots: int = 0
+    cells_completed: dict[str, int] = field(default_factory=dict)
+    """Task name -> cells on which it is done."""
+    workable_cells: int = 0
+    cells_finished: int = 0
+    """Cells on which every task is done."""
+    messages_created: int = 0
+    messages_delivered: int = 0
+    messages_pending: int = 0
+    transmissions_attempted: int = 0
+    transmissions_succeeded: int = 0
+    retries: int = 0
+    """Attempts that resent a message whose earlier attempt failed."""
+    delivered_bits: float = 0.0
+    transmit_energy_j: float = 0.0
+    motion_energy_j: float = 0.0
+    work_energy_j: float = 0.0
+    charged_energy_j: float = 0.0
+    moves: int = 0
+    battery_mean_j: float = 0.0
+    battery_min_j: float = 0.0
+    stranded_robot_slots: int = 0
+    """Robot-slots spent with an empty battery."""
+
+    @property
+    def tasks_total(self) -> int:
+        return self.workable_cells * len(self.cells_completed)
+
+    @property
+    def pipeline_completion(self) -> float:
+        """Share of (workable cell, task) pairs done."""
+        total = self.tasks_total
+        return sum(self.cells_completed.values()) / total if total else 0.0
+
+    @property
+    def energy_j(self) -> float:
+        """Transmit + motion energy, the denominator of bits per joule."""
+        return self.transmit_energy_j + self.motion_energy_j
+
+    @property
+    def bits_per_joule(self) -> float:
+        energy = self.energy_j
+        return self.delivered_bits / energy if energy > 0 else 0.0
+
+    @property
+    def radio_bits_per_joule(self) -> float:
+        tx = self.transmit_energy_j
+        return self.delivered_bits / tx if tx > 0 else 0.0
+
+    @property
+    def success_rate(self) -> float:
+        """Successful transmissions / attempted transmissions (learning efficiency)."""
+        n = self.transmissions_attempted
+        return self.transmissions_succeeded / n if n else 0.0
+
+    def summary(self) -> dict[str, Any]:
+        """Plain numbers for tables and JSON."""
+        out: dict[str, Any] = {}
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if f.name == "cells_completed":
+                out.update({f"cells_completed.{k}": int(v) for k, v in value.items()})
+            else:
+                out[f.name] = value
+        out.update(
+            pipeline_completion=self.pipeline_completion,
+            energy_j=self.energy_j,
+            bits_per_joule=self.bits_per_joule,
+            radio_bits_per_joule=self.radio_bits_per_joule,
+            success_rate=self.success_rate,
+        )
+        return out
+
+    @classmethod
+    def merged(cls, parts: list[FieldMetrics]) -> FieldMetrics:
+        """Sum of several episodes (battery figures averaged / minimised, progress summed)."""
+        out = cls()
+        if not parts:
+            return out
+        for f in fields(cls):
+            values = [getattr(p, f.name) for p in parts]
+            if f.name == "cells_completed":
+                keys = list(values[0])
+                setattr(out, f.name, {k: sum(v.get(k, 0) for v in values) for k in keys})
+            elif f.name == "battery_mean_j":
+                setattr(out, f.name, float(np.mean(values)))
+            elif f.name == "battery_min_j":
+                setattr(out, f.name, float(np.min(values)))
+            elif f.name == "robots":
+                setattr(out, f.name, values[0])
+            else:
+                setattr(out, f.name, sum(values))
+        return out

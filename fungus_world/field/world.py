@@ -1,0 +1,515 @@
+"""The agriculture field: task robots on a plantation, coordinating over the radio.
+
+One slot, in this order:
+
+1. **Move.** Each robot's move is resolved for all robots at once, as in the classic
+   world (no rocks, trees, border or two robots in one cell); a robot with an empty
+   battery cannot move. Driving costs the radio's motion energy for the distance.
+2. **Radio.** Every robot with a queued message (and battery, and power level > 0)
+   sends the head of its queue, one packet, to the nearest powered robot of the
+   message's kind. All senders of the slot interfere with each other (a robot that
+   sends cannot hear: its own signal swamps its receiver). A delivered message tells
+   the receiving robot's crew (all robots of its kind pool what they are told) that a
+   task is done on a cell; a failed one stays queued and is retried next slot, paying
+   its transmit energy again. Messages made in a slot go out from the next slot.
+3. **Work.** A robot that stays on a cell it knows is ready for its task works it one
+   slot; when the cell's duration is reached the task is done there and the robot queues
+   one message per successor task kind (a message per kind, to the nearest robot of
+   that kind). Root tasks (no predecessors) are ready on every workable cell; a
+   successor's cell is ready, for its crew, once messages that every predecessor is done
+   there were delivered to it.
+4. **Charge.** A robot on a charger cell recharges.
+
+The field (terrain, moisture, rocks, trees, chargers, the radio's shadowing map) is drawn
+once from the construction seed; each :meth:`FieldWorld.reset` starts an episode with
+fresh robot positions, full batteries and untouched cells.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from collections.abc import Sequence
+from dataclasses import dataclass
+from types import MappingProxyType
+
+import numpy as np
+
+from fungus_world.classic import movement
+from fungus_world.classic.perception import cut
+from fungus_world.field.config import FieldConfig
+from fungus_world.field.metrics import FieldMetrics
+from fungus_world.field.terrain import (
+    BLOCKING,
+    BORDER_CODE,
+    CHARGER,
+    DONE,
+    EMPTY,
+    KIND_NAMES,
+    TASK,
+    TREE,
+    build_map,
+)
+from fungus_world.radio import RadioChannel, move_energy_j, slot_transmit_energy_j
+from smca.core import Action, Move, Percept, RadioReading
+
+LEGEND = MappingProxyType({name: code for code, name in enumerate(KIND_NAMES)})
+MOVES: tuple[Move, ...] = tuple(Move)
+
+
+@dataclass
+class Message:
+    """ "Task ``task`` is done on ``cell``", for the crew of task kind ``to_kind``."""
+
+    to_kind: int
+    task: int
+    cell: tuple[int, int]
+    attempts: int = 0
+
+
+@dataclass(frozen=True, eq=False)
+class FieldStep:
+    """What one slot did; arrays are indexed by robot."""
+
+    cycle: int
+    percepts: list[Percept] | None
+    moved: np.ndarray
+    transmitted: np.ndarray
+    delivered: np.ndarray
+    worked: np.ndarray
+    finished: list[tuple[int, str, tuple[int, int]]]
+    """(robot, task, cell) of each task finished this slot."""
+    done: bool
+
+
+class FieldWorld:
+    """A plantation worked by ``config.n_robots`` robots of the configured task kinds.
+
+    Robot ``i``'s task kind is ``kind_names[kinds[i]]``: robots are numbered task by task
+    in config order.
+    """
+
+    def __init__(self, config: FieldConfig | None = None, seed: int | None = None) -> None:
+        self.config = cfg = config if config is not None else FieldConfig()
+        map_seq, channel_seq, episode_seq = np.random.SeedSequence(seed).spawn(3)
+        self.map = build_map(cfg, np.random.default_rng(map_seq))
+        self.task_names = cfg.task_names
+        index = {name: i for i, name in enumerate(self.task_names)}
+        graph = cfg.pipeline()
+        self.predecessors = [
+            tuple(index[p] for p in graph.predecessors(name)) for name in self.task_names
+        ]
+        self.successors = [
+            tuple(index[s] for s in graph.successors(name)) for name in self.task_names
+        ]
+        self.kinds = np.repeat(np.arange(len(cfg.tasks)), [t.robots for t in cfg.tasks])
+        self._cell_h, self._cell_w = cfg.cell_size_m
+        self.channel = RadioChannel(
+            cfg.radio,
+            cfg.size_m,
+            cfg.size_m,
+            np.random.default_rng(channel_seq),
+            terrain=self.map.height_m,
+            foliage_depth=self._foliage_depth if cfg.radio.foliage_enabled else None,
+        )
+        self._rng = np.random.default_rng(episode_seq)
+        pad = cfg.radius
+        self._pad = pad
+        self._static = np.full((cfg.rows + 2 * pad, cfg.cols + 2 * pad), BORDER_CODE, dtype=np.int8)
+        self._static[pad:-pad, pad:-pad] = self.map.cells
+        self._chargers = self.map.chargers
+        self._work_energy = np.array([t.work_energy_j for t in cfg.tasks])
+        self.reset()
+
+    # --- geometry ---------------------------------------------------------------------------
+    def metres(self, cells: np.ndarray) -> np.ndarray:
+        """(..., 2) [row, col] cells -> (..., 2) [x, y] metres of the cell centres."""
+        cells = np.asarray(cells, dtype=float)
+        return np.stack(
+            [(cells[..., 1] + 0.5) * self._cell_w, (cells[..., 0] + 0.5) * self._cell_h], -1
+        )
+
+    def _foliage_depth(self, tx: np.ndarray, rx: np.ndarray) -> np.ndarray:
+        """Canopy depth along each path: tree cells crossed (sampled at 16 points) times
+        ``tree_canopy_m``."""
+        samples = (np.arange(16) + 0.5) / 16
+        points = tx[:, None, :] + samples[None, :, None] * (rx - tx)[:, None, :]
+        col = np.clip((points[..., 0] / self._cell_w).astype(int), 0, self.config.cols - 1)
+        row = np.clip((points[..., 1] / self._cell_h).astype(int), 0, self.config.rows - 1)
+        in_tree = (self.map.cells[row, col] == TREE).mean(axis=1)
+        crossed = in_tree * np.hypot(*(rx - tx).T) / min(self._cell_h, self._cell_w)
+        return crossed * self.config.tree_canopy_m
+
+    # --- life cycle -------------------------------------------------------------------------
+    def reset(self, seed: int | None = None) -> list[Percept]:
+        """A new episode: robots on random free cells, full batteries, untouched cells.
+        ``seed`` reseeds the episode randomness (placement, fading, deliveries); the field
+        itself stays that of the construction seed."""
+        cfg = self.config
+        if seed is not None:
+            episode, channel = np.random.SeedSequence(seed).spawn(2)
+            self._rng = np.random.default_rng(episode)
+            self.channel.rng = np.random.default_rng(channel)
+        self.channel.forget_links()
+        k = cfg.n_robots
+        n_tasks = len(cfg.tasks)
+        free = np.flatnonzero(self.map.cells.reshape(-1) == EMPTY)
+        chosen = self._rng.choice(free, size=k, replace=False)
+        self._pos = np.stack(np.divmod(chosen, cfg.cols), axis=1).astype(np.int64)
+        self._heading = self._rng.integers(1, len(MOVES), size=k)
+        self._battery = np.full(k, cfg.battery_start * cfg.battery_capacity_j)
+        self._progress = np.zeros((n_tasks, cfg.rows, cfg.cols), dtype=np.int64)
+        self._done = np.zeros((n_tasks, cfg.rows, cfg.cols), dtype=bool)
+        # _told[kind, task]: the crew of ``kind`` was told ``task`` is done on a cell.
+        self._told = np.zeros((n_tasks, n_tasks, cfg.rows, cfg.cols), dtype=bool)
+        self._queues: list[deque[Message]] = [deque() for _ in range(k)]
+        noise = cfg.radio.noise_floor_dbm
+        self._rssi = np.full(k, noise)
+        self._sinr = np.full(k, cfg.sinr_floor_db)
+        self._delivered = np.zeros(k, dtype=bool)
+        self._transmitted = np.zeros(k, dtype=bool)
+        self._last_failed = np.zeros(k, dtype=bool)
+        self._move_failed = np.zeros(k, dtype=bool)
+        self._completed_by = np.zeros(k, dtype=np.int64)
+        self.cycle = 0
+        self._metrics = FieldMetrics(robots=k, workable_cells=int(self.map.workable.sum()))
+        self._battery_sum = 0.0
+        self._battery_min = float(self._battery.min())
+        return self.percepts()
+
+    def place_robots(self, cells: Sequence[tuple[int, int]]) -> list[Percept]:
+        """Put robot ``i`` on ``cells[i]`` (for scripted scenarios and tests); the cells
+        must be distinct, inside the field and not rocks or trees."""
+        cells = np.asarray(cells, dtype=np.int64).reshape(-1, 2)
+        cfg = self.config
+        if cells.shape[0] != cfg.n_robots:
+            raise ValueError(f"need one cell per robot ({cfg.n_robots}), got {cells.shape[0]}")
+        inside = (cells >= 0).all(axis=1) & (cells[:, 0] < cfg.rows) & (cells[:, 1] < cfg.cols)
+        if not inside.all():
+            raise ValueError("every robot's cell must lie inside the field")
+        if BLOCKING[self.map.cells[cells[:, 0], cells[:, 1]]].any():
+            raise ValueError("robots cannot stand on rocks or trees")
+        if len({tuple(c) for c in cells.tolist()}) != len(cells):
+            raise ValueError("two robots cannot share a cell")
+        self._pos = cells.copy()
+        return self.percepts()
+
+    # --- knowledge --------------------------------------------------------------------------
+    def ready_known(self, kind: int) -> np.ndarray:
+        """(rows, cols) cells the crew of ``kind`` knows are ready for its task."""
+        ready = self.map.workable & ~self._done[kind]
+        for task in self.predecessors[kind]:
+            ready &= self._told[kind, task]
+        return ready
+
+    def ready_true(self, kind: int) -> np.ndarray:
+        """(rows, cols) cells where every predecessor of ``kind`` is really done."""
+        ready = self.map.workable & ~self._done[kind]
+        for task in self.predecessors[kind]:
+            ready &= self._done[task]
+        return ready
+
+    # --- one slot ---------------------------------------------------------------------------
+    def step(self, actions: Sequence[Action | None], *, observe: bool = True) -> FieldStep:
+        """Advance one slot with ``actions[i]`` for robot ``i`` (``None``: stay, default
+        power). Power levels must lie in 0..L."""
+        cfg = self.config
+        k = cfg.n_robots
+        if len(actions) != k:
+            raise ValueError(f"step needs one action per robot ({k}), got {len(actions)}")
+        moves = np.zeros(k, dtype=np.int64)
+        levels = np.full(k, cfg.power_level, dtype=np.int64)
+        for i, action in enumerate(actions):
+            if action is None:
+                continue
+            moves[i] = int(action.move)
+            if action.power_level is not None:
+                level = int(action.power_level)
+                if not 0 <= level <= cfg.power_levels:
+                    raise ValueError(
+                        f"robot {i}: power level {level} outside 0..{cfg.power_levels}"
+                    )
+                levels[i] = level
+        powered = self._battery > 0
+        moves[~powered] = 0
+        moved = self._move(moves)
+        transmitted, delivered = self._radio(levels)
+        worked, finished = self._work(moves == 0)
+        self._charge()
+        self.cycle += 1
+        m = self._metrics
+        m.slots = self.cycle
+        self._battery_sum += float(self._battery.mean())
+        self._battery_min = min(self._battery_min, float(self._battery.min()))
+        m.stranded_robot_slots += int((self._battery <= 0).sum())
+        return FieldStep(
+            cycle=self.cycle,
+            percepts=self.percepts() if observe else None,
+            moved=moved,
+            transmitted=transmitted,
+            delivered=delivered,
+            worked=worked,
+            finished=finished,
+            done=self.done,
+        )
+
+    def _move(self, moves: np.ndarray) -> np.ndarray:
+        cfg, k = self.config, self.config.n_robots
+        tried = moves != 0
+        target = self._pos + movement.OFFSETS[moves]
+        inside = (
+            (target[:, 0] >= 0)
+            & (target[:, 0] < cfg.rows)
+            & (target[:, 1] >= 0)
+            & (target[:, 1] < cfg.cols)
+        )
+        rows = np.clip(target[:, 0], 0, cfg.rows - 1)
+        cols = np.clip(target[:, 1], 0, cfg.cols - 1)
+        legal = inside & ~BLOCKING[self.map.cells[rows, cols]]
+        target[~legal] = self._pos[~legal]
+        start = self._pos[:, 0] * cfg.cols + self._pos[:, 1]
+        want = target[:, 0] * cfg.cols + target[:, 1]
+        final = movement.resolve(start, want, self._rng.permutation(k))
+        moved = final != start
+        step = np.stack(np.divmod(final, cfg.cols), axis=1) - self._pos
+        distance = np.hypot(step[:, 0] * self._cell_h, step[:, 1] * self._cell_w)
+        energy = move_energy_j(cfg.radio, distance)
+        self._battery = np.maximum(self._battery - energy, 0.0)
+        self._pos = np.stack(np.divmod(final, cfg.cols), axis=1)
+        self._heading[tried] = moves[tried]
+        self._move_failed = tried & ~moved
+        self._metrics.motion_energy_j += float(energy.sum())
+        self._metrics.moves += int(moved.sum())
+        return moved
+
+    def _receiver(self, sender: int, kind: int) -> int | None:
+        """The nearest powered robot of ``kind`` other than ``sender`` (lowest index on ties)."""
+        crew = np.flatnonzero((self.kinds == kind) & (self._battery > 0))
+        crew = crew[crew != sender]
+        if crew.size == 0:
+            return None
+        d = np.hypot(*(self._pos[crew] - self._pos[sender]).T)
+        return int(crew[np.argmin(d)])
+
+    def _radio(self, levels: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        cfg, k = self.config, self.config.n_robots
+        transmitted = np.zeros(k, dtype=bool)
+        delivered = np.zeros(k, dtype=bool)
+        senders, receivers = [], []
+        for i in range(k):
+            if self._queues[i] and self._battery[i] > 0 and levels[i] > 0:
+                receiver = self._receiver(i, self._queues[i][0].to_kind)
+                if receiver is not None:
+                    senders.append(i)
+                    receivers.append(receiver)
+        self._transmitted[:] = False
+        if not senders:
+            return transmitted, delivered
+        s = np.array(senders)
+        r = np.array(receivers)
+        power = cfg.radio.tx_power_dbm(levels[s])
+        tx_xy = self.metres(self._pos[s])
+        mask = ~np.eye(len(s), dtype=bool)
+        result = self.channel.measure(
+            tx_xy,
+            self.metres(self._pos[r]),
+            power,
+            tx_xy,
+            power,
+            link_ids=[(int(a), int(b)) for a, b in zip(s, r, strict=True)],
+            interference_mask=mask,
+            dt_s=cfg.slot_s,
+        )
+        energy = slot_transmit_energy_j(cfg.radio, power)
+        self._battery[s] = np.maximum(self._battery[s] - energy, 0.0)
+        m = self._metrics
+        m.transmit_energy_j += float(energy.sum())
+        m.transmissions_attempted += len(s)
+        for j, i in enumerate(senders):
+            message = self._queues[i][0]
+            if message.attempts > 0:
+                m.retries += 1
+            message.attempts += 1
+            ok = bool(result.delivered[j])
+            if ok:
+                self._queues[i].popleft()
+                self._told[message.to_kind, message.task][message.cell] = True
+                m.transmissions_succeeded += 1
+                m.messages_delivered += 1
+                m.delivered_bits += float(result.delivered_bits[j])
+            transmitted[i] = True
+            delivered[i] = ok
+            self._rssi[i] = float(result.rssi_dbm[j])
+            self._sinr[i] = max(float(result.sinr_db[j]), cfg.sinr_floor_db)
+            self._delivered[i] = ok
+            self._last_failed[i] = not ok
+        self._transmitted[:] = transmitted
+        return transmitted, delivered
+
+    def _work(self, staying: np.ndarray) -> tuple[np.ndarray, list]:
+        cfg = self.config
+        worked = np.zeros(cfg.n_robots, dtype=bool)
+        finished = []
+        ready = {}
+        for i in np.flatnonzero(staying & (self._battery > 0)):
+            kind = int(self.kinds[i])
+            if kind not in ready:
+                ready[kind] = self.ready_known(kind)
+            r, c = (int(v) for v in self._pos[i])
+            if not ready[kind][r, c]:
+                continue
+            worked[i] = True
+            energy = min(float(self._work_energy[kind]), float(self._battery[i]))
+            self._battery[i] -= energy
+            self._metrics.work_energy_j += energy
+            self._progress[kind, r, c] += 1
+            if self._progress[kind, r, c] >= self.map.durations[kind, r, c]:
+                self._done[kind, r, c] = True
+                ready[kind][r, c] = False
+                self._completed_by[i] += 1
+                finished.append((int(i), self.task_names[kind], (r, c)))
+                for succ in self.successors[kind]:
+                    if cfg.tasks[succ].robots > 0:
+                        self._queues[i].append(Message(succ, kind, (r, c)))
+                        self._metrics.messages_created += 1
+        return worked, finished
+
+    def _charge(self) -> None:
+        cfg = self.config
+        on = self.map.cells[self._pos[:, 0], self._pos[:, 1]] == CHARGER
+        if not on.any():
+            return
+        before = self._battery[on]
+        after = np.minimum(before + cfg.charge_power_w * cfg.slot_s, cfg.battery_capacity_j)
+        self._battery[on] = after
+        self._metrics.charged_energy_j += float((after - before).sum())
+
+    # --- perception -------------------------------------------------------------------------
+    def _views(self) -> list[np.ndarray]:
+        """Padded cell-kind grid of each task kind's point of view."""
+        pad = self._pad
+        views = []
+        for kind in range(len(self.task_names)):
+            view = self._static.copy()
+            inner = view[pad:-pad, pad:-pad]
+            inner[self.ready_known(kind)] = TASK
+            inner[self._done[kind] & self.map.workable] = DONE
+            views.append(view)
+        return views
+
+    def percepts(self) -> list[Percept]:
+        """One percept per robot, in robot order. ``extras``: ``robot`` (index), ``task``
+        (its kind's name), ``pending_messages``, ``transmitted`` (it sent last slot),
+        ``last_tx_failed`` (its latest transmission failed), ``move_failed``,
+        ``on_charger``, ``nearest_task`` and ``nearest_charger`` ((dr, dc) offsets of the
+        nearest cell it knows is ready for its task, and of the nearest charger, or None)."""
+        cfg, pad, r = self.config, self._pad, self.config.radius
+        views = self._views()
+        occupancy = np.full(self._static.shape, -1, dtype=np.int64)
+        occupancy[self._pos[:, 0] + pad, self._pos[:, 1] + pad] = np.arange(cfg.n_robots)
+        ready_cells = [np.argwhere(self.ready_known(kind)) for kind in range(len(views))]
+        out = []
+        for i in range(cfg.n_robots):
+            kind = int(self.kinds[i])
+            here = self._pos[i : i + 1]
+            window = cut(views[kind], pad, here, r)[0]
+            others = cut(occupancy, pad, here, r)[0] >= 0
+            others[r, r] = False
+            blocked = BLOCKING[window]
+            for array in (window, others, blocked):
+                array.setflags(write=False)
+            row, col = (int(v) for v in self._pos[i])
+            extras = {
+                "robot": i,
+                "task": self.task_names[kind],
+                "pending_messages": len(self._queues[i]),
+                "transmitted": bool(self._transmitted[i]),
+                "last_tx_failed": bool(self._last_failed[i]),
+                "move_failed": bool(self._move_failed[i]),
+                "on_charger": bool(self.map.cells[row, col] == CHARGER),
+                "nearest_task": _nearest(ready_cells[kind], self._pos[i]),
+                "nearest_charger": _nearest(self._chargers, self._pos[i]),
+            }
+            out.append(
+                Percept(
+                    cycle=self.cycle,
+                    position=(row, col),
+                    heading=MOVES[int(self._heading[i])],
+                    energy=float(self._battery[i]),
+                    energy_cap=cfg.battery_capacity_j,
+                    diseased=False,
+                    window=window,
+                    blocked=blocked,
+                    robots=others,
+                    legend=LEGEND,
+                    radius=r,
+                    score=float(self._completed_by[i]),
+                    radio=RadioReading(
+                        float(self._rssi[i]), float(self._sinr[i]), bool(self._delivered[i])
+                    ),
+                    extras=MappingProxyType(extras),
+                )
+            )
+        return out
+
+    # --- state ------------------------------------------------------------------------------
+    @property
+    def n_robots(self) -> int:
+        return self.config.n_robots
+
+    @property
+    def positions(self) -> np.ndarray:
+        return self._pos.copy()
+
+    @property
+    def battery(self) -> np.ndarray:
+        return self._battery.copy()
+
+    @property
+    def task_done(self) -> np.ndarray:
+        """(n_tasks, rows, cols) True where a task is done (read-only copy)."""
+        return self._done.copy()
+
+    @property
+    def progress(self) -> np.ndarray:
+        """(n_tasks, rows, cols) slots of work each cell has had for each task."""
+        return self._progress.copy()
+
+    def told(self, kind: int, task: int) -> np.ndarray:
+        """(rows, cols) cells the crew of ``kind`` was told ``task`` is done on."""
+        return self._told[kind, task].copy()
+
+    def pending(self, robot: int) -> list[Message]:
+        """Robot ``robot``'s queued messages, head first."""
+        return list(self._queues[robot])
+
+    @property
+    def done(self) -> bool:
+        """Every task is done on every workable cell."""
+        return bool(self._done[:, self.map.workable].all())
+
+    @property
+    def metrics(self) -> FieldMetrics:
+        """A snapshot of the episode's metrics so far."""
+        m = self._metrics
+        snapshot = FieldMetrics(**{**m.__dict__})
+        snapshot.cells_completed = {
+            name: int(self._done[i].sum()) for i, name in enumerate(self.task_names)
+        }
+        snapshot.cells_finished = int(self._done.all(axis=0).sum())
+        snapshot.messages_pending = sum(len(q) for q in self._queues)
+        snapshot.battery_mean_j = (
+            self._battery_sum / self.cycle if self.cycle else float(self._battery.mean())
+        )
+        snapshot.battery_min_j = self._battery_min
+        return snapshot
+
+
+def _nearest(cells: np.ndarray, here: np.ndarray) -> tuple[int, int] | None:
+    """(dr, dc) to the nearest of ``cells`` by moves (Chebyshev), then straight distance."""
+    if len(cells) == 0:
+        return None
+    delta = cells - here
+    moves = np.abs(delta).max(axis=1)
+    score = moves * 1e6 + (delta**2).sum(axis=1)
+    best = delta[int(np.argmin(score))]
+    return int(best[0]), int(best[1])

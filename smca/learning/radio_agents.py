@@ -1,0 +1,231 @@
+"""Learning-layer agents for robots with a radio: transmit power and link mobility.
+
+The paper's learning layer "controls the communication power and mobility of agents"
+(section II). Two agents share the work, each wrapping a :class:`Learner` that sees the
+slot observation t(l) = [RSSI, SINR] of the robot's last transmission (``percept.radio``):
+
+- :class:`TransmitPowerLearner` picks the power level 0..L of every slot in which the
+  robot has a message to send; utility v = SINR - D_U * level (notes 1.5).
+- :class:`LinkMobilityLearner` picks stay or one of the 8 moves, but only when a message
+  is pending and the robot's last transmission failed (the link needs help); utility
+  v = SINR - D_S * [moved]. Otherwise it abstains and the lower layers steer.
+
+How the power level reaches the body: a power choice does not decide the move, so the
+power agent never dominates the layer; it leaves its level on the blackboard
+(``state.scratch[POWER_LEVEL_KEY]``) and abstains. The mobility agent, when it acts,
+proposes ``Action(move, power_level)`` with that level; when the move comes from a lower
+layer, :class:`RadioMind` puts the level on the final action. (A core "body" request
+``power_level``, like ``perception_radius``, would make :class:`RadioMind` unnecessary.)
+
+What a world must put in the percept: ``radio`` (the last transmission's reading) and, in
+``extras``, ``pending_messages`` (queued messages), ``transmitted`` (whether the robot
+sent last slot) and ``last_tx_failed``. Missing extras mean "always sending".
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import replace
+from typing import Any, ClassVar
+
+import numpy as np
+
+from smca.core import Action, Layer, Mind, MindState, Move, Percept, Proposal
+from smca.learning.agent import LearningAgent
+from smca.learning.protocol import Learner
+
+POWER_LEVEL_KEY = "radio.power_level"
+"""Blackboard key (``state.scratch``) of this cycle's chosen power level."""
+POWER_REASON_KEY = "radio.power_reason"
+"""Blackboard key of (agent name, reason) behind the power level, for the trace."""
+
+SILENT_RSSI_DBM = -100.0
+"""RSSI assumed before any reading (about the noise floor of a 10 MHz receiver)."""
+
+
+class GatedLearningAgent(LearningAgent):
+    """A learning agent that takes part only in the cycles where :meth:`active` holds.
+
+    Each transition is closed at the next percept (its reward judged from it) whether or
+    not the agent is active again; inactive cycles start no transition, so the learner
+    learns only from choices that were carried out.
+    """
+
+    def active(self, percept: Percept, state: MindState) -> bool:
+        """Whether the agent chooses this cycle."""
+        return True
+
+    def propose(self, percept: Percept, state: MindState) -> Proposal | None:
+        observation = np.asarray(self.observation(percept, state), dtype=np.float64)
+        if self._last is not None:
+            before_obs, before_action, before = self._last
+            value = float(self.reward(before, percept, state))
+            self.total_reward += value
+            self.last_loss = self.learner.observe(before_obs, before_action, value, observation)
+            self._last = None
+        if not self.active(percept, state):
+            return None
+        action = int(self.learner.act(observation))
+        self._last = (observation, action, percept)
+        return self.proposal(action, percept, state)
+
+    def on_end(self, state: MindState, died: bool) -> None:
+        """An episode cut off by time leaves the last choice without an outcome: it is
+        dropped rather than learned from with an invented reward."""
+        self._last = None
+
+
+class RadioLearningAgent(GatedLearningAgent):
+    """Shared parts of the radio agents: the [RSSI, SINR] observation and SINR reward."""
+
+    def __init__(
+        self,
+        learner: Learner | Mapping[str, Any] | Any,
+        name: str | None = None,
+        *,
+        sinr_floor_db: float = -30.0,
+        **kw: Any,
+    ) -> None:
+        super().__init__(learner, name, **kw)
+        self.sinr_floor_db = float(sinr_floor_db)
+
+    def observation(self, percept: Percept, state: MindState) -> np.ndarray:
+        radio = percept.radio
+        if radio is None:
+            return np.array([SILENT_RSSI_DBM, self.sinr_floor_db])
+        return np.array([radio.rssi_dbm, max(radio.sinr_db, self.sinr_floor_db)])
+
+    def slot_sinr(self, after: Percept) -> float:
+        """SINR the last choice earned: the new reading, or the floor if nothing was sent."""
+        radio = after.radio
+        if radio is None or not after.extras.get("transmitted", True):
+            return self.sinr_floor_db
+        return max(radio.sinr_db, self.sinr_floor_db)
+
+    @staticmethod
+    def pending(percept: Percept) -> int:
+        return int(percept.extras.get("pending_messages", 1))
+
+
+class TransmitPowerLearner(RadioLearningAgent):
+    """Learns the transmit power level (0..L) of each slot with a message to send.
+
+    Reward v = SINR - ``power_cost_db`` * level; a silent slot (level 0) earns the
+    SINR floor. It never dominates: it leaves the level on the blackboard and abstains.
+    """
+
+    tunable: ClassVar[tuple[str, ...]] = ("learning_rate", "epsilon", "power_cost_db")
+
+    def __init__(
+        self,
+        learner: Learner | Mapping[str, Any] | Any,
+        power_levels: int,
+        name: str | None = None,
+        *,
+        power_cost_db: float = 0.5,
+        sinr_floor_db: float = -30.0,
+        **kw: Any,
+    ) -> None:
+        super().__init__(learner, name, sinr_floor_db=sinr_floor_db, **kw)
+        if self.learner.n_actions != power_levels + 1:
+            raise ValueError(
+                f"{self.name}: the learner has {self.learner.n_actions} actions, power "
+                f"levels 0..{power_levels} need {power_levels + 1}"
+            )
+        self.power_levels = int(power_levels)
+        self.power_cost_db = float(power_cost_db)
+
+    def active(self, percept: Percept, state: MindState) -> bool:
+        return self.pending(percept) > 0
+
+    def reward(self, before: Percept, after: Percept, state: MindState) -> float:
+        assert self._last is not None
+        level = self._last[1]
+        sinr = self.slot_sinr(after) if level > 0 else self.sinr_floor_db
+        return sinr - self.power_cost_db * level
+
+    def proposal(self, action: int, percept: Percept, state: MindState) -> Proposal | None:
+        state.scratch[POWER_LEVEL_KEY] = action
+        state.scratch[POWER_REASON_KEY] = (
+            self.name,
+            f"{self.pending(percept)} message(s) to send",
+        )
+        return None
+
+
+class LinkMobilityLearner(RadioLearningAgent):
+    """Learns to stay or move (one of 8 steps) when the link fails a pending message.
+
+    Active only when a message is pending and the last transmission failed; reward
+    v = SINR - ``move_cost_db`` * [moved]. Its action carries the power level the power
+    agent chose this cycle (if any).
+    """
+
+    tunable: ClassVar[tuple[str, ...]] = ("learning_rate", "epsilon", "move_cost_db")
+
+    def __init__(
+        self,
+        learner: Learner | Mapping[str, Any] | Any,
+        name: str | None = None,
+        *,
+        move_cost_db: float = 2.0,
+        sinr_floor_db: float = -30.0,
+        **kw: Any,
+    ) -> None:
+        super().__init__(learner, name, sinr_floor_db=sinr_floor_db, **kw)
+        if self.learner.n_actions != len(Move):
+            raise ValueError(
+                f"{self.name}: the learner has {self.learner.n_actions} actions, stay + 8 "
+                f"moves need {len(Move)}"
+            )
+        self.move_cost_db = float(move_cost_db)
+
+    def active(self, percept: Percept, state: MindState) -> bool:
+        return self.pending(percept) > 0 and bool(percept.extras.get("last_tx_failed", False))
+
+    def reward(self, before: Percept, after: Percept, state: MindState) -> float:
+        moved = before.position != after.position
+        return self.slot_sinr(after) - self.move_cost_db * moved
+
+    def proposal(self, action: int, percept: Percept, state: MindState) -> Proposal:
+        move = Move(action)
+        level = state.scratch.get(POWER_LEVEL_KEY)
+        reason = (
+            f"last transmission failed, SINR {percept.radio.sinr_db:.1f} dB"
+            if (percept.radio is not None)
+            else "last transmission failed"
+        )
+        return Proposal(reason=reason, action=Action(move=move, power_level=level))
+
+
+class RadioMind(Mind):
+    """A mind whose actions carry a transmit power level.
+
+    The level is the one a learning agent left on the blackboard this cycle
+    (:data:`POWER_LEVEL_KEY`), else ``default_power_level`` (None: the world's default).
+    The choice is added to the cycle's trace.
+    """
+
+    def __init__(
+        self, layers: Sequence[Layer], *, default_power_level: int | None = None, **kw: Any
+    ) -> None:
+        super().__init__(layers, **kw)
+        self.default_power_level = default_power_level
+
+    def decide(self, percept: Percept) -> Action:
+        action = super().decide(percept)
+        if action.power_level is not None:
+            return action
+        scratch = self.state.scratch
+        level = scratch.get(POWER_LEVEL_KEY)
+        if level is None:
+            level = self.default_power_level
+            if level is None:
+                return action
+        elif self.last_trace is not None:
+            agent, reason = scratch.get(POWER_REASON_KEY, ("learning", "power level"))
+            self.last_trace.add("learning", agent, f"power {level}", reason)
+        action = replace(action, power_level=int(level))
+        if self.last_trace is not None:
+            self.last_trace.action = action
+        return action
