@@ -28,6 +28,7 @@ from smca.minds import LADDER, build_mind
 WORLDS = {
     "classic": "the classic Fungus World: fungus, ores, medicine and blocks on a grid",
     "link": "the paper's robots A and B: A picks transmit power, B moves for a better link",
+    "field": "the agriculture field: task robots plough, level, manure, sow over the radio",
 }
 
 EXIT_BAD_INPUT = 2
@@ -208,6 +209,29 @@ def run_link_scenario(args: argparse.Namespace, console: Console) -> int:
     console.print(summary_table(title, summary))
     if args.json:
         write_json(Path(args.json), {"world": "link", "summary": summary})
+    return 0
+
+
+# -- smca run field -----------------------------------------------------------------------
+
+
+def run_field_scenario(args: argparse.Namespace, console: Console) -> int:
+    from fungus_world.field import FieldConfig, run_field
+
+    config = FieldConfig.from_file(args.config) if args.config else FieldConfig()
+    result = run_field(
+        config,
+        learner_kind=args.learner,
+        mind_level=args.mind,
+        seed=args.seed,
+        iterations=args.iterations,
+        slots=args.slots,
+    )
+    summary = result.summary()
+    title = f"field, {args.mind} mind, {args.learner}, seed {args.seed}"
+    console.print(summary_table(title, summary))
+    if args.json:
+        write_json(Path(args.json), {"world": "field", "summary": summary})
     return 0
 
 
@@ -461,6 +485,28 @@ def build_parser() -> Parser:
     link.add_argument("--config", metavar="FILE", help="link scenario config (TOML or JSON)")
     link.add_argument("--json", metavar="FILE", help="also write the summary as JSON")
     link.set_defaults(handler=run_link_scenario)
+
+    field = worlds.add_parser("field", help=WORLDS["field"])
+    field.add_argument(
+        "--learner",
+        choices=("madqrl", "qlearning"),
+        default="madqrl",
+        help="the learning layer's learner (power and mobility)",
+    )
+    field.add_argument(
+        "--mind",
+        choices=("reactive", "learning"),
+        default="learning",
+        help="reactive: fixed full power, no learning",
+    )
+    field.add_argument(
+        "--iterations", type=positive_int, default=3, help="episodes; learners persist across them"
+    )
+    field.add_argument("--slots", type=positive_int, help="slots per iteration (default: config)")
+    field.add_argument("--seed", type=int, default=0)
+    field.add_argument("--config", metavar="FILE", help="field config (TOML or JSON)")
+    field.add_argument("--json", metavar="FILE", help="also write the summary as JSON")
+    field.set_defaults(handler=run_field_scenario)
 
     lister = commands.add_parser("list", help="list worlds, minds, layers and agents")
     lister.set_defaults(handler=list_everything)
