@@ -59,7 +59,7 @@ def paper_seed(quick: bool) -> dict[str, float]:
 
     iterations = [2, 5] if quick else [25, 50, 75, 100]
     out: dict[str, float] = {}
-    for spec in paper_specs(1, iterations, 20, 0):
+    for spec in paper_specs(1, iterations, 50, 0):
         started = time.perf_counter()
         run_one(spec)
         out[f"paper_seed_seconds_{spec.config['learner']}"] = time.perf_counter() - started

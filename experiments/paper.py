@@ -248,9 +248,9 @@ def discussion(summary: dict[str, Any]) -> list[str]:
 def run_paper(
     out: Path,
     *,
-    seeds: int = 5,
+    seeds: int = 10,
     iterations: Sequence[int] = (25, 50, 75, 100),
-    slots: int = 20,
+    slots: int = 50,
     root_seed: int = 0,
     field: dict | None = None,
     executor: str = "local",

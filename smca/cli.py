@@ -444,13 +444,13 @@ def build_parser() -> Parser:
     ladder.set_defaults(handler=experiment_ladder)
 
     paper = experiments.add_parser("paper", help="MADQRL vs Q-learning in the field (the paper)")
-    paper.add_argument("--seeds", type=positive_int, default=5, help="seeds per learner")
+    paper.add_argument("--seeds", type=positive_int, default=10, help="seeds per learner")
     paper.add_argument(
         "--iterations",
         default="25,50,75,100",
         help="iterations to report, comma separated (default 25,50,75,100)",
     )
-    paper.add_argument("--slots", type=positive_int, default=20, help="slots per iteration")
+    paper.add_argument("--slots", type=positive_int, default=50, help="slots per iteration")
     paper.add_argument("--out", default="runs/paper", help="results folder (resumable)")
     paper.add_argument(
         "--quick",
