@@ -151,7 +151,9 @@ def trace_printer(console: Console, robots: int) -> Callable[..., None]:
         for robot, mind in enumerate(minds):
             if mind.last_trace is not None and mind.last_trace.cycle == result.cycle - 1:
                 prefix = f"robot {robot} " if robots > 1 else ""
-                console.print(f"{prefix}{mind.last_trace}", markup=False, highlight=False)
+                console.print(
+                    f"{prefix}{mind.last_trace}", markup=False, highlight=False, soft_wrap=True
+                )
 
     return show
 
