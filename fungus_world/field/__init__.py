@@ -20,7 +20,7 @@ from fungus_world.field.minds import (
     field_mind,
     field_reactive_agents,
 )
-from fungus_world.field.runner import FieldResult, run_field
+from fungus_world.field.runner import SUMMARY_KEYS, FieldResult, field_summary, run_field
 from fungus_world.field.terrain import KIND_NAMES, FieldMap, build_map, smooth_field
 from fungus_world.field.world import LEGEND, FieldStep, FieldWorld, Message
 
@@ -31,6 +31,7 @@ __all__ = [
     "KIND_NAMES",
     "LEGEND",
     "MIND_LEVELS",
+    "SUMMARY_KEYS",
     "FieldConfig",
     "FieldMap",
     "FieldMetrics",
@@ -45,6 +46,7 @@ __all__ = [
     "build_map",
     "duration_slots",
     "field_mind",
+    "field_summary",
     "field_reactive_agents",
     "run_field",
     "smooth_field",

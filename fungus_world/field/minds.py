@@ -104,7 +104,9 @@ class SeekTask(SeekKind):
         return Proposal.act(move, "heading for a known ready cell")
 
 
-def field_reactive_agents(low_battery: float = 0.3, resume_battery: float = 0.95) -> list:
+def field_reactive_agents(
+    low_battery: float = 0.3, resume_battery: float = 0.95
+) -> list[ReactiveAgent]:
     """The field's reactive society, in priority order."""
     return [
         Recharge(low_battery=low_battery, resume_battery=resume_battery),

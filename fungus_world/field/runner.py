@@ -27,6 +27,8 @@ class FieldResult:
     Attributes:
         iterations: one :class:`FieldMetrics` per iteration.
         memory_bytes: (iterations,) learner memory of all robots at each iteration's end.
+        extra: ``mean_utility`` (the radio learners' mean reward per choice, SINR - D_U
+            level or SINR - D_S [moved]; 0 without learners) and ``learner_choices``.
     """
 
     learner_kind: str
@@ -104,7 +106,9 @@ def run_field(
     learners = [a for m in minds for a in m.agents() if isinstance(a, LearningAgent)]
     results: list[FieldMetrics] = []
     memory: list[int] = []
+    rewards, choices = 0.0, 0
     for _ in range(iterations):
+        steps_before = sum(a.learner.steps for a in learners)
         percepts = world.reset()
         for mind in minds:
             mind.reset()
@@ -113,6 +117,8 @@ def run_field(
             percepts = world.step(actions).percepts
         for mind in minds:
             mind.end(died=False)
+        rewards += sum(a.total_reward for a in learners)
+        choices += sum(a.learner.steps for a in learners) - steps_before
         results.append(world.metrics)
         memory.append(sum(a.memory_bytes() for a in learners))
     return FieldResult(
@@ -122,4 +128,35 @@ def run_field(
         iterations=results,
         memory_bytes=np.array(memory, dtype=np.int64),
         wall_time_s=time.perf_counter() - started,
+        extra={
+            "mean_utility": rewards / choices if choices else 0.0,
+            "learner_choices": choices,
+        },
     )
+
+
+SUMMARY_KEYS: tuple[str, ...] = (
+    "delivered_bits",
+    "energy_j",
+    "bits_per_joule",
+    "success_rate",
+    "learner_memory_bytes",
+    "mean_utility",
+    "slots",
+    "wall_time_s",
+)
+"""The headline numbers of a run summary, in display order (for the CLI's table)."""
+
+
+def field_summary(
+    config: FieldConfig | None = None,
+    learner_kind: str = "madqrl",
+    mind_level: str = "learning",
+    seed: int = 0,
+    iterations: int = 1,
+    slots: int | None = None,
+) -> dict[str, Any]:
+    """Run the field and return its :meth:`FieldResult.summary` (plain numbers;
+    :data:`SUMMARY_KEYS` first)."""
+    summary = run_field(config, learner_kind, mind_level, seed, iterations, slots).summary()
+    return {**{k: summary[k] for k in SUMMARY_KEYS}, **summary}

@@ -20,6 +20,15 @@ One slot, in this order:
    there were delivered to it.
 4. **Charge.** A robot on a charger cell recharges.
 
+There is no medium access control beyond this: with many messages queued, several robots
+send every slot, collide and retry, and the queue grows (slotted ALOHA without backoff).
+A transmit-power learner that stays silent (level 0) in such slots is backing off.
+
+Percepts use the kinds of :data:`~fungus_world.field.terrain.KIND_NAMES`: ``task`` and
+``done`` from the robot's point of view (cells its crew knows are ready for its task;
+cells where its task is done), ``charger``, ``rock`` and ``tree`` (both blocking),
+``empty`` and ``border``.
+
 The field (terrain, moisture, rocks, trees, chargers, the radio's shadowing map) is drawn
 once from the construction seed; each :meth:`FieldWorld.reset` starts an episode with
 fresh robot positions, full batteries and untouched cells.

@@ -13,19 +13,27 @@ from fungus_world.link.config import (
     default_quantiser,
 )
 from fungus_world.link.result import SLOT_ARRAYS, LinkResult, window_summary
-from fungus_world.link.scenario import POLICIES, LinkScenario, run_link
+from fungus_world.link.scenario import (
+    POLICIES,
+    SUMMARY_KEYS,
+    LinkScenario,
+    link_summary,
+    run_link,
+)
 
 __all__ = [
     "DEFAULT_LINK_RADIO",
     "LEARNER_KINDS",
     "POLICIES",
     "SLOT_ARRAYS",
+    "SUMMARY_KEYS",
     "LearnerOverrides",
     "LinkConfig",
     "LinkResult",
     "LinkScenario",
     "default_learner_config",
     "default_quantiser",
+    "link_summary",
     "run_link",
     "window_summary",
 ]

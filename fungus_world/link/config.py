@@ -1,17 +1,30 @@
 """Every number of the two-robot link scenario in one validated, frozen model.
 
 Values from the paper or the research notes name their source; the rest say "ours".
-The energy choice, which decides what bits per joule means here:
 
-- A slot lasts as long as one move of robot B (``step_length_m / robot_speed_mps``, 20 s
-  with the defaults), and robot A streams for the whole slot at the link's 3 Mb/s. So a
-  move and a slot of transmission are charged over the same time span, with the radio's
-  own physics: a 20 m move costs (kappa1 v + kappa2) 20 s = 154 J; a slot of streaming
-  costs P_tx 20 s / eta_PA + P_circuit 20 s = 6.7 J + 10 J at full power.
-- One move therefore costs about nine slots of full-power streaming: moving is worth it
-  only when it buys a lasting SINR gain, and transmit power still moves the energy
-  total by a third. With one packet a slot (0.9 mJ) against a 7.7 J/m move, bits per
-  joule would only count moves.
+Energy, which decides what bits per joule means here:
+
+- A slot lasts as long as one move of robot B (``step_length_m / robot_speed_mps``, 10 s
+  with the defaults) and robot A streams for the whole slot at the link's 3 Mb/s, so a
+  move and a slot of transmission are charged over the same span with the radio's own
+  physics: a 10 m move costs (kappa1 v + kappa2) 10 s = 77 J; a slot of streaming costs
+  P_tx 10 s / eta_PA + P_circuit 10 s = 3.3 J + 5 J at full power.
+- A move therefore costs about nine slots of full-power streaming: it pays only when it
+  buys a lasting SINR gain, while transmit power still moves the energy total by up to
+  40 %. With one 8000-bit packet a slot (0.9 mJ) against a 7.7 J/m move, bits per joule
+  would count nothing but moves.
+
+Learnability, which decides what the learners can show in a few iterations:
+
+- the shadowing map (8 dB, 20 m decorrelation, all of it at the receiver since A never
+  moves) gives B real good and bad spots a move or two apart (steps of half the
+  decorrelation distance);
+- every iteration starts on a marginal link (``start_snr_db``: 0-6 dB mean SNR at full
+  power, against a packet-success cliff near 3 dB), so power and position matter;
+- B repositions within ``roam_radius_m`` of its start (its work plot), so an
+  iteration's outcome is not decided by where an aimless search happens to drift;
+- fading is mild (Rician K = 10 dB, open field) and the K = 2 interferers are active a
+  fifth of the time, so one slot's reading says something about the spot.
 """
 
 from __future__ import annotations
@@ -53,9 +66,11 @@ DEFAULT_LINK_RADIO = RadioConfig(
     shadowing_decorrelation_m=20.0,
     shadowing_resolution_m=5.0,
 )
-"""The radio of the link scenario: the radio defaults except 10 power levels (ours, after
-the IIT-Lab code's 10 levels; the paper's L = 50 is a config change), a slot of one move
-(20 s) and 0.5 W of radio circuit power while transmitting (ours)."""
+"""The radio of the link scenario: the radio defaults except (all ours) 10 power levels
+(after the IIT-Lab code's 10; the paper's L = 50 is a config change), a 10 s slot (one
+move), 0.5 W of radio circuit power while transmitting, shadowing of 8 dB (the notes'
+upper end), 20 m decorrelation (their lower end) on a 5 m map, all at the receiver, and
+Rician K = 10 dB (the notes' open-field LOS)."""
 
 
 def default_quantiser() -> StateQuantiser:
@@ -69,13 +84,23 @@ def default_learner_config(
 ) -> TabularQConfig | MADQRLConfig:
     """A learner config for ``n_actions`` actions over the 2-value observation [RSSI, SINR].
 
-    qlearning: the IIT-Lab alpha = gamma = 0.5 on :func:`default_quantiser`, epsilon
-    0.5 -> 0.02 over 40 steps per action (ours: time to try each action in the common
-    states). madqrl: the paper's CNN with its W = 11 window; epsilon 0.9 -> 0.02 over 40
-    steps per action after the W random slots (ours), Adam at 1e-3 (the DQN_E code's
-    optimiser; SGD at 0.01 learns too slowly for iterations of a few hundred slots),
-    replay 2000, minibatch 32, C = 1. ``overrides`` replace any field (not ``kind`` or
-    ``n_actions``).
+    Both learners explore with epsilon 0.9 -> 0.02 over 40 steps per action (ours: time to
+    try each action in the common states; the first iteration is mostly exploration).
+
+    qlearning: :func:`default_quantiser`, discount 0.5 (IIT-Lab) and alpha 0.2 (ours; the
+    IIT-Lab 0.5 leaves each Q-value about as noisy as one SINR sample, fading,
+    interference and the other robot's exploration included, and the greedy max over the
+    eight equivalent moves then favours whichever was lucky).
+
+    madqrl: the paper's CNN and W = 11 window; Adam at 1e-3 (the DQN_E code's optimiser;
+    SGD at 0.01 learns more slowly in iterations of a few hundred slots); discount
+    beta = 0.3 (ours; with the GZHU 0.6 the bootstrapped max over noisy SINR estimates
+    halves the learning speed here); Huber loss (the GZHU code's; the -30 dB floor of a
+    silent slot is an outlier that squared errors chase); replay 2000, minibatch 32, C = 1,
+    target synced every slot (the paper's theta(l-1)).
+
+    ``overrides`` replace any field but ``kind`` and ``n_actions`` (tables such as
+    ``epsilon`` merge field by field).
     """
     if kind not in LEARNER_KINDS:
         raise ValueError(f"unknown learner kind {kind!r}; use one of {', '.join(LEARNER_KINDS)}")
@@ -88,6 +113,7 @@ def default_learner_config(
             "kind": "qlearning",
             "n_actions": n_actions,
             "quantiser": default_quantiser(),
+            "alpha": 0.2,
             "epsilon": EpsilonSchedule(start=0.9, end=0.02, decay_steps=decay),
             "seed": seed,
         }
@@ -97,6 +123,8 @@ def default_learner_config(
             "n_actions": n_actions,
             "epsilon": EpsilonSchedule(start=0.9, end=0.02, decay_steps=decay),
             "optimizer": "adam",
+            "gamma": 0.3,
+            "loss": "huber",
             "seed": seed,
         }
     return parse_learner_config(_merge(base, overrides))
@@ -154,14 +182,23 @@ class LinkConfig(BaseModel):
         DEFAULT_LINK_RADIO,
         description="Physical layer; its n_power_levels is L (see DEFAULT_LINK_RADIO).",
     )
-    slots: int = Field(200, gt=0, description="T, slots per iteration (episode); ours.")
+    slots: int = Field(
+        200,
+        gt=0,
+        description="T, slots per iteration (episode); ours (notes 3.3: T = 100-500).",
+    )
     power_cost_db: float = Field(
         0.5,
         ge=0,
         description="D_U, A's cost per power level (dB); ours, D_U L = 5 dB for L = 10 "
         "(notes 1.5: D_U L about 5-10 dB).",
     )
-    move_cost_db: float = Field(2.0, ge=0, description="D_S, B's cost of a move (dB); ours.")
+    move_cost_db: float = Field(
+        2.0,
+        ge=0,
+        description="D_S, B's cost of a move (dB); ours, so that leaving a bad spot pays "
+        "and leaving a good one does not.",
+    )
     moves: int = Field(
         8,
         ge=1,
@@ -171,8 +208,8 @@ class LinkConfig(BaseModel):
     step_length_m: float = Field(
         10.0,
         gt=0,
-        description="Distance of one move of B (m); ours, two thirds of the shadowing "
-        "decorrelation distance, so a move reaches a partly new shadowing value.",
+        description="Distance of one move of B (m); ours, half the shadowing decorrelation "
+        "distance, so a move or two reaches a new shadowing value.",
     )
     roam_radius_m: float | None = Field(
         60.0,
@@ -200,7 +237,16 @@ class LinkConfig(BaseModel):
     start_distance_m: tuple[float, float] = Field(
         (250.0, 400.0),
         description="Range of A-B start distances (m), drawn uniformly per iteration; ours, "
-        "where the link is marginal (SNR at full power about 4-10 dB before shadowing).",
+        "where the link is marginal (mean SNR at full power about 4-10 dB before "
+        "shadowing).",
+    )
+    start_snr_db: tuple[float, float] | None = Field(
+        (0.0, 6.0),
+        description="B's start is redrawn until the mean SNR of the link at full power "
+        "(path loss and shadowing, no fading or interference) lies in this band (dB), so "
+        "every iteration starts on a marginal link where power and position matter. None: "
+        "any start. Ours; the packet success cliff of BPSK 1/2 with 8000-bit packets lies "
+        "near 3 dB SINR.",
     )
     sinr_floor_db: float = Field(
         -30.0,
@@ -235,6 +281,8 @@ class LinkConfig(BaseModel):
             raise ValueError("start_distance_m: need 0 < low <= high")
         if high > self.field_size_m:
             raise ValueError("start_distance_m: longer than the field")
+        if self.start_snr_db is not None and self.start_snr_db[0] > self.start_snr_db[1]:
+            raise ValueError("start_snr_db: need low <= high")
         if self.radio.robot_speed_mps <= 0 and self.slot_duration_s is None:
             raise ValueError("slot_duration_s: needed when radio.robot_speed_mps is 0")
         for robot in ("a", "b"):

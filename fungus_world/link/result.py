@@ -88,6 +88,8 @@ class LinkResult:
     memory_bytes_b: np.ndarray
     wall_time_s: float = 0.0
     extra: dict[str, Any] = field(default_factory=dict)
+    learners: tuple[Any, Any] = field(default=(None, None), repr=False, compare=False)
+    """A's and B's learners as they ended the run (None for the random policy)."""
 
     @property
     def arrays(self) -> dict[str, np.ndarray]:

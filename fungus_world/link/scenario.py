@@ -5,22 +5,30 @@ One slot (Algorithm 1, with both robots learning at once from the shared feedbac
 1. both robots observe t(l) = [RSSI(l-1), SINR(l-1)] of the previous slot (B measures it
    and reports it to A on the feedback channel);
 2. A picks a power level y in 0..L, B picks stay or one of N moves of ``step_length_m``
-   (a move that would leave the field is refused: B stays and pays nothing);
+   (a move off the field or out of B's ``roam_radius_m`` is refused: B stays and pays
+   nothing);
 3. the channel measures the slot: path loss, the seed's shadowing map, fading, and the
-   K interferers that are active this slot at their random power;
+   K interferers that are active this slot at their random power (level 1..L);
 4. utilities v_A = SINR - D_U y and v_B = SINR - D_S [moved] (notes 1.5), and each
    learner is shown its transition.
 
+What a slot delivers: A streams ``bits_per_slot`` bits in 8000-bit packets that all see
+the slot's SINR; the delivered bits are their expected goodput (bits x packet success
+probability), and ``delivered`` (the success the learners' feedback and the success
+rate count) is the fate of the slot's first packet, drawn by the channel. A silent slot
+(level 0) delivers nothing, costs nothing and reports the SINR floor.
+
 An iteration is an episode of T slots. Learners persist across iterations; every iteration
-places A, B and the interferers afresh (A-B distance drawn from ``start_distance_m``) and
-starts a fresh fading state, while the shadowing map stays that of the seed, so what a
-learner learns about good and bad spots stays true. The first observation of an
+places A, B and (with ``interferer_placement="per_iteration"``) the interferers afresh
+and starts a fresh fading state, while the shadowing map stays that of the seed, so what
+a learner learns about good and bad spots stays true. The first observation of an
 iteration is a probe packet at full power (not counted).
 
 Seeds: ``SeedSequence(seed)`` is split into channel (shadowing, fading, delivery),
 placement, learner (learners, and the random policy's choices) and traffic (interferer
 activity and power) streams. The channel and traffic streams draw the same numbers
-whatever the robots do, so two policies run on one seed meet the same channel.
+whatever the robots do, so two policies run on one seed meet the same channel, and
+learners replaying a seed (``learners=``) meet the conditions of its first iterations.
 """
 
 from __future__ import annotations
@@ -37,13 +45,16 @@ from fungus_world.radio import RadioChannel, move_energy_j, transmit_energy_j
 from smca.learning import Learner, make_learner
 
 Policy = Literal["learn", "random"]
+_PLACEMENT_TRIES = 1000
 POLICIES: tuple[str, ...] = ("learn", "random")
 
 
 class LinkScenario:
     """Robots A and B, K interferers, one channel and (for ``policy="learn"``) two learners.
 
-    Call :meth:`run_iteration` once per iteration, then :meth:`result`.
+    Call :meth:`run_iteration` once per iteration, then :meth:`result`. ``learners`` (A's,
+    B's) continues with learners trained elsewhere, e.g. to replay a seed's iterations
+    with trained learners: the channel, placements and traffic are those of the seed.
     """
 
     def __init__(
@@ -52,6 +63,7 @@ class LinkScenario:
         learner_kind: str = "madqrl",
         seed: int = 0,
         policy: Policy = "learn",
+        learners: tuple[Learner, Learner] | None = None,
     ) -> None:
         if learner_kind not in LEARNER_KINDS:
             raise ValueError(
@@ -73,7 +85,14 @@ class LinkScenario:
         seed_a, seed_b = (int(s.generate_state(1)[0]) for s in learner_seq.spawn(2))
         self.learner_a: Learner | None = None
         self.learner_b: Learner | None = None
-        if policy == "learn":
+        if learners is not None:
+            if policy != "learn":
+                raise ValueError("learners are given, so the policy must be 'learn'")
+            self.learner_a, self.learner_b = learners
+            wanted = (cfg.power_levels + 1, cfg.moves + 1)
+            if (self.learner_a.n_actions, self.learner_b.n_actions) != wanted:
+                raise ValueError(f"the learners need {wanted[0]} and {wanted[1]} actions")
+        elif policy == "learn":
             self.learner_a = make_learner(cfg.learner_config("a", learner_kind, seed_a))
             self.learner_b = make_learner(cfg.learner_config("b", learner_kind, seed_b))
         angles = 2.0 * np.pi * np.arange(cfg.moves) / cfg.moves
@@ -88,20 +107,33 @@ class LinkScenario:
 
     # --- placement ------------------------------------------------------------------------
     def _place(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """A, B and the interferers for a new iteration; B lies inside the field."""
+        """A, B and the interferers for a new iteration: B inside the field, at a start
+        distance in range and, if ``start_snr_db`` is set, on a link of that mean SNR."""
         cfg, rng = self.config, self._placement
         size = cfg.field_size_m
         low, high = cfg.start_distance_m
-        for _ in range(1000):
+        full_power = float(cfg.radio.tx_power_dbm(cfg.power_levels))
+        fallback = None
+        for _ in range(_PLACEMENT_TRIES):
             a = rng.uniform(0.0, size, 2)
             d = rng.uniform(low, high)
             angle = rng.uniform(0.0, 2.0 * np.pi)
             b = a + d * np.array([math.sin(angle), math.cos(angle)])
-            if np.all((b >= 0.0) & (b <= size)):
+            if not np.all((b >= 0.0) & (b <= size)):
+                continue
+            fallback = (a, b)
+            if cfg.start_snr_db is None:
                 break
-        else:  # pragma: no cover - a range fitting the field is found long before
-            a = np.full(2, size / 2.0)
-            b = a + np.array([0.0, min(low, size / 2.0)])
+            snr = (
+                float(self.channel.mean_received_power_dbm(a, b, full_power))
+                - cfg.radio.noise_floor_dbm
+            )
+            if cfg.start_snr_db[0] <= snr <= cfg.start_snr_db[1]:
+                break
+        else:  # no start met the SNR band: keep the last one inside the field
+            if fallback is None:  # pragma: no cover - a range fitting the field is always found
+                fallback = (np.full(2, size / 2.0), np.full(2, size / 2.0) + [0.0, low])
+            a, b = fallback
         if cfg.interferer_placement == "per_iteration" or self._interferers is None:
             self._interferers = rng.uniform(0.0, size, (cfg.interferers, 2))
         return a, b, self._interferers
@@ -215,6 +247,7 @@ class LinkScenario:
         }
         memory = np.array(self._memory, dtype=np.int64).reshape(-1, 2)
         return LinkResult(
+            learners=(self.learner_a, self.learner_b),
             learner_kind=self.learner_kind,
             policy=self.policy,
             seed=self.seed,
@@ -231,11 +264,39 @@ def run_link(
     seed: int = 0,
     iterations: int = 1,
     policy: Policy = "learn",
+    learners: tuple[Learner, Learner] | None = None,
 ) -> LinkResult:
-    """Run ``iterations`` episodes of the link scenario; learners persist across them."""
+    """Run ``iterations`` episodes of the link scenario; learners persist across them.
+    ``learners`` continues with given (e.g. trained) learners of A and B."""
     if iterations < 1:
         raise ValueError(f"iterations must be >= 1, got {iterations}")
-    scenario = LinkScenario(config, learner_kind, seed, policy)
+    scenario = LinkScenario(config, learner_kind, seed, policy, learners)
     for _ in range(iterations):
         scenario.run_iteration()
     return scenario.result()
+
+
+SUMMARY_KEYS: tuple[str, ...] = (
+    "delivered_bits",
+    "energy_j",
+    "bits_per_joule",
+    "success_rate",
+    "learner_memory_bytes",
+    "mean_utility",
+    "slots",
+    "wall_time_s",
+)
+"""The headline numbers of a run summary, in display order (for the CLI's table)."""
+
+
+def link_summary(
+    config: LinkConfig | None = None,
+    learner_kind: str = "madqrl",
+    seed: int = 0,
+    iterations: int = 1,
+    policy: Policy = "learn",
+) -> dict:
+    """Run the link scenario and return its :meth:`LinkResult.summary` (plain numbers;
+    :data:`SUMMARY_KEYS` first)."""
+    summary = run_link(config, learner_kind, seed, iterations, policy).summary()
+    return {**{k: summary[k] for k in SUMMARY_KEYS}, **summary}

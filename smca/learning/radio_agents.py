@@ -188,14 +188,11 @@ class LinkMobilityLearner(RadioLearningAgent):
         return self.slot_sinr(after) - self.move_cost_db * moved
 
     def proposal(self, action: int, percept: Percept, state: MindState) -> Proposal:
-        move = Move(action)
         level = state.scratch.get(POWER_LEVEL_KEY)
-        reason = (
-            f"last transmission failed, SINR {percept.radio.sinr_db:.1f} dB"
-            if (percept.radio is not None)
-            else "last transmission failed"
-        )
-        return Proposal(reason=reason, action=Action(move=move, power_level=level))
+        reason = "last transmission failed"
+        if percept.radio is not None:
+            reason += f" at SINR {percept.radio.sinr_db:.1f} dB"
+        return Proposal(reason=reason, action=Action(move=Move(action), power_level=level))
 
 
 class RadioMind(Mind):

@@ -61,6 +61,7 @@ def test_run_field_keeps_learners_across_iterations(kind):
         total.delivered_bits / (total.transmit_energy_j + total.motion_energy_j)
     )
     assert 0.0 <= s["success_rate"] <= 1.0 and s["wall_time_s"] > 0
+    assert s["learner_choices"] > 0 and s["learner_memory_bytes"] == result.memory_bytes[-1]
     assert all(isinstance(v, (int, float, str)) for v in s.values())
     rows = result.iteration_summaries()
     assert [r["iteration"] for r in rows] == [1, 2]

@@ -121,15 +121,17 @@ def test_utilities_and_energies_follow_the_slot_rules():
     assert result.memory_bytes_a.tolist() == [0, 0]
 
 
-def test_b_stays_inside_the_field():
-    cfg = LinkConfig(slots=300, step_length_m=60.0, start_distance_m=(50.0, 60.0))
-    scenario = LinkScenario(cfg, "qlearning", seed=0, policy="random")
-    scenario._place = lambda: (np.array([5.0, 5.0]), np.array([5.0, 60.0]), np.zeros((2, 2)))
-    scenario.run_iteration()
-    result = scenario.result()
-    assert np.all(result.distance_m <= np.hypot(1000, 1000))
-    refused = (result.move == 0).mean()
-    assert refused > 1 / 9  # moves off the edge are refused, B stays
+def test_b_stays_inside_the_field_and_its_roam_radius():
+    a, b = np.array([5.0, 5.0]), np.array([5.0, 60.0])
+    for roam, most in ((None, np.hypot(1000, 1000)), (30.0, 55.0 + 30.0)):
+        cfg = LinkConfig(slots=300, step_length_m=25.0, roam_radius_m=roam)
+        scenario = LinkScenario(cfg, "qlearning", seed=0, policy="random")
+        scenario._place = lambda: (a, b, np.zeros((2, 2)))
+        scenario.run_iteration()
+        result = scenario.result()
+        assert result.distance_m.max() <= most + 1e-9
+        assert (result.move == 0).mean() > 1 / 9  # refused moves leave B where it was
+        assert np.all(result.motion_energy_j[result.move == 0] == 0)
 
 
 def test_same_seed_same_run_other_seed_other_run():
@@ -159,3 +161,42 @@ def test_bad_arguments():
         run_link(SHORT, "madqrl", policy="greedy")
     with pytest.raises(ValueError, match="iterations"):
         run_link(SHORT, "madqrl", iterations=0)
+
+
+# --- learning demonstrably works --------------------------------------------------------
+
+LEARNING = {
+    # learner: (seeds, iterations of the default 200 slots, late iterations compared)
+    "madqrl": ((0, 1, 2), 6, 2),
+    "qlearning": ((0, 1, 2, 3, 4, 5), 10, 3),
+}
+"""Tabular Q-learning learns more slowly (the paper's point), and its runs are cheap, so
+it gets more iterations and seeds; MADQRL's CNN updates cost about 1.5 ms a robot-slot."""
+
+MARGINS = {"mean_utility_a": 1.0, "mean_utility_b": 1.0, "success_rate": 0.03}
+"""The least improvement asserted (dB for utilities). The measured ones are several times
+larger; ``pytest -s`` prints them."""
+
+
+@pytest.mark.parametrize("kind", ["qlearning", "madqrl"])
+def test_both_learners_beat_random_and_their_own_first_iteration(kind):
+    seeds, iterations, late = LEARNING[kind]
+    config = LinkConfig()
+    late_rows, first_rows, random_rows = [], [], []
+    for seed in seeds:
+        learned = run_link(config, kind, seed, iterations)
+        uniform = run_link(config, kind, seed, iterations, policy="random")
+        late_rows.append(learned.window(iterations - late))
+        first_rows.append(learned.iteration(0))
+        random_rows.append(uniform.window(iterations - late))  # the same placements
+
+    def mean(rows, key):
+        return float(np.mean([row[key] for row in rows]))
+
+    report = []
+    for key, margin in MARGINS.items():
+        learned_v, first_v, random_v = (mean(r, key) for r in (late_rows, first_rows, random_rows))
+        report.append(f"{key}: random {random_v:.3f} first {first_v:.3f} learned {learned_v:.3f}")
+        assert learned_v > random_v + margin, report[-1]
+        assert learned_v > first_v + margin, report[-1]
+    print(f"\n{kind}: " + "; ".join(report))
