@@ -40,7 +40,7 @@ the notes' per-mind thinking costs (0, 0, 0.1, 0.1, 0.2, 0.2 for the reflexive .
 metacognition minds), after the artificial-economics idea that higher minds think dearer.
 Our default; the SMCA papers give none."""
 
-BODY_PARAMETERS = ("perception_radius",)
+BODY_PARAMETERS = ("perception_radius", "power_level")
 
 
 class Mind:
@@ -220,9 +220,12 @@ class Mind:
         if not isinstance(move, Move):
             raise AgentError(self.guard.name, state.cycle, "legalise() did not return a Move")
         record.add("reflexive", self.guard.name, f"move {move.name}", why)
+        power = intended.power_level if intended is not None else None
+        if power is None:
+            power = state.body.get("power_level")
         action = Action(
             move=move,
-            power_level=intended.power_level if intended is not None else None,
+            power_level=power,
             perception_radius=state.body.get("perception_radius"),
             decision_cost=cost,
         )

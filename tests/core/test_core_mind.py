@@ -526,3 +526,15 @@ def test_scratch_and_avoid_do_not_leak_between_cycles():
     assert "stale" not in mind.state.scratch
     assert "ore" not in mind.state.avoid
     assert action.move is Move.N
+
+
+def test_a_power_level_request_reaches_the_action():
+    class Transmitter(Agent):
+        level = "deliberative"
+
+        def propose(self, percept, state):
+            return Proposal.tune("loud", {"body.power_level": 7})
+
+    mind = mind_with_top(Transmitter("tx"))
+    assert mind.decide(percept_from_rows(OPEN)).power_level == 7
+    assert mind.decide(percept_from_rows(OPEN, cycle=1)).power_level == 7
