@@ -7,21 +7,14 @@ code: a researcher changes a value here, in Python or in a TOML/JSON file.
 
 from __future__ import annotations
 
-import json
-import sys
 from collections.abc import Mapping
-from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from fungus_world.errors import ConfigError
+from fungus_world.loading import LoadableConfig, describe
 from smca.core.percept import BORDER
-
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover - exercised on Python 3.10 only
-    import tomli as tomllib
 
 EMPTY = "empty"
 """Kind name of a cell that holds nothing (code 0)."""
@@ -92,7 +85,7 @@ def merge_kinds(base: Mapping[str, KindSpec], patch: Mapping[str, Any]) -> dict[
     return merged
 
 
-class WorldConfig(BaseModel):
+class WorldConfig(LoadableConfig, BaseModel):
     """Parameters of one classic Fungus World.
 
     ``kinds`` is merged onto :data:`DEFAULT_KINDS`: ``[kinds.ore] count = 20`` in TOML
@@ -103,6 +96,7 @@ class WorldConfig(BaseModel):
     """
 
     model_config = ConfigDict(extra="forbid", frozen=True, use_attribute_docstrings=True)
+    config_name: ClassVar[str] = "world"
 
     size: int = Field(default=20, gt=0)
     """Side of the square grid."""
@@ -232,68 +226,3 @@ class WorldConfig(BaseModel):
             rate = spec.respawn_rate * factor
             kinds[name] = spec.model_copy(update={"count": count, "respawn_rate": rate})
         return cls(**{**changes, "size": size, "robots": robots, "kinds": kinds})
-
-    @classmethod
-    def from_mapping(cls, data: Mapping[str, Any], source: str | None = None) -> WorldConfig:
-        """Validate a plain mapping (parsed TOML/JSON); ``source`` names it in errors."""
-        if not isinstance(data, Mapping):
-            raise ConfigError(_prefix(source, "a world config must be a table of fields"))
-        try:
-            return cls.model_validate(dict(data))
-        except ValidationError as exc:
-            raise ConfigError(describe(exc, source)) from None
-
-    @classmethod
-    def from_file(cls, path: str | Path, section: str | None = None) -> WorldConfig:
-        """Load a ``.toml`` or ``.json`` file; ``section`` picks a table inside it."""
-        data = read_table(path)
-        if section is not None:
-            if section not in data:
-                raise ConfigError(f"{path}: no [{section}] table")
-            data = data[section]
-        return cls.from_mapping(data, source=str(path))
-
-
-def read_table(path: str | Path) -> dict[str, Any]:
-    """The top-level table of a TOML or JSON file, with one-line errors."""
-    file = Path(path)
-    suffix = file.suffix.lower()
-    if suffix not in (".toml", ".json"):
-        raise ConfigError(f"{path}: unknown config format {suffix!r} (use .toml or .json)")
-    if not file.exists():
-        raise ConfigError(f"{path}: no such file")
-    if not file.is_file():
-        raise ConfigError(f"{path}: not a file")
-    try:
-        text = file.read_text(encoding="utf-8")
-    except UnicodeDecodeError:
-        raise ConfigError(f"{path}: not UTF-8 text") from None
-    except OSError as exc:
-        raise ConfigError(f"{path}: cannot be read: {exc.strerror}") from None
-    try:
-        data = tomllib.loads(text) if suffix == ".toml" else json.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"{path}: not valid TOML: {_one_line(str(exc))}") from None
-    except json.JSONDecodeError as exc:
-        raise ConfigError(f"{path}: not valid JSON: {_one_line(str(exc))}") from None
-    if not isinstance(data, dict):
-        raise ConfigError(f"{path}: a world config must be a table of fields")
-    return data
-
-
-def describe(exc: ValidationError, source: str | None = None) -> str:
-    """One line per pydantic error joined by '; ', each as ``field.path: message``."""
-    parts = []
-    for error in exc.errors(include_url=False):
-        where = ".".join(str(part) for part in error["loc"])
-        message = _one_line(error["msg"].removeprefix("Value error, "))
-        parts.append(f"{where}: {message}" if where else message)
-    return _prefix(source, "; ".join(parts))
-
-
-def _prefix(source: str | None, message: str) -> str:
-    return f"{source}: {message}" if source else message
-
-
-def _one_line(text: str) -> str:
-    return " ".join(text.split())

@@ -22,8 +22,8 @@ from typing import Any
 import numpy as np
 from pydantic import BaseModel, ConfigDict, ValidationError
 
-from fungus_world.classic.config import describe
 from fungus_world.errors import ConfigError
+from fungus_world.loading import describe
 
 
 class ClassicReward(BaseModel):

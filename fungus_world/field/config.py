@@ -8,8 +8,7 @@ coordinate over. Values from the paper or the notes name their source; the rest 
 from __future__ import annotations
 
 from collections.abc import Mapping
-from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 import networkx as nx
 import numpy as np
@@ -22,8 +21,8 @@ from pydantic import (
     model_validator,
 )
 
-from fungus_world.classic.config import describe, read_table
 from fungus_world.errors import ConfigError
+from fungus_world.loading import LoadableConfig, describe
 from fungus_world.radio import RadioConfig
 
 
@@ -77,13 +76,14 @@ changes the link, notes 2.2), foliage loss through tree cells, and 10 power leve
 as in the link scenario). A message is one packet of ``packet_bits``."""
 
 
-class FieldConfig(BaseModel):
+class FieldConfig(LoadableConfig, BaseModel):
     """Parameters of one agriculture field.
 
     Loaders and the constructor raise :class:`~fungus_world.errors.ConfigError`.
     """
 
     model_config = ConfigDict(extra="forbid", frozen=True)
+    config_name: ClassVar[str] = "field"
 
     size_m: float = Field(1000.0, gt=0, description="Side of the square field (m); the paper.")
     rows: int = Field(20, ge=2, description="Cell rows (ours: 20 x 20 cells of 50 m).")
@@ -248,25 +248,6 @@ class FieldConfig(BaseModel):
         return type(self)(**{**self.model_dump(), **changes})
 
     # --- loading ----------------------------------------------------------------------------
-    @classmethod
-    def from_mapping(cls, data: Mapping[str, Any], source: str | None = None) -> FieldConfig:
-        """Validate a plain mapping (parsed TOML/JSON); ``source`` names it in errors."""
-        if not isinstance(data, Mapping):
-            raise ConfigError(f"{source or 'config'}: a field config must be a table of fields")
-        try:
-            return cls.model_validate(dict(data))
-        except ValidationError as exc:
-            raise ConfigError(describe(exc, source)) from None
-
-    @classmethod
-    def from_file(cls, path: str | Path, section: str | None = None) -> FieldConfig:
-        """Load a ``.toml`` or ``.json`` file; ``section`` picks a table inside it."""
-        data = read_table(path)
-        if section is not None:
-            if section not in data:
-                raise ConfigError(f"{path}: no [{section}] table")
-            data = data[section]
-        return cls.from_mapping(data, source=str(path))
 
 
 def duration_slots(spec: TaskSpec, moisture: Any, slope: Any) -> np.ndarray:

@@ -30,8 +30,7 @@ Learnability, which decides what the learners can show in a few iterations:
 from __future__ import annotations
 
 from collections.abc import Mapping
-from pathlib import Path
-from typing import Any, Literal
+from typing import Any, ClassVar, Literal
 
 from pydantic import (
     BaseModel,
@@ -42,8 +41,8 @@ from pydantic import (
     model_validator,
 )
 
-from fungus_world.classic.config import describe, read_table
 from fungus_world.errors import ConfigError
+from fungus_world.loading import LoadableConfig, describe
 from fungus_world.radio import RadioConfig
 from smca.learning import (
     EpsilonSchedule,
@@ -167,13 +166,14 @@ class LearnerOverrides(BaseModel):
     )
 
 
-class LinkConfig(BaseModel):
+class LinkConfig(LoadableConfig, BaseModel):
     """The paper's two robots A (transmitter) and B (receiver, mobile) and K interferers.
 
     Loaders and the constructor raise :class:`~fungus_world.errors.ConfigError`.
     """
 
     model_config = ConfigDict(extra="forbid", frozen=True)
+    config_name: ClassVar[str] = "link"
 
     field_size_m: float = Field(
         1000.0, gt=0, description="Side of the square field (m); the paper's 1000 m x 1000 m."
@@ -321,22 +321,3 @@ class LinkConfig(BaseModel):
         return default_learner_config(kind, n_actions, seed, **getattr(overrides, kind))
 
     # --- loading --------------------------------------------------------------------------
-    @classmethod
-    def from_mapping(cls, data: Mapping[str, Any], source: str | None = None) -> LinkConfig:
-        """Validate a plain mapping (parsed TOML/JSON); ``source`` names it in errors."""
-        if not isinstance(data, Mapping):
-            raise ConfigError(f"{source}: a link config must be a table of fields")
-        try:
-            return cls.model_validate(dict(data))
-        except ValidationError as exc:
-            raise ConfigError(describe(exc, source)) from None
-
-    @classmethod
-    def from_file(cls, path: str | Path, section: str | None = None) -> LinkConfig:
-        """Load a ``.toml`` or ``.json`` file; ``section`` picks a table inside it."""
-        data = read_table(path)
-        if section is not None:
-            if section not in data:
-                raise ConfigError(f"{path}: no [{section}] table")
-            data = data[section]
-        return cls.from_mapping(data, source=str(path))
