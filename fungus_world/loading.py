@@ -25,10 +25,17 @@ else:  # pragma: no cover
 
 
 class LoadableConfig:
-    """Mixin for pydantic configs: ``from_mapping`` and ``from_file``."""
+    """Mixin for pydantic configs (put it before ``BaseModel``): ``from_mapping``,
+    ``from_file``, and constructors whose validation errors are one ``ConfigError``."""
 
     config_name: ClassVar[str] = "config"
     """What error messages call this config ("world", "field", ...)."""
+
+    def __init__(self, /, **data: Any) -> None:
+        try:
+            super().__init__(**data)
+        except ValidationError as exc:
+            raise ConfigError(describe(exc)) from None
 
     @classmethod
     def from_mapping(cls, data: Mapping[str, Any], source: str | None = None):

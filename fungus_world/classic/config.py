@@ -140,12 +140,6 @@ class WorldConfig(LoadableConfig, BaseModel):
     record_energy_trace: bool = True
     """Keep every robot's energy of every cycle in the metrics."""
 
-    def __init__(self, /, **data: Any) -> None:
-        try:
-            super().__init__(**data)
-        except ValidationError as exc:
-            raise ConfigError(describe(exc)) from None
-
     @field_validator("kinds", mode="before")
     @classmethod
     def _onto_defaults(cls, value: Any) -> Any:

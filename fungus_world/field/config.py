@@ -16,13 +16,11 @@ from pydantic import (
     BaseModel,
     ConfigDict,
     Field,
-    ValidationError,
     field_validator,
     model_validator,
 )
 
-from fungus_world.errors import ConfigError
-from fungus_world.loading import LoadableConfig, describe
+from fungus_world.loading import LoadableConfig
 from fungus_world.radio import RadioConfig
 
 
@@ -156,12 +154,6 @@ class FieldConfig(LoadableConfig, BaseModel):
         -30.0, description="Reported SINR never goes below this (dB); ours."
     )
     radio: RadioConfig = Field(DEFAULT_FIELD_RADIO, description="Physical layer.")
-
-    def __init__(self, /, **data: Any) -> None:
-        try:
-            super().__init__(**data)
-        except ValidationError as exc:
-            raise ConfigError(describe(exc)) from None
 
     @field_validator("radio", mode="before")
     @classmethod

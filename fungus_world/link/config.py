@@ -41,8 +41,7 @@ from pydantic import (
     model_validator,
 )
 
-from fungus_world.errors import ConfigError
-from fungus_world.loading import LoadableConfig, describe
+from fungus_world.loading import LoadableConfig
 from fungus_world.radio import RadioConfig
 from smca.learning import (
     EpsilonSchedule,
@@ -259,12 +258,6 @@ class LinkConfig(LoadableConfig, BaseModel):
     learner_b: LearnerOverrides = Field(
         default_factory=LearnerOverrides, description="Changes to B's default learner."
     )
-
-    def __init__(self, /, **data: Any) -> None:
-        try:
-            super().__init__(**data)
-        except ValidationError as exc:
-            raise ConfigError(describe(exc)) from None
 
     @field_validator("radio", mode="before")
     @classmethod
