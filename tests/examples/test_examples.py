@@ -13,8 +13,8 @@ from pathlib import Path
 import pytest
 
 from fungus_world import FungusWorld, WorldConfig
-from fungus_world.classic.config import read_table
 from fungus_world.hosting import run_minds
+from fungus_world.loading import read_table
 from smca.core import validate_dominance_graph
 from smca.mindconfig import load_mind
 from smca.minds import build_mind
