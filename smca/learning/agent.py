@@ -72,7 +72,13 @@ class LearningAgent(Agent):
         return self.proposal(action, percept, state)
 
     def on_end(self, state: MindState, died: bool) -> None:
+        """Death ends the last choice's transition as terminal; a run cut off by time
+        leaves it without an outcome, so it is dropped (a time limit is not a terminal
+        state of the task, and teaching it as one would bias the values)."""
         if self._last is None:
+            return
+        if not died:
+            self._last = None
             return
         before_obs, before_action, before = self._last
         value = float(self.final_reward(before, state, died))

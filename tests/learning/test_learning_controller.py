@@ -267,17 +267,23 @@ def test_staying_ill_is_not_penalised_again():
     assert agent.learner.seen[0].reward == pytest.approx(0.25 * -1)
 
 
-@pytest.mark.parametrize(("died", "penalty"), [(True, 20.0), (False, 0.0)])
-def test_final_reward_carries_the_death_penalty(died, penalty):
+def test_final_reward_carries_the_death_penalty():
     agent = recording(2, hold=3)
     state = held_sequence(agent, [(0, 10, False), (1, 8, False)])  # earned 1 - 0.5
-    agent.on_end(state, died)
+    agent.on_end(state, True)
     (transition,) = agent.learner.seen
     assert transition.done
     assert transition.action == 2
-    assert transition.reward == pytest.approx(0.5 - penalty)
-    agent.on_end(state, died)  # told twice: nothing more to learn from
+    assert transition.reward == pytest.approx(0.5 - 20.0)
+    agent.on_end(state, True)  # told twice: nothing more to learn from
     assert len(agent.learner.seen) == 1
+
+
+def test_a_time_out_teaches_no_terminal_transition():
+    agent = recording(2, hold=3)
+    state = held_sequence(agent, [(0, 10, False), (1, 8, False)])
+    agent.on_end(state, False)
+    assert agent.learner.seen == []
 
 
 def test_death_in_the_world_ends_the_episode_with_the_penalty():
