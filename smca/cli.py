@@ -20,6 +20,7 @@ from rich.table import Table
 from fungus_world.classic import FungusWorld, WorldConfig, render_rich, render_text
 from fungus_world.errors import ConfigError
 from fungus_world.hosting import mind_seeds, run_minds
+from fungus_world.radio.report import headline_first
 from smca.checkpoint import load_minds, save_minds
 from smca.core import LEVELS, AgentError, Mind, MindError, SmcaError, to_dot, to_graphml, to_text
 from smca.mindconfig import load_mind_spec
@@ -206,7 +207,7 @@ def run_link_scenario(args: argparse.Namespace, console: Console) -> int:
     policy = "random" if args.learner == "random" else "learn"
     kind = "madqrl" if args.learner == "random" else args.learner
     result = run_link(config, kind, seed=args.seed, iterations=args.iterations, policy=policy)
-    summary = result.summary()
+    summary = headline_first(result.summary())
     title = f"link scenario, {args.learner}, seed {args.seed}, {args.iterations} iteration(s)"
     console.print(summary_table(title, summary))
     if args.json:
@@ -229,7 +230,7 @@ def run_field_scenario(args: argparse.Namespace, console: Console) -> int:
         iterations=args.iterations,
         slots=args.slots,
     )
-    summary = result.summary()
+    summary = headline_first(result.summary())
     title = f"field, {args.mind} mind, {args.learner}, seed {args.seed}"
     console.print(summary_table(title, summary))
     if args.json:

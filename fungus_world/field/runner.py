@@ -17,6 +17,7 @@ from fungus_world.field.config import FieldConfig
 from fungus_world.field.metrics import FieldMetrics
 from fungus_world.field.minds import MIND_LEVELS, field_mind
 from fungus_world.field.world import FieldWorld
+from fungus_world.radio.report import HEADLINE_KEYS, headline_first
 from smca.learning.agent import LearningAgent
 
 
@@ -135,17 +136,7 @@ def run_field(
     )
 
 
-SUMMARY_KEYS: tuple[str, ...] = (
-    "delivered_bits",
-    "energy_j",
-    "bits_per_joule",
-    "success_rate",
-    "learner_memory_bytes",
-    "mean_utility",
-    "slots",
-    "wall_time_s",
-)
-"""The headline numbers of a run summary, in display order (for the CLI's table)."""
+SUMMARY_KEYS = HEADLINE_KEYS
 
 
 def field_summary(
@@ -159,4 +150,4 @@ def field_summary(
     """Run the field and return its :meth:`FieldResult.summary` (plain numbers;
     :data:`SUMMARY_KEYS` first)."""
     summary = run_field(config, learner_kind, mind_level, seed, iterations, slots).summary()
-    return {**{k: summary[k] for k in SUMMARY_KEYS}, **summary}
+    return headline_first(summary)

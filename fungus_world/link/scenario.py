@@ -42,6 +42,7 @@ import numpy as np
 from fungus_world.link.config import LEARNER_KINDS, LinkConfig
 from fungus_world.link.result import SLOT_ARRAYS, LinkResult, window_summary
 from fungus_world.radio import RadioChannel, move_energy_j, transmit_energy_j
+from fungus_world.radio.report import HEADLINE_KEYS, headline_first
 from smca.learning import Learner, make_learner
 
 Policy = Literal["learn", "random"]
@@ -276,17 +277,7 @@ def run_link(
     return scenario.result()
 
 
-SUMMARY_KEYS: tuple[str, ...] = (
-    "delivered_bits",
-    "energy_j",
-    "bits_per_joule",
-    "success_rate",
-    "learner_memory_bytes",
-    "mean_utility",
-    "slots",
-    "wall_time_s",
-)
-"""The headline numbers of a run summary, in display order (for the CLI's table)."""
+SUMMARY_KEYS = HEADLINE_KEYS
 
 
 def link_summary(
@@ -299,4 +290,4 @@ def link_summary(
     """Run the link scenario and return its :meth:`LinkResult.summary` (plain numbers;
     :data:`SUMMARY_KEYS` first)."""
     summary = run_link(config, learner_kind, seed, iterations, policy).summary()
-    return {**{k: summary[k] for k in SUMMARY_KEYS}, **summary}
+    return headline_first(summary)
