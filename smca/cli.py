@@ -7,7 +7,6 @@ Every bad input ends in one line on stderr and exit status 2, never a traceback.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import time
 from collections.abc import Callable, Sequence
@@ -17,6 +16,7 @@ from typing import Any, NoReturn
 from rich.console import Console
 from rich.table import Table
 
+from experiments.report import atomic_write_text, write_json
 from fungus_world.classic import FungusWorld, WorldConfig, render_rich, render_text
 from fungus_world.errors import ConfigError
 from fungus_world.hosting import mind_seeds, run_minds
@@ -191,10 +191,6 @@ def summary_table(title: str, summary: dict[str, Any]) -> Table:
     return table
 
 
-def write_json(path: Path, payload: dict[str, Any]) -> None:
-    write_text(path, json.dumps(payload, indent=2, default=float))
-
-
 # -- smca run link ------------------------------------------------------------------------
 
 
@@ -366,19 +362,11 @@ def show_graph(args: argparse.Namespace, console: Console) -> int:
     else:
         text = to_graphml(mind.graph)
     if args.out:
-        write_text(Path(args.out), text + "\n")
+        atomic_write_text(Path(args.out), text + "\n")
         console.print(f"wrote {args.format} of the {mind.name} mind to {args.out}")
     else:
         print(text)
     return 0
-
-
-def write_text(path: Path, text: str) -> None:
-    """Write ``text`` atomically: a crash mid-write leaves any old file intact."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(text)
-    tmp.replace(path)
 
 
 # -- the parser -------------------------------------------------------------------------
