@@ -132,13 +132,13 @@ class MetricsRecorder:
         self.energy_sum = energy.astype(float).copy()
         self.energy_count = np.ones(k, dtype=np.int64)
         self.trace: list[np.ndarray] | None = [energy.copy()] if record_trace else None
+        self._positive_score = np.where(table.score > 0, table.score, 0.0)
         self.available_value = self._value(placed)
         self.energy = energy.copy()
         self.alive = np.ones(k, dtype=bool)
 
     def _value(self, counts_by_code: np.ndarray) -> float:
-        score = self.table.score
-        return float((counts_by_code * np.where(score > 0, score, 0.0)).sum())
+        return float((counts_by_code * self._positive_score).sum())
 
     def entered(self, robots: np.ndarray, codes: np.ndarray) -> None:
         """``robots`` (distinct) entered cells holding ``codes`` this cycle."""
@@ -146,7 +146,7 @@ class MetricsRecorder:
         self.score[robots] += self.table.score[codes]
 
     def respawned(self, codes: np.ndarray) -> None:
-        self.available_value += self._value(np.bincount(codes, minlength=len(self.table.names)))
+        self.available_value += float(self._positive_score[codes].sum())
 
     def cycle(
         self,

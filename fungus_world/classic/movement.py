@@ -35,8 +35,21 @@ def resolve(start: np.ndarray, want: np.ndarray, priority: np.ndarray) -> np.nda
     final = want.copy()
     if m == 0:
         return final
+    moving = want != start
     by_start = np.argsort(start)
     sorted_start = start[by_start]
+    onto = moving & (sorted_start[np.minimum(np.searchsorted(sorted_start, want), m - 1)] == want)
+    if not onto.any():
+        # Nobody wants a cell a robot stands on, only free cells, some contested: the best
+        # claimant of each takes it and the others stay where nobody wants to go, so one
+        # pass settles everything.
+        movers = np.flatnonzero(moving)
+        wanted = want[movers]
+        order = np.lexsort((-priority[movers], wanted))
+        ranked = wanted[order]
+        beaten = movers[order[1:][ranked[1:] == ranked[:-1]]]
+        final[beaten] = start[beaten]
+        return final
     while True:
         moving = final != start
         # The robot (if any) standing on each mover's target.

@@ -43,6 +43,17 @@ def sample_free_cells(
     free = (cells[r, c] == EMPTY_CODE) & (occupancy[r, c] == NO_ROBOT)
     items = np.flatnonzero(free.any(axis=1))
     picked = tries[items, free[items].argmax(axis=1)]
-    _, first = np.unique(picked, return_index=True)
-    first.sort()
+    first = _first_of_each(picked)
     return np.stack(np.divmod(picked[first], cols), axis=1), items[first]
+
+
+def _first_of_each(values: np.ndarray) -> np.ndarray:
+    """Ascending positions of the first occurrence of each distinct value."""
+    if values.size <= 32:  # a handful per cycle: a dict beats sorting
+        seen: dict[int, int] = {}
+        for position, value in enumerate(values.tolist()):
+            seen.setdefault(value, position)
+        return np.fromiter(seen.values(), dtype=np.int64, count=len(seen))
+    _, first = np.unique(values, return_index=True)
+    first.sort()
+    return first

@@ -83,6 +83,7 @@ class FungusWorld:
         self._rng = np.random.default_rng(self.seed_sequence)
         self._pad = max(config.max_radius, 1)
         self._spawning = np.flatnonzero(self.table.respawn_rate > 0)
+        self._spawn_rates = self.table.respawn_rate[self._spawning]
         self._layout = layout
         self._populate()
 
@@ -116,6 +117,14 @@ class FungusWorld:
             self._cells_in[...] = self._layout[0]
             self._pos = self._layout[1].copy()
         self._occupancy_in[self._pos[:, 0], self._pos[:, 1]] = np.arange(k)
+        # Flat views of the padded grids: a robot's cell is one index, a step one addition.
+        self._width = cols + 2 * pad
+        self._cells_flat = self._cells.reshape(-1)
+        self._occupancy_flat = self._occupancy.reshape(-1)
+        self._step_flat = movement.OFFSETS @ np.array([self._width, 1])
+        self._flat = self._flat_of(self._pos)
+        self._living = np.arange(k)
+        self._window_views: dict[int, tuple[np.ndarray, np.ndarray]] = {}
 
         self._heading = rng.integers(1, len(MOVES), size=k)
         self._energy = np.full(k, cfg.energy_start, dtype=np.float64)
@@ -123,6 +132,10 @@ class FungusWorld:
         self._alive = np.ones(k, dtype=bool)
         self._radius = np.full(k, cfg.radius, dtype=np.int64)
         self._failed = np.zeros(k, dtype=bool)
+        self._no_cost = np.zeros(k)
+        self._no_cost.setflags(write=False)
+        self._energy_cap = np.full(k, cfg.energy_cap)
+        self._energy_cap.setflags(write=False)
         self.cycle = 0
         self._recorder = MetricsRecorder(
             table, self._energy, cfg.record_energy_trace, table.counts * table.consumable
@@ -162,35 +175,43 @@ class FungusWorld:
             raise RuntimeError("the run is over (all robots dead or max_cycles reached)")
         k = self.n_robots
         moves = np.asarray(moves, dtype=np.int64)
-        cost = np.zeros(k) if decision_cost is None else np.asarray(decision_cost, dtype=float)
+        cost = self._no_cost if decision_cost is None else np.asarray(decision_cost, dtype=float)
         if moves.shape != (k,) or cost.shape != (k,):
             raise ValueError(f"moves and decision_cost need shape ({k},)")
-        if moves.size and (moves.min() < 0 or moves.max() >= len(MOVES)):
+        # As unsigned, a negative code is huge: one reduction checks both ends.
+        if moves.view(np.uint64).max() >= len(MOVES):
             raise ValueError("move codes must lie in 0..8")
-        if not np.all(np.isfinite(cost) & (cost >= 0)):
+        if not (cost.min() >= 0.0 and cost.max() < np.inf):  # NaN fails the first test
             raise ValueError("decision costs must be finite and >= 0")
 
         cfg = self.config
+        living = self._living
+        everyone = living.size == k
         was_alive = self._alive.copy()
         energy_before = self._energy.copy()
         score_before = self._recorder.score.copy()
-        living = np.flatnonzero(was_alive)
-        moves = np.where(was_alive, moves, 0)
+        if not everyone:
+            moves = np.where(was_alive, moves, 0)
         tried = moves != 0
 
-        moved_local, new = self._move(living, moves[living])
+        moved_local, new = self._move(living, moves if everyone else moves[living])
         movers = living[moved_local]
-        entered = np.zeros(k, dtype=np.int8)
-        entered[movers] = self._consume(movers, new)
+        entered = self._consume(movers, new)
 
-        burn = cfg.base_cost + cfg.move_cost * tried + cfg.disease_cost * self._diseased
+        burn = cfg.base_cost + cfg.move_cost * tried
+        if cfg.disease_cost:
+            burn += cfg.disease_cost * self._diseased
         if cfg.charge_decision_cost:
-            burn = burn + cost
-        self._energy[living] -= burn[living]
+            burn += cost
+        if everyone:
+            self._energy -= burn
+        else:
+            self._energy[living] -= burn[living]
         died = was_alive & (self._energy <= 0)
-        self._kill(died)
+        if died.any():
+            self._kill(died)
         self._respawn_items()
-        if cfg.respawn_dead:
+        if cfg.respawn_dead and self._living.size < k:
             self._revive()
 
         moved = np.zeros(k, dtype=bool)
@@ -219,54 +240,68 @@ class FungusWorld:
             done=self.done,
         )
 
+    def _flat_of(self, pos: np.ndarray) -> np.ndarray:
+        """Flat indices into the padded grids of unpadded (row, column) cells."""
+        return (pos[:, 0] + self._pad) * self._width + pos[:, 1] + self._pad
+
     def _move(self, living: np.ndarray, moves: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Resolve the living robots' moves; returns (moved mask over ``living``, the movers'
-        new cells), with positions, headings and occupancy updated."""
-        pad, cols = self._pad, self.config.cols
-        pos = self._pos[living]
-        target = pos + movement.OFFSETS[moves]
-        legal = ~self.table.blocks[self._cells[target[:, 0] + pad, target[:, 1] + pad]]
-        target[~legal] = pos[~legal]
-        start = pos[:, 0] * cols + pos[:, 1]
-        priority = self._rng.permutation(self.n_robots)[living]
-        final = movement.resolve(start, target[:, 0] * cols + target[:, 1], priority)
+        new flat cells), with positions, headings and occupancy updated."""
+        everyone = living.size == self.n_robots
+        start = self._flat if everyone else self._flat[living]
+        target = start + self._step_flat[moves]
+        target = np.where(self.table.blocks[self._cells_flat[target]], start, target)
+        priority = self._rng.permutation(self.n_robots)
+        final = movement.resolve(start, target, priority if everyone else priority[living])
         moved = final != start
-        old = pos[moved]
-        new = np.stack(np.divmod(final[moved], cols), axis=1)
-        # Clear every old cell before filling the new ones, so a chain of followers works.
-        self._occupancy_in[old[:, 0], old[:, 1]] = placement.NO_ROBOT
-        self._occupancy_in[new[:, 0], new[:, 1]] = living[moved]
-        self._pos[living[moved]] = new
+        ids, new = living[moved], final[moved]
+        if ids.size:
+            # Clear every old cell before filling the new ones, so a chain of followers works.
+            self._occupancy_flat[start[moved]] = placement.NO_ROBOT
+            self._occupancy_flat[new] = ids
+            self._flat[ids] = new
+            row, col = np.divmod(new, self._width)
+            self._pos[ids, 0] = row - self._pad
+            self._pos[ids, 1] = col - self._pad
         turned = moves != 0
-        self._heading[living[turned]] = moves[turned]
+        if everyone:
+            np.copyto(self._heading, moves, where=turned)
+        else:
+            self._heading[living[turned]] = moves[turned]
         return moved, new
 
     def _consume(self, movers: np.ndarray, new: np.ndarray) -> np.ndarray:
-        """Apply the effect of each entered cell and empty it; returns the codes taken."""
+        """Apply the effect of each entered cell and empty it; returns, per robot, the code
+        of the item it took (0 for none)."""
         table = self.table
-        codes = self._cells_in[new[:, 0], new[:, 1]]
+        entered = np.zeros(self.n_robots, dtype=np.int8)
+        codes = self._cells_flat[new]
         take = table.consumable[codes]
+        if not take.any():
+            return entered
         got, got_codes, where = movers[take], codes[take], new[take]
         self._energy[got] = np.minimum(
             self._energy[got] + table.energy_delta[got_codes], self.config.energy_cap
         )
         sick, cured = table.diseases[got_codes], table.cures[got_codes]
         self._diseased[got] = (self._diseased[got] | sick) & ~cured
-        self._cells_in[where[:, 0], where[:, 1]] = placement.EMPTY_CODE
+        self._cells_flat[where] = placement.EMPTY_CODE
         self._recorder.entered(got, got_codes)
-        return np.where(take, codes, 0)
+        entered[got] = got_codes
+        return entered
 
     def _kill(self, died: np.ndarray) -> None:
         dead = np.flatnonzero(died)
         self._energy[dead] = 0.0
         self._alive[dead] = False
-        self._occupancy_in[self._pos[dead, 0], self._pos[dead, 1]] = placement.NO_ROBOT
+        self._occupancy_flat[self._flat[dead]] = placement.NO_ROBOT
+        self._living = np.flatnonzero(self._alive)
 
     def _respawn_items(self) -> None:
         """New items of each respawning kind: a Poisson count, placed by rejection."""
         if self._spawning.size == 0:
             return
-        counts = self._rng.poisson(self.table.respawn_rate[self._spawning])
+        counts = self._rng.poisson(self._spawn_rates)
         total = int(counts.sum())
         if total == 0:
             return
@@ -295,10 +330,12 @@ class FungusWorld:
         )
         back = dead[items]
         self._pos[back] = where
-        self._occupancy_in[where[:, 0], where[:, 1]] = back
+        self._flat[back] = self._flat_of(where)
+        self._occupancy_flat[self._flat[back]] = back
         self._energy[back] = self.config.energy_start
         self._diseased[back] = False
         self._alive[back] = True
+        self._living = np.flatnonzero(self._alive)
 
     # -- perception -------------------------------------------------------------------
 
@@ -332,18 +369,19 @@ class FungusWorld:
     def percept_batches(self) -> list[PerceptBatch]:
         """The living robots' percepts as arrays over robots, one :class:`PerceptBatch` per
         radius in use: what :meth:`percepts` holds, for minds that decide in batch."""
-        cap, legend, pad = self.config.energy_cap, self.table.legend, self._pad
-        living = np.flatnonzero(self._alive)
-        radii = self._radius[living]
+        living = self._living
+        everyone = living.size == self.n_robots
+        radii = self._radius if everyone else self._radius[living]
         out = []
         single = radii.size and radii.min() == radii.max()
         used = [int(radii[0])] if single else np.unique(radii).tolist()
         for radius in used:
             robots = living if len(used) == 1 else living[radii == radius]
-            pos = self._pos[robots]
-            corner_r, corner_c = pos[:, 0] + pad - radius, pos[:, 1] + pad - radius
-            windows = _windows(self._cells, radius)[corner_r, corner_c]
-            others = _windows(self._occupancy, radius)[corner_r, corner_c] >= 0
+            whole = everyone and len(used) == 1
+            cells, occupancy = self._window_views_of(radius)
+            corner = (self._flat if whole else self._flat[robots]) - radius * (self._width + 1)
+            windows = cells[corner]
+            others = occupancy[corner] >= 0
             others[:, radius, radius] = False
             blocked = np.take(self.table.blocks, windows)
             for array in (windows, blocked, others):
@@ -352,21 +390,34 @@ class FungusWorld:
                 PerceptBatch(
                     cycle=self.cycle,
                     index=robots,
-                    positions=pos,
-                    headings=self._heading[robots],
-                    energy=self._energy[robots],
-                    energy_cap=np.full(robots.size, cap),
-                    diseased=self._diseased[robots],
+                    positions=self._pos.copy() if whole else self._pos[robots],
+                    headings=self._heading.copy() if whole else self._heading[robots],
+                    energy=self._energy.copy() if whole else self._energy[robots],
+                    energy_cap=self._energy_cap if whole else self._energy_cap[robots],
+                    diseased=self._diseased.copy() if whole else self._diseased[robots],
                     windows=windows,
                     blocked=blocked,
                     robots=others,
-                    legend=legend,
+                    legend=self.table.legend,
                     radius=radius,
-                    score=self._recorder.score[robots],
-                    extras=MappingProxyType({"move_failed": self._failed[robots]}),
+                    score=self._recorder.score.copy() if whole else self._recorder.score[robots],
+                    extras=MappingProxyType(
+                        {"move_failed": self._failed.copy() if whole else self._failed[robots]}
+                    ),
                 )
             )
         return out
+
+    def _window_views_of(self, radius: int) -> tuple[np.ndarray, np.ndarray]:
+        """Read-only views of every window of ``radius`` in the cell and occupancy grids,
+        indexed by the flat padded index of the window's top-left cell."""
+        views = self._window_views.get(radius)
+        if views is None:
+            views = self._window_views[radius] = (
+                _windows(self._cells_flat, self._width, radius),
+                _windows(self._occupancy_flat, self._width, radius),
+            )
+        return views
 
     def percepts(self) -> list[Percept]:
         """One percept per living robot, in robot order; ``extras`` holds ``robot`` (its
@@ -463,7 +514,7 @@ class FungusWorld:
 
     @property
     def done(self) -> bool:
-        return self.cycle >= self.config.max_cycles or not self._alive.any()
+        return self.cycle >= self.config.max_cycles or self._living.size == 0
 
     @property
     def metrics(self) -> WorldMetrics:
@@ -471,9 +522,10 @@ class FungusWorld:
         return self._recorder.snapshot()
 
 
-def _windows(padded: np.ndarray, radius: int) -> np.ndarray:
-    """A read-only view (rows - 2r, cols - 2r, 2r + 1, 2r + 1) of every window of ``padded``;
-    ``[r0, c0]`` is the window whose top-left cell is (r0, c0)."""
+def _windows(flat: np.ndarray, width: int, radius: int) -> np.ndarray:
+    """A read-only view (n, 2r + 1, 2r + 1) of every window of a padded grid of ``width``
+    columns, flattened to ``flat``: ``[i]`` is the window whose top-left cell is ``flat[i]``."""
     size = 2 * radius + 1
-    shape = (padded.shape[0] - size + 1, padded.shape[1] - size + 1, size, size)
-    return np.lib.stride_tricks.as_strided(padded, shape, padded.strides * 2, writeable=False)
+    step = flat.strides[0]
+    shape = (flat.size - (size - 1) * (width + 1), size, size)
+    return np.lib.stride_tricks.as_strided(flat, shape, (step, width * step, step), writeable=False)
