@@ -33,6 +33,7 @@ from smca.core.mind import Mind
 from smca.core.percept import Percept
 
 MOVES: tuple[Move, ...] = tuple(Move)
+_RANDOM_RAW = np.random.PCG64.random_raw
 
 
 @dataclass(frozen=True, eq=False)
@@ -160,9 +161,9 @@ class BatchState:
     def uniforms(self, rows: np.ndarray) -> np.ndarray:
         """One ``rng.random()`` from the generator of each of ``rows``, in row order."""
         if self._generators is not None and self._generators.raw_doubles:
-            bits = self._generators.bit_generators
+            known = self._generators.bit_generators
             members = self._members[rows].tolist()
-            raw = np.fromiter((bits[i].random_raw() for i in members), np.uint64, len(members))
+            raw = np.fromiter(map(_RANDOM_RAW, map(known.__getitem__, members)), np.uint64)
             return (raw >> np.uint64(11)).astype(float) * 2.0**-53
         return np.array([rng.random() for rng in self.generators(rows)], dtype=float)
 
