@@ -3,8 +3,9 @@
 The state is small and symbolic, after the Fungus World notes (section 5): the energy
 band (low / mid / high), whether the robot is diseased, and the best resource in view
 (none, fungus, ore, crystal, golden ore, medicine). The actions are lower agents (by
-default the BDI agents); a choice is held for ``hold`` cycles and rewarded with what
-those cycles earned: score gained + ``energy_weight`` * energy change, minus
+default the BDI agents); a choice is held for ``hold`` world cycles (counted by the
+percepts' cycle numbers, so cycles in which a higher layer took control without asking
+count too) and rewarded with what those cycles earned: score gained + ``energy_weight`` * energy change, minus
 ``bad_fungus_penalty`` per bad fungus eaten and ``death_penalty`` on death. All of
 these numbers are ours; the SMCA papers give none.
 """
@@ -92,7 +93,8 @@ class ControllerLearner(LearningAgent):
         options: the lower agents it may hand control to (default: the BDI agents), and
             ``"defer"``: let the layer below decide for itself.
         learner: a learner or learner config; default :func:`default_controller_learner`.
-        hold: cycles a choice is kept before the learner chooses again.
+        hold: world cycles a choice is kept before the learner chooses again (counted
+            from the percept's ``cycle``, whether or not this agent was asked in between).
         e_low, e_high: energy band edges.
     """
 
@@ -135,7 +137,7 @@ class ControllerLearner(LearningAgent):
         self.energy_weight = energy_weight
         self.bad_fungus_penalty = bad_fungus_penalty
         self.death_penalty = death_penalty
-        self._held = 0
+        self._chosen_at = 0
         self._choice = 0
         self._earned = 0.0
         self._previous: Percept | None = None
@@ -168,15 +170,15 @@ class ControllerLearner(LearningAgent):
 
     # -- holding a choice for several cycles -------------------------------------------
     def propose(self, percept: Percept, state: MindState) -> Proposal | None:
-        if self._last is not None and self._held < self.hold:
+        held = percept.cycle - self._chosen_at + 1  # the cycle this would be of the choice
+        if self._last is not None and 1 < held <= self.hold:
             before = self._previous or self._last[2]
             self._earned += float(self.reward(before, percept, state))
             self._previous = percept
-            self._held += 1
             option = self.options[self._choice]
             if option == DEFER:
                 return None
-            return Proposal.select(option, f"holding {option} ({self._held}/{self.hold})")
+            return Proposal.select(option, f"holding {option} ({held}/{self.hold})")
         observation = np.asarray(self.observation(percept, state), dtype=np.float64)
         if self._last is not None:
             before_obs, before_action, before = self._last
@@ -187,10 +189,10 @@ class ControllerLearner(LearningAgent):
         self._choice = int(self.learner.act(observation))
         self._last = (observation, self._choice, percept)
         self._previous = None
-        self._held = 1
+        self._chosen_at = percept.cycle
         self._earned = 0.0
         return self.proposal(self._choice, percept, state)
 
     def reset(self) -> None:
         super().reset()
-        self._held, self._choice, self._earned, self._previous = 0, 0, 0.0, None
+        self._chosen_at, self._choice, self._earned, self._previous = 0, 0, 0.0, None

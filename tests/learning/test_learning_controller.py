@@ -214,6 +214,17 @@ def test_a_choice_is_held_for_hold_cycles():
     assert [t.action for t in agent.learner.seen] == [4, 5]
 
 
+def test_hold_counts_world_cycles_even_when_the_agent_is_not_asked():
+    agent = recording(4, 5, 6, hold=3)
+    state = MindState(0)
+    # a higher layer took control at cycles 1 and 4: the learner is not asked then
+    proposals = {i: agent.propose(drawn(cycle=i, score=0.0), state) for i in (0, 2, 3, 5)}
+    assert agent.learner.steps == 2  # chose at cycles 0 and 3
+    assert proposals[2].reason == "holding bdi_collect_ore (3/3)"
+    assert proposals[3].reason.startswith("learned choice bdi_explore")
+    assert proposals[5].reason == "holding bdi_explore (3/3)"
+
+
 def test_hold_is_tunable_through_the_mind():
     agent = recording(1, 2, 3, 4, hold=3)
     mind = learning_mind(agent)
