@@ -22,8 +22,8 @@ from typing import Any, ClassVar
 import numpy as np
 
 from fungus_world.link.config import default_learner_config
-from smca.core import Layer, MindState, Move, Percept, Proposal
-from smca.learning.radio_agents import LinkMobilityLearner, RadioMind, TransmitPowerLearner
+from smca.core import Layer, Mind, MindState, Move, Percept, Proposal
+from smca.learning.radio_agents import LinkMobilityLearner, TransmitPowerLearner
 from smca.reactive import ReactiveAgent, SeekKind
 from smca.reflexive import reflexive_agents
 
@@ -128,12 +128,13 @@ def field_mind(
     resume_battery: float = 0.95,
     learner_overrides: Mapping[str, Mapping[str, Any]] | None = None,
     record_trace: bool = False,
-) -> RadioMind:
+) -> Mind:
     """A field robot's mind.
 
     Args:
-        level: "reactive" (reflexive + reactive, full power ``power_levels``) or
-            "learning" (+ transmit-power and link-mobility learners).
+        level: "reactive" (reflexive + reactive; it sends at the world's default power
+            level) or "learning" (+ transmit-power and link-mobility learners; cycles with
+            nothing to send also leave the level to the world).
         learner_kind: "qlearning" or "madqrl" (both learners).
         seed: seeds the mind's generator and its learners.
         power_levels: L of the world's radio.
@@ -149,7 +150,6 @@ def field_mind(
         Layer("reflexive", reflexive_agents()),
         Layer("reactive", field_reactive_agents(low_battery, resume_battery)),
     ]
-    default_level = power_levels
     if level == "learning":
         overrides = dict(learner_overrides or {})
         power = default_learner_config(
@@ -180,10 +180,4 @@ def field_mind(
                 ],
             )
         )
-    return RadioMind(
-        layers,
-        name=f"field-{level}",
-        seed=mind_seq,
-        default_power_level=default_level,
-        record_trace=record_trace,
-    )
+    return Mind(layers, name=f"field-{level}", seed=mind_seq, record_trace=record_trace)

@@ -16,7 +16,11 @@ from typing import Any, ClassVar
 import numpy as np
 
 from smca.core.action import Action, Move
+from smca.core.errors import AgentError
 from smca.core.percept import Percept
+
+BODY_PARAMETERS = ("perception_radius", "power_level")
+"""What an agent may ask of the body (``"body.<name>"`` adjustments, :meth:`MindState.request`)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -68,6 +72,8 @@ class MindState:
         self.selected_by: str | None = None
         self.intent: Move | None = None
         self.body: dict[str, Any] = {}
+        self.requests: list[tuple[str, str, str, Any, str]] = []
+        """This cycle's :meth:`request` calls: (level, agent, parameter, value, reason)."""
         self.last_percept: Percept | None = None
         self.last_trace: Any = None
         """The previous cycle's :class:`~smca.core.trace.CycleTrace` (who was in control)."""
@@ -82,6 +88,16 @@ class MindState:
         self.selected_by = None
         self.intent = None
         self.body = {}
+        self.requests = []
+
+    def request(self, agent: Agent, parameter: str, value: Any, reason: str = "") -> None:
+        """Ask the body for ``parameter`` (one of :data:`BODY_PARAMETERS`) this cycle, without
+        taking control: an agent that abstains can still set, say, the transmit power while
+        a lower layer chooses the move. The request goes into the cycle's trace."""
+        if parameter not in BODY_PARAMETERS:
+            raise AgentError(agent.name, self.cycle, f"unknown body request {parameter!r}")
+        self.body[parameter] = value
+        self.requests.append((agent.level, agent.name, parameter, value, reason))
 
 
 def _snake(name: str) -> str:

@@ -19,7 +19,7 @@ import networkx as nx
 import numpy as np
 
 from smca.core.action import Action, Move
-from smca.core.agent import Agent, Guard, MindState, Proposal
+from smca.core.agent import BODY_PARAMETERS, Agent, Guard, MindState, Proposal
 from smca.core.dominance import build_dominance_graph
 from smca.core.errors import AgentError, MindError
 from smca.core.layer import Layer
@@ -39,8 +39,6 @@ DEFAULT_DECISION_COSTS: Mapping[str, float] = {
 the notes' per-mind thinking costs (0, 0, 0.1, 0.1, 0.2, 0.2 for the reflexive ...
 metacognition minds), after the artificial-economics idea that higher minds think dearer.
 Our default; the SMCA papers give none."""
-
-BODY_PARAMETERS = ("perception_radius", "power_level")
 
 
 class Mind:
@@ -220,6 +218,8 @@ class Mind:
         if not isinstance(move, Move):
             raise AgentError(self.guard.name, state.cycle, "legalise() did not return a Move")
         record.add("reflexive", self.guard.name, f"move {move.name}", why)
+        for level, name, parameter, value, reason in state.requests:
+            record.add(level, name, f"body {parameter}={value}", reason)
         power = intended.power_level if intended is not None else None
         if power is None:
             power = state.body.get("power_level")

@@ -5,9 +5,9 @@ band (low / mid / high), whether the robot is diseased, and the best resource in
 (none, fungus, ore, crystal, golden ore, medicine). The actions are lower agents (by
 default the BDI agents); a choice is held for ``hold`` world cycles (counted by the
 percepts' cycle numbers, so cycles in which a higher layer took control without asking
-count too) and rewarded with what those cycles earned: score gained + ``energy_weight`` * energy change, minus
-``bad_fungus_penalty`` per bad fungus eaten and ``death_penalty`` on death. All of
-these numbers are ours; the SMCA papers give none.
+count too) and rewarded with what those cycles earned: score gained + ``energy_weight``
+* energy change, minus ``bad_fungus_penalty`` per bad fungus eaten and ``death_penalty``
+on death. All of these numbers are ours; the SMCA papers give none.
 """
 
 from __future__ import annotations

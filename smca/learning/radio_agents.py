@@ -11,11 +11,10 @@ slot observation t(l) = [RSSI, SINR] of the robot's last transmission (``percept
   v = SINR - D_S * [moved]. Otherwise it abstains and the lower layers steer.
 
 How the power level reaches the body: a power choice does not decide the move, so the
-power agent never dominates the layer; it leaves its level on the blackboard
-(``state.scratch[POWER_LEVEL_KEY]``) and abstains. The mobility agent, when it acts,
-proposes ``Action(move, power_level)`` with that level; when the move comes from a lower
-layer, :class:`RadioMind` puts the level on the final action. (A core "body" request
-``power_level``, like ``perception_radius``, would make :class:`RadioMind` unnecessary.)
+power agent never dominates the layer; it asks the body for its level
+(:meth:`MindState.request`, ``"power_level"``) and abstains. Whichever agent then chooses
+the move, the mind's action carries that level; in a cycle with nothing to send there is
+no request and the world uses its own default level.
 
 What a world must put in the percept: ``radio`` (the last transmission's reading) and, in
 ``extras``, ``pending_messages`` (queued messages), ``transmitted`` (whether the robot
@@ -24,20 +23,14 @@ sent last slot) and ``last_tx_failed``. Missing extras mean "always sending".
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
-from dataclasses import replace
+from collections.abc import Mapping
 from typing import Any, ClassVar
 
 import numpy as np
 
-from smca.core import Action, Layer, Mind, MindState, Move, Percept, Proposal
+from smca.core import Action, MindState, Move, Percept, Proposal
 from smca.learning.agent import LearningAgent
 from smca.learning.protocol import Learner
-
-POWER_LEVEL_KEY = "radio.power_level"
-"""Blackboard key (``state.scratch``) of this cycle's chosen power level."""
-POWER_REASON_KEY = "radio.power_reason"
-"""Blackboard key of (agent name, reason) behind the power level, for the trace."""
 
 SILENT_RSSI_DBM = -100.0
 """RSSI assumed before any reading (about the noise floor of a 10 MHz receiver)."""
@@ -111,7 +104,7 @@ class TransmitPowerLearner(RadioLearningAgent):
     """Learns the transmit power level (0..L) of each slot with a message to send.
 
     Reward v = SINR - ``power_cost_db`` * level; a silent slot (level 0) earns the
-    SINR floor. It never dominates: it leaves the level on the blackboard and abstains.
+    SINR floor. It never dominates: it asks the body for the level and abstains.
     """
 
     tunable: ClassVar[tuple[str, ...]] = ("learning_rate", "epsilon", "power_cost_db")
@@ -145,11 +138,7 @@ class TransmitPowerLearner(RadioLearningAgent):
         return sinr - self.power_cost_db * level
 
     def proposal(self, action: int, percept: Percept, state: MindState) -> Proposal | None:
-        state.scratch[POWER_LEVEL_KEY] = action
-        state.scratch[POWER_REASON_KEY] = (
-            self.name,
-            f"{self.pending(percept)} message(s) to send",
-        )
+        state.request(self, "power_level", action, f"{self.pending(percept)} message(s) to send")
         return None
 
 
@@ -157,8 +146,8 @@ class LinkMobilityLearner(RadioLearningAgent):
     """Learns to stay or move (one of 8 steps) when the link fails a pending message.
 
     Active only when a message is pending and the last transmission failed; reward
-    v = SINR - ``move_cost_db`` * [moved]. Its action carries the power level the power
-    agent chose this cycle (if any).
+    v = SINR - ``move_cost_db`` * [moved]. The mind's action still carries the power level
+    the power agent asked for this cycle (if any).
     """
 
     tunable: ClassVar[tuple[str, ...]] = ("learning_rate", "epsilon", "move_cost_db")
@@ -188,41 +177,7 @@ class LinkMobilityLearner(RadioLearningAgent):
         return self.slot_sinr(after) - self.move_cost_db * moved
 
     def proposal(self, action: int, percept: Percept, state: MindState) -> Proposal:
-        level = state.scratch.get(POWER_LEVEL_KEY)
         reason = "last transmission failed"
         if percept.radio is not None:
             reason += f" at SINR {percept.radio.sinr_db:.1f} dB"
-        return Proposal(reason=reason, action=Action(move=Move(action), power_level=level))
-
-
-class RadioMind(Mind):
-    """A mind whose actions carry a transmit power level.
-
-    The level is the one a learning agent left on the blackboard this cycle
-    (:data:`POWER_LEVEL_KEY`), else ``default_power_level`` (None: the world's default).
-    The choice is added to the cycle's trace.
-    """
-
-    def __init__(
-        self, layers: Sequence[Layer], *, default_power_level: int | None = None, **kw: Any
-    ) -> None:
-        super().__init__(layers, **kw)
-        self.default_power_level = default_power_level
-
-    def decide(self, percept: Percept) -> Action:
-        action = super().decide(percept)
-        if action.power_level is not None:
-            return action
-        scratch = self.state.scratch
-        level = scratch.get(POWER_LEVEL_KEY)
-        if level is None:
-            level = self.default_power_level
-            if level is None:
-                return action
-        elif self.last_trace is not None:
-            agent, reason = scratch.get(POWER_REASON_KEY, ("learning", "power level"))
-            self.last_trace.add("learning", agent, f"power {level}", reason)
-        action = replace(action, power_level=int(level))
-        if self.last_trace is not None:
-            self.last_trace.action = action
-        return action
+        return Proposal(reason=reason, action=Action(move=Move(action)))

@@ -538,3 +538,40 @@ def test_a_power_level_request_reaches_the_action():
     mind = mind_with_top(Transmitter("tx"))
     assert mind.decide(percept_from_rows(OPEN)).power_level == 7
     assert mind.decide(percept_from_rows(OPEN, cycle=1)).power_level == 7
+
+
+def test_an_abstaining_agent_can_still_ask_the_body_and_is_traced():
+    class Transmitter(Agent):
+        level = "deliberative"
+
+        def propose(self, percept, state):
+            if percept.cycle == 0:
+                state.request(self, "power_level", 3, "quiet channel")
+            return None  # the layers below choose the move
+
+    mind = mind_with_top(Transmitter("tx"))
+    mind.record_trace = True
+    action = mind.decide(percept_from_rows(OPEN))
+    assert action.power_level == 3 and action.move is not Move.STAY
+    entry = next(e for e in mind.last_trace.entries if e.agent == "tx")
+    assert (entry.level, entry.choice, entry.reason) == (
+        "deliberative",
+        "body power_level=3",
+        "quiet channel",
+    )
+    # a request lasts one cycle
+    assert mind.decide(percept_from_rows(OPEN, cycle=1)).power_level is None
+
+
+def test_an_unknown_body_request_names_the_agent():
+    class Asker(Agent):
+        level = "deliberative"
+
+        def propose(self, percept, state):
+            state.request(self, "speed", 2)
+
+    mind = mind_with_top(Asker("asker"))
+    with pytest.raises(
+        AgentError, match="agent 'asker' at cycle 0: .*unknown body request 'speed'"
+    ):
+        mind.decide(percept_from_rows(OPEN))

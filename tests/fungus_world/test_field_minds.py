@@ -5,7 +5,8 @@ from __future__ import annotations
 import pytest
 
 from fungus_world.field import FieldConfig, FieldWorld, TaskSpec, field_mind, run_field
-from smca.learning.radio_agents import LinkMobilityLearner, RadioMind, TransmitPowerLearner
+from smca.core import Mind
+from smca.learning.radio_agents import LinkMobilityLearner, TransmitPowerLearner
 
 TINY = FieldConfig(
     rows=8,
@@ -25,7 +26,7 @@ TINY = FieldConfig(
 def test_mind_levels():
     reactive = field_mind("reactive", seed=0)
     learning = field_mind("learning", "qlearning", seed=0)
-    assert isinstance(reactive, RadioMind) and reactive.levels == ["reflexive", "reactive"]
+    assert isinstance(reactive, Mind) and reactive.levels == ["reflexive", "reactive"]
     assert learning.levels == ["reflexive", "reactive", "learning"]
     kinds = [type(a) for a in learning.layer("learning")]
     assert kinds == [TransmitPowerLearner, LinkMobilityLearner]
@@ -45,7 +46,9 @@ def test_reactive_robots_work_the_pipeline_and_recharge():
     done = world.metrics.cells_completed
     assert done["ploughing"] > 0 and done["levelling"] > 0
     assert charged  # low batteries sent robots to the charger
-    assert all(m.decide(p).power_level == 10 for m, p in zip(minds, percepts, strict=True))
+    # reactive minds ask for no level: the world sends at its default, full power L = 10
+    assert all(m.decide(p).power_level is None for m, p in zip(minds, percepts, strict=True))
+    assert world.config.power_level == 10
 
 
 @pytest.mark.parametrize("kind", ["qlearning", "madqrl"])

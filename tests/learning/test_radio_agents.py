@@ -8,12 +8,10 @@ from types import MappingProxyType
 import numpy as np
 import pytest
 
-from smca.core import Action, Layer, Move, Percept, RadioReading
+from smca.core import Action, Layer, Mind, Move, Percept, RadioReading
 from smca.learning import MADQRLConfig, StateQuantiser, TabularQConfig
 from smca.learning.radio_agents import (
-    POWER_LEVEL_KEY,
     LinkMobilityLearner,
-    RadioMind,
     TransmitPowerLearner,
 )
 from smca.reactive import SeekKind
@@ -62,7 +60,7 @@ def _percept(
     )
 
 
-def _mind(kind: str, seed: int = 0) -> RadioMind:
+def _mind(kind: str, seed: int = 0) -> Mind:
     learning = Layer(
         "learning",
         [
@@ -71,11 +69,8 @@ def _mind(kind: str, seed: int = 0) -> RadioMind:
         ],
     )
     reactive = Layer("reactive", [SeekKind("seek_task", kinds=("task",), avoid=())])
-    return RadioMind(
-        [Layer("reflexive", reflexive_agents()), reactive, learning],
-        seed=seed,
-        default_power_level=L,
-        record_trace=True,
+    return Mind(
+        [Layer("reflexive", reflexive_agents()), reactive, learning], seed=seed, record_trace=True
     )
 
 
@@ -127,7 +122,7 @@ def test_power_levels_stay_within_0_to_L_and_moves_are_moves(kind):
         failed = cycle % 3 == 0
         action = mind.decide(_percept(cycle=cycle, failed=failed, sinr=float(cycle % 20 - 5)))
         assert isinstance(action, Action) and isinstance(action.move, Move)
-        assert action.power_level is not None and 0 <= action.power_level <= L
+        assert action.power_level is not None and 0 <= action.power_level <= L  # always sending
         levels.add(action.power_level)
         if failed:
             moves.add(action.move)
@@ -138,18 +133,20 @@ def test_the_power_agent_abstains_and_its_level_reaches_the_body():
     mind = _mind("qlearning")
     action = mind.decide(_percept(target=True))  # the seek agent moves north
     assert action.move is Move.N
-    assert action.power_level == mind.state.scratch[POWER_LEVEL_KEY]
+    assert action.power_level == mind.state.body["power_level"]
+    assert mind.agent("transmit_power_learner").learner.steps == 1
     entries = {e.agent: e.choice for e in mind.last_trace.entries}
     assert entries["seek_task"] == "move N"
-    assert entries["transmit_power_learner"] == f"power {action.power_level}"
+    assert entries["transmit_power_learner"] == f"body power_level={action.power_level}"
+    assert mind.last_trace.dominant.agent == "seek_task"
     assert mind.last_trace.action == action
 
 
-def test_nothing_to_send_means_no_power_choice_and_the_default_level():
+def test_nothing_to_send_means_no_power_choice_and_the_worlds_default_level():
     mind = _mind("qlearning")
     power = mind.agent("transmit_power_learner")
     action = mind.decide(_percept(pending=0, target=True))
-    assert POWER_LEVEL_KEY not in mind.state.scratch and action.power_level == L
+    assert "power_level" not in mind.state.body and action.power_level is None
     assert power.learner.steps == 0
 
 
@@ -167,7 +164,7 @@ def test_the_mobility_agent_moves_only_when_a_pending_message_failed():
 def test_rewards_follow_the_utilities():
     power = TransmitPowerLearner(RecordingLearner(L + 1, action=4), L, power_cost_db=0.5)
     mobility = LinkMobilityLearner(RecordingLearner(len(Move), action=3), move_cost_db=2.0)
-    mind = RadioMind([Layer("reflexive", reflexive_agents()), Layer("learning", [power, mobility])])
+    mind = Mind([Layer("reflexive", reflexive_agents()), Layer("learning", [power, mobility])])
     mind.decide(_percept(failed=True, sinr=1.0, position=(3, 3)))
     mind.decide(_percept(failed=True, sinr=7.0, position=(3, 4)))  # moved east, SINR 7
     (p,) = power.learner.seen
@@ -182,7 +179,7 @@ def test_rewards_follow_the_utilities():
 
 def test_silence_earns_the_floor():
     power = TransmitPowerLearner(RecordingLearner(L + 1, action=0), L)
-    mind = RadioMind([Layer("reflexive", reflexive_agents()), Layer("learning", [power])])
+    mind = Mind([Layer("reflexive", reflexive_agents()), Layer("learning", [power])])
     mind.decide(_percept())
     mind.decide(_percept(sinr=12.0))
     assert power.learner.seen[0][2] == -30.0
@@ -190,7 +187,7 @@ def test_silence_earns_the_floor():
 
 def test_inactive_cycles_start_no_transition_and_episodes_drop_the_last_choice():
     power = TransmitPowerLearner(RecordingLearner(L + 1, action=5), L)
-    mind = RadioMind([Layer("reflexive", reflexive_agents()), Layer("learning", [power])])
+    mind = Mind([Layer("reflexive", reflexive_agents()), Layer("learning", [power])])
     mind.decide(_percept(pending=1))
     mind.decide(_percept(pending=0))
     mind.decide(_percept(pending=0))
