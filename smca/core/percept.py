@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from functools import lru_cache
 from types import MappingProxyType
 from typing import Any
 
@@ -64,6 +65,8 @@ class Percept:
     score: float = 0.0
     radio: RadioReading | None = None
     extras: Mapping[str, Any] = field(default_factory=lambda: MappingProxyType({}))
+    _counts: np.ndarray | None = field(default=None, init=False, repr=False, compare=False)
+    """Cells of each code in ``window``, counted on first use (agents ask many kinds)."""
 
     def code(self, kind: str) -> int:
         """The cell code of ``kind``, or -1 when this world has no such kind."""
@@ -86,17 +89,39 @@ class Percept:
         return not (self.blocked[r, c] or self.robots[r, c])
 
     def offsets_of(self, kind: str) -> np.ndarray:
-        """(k, 2) offsets from the robot of every visible cell of ``kind``."""
-        code = self.code(kind)
-        if code < 0:
-            return np.empty((0, 2), dtype=int)
-        return np.argwhere(self.window == code) - self.radius
+        """(k, 2) offsets from the robot of every visible cell of ``kind``, row-major."""
+        if not self.count(kind):
+            return np.empty((0, 2), dtype=np.intp)
+        cells = np.flatnonzero(self.window.reshape(-1) == self.code(kind))
+        return _window_offsets(*self.window.shape, self.radius)[cells]
 
     def sees(self, kind: str) -> bool:
         """Whether any cell of ``kind`` is in view."""
+        return self.count(kind) > 0
+
+    def count(self, kind: str) -> int:
+        """How many visible cells hold ``kind``."""
         code = self.code(kind)
-        return code >= 0 and bool((self.window == code).any())
+        if code < 0:
+            return 0
+        counts = self._counts
+        if counts is None:
+            window = self.window.reshape(-1)
+            if window.dtype.kind not in "iu" or (window.size and window.min() < 0):
+                # not a world's codes: count directly
+                return int(np.count_nonzero(window == code))
+            counts = np.bincount(window, minlength=0)
+            object.__setattr__(self, "_counts", counts)
+        return int(counts[code]) if code < counts.size else 0
 
     @property
     def energy_fraction(self) -> float:
         return self.energy / self.energy_cap if self.energy_cap > 0 else 0.0
+
+
+@lru_cache(maxsize=16)
+def _window_offsets(rows: int, cols: int, radius: int) -> np.ndarray:
+    """Offset from the robot of each flat cell of a ``rows`` x ``cols`` window, row-major."""
+    grid = np.indices((rows, cols)).reshape(2, -1).T - radius
+    grid.setflags(write=False)
+    return grid
