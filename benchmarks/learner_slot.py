@@ -2,7 +2,11 @@
 
 MADQRL: slots per second of ``MADQRLLearner`` (one ``act`` + ``observe`` with one
 minibatch update of 32 on a pre-filled replay) against a plain torch loop written here:
-same CNN, batch, optimiser, gradient clipping and target sync, no state window. Tabular:
+same CNN, batch, optimiser, gradient clipping and target sync, no state window, and the
+same way of computing the update (the config's ``network_compute``: by default
+:class:`~smca.learning.matmul_q.MatmulQNetwork`, called directly), so that the ratio is
+the learner's overhead. A second row sets the learner against the plain loop with the nn
+modules and autograd, the straightforward computation, for the speed-up. Tabular:
 steps per second of ``TabularQLearner`` (``act`` + ``observe``) against a plain numpy
 loop with the same quantisation, epsilon-greedy choice and Q update. The two sides of
 each pair run back to back, in alternating order, for several rounds in one process; the
@@ -40,6 +44,7 @@ from smca.learning import (
     TabularQLearner,
     q_network,
 )
+from smca.learning.matmul_q import MatmulQNetwork
 
 N_ACTIONS = 9  # stay + 8 moves
 MADQRL_TARGET = 0.9
@@ -76,8 +81,16 @@ def madqrl_learner_loop(config: MADQRLConfig, observations: np.ndarray) -> Calla
     return run
 
 
-def madqrl_plain_loop(config: MADQRLConfig, observations: np.ndarray) -> Callable[[int], float]:
-    """The same slot as a plain torch loop over ready-made state images."""
+def madqrl_plain_loop(
+    config: MADQRLConfig, observations: np.ndarray, compute: str | None = None
+) -> Callable[[int], float]:
+    """The same slot as a plain torch loop over ready-made state images.
+
+    ``compute`` (default: the config's ``network_compute``) picks how the update
+    evaluates the CNN: "modules", the nn layers and autograd; "matmul",
+    :class:`MatmulQNetwork` called directly, one pass over s and s' (the target is
+    synced every slot) and the hand-written gradient in a flat buffer.
+    """
     torch.manual_seed(config.seed)
     online, target = q_network(config), q_network(config)
     params, target_params = list(online.parameters()), list(target.parameters())
@@ -97,6 +110,22 @@ def madqrl_plain_loop(config: MADQRLConfig, observations: np.ndarray) -> Callabl
     rng = np.random.default_rng(config.seed)
     cursor = [0, 0]
 
+    def autograd_update(s, a, r, s2, d) -> float:
+        with torch.no_grad():
+            y = r + config.gamma * (1.0 - d) * target(s2).max(dim=1).values
+        q = online(s).gather(1, a.unsqueeze(1)).squeeze(1)
+        loss = F.mse_loss(q, y)
+        opt.zero_grad(set_to_none=True)
+        loss.backward()
+        torch.nn.utils.clip_grad_norm_(params, config.grad_clip_norm)
+        opt.step()
+        return loss.item()
+
+    if (compute or config.network_compute) == "modules":
+        update = autograd_update
+    else:
+        update = _plain_matmul_update(config, online, opt)
+
     def run(slots: int) -> float:
         start = perf_counter()
         for _ in range(slots):
@@ -110,25 +139,47 @@ def madqrl_plain_loop(config: MADQRLConfig, observations: np.ndarray) -> Callabl
                 for t, p in zip(target_params, params, strict=True):
                     t.copy_(p)
             index = torch.from_numpy(rng.integers(0, cap, size=batch))
-            s, a, r, s2, d = (
+            update(
                 states[index],
                 actions[index],
                 replay_rewards[index],
                 next_states[index],
                 dones[index],
             )
-            with torch.no_grad():
-                y = r + config.gamma * (1.0 - d) * target(s2).max(dim=1).values
-            q = online(s).gather(1, a.unsqueeze(1)).squeeze(1)
-            loss = F.mse_loss(q, y)
-            opt.zero_grad(set_to_none=True)
-            loss.backward()
-            torch.nn.utils.clip_grad_norm_(params, config.grad_clip_norm)
-            opt.step()
-            loss.item()
         return slots / (perf_counter() - start)
 
     return run
+
+
+def _plain_matmul_update(
+    config: MADQRLConfig, online: torch.nn.Sequential, opt: torch.optim.Optimizer
+) -> Callable[..., float]:
+    """The update of :func:`madqrl_plain_loop` through :class:`MatmulQNetwork`: the
+    gradient lands in views of one flat buffer, clipped with one norm."""
+    matmul, params = MatmulQNetwork(online, config.grid_side), list(online.parameters())
+    batch = config.batch_size
+    sizes = [p.numel() for p in params]
+    flat_grad = torch.zeros(sum(sizes))
+    grads = [g.view_as(p) for g, p in zip(torch.split(flat_grad, sizes), params, strict=True)]
+    for p, g in zip(params, grads, strict=True):
+        p.grad = g
+
+    @torch.no_grad()
+    def update(s, a, r, s2, d) -> float:
+        q_both, acts = matmul.forward(torch.cat((s, s2)))  # target == online: synced
+        y = r + config.gamma * (1.0 - d) * q_both[batch:].amax(dim=1)
+        q = q_both[:batch].gather(1, a.unsqueeze(1)).squeeze(1)
+        grad_q = torch.zeros(batch, q_both.shape[1]).scatter_(
+            1, a.unsqueeze(1), ((q - y) * (2.0 / batch)).unsqueeze(1)
+        )
+        matmul.backward(acts.head(batch), grad_q, grads)
+        norm = float(flat_grad.norm())
+        if norm + 1e-6 > config.grad_clip_norm:
+            flat_grad.mul_(config.grad_clip_norm / (norm + 1e-6))
+        opt.step()
+        return F.mse_loss(q, y).item()
+
+    return update
 
 
 # --- tabular -----------------------------------------------------------------------------
@@ -260,6 +311,13 @@ def main(argv: Sequence[str] | None = None) -> dict:
             args.rounds,
         )
         | {"target": MADQRL_TARGET, "unit": "slots/s"},
+        "madqrl_vs_autograd": compare(
+            madqrl_learner_loop(madqrl, observations),
+            madqrl_plain_loop(madqrl, observations, compute="modules"),
+            args.slots,
+            args.rounds,
+        )
+        | {"target": None, "unit": "slots/s"},
         "tabular": compare(
             tabular_learner_loop(tabular, observations),
             tabular_plain_loop(tabular, observations),
@@ -272,7 +330,12 @@ def main(argv: Sequence[str] | None = None) -> dict:
     table = Table(title=f"Learner overhead, {args.rounds} interleaved rounds")
     for column in ("per second", "smca", "plain loop", "median ratio", "best/best", "target"):
         table.add_column(column, justify="left" if column == "per second" else "right")
-    for name, label in (("madqrl", "MADQRL slots"), ("tabular", "tabular steps")):
+    rows = (
+        ("madqrl", "MADQRL slots"),
+        ("madqrl_vs_autograd", "MADQRL vs autograd"),
+        ("tabular", "tabular steps"),
+    )
+    for name, label in rows:
         res = results[name]
         table.add_row(
             label,
@@ -280,7 +343,7 @@ def main(argv: Sequence[str] | None = None) -> dict:
             f"{res['plain_per_s']:,.0f}",
             f"{res['ratio']:.3f}",
             f"{res['ratio_best']:.3f}",
-            f">= {res['target']}",
+            "" if res["target"] is None else f">= {res['target']}",
         )
     Console().print(table)
     if args.json:

@@ -6,8 +6,11 @@ CNN (conv 20@3x3, conv 40@2x2, FC 180, linear Q), the same optimiser (SGD, lr 0.
 momentum 0.9, weight decay 5e-7), Huber loss, gradient clipping at norm 10, a target
 network synced every slot and a replay of 2000. SB3 reads the env's 35-value MADQRL-order
 window (zero-padded to 6x6 by its features extractor); MADQRL reads the last slot's two
-values and builds the same window itself. Each learner runs in a fresh process (torch
-on one thread), alternating, and the median of the rounds is reported.
+values and builds the same window itself. MADQRL runs twice: as configured by default
+(updates as plain matrix products with the gradient written out,
+``network_compute="matmul"``) and with ``network_compute="modules"`` (nn modules and
+autograd, as SB3 computes). Each learner runs in a fresh process (torch on one thread),
+taking turns, and the median of the rounds is reported.
 
     python -m benchmarks.vs_sb3 [--slots 1500] [--rounds 3]
 """
@@ -27,7 +30,7 @@ LR = 0.01
 SYNC = 1
 
 
-def _madqrl(slots: int, seed: int) -> float:
+def _madqrl(slots: int, seed: int, compute: str = "matmul") -> float:
     import torch
 
     torch.set_num_threads(1)
@@ -46,6 +49,7 @@ def _madqrl(slots: int, seed: int) -> float:
             target_sync_interval=SYNC,
             replay_capacity=2000,
             batch_size=32,
+            network_compute=compute,
             seed=seed,
         )
     )
@@ -114,7 +118,16 @@ def _sb3(slots: int, seed: int) -> float:
     return slots / (perf_counter() - start)
 
 
-RUNNERS = {"madqrl": _madqrl, "sb3": _sb3}
+def _madqrl_modules(slots: int, seed: int) -> float:
+    return _madqrl(slots, seed, compute="modules")
+
+
+RUNNERS = {"madqrl": _madqrl, "madqrl_modules": _madqrl_modules, "sb3": _sb3}
+LABELS = {
+    "madqrl": "MADQRLLearner",
+    "madqrl_modules": "MADQRLLearner (modules)",
+    "sb3": "SB3 DQN",
+}
 
 
 def _fresh(name: str, slots: int, seed: int) -> float:
@@ -136,16 +149,19 @@ def main(argv: Sequence[str] | None = None) -> dict[str, float]:
         raise SystemExit(
             "this benchmark needs Stable-Baselines3: pip install smca[bench]"
         ) from None
-    rates: dict[str, list[float]] = {"madqrl": [], "sb3": []}
+    rates: dict[str, list[float]] = {name: [] for name in RUNNERS}
     for round_ in range(args.rounds):
-        order = ("madqrl", "sb3") if round_ % 2 == 0 else ("sb3", "madqrl")
+        order = list(RUNNERS) if round_ % 2 == 0 else list(reversed(RUNNERS))
         for name in order:
             rates[name].append(_fresh(name, args.slots, args.seed + round_))
-    ours, theirs = statistics.median(rates["madqrl"]), statistics.median(rates["sb3"])
+    median = {name: statistics.median(values) for name, values in rates.items()}
+    ours, theirs = median["madqrl"], median["sb3"]
     result = {
         "madqrl_slots_per_s": ours,
+        "madqrl_modules_slots_per_s": median["madqrl_modules"],
         "sb3_dqn_slots_per_s": theirs,
         "madqrl_over_sb3": ours / theirs,
+        "madqrl_modules_over_sb3": median["madqrl_modules"] / theirs,
     }
     from rich.console import Console
     from rich.table import Table
@@ -157,11 +173,14 @@ def main(argv: Sequence[str] | None = None) -> dict[str, float]:
     table.add_column("learner")
     table.add_column("slots/s", justify="right")
     table.add_column("rounds", justify="right")
-    table.add_row("MADQRLLearner", f"{ours:,.0f}", ", ".join(f"{r:,.0f}" for r in rates["madqrl"]))
-    table.add_row("SB3 DQN", f"{theirs:,.0f}", ", ".join(f"{r:,.0f}" for r in rates["sb3"]))
+    for name, label in LABELS.items():
+        table.add_row(label, f"{median[name]:,.0f}", ", ".join(f"{r:,.0f}" for r in rates[name]))
     console = Console()
     console.print(table)
-    console.print(f"MADQRL / SB3 = {result['madqrl_over_sb3']:.2f} (target >= 1.5)")
+    console.print(
+        f"MADQRL / SB3 = {result['madqrl_over_sb3']:.2f} (target >= 1.5); with the nn "
+        f"modules and autograd: {result['madqrl_modules_over_sb3']:.2f}"
+    )
     if args.json:
         with open(args.json, "w") as handle:
             json.dump(result, handle, indent=2)

@@ -16,6 +16,11 @@ bootstrapping from theta(l-1), the previous slot's weights, held as a target net
 synced every ``target_sync_interval`` slots (1 = the paper). Defaults the paper leaves
 open come from the GZHU-DVL code of the same group (``reference/radio_dqn_notes.md``
 1.2-1.4): beta 0.6, SGD with momentum 0.9 and weight decay 5e-7, epsilon 0.9 -> 0.1.
+
+Updates evaluate the CNN as plain matrix products with the gradient written out
+(:mod:`smca.learning.matmul_q`, ``network_compute="matmul"``), about twice as fast on a
+CPU as the nn modules with autograd (``"modules"``), which remain the reference: the
+same parameters, function and gradient to float rounding.
 """
 
 from __future__ import annotations
@@ -37,7 +42,8 @@ from smca.learning.checkpoint import (
     atomic_write,
     check_header,
 )
-from smca.learning.replay import ReplayMemory
+from smca.learning.matmul_q import MatmulQNetwork
+from smca.learning.replay import ReplayBatch, ReplayMemory
 from smca.learning.schedule import EpsilonSchedule
 
 CHECKPOINT_FORMAT = "smca.learning.madqrl"
@@ -109,6 +115,14 @@ class MADQRLConfig(BaseModel):
         gt=0.0,
         description="Clip the gradient's global norm to this (None: no clipping). The GZHU "
         "code clamps gradients to +-1; unclipped SGD at 0.01 on squared dB errors diverges.",
+    )
+    network_compute: Literal["matmul", "modules"] = Field(
+        "matmul",
+        description="How minibatch updates evaluate the CNN: 'matmul' as plain matrix "
+        "products with the gradient written out (smca.learning.matmul_q: the same function "
+        "and gradient to float rounding, about 2x faster updates on CPU); 'modules' through "
+        "the nn.Conv2d/nn.Linear modules and autograd. Acting always uses the modules (as "
+        "fast at batch 1). Same parameters and checkpoints either way.",
     )
     fused_optimizer: bool = Field(
         True,
@@ -210,6 +224,9 @@ class MADQRLLearner:
         self._bootstrap_net = self.online if self._target is None else self._target
         self.optimizer = self._make_optimizer()
         self._loss = F.mse_loss if config.loss == "mse" else F.huber_loss
+        self._matmul: MatmulQNetwork | None = None
+        if config.network_compute == "matmul":
+            self._init_matmul()
 
         # Preallocated buffers: the (t, y) window and the two state images of a slot.
         side, d = config.grid_side, config.observation_size
@@ -220,6 +237,25 @@ class MADQRLLearner:
         self._offset = np.asarray(config.obs_offset, np.float32)
         self._inv_scale = 1.0 / np.asarray(config.obs_scale, np.float32)
         self.replay = ReplayMemory(config.replay_capacity, (1, side, side))
+
+    def _init_matmul(self) -> None:
+        """The matmul evaluators of the online (and target) net, and the gradient as
+        views of one flat buffer, so that clipping is one norm and one scale."""
+        side = self.config.grid_side
+        self._matmul = MatmulQNetwork(self.online, side)  # params in _online_params order
+        self._matmul_bootstrap = (
+            self._matmul if self._target is None else MatmulQNetwork(self._target, side)
+        )
+        # The bootstrap weights equal the online ones at update time (no target network,
+        # or one synced before each single update): one forward pass serves both.
+        self._stack_bootstrap = self._target is None or (
+            self.config.target_sync_interval == 1 and self.config.updates_per_slot == 1
+        )
+        params = self._online_params
+        sizes = [p.numel() for p in params]
+        self._flat_grad = torch.zeros(sum(sizes))
+        pieces = torch.split(self._flat_grad, sizes)
+        self._grads = [g.view_as(p) for g, p in zip(pieces, params, strict=True)]
 
     def _make_optimizer(self) -> torch.optim.Optimizer:
         c = self.config
@@ -344,6 +380,8 @@ class MADQRLLearner:
     def _update(self) -> float:
         """One SGD step on eq. 9 over a uniformly sampled minibatch."""
         batch = self.replay.sample(self.config.batch_size, self._rng)
+        if self._matmul is not None:
+            return self._matmul_update(batch)
         with torch.no_grad():
             next_q = self._bootstrap_net(batch.next_states).max(dim=1).values
             target = batch.rewards + self.config.gamma * (1.0 - batch.dones) * next_q
@@ -355,6 +393,46 @@ class MADQRLLearner:
             nn.utils.clip_grad_norm_(self._online_params, self.config.grad_clip_norm)
         self.optimizer.step()
         return loss.item()
+
+    @torch.no_grad()
+    def _matmul_update(self, batch: ReplayBatch) -> float:
+        """:meth:`_update`'s step with the network as matrix products (:mod:`matmul_q`):
+        the same targets, loss, gradient, clipping and optimiser step."""
+        assert self._matmul is not None
+        n = len(batch.actions)
+        if self._stack_bootstrap:  # one pass over mu and mu' with the same weights
+            q_both, acts = self._matmul.forward(torch.cat((batch.states, batch.next_states)))
+            q, next_q, acts = q_both[:n], q_both[n:].amax(dim=1), acts.head(n)
+        else:
+            q, acts = self._matmul.forward(batch.states)
+            next_q = self._matmul_bootstrap.q_values(batch.next_states).amax(dim=1)
+        target = batch.rewards + self.config.gamma * (1.0 - batch.dones) * next_q
+        taken = batch.actions.unsqueeze(1)
+        q_taken = q.gather(1, taken).squeeze(1)
+        grad_taken = self._loss_gradient(q_taken - target).unsqueeze(1)
+        self._matmul.backward(acts, torch.zeros_like(q).scatter_(1, taken, grad_taken), self._grads)
+        for p, grad in zip(self._online_params, self._grads, strict=True):
+            p.grad = grad  # (re)attach: survives a zero_grad(set_to_none=True) elsewhere
+        if self.config.grad_clip_norm is not None:
+            self._clip_flat_gradient(self.config.grad_clip_norm)
+        self.optimizer.step()
+        return self._loss(q_taken, target).item()
+
+    def _loss_gradient(self, error: torch.Tensor) -> torch.Tensor:
+        """d loss / d Q(mu, y) of the mean loss, given ``error`` = Q(mu, y) - target
+        (overwritten): 2 error / n for mse, the error clamped to +-1 (delta 1) / n for
+        huber, as torch's mse_loss and huber_loss backwards."""
+        if self.config.loss == "mse":
+            return error.mul_(2.0 / len(error))
+        return error.clamp_(-1.0, 1.0).mul_(1.0 / len(error))
+
+    def _clip_flat_gradient(self, max_norm: float) -> None:
+        """``clip_grad_norm_`` on the flat gradient buffer: one norm and at most one scale
+        (the same coefficient, max_norm / (norm + 1e-6) when below 1)."""
+        norm = float(torch.linalg.vector_norm(self._flat_grad))
+        coefficient = max_norm / (norm + 1e-6)
+        if coefficient < 1.0:
+            self._flat_grad.mul_(coefficient)
 
     # --- memory --------------------------------------------------------------------------
 

@@ -84,12 +84,12 @@ class ReplayMemory:
             raise ValueError("cannot sample from an empty replay memory")
         index = torch.from_numpy(rng.integers(0, self._size, size=batch_size))
         t = self._tensors
-        return ReplayBatch(
-            t["states"][index],
-            t["actions"][index],
-            t["rewards"][index],
-            t["next_states"][index],
-            t["dones"][index],
+        return ReplayBatch(  # index_select: the same rows as t[index], with less overhead
+            torch.index_select(t["states"], 0, index),
+            torch.index_select(t["actions"], 0, index),
+            torch.index_select(t["rewards"], 0, index),
+            torch.index_select(t["next_states"], 0, index),
+            torch.index_select(t["dones"], 0, index),
         )
 
     @property
