@@ -86,6 +86,17 @@ def _flat(values: dict, prefix: str = "") -> list[tuple[str, object]]:
     return rows
 
 
+def _text(value: object) -> str:
+    """A table cell: numbers to three decimals, a list of rounds as its range."""
+    if isinstance(value, bool) or value is None:
+        return str(value)
+    if isinstance(value, int | float):
+        return f"{value:,.3f}"
+    if isinstance(value, list) and value and all(isinstance(v, int | float) for v in value):
+        return f"{min(value):,.3f} to {max(value):,.3f} ({len(value)} rounds)"
+    return str(value)
+
+
 def main(argv: Sequence[str] | None = None) -> dict[str, dict[str, float]]:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="fewer rounds, for a smoke run")
@@ -108,8 +119,7 @@ def main(argv: Sequence[str] | None = None) -> dict[str, dict[str, float]]:
     table.add_column("value", justify="right")
     for name, values in results.items():
         for key, value in _flat(values):
-            text = f"{value:,.3f}" if isinstance(value, int | float) else str(value)
-            table.add_row(name, key, text)
+            table.add_row(name, key, _text(value))
     console.print(table)
     args.json.write_text(json.dumps(results, indent=2))
     console.print(f"wrote {args.json}")
