@@ -23,23 +23,34 @@ OFFSETS = np.array([MOVE_OFFSETS[move] for move in Move], dtype=np.int64)
 """(9, 2) step of each move code."""
 
 
-def resolve(start: np.ndarray, want: np.ndarray, priority: np.ndarray) -> np.ndarray:
+def resolve(
+    start: np.ndarray,
+    want: np.ndarray,
+    priority: np.ndarray,
+    onto_robot: bool | None = None,
+) -> np.ndarray:
     """Final flat cell of each robot.
 
     Args:
         start: (m,) distinct flat cells the robots stand on.
         want: (m,) flat cells they try to reach (``start`` to stay), legal for the terrain.
         priority: (m,) distinct numbers; higher wins a contested cell.
+        onto_robot: whether some robot wants a cell another one stands on, when the
+            caller already knows (a world reads it off its occupancy grid); found here
+            otherwise.
     """
     m = start.size
     final = want.copy()
     if m == 0:
         return final
     moving = want != start
-    by_start = np.argsort(start)
-    sorted_start = start[by_start]
-    onto = moving & (sorted_start[np.minimum(np.searchsorted(sorted_start, want), m - 1)] == want)
-    if not onto.any():
+    by_start = sorted_start = None
+    if onto_robot is None:
+        by_start = np.argsort(start)
+        sorted_start = start[by_start]
+        at = np.minimum(np.searchsorted(sorted_start, want), m - 1)
+        onto_robot = bool((moving & (sorted_start[at] == want)).any())
+    if not onto_robot:
         # Nobody wants a cell a robot stands on, only free cells, some contested: the best
         # claimant of each takes it and the others stay where nobody wants to go, so one
         # pass settles everything.
@@ -50,6 +61,9 @@ def resolve(start: np.ndarray, want: np.ndarray, priority: np.ndarray) -> np.nda
         beaten = movers[order[1:][ranked[1:] == ranked[:-1]]]
         final[beaten] = start[beaten]
         return final
+    if by_start is None:
+        by_start = np.argsort(start)
+        sorted_start = start[by_start]
     while True:
         moving = final != start
         # The robot (if any) standing on each mover's target.

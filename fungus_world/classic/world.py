@@ -252,7 +252,12 @@ class FungusWorld:
         target = start + self._step_flat[moves]
         target = np.where(self.table.blocks[self._cells_flat[target]], start, target)
         priority = self._rng.permutation(self.n_robots)
-        final = movement.resolve(start, target, priority if everyone else priority[living])
+        # A robot only ever stands on its own cell, so a target held in the occupancy grid
+        # (other than the mover's own) is another robot's.
+        onto_robot = bool(np.any((self._occupancy_flat[target] >= 0) & (target != start)))
+        final = movement.resolve(
+            start, target, priority if everyone else priority[living], onto_robot
+        )
         moved = final != start
         ids, new = living[moved], final[moved]
         if ids.size:

@@ -44,9 +44,11 @@ def boards(draw):
 @given(boards())
 def test_resolve_follows_the_rules(board):
     start, want, priority = board
-    assert movement.resolve(start, want, priority).tolist() == (
-        resolve_by_rounds(start, want, priority).tolist()
-    )
+    expected = resolve_by_rounds(start, want, priority).tolist()
+    assert movement.resolve(start, want, priority).tolist() == expected
+    # A caller that knows whether anyone targets another robot's cell may say so.
+    onto_robot = bool(np.isin(want[want != start], start).any())
+    assert movement.resolve(start, want, priority, onto_robot).tolist() == expected
 
 
 def test_contested_free_cell_goes_to_the_best_claimant_and_the_rest_stay():
