@@ -131,5 +131,5 @@ def _run_batched(
 
 
 def _bury(minds: Sequence[Mind], result: StepResult) -> None:
-    for robot in np.flatnonzero(result.died).tolist():
+    for robot in result.died.nonzero()[0].tolist():
         minds[robot].end(died=True)

@@ -54,7 +54,7 @@ def resolve(
         # Nobody wants a cell a robot stands on, only free cells, some contested: the best
         # claimant of each takes it and the others stay where nobody wants to go, so one
         # pass settles everything.
-        movers = np.flatnonzero(moving)
+        movers = moving.nonzero()[0]
         wanted = want[movers]
         order = np.lexsort((-priority[movers], wanted))
         ranked = wanted[order]

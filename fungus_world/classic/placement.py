@@ -41,7 +41,7 @@ def sample_free_cells(
     tries = rng.integers(0, rows * cols, size=(n, attempts))
     r, c = np.divmod(tries, cols)
     free = (cells[r, c] == EMPTY_CODE) & (occupancy[r, c] == NO_ROBOT)
-    items = np.flatnonzero(free.any(axis=1))
+    items = free.any(axis=1).nonzero()[0]
     picked = tries[items, free[items].argmax(axis=1)]
     first = _first_of_each(picked)
     return np.stack(np.divmod(picked[first], cols), axis=1), items[first]

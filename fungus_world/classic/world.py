@@ -296,11 +296,11 @@ class FungusWorld:
         return entered
 
     def _kill(self, died: np.ndarray) -> None:
-        dead = np.flatnonzero(died)
+        dead = died.nonzero()[0]
         self._energy[dead] = 0.0
         self._alive[dead] = False
         self._occupancy_flat[self._flat[dead]] = placement.NO_ROBOT
-        self._living = np.flatnonzero(self._alive)
+        self._living = self._alive.nonzero()[0]
 
     def _respawn_items(self) -> None:
         """New items of each respawning kind: a Poisson count, placed by rejection."""
@@ -340,7 +340,7 @@ class FungusWorld:
         self._energy[back] = self.config.energy_start
         self._diseased[back] = False
         self._alive[back] = True
-        self._living = np.flatnonzero(self._alive)
+        self._living = self._alive.nonzero()[0]
 
     # -- perception -------------------------------------------------------------------
 

@@ -15,6 +15,10 @@ What a batch decision leaves out: it records no :class:`~smca.core.trace.CycleTr
 (``last_trace`` stays ``None``, and minds with ``record_trace`` are decided one by one),
 and it does not touch the per-cycle blackboard (``scratch``, ``cycle``, ``last_percept``,
 ``last_trace``): only each mind's generator moves on, exactly as it would one by one.
+
+At a hundred rows numpy's fixed cost per call outweighs the work, so the kernels pick
+the cheaper spelling where two are equal (``mask.nonzero()[0]`` for ``np.flatnonzero``,
+``np.take`` for fancy indexing of 1-D tables).
 """
 
 from __future__ import annotations
@@ -457,7 +461,7 @@ class BatchMinds:
         actions: dict[int, Action] = {}
         groups = self.group_of[which]
         for g, group in enumerate(self.groups):
-            rows = np.flatnonzero(groups == g)
+            rows = (groups == g).nonzero()[0]
             if rows.size == 0:
                 continue
             if not group.supports(batch):
@@ -465,7 +469,7 @@ class BatchMinds:
                 continue
             sub = batch if rows.size == len(batch) else _rows(batch, rows)
             moves[rows], costs[rows] = group.decide(sub, self.member_of[which[rows]])
-        for row in np.flatnonzero(groups < 0).tolist():
+        for row in (groups < 0).nonzero()[0].tolist():
             action = self.minds[which[row]].decide(batch.percept(row))
             moves[row], costs[row] = action.move, action.decision_cost
             actions[row] = action

@@ -204,7 +204,7 @@ class SeekKindKernel(WindowKernel):
                 wants |= group.diseased[:, None] & batch.diseased[None, :].astype(bool)
             wants &= state.pending
             sought = np.bitwise_or.reduce(np.where(wants, union, 0), axis=0)
-            rows = np.flatnonzero(sought)  # only rows that want a target in view search
+            rows = sought.nonzero()[0]  # only rows that want a target in view search
             paths = path_layers(bits, group.avoid, rows, sought[rows])
             reach, layer = first_hits(paths, union[:, rows])
             found.append(_Found(rows, paths, planes, reach & wants[:, rows], layer))
@@ -212,7 +212,7 @@ class SeekKindKernel(WindowKernel):
             # The common case: one set of avoided kinds, every slot alike for all rows,
             # so the tasks are the slots, in order.
             seeking = found[0]
-            local = np.flatnonzero(seeking.acts.any(axis=0))
+            local = seeking.acts.any(axis=0).nonzero()[0]
             if local.size:
                 won = seeking.acts[:, local].argmax(axis=0)
                 decided = seeking.rows[local]
@@ -222,14 +222,14 @@ class SeekKindKernel(WindowKernel):
                 state.decide(decided, moves)
             return
         acts, layer, group_of, task_of, local_of = _by_slot(slots, m, plan, found)
-        decided = np.flatnonzero(acts.any(axis=0))
+        decided = acts.any(axis=0).nonzero()[0]
         if decided.size == 0:
             return
         winner = acts[:, decided].argmax(axis=0)
         moves = np.zeros(decided.size, dtype=np.int64)
         group_won = group_of[winner, decided]
         for g, group in enumerate(plan):
-            sel = np.flatnonzero(group_won == g)
+            sel = (group_won == g).nonzero()[0]
             rows, won = decided[sel], winner[sel]
             targets = found[g].planes[task_of[won, rows], :, rows]
             local = local_of[g, rows]

@@ -186,7 +186,7 @@ class Boundary:
         if border < 0 or rows.size == 0:
             return _NONE, _NONE
         bits = WindowBits.of(self.state)
-        near = np.flatnonzero(bits.plane(border)[rows] & bits.geometry.near)
+        near = (bits.plane(border)[rows] & bits.geometry.near).nonzero()[0]
         if near.size == 0:
             return _NONE, _NONE
         seen = batch.windows[rows[near]] == border
@@ -242,19 +242,19 @@ class WanderKernel(BatchKernel):
 
     def propose(self, slots: Sequence[Slot], state: BatchState) -> None:
         slot = slots[0]  # Wander always proposes: the first one decides every pending row
-        rows = np.flatnonzero(state.pending)
+        rows = state.pending.nonzero()[0]
         heading = state.batch.headings[rows].astype(np.int64)
         boundary = state.scratch.get(Boundary)
         back, toward = (_NONE, _NONE) if boundary is None else boundary.toward_middle(rows)
         draw = np.ones(rows.size, dtype=bool)
         draw[back] = False
-        drawing = np.flatnonzero(draw)
+        drawing = draw.nonzero()[0]
         # Wander.propose draws rng.random() < p, then rng.choice([-2, -1, 1, 2]), which
         # draws exactly rng.integers(4); each row draws from its own mind's generator.
         chance = slot.values[0] if slot.uniform else slot.per_row(np.array(slot.values))[rows]
         if not slot.uniform:
             chance = chance[drawing]
-        turning = np.flatnonzero(state.uniforms(rows[drawing]) < chance)
+        turning = (state.uniforms(rows[drawing]) < chance).nonzero()[0]
         if turning.size:
             at = drawing[turning]
             turns = _TURNS[[rng.integers(4) for rng in state.generators(rows[at])]]
@@ -304,7 +304,7 @@ class CollisionGuardKernel(WindowKernel):
         free = ~(bits.stop | bits.avoided(state))
         intent = state.intent
         target = np.take(bits.geometry.moves, intent)
-        blocked = np.flatnonzero((intent != 0) & ((free & target) == 0))  # STAY is legal
+        blocked = ((intent != 0) & ((free & target) == 0)).nonzero()[0]  # STAY is legal
         moves = intent.copy()
         if blocked.size == 0:
             return moves
@@ -312,7 +312,7 @@ class CollisionGuardKernel(WindowKernel):
         case = intent[blocked] * 256 + open_steps
         count = np.take(_CLOSEST_COUNT, case)
         nth = np.zeros(blocked.size, dtype=np.int64)
-        ties = np.flatnonzero(count > 1)  # the per-robot guard draws only here
+        ties = (count > 1).nonzero()[0]  # the per-robot guard draws only here
         if ties.size:
             draws = zip(state.generators(blocked[ties]), count[ties].tolist(), strict=True)
             nth[ties] = [rng.integers(n) for rng, n in draws]
