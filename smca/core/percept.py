@@ -107,10 +107,10 @@ class Percept:
         counts = self._counts
         if counts is None:
             window = self.window.reshape(-1)
-            if window.dtype.kind not in "iu" or (window.size and window.min() < 0):
-                # not a world's codes: count directly
+            try:
+                counts = np.bincount(window)
+            except (TypeError, ValueError):  # not a world's codes (floats, negatives)
                 return int(np.count_nonzero(window == code))
-            counts = np.bincount(window, minlength=0)
             object.__setattr__(self, "_counts", counts)
         return int(counts[code]) if code < counts.size else 0
 

@@ -51,12 +51,12 @@ class SeekKind(ReactiveAgent):
     def propose(self, percept: Percept, state: MindState) -> Proposal | None:
         if not state.delegated and not self.wants(percept, state):
             return None
-        avoid = frozenset(self.avoid) - frozenset(self.kinds)
-        cells = [percept.offsets_of(kind) + percept.radius for kind in self.kinds]
-        targets = [c for c in cells if len(c)]
-        if not targets:
+        seen = [kind for kind in self.kinds if percept.count(kind)]
+        if not seen:  # the usual case, and cheap: counts are shared by every agent
             return None
-        found = path_map(percept, state, avoid).nearest(np.concatenate(targets))
+        avoid = frozenset(self.avoid) - frozenset(self.kinds)
+        cells = np.concatenate([percept.offsets_of(kind) for kind in seen]) + percept.radius
+        found = path_map(percept, state, avoid).nearest(cells)
         if found is None:
             return None
         move, steps = found

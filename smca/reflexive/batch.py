@@ -20,14 +20,12 @@ from smca.core import BORDER, COMPASS, Move
 from smca.core.batch import BatchKernel, BatchState, PerceptBatch, Slot, register_kernel
 from smca.reflexive.base import turn_distance
 from smca.reflexive.guard import CollisionGuard
-from smca.reflexive.movement import MoveRelative, Wander
+from smca.reflexive.movement import TURNS, MoveRelative, Wander
 from smca.reflexive.senses import SenseBoundary
 
 MAX_RADIUS = 3
 """Largest window radius whose (2r+1) x 8 bit plane fits a 64-bit word with room to spread."""
 STRIDE = 8
-TURNS = (-2, -1, 1, 2)
-"""Wander's random turns, in the order of its ``rng.choice([-2, -1, 1, 2])``."""
 
 
 @dataclass(frozen=True)
@@ -249,8 +247,8 @@ class WanderKernel(BatchKernel):
         draw = np.ones(rows.size, dtype=bool)
         draw[back] = False
         drawing = draw.nonzero()[0]
-        # Wander.propose draws rng.random() < p, then rng.choice([-2, -1, 1, 2]), which
-        # draws exactly rng.integers(4); each row draws from its own mind's generator.
+        # Wander.propose draws rng.random() < p, then rng.integers(4) into TURNS; each row
+        # draws from its own mind's generator.
         chance = slot.values[0] if slot.uniform else slot.per_row(np.array(slot.values))[rows]
         if not slot.uniform:
             chance = chance[drawing]

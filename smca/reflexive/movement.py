@@ -7,6 +7,9 @@ from typing import ClassVar
 from smca.core import Agent, MindState, Move, Percept, Proposal
 from smca.reflexive.base import RELATIVE, ReflexiveAgent, open_moves, step_is_open
 
+TURNS = (-2, -1, 1, 2)
+"""Wander's random turns in eighths of a circle, drawn uniformly."""
+
 
 def relative_move(heading: Move, direction: str) -> Move:
     """The compass move for ``direction`` (a key of RELATIVE) given a heading."""
@@ -81,7 +84,7 @@ class Wander(ReflexiveAgent):
             heading = state.scratch["toward_middle"]
             reason = "at the border: turn toward the middle"
         elif state.rng.random() < self.turn_probability:
-            turn = int(state.rng.choice([-2, -1, 1, 2]))
+            turn = TURNS[int(state.rng.integers(4))]  # what rng.choice(TURNS) draws
             heading = heading.rotated(turn)
             reason = f"random turn of {45 * turn} degrees"
         else:
