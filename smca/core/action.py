@@ -34,7 +34,7 @@ class Move(IntEnum):
         """This heading turned clockwise by ``eighths`` * 45 degrees (STAY stays)."""
         if self is Move.STAY:
             return self
-        return Move((self.value - 1 + eighths) % 8 + 1)
+        return Move((self - 1 + eighths) % 8 + 1)  # int arithmetic: .value is a slow property
 
     @classmethod
     def from_offset(cls, dr: int, dc: int) -> Move:

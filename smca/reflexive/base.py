@@ -44,5 +44,5 @@ def open_moves(percept: Percept, state: MindState) -> list[Move]:
 
 def turn_distance(a: Move, b: Move) -> int:
     """How many eighths of a turn separate two headings (0..4)."""
-    diff = abs(a.value - b.value) % 8
+    diff = abs(a - b) % 8  # IntEnum arithmetic, cheaper than .value
     return min(diff, 8 - diff)
