@@ -254,7 +254,7 @@ class FungusWorld:
         priority = self._rng.permutation(self.n_robots)
         # A robot only ever stands on its own cell, so a target held in the occupancy grid
         # (other than the mover's own) is another robot's.
-        onto_robot = bool(np.any((self._occupancy_flat[target] >= 0) & (target != start)))
+        onto_robot = bool(((self._occupancy_flat[target] >= 0) & (target != start)).any())
         final = movement.resolve(
             start, target, priority if everyone else priority[living], onto_robot
         )

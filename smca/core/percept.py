@@ -92,8 +92,10 @@ class Percept:
         """(k, 2) offsets from the robot of every visible cell of ``kind``, row-major."""
         if not self.count(kind):
             return np.empty((0, 2), dtype=np.intp)
-        cells = np.flatnonzero(self.window.reshape(-1) == self.code(kind))
-        return _window_offsets(*self.window.shape, self.radius)[cells]
+        code, table = self.code(kind), window_offsets(self.radius)
+        if len(table) != self.window.size:  # not the square window of radius: scan it
+            return np.argwhere(self.window == code) - self.radius
+        return table[(self.window.reshape(-1) == code).nonzero()[0]]
 
     def sees(self, kind: str) -> bool:
         """Whether any cell of ``kind`` is in view."""
@@ -120,8 +122,10 @@ class Percept:
 
 
 @lru_cache(maxsize=16)
-def _window_offsets(rows: int, cols: int, radius: int) -> np.ndarray:
-    """Offset from the robot of each flat cell of a ``rows`` x ``cols`` window, row-major."""
-    grid = np.indices((rows, cols)).reshape(2, -1).T - radius
+def window_offsets(radius: int) -> np.ndarray:
+    """(w * w, 2) offset from the robot of each cell of a window of ``radius``, in the
+    row-major order of ``window.reshape(-1)`` (read-only, shared)."""
+    side = 2 * radius + 1
+    grid = np.indices((side, side)).reshape(2, -1).T - radius
     grid.setflags(write=False)
     return grid

@@ -18,6 +18,7 @@ import numpy as np
 
 from smca.core import BORDER, COMPASS, Move
 from smca.core.batch import BatchKernel, BatchState, PerceptBatch, Slot, register_kernel
+from smca.core.percept import window_offsets
 from smca.reflexive.base import turn_distance
 from smca.reflexive.guard import CollisionGuard
 from smca.reflexive.movement import TURNS, MoveRelative, Wander
@@ -55,7 +56,6 @@ def geometry(radius: int) -> Geometry:
 
     steps = [bit(radius + m.offset[0], radius + m.offset[1]) for m in COMPASS]
     full = sum(bit(r, c) for r in range(w) for c in range(w))
-    offsets = np.array([(r - radius, c - radius) for r in range(w) for c in range(w)])
     return Geometry(
         radius=radius,
         full=np.uint64(full),
@@ -63,7 +63,7 @@ def geometry(radius: int) -> Geometry:
         near=np.uint64(sum(steps)),
         steps=np.array(steps, dtype=np.uint64),
         moves=np.array([0, *steps], dtype=np.uint64),
-        offsets=offsets.reshape(-1, 2),
+        offsets=window_offsets(radius),
     )
 
 

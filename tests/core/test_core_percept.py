@@ -52,3 +52,10 @@ def test_a_float_window_is_counted_directly():
     p = percept(window)
     assert p.count("ore") == 3 and p.count("crystal") == 1 and p.count("far_code") == 0
     assert p.offsets_of("crystal").tolist() == [[0, -1]]
+
+
+def test_a_window_of_another_shape_is_scanned():
+    window = np.array([[0, 1, 0, 0, 1], [1, 0, 0, 2, 0], [0, 0, 0, 0, 0]], dtype=np.int8)
+    p = percept(window)  # radius 1 from its three rows, but five columns
+    assert p.count("ore") == 3
+    assert p.offsets_of("ore").tolist() == (np.argwhere(window == 1) - 1).tolist()
