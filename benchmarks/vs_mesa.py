@@ -8,10 +8,12 @@ Robots start with a full 100 energy, so they turn hungry (<= 60) during the meas
 cycles but none starves before it ends; only living robot-cycles are counted in both.
 The clock runs from the end of the warm-up cycles to the end of the last cycle, so it
 holds every cycle's perceiving, deciding and stepping and no one-off cost (building the
-world or the model, compiling the batch plan, the final metrics). Every measurement runs
-in a fresh process (Mesa caches neighbourhoods per cell, the batch path per run), the
-three implementations take turns round after round so a busy machine slows all of them
-alike, and each reports the median round.
+world or the model, compiling the batch plan, the final metrics). A round of a small
+world runs ten such worlds one after the other (:func:`worlds_per_round`), so that it
+lasts long enough to time. Every round runs in a fresh process (Mesa caches
+neighbourhoods per cell, the batch path per run), the three implementations take turns
+round after round so a busy machine slows all of them alike, and each reports the
+median round.
 
     python -m benchmarks.vs_mesa [--rounds 3] [--warmup 10] [--cycles 30] [--seed 0]
 
@@ -37,6 +39,8 @@ from fungus_world.classic import FungusWorld, WorldConfig
 CASES: tuple[tuple[int, int], ...] = ((50, 100), (200, 1000))
 """(grid side, robots)."""
 IMPLEMENTATIONS = ("mesa", "smca batch", "smca per-robot")
+ROBOTS_PER_ROUND = 1000
+"""Robots a round runs through (over several worlds when a world has fewer)."""
 ENERGY = 100.0
 """Start energy and cap: hungry after 20 cycles, alive for at least 50."""
 
@@ -102,10 +106,28 @@ def measure_mesa(
     return steady(ticks, warmup)
 
 
-def measure(implementation: str, size: int, robots: int, warmup: int, cycles: int, seed: int):
-    if implementation == "mesa":
-        return measure_mesa(size, robots, warmup, cycles, seed)
-    return measure_smca(size, robots, warmup, cycles, seed, batch=implementation == "smca batch")
+def measure(
+    implementation: str, size: int, robots: int, warmup: int, cycles: int, seed: int
+) -> tuple[int, float, float]:
+    """Living robot-cycles, wall and CPU seconds of one round: :func:`worlds_per_round`
+    worlds (seeds ``seed * 100 + j``) one after the other, their clocks summed."""
+    total = [0, 0.0, 0.0]
+    for j in range(worlds_per_round(robots)):
+        world_seed = seed * 100 + j
+        if implementation == "mesa":
+            one = measure_mesa(size, robots, warmup, cycles, world_seed)
+        else:
+            batch = implementation == "smca batch"
+            one = measure_smca(size, robots, warmup, cycles, world_seed, batch)
+        total = [a + b for a, b in zip(total, one, strict=True)]
+    return int(total[0]), total[1], total[2]
+
+
+def worlds_per_round(robots: int) -> int:
+    """Worlds measured in one round: enough for about :data:`ROBOTS_PER_ROUND` robots, so
+    that a round of a small world lasts long enough to time (30 cycles of 100 batched
+    robots take some 20 ms, where a busy machine's hiccups weigh as much as the work)."""
+    return max(1, round(ROBOTS_PER_ROUND / robots))
 
 
 def measure_in_subprocess(
