@@ -2,7 +2,7 @@
 actions, the dominance graph and the decision trace."""
 
 from smca.core.action import COMPASS, STAY, Action, Move
-from smca.core.agent import Agent, Guard, MindState, Proposal
+from smca.core.agent import Agent, Guard, MindState, Proposal, only_when_selected
 from smca.core.dominance import (
     build_dominance_graph,
     to_dot,
@@ -41,6 +41,7 @@ __all__ = [
     "ask",
     "build_dominance_graph",
     "level_rank",
+    "only_when_selected",
     "to_dot",
     "to_graphml",
     "to_text",

@@ -11,13 +11,15 @@ import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from types import MappingProxyType
-from typing import Any, ClassVar
+from typing import Any, ClassVar, TypeVar
 
 import numpy as np
 
 from smca.core.action import Action, Move
 from smca.core.errors import AgentError
 from smca.core.percept import Percept
+
+F = TypeVar("F")
 
 BODY_PARAMETERS = ("perception_radius", "power_level")
 """What an agent may ask of the body (``"body.<name>"`` adjustments, :meth:`MindState.request`)."""
@@ -98,6 +100,22 @@ class MindState:
             raise AgentError(agent.name, self.cycle, f"unknown body request {parameter!r}")
         self.body[parameter] = value
         self.requests.append((agent.level, agent.name, parameter, value, reason))
+
+
+def only_when_selected(propose: F) -> F:
+    """Mark a ``propose`` that abstains unless a higher layer selected its agent
+    (``state.delegated``), as the relative movers and the senses do: a mind then does
+    not ask it on its own initiative, which saves a call per agent and cycle. The mark
+    belongs to the method, so a subclass that overrides ``propose`` without marking it
+    again is asked as usual."""
+    propose.only_when_selected = True  # type: ignore[attr-defined]
+    return propose
+
+
+def acts_unselected(agent: Agent) -> bool:
+    """Whether ``agent`` may act on its own initiative (its ``propose`` is not marked
+    :func:`only_when_selected`)."""
+    return not getattr(type(agent).propose, "only_when_selected", False)
 
 
 def _snake(name: str) -> str:

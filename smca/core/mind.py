@@ -19,7 +19,14 @@ import networkx as nx
 import numpy as np
 
 from smca.core.action import Action, Move
-from smca.core.agent import BODY_PARAMETERS, Agent, Guard, MindState, Proposal
+from smca.core.agent import (
+    BODY_PARAMETERS,
+    Agent,
+    Guard,
+    MindState,
+    Proposal,
+    acts_unselected,
+)
 from smca.core.dominance import build_dominance_graph
 from smca.core.errors import AgentError, MindError
 from smca.core.layer import Layer
@@ -79,6 +86,17 @@ class Mind:
         self.guard: Guard = next(a for a in self.layers[0] if isinstance(a, Guard))
         self._perceivers = [
             a for a in self._agents.values() if type(a).perceive is not Agent.perceive
+        ]
+        # Top down, per layer: whether it has agents besides the guard (only then does it
+        # decide and cost), and those asked when no one above selected (not the ones whose
+        # propose acts only when selected).
+        self._top_down = [
+            (
+                layer,
+                any(a is not self.guard for a in layer),
+                [a for a in layer if a is not self.guard and acts_unselected(a)],
+            )
+            for layer in reversed(self.layers)
         ]
         self.record_trace = record_trace
         self.trace_limit = trace_limit
@@ -163,22 +181,22 @@ class Mind:
                 raise AgentError(
                     agent.name, state.cycle, f"raised {type(exc).__name__}: {exc}"
                 ) from exc
-        for layer in reversed(self.layers):
+        for layer, deciding, volunteers in self._top_down:
             if selected is not None and selected not in layer:
                 continue
             if selected is not None:
                 candidates: Sequence[Agent] = [layer[selected]]
                 state.delegated, state.selected_by = True, selector
             else:
-                candidates = [a for a in layer if a is not self.guard]
+                if not deciding:
+                    continue
+                candidates = volunteers
                 state.delegated, state.selected_by = False, None
-            if not candidates:
-                continue
             cost += self.decision_costs[layer.level]
             result = layer.arbitrate(candidates, percept, state)
             if result is None and selected is not None:
                 record.add(layer.level, selected, "abstain", "nothing to do; its layer decides")
-                others = [a for a in layer if a is not self.guard and a.name != selected]
+                others = [a for a in volunteers if a.name != selected]
                 selected = None
                 state.delegated, state.selected_by = False, None
                 result = layer.arbitrate(others, percept, state) if others else None

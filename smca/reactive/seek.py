@@ -7,7 +7,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from smca.core import Agent, MindState, Percept, Proposal
+from smca.core import Agent, MindState, Percept, Proposal, only_when_selected
 from smca.reactive.pathing import path_map
 
 
@@ -127,6 +127,7 @@ class AvoidHarm(ReactiveAgent):
     def perceive(self, percept: Percept, state: MindState) -> None:
         state.avoid.update(self.kinds)
 
+    @only_when_selected
     def propose(self, percept: Percept, state: MindState) -> Proposal | None:
         return None
 

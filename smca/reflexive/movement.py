@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import ClassVar
 
-from smca.core import Agent, MindState, Move, Percept, Proposal
+from smca.core import Agent, MindState, Move, Percept, Proposal, only_when_selected
 from smca.reflexive.base import RELATIVE, ReflexiveAgent, open_moves, step_is_open
 
 TURNS = (-2, -1, 1, 2)
@@ -25,6 +25,7 @@ class MoveRelative(ReflexiveAgent):
 
     direction: ClassVar[str] = "forward"
 
+    @only_when_selected
     def propose(self, percept: Percept, state: MindState) -> Proposal | None:
         if not state.delegated:
             return None

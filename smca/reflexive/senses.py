@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from smca.core import BORDER, MindState, Move, Percept, Proposal
+from smca.core import BORDER, MindState, Move, Percept, Proposal, only_when_selected
 from smca.reflexive.base import ReflexiveAgent
 
 
@@ -14,6 +14,7 @@ class SenseBoundary(ReflexiveAgent):
     the border) for the other reflexive agents.
     """
 
+    @only_when_selected
     def propose(self, percept: Percept, state: MindState) -> Proposal | None:
         return None
 

@@ -16,6 +16,7 @@ from smca.core import (
     MindError,
     Move,
     Proposal,
+    only_when_selected,
 )
 from smca.minds import build_mind
 from smca.reactive import reactive_agents
@@ -575,3 +576,49 @@ def test_an_unknown_body_request_names_the_agent():
         AgentError, match="agent 'asker' at cycle 0: .*unknown body request 'speed'"
     ):
         mind.decide(percept_from_rows(OPEN))
+
+
+# -- agents that act only when selected ----------------------------------------------------
+
+
+class OnCall(Probe):
+    """A probe that, like the relative movers, acts only when a higher layer selects it."""
+
+    @only_when_selected
+    def propose(self, percept, state):
+        return super().propose(percept, state)
+
+
+class Eager(OnCall):
+    """Overrides the marked method without marking it: asked as usual."""
+
+    def propose(self, percept, state):
+        return Probe.propose(self, percept, state)
+
+
+def test_an_agent_marked_only_when_selected_is_asked_only_when_selected():
+    on_call = OnCall("on_call", answer=Proposal.act(Move.E, "asked"))
+    idle = mind_with_top(Scripted(script=None), reactive=[on_call])
+    for _ in range(3):
+        idle.decide(percept_from_rows(OPEN))
+    assert on_call.seen == []  # never asked on its own initiative
+    assert idle.last_trace.entries[0].agent == "wander"
+
+    on_call = OnCall("on_call", answer=Proposal.act(Move.E, "asked"))
+    top = Scripted(script=Proposal.select("on_call", "needs it"))
+    chooser = mind_with_top(top, reactive=[on_call])
+    assert chooser.decide(percept_from_rows(OPEN)).move == Move.E
+    assert on_call.seen == [(True, "top")]
+
+
+def test_overriding_a_marked_propose_without_the_mark_is_asked_again():
+    eager = Eager("eager", answer=Proposal.act(Move.W, "volunteered"))
+    mind = mind_with_top(Scripted(script=None), reactive=[eager])
+    assert mind.decide(percept_from_rows(OPEN)).move == Move.W
+    assert eager.seen == [(False, None)]
+
+
+def test_a_layer_of_agents_on_call_still_costs_its_decision():
+    mind = mind_with_top(Scripted(script=None), reactive=[OnCall("on_call")])
+    cost = mind.decide(percept_from_rows(OPEN)).decision_cost
+    assert cost == pytest.approx(sum(DEFAULT_DECISION_COSTS[level] for level in mind.levels))
