@@ -243,14 +243,13 @@ class MADQRLLearner:
         views of one flat buffer, so that clipping is one norm and one scale."""
         side = self.config.grid_side
         self._matmul = MatmulQNetwork(self.online, side)  # params in _online_params order
-        self._matmul_bootstrap = (
-            self._matmul if self._target is None else MatmulQNetwork(self._target, side)
-        )
         # The bootstrap weights equal the online ones at update time (no target network,
-        # or one synced before each single update): one forward pass serves both.
-        self._stack_bootstrap = self._target is None or (
+        # or one synced before each single update): one forward pass serves both, and a
+        # target evaluator is needed only otherwise.
+        stack = self._target is None or (
             self.config.target_sync_interval == 1 and self.config.updates_per_slot == 1
         )
+        self._matmul_target = None if stack else MatmulQNetwork(self._target, side)
         params = self._online_params
         sizes = [p.numel() for p in params]
         self._flat_grad = torch.zeros(sum(sizes))
@@ -400,12 +399,12 @@ class MADQRLLearner:
         the same targets, loss, gradient, clipping and optimiser step."""
         assert self._matmul is not None
         n = len(batch.actions)
-        if self._stack_bootstrap:  # one pass over mu and mu' with the same weights
+        if self._matmul_target is None:  # one pass over mu and mu' with the same weights
             q_both, acts = self._matmul.forward(torch.cat((batch.states, batch.next_states)))
             q, next_q, acts = q_both[:n], q_both[n:].amax(dim=1), acts.head(n)
         else:
             q, acts = self._matmul.forward(batch.states)
-            next_q = self._matmul_bootstrap.q_values(batch.next_states).amax(dim=1)
+            next_q = self._matmul_target.q_values(batch.next_states).amax(dim=1)
         target = batch.rewards + self.config.gamma * (1.0 - batch.dones) * next_q
         taken = batch.actions.unsqueeze(1)
         q_taken = q.gather(1, taken).squeeze(1)
