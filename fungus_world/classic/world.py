@@ -208,7 +208,7 @@ class FungusWorld:
         else:
             self._energy[living] -= burn[living]
         died = was_alive & (self._energy <= 0)
-        if died.any():
+        if np.count_nonzero(died):
             self._kill(died)
         self._respawn_items()
         if cfg.respawn_dead and self._living.size < k:
@@ -254,7 +254,7 @@ class FungusWorld:
         priority = self._rng.permutation(self.n_robots)
         # A robot only ever stands on its own cell, so a target held in the occupancy grid
         # (other than the mover's own) is another robot's.
-        onto_robot = bool(((self._occupancy_flat[target] >= 0) & (target != start)).any())
+        onto_robot = bool(np.count_nonzero((self._occupancy_flat[target] >= 0) & (target != start)))
         final = movement.resolve(
             start, target, priority if everyone else priority[living], onto_robot
         )
@@ -282,7 +282,7 @@ class FungusWorld:
         entered = np.zeros(self.n_robots, dtype=np.int8)
         codes = self._cells_flat[new]
         take = table.consumable[codes]
-        if not take.any():
+        if not np.count_nonzero(take):
             return entered
         got, got_codes, where = movers[take], codes[take], new[take]
         self._energy[got] = np.minimum(

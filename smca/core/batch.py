@@ -354,18 +354,19 @@ class _Group:
             for member, agents in enumerate(self.agents):
                 ids[member] = seen.setdefault(kernel.parameters(agents[position]), len(seen))
             self.values.append(tuple(seen))
-        self._slots: tuple[np.ndarray, list[Slot]] | None = None
+        self._slots: tuple[np.ndarray, list[Slot], list[list[list[Slot]]]] | None = None
         self.generators = _Generators(self.minds)
         self.costs: dict[str, float | np.ndarray] = {}
         for level, _ in self.layers:
             costs = np.array([m.decision_costs[level] for m in self.minds], dtype=float)
             self.costs[level] = float(costs[0]) if (costs == costs[0]).all() else costs
 
-    def slots(self, members: np.ndarray) -> list[Slot]:
-        """Every position's :class:`Slot` for rows ``members`` (reused while they stay)."""
+    def slots(self, members: np.ndarray) -> tuple[list[Slot], list[list[list[Slot]]]]:
+        """Every position's :class:`Slot` for rows ``members``, and those of each layer's
+        runs (the same lists while the members stay, so kernels may cache on them)."""
         cached = self._slots
         if cached is not None and np.array_equal(cached[0], members):
-            return cached[1]
+            return cached[1], cached[2]
         ids = self.ids[:, members]
         slots = [
             Slot(kernel, level, values, ids[p])
@@ -373,8 +374,9 @@ class _Group:
                 zip(self.kernels, self.levels, self.values, strict=True)
             )
         ]
-        self._slots = (members.copy(), slots)
-        return slots
+        runs = [[[slots[p] for p in run] for run in layer_runs] for _, layer_runs in self.layers]
+        self._slots = (members.copy(), slots, runs)
+        return slots, runs
 
     def supports(self, batch: PerceptBatch) -> bool:
         return all(kernel.supports(batch) for kernel in set(self.kernels))
@@ -382,22 +384,22 @@ class _Group:
     def decide(self, batch: PerceptBatch, members: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Moves and decision costs of ``batch``, whose row ``j`` is member ``members[j]``."""
         state = BatchState(batch, self.minds, members, self.generators)
-        slots = self.slots(members)
+        slots, slots_of_runs = self.slots(members)
         for position in self.perceivers:
             self.kernels[position].perceive(slots[position], state)
         cost = np.zeros(len(batch))
-        for level, runs in self.layers:
-            if not state.pending.any():
+        for (level, runs), run_slots in zip(self.layers, slots_of_runs, strict=True):
+            if not np.count_nonzero(state.pending):
                 break
             level_cost = self.costs[level]
             if isinstance(level_cost, np.ndarray):
                 cost[state.pending] += level_cost[members[state.pending]]
             elif level_cost:
                 cost[state.pending] += level_cost
-            for run in runs:
-                if not state.pending.any():
+            for run, slots_of_run in zip(runs, run_slots, strict=True):
+                if not np.count_nonzero(state.pending):
                     break
-                self.kernels[run[0]].propose([slots[p] for p in run], state)
+                self.kernels[run[0]].propose(slots_of_run, state)
         moves = self.kernels[self.guard].legalise(slots[self.guard], state)
         return moves, cost
 

@@ -66,7 +66,10 @@ def path_layers(
         layer = grown[:, 0] & unvisited
         unvisited ^= layer
         grown &= layer[:, None]
-    stacked = np.stack(found) if found else np.zeros((0, len(passable), 9), dtype=np.uint64)
+    if found:  # concatenate and reshape: np.stack's own bookkeeping costs more at this size
+        stacked = np.concatenate(found).reshape(len(found), *found[0].shape)
+    else:
+        stacked = np.zeros((0, len(passable), 9), dtype=np.uint64)
     return PathLayers(stacked[:, :, 0], stacked[:, :, 1:])
 
 
@@ -135,6 +138,7 @@ class _PathGroup:
     codes: np.ndarray
     thresholds: np.ndarray
     diseased: np.ndarray
+    any_diseased: bool
 
 
 class SeekKindKernel(WindowKernel):
@@ -146,7 +150,7 @@ class SeekKindKernel(WindowKernel):
     mirrors_set = frozenset({"propose", "perceive", "wants"})
 
     def __init__(self) -> None:
-        self._plans: dict[Hashable, tuple[_PathGroup, ...]] = {}
+        self._plans: dict[int, tuple[Sequence[Slot], object, tuple[_PathGroup, ...]]] = {}
 
     def accepts(self, cls: type[Agent]) -> bool:
         return super().accepts(cls) and cls.wants in DRIVES
@@ -158,15 +162,13 @@ class SeekKindKernel(WindowKernel):
         return drive, tuple(agent.kinds), avoid, hungry
 
     def plan(self, slots: Sequence[Slot], state: BatchState) -> tuple[_PathGroup, ...]:
-        """The run's tasks grouped by avoided codes, cached while the slots' parameter
-        values and the legend stay the same objects."""
+        """The run's tasks grouped by avoided codes, cached while the list of slots and the
+        legend stay the same objects (a mind group hands over the same list while its
+        members and their parameters stay)."""
         legend = state.batch.legend
-        key = (tuple(id(slot.values) for slot in slots), id(legend))
-        cached = self._plans.get(key)
-        if cached is not None:
-            values, known, plan = cached
-            if known is legend and all(a is b.values for a, b in zip(values, slots, strict=True)):
-                return plan
+        cached = self._plans.get(id(slots))
+        if cached is not None and cached[0] is slots and cached[1] is legend:
+            return cached[2]
         grouped: dict[frozenset[int], list[tuple[_Task, list[int]]]] = {}
         for j, slot in enumerate(slots):
             for value, (drive, kinds, avoid, hungry) in enumerate(slot.values):
@@ -183,12 +185,13 @@ class SeekKindKernel(WindowKernel):
                 codes=np.array([codes + [-1] * (width - len(codes)) for _, codes in group]),
                 thresholds=np.array([task.hungry for task, _ in group]),
                 diseased=np.array([task.diseased for task, _ in group]),
+                any_diseased=any(task.diseased for task, _ in group),
             )
             for avoid, group in grouped.items()
         )
         if len(self._plans) > 64:
             self._plans.clear()
-        self._plans[key] = (tuple(slot.values for slot in slots), legend, plan)
+        self._plans[id(slots)] = (slots, legend, plan)
         return plan
 
     def propose(self, slots: Sequence[Slot], state: BatchState) -> None:
@@ -200,7 +203,7 @@ class SeekKindKernel(WindowKernel):
             planes = bits.planes(group.codes)  # (tasks, kinds, m)
             union = planes[:, 0] if planes.shape[1] == 1 else np.bitwise_or.reduce(planes, axis=1)
             wants = batch.energy[None, :] <= group.thresholds[:, None]
-            if group.diseased.any():
+            if group.any_diseased:
                 wants |= group.diseased[:, None] & batch.diseased[None, :].astype(bool)
             wants &= state.pending
             sought = np.bitwise_or.reduce(np.where(wants, union, 0), axis=0)

@@ -184,18 +184,31 @@ class Boundary:
         if border < 0 or rows.size == 0:
             return _NONE, _NONE
         bits = WindowBits.of(self.state)
-        near = (bits.plane(border)[rows] & bits.geometry.near).nonzero()[0]
+        words = bits.plane(border)[rows]
+        near = (words & bits.geometry.near).nonzero()[0]
         if near.size == 0:
             return _NONE, _NONE
-        seen = batch.windows[rows[near]] == border
-        # count, sum of row offsets, sum of column offsets of the visible border cells
-        sums = seen.reshape(near.size, -1) @ _moments(batch.radius)
-        # The per-robot sense steps away from round(mean offset): a component is nonzero
-        # exactly when |sum| > count / 2 (round half to even sends 0.5 to 0).
-        away = -np.sign(sums[:, 1:]) * (2 * np.abs(sums[:, 1:]) > sums[:, :1])
-        toward = _TOWARD[((away[:, 0] + 1) * 3 + away[:, 1] + 1).astype(np.int64)]
-        some = toward != 0
+        # The step depends on the window's border cells alone: a few dozen distinct words.
+        radius = batch.radius
+        toward = np.array([_away_from(w, radius) for w in words[near].tolist()], dtype=np.int64)
+        some = toward.nonzero()[0]
         return near[some], toward[some]
+
+
+@lru_cache(maxsize=4096)
+def _away_from(border: int, radius: int) -> int:
+    """The move code of the per-robot sense's ``toward_middle`` for a window whose border
+    cells are the bits of ``border`` (0 when it is STAY): the step away from
+    round(mean offset) of those cells, where a component is nonzero exactly when
+    |sum| > count / 2 (round half to even sends 0.5 to 0)."""
+    count = rows = cols = 0
+    side = 2 * radius + 1
+    for r in range(side):
+        for c in range(side):
+            if border >> (STRIDE * r + c) & 1:
+                count, rows, cols = count + 1, rows + r - radius, cols + c - radius
+    dr, dc = (0 if 2 * abs(s) <= count else -1 if s > 0 else 1 for s in (rows, cols))
+    return int(_TOWARD[(dr + 1) * 3 + dc + 1])
 
 
 _NONE = np.zeros(0, dtype=np.int64)
@@ -211,12 +224,6 @@ class SenseBoundaryKernel(WindowKernel):
 
     def perceive(self, slot: Slot, state: BatchState) -> None:
         state.scratch[Boundary] = Boundary(state)
-
-
-@lru_cache(maxsize=8)
-def _moments(radius: int) -> np.ndarray:
-    offsets = geometry(radius).offsets
-    return np.column_stack([np.ones(len(offsets)), offsets]).astype(float)
 
 
 # -- movement ---------------------------------------------------------------------------

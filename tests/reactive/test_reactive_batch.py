@@ -120,7 +120,7 @@ def test_avoid_harm_kinds_reach_the_guard():
     mind = Mind([Layer("reflexive", reflexive_agents()), Layer("reactive", [AvoidHarm()])])
     group = BatchMinds([mind]).groups[0]
     state = BatchState(batch, group.minds, np.zeros(len(batch), dtype=int))
-    slots = group.slots(np.zeros(len(batch), dtype=int))
+    slots, _ = group.slots(np.zeros(len(batch), dtype=int))
     for position in group.perceivers:
         group.kernels[position].perceive(slots[position], state)
     assert state.avoided_everywhere == {LEGEND["bad_fungus"]}
