@@ -83,7 +83,7 @@ class FungusWorld:
         self._rng = np.random.default_rng(self.seed_sequence)
         self._pad = max(config.max_radius, 1)
         self._spawning = np.flatnonzero(self.table.respawn_rate > 0)
-        self._spawn_rates = self.table.respawn_rate[self._spawning]
+        self._spawn_rates = self.table.respawn_rate[self._spawning].tolist()
         self._layout = layout
         self._populate()
 
@@ -306,8 +306,10 @@ class FungusWorld:
         """New items of each respawning kind: a Poisson count, placed by rejection."""
         if self._spawning.size == 0:
             return
-        counts = self._rng.poisson(self._spawn_rates)
-        total = int(counts.sum())
+        # One scalar draw per kind: the numbers an array draw makes, at a fifth of its cost.
+        poisson = self._rng.poisson
+        counts = [poisson(rate) for rate in self._spawn_rates]
+        total = sum(counts)
         if total == 0:
             return
         where, items = placement.sample_free_cells(
@@ -388,7 +390,7 @@ class FungusWorld:
             windows = cells[corner]
             others = occupancy[corner] >= 0
             others[:, radius, radius] = False
-            blocked = np.take(self.table.blocks, windows)
+            blocked = self.table.blocks.take(windows)
             for array in (windows, blocked, others):
                 array.setflags(write=False)
             out.append(

@@ -318,6 +318,7 @@ class _Group:
         flat = [a for layer in first.layers for a in layer]
         self.agents = [[a for layer in m.layers for a in layer] for m in minds]
         self.kernels = [kernel_for(a) for a in flat]
+        self._distinct_kernels = tuple(dict.fromkeys(self.kernels))
         self.levels = [layer.level for layer in first.layers for _ in layer]
         self.guard = next(p for p, a in enumerate(flat) if a is first.guard)
         self.perceivers = [next(p for p, a in enumerate(flat) if a is b) for b in first._perceivers]
@@ -379,7 +380,7 @@ class _Group:
         return slots, runs
 
     def supports(self, batch: PerceptBatch) -> bool:
-        return all(kernel.supports(batch) for kernel in set(self.kernels))
+        return all(kernel.supports(batch) for kernel in self._distinct_kernels)
 
     def decide(self, batch: PerceptBatch, members: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Moves and decision costs of ``batch``, whose row ``j`` is member ``members[j]``."""

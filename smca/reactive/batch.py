@@ -55,7 +55,7 @@ def path_layers(
     stop = bits.stop if rows is None else bits.stop[rows]
     passable = ~(stop | bits.union(sorted(avoid), rows)) & geo.full & ~geo.centre
     # Column 0: the layer; columns 1-8: the layer split by first move. One spread grows all.
-    grown = passable[:, None] & np.concatenate(([geo.near], geo.steps))[None, :]
+    grown = passable[:, None] & geo.seeds
     unvisited = passable & ~geo.near
     found = []
     while np.count_nonzero(grown[:, 0]):

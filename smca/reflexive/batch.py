@@ -43,6 +43,9 @@ class Geometry:
     """(8,) the cell one step away in each compass direction (0 outside the window)."""
     moves: np.ndarray
     """(9,) the cell each move code leads to (0 for STAY)."""
+    seeds: np.ndarray
+    """(9,) ``near``, then ``steps``: the first layer of a breadth-first search, whole and
+    split by first move."""
     offsets: np.ndarray
     """(w * w, 2) row and column offset of each window cell, row-major."""
 
@@ -63,6 +66,7 @@ def geometry(radius: int) -> Geometry:
         near=np.uint64(sum(steps)),
         steps=np.array(steps, dtype=np.uint64),
         moves=np.array([0, *steps], dtype=np.uint64),
+        seeds=np.array([sum(steps), *steps], dtype=np.uint64),
         offsets=window_offsets(radius),
     )
 
@@ -104,6 +108,8 @@ class WindowBits:
         self._table = np.zeros((batch.codes + 1, m), dtype=np.uint64)
         self._built = np.zeros(batch.codes + 1, dtype=bool)
         self._built[0] = True
+        self._complete = batch.codes == 0
+        self._all_at_once = batch.codes * self._codes.size <= _SMALL
         self.zero = self._table[0]
 
     @staticmethod
@@ -116,25 +122,33 @@ class WindowBits:
     def planes(self, codes: np.ndarray) -> np.ndarray:
         """``codes.shape + (m,)``: the cells holding each code (none for -1)."""
         index = np.asarray(codes) + 1
-        built = self._built[index]
-        if not built.all():
-            missing = np.array(sorted(set(index[~built].tolist())))
-            if missing.size * self._codes.size <= _SMALL:  # one pass while temporaries are small
-                wanted = (missing - 1).astype(self._codes.dtype)[:, None, None, None]
-                self._table[missing] = _pack(self._codes[None] == wanted)
-                self._built[missing] = True
-            else:
-                for code in (missing - 1).tolist():
-                    self.plane(code)
+        if not self._complete:
+            self._build(index)
         return self._table[index]
 
     def plane(self, code: int) -> np.ndarray:
         """(m,) the cells holding ``code`` (none for a negative code)."""
         index = max(code, -1) + 1
         if not self._built[index]:
-            self._table[index] = _pack(self._codes == code)
-            self._built[index] = True
+            self._build(np.array([index]))
         return self._table[index]
+
+    def _build(self, index: np.ndarray) -> None:
+        """Pack the planes of table rows ``index`` not built yet. While one pass over every
+        code keeps its temporaries small, all are packed at the first request: the
+        kernels of one decision ask for most of them, and one pass costs less than two."""
+        if self._all_at_once:
+            missing = (~self._built).nonzero()[0]
+        else:
+            missing = np.unique(index[~self._built[index]])
+        if missing.size * self._codes.size <= _SMALL:
+            wanted = (missing - 1).astype(self._codes.dtype)[:, None, None, None]
+            self._table[missing] = _pack(self._codes[None] == wanted)
+        else:
+            for row in missing.tolist():
+                self._table[row] = _pack(self._codes == row - 1)
+        self._built[missing] = True
+        self._complete = bool(self._built.all())
 
     def union(self, codes: Iterable[int], rows: np.ndarray | None = None) -> np.ndarray:
         """The cells holding any of ``codes``, for ``rows`` (all rows by default)."""
