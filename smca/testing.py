@@ -3,7 +3,7 @@ and checks a researcher can run on their own agent subclasses."""
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from types import MappingProxyType
 
 import numpy as np
@@ -20,6 +20,7 @@ from smca.core import (
     Percept,
     Proposal,
 )
+from smca.core.batch import BatchMinds, PerceptBatch, kernel_for
 from smca.core.layer import ask
 
 SYMBOLS: Mapping[str, str] = MappingProxyType(
@@ -128,4 +129,86 @@ def check_mind(mind: Mind, percepts: Sequence[Percept]) -> None:
             assert percept.is_free(dr, dc), f"{mind.name} stepped into a blocked cell"
 
 
-__all__ = ["SYMBOLS", "check_agent", "check_mind", "percept_from_rows", "Proposal"]
+def batch_from_percepts(percepts: Sequence[Percept]) -> PerceptBatch:
+    """The :class:`~smca.core.batch.PerceptBatch` of ``percepts`` (one radius, one legend),
+    row ``j`` robot ``j`` unless its extras name another: what a world would hand minds
+    that decide in batch."""
+    if not percepts:
+        raise ValueError("a batch needs at least one percept")
+    first = percepts[0]
+    if any(p.radius != first.radius or dict(p.legend) != dict(first.legend) for p in percepts):
+        raise ValueError("the percepts of one batch share one radius and one legend")
+    index = [p.extras.get("robot", row) for row, p in enumerate(percepts)]
+    names = set(first.extras).intersection(*(p.extras for p in percepts)) - {"robot"}
+    extras = {name: np.array([p.extras[name] for p in percepts]) for name in sorted(names)}
+    return PerceptBatch(
+        cycle=first.cycle,
+        index=np.array(index, dtype=np.int64),
+        positions=np.array([p.position for p in percepts], dtype=np.int64),
+        headings=np.array([p.heading for p in percepts], dtype=np.int64),
+        energy=np.array([p.energy for p in percepts], dtype=float),
+        energy_cap=np.array([p.energy_cap for p in percepts], dtype=float),
+        diseased=np.array([p.diseased for p in percepts], dtype=bool),
+        windows=np.stack([p.window for p in percepts]),
+        blocked=np.stack([p.blocked for p in percepts]),
+        robots=np.stack([p.robots for p in percepts]),
+        legend=first.legend,
+        radius=first.radius,
+        score=np.array([p.score for p in percepts], dtype=float),
+        extras=MappingProxyType(extras),
+    )
+
+
+def check_batch_twin(make_mind: Callable[[int], Mind], batches: Sequence[PerceptBatch]) -> None:
+    """Raise ``AssertionError`` unless minds decide ``batches`` in batch exactly as they do
+    one by one: the same moves, decision costs and random draws, cycle after cycle.
+
+    ``batches`` are consecutive cycles' percepts (``world.percept_batches()``); row ``j``
+    of each is robot ``batch.index[j]``, whose mind is ``make_mind(robot)`` (two twins
+    are built per robot, one for each way). Use it on your own agent class once you have
+    registered its :class:`~smca.core.batch.BatchKernel`: it also fails, naming the
+    agents, when the minds are not decided in batch at all.
+    """
+    robots = 1 + max((int(batch.index.max()) for batch in batches if len(batch)), default=-1)
+    alone = [make_mind(robot) for robot in range(robots)]
+    together = [make_mind(robot) for robot in range(robots)]
+    plan = BatchMinds(together)
+    if not plan.batched.all():
+        mind = together[int(np.argmin(plan.batched))]
+        twinless = sorted({a.name for a in mind.agents() if kernel_for(a) is None})
+        why = (
+            f"no batch twin for {', '.join(twinless)}"
+            if twinless
+            else "it records traces or overrides decide or arbitrate"
+        )
+        raise AssertionError(f"{mind.name} is not decided in batch: {why}")
+    for batch in batches:
+        decision = plan.decide(batch)
+        for row, robot in enumerate(batch.index.tolist()):
+            action = alone[robot].decide(batch.percept(row))
+            where = f"cycle {batch.cycle}, robot {robot}"
+            code = int(decision.moves[row])
+            assert 0 <= code < len(Move), f"{where}: in batch, move code {code} is not a Move"
+            batched = Move(code)
+            assert batched is action.move, (
+                f"{where}: one by one {action.move.name}, in batch {batched.name}"
+            )
+            cost = float(decision.decision_costs[row])
+            assert cost == action.decision_cost, (
+                f"{where}: decision cost one by one {action.decision_cost}, in batch {cost}"
+            )
+        for robot, (a, b) in enumerate(zip(alone, together, strict=True)):
+            assert a.state.rng.bit_generator.state == b.state.rng.bit_generator.state, (
+                f"cycle {batch.cycle}, robot {robot}: the batch drew other random numbers"
+            )
+
+
+__all__ = [
+    "SYMBOLS",
+    "batch_from_percepts",
+    "check_agent",
+    "check_batch_twin",
+    "check_mind",
+    "percept_from_rows",
+    "Proposal",
+]

@@ -14,6 +14,7 @@ from smca.core.batch import BatchMinds, PerceptBatch, decide_batch, kernel_for
 from smca.minds import build_mind
 from smca.reactive import AvoidHarm, SeekCrystal, SeekKind, SeekOre, SeekStandardFungus
 from smca.reflexive import CollisionGuard, MoveForward, SenseBoundary, Wander, reflexive_agents
+from smca.testing import check_batch_twin
 
 KINDS = (
     "empty",
@@ -71,19 +72,8 @@ def one_by_one(minds, batch):
 
 def assert_same(make_mind, m=12, radius=3, cycles=6, seed=0):
     """Twin minds (same seeds) decide the same batches one by one and in batch."""
-    alone = [make_mind(seed + i) for i in range(m)]
-    together = [make_mind(seed + i) for i in range(m)]
-    plan = BatchMinds(together)
-    assert plan.batched.all()
-    for cycle in range(cycles):
-        batch = random_batch(seed * 1000 + cycle, m, radius, cycle)
-        moves, costs = one_by_one(alone, batch)
-        decision = plan.decide(batch, np.arange(m))
-        np.testing.assert_array_equal(decision.moves, moves)
-        np.testing.assert_array_equal(decision.decision_costs, costs)
-        assert decision.actions == {}
-    for a, b in zip(alone, together, strict=True):  # every generator drew the same numbers
-        assert a.state.rng.random() == b.state.rng.random()
+    batches = [random_batch(seed * 1000 + cycle, m, radius, cycle) for cycle in range(cycles)]
+    check_batch_twin(lambda robot: make_mind(seed + robot), batches)
 
 
 @settings(max_examples=25, deadline=None)

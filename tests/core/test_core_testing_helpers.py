@@ -2,13 +2,21 @@
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from smca.core import BORDER, Agent, Guard, Layer, Mind, Move, Proposal
+from smca.core.batch import BatchKernel, register_kernel
 from smca.minds import LADDER, build_mind
 from smca.reactive import reactive_agents
-from smca.reflexive import Wander, reflexive_agents
-from smca.testing import check_agent, check_mind, percept_from_rows
+from smca.reflexive import ReflexiveAgent, Wander, reflexive_agents
+from smca.testing import (
+    batch_from_percepts,
+    check_agent,
+    check_batch_twin,
+    check_mind,
+    percept_from_rows,
+)
 
 WINDOWS = [
     [".....", ".....", "..@..", ".....", "....."],
@@ -167,3 +175,113 @@ def test_check_mind_fails_for_a_mind_that_leaves_no_trace():
 def test_percepts_used_here_cover_every_symbol():
     seen = set("".join("".join(rows) for rows in WINDOWS))
     assert seen >= set(".#XRFfbogcm@")
+
+
+# -- batch twins -------------------------------------------------------------------------
+
+
+class StayWhenWeak(ReflexiveAgent):
+    """Stays put at or below ``below`` energy (moving costs more than standing)."""
+
+    def __init__(self, name=None, *, below=30.0, **kw):
+        super().__init__(name, **kw)
+        self.below = below
+
+    def propose(self, percept, state):
+        if percept.energy <= self.below:
+            return Proposal.act(Move.STAY, "weak: rest")
+        return None
+
+
+class StayWhenWeakKernel(BatchKernel):
+    agent_class = StayWhenWeak
+
+    def parameters(self, agent):
+        return float(agent.below)
+
+    def propose(self, slots, state):
+        for slot in slots:
+            below = np.array(slot.values)[slot.ids]
+            rows = (state.pending & (state.batch.energy <= below)).nonzero()[0]
+            state.decide(rows, np.zeros(rows.size, dtype=np.int64))
+
+
+class StayWhenWeakWrongly(StayWhenWeak):
+    """The same agent, given a twin with the wrong comparison."""
+
+
+class WrongKernel(StayWhenWeakKernel):
+    agent_class = StayWhenWeakWrongly
+
+    def propose(self, slots, state):
+        rows = (state.pending & (state.batch.energy < slots[0].values[0])).nonzero()[0]
+        state.decide(rows, np.zeros(rows.size, dtype=np.int64))
+
+
+register_kernel(StayWhenWeakKernel())
+register_kernel(WrongKernel())
+
+
+def resting_mind(agent_class, robot):
+    reflexive = reflexive_agents()
+    reflexive.insert(1, agent_class(below=float(10 * (robot % 4))))
+    return Mind([Layer("reflexive", reflexive), Layer("reactive", reactive_agents())], seed=robot)
+
+
+def cycles_of_batches(n=4):
+    """Drawn 5x5 windows for six robots over ``n`` cycles, energies 0..50 in steps of 10."""
+    fives = [rows for rows in WINDOWS if len(rows) == 5]
+    return [
+        batch_from_percepts(
+            [
+                percept_from_rows(fives[(robot + cycle) % len(fives)], cycle=cycle, energy=e)
+                for robot, e in enumerate(np.arange(6) * 10.0)
+            ]
+        )
+        for cycle in range(n)
+    ]
+
+
+def test_batch_from_percepts_gives_back_each_percept():
+    percepts = [
+        percept_from_rows(rows, energy=e) for rows, e in zip(WINDOWS[:2], (5, 9), strict=True)
+    ]
+    batch = batch_from_percepts(percepts)
+    assert len(batch) == 2 and list(batch.index) == [0, 1]
+    for row, percept in enumerate(percepts):
+        again = batch.percept(row)
+        assert (again.energy, again.heading, again.radius) == (percept.energy, percept.heading, 2)
+        assert (again.window == percept.window).all() and (again.robots == percept.robots).all()
+
+
+def test_batch_from_percepts_refuses_mixed_radii_and_nothing():
+    with pytest.raises(ValueError, match="one radius"):
+        batch_from_percepts([percept_from_rows(WINDOWS[0]), percept_from_rows(WINDOWS[2])])
+    with pytest.raises(ValueError, match="at least one"):
+        batch_from_percepts([])
+
+
+def test_check_batch_twin_passes_for_standard_minds_and_a_registered_twin():
+    check_batch_twin(lambda robot: build_mind("reactive", seed=robot), cycles_of_batches())
+    check_batch_twin(lambda robot: resting_mind(StayWhenWeak, robot), cycles_of_batches())
+
+
+def test_check_batch_twin_names_the_first_difference():
+    with pytest.raises(AssertionError, match=r"cycle 0, robot 0: one by one STAY, in batch N"):
+        check_batch_twin(
+            lambda robot: resting_mind(StayWhenWeakWrongly, robot), cycles_of_batches()
+        )
+
+
+def test_check_batch_twin_names_agents_without_a_twin():
+    class Restless(Wander):
+        def propose(self, percept, state):
+            return Proposal.act(Move.N, "restless")
+
+    def make(robot):
+        reflexive = [a for a in reflexive_agents() if not isinstance(a, Wander)]
+        reflexive.insert(-1, Restless())
+        return Mind([Layer("reflexive", reflexive)], seed=robot)
+
+    with pytest.raises(AssertionError, match="no batch twin for restless"):
+        check_batch_twin(make, cycles_of_batches(1))

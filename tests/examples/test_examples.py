@@ -15,14 +15,16 @@ import pytest
 from fungus_world import FungusWorld, WorldConfig
 from fungus_world.hosting import run_minds
 from fungus_world.loading import read_table
-from smca.core import validate_dominance_graph
+from smca.core import MindState, Move, validate_dominance_graph
+from smca.core.batch import kernel_for
 from smca.mindconfig import load_mind
 from smca.minds import build_mind
-from smca.testing import check_agent, percept_from_rows
+from smca.testing import batch_from_percepts, check_agent, check_batch_twin, percept_from_rows
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES = ROOT / "examples"
 SCRIPTS = sorted(EXAMPLES.glob("*.py"))
+WINDOW_EMPTY = [".....", ".....", "..@..", ".....", "....."]
 CONFIGS = sorted(EXAMPLES.glob("*.toml"))
 
 
@@ -32,7 +34,7 @@ def is_mind_config(path: Path) -> bool:
 
 
 def test_the_examples_are_there():
-    assert EXAMPLES / "custom_agent.py" in SCRIPTS
+    assert {EXAMPLES / "custom_agent.py", EXAMPLES / "batch_twin.py"} <= set(SCRIPTS)
     assert {EXAMPLES / "gold_digger.toml", EXAMPLES / "classic_world.toml"} <= set(CONFIGS)
     assert is_mind_config(EXAMPLES / "gold_digger.toml")
     assert not is_mind_config(EXAMPLES / "classic_world.toml")
@@ -111,6 +113,44 @@ def test_custom_agents_behave_as_their_docstrings_say():
     assert seeker.wants(percept_from_rows(gold, energy=41.0), state)
     mind.adjust("seek_golden_ore.min_energy", 10.0)
     assert mind.agent("seek_golden_ore").min_energy == 10.0
+
+
+def test_batch_twin_prints_that_both_ways_agree():
+    done = run_script(EXAMPLES / "batch_twin.py")
+    assert done.returncode == 0, done.stderr[-3000:]
+    assert "minds decided in batch: 100 of 100" in done.stdout
+    assert "same metrics both ways: True" in done.stdout
+
+
+def test_disperse_steps_away_from_a_crowd_and_its_twin_agrees():
+    example = load_example("batch_twin")
+    agent = example.Disperse(crowd=3)
+    assert kernel_for(agent) is not None
+    crowd = [".....", "..RR.", "..@R.", ".....", "....."]  # others N, NE and E of the robot
+    state = MindState(0)
+    state.begin_cycle(0)
+    proposal = agent.propose(percept_from_rows(crowd), state)
+    assert proposal.action.move is Move.SW
+    assert example.Disperse(crowd=4).propose(percept_from_rows(crowd), state) is None
+    balanced = [".....", "..R..", "..@..", "..R..", "....."]  # N and S cancel out
+    assert example.Disperse(crowd=2).propose(percept_from_rows(balanced), state) is None
+
+    def make(robot):
+        mind = example.dispersing_mind(seed=robot)
+        mind.agent("disperse").crowd = 1 + robot % 3  # thresholds differ from robot to robot
+        return mind
+
+    drawings = [crowd, balanced, [".R...", "R....", "..@..", ".....", "...RR"], WINDOW_EMPTY]
+    batches = [
+        batch_from_percepts(
+            [
+                percept_from_rows(drawings[(r + c) % 4], cycle=c, heading=Move(1 + r % 8))
+                for r in range(9)
+            ]
+        )
+        for c in range(4)
+    ]
+    check_batch_twin(make, batches)
 
 
 # -- configs -------------------------------------------------------------------------------
