@@ -215,13 +215,13 @@ def _away_from(border: int, radius: int) -> int:
     cells are the bits of ``border`` (0 when it is STAY): the step away from
     round(mean offset) of those cells, where a component is nonzero exactly when
     |sum| > count / 2 (round half to even sends 0.5 to 0)."""
-    count = rows = cols = 0
+    count = row_sum = col_sum = 0
     side = 2 * radius + 1
     for r in range(side):
         for c in range(side):
             if border >> (STRIDE * r + c) & 1:
-                count, rows, cols = count + 1, rows + r - radius, cols + c - radius
-    dr, dc = (0 if 2 * abs(s) <= count else -1 if s > 0 else 1 for s in (rows, cols))
+                count, row_sum, col_sum = count + 1, row_sum + r - radius, col_sum + c - radius
+    dr, dc = (0 if 2 * abs(s) <= count else -1 if s > 0 else 1 for s in (row_sum, col_sum))
     return int(_TOWARD[(dr + 1) * 3 + dc + 1])
 
 
