@@ -177,10 +177,6 @@ class WindowKernel(BatchKernel):
 
 # -- senses -----------------------------------------------------------------------------
 
-_TOWARD = np.zeros(9, dtype=np.int64)
-for _move in COMPASS:
-    _TOWARD[(_move.offset[0] + 1) * 3 + _move.offset[1] + 1] = _move.value
-
 
 class Boundary:
     """What :class:`SenseBoundary` notes, computed only for the rows that ask: whether the
@@ -222,7 +218,7 @@ def _away_from(border: int, radius: int) -> int:
             if border >> (STRIDE * r + c) & 1:
                 count, row_sum, col_sum = count + 1, row_sum + r - radius, col_sum + c - radius
     dr, dc = (0 if 2 * abs(s) <= count else -1 if s > 0 else 1 for s in (row_sum, col_sum))
-    return int(_TOWARD[(dr + 1) * 3 + dc + 1])
+    return Move.from_offset(dr, dc).value
 
 
 _NONE = np.zeros(0, dtype=np.int64)
