@@ -8,7 +8,7 @@ coordinate over. Values from the paper or the notes name their source; the rest 
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import Any, ClassVar
+from typing import Any, ClassVar, Literal
 
 import networkx as nx
 import numpy as np
@@ -20,7 +20,10 @@ from pydantic import (
     model_validator,
 )
 
-from fungus_world.loading import LoadableConfig
+from fungus_world.errors import ConfigError
+from fungus_world.field.mindconfig import FieldMinds
+from fungus_world.link.presets import PRESETS, TUNED_LEARNING, deep_merge, tuned_epsilon
+from fungus_world.loading import LoadableConfig, read_table
 from fungus_world.radio import RadioConfig
 
 
@@ -67,11 +70,36 @@ DEFAULT_EDGES: tuple[tuple[str, str], ...] = (
 DEFAULT_FIELD_RADIO = RadioConfig(
     path_loss_model="two_ray",
     foliage_enabled=True,
-    n_power_levels=10,
+    n_power_levels=50,
+    circuit_power_w=0.5,
 )
 """The field's radio: the radio defaults except two-ray path loss (so terrain height
-changes the link, notes 2.2), foliage loss through tree cells, and 10 power levels (ours,
-as in the link scenario). A message is one packet of ``packet_bits``."""
+changes the link, notes 2.2), foliage loss through tree cells, L = 50 power levels (the
+paper's eq. 1) and, as in the link scenario, 0.5 W of circuit power while transmitting
+(ours)."""
+
+FIELD_PRESETS: dict[str, dict[str, Any]] = {
+    "paper": {},
+    "tuned": {
+        "radio": {"n_power_levels": 10, "circuit_power_w": 0.0},
+        "transmission": "packet",
+        "minds": {
+            "deliberative": False,
+            "mobility": "sender",
+            "silent_level": True,
+            "power_cost_db": 0.5,
+            "learning": {
+                **TUNED_LEARNING,
+                "transmitter_epsilon": tuned_epsilon(11),
+                "receiver_epsilon": tuned_epsilon(9),
+            },
+        },
+    },
+}
+"""Changes to the FieldConfig defaults (the paper preset) that make each preset. tuned:
+the field and minds before they followed the paper (one packet a message, no circuit
+power, no BDI layer, the sender moves after its own failed transmission, 10 power levels
+and a silent one) with the tuned learners."""
 
 
 class FieldConfig(LoadableConfig, BaseModel):
@@ -147,6 +175,12 @@ class FieldConfig(LoadableConfig, BaseModel):
         description="Length of a slot (s); None: the time to cross one cell at "
         "radio.robot_speed_mps (50 s for the defaults).",
     )
+    transmission: Literal["slot", "packet"] = Field(
+        "slot",
+        description="'slot': a sender streams for the whole slot at the link rate, as in "
+        "the link scenario (so a move and a slot of transmission are charged over the same "
+        "span); 'packet': one packet of radio.packet_bits a message. Ours.",
+    )
     default_power_level: int | None = Field(
         None, ge=0, description="Power level of an action without one (None: L, full power)."
     )
@@ -154,6 +188,11 @@ class FieldConfig(LoadableConfig, BaseModel):
         -30.0, description="Reported SINR never goes below this (dB); ours."
     )
     radio: RadioConfig = Field(DEFAULT_FIELD_RADIO, description="Physical layer.")
+    minds: FieldMinds = Field(
+        default_factory=FieldMinds,
+        description="How the robots think (layers, utilities, battery rules, learners); "
+        "the world itself does not read it.",
+    )
 
     @field_validator("radio", mode="before")
     @classmethod
@@ -226,6 +265,12 @@ class FieldConfig(LoadableConfig, BaseModel):
         return min(self.cell_size_m) / self.radio.robot_speed_mps
 
     @property
+    def bits_per_slot(self) -> int:
+        """Bits a sender streams in one slot (whole packets at the link rate)."""
+        packets = max(int(self.slot_s * self.radio.bit_rate_bps // self.radio.packet_bits), 1)
+        return packets * self.radio.packet_bits
+
+    @property
     def power_levels(self) -> int:
         """L: transmit power levels are 0..L."""
         return self.radio.n_power_levels
@@ -238,6 +283,29 @@ class FieldConfig(LoadableConfig, BaseModel):
     def updated(self, **changes: Any) -> FieldConfig:
         """A validated copy with ``changes``."""
         return type(self)(**{**self.model_dump(), **changes})
+
+    # --- presets ----------------------------------------------------------------------------
+    @classmethod
+    def preset(
+        cls,
+        name: str = "paper",
+        overrides: Mapping[str, Any] | None = None,
+        source: str | None = None,
+    ) -> FieldConfig:
+        """The config of preset ``name`` ("paper" or "tuned") with ``overrides`` (a table
+        of fields, e.g. parsed TOML) laid over it."""
+        if name not in PRESETS:
+            raise ConfigError(f"unknown preset {name!r}; use one of {', '.join(PRESETS)}")
+        if overrides is not None and not isinstance(overrides, Mapping):
+            raise ConfigError(f"{source or 'field'}: a field config must be a table of fields")
+        return cls.from_mapping(deep_merge(FIELD_PRESETS[name], overrides or {}), source=source)
+
+    @classmethod
+    def preset_file(cls, name: str, path: str | None) -> FieldConfig:
+        """Preset ``name`` with the fields of a TOML/JSON file (if any) laid over it."""
+        if path is None:
+            return cls.preset(name)
+        return cls.preset(name, read_table(path), source=str(path))
 
     # --- loading ----------------------------------------------------------------------------
 

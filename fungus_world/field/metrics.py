@@ -1,9 +1,14 @@
 """What a field run measured: task progress, radio traffic and every joule.
 
-Efficiencies are ratios of sums (notes 3.1): bits per joule = delivered bits / (transmit +
-motion energy), the paper's energy efficiency; ``radio_bits_per_joule`` divides by the
-transmit energy alone, the part the transmit-power learner controls (in the field motion
-is mostly the tasks' own driving and dwarfs the radio's millijoules).
+Efficiencies are ratios of sums (notes 3.1):
+
+- ``radio_energy_efficiency`` = delivered bits / (transmit energy + the energy of the link
+  moves the learners chose), bit/J: what the radio decisions spend (the tasks' own
+  driving is not theirs);
+- ``energy_efficiency`` = delivered bits / (transmit + all motion + work energy), the whole
+  robots' bit/J (dominated by driving and work);
+- ``delivery_ratio`` = messages delivered / messages created (a message never sent counts
+  as not delivered); ``success_rate`` = successful / attempted transmissions.
 """
 
 from __future__ import annotations
@@ -38,6 +43,10 @@ class FieldMetrics:
     work_energy_j: float = 0.0
     charged_energy_j: float = 0.0
     moves: int = 0
+    link_moves: int = 0
+    """Moves a learning layer chose for the link (filled in by the runner)."""
+    link_motion_energy_j: float = 0.0
+    """Their motion energy (part of ``motion_energy_j``)."""
     battery_mean_j: float = 0.0
     battery_min_j: float = 0.0
     stranded_robot_slots: int = 0
@@ -54,23 +63,34 @@ class FieldMetrics:
         return sum(self.cells_completed.values()) / total if total else 0.0
 
     @property
-    def energy_j(self) -> float:
-        """Transmit + motion energy, the denominator of bits per joule."""
-        return self.transmit_energy_j + self.motion_energy_j
+    def radio_energy_j(self) -> float:
+        """Transmit energy + the energy of the learners' link moves."""
+        return self.transmit_energy_j + self.link_motion_energy_j
 
     @property
-    def bits_per_joule(self) -> float:
-        energy = self.energy_j
+    def robot_energy_j(self) -> float:
+        """Everything the batteries gave: transmit, all motion, work."""
+        return self.transmit_energy_j + self.motion_energy_j + self.work_energy_j
+
+    @property
+    def radio_energy_efficiency(self) -> float:
+        energy = self.radio_energy_j
         return self.delivered_bits / energy if energy > 0 else 0.0
 
     @property
-    def radio_bits_per_joule(self) -> float:
-        tx = self.transmit_energy_j
-        return self.delivered_bits / tx if tx > 0 else 0.0
+    def energy_efficiency(self) -> float:
+        energy = self.robot_energy_j
+        return self.delivered_bits / energy if energy > 0 else 0.0
+
+    @property
+    def delivery_ratio(self) -> float:
+        """Messages delivered / messages created (0 when none were created)."""
+        n = self.messages_created
+        return self.messages_delivered / n if n else 0.0
 
     @property
     def success_rate(self) -> float:
-        """Successful transmissions / attempted transmissions (learning efficiency)."""
+        """Successful transmissions / attempted transmissions."""
         n = self.transmissions_attempted
         return self.transmissions_succeeded / n if n else 0.0
 
@@ -85,9 +105,11 @@ class FieldMetrics:
                 out[f.name] = value
         out.update(
             pipeline_completion=self.pipeline_completion,
-            energy_j=self.energy_j,
-            bits_per_joule=self.bits_per_joule,
-            radio_bits_per_joule=self.radio_bits_per_joule,
+            radio_energy_j=self.radio_energy_j,
+            robot_energy_j=self.robot_energy_j,
+            radio_energy_efficiency=self.radio_energy_efficiency,
+            energy_efficiency=self.energy_efficiency,
+            delivery_ratio=self.delivery_ratio,
             success_rate=self.success_rate,
         )
         return out

@@ -1,4 +1,4 @@
-"""Minds for field robots: reflexive + reactive task agents (+ the radio learning layer).
+"""Minds for field robots: reflexive, reactive, deliberative (BDI) and learning layers.
 
 Reactive layer, in priority order:
 
@@ -9,9 +9,16 @@ Reactive layer, in priority order:
   one the robot knows of (``extras["nearest_task"]``); with none known it abstains and the
   reflexive layer wanders.
 
-Levels: ``"reactive"`` (fixed power, no learning) and ``"learning"`` (adds the
-:class:`~smca.learning.radio_agents.TransmitPowerLearner` and
-:class:`~smca.learning.radio_agents.LinkMobilityLearner`).
+Deliberative layer: :mod:`fungus_world.field.deliberative` (recharge and work desires,
+committed target cells). Learning layer: the
+:class:`~smca.learning.radio_agents.TransmitPowerLearner` (the robot as sender) and the
+:class:`~smca.learning.radio_agents.ReceiverMobilityLearner` (the robot as receiver,
+robot B of Algorithm 1) or, with ``mobility="sender"``, the
+:class:`~smca.learning.radio_agents.LinkMobilityLearner`.
+
+Levels: ``"reactive"`` and ``"deliberative"`` send at the world's default power (full
+power) and never move for the link; ``"learning"`` adds the learning layer (on the BDI
+layer when ``FieldMinds.deliberative``, as Fig. 1).
 """
 
 from __future__ import annotations
@@ -21,13 +28,23 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from fungus_world.link.config import default_learner_config
+from fungus_world.field.deliberative import field_deliberative_agents
+from fungus_world.field.mindconfig import FieldMinds
+from fungus_world.link.presets import LEARNER_KINDS
 from smca.core import Layer, Mind, MindState, Move, Percept, Proposal
-from smca.learning.radio_agents import LinkMobilityLearner, TransmitPowerLearner
+from smca.learning import make_learner
+from smca.learning.radio_agents import (
+    LinkMobilityLearner,
+    ReceiverMobilityLearner,
+    TransmitPowerLearner,
+)
+from smca.learning.uniform import UniformChoice
 from smca.reactive import ReactiveAgent, SeekKind
 from smca.reflexive import reflexive_agents
 
-MIND_LEVELS: tuple[str, ...] = ("reactive", "learning")
+MIND_LEVELS: tuple[str, ...] = ("reactive", "deliberative", "learning")
+CHOOSERS: tuple[str, ...] = (*LEARNER_KINDS, "uniform")
+"""What drives the learning layer: a learner kind, or uniform random choices."""
 
 
 def _head(offset: tuple[int, int] | None) -> Move | None:
@@ -120,64 +137,79 @@ def field_mind(
     learner_kind: str = "madqrl",
     seed: int | np.random.SeedSequence | None = 0,
     *,
-    power_levels: int = 10,
-    power_cost_db: float = 0.5,
-    move_cost_db: float = 2.0,
+    minds: FieldMinds | None = None,
+    power_levels: int = 50,
     sinr_floor_db: float = -30.0,
-    low_battery: float = 0.3,
-    resume_battery: float = 0.95,
+    move_energy_per_cell_j: float = 0.0,
     learner_overrides: Mapping[str, Mapping[str, Any]] | None = None,
     record_trace: bool = False,
 ) -> Mind:
     """A field robot's mind.
 
     Args:
-        level: "reactive" (reflexive + reactive; it sends at the world's default power
-            level) or "learning" (+ transmit-power and link-mobility learners; cycles with
-            nothing to send also leave the level to the world).
-        learner_kind: "qlearning" or "madqrl" (both learners).
+        level: "reactive", "deliberative" (both: the world's default power, no link
+            moves) or "learning" (+ the power and mobility learners).
+        learner_kind: what drives the learning layer: "madqrl", "qlearning",
+            "qlearning-compact" or "uniform" (random choices at the same moments).
         seed: seeds the mind's generator and its learners.
+        minds: the settings (layers, D_U, D_S, battery rules, learners); default
+            :class:`FieldMinds` (the paper preset).
         power_levels: L of the world's radio.
-        power_cost_db, move_cost_db: D_U and D_S of the learners' utilities.
-        learner_overrides: ``{"power": {...}, "mobility": {...}}`` changes to
-            :func:`~fungus_world.link.config.default_learner_config`.
+        move_energy_per_cell_j: what a one-cell move costs, for the BDI layer's battery
+            reserve.
+        learner_overrides: ``{"power": {...}, "mobility": {...}}`` fields of the learner
+            configs to change.
     """
     if level not in MIND_LEVELS:
         raise ValueError(f"unknown field mind level {level!r}; use one of {', '.join(MIND_LEVELS)}")
+    if learner_kind not in CHOOSERS:
+        raise ValueError(f"unknown learner kind {learner_kind!r}; use one of {', '.join(CHOOSERS)}")
+    m = minds if minds is not None else FieldMinds()
     sequence = seed if isinstance(seed, np.random.SeedSequence) else np.random.SeedSequence(seed)
     mind_seq, power_seq, mobility_seq = sequence.spawn(3)
     layers = [
         Layer("reflexive", reflexive_agents()),
-        Layer("reactive", field_reactive_agents(low_battery, resume_battery)),
+        Layer("reactive", field_reactive_agents(m.low_battery, m.resume_battery)),
     ]
+    if level == "deliberative" or (level == "learning" and m.deliberative):
+        bdi = field_deliberative_agents(
+            path_cost=m.bdi.path_cost,
+            switch_margin=m.bdi.switch_margin,
+            reserve_fraction=m.bdi.reserve_fraction,
+            low_battery=m.low_battery,
+            resume_battery=m.resume_battery,
+            move_energy_per_cell_j=move_energy_per_cell_j,
+        )
+        layers.append(Layer("deliberative", bdi))
     if level == "learning":
         overrides = dict(learner_overrides or {})
-        power = default_learner_config(
-            learner_kind,
-            power_levels + 1,
-            int(power_seq.generate_state(1)[0]),
-            **dict(overrides.get("power", {})),
+        power_actions = power_levels + int(m.silent_level)
+        seeds = (int(power_seq.generate_state(1)[0]), int(mobility_seq.generate_state(1)[0]))
+        choosers = []
+        for (role, n_actions, key), s in zip(
+            (("transmitter", power_actions, "power"), ("receiver", len(Move), "mobility")),
+            seeds,
+            strict=True,
+        ):
+            if learner_kind == "uniform":
+                choosers.append(UniformChoice(n_actions, s))
+                continue
+            config = m.learning.learner_config(learner_kind, role, n_actions, s)
+            extra = dict(overrides.get(key, {}))
+            if extra:
+                config = type(config).model_validate({**config.model_dump(), **extra})
+            choosers.append(make_learner(config))
+        power = TransmitPowerLearner(
+            choosers[0],
+            power_levels,
+            power_cost_db=m.power_cost_db,
+            sinr_floor_db=sinr_floor_db,
+            silent_level=m.silent_level,
         )
-        mobility = default_learner_config(
-            learner_kind,
-            len(Move),
-            int(mobility_seq.generate_state(1)[0]),
-            **dict(overrides.get("mobility", {})),
+        mover_class = ReceiverMobilityLearner if m.mobility == "receiver" else LinkMobilityLearner
+        mobility = mover_class(
+            choosers[1], move_cost_db=m.move_cost_db, sinr_floor_db=sinr_floor_db
         )
-        layers.append(
-            Layer(
-                "learning",
-                [
-                    TransmitPowerLearner(
-                        power,
-                        power_levels,
-                        power_cost_db=power_cost_db,
-                        sinr_floor_db=sinr_floor_db,
-                    ),
-                    LinkMobilityLearner(
-                        mobility, move_cost_db=move_cost_db, sinr_floor_db=sinr_floor_db
-                    ),
-                ],
-            )
-        )
-    return Mind(layers, name=f"field-{level}", seed=mind_seq, record_trace=record_trace)
+        layers.append(Layer("learning", [power, mobility]))
+    name = f"field-{level}" if level != "learning" else f"field-{learner_kind}"
+    return Mind(layers, name=name, seed=mind_seq, record_trace=record_trace)

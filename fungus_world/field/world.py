@@ -6,8 +6,11 @@ One slot, in this order:
    world (no rocks, trees, border or two robots in one cell); a robot with an empty
    battery cannot move. Driving costs the radio's motion energy for the distance.
 2. **Radio.** Every robot with a queued message (and battery, and power level > 0)
-   sends the head of its queue, one packet, to the nearest powered robot of the
-   message's kind. All senders of the slot interfere with each other (a robot that
+   sends the head of its queue to the nearest powered robot of the message's kind: with
+   ``transmission="slot"`` (default, the link scenario's model) it streams for the whole
+   slot at the link rate (the message and the slot's sensor data; delivered bits are the
+   stream's expected goodput, the message's fate is its first packet's), with
+   ``"packet"`` it sends one packet. All senders of the slot interfere with each other (a robot that
    sends cannot hear: its own signal swamps its receiver). A delivered message tells
    the receiving robot's crew (all robots of its kind pool what they are told) that a
    task is done on a cell; a failed one stays queued and is retried next slot, paying
@@ -58,7 +61,12 @@ from fungus_world.field.terrain import (
     TREE,
     build_map,
 )
-from fungus_world.radio import RadioChannel, move_energy_j, slot_transmit_energy_j
+from fungus_world.radio import (
+    RadioChannel,
+    move_energy_j,
+    slot_transmit_energy_j,
+    transmit_energy_j,
+)
 from smca.core import Action, Move, Percept, RadioReading
 
 LEGEND = MappingProxyType({name: code for code, name in enumerate(KIND_NAMES)})
@@ -85,6 +93,8 @@ class FieldStep:
     transmitted: np.ndarray
     delivered: np.ndarray
     worked: np.ndarray
+    motion_energy_j: np.ndarray
+    """Energy each robot's move cost this slot (J)."""
     finished: list[tuple[int, str, tuple[int, int]]]
     """(robot, task, cell) of each task finished this slot."""
     done: bool
@@ -178,6 +188,12 @@ class FieldWorld:
         self._transmitted = np.zeros(k, dtype=bool)
         self._last_failed = np.zeros(k, dtype=bool)
         self._move_failed = np.zeros(k, dtype=bool)
+        # what each robot heard of the latest transmission addressed to it
+        self._rx_rssi = np.full(k, noise)
+        self._rx_sinr = np.full(k, cfg.sinr_floor_db)
+        self._rx_delivered = np.zeros(k, dtype=bool)
+        self._heard = np.zeros(k, dtype=bool)  # a transmission to it arrived last slot
+        self._motion = np.zeros(k)
         self._completed_by = np.zeros(k, dtype=np.int64)
         self.cycle = 0
         self._metrics = FieldMetrics(robots=k, workable_cells=int(self.map.workable.sum()))
@@ -241,6 +257,7 @@ class FieldWorld:
         powered = self._battery > 0
         moves[~powered] = 0
         moved = self._move(moves)
+        self._heard[:] = False
         transmitted, delivered = self._radio(levels)
         worked, finished = self._work(moves == 0)
         self._charge()
@@ -257,6 +274,7 @@ class FieldWorld:
             transmitted=transmitted,
             delivered=delivered,
             worked=worked,
+            motion_energy_j=self._motion.copy(),
             finished=finished,
             done=self.done,
         )
@@ -282,6 +300,7 @@ class FieldWorld:
         step = np.stack(np.divmod(final, cfg.cols), axis=1) - self._pos
         distance = np.hypot(step[:, 0] * self._cell_h, step[:, 1] * self._cell_w)
         energy = move_energy_j(cfg.radio, distance)
+        self._motion = energy
         self._battery = np.maximum(self._battery - energy, 0.0)
         self._pos = np.stack(np.divmod(final, cfg.cols), axis=1)
         self._heading[tried] = moves[tried]
@@ -328,7 +347,12 @@ class FieldWorld:
             interference_mask=mask,
             dt_s=cfg.slot_s,
         )
-        energy = slot_transmit_energy_j(cfg.radio, power)
+        if cfg.transmission == "slot":  # the sender streams for the whole slot (the link's model)
+            energy = transmit_energy_j(
+                power, cfg.slot_s, cfg.radio.pa_efficiency, cfg.radio.circuit_power_w, cfg.slot_s
+            )
+        else:
+            energy = slot_transmit_energy_j(cfg.radio, power)
         self._battery[s] = np.maximum(self._battery[s] - energy, 0.0)
         m = self._metrics
         m.transmit_energy_j += float(energy.sum())
@@ -344,13 +368,22 @@ class FieldWorld:
                 self._told[message.to_kind, message.task][message.cell] = True
                 m.transmissions_succeeded += 1
                 m.messages_delivered += 1
-                m.delivered_bits += float(result.delivered_bits[j])
+                if cfg.transmission == "packet":
+                    m.delivered_bits += float(result.delivered_bits[j])
+            if cfg.transmission == "slot":  # expected goodput of the slot's stream
+                m.delivered_bits += cfg.bits_per_slot * float(result.success_probability[j])
             transmitted[i] = True
             delivered[i] = ok
             self._rssi[i] = float(result.rssi_dbm[j])
             self._sinr[i] = max(float(result.sinr_db[j]), cfg.sinr_floor_db)
             self._delivered[i] = ok
             self._last_failed[i] = not ok
+            rx = receivers[j]
+            if not self._heard[rx]:  # of several senders to one robot, the first counts
+                self._heard[rx] = True
+                self._rx_rssi[rx] = self._rssi[i]
+                self._rx_sinr[rx] = self._sinr[i]
+                self._rx_delivered[rx] = ok
         self._transmitted[:] = transmitted
         return transmitted, delivered
 
@@ -410,12 +443,17 @@ class FieldWorld:
         (its kind's name), ``pending_messages``, ``transmitted`` (it sent last slot),
         ``last_tx_failed`` (its latest transmission failed), ``move_failed``,
         ``on_charger``, ``nearest_task`` and ``nearest_charger`` ((dr, dc) offsets of the
-        nearest cell it knows is ready for its task, and of the nearest charger, or None)."""
+        nearest cell it knows is ready for its task, and of the nearest charger, or None),
+        ``known_tasks`` (offsets of every cell its crew knows is ready for its task),
+        ``incoming`` (queued messages whose receiver it is now), ``heard`` (a transmission
+        addressed to it arrived last slot) and ``reception`` (its reading of the latest
+        such transmission: RSSI, SINR, delivered)."""
         cfg, pad, r = self.config, self._pad, self.config.radius
         views = self._views()
         occupancy = np.full(self._static.shape, -1, dtype=np.int64)
         occupancy[self._pos[:, 0] + pad, self._pos[:, 1] + pad] = np.arange(cfg.n_robots)
         ready_cells = [np.argwhere(self.ready_known(kind)) for kind in range(len(views))]
+        incoming = self.incoming()
         out = []
         for i in range(cfg.n_robots):
             kind = int(self.kinds[i])
@@ -437,6 +475,14 @@ class FieldWorld:
                 "on_charger": bool(self.map.cells[row, col] == CHARGER),
                 "nearest_task": _nearest(ready_cells[kind], self._pos[i]),
                 "nearest_charger": _nearest(self._chargers, self._pos[i]),
+                "known_tasks": tuple(
+                    (int(dr), int(dc)) for dr, dc in (ready_cells[kind] - self._pos[i])
+                ),
+                "incoming": int(incoming[i]),
+                "heard": bool(self._heard[i]),
+                "reception": RadioReading(
+                    float(self._rx_rssi[i]), float(self._rx_sinr[i]), bool(self._rx_delivered[i])
+                ),
             }
             out.append(
                 Percept(
@@ -459,6 +505,16 @@ class FieldWorld:
                 )
             )
         return out
+
+    def incoming(self) -> np.ndarray:
+        """(robots,) messages at the head of a queue whose receiver is each robot now."""
+        count = np.zeros(self.config.n_robots, dtype=np.int64)
+        for i, queue in enumerate(self._queues):
+            if queue and self._battery[i] > 0:
+                receiver = self._receiver(i, queue[0].to_kind)
+                if receiver is not None:
+                    count[receiver] += 1
+        return count
 
     # --- state ------------------------------------------------------------------------------
     @property

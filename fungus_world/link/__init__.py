@@ -1,38 +1,54 @@
-"""The paper's two-robot link: A learns its transmit power, B learns where to stand.
+"""The paper's two-robot link: A picks its transmit power, B (the receiver) where to stand.
 
-``run_link(LinkConfig(), "madqrl", seed=0, iterations=10).summary()`` runs it; the
-``random`` policy is the uniform baseline on the same channel.
+``run_link(LinkConfig(), "madqrl", seed=0, iterations=10).summary()`` runs one arm;
+:data:`ARMS` names them all (learners, full power, random) on the same channel.
 """
 
 from fungus_world.link.config import (
     DEFAULT_LINK_RADIO,
-    LEARNER_KINDS,
+    LINK_LEARNING,
+    LINK_PRESETS,
     LearnerOverrides,
     LinkConfig,
-    default_learner_config,
-    default_quantiser,
+)
+from fungus_world.link.presets import (
+    LEARNER_KINDS,
+    PRESETS,
+    MADQRLSettings,
+    RadioLearning,
+    TableSettings,
+    deep_merge,
 )
 from fungus_world.link.result import SLOT_ARRAYS, LinkResult, window_summary
 from fungus_world.link.scenario import (
+    ARMS,
     POLICIES,
     SUMMARY_KEYS,
     LinkScenario,
+    arm_policy,
     link_summary,
     run_link,
 )
 
 __all__ = [
+    "ARMS",
     "DEFAULT_LINK_RADIO",
     "LEARNER_KINDS",
+    "LINK_LEARNING",
+    "LINK_PRESETS",
     "POLICIES",
+    "PRESETS",
     "SLOT_ARRAYS",
     "SUMMARY_KEYS",
     "LearnerOverrides",
     "LinkConfig",
     "LinkResult",
     "LinkScenario",
-    "default_learner_config",
-    "default_quantiser",
+    "MADQRLSettings",
+    "RadioLearning",
+    "TableSettings",
+    "arm_policy",
+    "deep_merge",
     "link_summary",
     "run_link",
     "window_summary",

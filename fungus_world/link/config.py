@@ -41,21 +41,22 @@ from pydantic import (
     model_validator,
 )
 
-from fungus_world.loading import LoadableConfig
-from fungus_world.radio import RadioConfig
-from smca.learning import (
-    EpsilonSchedule,
-    MADQRLConfig,
-    StateQuantiser,
-    TabularQConfig,
-    parse_learner_config,
+from fungus_world.errors import ConfigError
+from fungus_world.link.presets import (
+    LEARNER_KINDS,
+    PRESETS,
+    TUNED_LEARNING,
+    RadioLearning,
+    TableSettings,
+    deep_merge,
+    tuned_epsilon,
 )
-
-LearnerKind = Literal["qlearning", "madqrl"]
-LEARNER_KINDS: tuple[str, ...] = ("qlearning", "madqrl")
+from fungus_world.loading import LoadableConfig, read_table
+from fungus_world.radio import RadioConfig
+from smca.learning import EpsilonSchedule, MADQRLConfig, TabularQConfig
 
 DEFAULT_LINK_RADIO = RadioConfig(
-    n_power_levels=10,
+    n_power_levels=50,
     slot_duration_s=10.0,
     circuit_power_w=0.5,
     shadowing_sigma_db=8.0,
@@ -64,79 +65,37 @@ DEFAULT_LINK_RADIO = RadioConfig(
     shadowing_decorrelation_m=20.0,
     shadowing_resolution_m=5.0,
 )
-"""The radio of the link scenario: the radio defaults except (all ours) 10 power levels
-(after the IIT-Lab code's 10; the paper's L = 50 is a config change), a 10 s slot (one
-move), 0.5 W of radio circuit power while transmitting, shadowing of 8 dB (the notes'
-upper end), 20 m decorrelation (their lower end) on a 5 m map, all at the receiver, and
-Rician K = 10 dB (the notes' open-field LOS)."""
+"""The radio of the link scenario: the radio defaults except L = 50 power levels (the
+paper's eq. 1) and (ours) a 10 s slot (one move), 0.5 W of radio circuit power while
+transmitting, shadowing of 8 dB (the notes' upper end), 20 m decorrelation (their lower
+end) on a 5 m map, all at the receiver, and Rician K = 10 dB (the notes' open-field LOS)."""
 
+LINK_LEARNING = RadioLearning(
+    transmitter_epsilon=EpsilonSchedule(start=0.9, end=0.01, decay_steps=1000),
+    receiver_epsilon=EpsilonSchedule(start=0.9, end=0.01, decay_steps=1000),
+)
+"""The paper preset's learners in the link. Both robots decide every slot, so a learner
+makes T = 100 decisions an iteration: epsilon falls 0.9 -> 0.01 over the first 1000
+decisions (10 iterations), and from iteration 11 on, well before the first reported one
+(25), only 1% of choices explore (ours; a random move costs about nine slots of
+streaming, so the floor is low)."""
 
-def default_quantiser() -> StateQuantiser:
-    """(RSSI, SINR) in 2 dB bins: RSSI -100..-40 dBm (30 bins), SINR -10..30 dB (20 bins),
-    clipped at the edges (notes 1.7)."""
-    return StateQuantiser(low=[-100.0, -10.0], high=[-40.0, 30.0], bins=[30, 20])
-
-
-def default_learner_config(
-    kind: str, n_actions: int, seed: int, /, **overrides: Any
-) -> TabularQConfig | MADQRLConfig:
-    """A learner config for ``n_actions`` actions over the 2-value observation [RSSI, SINR].
-
-    Both learners explore with epsilon 0.9 -> 0.02 over 40 steps per action (ours: time to
-    try each action in the common states; the first iteration is mostly exploration).
-
-    qlearning: :func:`default_quantiser`, discount 0.5 (IIT-Lab) and alpha 0.2 (ours; the
-    IIT-Lab 0.5 leaves each Q-value about as noisy as one SINR sample, fading,
-    interference and the other robot's exploration included, and the greedy max over the
-    eight equivalent moves then favours whichever was lucky).
-
-    madqrl: the paper's CNN and W = 11 window; Adam at 1e-3 (the DQN_E code's optimiser;
-    SGD at 0.01 learns more slowly in iterations of a few hundred slots); discount
-    beta = 0.3 (ours; with the GZHU 0.6 the bootstrapped max over noisy SINR estimates
-    halves the learning speed here); Huber loss (the GZHU code's; the -30 dB floor of a
-    silent slot is an outlier that squared errors chase); replay 2000, minibatch 32, C = 1,
-    target synced every slot (the paper's theta(l-1)).
-
-    ``overrides`` replace any field but ``kind`` and ``n_actions`` (tables such as
-    ``epsilon`` merge field by field).
-    """
-    if kind not in LEARNER_KINDS:
-        raise ValueError(f"unknown learner kind {kind!r}; use one of {', '.join(LEARNER_KINDS)}")
-    bad = {"kind", "n_actions"} & set(overrides)
-    if bad:
-        raise ValueError(f"{', '.join(sorted(bad))} is set by the scenario, not by overrides")
-    decay = 40 * n_actions
-    if kind == "qlearning":
-        base: dict[str, Any] = {
-            "kind": "qlearning",
-            "n_actions": n_actions,
-            "quantiser": default_quantiser(),
-            "alpha": 0.2,
-            "epsilon": EpsilonSchedule(start=0.9, end=0.02, decay_steps=decay),
-            "seed": seed,
-        }
-    else:
-        base = {
-            "kind": "madqrl",
-            "n_actions": n_actions,
-            "epsilon": EpsilonSchedule(start=0.9, end=0.02, decay_steps=decay),
-            "optimizer": "adam",
-            "gamma": 0.3,
-            "loss": "huber",
-            "seed": seed,
-        }
-    return parse_learner_config(_merge(base, overrides))
-
-
-def _merge(base: dict[str, Any], overrides: Mapping[str, Any]) -> dict[str, Any]:
-    """``base`` with ``overrides``; nested tables (epsilon, quantiser) merge field by field."""
-    merged = dict(base)
-    for key, value in overrides.items():
-        old = merged.get(key)
-        if isinstance(value, Mapping) and isinstance(old, BaseModel):
-            value = {**old.model_dump(), **value}
-        merged[key] = value
-    return merged
+LINK_PRESETS: dict[str, dict[str, Any]] = {
+    "paper": {},
+    "tuned": {
+        "radio": {"n_power_levels": 10},
+        "silent_level": True,
+        "power_cost_db": 0.5,
+        "learning": {
+            **TUNED_LEARNING,
+            "transmitter_epsilon": tuned_epsilon(11),
+            "receiver_epsilon": tuned_epsilon(9),
+        },
+    },
+}
+"""Changes to the LinkConfig defaults (the paper preset) that make each preset. tuned: 10
+power levels with a silent level 0 (D_U L = 5 dB as in the paper preset) and the tuned
+learner engineering (:data:`~fungus_world.link.presets.TUNED_LEARNING`)."""
 
 
 def _describe_learner(exc: ValidationError) -> str:
@@ -144,24 +103,26 @@ def _describe_learner(exc: ValidationError) -> str:
     parts = []
     for error in exc.errors(include_url=False):
         loc = [str(part) for part in error["loc"]]
-        if loc and loc[0] in LEARNER_KINDS:
-            loc = loc[1:]
         message = " ".join(error["msg"].removeprefix("Value error, ").split())
         parts.append(f"{'.'.join(loc)}: {message}" if loc else message)
     return "; ".join(parts)
 
 
 class LearnerOverrides(BaseModel):
-    """Changes to :func:`default_learner_config` for one robot, one table per learner kind
-    (e.g. ``[learner_b.madqrl] batch_size = 16``); the run's learner kind picks one."""
+    """Changes to one robot's learner config beyond the named settings of ``learning``,
+    one table per learner kind (e.g. ``[learner_b.madqrl] hidden_units = 90``); the run's
+    learner kind picks one."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)
 
+    madqrl: dict[str, Any] = Field(
+        default_factory=dict, description="Fields of MADQRLConfig to change (ours: none)."
+    )
     qlearning: dict[str, Any] = Field(
         default_factory=dict, description="Fields of TabularQConfig to change (ours: none)."
     )
-    madqrl: dict[str, Any] = Field(
-        default_factory=dict, description="Fields of MADQRLConfig to change (ours: none)."
+    qlearning_compact: dict[str, Any] = Field(
+        default_factory=dict, description="Fields of TabularQConfig to change (ours: none)."
     )
 
 
@@ -182,15 +143,34 @@ class LinkConfig(LoadableConfig, BaseModel):
         description="Physical layer; its n_power_levels is L (see DEFAULT_LINK_RADIO).",
     )
     slots: int = Field(
-        200,
+        100,
         gt=0,
         description="T, slots per iteration (episode); ours (notes 3.3: T = 100-500).",
     )
+    silent_level: bool = Field(
+        False,
+        description="Whether A may also choose level 0 (silence). The paper's eq. 1 has "
+        "levels i Q_U / L for i = 1..L only; a silent level is ours.",
+    )
     power_cost_db: float = Field(
-        0.5,
+        0.1,
         ge=0,
-        description="D_U, A's cost per power level (dB); ours, D_U L = 5 dB for L = 10 "
+        description="D_U, A's cost per power level (dB); ours, D_U L = 5 dB for L = 50 "
         "(notes 1.5: D_U L about 5-10 dB).",
+    )
+    transmitter_utility: Literal["sinr", "rate"] = Field(
+        "sinr",
+        description="A's utility: 'sinr', v_A = SINR - D_U y (dB; notes 1.5, after the "
+        "anti-jamming papers); 'rate', v_A = R - D_U' y with R the slot's delivered rate "
+        "(Mb/s, B's acknowledgement, Algorithm 1 step 16) as the IIT-Lab code's u = rate - "
+        "C p. The paper gives A no utility; both are ours.",
+    )
+    power_cost_mbps: float = Field(
+        0.01,
+        ge=0,
+        description="D_U' of the 'rate' utility (Mb/s per level); ours: the rate a level's "
+        "transmit energy is worth at 1.5 Mbit/J (about full power's radio efficiency): "
+        "1.5e6 bit/J x 0.1 W / 50 / 0.3 = 0.01 Mb/s.",
     )
     move_cost_db: float = Field(
         2.0,
@@ -252,11 +232,47 @@ class LinkConfig(LoadableConfig, BaseModel):
         description="Reported SINR never goes below this (dB); a silent slot (level 0) "
         "reports it. Ours; keeps observations and utilities finite.",
     )
+    robot_idle_power_w: float = Field(
+        5.0,
+        ge=0,
+        description="Power each of A and B draws all the time for its computer, sensors "
+        "and idle drive electronics (W); counted only in the whole-robot energy "
+        "efficiency. Ours.",
+    )
+    interferer: Literal["random", "adaptive"] = Field(
+        "random",
+        description="'random': each interferer transmits with probability "
+        "interferer_activity at a uniform level 1..L; 'adaptive': each is a tabular "
+        "Q-learner that picks its level 0..L every slot for the utility "
+        "interferer_utility. Ours (DESIGN 5).",
+    )
+    interferer_utility: Literal["eq3", "jammer"] = Field(
+        "eq3",
+        description="The adaptive interferer's utility: 'eq3', the paper's eq. 3, "
+        "v_R = -RSSI - D_K z (RSSI at B in dBm, z its level); 'jammer', the anti-jamming "
+        "papers' jammer, v_R = -SINR - D_K z.",
+    )
+    interferer_cost_db: float = Field(
+        0.1, ge=0, description="D_K, the adaptive interferer's cost per level (dB); ours."
+    )
+    interferer_learning: TableSettings = Field(
+        default_factory=TableSettings,
+        description="The adaptive interferer's table (alpha, discount, bins of the [RSSI, "
+        "SINR] it overhears on B's feedback channel).",
+    )
+    interferer_epsilon: EpsilonSchedule = Field(
+        EpsilonSchedule(start=0.9, end=0.01, decay_steps=1000),
+        description="The adaptive interferer's exploration over its decisions (one a slot).",
+    )
+    learning: RadioLearning = Field(
+        LINK_LEARNING,
+        description="How A's and B's learners learn (the preset's named settings).",
+    )
     learner_a: LearnerOverrides = Field(
-        default_factory=LearnerOverrides, description="Changes to A's default learner."
+        default_factory=LearnerOverrides, description="Changes to A's learner config."
     )
     learner_b: LearnerOverrides = Field(
-        default_factory=LearnerOverrides, description="Changes to B's default learner."
+        default_factory=LearnerOverrides, description="Changes to B's learner config."
     )
 
     @field_validator("radio", mode="before")
@@ -265,6 +281,14 @@ class LinkConfig(LoadableConfig, BaseModel):
         """A radio table changes only the fields it names of DEFAULT_LINK_RADIO."""
         if isinstance(value, Mapping):
             return {**DEFAULT_LINK_RADIO.model_dump(), **value}
+        return value
+
+    @field_validator("learning", mode="before")
+    @classmethod
+    def _onto_default_learning(cls, value: Any) -> Any:
+        """A learning table changes only the settings it names of LINK_LEARNING."""
+        if isinstance(value, Mapping):
+            return deep_merge(LINK_LEARNING.model_dump(), value)
         return value
 
     @model_validator(mode="after")
@@ -280,19 +304,35 @@ class LinkConfig(LoadableConfig, BaseModel):
             raise ValueError("slot_duration_s: needed when radio.robot_speed_mps is 0")
         for robot in ("a", "b"):
             for kind in LEARNER_KINDS:
+                where = f"learner_{robot}.{kind.replace('-', '_')}"
                 try:
                     self.learner_config(robot, kind, seed=0)
                 except ValidationError as exc:
-                    raise ValueError(f"learner_{robot}.{kind}: {_describe_learner(exc)}") from None
+                    raise ValueError(f"{where}: {_describe_learner(exc)}") from None
                 except ValueError as exc:
-                    raise ValueError(f"learner_{robot}.{kind}: {exc}") from None
+                    raise ValueError(f"{where}: {exc}") from None
         return self
 
     # --- derived quantities -------------------------------------------------------------
     @property
     def power_levels(self) -> int:
-        """L: A's actions are the power levels 0..L (level i sends i/L of the maximum mW)."""
+        """L: level i sends i/L of the maximum power (mW), i = 1..L (0: silent)."""
         return self.radio.n_power_levels
+
+    @property
+    def power_actions(self) -> int:
+        """A's actions: the levels 1..L, and 0 first if ``silent_level``."""
+        return self.power_levels + int(self.silent_level)
+
+    def level_of(self, action: int) -> int:
+        """The power level of A's action ``action``."""
+        return int(action) + (0 if self.silent_level else 1)
+
+    def action_of(self, level: int) -> int:
+        """A's action that sends at power ``level``."""
+        if level == 0 and not self.silent_level:
+            raise ValueError("level 0 (silence) is not one of A's actions")
+        return int(level) - (0 if self.silent_level else 1)
 
     @property
     def slot_s(self) -> float:
@@ -308,9 +348,49 @@ class LinkConfig(LoadableConfig, BaseModel):
         return packets * self.radio.packet_bits
 
     def learner_config(self, robot: str, kind: str, seed: int) -> TabularQConfig | MADQRLConfig:
-        """The learner config of robot ``"a"`` or ``"b"`` for a learner ``kind``."""
-        n_actions = self.power_levels + 1 if robot == "a" else self.moves + 1
-        overrides = getattr(self, f"learner_{robot}")
-        return default_learner_config(kind, n_actions, seed, **getattr(overrides, kind))
+        """The learner config of robot ``"a"`` (transmitter) or ``"b"`` (receiver) for a
+        learner ``kind`` (one of :data:`~fungus_world.link.presets.LEARNER_KINDS`)."""
+        if robot not in ("a", "b"):
+            raise ValueError(f"robot must be 'a' or 'b', got {robot!r}")
+        n_actions = self.power_actions if robot == "a" else self.moves + 1
+        role = "transmitter" if robot == "a" else "receiver"
+        base = self.learning.learner_config(kind, role, n_actions, seed)
+        overrides = getattr(getattr(self, f"learner_{robot}"), kind.replace("-", "_"))
+        if not overrides:
+            return base
+        bad = {"kind", "n_actions"} & set(overrides)
+        if bad:
+            raise ValueError(f"{', '.join(sorted(bad))} is set by the scenario")
+        merged = deep_merge(base.model_dump(), overrides)
+        return type(base).model_validate(merged)
+
+    def interferer_config(self, seed: int) -> TabularQConfig:
+        """The table of one adaptive interferer: its levels 0..L over the overheard t."""
+        return self.interferer_learning.learner_config(
+            self.power_levels + 1, seed, self.interferer_epsilon
+        )
+
+    # --- presets --------------------------------------------------------------------------
+    @classmethod
+    def preset(
+        cls,
+        name: str = "paper",
+        overrides: Mapping[str, Any] | None = None,
+        source: str | None = None,
+    ) -> LinkConfig:
+        """The config of preset ``name`` ("paper" or "tuned") with ``overrides`` (a table
+        of fields, e.g. parsed TOML) laid over it."""
+        if name not in PRESETS:
+            raise ConfigError(f"unknown preset {name!r}; use one of {', '.join(PRESETS)}")
+        if overrides is not None and not isinstance(overrides, Mapping):
+            raise ConfigError(f"{source or 'link'}: a link config must be a table of fields")
+        return cls.from_mapping(deep_merge(LINK_PRESETS[name], overrides or {}), source=source)
+
+    @classmethod
+    def preset_file(cls, name: str, path: str | None) -> LinkConfig:
+        """Preset ``name`` with the fields of a TOML/JSON file (if any) laid over it."""
+        if path is None:
+            return cls.preset(name)
+        return cls.preset(name, read_table(path), source=str(path))
 
     # --- loading --------------------------------------------------------------------------

@@ -1,7 +1,15 @@
 """What a link run measured: per-slot arrays and per-iteration summaries.
 
 Efficiencies are ratios of sums over the slots they cover (bits per joule = sum of
-delivered bits / sum of energy), never means of per-slot ratios (notes 3.1).
+delivered bits / sum of energy), never means of per-slot ratios (notes 3.1):
+
+- ``radio_energy_efficiency``: delivered bits / (A's transmit energy + the energy of B's
+  moves), bit/J: everything the two decision makers spend;
+- ``energy_efficiency``: delivered bits / (that + both robots' idle power over the
+  slots), the whole robots' bit/J;
+- ``delivery_ratio``: messages delivered / messages created, one message a slot (the
+  fate of the slot's first packet): a silent slot delivers nothing;
+- ``success_rate``: messages delivered / messages sent (slots at a level above 0).
 """
 
 from __future__ import annotations
@@ -27,23 +35,36 @@ SLOT_ARRAYS: tuple[str, ...] = (
 """Per-slot arrays of a :class:`LinkResult`, each of shape (iterations, slots)."""
 
 
-def window_summary(arrays: dict[str, np.ndarray]) -> dict[str, float]:
-    """Plain-number summary of any selection of slots (arrays of one shape)."""
+def window_summary(
+    arrays: dict[str, np.ndarray], idle_energy_per_slot_j: float | None = None
+) -> dict[str, float]:
+    """Plain-number summary of any selection of slots (arrays of one shape). With
+    ``idle_energy_per_slot_j`` (both robots' idle energy in one slot) it adds the
+    whole-robot energy and ``energy_efficiency``."""
     bits = float(arrays["delivered_bits"].sum())
     tx = float(arrays["transmit_energy_j"].sum())
     motion = float(arrays["motion_energy_j"].sum())
     energy = tx + motion
-    n = int(arrays["delivered"].size)
+    delivered = arrays["delivered"]
+    n = int(delivered.size)
+    sent = arrays["power_level"] > 0
+    attempts = int(sent.sum())
+    deliveries = int(delivered.sum())
     mean_a = float(arrays["utility_a"].mean()) if n else 0.0
     mean_b = float(arrays["utility_b"].mean()) if n else 0.0
-    return {
+    out = {
         "slots": n,
         "delivered_bits": bits,
         "transmit_energy_j": tx,
         "motion_energy_j": motion,
         "energy_j": energy,
-        "bits_per_joule": bits / energy if energy > 0 else 0.0,
-        "success_rate": float(arrays["delivered"].mean()) if n else 0.0,
+        "radio_energy_efficiency": bits / energy if energy > 0 else 0.0,
+        "messages_created": n,
+        "attempts": attempts,
+        "messages_delivered": deliveries,
+        "delivery_ratio": deliveries / n if n else 0.0,
+        "success_rate": deliveries / attempts if attempts else 0.0,
+        "moves": int((arrays["move"] != 0).sum()),
         "mean_utility_a": mean_a,
         "mean_utility_b": mean_b,
         "mean_utility": (mean_a + mean_b) / 2.0,
@@ -51,6 +72,11 @@ def window_summary(arrays: dict[str, np.ndarray]) -> dict[str, float]:
         "mean_power_level": float(arrays["power_level"].mean()) if n else 0.0,
         "move_rate": float((arrays["move"] != 0).mean()) if n else 0.0,
     }
+    if idle_energy_per_slot_j is not None:
+        whole = energy + idle_energy_per_slot_j * n
+        out["robot_energy_j"] = whole
+        out["energy_efficiency"] = bits / whole if whole > 0 else 0.0
+    return out
 
 
 @dataclass(frozen=True)
@@ -58,8 +84,9 @@ class LinkResult:
     """One run of the link scenario.
 
     Attributes:
-        learner_kind: "qlearning" or "madqrl" (the learners of both robots).
-        policy: "learn" (the learners act and learn) or "random" (uniform actions).
+        learner_kind: "madqrl", "qlearning" or "qlearning-compact" (both robots' learners).
+        policy: "learn" (the learners act and learn), "random" (uniform actions) or
+            "full-power" (A at level L, B stays).
         seed: the run's seed.
         utility_a ... distance_m: (iterations, slots) per-slot arrays (:data:`SLOT_ARRAYS`):
             utilities of A and B, reported SINR (dB) and RSSI (dBm), delivered or not,
@@ -87,6 +114,10 @@ class LinkResult:
     memory_bytes_a: np.ndarray
     memory_bytes_b: np.ndarray
     wall_time_s: float = 0.0
+    idle_energy_per_slot_j: float | None = None
+    """Both robots' idle energy in one slot (for the whole-robot efficiency)."""
+    interferer_levels: np.ndarray | None = None
+    """(iterations, slots, K) levels the adaptive interferers chose (None: random ones)."""
     extra: dict[str, Any] = field(default_factory=dict)
     learners: tuple[Any, Any] = field(default=(None, None), repr=False, compare=False)
     """A's and B's learners as they ended the run (None for the random policy)."""
@@ -95,6 +126,11 @@ class LinkResult:
     def arrays(self) -> dict[str, np.ndarray]:
         """The per-slot arrays by name."""
         return {name: getattr(self, name) for name in SLOT_ARRAYS}
+
+    @property
+    def arm(self) -> str:
+        """The arm: the learner kind for learners, else the policy."""
+        return self.learner_kind if self.policy == "learn" else self.policy
 
     @property
     def iterations(self) -> int:
@@ -108,7 +144,9 @@ class LinkResult:
     def window(self, start: int = 0, stop: int | None = None) -> dict[str, float]:
         """Summary over iterations ``start`` to ``stop`` (Python slice, 0-based)."""
         picked = {name: a[start:stop] for name, a in self.arrays.items()}
-        out = window_summary(picked)
+        out = window_summary(picked, self.idle_energy_per_slot_j)
+        if self.interferer_levels is not None:
+            out["mean_interferer_level"] = float(self.interferer_levels[start:stop].mean())
         last = (self.iterations if stop is None else stop) - 1
         last = min(max(last, 0), self.iterations - 1)
         out["learner_memory_bytes"] = int(self.memory_bytes_a[last] + self.memory_bytes_b[last])
@@ -134,6 +172,7 @@ class LinkResult:
         """The whole run in plain numbers, for tables and JSON."""
         out: dict[str, Any] = {
             "scenario": "link",
+            "arm": self.arm,
             "learner": self.learner_kind,
             "policy": self.policy,
             "seed": self.seed,

@@ -6,10 +6,12 @@ from collections.abc import Mapping
 from typing import Any
 
 HEADLINE_KEYS: tuple[str, ...] = (
+    "radio_energy_efficiency",
+    "energy_efficiency",
+    "delivery_ratio",
+    "success_rate",
     "delivered_bits",
     "energy_j",
-    "bits_per_joule",
-    "success_rate",
     "learner_memory_bytes",
     "mean_utility",
     "slots",

@@ -42,7 +42,7 @@ from smca.learning.checkpoint import (
     atomic_write,
     check_header,
 )
-from smca.learning.matmul_q import MatmulQNetwork
+from smca.learning.matmul_q import MatmulQNetwork, NumpyQNetwork
 from smca.learning.replay import ReplayBatch, ReplayMemory
 from smca.learning.schedule import EpsilonSchedule
 
@@ -92,9 +92,13 @@ class MADQRLConfig(BaseModel):
     gamma: float = Field(0.6, ge=0.0, le=1.0, description="beta, the discount (GZHU: 0.6).")
     replay_capacity: int = Field(2000, ge=1, description="Transitions the replay memory keeps.")
     batch_size: int = Field(
-        32,
+        32, ge=1, description="Experiences per SGD step (1: single-experience SGD, the paper)."
+    )
+    learning_starts: int | None = Field(
+        None,
         ge=1,
-        description="Minibatch size; learning starts once the replay holds this many transitions.",
+        description="Updates start once the replay holds this many transitions (None: "
+        "batch_size; 1: from the first slot, the paper's Algorithm 1).",
     )
     updates_per_slot: int = Field(1, ge=0, description="C: minibatch SGD steps per slot.")
     target_sync_interval: int = Field(
@@ -116,13 +120,14 @@ class MADQRLConfig(BaseModel):
         description="Clip the gradient's global norm to this (None: no clipping). The GZHU "
         "code clamps gradients to +-1; unclipped SGD at 0.01 on squared dB errors diverges.",
     )
-    network_compute: Literal["matmul", "modules"] = Field(
+    network_compute: Literal["matmul", "modules", "numpy"] = Field(
         "matmul",
         description="How minibatch updates evaluate the CNN: 'matmul' as plain matrix "
         "products with the gradient written out (smca.learning.matmul_q: the same function "
         "and gradient to float rounding, about 2x faster updates on CPU); 'modules' through "
-        "the nn.Conv2d/nn.Linear modules and autograd. Acting always uses the modules (as "
-        "fast at batch 1). Same parameters and checkpoints either way.",
+        "the nn.Conv2d/nn.Linear modules and autograd; 'numpy' in numpy on the parameters' "
+        "memory, acting included (plain SGD only: no momentum; several times faster at the "
+        "paper's single-experience steps). Same parameters and checkpoints either way.",
     )
     fused_optimizer: bool = Field(
         True,
@@ -154,6 +159,8 @@ class MADQRLConfig(BaseModel):
                 f"a {self.grid_side}x{self.grid_side} grid is too small for kernels "
                 f"{self.conv1_kernel} and {self.conv2_kernel}"
             )
+        if self.network_compute == "numpy" and (self.optimizer != "sgd" or self.momentum):
+            raise ValueError("network_compute 'numpy' runs plain SGD: optimizer 'sgd', momentum 0")
         return self
 
     @property
@@ -190,6 +197,14 @@ def _tensor_bytes(tensors) -> int:
     return sum(t.numel() * t.element_size() for t in tensors)
 
 
+def _head(acts: tuple[np.ndarray, ...], n: int, net: NumpyQNetwork) -> tuple[np.ndarray, ...]:
+    """The numpy activations of the first ``n`` samples of a stacked forward pass."""
+    patches, h1, w2, h2, flat, h3 = acts
+    rows = n * net.p
+    taps = h1.shape[0] // h2.shape[0]
+    return (patches[: rows * taps], h1[: rows * taps], w2, h2[:rows], flat[:n], h3[:n])
+
+
 # --- learner -----------------------------------------------------------------------------
 
 
@@ -211,6 +226,8 @@ class MADQRLLearner:
         self._learn_slots = 0  # slots that ran updates
         self._rng = np.random.default_rng(config.seed)
         self._random_slots = config.window if config.random_slots is None else config.random_slots
+        starts = config.batch_size if config.learning_starts is None else config.learning_starts
+        self._learning_starts = max(starts, config.batch_size)
 
         # Weights from a torch RNG of our own, leaving the global one untouched.
         with torch.random.fork_rng(devices=[]):
@@ -225,8 +242,14 @@ class MADQRLLearner:
         self.optimizer = self._make_optimizer()
         self._loss = F.mse_loss if config.loss == "mse" else F.huber_loss
         self._matmul: MatmulQNetwork | None = None
+        self._numpy: NumpyQNetwork | None = None
         if config.network_compute == "matmul":
             self._init_matmul()
+        elif config.network_compute == "numpy":
+            self._numpy = NumpyQNetwork(self.online, config.grid_side)
+            self._numpy_target = (
+                None if self._target is None else NumpyQNetwork(self._target, config.grid_side)
+            )
 
         # Preallocated buffers: the (t, y) window and the two state images of a slot.
         side, d = config.grid_side, config.observation_size
@@ -337,12 +360,16 @@ class MADQRLLearner:
     def greedy(self, observation: np.ndarray) -> int:
         """The action of highest Q-value for ``observation`` after the current window."""
         self._write_sequence(self._state, self._normalised(observation))
+        if self._numpy is not None:
+            return int(self._numpy.q_values(self._state.reshape(1, -1)).argmax())
         return int(self.online(self._state_input).argmax())
 
     @torch.no_grad()
     def q_values(self, observation: np.ndarray) -> np.ndarray:
         """Q-values of every action for ``observation`` after the current window."""
         self._write_sequence(self._state, self._normalised(observation))
+        if self._numpy is not None:
+            return self._numpy.q_values(self._state.reshape(1, -1))[0].copy()
         return self.online(self._state_input)[0].numpy().copy()
 
     # --- learning (the algorithm) --------------------------------------------------------
@@ -356,7 +383,7 @@ class MADQRLLearner:
         done: bool = False,
     ) -> float | None:
         """Store (mu, y, v, mu') and run C minibatch updates; returns their mean loss, or
-        None while the replay holds fewer than ``batch_size`` transitions."""
+        None while the replay holds fewer than ``learning_starts`` transitions."""
         if not 0 <= action < self.n_actions:
             raise ValueError(f"action {action} outside 0..{self.n_actions - 1}")
         t, t_next = self._normalised(observation), self._normalised(next_observation)
@@ -364,7 +391,7 @@ class MADQRLLearner:
         self._push_window(t, action)
         self._write_sequence(self._next_state, t_next)  # mu(l+1)
         self.replay.add(self._state, action, reward, self._next_state, done)
-        if len(self.replay) < self.config.batch_size or self.config.updates_per_slot == 0:
+        if len(self.replay) < self._learning_starts or self.config.updates_per_slot == 0:
             return None
         if self._target is not None and self._learn_slots % self.config.target_sync_interval == 0:
             with torch.no_grad():
@@ -378,6 +405,8 @@ class MADQRLLearner:
 
     def _update(self) -> float:
         """One SGD step on eq. 9 over a uniformly sampled minibatch."""
+        if self._numpy is not None:
+            return self._numpy_update()
         batch = self.replay.sample(self.config.batch_size, self._rng)
         if self._matmul is not None:
             return self._matmul_update(batch)
@@ -417,6 +446,50 @@ class MADQRLLearner:
         self.optimizer.step()
         return self._loss(q_taken, target).item()
 
+    def _numpy_update(self) -> float:
+        """:meth:`_update`'s step in numpy (:class:`NumpyQNetwork`): the same draw,
+        targets, loss, gradient, weight decay, clipping and plain SGD step."""
+        assert self._numpy is not None
+        c = self.config
+        states, actions, rewards, next_states, dones = self.replay.sample_arrays(
+            c.batch_size, self._rng
+        )
+        n = len(actions)
+        net = self._numpy
+        if self._numpy_target is None or (c.target_sync_interval == 1 and c.updates_per_slot == 1):
+            q_both, acts = net.forward(np.concatenate((states, next_states)).reshape(2 * n, -1))
+            q, next_q = q_both[:n], q_both[n:].max(axis=1)
+            acts = _head(acts, n, net)
+        else:
+            q, acts = net.forward(states.reshape(n, -1))
+            next_q = self._numpy_target.q_values(next_states.reshape(n, -1)).max(axis=1)
+        target = rewards + np.float32(c.gamma) * (1.0 - dones) * next_q
+        rows = np.arange(n)
+        error = q[rows, actions] - target
+        if c.loss == "mse":
+            loss = float(np.mean(error * error))
+            grad_taken = error * (2.0 / n)
+        else:
+            size = np.abs(error)
+            loss = float(np.mean(np.where(size < 1.0, 0.5 * error * error, size - 0.5)))
+            grad_taken = np.clip(error, -1.0, 1.0) / n
+        grad_q = np.zeros_like(q)
+        grad_q[rows, actions] = grad_taken
+        grads = net.gradient(acts, grad_q)
+        if c.weight_decay:
+            for g, p in zip(grads, net.params, strict=True):
+                g += c.weight_decay * p
+        if c.grad_clip_norm is not None:
+            norm = float(np.sqrt(sum(float(np.vdot(g, g)) for g in grads)))
+            coefficient = c.grad_clip_norm / (norm + 1e-6)
+            if coefficient < 1.0:
+                for g in grads:
+                    g *= coefficient
+        step = np.float32(self.learning_rate)
+        for p, g in zip(net.params, grads, strict=True):
+            p -= step * g
+        return loss
+
     def _loss_gradient(self, error: torch.Tensor) -> torch.Tensor:
         """d loss / d Q(mu, y) of the mean loss, given ``error`` = Q(mu, y) - target
         (overwritten): 2 error / n for mse, the error clamped to +-1 (delta 1) / n for
@@ -432,6 +505,10 @@ class MADQRLLearner:
         coefficient = max_norm / (norm + 1e-6)
         if coefficient < 1.0:
             self._flat_grad.mul_(coefficient)
+
+    def finite(self) -> bool:
+        """Whether every weight is finite (False once an update has diverged)."""
+        return all(bool(torch.isfinite(p).all()) for p in self._online_params)
 
     # --- memory --------------------------------------------------------------------------
 

@@ -20,6 +20,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import NamedTuple
 
+import numpy as np
 import torch
 from torch import Tensor, nn
 
@@ -134,3 +135,80 @@ class MatmulQNetwork:
 
         torch.mm(d1.t(), acts.patches, out=g1w.view(c1.out_channels, -1))
         torch.sum(d1, 0, out=g1b)
+
+
+class NumpyQNetwork:
+    """:func:`~smca.learning.madqrl.q_network` ``net`` in numpy on views of its own
+    parameter tensors, for the paper's single-experience SGD.
+
+    Why: at a batch of one every torch call costs its dispatch overhead (several
+    microseconds) and the arithmetic is a few thousand multiplications, so numpy's
+    cheaper calls make an SGD step several times faster. The arrays share memory with
+    the tensors (``Tensor.numpy()``), so an update written here is what the modules,
+    ``state_dict`` and checkpoints see, and a ``copy_`` into the tensors is seen here.
+    Same function and gradient as the modules, to float32 rounding.
+    """
+
+    def __init__(self, net: nn.Sequential, grid_side: int) -> None:
+        layout = MatmulQNetwork(net, grid_side)  # validates the layers, gives the index
+        conv1, conv2, fc, out = layout.conv1, layout.conv2, layout.fc, layout.out
+        self.c1, self.c2 = conv1.out_channels, conv2.out_channels
+        self.k2 = layout.k2
+        self.w1 = conv1.weight.detach().numpy().reshape(self.c1, -1)  # (C1, k1*k1) view
+        self.b1 = conv1.bias.detach().numpy()
+        self.w2 = conv2.weight.detach().numpy()  # (C2, C1, k2, k2) view
+        self.b2 = conv2.bias.detach().numpy()
+        self.wf = fc.weight.detach().numpy()
+        self.bf = fc.bias.detach().numpy()
+        self.wo = out.weight.detach().numpy()
+        self.bo = out.bias.detach().numpy()
+        self.params = [self.w1, self.b1, self.w2, self.b2, self.wf, self.bf, self.wo, self.bo]
+        self.index = layout._index.numpy()
+        self.k1sq = layout.k1 * layout.k1
+        self.p = layout.o2 * layout.o2  # conv2 output positions
+
+    def _w2_matrix(self) -> np.ndarray:
+        """conv2's weight with columns in patch (tap, channel) order: (C2, T * C1)."""
+        return self.w2.transpose(0, 2, 3, 1).reshape(self.c2, -1)
+
+    def forward(self, states: np.ndarray) -> tuple[np.ndarray, tuple[np.ndarray, ...]]:
+        """Q-values of (b, side * side) flat ``states`` and the activations."""
+        b = states.shape[0]
+        patches = states[:, self.index].reshape(-1, self.k1sq)  # (b*P*T, k1*k1)
+        h1 = patches @ self.w1.T
+        h1 += self.b1
+        np.maximum(h1, 0.0, out=h1)
+        w2 = self._w2_matrix()
+        h2 = h1.reshape(b * self.p, -1) @ w2.T
+        h2 += self.b2
+        np.maximum(h2, 0.0, out=h2)
+        flat = h2.reshape(b, self.p, self.c2).transpose(0, 2, 1).reshape(b, -1)
+        h3 = flat @ self.wf.T
+        h3 += self.bf
+        np.maximum(h3, 0.0, out=h3)
+        q = h3 @ self.wo.T
+        q += self.bo
+        return q, (patches, h1, w2, h2, flat, h3)
+
+    def q_values(self, states: np.ndarray) -> np.ndarray:
+        return self.forward(states)[0]
+
+    def gradient(self, acts: tuple[np.ndarray, ...], grad_q: np.ndarray) -> list[np.ndarray]:
+        """d loss / d parameter (in :attr:`params` order) given ``grad_q`` = d loss / d Q."""
+        patches, h1, w2, h2, flat, h3 = acts
+        b = grad_q.shape[0]
+        g_wo = grad_q.T @ h3
+        g_bo = grad_q.sum(0)
+        d3 = (grad_q @ self.wo) * (h3 > 0)
+        g_wf = d3.T @ flat
+        g_bf = d3.sum(0)
+        d_flat = d3 @ self.wf  # (b, C2 * P), channel-major
+        d2 = d_flat.reshape(b, self.c2, self.p).transpose(0, 2, 1).reshape(b * self.p, -1)
+        d2 *= h2 > 0
+        g_w2 = (d2.T @ h1.reshape(b * self.p, -1)).reshape(self.c2, self.k2, self.k2, -1)
+        g_w2 = g_w2.transpose(0, 3, 1, 2)
+        g_b2 = d2.sum(0)
+        d1 = (d2 @ w2).reshape(-1, self.c1) * (h1 > 0)
+        g_w1 = d1.T @ patches
+        g_b1 = d1.sum(0)
+        return [g_w1, g_b1, g_w2, g_b2, g_wf, g_bf, g_wo, g_bo]

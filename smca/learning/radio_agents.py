@@ -4,11 +4,15 @@ The paper's learning layer "controls the communication power and mobility of age
 (section II). Two agents share the work, each wrapping a :class:`Learner` that sees the
 slot observation t(l) = [RSSI, SINR] of the robot's last transmission (``percept.radio``):
 
-- :class:`TransmitPowerLearner` picks the power level 0..L of every slot in which the
-  robot has a message to send; utility v = SINR - D_U * level (notes 1.5).
-- :class:`LinkMobilityLearner` picks stay or one of the 8 moves, but only when a message
-  is pending and the robot's last transmission failed (the link needs help); utility
-  v = SINR - D_S * [moved]. Otherwise it abstains and the lower layers steer.
+- :class:`TransmitPowerLearner` picks the power level (1..L, and 0 = silence if allowed)
+  of every slot in which the robot has a message to send; utility v = SINR - D_U * level
+  (notes 1.5).
+- :class:`ReceiverMobilityLearner` is robot B of Algorithm 1: every slot in which a
+  message for the robot waits, it chooses from its reading of what it receives whether to
+  make a link move (one of the 8 moves) or not (action 0: "if y != 0 then move", so the
+  lower layers steer); utility v = SINR - D_S * [moved] (eq. 7).
+- :class:`LinkMobilityLearner` is the sender-side variant: stay or one of the 8 moves,
+  only when a message is pending and the robot's own last transmission failed.
 
 How the power level reaches the body: a power choice does not decide the move, so the
 power agent never dominates the layer; it asks the body for its level
@@ -18,7 +22,9 @@ no request and the world uses its own default level.
 
 What a world must put in the percept: ``radio`` (the last transmission's reading) and, in
 ``extras``, ``pending_messages`` (queued messages), ``transmitted`` (whether the robot
-sent last slot) and ``last_tx_failed``. Missing extras mean "always sending".
+sent last slot) and ``last_tx_failed``; for the receiver, ``incoming`` (messages waiting
+for it), ``heard`` (a transmission to it arrived last slot) and ``reception`` (its
+reading of the latest one). Missing extras mean "always sending", "nothing incoming".
 """
 
 from __future__ import annotations
@@ -117,28 +123,32 @@ class TransmitPowerLearner(RadioLearningAgent):
         *,
         power_cost_db: float = 0.5,
         sinr_floor_db: float = -30.0,
+        silent_level: bool = True,
         **kw: Any,
     ) -> None:
         super().__init__(learner, name, sinr_floor_db=sinr_floor_db, **kw)
-        if self.learner.n_actions != power_levels + 1:
+        low = 0 if silent_level else 1
+        if self.learner.n_actions != power_levels + 1 - low:
             raise ValueError(
                 f"{self.name}: the learner has {self.learner.n_actions} actions, power "
-                f"levels 0..{power_levels} need {power_levels + 1}"
+                f"levels {low}..{power_levels} need {power_levels + 1 - low}"
             )
         self.power_levels = int(power_levels)
         self.power_cost_db = float(power_cost_db)
+        self.lowest_level = low
 
     def active(self, percept: Percept, state: MindState) -> bool:
         return self.pending(percept) > 0
 
     def reward(self, before: Percept, after: Percept, state: MindState) -> float:
         assert self._last is not None
-        level = self._last[1]
+        level = self._last[1] + self.lowest_level
         sinr = self.slot_sinr(after) if level > 0 else self.sinr_floor_db
         return sinr - self.power_cost_db * level
 
     def proposal(self, action: int, percept: Percept, state: MindState) -> Proposal | None:
-        state.request(self, "power_level", action, f"{self.pending(percept)} message(s) to send")
+        level = action + self.lowest_level
+        state.request(self, "power_level", level, f"{self.pending(percept)} message(s) to send")
         return None
 
 
@@ -180,4 +190,67 @@ class LinkMobilityLearner(RadioLearningAgent):
         reason = "last transmission failed"
         if percept.radio is not None:
             reason += f" at SINR {percept.radio.sinr_db:.1f} dB"
+        return Proposal(reason=reason, action=Action(move=Move(action)))
+
+
+class ReceiverMobilityLearner(RadioLearningAgent):
+    """Robot B of Algorithm 1: every slot a message for the robot waits, it decides from
+    what it receives whether to make a link move (actions 1..8) or not (action 0).
+
+    Observation: its reading [RSSI, SINR] of the latest transmission addressed to it.
+    Reward v = SINR of the slot's transmission to it (the floor if none came) - D_S *
+    [it moved]. Action 0 abstains, so the layers below steer (the robot goes on with its
+    task); a move dominates them. :attr:`chose_move` tells whether it proposed a move this
+    cycle (so a scenario can count the energy of the moves the learner chose).
+    """
+
+    tunable: ClassVar[tuple[str, ...]] = ("learning_rate", "epsilon", "move_cost_db")
+
+    def __init__(
+        self,
+        learner: Learner | Mapping[str, Any] | Any,
+        name: str | None = None,
+        *,
+        move_cost_db: float = 2.0,
+        sinr_floor_db: float = -30.0,
+        **kw: Any,
+    ) -> None:
+        super().__init__(learner, name, sinr_floor_db=sinr_floor_db, **kw)
+        if self.learner.n_actions != len(Move):
+            raise ValueError(
+                f"{self.name}: the learner has {self.learner.n_actions} actions, no move + 8 "
+                f"moves need {len(Move)}"
+            )
+        self.move_cost_db = float(move_cost_db)
+        self.chose_move = False
+
+    def observation(self, percept: Percept, state: MindState) -> np.ndarray:
+        reading = percept.extras.get("reception")
+        if reading is None:
+            return np.array([SILENT_RSSI_DBM, self.sinr_floor_db])
+        return np.array([reading.rssi_dbm, max(reading.sinr_db, self.sinr_floor_db)])
+
+    def active(self, percept: Percept, state: MindState) -> bool:
+        return int(percept.extras.get("incoming", 0)) > 0
+
+    def propose(self, percept: Percept, state: MindState) -> Proposal | None:
+        self.chose_move = False
+        return super().propose(percept, state)
+
+    def reward(self, before: Percept, after: Percept, state: MindState) -> float:
+        assert self._last is not None
+        reading = after.extras.get("reception")
+        heard = bool(after.extras.get("heard", False)) and reading is not None
+        sinr = max(reading.sinr_db, self.sinr_floor_db) if heard else self.sinr_floor_db
+        moved = self._last[1] != 0 and before.position != after.position
+        return sinr - self.move_cost_db * moved
+
+    def proposal(self, action: int, percept: Percept, state: MindState) -> Proposal | None:
+        if action == 0:
+            return None
+        self.chose_move = True
+        reading = percept.extras.get("reception")
+        reason = "receiving"
+        if reading is not None:
+            reason += f" at SINR {reading.sinr_db:.1f} dB"
         return Proposal(reason=reason, action=Action(move=Move(action)))

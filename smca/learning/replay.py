@@ -92,10 +92,30 @@ class ReplayMemory:
             torch.index_select(t["dones"], 0, index),
         )
 
+    def sample_arrays(
+        self, batch_size: int, rng: np.random.Generator
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`sample` as numpy arrays (the same draw from ``rng``, the same rows)."""
+        if self._size == 0:
+            raise ValueError("cannot sample from an empty replay memory")
+        index = rng.integers(0, self._size, size=batch_size)
+        return (
+            self._states[index],
+            self._actions[index],
+            self._rewards[index],
+            self._next_states[index],
+            self._dones[index],
+        )
+
     @property
     def nbytes(self) -> int:
         """Bytes of the preallocated columns (the torch tensors share this memory)."""
         return sum(int(a.nbytes) for a in self._arrays.values())
+
+    @property
+    def filled_bytes(self) -> int:
+        """Bytes of the transitions stored so far (the rest is allocated, still empty)."""
+        return self.nbytes * self._size // self.capacity
 
     # --- checkpoints ---------------------------------------------------------------------
 

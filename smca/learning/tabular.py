@@ -12,6 +12,13 @@ notes' recommended variant of that code's constant 0.5.
 The table is ``dense`` (a preallocated ``(n_states, n_actions)`` array) or ``sparse``
 (rows allocated on first update, kept in one growing 2-D array with a dict from state to
 row, so its footprint is still the real ``nbytes`` of an array).
+
+With ``window = W > 0`` the state is not the quantised observation but the quantised
+state sequence of MADQRL, mu(l) = {s(l-W), y(l-W), ..., s(l-1), y(l-1), s(l)} with s the
+quantised observation and y the action taken: the tabular Q-learning the paper argues
+against ("the MDP has many variables"). Such a table can only be sparse; it grows by a
+row for every sequence visited, and the key of each row is kept as its 2W + 1 small
+integers.
 """
 
 from __future__ import annotations
@@ -65,6 +72,13 @@ class TabularQConfig(BaseModel):
         description="Q-value of every unvisited (state, action); a list gives one prior per "
         "action (a preferred default action starts ahead).",
     )
+    window: int = Field(
+        0,
+        ge=0,
+        description="W: the state is the quantised sequence of the last W (observation, "
+        "action) pairs and the current observation, as MADQRL's mu (0: the current "
+        "observation alone). Needs a sparse table.",
+    )
     seed: int = Field(0, description="Seed of the learner's own numpy Generator.")
 
     @model_validator(mode="after")
@@ -73,7 +87,18 @@ class TabularQConfig(BaseModel):
             raise ValueError(
                 f"initial_q has {len(self.initial_q)} priors for {self.n_actions} actions"
             )
+        if self.window and self.table != "sparse":
+            raise ValueError("a state sequence (window > 0) needs table = 'sparse'")
         return self
+
+    @property
+    def n_states(self) -> int:
+        """Distinct states: quantiser cells, or sequences of them and actions (a Python
+        int, astronomically large for the paper's W = 11)."""
+        cells = self.quantiser.n_states
+        if not self.window:
+            return cells
+        return (cells + 1) ** (self.window + 1) * (self.n_actions + 1) ** self.window
 
 
 # --- learner -----------------------------------------------------------------------------
@@ -102,15 +127,19 @@ class TabularQLearner:
         self._older_state = 0
         self._gamma = config.gamma
         dtype = np.dtype(config.dtype)
-        self._row_of: dict[int, int] | None
+        self._row_of: dict[int | bytes, int] | None
         if config.table == "dense":
             self._q = np.full((config.quantiser.n_states, self.n_actions), config.initial_q, dtype)
             self._row_of = None
         else:
             # Row 0 stands for every unvisited state and is never updated.
-            rows = min(_FIRST_SPARSE_ROWS, config.quantiser.n_states + 1)
+            rows = min(_FIRST_SPARSE_ROWS, config.n_states + 1)
             self._q = np.full((rows, self.n_actions), config.initial_q, dtype)
             self._row_of = {}
+        # The (s, y) window of a sequence state, -1 before the episode's first slots; keys
+        # are its bytes with the current s appended.
+        self._key_dtype = np.dtype(np.int16 if config.quantiser.n_states < 2**15 else np.int64)
+        self._history = np.full(2 * config.window, -1, self._key_dtype)
 
     # --- acting --------------------------------------------------------------------------
 
@@ -157,6 +186,8 @@ class TabularQLearner:
         if not 0 <= action < self.n_actions:
             raise ValueError(f"action {action} outside 0..{self.n_actions - 1}")
         row = self._row(observation, True)  # allocate: may grow (replace) the table
+        if self.config.window:
+            self._push_window(self._state_of(observation), action)
         next_row = self._row(next_observation)
         q = self._q
         bootstrap = 0.0 if done else self._gamma * max(q[next_row].tolist())
@@ -165,29 +196,46 @@ class TabularQLearner:
         return td_error
 
     def begin_episode(self) -> None:
-        """Nothing to forget: a table keeps no per-episode history."""
+        """Forget the (s, y) window of a sequence state (a new episode has no past); a
+        table over the current observation keeps no per-episode history."""
+        self._history[:] = -1
+
+    def _push_window(self, state: int, action: int) -> None:
+        """Drop the oldest (s, y) pair of the window and append (s(l), y(l))."""
+        h = self._history
+        h[:-2] = h[2:]
+        h[-2] = state
+        h[-1] = action
 
     # --- table rows: dense row = state; sparse rows are allocated on first update ------
 
-    def _row(self, observation: np.ndarray, allocate: bool = False) -> int:
-        """The table row of ``observation``'s state. The state of each of the last two
-        observations is remembered, so that in the usual act(o), observe(o, a, r, o'),
-        act(o') sequence each observation is binned once. Sparse tables answer row 0 (the
-        initial values) for an unvisited state, unless ``allocate`` gives it a row."""
+    def _state_of(self, observation: np.ndarray) -> int:
+        """The quantiser cell of ``observation``. The cells of the last two observations
+        are remembered, so that in the usual act(o), observe(o, a, r, o'), act(o')
+        sequence each observation is binned once."""
         try:
             key = observation.tolist()
         except AttributeError:
             key = list(observation)
         if key == self._newer_key:
-            state = self._newer_state
-        elif key == self._older_key:
-            state = self._older_state
-        else:
-            state = self._quantise(key)
-            self._older_key, self._older_state = self._newer_key, self._newer_state
-            self._newer_key, self._newer_state = key, state
+            return self._newer_state
+        if key == self._older_key:
+            return self._older_state
+        state = self._quantise(key)
+        self._older_key, self._older_state = self._newer_key, self._newer_state
+        self._newer_key, self._newer_state = key, state
+        return state
+
+    def _row(self, observation: np.ndarray, allocate: bool = False) -> int:
+        """The table row of ``observation``'s state (after the current window, for a
+        sequence state). Sparse tables answer row 0 (the initial values) for an unvisited
+        state, unless ``allocate`` gives it a row."""
+        state: int | bytes = self._state_of(observation)
+        if self.config.window:
+            cell = np.array([state], self._key_dtype)
+            state = self._history.tobytes() + cell.tobytes()
         if self._row_of is None:
-            return state
+            return state  # type: ignore[return-value]
         row = self._row_of.get(state)
         if row is not None:
             return row
@@ -201,7 +249,7 @@ class TabularQLearner:
 
     def _grow(self) -> None:
         old = self._q
-        rows = min(2 * len(old), self.config.quantiser.n_states + 1)
+        rows = min(2 * len(old), self.config.n_states + 1)
         self._q = np.full((rows, self.n_actions), self.config.initial_q, old.dtype)
         self._q[: len(old)] = old
 
@@ -210,17 +258,28 @@ class TabularQLearner:
         """States with a row of their own: all of them for a dense table."""
         return self.config.quantiser.n_states if self._row_of is None else len(self._row_of)
 
+    def finite(self) -> bool:
+        """Whether every Q-value is finite."""
+        return bool(np.isfinite(self._q).all())
+
     # --- memory --------------------------------------------------------------------------
 
     def memory_breakdown(self) -> dict[str, int]:
         """Bytes by part: the table's ``nbytes`` (allocated rows), and for a sparse table
-        CPython's own size of the state -> row dict plus its int keys and values."""
+        CPython's own size of the state -> row dict plus its keys (ints, or the bytes of
+        a state sequence) and values."""
         parts = {"q_table": int(self._q.nbytes)}
         if self._row_of is not None:
             index = sys.getsizeof(self._row_of)
             index += sum(sys.getsizeof(s) + sys.getsizeof(r) for s, r in self._row_of.items())
             parts["state_index"] = index
         return parts
+
+    @property
+    def filled_bytes(self) -> int:
+        """Bytes of the table rows in use (allocated rows beyond them are spare)."""
+        rows = len(self._q) if self._row_of is None else len(self._row_of) + 1
+        return int(rows * self._q.shape[1] * self._q.itemsize)
 
     def memory_bytes(self) -> int:
         return sum(self.memory_breakdown().values())
@@ -244,7 +303,16 @@ class TabularQLearner:
         if self._row_of is None:
             arrays["q"] = self._q
         else:  # rows were allocated in insertion order: state i of the dict owns row i + 1
-            arrays["states"] = np.fromiter(self._row_of, dtype=np.int64, count=len(self._row_of))
+            if self.config.window:
+                keys = b"".join(self._row_of)  # type: ignore[arg-type]
+                width = 2 * self.config.window + 1
+                states = np.frombuffer(keys, self._key_dtype).reshape(-1, width)
+                arrays["states"] = states.astype(np.int64)
+                arrays["history"] = self._history.astype(np.int64)
+            else:
+                arrays["states"] = np.fromiter(
+                    self._row_of, dtype=np.int64, count=len(self._row_of)
+                )
             arrays["q"] = self._q[1 : len(self._row_of) + 1]
         atomic_write(path, lambda handle: np.savez(handle, **arrays))
 
@@ -261,15 +329,22 @@ class TabularQLearner:
                 runtime = json.loads(str(archive["runtime"]))
                 q = archive["q"]
                 states = archive["states"] if config.table == "sparse" else None
+                history = archive["history"] if config.window else None
             learner = cls(config)
-            learner._restore(q, states, runtime)
+            learner._restore(q, states, runtime, history)
         except CheckpointError:
             raise
         except Exception as exc:
             raise CheckpointError(f"cannot read tabular Q checkpoint {path}: {exc}") from exc
         return learner
 
-    def _restore(self, q: np.ndarray, states: np.ndarray | None, runtime: dict) -> None:
+    def _restore(
+        self,
+        q: np.ndarray,
+        states: np.ndarray | None,
+        runtime: dict,
+        history: np.ndarray | None = None,
+    ) -> None:
         dtype = np.dtype(self.config.dtype)
         if q.dtype != dtype or q.ndim != 2 or q.shape[1] != self.n_actions:
             raise CheckpointError(f"Q-table of {q.dtype} {q.shape} does not match the config")
@@ -277,6 +352,12 @@ class TabularQLearner:
             if q.shape != self._q.shape:
                 raise CheckpointError(f"dense Q-table {q.shape}, config says {self._q.shape}")
             self._q[...] = q
+        elif self.config.window:
+            keys = self._sequence_keys(states, len(q), history)
+            rows = max(len(q) + 1, _FIRST_SPARSE_ROWS)
+            self._q = np.full((rows, self.n_actions), self.config.initial_q, dtype)
+            self._q[1 : len(q) + 1] = q
+            self._row_of = {key: row for row, key in enumerate(keys, start=1)}
         else:
             n_states = self.config.quantiser.n_states
             if states.dtype != np.int64 or states.shape != (len(q),):
@@ -291,5 +372,30 @@ class TabularQLearner:
             self._row_of = {int(s): row for row, s in enumerate(states.tolist(), start=1)}
         self.steps = int(runtime["steps"])
         self.learning_rate = float(runtime["learning_rate"])
+        if history is not None:
+            self._history[:] = history
         self.epsilon = None if runtime["epsilon"] is None else float(runtime["epsilon"])
         self._rng.bit_generator.state = runtime["rng"]
+
+    def _sequence_keys(
+        self, states: np.ndarray, rows: int, history: np.ndarray | None
+    ) -> list[bytes]:
+        """The row keys of a sequence-state checkpoint, checked against the config."""
+        window = self.config.window
+        width = 2 * window + 1
+        if states.dtype != np.int64 or states.shape != (rows, width):
+            raise CheckpointError("sparse checkpoint: state sequences and Q rows do not match")
+        if history is None or history.dtype != np.int64 or history.shape != (2 * window,):
+            raise CheckpointError("sparse checkpoint: the (state, action) window is missing")
+        cells, actions = states[:, 0::2], states[:, 1::2]
+        if len(states) and (
+            cells.min() < -1
+            or cells.max() >= self.config.quantiser.n_states
+            or actions.min() < -1
+            or actions.max() >= self.n_actions
+        ):
+            raise CheckpointError("sparse checkpoint: state sequences out of range")
+        keys = [row.tobytes() for row in states.astype(self._key_dtype)]
+        if len(set(keys)) != len(keys):
+            raise CheckpointError("sparse checkpoint: state sequences repeat")
+        return keys

@@ -71,3 +71,26 @@ def test_mean_ci_covers_the_true_mean_95_percent_of_the_time_with_five_seeds() -
     samples = rng.normal(10.0, 3.0, size=(4000, 5))
     covered = sum(interval.low <= 10.0 <= interval.high for interval in map(mean_ci, samples))
     assert covered / 4000 == pytest.approx(0.95, abs=0.012)
+
+
+def test_paired_t_against_a_hand_computation():
+    # differences 1, 1, 2, 2: mean 1.5, sd sqrt(1/3), se sqrt(1/12), t = 1.5 / se = 5.196
+    from experiments.stats import paired_t
+
+    got = paired_t([1, 2, 3, 4], [0, 1, 1, 2])
+    se = (1 / 12) ** 0.5
+    assert got.diff == pytest.approx(1.5) and got.n == 4
+    assert got.high - got.diff == pytest.approx(3.182446305284263 * se)  # t(0.975, 3)
+    assert got.p == pytest.approx(0.013846832988859026, rel=1e-9)  # 2 (1 - T3(5.196))
+    assert paired_t([2, 2], [1, 1]).p == 0.0 and paired_t([1, 2], [1, 2]).p == 1.0
+    with pytest.raises(ValueError, match="differ in length"):
+        paired_t([1, 2], [1])
+
+
+def test_bootstrap_interval_of_a_proportion_stays_in_0_1():
+    from experiments.stats import bootstrap_mean_interval
+
+    got = bootstrap_mean_interval([0.0, 1.0, 1.0, 1.0, 0.98, 1.0])
+    assert 0.0 <= got.low <= got.mean <= got.high <= 1.0
+    assert bootstrap_mean_interval([0.2, 0.4, 0.9]) == bootstrap_mean_interval([0.2, 0.4, 0.9])
+    assert bootstrap_mean_interval([1.0]).n == 1

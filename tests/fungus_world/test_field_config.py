@@ -36,7 +36,7 @@ def test_defaults_are_the_papers_field_and_pipeline():
         ("levelling", "manuring"),
         ("manuring", "sowing"),
     ]
-    assert cfg.n_robots == 8 and cfg.power_level == cfg.power_levels == 10
+    assert cfg.n_robots == 8 and cfg.power_level == cfg.power_levels == 50  # eq. 1, L = 50
     assert cfg.slot_s == pytest.approx(50.0)  # one cell at 1 m/s
     assert cfg.radio.path_loss_model == "two_ray" and cfg.radio.foliage_enabled
 
@@ -55,7 +55,7 @@ def test_a_cyclic_pipeline_is_a_config_error():
         ({"tasks": [TaskSpec(name="a"), TaskSpec(name="a")], "edges": []}, "tasks: task names"),
         ({"tasks": [], "edges": []}, "tasks: the pipeline needs"),
         ({"rows": 1}, "rows: Input should be greater than or equal to 2"),
-        ({"default_power_level": 11}, "default_power_level: must lie in 0..10"),
+        ({"default_power_level": 51}, "default_power_level: must lie in 0..50"),
     ],
 )
 def test_bad_values_name_the_field(changes, start):

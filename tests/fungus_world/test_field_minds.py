@@ -1,12 +1,29 @@
-"""Field minds and run_field: the mind ladder, learners kept across iterations, summaries."""
+"""Field minds and run_field: the layers of Fig. 1, the presets reaching the learners,
+the arms, learners kept across iterations, summaries."""
 
 from __future__ import annotations
 
 import pytest
 
-from fungus_world.field import FieldConfig, FieldWorld, TaskSpec, field_mind, run_field
+from fungus_world import ConfigError
+from fungus_world.field import (
+    FIELD_ARMS,
+    BDIRecharge,
+    BDIWork,
+    FieldConfig,
+    FieldWorld,
+    TaskSpec,
+    field_mind,
+    run_field,
+)
 from smca.core import Mind
-from smca.learning.radio_agents import LinkMobilityLearner, TransmitPowerLearner
+from smca.learning import MADQRLLearner, TabularQLearner
+from smca.learning.radio_agents import (
+    LinkMobilityLearner,
+    ReceiverMobilityLearner,
+    TransmitPowerLearner,
+)
+from smca.learning.uniform import UniformChoice
 
 TINY = FieldConfig(
     rows=8,
@@ -20,19 +37,58 @@ TINY = FieldConfig(
     ],
     edges=[("ploughing", "levelling"), ("levelling", "sowing")],
     slots=40,
+    transmission="packet",
 )
 
 
-def test_mind_levels():
-    reactive = field_mind("reactive", seed=0)
-    learning = field_mind("learning", "qlearning", seed=0)
-    assert isinstance(reactive, Mind) and reactive.levels == ["reflexive", "reactive"]
-    assert learning.levels == ["reflexive", "reactive", "learning"]
+def test_the_paper_minds_have_the_four_layers_of_fig_1():
+    learning = field_mind("learning", "madqrl", seed=0)
+    assert isinstance(learning, Mind)
+    assert learning.levels == ["reflexive", "reactive", "deliberative", "learning"]
+    assert [type(a) for a in learning.layer("deliberative")] == [BDIRecharge, BDIWork]
     kinds = [type(a) for a in learning.layer("learning")]
-    assert kinds == [TransmitPowerLearner, LinkMobilityLearner]
+    assert kinds == [TransmitPowerLearner, ReceiverMobilityLearner]
     assert [a.name for a in learning.layer("reactive")] == ["recharge", "work_cell", "seek_task"]
+    assert field_mind("reactive", seed=0).levels == ["reflexive", "reactive"]
+    assert field_mind("deliberative", seed=0).levels[-1] == "deliberative"
     with pytest.raises(ValueError, match="unknown field mind level"):
         field_mind("metacognition")
+    with pytest.raises(ValueError, match="unknown learner kind"):
+        field_mind("learning", "sarsa")
+
+
+def test_paper_and_tuned_settings_reach_the_field_learners():
+    paper = FieldConfig.preset("paper")
+    mind = field_mind("learning", "madqrl", 0, minds=paper.minds, power_levels=50)
+    power, mobility = mind.layer("learning").agents
+    assert power.learner.n_actions == 50 and power.lowest_level == 1  # levels 1..50
+    c = power.learner.config
+    assert (c.optimizer, c.loss, c.batch_size, c.learning_starts) == ("sgd", "mse", 1, 1)
+    assert c.epsilon == paper.minds.learning.transmitter_epsilon
+    assert mobility.move_cost_db == paper.minds.move_cost_db
+
+    tuned = FieldConfig.preset("tuned")
+    assert tuned.power_levels == 10 and tuned.transmission == "packet"
+    mind = field_mind("learning", "madqrl", 0, minds=tuned.minds, power_levels=10)
+    assert mind.levels == ["reflexive", "reactive", "learning"]  # the old minds: no BDI
+    power, mobility = mind.layer("learning").agents
+    assert isinstance(mobility, LinkMobilityLearner) and power.learner.n_actions == 11
+    assert (power.learner.config.optimizer, power.learner.config.batch_size) == ("adam", 32)
+
+
+def test_a_toml_file_sets_the_minds_over_a_preset(tmp_path):
+    path = tmp_path / "field.toml"
+    path.write_text(
+        "rows = 8\ncols = 8\n\n[minds]\nlow_battery = 0.2\nmove_cost_db = 4.0\n\n"
+        "[minds.learning.madqrl]\nlearning_rate = 0.0002\n"
+    )
+    cfg = FieldConfig.preset_file("paper", str(path))
+    assert cfg.minds.low_battery == 0.2 and cfg.minds.move_cost_db == 4.0
+    assert cfg.minds.learning.madqrl.learning_rate == 0.0002
+    assert cfg.minds.learning.madqrl.batch_size == 1  # the rest stays the preset's
+    path.write_text("[minds]\nlow_battery = 0.99\n")
+    with pytest.raises(ConfigError, match="minds: .*low_battery"):
+        FieldConfig.preset_file("paper", str(path))
 
 
 def test_reactive_robots_work_the_pipeline_and_recharge():
@@ -46,34 +102,66 @@ def test_reactive_robots_work_the_pipeline_and_recharge():
     done = world.metrics.cells_completed
     assert done["ploughing"] > 0 and done["levelling"] > 0
     assert charged  # low batteries sent robots to the charger
-    # reactive minds ask for no level: the world sends at its default, full power L = 10
+    # minds without learners ask for no level: the world sends at its default, full power
     assert all(m.decide(p).power_level is None for m, p in zip(minds, percepts, strict=True))
-    assert world.config.power_level == 10
+    assert world.config.power_level == 50
 
 
-@pytest.mark.parametrize("kind", ["qlearning", "madqrl"])
-def test_run_field_keeps_learners_across_iterations(kind):
-    result = run_field(TINY, kind, "learning", seed=2, iterations=2)
-    assert len(result.iterations) == 2
-    assert result.memory_bytes[0] > 0
+def test_bdi_robots_work_the_pipeline_too():
+    world = FieldWorld(TINY, seed=1)
+    minds = [field_mind("deliberative", seed=i) for i in range(world.n_robots)]
+    percepts = world.reset()
+    for _ in range(150):
+        percepts = world.step([m.decide(p) for m, p in zip(minds, percepts, strict=True)]).percepts
+    done = world.metrics.cells_completed
+    assert done["ploughing"] > 0 and done["levelling"] > 0
+    chose = {m.last_trace.dominant.agent for m in minds}
+    assert chose & {"bdi_work", "bdi_recharge", "work_cell", "seek_task", "recharge"}
+
+
+@pytest.mark.parametrize("arm", FIELD_ARMS)
+def test_every_arm_runs_and_keeps_its_learners_across_iterations(arm):
+    result = run_field(TINY, arm, seed=2, iterations=2)
     s = result.summary()
-    assert s["iterations"] == 2 and s["slots_per_iteration"] == 40 and s["learner"] == kind
+    assert s["iterations"] == 2 and s["slots_per_iteration"] == 40 and s["arm"] == arm
     total = result.total
-    assert s["transmissions_attempted"] == sum(m.transmissions_attempted for m in result.iterations)
-    assert s["bits_per_joule"] == pytest.approx(
-        total.delivered_bits / (total.transmit_energy_j + total.motion_energy_j)
+    assert s["radio_energy_efficiency"] == pytest.approx(
+        total.delivered_bits / (total.transmit_energy_j + total.link_motion_energy_j)
     )
+    assert s["delivery_ratio"] == pytest.approx(total.messages_delivered / total.messages_created)
     assert 0.0 <= s["success_rate"] <= 1.0 and s["wall_time_s"] > 0
-    assert s["learner_choices"] > 0 and s["learner_memory_bytes"] == result.memory_bytes[-1]
     assert all(isinstance(v, (int, float, str)) for v in s.values())
-    rows = result.iteration_summaries()
-    assert [r["iteration"] for r in rows] == [1, 2]
+    if arm == "full-power":
+        assert result.learners == [] and s["link_moves"] == 0 and s["learner_memory_bytes"] == 0
+        return
+    kinds = {"madqrl": MADQRLLearner, "random": UniformChoice}
+    expected = kinds.get(arm, TabularQLearner)
+    assert len(result.learners) == 2 * 4 and result.decisions.shape == (2, 8)
+    acted = [x for x in result.learners if x["acted"]]
+    assert acted and all(x["decisions"] > 0 for x in acted)
+    if arm != "random":
+        assert result.memory_bytes[-1] == sum(x["memory_bytes"] for x in acted)
+    never = [x for x in result.learners if not x["acted"]]
+    # the first task's robots receive nothing: their mobility learners never act
+    assert any(x["task"] == "ploughing" and "mobility" in x["agent"] for x in never)
+    assert s["learners_never_acting"] == len(never)
+    minds_learner = field_mind("learning", "uniform" if arm == "random" else arm, 0)
+    assert isinstance(minds_learner.layer("learning").agents[0].learner, expected)
+
+
+def test_link_moves_are_counted_and_charged():
+    result = run_field(TINY, "random", seed=3, iterations=2)
+    total = result.total
+    assert total.link_moves > 0 and total.link_moves <= total.moves
+    assert 0 < total.link_motion_energy_j <= total.motion_energy_j
+    reactive = run_field(TINY, "full-power", seed=3, iterations=1).total
+    assert reactive.link_moves == 0 and reactive.link_motion_energy_j == 0
 
 
 def test_run_field_is_deterministic():
-    a = run_field(TINY, "qlearning", "learning", seed=3, iterations=2).summary()
-    b = run_field(TINY, "qlearning", "learning", seed=3, iterations=2).summary()
+    a = run_field(TINY, "qlearning-compact", seed=3, iterations=2).summary()
+    b = run_field(TINY, "qlearning-compact", seed=3, iterations=2).summary()
     a.pop("wall_time_s"), b.pop("wall_time_s")
     assert a == b
-    reactive = run_field(TINY, "qlearning", "reactive", seed=3, iterations=1).summary()
+    reactive = run_field(TINY, "madqrl", "reactive", seed=3, iterations=1).summary()
     assert reactive["learner_memory_bytes"] == 0 and reactive["mind"] == "reactive"

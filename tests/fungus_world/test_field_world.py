@@ -21,6 +21,7 @@ def _tasks(*names: str, robots: int = 1, base: int = 1) -> list[TaskSpec]:
 
 def _scripted(**changes) -> FieldConfig:
     base = dict(
+        transmission="packet",
         size_m=250.0,
         rows=5,
         cols=5,
@@ -64,6 +65,36 @@ def test_a_successor_learns_of_a_ready_cell_only_from_a_delivered_message():
     assert percept[1].extras["nearest_task"] == (-4, -4)
     assert percept[0].radio.delivered and percept[0].extras["pending_messages"] == 0
     assert world.metrics.delivered_bits == QUIET.packet_bits
+
+
+def test_a_slot_transmission_streams_for_the_whole_slot():
+    cfg = _scripted(transmission="slot", radio=QUIET.model_copy(update={"circuit_power_w": 0.5}))
+    world = FieldWorld(cfg, seed=0)
+    world.place_robots([(0, 0), (4, 4)])
+    world.step(_stay(world))  # ploughs (0, 0)
+    step = world.step(_stay(world, level=10))
+    assert step.transmitted[0] and step.delivered[0]
+    m = world.metrics
+    assert cfg.bits_per_slot == int(cfg.slot_s * 3e6 // 8000) * 8000
+    assert m.delivered_bits == pytest.approx(cfg.bits_per_slot)  # a clean link: all of it
+    full = 0.1 * cfg.slot_s / QUIET.pa_efficiency + 0.5 * cfg.slot_s
+    assert m.transmit_energy_j == pytest.approx(full)
+    assert m.radio_energy_efficiency == pytest.approx(cfg.bits_per_slot / full)
+    receiver = world.percepts()[1].extras
+    assert receiver["heard"] and receiver["reception"].delivered and receiver["incoming"] == 0
+
+
+def test_a_silent_robot_has_delivery_ratio_zero():
+    world = FieldWorld(_scripted(), seed=0)
+    world.place_robots([(0, 0), (4, 4)])
+    world.step(_stay(world))  # ploughs (0, 0): one message created
+    assert world.percepts()[1].extras["incoming"] == 1  # it waits for the leveller
+    for _ in range(5):
+        world.step(_stay(world, level=0))
+    m = world.metrics
+    assert m.messages_created == 1 and m.messages_delivered == 0
+    assert m.delivery_ratio == 0.0 and m.transmissions_attempted == 0 and m.success_rate == 0.0
+    assert m.radio_energy_efficiency == 0.0
 
 
 def test_failed_transmissions_are_retried_every_slot_and_cost_energy_each_time():

@@ -134,3 +134,41 @@ def test_matmul_updates_survive_zero_grad_elsewhere():
         meddled.observe(obs[i], a, float(obs[i + 1, 1]) / 10 - a, obs[i + 1])
     for p, q in zip(plain.online.parameters(), meddled.online.parameters(), strict=True):
         assert torch.equal(p, q)
+
+
+@pytest.mark.parametrize("updates", [1, 3])
+def test_numpy_single_experience_sgd_tracks_the_modules(updates):
+    """The paper's plain SGD in numpy takes the modules' steps (to float32 rounding),
+    acting included, with C > 1 bootstrapping from the previous slot's weights."""
+    shape = dict(
+        n_actions=7,
+        optimizer="sgd",
+        momentum=0.0,
+        loss="mse",
+        batch_size=1,
+        grad_clip_norm=None,
+        learning_rate=0.003,
+        updates_per_slot=updates,
+        weight_decay=1e-4,
+        seed=2,
+    )
+    modules = MADQRLLearner(MADQRLConfig(network_compute="modules", **shape))
+    fast = MADQRLLearner(MADQRLConfig(network_compute="numpy", **shape))
+    rng = np.random.default_rng(0)
+    obs = rng.normal(size=(40, 2)) * 5 + [-80.0, 5.0]
+    for i in range(39):
+        for learner in (modules, fast):
+            action = learner.act(obs[i])
+            learner.observe(obs[i], action, float(obs[i + 1, 1]) / 10, obs[i + 1])
+        assert modules.greedy(obs[i]) == fast.greedy(obs[i])
+    for a, b in zip(modules.online.parameters(), fast.online.parameters(), strict=True):
+        torch.testing.assert_close(a, b, atol=1e-5, rtol=1e-4)
+    np.testing.assert_allclose(modules.q_values(obs[0]), fast.q_values(obs[0]), atol=1e-4)
+    assert fast.finite()
+
+
+def test_numpy_compute_refuses_momentum_and_adam():
+    with pytest.raises(ValueError, match="plain SGD"):
+        MADQRLConfig(n_actions=3, network_compute="numpy", momentum=0.9)
+    with pytest.raises(ValueError, match="plain SGD"):
+        MADQRLConfig(n_actions=3, network_compute="numpy", optimizer="adam", momentum=0.0)

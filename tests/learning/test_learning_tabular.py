@@ -168,3 +168,30 @@ def test_save_load_round_trip_resumes_exactly(tmp_path, table):
     np.testing.assert_array_equal(
         loaded.q_values(np.array([-60.0, 5.0])), learner.q_values(np.array([-60.0, 5.0]))
     )
+
+
+def test_a_table_over_the_state_sequence_keys_rows_by_history():
+    learner = TabularQLearner(radio_config(table="sparse", window=2))
+    a, b = np.array([-70.0, 10.0]), np.array([-60.0, 0.0])
+    learner.act(a)
+    learner.observe(a, 1, 1.0, b)  # state (-, -, -, -, s(a)) gets a row
+    learner.act(b)
+    learner.observe(b, 2, 2.0, a)  # state (-, -, s(a), 1, s(b))
+    learner.act(a)
+    learner.observe(a, 1, 3.0, b)  # (s(a), 1, s(b), 2, s(a)): the same a, another state
+    assert learner.visited_states == 3
+    learner.begin_episode()
+    assert learner.q_values(a)[1] == pytest.approx(0.5 * 1.0)  # the episode's first state again
+    with pytest.raises(ValueError, match="needs table = 'sparse'"):
+        radio_config(window=2)
+    assert radio_config(table="sparse", window=11).n_states > 10**40
+
+
+def test_a_sequence_table_checkpoint_resumes_exactly(tmp_path):
+    learner = TabularQLearner(radio_config(table="sparse", window=3, seed=4))
+    drive(learner, 300)
+    learner.save(tmp_path / "seq.npz")
+    loaded = TabularQLearner.load(tmp_path / "seq.npz")
+    assert loaded.visited_states == learner.visited_states > 100
+    assert drive(loaded, 200, seed=9) == drive(learner, 200, seed=9)
+    assert loaded.memory_breakdown()["q_table"] <= learner.memory_breakdown()["q_table"]

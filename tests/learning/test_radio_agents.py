@@ -3,6 +3,7 @@ power level carried to the body, rewards per the utilities, both learner kinds."
 
 from __future__ import annotations
 
+import dataclasses
 from types import MappingProxyType
 
 import numpy as np
@@ -12,6 +13,7 @@ from smca.core import Action, Layer, Mind, Move, Percept, RadioReading
 from smca.learning import MADQRLConfig, StateQuantiser, TabularQConfig
 from smca.learning.radio_agents import (
     LinkMobilityLearner,
+    ReceiverMobilityLearner,
     TransmitPowerLearner,
 )
 from smca.reactive import SeekKind
@@ -212,3 +214,42 @@ def test_epsilon_and_costs_are_tunable_from_above():
     assert mind.agent("transmit_power_learner").learner.epsilon == 0.0
     assert mind.agent("transmit_power_learner").power_cost_db == 1.0
     assert mind.agent("link_mobility_learner").move_cost_db == 4.0
+
+
+def _receiving(*, incoming: int, heard: bool, sinr: float, position=(3, 3), cycle=0) -> Percept:
+    base = _percept(position=position, cycle=cycle)
+    extras = dict(base.extras)
+    extras.update(incoming=incoming, heard=heard, reception=RadioReading(-75.0, sinr, heard))
+    return dataclasses.replace(base, extras=MappingProxyType(extras))
+
+
+def test_the_receiver_decides_every_slot_a_message_waits_and_its_stay_lets_lower_layers_steer():
+    stay = RecordingLearner(len(Move), 0)
+    agent = ReceiverMobilityLearner(stay, move_cost_db=2.0)
+    mind = Mind([Layer("reflexive", reflexive_agents()), Layer("learning", [agent])], seed=0)
+    mind.decide(_receiving(incoming=0, heard=False, sinr=1.0))
+    assert stay.steps == 0  # nothing waits for it: no decision
+    mind.decide(_receiving(incoming=1, heard=True, sinr=1.0, cycle=1))
+    assert stay.steps == 1 and not agent.chose_move
+    assert mind.last_trace.dominant.agent != agent.name  # "no link move" abstains
+    mind.decide(_receiving(incoming=1, heard=True, sinr=4.0, cycle=2))
+    assert stay.seen[-1][0] == (-75.0, 1.0) and stay.seen[-1][2] == pytest.approx(4.0)
+
+    move = RecordingLearner(len(Move), int(Move.E))
+    agent = ReceiverMobilityLearner(move, move_cost_db=2.0)
+    mind = Mind([Layer("reflexive", reflexive_agents()), Layer("learning", [agent])], seed=0)
+    action = mind.decide(_receiving(incoming=1, heard=True, sinr=1.0))
+    assert action.move == Move.E and agent.chose_move
+    mind.decide(_receiving(incoming=1, heard=False, sinr=9.0, position=(3, 4), cycle=1))
+    assert move.seen[-1][2] == pytest.approx(agent.sinr_floor_db - 2.0)  # nothing heard, moved
+
+
+def test_without_a_silent_level_the_power_agent_sends_at_1_to_L():
+    lowest = RecordingLearner(L, 0)
+    agent = TransmitPowerLearner(lowest, L, power_cost_db=0.5, silent_level=False)
+    mind = Mind([Layer("reflexive", reflexive_agents()), Layer("learning", [agent])], seed=0)
+    assert mind.decide(_percept()).power_level == 1  # action 0 is level 1
+    mind.decide(_percept(sinr=7.0, cycle=1))
+    assert lowest.seen[-1][2] == pytest.approx(7.0 - 0.5 * 1)
+    with pytest.raises(ValueError, match="levels 1..10 need 10"):
+        TransmitPowerLearner(RecordingLearner(L + 1, 0), L, silent_level=False)

@@ -1,0 +1,145 @@
+"""The paper experiment's settings: preset, scenario, seeds, iterations, arms, and the
+scenario config laid over the preset, in one validated model loadable from TOML.
+
+A TOML file for ``smca experiment paper --config FILE`` looks like::
+
+    preset = "paper"          # or "tuned"
+    scenario = "link"         # or "field"
+    seeds = 10
+    iterations = [25, 50, 75, 100]
+
+    [link]                    # any LinkConfig field, over the preset's values
+    move_cost_db = 5.0
+    [link.learning.madqrl]
+    learning_rate = 0.0005
+
+    [field]                   # any FieldConfig field (minds included)
+    [field.minds]
+    low_battery = 0.25
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any, ClassVar, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+
+from fungus_world.errors import ConfigError
+from fungus_world.field import FieldConfig
+from fungus_world.link import ARMS, LinkConfig, deep_merge
+from fungus_world.loading import LoadableConfig, read_table
+
+SCENARIOS: tuple[str, ...] = ("link", "field")
+
+PAPER_FIELD: dict[str, Any] = {
+    "rows": 10,
+    "cols": 10,
+    "chargers": 2,
+    "slots": 50,
+    "tasks": [
+        {"name": "ploughing", "robots": 1, "base_slots": 6, "moisture_factor": -1.0},
+        {"name": "levelling", "robots": 1, "base_slots": 4, "slope_factor": 5.0},
+        {"name": "manuring", "robots": 1, "base_slots": 2},
+        {"name": "sowing", "robots": 1, "base_slots": 3},
+    ],
+}
+"""The field of the experiment: the paper's 1000 m x 1000 m on 10 x 10 cells of 100 m, one
+robot per task of the paper's four, 2 chargers, T = 50 slots (ours: the paper gives no
+grid, robot count or slot count)."""
+
+
+class PaperExperiment(LoadableConfig, BaseModel):
+    """Everything one run of ``smca experiment paper`` is made of."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+    config_name: ClassVar[str] = "paper experiment"
+
+    preset: Literal["paper", "tuned"] = Field("paper", description="The learners' preset.")
+    scenario: Literal["link", "field"] = Field("field", description="Where the arms run.")
+    seeds: int = Field(10, ge=1, le=10_000, description="Seeds; every arm runs every seed.")
+    iterations: list[int] = Field(
+        [25, 50, 75, 100],
+        min_length=1,
+        description="Iterations to report (the paper's 25, 50, 75, 100); the run lasts the "
+        "largest. An iteration is an episode of T slots; learners persist across them.",
+    )
+    root_seed: int = Field(0, ge=0, description="The seeds split from this one.")
+    arms: list[str] = Field(list(ARMS), min_length=2, description="Arms to compare.")
+    link: dict[str, Any] = Field(
+        default_factory=dict, description="LinkConfig fields over the preset's values."
+    )
+    field: dict[str, Any] = Field(
+        default_factory=lambda: dict(PAPER_FIELD),
+        description="FieldConfig fields over the preset's values (default: PAPER_FIELD).",
+    )
+
+    @field_validator("iterations")
+    @classmethod
+    def _sorted_iterations(cls, value: list[int]) -> list[int]:
+        if any(k < 1 for k in value):
+            raise ValueError("every iteration must be at least 1")
+        if max(value) > 100_000:
+            raise ValueError("at most 100000 iterations")
+        return sorted(set(value))
+
+    @field_validator("arms")
+    @classmethod
+    def _known_arms(cls, value: list[str]) -> list[str]:
+        unknown = [arm for arm in value if arm not in ARMS]
+        if unknown:
+            raise ValueError(f"unknown arm {unknown[0]!r}; use some of {', '.join(ARMS)}")
+        if len(set(value)) != len(value):
+            raise ValueError("an arm is listed twice")
+        return value
+
+    @model_validator(mode="after")
+    def _scenario_config_valid(self) -> PaperExperiment:
+        try:
+            self.scenario_config()
+        except ConfigError as exc:
+            raise ValueError(f"{self.scenario}: {exc}") from None
+        return self
+
+    def scenario_config(self) -> LinkConfig | FieldConfig:
+        """The scenario's config: the preset with this experiment's table laid over it."""
+        if self.scenario == "link":
+            return LinkConfig.preset(self.preset, self.link)
+        return FieldConfig.preset(self.preset, self.field)
+
+    @property
+    def last_iteration(self) -> int:
+        return self.iterations[-1]
+
+    def with_changes(self, **changes: Any) -> PaperExperiment:
+        """A validated copy with ``changes`` (None values are ignored)."""
+        data = self.model_dump()
+        data.update({k: v for k, v in changes.items() if v is not None})
+        return type(self).from_mapping(data)
+
+    @classmethod
+    def load(
+        cls, path: str | None = None, overrides: Mapping[str, Any] | None = None
+    ) -> PaperExperiment:
+        """Defaults, then the file (if any), then ``overrides`` (None values ignored)."""
+        data: dict[str, Any] = {}
+        source = None
+        if path is not None:
+            data = read_table(path)
+            source = str(path)
+        given = {k: v for k, v in (overrides or {}).items() if v is not None}
+        return cls.from_mapping(deep_merge(data, given), source=source)
+
+
+def quick(experiment: PaperExperiment, seeds_given: bool = False) -> PaperExperiment:
+    """The under-a-minute version: 2 seeds (unless given), a tenth of the iterations,
+    a fifth of the slots. Its numbers make no claim about the paper."""
+    iterations = sorted({max(1, k // 10) for k in experiment.iterations})
+    changes: dict[str, Any] = {"iterations": iterations}
+    if not seeds_given:
+        changes["seeds"] = min(experiment.seeds, 2)
+    table = dict(experiment.link if experiment.scenario == "link" else experiment.field)
+    base = experiment.scenario_config()
+    table["slots"] = max(5, base.slots // 5)
+    changes[experiment.scenario] = table
+    return experiment.with_changes(**changes)

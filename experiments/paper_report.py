@@ -1,0 +1,430 @@
+"""The paper experiment's outputs: ``paper_summary.json``, ``paper_report.md`` and figures.
+
+Figures 2-4 follow the paper's (energy, memory, learning efficiency at each reported
+iteration), with every arm, 95% intervals, memory on a log axis, and a second panel with
+MADQRL's improvement over Q-learning beside the paper's claimed values as markers; a
+fifth figure draws the learning curves per window of iterations. Each caption states
+the definition, n and the interval type.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+from experiments.paper_summary import METRIC, METRICS, PAPER_CLAIMS, improvement
+from experiments.report import atomic_write_text, write_json
+
+FIGURES: tuple[tuple[int, str, str], ...] = (
+    (2, "radio_energy_efficiency", "energy"),
+    (3, "memory_bytes", "memory"),
+    (4, "delivery_ratio", "learning"),
+)
+DEFINITIONS = {
+    "radio_energy_efficiency": "delivered bits / (transmit energy + energy of the moves the "
+    "learners chose), cumulative over iterations 1..k",
+    "energy_efficiency": "delivered bits / whole-robot energy, cumulative",
+    "delivery_ratio": "messages delivered / messages created (a message never sent is not "
+    "delivered), cumulative",
+    "success_rate": "messages delivered / transmissions attempted, cumulative",
+    "memory_bytes": "bytes of the learners that acted, at the end of iteration k (real "
+    "arrays: table, parameters, optimiser state, target copy, allocated replay)",
+}
+
+
+def _number(value: float) -> str:
+    if not math.isfinite(value):
+        return "n/a"
+    if abs(value) >= 1e5:
+        return f"{value:.3g}"
+    if abs(value) >= 100:
+        return f"{value:,.0f}"
+    return f"{value:.3g}"
+
+
+def _cell(v: dict[str, Any]) -> str:
+    if not math.isfinite(v["low"]):
+        return _number(v["mean"])
+    return f"{_number(v['mean'])} [{_number(v['low'])}, {_number(v['high'])}]"
+
+
+def _p(p: float) -> str:
+    if not math.isfinite(p):
+        return "n/a"
+    return "<0.001" if p < 0.001 else f"{p:.3f}"
+
+
+def _pair(test: dict[str, Any]) -> str:
+    if not math.isfinite(test["low"]):
+        return f"{_number(test['diff'])} (p n/a)"
+    return (
+        f"{_number(test['diff'])} [{_number(test['low'])}, {_number(test['high'])}], "
+        f"p {_p(test['p'])}"
+    )
+
+
+def markdown_report(summary: dict[str, Any]) -> str:
+    """The report: settings, per-arm tables, paired tests, claims with verdicts."""
+    meta = summary["meta"]
+    arms, labels, n = summary["arms"], summary["labels"], summary["n"]
+    report = [str(k) for k in summary["iterations"]]
+    last = report[-1]
+    exp = meta["experiment"]
+    settings = meta["settings"]
+    slots = settings["slots"]
+    title = "link (robots A and B)" if summary["scenario"] == "link" else "agriculture field"
+    lines = [
+        f"# The paper experiment: {title}, preset `{summary['preset']}`",
+        "",
+    ]
+    if meta["quick"]:
+        lines += [
+            "**Quick mode: too few seeds, iterations and slots to decide anything. These "
+            "numbers make no claim about the paper.**",
+            "",
+        ]
+    lines += [
+        f"n = {n} seeds per arm, every arm on the same seeds and channels; {slots} slots "
+        f"per iteration; learners persist across iterations; reported at iterations "
+        f"{', '.join(report)}. Per-arm intervals: 95% Student-t over seeds for bit/J and "
+        "bytes, 95% percentile bootstrap over seeds for proportions. Differences: paired "
+        "t-test over seeds (two-sided), 95% t interval of the mean difference.",
+        "",
+        f"CPU {meta['run_cpu_seconds']:.0f} s over all runs, wall {meta['wall_seconds']:.0f} s "
+        f"for this call ({meta['machine']}); versions: "
+        + ", ".join(f"{k} {v}" for k, v in meta["versions"].items() if k != "platform")
+        + ".",
+        "",
+    ]
+    diverged = {arm: c for arm, c in summary["diverged"].items() if c}
+    if diverged:
+        lines += [
+            "**Diverged** (a learner's weights became non-finite): "
+            + ", ".join(f"{arm} on {c} of {n} seeds" for arm, c in diverged.items())
+            + ".",
+            "",
+        ]
+    for metric in METRICS:
+        lines += [
+            f"## {metric.label} ({metric.unit}; {metric.better} is better)",
+            "",
+            f"{DEFINITIONS[metric.key]}. Mean [{metric.interval}], n = {n}.",
+            "",
+            "| arm | " + " | ".join(f"iteration {k}" for k in report) + f" | window to {last} |",
+            "|---|" + "---|" * (len(report) + 1),
+        ]
+        for arm in arms:
+            cells = [_cell(summary["stats"][arm][metric.key][k]) for k in report]
+            cells.append(_cell(summary["window_stats"][arm][metric.key][last]))
+            lines.append(f"| {labels[arm]} | " + " | ".join(cells) + " |")
+        lines.append("")
+    lines += _paired_tables(summary)
+    lines += _claims(summary)
+    lines += _memory_table(summary)
+    lines += _decisions_table(summary)
+    if "interferer_level" in summary:
+        lines += [
+            "## The adaptive interferer",
+            "",
+            "Mean level (0..L) the adaptive interferers chose, per arm: "
+            + ", ".join(f"{labels[a]} {v:.2f}" for a, v in summary["interferer_level"].items())
+            + f" (utility {settings.get('interferer_utility')}).",
+            "",
+        ]
+    lines += [
+        "## Files",
+        "",
+        "`paper_runs.jsonl` (one line per run: per-iteration sums, learners' memory by part "
+        "and decisions, CPU seconds), `paper_summary.json`, `fig2_energy.png`, "
+        "`fig3_memory.png`, `fig4_learning.png`, `fig5_curves.png`.",
+        "",
+        f"Settings: {exp['scenario']} scenario, preset `{exp['preset']}`; every value is in "
+        "`paper_summary.json` under `meta.settings`.",
+        "",
+    ]
+    return "\n".join(lines)
+
+
+def _paired_tables(summary: dict[str, Any]) -> list[str]:
+    arms, labels, n = summary["arms"], summary["labels"], summary["n"]
+    last = str(summary["iterations"][-1])
+    if "madqrl" not in arms:
+        return []
+    out = [
+        f"## MADQRL-SMCA against each arm at iteration {last} (paired over {n} seeds)",
+        "",
+        "Mean difference MADQRL - other [95% t interval], two-sided paired t-test p; "
+        "cumulative over iterations 1..k and over the last window.",
+        "",
+        "| metric | other arm | cumulative | last window |",
+        "|---|---|---|---|",
+    ]
+    for metric in METRICS:
+        for other in arms:
+            if other == "madqrl":
+                continue
+            cum = summary["paired"]["madqrl"][other][metric.key][last]
+            win = summary["paired_window"]["madqrl"][other][metric.key][last]
+            out.append(f"| {metric.label} | {labels[other]} | {_pair(cum)} | {_pair(win)} |")
+    out.append("")
+    return out
+
+
+def _claims(summary: dict[str, Any]) -> list[str]:
+    if "claims" not in summary:
+        return []
+    n = summary["n"]
+    out = [
+        "## The paper's claims: MADQRL-SMCA over Q-Learning-SMCA",
+        "",
+        f"Our improvement (MADQRL - Q-learning) / Q-learning in % (for memory, less is "
+        f"better), the paired test over {n} seeds (p < 0.05 decides), the paper's figure. "
+        "The paper's conclusion gives 49.192% for energy, where its section III gives "
+        "41.192% on average.",
+        "",
+        "| claim | iteration | ours | paired diff [95% CI], p | paper | verdict |",
+        "|---|---|---|---|---|---|",
+    ]
+    for claim in summary["claims"].values():
+        for k, row in claim["at"].items():
+            paper = row["paper_percent"]
+            paper_text = "not reported" if paper is None else f"+{paper:.2f}%"
+            ours = row["ours_percent"]
+            ours_text = "n/a" if not math.isfinite(ours) else f"{ours:+.1f}%"
+            out.append(
+                f"| {claim['label']} | {k} | {ours_text} | {_pair(row)} | {paper_text} | "
+                f"{row['verdict']} |"
+            )
+        out.append(f"| {claim['label']} | overall | | | | {claim['overall']} |")
+    out.append("")
+    return out
+
+
+def _memory_table(summary: dict[str, Any]) -> list[str]:
+    out = [
+        "## Learner memory by part (mean bytes per run at the end, all learners that acted)",
+        "",
+        "| arm | parts | total | never acted (runs) |",
+        "|---|---|---|---|",
+    ]
+    for arm, mem in summary["memory_breakdown"].items():
+        if not mem["parts"] and not mem["never_acting"]:
+            continue
+        parts = ", ".join(f"{k} {_number(v)}" for k, v in mem["parts"].items())
+        never = ", ".join(f"{k} ({v})" for k, v in mem["never_acting"].items()) or "none"
+        label = summary["labels"][arm]
+        out.append(f"| {label} | {parts} | {_number(mem['total_bytes'])} | {never} |")
+    out += [
+        "",
+        "Learners that never acted are left out of the totals (and of `memory_bytes`); "
+        "`replay_filled` is the used part of the allocated replay and is not added.",
+        "",
+    ]
+    return out
+
+
+def _decisions_table(summary: dict[str, Any]) -> list[str]:
+    report = [str(k) for k in summary["iterations"]]
+    out = [
+        "## Decisions made (mean per learner, cumulative)",
+        "",
+        "| arm | learner | " + " | ".join(f"by {k}" for k in report) + " |",
+        "|---|---|" + "---|" * len(report),
+    ]
+    for arm, learners in summary["decisions"].items():
+        for name, row in learners.items():
+            cells = " | ".join(f"{row[k]:.0f}" for k in report)
+            out.append(f"| {summary['labels'][arm]} | {name} | {cells} |")
+    out.append("")
+    return out
+
+
+# --- figures -----------------------------------------------------------------------------
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+COLOURS = {
+    "madqrl": "#4C72B0",
+    "qlearning": "#DD8452",
+    "qlearning-compact": "#C44E52",
+    "full-power": "#55A868",
+    "random": "#8172B2",
+}
+
+
+def figure(path: Path, summary: dict[str, Any], number: int, key: str, claim: str) -> Path:
+    """Fig. ``number``: every arm's ``key`` by iteration (left), MADQRL's improvement over
+    Q-learning with the paper's claims as markers (right)."""
+    plt = _pyplot()
+    metric = METRIC[key]
+    arms, labels, n = summary["arms"], summary["labels"], summary["n"]
+    report = summary["iterations"]
+    fig, (left, right) = plt.subplots(1, 2, figsize=(11, 4.6), gridspec_kw={"width_ratios": [3, 2]})
+    width = 0.8 / len(arms)
+    for j, arm in enumerate(arms):
+        values = [summary["stats"][arm][key][str(k)] for k in report]
+        xs = [i + (j - (len(arms) - 1) / 2) * width for i in range(len(report))]
+        means = [v["mean"] for v in values]
+        errors = [
+            [0.0 if math.isnan(v["low"]) else max(v["mean"] - v["low"], 0.0) for v in values],
+            [0.0 if math.isnan(v["high"]) else max(v["high"] - v["mean"], 0.0) for v in values],
+        ]
+        if key == "memory_bytes" and all(m <= 0 for m in means):
+            continue
+        left.bar(
+            xs,
+            [max(m, 1e-9) if key == "memory_bytes" else m for m in means],
+            width=width,
+            yerr=errors,
+            capsize=3,
+            label=labels[arm],
+            color=COLOURS.get(arm, "#999999"),
+            edgecolor="black",
+            linewidth=0.4,
+        )
+    left.set_xticks(range(len(report)), [str(k) for k in report])
+    left.set_xlabel("iterations")
+    left.set_ylabel(f"{metric.label} ({metric.unit})")
+    if key == "memory_bytes":
+        left.set_yscale("log")
+    left.grid(axis="y", alpha=0.3)
+    left.legend(fontsize=7)
+    left.set_title(f"Fig. {number}: {metric.label}", fontsize=10)
+    if "claims" in summary:
+        rows = summary["claims"][claim]["at"]
+        ours = [rows[str(k)]["ours_percent"] for k in report]
+        base = [summary["stats"]["qlearning"][key][str(k)]["mean"] for k in report]
+        lows, highs = [], []
+        for k, b in zip(report, base, strict=True):
+            row = rows[str(k)]
+            if b == 0 or not math.isfinite(row["low"]):
+                lows.append(0.0)
+                highs.append(0.0)
+                continue
+            sign = -1.0 if metric.better == "lower" else 1.0
+            ends = sorted((sign * row["low"] / b * 100.0, sign * row["high"] / b * 100.0))
+            o = rows[str(k)]["ours_percent"]
+            lows.append(max(o - ends[0], 0.0))
+            highs.append(max(ends[1] - o, 0.0))
+        right.errorbar(
+            range(len(report)),
+            ours,
+            yerr=[lows, highs],
+            fmt="o",
+            capsize=4,
+            color=COLOURS["madqrl"],
+            label="ours (paired 95% CI / Q-learning mean)",
+        )
+        paper = [PAPER_CLAIMS[claim]["values"].get(k) for k in report]
+        px = [i for i, v in enumerate(paper) if v is not None]
+        right.scatter(
+            px,
+            [paper[i] for i in px],
+            marker="*",
+            s=120,
+            color="black",
+            zorder=3,
+            label="the paper's claim",
+        )
+        right.axhline(0.0, color="grey", linewidth=0.8)
+        right.set_xticks(range(len(report)), [str(k) for k in report])
+        right.set_xlabel("iterations")
+        right.set_ylabel("MADQRL over Q-learning (%)")
+        right.legend(fontsize=7)
+        right.grid(axis="y", alpha=0.3)
+        right.set_title("improvement over Q-Learning-SMCA", fontsize=10)
+    else:
+        right.axis("off")
+    caption = (
+        f"{metric.label}: {DEFINITIONS[key]}. Mean over n = {n} seeds per arm with "
+        f"{metric.interval} intervals; right: (MADQRL - Q-learning) / Q-learning"
+        f"{' (less is better, sign flipped)' if metric.better == 'lower' else ''}, interval "
+        f"from the paired t-test; stars: the paper's values. "
+        f"{summary['scenario']} scenario, preset {summary['preset']}."
+    )
+    fig.text(0.01, 0.01, caption, fontsize=7, wrap=True, va="bottom")
+    fig.tight_layout(rect=(0, 0.1, 1, 1))
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def curves_figure(path: Path, summary: dict[str, Any]) -> Path:
+    """Learning curves per window of iterations for the headline metrics."""
+    plt = _pyplot()
+    keys = ("radio_energy_efficiency", "delivery_ratio", "memory_bytes")
+    curves = summary["curves"]
+    centres = [(s + e) / 2 for s, e in curves["windows"]]
+    fig, axes = plt.subplots(1, len(keys), figsize=(13, 4.2))
+    for ax, key in zip(axes, keys, strict=True):
+        metric = METRIC[key]
+        for arm in summary["arms"]:
+            rows = curves[arm][key]
+            means = [r["mean"] for r in rows]
+            if key == "memory_bytes" and not any(means):
+                continue
+            ax.plot(
+                centres,
+                means,
+                marker="o",
+                ms=3,
+                label=summary["labels"][arm],
+                color=COLOURS.get(arm),
+            )
+            lows = [r["low"] if math.isfinite(r["low"]) else r["mean"] for r in rows]
+            highs = [r["high"] if math.isfinite(r["high"]) else r["mean"] for r in rows]
+            ax.fill_between(centres, lows, highs, alpha=0.15, color=COLOURS.get(arm))
+        if key == "memory_bytes":
+            ax.set_yscale("log")
+        ax.set_xlabel("iteration (window centre)")
+        ax.set_ylabel(f"{metric.label} ({metric.unit})")
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=7)
+    fig.text(
+        0.01,
+        0.01,
+        f"Learning curves: each point is one window of {curves['windows'][0][1]} iterations "
+        f"(not cumulative); mean over n = {summary['n']} seeds, shaded 95% intervals "
+        "(t for bit/J and bytes, percentile bootstrap for proportions); memory at each "
+        f"window's end. {summary['scenario']} scenario, preset {summary['preset']}.",
+        fontsize=7,
+        wrap=True,
+    )
+    fig.tight_layout(rect=(0, 0.08, 1, 1))
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def write_outputs(out: Path, summary: dict[str, Any]) -> None:
+    """``paper_summary.json``, ``paper_report.md`` and the five figures into ``out``."""
+    write_json(out / "paper_summary.json", _json_safe(summary))
+    atomic_write_text(out / "paper_report.md", markdown_report(summary))
+    for number, key, claim in FIGURES:
+        name = {2: "energy", 3: "memory", 4: "learning"}[number]
+        figure(out / f"fig{number}_{name}.png", summary, number, key, claim)
+    curves_figure(out / "fig5_curves.png", summary)
+
+
+def _json_safe(value: Any) -> Any:
+    """NaN and infinities as null (strict JSON)."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {str(k): _json_safe(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_json_safe(v) for v in value]
+    return value
+
+
+__all__ = ["improvement", "markdown_report", "write_outputs"]

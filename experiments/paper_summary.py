@@ -1,0 +1,323 @@
+"""From the runs' records to ``paper_summary.json``: intervals, paired tests, verdicts.
+
+At a reported iteration k a metric is *cumulative* (over iterations 1..k) or *windowed*
+(over the iterations since the previous reported one); both are ratios of sums over the
+slots they cover. Per arm: the mean over seeds with a 95% interval, Student-t for
+bit/J and bytes, percentile bootstrap over seeds for proportions (so it stays in
+[0, 1]). Between arms: for every ordered pair (a, b), the paired t-test over seeds of
+a - b (every arm runs the same seeds on the same channels).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from experiments.paper_config import PaperExperiment
+from experiments.stats import bootstrap_mean_interval, mean_ci, paired_t
+
+
+@dataclass(frozen=True)
+class Metric:
+    key: str
+    label: str
+    unit: str
+    better: str  # "higher" or "lower"
+    proportion: bool = False
+
+    @property
+    def interval(self) -> str:
+        if self.proportion:
+            return "95% percentile bootstrap over seeds (10,000 resamples)"
+        return "95% Student-t over seeds"
+
+
+METRICS: tuple[Metric, ...] = (
+    Metric("radio_energy_efficiency", "radio energy efficiency", "bit/J", "higher"),
+    Metric("energy_efficiency", "whole-robot energy efficiency", "bit/J", "higher"),
+    Metric("delivery_ratio", "delivery ratio", "delivered / created", "higher", True),
+    Metric("success_rate", "success rate", "delivered / attempted", "higher", True),
+    Metric("memory_bytes", "learner memory", "bytes", "lower"),
+)
+METRIC = {m.key: m for m in METRICS}
+
+PAPER_CLAIMS: dict[str, dict[str, Any]] = {
+    "energy": {
+        "metric": "radio_energy_efficiency",
+        "label": "energy efficiency",
+        "values": {25: 40.03, 50: 41.25, 100: 42.3},
+        "average": 41.192,
+        "conclusion": 49.192,
+    },
+    "memory": {
+        "metric": "memory_bytes",
+        "label": "memory efficiency",
+        "values": {25: 55.88, 50: 52.5, 75: 55.93, 100: 59.21},
+        "average": 55.88,
+    },
+    "learning": {
+        "metric": "delivery_ratio",
+        "label": "learning efficiency (successful transmissions)",
+        "values": {25: 15.01, 50: 11.54, 75: 30.77, 100: 35.42},
+        "average": 23.18,
+    },
+}
+"""The paper's claimed improvements of MADQRL-SMCA over Q-Learning-SMCA (%), section III.
+Its conclusion gives 49.192% for energy, where section III gives an average of 41.192%."""
+
+LABELS = {
+    "madqrl": "MADQRL-SMCA",
+    "qlearning": "Q-Learning-SMCA (table over mu)",
+    "qlearning-compact": "Q-learning, compact table",
+    "full-power": "full power, no learner",
+    "random": "random",
+}
+
+
+def _ratio(num: float, den: float) -> float:
+    return num / den if den > 0 else 0.0
+
+
+def metric_value(per: dict[str, list], key: str, start: int, stop: int) -> float:
+    """A metric over iterations ``start`` to ``stop`` (0-based slice) of one run."""
+
+    def total(name: str) -> float:
+        return float(np.sum(per[name][start:stop]))
+
+    if key == "radio_energy_efficiency":
+        return _ratio(total("delivered_bits"), total("radio_energy_j"))
+    if key == "energy_efficiency":
+        return _ratio(total("delivered_bits"), total("robot_energy_j"))
+    if key == "delivery_ratio":
+        return _ratio(total("messages_delivered"), total("messages_created"))
+    if key == "success_rate":
+        done = total("successes") if "successes" in per else total("messages_delivered")
+        return _ratio(done, total("attempts"))
+    if key == "memory_bytes":
+        return float(per["memory_bytes"][stop - 1])
+    raise KeyError(key)
+
+
+def interval(metric: Metric, values: Sequence[float]) -> dict[str, Any]:
+    """Mean, 95% interval and n of one arm's per-seed values."""
+    got = bootstrap_mean_interval(values) if metric.proportion else mean_ci(values)
+    return {
+        "mean": got.mean,
+        "low": got.low,
+        "high": got.high,
+        "n": got.n,
+        "interval": "bootstrap" if metric.proportion else "t",
+    }
+
+
+def _paired(a: Sequence[float], b: Sequence[float]) -> dict[str, float]:
+    test = paired_t(a, b)
+    return {"diff": test.diff, "low": test.low, "high": test.high, "p": test.p, "n": test.n}
+
+
+def per_seed(records: Sequence[dict], arms: Sequence[str]) -> dict[str, list[dict]]:
+    """arm -> run results in one seed order (the seeds every arm shares)."""
+    by_arm: dict[str, dict[int, dict]] = {arm: {} for arm in arms}
+    for record in records:
+        by_arm[record["config"]["arm"]][record["seed"]] = record["result"]
+    seeds = sorted(set.intersection(*(set(v) for v in by_arm.values())))
+    return {arm: [by_arm[arm][s] for s in seeds] for arm in arms}
+
+
+def curve_windows(last: int, windows: int = 10) -> list[tuple[int, int]]:
+    """(start, stop) iteration ranges of a learning curve: ``windows`` equal windows."""
+    size = max(1, math.ceil(last / windows))
+    return [(start, min(start + size, last)) for start in range(0, last, size)]
+
+
+def summarise_paper(records: Sequence[dict], experiment: PaperExperiment) -> dict[str, Any]:
+    """The summary of a finished sweep (see the module docstring)."""
+    arms = list(experiment.arms)
+    runs = per_seed(records, arms)
+    report = experiment.iterations
+    starts = [0, *report[:-1]]
+    n = len(runs[arms[0]])
+    stats: dict = {arm: {} for arm in arms}
+    window: dict = {arm: {} for arm in arms}
+    values: dict = {arm: {} for arm in arms}
+    window_values: dict = {arm: {} for arm in arms}
+    for arm in arms:
+        for metric in METRICS:
+            stats[arm][metric.key], window[arm][metric.key] = {}, {}
+            values[arm][metric.key], window_values[arm][metric.key] = {}, {}
+            for start, k in zip(starts, report, strict=True):
+                cum = [metric_value(r["per_iteration"], metric.key, 0, k) for r in runs[arm]]
+                win = [metric_value(r["per_iteration"], metric.key, start, k) for r in runs[arm]]
+                values[arm][metric.key][str(k)] = cum
+                window_values[arm][metric.key][str(k)] = win
+                stats[arm][metric.key][str(k)] = interval(metric, cum)
+                window[arm][metric.key][str(k)] = interval(metric, win)
+    paired: dict = {}
+    paired_window: dict = {}
+    for a in arms:
+        paired[a], paired_window[a] = {}, {}
+        for b in arms:
+            if a == b:
+                continue
+            paired[a][b], paired_window[a][b] = {}, {}
+            for metric in METRICS:
+                paired[a][b][metric.key] = {
+                    str(k): _paired(values[a][metric.key][str(k)], values[b][metric.key][str(k)])
+                    for k in report
+                }
+                paired_window[a][b][metric.key] = {
+                    str(k): _paired(
+                        window_values[a][metric.key][str(k)],
+                        window_values[b][metric.key][str(k)],
+                    )
+                    for k in report
+                }
+    curves = _curves(runs, arms, report[-1])
+    summary: dict[str, Any] = {
+        "scenario": experiment.scenario,
+        "preset": experiment.preset,
+        "arms": arms,
+        "labels": {arm: LABELS[arm] for arm in arms},
+        "n": n,
+        "seeds": sorted({r["seed"] for r in records}),
+        "iterations": report,
+        "metrics": {
+            m.key: {"label": m.label, "unit": m.unit, "better": m.better, "interval": m.interval}
+            for m in METRICS
+        },
+        "stats": stats,
+        "window_stats": window,
+        "values": values,
+        "paired": paired,
+        "paired_window": paired_window,
+        "paired_test": "paired Student t-test over seeds, two-sided; 95% t interval of the "
+        "mean difference",
+        "curves": curves,
+        "memory_breakdown": _memory(runs, arms),
+        "decisions": _decisions(runs, arms, report),
+        "diverged": {arm: sum(bool(r["diverged"]) for r in runs[arm]) for arm in arms},
+        "paper_claims": {
+            name: {**claim, "values": {str(k): v for k, v in claim["values"].items()}}
+            for name, claim in PAPER_CLAIMS.items()
+        },
+    }
+    if "madqrl" in arms and "qlearning" in arms:
+        summary["claims"] = verdicts(summary)
+    if "interferer_level" in runs[arms[0]][0]:
+        summary["interferer_level"] = {
+            arm: float(np.mean([np.mean(r["interferer_level"]) for r in runs[arm]])) for arm in arms
+        }
+    return summary
+
+
+def _curves(runs: dict[str, list[dict]], arms: Sequence[str], last: int) -> dict[str, Any]:
+    """Per-window learning curves: mean and interval of each metric per window."""
+    windows = curve_windows(last)
+    out: dict[str, Any] = {"windows": [[s + 1, e] for s, e in windows]}
+    for arm in arms:
+        out[arm] = {}
+        for metric in METRICS:
+            out[arm][metric.key] = [
+                interval(
+                    metric, [metric_value(r["per_iteration"], metric.key, s, e) for r in runs[arm]]
+                )
+                for s, e in windows
+            ]
+    return out
+
+
+def _memory(runs: dict[str, list[dict]], arms: Sequence[str]) -> dict[str, Any]:
+    """Per arm: mean bytes by part over the seeds (learners that acted), and the
+    learners that never acted (flagged, left out of the totals)."""
+    out: dict[str, Any] = {}
+    for arm in arms:
+        parts: dict[str, float] = {}
+        never: dict[str, int] = {}
+        for run in runs[arm]:
+            for learner in run["learners"]:
+                if not learner["acted"]:
+                    name = f"{learner['task']} {learner['agent']}"
+                    never[name] = never.get(name, 0) + 1
+                    continue
+                for part, size in learner["memory_breakdown"].items():
+                    parts[part] = parts.get(part, 0.0) + size
+        count = max(len(runs[arm]), 1)
+        mean_parts = {part: size / count for part, size in sorted(parts.items())}
+        total = sum(v for part, v in mean_parts.items() if part != "replay_filled")
+        out[arm] = {
+            "parts": mean_parts,
+            "total_bytes": total,
+            "never_acting": never,
+            "note": "replay_filled is the part of the allocated replay in use (not added "
+            "to the total)",
+        }
+    return out
+
+
+def _decisions(
+    runs: dict[str, list[dict]], arms: Sequence[str], report: Sequence[int]
+) -> dict[str, Any]:
+    """Per arm and learner: mean decisions made by each reported iteration."""
+    out: dict[str, Any] = {}
+    for arm in arms:
+        learners: dict[str, dict[str, float]] = {}
+        for run in runs[arm]:
+            for learner in run["learners"]:
+                name = f"{learner['task']} {learner['agent']}"
+                cumulative = np.cumsum(learner["decisions_per_iteration"])
+                row = learners.setdefault(name, {str(k): 0.0 for k in report})
+                for k in report:
+                    row[str(k)] += float(cumulative[k - 1]) / len(runs[arm])
+        out[arm] = learners
+    return out
+
+
+def improvement(metric: Metric, ours: float, baseline: float) -> float:
+    """MADQRL's improvement over Q-learning in %, positive = better (less memory)."""
+    if baseline == 0:
+        return math.nan
+    if metric.better == "lower":
+        return (baseline - ours) / baseline * 100.0
+    return (ours - baseline) / baseline * 100.0
+
+
+def verdict(test: dict[str, float], metric: Metric, alpha: float = 0.05) -> str:
+    """reproduced / reversed (significant either way) or not reproduced."""
+    if not (test["p"] < alpha):
+        return "not reproduced"
+    better = test["diff"] > 0 if metric.better == "higher" else test["diff"] < 0
+    return "reproduced" if better else "reversed"
+
+
+def verdicts(summary: dict[str, Any]) -> dict[str, Any]:
+    """Per paper claim: our improvement and the paired verdict at each iteration."""
+    out: dict[str, Any] = {}
+    report = summary["iterations"]
+    for name, claim in PAPER_CLAIMS.items():
+        metric = METRIC[claim["metric"]]
+        rows = {}
+        for k in report:
+            test = summary["paired"]["madqrl"]["qlearning"][metric.key][str(k)]
+            ours = improvement(
+                metric,
+                summary["stats"]["madqrl"][metric.key][str(k)]["mean"],
+                summary["stats"]["qlearning"][metric.key][str(k)]["mean"],
+            )
+            rows[str(k)] = {
+                "ours_percent": ours,
+                "paper_percent": claim["values"].get(k),
+                "verdict": verdict(test, metric),
+                **test,
+            }
+        found = {row["verdict"] for row in rows.values()}
+        overall = (
+            found.pop()
+            if len(found) == 1
+            else "mixed: " + ", ".join(f"{k}: {rows[str(k)]['verdict']}" for k in report)
+        )
+        out[name] = {"metric": metric.key, "label": claim["label"], "at": rows, "overall": overall}
+    return out

@@ -1,0 +1,101 @@
+"""The settings of the field robots' minds, one validated model (part of FieldConfig).
+
+The paper's minds (Fig. 1) have reflexive, reactive, deliberative (BDI) and learning
+layers; the learning layer holds a transmit-power learner (the robot as sender) and a
+mobility learner (the robot as receiver, every slot a message for it waits, as robot B
+of Algorithm 1). Values say where they come from; "ours" where the paper is silent.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+
+from fungus_world.link.presets import RadioLearning, deep_merge
+from smca.learning import EpsilonSchedule
+
+FIELD_LEARNING = RadioLearning(
+    transmitter_epsilon=EpsilonSchedule(start=0.9, end=0.01, decay_steps=300),
+    receiver_epsilon=EpsilonSchedule(start=0.9, end=0.01, decay_steps=300),
+)
+"""The paper preset's learners in the field. A robot decides only in the slots it sends
+(power) or is sent to (mobility): in the default field about 6-12 decisions an iteration
+per learner (measured; EXPERIMENTS.md), so epsilon falls 0.9 -> 0.01 over 300 decisions,
+reached by iteration 25-50 (ours)."""
+
+
+class FieldBDISettings(BaseModel):
+    """The field's deliberative layer (ours: the paper names BDI agents, no numbers)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    path_cost: float = Field(
+        0.1, ge=0, description="Utility lost per cell of travel to a ready cell (of 1)."
+    )
+    switch_margin: float = Field(
+        0.2,
+        ge=0,
+        description="A committed target is dropped for another only if the other's utility "
+        "is higher by this much (commitment).",
+    )
+    reserve_fraction: float = Field(
+        0.1,
+        ge=0,
+        le=1,
+        description="Battery kept in reserve beyond the drive to the nearest charger.",
+    )
+
+
+class FieldMinds(BaseModel):
+    """How the field robots think: layers, utilities, battery rules, learners."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    deliberative: bool = Field(
+        True, description="Include the BDI layer (Fig. 1 has one; False: the old minds)."
+    )
+    mobility: Literal["receiver", "sender"] = Field(
+        "receiver",
+        description="Who learns to move for the link: 'receiver' (robot B of Algorithm 1: "
+        "the robot a message waits for, every such slot) or 'sender' (the sender, after "
+        "its own failed transmission; the minds before they followed the paper).",
+    )
+    silent_level: bool = Field(
+        False,
+        description="Whether the power learner may also choose level 0 (silence: back off); "
+        "the paper's eq. 1 has levels 1..L only.",
+    )
+    power_cost_db: float = Field(
+        0.1, ge=0, description="D_U per power level (dB); ours, D_U L = 5 dB for L = 50."
+    )
+    move_cost_db: float = Field(
+        2.0, ge=0, description="D_S, the cost of a link move (dB); ours, as in the link."
+    )
+    low_battery: float = Field(
+        0.3, gt=0, lt=1, description="Head for a charger at this battery fraction; ours."
+    )
+    resume_battery: float = Field(
+        0.95, gt=0, le=1, description="Leave the charger at this battery fraction; ours."
+    )
+    bdi: FieldBDISettings = Field(
+        default_factory=FieldBDISettings, description="The deliberative layer."
+    )
+    learning: RadioLearning = Field(
+        FIELD_LEARNING, description="How the power and mobility learners learn."
+    )
+
+    @field_validator("learning", mode="before")
+    @classmethod
+    def _onto_default_learning(cls, value: Any) -> Any:
+        """A learning table changes only the settings it names of FIELD_LEARNING."""
+        if isinstance(value, Mapping):
+            return deep_merge(FIELD_LEARNING.model_dump(), value)
+        return value
+
+    @model_validator(mode="after")
+    def _battery_order(self) -> FieldMinds:
+        if self.low_battery >= self.resume_battery:
+            raise ValueError("low_battery: must lie below resume_battery")
+        return self

@@ -1,0 +1,90 @@
+"""A learner that does not learn: uniform random choices, the no-learning control arm.
+
+Wrapped in the same learning agents as a real learner, it decides at exactly the same
+moments (the slots a robot sends, the slots a message waits for it), so an experiment
+comparing it with a learner compares what was learned, not when choices were made.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+
+import numpy as np
+
+from smca.learning.checkpoint import FORMAT_VERSION, CheckpointError, atomic_write, check_header
+
+CHECKPOINT_FORMAT = "smca.learning.uniform"
+
+
+class UniformChoice:
+    """Uniformly random actions from its own seeded generator; observes nothing.
+
+    Satisfies :class:`~smca.learning.protocol.Learner` (zero memory, Q-values all zero).
+    """
+
+    def __init__(self, n_actions: int, seed: int = 0) -> None:
+        if n_actions < 1:
+            raise ValueError(f"n_actions must be >= 1, got {n_actions}")
+        self.n_actions = int(n_actions)
+        self.seed = int(seed)
+        self.steps = 0
+        self.learning_rate = 0.0
+        self.epsilon: float | None = 1.0
+        self._rng = np.random.default_rng(seed)
+
+    @property
+    def current_epsilon(self) -> float:
+        return 1.0
+
+    def act(self, observation: np.ndarray) -> int:
+        self.steps += 1
+        return int(self._rng.integers(self.n_actions))
+
+    def greedy(self, observation: np.ndarray) -> int:
+        return int(self._rng.integers(self.n_actions))
+
+    def observe(self, observation, action, reward, next_observation, done=False) -> None:
+        """Nothing to learn."""
+        return None
+
+    def begin_episode(self) -> None:
+        """No history to forget."""
+
+    def q_values(self, observation: np.ndarray) -> np.ndarray:
+        return np.zeros(self.n_actions)
+
+    def memory_bytes(self) -> int:
+        return 0
+
+    def memory_breakdown(self) -> dict[str, int]:
+        return {}
+
+    def save(self, path: str | os.PathLike[str]) -> None:
+        """Write the action count, seed, step count and generator state (``.npz``)."""
+        runtime = {"n_actions": self.n_actions, "seed": self.seed, "steps": self.steps}
+        runtime["rng"] = self._rng.bit_generator.state
+        arrays = {
+            "format": np.array(CHECKPOINT_FORMAT),
+            "format_version": np.array(FORMAT_VERSION),
+            "runtime": np.array(json.dumps(runtime)),
+        }
+        atomic_write(path, lambda handle: np.savez(handle, **arrays))
+
+    @classmethod
+    def load(cls, path: str | os.PathLike[str]) -> UniformChoice:
+        """Read a checkpoint written by :meth:`save` (pickles refused)."""
+        try:
+            with np.load(path, allow_pickle=False) as archive:
+                check_header(
+                    str(archive["format"]), int(archive["format_version"]), CHECKPOINT_FORMAT
+                )
+                runtime = json.loads(str(archive["runtime"]))
+            learner = cls(int(runtime["n_actions"]), int(runtime["seed"]))
+            learner.steps = int(runtime["steps"])
+            learner._rng.bit_generator.state = runtime["rng"]
+        except CheckpointError:
+            raise
+        except Exception as exc:
+            raise CheckpointError(f"cannot read uniform-choice checkpoint {path}: {exc}") from exc
+        return learner
