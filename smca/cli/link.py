@@ -1,0 +1,51 @@
+"""``smca run link``: the paper's two robots, A choosing transmit power and B moving."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+from rich.console import Console
+
+from experiments.report import write_json
+from fungus_world.radio.report import headline_first
+from smca.cli.shell import WORLDS, positive_int, summary_table
+
+
+def add_parser(worlds: Any) -> None:
+    link = worlds.add_parser("link", help=WORLDS["link"])
+    link.add_argument(
+        "--learner",
+        choices=("madqrl", "qlearning", "random"),
+        default="madqrl",
+        help="what controls A's power and B's moves (random: no learning)",
+    )
+    link.add_argument(
+        "--iterations",
+        type=positive_int,
+        default=5,
+        help="episodes of --slots slots; learners persist across them",
+    )
+    link.add_argument("--slots", type=positive_int, help="slots per iteration (default: config)")
+    link.add_argument("--seed", type=int, default=0)
+    link.add_argument("--config", metavar="FILE", help="link scenario config (TOML or JSON)")
+    link.add_argument("--json", metavar="FILE", help="also write the summary as JSON")
+    link.set_defaults(handler=run_link_scenario)
+
+
+def run_link_scenario(args: argparse.Namespace, console: Console) -> int:
+    from fungus_world.link import LinkConfig, run_link
+
+    config = LinkConfig.from_file(args.config) if args.config else LinkConfig()
+    if args.slots is not None:
+        config = config.model_copy(update={"slots": args.slots})
+    policy = "random" if args.learner == "random" else "learn"
+    kind = "madqrl" if args.learner == "random" else args.learner
+    result = run_link(config, kind, seed=args.seed, iterations=args.iterations, policy=policy)
+    summary = headline_first(result.summary())
+    title = f"link scenario, {args.learner}, seed {args.seed}, {args.iterations} iteration(s)"
+    console.print(summary_table(title, summary))
+    if args.json:
+        write_json(Path(args.json), {"world": "link", "summary": summary})
+    return 0

@@ -1,0 +1,31 @@
+"""Options every ``smca experiment`` sweep takes: root seed, executor, Ray address, workers."""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+from smca.cli.shell import InputError, positive_int
+
+
+def add_sweep_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--seed", type=int, default=0, help="root seed the run seeds split from")
+    parser.add_argument(
+        "--executor",
+        choices=("local", "ray"),
+        default="local",
+        help="a local process pool (default) or Ray",
+    )
+    parser.add_argument("--address", help="Ray cluster address (default: start a local Ray)")
+    parser.add_argument("--workers", type=positive_int, help="worker processes (default: CPUs)")
+
+
+def sweep_options(args: argparse.Namespace) -> dict[str, Any]:
+    if args.address and args.executor != "ray":
+        raise InputError("--address needs --executor ray")
+    return {
+        "executor": args.executor,
+        "workers": args.workers,
+        "address": args.address,
+        "root_seed": args.seed,
+    }
