@@ -183,6 +183,15 @@ def _claims(summary: dict[str, Any]) -> list[str]:
         "The paper's conclusion gives 49.192% for energy, where its section III gives "
         "41.192% on average.",
         "",
+        "The paper's figures: "
+        + "; ".join(
+            f"{c['label']} "
+            + ", ".join(f"+{v:.2f}% at {k}" for k, v in c["values"].items())
+            + f" (average +{c['average']:.2f}%)"
+            for c in PAPER_CLAIMS.values()
+        )
+        + ".",
+        "",
         "| claim | iteration | ours | paired diff [95% CI], p | paper | verdict |",
         "|---|---|---|---|---|---|",
     ]

@@ -12,14 +12,27 @@ from experiments.report import write_json
 from fungus_world.radio.report import headline_first
 from smca.cli.shell import WORLDS, positive_int, summary_table
 
+ARMS = ("madqrl", "qlearning", "qlearning-compact", "full-power", "random")
+PRESETS = ("paper", "tuned")
+
 
 def add_parser(worlds: Any) -> None:
     link = worlds.add_parser("link", help=WORLDS["link"])
     link.add_argument(
+        "--arm",
         "--learner",
-        choices=("madqrl", "qlearning", "random"),
+        dest="arm",
+        choices=ARMS,
         default="madqrl",
-        help="what controls A's power and B's moves (random: no learning)",
+        help="what controls A's power and B's moves: a learner (qlearning: the paper's "
+        "table over the state sequence; qlearning-compact: a table over the current "
+        "reading) or no learner (full-power, random); default madqrl",
+    )
+    link.add_argument(
+        "--preset",
+        choices=PRESETS,
+        default="paper",
+        help="paper: the paper's learner and power levels (default); tuned: our engineering",
     )
     link.add_argument(
         "--iterations",
@@ -29,7 +42,9 @@ def add_parser(worlds: Any) -> None:
     )
     link.add_argument("--slots", type=positive_int, help="slots per iteration (default: config)")
     link.add_argument("--seed", type=int, default=0)
-    link.add_argument("--config", metavar="FILE", help="link scenario config (TOML or JSON)")
+    link.add_argument(
+        "--config", metavar="FILE", help="link config (TOML or JSON) laid over the preset"
+    )
     link.add_argument("--json", metavar="FILE", help="also write the summary as JSON")
     link.set_defaults(handler=run_link_scenario)
 
@@ -37,15 +52,16 @@ def add_parser(worlds: Any) -> None:
 def run_link_scenario(args: argparse.Namespace, console: Console) -> int:
     from fungus_world.link import LinkConfig, run_link
 
-    config = LinkConfig.from_file(args.config) if args.config else LinkConfig()
+    config = LinkConfig.preset_file(args.preset, args.config)
     if args.slots is not None:
         config = config.model_copy(update={"slots": args.slots})
-    policy = "random" if args.learner == "random" else "learn"
-    kind = "madqrl" if args.learner == "random" else args.learner
-    result = run_link(config, kind, seed=args.seed, iterations=args.iterations, policy=policy)
+    result = run_link(config, args.arm, seed=args.seed, iterations=args.iterations)
     summary = headline_first(result.summary())
-    title = f"link scenario, {args.learner}, seed {args.seed}, {args.iterations} iteration(s)"
+    title = (
+        f"link scenario, {args.arm}, preset {args.preset}, seed {args.seed}, "
+        f"{args.iterations} iteration(s)"
+    )
     console.print(summary_table(title, summary))
     if args.json:
-        write_json(Path(args.json), {"world": "link", "summary": summary})
+        write_json(Path(args.json), {"world": "link", "preset": args.preset, "summary": summary})
     return 0

@@ -1,78 +1,133 @@
-"""``smca experiment paper``: MADQRL-SMCA against Q-Learning-SMCA, beside the paper's claims."""
+"""``smca experiment paper``: every arm on the same seeds, paired tests, the paper's claims."""
 
 from __future__ import annotations
 
 import argparse
+import math
 from pathlib import Path
 from typing import Any
 
 from rich.console import Console
 from rich.table import Table
 
+from smca.cli.link import PRESETS
 from smca.cli.shell import InputError, positive_int
 from smca.cli.sweep import add_sweep_arguments, sweep_options
 
 
 def add_parser(experiments: Any) -> None:
-    paper = experiments.add_parser("paper", help="MADQRL vs Q-learning in the field (the paper)")
-    paper.add_argument("--seeds", type=positive_int, default=10, help="seeds per learner")
-    paper.add_argument(
-        "--iterations",
-        default="25,50,75,100",
-        help="iterations to report, comma separated (default 25,50,75,100)",
+    paper = experiments.add_parser(
+        "paper", help="MADQRL vs Q-learning and arms without learning (the paper)"
     )
-    paper.add_argument("--slots", type=positive_int, default=50, help="slots per iteration")
-    paper.add_argument("--out", default="runs/paper", help="results folder (resumable)")
+    paper.add_argument(
+        "--scenario",
+        choices=("link", "field"),
+        help="link: the paper's robots A and B; field: the agriculture field (default)",
+    )
+    paper.add_argument(
+        "--preset", choices=PRESETS, help="paper (default) or tuned (our engineering)"
+    )
+    paper.add_argument(
+        "--config",
+        metavar="FILE",
+        help="experiment settings (TOML or JSON: preset, scenario, seeds, iterations, arms, "
+        "[link] / [field] tables over the preset); flags given here win",
+    )
+    paper.add_argument("--seeds", type=positive_int, help="seeds per arm (default 10)")
+    paper.add_argument(
+        "--iterations", help="iterations to report, comma separated (default 25,50,75,100)"
+    )
+    paper.add_argument(
+        "--arms",
+        help="arms, comma separated (default: madqrl,qlearning,qlearning-compact,"
+        "full-power,random)",
+    )
+    paper.add_argument("--slots", type=positive_int, help="slots per iteration (default: config)")
+    paper.add_argument("--out", help="results folder, resumable (default runs/paper/<scenario>)")
     paper.add_argument(
         "--quick",
         action="store_true",
-        help="a one-minute version: 2 seeds, 10 slots, a tenth of the iterations",
+        help="an under-a-minute version (2 seeds, a tenth of the iterations, a fifth of the "
+        "slots) that makes no claim about the paper",
     )
     add_sweep_arguments(paper)
-    paper.set_defaults(handler=experiment_paper, seeds_given=None)
+    paper.set_defaults(handler=experiment_paper)
+
+
+def _numbers(text: str | None, flag: str) -> list[int] | None:
+    if text is None:
+        return None
+    try:
+        values = sorted({int(k) for k in text.split(",") if k.strip()})
+    except ValueError:
+        raise InputError(f"{flag}: expected numbers like 25,50,75,100, got {text!r}") from None
+    if not values or values[0] < 1:
+        raise InputError(f"{flag}: every iteration must be at least 1")
+    return values
 
 
 def experiment_paper(args: argparse.Namespace, console: Console) -> int:
-    from experiments.paper import LABELS, LEARNERS, METRICS, PAPER_CLAIMS, run_paper
+    from experiments.paper import run_paper
+    from experiments.paper_config import PaperExperiment, quick
 
-    try:
-        iterations = sorted({int(k) for k in args.iterations.split(",") if k.strip()})
-    except ValueError:
-        raise InputError(
-            f"--iterations: expected numbers like 25,50,75,100, got {args.iterations!r}"
-        ) from None
-    if not iterations or iterations[0] < 1:
-        raise InputError("--iterations: every iteration must be at least 1")
-    seeds, slots = args.seeds, args.slots
+    options = sweep_options(args)
+    root_seed = options.pop("root_seed")
+    changes: dict[str, Any] = {
+        "preset": args.preset,
+        "scenario": args.scenario,
+        "seeds": args.seeds,
+        "iterations": _numbers(args.iterations, "--iterations"),
+        "arms": None if args.arms is None else [a.strip() for a in args.arms.split(",")],
+        "root_seed": root_seed if args.seed != 0 or args.config is None else None,
+    }
+    experiment = PaperExperiment.load(args.config, changes)
+    if args.slots is not None:
+        table = dict(getattr(experiment, experiment.scenario))
+        table["slots"] = args.slots
+        experiment = experiment.with_changes(**{experiment.scenario: table})
     if args.quick:
-        seeds = min(seeds, 2) if args.seeds_given is None else seeds
-        slots = min(slots, 10)
-        iterations = [max(1, k // 10) for k in iterations]
-    out = Path(args.out)
-    result = run_paper(out, seeds=seeds, iterations=iterations, slots=slots, **sweep_options(args))
-    table = Table(
-        title=f"MADQRL-SMCA vs Q-Learning-SMCA: {seeds} seeds, {slots} slots/iteration",
-        header_style="bold",
-    )
-    table.add_column("metric")
-    table.add_column("iteration", justify="right")
-    for learner in LEARNERS:
-        table.add_column(LABELS[learner], justify="right")
-    table.add_column("ours", justify="right")
-    table.add_column("paper", justify="right")
-    for metric, label, _ in METRICS:
-        for k in [str(k) for k in iterations] + ["average"]:
-            row = [label if k == str(iterations[0]) else "", k]
-            for learner in LEARNERS:
-                value = result["stats"][learner][metric].get(k)
-                row.append("" if value is None else f"{value['mean']:.4g}")
-            gain = result["improvement"][metric][k]
-            claim = PAPER_CLAIMS[metric].get(int(k) if k != "average" else "average")
-            row += [f"{gain:+.1f}%", "-" if claim is None else f"+{claim:.2f}%"]
-            table.add_row(*row)
-    console.print(table)
+        experiment = quick(experiment, seeds_given=args.seeds is not None)
+    out = Path(args.out or f"runs/paper/{experiment.scenario}")
+    summary = run_paper(out, experiment, quick=args.quick, **options)
+    console.print(results_table(summary))
+    if args.quick:
+        console.print("quick mode: too few seeds and iterations to decide anything about the paper")
     console.print(
-        f"wrote {out}/paper_report.md, paper_summary.json and fig2-4 PNGs "
-        f"in {result['wall_seconds']:.0f} s"
+        f"wrote {out}/paper_report.md, paper_summary.json, paper_runs.jsonl and fig2-5 PNGs "
+        f"in {summary['meta']['wall_seconds']:.0f} s wall, "
+        f"{summary['meta']['run_cpu_seconds']:.0f} s CPU in the runs"
     )
     return 0
+
+
+def results_table(summary: dict[str, Any]) -> Table:
+    """Every arm at the last reported iteration, and the paper's claims."""
+    last = str(summary["iterations"][-1])
+    n = summary["n"]
+    table = Table(
+        title=f"{summary['scenario']} scenario, preset {summary['preset']}: iteration {last}, "
+        f"mean [95% interval] over n = {n} seeds (t; bootstrap for proportions)",
+        header_style="bold",
+    )
+    table.add_column("arm")
+    keys = ("radio_energy_efficiency", "energy_efficiency", "delivery_ratio", "memory_bytes")
+    for key in keys:
+        table.add_column(summary["metrics"][key]["label"], justify="right")
+    for arm in summary["arms"]:
+        cells = []
+        for key in keys:
+            v = summary["stats"][arm][key][last]
+            interval = "" if not math.isfinite(v["low"]) else f" [{v['low']:.3g}, {v['high']:.3g}]"
+            cells.append(f"{v['mean']:.3g}{interval}")
+        table.add_row(summary["labels"][arm], *cells)
+    for claim in summary.get("claims", {}).values():
+        row = claim["at"][last]
+        paper = row["paper_percent"]
+        table.add_row(
+            f"claim: {claim['label']}",
+            f"ours {row['ours_percent']:+.1f}%",
+            f"paper {'-' if paper is None else f'+{paper:.2f}%'}",
+            f"p {row['p']:.3g}" if math.isfinite(row["p"]) else "p n/a",
+            claim["overall"],
+        )
+    return table

@@ -7,28 +7,22 @@ import json
 import pytest
 
 
-@pytest.mark.parametrize(("learner", "mind"), [("madqrl", "learning"), ("qlearning", "reactive")])
-def test_field_prints_bits_energy_success_and_memory(smca, tmp_path, learner, mind):
-    done = smca(
-        "run",
-        "field",
-        "--learner",
-        learner,
-        "--mind",
-        mind,
-        "--iterations",
-        "1",
-        "--slots",
-        "15",
-        "--json",
-        "f.json",
-    )
+@pytest.mark.parametrize(
+    ("arm", "mind", "preset"),
+    [("madqrl", None, "paper"), ("random", "reactive", "tuned")],
+)
+def test_field_prints_efficiency_delivery_and_memory(smca, tmp_path, arm, mind, preset):
+    args = ["run", "field", "--arm", arm, "--preset", preset, "--iterations", "1"]
+    args += ["--slots", "15", "--json", "f.json"] + (["--mind", mind] if mind else [])
+    done = smca(*args)
     assert done.returncode == 0, done.stderr
-    for metric in ("delivered bits", "bits per joule", "success rate", "learner memory bytes"):
+    for metric in ("radio energy efficiency", "delivery ratio", "learner memory bytes"):
         assert metric in done.stdout
-    summary = json.loads((tmp_path / "f.json").read_text())["summary"]
-    assert summary["slots_per_iteration"] == 15
-    assert (summary["learner_memory_bytes"] > 0) == (mind == "learning")
+    saved = json.loads((tmp_path / "f.json").read_text())
+    summary = saved["summary"]
+    assert summary["slots_per_iteration"] == 15 and saved["preset"] == preset
+    assert (summary["learner_memory_bytes"] > 0) == (arm == "madqrl")
+    assert summary["mind"] == (mind or "learning")
 
 
 def test_field_bad_config_exits_2(smca, tmp_path):
@@ -40,32 +34,39 @@ def test_field_bad_config_exits_2(smca, tmp_path):
     assert len(done.stderr.strip().splitlines()) == 1 and "field.toml" in done.stderr
 
 
-def test_paper_quick_writes_the_report_and_figures(smca, tmp_path):
-    done = smca("experiment", "paper", "--quick", "--out", "paper", "--workers", "1", timeout=120)
+def test_paper_quick_runs_every_arm_and_says_it_decides_nothing(smca, tmp_path):
+    done = smca("experiment", "paper", "--quick", "--out", "paper", "--workers", "1", timeout=300)
     assert done.returncode == 0, done.stderr
     out = tmp_path / "paper"
     for name in (
         "paper_report.md",
         "paper_summary.json",
-        "fig2_energy_efficiency.png",
-        "fig3_memory_bytes.png",
-        "fig4_learning_efficiency.png",
-        "memory_scaling.png",
-        "memory_scaling.md",
         "paper_runs.jsonl",
+        "fig2_energy.png",
+        "fig3_memory.png",
+        "fig4_learning.png",
+        "fig5_curves.png",
     ):
         assert (out / name).exists(), name
     report = (out / "paper_report.md").read_text()
-    assert "+41.19%" in report and "+55.88%" in report and "+23.18%" in report
+    assert "make no claim about the paper" in report and "+55.88%" in report
     summary = json.loads((out / "paper_summary.json").read_text())
-    assert set(summary["improvement"]) == {
-        "energy_efficiency",
-        "memory_bytes",
-        "learning_efficiency",
-    }
-    assert "MADQRL" in done.stdout
+    assert summary["scenario"] == "field" and summary["n"] == 2 and summary["meta"]["quick"]
+    arms = summary["arms"]
+    assert arms == ["madqrl", "qlearning", "qlearning-compact", "full-power", "random"]
+    pair = summary["paired"]["madqrl"]["full-power"]["radio_energy_efficiency"]["10"]
+    assert set(pair) == {"diff", "low", "high", "p", "n"}
+    assert all(b in summary["paired"][a] for a in arms for b in arms if a != b)
+    assert summary["meta"]["run_cpu_seconds"] > 0 and "torch" in summary["meta"]["versions"]
+    assert "no claim about the paper" in done.stdout
 
 
-def test_paper_rejects_bad_iterations(smca):
+def test_paper_bad_input_exits_2(smca, tmp_path):
     done = smca("experiment", "paper", "--iterations", "25,fifty")
     assert done.returncode == 2 and "--iterations" in done.stderr
+    done = smca("experiment", "paper", "--arms", "madqrl,sarsa")
+    assert done.returncode == 2 and "sarsa" in done.stderr
+    (tmp_path / "p.toml").write_text("[link]\nslots = 0\n")
+    done = smca("experiment", "paper", "--scenario", "link", "--config", "p.toml")
+    assert done.returncode == 2 and "p.toml" in done.stderr and "slots" in done.stderr
+    assert len(done.stderr.strip().splitlines()) == 1

@@ -1,0 +1,153 @@
+"""The paper experiment's settings and summary: TOML over a preset reaching the learner,
+metrics as ratios of sums, windows, paired tests against a hand computation, memory
+flags, verdicts. Built on hand-made records: no runs."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from experiments.paper import paper_specs
+from experiments.paper_config import PaperExperiment, quick
+from experiments.paper_summary import metric_value, summarise_paper, verdict
+from fungus_world import ConfigError
+from fungus_world.link import LinkScenario
+
+
+def _per(bits, radio_j, created, delivered, attempts, memory) -> dict[str, list]:
+    n = len(bits)
+    return {
+        "delivered_bits": list(bits),
+        "radio_energy_j": list(radio_j),
+        "robot_energy_j": [2 * e for e in radio_j],
+        "messages_created": list(created),
+        "messages_delivered": list(delivered),
+        "attempts": list(attempts),
+        "link_moves": [0] * n,
+        "memory_bytes": list(memory),
+    }
+
+
+def _record(arm: str, seed: int, per: dict, learners=None) -> dict:
+    return {
+        "config": {"arm": arm},
+        "seed": seed,
+        "result": {"per_iteration": per, "learners": learners or [], "diverged": False},
+    }
+
+
+def test_a_toml_file_over_a_preset_reaches_the_learner(tmp_path):
+    path = tmp_path / "paper.toml"
+    path.write_text(
+        'preset = "tuned"\nscenario = "link"\nseeds = 3\niterations = [4, 2]\n\n'
+        "[link]\nslots = 20\n[link.learning.madqrl]\nlearning_rate = 0.0004\n"
+    )
+    experiment = PaperExperiment.load(str(path), {"seeds": 5, "arms": None})
+    assert experiment.seeds == 5 and experiment.iterations == [2, 4]  # the flag wins
+    config = experiment.scenario_config()
+    assert config.slots == 20 and config.power_levels == 10  # the tuned preset under it
+    learner = LinkScenario(config, "madqrl", seed=0).learner_b
+    assert learner.learning_rate == 0.0004 and learner.config.optimizer == "adam"
+    specs = paper_specs(experiment)
+    assert len(specs) == 5 * 5 and {s.config["arm"] for s in specs} >= {"madqrl", "random"}
+    assert specs[0].config["settings"]["learning"]["madqrl"]["learning_rate"] == 0.0004
+    small = quick(experiment)
+    assert small.seeds == 2 and small.iterations == [1] and small.scenario_config().slots == 5
+    path.write_text("[link]\nslots = 0\n")
+    with pytest.raises(ConfigError, match=r"paper.toml: .*slots"):
+        PaperExperiment.load(str(path), {"scenario": "link"})
+    with pytest.raises(ConfigError, match="unknown arm"):
+        PaperExperiment(arms=["madqrl", "sarsa"])
+
+
+def test_metrics_are_ratios_of_sums_over_cumulative_and_window_ranges():
+    per = _per(
+        bits=[100.0, 300.0, 0.0],
+        radio_j=[10.0, 10.0, 20.0],
+        created=[4, 4, 2],
+        delivered=[1, 3, 0],
+        attempts=[2, 4, 0],
+        memory=[10, 20, 30],
+    )
+    assert metric_value(per, "radio_energy_efficiency", 0, 3) == pytest.approx(400.0 / 40.0)
+    assert metric_value(per, "radio_energy_efficiency", 1, 3) == pytest.approx(300.0 / 30.0)
+    assert metric_value(per, "energy_efficiency", 0, 2) == pytest.approx(400.0 / 40.0)
+    assert metric_value(per, "delivery_ratio", 0, 3) == pytest.approx(4 / 10)
+    assert metric_value(per, "delivery_ratio", 2, 3) == 0.0  # created, never delivered
+    assert metric_value(per, "success_rate", 0, 3) == pytest.approx(4 / 6)
+    assert metric_value(per, "memory_bytes", 0, 2) == 20.0  # at the window's end
+
+
+def test_paired_differences_and_verdicts_against_a_hand_computation():
+    experiment = PaperExperiment(
+        scenario="link", seeds=4, iterations=[1, 2], arms=["madqrl", "qlearning", "random"]
+    )
+    records = []
+    madqrl_bits = [[10, 20], [20, 30], [30, 40], [40, 50]]
+    for seed in range(4):
+        one = _per(madqrl_bits[seed], [1, 1], [2, 2], [2, 2], [2, 2], [100, 100])
+        records.append(_record("madqrl", seed, one))
+        # Q-learning: bits lower by 1, 1, 2, 2 over the two iterations; more memory
+        lower = [1, 1, 2, 2][seed] / 2
+        two = _per(
+            [b - lower for b in madqrl_bits[seed]], [1, 1], [2, 2], [1, 2], [2, 2], [400, 800]
+        )
+        records.append(_record("qlearning", seed, two))
+        three = _per([0, 0], [1, 1], [2, 2], [0, 0], [0, 0], [0, 0])
+        records.append(_record("random", seed, three))
+    s = summarise_paper(records, experiment)
+    assert s["arms"] == ["madqrl", "qlearning", "random"] and s["n"] == 4
+    pair = s["paired"]["madqrl"]["qlearning"]["radio_energy_efficiency"]["2"]
+    # cumulative bits/J differences per seed: (1, 1, 2, 2) / 2 * 2 iterations / 2 J
+    se = math.sqrt((1 / 3) / 4) / 2
+    assert pair["diff"] == pytest.approx(0.75) and pair["n"] == 4
+    assert pair["high"] - pair["diff"] == pytest.approx(3.182446305284263 * se)
+    assert pair["p"] == pytest.approx(0.013846832988859026, rel=1e-9)
+    back = s["paired"]["qlearning"]["madqrl"]["radio_energy_efficiency"]["2"]
+    assert back["diff"] == pytest.approx(-0.75) and back["p"] == pytest.approx(pair["p"])
+    assert set(s["paired"]["random"]) == {"madqrl", "qlearning"}
+    # proportions: bootstrap intervals inside [0, 1]
+    d = s["stats"]["qlearning"]["delivery_ratio"]["2"]
+    assert 0.0 <= d["low"] <= d["mean"] <= d["high"] <= 1.0 and d["interval"] == "bootstrap"
+    assert s["window_stats"]["qlearning"]["delivery_ratio"]["2"]["mean"] == 1.0
+    # the claims: memory reproduced (less), energy reproduced (more); numbers as ours
+    claims = s["claims"]
+    assert claims["memory"]["at"]["2"]["verdict"] == "reproduced"
+    assert claims["memory"]["at"]["2"]["ours_percent"] == pytest.approx((800 - 100) / 800 * 100)
+    assert claims["energy"]["overall"] == "reproduced"
+    assert claims["learning"]["at"]["1"]["paper_percent"] is None  # not a paper iteration
+    assert verdict({"diff": -1.0, "p": 0.01}, s_metric("delivery_ratio")) == "reversed"
+    assert verdict({"diff": 1.0, "p": 0.2}, s_metric("delivery_ratio")) == "not reproduced"
+
+
+def s_metric(key: str):
+    from experiments.paper_summary import METRIC
+
+    return METRIC[key]
+
+
+def test_learners_that_never_act_are_flagged_and_left_out_of_memory():
+    experiment = PaperExperiment(
+        scenario="field", seeds=2, iterations=[1], arms=["madqrl", "random"]
+    )
+    acting = {
+        "task": "levelling",
+        "agent": "power",
+        "acted": True,
+        "decisions_per_iteration": [5],
+        "memory_breakdown": {"parameters": 1000, "replay": 400, "replay_filled": 40},
+    }
+    idle = {
+        "task": "sowing",
+        "agent": "power",
+        "acted": False,
+        "decisions_per_iteration": [0],
+        "memory_breakdown": {"parameters": 1000, "replay": 400},
+    }
+    per = _per([1], [1], [1], [1], [1], [1400])
+    records = [_record("madqrl", s, per, [acting, idle]) for s in range(2)]
+    records += [_record("random", s, _per([0], [1], [1], [0], [1], [0])) for s in range(2)]
+    mem = summarise_paper(records, experiment)["memory_breakdown"]["madqrl"]
+    assert mem["total_bytes"] == 1400 and mem["parts"]["replay_filled"] == 40
+    assert mem["never_acting"] == {"sowing power": 2}
