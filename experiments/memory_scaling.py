@@ -1,13 +1,16 @@
 """How learner memory grows as the state gains variables: the paper's "MDP has many
 variables" argument, measured.
 
-The transmitter's learner (51 power levels) sees the last slot's RSSI and SINR, plus
+The transmitter's learner (the paper's 50 power levels) sees the last slot's RSSI and SINR, plus
 one variable per interfering robot (its received power). The Q-table has one row per
 quantised state, so it grows as bins ** variables; MADQRL's input grows only linearly
 (its state window is (d + 1) W + d numbers), so its parameters, optimiser state and
 replay grow slowly. Each footprint is the real ``memory_bytes()`` of a learner built
-with that state, except Q-tables too large to allocate here, which are computed as
-states x actions x 4 bytes and marked so.
+with that state (MADQRL with the paper preset's settings: plain SGD, so no optimiser
+state, and a replay of 2000), except Q-tables too large to allocate here, which are
+computed as states x actions x 4 bytes and marked so.
+
+``python -m experiments.memory_scaling OUT`` writes the study to folder OUT.
 """
 
 from __future__ import annotations
@@ -21,7 +24,7 @@ import numpy as np
 
 from experiments.report import atomic_write_text, write_json
 
-N_ACTIONS = 51
+N_ACTIONS = 50
 RSSI_RANGE = (-100.0, -40.0)
 SINR_RANGE = (-10.0, 30.0)
 ALLOCATE_LIMIT = 256 * 2**20
@@ -50,20 +53,21 @@ def tabular_bytes(interferers: int, bin_db: float) -> tuple[int, bool]:
 def madqrl_bytes(interferers: int, replay: int = 2000, window: int = 11) -> int:
     """Real footprint of a MADQRL learner whose observation has 2 + interferers values,
     after one update (so the optimiser state exists) with a full replay preallocated."""
-    from smca.learning import MADQRLConfig, MADQRLLearner
+    from fungus_world.link import MADQRLSettings
+    from smca.learning import EpsilonSchedule, MADQRLLearner
 
     d = 2 + interferers
     side = math.ceil(math.sqrt((d + 1) * window + d))
+    settings = MADQRLSettings(window=window, replay_capacity=replay)
     learner = MADQRLLearner(
-        MADQRLConfig(
-            n_actions=N_ACTIONS,
+        settings.learner_config(
+            N_ACTIONS,
+            0,
+            EpsilonSchedule(),
             observation_size=d,
             obs_offset=[100.0, 0.0] + [100.0] * interferers,
             obs_scale=[50.0, 30.0] + [50.0] * interferers,
-            window=window,
             grid_side=side,
-            replay_capacity=replay,
-            batch_size=4,
             random_slots=0,
         )
     )
@@ -141,3 +145,9 @@ def write_memory_scaling(out: Path, rows: list[dict[str, Any]]) -> None:
     fig.tight_layout()
     fig.savefig(out / "memory_scaling.png", dpi=120)
     plt.close(fig)
+
+
+if __name__ == "__main__":
+    import sys
+
+    write_memory_scaling(Path(sys.argv[1] if len(sys.argv) > 1 else "."), memory_scaling())

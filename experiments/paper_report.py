@@ -236,14 +236,22 @@ def _memory_table(summary: dict[str, Any]) -> list[str]:
 def _decisions_table(summary: dict[str, Any]) -> list[str]:
     report = [str(k) for k in summary["iterations"]]
     out = [
-        "## Decisions made (mean per learner, cumulative)",
+        "## Decisions made and exploration",
+        "",
+        "Mean decisions per learner by each reported iteration (cumulative), and the "
+        "epsilon of its schedule after that many decisions (MADQRL's first W decisions "
+        "are random).",
         "",
         "| arm | learner | " + " | ".join(f"by {k}" for k in report) + " |",
         "|---|---|" + "---|" * len(report),
     ]
     for arm, learners in summary["decisions"].items():
         for name, row in learners.items():
-            cells = " | ".join(f"{row[k]:.0f}" for k in report)
+            eps = row.get("epsilon")
+            cells = " | ".join(
+                f"{row[k]:.0f}" + ("" if eps is None else f" (epsilon {eps[k]:.3f})")
+                for k in report
+            )
             out.append(f"| {summary['labels'][arm]} | {name} | {cells} |")
     out.append("")
     return out

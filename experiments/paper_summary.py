@@ -198,7 +198,7 @@ def summarise_paper(records: Sequence[dict], experiment: PaperExperiment) -> dic
         "mean difference",
         "curves": curves,
         "memory_breakdown": _memory(runs, arms),
-        "decisions": _decisions(runs, arms, report),
+        "decisions": _decisions(runs, arms, report, _schedules(records)),
         "diverged": {arm: sum(bool(r["diverged"]) for r in runs[arm]) for arm in arms},
         "paper_claims": {
             name: {**claim, "values": {str(k): v for k, v in claim["values"].items()}}
@@ -258,20 +258,57 @@ def _memory(runs: dict[str, list[dict]], arms: Sequence[str]) -> dict[str, Any]:
     return out
 
 
+def _schedules(records: Sequence[dict]) -> dict[str, Any]:
+    """The epsilon schedules (by role) and MADQRL's random first slots of the settings."""
+    if not records:
+        return {}
+    settings = records[0]["config"].get("settings", {})
+    learning = settings.get("learning") or settings.get("minds", {}).get("learning", {})
+    if not learning:
+        return {}
+    return {
+        "transmitter": learning["transmitter_epsilon"],
+        "receiver": learning["receiver_epsilon"],
+        "window": learning["madqrl"]["window"],
+    }
+
+
+def _epsilon(schedules: dict[str, Any], role: str, arm: str, decisions: float) -> float:
+    """Epsilon after ``decisions`` decisions (MADQRL's first W are random, epsilon 1)."""
+    from smca.learning import EpsilonSchedule
+
+    schedule = EpsilonSchedule(**schedules[role])
+    if arm == "madqrl":
+        if decisions < schedules["window"]:
+            return 1.0
+        decisions -= schedules["window"]
+    return schedule.value(int(decisions))
+
+
 def _decisions(
-    runs: dict[str, list[dict]], arms: Sequence[str], report: Sequence[int]
+    runs: dict[str, list[dict]],
+    arms: Sequence[str],
+    report: Sequence[int],
+    schedules: dict[str, Any],
 ) -> dict[str, Any]:
-    """Per arm and learner: mean decisions made by each reported iteration."""
+    """Per arm and learner: mean decisions made by each reported iteration, and the
+    epsilon a learner with that many decisions explores with."""
     out: dict[str, Any] = {}
     for arm in arms:
-        learners: dict[str, dict[str, float]] = {}
+        learners: dict[str, dict[str, Any]] = {}
         for run in runs[arm]:
             for learner in run["learners"]:
                 name = f"{learner['task']} {learner['agent']}"
                 cumulative = np.cumsum(learner["decisions_per_iteration"])
                 row = learners.setdefault(name, {str(k): 0.0 for k in report})
+                row["role"] = "transmitter" if "power" in learner["agent"] else "receiver"
                 for k in report:
                     row[str(k)] += float(cumulative[k - 1]) / len(runs[arm])
+        if schedules and arm in ("madqrl", "qlearning", "qlearning-compact"):
+            for row in learners.values():
+                row["epsilon"] = {
+                    str(k): _epsilon(schedules, row["role"], arm, row[str(k)]) for k in report
+                }
         out[arm] = learners
     return out
 

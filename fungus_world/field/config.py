@@ -87,7 +87,9 @@ FIELD_PRESETS: dict[str, dict[str, Any]] = {
             "deliberative": False,
             "mobility": "sender",
             "silent_level": True,
+            "transmitter_utility": "sinr",
             "power_cost_db": 0.5,
+            "move_cost_db": 2.0,
             "learning": {
                 **TUNED_LEARNING,
                 "transmitter_epsilon": tuned_epsilon(11),

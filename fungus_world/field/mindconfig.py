@@ -17,13 +17,14 @@ from fungus_world.link.presets import RadioLearning, deep_merge
 from smca.learning import EpsilonSchedule
 
 FIELD_LEARNING = RadioLearning(
-    transmitter_epsilon=EpsilonSchedule(start=0.9, end=0.01, decay_steps=300),
-    receiver_epsilon=EpsilonSchedule(start=0.9, end=0.01, decay_steps=300),
+    transmitter_epsilon=EpsilonSchedule(start=0.9, end=0.001, decay_steps=80),
+    receiver_epsilon=EpsilonSchedule(start=0.9, end=0.001, decay_steps=80),
 )
 """The paper preset's learners in the field. A robot decides only in the slots it sends
-(power) or is sent to (mobility): in the default field about 6-12 decisions an iteration
-per learner (measured; EXPERIMENTS.md), so epsilon falls 0.9 -> 0.01 over 300 decisions,
-reached by iteration 25-50 (ours)."""
+(power) or is sent to (mobility): in the experiment's field some 3-8 decisions an
+iteration per acting learner (measured; EXPERIMENTS.md), so epsilon falls 0.9 -> 0.001
+over 80 decisions, which the least active acting learner makes by about iteration 25
+(ours; a random link move is a 100 m drive, worth nine slots of streaming)."""
 
 
 class FieldBDISettings(BaseModel):
@@ -67,11 +68,19 @@ class FieldMinds(BaseModel):
         description="Whether the power learner may also choose level 0 (silence: back off); "
         "the paper's eq. 1 has levels 1..L only.",
     )
+    transmitter_utility: Literal["sinr", "rate"] = Field(
+        "rate",
+        description="The power learner's utility: 'rate', R - D_U' y with R the link rate "
+        "if the message was acknowledged (Mb/s), or 'sinr', SINR - D_U y; as in the link.",
+    )
     power_cost_db: float = Field(
-        0.1, ge=0, description="D_U per power level (dB); ours, D_U L = 5 dB for L = 50."
+        0.1, ge=0, description="D_U per power level (dB) of 'sinr'; ours, D_U L = 5 dB."
+    )
+    power_cost_mbps: float = Field(
+        0.01, ge=0, description="D_U' per power level (Mb/s) of 'rate'; ours, as in the link."
     )
     move_cost_db: float = Field(
-        2.0, ge=0, description="D_S, the cost of a link move (dB); ours, as in the link."
+        10.0, ge=0, description="D_S, the cost of a link move (dB); ours, as in the link."
     )
     low_battery: float = Field(
         0.3, gt=0, lt=1, description="Head for a charger at this battery fraction; ours."

@@ -141,6 +141,7 @@ def field_mind(
     power_levels: int = 50,
     sinr_floor_db: float = -30.0,
     move_energy_per_cell_j: float = 0.0,
+    link_rate_mbps: float = 3.0,
     learner_overrides: Mapping[str, Mapping[str, Any]] | None = None,
     record_trace: bool = False,
 ) -> Mind:
@@ -157,6 +158,7 @@ def field_mind(
         power_levels: L of the world's radio.
         move_energy_per_cell_j: what a one-cell move costs, for the BDI layer's battery
             reserve.
+        link_rate_mbps: the radio's bit rate, for the power learner's 'rate' utility.
         learner_overrides: ``{"power": {...}, "mobility": {...}}`` fields of the learner
             configs to change.
     """
@@ -205,6 +207,8 @@ def field_mind(
             power_cost_db=m.power_cost_db,
             sinr_floor_db=sinr_floor_db,
             silent_level=m.silent_level,
+            rate_mbps=link_rate_mbps if m.transmitter_utility == "rate" else None,
+            power_cost_mbps=m.power_cost_mbps,
         )
         mover_class = ReceiverMobilityLearner if m.mobility == "receiver" else LinkMobilityLearner
         mobility = mover_class(

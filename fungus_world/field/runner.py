@@ -160,6 +160,7 @@ def run_field(
         "power_levels": cfg.power_levels,
         "sinr_floor_db": cfg.sinr_floor_db,
         "move_energy_per_cell_j": cell,
+        "link_rate_mbps": cfg.radio.bit_rate_bps / 1e6,
     }
     options.update(mind_options)
     minds = [field_mind(level, chooser, s, **options) for s in minds_seq.spawn(world.n_robots)]

@@ -71,14 +71,15 @@ transmitting, shadowing of 8 dB (the notes' upper end), 20 m decorrelation (thei
 end) on a 5 m map, all at the receiver, and Rician K = 10 dB (the notes' open-field LOS)."""
 
 LINK_LEARNING = RadioLearning(
-    transmitter_epsilon=EpsilonSchedule(start=0.9, end=0.01, decay_steps=1000),
-    receiver_epsilon=EpsilonSchedule(start=0.9, end=0.01, decay_steps=1000),
+    transmitter_epsilon=EpsilonSchedule(start=0.9, end=0.001, decay_steps=1000),
+    receiver_epsilon=EpsilonSchedule(start=0.9, end=0.001, decay_steps=1000),
 )
 """The paper preset's learners in the link. Both robots decide every slot, so a learner
-makes T = 100 decisions an iteration: epsilon falls 0.9 -> 0.01 over the first 1000
-decisions (10 iterations), and from iteration 11 on, well before the first reported one
-(25), only 1% of choices explore (ours; a random move costs about nine slots of
-streaming, so the floor is low)."""
+makes T = 100 decisions an iteration: epsilon falls 0.9 -> 0.001 over the first 1000
+decisions (10 iterations; MADQRL's first W = 11 are random), and from iteration 11 on,
+well before the first reported one (25), one choice in a thousand explores (ours: a
+random move costs about nine slots of streaming; at a floor of 0.01 exploration moves
+alone cost some 8% of the energy)."""
 
 LINK_PRESETS: dict[str, dict[str, Any]] = {
     "paper": {},
@@ -86,6 +87,8 @@ LINK_PRESETS: dict[str, dict[str, Any]] = {
         "radio": {"n_power_levels": 10},
         "silent_level": True,
         "power_cost_db": 0.5,
+        "transmitter_utility": "sinr",
+        "move_cost_db": 2.0,
         "learning": {
             **TUNED_LEARNING,
             "transmitter_epsilon": tuned_epsilon(11),
@@ -93,9 +96,10 @@ LINK_PRESETS: dict[str, dict[str, Any]] = {
         },
     },
 }
-"""Changes to the LinkConfig defaults (the paper preset) that make each preset. tuned: 10
-power levels with a silent level 0 (D_U L = 5 dB as in the paper preset) and the tuned
-learner engineering (:data:`~fungus_world.link.presets.TUNED_LEARNING`)."""
+"""Changes to the LinkConfig defaults (the paper preset) that make each preset. tuned: the
+link as it was before: 10 power levels with a silent level 0, A's SINR utility with
+D_U L = 5 dB, D_S = 2 dB, and the tuned learner engineering
+(:data:`~fungus_world.link.presets.TUNED_LEARNING`)."""
 
 
 def _describe_learner(exc: ValidationError) -> str:
@@ -159,11 +163,13 @@ class LinkConfig(LoadableConfig, BaseModel):
         "(notes 1.5: D_U L about 5-10 dB).",
     )
     transmitter_utility: Literal["sinr", "rate"] = Field(
-        "sinr",
+        "rate",
         description="A's utility: 'sinr', v_A = SINR - D_U y (dB; notes 1.5, after the "
         "anti-jamming papers); 'rate', v_A = R - D_U' y with R the slot's delivered rate "
         "(Mb/s, B's acknowledgement, Algorithm 1 step 16) as the IIT-Lab code's u = rate - "
-        "C p. The paper gives A no utility; both are ours.",
+        "C p. The paper gives A no utility; both are ours. 'rate' by default: with SINR in "
+        "dB (the log of power) the utility-optimal level is 4.34 / D_U in every state, so "
+        "no state-dependent power policy can be learned from it (EXPERIMENTS.md).",
     )
     power_cost_mbps: float = Field(
         0.01,
@@ -173,10 +179,11 @@ class LinkConfig(LoadableConfig, BaseModel):
         "1.5e6 bit/J x 0.1 W / 50 / 0.3 = 0.01 Mb/s.",
     )
     move_cost_db: float = Field(
-        2.0,
+        10.0,
         ge=0,
-        description="D_S, B's cost of a move (dB); ours, so that leaving a bad spot pays "
-        "and leaving a good one does not.",
+        description="D_S, B's cost of a move in eq. 7 (dB); ours. A move costs the energy "
+        "of about nine slots of streaming; at 2 dB (the value before) B moved 8-10 times an "
+        "iteration and its moves cost more energy than they bought (EXPERIMENTS.md).",
     )
     moves: int = Field(
         8,

@@ -109,8 +109,10 @@ class RadioLearningAgent(GatedLearningAgent):
 class TransmitPowerLearner(RadioLearningAgent):
     """Learns the transmit power level (0..L) of each slot with a message to send.
 
-    Reward v = SINR - ``power_cost_db`` * level; a silent slot (level 0) earns the
-    SINR floor. It never dominates: it asks the body for the level and abstains.
+    Reward v = SINR - ``power_cost_db`` * level (a silent slot earns the SINR floor), or,
+    with ``rate_mbps``, v = rate_mbps * [acknowledged] - ``power_cost_mbps`` * level (the
+    IIT-Lab code's rate - C p). It never dominates: it asks the body for the level and
+    abstains.
     """
 
     tunable: ClassVar[tuple[str, ...]] = ("learning_rate", "epsilon", "power_cost_db")
@@ -124,9 +126,13 @@ class TransmitPowerLearner(RadioLearningAgent):
         power_cost_db: float = 0.5,
         sinr_floor_db: float = -30.0,
         silent_level: bool = True,
+        rate_mbps: float | None = None,
+        power_cost_mbps: float = 0.01,
         **kw: Any,
     ) -> None:
         super().__init__(learner, name, sinr_floor_db=sinr_floor_db, **kw)
+        self.rate_mbps = rate_mbps
+        self.power_cost_mbps = float(power_cost_mbps)
         low = 0 if silent_level else 1
         if self.learner.n_actions != power_levels + 1 - low:
             raise ValueError(
@@ -143,6 +149,11 @@ class TransmitPowerLearner(RadioLearningAgent):
     def reward(self, before: Percept, after: Percept, state: MindState) -> float:
         assert self._last is not None
         level = self._last[1] + self.lowest_level
+        if self.rate_mbps is not None:
+            radio = after.radio
+            sent = level > 0 and after.extras.get("transmitted", True)
+            acknowledged = sent and radio is not None and radio.delivered
+            return self.rate_mbps * acknowledged - self.power_cost_mbps * level
         sinr = self.slot_sinr(after) if level > 0 else self.sinr_floor_db
         return sinr - self.power_cost_db * level
 

@@ -42,7 +42,7 @@ def test_defaults_are_the_paper_preset():
     assert not cfg.silent_level and cfg.power_actions == 50
     assert [cfg.level_of(a) for a in (0, 49)] == [1, 50]  # i Q_U / L, i = 1..50
     assert cfg.radio.tx_power_mw(1) == pytest.approx(100.0 / 50)
-    assert cfg.power_cost_db * cfg.power_levels == pytest.approx(5.0)  # D_U L in 5..10 dB
+    assert cfg.transmitter_utility == "rate" and cfg.move_cost_db == 10.0
     assert cfg.slot_s == pytest.approx(cfg.step_length_m / cfg.radio.robot_speed_mps)
     assert cfg.bits_per_slot == int(cfg.slot_s * 3e6 // 8000) * 8000
 
@@ -57,13 +57,14 @@ def test_paper_preset_settings_reach_the_learners():
         assert c.updates_per_slot == 4 and c.target_sync_interval == 1 and c.gamma == 0.6
         assert c.network_compute == "numpy"  # plain SGD, the fast path
         assert type(learner.optimizer).__name__ == "SGD" and learner.learning_rate == 0.001
-        assert c.epsilon.decay_steps == 1000 and c.epsilon.end == 0.01
+        assert c.epsilon.decay_steps == 1000 and c.epsilon.end == 0.001
         assert c.sequence_length == 35 and c.grid_side == 6  # the paper's 6 x 6 state image
 
 
 def test_tuned_preset_settings_reach_the_learners():
     cfg = LinkConfig.preset("tuned")
     assert cfg.power_levels == 10 and cfg.silent_level and cfg.power_actions == 11
+    assert cfg.transmitter_utility == "sinr" and cfg.power_cost_db * cfg.power_levels == 5.0
     scenario = LinkScenario(cfg, "madqrl", seed=0)
     c = scenario.learner_a.config
     assert (c.optimizer, c.loss, c.batch_size, c.learning_starts) == ("adam", "huber", 32, 32)

@@ -253,3 +253,14 @@ def test_without_a_silent_level_the_power_agent_sends_at_1_to_L():
     assert lowest.seen[-1][2] == pytest.approx(7.0 - 0.5 * 1)
     with pytest.raises(ValueError, match="levels 1..10 need 10"):
         TransmitPowerLearner(RecordingLearner(L + 1, 0), L, silent_level=False)
+
+
+def test_the_rate_utility_pays_the_acknowledged_rate_minus_the_power_cost():
+    fixed = RecordingLearner(L, 4)
+    agent = TransmitPowerLearner(fixed, L, silent_level=False, rate_mbps=3.0, power_cost_mbps=0.01)
+    mind = Mind([Layer("reflexive", reflexive_agents()), Layer("learning", [agent])], seed=0)
+    mind.decide(_percept())
+    mind.decide(_percept(cycle=1))  # acknowledged
+    assert fixed.seen[-1][2] == pytest.approx(3.0 - 0.01 * 5)
+    mind.decide(_percept(failed=True, cycle=2))  # lost
+    assert fixed.seen[-1][2] == pytest.approx(-0.01 * 5)
