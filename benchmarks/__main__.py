@@ -54,15 +54,16 @@ def vs_sb3(quick: bool) -> dict[str, float]:
 
 
 def paper_seed(quick: bool) -> dict[str, float]:
-    """Wall time of one seed of the paper experiment, per learner (the default settings)."""
+    """Wall time of one seed of the paper experiment (the field), per arm (the defaults)."""
     from experiments.paper import paper_specs, run_one
+    from experiments.paper_config import PaperExperiment
 
     iterations = [2, 5] if quick else [25, 50, 75, 100]
     out: dict[str, float] = {}
-    for spec in paper_specs(1, iterations, 50, 0):
+    for spec in paper_specs(PaperExperiment(seeds=1, iterations=iterations)):
         started = time.perf_counter()
         run_one(spec)
-        out[f"paper_seed_seconds_{spec.config['learner']}"] = time.perf_counter() - started
+        out[f"paper_seed_seconds_{spec.config['arm']}"] = time.perf_counter() - started
     out["paper_seed_seconds_total"] = sum(out.values())
     return out
 
