@@ -10,16 +10,20 @@ from __future__ import annotations
 
 import json
 import os
-import tempfile
 from pathlib import Path
 from typing import IO, Any
 
 import numpy as np
 
+from smca.core.errors import SmcaError
+from smca.files import InputFileError, atomic_write, parse_json, read_bounded
+from smca.files.writing import sync_directory
+from smca.limits import current_limits
+
 FIELDS = ("key", "experiment", "config", "seed", "result", "wall_seconds")
 
 
-class CorruptRecordsError(ValueError):
+class CorruptRecordsError(SmcaError, ValueError):
     """A line before the last one of a results file is not a record."""
 
 
@@ -31,10 +35,9 @@ def load_records(path: str | os.PathLike[str]) -> dict[str, dict[str, Any]]:
 
 def _scan(path: Path) -> tuple[dict[str, dict[str, Any]], int | None]:
     """Records and, when the tail needs rewriting, the byte length of the intact part."""
-    try:
-        data = path.read_bytes()
-    except FileNotFoundError:
+    if not path.exists() and not path.is_symlink():
         return {}, None
+    data = read_bounded(path, "max_records_bytes", "results file")
     records: dict[str, dict[str, Any]] = {}
     lines = data.split(b"\n")
     last = max((i for i, raw in enumerate(lines) if raw.strip()), default=-1)
@@ -59,10 +62,17 @@ def _scan(path: Path) -> tuple[dict[str, dict[str, Any]], int | None]:
 
 
 def _parse(raw: bytes) -> tuple[dict[str, Any], str | None]:
+    if len(raw) > current_limits().max_config_bytes:
+        return {}, "longer than any record (over the max_config_bytes limit)"
     try:
-        record = json.loads(raw.decode("utf-8"))
-    except (UnicodeDecodeError, json.JSONDecodeError) as error:
+        record = parse_json(raw.decode("utf-8"), "line")
+    except UnicodeDecodeError as error:
         return {}, f"not valid JSON ({error})"
+    except InputFileError as error:
+        problem = str(error).removeprefix("line: ")
+        if problem.startswith("not valid JSON: "):
+            problem = f"not valid JSON ({problem.removeprefix('not valid JSON: ')})"
+        return {}, problem
     if not isinstance(record, dict):
         return {}, "not a JSON object"
     missing = [name for name in FIELDS if name not in record]
@@ -79,31 +89,7 @@ def _rewrite(path: Path, keep: int) -> None:
         intact = source.read(keep)
     if intact and not intact.endswith(b"\n"):
         intact += b"\n"
-    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=path.name + ".", suffix=".tmp")
-    try:
-        with os.fdopen(handle, "wb") as target:
-            target.write(intact)
-            target.flush()
-            os.fsync(target.fileno())
-        os.replace(temporary, path)
-    except BaseException:
-        Path(temporary).unlink(missing_ok=True)
-        raise
-    _sync_directory(path.parent)
-
-
-def _sync_directory(directory: Path) -> None:
-    """Make a new or replaced directory entry survive a crash (a no-op where unsupported)."""
-    try:
-        descriptor = os.open(directory, os.O_RDONLY)
-    except OSError:
-        return
-    try:
-        os.fsync(descriptor)
-    except OSError:
-        pass
-    finally:
-        os.close(descriptor)
+    atomic_write(path, lambda target: target.write(intact))
 
 
 def _json_default(value: Any) -> Any:
@@ -131,7 +117,7 @@ class RecordLog:
         existed = self.path.exists()
         self._file: IO[str] = self.path.open("a", encoding="utf-8")
         if not existed:
-            _sync_directory(self.path.parent)
+            sync_directory(self.path.parent)
 
     def append(self, record: dict[str, Any]) -> dict[str, Any]:
         """Write one record durably; return it as it reads back from disk."""

@@ -6,13 +6,13 @@ import csv
 import io
 import json
 import math
-import os
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from experiments.stats import mean_ci
+from smca.files import atomic_write_text  # the one atomic writer, also used from here
 
 
 @dataclass(frozen=True)
@@ -45,17 +45,6 @@ def summarise(
                 "n": interval.n,
             }
     return out
-
-
-def atomic_write_text(path: Path, text: str) -> None:
-    """Write ``text`` so that a crash leaves either the old file or the new one."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    with open(tmp, "w", encoding="utf-8") as handle:
-        handle.write(text)
-        handle.flush()
-        os.fsync(handle.fileno())
-    os.replace(tmp, path)
 
 
 def write_json(path: Path, payload: Any) -> None:

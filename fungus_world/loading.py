@@ -8,8 +8,6 @@ and the field.
 
 from __future__ import annotations
 
-import json
-import sys
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any, ClassVar
@@ -17,11 +15,7 @@ from typing import Any, ClassVar
 from pydantic import ValidationError
 
 from fungus_world.errors import ConfigError
-
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover
-    import tomli as tomllib
+from smca.files import InputFileError, read_document
 
 
 class LoadableConfig:
@@ -61,27 +55,15 @@ class LoadableConfig:
 
 
 def read_table(path: str | Path) -> dict[str, Any]:
-    """The top-level table of a TOML or JSON file, with one-line errors."""
-    file = Path(path)
-    suffix = file.suffix.lower()
+    """The top-level table of a TOML or JSON file, read within the limits of
+    :mod:`smca.limits` (file size, nesting depth), with one-line errors."""
+    suffix = Path(path).suffix.lower()
     if suffix not in (".toml", ".json"):
         raise ConfigError(f"{path}: unknown config format {suffix!r} (use .toml or .json)")
-    if not file.exists():
-        raise ConfigError(f"{path}: no such file")
-    if not file.is_file():
-        raise ConfigError(f"{path}: not a file")
     try:
-        text = file.read_text(encoding="utf-8")
-    except UnicodeDecodeError:
-        raise ConfigError(f"{path}: not UTF-8 text") from None
-    except OSError as exc:
-        raise ConfigError(f"{path}: cannot be read: {exc.strerror}") from None
-    try:
-        data = tomllib.loads(text) if suffix == ".toml" else json.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"{path}: not valid TOML: {_one_line(str(exc))}") from None
-    except json.JSONDecodeError as exc:
-        raise ConfigError(f"{path}: not valid JSON: {_one_line(str(exc))}") from None
+        data = read_document(path, "config file")
+    except InputFileError as error:
+        raise ConfigError(str(error)) from None
     if not isinstance(data, dict):
         raise ConfigError(f"{path}: a config must be a table of fields")
     return data

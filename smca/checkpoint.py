@@ -4,32 +4,34 @@ A checkpoint is a zip archive holding ``manifest.json`` (format, version, and fo
 mind its agents, their tunable parameters and K-lines) and one member per learner in
 the learner's own pickle-free format. Loading checks the format version and that the
 minds match the checkpoint agent for agent, then rebuilds every learner with its own
-``load``; nothing in the file is ever executed. A team checkpoint holds one mind per
-robot; a single-mind checkpoint loads into any number of robots.
+``load``; nothing in the file is ever executed. Everything is read within the limits of
+:mod:`smca.limits` (file size, bytes decompressed, array sizes, nesting), and what no
+run writes is refused: a learner of other shapes, a setting its agent refuses, NaN in
+a table. A team checkpoint holds one mind per robot; a single-mind checkpoint loads
+into any number of robots.
 """
 
 from __future__ import annotations
 
-import io
 import json
 import os
 import tempfile
 import zipfile
 from collections import Counter
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
 from smca.core import Mind
+from smca.files import BoundedZip, InputFileError, atomic_write, parse_json
 from smca.learning.agent import LearningAgent
-from smca.learning.checkpoint import CheckpointError, atomic_write
+from smca.learning.checkpoint import CheckpointError
 from smca.learning.madqrl import MADQRLLearner
 from smca.learning.tabular import TabularQLearner
 
 FORMAT = "smca.mind"
 VERSION = 1
 LEARNERS = {"TabularQLearner": TabularQLearner, "MADQRLLearner": MADQRLLearner}
-MAX_MEMBER_BYTES = 512 * 1024 * 1024
 
 
 def _jsonable(value: Any) -> Any:
@@ -82,15 +84,10 @@ def save_minds(minds: Sequence[Mind], path: str | os.PathLike[str]) -> None:
     atomic_write(path, write)
 
 
-def _read_manifest(archive: zipfile.ZipFile, source: str) -> dict[str, Any]:
-    try:
-        raw = archive.read("manifest.json")
-    except KeyError:
-        raise CheckpointError(f"{source}: not an smca mind checkpoint (no manifest)") from None
-    try:
-        manifest = json.loads(raw)
-    except ValueError:
-        raise CheckpointError(f"{source}: the manifest is not valid JSON") from None
+def _read_manifest(archive: BoundedZip, source: str) -> dict[str, Any]:
+    if "manifest.json" not in archive:
+        raise CheckpointError(f"{source}: not an smca mind checkpoint (no manifest)")
+    manifest = parse_json(archive.read("manifest.json", "max_config_bytes"), f"{source}: manifest")
     if not isinstance(manifest, dict) or manifest.get("format") != FORMAT:
         raise CheckpointError(f"{source}: not an smca mind checkpoint")
     if manifest.get("version") != VERSION:
@@ -100,6 +97,8 @@ def _read_manifest(archive: zipfile.ZipFile, source: str) -> dict[str, Any]:
         )
     if not isinstance(manifest.get("minds"), list) or not manifest["minds"]:
         raise CheckpointError(f"{source}: the checkpoint holds no minds")
+    if not all(isinstance(entry, dict) for entry in manifest["minds"]):
+        raise CheckpointError(f"{source}: a mind entry is not a table")
     return manifest
 
 
@@ -108,7 +107,10 @@ def _check_match(mind: Mind, saved: dict[str, Any], source: str) -> None:
     if not isinstance(agents, dict):
         raise CheckpointError(f"{source}: a mind entry has no agents")
     ours = {a.name: type(a).__name__ for a in mind.agents()}
-    theirs = {name: entry.get("class") for name, entry in agents.items()}
+    theirs = {
+        name: entry.get("class") if isinstance(entry, dict) else None
+        for name, entry in agents.items()
+    }
     if ours != theirs:
         missing = sorted(set(theirs) - set(ours))
         extra = sorted(set(ours) - set(theirs))
@@ -129,65 +131,116 @@ def _check_match(mind: Mind, saved: dict[str, Any], source: str) -> None:
         )
 
 
-def _load_learner(archive: zipfile.ZipFile, entry: dict[str, Any], source: str) -> Any:
+_INTERFACE = ("kind", "n_actions", "quantiser", "observation_size", "obs_offset", "obs_scale")
+"""Config fields that bind a learner to its agent's observations and options."""
+
+
+def _load_learner(archive: BoundedZip, entry: dict[str, Any], current: Any, source: str) -> Any:
     cls = LEARNERS.get(entry.get("class"))
     if cls is None:
         raise CheckpointError(f"{source}: unknown learner class {entry.get('class')!r}")
     member = entry.get("member")
-    try:
-        info = archive.getinfo(member)
-    except (KeyError, TypeError):
-        raise CheckpointError(f"{source}: learner data {member!r} is missing") from None
-    if info.file_size > MAX_MEMBER_BYTES:
-        raise CheckpointError(f"{source}: learner data {member!r} is implausibly large")
-    data = archive.read(info)
+    if not isinstance(member, str) or member not in archive:
+        raise CheckpointError(f"{source}: learner data {member!r} is missing")
     with tempfile.TemporaryDirectory() as folder:
         path = Path(folder) / "learner"
-        path.write_bytes(data)
+        archive.extract(member, path)
         try:
-            return cls.load(path)
+            learner = cls.load(path)
         except CheckpointError as error:
-            raise CheckpointError(f"{source}: {member}: {error}") from None
+            detail = str(error).replace(f" {path}", "")
+            raise CheckpointError(f"{source}: {member}: {detail}") from None
+    _check_fits(learner, current, f"{source}: {member}")
+    return learner
 
 
-def _prepare(mind: Mind, saved: dict[str, Any], archive: zipfile.ZipFile, source: str):
+def _check_fits(learner: Any, current: Any, where: str) -> None:
+    """The loaded learner must act on this agent's observations and options."""
+    if learner.n_actions != current.n_actions:
+        raise CheckpointError(
+            f"{where}: a learner of {learner.n_actions} actions, this agent has {current.n_actions}"
+        )
+    ours, theirs = getattr(current, "config", None), getattr(learner, "config", None)
+    for field in _INTERFACE:
+        if hasattr(ours, field) and getattr(ours, field) != getattr(theirs, field, None):
+            raise CheckpointError(
+                f"{where}: its {field} differs from this mind's learner config "
+                "(a checkpoint of another mind or config)"
+            )
+
+
+def _klines(value: Any, where: str) -> dict[tuple[str, ...], Counter]:
+    lines: dict[tuple[str, ...], Counter] = {}
+    if not isinstance(value, list):
+        raise CheckpointError(f"{where}: malformed K-lines")
+    for item in value:
+        if not (isinstance(item, list) and len(item) == 2):
+            raise CheckpointError(f"{where}: malformed K-lines")
+        signature, line = item
+        if not (isinstance(signature, list) and all(isinstance(s, str) for s in signature)):
+            raise CheckpointError(f"{where}: a K-line signature is not a list of names")
+        if not isinstance(line, dict) or not all(
+            isinstance(name, str) and type(count) is int and 0 <= count < 2**63
+            for name, count in line.items()
+        ):
+            raise CheckpointError(f"{where}: a K-line is not a table of counts")
+        lines[tuple(signature)] = Counter(line)
+    return lines
+
+
+def _prepare(mind: Mind, saved: dict[str, Any], archive: BoundedZip, source: str):
     """Everything to put into ``mind``, read and checked, without touching it yet."""
     learners: dict[str, Any] = {}
     settings: list[tuple[str, str, Any]] = []
     klines: dict[str, dict] = {}
     for name, entry in saved["agents"].items():
         agent = mind.agent(name)
+        if not isinstance(entry, dict):
+            raise CheckpointError(f"{source}: the entry of agent {name!r} is not a table")
         if "learner" in entry:
-            if not isinstance(agent, LearningAgent):
+            if not isinstance(agent, LearningAgent) or not isinstance(entry["learner"], dict):
                 raise CheckpointError(f"{source}: {name!r} holds a learner here it does not")
             if entry["learner"].get("class") != type(agent.learner).__name__:
                 raise CheckpointError(
                     f"{source}: {name!r} learned with {entry['learner'].get('class')}, "
                     f"this mind uses {type(agent.learner).__name__}"
                 )
-            learners[name] = _load_learner(archive, entry["learner"], source)
-        for key, value in (entry.get("parameters") or {}).items():
+            learners[name] = _load_learner(archive, entry["learner"], agent.learner, source)
+        parameters = entry.get("parameters") or {}
+        if not isinstance(parameters, dict):
+            raise CheckpointError(f"{source}: {name}: parameters are not a table")
+        for key, value in parameters.items():
             if key in agent.tunable and value is not None:
                 settings.append((name, key, tuple(value) if isinstance(value, list) else value))
         if "klines" in entry and hasattr(agent, "klines"):
-            try:
-                klines[name] = {tuple(sig): Counter(line) for sig, line in entry["klines"]}
-            except (TypeError, ValueError):
-                raise CheckpointError(f"{source}: {name}: malformed K-lines") from None
+            klines[name] = _klines(entry["klines"], f"{source}: {name}")
     return learners, settings, klines
 
 
-def _apply(mind: Mind, prepared, source: str) -> None:
+def _apply(mind: Mind, prepared, source: str) -> Callable[[], None]:
+    """Put the prepared state into ``mind`` and return how to take it out again. A
+    setting the agent refuses (its own checks, as for a mind config) undoes the rest."""
     learners, settings, klines = prepared
-    for name, learner in learners.items():
-        mind.agent(name).learner = learner
-    for name, key, value in settings:
+    undo: list[tuple[Any, str, Any]] = []
+
+    def rollback() -> None:
+        for agent, attribute, old in reversed(undo):
+            setattr(agent, attribute, old)
+
+    changes = [(name, "learner", learner) for name, learner in learners.items()]
+    changes += settings
+    changes += [(name, "klines", lines) for name, lines in klines.items()]
+    for name, attribute, value in changes:
+        agent = mind.agent(name)
+        old = getattr(agent, attribute)
         try:
-            setattr(mind.agent(name), key, value)
+            setattr(agent, attribute, value)
         except (TypeError, ValueError) as error:
-            raise CheckpointError(f"{source}: {name}.{key}: {error}") from None
-    for name, lines in klines.items():
-        mind.agent(name).klines = lines
+            rollback()
+            detail = " ".join(str(error).split())
+            raise CheckpointError(f"{source}: {name}.{attribute}: {detail}") from None
+        undo.append((agent, attribute, old))
+    return rollback
 
 
 def load_minds(minds: Sequence[Mind], path: str | os.PathLike[str]) -> None:
@@ -198,11 +251,8 @@ def load_minds(minds: Sequence[Mind], path: str | os.PathLike[str]) -> None:
     file checks out.
     """
     source = str(path)
-    if not Path(path).is_file():
-        raise CheckpointError(f"{source}: no such checkpoint file")
     try:
-        data = Path(path).read_bytes()
-        with zipfile.ZipFile(io.BytesIO(data)) as archive:
+        with BoundedZip(path, "checkpoint", "max_checkpoint_bytes") as archive:
             manifest = _read_manifest(archive, source)
             saved = manifest["minds"]
             if len(saved) not in (1, len(minds)):
@@ -216,9 +266,15 @@ def load_minds(minds: Sequence[Mind], path: str | os.PathLike[str]) -> None:
                 _prepare(mind, entry, archive, source)
                 for mind, entry in zip(minds, chosen, strict=True)
             ]
-        for mind, ready in zip(minds, prepared, strict=True):
-            _apply(mind, ready, source)
-    except CheckpointError:
-        raise
+    except InputFileError as error:
+        raise CheckpointError(str(error)) from None
     except (zipfile.BadZipFile, zipfile.LargeZipFile, EOFError, OSError, KeyError) as error:
         raise CheckpointError(f"{source}: not a readable checkpoint ({error})") from None
+    undo: list[Callable[[], None]] = []
+    try:
+        for mind, ready in zip(minds, prepared, strict=True):
+            undo.append(_apply(mind, ready, source))
+    except CheckpointError:
+        for rollback in reversed(undo):
+            rollback()
+        raise

@@ -17,8 +17,6 @@ agents; ``prepend``, ``append`` and ``remove`` edit the base mind's layer.
 
 from __future__ import annotations
 
-import json
-import sys
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -26,12 +24,9 @@ from typing import Any
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from smca.core import LEVELS, Agent, Layer, Mind, MindError
+from smca.core.tunable import DecisionCost
+from smca.files import InputFileError, read_document
 from smca.registry import build_agent
-
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover
-    import tomli as tomllib
 
 AgentEntry = str | dict[str, Any]
 
@@ -55,7 +50,8 @@ class MindSpec(BaseModel):
     name: str = "custom"
     base: str | None = None
     layers: dict[str, LayerSpec] = Field(default_factory=dict)
-    decision_costs: dict[str, float] = Field(default_factory=dict)
+    decision_costs: dict[str, DecisionCost] = Field(default_factory=dict)
+    """Energy each consulted layer costs, by level name: finite and not negative."""
 
     def build(self, seed: Any = None, record_trace: bool = False) -> Mind:
         """The :class:`Mind` this spec describes."""
@@ -126,19 +122,12 @@ def mind_spec_from_mapping(data: Mapping[str, Any], source: str = "mind config")
 
 
 def load_mind_spec(path: str | Path) -> MindSpec:
-    """Read a mind config (TOML, or JSON by extension); errors name the file."""
-    path = Path(path)
-    if not path.is_file():
-        raise MindError(f"{path}: no such file")
-    text = path.read_bytes()
+    """Read a mind config (TOML, or JSON by extension) within the limits of
+    :mod:`smca.limits`; errors name the file."""
     try:
-        if path.suffix.lower() == ".json":
-            data = json.loads(text)
-        else:
-            data = tomllib.loads(text.decode("utf-8"))
-    except (ValueError, UnicodeDecodeError) as error:
-        kind = "JSON" if path.suffix.lower() == ".json" else "TOML"
-        raise MindError(f"{path}: not valid {kind}: {' '.join(str(error).split())}") from None
+        data = read_document(path, "mind config")
+    except InputFileError as error:
+        raise MindError(str(error)) from None
     if not isinstance(data, dict):
         raise MindError(f"{path}: a mind config must be a table of fields")
     return mind_spec_from_mapping(data, str(path))

@@ -1,24 +1,43 @@
-"""Checkpoint plumbing shared by the learners: one error type and an atomic write.
+"""Checkpoint plumbing shared by the learners: one error type, bounded reading, checks.
 
 A checkpoint is data, never code. Learners write plain arrays and tensors (``numpy.savez``,
-``torch.save`` of a dict of tensors) and read them back with pickle switched off
-(``numpy.load(allow_pickle=False)``, ``torch.load(weights_only=True)``). Whatever goes
-wrong while reading (a truncated or corrupt file, a wrong format version, a file from
-another learner, a pickle that would run code) surfaces as one :class:`CheckpointError`.
+``torch.save`` of a dict of tensors) and read them back with pickle switched off and
+within the limits of :mod:`smca.limits` (arrays through :class:`~smca.files.NpzReader`,
+sized from their headers before allocation; torch files only when every member is
+stored and the whole fits the limits). What a run cannot have written (NaN or infinite
+values, a run-time setting outside its config's range, arrays of another shape) is
+refused too. Whatever goes wrong surfaces as one :class:`CheckpointError`.
 """
 
 from __future__ import annotations
 
+import math
 import os
-import tempfile
-from collections.abc import Callable
-from pathlib import Path
-from typing import BinaryIO
+from collections.abc import Iterable
+from typing import Any
+
+import numpy as np
 
 from smca.core.errors import SmcaError
+from smca.files import BoundedZip, NpzReader, atomic_write, parse_json
+from smca.limits import current_limits, over_limit
 
 FORMAT_VERSION = 1
 """Version of the learner checkpoint layout; bump it when the layout changes."""
+
+__all__ = [
+    "FORMAT_VERSION",
+    "CheckpointError",
+    "atomic_write",
+    "check_finite",
+    "check_header",
+    "check_learner_bytes",
+    "check_runtime",
+    "check_torch_file",
+    "read_arrays",
+    "read_json_text",
+    "unreadable",
+]
 
 
 class CheckpointError(SmcaError, ValueError):
@@ -26,25 +45,11 @@ class CheckpointError(SmcaError, ValueError):
     another format or version. Nothing in the file was executed."""
 
 
-def atomic_write(path: str | os.PathLike[str], write: Callable[[BinaryIO], None]) -> None:
-    """Write a file so that readers see either the old file or the complete new one.
-
-    ``write`` receives a binary file object opened on a temporary file in the same
-    directory; once it returns, the data is flushed to disk and the temporary file is
-    renamed over ``path`` with :func:`os.replace` (atomic on POSIX and Windows). If
-    ``write`` raises, the temporary file is removed and ``path`` is left untouched.
-    """
-    target = Path(path)
-    fd, tmp_name = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as handle:
-            write(handle)
-            handle.flush()
-            os.fsync(handle.fileno())
-        os.replace(tmp_name, target)
-    except BaseException:
-        Path(tmp_name).unlink(missing_ok=True)
-        raise
+def unreadable(kind: str, path: str | os.PathLike[str], error: BaseException) -> CheckpointError:
+    """The one error for a ``kind`` checkpoint at ``path`` that cannot be loaded."""
+    detail = " ".join(str(error).split()) or type(error).__name__
+    detail = detail.removeprefix(f"{path}: ").removeprefix(f"{path} ")
+    return CheckpointError(f"cannot read {kind} checkpoint {path}: {detail}")
 
 
 def check_header(found_format: object, found_version: object, expected_format: str) -> None:
@@ -57,3 +62,57 @@ def check_header(found_format: object, found_version: object, expected_format: s
             f"checkpoint format version {found_version!r} is not supported "
             f"(this smca reads version {FORMAT_VERSION})"
         )
+
+
+def read_arrays(path: str | os.PathLike[str]) -> NpzReader:
+    """An ``.npz`` learner checkpoint opened for bounded reading."""
+    return NpzReader(path, "learner checkpoint", "max_member_bytes")
+
+
+def read_json_text(text: str, what: str) -> Any:
+    """JSON text stored inside a checkpoint, within ``max_config_bytes`` and
+    ``max_nesting``."""
+    if len(text) > current_limits().max_config_bytes:
+        raise CheckpointError(over_limit(what, len(text), "max_config_bytes"))
+    return parse_json(text, what)
+
+
+def check_torch_file(path: str | os.PathLike[str]) -> None:
+    """Refuse a ``torch.save`` file that could cost more than its size to load: it must
+    be a zip of stored (uncompressed) members, as ``torch.save`` writes, within the
+    member limits."""
+    with BoundedZip(path, "learner checkpoint", "max_member_bytes") as archive:
+        if not archive.members_are_stored():
+            raise CheckpointError("compressed members, which torch.save never writes")
+        pickles = [name for name in archive.names() if name.endswith(".pkl")]
+        if len(pickles) != 1:
+            raise CheckpointError(f"{len(pickles)} pickle members, torch.save writes one")
+        with archive.open(pickles[0], "max_config_bytes") as stream:
+            stream.read_all()  # the object structure is JSON-sized, not array-sized
+
+
+def check_finite(name: str, values: np.ndarray) -> None:
+    """Refuse NaN and infinities, which no update writes into a table or a network."""
+    if values.dtype.kind == "f" and not np.isfinite(values).all():
+        raise CheckpointError(f"{name} holds NaN or infinite values, which no run writes")
+
+
+def check_runtime(runtime: Any, expected: Iterable[str]) -> dict[str, Any]:
+    """The run-time state of a checkpoint: a table of exactly ``expected``, with a
+    whole, non-negative step count."""
+    expected = set(expected)
+    if not isinstance(runtime, dict) or set(runtime) != expected:
+        found = sorted(runtime) if isinstance(runtime, dict) else type(runtime).__name__
+        raise CheckpointError(f"run-time state holds {found}, expected {sorted(expected)}")
+    for key in ("steps", "learn_slots"):
+        value = runtime.get(key, 0)
+        if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value < 2**63:
+            raise CheckpointError(f"run-time {key} = {value!r} is not a count of steps")
+    return runtime
+
+
+def check_learner_bytes(what: str, count: float) -> None:
+    """Refuse a learner config that asks for more memory than ``max_learner_bytes``
+    (raised as ``ValueError``, so that pydantic names the field)."""
+    if count > current_limits().max_learner_bytes:
+        raise ValueError(over_limit(what, math.ceil(count), "max_learner_bytes"))

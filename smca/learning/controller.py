@@ -18,6 +18,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from smca.core import MindState, Percept, Proposal
+from smca.core.tunable import Cycles, Tunable
 from smca.learning.agent import LearningAgent
 from smca.learning.protocol import Learner
 
@@ -99,6 +100,7 @@ class ControllerLearner(LearningAgent):
     """
 
     tunable: ClassVar[tuple[str, ...]] = ("learning_rate", "epsilon", "hold")
+    hold = Tunable(Cycles)
 
     def __init__(
         self,
@@ -119,8 +121,6 @@ class ControllerLearner(LearningAgent):
         options = tuple(options)
         if not options:
             raise ValueError("a controller learner needs at least one option")
-        if hold < 1:
-            raise ValueError(f"hold must be at least 1 cycle, got {hold}")
         if learner is None:
             defer = options.index(DEFER) if DEFER in options else None
             learner = default_controller_learner(len(options), seed, learner_kind, defer)

@@ -36,17 +36,37 @@ import torch.nn.functional as F
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 from torch import nn
 
+from smca.core.tunable import PositiveFloat, Probability, Seed, Tunable, check_value
+from smca.files import InputFileError
 from smca.learning.checkpoint import (
     FORMAT_VERSION,
     CheckpointError,
     atomic_write,
+    check_finite,
     check_header,
+    check_learner_bytes,
+    check_runtime,
+    check_torch_file,
+    read_json_text,
+    unreadable,
 )
 from smca.learning.matmul_q import MatmulQNetwork
 from smca.learning.replay import ReplayBatch, ReplayMemory
 from smca.learning.schedule import EpsilonSchedule
 
 CHECKPOINT_FORMAT = "smca.learning.madqrl"
+_RUNTIME = ("steps", "learn_slots", "epsilon", "rng")
+_CHECKPOINT_KEYS = (
+    "format",
+    "format_version",
+    "config",
+    "runtime",
+    "online",
+    "target",
+    "optimizer",
+    "replay",
+    "history",
+)
 
 
 # --- config ------------------------------------------------------------------------------
@@ -105,8 +125,8 @@ class MADQRLConfig(BaseModel):
     )
     loss: Literal["mse", "huber"] = Field("mse", description="mse: eq. 9; huber: GZHU code.")
     optimizer: Literal["sgd", "adam"] = Field("sgd", description="SGD (the paper) or Adam.")
-    learning_rate: float | None = Field(
-        None, gt=0.0, description="Step size (None: 0.01 for SGD, 1e-3 for Adam)."
+    learning_rate: PositiveFloat | None = Field(
+        None, description="Step size (None: 0.01 for SGD, 1e-3 for Adam)."
     )
     momentum: float = Field(0.9, ge=0.0, lt=1.0, description="SGD momentum (GZHU: 0.9).")
     weight_decay: float = Field(5e-7, ge=0.0, description="L2 weight decay (GZHU: 5e-7).")
@@ -129,7 +149,7 @@ class MADQRLConfig(BaseModel):
         description="Use torch's fused optimiser kernel where available (about 2x "
         "faster steps on CPU; same algorithm).",
     )
-    seed: int = Field(0, description="Seeds the weights and the learner's own numpy Generator.")
+    seed: Seed = Field(0, description="Seeds the weights and the learner's own numpy Generator.")
     num_threads: int | None = Field(
         1,
         ge=1,
@@ -154,7 +174,25 @@ class MADQRLConfig(BaseModel):
                 f"a {self.grid_side}x{self.grid_side} grid is too small for kernels "
                 f"{self.conv1_kernel} and {self.conv2_kernel}"
             )
+        check_learner_bytes(
+            f"a network of {self.parameter_count} parameters (weights, target, optimiser "
+            f"state) and a replay memory of {self.replay_capacity} transitions",
+            4 * (4 * self.parameter_count + self.replay_capacity * (2 * self.grid_side**2 + 4)),
+        )
         return self
+
+    @property
+    def parameter_count(self) -> int:
+        """Weights and biases of the CNN :func:`q_network` builds."""
+        c1, c2 = self.conv1_channels, self.conv2_channels
+        k1, k2 = self.conv1_kernel, self.conv2_kernel
+        flat = c2 * self.conv_output_side**2
+        return (
+            c1 * (k1 * k1 + 1)
+            + c2 * (c1 * k2 * k2 + 1)
+            + self.hidden_units * (flat + 1)
+            + self.n_actions * (self.hidden_units + 1)
+        )
 
     @property
     def sequence_length(self) -> int:
@@ -198,8 +236,10 @@ class MADQRLLearner:
 
     Run-time knobs a metacognition layer may set: ``learning_rate`` (the optimiser's step
     size) and ``epsilon`` (a fixed epsilon, or None to follow the random slots and then
-    the schedule).
+    the schedule), checked as the config checks them.
     """
+
+    epsilon = Tunable(Probability | None)
 
     def __init__(self, config: MADQRLConfig) -> None:
         if config.num_threads is not None:
@@ -278,8 +318,9 @@ class MADQRLLearner:
 
     @learning_rate.setter
     def learning_rate(self, value: float) -> None:
+        value = check_value(PositiveFloat, value, "learning_rate")
         for group in self.optimizer.param_groups:
-            group["lr"] = float(value)
+            group["lr"] = value
 
     @property
     def current_epsilon(self) -> float:
@@ -479,29 +520,125 @@ class MADQRLLearner:
     def load(cls, path: str | os.PathLike[str]) -> MADQRLLearner:
         """Read a checkpoint written by :meth:`save`; raise :class:`CheckpointError` for
         any file that is not one. Only tensors and plain containers are unpickled
-        (``weights_only=True``): a file that would run code is refused, not run."""
+        (``weights_only=True``), from a file whose members are all stored (so loading
+        costs no more than its size); every tensor must have the shape the config gives
+        it and finite values, and the optimiser settings must be the config's."""
         try:
+            check_torch_file(path)
             data = torch.load(path, map_location="cpu", weights_only=True)
             if not isinstance(data, dict):
                 raise CheckpointError(f"{path} holds a {type(data).__name__}, not a checkpoint")
             check_header(data.get("format"), data.get("format_version"), CHECKPOINT_FORMAT)
+            if sorted(data) != sorted(_CHECKPOINT_KEYS):
+                raise CheckpointError(f"holds {sorted(data)}, expected {sorted(_CHECKPOINT_KEYS)}")
+            if not isinstance(data["config"], str) or not isinstance(data["runtime"], str):
+                raise CheckpointError("config and run-time state must be JSON texts")
+            read_json_text(data["config"], "its config")
             learner = cls(MADQRLConfig.model_validate_json(data["config"]))
-            learner.online.load_state_dict(data["online"])
-            if learner._target is not None:
-                learner._target.load_state_dict(data["target"])
-            learner.optimizer.load_state_dict(data["optimizer"])
-            learner.replay.load_state_dict(data["replay"])
-            history = data["history"]
-            if history.dtype != torch.float32 or history.shape != learner._history.shape:
-                raise CheckpointError("the (t, y) window does not match the config")
-            learner._history[:] = history.numpy()
-            runtime = json.loads(data["runtime"])
-            learner.steps = int(runtime["steps"])
-            learner._learn_slots = int(runtime["learn_slots"])
-            learner.epsilon = None if runtime["epsilon"] is None else float(runtime["epsilon"])
-            learner._rng.bit_generator.state = runtime["rng"]
-        except CheckpointError:
-            raise
+            runtime = check_runtime(read_json_text(data["runtime"], "runtime"), _RUNTIME)
+            learner._restore(data, runtime)
+        except (CheckpointError, InputFileError) as exc:
+            raise unreadable("MADQRL", path, exc) from None
         except Exception as exc:
-            raise CheckpointError(f"cannot read MADQRL checkpoint {path}: {exc}") from exc
+            raise unreadable("MADQRL", path, exc) from exc
         return learner
+
+    def _restore(self, data: dict, runtime: dict) -> None:
+        _check_tensors("online weights", data["online"], self.online.state_dict())
+        self.online.load_state_dict(data["online"])
+        if self._target is not None:
+            _check_tensors("target weights", data["target"], self._target.state_dict())
+            self._target.load_state_dict(data["target"])
+        elif data["target"] != {}:
+            raise CheckpointError("target weights, but the config has no target network")
+        self._check_optimizer(data["optimizer"])
+        self.optimizer.load_state_dict(data["optimizer"])
+        self._check_replay(data["replay"])
+        self.replay.load_state_dict(data["replay"])
+        history = data["history"]
+        if not torch.is_tensor(history) or history.dtype != torch.float32:
+            raise CheckpointError("the (t, y) window is not a float32 tensor")
+        if history.shape != self._history.shape:
+            raise CheckpointError("the (t, y) window does not match the config")
+        check_finite("the (t, y) window", history.numpy())
+        self._history[:] = history.numpy()
+        self.steps = runtime["steps"]
+        self._learn_slots = runtime["learn_slots"]
+        self.epsilon = runtime["epsilon"]
+        self._rng.bit_generator.state = runtime["rng"]
+
+    def _check_optimizer(self, state: object) -> None:
+        """The optimiser state a run of this config writes: its settings (all but the
+        step size, which a higher layer may tune) and one finite buffer of each
+        parameter's shape per kind of state."""
+        fresh = self.optimizer.state_dict()
+        if not isinstance(state, dict) or sorted(state) != ["param_groups", "state"]:
+            raise CheckpointError("the optimiser state is not an optimiser's")
+        groups = state["param_groups"]
+        if not isinstance(groups, list) or len(groups) != len(fresh["param_groups"]):
+            raise CheckpointError("the optimiser's parameter groups do not match the config")
+        for group, expected in zip(groups, fresh["param_groups"], strict=True):
+            if not isinstance(group, dict) or sorted(group) != sorted(expected):
+                raise CheckpointError("the optimiser's settings do not match the config")
+            check_value(PositiveFloat, group["lr"], "optimiser learning rate")
+            differ = [k for k in expected if k != "lr" and group[k] != expected[k]]
+            if differ:
+                raise CheckpointError(
+                    f"the optimiser's {', '.join(differ)} differ from the config's"
+                )
+        buffers = state["state"]
+        if not isinstance(buffers, dict):
+            raise CheckpointError("the optimiser state is not an optimiser's")
+        shapes = [tuple(p.shape) for p in self._online_params]
+        for index, entry in buffers.items():
+            if not isinstance(index, int) or not 0 <= index < len(shapes):
+                raise CheckpointError(f"optimiser state for parameter {index!r}, which is none")
+            if not isinstance(entry, dict) or not entry:
+                raise CheckpointError("the optimiser state is not an optimiser's")
+            for key, value in entry.items():
+                if not torch.is_tensor(value):
+                    raise CheckpointError(f"optimiser {key} is not a tensor")
+                expected_shape = () if key == "step" else shapes[index]
+                if tuple(value.shape) != expected_shape:
+                    raise CheckpointError(
+                        f"optimiser {key} of parameter {index} has shape {tuple(value.shape)}, "
+                        f"expected {expected_shape}"
+                    )
+                check_finite(f"optimiser {key}", value.detach().numpy())
+
+    def _check_replay(self, state: object) -> None:
+        columns = ReplayMemory._COLUMNS
+        if not isinstance(state, dict) or sorted(state) != sorted([*columns, "next", "added"]):
+            raise CheckpointError("the replay memory is not a replay memory's")
+        for key in ("next", "added"):
+            if isinstance(state[key], bool) or not isinstance(state[key], int):
+                raise CheckpointError(f"replay {key} is not a whole number")
+        expected = {name: self.replay._tensors[name] for name in columns}
+        for name in columns:
+            column = state[name]
+            if not torch.is_tensor(column) or column.dtype != expected[name].dtype:
+                raise CheckpointError(f"replay column {name!r} has the wrong dtype")
+            if tuple(column.shape[1:]) != tuple(expected[name].shape[1:]) or column.ndim < 1:
+                raise CheckpointError(f"replay column {name!r} has the wrong shape")
+            check_finite(f"replay {name}", column.numpy())
+        actions = state["actions"]
+        if len(actions) and (int(actions.min()) < 0 or int(actions.max()) >= self.n_actions):
+            raise CheckpointError(f"replay actions outside 0..{self.n_actions - 1}")
+        if state["added"] < len(actions):
+            raise CheckpointError("replay holds more transitions than were ever added")
+
+
+def _check_tensors(what: str, found: object, expected: dict[str, torch.Tensor]) -> None:
+    """``found`` is a state dict with ``expected``'s names, dtypes and shapes, all finite."""
+    if not isinstance(found, dict) or sorted(found) != sorted(expected):
+        raise CheckpointError(f"the {what} do not match the network the config describes")
+    for name, tensor in expected.items():
+        value = found[name]
+        if not torch.is_tensor(value) or value.dtype != tensor.dtype:
+            raise CheckpointError(f"{what}: {name} is not a {tensor.dtype} tensor")
+        if value.shape != tensor.shape:
+            raise CheckpointError(
+                f"{what}: {name} has shape {tuple(value.shape)}, the config gives "
+                f"{tuple(tensor.shape)}"
+            )
+        check_finite(f"{what}: {name}", value.detach().numpy())

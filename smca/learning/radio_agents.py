@@ -29,6 +29,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from smca.core import Action, MindState, Move, Percept, Proposal
+from smca.core.tunable import FiniteFloat, Tunable
 from smca.learning.agent import LearningAgent
 from smca.learning.protocol import Learner
 
@@ -108,6 +109,7 @@ class TransmitPowerLearner(RadioLearningAgent):
     """
 
     tunable: ClassVar[tuple[str, ...]] = ("learning_rate", "epsilon", "power_cost_db")
+    power_cost_db = Tunable(FiniteFloat)
 
     def __init__(
         self,
@@ -126,7 +128,7 @@ class TransmitPowerLearner(RadioLearningAgent):
                 f"levels 0..{power_levels} need {power_levels + 1}"
             )
         self.power_levels = int(power_levels)
-        self.power_cost_db = float(power_cost_db)
+        self.power_cost_db = power_cost_db
 
     def active(self, percept: Percept, state: MindState) -> bool:
         return self.pending(percept) > 0
@@ -151,6 +153,7 @@ class LinkMobilityLearner(RadioLearningAgent):
     """
 
     tunable: ClassVar[tuple[str, ...]] = ("learning_rate", "epsilon", "move_cost_db")
+    move_cost_db = Tunable(FiniteFloat)
 
     def __init__(
         self,
@@ -167,7 +170,7 @@ class LinkMobilityLearner(RadioLearningAgent):
                 f"{self.name}: the learner has {self.learner.n_actions} actions, stay + 8 "
                 f"moves need {len(Move)}"
             )
-        self.move_cost_db = float(move_cost_db)
+        self.move_cost_db = move_cost_db
 
     def active(self, percept: Percept, state: MindState) -> bool:
         return self.pending(percept) > 0 and bool(percept.extras.get("last_tx_failed", False))

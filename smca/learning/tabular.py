@@ -19,22 +19,35 @@ from __future__ import annotations
 import json
 import os
 import sys
-from typing import Literal
+from typing import Annotated, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, ConfigDict, Field, Strict, model_validator
 
+from smca.core.tunable import Probability, Seed, Tunable
+from smca.files import InputFileError
 from smca.learning.checkpoint import (
     FORMAT_VERSION,
     CheckpointError,
     atomic_write,
+    check_finite,
     check_header,
+    check_learner_bytes,
+    check_runtime,
+    read_arrays,
+    read_json_text,
+    unreadable,
 )
 from smca.learning.quantise import StateQuantiser
 from smca.learning.schedule import EpsilonSchedule
 
 CHECKPOINT_FORMAT = "smca.learning.tabular"
 _FIRST_SPARSE_ROWS = 64
+_RUNTIME = ("steps", "learning_rate", "epsilon", "rng")
+
+LearningRate = Annotated[float, Strict(), Field(gt=0.0, le=1.0, allow_inf_nan=False)]
+"""alpha: a finite step size in (0, 1]."""
+QValue = Annotated[float, Field(allow_inf_nan=False)]
 
 
 # --- config ------------------------------------------------------------------------------
@@ -48,7 +61,7 @@ class TabularQConfig(BaseModel):
     kind: Literal["qlearning"] = Field("qlearning", description="Selects this learner.")
     n_actions: int = Field(ge=1, description="Number of discrete actions.")
     quantiser: StateQuantiser = Field(description="Maps an observation to a table row.")
-    alpha: float = Field(0.5, gt=0.0, le=1.0, description="Learning rate (IIT-Lab: 0.5).")
+    alpha: LearningRate = Field(0.5, description="Learning rate (IIT-Lab: 0.5).")
     gamma: float = Field(0.5, ge=0.0, le=1.0, description="Discount factor (IIT-Lab: 0.5).")
     epsilon: EpsilonSchedule = Field(
         EpsilonSchedule(start=0.5, end=0.05, decay_steps=1000),
@@ -60,18 +73,25 @@ class TabularQConfig(BaseModel):
     dtype: Literal["float32", "float64"] = Field(
         "float32", description="Q-value precision; float32 halves the table (4 bytes/entry)."
     )
-    initial_q: float | list[float] = Field(
+    initial_q: QValue | list[QValue] = Field(
         0.0,
         description="Q-value of every unvisited (state, action); a list gives one prior per "
         "action (a preferred default action starts ahead).",
     )
-    seed: int = Field(0, description="Seed of the learner's own numpy Generator.")
+    seed: Seed = Field(0, description="Seed of the learner's own numpy Generator.")
 
     @model_validator(mode="after")
     def _priors_fit(self) -> TabularQConfig:
         if isinstance(self.initial_q, list) and len(self.initial_q) != self.n_actions:
             raise ValueError(
                 f"initial_q has {len(self.initial_q)} priors for {self.n_actions} actions"
+            )
+        if self.table == "dense":
+            entries = self.quantiser.n_states * self.n_actions
+            check_learner_bytes(
+                f"table: a dense table of {self.quantiser.n_states} states x {self.n_actions} "
+                "actions (use table = 'sparse' to grow it with the states visited)",
+                entries * np.dtype(self.dtype).itemsize,
             )
         return self
 
@@ -83,14 +103,18 @@ class TabularQLearner:
     """Epsilon-greedy tabular Q-learning over a :class:`StateQuantiser`.
 
     Run-time knobs a metacognition layer may set: ``learning_rate`` (alpha) and
-    ``epsilon`` (a fixed epsilon, or None to follow the schedule).
+    ``epsilon`` (a fixed epsilon, or None to follow the schedule), checked as the
+    config checks alpha.
     """
+
+    learning_rate = Tunable(LearningRate)
+    epsilon = Tunable(Probability | None)
 
     def __init__(self, config: TabularQConfig) -> None:
         self.config = config
         self.n_actions = config.n_actions
-        self.learning_rate: float = config.alpha
-        self.epsilon: float | None = None
+        self.learning_rate = config.alpha
+        self.epsilon = None
         self.steps = 0
         self._rng = np.random.default_rng(config.seed)
         self._quantise = config.quantiser.index
@@ -253,23 +277,39 @@ class TabularQLearner:
         """Read a checkpoint written by :meth:`save`; raise :class:`CheckpointError` for
         any file that is not one (pickled objects are refused, never loaded)."""
         try:
-            with np.load(path, allow_pickle=False) as archive:
+            with read_arrays(path) as archive:
                 check_header(
-                    str(archive["format"]), int(archive["format_version"]), CHECKPOINT_FORMAT
+                    archive.text("format"), archive.integer("format_version"), CHECKPOINT_FORMAT
                 )
-                config = TabularQConfig.model_validate_json(str(archive["config"]))
-                runtime = json.loads(str(archive["runtime"]))
-                q = archive["q"]
-                states = archive["states"] if config.table == "sparse" else None
+                text = archive.text("config")
+                read_json_text(text, "its config")
+                config = TabularQConfig.model_validate_json(text)
+                runtime = read_json_text(archive.text("runtime"), "runtime")
+                check_runtime(runtime, _RUNTIME)
+                q, states = cls._read_table(archive, config)
             learner = cls(config)
             learner._restore(q, states, runtime)
-        except CheckpointError:
-            raise
+        except (CheckpointError, InputFileError) as exc:
+            raise unreadable("tabular Q", path, exc) from None
         except Exception as exc:
-            raise CheckpointError(f"cannot read tabular Q checkpoint {path}: {exc}") from exc
+            raise unreadable("tabular Q", path, exc) from exc
         return learner
 
+    @staticmethod
+    def _read_table(archive, config: TabularQConfig) -> tuple[np.ndarray, np.ndarray | None]:
+        """The Q rows (and a sparse table's states), their shapes checked against the
+        config before they are read."""
+        n_states, n_actions = config.quantiser.n_states, config.n_actions
+        if config.table == "dense":
+            return archive.array("q", config.dtype, (n_states, n_actions)), None
+        _, shape = archive.header("states")
+        if len(shape) != 1 or shape[0] > n_states:
+            raise CheckpointError(f"sparse checkpoint: {shape} states for {n_states} states")
+        states = archive.array("states", np.int64, shape)
+        return archive.array("q", config.dtype, (shape[0], n_actions)), states
+
     def _restore(self, q: np.ndarray, states: np.ndarray | None, runtime: dict) -> None:
+        check_finite("the Q-table", q)
         dtype = np.dtype(self.config.dtype)
         if q.dtype != dtype or q.ndim != 2 or q.shape[1] != self.n_actions:
             raise CheckpointError(f"Q-table of {q.dtype} {q.shape} does not match the config")
@@ -289,7 +329,7 @@ class TabularQLearner:
             self._q = np.full((rows, self.n_actions), self.config.initial_q, dtype)
             self._q[1 : len(q) + 1] = q
             self._row_of = {int(s): row for row, s in enumerate(states.tolist(), start=1)}
-        self.steps = int(runtime["steps"])
-        self.learning_rate = float(runtime["learning_rate"])
-        self.epsilon = None if runtime["epsilon"] is None else float(runtime["epsilon"])
+        self.steps = runtime["steps"]
+        self.learning_rate = runtime["learning_rate"]
+        self.epsilon = runtime["epsilon"]
         self._rng.bit_generator.state = runtime["rng"]

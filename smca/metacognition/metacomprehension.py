@@ -12,6 +12,7 @@ from collections.abc import Sequence
 from typing import Any, ClassVar
 
 from smca.core import MindState, Percept, Proposal
+from smca.core.tunable import Count, Cycles, Tunable
 from smca.metacognition.monitor import MetacognitiveAgent, current_report
 
 INTENTION_KEY = "intention"
@@ -21,6 +22,9 @@ class Metacomprehension(MetacognitiveAgent):
     """Remedial action: re-plan and switch the controller when nothing progresses."""
 
     tunable: ClassVar[tuple[str, ...]] = ("stuck_limit", "patience", "remedy_cycles")
+    stuck_limit = Tunable(Cycles)
+    patience = Tunable(Count)
+    remedy_cycles = Tunable(Cycles)
 
     def __init__(
         self,
@@ -33,8 +37,6 @@ class Metacomprehension(MetacognitiveAgent):
         dominates: Sequence[str] | None = None,
         **kw: Any,
     ) -> None:
-        if stuck_limit < 1 or remedy_cycles < 1:
-            raise ValueError("stuck_limit and remedy_cycles must be at least 1")
         targets = ["affect_norms", remedy_controller] if dominates is None else dominates
         super().__init__(name, dominates=targets, **kw)
         self.stuck_limit = stuck_limit

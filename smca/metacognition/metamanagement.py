@@ -16,6 +16,7 @@ from __future__ import annotations
 from typing import Any, ClassVar
 
 from smca.core import MindState, Percept, Proposal
+from smca.core.tunable import Count, NonNegativeFloat, Tunable
 from smca.metacognition.monitor import MetacognitiveAgent, MonitorReport, current_report
 
 
@@ -23,6 +24,9 @@ class Metamanagement(MetacognitiveAgent):
     """Tunes the perception radius, the affect-norm thresholds and the learner's epsilon."""
 
     tunable: ClassVar[tuple[str, ...]] = ("sparse_density", "dense_density", "cooldown")
+    sparse_density = Tunable(NonNegativeFloat)
+    dense_density = Tunable(NonNegativeFloat | None)
+    cooldown = Tunable(Count)
 
     def __init__(
         self,
@@ -42,12 +46,12 @@ class Metamanagement(MetacognitiveAgent):
         **kw: Any,
     ) -> None:
         super().__init__(name, **kw)
-        if sparse_density < 0 or (dense_density is not None and dense_density <= sparse_density):
+        self.sparse_density = sparse_density
+        self.dense_density = dense_density
+        if self.dense_density is not None and self.dense_density <= self.sparse_density:
             raise ValueError("need 0 <= sparse_density < dense_density")
         if not 1 <= min_radius <= max_radius:
             raise ValueError("need 1 <= min_radius <= max_radius")
-        self.sparse_density = sparse_density
-        self.dense_density = dense_density
         self.min_radius, self.max_radius = min_radius, max_radius
         self.cooldown = cooldown
         self.falling_energy = falling_energy

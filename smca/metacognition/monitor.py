@@ -11,11 +11,13 @@ from __future__ import annotations
 from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any, ClassVar
+from typing import Annotated, Any, ClassVar
 
 import numpy as np
+from pydantic import Field, Strict
 
 from smca.core import Agent, MindState, Percept, Proposal
+from smca.core.tunable import MAX_CYCLES, Tunable
 
 REPORT_KEY = "monitor_report"
 RESOURCE_KINDS: tuple[str, ...] = (
@@ -62,6 +64,7 @@ class Monitor(MetacognitiveAgent):
     """
 
     tunable: ClassVar[tuple[str, ...]] = ("window",)
+    window = Tunable(Annotated[int, Strict(), Field(ge=2, le=MAX_CYCLES)])
 
     def __init__(
         self,
@@ -72,8 +75,6 @@ class Monitor(MetacognitiveAgent):
         **kw: Any,
     ) -> None:
         super().__init__(name, **kw)
-        if window < 2:
-            raise ValueError(f"window must be at least 2 cycles, got {window}")
         self.window = window
         self.resource_kinds = tuple(resource_kinds)
         self.reset()

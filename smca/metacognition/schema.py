@@ -15,6 +15,7 @@ from collections.abc import Sequence
 from typing import Any, ClassVar
 
 from smca.core import MindState, Percept, Proposal
+from smca.core.tunable import Cycles, Probability, Tunable
 from smca.metacognition.monitor import MetacognitiveAgent
 from smca.metacognition.situation import situation
 
@@ -32,6 +33,8 @@ class SchemaTraining(MetacognitiveAgent):
     """Remembers what worked where (K-lines) and re-activates it in similar situations."""
 
     tunable: ClassVar[tuple[str, ...]] = ("min_support", "lead")
+    min_support = Tunable(Cycles)
+    lead = Tunable(Probability)
 
     def __init__(
         self,

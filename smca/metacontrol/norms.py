@@ -9,9 +9,12 @@ metacognition layer may tune. Every default number is ours.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any, ClassVar
+from typing import Annotated, Any, ClassVar
+
+from pydantic import Strict
 
 from smca.core import Agent, MindState, Percept, Proposal
+from smca.core.tunable import Cycles, Probability, Tunable
 from smca.metacontrol.affect import Affect, update_affect
 
 
@@ -39,6 +42,10 @@ class AffectNorms(MetacontrolAgent):
         "boredom_threshold",
         "default_controller",
     )
+    hunger_threshold = Tunable(Probability)
+    illness_threshold = Tunable(Probability)
+    boredom_threshold = Tunable(Cycles)
+    default_controller = Tunable(Annotated[str, Strict()] | None)
 
     def __init__(
         self,
@@ -54,14 +61,6 @@ class AffectNorms(MetacontrolAgent):
         dominates: Sequence[str] | None = None,
         **kw: Any,
     ) -> None:
-        for label, value in (
-            ("hunger_threshold", hunger_threshold),
-            ("illness_threshold", illness_threshold),
-        ):
-            if not 0.0 <= value <= 1.0:
-                raise ValueError(f"{label} must be within [0, 1], got {value}")
-        if boredom_threshold < 1:
-            raise ValueError(f"boredom_threshold must be at least 1, got {boredom_threshold}")
         controllers = [cure_controller, eat_controller, bored_controller]
         if default_controller is not None:
             controllers.append(default_controller)

@@ -8,6 +8,7 @@ from typing import ClassVar
 import numpy as np
 
 from smca.core import Agent, MindState, Percept, Proposal, only_when_selected
+from smca.core.tunable import KindNames, NonNegativeFloat, Tunable
 from smca.reactive.pathing import path_map
 
 
@@ -28,6 +29,7 @@ class SeekKind(ReactiveAgent):
 
     kinds: ClassVar[tuple[str, ...]] = ()
     tunable: ClassVar[tuple[str, ...]] = ("avoid",)
+    avoid = Tunable(KindNames)
 
     def __init__(
         self,
@@ -42,7 +44,7 @@ class SeekKind(ReactiveAgent):
             self.kinds = tuple(kinds)
         if not self.kinds:
             raise ValueError(f"{type(self).__name__} needs at least one target kind")
-        self.avoid = tuple(avoid)
+        self.avoid = avoid
 
     def wants(self, percept: Percept, state: MindState) -> bool:
         """Whether this agent's drive is active when nobody above chose it."""
@@ -69,6 +71,7 @@ class SeekStandardFungus(SeekKind):
 
     kinds = ("standard_fungus",)
     tunable = ("avoid", "hungry_below")
+    hungry_below = Tunable(NonNegativeFloat)
 
     def __init__(self, name: str | None = None, *, hungry_below: float = 60.0, **kw) -> None:
         super().__init__(name, **kw)
@@ -119,10 +122,11 @@ class AvoidHarm(ReactiveAgent):
     """
 
     tunable: ClassVar[tuple[str, ...]] = ("kinds",)
+    kinds = Tunable(KindNames)
 
     def __init__(self, name: str | None = None, *, kinds: Sequence[str] = ("bad_fungus",), **kw):
         super().__init__(name, **kw)
-        self.kinds = tuple(kinds)
+        self.kinds = kinds
 
     def perceive(self, percept: Percept, state: MindState) -> None:
         state.avoid.update(self.kinds)

@@ -5,6 +5,7 @@ from __future__ import annotations
 from typing import ClassVar
 
 from smca.core import Agent, MindState, Move, Percept, Proposal, only_when_selected
+from smca.core.tunable import Probability, Tunable
 from smca.reflexive.base import RELATIVE, ReflexiveAgent, open_moves, step_is_open
 
 TURNS = (-2, -1, 1, 2)
@@ -72,11 +73,10 @@ class Wander(ReflexiveAgent):
     """
 
     tunable: ClassVar[tuple[str, ...]] = ("turn_probability",)
+    turn_probability = Tunable(Probability)
 
     def __init__(self, name: str | None = None, *, turn_probability: float = 0.1, **kw) -> None:
         super().__init__(name, **kw)
-        if not 0.0 <= turn_probability <= 1.0:
-            raise ValueError(f"turn_probability must be within [0, 1], got {turn_probability}")
         self.turn_probability = turn_probability
 
     def propose(self, percept: Percept, state: MindState) -> Proposal | None:
