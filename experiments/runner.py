@@ -26,6 +26,7 @@ from experiments.executors import (
     run_pool,
     run_ray,
 )
+from experiments.lock import folder_lock
 from experiments.progress import sweep_progress
 from experiments.records import RecordLog
 from experiments.specs import RunSpec, check_unique
@@ -66,6 +67,7 @@ def run_sweep(
         SweepError: after all other runs finished, if any run raised or returned something
             that is not a JSON-able dict.
         CorruptRecordsError: if `out` is damaged before its last line.
+        FolderInUseError: if another sweep holds `out`'s folder (see `experiments.lock`).
     """
     if executor not in EXECUTORS:
         raise ValueError(f"executor must be one of {', '.join(EXECUTORS)}, got {executor!r}")
@@ -77,7 +79,7 @@ def run_sweep(
         import_ray()
     check_unique(specs)
     _worker.resolve(function)
-    with RecordLog(out) as log:
+    with folder_lock(Path(out).parent), RecordLog(out) as log:
         pending = [spec for spec in specs if spec.key not in log.records]
         failures: list[Outcome] = []
         label = specs[0].experiment if specs else "sweep"

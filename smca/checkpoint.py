@@ -23,7 +23,7 @@ from pathlib import Path
 from typing import Any
 
 from smca.core import Mind
-from smca.files import BoundedZip, InputFileError, atomic_write, parse_json
+from smca.files import BoundedZip, InputFileError, OutputError, atomic_write, parse_json
 from smca.learning.agent import LearningAgent
 from smca.learning.checkpoint import CheckpointError
 from smca.learning.madqrl import MADQRLLearner
@@ -44,10 +44,16 @@ def _jsonable(value: Any) -> Any:
 
 
 def _learner_bytes(learner: Any) -> bytes:
-    with tempfile.TemporaryDirectory() as folder:
-        path = Path(folder) / "learner"
-        learner.save(path)
-        return path.read_bytes()
+    try:
+        with tempfile.TemporaryDirectory() as folder:
+            path = Path(folder) / "learner"
+            learner.save(path)
+            return path.read_bytes()
+    except OutputError as error:  # staged in the temporary folder, which is full
+        reason = str(error).rpartition(": not written: ")[2]
+        raise OutputError(
+            f"the learner data could not be staged in {tempfile.gettempdir()}: {reason}"
+        ) from None
 
 
 def _describe(mind: Mind, index: int, archive: zipfile.ZipFile) -> dict[str, Any]:
@@ -81,7 +87,12 @@ def save_minds(minds: Sequence[Mind], path: str | os.PathLike[str]) -> None:
                 manifest["minds"].append(_describe(mind, index, archive))
             archive.writestr("manifest.json", json.dumps(manifest, indent=1))
 
-    atomic_write(path, write)
+    try:
+        atomic_write(path, write)
+    except OutputError as error:
+        if str(error).startswith(f"{path}:"):
+            raise
+        raise OutputError(f"{path}: not written: {error}") from None
 
 
 def _read_manifest(archive: BoundedZip, source: str) -> dict[str, Any]:

@@ -26,7 +26,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError
 from smca.core import LEVELS, Agent, Layer, Mind, MindError
 from smca.core.tunable import DecisionCost
 from smca.files import InputFileError, read_document
-from smca.registry import build_agent
+from smca.registry import agent_class, build_agent
 
 AgentEntry = str | dict[str, Any]
 
@@ -58,19 +58,33 @@ class MindSpec(BaseModel):
         return build_mind_from_spec(self, seed=seed, record_trace=record_trace)
 
 
-def _entry(entry: AgentEntry, level: str, index: int) -> Agent:
+def _split(entry: AgentEntry, level: str, index: int) -> tuple[str, dict[str, Any]]:
     if isinstance(entry, str):
-        type_name, params = entry, {}
-    else:
-        params = dict(entry)
-        type_name = params.pop("type", None)
-        if not isinstance(type_name, str):
-            raise MindError(f"layers.{level} agent #{index + 1}: needs a 'type'")
+        return entry, {}
+    params = dict(entry)
+    type_name = params.pop("type", None)
+    if not isinstance(type_name, str):
+        raise MindError(f"layers.{level} agent #{index + 1}: needs a 'type'")
+    return type_name, params
+
+
+def _entry(entry: AgentEntry, level: str, index: int) -> Agent:
+    type_name, params = _split(entry, level, index)
     where = f"layers.{level} agent {params.get('name', type_name)!r}"
     agent = build_agent(type_name, params, where)
     if agent.level != level:
         raise MindError(f"{where}: a {agent.level} agent cannot sit in the {level} layer")
     return agent
+
+
+def check_agent_types(spec: MindSpec) -> None:
+    """Look up every agent type the spec names (importing ``module:Class`` modules from
+    the working directory or installed packages only) before any agent is built."""
+    for level, layer in spec.layers.items():
+        for entries in (layer.agents or [], layer.prepend, layer.append):
+            for index, entry in enumerate(entries):
+                type_name, _ = _split(entry, level, index)
+                agent_class(type_name)
 
 
 def build_mind_from_spec(spec: MindSpec, seed: Any = None, record_trace: bool = False) -> Mind:
@@ -79,6 +93,7 @@ def build_mind_from_spec(spec: MindSpec, seed: Any = None, record_trace: bool = 
     unknown = sorted(set(spec.layers) - set(LEVELS))
     if unknown:
         raise MindError(f"unknown layer {unknown[0]!r}; layers are {', '.join(LEVELS)}")
+    check_agent_types(spec)
     agents: dict[str, list[Agent]] = {}
     if spec.base is not None:
         if spec.base not in LADDER:

@@ -2,7 +2,9 @@
 
 Every concrete agent class of the standard layers is registered under its class name
 (``SeekOre``) and its default agent name (``seek_ore``). A researcher's own class is
-found by ``register_agent`` or, in a config, by a ``"package.module:ClassName"`` path.
+found by ``register_agent`` or, in a config, by a ``"package.module:ClassName"`` path,
+imported only from the working directory or an installed package
+(:mod:`smca.agent_modules`).
 """
 
 from __future__ import annotations
@@ -12,6 +14,7 @@ import inspect
 from collections.abc import Iterable
 from types import ModuleType
 
+from smca.agent_modules import import_agent_module
 from smca.core import Agent, MindError
 from smca.core.agent import _snake
 
@@ -65,10 +68,10 @@ def agent_class(name: str) -> type[Agent]:
     _load_standard()
     if ":" in name:
         module_name, _, attribute = name.partition(":")
-        try:
-            cls = getattr(importlib.import_module(module_name), attribute)
-        except (ImportError, AttributeError) as error:
-            raise MindError(f"agent type {name!r} cannot be imported: {error}") from None
+        module = import_agent_module(module_name, name)
+        cls = getattr(module, attribute, None)
+        if cls is None:
+            raise MindError(f"agent type {name!r}: module {module_name!r} has no {attribute!r}")
         if not (inspect.isclass(cls) and issubclass(cls, Agent)):
             raise MindError(f"agent type {name!r} is not an smca Agent class")
         return cls

@@ -12,9 +12,11 @@ from typing import Any, ClassVar
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
+from fungus_world.classic.footprint import estimated_parts
 from fungus_world.errors import ConfigError
 from fungus_world.loading import LoadableConfig, describe
 from smca.core.percept import BORDER
+from smca.limits import ENVIRONMENT_VARIABLE, current_limits, describe_size
 
 EMPTY = "empty"
 """Kind name of a cell that holds nothing (code 0)."""
@@ -157,6 +159,7 @@ class WorldConfig(LoadableConfig, BaseModel):
 
     @model_validator(mode="after")
     def _fits(self) -> WorldConfig:
+        self._fits_memory()
         if self.energy_start > self.energy_cap:
             raise ValueError("energy_start: must not exceed energy_cap")
         if self.min_radius > self.max_radius:
@@ -172,6 +175,22 @@ class WorldConfig(LoadableConfig, BaseModel):
                 f"{blocks} blocks, {items} items and {self.robots} robots"
             )
         return self
+
+    def _fits_memory(self) -> None:
+        """Refuse, naming the field, a world that would take more memory than the
+        ``max_world_bytes`` limit (estimated by :mod:`fungus_world.classic.footprint`)."""
+        parts = estimated_parts(self)
+        total = sum(parts.values())
+        limit = current_limits().max_world_bytes
+        if total > limit:
+            field = max(parts, key=parts.__getitem__)
+            share = "the grid" if field != "robots" else f"{self.robots} robots"
+            raise ValueError(
+                f"{field}: a {self.rows}x{self.cols} world with {self.robots} robots needs "
+                f"about {describe_size(total)} ({describe_size(parts[field])} for {share}; "
+                f"estimated before allocating), over the {describe_size(limit)} limit; if it "
+                f"is meant, raise it with {ENVIRONMENT_VARIABLE}=max_world_bytes=..."
+            )
 
     @property
     def rows(self) -> int:

@@ -15,8 +15,17 @@ from rich.console import Console
 
 from fungus_world.errors import ConfigError
 from smca.cli import classic, field, graph, ladder, link, listing, paper
-from smca.cli.shell import EXIT_BAD_INPUT, InputError, Parser
+from smca.cli.shell import EXIT_BAD_INPUT, InputError, Parser, stdout_broken
 from smca.core import SmcaError
+from smca.limits import current_limits
+
+
+def _output_refused() -> int:
+    print(
+        "smca: error: standard output cannot be written (a full disk or a closed pipe)",
+        file=sys.stderr,
+    )
+    return EXIT_BAD_INPUT
 
 
 def build_parser() -> Parser:
@@ -52,11 +61,19 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     console = Console()
     try:
-        return args.handler(args, console)
+        current_limits()  # a bad SMCA_LIMITS is refused before any work
+        status = args.handler(args, console)
+        if stdout_broken():
+            return _output_refused()
+        return status
     except (ConfigError, SmcaError, InputError, ImportError) as error:
-        console.file.flush()
+        stdout_broken()  # a summary printed before the error may not have reached it
         print(f"smca: error: {' '.join(str(error).split())}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except OSError:
+        if not stdout_broken():
+            raise
+        return _output_refused()
     except RuntimeError as error:
         if type(error).__name__ != "SweepError":
             raise

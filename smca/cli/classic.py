@@ -19,10 +19,13 @@ from smca.cli.shell import (
     non_negative_int,
     positive_float,
     positive_int,
+    save_all,
+    seed,
     summary_table,
 )
 from smca.core import AgentError, Mind, MindError
-from smca.mindconfig import load_mind_spec
+from smca.files import check_output_path
+from smca.mindconfig import check_agent_types, load_mind_spec
 from smca.minds import LADDER, build_mind
 
 
@@ -37,7 +40,7 @@ def add_parser(worlds: Any) -> None:
     classic.add_argument(
         "--cycles", type=non_negative_int, default=500, help="cycles to run (default 500)"
     )
-    classic.add_argument("--seed", type=int, default=0, help="seed of the world and the minds")
+    classic.add_argument("--seed", type=seed, default=0, help="seed of the world and the minds")
     classic.add_argument(
         "--robots", type=positive_int, help="number of robots (default: the config's)"
     )
@@ -71,6 +74,7 @@ def classic_minds(args: argparse.Namespace, robots: int) -> list[Mind]:
     if args.mind_config:
         spec = load_mind_spec(args.mind_config)
         try:
+            check_agent_types(spec)  # every agent class found before anything is built
             return [spec.build(seed=seed) for seed in seeds]
         except MindError as error:
             raise MindError(f"{args.mind_config}: {error}") from None
@@ -86,11 +90,15 @@ def mind_label(args: argparse.Namespace) -> str:
 
 
 def run_classic(args: argparse.Namespace, console: Console) -> int:
+    if args.save:
+        check_output_path(args.save, "checkpoint")
+    if args.json:
+        check_output_path(args.json, "JSON summary")
     config = world_config(args)
-    world = FungusWorld(config, seed=args.seed)
     minds = classic_minds(args, config.robots)
     if args.load:
         load_minds(minds, args.load)
+    world = FungusWorld(config, seed=args.seed)
     hooks: list[Callable[..., None]] = []
     if args.trace:
         hooks.append(trace_printer(console, config.robots))
@@ -118,15 +126,19 @@ def run_classic(args: argparse.Namespace, console: Console) -> int:
             console.print(summary_table(title, partial.summary()))
         raise
     elapsed = time.perf_counter() - started
-    if args.save:
-        save_minds(minds, args.save)
     summary = metrics.summary()
     summary["wall_seconds"] = round(elapsed, 3)
     title = f"classic world, {mind_label(args)} mind, seed {args.seed}"
     console.print(summary_table(title, summary))
+    payload = {"world": "classic", "mind": mind_label(args), "seed": args.seed}
+    writes = []
+    if args.save:
+        writes.append((args.save, lambda: save_minds(minds, args.save)))
     if args.json:
-        payload = {"world": "classic", "mind": mind_label(args), "seed": args.seed}
-        write_json(Path(args.json), {**payload, "summary": summary})
+        writes.append(
+            (args.json, lambda: write_json(Path(args.json), {**payload, "summary": summary}))
+        )
+    save_all(writes)
     return 0
 
 

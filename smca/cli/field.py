@@ -10,7 +10,8 @@ from rich.console import Console
 
 from experiments.report import write_json
 from fungus_world.radio.report import headline_first
-from smca.cli.shell import WORLDS, positive_int, summary_table
+from smca.cli.shell import WORLDS, positive_int, save_all, seed, summary_table
+from smca.files import check_output_path
 
 
 def add_parser(worlds: Any) -> None:
@@ -31,7 +32,7 @@ def add_parser(worlds: Any) -> None:
         "--iterations", type=positive_int, default=3, help="episodes; learners persist across them"
     )
     field.add_argument("--slots", type=positive_int, help="slots per iteration (default: config)")
-    field.add_argument("--seed", type=int, default=0)
+    field.add_argument("--seed", type=seed, default=0)
     field.add_argument("--config", metavar="FILE", help="field config (TOML or JSON)")
     field.add_argument("--json", metavar="FILE", help="also write the summary as JSON")
     field.set_defaults(handler=run_field_scenario)
@@ -40,6 +41,8 @@ def add_parser(worlds: Any) -> None:
 def run_field_scenario(args: argparse.Namespace, console: Console) -> int:
     from fungus_world.field import FieldConfig, run_field
 
+    if args.json:
+        check_output_path(args.json, "JSON summary")
     config = FieldConfig.from_file(args.config) if args.config else FieldConfig()
     result = run_field(
         config,
@@ -53,5 +56,12 @@ def run_field_scenario(args: argparse.Namespace, console: Console) -> int:
     title = f"field, {args.mind} mind, {args.learner}, seed {args.seed}"
     console.print(summary_table(title, summary))
     if args.json:
-        write_json(Path(args.json), {"world": "field", "summary": summary})
+        save_all(
+            [
+                (
+                    args.json,
+                    lambda: write_json(Path(args.json), {"world": "field", "summary": summary}),
+                )
+            ]
+        )
     return 0

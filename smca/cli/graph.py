@@ -3,13 +3,12 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 from typing import Any
 
 from rich.console import Console
 
-from experiments.report import atomic_write_text
 from smca.core import to_dot, to_graphml, to_text
+from smca.files import atomic_write_text, check_output_path
 from smca.mindconfig import load_mind_spec
 from smca.minds import LADDER, build_mind
 
@@ -24,6 +23,8 @@ def add_parser(commands: Any) -> None:
 
 
 def show_graph(args: argparse.Namespace, console: Console) -> int:
+    if args.out:
+        check_output_path(args.out, "graph")
     if args.mind_config:
         spec = load_mind_spec(args.mind_config)
         mind = spec.build()
@@ -36,7 +37,7 @@ def show_graph(args: argparse.Namespace, console: Console) -> int:
     else:
         text = to_graphml(mind.graph)
     if args.out:
-        atomic_write_text(Path(args.out), text + "\n")
+        atomic_write_text(args.out, text + "\n")
         console.print(f"wrote {args.format} of the {mind.name} mind to {args.out}")
     else:
         print(text)

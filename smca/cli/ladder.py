@@ -3,13 +3,13 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 from typing import Any
 
 from rich.console import Console
 
 from smca.cli.shell import non_negative_int, positive_int
 from smca.cli.sweep import add_sweep_arguments, sweep_options
+from smca.files import check_output_folder
 
 
 def add_parser(experiments: Any) -> None:
@@ -31,16 +31,19 @@ def add_parser(experiments: Any) -> None:
 
 def experiment_ladder(args: argparse.Namespace, console: Console) -> int:
     from experiments.ladder import MEASURES, run_ladder
+    from experiments.lock import folder_lock
     from experiments.report import summary_table as interval_table
 
-    out = Path(args.out)
-    result = run_ladder(
-        out,
-        seeds=args.seeds,
-        cycles=args.cycles,
-        train_episodes=args.train_episodes,
-        **sweep_options(args),
-    )
+    out = check_output_folder(args.out, "results")
+    options = sweep_options(args)
+    with folder_lock(out):  # the sweep and the summaries after it
+        result = run_ladder(
+            out,
+            seeds=args.seeds,
+            cycles=args.cycles,
+            train_episodes=args.train_episodes,
+            **options,
+        )
     title = f"SMCA ladder, classic world: mean [95% interval] over {args.seeds} seeds"
     console.print(interval_table(title, "mind", result["minds"], MEASURES))
     console.print(f"wrote {out}/ladder_summary.csv, ladder_summary.json, ladder.png")

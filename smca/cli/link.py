@@ -10,7 +10,8 @@ from rich.console import Console
 
 from experiments.report import write_json
 from fungus_world.radio.report import headline_first
-from smca.cli.shell import WORLDS, positive_int, summary_table
+from smca.cli.shell import WORLDS, positive_int, save_all, seed, summary_table
+from smca.files import check_output_path
 
 
 def add_parser(worlds: Any) -> None:
@@ -28,7 +29,7 @@ def add_parser(worlds: Any) -> None:
         help="episodes of --slots slots; learners persist across them",
     )
     link.add_argument("--slots", type=positive_int, help="slots per iteration (default: config)")
-    link.add_argument("--seed", type=int, default=0)
+    link.add_argument("--seed", type=seed, default=0)
     link.add_argument("--config", metavar="FILE", help="link scenario config (TOML or JSON)")
     link.add_argument("--json", metavar="FILE", help="also write the summary as JSON")
     link.set_defaults(handler=run_link_scenario)
@@ -37,6 +38,8 @@ def add_parser(worlds: Any) -> None:
 def run_link_scenario(args: argparse.Namespace, console: Console) -> int:
     from fungus_world.link import LinkConfig, run_link
 
+    if args.json:
+        check_output_path(args.json, "JSON summary")
     config = LinkConfig.from_file(args.config) if args.config else LinkConfig()
     if args.slots is not None:
         config = config.model_copy(update={"slots": args.slots})
@@ -47,5 +50,12 @@ def run_link_scenario(args: argparse.Namespace, console: Console) -> int:
     title = f"link scenario, {args.learner}, seed {args.seed}, {args.iterations} iteration(s)"
     console.print(summary_table(title, summary))
     if args.json:
-        write_json(Path(args.json), {"world": "link", "summary": summary})
+        save_all(
+            [
+                (
+                    args.json,
+                    lambda: write_json(Path(args.json), {"world": "link", "summary": summary}),
+                )
+            ]
+        )
     return 0

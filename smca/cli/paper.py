@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 from typing import Any
 
 from rich.console import Console
@@ -11,6 +10,7 @@ from rich.table import Table
 
 from smca.cli.shell import InputError, positive_int
 from smca.cli.sweep import add_sweep_arguments, sweep_options
+from smca.files import check_output_folder
 
 
 def add_parser(experiments: Any) -> None:
@@ -33,6 +33,7 @@ def add_parser(experiments: Any) -> None:
 
 
 def experiment_paper(args: argparse.Namespace, console: Console) -> int:
+    from experiments.lock import folder_lock
     from experiments.paper import LABELS, LEARNERS, METRICS, PAPER_CLAIMS, run_paper
 
     try:
@@ -48,8 +49,10 @@ def experiment_paper(args: argparse.Namespace, console: Console) -> int:
         seeds = min(seeds, 2) if args.seeds_given is None else seeds
         slots = min(slots, 10)
         iterations = [max(1, k // 10) for k in iterations]
-    out = Path(args.out)
-    result = run_paper(out, seeds=seeds, iterations=iterations, slots=slots, **sweep_options(args))
+    out = check_output_folder(args.out, "results")
+    options = sweep_options(args)
+    with folder_lock(out):  # the sweep and the report after it
+        result = run_paper(out, seeds=seeds, iterations=iterations, slots=slots, **options)
     table = Table(
         title=f"MADQRL-SMCA vs Q-Learning-SMCA: {seeds} seeds, {slots} slots/iteration",
         header_style="bold",

@@ -4,9 +4,15 @@ error and the summary table."""
 from __future__ import annotations
 
 import argparse
+import os
+import sys
+from collections.abc import Callable, Sequence
 from typing import Any, NoReturn
 
 from rich.table import Table
+
+from smca.core.tunable import SEED_MAX
+from smca.files import OutputError
 
 WORLDS = {
     "classic": "the classic Fungus World: fungus, ores, medicine and blocks on a grid",
@@ -53,6 +59,43 @@ def positive_float(text: str) -> float:
     if not value >= 0:
         raise argparse.ArgumentTypeError(f"must not be negative, got {text}")
     return value
+
+
+def seed(text: str) -> int:
+    """A seed: a whole number from 0 to 2**63 - 1 (what numpy and torch both take)."""
+    value = non_negative_int(text)
+    if value > SEED_MAX:
+        raise argparse.ArgumentTypeError(f"must be at most 2**63 - 1, got {value}")
+    return value
+
+
+def save_all(writes: Sequence[tuple[str, Callable[[], None]]]) -> None:
+    """Run every write of a finished run (its summary already printed), then raise one
+    :class:`OutputError` naming each file that could not be written, if any."""
+    failed = []
+    for _, write in writes:
+        try:
+            write()
+        except OutputError as error:
+            failed.append(" ".join(str(error).split()))
+    if failed:
+        raise OutputError("; ".join(failed) + " (the run finished; its summary is above)")
+
+
+def stdout_broken() -> bool:
+    """Whether standard output refuses data (a full disk, a closed pipe). If it does, it
+    is pointed at /dev/null, so that exiting does not fail on the same unwritten data."""
+    try:
+        sys.stdout.flush()
+        return False
+    except OSError:
+        try:
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, sys.stdout.fileno())
+            os.close(devnull)
+        except (OSError, ValueError):
+            pass
+        return True
 
 
 def summary_table(title: str, summary: dict[str, Any]) -> Table:

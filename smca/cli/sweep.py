@@ -5,11 +5,11 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from smca.cli.shell import InputError, positive_int
+from smca.cli.shell import InputError, positive_int, seed
 
 
 def add_sweep_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--seed", type=int, default=0, help="root seed the run seeds split from")
+    parser.add_argument("--seed", type=seed, default=0, help="root seed the run seeds split from")
     parser.add_argument(
         "--executor",
         choices=("local", "ray"),

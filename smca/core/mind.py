@@ -33,6 +33,7 @@ from smca.core.layer import Layer
 from smca.core.levels import LEVELS, level_rank
 from smca.core.percept import Percept
 from smca.core.trace import CycleTrace
+from smca.core.tunable import DecisionCost, check_value
 
 DEFAULT_DECISION_COSTS: Mapping[str, float] = {
     "reflexive": 0.0,
@@ -80,7 +81,11 @@ class Mind:
                 raise MindError(
                     f"decision_costs names unknown levels: {', '.join(sorted(unknown))}"
                 )
-            self.decision_costs.update(decision_costs)
+            for level, cost in decision_costs.items():
+                try:
+                    self.decision_costs[level] = check_value(DecisionCost, cost, level)
+                except ValueError as error:
+                    raise MindError(f"decision_costs.{error}") from None
         self.graph: nx.DiGraph = build_dominance_graph(self.layers)
         self._agents: dict[str, Agent] = {a.name: a for layer in self.layers for a in layer}
         self.guard: Guard = next(a for a in self.layers[0] if isinstance(a, Guard))

@@ -73,9 +73,15 @@ class Tunable:
         instance.__dict__[self.name] = self.validate(value)
 
 
+_ADAPTERS: dict[int, tuple[Any, TypeAdapter]] = {}
+
+
 def check_value(annotation: Any, value: Any, name: str) -> Any:
     """``value`` checked against ``annotation`` (as :class:`Tunable` checks it)."""
+    known = _ADAPTERS.get(id(annotation))
+    if known is None or known[0] is not annotation:
+        known = _ADAPTERS[id(annotation)] = (annotation, TypeAdapter(annotation))
     try:
-        return TypeAdapter(annotation).validate_python(value)
+        return known[1].validate_python(value)
     except ValidationError as error:
         raise ValueError(_message(name, error)) from None

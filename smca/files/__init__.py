@@ -12,7 +12,12 @@ from smca.files.arrays import NpzReader
 from smca.files.documents import nesting_depth, parse_json, parse_toml, read_document
 from smca.files.errors import InputFileError, OutputError
 from smca.files.reading import check_input_file, read_bounded
-from smca.files.writing import atomic_write, atomic_write_text, check_output_path
+from smca.files.writing import (
+    atomic_write,
+    atomic_write_text,
+    check_output_folder,
+    check_output_path,
+)
 
 __all__ = [
     "BoundedZip",
@@ -22,6 +27,7 @@ __all__ = [
     "atomic_write",
     "atomic_write_text",
     "check_input_file",
+    "check_output_folder",
     "check_output_path",
     "nesting_depth",
     "parse_json",

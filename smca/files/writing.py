@@ -73,6 +73,30 @@ def check_output_path(path: str | os.PathLike[str], what: str = "output") -> Pat
     return target
 
 
+def check_output_folder(path: str | os.PathLike[str], what: str = "results") -> Path:
+    """Refuse, before any work, a results folder that cannot be written: a file in its
+    place, or (when it does not exist yet) no writable folder to create it in."""
+    folder = Path(path)
+    if str(path) == "":
+        raise OutputError(f"no folder given for the {what}")
+    if folder.exists() and not folder.is_dir():
+        raise OutputError(f"{path}: is a file, not a folder for the {what}")
+    existing = folder
+    while not existing.exists():
+        if existing.parent == existing:
+            break
+        existing = existing.parent
+    if not existing.is_dir():
+        raise OutputError(f"{path}: {existing} is not a folder")
+    try:
+        descriptor, probe = tempfile.mkstemp(dir=existing, prefix=".smca-probe.", suffix=".tmp")
+    except OSError as error:
+        raise OutputError(f"{path}: cannot write in {existing}: {_describe(error)}") from None
+    os.close(descriptor)
+    os.unlink(probe)
+    return folder
+
+
 def atomic_write(path: str | os.PathLike[str], write: Callable[[BinaryIO], None]) -> None:
     """Write ``path`` through ``write(handle)``, all or nothing.
 
