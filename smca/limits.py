@@ -55,7 +55,7 @@ class Limits(BaseModel):
     max_world_bytes: int = Field(1 * GiB, ge=1)
     """Most memory a classic world config may ask for, estimated from its grid and robots
     before anything is allocated."""
-    max_learner_bytes: int = Field(1 * GiB, ge=1)
+    max_learner_bytes: int = Field(256 * MiB, ge=1)
     """Most memory a learner config may ask for: a dense Q-table, or a deep learner's
     network, optimiser state and replay memory."""
 

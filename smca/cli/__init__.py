@@ -15,16 +15,14 @@ from rich.console import Console
 
 from fungus_world.errors import ConfigError
 from smca.cli import classic, field, graph, ladder, link, listing, paper
-from smca.cli.shell import EXIT_BAD_INPUT, InputError, Parser, stdout_broken
+from smca.cli.shell import EXIT_BAD_INPUT, GuardedStdout, InputError, Parser
 from smca.core import SmcaError
 from smca.limits import current_limits
 
 
-def _output_refused() -> int:
-    print(
-        "smca: error: standard output cannot be written (a full disk or a closed pipe)",
-        file=sys.stderr,
-    )
+def _output_refused(error: OSError) -> int:
+    reason = error.strerror or type(error).__name__
+    print(f"smca: error: standard output could not be written: {reason}", file=sys.stderr)
     return EXIT_BAD_INPUT
 
 
@@ -60,20 +58,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     console = Console()
+    stdout = sys.stdout = GuardedStdout(sys.stdout)
     try:
         current_limits()  # a bad SMCA_LIMITS is refused before any work
         status = args.handler(args, console)
-        if stdout_broken():
-            return _output_refused()
+        stdout.flush()
+        if stdout.failure is not None:
+            return _output_refused(stdout.failure)
         return status
     except (ConfigError, SmcaError, InputError, ImportError) as error:
-        stdout_broken()  # a summary printed before the error may not have reached it
+        stdout.flush()
         print(f"smca: error: {' '.join(str(error).split())}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    except OSError:
-        if not stdout_broken():
-            raise
-        return _output_refused()
     except RuntimeError as error:
         if type(error).__name__ != "SweepError":
             raise
@@ -82,3 +78,5 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("smca: interrupted", file=sys.stderr)
         return 130
+    finally:
+        sys.stdout = stdout.stream

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import argparse
 import os
-import sys
 from collections.abc import Callable, Sequence
 from typing import Any, NoReturn
 
@@ -82,20 +81,45 @@ def save_all(writes: Sequence[tuple[str, Callable[[], None]]]) -> None:
         raise OutputError("; ".join(failed) + " (the run finished; its summary is above)")
 
 
-def stdout_broken() -> bool:
-    """Whether standard output refuses data (a full disk, a closed pipe). If it does, it
-    is pointed at /dev/null, so that exiting does not fail on the same unwritten data."""
-    try:
-        sys.stdout.flush()
-        return False
-    except OSError:
-        try:
-            devnull = os.open(os.devnull, os.O_WRONLY)
-            os.dup2(devnull, sys.stdout.fileno())
-            os.close(devnull)
-        except (OSError, ValueError):
-            pass
-        return True
+class GuardedStdout:
+    """Standard output that survives a full disk (``> /dev/full``): the first failed
+    write is kept in :attr:`failure`, the rest of the output goes to /dev/null, and the
+    command carries on (its files still get written) and reports it at the end. A closed
+    pipe (EPIPE) is left to propagate."""
+
+    def __init__(self, stream: Any) -> None:
+        self.stream = stream
+        self.failure: OSError | None = None
+
+    def _failed(self, error: OSError) -> None:
+        if isinstance(error, BrokenPipeError):
+            raise error
+        if self.failure is None:
+            self.failure = error
+            try:
+                devnull = os.open(os.devnull, os.O_WRONLY)
+                os.dup2(devnull, self.stream.fileno())
+                os.close(devnull)
+            except (OSError, ValueError):
+                pass
+
+    def write(self, text: str) -> int:
+        if self.failure is None:
+            try:
+                return self.stream.write(text)
+            except OSError as error:
+                self._failed(error)
+        return len(text)
+
+    def flush(self) -> None:
+        if self.failure is None:
+            try:
+                self.stream.flush()
+            except OSError as error:
+                self._failed(error)
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self.stream, name)
 
 
 def summary_table(title: str, summary: dict[str, Any]) -> Table:

@@ -19,7 +19,7 @@ from typing import IO
 
 from smca.files.errors import InputFileError
 from smca.files.reading import check_input_file
-from smca.limits import current_limits, over_limit
+from smca.limits import ENVIRONMENT_VARIABLE, current_limits, describe_size, over_limit
 
 _END_RECORD = struct.Struct("<4s4H2LH")
 _END_SIGNATURE = b"PK\x05\x06"
@@ -86,8 +86,9 @@ class BoundedZip:
             entries, directory_bytes = zip64[7], zip64[8]
         if entries > max_members or directory_bytes > max_members * _DIRECTORY_BYTES_PER_MEMBER:
             raise InputFileError(
-                f"{self.source}: "
-                + over_limit(f"the {self.what}'s member list", directory_bytes, "max_members")
+                f"{self.source}: a member list of {entries} members in "
+                f"{describe_size(directory_bytes)}, more than the {max_members} members "
+                f"allowed; if it is meant, raise it with {ENVIRONMENT_VARIABLE}=max_members=..."
             )
 
     def _check_members(self, max_members: int) -> None:

@@ -37,6 +37,8 @@ _TOML_SKIPPED = re.compile(
     rb"|#[^\n]*"
 )
 _NOT_BRACKETS = bytes(b for b in range(256) if b not in b"[]{}")
+_DOTTED_SEGMENT = rb"\.[ \t]*(?:[A-Za-z0-9_-]+[ \t]*)?"
+"""One ``.key`` of a dotted TOML key (strings already removed, so ``"a".b`` is ``.b``)."""
 _CHUNK = 1 << 20
 
 
@@ -105,10 +107,11 @@ def parse_json(data: bytes | str, source: str) -> Any:
 def parse_toml(text: str, source: str) -> dict[str, Any]:
     """A TOML document, its nesting checked before and after parsing."""
     limit = current_limits().max_nesting
-    raw = text.encode("utf-8", "surrogatepass")
-    structure = _TOML_SKIPPED.sub(b"", raw).translate(None, _NOT_BRACKETS)
+    raw = _TOML_SKIPPED.sub(b"", text.encode("utf-8", "surrogatepass"))
     # a table header [a] or [[a]] opens and closes on its line: only nesting counts
-    if _bracket_depth(structure, limit + 2) > limit + 2:
+    if _bracket_depth(raw.translate(None, _NOT_BRACKETS), limit + 2) > limit + 2:
+        raise _too_deep(source, limit)
+    if re.search(rb"(?:%s){%d}" % (_DOTTED_SEGMENT, limit), raw):  # a.b.c...: one table each
         raise _too_deep(source, limit)
     try:
         value = tomllib.loads(text)

@@ -4,8 +4,10 @@ The one atomic writer of smca: checkpoints, summaries, reports and graphs all go
 :func:`atomic_write`. It writes a temporary file beside the target, flushes it to disk,
 gives it the old file's permissions (or the ones a new file would get) and renames it
 over the target; on any failure, a full disk included, the temporary file is removed and
-the target is left as it was. :func:`check_output_path` says before a run whether a path
-can be written at all, so a long run is not lost to a typo at the end.
+the target is left as it was. A write killed before it could clean up leaves its
+temporary file, named with its pid; the next write to the same target removes it once
+that process is gone. :func:`check_output_path` says before a run whether a path can be
+written at all, so a long run is not lost to a typo at the end.
 """
 
 from __future__ import annotations
@@ -46,6 +48,40 @@ def sync_directory(directory: Path) -> None:
         os.close(descriptor)
 
 
+def _temporary_prefix(target: Path) -> str:
+    return f".{target.name}.{os.getpid()}."
+
+
+def _remove_stale_temporaries(target: Path) -> None:
+    """Remove the temporary files of writes to ``target`` whose writer was killed (their
+    pid, in the name, no longer runs); a live writer's file is left alone."""
+    try:
+        names = os.listdir(target.parent)
+    except OSError:
+        return
+    start = f".{target.name}."
+    for name in names:
+        if not (name.startswith(start) and name.endswith(".tmp")):
+            continue
+        pid = name[len(start) :].partition(".")[0]
+        if not pid.isdigit() or int(pid) == os.getpid() or _running(int(pid)):
+            continue
+        try:
+            os.unlink(target.parent / name)
+        except OSError:
+            pass
+
+
+def _running(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except OSError:  # it exists (another user's process) or we cannot tell
+        return True
+    return True
+
+
 def check_output_path(path: str | os.PathLike[str], what: str = "output") -> Path:
     """Refuse, before any work, a path that cannot be written: a folder, a missing or
     unwritable folder to put it in, or a read-only file. Returns the path."""
@@ -65,7 +101,9 @@ def check_output_path(path: str | os.PathLike[str], what: str = "output") -> Pat
     if real.exists() and not os.access(real, os.W_OK):
         raise OutputError(f"{path}: the file is read-only")
     try:
-        descriptor, probe = tempfile.mkstemp(dir=folder, prefix=f".{real.name}.", suffix=".tmp")
+        descriptor, probe = tempfile.mkstemp(
+            dir=folder, prefix=_temporary_prefix(real), suffix=".tmp"
+        )
     except OSError as error:
         raise OutputError(f"{path}: cannot write in {folder}: {_describe(error)}") from None
     os.close(descriptor)
@@ -118,9 +156,10 @@ def atomic_write(path: str | os.PathLike[str], write: Callable[[BinaryIO], None]
         mode = _new_file_mode()
     except OSError as error:
         raise OutputError(f"{path}: not written: {_describe(error)}") from None
+    _remove_stale_temporaries(real)
     try:
         descriptor, temporary = tempfile.mkstemp(
-            dir=real.parent, prefix=f".{real.name}.", suffix=".tmp"
+            dir=real.parent, prefix=_temporary_prefix(real), suffix=".tmp"
         )
     except OSError as error:
         raise OutputError(f"{path}: not written: {_describe(error)}") from None

@@ -1,0 +1,88 @@
+"""Run many ``smca`` commands from one process, each in a forked child, and measure each.
+
+    python cli_driver.py CASES.json RESULTS.json
+
+Importing smca (and torch) once and forking a child per case costs milliseconds a case
+instead of seconds. Each child runs ``smca.cli.main`` (what the console script runs) in
+the case's folder with its stdout and stderr sent to files; ``os.wait4`` gives that
+child's own peak resident memory and CPU time, so every case is measured on its own.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import resource
+import signal
+import sys
+import time
+import traceback
+from pathlib import Path
+
+
+def _child(case: dict, out: Path, err: Path) -> None:
+    os.chdir(case["cwd"])
+    os.environ.update(case.get("env") or {})
+    stdout = os.open(case.get("stdout") or out, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
+    stderr = os.open(err, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
+    os.dup2(stdout, 1)
+    os.dup2(stderr, 2)
+    if case.get("file_size_limit"):
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)  # a write past the limit fails instead
+        limit = case["file_size_limit"]
+        resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
+    from smca.cli import main
+
+    try:
+        code = main(case["argv"])
+    except SystemExit as stop:
+        code = stop.code if isinstance(stop.code, int) else (0 if stop.code is None else 1)
+    except BaseException:
+        traceback.print_exc()
+        code = 1
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except OSError:
+            pass
+    os._exit(code)
+
+
+def run(cases: list[dict], scratch: Path) -> list[dict]:
+    import smca.cli  # noqa: F401  (imported once, before forking)
+
+    results = []
+    for index, case in enumerate(cases):
+        out, err = scratch / f"{index}.out", scratch / f"{index}.err"
+        sys.stdout.flush()
+        sys.stderr.flush()
+        started = time.perf_counter()
+        pid = os.fork()
+        if pid == 0:
+            try:
+                _child(case, out, err)
+            finally:
+                os._exit(70)
+        _, status, usage = os.wait4(pid, 0)
+        results.append(
+            {
+                "name": case["name"],
+                "status": os.waitstatus_to_exitcode(status),
+                "stderr": err.read_text(errors="replace"),
+                "stdout": out.read_text(errors="replace") if out.exists() else "",
+                "max_rss_kib": usage.ru_maxrss,
+                "cpu_seconds": usage.ru_utime + usage.ru_stime,
+                "wall_seconds": time.perf_counter() - started,
+            }
+        )
+    return results
+
+
+if __name__ == "__main__":
+    cases_file, results_file = Path(sys.argv[1]), Path(sys.argv[2])
+    cases = json.loads(cases_file.read_text())
+    scratch = results_file.parent / "driver_output"
+    scratch.mkdir(exist_ok=True)
+    results = run(cases, scratch)
+    children = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+    results_file.write_text(json.dumps({"cases": results, "children_max_rss_kib": children}))
