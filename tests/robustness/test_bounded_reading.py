@@ -138,3 +138,15 @@ def test_a_sweep_file_is_bounded_and_a_deep_line_is_named(tmp_path):
         handle.truncate(2**31)
     with pytest.raises(InputFileError, match="max_records_bytes"):
         load_records(path)
+
+
+def test_the_readme_lists_every_limit_with_its_default():
+    from pathlib import Path
+
+    from smca.limits import describe_size
+
+    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text()
+    for name, value in Limits().model_dump().items():
+        shown = str(value) if name in ("max_members", "max_nesting") else describe_size(value)
+        shown = shown.replace(".0 ", " ")
+        assert f"| `{name}` | {shown} |" in readme, name

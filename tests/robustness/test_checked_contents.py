@@ -169,3 +169,29 @@ def test_a_module_is_found_only_in_the_working_directory_or_installed_packages(
     monkeypatch.setattr(sys, "path", [p for p in sys.path if p not in ("", str(here))])
     assert agent_class("near_agents:Near").__name__ == "Near"
     sys.modules.pop("near_agents", None)
+
+
+def test_the_smca_command_finds_an_agent_module_in_the_working_directory(tmp_path):
+    import subprocess
+    from pathlib import Path
+
+    (tmp_path / "near_agents.py").write_text(
+        "from smca.reactive import ReactiveAgent\n"
+        "class Near(ReactiveAgent):\n"
+        "    def propose(self, percept, state):\n"
+        "        return None\n"
+    )
+    (tmp_path / "mind.toml").write_text(
+        'base = "reactive"\n[layers.reactive]\nprepend = ["near_agents:Near"]\n'
+    )
+    script = Path(sys.executable).with_name("smca")
+    if not script.exists():
+        pytest.skip("the smca console script is not installed (pip install -e .)")
+    done = subprocess.run(
+        [str(script), "run", "classic", "--mind-config", "mind.toml", "--cycles", "3"],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+    )
+    assert done.returncode == 0, done.stderr
+    assert "life expectancy" in done.stdout
