@@ -1,7 +1,8 @@
 """All benchmarks in one run: ``python -m benchmarks [--quick] [--json FILE]``.
 
 Each figure is a ratio against a baseline measured in the same run, back to back:
-the world step's growth with grid and robots, MADQRL's slot against a plain torch loop
+the start-up of the ``smca`` command against importing its core libraries, the world
+step's growth with grid and robots, MADQRL's slot against a plain torch loop
 and the tabular learner against a plain numpy loop, the classic world against idiomatic
 Mesa 3, MADQRL training against Stable-Baselines3 DQN, and the paper experiment's wall
 time per seed. Benchmarks whose optional baseline is not installed are skipped with a
@@ -67,7 +68,14 @@ def paper_seed(quick: bool) -> dict[str, float]:
     return out
 
 
+def startup(quick: bool) -> dict[str, float]:
+    from benchmarks.startup import main
+
+    return _quietly(main, ["--rounds", "3" if quick else "7"])
+
+
 BENCHMARKS: dict[str, Callable[[bool], dict[str, float]]] = {
+    "startup": startup,
     "world_step": world_step,
     "learner_slot": learner_slot,
     "vs_mesa": vs_mesa,

@@ -23,12 +23,10 @@ from typing import Any
 from smca.core import Mind
 from smca.learning.agent import LearningAgent
 from smca.learning.checkpoint import CheckpointError, atomic_write
-from smca.learning.madqrl import MADQRLLearner
-from smca.learning.tabular import TabularQLearner
+from smca.learning.registry import kind_of, learner_class_named
 
 FORMAT = "smca.mind"
 VERSION = 1
-LEARNERS = {"TabularQLearner": TabularQLearner, "MADQRLLearner": MADQRLLearner}
 MAX_MEMBER_BYTES = 512 * 1024 * 1024
 
 
@@ -62,7 +60,11 @@ def _describe(mind: Mind, index: int, archive: zipfile.ZipFile) -> dict[str, Any
         if isinstance(agent, LearningAgent):
             member = f"minds/{index}/learners/{agent.name}"
             archive.writestr(member, _learner_bytes(agent.learner))
-            entry["learner"] = {"class": type(agent.learner).__name__, "member": member}
+            entry["learner"] = {
+                "class": type(agent.learner).__name__,
+                "kind": kind_of(agent.learner),
+                "member": member,
+            }
         agents[agent.name] = entry
     return {"name": mind.name, "levels": mind.levels, "agents": agents}
 
@@ -130,9 +132,12 @@ def _check_match(mind: Mind, saved: dict[str, Any], source: str) -> None:
 
 
 def _load_learner(archive: zipfile.ZipFile, entry: dict[str, Any], source: str) -> Any:
-    cls = LEARNERS.get(entry.get("class"))
+    cls = learner_class_named(entry.get("class"))
     if cls is None:
-        raise CheckpointError(f"{source}: unknown learner class {entry.get('class')!r}")
+        raise CheckpointError(
+            f"{source}: unknown learner class {entry.get('class')!r}; a learner of your own "
+            f"must be registered (smca.learning.register_learner) before loading"
+        )
     member = entry.get("member")
     try:
         info = archive.getinfo(member)

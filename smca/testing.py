@@ -15,13 +15,16 @@ from smca.core import (
     Agent,
     AgentError,
     Mind,
+    MindError,
     MindState,
     Move,
     Percept,
     Proposal,
 )
+from smca.core.agent import BODY_PARAMETERS, check_initialised
 from smca.core.batch import BatchMinds, PerceptBatch, kernel_for
-from smca.core.layer import ask
+from smca.core.layer import ask, raised
+from smca.learning.checks import check_learner
 
 SYMBOLS: Mapping[str, str] = MappingProxyType(
     {
@@ -91,30 +94,71 @@ def percept_from_rows(
 
 
 def check_agent(agent: Agent, percepts: Sequence[Percept], seed: int = 0) -> None:
-    """Raise ``AssertionError`` unless ``agent`` behaves as an SMCA agent should.
+    """Raise ``AssertionError`` unless ``agent`` behaves as an SMCA agent should: it
+    catches what a mind would stop a run for.
 
-    It must have a name and a known level, and on each percept return ``None`` or a
-    :class:`Proposal` whose fields have the right types.
+    It must have been initialised as an :class:`Agent` (name, dominates), have a known
+    level and its tunable attributes, and on each percept take it in (``perceive``) and
+    return ``None`` or a :class:`Proposal` a mind accepts: a move that is a :class:`Move`
+    or its code, a delegate it may dominate, adjustments of tunable parameters; its
+    ``reset`` and ``on_end`` must not raise either.
     """
     assert isinstance(agent, Agent), f"{agent!r} is not an smca Agent"
+    try:
+        check_initialised(agent)
+    except MindError as error:
+        raise AssertionError(str(error)) from None
     assert agent.name, "an agent needs a name"
     assert agent.level in LEVELS, f"{agent.name}: level {agent.level!r} is not one of {LEVELS}"
     for key in agent.tunable:
         assert hasattr(agent, key), f"{agent.name}: tunable {key!r} is not an attribute"
     state = MindState(seed)
-    for percept in percepts:
-        for delegated in (False, True):
+    perceives = type(agent).perceive is not Agent.perceive
+    try:
+        _call(agent, "reset", state)
+        for percept in percepts:
             state.begin_cycle(percept.cycle)
-            state.delegated = delegated
-            try:
+            if perceives:
+                _call(agent, "perceive", state, percept, state)
+            for delegated in (False, True):
+                state.delegated = delegated
                 proposal = ask(agent, percept, state)
-            except AgentError as exc:
-                raise AssertionError(str(exc)) from exc
-            if proposal is None:
-                continue
-            assert isinstance(proposal.reason, str), f"{agent.name}: reason must be a string"
-            assert proposal.delegate is None or isinstance(proposal.delegate, str)
-            assert proposal.action is None or isinstance(proposal.action, Action)
+                if proposal is not None:
+                    _check_reach(agent, proposal, state.cycle)
+        _call(agent, "on_end", state, state, False)
+    except AgentError as error:
+        raise AssertionError(str(error)) from error
+
+
+def _call(agent: Agent, method: str, state: MindState, *args: object) -> None:
+    try:
+        getattr(agent, method)(*args)
+    except AgentError:
+        raise
+    except Exception as exc:
+        raise raised(agent, state.cycle, exc, method) from exc
+
+
+def _check_reach(agent: Agent, proposal: Proposal, cycle: int) -> None:
+    """What a mind checks of a proposal against the agent's place in it."""
+    if (
+        proposal.delegate is not None
+        and agent.dominates is not None
+        and proposal.delegate not in agent.dominates
+    ):
+        raise AgentError(
+            agent.name, cycle, f"delegated to {proposal.delegate!r}, which it may not dominate"
+        )
+    for key in proposal.adjust:
+        target, dot, parameter = str(key).partition(".")
+        if not dot:
+            raise AgentError(agent.name, cycle, f"adjusts {key!r}: write 'agent.parameter'")
+        if target == "body" and parameter not in BODY_PARAMETERS:
+            raise AgentError(agent.name, cycle, f"unknown body request {parameter!r}")
+        if target == agent.name and parameter not in agent.tunable:
+            raise AgentError(
+                agent.name, cycle, f"adjusts {key!r}: {parameter!r} is not tunable on {target!r}"
+            )
 
 
 def check_mind(mind: Mind, percepts: Sequence[Percept]) -> None:
@@ -208,6 +252,7 @@ __all__ = [
     "batch_from_percepts",
     "check_agent",
     "check_batch_twin",
+    "check_learner",
     "check_mind",
     "percept_from_rows",
     "Proposal",

@@ -8,14 +8,16 @@ traceback.
 
 from __future__ import annotations
 
+import argparse
+import os
 import sys
+import traceback
 from collections.abc import Sequence
 
 from rich.console import Console
 
-from fungus_world.errors import ConfigError
 from smca.cli import classic, field, graph, ladder, link, listing, paper
-from smca.cli.shell import EXIT_BAD_INPUT, InputError, Parser
+from smca.cli.shell import EXIT_BAD_INPUT, EXIT_CLOSED_PIPE, InputError, Parser
 from smca.core import SmcaError
 
 
@@ -44,7 +46,38 @@ def build_parser() -> Parser:
 
     graph.add_parser(commands)
     listing.add_parser(commands)
+    add_debug_option(parser)
     return parser
+
+
+def add_debug_option(parser: argparse.ArgumentParser) -> None:
+    """Give every command (each leaf of the parser tree) ``--debug``."""
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for command in dict.fromkeys(action.choices.values()):
+                add_debug_option(command)
+            return
+    parser.add_argument(
+        "--debug",
+        action="store_true",
+        help="on an error, show the full traceback (of your own agent's code, say)",
+    )
+
+
+def bad_input(error: BaseException) -> bool:
+    """Whether ``error`` is about the input (config, flags, files, a user's agent), which
+    the shell reports in one line, rather than a fault of smca."""
+    if isinstance(error, SmcaError | InputError | ImportError):
+        return True
+    if isinstance(error, ValueError):
+        from fungus_world.errors import ConfigError
+
+        return isinstance(error, ConfigError)
+    return False
+
+
+def one_line(error: BaseException) -> str:
+    return " ".join(str(error).split())
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -52,16 +85,35 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     console = Console()
     try:
-        return args.handler(args, console)
-    except (ConfigError, SmcaError, InputError, ImportError) as error:
-        console.file.flush()
-        print(f"smca: error: {' '.join(str(error).split())}", file=sys.stderr)
-        return EXIT_BAD_INPUT
-    except RuntimeError as error:
-        if type(error).__name__ != "SweepError":
-            raise
-        print(f"smca: {' '.join(str(error).split())}", file=sys.stderr)
-        return 1
+        status = args.handler(args, console)
+        sys.stdout.flush()
+        return status
     except KeyboardInterrupt:
         print("smca: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:
+        return closed_pipe()
+    except Exception as error:
+        if bad_input(error):
+            if args.debug:
+                traceback.print_exception(error)
+            console.file.flush()
+            hint = " (--debug shows the traceback)" if error.__cause__ and not args.debug else ""
+            print(f"smca: error: {one_line(error)}{hint}", file=sys.stderr)
+            return EXIT_BAD_INPUT
+        from experiments.runner import SweepError
+
+        if not isinstance(error, SweepError):
+            raise
+        if args.debug:
+            traceback.print_exception(error)
+        print(f"smca: {one_line(error)}", file=sys.stderr)
+        return 1
+
+
+def closed_pipe() -> int:
+    """The reader of stdout went away (``smca list | head -1``): stop quietly, as a
+    command ended by SIGPIPE does, and keep the interpreter from complaining on exit."""
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, sys.stdout.fileno())
+    return EXIT_CLOSED_PIPE

@@ -6,14 +6,10 @@ import argparse
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from rich.console import Console
 
-from experiments.report import write_json
-from fungus_world.classic import FungusWorld, WorldConfig, render_rich, render_text
-from fungus_world.hosting import mind_seeds, run_minds
-from smca.checkpoint import load_minds, save_minds
 from smca.cli.shell import (
     WORLDS,
     non_negative_int,
@@ -24,6 +20,9 @@ from smca.cli.shell import (
 from smca.core import AgentError, Mind, MindError
 from smca.mindconfig import load_mind_spec
 from smca.minds import LADDER, build_mind
+
+if TYPE_CHECKING:
+    from fungus_world.classic import FungusWorld, WorldConfig
 
 
 def add_parser(worlds: Any) -> None:
@@ -60,6 +59,8 @@ def add_parser(worlds: Any) -> None:
 
 
 def world_config(args: argparse.Namespace) -> WorldConfig:
+    from fungus_world.classic import WorldConfig
+
     config = WorldConfig.from_file(args.config) if args.config else WorldConfig()
     if args.robots is not None:
         config = config.updated(robots=args.robots)
@@ -67,6 +68,8 @@ def world_config(args: argparse.Namespace) -> WorldConfig:
 
 
 def classic_minds(args: argparse.Namespace, robots: int) -> list[Mind]:
+    from fungus_world.hosting import mind_seeds
+
     seeds = mind_seeds(args.seed, robots)
     if args.mind_config:
         spec = load_mind_spec(args.mind_config)
@@ -86,6 +89,11 @@ def mind_label(args: argparse.Namespace) -> str:
 
 
 def run_classic(args: argparse.Namespace, console: Console) -> int:
+    from experiments.report import write_json
+    from fungus_world.classic import FungusWorld, render_rich
+    from fungus_world.hosting import run_minds
+    from smca.checkpoint import load_minds, save_minds
+
     config = world_config(args)
     world = FungusWorld(config, seed=args.seed)
     minds = classic_minds(args, config.robots)
@@ -143,6 +151,8 @@ def trace_printer(console: Console, robots: int) -> Callable[..., None]:
 
 
 def live_updater(live: Any, delay: float) -> Callable[..., None]:
+    from fungus_world.classic import render_rich
+
     def update(world: FungusWorld, minds: Sequence[Mind], result: Any) -> None:
         trace = minds[0].last_trace
         line = None
@@ -156,6 +166,8 @@ def live_updater(live: Any, delay: float) -> Callable[..., None]:
 
 
 def text_snapshots(console: Console, every: int) -> Callable[..., None]:
+    from fungus_world.classic import render_text
+
     def snapshot(world: FungusWorld, minds: Sequence[Mind], result: Any) -> None:
         if result.cycle % every == 0 or result.done:
             console.print(f"cycle {result.cycle}", markup=False, highlight=False)

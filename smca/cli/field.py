@@ -8,8 +8,6 @@ from typing import Any
 
 from rich.console import Console
 
-from experiments.report import write_json
-from fungus_world.radio.report import headline_first
 from smca.cli.shell import WORLDS, positive_int, summary_table
 
 
@@ -38,7 +36,9 @@ def add_parser(worlds: Any) -> None:
 
 
 def run_field_scenario(args: argparse.Namespace, console: Console) -> int:
+    from experiments.report import write_json
     from fungus_world.field import FieldConfig, run_field
+    from fungus_world.radio.report import headline_first
 
     config = FieldConfig.from_file(args.config) if args.config else FieldConfig()
     result = run_field(

@@ -8,7 +8,6 @@ from typing import Any
 
 from rich.console import Console
 
-from experiments.report import atomic_write_text
 from smca.core import to_dot, to_graphml, to_text
 from smca.mindconfig import load_mind_spec
 from smca.minds import LADDER, build_mind
@@ -24,6 +23,8 @@ def add_parser(commands: Any) -> None:
 
 
 def show_graph(args: argparse.Namespace, console: Console) -> int:
+    from experiments.report import atomic_write_text
+
     if args.mind_config:
         spec = load_mind_spec(args.mind_config)
         mind = spec.build()

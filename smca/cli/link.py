@@ -8,8 +8,6 @@ from typing import Any
 
 from rich.console import Console
 
-from experiments.report import write_json
-from fungus_world.radio.report import headline_first
 from smca.cli.shell import WORLDS, positive_int, summary_table
 
 
@@ -35,7 +33,9 @@ def add_parser(worlds: Any) -> None:
 
 
 def run_link_scenario(args: argparse.Namespace, console: Console) -> int:
+    from experiments.report import write_json
     from fungus_world.link import LinkConfig, run_link
+    from fungus_world.radio.report import headline_first
 
     config = LinkConfig.from_file(args.config) if args.config else LinkConfig()
     if args.slots is not None:

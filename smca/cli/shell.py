@@ -15,6 +15,8 @@ WORLDS = {
 }
 
 EXIT_BAD_INPUT = 2
+EXIT_CLOSED_PIPE = 141
+"""128 + SIGPIPE: what a shell reports for a command whose reader closed the pipe."""
 
 
 class InputError(Exception):

@@ -11,6 +11,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from enum import IntEnum
 
+import numpy as np
+
 
 class Move(IntEnum):
     """Stay, or one step to a compass neighbour. Index order matches ``Discrete(9)``."""
@@ -54,7 +56,19 @@ MOVE_OFFSETS: dict[Move, tuple[int, int]] = {
     Move.NW: (-1, -1),
 }
 OFFSET_MOVES: dict[tuple[int, int], Move] = {v: k for k, v in MOVE_OFFSETS.items()}
-COMPASS: tuple[Move, ...] = tuple(Move)[1:]
+MOVES: tuple[Move, ...] = tuple(Move)
+"""Every move by its code: ``MOVES[code]`` is ``Move(code)``, faster."""
+COMPASS: tuple[Move, ...] = MOVES[1:]
+
+
+def as_move(value: object) -> Move | None:
+    """``value`` as a :class:`Move` when it is one or a move code (an int in 0..8, numpy
+    ints included, booleans not); ``None`` for anything else."""
+    if type(value) is Move:
+        return value  # type: ignore[return-value]
+    if isinstance(value, bool) or not isinstance(value, int | np.integer):
+        return None
+    return MOVES[int(value)] if 0 <= value < len(MOVES) else None
 
 
 @dataclass(frozen=True, slots=True)

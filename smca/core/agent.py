@@ -9,14 +9,14 @@ from __future__ import annotations
 
 import re
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from types import MappingProxyType
 from typing import Any, ClassVar, TypeVar
 
 import numpy as np
 
-from smca.core.action import Action, Move
-from smca.core.errors import AgentError
+from smca.core.action import Action, Move, as_move
+from smca.core.errors import AgentError, MindError
 from smca.core.percept import Percept
 
 F = TypeVar("F")
@@ -46,12 +46,99 @@ class Proposal:
         return cls(reason=reason, delegate=agent, adjust=dict(adjust))
 
     @classmethod
-    def act(cls, move: Move, reason: str) -> Proposal:
-        return cls(reason=reason, action=Action(move=move))
+    def act(cls, move: Move | int, reason: str) -> Proposal:
+        """Step ``move``: a :class:`Move` or its code, an int in 0..8 (``Discrete(9)``)."""
+        converted = as_move(move)
+        # Anything else is kept as given, for the mind to reject naming the agent.
+        return cls(reason=reason, action=Action(move=move if converted is None else converted))
 
     @classmethod
     def tune(cls, reason: str, changes: Mapping[str, Any]) -> Proposal:
         return cls(reason=reason, adjust=dict(changes))
+
+
+def checked_proposal(agent: Agent, proposal: object, cycle: int) -> Proposal | None:
+    """What ``agent.propose`` returned, checked in the one place minds (and
+    :func:`smca.testing.check_agent`) check it: ``None``, or a :class:`Proposal` whose
+    fields have the right types, with a move code (an int in 0..8) turned into its
+    :class:`Move`. Anything else is an :class:`AgentError` naming the agent and cycle."""
+    if proposal is None:
+        return None
+    if type(proposal) is not Proposal and not isinstance(proposal, Proposal):
+        raise AgentError(
+            agent.name,
+            cycle,
+            f"returned {type(proposal).__name__} {_shown(proposal, typed=False)}; "
+            f"propose() returns a Proposal or None",
+        )
+    action = proposal.action
+    if action is not None and (
+        type(action) is not Action
+        or type(action.move) is not Move
+        or not (action.power_level is None or type(action.power_level) is int)
+    ):
+        proposal = replace(proposal, action=_checked_action(agent, action, cycle))
+    if type(proposal.reason) is not str:
+        raise AgentError(
+            agent.name, cycle, f"gave the reason {_shown(proposal.reason)}; a reason is a str"
+        )
+    delegate = proposal.delegate
+    if delegate is not None and type(delegate) is not str:
+        raise AgentError(
+            agent.name, cycle, f"delegated to {_shown(delegate)}; name the agent (a str)"
+        )
+    adjust = proposal.adjust
+    if type(adjust) is not MappingProxyType and not isinstance(adjust, Mapping):
+        raise AgentError(
+            agent.name, cycle, f"adjusts {_shown(adjust)}; adjust maps 'agent.param' to values"
+        )
+    return proposal
+
+
+def _checked_action(agent: Agent, action: object, cycle: int) -> Action:
+    if not isinstance(action, Action):
+        move = as_move(action)
+        if move is None:
+            raise AgentError(
+                agent.name,
+                cycle,
+                f"proposed the action {_shown(action)}; an action is an Action, a Move "
+                f"or a move code (an int in 0..8)",
+            )
+        return Action(move=move)
+    move = as_move(action.move)
+    if move is None:
+        raise AgentError(
+            agent.name,
+            cycle,
+            f"proposed the move {_shown(action.move)}; a move is a Move or its code, an int "
+            f"in 0..8 (0 stay, 1 N, 2 NE, ... 8 NW)",
+        )
+    power = action.power_level
+    if power is not None and type(power) is not int:
+        if isinstance(power, bool) or not isinstance(power, int | np.integer):
+            raise AgentError(
+                agent.name, cycle, f"proposed the power level {_shown(power)}; it is an int"
+            )
+        power = int(power)
+    return replace(action, move=move, power_level=power)
+
+
+def _shown(value: object, typed: bool = True) -> str:
+    text = repr(value)
+    if len(text) > 60:
+        text = text[:57] + "..."
+    return f"{text} (a {type(value).__name__})" if typed else text
+
+
+def check_initialised(agent: Agent) -> None:
+    """Raise :class:`MindError` if ``agent``'s ``__init__`` skipped ``Agent.__init__``."""
+    missing = [attribute for attribute in ("name", "dominates") if not hasattr(agent, attribute)]
+    if missing:
+        raise MindError(
+            f"{type(agent).__name__} has no {' and no '.join(missing)}: its __init__ must "
+            f"call super().__init__(...), which sets the agent's name and dominates"
+        )
 
 
 class MindState:

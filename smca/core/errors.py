@@ -14,11 +14,18 @@ class MindError(SmcaError, ValueError):
 class AgentError(SmcaError, RuntimeError):
     """An agent misbehaved while deciding: it raised, or returned something unusable.
 
-    The message names the agent and the cycle so a researcher can find the culprit.
+    The message names the agent, the cycle and (once the mind knows it) the robot, so a
+    researcher can find the culprit. An error the agent's own code raised is the
+    ``__cause__``, with its traceback.
     """
 
-    def __init__(self, agent: str, cycle: int, problem: str) -> None:
+    def __init__(self, agent: str, cycle: int, problem: str, robot: int | None = None) -> None:
         self.agent = agent
         self.cycle = cycle
         self.problem = problem
-        super().__init__(f"agent {agent!r} at cycle {cycle}: {problem}")
+        self.robot = robot
+        super().__init__(agent, cycle, problem)
+
+    def __str__(self) -> str:
+        robot = "" if self.robot is None else f", robot {self.robot}"
+        return f"agent {self.agent!r} at cycle {self.cycle}{robot}: {self.problem}"

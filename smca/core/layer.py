@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Iterator, Sequence
 
-from smca.core.agent import Agent, MindState, Proposal
+from smca.core.agent import Agent, MindState, Proposal, check_initialised, checked_proposal
 from smca.core.errors import AgentError, MindError
 from smca.core.levels import LEVELS
 from smca.core.percept import Percept
@@ -25,6 +25,7 @@ class Layer:
         for agent in self.agents:
             if not isinstance(agent, Agent):
                 raise MindError(f"layer {level!r}: {agent!r} is not an smca Agent")
+            check_initialised(agent)
         names = [a.name for a in self.agents]
         for agent in self.agents:
             if agent.level != level:
@@ -71,11 +72,10 @@ def ask(agent: Agent, percept: Percept, state: MindState) -> Proposal | None:
     except AgentError:
         raise
     except Exception as exc:  # a user's agent may raise anything
-        raise AgentError(agent.name, state.cycle, f"raised {type(exc).__name__}: {exc}") from exc
-    if proposal is not None and not isinstance(proposal, Proposal):
-        raise AgentError(
-            agent.name,
-            state.cycle,
-            f"returned {type(proposal).__name__}, expected a Proposal or None",
-        )
-    return proposal
+        raise raised(agent, state.cycle, exc, "propose") from exc
+    return checked_proposal(agent, proposal, state.cycle)
+
+
+def raised(agent: Agent, cycle: int, exc: Exception, method: str) -> AgentError:
+    """The :class:`AgentError` for ``exc`` raised in ``agent.<method>``."""
+    return AgentError(agent.name, cycle, f"{method}() raised {type(exc).__name__}: {exc}")

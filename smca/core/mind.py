@@ -18,7 +18,7 @@ from typing import Any
 import networkx as nx
 import numpy as np
 
-from smca.core.action import Action, Move
+from smca.core.action import Action, Move, as_move
 from smca.core.agent import (
     BODY_PARAMETERS,
     Agent,
@@ -29,7 +29,7 @@ from smca.core.agent import (
 )
 from smca.core.dominance import build_dominance_graph
 from smca.core.errors import AgentError, MindError
-from smca.core.layer import Layer
+from smca.core.layer import Layer, raised
 from smca.core.levels import LEVELS, level_rank
 from smca.core.percept import Percept
 from smca.core.trace import CycleTrace
@@ -158,15 +158,34 @@ class Mind:
         self.trace = []
         self.last_trace = None
         for agent in self._agents.values():
-            agent.reset()
+            try:
+                agent.reset()
+            except Exception as exc:
+                raise raised(agent, self.state.cycle, exc, "reset") from exc
 
     def end(self, died: bool) -> None:
         """Tell every agent the body's episode is over."""
         for agent in self._agents.values():
-            agent.on_end(self.state, died)
+            try:
+                agent.on_end(self.state, died)
+            except Exception as exc:
+                raise raised(agent, self.state.cycle, exc, "on_end") from exc
 
     def decide(self, percept: Percept) -> Action:
-        """Run one top-down cycle of the Additive Dominating Structure."""
+        """Run one top-down cycle of the Additive Dominating Structure.
+
+        An agent that raises or returns something unusable stops it with an
+        :class:`AgentError` naming the agent, the cycle and the robot (the percept's
+        ``extras["robot"]``, where the world numbers its robots).
+        """
+        try:
+            return self._decide(percept)
+        except AgentError as error:
+            if error.robot is None:
+                error.robot = percept.extras.get("robot")
+            raise
+
+    def _decide(self, percept: Percept) -> Action:
         state = self.state
         state.begin_cycle(percept.cycle)
         record = CycleTrace(percept.cycle)
@@ -177,10 +196,10 @@ class Mind:
         for agent in self._perceivers:
             try:
                 agent.perceive(percept, state)
+            except AgentError:
+                raise
             except Exception as exc:
-                raise AgentError(
-                    agent.name, state.cycle, f"raised {type(exc).__name__}: {exc}"
-                ) from exc
+                raise raised(agent, state.cycle, exc, "perceive") from exc
         for layer, deciding, volunteers in self._top_down:
             if selected is not None and selected not in layer:
                 continue
@@ -213,11 +232,7 @@ class Mind:
                     )
                 selected, selector = proposal.delegate, agent.name
                 record.add(layer.level, agent.name, f"select {selected}", proposal.reason)
-            elif proposal.action is not None:
-                if not isinstance(proposal.action, Action):
-                    raise AgentError(
-                        agent.name, state.cycle, "proposed an action that is not an Action"
-                    )
+            elif proposal.action is not None:  # checked by ask(): an Action with a Move
                 intended = proposal.action
                 record.add(layer.level, agent.name, f"move {intended.move.name}", proposal.reason)
                 break
@@ -228,13 +243,14 @@ class Mind:
         intent = intended.move if intended is not None else Move.STAY
         state.intent = intent
         try:
-            move, why = self.guard.legalise(percept, state, intent)
+            legal, why = self.guard.legalise(percept, state, intent)
         except Exception as exc:
+            raise raised(self.guard, state.cycle, exc, "legalise") from exc
+        move = as_move(legal)
+        if move is None:
             raise AgentError(
-                self.guard.name, state.cycle, f"raised {type(exc).__name__}: {exc}"
-            ) from exc
-        if not isinstance(move, Move):
-            raise AgentError(self.guard.name, state.cycle, "legalise() did not return a Move")
+                self.guard.name, state.cycle, f"legalise() did not return a Move: {legal!r}"
+            )
         record.add("reflexive", self.guard.name, f"move {move.name}", why)
         for level, name, parameter, value, reason in state.requests:
             record.add(level, name, f"body {parameter}={value}", reason)
@@ -281,7 +297,3 @@ class Mind:
 
     def __repr__(self) -> str:
         return f"Mind({self.name!r}, levels={self.levels})"
-
-
-def _raised(agent: Agent, state: MindState, exc: Exception) -> AgentError:
-    return AgentError(agent.name, state.cycle, f"raised {type(exc).__name__}: {exc}")

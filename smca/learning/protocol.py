@@ -3,8 +3,9 @@
 A learner maps an observation (a numpy vector) to one of ``n_actions`` discrete actions
 and improves from the transitions it is shown. :class:`TabularQLearner` and
 :class:`MADQRLLearner` both satisfy :class:`Learner`; :func:`make_learner` builds either
-from a config whose ``kind`` field names it, so swapping one for the other is a change of
-config only.
+(or a learner of one's own, see :func:`~smca.learning.registry.register_learner`) from a
+config whose ``kind`` field names it, so swapping one for the other is a change of config
+only.
 
 Run-time knobs, the same names on every learner, for a metacognition layer to tune:
 
@@ -16,14 +17,11 @@ Run-time knobs, the same names on every learner, for a metacognition layer to tu
 from __future__ import annotations
 
 import os
-from collections.abc import Mapping
-from typing import TYPE_CHECKING, Annotated, Any, Protocol, runtime_checkable
+from typing import TYPE_CHECKING, Protocol, runtime_checkable
 
 import numpy as np
-from pydantic import ConfigDict, Field, TypeAdapter
 
-from smca.learning.madqrl import MADQRLConfig, MADQRLLearner
-from smca.learning.tabular import TabularQConfig, TabularQLearner
+from smca.learning.registry import make_learner, parse_learner_config
 
 if TYPE_CHECKING:
     from typing_extensions import Self
@@ -88,27 +86,4 @@ class Learner(Protocol):
         ...
 
 
-LearnerConfig = Annotated[TabularQConfig | MADQRLConfig, Field(discriminator="kind")]
-"""Config of any learner, told apart by its ``kind``: "qlearning" or "madqrl"."""
-
-_LEARNER_CONFIG: TypeAdapter[TabularQConfig | MADQRLConfig] = TypeAdapter(
-    LearnerConfig, config=ConfigDict(title="LearnerConfig")
-)
-
-
-def parse_learner_config(
-    data: Mapping[str, Any] | TabularQConfig | MADQRLConfig,
-) -> TabularQConfig | MADQRLConfig:
-    """Validate a learner config from a mapping (e.g. a TOML table); raises pydantic's
-    ``ValidationError`` naming the bad field or the unknown ``kind``."""
-    if isinstance(data, TabularQConfig | MADQRLConfig):
-        return data
-    return _LEARNER_CONFIG.validate_python(data)
-
-
-def make_learner(config: Mapping[str, Any] | TabularQConfig | MADQRLConfig) -> Learner:
-    """Build the learner a config names by its ``kind``."""
-    config = parse_learner_config(config)
-    if isinstance(config, TabularQConfig):
-        return TabularQLearner(config)
-    return MADQRLLearner(config)
+__all__ = ["Learner", "make_learner", "parse_learner_config"]

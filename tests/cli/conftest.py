@@ -25,10 +25,13 @@ def smca_command() -> list[str]:
 
 @pytest.fixture
 def smca(tmp_path):
-    """``smca(*args)`` runs the command in a scratch folder and returns the finished process."""
+    """``smca(*args)`` runs the command in a scratch folder and returns the finished process
+    (``env=`` adds environment variables)."""
 
-    def run(*args: str, timeout: float = 120) -> subprocess.CompletedProcess[str]:
-        env = {**os.environ, "COLUMNS": "200", "MPLBACKEND": "Agg"}
+    def run(
+        *args: str, timeout: float = 120, env: dict[str, str] | None = None
+    ) -> subprocess.CompletedProcess[str]:
+        env = {**os.environ, "COLUMNS": "200", "MPLBACKEND": "Agg", **(env or {})}
         return subprocess.run(
             [*smca_command(), *args],
             cwd=tmp_path,

@@ -324,9 +324,16 @@ def test_an_agent_returning_a_wrong_type_is_an_agent_error():
 
 
 def test_a_proposal_with_a_non_action_is_an_agent_error():
-    mind = _reactive_mind(Probe("raw", answer=Proposal(reason="raw", action=Move.N)))
-    with pytest.raises(AgentError, match="'raw' at cycle 2: .*not an Action"):
+    mind = _reactive_mind(Probe("raw", answer=Proposal(reason="raw", action="north")))
+    with pytest.raises(AgentError, match="'raw' at cycle 2: proposed the action 'north'"):
         mind.decide(percept_from_rows(OPEN, cycle=2))
+
+
+@pytest.mark.parametrize("action", [Move.N, 1, np.int64(1)])
+def test_a_bare_move_or_move_code_as_the_action_is_taken_as_that_move(action):
+    mind = _reactive_mind(Probe("raw", answer=Proposal(reason="raw", action=action)))
+    assert mind.decide(percept_from_rows(OPEN, cycle=2)).move is Move.N
+    assert "raw -> move N" in str(mind.last_trace)
 
 
 class BrokenGuard(Guard):

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from smca.core import BORDER, Agent, Guard, Layer, Mind, Move, Proposal
+from smca.core import BORDER, Agent, Guard, Layer, Mind, MindError, Move, Proposal
 from smca.core.batch import BatchKernel, register_kernel
 from smca.minds import LADDER, build_mind
 from smca.reactive import reactive_agents
@@ -105,12 +105,31 @@ class Bad(Agent):
     [
         "N",
         Move.N,
-        Proposal(reason="go", action=Move.N),
+        Proposal(reason="go", action="N"),
+        Proposal.act("east", "go"),
+        Proposal.act(1.7, "go"),
+        Proposal.act(9, "go"),
         Proposal(reason="go", delegate=3),
         Proposal(reason=None, action=None),
+        Proposal(reason="go", adjust=["x"]),
+        Proposal.tune("go", {"body.teleport": True}),
+        Proposal.tune("go", {"bad.colour": "red"}),
         ValueError("boom"),
     ],
-    ids=["string", "move", "non-action", "int-delegate", "non-string-reason", "raises"],
+    ids=[
+        "string",
+        "move",
+        "non-action",
+        "string-move",
+        "float-move",
+        "move-code-out-of-range",
+        "int-delegate",
+        "non-string-reason",
+        "adjust-not-a-mapping",
+        "unknown-body-request",
+        "untunable-own-parameter",
+        "raises",
+    ],
 )
 def test_check_agent_fails_for_a_bad_agent(answer):
     with pytest.raises(AssertionError):
@@ -119,7 +138,40 @@ def test_check_agent_fails_for_a_bad_agent(answer):
 
 def test_check_agent_passes_for_a_well_behaved_custom_agent():
     check_agent(Bad(Proposal.act(Move.E, "east")), percepts())
+    check_agent(Bad(Proposal.act(3, "east, by its code")), percepts())
     check_agent(Bad(None), percepts())
+
+
+def test_a_move_code_becomes_its_move():
+    assert Proposal.act(3, "east").action.move is Move.E
+    assert Proposal.act(np.int64(0), "stay").action.move is Move.STAY
+
+
+@pytest.mark.parametrize("method", ["perceive", "reset", "on_end"])
+def test_check_agent_fails_for_an_agent_whose_other_methods_raise(method):
+    agent = type("Raising", (Bad,), {method: lambda self, *args: 1 / 0})(None)
+    with pytest.raises(AssertionError, match=f"{method}\\(\\) raised ZeroDivisionError"):
+        check_agent(agent, percepts())
+
+
+def test_check_agent_fails_for_a_delegate_outside_what_it_dominates():
+    agent = Bad(Proposal.select("wander", "go"))
+    agent.dominates = ("seek_ore",)
+    with pytest.raises(AssertionError, match="may not dominate"):
+        check_agent(agent, percepts())
+
+
+def test_check_agent_and_layer_name_an_init_that_skipped_the_base_class():
+    class NoSuper(Agent):
+        level = "reactive"
+
+        def __init__(self):
+            self.threshold = 3
+
+    with pytest.raises(AssertionError, match="must call super\\(\\).__init__"):
+        check_agent(NoSuper(), percepts())
+    with pytest.raises(MindError, match="NoSuper has no name and no dominates.*super"):
+        Layer("reactive", [NoSuper()])
 
 
 def test_check_agent_fails_for_an_unknown_level():
