@@ -7,8 +7,13 @@ found by ``register_agent`` or, in a config, by a ``"package.module:ClassName"``
 
 from __future__ import annotations
 
+import collections.abc
 import importlib
 import inspect
+import json
+import re
+import types
+import typing
 from collections.abc import Iterable
 from types import ModuleType
 
@@ -113,6 +118,12 @@ def build_agent(type_name: str, params: dict[str, object], where: str) -> Agent:
             f"{where} ({cls.__name__}): unknown parameter {', '.join(map(repr, unknown))}; "
             f"accepted: {', '.join(accepted) or 'none'}"
         )
+    for key, value in params.items():
+        if isinstance(value, str) and takes_names(cls, key):
+            raise MindError(
+                f"{where} ({cls.__name__}): {key} takes a list, as in "
+                f"{key} = [{json.dumps(value)}], not the string {json.dumps(value)}"
+            )
     try:
         return cls(**params)
     except MindError:
@@ -120,6 +131,54 @@ def build_agent(type_name: str, params: dict[str, object], where: str) -> Agent:
     except (TypeError, ValueError) as error:
         text = " ".join(str(error).split())
         raise MindError(f"{where} ({cls.__name__}): bad parameter: {text}") from None
+
+
+_SEQUENCE_ORIGINS = (
+    list,
+    tuple,
+    set,
+    frozenset,
+    collections.abc.Sequence,
+    collections.abc.Iterable,
+    collections.abc.Collection,
+    collections.abc.Set,
+)
+_SEQUENCE_WORDS = re.compile(
+    r"^(Sequence|Iterable|Collection|list|tuple|set|frozenset|List|Tuple)\["
+)
+
+
+def takes_names(cls: type[Agent], parameter: str) -> bool:
+    """Whether ``parameter`` of ``cls``'s constructor is a collection that a bare string
+    must not stand for (``kinds = "golden_ore"`` would be read as its letters): its
+    annotation is a sequence type without ``str`` beside it, or, unannotated, its
+    default is a tuple or list."""
+    for klass in cls.__mro__:
+        init = klass.__dict__.get("__init__")
+        if init is None:
+            continue
+        found = inspect.signature(init).parameters.get(parameter)
+        if found is None:
+            continue
+        try:
+            annotation = typing.get_type_hints(init).get(parameter, found.annotation)
+        except Exception:  # names only a type checker sees
+            annotation = found.annotation
+        if annotation is inspect.Parameter.empty:
+            return isinstance(found.default, tuple | list)
+        return _is_collection(annotation)
+    return False
+
+
+def _is_collection(annotation: object) -> bool:
+    if isinstance(annotation, str):
+        choices = [part.strip() for part in annotation.split("|")]
+        return "str" not in choices and any(_SEQUENCE_WORDS.match(c) for c in choices)
+    origin = typing.get_origin(annotation)
+    if origin is typing.Union or origin is types.UnionType:
+        choices = typing.get_args(annotation)
+        return str not in choices and any(_is_collection(c) for c in choices)
+    return (origin or annotation) in _SEQUENCE_ORIGINS
 
 
 def names_of(agents: Iterable[Agent]) -> list[str]:

@@ -7,6 +7,7 @@ code: a researcher changes a value here, in Python or in a TOML/JSON file.
 
 from __future__ import annotations
 
+import difflib
 from collections.abc import Mapping
 from typing import Any, ClassVar
 
@@ -74,23 +75,50 @@ DEFAULT_KINDS: Mapping[str, KindSpec] = {
 """The notes' default cell table, in code order (code 1 is ``block``)."""
 
 
+NEW_KIND_PRESENCE = ("count", "respawn_rate")
+NEW_KIND_EFFECTS = ("energy_delta", "score", "diseases", "cures", "blocks")
+
+
 def merge_kinds(base: Mapping[str, KindSpec], patch: Mapping[str, Any]) -> dict[str, Any]:
     """``base`` updated by ``patch``: a table updates a known kind field by field,
-    a :class:`KindSpec` replaces it, a new name is appended."""
+    a :class:`KindSpec` replaces it or adds a kind. A table under a new name adds a kind
+    only if it says how many there are (``count`` or ``respawn_rate``) and what entering
+    one does (one of :data:`NEW_KIND_EFFECTS`); anything less is taken for a misspelt
+    kind and refused, naming the nearest known one."""
     merged: dict[str, Any] = dict(base)
     for name, spec in patch.items():
-        if isinstance(spec, Mapping) and isinstance(merged.get(name), KindSpec):
-            spec = {**merged[name].model_dump(), **spec}
+        if isinstance(spec, Mapping):
+            if isinstance(merged.get(name), KindSpec):
+                spec = {**merged[name].model_dump(), **spec}
+            elif name not in merged:
+                _check_new_kind(name, spec, merged)
         merged[name] = spec
     return merged
+
+
+def _check_new_kind(name: str, spec: Mapping[str, Any], known: Mapping[str, Any]) -> None:
+    missing = []
+    if not any(key in spec for key in NEW_KIND_PRESENCE):
+        missing.append(" or ".join(NEW_KIND_PRESENCE))
+    if not any(key in spec for key in NEW_KIND_EFFECTS):
+        missing.append("what entering it does (" + ", ".join(NEW_KIND_EFFECTS) + ")")
+    if not missing:
+        return
+    near = difflib.get_close_matches(str(name), [str(k) for k in known], n=1)
+    hint = f"did you mean {near[0]!r}? " if near else ""
+    raise ValueError(
+        f"{name!r} is not a kind of this world ({', '.join(map(str, known))}); {hint}"
+        f"a new kind needs {' and '.join(missing)}"
+    )
 
 
 class WorldConfig(LoadableConfig, BaseModel):
     """Parameters of one classic Fungus World.
 
     ``kinds`` is merged onto :data:`DEFAULT_KINDS`: ``[kinds.ore] count = 20`` in TOML
-    changes only the ore count; a new name adds a kind. A kind is left out of a run by
-    giving it ``count = 0`` and ``respawn_rate = 0``.
+    changes only the ore count; a new name adds a kind when its table gives a count (or
+    respawn rate) and an effect (``[kinds.uranium]`` with ``count = 2``, ``score = 9``).
+    A kind is left out of a run by giving it ``count = 0`` and ``respawn_rate = 0``.
 
     Loaders and the constructor raise :class:`~fungus_world.errors.ConfigError`.
     """

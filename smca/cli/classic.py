@@ -18,6 +18,7 @@ from smca.cli.shell import (
     summary_table,
 )
 from smca.core import AgentError, Mind, MindError
+from smca.core.agent import check_kind_names
 from smca.mindconfig import load_mind_spec
 from smca.minds import LADDER, build_mind
 
@@ -97,6 +98,10 @@ def run_classic(args: argparse.Namespace, console: Console) -> int:
     config = world_config(args)
     world = FungusWorld(config, seed=args.seed)
     minds = classic_minds(args, config.robots)
+    try:
+        check_kind_names(minds[0].agents(), world.legend)
+    except MindError as error:
+        raise MindError(f"{args.mind_config or args.mind}: {error}") from None
     if args.load:
         load_minds(minds, args.load)
     hooks: list[Callable[..., None]] = []

@@ -7,8 +7,9 @@ A subclass overrides :meth:`Agent.propose` and nothing else.
 
 from __future__ import annotations
 
+import difflib
 import re
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from types import MappingProxyType
 from typing import Any, ClassVar, TypeVar
@@ -131,6 +132,21 @@ def _shown(value: object, typed: bool = True) -> str:
     return f"{text} (a {type(value).__name__})" if typed else text
 
 
+def check_kind_names(agents: Iterable[Agent], legend: Mapping[str, int]) -> None:
+    """Raise :class:`MindError` naming the first agent that refers to a cell kind the
+    world's ``legend`` lacks (see :meth:`Agent.kind_names`), and the nearest kind."""
+    for agent in agents:
+        for kind in sorted(agent.kind_names()):
+            if kind in legend:
+                continue
+            near = difflib.get_close_matches(kind, list(legend), n=1)
+            hint = f" (did you mean {near[0]!r}?)" if near else ""
+            raise MindError(
+                f"agent {agent.name!r} names the kind {kind!r}, which this world has not"
+                f"{hint}; its kinds are {', '.join(legend)}"
+            )
+
+
 def check_initialised(agent: Agent) -> None:
     """Raise :class:`MindError` if ``agent``'s ``__init__`` skipped ``Agent.__init__``."""
     missing = [attribute for attribute in ("name", "dominates") if not hasattr(agent, attribute)]
@@ -240,6 +256,17 @@ class Agent:
 
     def on_end(self, state: MindState, died: bool) -> None:
         """Called once when the body's episode ends (death or time out)."""
+
+    def kind_names(self) -> frozenset[str]:
+        """The cell kinds this agent refers to by name, for a host to check against its
+        world's legend before a run (a misspelt kind would leave the agent idle): by
+        default the names in its ``kinds`` and ``avoid`` attributes."""
+        names: set[str] = set()
+        for attribute in ("kinds", "avoid"):
+            value = getattr(self, attribute, None)
+            if isinstance(value, tuple | list | set | frozenset):
+                names.update(item for item in value if isinstance(item, str))
+        return frozenset(names)
 
     def parameters(self) -> dict[str, Any]:
         """Current values of the tunable parameters."""

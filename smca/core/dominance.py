@@ -60,7 +60,21 @@ def validate_dominance_graph(graph: nx.DiGraph) -> None:
         reached |= nx.descendants(graph, root)
     missing = sorted(set(graph) - reached)
     if missing:
-        raise MindError(f"agents not reachable from the top layer: {', '.join(missing)}")
+        raise MindError(unreachable_message(graph, missing))
+
+
+def unreachable_message(graph: nx.DiGraph, missing: list[str]) -> str:
+    """Which agents no one can hand control to, and how to fix it."""
+    first = missing[0]
+    rank = graph.nodes[first]["rank"]
+    above = sorted(n for n in graph if graph.nodes[n]["rank"] == rank + 1)
+    named = ", ".join(f"{n} ({graph.nodes[n]['level']})" for n in missing)
+    shown = ", ".join(above[:4]) + (", ..." if len(above) > 4 else "")
+    return (
+        f"agents not reachable from the top layer: {named}. To give them control, add them "
+        f'to the dominates of an agent of the layer above ({shown}): dominates = [..., "{first}"]; '
+        f"or leave its dominates unset (it then dominates the whole layer below); or remove them"
+    )
 
 
 def to_text(graph: nx.DiGraph) -> str:

@@ -214,10 +214,14 @@ def test_an_unreachable_reflexive_agent_is_refused():
         reflexive_layer(),
         Layer("reactive", [SeekOre(dominates=["collision_guard"]), SeekCrystal(dominates=[])]),
     ]
-    with pytest.raises(MindError, match="not reachable from the top layer: wander"):
+    with pytest.raises(MindError, match="not reachable from the top layer: wander") as info:
         build_dominance_graph(layers)
     with pytest.raises(MindError, match="wander"):
         Mind(layers)
+    fix = str(info.value)
+    assert "wander (reflexive)" in fix
+    assert "layer above (seek_crystal, seek_ore)" in fix
+    assert 'dominates = [..., "wander"]' in fix and "remove" in fix
 
 
 def test_an_unreachable_middle_agent_is_refused():
