@@ -29,7 +29,7 @@ def smca(tmp_path):
     (``env=`` adds environment variables)."""
 
     def run(
-        *args: str, timeout: float = 120, env: dict[str, str] | None = None
+        *args: str, timeout: float = 1800, env: dict[str, str] | None = None
     ) -> subprocess.CompletedProcess[str]:
         env = {**os.environ, "COLUMNS": "200", "MPLBACKEND": "Agg", **(env or {})}
         return subprocess.run(

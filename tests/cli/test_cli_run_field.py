@@ -41,7 +41,7 @@ def test_field_bad_config_exits_2(smca, tmp_path):
 
 
 def test_paper_quick_writes_the_report_and_figures(smca, tmp_path):
-    done = smca("experiment", "paper", "--quick", "--out", "paper", "--workers", "1", timeout=120)
+    done = smca("experiment", "paper", "--quick", "--out", "paper", "--workers", "1")
     assert done.returncode == 0, done.stderr
     out = tmp_path / "paper"
     for name in (

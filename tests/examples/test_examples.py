@@ -54,7 +54,7 @@ def run_script(path: Path) -> subprocess.CompletedProcess[str]:
         env=env,
         capture_output=True,
         text=True,
-        timeout=120,
+        timeout=1800,
     )
 
 

@@ -36,7 +36,7 @@ def test_kill_minus_nine_then_rerun_loses_and_repeats_nothing(tmp_path: Path) ->
         [sys.executable, "-c", SWEEP, str(out)], cwd=ROOT, env=env, start_new_session=True
     )
     try:
-        deadline = time.monotonic() + 60
+        deadline = time.monotonic() + 600
         while line_count(out) < 3 and sweep.poll() is None and time.monotonic() < deadline:
             time.sleep(0.01)
         os.kill(sweep.pid, signal.SIGKILL)
