@@ -26,12 +26,10 @@ from smca.core import Mind
 from smca.files import BoundedZip, InputFileError, OutputError, atomic_write, parse_json
 from smca.learning.agent import LearningAgent
 from smca.learning.checkpoint import CheckpointError
-from smca.learning.madqrl import MADQRLLearner
-from smca.learning.tabular import TabularQLearner
+from smca.learning.registry import kind_of, learner_class_named
 
 FORMAT = "smca.mind"
 VERSION = 1
-LEARNERS = {"TabularQLearner": TabularQLearner, "MADQRLLearner": MADQRLLearner}
 
 
 def _jsonable(value: Any) -> Any:
@@ -70,7 +68,11 @@ def _describe(mind: Mind, index: int, archive: zipfile.ZipFile) -> dict[str, Any
         if isinstance(agent, LearningAgent):
             member = f"minds/{index}/learners/{agent.name}"
             archive.writestr(member, _learner_bytes(agent.learner))
-            entry["learner"] = {"class": type(agent.learner).__name__, "member": member}
+            entry["learner"] = {
+                "class": type(agent.learner).__name__,
+                "kind": kind_of(agent.learner),
+                "member": member,
+            }
         agents[agent.name] = entry
     return {"name": mind.name, "levels": mind.levels, "agents": agents}
 
@@ -147,9 +149,12 @@ _INTERFACE = ("kind", "n_actions", "quantiser", "observation_size", "obs_offset"
 
 
 def _load_learner(archive: BoundedZip, entry: dict[str, Any], current: Any, source: str) -> Any:
-    cls = LEARNERS.get(entry.get("class"))
+    cls = learner_class_named(entry.get("class"))
     if cls is None:
-        raise CheckpointError(f"{source}: unknown learner class {entry.get('class')!r}")
+        raise CheckpointError(
+            f"{source}: unknown learner class {entry.get('class')!r}; a learner of your own "
+            f"must be registered (smca.learning.register_learner) before loading"
+        )
     member = entry.get("member")
     if not isinstance(member, str) or member not in archive:
         raise CheckpointError(f"{source}: learner data {member!r} is missing")

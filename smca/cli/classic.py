@@ -6,14 +6,10 @@ import argparse
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from rich.console import Console
 
-from experiments.report import write_json
-from fungus_world.classic import FungusWorld, WorldConfig, render_rich, render_text
-from fungus_world.hosting import mind_seeds, run_minds
-from smca.checkpoint import load_minds, save_minds
 from smca.cli.shell import (
     WORLDS,
     non_negative_int,
@@ -24,9 +20,13 @@ from smca.cli.shell import (
     summary_table,
 )
 from smca.core import AgentError, Mind, MindError
+from smca.core.agent import check_kind_names
 from smca.files import check_output_path
 from smca.mindconfig import check_agent_types, load_mind_spec
 from smca.minds import LADDER, build_mind
+
+if TYPE_CHECKING:
+    from fungus_world.classic import FungusWorld, WorldConfig
 
 
 def add_parser(worlds: Any) -> None:
@@ -63,6 +63,8 @@ def add_parser(worlds: Any) -> None:
 
 
 def world_config(args: argparse.Namespace) -> WorldConfig:
+    from fungus_world.classic import WorldConfig
+
     config = WorldConfig.from_file(args.config) if args.config else WorldConfig()
     if args.robots is not None:
         config = config.updated(robots=args.robots)
@@ -70,6 +72,8 @@ def world_config(args: argparse.Namespace) -> WorldConfig:
 
 
 def classic_minds(args: argparse.Namespace, robots: int) -> list[Mind]:
+    from fungus_world.hosting import mind_seeds
+
     seeds = mind_seeds(args.seed, robots)
     if args.mind_config:
         spec = load_mind_spec(args.mind_config)
@@ -90,6 +94,11 @@ def mind_label(args: argparse.Namespace) -> str:
 
 
 def run_classic(args: argparse.Namespace, console: Console) -> int:
+    from experiments.report import write_json
+    from fungus_world.classic import FungusWorld, render_rich
+    from fungus_world.hosting import run_minds
+    from smca.checkpoint import load_minds, save_minds
+
     if args.save:
         check_output_path(args.save, "checkpoint")
     if args.json:
@@ -99,6 +108,10 @@ def run_classic(args: argparse.Namespace, console: Console) -> int:
     if args.load:
         load_minds(minds, args.load)
     world = FungusWorld(config, seed=args.seed)
+    try:
+        check_kind_names(minds[0].agents(), world.legend)
+    except MindError as error:
+        raise MindError(f"{args.mind_config or args.mind}: {error}") from None
     hooks: list[Callable[..., None]] = []
     if args.trace:
         hooks.append(trace_printer(console, config.robots))
@@ -155,6 +168,8 @@ def trace_printer(console: Console, robots: int) -> Callable[..., None]:
 
 
 def live_updater(live: Any, delay: float) -> Callable[..., None]:
+    from fungus_world.classic import render_rich
+
     def update(world: FungusWorld, minds: Sequence[Mind], result: Any) -> None:
         trace = minds[0].last_trace
         line = None
@@ -168,6 +183,8 @@ def live_updater(live: Any, delay: float) -> Callable[..., None]:
 
 
 def text_snapshots(console: Console, every: int) -> Callable[..., None]:
+    from fungus_world.classic import render_text
+
     def snapshot(world: FungusWorld, minds: Sequence[Mind], result: Any) -> None:
         if result.cycle % every == 0 or result.done:
             console.print(f"cycle {result.cycle}", markup=False, highlight=False)

@@ -8,8 +8,6 @@ from typing import Any
 
 from rich.console import Console
 
-from experiments.report import write_json
-from fungus_world.radio.report import headline_first
 from smca.cli.shell import WORLDS, positive_int, save_all, seed, summary_table
 from smca.files import check_output_path
 
@@ -39,7 +37,9 @@ def add_parser(worlds: Any) -> None:
 
 
 def run_field_scenario(args: argparse.Namespace, console: Console) -> int:
+    from experiments.report import write_json
     from fungus_world.field import FieldConfig, run_field
+    from fungus_world.radio.report import headline_first
 
     if args.json:
         check_output_path(args.json, "JSON summary")
