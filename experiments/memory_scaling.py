@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from experiments.report import atomic_write_text, write_json
+from smca.files import atomic_write
 
 N_ACTIONS = 51
 RSSI_RANGE = (-100.0, -40.0)
@@ -139,5 +140,5 @@ def write_memory_scaling(out: Path, rows: list[dict[str, Any]]) -> None:
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(out / "memory_scaling.png", dpi=120)
+    atomic_write(out / "memory_scaling.png", lambda h: fig.savefig(h, format="png", dpi=120))
     plt.close(fig)

@@ -76,6 +76,8 @@ def bad_input(error: BaseException) -> bool:
     the shell reports in one line, rather than a fault of smca."""
     if isinstance(error, SmcaError | InputError | ImportError):
         return True
+    if isinstance(error, MemoryError):  # an allocation a config asked for, refused at once
+        return True
     if isinstance(error, ValueError):
         from fungus_world.errors import ConfigError
 
@@ -84,7 +86,10 @@ def bad_input(error: BaseException) -> bool:
 
 
 def one_line(error: BaseException) -> str:
-    return " ".join(str(error).split())
+    text = " ".join(str(error).split())
+    if isinstance(error, MemoryError):
+        return f"not enough memory for what the input asks ({text or 'MemoryError'})"
+    return text
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -2,10 +2,12 @@
 
     python cli_driver.py CASES.json RESULTS.json
 
-Importing smca (and torch) once and forking a child per case costs milliseconds a case
+Importing smca and torch once and forking a child per case costs milliseconds a case
 instead of seconds. Each child runs ``smca.cli.main`` (what the console script runs) in
 the case's folder with its stdout and stderr sent to files; ``os.wait4`` gives that
-child's own peak resident memory and CPU time, so every case is measured on its own.
+child's own peak resident memory and CPU time, so every case is measured on its own: the
+cost of its input on top of a process that already holds smca, numpy and torch (the
+transient peak of importing them, which a fresh process adds, is not part of it).
 """
 
 from __future__ import annotations
@@ -49,7 +51,10 @@ def _child(case: dict, out: Path, err: Path) -> None:
 
 
 def run(cases: list[dict], scratch: Path) -> list[dict]:
-    import smca.cli  # noqa: F401  (imported once, before forking)
+    import torch  # noqa: F401  (imported once, before forking, as are smca's modules)
+
+    import smca.checkpoint  # noqa: F401
+    import smca.cli  # noqa: F401
 
     results = []
     for index, case in enumerate(cases):
