@@ -15,6 +15,7 @@ import os
 import struct
 import zipfile
 import zlib
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -164,7 +165,7 @@ def agents_of(manifest: dict) -> dict:
     return manifest["minds"][0]["agents"]
 
 
-def set_parameter(agent: str, key: str, value) -> callable:
+def set_parameter(agent: str, key: str, value) -> Callable[[dict], None]:
     def change(manifest: dict) -> None:
         agents_of(manifest)[agent]["parameters"][key] = value
 
@@ -465,6 +466,8 @@ def _output_cases(folder: Path | None) -> list[Case]:
     if folder is not None:
         (folder / "a_folder").mkdir()
         (folder / "a_file").write_text("not a folder\n")
+        (folder / "full.smca").write_bytes(b"the checkpoint before")  # a full disk keeps it
+        (folder / "full.smca").chmod(0o640)
         if unwritable == "read_only":
             (folder / "read_only").mkdir(mode=0o555)
         good = {"key": "k", "experiment": "e", "config": {}, "seed": 0, "result": {}}

@@ -70,7 +70,8 @@ def test_no_case_took_more_than_the_ceiling(outcomes):
 def test_failed_writes_leave_no_temporary_files_and_the_summary(outcomes):
     work = outcomes["work"]
     assert not list(work.rglob("*.tmp")), list(work.rglob("*.tmp"))
-    assert not (work / "full.smca").exists()
+    full = work / "full.smca"
+    assert full.read_bytes() == b"the checkpoint before" and full.stat().st_mode & 0o777 == 0o640
     for name in ("json_to_dev_full", "save_to_dev_full", "save_on_a_full_disk"):
         assert "life expectancy" in outcomes["cases"][name]["stdout"], name
         assert "the run finished; its summary is above" in outcomes["cases"][name]["stderr"]
