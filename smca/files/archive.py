@@ -12,6 +12,7 @@ import os
 import shutil
 import struct
 import zipfile
+import zlib
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -59,8 +60,8 @@ class BoundedZip:
             self._check_members(limits.max_members)
         except BaseException as error:
             self._handle.close()
-            if isinstance(error, zipfile.BadZipFile | zipfile.LargeZipFile | EOFError | OSError):
-                raise self.unreadable(error) from None
+            if isinstance(error, Exception) and not isinstance(error, InputFileError):
+                raise self.unreadable(error) from None  # whatever zipfile makes of it
             raise
 
     def unreadable(self, error: BaseException) -> InputFileError:
@@ -133,9 +134,11 @@ class BoundedZip:
         try:
             with self._zip.open(info) as raw:
                 yield CountedStream(raw, limit, f"{self.source}: member {name!r}")
-        except (zipfile.BadZipFile, EOFError, OSError, ValueError) as error:
-            if isinstance(error, InputFileError):
-                raise
+        except InputFileError:
+            raise
+        except (zipfile.BadZipFile, EOFError, OSError, ValueError, zlib.error) as error:
+            raise self.unreadable(error) from None
+        except (NotImplementedError, RuntimeError) as error:  # a method or flag zipfile lacks
             raise self.unreadable(error) from None
 
     def read(self, name: str, limit: str = "max_member_bytes") -> bytes:

@@ -195,3 +195,58 @@ def test_the_smca_command_finds_an_agent_module_in_the_working_directory(tmp_pat
     )
     assert done.returncode == 0, done.stderr
     assert "life expectancy" in done.stdout
+
+
+@pytest.fixture(scope="module")
+def saved_learning_mind(tmp_path_factory):
+    from hostile import checkpoint_members
+
+    from smca.checkpoint import save_minds
+
+    path = tmp_path_factory.mktemp("fuzz") / "mind.smca"
+    save_minds([build_mind("learning", seed=0)], path)
+    return path, checkpoint_members(path)
+
+
+def test_random_damage_inside_a_checkpoint_is_one_checkpoint_error_or_a_load(
+    saved_learning_mind, tmp_path
+):
+    from hostile import learner_arrays, stored, write_checkpoint, zip_bytes
+    from hypothesis import HealthCheck, given, settings
+    from hypothesis import strategies as st
+
+    from smca.checkpoint import load_minds
+
+    path, members = saved_learning_mind
+    member = "minds/0/learners/q_learner"
+    arrays = learner_arrays(members[member])
+    target = tmp_path / "damaged.smca"
+    mind = build_mind("learning", seed=0)  # a load that succeeds just overwrites it
+
+    @settings(max_examples=40, deadline=None, suppress_health_check=list(HealthCheck))
+    @given(
+        part=st.sampled_from(["manifest.json", member, *arrays]),
+        flips=st.lists(
+            st.tuples(st.floats(0, 1, exclude_max=True), st.integers(0, 255)),
+            min_size=1,
+            max_size=8,
+        ),
+    )
+    def check(part, flips):
+        damaged = dict(members)
+        inner = dict(arrays)
+        data = bytearray(members[part] if part in members else arrays[part])
+        for where, value in flips:
+            data[int(where * len(data))] = value
+        if part in members:
+            damaged[part] = bytes(data)
+        else:
+            inner[part] = bytes(data)
+            damaged[member] = zip_bytes([stored(k, v) for k, v in inner.items()])
+        write_checkpoint(target, damaged)
+        try:
+            load_minds([mind], target)
+        except CheckpointError as error:
+            assert "\n" not in str(error)
+
+    check()
