@@ -29,16 +29,21 @@ else:  # pragma: no cover
 _JSON_ESCAPE = re.compile(rb"\\.", re.S)
 _JSON_STRING = re.compile(rb'"[^"]*"')
 # TOML strings (multi-line first) and comments, each matched in one left-to-right pass.
+# No alternative can fail once it has started (an unterminated string ends at the end of
+# its line or of the text, a lone backslash at the end is taken too), so the regex never
+# backtracks over what it scanned: linear time, whatever the text.
 _TOML_SKIPPED = re.compile(
-    rb'"""(?:[^\\]|\\.)*?"""(?:"{1,2})?'
-    rb"|'''[\s\S]*?'''(?:'{1,2})?"
-    rb'|"(?:[^"\\\n]|\\.)*"'
-    rb"|'[^'\n]*'"
-    rb"|#[^\n]*"
+    rb'"""(?:[^\\]|\\[\s\S]?)*?(?:"""(?:"{1,2})?|\Z)'
+    rb"|'''[\s\S]*?(?:'''(?:'{1,2})?|\Z)"
+    rb'|"(?:[^"\\\n]|\\[\s\S]?)*(?:"|$)'
+    rb"|'[^'\n]*(?:'|$)"
+    rb"|#[^\n]*",
+    re.MULTILINE,
 )
 _NOT_BRACKETS = bytes(b for b in range(256) if b not in b"[]{}")
-_DOTTED_SEGMENT = rb"\.[ \t]*(?:[A-Za-z0-9_-]+[ \t]*)?"
-"""One ``.key`` of a dotted TOML key (strings already removed, so ``"a".b`` is ``.b``)."""
+_KEY_SEPARATORS = b"=,[]{}\n"
+_SEPARATORS_TO_NEWLINES = bytes.maketrans(_KEY_SEPARATORS, b"\n" * len(_KEY_SEPARATORS))
+_NOT_DOT_OR_SEPARATOR = bytes(b for b in range(256) if b not in b"." + _KEY_SEPARATORS)
 _CHUNK = 1 << 20
 
 
@@ -111,7 +116,9 @@ def parse_toml(text: str, source: str) -> dict[str, Any]:
     # a table header [a] or [[a]] opens and closes on its line: only nesting counts
     if _bracket_depth(raw.translate(None, _NOT_BRACKETS), limit + 2) > limit + 2:
         raise _too_deep(source, limit)
-    if re.search(rb"(?:%s){%d}" % (_DOTTED_SEGMENT, limit), raw):  # a.b.c...: one table each
+    # a.b.c = 1 nests one table per dot; between two separators only a key has many dots
+    dots = raw.translate(_SEPARATORS_TO_NEWLINES, _NOT_DOT_OR_SEPARATOR)
+    if b"." * limit in dots:
         raise _too_deep(source, limit)
     try:
         value = tomllib.loads(text)

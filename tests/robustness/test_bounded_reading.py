@@ -150,3 +150,18 @@ def test_the_readme_lists_every_limit_with_its_default():
         shown = str(value) if name in ("max_members", "max_nesting") else describe_size(value)
         shown = shown.replace(".0 ", " ")
         assert f"| `{name}` | {shown} |" in readme, name
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        '"\\' * 50_000,  # every quote escapes the next: a backtracking scan is quadratic
+        '"""' + '\\"' * 50_000,
+        ('"\\"\\"\\' + "\n") * 10_000,
+        "'" * 100_000,
+        "a" + ".a" * 63 + " " + ".b" * 50_000,
+    ],
+)
+def test_the_toml_pre_scan_reads_pathological_text_in_one_pass(text):
+    with pytest.raises(InputFileError, match="not valid TOML|nested more than"):
+        parse_toml(text, "t")
