@@ -97,7 +97,6 @@ class WorldMetrics:
             "moves_mean": _mean(r.moves for r in robots),
             "failed_moves_mean": _mean(r.failed_moves for r in robots),
             "cycles_diseased_mean": _mean(r.cycles_diseased for r in robots),
-            "bad_fungus_eaten_mean": _mean(r.bad_fungus_eaten for r in robots),
         }
         for kind in robots[0].fungus_eaten if robots else ():
             out[f"eaten_{kind}_mean"] = _mean(r.fungus_eaten[kind] for r in robots)

@@ -14,10 +14,8 @@ import sys
 import traceback
 from collections.abc import Sequence
 
-from rich.console import Console
-
 from smca.cli import classic, field, graph, ladder, link, listing, paper
-from smca.cli.shell import EXIT_BAD_INPUT, EXIT_CLOSED_PIPE, InputError, Parser
+from smca.cli.shell import EXIT_BAD_INPUT, EXIT_CLOSED_PIPE, InputError, Parser, ShellConsole
 from smca.core import SmcaError
 
 
@@ -83,7 +81,7 @@ def one_line(error: BaseException) -> str:
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
-    console = Console()
+    console = ShellConsole()
     try:
         status = args.handler(args, console)
         sys.stdout.flush()

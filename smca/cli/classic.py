@@ -12,11 +12,12 @@ from rich.console import Console
 
 from smca.cli.shell import (
     WORLDS,
+    InputError,
     non_negative_int,
     positive_float,
     positive_int,
-    summary_table,
 )
+from smca.cli.summary import summary_table
 from smca.core import AgentError, Mind, MindError
 from smca.core.agent import check_kind_names
 from smca.mindconfig import load_mind_spec
@@ -26,17 +27,18 @@ if TYPE_CHECKING:
     from fungus_world.classic import FungusWorld, WorldConfig
 
 
+DEFAULT_MIND = "reactive"
+
+
 def add_parser(worlds: Any) -> None:
     classic = worlds.add_parser("classic", help=WORLDS["classic"])
     classic.add_argument(
-        "--mind", choices=LADDER, default="reactive", help="which mind each robot runs"
+        "--mind", choices=LADDER, help=f"which mind each robot runs (default: {DEFAULT_MIND})"
     )
     classic.add_argument(
         "--mind-config", metavar="FILE", help="a mind described in TOML/JSON (instead of --mind)"
     )
-    classic.add_argument(
-        "--cycles", type=non_negative_int, default=500, help="cycles to run (default 500)"
-    )
+    classic.add_argument("--cycles", type=non_negative_int, default=500, help="cycles to run")
     classic.add_argument("--seed", type=int, default=0, help="seed of the world and the minds")
     classic.add_argument(
         "--robots", type=positive_int, help="number of robots (default: the config's)"
@@ -57,6 +59,14 @@ def add_parser(worlds: Any) -> None:
     classic.add_argument("--load", metavar="FILE", help="start the minds from a checkpoint")
     classic.add_argument("--save", metavar="FILE", help="save what the minds learned")
     classic.set_defaults(handler=run_classic)
+
+
+def chosen_mind(args: argparse.Namespace) -> None:
+    """Refuse ``--mind`` beside ``--mind-config`` (one would be ignored); fill the default."""
+    if args.mind is not None and args.mind_config:
+        raise InputError("--mind and --mind-config both choose the mind; give one of them")
+    if args.mind is None and not args.mind_config:
+        args.mind = DEFAULT_MIND
 
 
 def world_config(args: argparse.Namespace) -> WorldConfig:
@@ -90,6 +100,7 @@ def mind_label(args: argparse.Namespace) -> str:
 
 
 def run_classic(args: argparse.Namespace, console: Console) -> int:
+    chosen_mind(args)
     from experiments.report import write_json
     from fungus_world.classic import FungusWorld, render_rich
     from fungus_world.hosting import run_minds
@@ -115,7 +126,7 @@ def run_classic(args: argparse.Namespace, console: Console) -> int:
             live = Live(render_rich(world), console=console, auto_refresh=False)
             hooks.append(live_updater(live, args.delay))
         else:
-            hooks.append(text_snapshots(console, args.every))
+            hooks.append(text_snapshots(console, world, args.every, args.cycles))
     on_cycle = (lambda *a: [hook(*a) for hook in hooks]) if hooks else None
     started = time.perf_counter()
     try:
@@ -170,12 +181,20 @@ def live_updater(live: Any, delay: float) -> Callable[..., None]:
     return update
 
 
-def text_snapshots(console: Console, every: int) -> Callable[..., None]:
+def text_snapshots(
+    console: Console, world: FungusWorld, every: int, last: int
+) -> Callable[..., None]:
+    """Plain-text grids for a ``--live`` run without a terminal: the world as it starts
+    (drawn now), then every ``every`` cycles and the last cycle."""
     from fungus_world.classic import render_text
 
-    def snapshot(world: FungusWorld, minds: Sequence[Mind], result: Any) -> None:
-        if result.cycle % every == 0 or result.done:
-            console.print(f"cycle {result.cycle}", markup=False, highlight=False)
-            console.print(render_text(world), markup=False, highlight=False)
+    def draw(cycle: int) -> None:
+        console.print(f"cycle {cycle}", markup=False, highlight=False)
+        console.print(render_text(world), markup=False, highlight=False)
 
+    def snapshot(world: FungusWorld, minds: Sequence[Mind], result: Any) -> None:
+        if result.cycle % every == 0 or result.cycle >= last or result.done:
+            draw(result.cycle)
+
+    draw(world.cycle)
     return snapshot

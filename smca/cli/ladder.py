@@ -14,15 +14,13 @@ from smca.cli.sweep import add_sweep_arguments, sweep_options
 
 def add_parser(experiments: Any) -> None:
     ladder = experiments.add_parser("ladder", help="the six cumulative minds in the classic world")
-    ladder.add_argument(
-        "--seeds", type=positive_int, default=30, help="seeds per mind (default 30)"
-    )
+    ladder.add_argument("--seeds", type=positive_int, default=30, help="seeds per mind")
     ladder.add_argument("--cycles", type=positive_int, default=500, help="cycles per run")
     ladder.add_argument(
         "--train-episodes",
         type=non_negative_int,
         default=20,
-        help="lives each mind lives before the measured one (default 20)",
+        help="lives each mind lives before the measured one",
     )
     ladder.add_argument("--out", default="runs/ladder", help="results folder (resumable)")
     add_sweep_arguments(ladder)

@@ -8,7 +8,8 @@ from typing import Any
 
 from rich.console import Console
 
-from smca.cli.shell import WORLDS, positive_int, summary_table
+from smca.cli.shell import WORLDS, positive_int
+from smca.cli.summary import summary_table
 
 
 def add_parser(worlds: Any) -> None:
@@ -17,7 +18,7 @@ def add_parser(worlds: Any) -> None:
         "--learner",
         choices=("madqrl", "qlearning", "random"),
         default="madqrl",
-        help="what controls A's power and B's moves (random: no learning)",
+        help="what controls A's power and B's moves; random learns nothing",
     )
     link.add_argument(
         "--iterations",
@@ -26,7 +27,7 @@ def add_parser(worlds: Any) -> None:
         help="episodes of --slots slots; learners persist across them",
     )
     link.add_argument("--slots", type=positive_int, help="slots per iteration (default: config)")
-    link.add_argument("--seed", type=int, default=0)
+    link.add_argument("--seed", type=int, default=0, help="seed of the channel and the learners")
     link.add_argument("--config", metavar="FILE", help="link scenario config (TOML or JSON)")
     link.add_argument("--json", metavar="FILE", help="also write the summary as JSON")
     link.set_defaults(handler=run_link_scenario)

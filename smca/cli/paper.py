@@ -15,39 +15,53 @@ from smca.cli.sweep import add_sweep_arguments, sweep_options
 
 def add_parser(experiments: Any) -> None:
     paper = experiments.add_parser("paper", help="MADQRL vs Q-learning in the field (the paper)")
-    paper.add_argument("--seeds", type=positive_int, default=10, help="seeds per learner")
+    paper.add_argument(
+        "--seeds", type=positive_int, help="seeds per learner (default: 10, --quick 2)"
+    )
     paper.add_argument(
         "--iterations",
-        default="25,50,75,100",
-        help="iterations to report, comma separated (default 25,50,75,100)",
+        help="iterations to report, comma separated (default: 25,50,75,100, --quick 2,5,7,10)",
     )
-    paper.add_argument("--slots", type=positive_int, default=50, help="slots per iteration")
+    paper.add_argument(
+        "--slots", type=positive_int, help="slots per iteration (default: 50, --quick 10)"
+    )
     paper.add_argument("--out", default="runs/paper", help="results folder (resumable)")
     paper.add_argument(
         "--quick",
         action="store_true",
-        help="a one-minute version: 2 seeds, 10 slots, a tenth of the iterations",
+        help="a one-minute version: fewer seeds, slots and iterations, unless given",
     )
     add_sweep_arguments(paper)
-    paper.set_defaults(handler=experiment_paper, seeds_given=None)
+    paper.set_defaults(handler=experiment_paper)
+
+
+FULL = {"seeds": 10, "slots": 50, "iterations": "25,50,75,100"}
+QUICK = {"seeds": 2, "slots": 10, "iterations": "2,5,7,10"}
+"""The defaults of a full run and of ``--quick``; what is given on the command line wins."""
+
+
+def paper_settings(args: argparse.Namespace) -> tuple[int, int, list[int]]:
+    """Seeds, slots per iteration and iterations: what was given, else the defaults of a
+    full or a ``--quick`` run."""
+    defaults = QUICK if args.quick else FULL
+    seeds = defaults["seeds"] if args.seeds is None else args.seeds
+    slots = defaults["slots"] if args.slots is None else args.slots
+    text = defaults["iterations"] if args.iterations is None else args.iterations
+    try:
+        iterations = sorted({int(k) for k in text.split(",") if k.strip()})
+    except ValueError:
+        raise InputError(
+            f"--iterations: expected numbers like 25,50,75,100, got {text!r}"
+        ) from None
+    if not iterations or iterations[0] < 1:
+        raise InputError("--iterations: every iteration must be at least 1")
+    return seeds, slots, iterations
 
 
 def experiment_paper(args: argparse.Namespace, console: Console) -> int:
     from experiments.paper import LABELS, LEARNERS, METRICS, PAPER_CLAIMS, run_paper
 
-    try:
-        iterations = sorted({int(k) for k in args.iterations.split(",") if k.strip()})
-    except ValueError:
-        raise InputError(
-            f"--iterations: expected numbers like 25,50,75,100, got {args.iterations!r}"
-        ) from None
-    if not iterations or iterations[0] < 1:
-        raise InputError("--iterations: every iteration must be at least 1")
-    seeds, slots = args.seeds, args.slots
-    if args.quick:
-        seeds = min(seeds, 2) if args.seeds_given is None else seeds
-        slots = min(slots, 10)
-        iterations = [max(1, k // 10) for k in iterations]
+    seeds, slots, iterations = paper_settings(args)
     out = Path(args.out)
     result = run_paper(out, seeds=seeds, iterations=iterations, slots=slots, **sweep_options(args))
     table = Table(

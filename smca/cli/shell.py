@@ -1,12 +1,12 @@
-"""What every ``smca`` command shares: the parser class, argument types, the refusal
-error and the summary table."""
+"""What every ``smca`` command shares: the parser class, argument types and the refusal
+error."""
 
 from __future__ import annotations
 
 import argparse
-from typing import Any, NoReturn
+from typing import NoReturn
 
-from rich.table import Table
+from rich.console import Console
 
 WORLDS = {
     "classic": "the classic Fungus World: fungus, ores, medicine and blocks on a grid",
@@ -19,12 +19,44 @@ EXIT_CLOSED_PIPE = 141
 """128 + SIGPIPE: what a shell reports for a command whose reader closed the pipe."""
 
 
+class ShellConsole(Console):
+    """rich's console, but a closed stdout raises :class:`BrokenPipeError` for the shell
+    to end quietly with its own exit status (rich's own exits with status 1)."""
+
+    def on_broken_pipe(self) -> None:
+        self.quiet = True
+        raise BrokenPipeError
+
+
 class InputError(Exception):
     """A command-line input the shell refuses, with the one line that says why."""
 
 
+class DefaultsShown(argparse.HelpFormatter):
+    """Help that ends each option with its default, unless the help already says it or
+    there is none to say (a flag, an unset option)."""
+
+    def _get_help_string(self, action: argparse.Action) -> str | None:
+        text = action.help or ""
+        default = action.default
+        if (
+            "default" in text
+            or default is None
+            or default is argparse.SUPPRESS
+            or isinstance(default, bool)
+            or not action.option_strings
+        ):
+            return action.help
+        return f"{text} (default: %(default)s)"
+
+
 class Parser(argparse.ArgumentParser):
-    """argparse with one-line errors (no usage dump) and exit status 2."""
+    """argparse with defaults in the help, one-line errors (no usage dump) and exit
+    status 2."""
+
+    def __init__(self, *args: object, **kwargs: object) -> None:
+        kwargs.setdefault("formatter_class", DefaultsShown)
+        super().__init__(*args, **kwargs)  # type: ignore[arg-type]
 
     def error(self, message: str) -> NoReturn:
         self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
@@ -55,13 +87,3 @@ def positive_float(text: str) -> float:
     if not value >= 0:
         raise argparse.ArgumentTypeError(f"must not be negative, got {text}")
     return value
-
-
-def summary_table(title: str, summary: dict[str, Any]) -> Table:
-    table = Table(title=title, show_header=True, header_style="bold")
-    table.add_column("metric")
-    table.add_column("value", justify="right")
-    for key, value in summary.items():
-        text = f"{value:.3f}" if isinstance(value, float) and not value.is_integer() else str(value)
-        table.add_row(key.replace("_", " "), text)
-    return table

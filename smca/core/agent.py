@@ -221,6 +221,19 @@ def acts_unselected(agent: Agent) -> bool:
     return not getattr(type(agent).propose, "only_when_selected", False)
 
 
+_ROLE = re.compile(r":[a-z]+(?::[a-z]+)?:`~?([^`<]*?)(?:\s*<[^>]*>)?`")
+_LITERAL = re.compile(r"``([^`]*)``")
+
+
+def plain_summary(doc: str | None) -> str:
+    """The first paragraph of a docstring on one line, without reStructuredText markup
+    (``:class:`~a.b.C``` becomes ``C``, a double-quoted literal its text)."""
+    paragraph = (doc or "").strip().split("\n\n", 1)[0]
+    text = " ".join(paragraph.split())
+    text = _ROLE.sub(lambda m: m.group(1).rsplit(".", 1)[-1], text)
+    return _LITERAL.sub(r"\1", text)
+
+
 def _snake(name: str) -> str:
     return re.sub(r"(?<!^)(?=[A-Z])", "_", name).lower()
 
@@ -273,9 +286,9 @@ class Agent:
         return {key: getattr(self, key) for key in self.tunable}
 
     def describe(self) -> str:
-        """One line for listings: the first line of the class docstring."""
-        doc = (type(self).__doc__ or "").strip().splitlines()
-        return doc[0] if doc else type(self).__name__
+        """One line for listings: the first paragraph of the class docstring, as plain
+        text (reStructuredText roles and literals unwrapped)."""
+        return plain_summary(type(self).__doc__) or type(self).__name__
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}(name={self.name!r})"

@@ -78,26 +78,28 @@ def unreachable_message(graph: nx.DiGraph, missing: list[str]) -> str:
 
 
 def to_text(graph: nx.DiGraph) -> str:
-    """An indented listing, top layer first, of who dominates whom."""
+    """An indented listing of who dominates whom: top layer first, each layer's agents
+    in priority order (the order its layer asks them in), their targets in the order
+    given."""
     lines = []
-    order = sorted(graph, key=lambda n: (-graph.nodes[n]["rank"], n))
+    order = sorted(graph, key=lambda n: -graph.nodes[n]["rank"])  # stable: layer order
     current = None
     for node in order:
         level = graph.nodes[node]["level"]
         if level != current:
             lines.append(f"[{level}]")
             current = level
-        targets = ", ".join(sorted(graph.successors(node))) or "-"
+        targets = ", ".join(graph.successors(node)) or "-"
         lines.append(f"  {node} ({graph.nodes[node]['cls']}) -> {targets}")
     return "\n".join(lines)
 
 
 def to_dot(graph: nx.DiGraph, name: str = "mind") -> str:
-    """Graphviz DOT text, one cluster per layer, top layer first."""
+    """Graphviz DOT text, one cluster per layer, top layer first, agents in priority order."""
     lines = [f'digraph "{name}" {{', "  rankdir=TB;", "  node [shape=box, fontsize=10];"]
     levels = sorted({graph.nodes[n]["rank"] for n in graph}, reverse=True)
     for rank in levels:
-        members = sorted(n for n in graph if graph.nodes[n]["rank"] == rank)
+        members = [n for n in graph if graph.nodes[n]["rank"] == rank]
         level = graph.nodes[members[0]]["level"]
         lines.append(f'  subgraph "cluster_{level}" {{')
         lines.append(f'    label="{level}";')

@@ -45,10 +45,14 @@ def test_several_robots(smca, tmp_path):
 def test_trace_shows_the_dominating_agents(smca):
     done = smca("run", "classic", "--mind", "reactive", "--cycles", "15", "--trace")
     assert done.returncode == 0, done.stderr
-    cycles = [line for line in done.stdout.splitlines() if line.startswith("cycle ")]
+    cycles = done.stdout.split("\ncycle ")[1:]
     assert len(cycles) >= 10
-    assert all("reflexive:collision_guard" in line for line in cycles)
-    assert any("reactive:seek_" in line for line in cycles)
+    for cycle in cycles:
+        first, *rest = cycle.splitlines()
+        steps = [line for line in rest if line.startswith("  | ")]
+        assert " <= " in first and steps == rest[: len(steps)]
+        assert steps[-1].startswith("  | reflexive:collision_guard -> move ")
+    assert any("reactive:seek_" in cycle for cycle in cycles)
 
 
 def test_live_without_a_terminal_prints_plain_snapshots(smca):

@@ -7,13 +7,14 @@ import json
 import pytest
 
 
-@pytest.mark.parametrize(("learner", "mind"), [("madqrl", "learning"), ("qlearning", "reactive")])
+@pytest.mark.parametrize(
+    ("learner", "mind"), [(["--learner", "madqrl"], "learning"), ([], "reactive")]
+)
 def test_field_prints_bits_energy_success_and_memory(smca, tmp_path, learner, mind):
     done = smca(
         "run",
         "field",
-        "--learner",
-        learner,
+        *learner,
         "--mind",
         mind,
         "--iterations",

@@ -75,7 +75,9 @@ def test_custom_agent_prints_a_summary_and_trace_lines():
     lines = [line for line in out.splitlines() if line.strip().startswith("cycle ")]
     assert 1 <= len(lines) <= 3
     assert all("deliberative:gold_rush -> select" in line for line in lines)
-    assert all("reflexive:collision_guard" in line for line in lines)
+    traces = out.split("  cycle ")[1:]
+    assert len(traces) == len(lines)
+    assert all("\n  | reflexive:collision_guard -> move" in trace for trace in traces)
 
 
 def load_example(name: str):
