@@ -6,7 +6,12 @@ Importing this package registers the Gymnasium ids::
     env = gymnasium.make("fungus_world/Classic-v0")      # FungusWorldEnv
     env = gymnasium.make("fungus_world/RadioLink-v0")    # RadioLinkEnv
 
-and offers :class:`FungusWorldParallelEnv` for PettingZoo. Gymnasium and PettingZoo are an
+With ``import gymnasium`` alone, Gymnasium's ``module:id`` form imports this package
+first: ``gymnasium.make("fungus_world.envs:fungus_world/Classic-v0")``. (Gymnasium 1.0
+dropped the ``gymnasium.envs`` entry-point plugins of 0.2x, so no installed package can
+register ids before it is imported.)
+
+It also offers :class:`FungusWorldParallelEnv` for PettingZoo. Gymnasium and PettingZoo are an
 optional extra (``pip install smca[rl]``); the rest of ``fungus_world`` never imports them.
 """
 

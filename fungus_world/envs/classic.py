@@ -1,7 +1,8 @@
 """One robot of the classic Fungus World as a Gymnasium environment.
 
-``gymnasium.make("fungus_world/Classic-v0")`` (after ``import fungus_world.envs``) or
-``FungusWorldEnv(WorldConfig(size=12))``:
+``gymnasium.make("fungus_world/Classic-v0")`` after ``import fungus_world.envs``,
+``gymnasium.make("fungus_world.envs:fungus_world/Classic-v0")`` after ``import gymnasium``
+alone, or ``FungusWorldEnv(WorldConfig(size=12))``:
 
 - action: ``Discrete(9)``, the :class:`~smca.core.action.Move` codes (0 stay, 1 N, 2 NE,
   ..., 8 NW); a refused move (block, border) leaves the robot where it is and still costs
@@ -35,10 +36,16 @@ from fungus_world.classic.render import render_text
 from fungus_world.envs.observation import WindowObservation
 from fungus_world.envs.pixels import rgb_frame
 from fungus_world.envs.reward import ClassicReward
-from fungus_world.envs.worlds import RENDER_MODES, build_world, check_render_mode, draw_world_seed
-from smca.core.action import Move
+from fungus_world.envs.worlds import (
+    RENDER_MODES,
+    action_code,
+    build_world,
+    check_render_mode,
+    draw_world_seed,
+)
+from smca.core.action import MOVES
 
-N_MOVES = len(Move)
+N_MOVES = len(MOVES)
 """Size of the action space: stay and the eight compass moves."""
 
 
@@ -98,9 +105,7 @@ class FungusWorldEnv(gym.Env[np.ndarray, np.int64]):
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         if self._over:
             raise RuntimeError("the episode is over (or never began): call reset() first")
-        move = int(np.asarray(action).item())
-        if not 0 <= move < N_MOVES:
-            raise ValueError(f"action must be a move code in 0..{N_MOVES - 1}, got {move}")
+        move = action_code(action, N_MOVES)
         world = self.world
         result = world.step_batch(np.array([move], dtype=np.int64), observe=False)
         reward = self.reward_weights(

@@ -34,9 +34,17 @@ from fungus_world.envs.classic import N_MOVES
 from fungus_world.envs.observation import WindowObservation
 from fungus_world.envs.pixels import rgb_frame
 from fungus_world.envs.reward import ClassicReward
-from fungus_world.envs.worlds import RENDER_MODES, build_world, check_render_mode, draw_world_seed
+from fungus_world.envs.worlds import (
+    RENDER_MODES,
+    action_code,
+    build_world,
+    check_render_mode,
+    draw_world_seed,
+)
 
 AGENT_PREFIX = "robot_"
+DEFAULT_ROBOTS = 4
+"""Robots of the default world (no config, or a mapping without ``robots``)."""
 
 ParallelStep = tuple[
     dict[str, np.ndarray],
@@ -57,7 +65,8 @@ class FungusWorldParallelEnv(ParallelEnv[str, np.ndarray, int]):
 
     Args:
         config: the world (a :class:`WorldConfig` or a mapping of its fields); its
-            ``robots`` is the number of agents and its ``radius`` fixes the window.
+            ``robots`` is the number of agents (default :data:`DEFAULT_ROBOTS` when
+            neither a config nor a layout says) and its ``radius`` fixes the window.
         layout: a hand-drawn world (see :mod:`fungus_world.classic.layout`).
         reward: the reward weights (a :class:`ClassicReward` or a mapping of its fields).
         max_cycles: episode length (default: the config's ``max_cycles``); may be changed
@@ -84,6 +93,10 @@ class FungusWorldParallelEnv(ParallelEnv[str, np.ndarray, int]):
         cell_pixels: int = 8,
     ) -> None:
         check_render_mode(render_mode)
+        if config is None:
+            config = {}
+        if isinstance(config, Mapping) and "robots" not in config and layout is None:
+            config = {**config, "robots": DEFAULT_ROBOTS}
         self.world = build_world(config, layout, max_cycles)
         self._layout = layout
         self.max_cycles = self.world.config.max_cycles
@@ -125,10 +138,7 @@ class FungusWorldParallelEnv(ParallelEnv[str, np.ndarray, int]):
         for agent, action in actions.items():
             if agent not in self._index:
                 raise KeyError(f"unknown agent {agent!r}")
-            move = int(np.asarray(action).item())
-            if not 0 <= move < N_MOVES:
-                raise ValueError(f"{agent}: action must be a move code in 0..{N_MOVES - 1}")
-            moves[self._index[agent]] = move
+            moves[self._index[agent]] = action_code(action, N_MOVES, f"{agent}'s action")
         live = np.array([self._index[agent] for agent in self.agents], dtype=np.int64)
         result = world.step_batch(moves, observe=False)
         rewards = self.reward_weights(

@@ -1,7 +1,8 @@
 """The paper's radio link (robots A and B) as a Gymnasium environment, one step a slot.
 
 ``gymnasium.make("fungus_world/RadioLink-v0", control="receiver")`` (after
-``import fungus_world.envs``) or ``RadioLinkEnv(LinkConfig(), control="transmitter")``.
+``import fungus_world.envs``; or ``"fungus_world.envs:fungus_world/RadioLink-v0"`` after
+``import gymnasium`` alone) or ``RadioLinkEnv(LinkConfig(), control="transmitter")``.
 The channel, placements, interferers, energies and utilities are those of
 :mod:`fungus_world.link` (the scenario MADQRL and tabular Q-learning are run on); this
 module only hands one robot's decisions to outside RL code:
@@ -45,7 +46,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from fungus_world.envs.worlds import draw_world_seed
+from fungus_world.envs.worlds import action_code, draw_world_seed
 from fungus_world.link import SLOT_ARRAYS, LinkConfig, LinkScenario, window_summary
 from fungus_world.radio import transmit_energy_j
 
@@ -213,9 +214,7 @@ class RadioLinkEnv(gym.Env[np.ndarray, np.int64]):
         episode = self._episode
         if episode is None or self._slot >= self.config.slots:
             raise RuntimeError("the episode is over (or never began): call reset() first")
-        mine = int(np.asarray(action).item())
-        if not 0 <= mine < self.n_actions:
-            raise ValueError(f"action must lie in 0..{self.n_actions - 1}, got {mine}")
+        mine = action_code(action, self.n_actions)
         theirs = self._other_choice(np.array([episode.rssi, episode.sinr]))
         level, move = (theirs, mine) if self.control == "receiver" else (mine, theirs)
         t = self._normalised()

@@ -14,6 +14,23 @@ from fungus_world.classic.world import FungusWorld
 RENDER_MODES: tuple[str, ...] = ("ansi", "rgb_array")
 
 
+def action_code(action: Any, n: int, who: str = "action") -> int:
+    """``action`` as an int in ``0..n-1``, as ``Discrete(n)`` holds it: a Python or numpy
+    int (or a 0-d integer array). Anything else (``1.7``, ``"3"``, ``True``) raises rather
+    than being rounded or parsed."""
+    value = action
+    if isinstance(value, np.ndarray) and value.shape == ():
+        value = value[()]
+    if isinstance(value, bool | np.bool_) or not isinstance(value, int | np.integer):
+        raise TypeError(
+            f"{who} must be an int in 0..{n - 1} (Discrete({n})), got {action!r} "
+            f"({type(action).__name__})"
+        )
+    if not 0 <= value < n:
+        raise ValueError(f"{who} must be an int in 0..{n - 1} (Discrete({n})), got {value}")
+    return int(value)
+
+
 def coerce_config(config: WorldConfig | Mapping[str, Any] | None) -> WorldConfig:
     """``config`` as a :class:`WorldConfig` (a mapping is validated; ``None``: defaults)."""
     if config is None:
