@@ -12,21 +12,21 @@ from smca.reflexive import reflexive_agents
 
 def learning_agents() -> list[Agent]:
     """The standard learning layer: a Q-learner that picks the controlling BDI agent."""
-    from smca.learning.controller import ControllerLearner
+    from smca.learning import standard_agents
 
-    return [ControllerLearner()]
+    return standard_agents()
 
 
 def metacontrol_agents() -> list[Agent]:
-    from smca.metacontrol import metacontrol_agents as standard
+    from smca.metacontrol import standard_agents
 
-    return standard()
+    return standard_agents()
 
 
 def metacognition_agents() -> list[Agent]:
-    from smca.metacognition import metacognition_agents as standard
+    from smca.metacognition import standard_agents
 
-    return standard()
+    return standard_agents()
 
 
 AgentsFactory = Callable[[], list[Agent]]

@@ -23,11 +23,9 @@ from fungus_world.classic.config import WorldConfig
 from fungus_world.classic.layout import Layout, layout_config, parse_layout
 from fungus_world.classic.metrics import MetricsRecorder, WorldMetrics
 from fungus_world.classic.perception import WindowBatch, window_batch
-from smca.core.action import Action, Move
+from smca.core.action import MOVES, Action
 from smca.core.batch import PerceptBatch
 from smca.core.percept import Percept
-
-MOVES: tuple[Move, ...] = tuple(Move)
 
 
 @dataclass(frozen=True, eq=False)

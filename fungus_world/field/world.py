@@ -59,10 +59,9 @@ from fungus_world.field.terrain import (
     build_map,
 )
 from fungus_world.radio import RadioChannel, move_energy_j, slot_transmit_energy_j
-from smca.core import Action, Move, Percept, RadioReading
+from smca.core import MOVES, Action, Percept, RadioReading
 
 LEGEND = MappingProxyType({name: code for code, name in enumerate(KIND_NAMES)})
-MOVES: tuple[Move, ...] = tuple(Move)
 
 
 @dataclass

@@ -1,7 +1,7 @@
 """The small protocol every SMCA mind and world speaks: agents, layers, minds, percepts,
 actions, the dominance graph and the decision trace."""
 
-from smca.core.action import COMPASS, STAY, Action, Move
+from smca.core.action import COMPASS, MOVES, STAY, Action, Move, as_move
 from smca.core.agent import Agent, Guard, MindState, Proposal, only_when_selected
 from smca.core.dominance import (
     build_dominance_graph,
@@ -22,6 +22,7 @@ __all__ = [
     "COMPASS",
     "DEFAULT_DECISION_COSTS",
     "LEVELS",
+    "MOVES",
     "STAY",
     "Action",
     "Agent",
@@ -38,6 +39,7 @@ __all__ = [
     "RadioReading",
     "SmcaError",
     "TraceEntry",
+    "as_move",
     "ask",
     "build_dominance_graph",
     "level_rank",

@@ -30,13 +30,12 @@ from typing import Any, ClassVar, NamedTuple
 
 import numpy as np
 
-from smca.core.action import Action, Move
+from smca.core.action import MOVES, Action
 from smca.core.agent import Agent
 from smca.core.layer import Layer
 from smca.core.mind import Mind
 from smca.core.percept import Percept
 
-MOVES: tuple[Move, ...] = tuple(Move)
 _RANDOM_RAW = np.random.PCG64.random_raw
 
 

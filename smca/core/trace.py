@@ -53,9 +53,9 @@ class CycleTrace:
     def __str__(self) -> str:
         """The cycle's move, then each layer's part top down, one per line::
 
-            cycle 26: E <= metacontrol:affect_norms -> select q_learner (content ...)
-              | learning:q_learner -> abstain (nothing to do; its layer decides)
-              | reflexive:collision_guard -> move E (step is free)
+        cycle 26: E <= metacontrol:affect_norms -> select q_learner (content ...)
+          | learning:q_learner -> abstain (nothing to do; its layer decides)
+          | reflexive:collision_guard -> move E (step is free)
         """
         move = self.action.move.name if self.action else Move.STAY.name
         steps = "\n  | ".join(str(e) for e in self.entries)

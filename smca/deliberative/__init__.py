@@ -5,8 +5,13 @@ dominant desire (cure, eat, collect, explore); the artificial-economics utility
 ``value - path_cost * path_length - risk`` filters the options; A* over the believed
 map plans the route; and each step is carried out by the lower layers: the reactive
 seeker when the target is in view, a reflexive mover along the A* path otherwise.
+
+Extension points: :class:`DeliberativeAgent` (a desire of one's own) and
+:class:`BDICollect` (collect named kinds), with :class:`BDIParameters` shared by the
+layer; :func:`standard_agents` is the standard layer.
 """
 
+from smca.core import Agent
 from smca.deliberative.agents import (
     HARM_AVOIDER,
     MOVERS,
@@ -63,6 +68,12 @@ from smca.deliberative.utility import (
     upper_bound,
     utility,
 )
+
+
+def standard_agents(params: BDIParameters | None = None) -> list[Agent]:
+    """A fresh standard deliberative layer in priority order, sharing ``params``."""
+    return deliberative_agents(params)
+
 
 __all__ = [
     "BELIEFS_KEY",
@@ -121,6 +132,7 @@ __all__ = [
     "rank",
     "reconsiderations",
     "replan",
+    "standard_agents",
     "upper_bound",
     "utility",
 ]

@@ -1,6 +1,10 @@
 """The metacognition layer: a monitor over the lower layers and the three SMCA strategies,
 metacomprehension (remedial action), metamanagement (self-tuning) and schema training
-(K-lines of what worked where)."""
+(K-lines of what worked where).
+
+Extension points: :class:`MetacognitiveAgent` (a strategy of one's own, reading the
+:class:`Monitor`'s :class:`MonitorReport`); :func:`standard_agents` is the standard layer.
+"""
 
 from smca.core import Agent
 from smca.metacognition.metacomprehension import Metacomprehension
@@ -21,6 +25,11 @@ def metacognition_agents() -> list[Agent]:
     return [Monitor(), Metacomprehension(), Metamanagement(), SchemaTraining()]
 
 
+def standard_agents() -> list[Agent]:
+    """A fresh standard metacognition layer: monitor first, then the three strategies."""
+    return metacognition_agents()
+
+
 __all__ = [
     "REPORT_KEY",
     "Metacomprehension",
@@ -32,4 +41,5 @@ __all__ = [
     "current_report",
     "metacognition_agents",
     "situation",
+    "standard_agents",
 ]

@@ -1,8 +1,19 @@
 """The metacontrol layer: affect norms (hunger, illness, boredom) that pick which BDI agent
-or learner controls the robot."""
+or learner controls the robot.
 
+Extension points: :class:`MetacontrolAgent` (another way to pick the controller) and
+:class:`AffectNorms` (its thresholds); :func:`standard_agents` is the standard layer.
+"""
+
+from smca.core import Agent
 from smca.metacontrol.affect import AFFECT_KEY, Affect, current_affect, update_affect
 from smca.metacontrol.norms import AffectNorms, MetacontrolAgent, metacontrol_agents
+
+
+def standard_agents(has_learner: bool = True) -> list[Agent]:
+    """A fresh standard metacontrol layer (handing control to the learner by default)."""
+    return metacontrol_agents(has_learner)
+
 
 __all__ = [
     "AFFECT_KEY",
@@ -11,5 +22,6 @@ __all__ = [
     "MetacontrolAgent",
     "current_affect",
     "metacontrol_agents",
+    "standard_agents",
     "update_affect",
 ]

@@ -1,6 +1,11 @@
 """The reactive layer: one task agent per target, each steering toward its nearest
-visible target through the reflexive layer."""
+visible target through the reflexive layer.
 
+Extension points: :class:`ReactiveAgent` (any task agent) and :class:`SeekKind` (a seeker
+of named kinds, with a ``wants`` condition); :func:`standard_agents` is the standard layer.
+"""
+
+from smca.core import Agent
 from smca.reactive.pathing import PathMap, path_map
 from smca.reactive.seek import (
     AvoidHarm,
@@ -15,6 +20,12 @@ from smca.reactive.seek import (
     reactive_agents,
 )
 
+
+def standard_agents() -> list[Agent]:
+    """A fresh standard reactive layer, in priority order: avoid harm, cure, eat, collect."""
+    return reactive_agents()
+
+
 __all__ = [
     "AvoidHarm",
     "PathMap",
@@ -28,6 +39,7 @@ __all__ = [
     "SeekStandardFungus",
     "path_map",
     "reactive_agents",
+    "standard_agents",
 ]
 
 from smca.reactive import batch as _batch  # noqa: E402,F401  (registers the batch twins)

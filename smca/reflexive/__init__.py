@@ -1,6 +1,12 @@
 """The reflexive layer: sense the border and the middle, move relative to the heading,
-change path when blocked, never collide."""
+change path when blocked, never collide.
 
+Extension points: :class:`ReflexiveAgent` (a new sense or reflex), :class:`MoveRelative`
+(a mover relative to the heading) and :class:`~smca.core.Guard` (the last word on a move);
+:func:`standard_agents` is the standard layer.
+"""
+
+from smca.core import Agent
 from smca.reflexive.base import RELATIVE, ReflexiveAgent, open_moves, step_is_open
 from smca.reflexive.guard import CollisionGuard
 from smca.reflexive.movement import (
@@ -19,6 +25,12 @@ from smca.reflexive.movement import (
     relative_move,
 )
 from smca.reflexive.senses import SenseBoundary
+
+
+def standard_agents() -> list[Agent]:
+    """A fresh standard reflexive layer, in priority order (the collision guard last)."""
+    return reflexive_agents()
+
 
 __all__ = [
     "MOVERS",
@@ -39,6 +51,7 @@ __all__ = [
     "open_moves",
     "reflexive_agents",
     "relative_move",
+    "standard_agents",
     "step_is_open",
 ]
 
