@@ -15,8 +15,24 @@ import traceback
 from collections.abc import Sequence
 
 from smca.cli import classic, field, graph, ladder, link, listing, paper
-from smca.cli.shell import EXIT_BAD_INPUT, EXIT_CLOSED_PIPE, InputError, Parser, ShellConsole
+from smca.cli.shell import (
+    EXIT_BAD_INPUT,
+    EXIT_CLOSED_PIPE,
+    InputError,
+    Parser,
+    ShellConsole,
+    stdout_broken,
+)
 from smca.core import SmcaError
+from smca.limits import current_limits
+
+
+def _output_refused() -> int:
+    print(
+        "smca: error: standard output cannot be written (a full disk or a closed pipe)",
+        file=sys.stderr,
+    )
+    return EXIT_BAD_INPUT
 
 
 def build_parser() -> Parser:
@@ -83,6 +99,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     console = ShellConsole()
     try:
+        current_limits()  # a bad SMCA_LIMITS is refused before any work
         status = args.handler(args, console)
         sys.stdout.flush()
         return status
@@ -93,12 +110,15 @@ def main(argv: Sequence[str] | None = None) -> int:
         return closed_pipe()
     except Exception as error:
         if bad_input(error):
+            stdout_broken()  # a summary printed before the error may not have reached it
             if args.debug:
                 traceback.print_exception(error)
             console.file.flush()
             hint = " (--debug shows the traceback)" if error.__cause__ and not args.debug else ""
             print(f"smca: error: {one_line(error)}{hint}", file=sys.stderr)
             return EXIT_BAD_INPUT
+        if isinstance(error, OSError) and stdout_broken():
+            return _output_refused()
         from experiments.runner import SweepError
 
         if not isinstance(error, SweepError):

@@ -8,8 +8,9 @@ from typing import Any
 
 from rich.console import Console
 
-from smca.cli.shell import WORLDS, InputError, positive_int
+from smca.cli.shell import WORLDS, InputError, positive_int, save_all, seed
 from smca.cli.summary import summary_table
+from smca.files import check_output_path
 
 
 def add_parser(worlds: Any) -> None:
@@ -29,7 +30,7 @@ def add_parser(worlds: Any) -> None:
         "--iterations", type=positive_int, default=3, help="episodes; learners persist across them"
     )
     field.add_argument("--slots", type=positive_int, help="slots per iteration (default: config)")
-    field.add_argument("--seed", type=int, default=0, help="seed of the field and the robots")
+    field.add_argument("--seed", type=seed, default=0, help="seed of the field and the robots")
     field.add_argument("--config", metavar="FILE", help="field config (TOML or JSON)")
     field.add_argument("--json", metavar="FILE", help="also write the summary as JSON")
     field.set_defaults(handler=run_field_scenario)
@@ -46,6 +47,8 @@ def run_field_scenario(args: argparse.Namespace, console: Console) -> int:
             f"use --mind learning, or leave --learner out"
         )
     learner = args.learner or "madqrl"
+    if args.json:
+        check_output_path(args.json, "JSON summary")
     config = FieldConfig.from_file(args.config) if args.config else FieldConfig()
     result = run_field(
         config,
@@ -62,5 +65,12 @@ def run_field_scenario(args: argparse.Namespace, console: Console) -> int:
     title = f"field, {args.mind} mind, {what}, seed {args.seed}"
     console.print(summary_table(title, summary))
     if args.json:
-        write_json(Path(args.json), {"world": "field", "summary": summary})
+        save_all(
+            [
+                (
+                    args.json,
+                    lambda: write_json(Path(args.json), {"world": "field", "summary": summary}),
+                )
+            ]
+        )
     return 0
