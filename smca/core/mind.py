@@ -174,7 +174,10 @@ class Mind:
             try:
                 agent.on_end(self.state, died)
             except Exception as exc:
-                raise raised(agent, self.state.cycle, exc, "on_end") from exc
+                error = raised(agent, self.state.cycle, exc, "on_end")
+                last = self.state.last_percept
+                error.robot = last.extras.get("robot") if last is not None else None
+                raise error from exc
 
     def decide(self, percept: Percept) -> Action:
         """Run one top-down cycle of the Additive Dominating Structure.

@@ -629,3 +629,22 @@ def test_a_layer_of_agents_on_call_still_costs_its_decision():
     mind = mind_with_top(Scripted(script=None), reactive=[OnCall("on_call")])
     cost = mind.decide(percept_from_rows(OPEN)).decision_cost
     assert cost == pytest.approx(sum(DEFAULT_DECISION_COSTS[level] for level in mind.levels))
+
+
+def test_an_agent_error_names_the_robot_the_percept_is_of():
+    from dataclasses import replace
+
+    class Ending(Probe):
+        def on_end(self, state, died):
+            raise RuntimeError("no goodbye")
+
+    percept = percept_from_rows(OPEN, cycle=4)
+    percept = replace(percept, extras={"robot": 7})
+    mind = _reactive_mind(Probe("sloppy", answer="N"))
+    with pytest.raises(AgentError, match="'sloppy' at cycle 4, robot 7: returned str") as info:
+        mind.decide(percept)
+    assert info.value.robot == 7
+    ending = _reactive_mind(Ending("ending", answer=None))
+    ending.decide(percept)
+    with pytest.raises(AgentError, match="'ending' at cycle 4, robot 7: on_end\\(\\) raised"):
+        ending.end(died=True)
