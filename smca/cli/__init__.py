@@ -14,10 +14,15 @@ import sys
 import traceback
 from collections.abc import Sequence
 
-from rich.console import Console
-
 from smca.cli import classic, field, graph, ladder, link, listing, paper
-from smca.cli.shell import EXIT_BAD_INPUT, EXIT_CLOSED_PIPE, GuardedStdout, InputError, Parser
+from smca.cli.shell import (
+    EXIT_BAD_INPUT,
+    EXIT_CLOSED_PIPE,
+    GuardedStdout,
+    InputError,
+    Parser,
+    ShellConsole,
+)
 from smca.core import SmcaError
 from smca.limits import current_limits
 
@@ -95,7 +100,7 @@ def one_line(error: BaseException) -> str:
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
-    console = Console()
+    console = ShellConsole()
     stdout = sys.stdout = GuardedStdout(sys.stdout)
     try:
         current_limits()  # a bad SMCA_LIMITS is refused before any work
