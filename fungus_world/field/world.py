@@ -67,10 +67,9 @@ from fungus_world.radio import (
     slot_transmit_energy_j,
     transmit_energy_j,
 )
-from smca.core import Action, Move, Percept, RadioReading
+from smca.core import MOVES, Action, Percept, RadioReading
 
 LEGEND = MappingProxyType({name: code for code, name in enumerate(KIND_NAMES)})
-MOVES: tuple[Move, ...] = tuple(Move)
 
 
 @dataclass

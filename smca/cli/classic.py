@@ -6,38 +6,43 @@ import argparse
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from rich.console import Console
 
-from experiments.report import write_json
-from fungus_world.classic import FungusWorld, WorldConfig, render_rich, render_text
-from fungus_world.hosting import mind_seeds, run_minds
-from smca.checkpoint import load_minds, save_minds
 from smca.cli.shell import (
     WORLDS,
+    InputError,
     non_negative_int,
     positive_float,
     positive_int,
-    summary_table,
+    save_all,
+    seed,
 )
+from smca.cli.summary import summary_table
 from smca.core import AgentError, Mind, MindError
-from smca.mindconfig import load_mind_spec
+from smca.core.agent import check_kind_names
+from smca.files import check_output_path
+from smca.mindconfig import check_agent_types, load_mind_spec
 from smca.minds import LADDER, build_mind
+
+if TYPE_CHECKING:
+    from fungus_world.classic import FungusWorld, WorldConfig
+
+
+DEFAULT_MIND = "reactive"
 
 
 def add_parser(worlds: Any) -> None:
     classic = worlds.add_parser("classic", help=WORLDS["classic"])
     classic.add_argument(
-        "--mind", choices=LADDER, default="reactive", help="which mind each robot runs"
+        "--mind", choices=LADDER, help=f"which mind each robot runs (default: {DEFAULT_MIND})"
     )
     classic.add_argument(
         "--mind-config", metavar="FILE", help="a mind described in TOML/JSON (instead of --mind)"
     )
-    classic.add_argument(
-        "--cycles", type=non_negative_int, default=500, help="cycles to run (default 500)"
-    )
-    classic.add_argument("--seed", type=int, default=0, help="seed of the world and the minds")
+    classic.add_argument("--cycles", type=non_negative_int, default=500, help="cycles to run")
+    classic.add_argument("--seed", type=seed, default=0, help="seed of the world and the minds")
     classic.add_argument(
         "--robots", type=positive_int, help="number of robots (default: the config's)"
     )
@@ -59,7 +64,17 @@ def add_parser(worlds: Any) -> None:
     classic.set_defaults(handler=run_classic)
 
 
+def chosen_mind(args: argparse.Namespace) -> None:
+    """Refuse ``--mind`` beside ``--mind-config`` (one would be ignored); fill the default."""
+    if args.mind is not None and args.mind_config:
+        raise InputError("--mind and --mind-config both choose the mind; give one of them")
+    if args.mind is None and not args.mind_config:
+        args.mind = DEFAULT_MIND
+
+
 def world_config(args: argparse.Namespace) -> WorldConfig:
+    from fungus_world.classic import WorldConfig
+
     config = WorldConfig.from_file(args.config) if args.config else WorldConfig()
     if args.robots is not None:
         config = config.updated(robots=args.robots)
@@ -67,10 +82,13 @@ def world_config(args: argparse.Namespace) -> WorldConfig:
 
 
 def classic_minds(args: argparse.Namespace, robots: int) -> list[Mind]:
+    from fungus_world.hosting import mind_seeds
+
     seeds = mind_seeds(args.seed, robots)
     if args.mind_config:
         spec = load_mind_spec(args.mind_config)
         try:
+            check_agent_types(spec)  # every agent class found before anything is built
             return [spec.build(seed=seed) for seed in seeds]
         except MindError as error:
             raise MindError(f"{args.mind_config}: {error}") from None
@@ -86,11 +104,25 @@ def mind_label(args: argparse.Namespace) -> str:
 
 
 def run_classic(args: argparse.Namespace, console: Console) -> int:
+    from experiments.report import write_json
+    from fungus_world.classic import FungusWorld, render_rich
+    from fungus_world.hosting import run_minds
+    from smca.checkpoint import load_minds, save_minds
+
+    chosen_mind(args)
+    if args.save:
+        check_output_path(args.save, "checkpoint")
+    if args.json:
+        check_output_path(args.json, "JSON summary")
     config = world_config(args)
-    world = FungusWorld(config, seed=args.seed)
     minds = classic_minds(args, config.robots)
     if args.load:
         load_minds(minds, args.load)
+    world = FungusWorld(config, seed=args.seed)
+    try:
+        check_kind_names(minds[0].agents(), world.legend)
+    except MindError as error:
+        raise MindError(f"{args.mind_config or args.mind}: {error}") from None
     hooks: list[Callable[..., None]] = []
     if args.trace:
         hooks.append(trace_printer(console, config.robots))
@@ -102,7 +134,7 @@ def run_classic(args: argparse.Namespace, console: Console) -> int:
             live = Live(render_rich(world), console=console, auto_refresh=False)
             hooks.append(live_updater(live, args.delay))
         else:
-            hooks.append(text_snapshots(console, args.every))
+            hooks.append(text_snapshots(console, world, args.every, args.cycles))
     on_cycle = (lambda *a: [hook(*a) for hook in hooks]) if hooks else None
     started = time.perf_counter()
     try:
@@ -118,15 +150,19 @@ def run_classic(args: argparse.Namespace, console: Console) -> int:
             console.print(summary_table(title, partial.summary()))
         raise
     elapsed = time.perf_counter() - started
-    if args.save:
-        save_minds(minds, args.save)
     summary = metrics.summary()
     summary["wall_seconds"] = round(elapsed, 3)
     title = f"classic world, {mind_label(args)} mind, seed {args.seed}"
     console.print(summary_table(title, summary))
+    payload = {"world": "classic", "mind": mind_label(args), "seed": args.seed}
+    writes = []
+    if args.save:
+        writes.append((args.save, lambda: save_minds(minds, args.save)))
     if args.json:
-        payload = {"world": "classic", "mind": mind_label(args), "seed": args.seed}
-        write_json(Path(args.json), {**payload, "summary": summary})
+        writes.append(
+            (args.json, lambda: write_json(Path(args.json), {**payload, "summary": summary}))
+        )
+    save_all(writes)
     return 0
 
 
@@ -143,6 +179,8 @@ def trace_printer(console: Console, robots: int) -> Callable[..., None]:
 
 
 def live_updater(live: Any, delay: float) -> Callable[..., None]:
+    from fungus_world.classic import render_rich
+
     def update(world: FungusWorld, minds: Sequence[Mind], result: Any) -> None:
         trace = minds[0].last_trace
         line = None
@@ -155,10 +193,20 @@ def live_updater(live: Any, delay: float) -> Callable[..., None]:
     return update
 
 
-def text_snapshots(console: Console, every: int) -> Callable[..., None]:
-    def snapshot(world: FungusWorld, minds: Sequence[Mind], result: Any) -> None:
-        if result.cycle % every == 0 or result.done:
-            console.print(f"cycle {result.cycle}", markup=False, highlight=False)
-            console.print(render_text(world), markup=False, highlight=False)
+def text_snapshots(
+    console: Console, world: FungusWorld, every: int, last: int
+) -> Callable[..., None]:
+    """Plain-text grids for a ``--live`` run without a terminal: the world as it starts
+    (drawn now), then every ``every`` cycles and the last cycle."""
+    from fungus_world.classic import render_text
 
+    def draw(cycle: int) -> None:
+        console.print(f"cycle {cycle}", markup=False, highlight=False)
+        console.print(render_text(world), markup=False, highlight=False)
+
+    def snapshot(world: FungusWorld, minds: Sequence[Mind], result: Any) -> None:
+        if result.cycle % every == 0 or result.cycle >= last or result.done:
+            draw(result.cycle)
+
+    draw(world.cycle)
     return snapshot

@@ -8,10 +8,10 @@ from typing import Any
 
 from rich.console import Console
 
-from experiments.report import write_json
-from fungus_world.radio.report import headline_first
 from smca.cli.link import ARMS, PRESETS
-from smca.cli.shell import WORLDS, positive_int, summary_table
+from smca.cli.shell import WORLDS, InputError, positive_int, save_all, seed
+from smca.cli.summary import summary_table
+from smca.files import check_output_path
 
 
 def add_parser(worlds: Any) -> None:
@@ -21,28 +21,27 @@ def add_parser(worlds: Any) -> None:
         "--learner",
         dest="arm",
         choices=ARMS,
-        default="madqrl",
         help="what drives the learning layer (power and mobility): a learner, random "
-        "choices, or full-power (no learning layer); default madqrl",
+        "choices, or full-power (no learning layer) (default: madqrl)",
     )
     field.add_argument(
         "--mind",
         choices=("reactive", "deliberative", "learning"),
-        help="run minds of this level instead (reactive, deliberative: full power, no "
-        "learning); default: the arm's",
+        help="run minds of this level: reactive or deliberative (full power and no learner), "
+        "or learning (default: the arm's)",
     )
     field.add_argument(
         "--preset",
         choices=PRESETS,
         default="paper",
-        help="paper: Fig. 1's minds and the paper's learner (default); tuned: the older "
-        "minds and our engineering",
+        help="paper: Fig. 1's minds and the paper's learner; tuned: the older minds and our "
+        "engineering",
     )
     field.add_argument(
         "--iterations", type=positive_int, default=3, help="episodes; learners persist across them"
     )
     field.add_argument("--slots", type=positive_int, help="slots per iteration (default: config)")
-    field.add_argument("--seed", type=int, default=0)
+    field.add_argument("--seed", type=seed, default=0, help="seed of the field and the robots")
     field.add_argument(
         "--config", metavar="FILE", help="field config (TOML or JSON) laid over the preset"
     )
@@ -51,21 +50,28 @@ def add_parser(worlds: Any) -> None:
 
 
 def run_field_scenario(args: argparse.Namespace, console: Console) -> int:
+    from experiments.report import write_json
     from fungus_world.field import FieldConfig, run_field
+    from fungus_world.radio.report import headline_first
 
+    if args.arm is not None and args.mind not in (None, "learning"):
+        raise InputError(
+            f"--arm/--learner: the {args.mind} mind has no learner (it sends at full power); "
+            f"use --mind learning, or leave --arm out"
+        )
+    arm = args.arm or "madqrl"
+    if args.json:
+        check_output_path(args.json, "JSON summary")
     config = FieldConfig.preset_file(args.preset, args.config)
+    mind = None if args.mind == "learning" else args.mind
     result = run_field(
-        config,
-        args.arm,
-        mind_level=args.mind,
-        seed=args.seed,
-        iterations=args.iterations,
-        slots=args.slots,
+        config, arm, mind_level=mind, seed=args.seed, iterations=args.iterations, slots=args.slots
     )
     summary = headline_first(result.summary())
-    what = args.arm if args.mind is None else f"{args.mind} minds"
+    what = f"{arm}" if mind is None else f"{mind} mind, no learner"
     title = f"field, {what}, preset {args.preset}, seed {args.seed}"
     console.print(summary_table(title, summary))
     if args.json:
-        write_json(Path(args.json), {"world": "field", "preset": args.preset, "summary": summary})
+        payload = {"world": "field", "preset": args.preset, "summary": summary}
+        save_all([(args.json, lambda: write_json(Path(args.json), payload))])
     return 0

@@ -8,9 +8,9 @@ from typing import Any
 
 from rich.console import Console
 
-from experiments.report import write_json
-from fungus_world.radio.report import headline_first
-from smca.cli.shell import WORLDS, positive_int, summary_table
+from smca.cli.shell import WORLDS, positive_int, save_all, seed
+from smca.cli.summary import summary_table
+from smca.files import check_output_path
 
 ARMS = ("madqrl", "qlearning", "qlearning-compact", "full-power", "random")
 PRESETS = ("paper", "tuned")
@@ -26,13 +26,13 @@ def add_parser(worlds: Any) -> None:
         default="madqrl",
         help="what controls A's power and B's moves: a learner (qlearning: the paper's "
         "table over the state sequence; qlearning-compact: a table over the current "
-        "reading) or no learner (full-power, random); default madqrl",
+        "reading) or no learner (full-power; random learns nothing)",
     )
     link.add_argument(
         "--preset",
         choices=PRESETS,
         default="paper",
-        help="paper: the paper's learner and power levels (default); tuned: our engineering",
+        help="paper: the paper's learner and power levels; tuned: our engineering",
     )
     link.add_argument(
         "--iterations",
@@ -41,7 +41,7 @@ def add_parser(worlds: Any) -> None:
         help="episodes of --slots slots; learners persist across them",
     )
     link.add_argument("--slots", type=positive_int, help="slots per iteration (default: config)")
-    link.add_argument("--seed", type=int, default=0)
+    link.add_argument("--seed", type=seed, default=0, help="seed of the channel and the learners")
     link.add_argument(
         "--config", metavar="FILE", help="link config (TOML or JSON) laid over the preset"
     )
@@ -50,8 +50,12 @@ def add_parser(worlds: Any) -> None:
 
 
 def run_link_scenario(args: argparse.Namespace, console: Console) -> int:
+    from experiments.report import write_json
     from fungus_world.link import LinkConfig, run_link
+    from fungus_world.radio.report import headline_first
 
+    if args.json:
+        check_output_path(args.json, "JSON summary")
     config = LinkConfig.preset_file(args.preset, args.config)
     if args.slots is not None:
         config = config.model_copy(update={"slots": args.slots})
@@ -63,5 +67,6 @@ def run_link_scenario(args: argparse.Namespace, console: Console) -> int:
     )
     console.print(summary_table(title, summary))
     if args.json:
-        write_json(Path(args.json), {"world": "link", "preset": args.preset, "summary": summary})
+        payload = {"world": "link", "preset": args.preset, "summary": summary}
+        save_all([(args.json, lambda: write_json(Path(args.json), payload))])
     return 0

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import math
-from pathlib import Path
 from typing import Any
 
 from rich.console import Console
@@ -13,6 +12,7 @@ from rich.table import Table
 from smca.cli.link import PRESETS
 from smca.cli.shell import InputError, positive_int
 from smca.cli.sweep import add_sweep_arguments, sweep_options
+from smca.files import check_output_folder
 
 
 def add_parser(experiments: Any) -> None:
@@ -22,10 +22,10 @@ def add_parser(experiments: Any) -> None:
     paper.add_argument(
         "--scenario",
         choices=("link", "field"),
-        help="link: the paper's robots A and B; field: the agriculture field (default)",
+        help="link: the paper's robots A and B; field: the agriculture field (default: field)",
     )
     paper.add_argument(
-        "--preset", choices=PRESETS, help="paper (default) or tuned (our engineering)"
+        "--preset", choices=PRESETS, help="paper, or tuned: our engineering (default: paper)"
     )
     paper.add_argument(
         "--config",
@@ -33,69 +33,93 @@ def add_parser(experiments: Any) -> None:
         help="experiment settings (TOML or JSON: preset, scenario, seeds, iterations, arms, "
         "[link] / [field] tables over the preset); flags given here win",
     )
-    paper.add_argument("--seeds", type=positive_int, help="seeds per arm (default 10)")
+    paper.add_argument("--seeds", type=positive_int, help="seeds per arm (default: 10, --quick 2)")
     paper.add_argument(
-        "--iterations", help="iterations to report, comma separated (default 25,50,75,100)"
+        "--iterations",
+        help="iterations to report, comma separated (default: 25,50,75,100, --quick a tenth)",
     )
     paper.add_argument(
         "--arms",
-        help="arms, comma separated (default: madqrl,qlearning,qlearning-compact,"
-        "full-power,random)",
+        help="arms, comma separated (default: madqrl,qlearning,qlearning-compact,full-power,"
+        "random)",
     )
-    paper.add_argument("--slots", type=positive_int, help="slots per iteration (default: config)")
-    paper.add_argument("--out", help="results folder, resumable (default runs/paper/<scenario>)")
+    paper.add_argument(
+        "--slots",
+        type=positive_int,
+        help="slots per iteration (default: the scenario's, 50 in the field, 100 in the link; "
+        "--quick a fifth)",
+    )
+    paper.add_argument("--out", help="results folder, resumable (default: runs/paper/<scenario>)")
     paper.add_argument(
         "--quick",
         action="store_true",
         help="an under-a-minute version (2 seeds, a tenth of the iterations, a fifth of the "
-        "slots) that makes no claim about the paper",
+        "slots, unless given) that makes no claim about the paper",
     )
     add_sweep_arguments(paper)
     paper.set_defaults(handler=experiment_paper)
 
 
-def _numbers(text: str | None, flag: str) -> list[int] | None:
+def _iterations(text: str | None) -> list[int] | None:
     if text is None:
         return None
     try:
         values = sorted({int(k) for k in text.split(",") if k.strip()})
     except ValueError:
-        raise InputError(f"{flag}: expected numbers like 25,50,75,100, got {text!r}") from None
+        raise InputError(
+            f"--iterations: expected numbers like 25,50,75,100, got {text!r}"
+        ) from None
     if not values or values[0] < 1:
-        raise InputError(f"{flag}: every iteration must be at least 1")
+        raise InputError("--iterations: every iteration must be at least 1")
     return values
 
 
-def experiment_paper(args: argparse.Namespace, console: Console) -> int:
-    from experiments.paper import run_paper
+def paper_experiment(args: argparse.Namespace):
+    """The experiment the flags ask for: defaults, then ``--config``, then the flags; with
+    ``--quick`` the quick version of whatever was not given."""
     from experiments.paper_config import PaperExperiment, quick
 
-    options = sweep_options(args)
-    root_seed = options.pop("root_seed")
     changes: dict[str, Any] = {
         "preset": args.preset,
         "scenario": args.scenario,
-        "seeds": args.seeds,
-        "iterations": _numbers(args.iterations, "--iterations"),
         "arms": None if args.arms is None else [a.strip() for a in args.arms.split(",")],
-        "root_seed": root_seed if args.seed != 0 or args.config is None else None,
     }
+    if getattr(args, "seed", 0) != 0:
+        changes["root_seed"] = args.seed
     experiment = PaperExperiment.load(args.config, changes)
+    if args.quick:
+        experiment = quick(experiment, seeds_given=False)
+    given: dict[str, Any] = {"seeds": args.seeds, "iterations": _iterations(args.iterations)}
     if args.slots is not None:
         table = dict(getattr(experiment, experiment.scenario))
         table["slots"] = args.slots
-        experiment = experiment.with_changes(**{experiment.scenario: table})
-    if args.quick:
-        experiment = quick(experiment, seeds_given=args.seeds is not None)
-    out = Path(args.out or f"runs/paper/{experiment.scenario}")
-    summary = run_paper(out, experiment, quick=args.quick, **options)
+        given[experiment.scenario] = table
+    return experiment.with_changes(**given)
+
+
+def paper_settings(args: argparse.Namespace) -> tuple[int, int, list[int]]:
+    """Seeds, slots per iteration and iterations of the experiment the flags ask for."""
+    experiment = paper_experiment(args)
+    return experiment.seeds, experiment.scenario_config().slots, experiment.iterations
+
+
+def experiment_paper(args: argparse.Namespace, console: Console) -> int:
+    from experiments.lock import folder_lock
+    from experiments.paper import run_paper
+
+    experiment = paper_experiment(args)
+    out = check_output_folder(args.out or f"runs/paper/{experiment.scenario}", "results")
+    options = sweep_options(args)
+    options.pop("root_seed", None)
+    with folder_lock(out):  # the sweep and the report after it
+        summary = run_paper(out, experiment, quick=args.quick, **options)
     console.print(results_table(summary))
     if args.quick:
         console.print("quick mode: too few seeds and iterations to decide anything about the paper")
+    meta = summary["meta"]
     console.print(
         f"wrote {out}/paper_report.md, paper_summary.json, paper_runs.jsonl and fig2-5 PNGs "
-        f"in {summary['meta']['wall_seconds']:.0f} s wall, "
-        f"{summary['meta']['run_cpu_seconds']:.0f} s CPU in the runs"
+        f"in {meta['wall_seconds']:.0f} s wall, {meta['run_cpu_seconds']:.0f} s CPU in the runs"
     )
     return 0
 

@@ -1,12 +1,17 @@
-"""What every ``smca`` command shares: the parser class, argument types, the refusal
-error and the summary table."""
+"""What every ``smca`` command shares: the parser class, argument types and the refusal
+error."""
 
 from __future__ import annotations
 
 import argparse
+import os
+from collections.abc import Callable, Sequence
 from typing import Any, NoReturn
 
-from rich.table import Table
+from rich.console import Console
+
+from smca.core.tunable import SEED_MAX
+from smca.files import OutputError
 
 WORLDS = {
     "classic": "the classic Fungus World: fungus, ores, medicine and blocks on a grid",
@@ -15,14 +20,48 @@ WORLDS = {
 }
 
 EXIT_BAD_INPUT = 2
+EXIT_CLOSED_PIPE = 141
+"""128 + SIGPIPE: what a shell reports for a command whose reader closed the pipe."""
+
+
+class ShellConsole(Console):
+    """rich's console, but a closed stdout raises :class:`BrokenPipeError` for the shell
+    to end quietly with its own exit status (rich's own exits with status 1)."""
+
+    def on_broken_pipe(self) -> None:
+        self.quiet = True
+        raise BrokenPipeError
 
 
 class InputError(Exception):
     """A command-line input the shell refuses, with the one line that says why."""
 
 
+class DefaultsShown(argparse.HelpFormatter):
+    """Help that ends each option with its default, unless the help already says it or
+    there is none to say (a flag, an unset option)."""
+
+    def _get_help_string(self, action: argparse.Action) -> str | None:
+        text = action.help or ""
+        default = action.default
+        if (
+            "default" in text
+            or default is None
+            or default is argparse.SUPPRESS
+            or isinstance(default, bool)
+            or not action.option_strings
+        ):
+            return action.help
+        return f"{text} (default: %(default)s)"
+
+
 class Parser(argparse.ArgumentParser):
-    """argparse with one-line errors (no usage dump) and exit status 2."""
+    """argparse with defaults in the help, one-line errors (no usage dump) and exit
+    status 2."""
+
+    def __init__(self, *args: object, **kwargs: object) -> None:
+        kwargs.setdefault("formatter_class", DefaultsShown)
+        super().__init__(*args, **kwargs)  # type: ignore[arg-type]
 
     def error(self, message: str) -> NoReturn:
         self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
@@ -55,11 +94,63 @@ def positive_float(text: str) -> float:
     return value
 
 
-def summary_table(title: str, summary: dict[str, Any]) -> Table:
-    table = Table(title=title, show_header=True, header_style="bold")
-    table.add_column("metric")
-    table.add_column("value", justify="right")
-    for key, value in summary.items():
-        text = f"{value:.3f}" if isinstance(value, float) and not value.is_integer() else str(value)
-        table.add_row(key.replace("_", " "), text)
-    return table
+def seed(text: str) -> int:
+    """A seed: a whole number from 0 to 2**63 - 1 (what numpy and torch both take)."""
+    value = non_negative_int(text)
+    if value > SEED_MAX:
+        raise argparse.ArgumentTypeError(f"must be at most 2**63 - 1, got {value}")
+    return value
+
+
+def save_all(writes: Sequence[tuple[str, Callable[[], None]]]) -> None:
+    """Run every write of a finished run (its summary already printed), then raise one
+    :class:`OutputError` naming each file that could not be written, if any."""
+    failed = []
+    for _, write in writes:
+        try:
+            write()
+        except OutputError as error:
+            failed.append(" ".join(str(error).split()))
+    if failed:
+        raise OutputError("; ".join(failed) + " (the run finished; its summary is above)")
+
+
+class GuardedStdout:
+    """Standard output that survives a full disk (``> /dev/full``): the first failed
+    write is kept in :attr:`failure`, the rest of the output goes to /dev/null, and the
+    command carries on (its files still get written) and reports it at the end. A closed
+    pipe (EPIPE) is left to propagate."""
+
+    def __init__(self, stream: Any) -> None:
+        self.stream = stream
+        self.failure: OSError | None = None
+
+    def _failed(self, error: OSError) -> None:
+        if isinstance(error, BrokenPipeError):
+            raise error
+        if self.failure is None:
+            self.failure = error
+            try:
+                devnull = os.open(os.devnull, os.O_WRONLY)
+                os.dup2(devnull, self.stream.fileno())
+                os.close(devnull)
+            except (OSError, ValueError):
+                pass
+
+    def write(self, text: str) -> int:
+        if self.failure is None:
+            try:
+                return self.stream.write(text)
+            except OSError as error:
+                self._failed(error)
+        return len(text)
+
+    def flush(self) -> None:
+        if self.failure is None:
+            try:
+                self.stream.flush()
+            except OSError as error:
+                self._failed(error)
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self.stream, name)

@@ -7,16 +7,17 @@ A subclass overrides :meth:`Agent.propose` and nothing else.
 
 from __future__ import annotations
 
+import difflib
 import re
-from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass, field, replace
 from types import MappingProxyType
 from typing import Any, ClassVar, TypeVar
 
 import numpy as np
 
-from smca.core.action import Action, Move
-from smca.core.errors import AgentError
+from smca.core.action import Action, Move, as_move
+from smca.core.errors import AgentError, MindError
 from smca.core.percept import Percept
 
 F = TypeVar("F")
@@ -46,12 +47,114 @@ class Proposal:
         return cls(reason=reason, delegate=agent, adjust=dict(adjust))
 
     @classmethod
-    def act(cls, move: Move, reason: str) -> Proposal:
-        return cls(reason=reason, action=Action(move=move))
+    def act(cls, move: Move | int, reason: str) -> Proposal:
+        """Step ``move``: a :class:`Move` or its code, an int in 0..8 (``Discrete(9)``)."""
+        converted = as_move(move)
+        # Anything else is kept as given, for the mind to reject naming the agent.
+        return cls(reason=reason, action=Action(move=move if converted is None else converted))
 
     @classmethod
     def tune(cls, reason: str, changes: Mapping[str, Any]) -> Proposal:
         return cls(reason=reason, adjust=dict(changes))
+
+
+def checked_proposal(agent: Agent, proposal: object, cycle: int) -> Proposal | None:
+    """What ``agent.propose`` returned, checked in the one place minds (and
+    :func:`smca.testing.check_agent`) check it: ``None``, or a :class:`Proposal` whose
+    fields have the right types, with a move code (an int in 0..8) turned into its
+    :class:`Move`. Anything else is an :class:`AgentError` naming the agent and cycle."""
+    if proposal is None:
+        return None
+    if type(proposal) is not Proposal and not isinstance(proposal, Proposal):
+        raise AgentError(
+            agent.name,
+            cycle,
+            f"returned {type(proposal).__name__} {_shown(proposal, typed=False)}; "
+            f"propose() returns a Proposal or None",
+        )
+    action = proposal.action
+    if action is not None and (
+        type(action) is not Action
+        or type(action.move) is not Move
+        or not (action.power_level is None or type(action.power_level) is int)
+    ):
+        proposal = replace(proposal, action=_checked_action(agent, action, cycle))
+    if type(proposal.reason) is not str:
+        raise AgentError(
+            agent.name, cycle, f"gave the reason {_shown(proposal.reason)}; a reason is a str"
+        )
+    delegate = proposal.delegate
+    if delegate is not None and type(delegate) is not str:
+        raise AgentError(
+            agent.name, cycle, f"delegated to {_shown(delegate)}; name the agent (a str)"
+        )
+    adjust = proposal.adjust
+    if type(adjust) is not MappingProxyType and not isinstance(adjust, Mapping):
+        raise AgentError(
+            agent.name, cycle, f"adjusts {_shown(adjust)}; adjust maps 'agent.param' to values"
+        )
+    return proposal
+
+
+def _checked_action(agent: Agent, action: object, cycle: int) -> Action:
+    if not isinstance(action, Action):
+        move = as_move(action)
+        if move is None:
+            raise AgentError(
+                agent.name,
+                cycle,
+                f"proposed the action {_shown(action)}; an action is an Action, a Move "
+                f"or a move code (an int in 0..8)",
+            )
+        return Action(move=move)
+    move = as_move(action.move)
+    if move is None:
+        raise AgentError(
+            agent.name,
+            cycle,
+            f"proposed the move {_shown(action.move)}; a move is a Move or its code, an int "
+            f"in 0..8 (0 stay, 1 N, 2 NE, ... 8 NW)",
+        )
+    power = action.power_level
+    if power is not None and type(power) is not int:
+        if isinstance(power, bool) or not isinstance(power, int | np.integer):
+            raise AgentError(
+                agent.name, cycle, f"proposed the power level {_shown(power)}; it is an int"
+            )
+        power = int(power)
+    return replace(action, move=move, power_level=power)
+
+
+def _shown(value: object, typed: bool = True) -> str:
+    text = repr(value)
+    if len(text) > 60:
+        text = text[:57] + "..."
+    return f"{text} (a {type(value).__name__})" if typed else text
+
+
+def check_kind_names(agents: Iterable[Agent], legend: Mapping[str, int]) -> None:
+    """Raise :class:`MindError` naming the first agent that refers to a cell kind the
+    world's ``legend`` lacks (see :meth:`Agent.kind_names`), and the nearest kind."""
+    for agent in agents:
+        for kind in sorted(agent.kind_names()):
+            if kind in legend:
+                continue
+            near = difflib.get_close_matches(kind, list(legend), n=1)
+            hint = f" (did you mean {near[0]!r}?)" if near else ""
+            raise MindError(
+                f"agent {agent.name!r} names the kind {kind!r}, which this world has not"
+                f"{hint}; its kinds are {', '.join(legend)}"
+            )
+
+
+def check_initialised(agent: Agent) -> None:
+    """Raise :class:`MindError` if ``agent``'s ``__init__`` skipped ``Agent.__init__``."""
+    missing = [attribute for attribute in ("name", "dominates") if not hasattr(agent, attribute)]
+    if missing:
+        raise MindError(
+            f"{type(agent).__name__} has no {' and no '.join(missing)}: its __init__ must "
+            f"call super().__init__(...), which sets the agent's name and dominates"
+        )
 
 
 class MindState:
@@ -118,6 +221,19 @@ def acts_unselected(agent: Agent) -> bool:
     return not getattr(type(agent).propose, "only_when_selected", False)
 
 
+_ROLE = re.compile(r":[a-z]+(?::[a-z]+)?:`~?([^`<]*?)(?:\s*<[^>]*>)?`")
+_LITERAL = re.compile(r"``([^`]*)``")
+
+
+def plain_summary(doc: str | None) -> str:
+    """The first paragraph of a docstring on one line, without reStructuredText markup
+    (``:class:`~a.b.C``` becomes ``C``, a double-quoted literal its text)."""
+    paragraph = (doc or "").strip().split("\n\n", 1)[0]
+    text = " ".join(paragraph.split())
+    text = _ROLE.sub(lambda m: m.group(1).rsplit(".", 1)[-1], text)
+    return _LITERAL.sub(r"\1", text)
+
+
 def _snake(name: str) -> str:
     return re.sub(r"(?<!^)(?=[A-Z])", "_", name).lower()
 
@@ -154,14 +270,25 @@ class Agent:
     def on_end(self, state: MindState, died: bool) -> None:
         """Called once when the body's episode ends (death or time out)."""
 
+    def kind_names(self) -> frozenset[str]:
+        """The cell kinds this agent refers to by name, for a host to check against its
+        world's legend before a run (a misspelt kind would leave the agent idle): by
+        default the names in its ``kinds`` and ``avoid`` attributes."""
+        names: set[str] = set()
+        for attribute in ("kinds", "avoid"):
+            value = getattr(self, attribute, None)
+            if isinstance(value, tuple | list | set | frozenset):
+                names.update(item for item in value if isinstance(item, str))
+        return frozenset(names)
+
     def parameters(self) -> dict[str, Any]:
         """Current values of the tunable parameters."""
         return {key: getattr(self, key) for key in self.tunable}
 
     def describe(self) -> str:
-        """One line for listings: the first line of the class docstring."""
-        doc = (type(self).__doc__ or "").strip().splitlines()
-        return doc[0] if doc else type(self).__name__
+        """One line for listings: the first paragraph of the class docstring, as plain
+        text (reStructuredText roles and literals unwrapped)."""
+        return plain_summary(type(self).__doc__) or type(self).__name__
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}(name={self.name!r})"

@@ -35,6 +35,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from smca.core import Action, MindState, Move, Percept, Proposal
+from smca.core.tunable import FiniteFloat, Tunable
 from smca.learning.agent import LearningAgent
 from smca.learning.protocol import Learner
 
@@ -116,6 +117,7 @@ class TransmitPowerLearner(RadioLearningAgent):
     """
 
     tunable: ClassVar[tuple[str, ...]] = ("learning_rate", "epsilon", "power_cost_db")
+    power_cost_db = Tunable(FiniteFloat)
 
     def __init__(
         self,
@@ -140,7 +142,7 @@ class TransmitPowerLearner(RadioLearningAgent):
                 f"levels {low}..{power_levels} need {power_levels + 1 - low}"
             )
         self.power_levels = int(power_levels)
-        self.power_cost_db = float(power_cost_db)
+        self.power_cost_db = power_cost_db
         self.lowest_level = low
 
     def active(self, percept: Percept, state: MindState) -> bool:
@@ -172,6 +174,7 @@ class LinkMobilityLearner(RadioLearningAgent):
     """
 
     tunable: ClassVar[tuple[str, ...]] = ("learning_rate", "epsilon", "move_cost_db")
+    move_cost_db = Tunable(FiniteFloat)
 
     def __init__(
         self,
@@ -188,7 +191,7 @@ class LinkMobilityLearner(RadioLearningAgent):
                 f"{self.name}: the learner has {self.learner.n_actions} actions, stay + 8 "
                 f"moves need {len(Move)}"
             )
-        self.move_cost_db = float(move_cost_db)
+        self.move_cost_db = move_cost_db
 
     def active(self, percept: Percept, state: MindState) -> bool:
         return self.pending(percept) > 0 and bool(percept.extras.get("last_tx_failed", False))
@@ -216,6 +219,7 @@ class ReceiverMobilityLearner(RadioLearningAgent):
     """
 
     tunable: ClassVar[tuple[str, ...]] = ("learning_rate", "epsilon", "move_cost_db")
+    move_cost_db = Tunable(FiniteFloat)
 
     def __init__(
         self,
@@ -232,7 +236,7 @@ class ReceiverMobilityLearner(RadioLearningAgent):
                 f"{self.name}: the learner has {self.learner.n_actions} actions, no move + 8 "
                 f"moves need {len(Move)}"
             )
-        self.move_cost_db = float(move_cost_db)
+        self.move_cost_db = move_cost_db
         self.chose_move = False
 
     def observation(self, percept: Percept, state: MindState) -> np.ndarray:

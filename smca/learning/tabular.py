@@ -26,22 +26,35 @@ from __future__ import annotations
 import json
 import os
 import sys
-from typing import Literal
+from typing import Annotated, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, ConfigDict, Field, Strict, model_validator
 
+from smca.core.tunable import Probability, Seed, Tunable
+from smca.files import InputFileError
 from smca.learning.checkpoint import (
     FORMAT_VERSION,
     CheckpointError,
     atomic_write,
+    check_finite,
     check_header,
+    check_learner_bytes,
+    check_runtime,
+    read_arrays,
+    read_json_text,
+    unreadable,
 )
 from smca.learning.quantise import StateQuantiser
 from smca.learning.schedule import EpsilonSchedule
 
 CHECKPOINT_FORMAT = "smca.learning.tabular"
 _FIRST_SPARSE_ROWS = 64
+_RUNTIME = ("steps", "learning_rate", "epsilon", "rng")
+
+LearningRate = Annotated[float, Strict(), Field(gt=0.0, le=1.0, allow_inf_nan=False)]
+"""alpha: a finite step size in (0, 1]."""
+QValue = Annotated[float, Field(allow_inf_nan=False)]
 
 
 # --- config ------------------------------------------------------------------------------
@@ -55,7 +68,7 @@ class TabularQConfig(BaseModel):
     kind: Literal["qlearning"] = Field("qlearning", description="Selects this learner.")
     n_actions: int = Field(ge=1, description="Number of discrete actions.")
     quantiser: StateQuantiser = Field(description="Maps an observation to a table row.")
-    alpha: float = Field(0.5, gt=0.0, le=1.0, description="Learning rate (IIT-Lab: 0.5).")
+    alpha: LearningRate = Field(0.5, description="Learning rate (IIT-Lab: 0.5).")
     gamma: float = Field(0.5, ge=0.0, le=1.0, description="Discount factor (IIT-Lab: 0.5).")
     epsilon: EpsilonSchedule = Field(
         EpsilonSchedule(start=0.5, end=0.05, decay_steps=1000),
@@ -67,7 +80,7 @@ class TabularQConfig(BaseModel):
     dtype: Literal["float32", "float64"] = Field(
         "float32", description="Q-value precision; float32 halves the table (4 bytes/entry)."
     )
-    initial_q: float | list[float] = Field(
+    initial_q: QValue | list[QValue] = Field(
         0.0,
         description="Q-value of every unvisited (state, action); a list gives one prior per "
         "action (a preferred default action starts ahead).",
@@ -75,21 +88,12 @@ class TabularQConfig(BaseModel):
     window: int = Field(
         0,
         ge=0,
+        le=64,
         description="W: the state is the quantised sequence of the last W (observation, "
         "action) pairs and the current observation, as MADQRL's mu (0: the current "
         "observation alone). Needs a sparse table.",
     )
-    seed: int = Field(0, description="Seed of the learner's own numpy Generator.")
-
-    @model_validator(mode="after")
-    def _priors_fit(self) -> TabularQConfig:
-        if isinstance(self.initial_q, list) and len(self.initial_q) != self.n_actions:
-            raise ValueError(
-                f"initial_q has {len(self.initial_q)} priors for {self.n_actions} actions"
-            )
-        if self.window and self.table != "sparse":
-            raise ValueError("a state sequence (window > 0) needs table = 'sparse'")
-        return self
+    seed: Seed = Field(0, description="Seed of the learner's own numpy Generator.")
 
     @property
     def n_states(self) -> int:
@@ -100,6 +104,23 @@ class TabularQConfig(BaseModel):
             return cells
         return (cells + 1) ** (self.window + 1) * (self.n_actions + 1) ** self.window
 
+    @model_validator(mode="after")
+    def _priors_fit(self) -> TabularQConfig:
+        if isinstance(self.initial_q, list) and len(self.initial_q) != self.n_actions:
+            raise ValueError(
+                f"initial_q has {len(self.initial_q)} priors for {self.n_actions} actions"
+            )
+        if self.window and self.table != "sparse":
+            raise ValueError("a state sequence (window > 0) needs table = 'sparse'")
+        if self.table == "dense":
+            entries = self.quantiser.n_states * self.n_actions
+            check_learner_bytes(
+                f"table: a dense table of {self.quantiser.n_states} states x {self.n_actions} "
+                "actions (use table = 'sparse' to grow it with the states visited)",
+                entries * np.dtype(self.dtype).itemsize,
+            )
+        return self
+
 
 # --- learner -----------------------------------------------------------------------------
 
@@ -108,14 +129,18 @@ class TabularQLearner:
     """Epsilon-greedy tabular Q-learning over a :class:`StateQuantiser`.
 
     Run-time knobs a metacognition layer may set: ``learning_rate`` (alpha) and
-    ``epsilon`` (a fixed epsilon, or None to follow the schedule).
+    ``epsilon`` (a fixed epsilon, or None to follow the schedule), checked as the
+    config checks alpha.
     """
+
+    learning_rate = Tunable(LearningRate)
+    epsilon = Tunable(Probability | None)
 
     def __init__(self, config: TabularQConfig) -> None:
         self.config = config
         self.n_actions = config.n_actions
-        self.learning_rate: float = config.alpha
-        self.epsilon: float | None = None
+        self.learning_rate = config.alpha
+        self.epsilon = None
         self.steps = 0
         self._rng = np.random.default_rng(config.seed)
         self._quantise = config.quantiser.index
@@ -258,11 +283,17 @@ class TabularQLearner:
         """States with a row of their own: all of them for a dense table."""
         return self.config.quantiser.n_states if self._row_of is None else len(self._row_of)
 
+    # --- memory --------------------------------------------------------------------------
+
     def finite(self) -> bool:
         """Whether every Q-value is finite."""
         return bool(np.isfinite(self._q).all())
 
-    # --- memory --------------------------------------------------------------------------
+    @property
+    def filled_bytes(self) -> int:
+        """Bytes of the table rows in use (allocated rows beyond them are spare)."""
+        rows = len(self._q) if self._row_of is None else len(self._row_of) + 1
+        return int(rows * self._q.shape[1] * self._q.itemsize)
 
     def memory_breakdown(self) -> dict[str, int]:
         """Bytes by part: the table's ``nbytes`` (allocated rows), and for a sparse table
@@ -274,12 +305,6 @@ class TabularQLearner:
             index += sum(sys.getsizeof(s) + sys.getsizeof(r) for s, r in self._row_of.items())
             parts["state_index"] = index
         return parts
-
-    @property
-    def filled_bytes(self) -> int:
-        """Bytes of the table rows in use (allocated rows beyond them are spare)."""
-        rows = len(self._q) if self._row_of is None else len(self._row_of) + 1
-        return int(rows * self._q.shape[1] * self._q.itemsize)
 
     def memory_bytes(self) -> int:
         return sum(self.memory_breakdown().values())
@@ -321,22 +346,47 @@ class TabularQLearner:
         """Read a checkpoint written by :meth:`save`; raise :class:`CheckpointError` for
         any file that is not one (pickled objects are refused, never loaded)."""
         try:
-            with np.load(path, allow_pickle=False) as archive:
+            with read_arrays(path) as archive:
                 check_header(
-                    str(archive["format"]), int(archive["format_version"]), CHECKPOINT_FORMAT
+                    archive.text("format"), archive.integer("format_version"), CHECKPOINT_FORMAT
                 )
-                config = TabularQConfig.model_validate_json(str(archive["config"]))
-                runtime = json.loads(str(archive["runtime"]))
-                q = archive["q"]
-                states = archive["states"] if config.table == "sparse" else None
-                history = archive["history"] if config.window else None
+                text = archive.text("config")
+                read_json_text(text, "its config")
+                config = TabularQConfig.model_validate_json(text)
+                runtime = read_json_text(archive.text("runtime"), "runtime")
+                check_runtime(runtime, _RUNTIME)
+                q, states = cls._read_table(archive, config)
+                history = None
+                if config.window:
+                    history = archive.array("history", np.int64, (2 * config.window,))
             learner = cls(config)
             learner._restore(q, states, runtime, history)
-        except CheckpointError:
-            raise
+        except (CheckpointError, InputFileError) as exc:
+            raise unreadable("tabular Q", path, exc) from None
         except Exception as exc:
-            raise CheckpointError(f"cannot read tabular Q checkpoint {path}: {exc}") from exc
+            raise unreadable("tabular Q", path, exc) from exc
         return learner
+
+    @staticmethod
+    def _read_table(archive, config: TabularQConfig) -> tuple[np.ndarray, np.ndarray | None]:
+        """The Q rows (and a sparse table's states), their shapes checked against the
+        config before they are read."""
+        n_states, n_actions = config.quantiser.n_states, config.n_actions
+        if config.table == "dense":
+            return archive.array("q", config.dtype, (n_states, n_actions)), None
+        _, shape = archive.header("states")
+        if config.window:
+            width = 2 * config.window + 1
+            if len(shape) != 2 or shape[1] != width:
+                raise CheckpointError(
+                    f"sparse checkpoint: {shape} state sequences, not (n, {width})"
+                )
+            states = archive.array("states", np.int64, shape)
+            return archive.array("q", config.dtype, (shape[0], n_actions)), states
+        if len(shape) != 1 or shape[0] > n_states:
+            raise CheckpointError(f"sparse checkpoint: {shape} states for {n_states} states")
+        states = archive.array("states", np.int64, shape)
+        return archive.array("q", config.dtype, (shape[0], n_actions)), states
 
     def _restore(
         self,
@@ -345,6 +395,7 @@ class TabularQLearner:
         runtime: dict,
         history: np.ndarray | None = None,
     ) -> None:
+        check_finite("the Q-table", q)
         dtype = np.dtype(self.config.dtype)
         if q.dtype != dtype or q.ndim != 2 or q.shape[1] != self.n_actions:
             raise CheckpointError(f"Q-table of {q.dtype} {q.shape} does not match the config")
@@ -358,6 +409,7 @@ class TabularQLearner:
             self._q = np.full((rows, self.n_actions), self.config.initial_q, dtype)
             self._q[1 : len(q) + 1] = q
             self._row_of = {key: row for row, key in enumerate(keys, start=1)}
+            self._history[:] = history
         else:
             n_states = self.config.quantiser.n_states
             if states.dtype != np.int64 or states.shape != (len(q),):
@@ -370,11 +422,9 @@ class TabularQLearner:
             self._q = np.full((rows, self.n_actions), self.config.initial_q, dtype)
             self._q[1 : len(q) + 1] = q
             self._row_of = {int(s): row for row, s in enumerate(states.tolist(), start=1)}
-        self.steps = int(runtime["steps"])
-        self.learning_rate = float(runtime["learning_rate"])
-        if history is not None:
-            self._history[:] = history
-        self.epsilon = None if runtime["epsilon"] is None else float(runtime["epsilon"])
+        self.steps = runtime["steps"]
+        self.learning_rate = runtime["learning_rate"]
+        self.epsilon = runtime["epsilon"]
         self._rng.bit_generator.state = runtime["rng"]
 
     def _sequence_keys(
@@ -387,8 +437,9 @@ class TabularQLearner:
             raise CheckpointError("sparse checkpoint: state sequences and Q rows do not match")
         if history is None or history.dtype != np.int64 or history.shape != (2 * window,):
             raise CheckpointError("sparse checkpoint: the (state, action) window is missing")
-        cells, actions = states[:, 0::2], states[:, 1::2]
-        if len(states) and (
+        cells = np.concatenate([states[:, 0::2].ravel(), history[0::2]])
+        actions = np.concatenate([states[:, 1::2].ravel(), history[1::2]])
+        if len(cells) and (
             cells.min() < -1
             or cells.max() >= self.config.quantiser.n_states
             or actions.min() < -1

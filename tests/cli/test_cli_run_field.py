@@ -9,11 +9,13 @@ import pytest
 
 @pytest.mark.parametrize(
     ("arm", "mind", "preset"),
-    [("madqrl", None, "paper"), ("random", "reactive", "tuned")],
+    [("madqrl", None, "paper"), (None, "reactive", "tuned")],
 )
 def test_field_prints_efficiency_delivery_and_memory(smca, tmp_path, arm, mind, preset):
-    args = ["run", "field", "--arm", arm, "--preset", preset, "--iterations", "1"]
-    args += ["--slots", "15", "--json", "f.json"] + (["--mind", mind] if mind else [])
+    args = ["run", "field", "--preset", preset, "--iterations", "1", "--slots", "15"]
+    args += (
+        ["--json", "f.json"] + (["--arm", arm] if arm else []) + (["--mind", mind] if mind else [])
+    )
     done = smca(*args)
     assert done.returncode == 0, done.stderr
     for metric in ("radio energy efficiency", "delivery ratio", "learner memory bytes"):
@@ -35,7 +37,7 @@ def test_field_bad_config_exits_2(smca, tmp_path):
 
 
 def test_paper_quick_runs_every_arm_and_says_it_decides_nothing(smca, tmp_path):
-    done = smca("experiment", "paper", "--quick", "--out", "paper", "--workers", "1", timeout=300)
+    done = smca("experiment", "paper", "--quick", "--out", "paper", "--workers", "1")
     assert done.returncode == 0, done.stderr
     out = tmp_path / "paper"
     for name in (

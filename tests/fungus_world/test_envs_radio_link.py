@@ -85,7 +85,7 @@ def test_slots_equal_the_link_scenarios(control):
 
 
 def test_rewards_are_the_controlled_robots_utility():
-    cfg = SHORT
+    cfg = LinkConfig(slots=20, transmitter_utility="sinr")
     env = RadioLinkEnv(cfg, control="transmitter", reward_scale=0.5)  # B stays
     env.reset(seed=0)
     _, reward, _, _, info = env.step(4)
