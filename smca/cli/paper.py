@@ -115,7 +115,9 @@ def experiment_paper(args: argparse.Namespace, console: Console) -> int:
         summary = run_paper(out, experiment, quick=args.quick, **options)
     console.print(results_table(summary))
     if args.quick:
-        console.print("quick mode: too few seeds and iterations to decide anything about the paper")
+        console.print(
+            "quick mode: too few seeds and iterations; these numbers make no claim about the paper"
+        )
     meta = summary["meta"]
     console.print(
         f"wrote {out}/paper_report.md, paper_summary.json, paper_runs.jsonl and fig2-5 PNGs "
