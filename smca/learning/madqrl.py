@@ -262,7 +262,8 @@ class MADQRLLearner:
         self._online_params = list(self.online.parameters())
         self._target_params = [] if self._target is None else list(self._target.parameters())
         self._bootstrap_net = self.online if self._target is None else self._target
-        self.optimizer = self._make_optimizer()
+        self._learning_rate = config.effective_learning_rate
+        self._optimizer: torch.optim.Optimizer | None = None  # see the optimizer property
         self._loss = F.mse_loss if config.loss == "mse" else F.huber_loss
         self._matmul: MatmulQNetwork | None = None
         if config.network_compute == "matmul":
@@ -296,9 +297,18 @@ class MADQRLLearner:
         pieces = torch.split(self._flat_grad, sizes)
         self._grads = [g.view_as(p) for g, p in zip(pieces, params, strict=True)]
 
+    @property
+    def optimizer(self) -> torch.optim.Optimizer:
+        """Built on first use: constructing a torch optimiser imports ``torch._dynamo``
+        (about 70 MB and over a second), which a checkpoint refused on its weights, or a
+        learner that never updates, should not pay."""
+        if self._optimizer is None:
+            self._optimizer = self._make_optimizer()
+        return self._optimizer
+
     def _make_optimizer(self) -> torch.optim.Optimizer:
         c = self.config
-        kwargs: dict = {"lr": c.effective_learning_rate, "weight_decay": c.weight_decay}
+        kwargs: dict = {"lr": self._learning_rate, "weight_decay": c.weight_decay}
         if c.optimizer == "sgd":
             kind, kwargs["momentum"] = torch.optim.SGD, c.momentum
         else:
@@ -314,12 +324,15 @@ class MADQRLLearner:
 
     @property
     def learning_rate(self) -> float:
-        return float(self.optimizer.param_groups[0]["lr"])
+        if self._optimizer is None:
+            return self._learning_rate
+        return float(self._optimizer.param_groups[0]["lr"])
 
     @learning_rate.setter
     def learning_rate(self, value: float) -> None:
         value = check_value(PositiveFloat, value, "learning_rate")
-        for group in self.optimizer.param_groups:
+        self._learning_rate = value
+        for group in [] if self._optimizer is None else self._optimizer.param_groups:
             group["lr"] = value
 
     @property
@@ -479,9 +492,8 @@ class MADQRLLearner:
     def memory_breakdown(self) -> dict[str, int]:
         """Bytes by part, from the real tensors and arrays. Optimiser state (momentum, Adam
         moments) exists only after the first update."""
-        optimizer_state = [
-            v for s in self.optimizer.state.values() for v in s.values() if torch.is_tensor(v)
-        ]
+        states = [] if self._optimizer is None else self._optimizer.state.values()
+        optimizer_state = [v for s in states for v in s.values() if torch.is_tensor(v)]
         return {
             "parameters": _tensor_bytes([*self.online.parameters(), *self.online.buffers()]),
             "target_parameters": _tensor_bytes(self._target_params),
