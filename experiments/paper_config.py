@@ -32,6 +32,11 @@ from fungus_world.loading import LoadableConfig, read_table
 
 SCENARIOS: tuple[str, ...] = ("link", "field")
 
+DEFAULT_SEEDS: dict[str, int] = {"link": 7, "field": 10}
+"""Seeds of a scenario's default run, sized so that it takes at most 10 minutes on 2 cores
+(all five arms on every seed; the link's MADQRL runs cost about 93 CPU seconds each, the
+field's about 36)."""
+
 PAPER_FIELD: dict[str, Any] = {
     "rows": 10,
     "cols": 10,
@@ -57,7 +62,13 @@ class PaperExperiment(LoadableConfig, BaseModel):
 
     preset: Literal["paper", "tuned"] = Field("paper", description="The learners' preset.")
     scenario: Literal["link", "field"] = Field("field", description="Where the arms run.")
-    seeds: int = Field(10, ge=1, le=10_000, description="Seeds; every arm runs every seed.")
+    seeds: int = Field(
+        10,
+        ge=1,
+        le=10_000,
+        description="Seeds; every arm runs every seed. Not given: the scenario's "
+        "DEFAULT_SEEDS (7 in the link, 10 in the field).",
+    )
     iterations: list[int] = Field(
         [25, 50, 75, 100],
         min_length=1,
@@ -73,6 +84,15 @@ class PaperExperiment(LoadableConfig, BaseModel):
         default_factory=lambda: dict(PAPER_FIELD),
         description="FieldConfig fields over the preset's values (default: PAPER_FIELD).",
     )
+
+    @model_validator(mode="before")
+    @classmethod
+    def _scenario_seeds(cls, data: Any) -> Any:
+        """Seeds not given (or None): the scenario's default."""
+        if isinstance(data, Mapping) and data.get("seeds") is None:
+            data = dict(data)
+            data["seeds"] = DEFAULT_SEEDS.get(data.get("scenario", "field"), 10)
+        return data
 
     @field_validator("iterations")
     @classmethod

@@ -33,7 +33,11 @@ def add_parser(experiments: Any) -> None:
         help="experiment settings (TOML or JSON: preset, scenario, seeds, iterations, arms, "
         "[link] / [field] tables over the preset); flags given here win",
     )
-    paper.add_argument("--seeds", type=positive_int, help="seeds per arm (default: 10, --quick 2)")
+    paper.add_argument(
+        "--seeds",
+        type=positive_int,
+        help="seeds per arm (default: 7 in the link, 10 in the field; --quick 2)",
+    )
     paper.add_argument(
         "--iterations",
         help="iterations to report, comma separated (default: 25,50,75,100, --quick a tenth)",

@@ -43,6 +43,7 @@ def test_a_field_run_without_a_learner_does_not_report_one(smca):
     ("args", "expected"),
     [
         ([], (10, 50, [25, 50, 75, 100])),
+        (["--scenario", "link"], (7, 100, [25, 50, 75, 100])),
         (["--quick"], (2, 10, [2, 5, 7, 10])),
         (["--quick", "--seeds", "5"], (5, 10, [2, 5, 7, 10])),
         (["--quick", "--slots", "30", "--iterations", "3"], (2, 30, [3])),
