@@ -91,8 +91,9 @@ def markdown_report(summary: dict[str, Any]) -> str:
         "bytes, 95% percentile bootstrap over seeds for proportions. Differences: paired "
         "t-test over seeds (two-sided), 95% t interval of the mean difference.",
         "",
-        f"CPU {meta['run_cpu_seconds']:.0f} s over all runs, wall {meta['wall_seconds']:.0f} s "
-        f"for this call ({meta['machine']}); versions: "
+        f"CPU {meta['run_cpu_seconds']:.0f} s over all runs ({meta['run_wall_seconds']:.0f} s "
+        f"of wall summed over the runs), wall {meta['wall_seconds']:.0f} s for this call "
+        f"(a resumed sweep reruns only what is missing; {meta['machine']}); versions: "
         + ", ".join(f"{k} {v}" for k, v in meta["versions"].items() if k != "platform")
         + ".",
         "",

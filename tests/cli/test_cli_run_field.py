@@ -63,11 +63,15 @@ def test_paper_quick_runs_every_arm_and_says_it_decides_nothing(smca, tmp_path):
     assert "no claim about the paper" in done.stdout
 
 
-def test_paper_bad_input_exits_2(smca, tmp_path):
-    done = smca("experiment", "paper", "--iterations", "25,fifty")
-    assert done.returncode == 2 and "--iterations" in done.stderr
-    done = smca("experiment", "paper", "--arms", "madqrl,sarsa")
-    assert done.returncode == 2 and "sarsa" in done.stderr
+def test_paper_bad_input_exits_2(smca, tmp_path, monkeypatch, capsys):
+    from smca.cli import main  # what the console script runs, here without a new process
+
+    monkeypatch.chdir(tmp_path)
+    assert main(["experiment", "paper", "--iterations", "25,fifty"]) == 2
+    assert "--iterations" in capsys.readouterr().err
+    assert main(["experiment", "paper", "--arms", "madqrl,sarsa"]) == 2
+    assert "sarsa" in capsys.readouterr().err
+    assert not list(tmp_path.iterdir())  # nothing written
     (tmp_path / "p.toml").write_text("[link]\nslots = 0\n")
     done = smca("experiment", "paper", "--scenario", "link", "--config", "p.toml")
     assert done.returncode == 2 and "p.toml" in done.stderr and "slots" in done.stderr
