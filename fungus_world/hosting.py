@@ -65,6 +65,8 @@ def run_minds(
     plan = None
     if (auto and on_cycle is None) or (not auto and batch):
         plan = BatchMinds(minds)
+        if batch is True or len(minds) >= AUTO_BATCH_MIN:
+            plan.warn(stacklevel=2)
         batched = int(plan.batched.sum())
         if batched == 0 or (auto and batched < AUTO_BATCH_MIN):
             plan = None

@@ -135,6 +135,14 @@ class Agent:
 
     level: ClassVar[str] = ""
     tunable: ClassVar[tuple[str, ...]] = ()
+    batch_twin: ClassVar[str | None] = None
+    """``"module:KernelClass"``: the :class:`~smca.core.kernels.BatchKernel` that decides as
+    this class does for many robots at once, imported when first needed. Without one
+    (or when a subclass replaces a method the kernel mirrors) the agent is asked robot by
+    robot inside the batch."""
+    reads_trace: ClassVar[bool] = False
+    """Whether the agent reads ``state.last_trace``, which batch deciding does not keep:
+    minds holding one are decided robot by robot."""
 
     def __init__(self, name: str | None = None, *, dominates: Sequence[str] | None = None):
         self.name = name or _snake(type(self).__name__)

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from types import MappingProxyType
-from typing import Any
+from typing import Any, NamedTuple
 
 import networkx as nx
 import numpy as np
@@ -32,6 +32,7 @@ from smca.core.errors import AgentError, MindError
 from smca.core.layer import Layer
 from smca.core.levels import LEVELS, level_rank
 from smca.core.percept import Percept
+from smca.core.robot_state import RobotState
 from smca.core.trace import CycleTrace
 
 DEFAULT_DECISION_COSTS: Mapping[str, float] = {
@@ -46,6 +47,16 @@ DEFAULT_DECISION_COSTS: Mapping[str, float] = {
 the notes' per-mind thinking costs (0, 0, 0.1, 0.1, 0.2, 0.2 for the reflexive ...
 metacognition minds), after the artificial-economics idea that higher minds think dearer.
 Our default; the SMCA papers give none."""
+
+
+class LayerPlan(NamedTuple):
+    """One layer as a cycle consults it (see :meth:`Mind._top_down_plan`)."""
+
+    layer: Layer
+    level: str
+    deciding: bool
+    volunteers: tuple[Agent, ...]
+    names: frozenset[str]
 
 
 class Mind:
@@ -87,17 +98,7 @@ class Mind:
         self._perceivers = [
             a for a in self._agents.values() if type(a).perceive is not Agent.perceive
         ]
-        # Top down, per layer: whether it has agents besides the guard (only then does it
-        # decide and cost), and those asked when no one above selected (not the ones whose
-        # propose acts only when selected).
-        self._top_down = [
-            (
-                layer,
-                any(a is not self.guard for a in layer),
-                [a for a in layer if a is not self.guard and acts_unselected(a)],
-            )
-            for layer in reversed(self.layers)
-        ]
+        self._plan = self._top_down_plan()
         self.record_trace = record_trace
         self.trace_limit = trace_limit
         self.trace: list[CycleTrace] = []
@@ -105,8 +106,23 @@ class Mind:
         self.seed = seed
         self.state = self._new_state()
 
+    def _top_down_plan(self) -> tuple[LayerPlan, ...]:
+        """What a cycle consults, built once: per layer, top down, whether it decides
+        (it has agents besides the guard: only then does it cost) and the agents asked
+        when no one above selected (not those whose propose acts only when selected)."""
+        return tuple(
+            LayerPlan(
+                layer,
+                layer.level,
+                any(a is not self.guard for a in layer),
+                tuple(a for a in layer if a is not self.guard and acts_unselected(a)),
+                frozenset(a.name for a in layer),
+            )
+            for layer in reversed(self.layers)
+        )
+
     def _new_state(self) -> MindState:
-        state = MindState(self.seed)
+        state = RobotState(self.seed)
         state.agents = MappingProxyType(self._agents)
         return state
 
@@ -170,85 +186,10 @@ class Mind:
         state = self.state
         state.begin_cycle(percept.cycle)
         record = CycleTrace(percept.cycle)
-        selected: str | None = None
-        selector: str | None = None
-        intended: Action | None = None
-        cost = 0.0
-        for agent in self._perceivers:
-            try:
-                agent.perceive(percept, state)
-            except Exception as exc:
-                raise AgentError(
-                    agent.name, state.cycle, f"raised {type(exc).__name__}: {exc}"
-                ) from exc
-        for layer, deciding, volunteers in self._top_down:
-            if selected is not None and selected not in layer:
-                continue
-            if selected is not None:
-                candidates: Sequence[Agent] = [layer[selected]]
-                state.delegated, state.selected_by = True, selector
-            else:
-                if not deciding:
-                    continue
-                candidates = volunteers
-                state.delegated, state.selected_by = False, None
-            cost += self.decision_costs[layer.level]
-            result = layer.arbitrate(candidates, percept, state)
-            if result is None and selected is not None:
-                record.add(layer.level, selected, "abstain", "nothing to do; its layer decides")
-                others = [a for a in volunteers if a.name != selected]
-                selected = None
-                state.delegated, state.selected_by = False, None
-                result = layer.arbitrate(others, percept, state) if others else None
-            if result is None:
-                continue
-            agent, proposal = result
-            self._apply_adjustments(agent, proposal)
-            if proposal.delegate is not None:
-                if not self.graph.has_edge(agent.name, proposal.delegate):
-                    raise AgentError(
-                        agent.name,
-                        state.cycle,
-                        f"delegated to {proposal.delegate!r}, which it may not dominate",
-                    )
-                selected, selector = proposal.delegate, agent.name
-                record.add(layer.level, agent.name, f"select {selected}", proposal.reason)
-            elif proposal.action is not None:
-                if not isinstance(proposal.action, Action):
-                    raise AgentError(
-                        agent.name, state.cycle, "proposed an action that is not an Action"
-                    )
-                intended = proposal.action
-                record.add(layer.level, agent.name, f"move {intended.move.name}", proposal.reason)
-                break
-            else:
-                changes = ", ".join(f"{k}={v}" for k, v in proposal.adjust.items()) or "nothing"
-                record.add(layer.level, agent.name, f"adjust {changes}", proposal.reason)
-                selected = None
-        intent = intended.move if intended is not None else Move.STAY
-        state.intent = intent
-        try:
-            move, why = self.guard.legalise(percept, state, intent)
-        except Exception as exc:
-            raise AgentError(
-                self.guard.name, state.cycle, f"raised {type(exc).__name__}: {exc}"
-            ) from exc
-        if not isinstance(move, Move):
-            raise AgentError(self.guard.name, state.cycle, "legalise() did not return a Move")
-        record.add("reflexive", self.guard.name, f"move {move.name}", why)
-        for level, name, parameter, value, reason in state.requests:
-            record.add(level, name, f"body {parameter}={value}", reason)
-        power = intended.power_level if intended is not None else None
-        if power is None:
-            power = state.body.get("power_level")
-        action = Action(
-            move=move,
-            power_level=power,
-            perception_radius=state.body.get("perception_radius"),
-            decision_cost=cost,
-        )
-        record.action = action
-        record.decision_cost = cost
+        if self._perceivers:
+            self._perceive(percept, state)
+        intended, cost = self._descend(percept, state, record, 0, None, None, 0.0)
+        action = self._conclude(percept, state, record, intended, cost)
         self.last_trace = record
         if self.record_trace:
             self.trace.append(record)
@@ -257,6 +198,127 @@ class Mind:
         state.last_percept = percept
         state.last_trace = record
         return action
+
+    def _perceive(self, percept: Percept, state: MindState) -> None:
+        for agent in self._perceivers:
+            try:
+                agent.perceive(percept, state)
+            except AgentError:
+                raise
+            except Exception as exc:
+                raise _raised(agent, state, exc) from exc
+
+    def _descend(
+        self,
+        percept: Percept,
+        state: MindState,
+        record: CycleTrace,
+        start: int,
+        selected: str | None,
+        selector: str | None,
+        cost: float,
+        rest: Sequence[Agent] | None = None,
+    ) -> tuple[Action | None, float]:
+        """The layers of ``self._plan`` from ``start`` on: the intended action (``None``
+        when every layer abstains) and the decision cost so far. ``selected`` is an agent
+        a higher layer chose; ``rest`` the agents of layer ``start`` still to ask when a
+        batch resumes this robot inside that layer (its cost already paid)."""
+        costs = self.decision_costs
+        plan = self._plan
+        for index in range(start, len(plan)):
+            layer, level, deciding, volunteers, names = plan[index]
+            if rest is not None:
+                candidates, rest = rest, None
+                state.delegated, state.selected_by = False, None
+            elif selected is not None:
+                if selected not in names:
+                    continue
+                candidates = (layer[selected],)
+                state.delegated, state.selected_by = True, selector
+                cost += costs[level]
+            else:
+                if not deciding:
+                    continue
+                candidates = volunteers
+                state.delegated, state.selected_by = False, None
+                cost += costs[level]
+            result = layer.arbitrate(candidates, percept, state)
+            if result is None and selected is not None:
+                record.add(level, selected, "abstain", "nothing to do; its layer decides")
+                others = [a for a in volunteers if a.name != selected]
+                selected = None
+                state.delegated, state.selected_by = False, None
+                result = layer.arbitrate(others, percept, state) if others else None
+            if result is None:
+                continue
+            agent, proposal = result
+            if proposal.adjust:
+                self._apply_adjustments(agent, proposal)
+            if proposal.delegate is not None:
+                if not self.graph.has_edge(agent.name, proposal.delegate):
+                    raise AgentError(
+                        agent.name,
+                        state.cycle,
+                        f"delegated to {proposal.delegate!r}, which it may not dominate",
+                    )
+                selected, selector = proposal.delegate, agent.name
+                record.add(level, agent.name, f"select {selected}", proposal.reason)
+            elif proposal.action is not None:
+                intended = proposal.action
+                if not isinstance(intended, Action):
+                    raise AgentError(
+                        agent.name, state.cycle, "proposed an action that is not an Action"
+                    )
+                record.add(level, agent.name, f"move {intended.move.name}", proposal.reason)
+                return intended, cost
+            else:
+                changes = ", ".join(f"{k}={v}" for k, v in proposal.adjust.items()) or "nothing"
+                record.add(level, agent.name, f"adjust {changes}", proposal.reason)
+                selected = None
+        return None, cost
+
+    def _conclude(
+        self,
+        percept: Percept,
+        state: MindState,
+        record: CycleTrace,
+        intended: Action | None,
+        cost: float,
+    ) -> Action:
+        """The guard's legal step for the intended one, and the cycle's action."""
+        intent = intended.move if intended is not None else Move.STAY
+        state.intent = intent
+        guard = self.guard
+        try:
+            move, why = guard.legalise(percept, state, intent)
+        except AgentError:
+            raise
+        except Exception as exc:
+            raise _raised(guard, state, exc) from exc
+        if not isinstance(move, Move):
+            raise AgentError(guard.name, state.cycle, "legalise() did not return a Move")
+        record.add("reflexive", guard.name, f"move {move.name}", why)
+        requests = state.requests
+        for level, name, parameter, value, reason in requests:
+            record.add(level, name, f"body {parameter}={value}", reason)
+        action = self.action(move, intended, state.body, cost)
+        record.action = action
+        record.decision_cost = cost
+        return action
+
+    @staticmethod
+    def action(move: Move, intended: Action | None, body: Mapping[str, Any], cost: float) -> Action:
+        """The cycle's :class:`Action`: the legal ``move``, the intended action's power
+        level (else the body's request) and the body's perception radius request."""
+        power = intended.power_level if intended is not None else None
+        if power is None:
+            power = body.get("power_level")
+        return Action(
+            move=move,
+            power_level=power,
+            perception_radius=body.get("perception_radius"),
+            decision_cost=cost,
+        )
 
     def _apply_adjustments(self, agent: Agent, proposal: Proposal) -> None:
         for key, value in proposal.adjust.items():

@@ -32,6 +32,7 @@ class SchemaTraining(MetacognitiveAgent):
     """Remembers what worked where (K-lines) and re-activates it in similar situations."""
 
     tunable: ClassVar[tuple[str, ...]] = ("min_support", "lead")
+    reads_trace: ClassVar[bool] = True
 
     def __init__(
         self,

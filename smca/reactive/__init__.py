@@ -29,5 +29,3 @@ __all__ = [
     "path_map",
     "reactive_agents",
 ]
-
-from smca.reactive import batch as _batch  # noqa: E402,F401  (registers the batch twins)

@@ -19,14 +19,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from smca.core import Agent
-from smca.core.batch import BatchState, Slot, register_kernel
-from smca.reactive.seek import AvoidHarm, SeekKind, SeekMedicine, SeekStandardFungus
+from smca.core.kernels import BatchState, Slot
+from smca.reactive.seek import AvoidHarm, SeekKind
 from smca.reflexive.batch import WindowBits, WindowKernel, spread
-
-ALWAYS, HUNGRY, DISEASED = 0, 1, 2
-DRIVES = {SeekKind.wants: ALWAYS, SeekStandardFungus.wants: HUNGRY, SeekMedicine.wants: DISEASED}
-"""The ``wants`` methods the seek kernel knows: always, energy <= hungry_below, diseased."""
 
 
 @dataclass(frozen=True)
@@ -146,18 +141,16 @@ class SeekKindKernel(WindowKernel):
     the first agent that wants to act and reaches a target, toward its nearest one."""
 
     agent_class = SeekKind
-    mirrors = ("propose", "perceive")
-    mirrors_set = frozenset({"propose", "perceive", "wants"})
+    mirrors = ("propose", "perceive", "wants")
 
     def __init__(self) -> None:
         self._plans: dict[int, tuple[Sequence[Slot], object, tuple[_PathGroup, ...]]] = {}
 
-    def accepts(self, cls: type[Agent]) -> bool:
-        return super().accepts(cls) and cls.wants in DRIVES
-
     def parameters(self, agent: SeekKind) -> Hashable:
-        drive = DRIVES[type(agent).wants]
-        hungry = float(agent.hungry_below) if drive == HUNGRY else 0.0
+        """The agent's drive as the energy at or below which it acts (+inf: always,
+        -inf: only when diseased), its kinds and the kinds its paths avoid."""
+        drive = agent.drive
+        hungry = float(agent.hungry_below) if drive == "hungry" else 0.0
         avoid = frozenset(agent.avoid) - frozenset(agent.kinds)
         return drive, tuple(agent.kinds), avoid, hungry
 
@@ -172,8 +165,8 @@ class SeekKindKernel(WindowKernel):
         grouped: dict[frozenset[int], list[tuple[_Task, list[int]]]] = {}
         for j, slot in enumerate(slots):
             for value, (drive, kinds, avoid, hungry) in enumerate(slot.values):
-                threshold = {ALWAYS: np.inf, HUNGRY: hungry, DISEASED: -np.inf}[drive]
-                task = _Task(j, None if slot.uniform else value, threshold, drive == DISEASED)
+                threshold = {"always": np.inf, "hungry": hungry, "diseased": -np.inf}[drive]
+                task = _Task(j, None if slot.uniform else value, threshold, drive == "diseased")
                 codes = [state.batch.code(kind) for kind in kinds]
                 avoided = frozenset(state.avoid_codes(sorted(avoid)))
                 grouped.setdefault(avoided, []).append((task, codes))
@@ -280,7 +273,3 @@ def _by_slot(slots: Sequence[Slot], m: int, plan, found) -> tuple[np.ndarray, ..
             layer[task.slot, rows] = task_layer
             group_of[task.slot, rows], task_of[task.slot, rows] = g, t
     return acts, layer, group_of, task_of, local_of
-
-
-for _kernel in (AvoidHarmKernel, SeekKindKernel):
-    register_kernel(_kernel())

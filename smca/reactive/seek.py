@@ -17,17 +17,25 @@ class ReactiveAgent(Agent):
     level: ClassVar[str] = "reactive"
 
 
+DRIVES: tuple[str, ...] = ("always", "hungry", "diseased")
+"""When a seeker acts on its own initiative: always, when energy <= ``hungry_below``, or
+when diseased."""
+
+
 class SeekKind(ReactiveAgent):
     """Steers toward the nearest reachable visible cell of one of ``kinds``.
 
     It never plans a path through cells of the ``avoid`` kinds, and the reflexive guard
-    treats them as blocked for the cycle. On its own initiative it acts only when
-    :meth:`wants` says so; chosen by a higher layer it always tries. With no target in
-    view it abstains and the reflexive layer wanders.
+    treats them as blocked for the cycle. On its own initiative it acts only when its
+    ``drive`` (one of :data:`DRIVES`) is active, which :meth:`wants` reads; chosen by a
+    higher layer it always tries. With no target in view it abstains and the reflexive
+    layer wanders.
     """
 
     kinds: ClassVar[tuple[str, ...]] = ()
+    drive: str = "always"
     tunable: ClassVar[tuple[str, ...]] = ("avoid",)
+    batch_twin = "smca.reactive.batch:SeekKindKernel"
 
     def __init__(
         self,
@@ -35,6 +43,8 @@ class SeekKind(ReactiveAgent):
         *,
         kinds: Sequence[str] | None = None,
         avoid: Sequence[str] = ("bad_fungus",),
+        drive: str | None = None,
+        hungry_below: float = 60.0,
         **kw,
     ) -> None:
         super().__init__(name, **kw)
@@ -42,11 +52,21 @@ class SeekKind(ReactiveAgent):
             self.kinds = tuple(kinds)
         if not self.kinds:
             raise ValueError(f"{type(self).__name__} needs at least one target kind")
+        if drive is not None:
+            self.drive = drive
+        if self.drive not in DRIVES:
+            raise ValueError(f"drive must be one of {', '.join(DRIVES)}, not {self.drive!r}")
         self.avoid = tuple(avoid)
+        self.hungry_below = hungry_below
 
     def wants(self, percept: Percept, state: MindState) -> bool:
         """Whether this agent's drive is active when nobody above chose it."""
-        return True
+        drive = self.drive
+        if drive == "always":
+            return True
+        if drive == "hungry":
+            return percept.energy <= self.hungry_below
+        return percept.diseased
 
     def propose(self, percept: Percept, state: MindState) -> Proposal | None:
         if not state.delegated and not self.wants(percept, state):
@@ -68,14 +88,8 @@ class SeekStandardFungus(SeekKind):
     """Eats standard fungus when hungry (energy at or below ``hungry_below``)."""
 
     kinds = ("standard_fungus",)
+    drive = "hungry"
     tunable = ("avoid", "hungry_below")
-
-    def __init__(self, name: str | None = None, *, hungry_below: float = 60.0, **kw) -> None:
-        super().__init__(name, **kw)
-        self.hungry_below = hungry_below
-
-    def wants(self, percept: Percept, state: MindState) -> bool:
-        return percept.energy <= self.hungry_below
 
 
 class SeekSmallFungus(SeekStandardFungus):
@@ -88,9 +102,7 @@ class SeekMedicine(SeekKind):
     """Takes medicine when diseased."""
 
     kinds = ("medicine",)
-
-    def wants(self, percept: Percept, state: MindState) -> bool:
-        return percept.diseased
+    drive = "diseased"
 
 
 class SeekOre(SeekKind):
@@ -118,6 +130,7 @@ class AvoidHarm(ReactiveAgent):
     chosen by any layer, goes around them.
     """
 
+    batch_twin = "smca.reactive.batch:AvoidHarmKernel"
     tunable: ClassVar[tuple[str, ...]] = ("kinds",)
 
     def __init__(self, name: str | None = None, *, kinds: Sequence[str] = ("bad_fungus",), **kw):

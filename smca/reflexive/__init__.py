@@ -41,5 +41,3 @@ __all__ = [
     "relative_move",
     "step_is_open",
 ]
-
-from smca.reflexive import batch as _batch  # noqa: E402,F401  (registers the batch twins)

@@ -17,8 +17,9 @@ from functools import lru_cache
 import numpy as np
 
 from smca.core import BORDER, COMPASS, Move
-from smca.core.batch import BatchKernel, BatchState, PerceptBatch, Slot, register_kernel
+from smca.core.kernels import BatchKernel, BatchState, Slot
 from smca.core.percept import window_offsets
+from smca.core.percept_batch import PerceptBatch
 from smca.reflexive.base import turn_distance
 from smca.reflexive.guard import CollisionGuard
 from smca.reflexive.movement import TURNS, MoveRelative, Wander
@@ -251,6 +252,7 @@ class WanderKernel(BatchKernel):
     else turn at random with the robot's own generator, drawn as the per-robot code does."""
 
     agent_class = Wander
+    reads_scratch = ("at_border", "toward_middle")
 
     def parameters(self, agent: Wander) -> Hashable:
         return float(agent.turn_probability)
@@ -333,7 +335,3 @@ class CollisionGuardKernel(WindowKernel):
             nth[ties] = [rng.integers(n) for rng, n in draws]
         moves[blocked] = np.take(_CLOSEST, case * 8 + nth)  # STAY when nothing is open
         return moves
-
-
-for _kernel in (SenseBoundaryKernel, MoveRelativeKernel, WanderKernel, CollisionGuardKernel):
-    register_kernel(_kernel())

@@ -24,6 +24,7 @@ class MoveRelative(ReflexiveAgent):
     """
 
     direction: ClassVar[str] = "forward"
+    batch_twin = "smca.reflexive.batch:MoveRelativeKernel"
 
     @only_when_selected
     def propose(self, percept: Percept, state: MindState) -> Proposal | None:
@@ -72,6 +73,7 @@ class Wander(ReflexiveAgent):
     """
 
     tunable: ClassVar[tuple[str, ...]] = ("turn_probability",)
+    batch_twin = "smca.reflexive.batch:WanderKernel"
 
     def __init__(self, name: str | None = None, *, turn_probability: float = 0.1, **kw) -> None:
         super().__init__(name, **kw)

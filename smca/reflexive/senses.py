@@ -14,6 +14,8 @@ class SenseBoundary(ReflexiveAgent):
     the border) for the other reflexive agents.
     """
 
+    batch_twin = "smca.reflexive.batch:SenseBoundaryKernel"
+
     @only_when_selected
     def propose(self, percept: Percept, state: MindState) -> Proposal | None:
         return None

@@ -165,7 +165,7 @@ def test_a_subclass_that_overrides_propose_has_no_batch_twin():
     assert kernel_for(Picky()) is None
 
 
-def test_minds_without_batch_twins_are_decided_one_by_one():
+def test_agents_without_twins_are_asked_inside_the_batch():
     def make(seed, agent):
         layers = [Layer("reflexive", reflexive_agents()), Layer("reactive", [agent])]
         return Mind(layers, seed=seed)
@@ -175,12 +175,13 @@ def test_minds_without_batch_twins_are_decided_one_by_one():
     twins = [make(0, Hesitant()), make(1, Shiny()), build_mind("reactive", seed=2)]
     twins.append(build_mind("reactive", seed=3, record_trace=True))
     plan = BatchMinds(minds)
-    assert plan.batched.tolist() == [False, True, True, False]
+    assert plan.batched.tolist() == [True, True, True, False]
+    assert plan.reasons == {3: "it records its decision trace (record_trace=True)"}
     batch = random_batch(4, 4, 3)
     decision = plan.decide(batch)
     np.testing.assert_array_equal(decision.moves, one_by_one(twins, batch)[0])
-    assert sorted(decision.actions) == [0, 3]
-    assert minds[0].last_trace is not None and minds[1].last_trace is None
+    assert sorted(decision.actions) == [3]
+    assert minds[0].last_trace is None and minds[3].last_trace is not None
 
 
 def test_wide_windows_are_decided_one_by_one():

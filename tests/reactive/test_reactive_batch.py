@@ -121,8 +121,8 @@ def test_avoid_harm_kinds_reach_the_guard():
     group = BatchMinds([mind]).groups[0]
     state = BatchState(batch, group.minds, np.zeros(len(batch), dtype=int))
     slots, _ = group.slots(np.zeros(len(batch), dtype=int))
-    for position in group.perceivers:
-        group.kernels[position].perceive(slots[position], state)
+    for position, kernel in group.perceive_steps:
+        kernel.perceive(slots[position], state)
     assert state.avoided_everywhere == {LEGEND["bad_fungus"]}
     assert state.avoided_by_rows == []
 

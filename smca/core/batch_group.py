@@ -1,0 +1,255 @@
+"""Minds of one structure, decided together: their plan, built once, and one decision.
+
+The plan is the mind's own top-down cycle (:meth:`Mind._top_down_plan`) with each
+agent position resolved once: a run of consecutive agents with one batch kernel is one
+kernel call for every robot; an agent without a twin (or a layer with its own
+``arbitrate``) is a step that :class:`~smca.core.batch_rows.RowAsker` takes robot by
+robot, at the same place.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Hashable, Sequence
+from typing import NamedTuple
+
+import numpy as np
+
+from smca.core.action import Action
+from smca.core.agent import Agent, acts_unselected
+from smca.core.batch_rows import RowAsker
+from smca.core.kernels import BatchKernel, BatchState, Generators, Slot, kernel_for
+from smca.core.layer import Layer
+from smca.core.mind import Mind
+from smca.core.percept_batch import PerceptBatch
+
+
+class RowStep(NamedTuple):
+    """A step of a layer: consecutive agents that share one kernel (``kernel``), or
+    agents without one, asked robot by robot (``kernel`` is ``None``)."""
+
+    positions: tuple[int, ...]
+    kernel: BatchKernel | None
+    run: int
+    """Which of the tier's kernel runs (kernel steps)."""
+    layer_wide: bool
+    """The layer's own ``arbitrate`` over all its volunteers (a layer subclass)."""
+    rest: int | None
+    """Where the layer's volunteers go on after this step (``None``: the layer is done),
+    for a robot that leaves the batch here."""
+
+
+class Tier(NamedTuple):
+    """A deciding layer of the plan, top down."""
+
+    index: int
+    """Its place in :attr:`Mind._plan`."""
+    level: str
+    steps: tuple[RowStep, ...]
+    runs: tuple[tuple[int, ...], ...]
+    """The positions of each kernel step."""
+
+
+def structure(mind: Mind) -> tuple[Hashable, ...] | str:
+    """What minds must share to be decided together, or why ``mind`` is decided one by
+    one."""
+    if type(mind).decide is not Mind.decide:
+        return f"{type(mind).__name__} overrides decide"
+    if mind.record_trace:
+        return "it records its decision trace (record_trace=True)"
+    shape: list[Hashable] = [mind.layers[0].agents.index(mind.guard)]
+    for layer in mind.layers:
+        entries: list[Hashable] = []
+        for agent in layer:
+            if type(agent).reads_trace:
+                return (
+                    f"agent {agent.name!r} ({type(agent).__name__}) reads state.last_trace, "
+                    "which deciding in batch does not keep"
+                )
+            kernel = kernel_for(agent)
+            if kernel is None:
+                perceives = type(agent).perceive is not Agent.perceive
+                entries.append((None, acts_unselected(agent), perceives))
+            else:
+                entries.append(kernel)
+        custom = type(layer).arbitrate is not Layer.arbitrate
+        shape.append((layer.level, type(layer) if custom else None, tuple(entries)))
+    guard = kernel_for(mind.guard)
+    if guard is None or type(guard).legalise is BatchKernel.legalise:
+        return f"its guard {mind.guard.name!r} ({type(mind.guard).__name__}) has no batch twin"
+    return tuple(shape)
+
+
+class MindGroup:
+    """Minds of one structure: their agents by position, their parameters, and the
+    order in which the ADS cycle consults them."""
+
+    def __init__(self, minds: list[Mind]) -> None:
+        self.minds = minds
+        first = minds[0]
+        flat = [a for layer in first.layers for a in layer]
+        position = {id(agent): p for p, agent in enumerate(flat)}
+        self.agents = [[a for layer in m.layers for a in layer] for m in minds]
+        self.kernels: list[BatchKernel | None] = [kernel_for(a) for a in flat]
+        self._distinct_kernels = tuple(k for k in dict.fromkeys(self.kernels) if k is not None)
+        self.levels = [layer.level for layer in first.layers for _ in layer]
+        self.guard = position[id(first.guard)]
+        self.perceive_steps = [
+            (position[id(a)], self.kernels[position[id(a)]]) for a in first._perceivers
+        ]
+        self.tiers = self._tiers(first, position)
+        self.mixed = any(kernel is None for _, kernel in self.perceive_steps) or any(
+            step.kernel is None for tier in self.tiers for step in tier.steps
+        )
+        self.watched = sorted({key for k in self._distinct_kernels for key in k.reads_scratch})
+        """``scratch`` entries a twin's agent reads, which an agent without a twin may change."""
+        self.dirty: set[int] = set()
+        """Members whose agents' parameters a proposal changed during a decision."""
+        self.refresh()
+
+    def _tiers(self, first: Mind, position: dict[int, int]) -> list[Tier]:
+        tiers = []
+        for index, plan in enumerate(first._plan):
+            if not plan.deciding:
+                continue
+            steps: list[RowStep] = []
+            runs: list[tuple[int, ...]] = []
+            if type(plan.layer).arbitrate is not Layer.arbitrate:
+                positions = tuple(position[id(a)] for a in plan.volunteers)
+                steps.append(RowStep(positions, None, -1, True, None))
+            else:
+                for k, agent in enumerate(plan.volunteers):
+                    p = position[id(agent)]
+                    kernel = self.kernels[p]
+                    if kernel is not None and not kernel.proposes:
+                        continue  # it abstains on its own initiative
+                    last = steps[-1] if steps else None
+                    if last is not None and last.kernel is kernel:
+                        run = last.run
+                        if kernel is not None:
+                            runs[run] = (*runs[run], p)
+                        steps[-1] = last._replace(positions=(*last.positions, p), rest=k + 1)
+                    else:
+                        run = -1
+                        if kernel is not None:
+                            run = len(runs)
+                            runs.append((p,))
+                        steps.append(RowStep((p,), kernel, run, False, k + 1))
+            tiers.append(Tier(index, plan.level, tuple(steps), tuple(runs)))
+        return tiers
+
+    def refresh(self) -> None:
+        """Read every agent's parameters, the minds' generators and decision costs again."""
+        self.values: list[tuple[Hashable, ...]] = []
+        self._index: list[dict[Hashable, int]] = []
+        self.ids = np.zeros((len(self.kernels), len(self.minds)), dtype=np.int64)
+        for position, kernel in enumerate(self.kernels):
+            seen: dict[Hashable, int] = {}
+            if kernel is None or type(kernel).parameters is BatchKernel.parameters:
+                seen[()] = 0
+            else:
+                ids = self.ids[position]
+                for member, agents in enumerate(self.agents):
+                    ids[member] = seen.setdefault(kernel.parameters(agents[position]), len(seen))
+            self._index.append(seen)
+            self.values.append(tuple(seen))
+        self._slots: tuple[np.ndarray, list[Slot | None], list[list[list[Slot]]]] | None = None
+        self.generators = Generators(self.minds)
+        self.costs: dict[str, float | np.ndarray] = {}
+        for tier in self.tiers:
+            costs = np.array([m.decision_costs[tier.level] for m in self.minds], dtype=float)
+            self.costs[tier.level] = float(costs[0]) if (costs == costs[0]).all() else costs
+        self.dirty.clear()
+
+    def update(self, members: set[int]) -> None:
+        """Read again the parameters of ``members``' agents (a proposal changed some)."""
+        changed = False
+        for position, kernel in enumerate(self.kernels):
+            if kernel is None or type(kernel).parameters is BatchKernel.parameters:
+                continue
+            seen = self._index[position]
+            for member in members:
+                value = kernel.parameters(self.agents[member][position])
+                if value not in seen:
+                    seen[value] = len(seen)
+                    self.values[position] = tuple(seen)
+                if self.ids[position, member] != seen[value]:
+                    self.ids[position, member] = seen[value]
+                    changed = True
+        if changed:
+            self._slots = None
+        members.clear()
+
+    def slots(self, members: np.ndarray) -> tuple[list[Slot | None], list[list[list[Slot]]]]:
+        """Every kernel position's :class:`Slot` for rows ``members``, and those of each
+        tier's kernel runs (the same lists while the members stay, so kernels may cache
+        on them)."""
+        cached = self._slots
+        if cached is not None and np.array_equal(cached[0], members):
+            return cached[1], cached[2]
+        ids = self.ids[:, members]
+        slots: list[Slot | None] = [
+            None if kernel is None else Slot(kernel, level, values, ids[p])
+            for p, (kernel, level, values) in enumerate(
+                zip(self.kernels, self.levels, self.values, strict=True)
+            )
+        ]
+        runs = [[[slots[p] for p in run] for run in tier.runs] for tier in self.tiers]
+        self._slots = (members.copy(), slots, runs)
+        return slots, runs
+
+    def supports(self, batch: PerceptBatch) -> bool:
+        return all(kernel.supports(batch) for kernel in self._distinct_kernels)
+
+    def decide(
+        self, batch: PerceptBatch, members: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, dict[int, Action]]:
+        """Moves, decision costs and the full actions of rows that asked the body for
+        something or left the batch, for ``batch`` (row ``j`` is member ``members[j]``)."""
+        if self.dirty:
+            self.update(self.dirty)
+        state = BatchState(batch, self.minds, members, self.generators)
+        slots, slots_of_runs = self.slots(members)
+        rows = RowAsker(self, state) if self.mixed else None
+        for step, (position, kernel) in enumerate(self.perceive_steps):
+            if kernel is None:
+                rows.perceive(step, position)
+            else:
+                kernel.perceive(slots[position], state)
+        if rows is not None:
+            rows.perceived(len(self.perceive_steps))
+        cost = np.zeros(len(batch))
+        pending = state.pending
+        for tier, run_slots in zip(self.tiers, slots_of_runs, strict=True):
+            if not np.count_nonzero(pending):
+                break
+            level_cost = self.costs[tier.level]
+            if isinstance(level_cost, np.ndarray):
+                cost[pending] += level_cost[members[pending]]
+            elif level_cost:
+                cost[pending] += level_cost
+            for step in tier.steps:
+                if not np.count_nonzero(pending):
+                    break
+                if step.kernel is None:
+                    rows.ask(tier, step, cost)
+                else:
+                    step.kernel.propose(run_slots[step.run], state)
+        moves = self.kernels[self.guard].legalise(slots[self.guard], state)
+        actions = rows.conclude(moves, cost) if rows is not None else {}
+        if self.dirty:
+            self.update(self.dirty)
+        return moves, cost, actions
+
+
+def groups_of(minds: Sequence[Mind]) -> tuple[list[list[int]], dict[int, str]]:
+    """The indices of minds that share a structure, and why the others are decided one
+    by one."""
+    by_shape: dict[Hashable, list[int]] = {}
+    reasons: dict[int, str] = {}
+    for i, mind in enumerate(minds):
+        shape = structure(mind)
+        if isinstance(shape, str):
+            reasons[i] = shape
+        else:
+            by_shape.setdefault(shape, []).append(i)
+    return list(by_shape.values()), reasons

@@ -1,0 +1,361 @@
+"""Agents without a batch twin, asked robot by robot inside a batch decision.
+
+Each is asked at its place in the Additive Dominating Structure, with the robot's
+percept (a :class:`~smca.core.percept_batch.RowPercept`) and its mind's own state, begun
+for the cycle as deciding alone would begin it. What the twins' agents would have
+written into that state by then (the senses' notes, the avoided kinds) is written only
+if an agent looks: their own ``perceive`` runs for that robot then (see
+:mod:`smca.core.robot_state`).
+
+The answer joins the batch: an abstention leaves the robot to the agents below, an
+action decides it, and the kinds the agent adds to ``state.avoid`` reach the guard.
+Anything the twins cannot follow from there (a delegation, a proposal that only tunes,
+a changed note a twin's agent reads, a kind taken out of the avoid set) makes the rest
+of that robot's cycle run robot by robot, through the mind's own code from that point
+on. Either way the robot makes exactly the moves, costs and random draws it would make
+alone.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from smca.core.action import Action, Move
+from smca.core.agent import Agent, MindState, Proposal
+from smca.core.errors import AgentError
+from smca.core.layer import ask
+from smca.core.mind import Mind
+from smca.core.percept import Percept
+from smca.core.robot_state import PER_CYCLE, RobotState
+from smca.core.trace import CycleTrace
+
+if TYPE_CHECKING:
+    from smca.core.batch_group import MindGroup, RowStep, Tier
+    from smca.core.kernels import BatchState
+
+_MISSING = object()
+
+
+class _Seen:
+    """A robot whose per-cycle containers exist this cycle: how far the twins' perceive
+    steps have been replayed into them, and what the twins assume of them."""
+
+    __slots__ = ("avoid", "cursor", "watched")
+
+    def __init__(self) -> None:
+        self.cursor = 0
+        self.avoid: set[str] = set()
+        self.watched: dict[str, Any] = {}
+
+
+class RowAsker:
+    """Asks the agents without a twin of one group decision, robot by robot."""
+
+    def __init__(self, group: MindGroup, state: BatchState) -> None:
+        batch = state.batch
+        m = len(batch)
+        self.group = group
+        self.state = state
+        self.batch = batch
+        self.cycle = batch.cycle
+        self.members: list[int] = state._members.tolist()
+        self.minds = group.minds
+        self.agents = group.agents
+        self.percepts: list[Percept | None] = [None] * m
+        self.states: list[MindState | None] = [None] * m
+        self.seen: dict[int, _Seen] = {}
+        self.step = 0
+        """Perceive steps run so far (those before it may be replayed for a robot)."""
+        self.asking: str | None = None
+        self.deciding = True
+        self.solo: dict[int, Action] = {}
+        """Rows decided robot by robot from some point on: their whole action."""
+        self.solo_from_start: list[int] = []
+        self.intended: dict[int, Action] = {}
+        """Rows an agent without a twin decided with an action, which the batch's guard
+        makes legal."""
+        self._new_avoid: dict[frozenset[int], list[int]] = {}
+
+    # -- a robot's percept and state -----------------------------------------------
+    def percept(self, row: int) -> Percept:
+        percept = self.percepts[row]
+        if percept is None:
+            percept = self.percepts[row] = self.batch.percept(row)
+        return percept
+
+    def begin(self, row: int) -> MindState:
+        """The robot's state, begun for this cycle (its per-cycle containers deferred)."""
+        state = self.states[row]
+        if state is not None:
+            return state
+        state = self.minds[self.members[row]].state
+        self.states[row] = state
+        if type(state) is RobotState:
+            d = state.__dict__
+            if "scratch" in d:
+                for name in PER_CYCLE:
+                    d.pop(name, None)
+            d["_deferred"] = (self, row)
+            state.cycle = self.cycle
+            state.delegated = False
+            state.selected_by = None
+            state.intent = None
+        else:  # a state of another class: begin it now, containers and all
+            state.begin_cycle(self.cycle)
+            self._fill(row, state)
+        return state
+
+    def materialize(self, row: int) -> None:
+        """Create the robot's per-cycle containers as deciding alone would have them now
+        (called by :class:`RobotState` on first use)."""
+        state = self.states[row]
+        d = state.__dict__
+        d["scratch"], d["avoid"], d["body"], d["requests"] = {}, set(), {}, []
+        self._fill(row, state)
+
+    def _fill(self, row: int, state: MindState) -> None:
+        self.seen[row] = _Seen()
+        self._catch_up(row, state)
+
+    def _catch_up(self, row: int, state: MindState) -> None:
+        """Run, robot by robot, the twins' perceive steps this robot's containers miss."""
+        seen = self.seen[row]
+        if seen.cursor < self.step:
+            percept = self.percept(row)
+            agents = self.agents[self.members[row]]
+            steps = self.group.perceive_steps
+            for index in range(seen.cursor, self.step):
+                position, kernel = steps[index]
+                if kernel is not None:
+                    _perceive(agents[position], percept, state)
+            seen.cursor = self.step
+        self._note(seen, state)
+
+    def _note(self, seen: _Seen, state: MindState) -> None:
+        d = state.__dict__
+        seen.avoid = set(d["avoid"])
+        scratch = d["scratch"]
+        seen.watched = {key: scratch.get(key, _MISSING) for key in self.group.watched}
+
+    def _diverged(self, row: int, state: MindState) -> bool:
+        """Whether the agent just asked changed the robot's state in a way the twins
+        cannot follow; kinds it added to ``avoid`` go to the batch."""
+        seen = self.seen.get(row)
+        if seen is None:
+            return False
+        d = state.__dict__
+        avoid = d["avoid"]
+        if avoid != seen.avoid:
+            if not avoid >= seen.avoid:
+                return True
+            codes = frozenset(self.state.avoid_codes(avoid - seen.avoid))
+            if codes:
+                self._new_avoid.setdefault(codes, []).append(row)
+            seen.avoid = set(avoid)
+        scratch = d["scratch"]
+        return any(scratch.get(key, _MISSING) is not value for key, value in seen.watched.items())
+
+    def _flush_avoid(self) -> None:
+        for codes, rows in self._new_avoid.items():
+            self.state.avoid(codes, np.array(rows, dtype=np.int64))
+        self._new_avoid.clear()
+
+    def last_trace(self, state: MindState) -> None:
+        """``state.last_trace`` of a robot decided in batch: no trace is kept, which an
+        agent asked during the decision is told."""
+        if self.deciding:
+            raise AgentError(
+                self.asking or "an agent",
+                self.cycle,
+                "read state.last_trace, which deciding in batch does not keep: set "
+                "reads_trace = True on its class (its minds are then decided robot by "
+                "robot) or decide with batch=False",
+            )
+        return None
+
+    # -- the steps -----------------------------------------------------------------
+    def perceive(self, step: int, position: int) -> None:
+        """Perceive step ``step``: the agent at ``position`` takes in every robot's percept."""
+        self.step = step
+        agents, members, seen = self.agents, self.members, self.seen
+        for row in range(len(members)):
+            state = self.states[row] or self.begin(row)
+            if row in seen:
+                self._catch_up(row, state)
+            agent = agents[members[row]][position]
+            self.asking = agent.name
+            _perceive(agent, self.percept(row), state)
+            self.asking = None
+            if row in seen and self._diverged(row, state) and row not in self.solo_from_start:
+                self.solo_from_start.append(row)
+        self._flush_avoid()
+
+    def perceived(self, steps: int) -> None:
+        """After the perceive steps: robots that left the batch while perceiving decide."""
+        self.step = steps
+        for row in self.solo_from_start:
+            self._alone(row, 0, None, None, 0.0)
+
+    def ask(self, tier: Tier, step: RowStep, cost: np.ndarray) -> None:
+        """The agents of ``step`` answer for every pending robot, in order."""
+        state = self.state
+        rows = state.pending.nonzero()[0].tolist()
+        agents_of, members, seen, minds = self.agents, self.members, self.seen, self.minds
+        single = step.positions[0] if len(step.positions) == 1 and not step.layer_wide else None
+        decided: list[int] = []
+        moves: list[int] = []
+        for row in rows:
+            robot_state = self.states[row] or self.begin(row)
+            if row in seen:
+                self._catch_up(row, robot_state)
+            percept = self.percepts[row] or self.percept(row)
+            robot_state.delegated = False
+            robot_state.selected_by = None
+            member = members[row]
+            if single is not None:
+                agent = agents_of[member][single]
+                self.asking = agent.name
+                proposal = ask(agent, percept, robot_state)
+                self.asking = None
+                result = None if proposal is None else (agent, proposal)
+            else:
+                result = self._arbitrate(member, tier, step, percept, robot_state)
+            diverged = (
+                robot_state.delegated
+                or robot_state.selected_by is not None
+                or (row in seen and self._diverged(row, robot_state))
+            )
+            if result is None:
+                if diverged:
+                    if step.rest is None:
+                        self._alone(row, tier.index + 1, None, None, cost[row])
+                    else:
+                        rest = minds[member]._plan[tier.index].volunteers[step.rest :]
+                        self._alone(row, tier.index, None, None, cost[row], rest)
+                continue
+            agent, proposal = result
+            mind = minds[member]
+            if proposal.adjust:
+                mind._apply_adjustments(agent, proposal)
+                if any(not key.startswith("body.") for key in proposal.adjust):
+                    self.group.dirty.add(member)
+            if proposal.delegate is not None:
+                if not mind.graph.has_edge(agent.name, proposal.delegate):
+                    raise AgentError(
+                        agent.name,
+                        self.cycle,
+                        f"delegated to {proposal.delegate!r}, which it may not dominate",
+                    )
+                self._alone(row, tier.index + 1, proposal.delegate, agent.name, cost[row])
+            elif proposal.action is not None:
+                action = proposal.action
+                if not isinstance(action, Action):
+                    raise AgentError(
+                        agent.name, self.cycle, "proposed an action that is not an Action"
+                    )
+                if diverged:
+                    self._alone_from_action(row, action, cost[row])
+                else:
+                    decided.append(row)
+                    moves.append(action.move)
+                    self.intended[row] = action
+            else:
+                self._alone(row, tier.index + 1, None, None, cost[row])
+        self._flush_avoid()
+        if decided:
+            state.decide(np.array(decided, dtype=np.int64), np.array(moves, dtype=np.int64))
+
+    def _arbitrate(
+        self, member: int, tier: Tier, step: RowStep, percept: Percept, state: MindState
+    ) -> tuple[Agent, Proposal] | None:
+        if step.layer_wide:
+            plan = self.minds[member]._plan[tier.index]
+            self.asking = f"the {plan.level} layer's arbitrate"
+            result = plan.layer.arbitrate(plan.volunteers, percept, state)
+            self.asking = None
+            return result
+        agents = self.agents[member]
+        for position in step.positions:
+            agent = agents[position]
+            self.asking = agent.name
+            proposal = ask(agent, percept, state)
+            self.asking = None
+            if proposal is not None:
+                return agent, proposal
+        return None
+
+    # -- robots that leave the batch -----------------------------------------------
+    def _ready(self, row: int) -> tuple[Mind, MindState, Percept]:
+        state = self.states[row] or self.begin(row)
+        if row not in self.seen:
+            self.materialize(row)
+        else:
+            self._catch_up(row, state)
+        return self.minds[self.members[row]], state, self.percept(row)
+
+    def _alone(
+        self,
+        row: int,
+        start: int,
+        selected: str | None,
+        selector: str | None,
+        cost: float,
+        rest: Sequence[Agent] | None = None,
+    ) -> None:
+        """The rest of row ``row``'s cycle, robot by robot, from layer ``start`` of its
+        mind's plan on."""
+        mind, state, percept = self._ready(row)
+        self.asking = mind.name
+        record = CycleTrace(self.cycle)
+        intended, cost = mind._descend(
+            percept, state, record, start, selected, selector, float(cost), rest
+        )
+        self.solo[row] = mind._conclude(percept, state, record, intended, cost)
+        self.asking = None
+        self.state.decide(row, Move.STAY)  # out of the batch; STAY draws nothing at its guard
+
+    def _alone_from_action(self, row: int, action: Action, cost: float) -> None:
+        mind, state, percept = self._ready(row)
+        self.asking = mind.name
+        record = CycleTrace(self.cycle)
+        self.solo[row] = mind._conclude(percept, state, record, action, float(cost))
+        self.asking = None
+        self.state.decide(row, Move.STAY)
+
+    # -- the end of the decision ---------------------------------------------------
+    def conclude(self, moves: np.ndarray, cost: np.ndarray) -> dict[int, Action]:
+        """Fold the robots decided alone into ``moves`` and ``cost``, and return the full
+        action of every row that asked the body for something or was decided alone."""
+        actions = dict(self.solo)
+        for row, action in self.solo.items():
+            moves[row] = action.move
+            cost[row] = action.decision_cost
+        for row in set(self.intended) | set(self.seen):
+            if row in self.solo:
+                continue
+            body = self.states[row].__dict__.get("body") or {}
+            intended = self.intended.get(row)
+            if body or (intended is not None and intended.power_level is not None):
+                move = Move(int(moves[row]))
+                actions[row] = Mind.action(move, intended, body, float(cost[row]))
+        for row in range(len(self.members)):
+            state = self.states[row] or self.begin(row)
+            if type(state) is RobotState:
+                state.__dict__.pop("last_trace", None)
+            else:
+                state.last_trace = None
+            state.last_percept = self.percepts[row] or self.percept(row)
+        self.deciding = False
+        return actions
+
+
+def _perceive(agent: Agent, percept: Percept, state: MindState) -> None:
+    try:
+        agent.perceive(percept, state)
+    except AgentError:
+        raise
+    except Exception as exc:  # a user's agent may raise anything
+        raise AgentError(agent.name, state.cycle, f"raised {type(exc).__name__}: {exc}") from exc

@@ -1,0 +1,182 @@
+"""The percepts of many robots as arrays over robots, and a cheap view of one of them.
+
+A world with many robots hands its minds one :class:`PerceptBatch` per window radius.
+Agents that decide robot by robot still see a :class:`~smca.core.percept.Percept`:
+:meth:`PerceptBatch.percept` gives a :class:`RowPercept`, which reads each field from
+the batch when it is asked for, so asking one robot's agent costs a few hundred
+nanoseconds instead of the microseconds it takes to fill every field of a new percept.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from types import MappingProxyType
+from typing import Any
+
+import numpy as np
+
+from smca.core.action import Move
+from smca.core.percept import Percept
+
+MOVES: tuple[Move, ...] = tuple(Move)
+
+
+@dataclass(frozen=True, eq=False)
+class PerceptBatch:
+    """The percepts of ``m`` robots that share one window radius, as arrays over robots.
+
+    Row ``j`` holds what :class:`Percept` would hold for robot ``index[j]``; ``extras``
+    maps a name to an (m,) array (``percept(j).extras`` holds its ``j``-th item and
+    ``robot``).
+    """
+
+    cycle: int
+    index: np.ndarray
+    """(m,) robot numbers, one per row."""
+    positions: np.ndarray
+    """(m, 2) row, column."""
+    headings: np.ndarray
+    """(m,) move codes of the last move (never STAY)."""
+    energy: np.ndarray
+    energy_cap: np.ndarray
+    diseased: np.ndarray
+    windows: np.ndarray
+    """(m, w, w) cell-kind codes, w = 2 * radius + 1."""
+    blocked: np.ndarray
+    """(m, w, w) True where a body cannot step."""
+    robots: np.ndarray
+    """(m, w, w) True where another robot stands."""
+    legend: Mapping[str, int]
+    radius: int
+    score: np.ndarray | None = None
+    extras: Mapping[str, np.ndarray] = field(default_factory=lambda: MappingProxyType({}))
+
+    def __len__(self) -> int:
+        return len(self.index)
+
+    def code(self, kind: str) -> int:
+        """The cell code of ``kind``, or -1 when the legend has no such kind."""
+        return self.legend.get(kind, -1)
+
+    @property
+    def codes(self) -> int:
+        """One more than the largest code in the legend."""
+        return max(self.legend.values(), default=-1) + 1
+
+    def percept(self, row: int) -> Percept:
+        """The :class:`Percept` of row ``row``, as the world would have built it (a
+        :class:`RowPercept` that reads the batch on demand)."""
+        view = _new(RowPercept)
+        _set_batch(view, self)
+        _set_row(view, row)
+        _set_counts(view, None)
+        return view
+
+    def percepts(self) -> list[Percept]:
+        return [self.percept(row) for row in range(len(self))]
+
+    def rows(self, rows: np.ndarray) -> PerceptBatch:
+        """The sub-batch of ``rows``."""
+        return PerceptBatch(
+            cycle=self.cycle,
+            index=self.index[rows],
+            positions=self.positions[rows],
+            headings=self.headings[rows],
+            energy=self.energy[rows],
+            energy_cap=self.energy_cap[rows],
+            diseased=self.diseased[rows],
+            windows=self.windows[rows],
+            blocked=self.blocked[rows],
+            robots=self.robots[rows],
+            legend=self.legend,
+            radius=self.radius,
+            score=None if self.score is None else self.score[rows],
+            extras=MappingProxyType({k: v[rows] for k, v in self.extras.items()}),
+        )
+
+
+class RowPercept(Percept):
+    """One row of a :class:`PerceptBatch` seen as a :class:`Percept`: each field is read
+    from the batch when asked for (the batch's arrays are the world's copies for that
+    cycle, so the values never change). ``dataclasses.replace`` and copies give a plain
+    :class:`Percept`."""
+
+    __slots__ = ("_batch", "_row")
+    _batch: PerceptBatch
+    _row: int
+
+    def __new__(cls, *args: Any, **kwargs: Any) -> Percept:  # type: ignore[misc]
+        # Only copies and dataclasses.replace call the class: they get a plain Percept.
+        return Percept(*args, **kwargs)
+
+    def __reduce__(self) -> tuple[type[Percept], tuple[Any, ...]]:
+        return Percept, tuple(getattr(self, f) for f in _FIELDS)
+
+    @property
+    def cycle(self) -> int:  # type: ignore[override]
+        return self._batch.cycle
+
+    @property
+    def position(self) -> tuple[int, int]:  # type: ignore[override]
+        r, c = self._batch.positions[self._row].tolist()
+        return r, c
+
+    @property
+    def heading(self) -> Move:  # type: ignore[override]
+        return MOVES[self._batch.headings[self._row]]
+
+    @property
+    def energy(self) -> float:  # type: ignore[override]
+        return float(self._batch.energy[self._row])
+
+    @property
+    def energy_cap(self) -> float:  # type: ignore[override]
+        return float(self._batch.energy_cap[self._row])
+
+    @property
+    def diseased(self) -> bool:  # type: ignore[override]
+        return bool(self._batch.diseased[self._row])
+
+    @property
+    def window(self) -> np.ndarray:  # type: ignore[override]
+        return self._batch.windows[self._row]
+
+    @property
+    def blocked(self) -> np.ndarray:  # type: ignore[override]
+        return self._batch.blocked[self._row]
+
+    @property
+    def robots(self) -> np.ndarray:  # type: ignore[override]
+        return self._batch.robots[self._row]
+
+    @property
+    def legend(self) -> Mapping[str, int]:  # type: ignore[override]
+        return self._batch.legend
+
+    @property
+    def radius(self) -> int:  # type: ignore[override]
+        return self._batch.radius
+
+    @property
+    def score(self) -> float:  # type: ignore[override]
+        score = self._batch.score
+        return 0.0 if score is None else float(score[self._row])
+
+    @property
+    def radio(self) -> None:  # type: ignore[override]
+        return None
+
+    @property
+    def extras(self) -> Mapping[str, Any]:  # type: ignore[override]
+        batch, row = self._batch, self._row
+        extras = {"robot": int(batch.index[row])}
+        extras.update({name: values[row].item() for name, values in batch.extras.items()})
+        return MappingProxyType(extras)
+
+
+_FIELDS = tuple(f for f in Percept.__dataclass_fields__ if not f.startswith("_"))
+_new = object.__new__
+_set_batch = RowPercept.__dict__["_batch"].__set__
+_set_row = RowPercept.__dict__["_row"].__set__
+_set_counts = Percept.__dict__["_counts"].__set__
