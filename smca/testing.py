@@ -159,6 +159,65 @@ def batch_from_percepts(percepts: Sequence[Percept]) -> PerceptBatch:
     )
 
 
+LEGEND: Mapping[str, int] = MappingProxyType(
+    {
+        name: code
+        for code, name in enumerate(
+            (
+                "empty",
+                "block",
+                "standard_fungus",
+                "small_fungus",
+                "bad_fungus",
+                "ore",
+                "golden_ore",
+                "crystal",
+                "medicine",
+                BORDER,
+            )
+        )
+    }
+)
+"""The classic world's kinds, in its code order: the legend of :func:`random_batch`."""
+_WEIGHTS = np.array([60, 10, 4, 4, 4, 4, 2, 2, 2, 0], dtype=float)
+
+
+def random_batch(seed: int, robots: int, radius: int = 3, cycle: int = 0) -> PerceptBatch:
+    """A :class:`~smca.core.batch.PerceptBatch` of ``robots`` random windows (items,
+    blocks, other robots, a third of them at the world's edge or in a corner), energies,
+    headings and illnesses: percepts no world would arrange, to check a batch twin on."""
+    rng = np.random.default_rng(seed)
+    w = 2 * radius + 1
+    windows = rng.choice(len(LEGEND), size=(robots, w, w), p=_WEIGHTS / _WEIGHTS.sum())
+    windows = windows.astype(np.int8)
+    for row in range(robots):
+        if rng.random() < 0.35:
+            edge = int(rng.integers(radius + 1))
+            if rng.random() < 0.5:
+                windows[row, :edge] = LEGEND[BORDER]
+            else:
+                windows[row, :, w - edge :] = LEGEND[BORDER]
+    windows[:, radius, radius] = LEGEND["empty"]
+    blocked = np.isin(windows, [LEGEND["block"], LEGEND[BORDER]])
+    others = (rng.random((robots, w, w)) < 0.1) & ~blocked
+    others[:, radius, radius] = False
+    return PerceptBatch(
+        cycle=cycle,
+        index=np.arange(robots),
+        positions=rng.integers(0, 50, size=(robots, 2)),
+        headings=rng.integers(1, 9, size=robots),
+        energy=rng.uniform(0, 100, size=robots).round(),
+        energy_cap=np.full(robots, 100.0),
+        diseased=rng.random(robots) < 0.3,
+        windows=windows,
+        blocked=blocked,
+        robots=others,
+        legend=LEGEND,
+        radius=radius,
+        score=np.zeros(robots),
+    )
+
+
 def check_batch_twin(make_mind: Callable[[int], Mind], batches: Sequence[PerceptBatch]) -> None:
     """Raise ``AssertionError`` unless minds decide ``batches`` in batch exactly as they do
     one by one: the same moves, decision costs, body requests and random draws, cycle
@@ -223,6 +282,7 @@ def _check_batch(
 
 
 __all__ = [
+    "LEGEND",
     "SYMBOLS",
     "batch_from_percepts",
     "check_agent",
@@ -230,5 +290,6 @@ __all__ = [
     "check_batch_twin",
     "check_mind",
     "percept_from_rows",
+    "random_batch",
     "Proposal",
 ]

@@ -205,11 +205,26 @@ class MindGroup:
     ) -> tuple[np.ndarray, np.ndarray, dict[int, Action]]:
         """Moves, decision costs and the full actions of rows that asked the body for
         something or left the batch, for ``batch`` (row ``j`` is member ``members[j]``)."""
-        if self.dirty:
-            self.update(self.dirty)
         state = BatchState(batch, self.minds, members, self.generators)
         slots, slots_of_runs = self.slots(members)
-        rows = RowAsker(self, state) if self.mixed else None
+        if not self.mixed:
+            return self._decide(state, slots, slots_of_runs, None)
+        rows = RowAsker(self, state)
+        try:
+            return self._decide(state, slots, slots_of_runs, rows)
+        finally:
+            rows.deciding = False
+            if self.dirty:
+                self.update(self.dirty)
+
+    def _decide(
+        self,
+        state: BatchState,
+        slots: list[Slot | None],
+        slots_of_runs: list[list[list[Slot]]],
+        rows: RowAsker | None,
+    ) -> tuple[np.ndarray, np.ndarray, dict[int, Action]]:
+        batch, members = state.batch, state._members
         for step, (position, kernel) in enumerate(self.perceive_steps):
             if kernel is None:
                 rows.perceive(step, position)
@@ -236,8 +251,6 @@ class MindGroup:
                     step.kernel.propose(run_slots[step.run], state)
         moves = self.kernels[self.guard].legalise(slots[self.guard], state)
         actions = rows.conclude(moves, cost) if rows is not None else {}
-        if self.dirty:
-            self.update(self.dirty)
         return moves, cost, actions
 
 

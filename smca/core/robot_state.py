@@ -38,11 +38,3 @@ class RobotState(MindState):
             if name == "last_trace":
                 return rows.last_trace(self)
         raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
-
-    def __getstate__(self) -> dict[str, Any]:
-        deferred = self.__dict__.get("_deferred")
-        if deferred is not None and "scratch" not in self.__dict__:
-            deferred[0].materialize(deferred[1])
-        out = {key: value for key, value in self.__dict__.items() if key != "_deferred"}
-        out.setdefault("last_trace", None)
-        return out

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from types import MappingProxyType
-
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -14,55 +12,7 @@ from smca.core.batch import BatchMinds, PerceptBatch, decide_batch, kernel_for
 from smca.minds import build_mind
 from smca.reactive import AvoidHarm, SeekCrystal, SeekKind, SeekOre, SeekStandardFungus
 from smca.reflexive import CollisionGuard, MoveForward, SenseBoundary, Wander, reflexive_agents
-from smca.testing import check_batch_twin
-
-KINDS = (
-    "empty",
-    "block",
-    "standard_fungus",
-    "small_fungus",
-    "bad_fungus",
-    "ore",
-    "golden_ore",
-    "crystal",
-    "medicine",
-    "border",
-)
-LEGEND = MappingProxyType({name: code for code, name in enumerate(KINDS)})
-WEIGHTS = np.array([60, 10, 4, 4, 4, 4, 2, 2, 2, 0], dtype=float)
-
-
-def random_batch(seed: int, m: int, radius: int, cycle: int = 0) -> PerceptBatch:
-    """``m`` random windows: items, blocks, other robots, some at the world's edge."""
-    rng = np.random.default_rng(seed)
-    w = 2 * radius + 1
-    windows = rng.choice(len(KINDS), size=(m, w, w), p=WEIGHTS / WEIGHTS.sum()).astype(np.int8)
-    for row in range(m):  # about a third of the robots stand near an edge or a corner
-        if rng.random() < 0.35:
-            edge = int(rng.integers(radius + 1))
-            if rng.random() < 0.5:
-                windows[row, :edge] = LEGEND["border"]
-            else:
-                windows[row, :, w - edge :] = LEGEND["border"]
-    windows[:, radius, radius] = LEGEND["empty"]
-    blocked = np.isin(windows, [LEGEND["block"], LEGEND["border"]])
-    robots = (rng.random((m, w, w)) < 0.1) & ~blocked
-    robots[:, radius, radius] = False
-    return PerceptBatch(
-        cycle=cycle,
-        index=np.arange(m),
-        positions=rng.integers(0, 50, size=(m, 2)),
-        headings=rng.integers(1, 9, size=m),
-        energy=rng.uniform(0, 100, size=m).round(),
-        energy_cap=np.full(m, 100.0),
-        diseased=rng.random(m) < 0.3,
-        windows=windows,
-        blocked=blocked,
-        robots=robots,
-        legend=LEGEND,
-        radius=radius,
-        score=np.zeros(m),
-    )
+from smca.testing import LEGEND, check_batch_twin, random_batch
 
 
 def one_by_one(minds, batch):

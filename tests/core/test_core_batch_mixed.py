@@ -1,0 +1,429 @@
+"""Minds that mix batch twins and a user's agents without one: decided together, with the
+moves, costs, body requests and random draws of deciding robot by robot, wherever the
+user's agents sit in the Additive Dominating Structure."""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from fungus_world.classic import FungusWorld, WorldConfig
+from fungus_world.hosting import mind_seeds, run_minds
+from smca.core import (
+    COMPASS,
+    Action,
+    Agent,
+    AgentError,
+    Layer,
+    Mind,
+    Move,
+    Proposal,
+    only_when_selected,
+)
+from smca.core.batch import BatchMinds, BatchWarning
+from smca.minds import build_mind
+from smca.reactive import reactive_agents
+from smca.reflexive import reflexive_agents
+from smca.testing import check_batch_mind, check_batch_twin, random_batch
+
+BEHAVIOURS = (
+    "abstain",  # looks at the percept and the senses' notes, abstains
+    "act",  # steps somewhere now and then
+    "draw",  # draws from the robot's generator, sometimes acts on the draw
+    "avoid",  # adds ore to the cycle's avoid set (the guard must honour it)
+    "unavoid",  # takes bad fungus out of the avoid set (the twins cannot follow)
+    "tune",  # a proposal that only tunes Wander's turn probability
+    "body",  # asks the body for a perception radius, sometimes acts with a power level
+    "note",  # overwrites the border notes Wander reads
+    "memory",  # remembers across cycles and compares with state.last_percept
+)
+
+
+class Probe(Agent):
+    """A user's agent without a batch twin, doing one of :data:`BEHAVIOURS`."""
+
+    def __init__(self, name: str, *, behaviour: str, **kw) -> None:
+        super().__init__(name, **kw)
+        self.behaviour = behaviour
+
+    def propose(self, percept, state):
+        behaviour, energy = self.behaviour, int(percept.energy)
+        if behaviour == "abstain":
+            state.scratch.get("at_border")
+            return None
+        if behaviour == "act":
+            if (energy + percept.cycle) % 3 == 0:
+                return Proposal.act(COMPASS[energy % 8], "probe")
+            return None
+        if behaviour == "draw":
+            if state.rng.random() < 0.3:
+                return Proposal.act(COMPASS[int(state.rng.integers(8))], "drawn")
+            return None
+        if behaviour == "avoid":
+            if percept.sees("ore"):
+                state.avoid.add("ore")
+            return None
+        if behaviour == "unavoid":
+            if energy % 2:
+                state.avoid.discard("bad_fungus")
+                if energy % 3 == 0:
+                    return Proposal.act(COMPASS[energy % 8], "straight through")
+            return None
+        if behaviour == "tune":
+            if energy % 4 == 0:
+                return Proposal.tune("tune", {"wander.turn_probability": (energy % 10) / 10})
+            return None
+        if behaviour == "body":
+            state.request(self, "perception_radius", 2 + energy % 2, "look")
+            if energy % 5 == 0:
+                return Proposal(reason="shout", action=Action(Move.N, power_level=energy % 3))
+            return None
+        if behaviour == "note":
+            if energy % 3 == 0:
+                state.scratch.update(at_border=True, toward_middle=COMPASS[energy % 8])
+            return None
+        if behaviour == "memory":
+            seen = state.memory.get(self.name, 0) + 1
+            state.memory[self.name] = seen
+            last = state.last_percept
+            if last is not None and last.energy > percept.energy and seen % 2:
+                return Proposal.act(Move.W, "weaker than last cycle")
+            return None
+        raise AssertionError(behaviour)
+
+
+class SensingProbe(Probe):
+    """A probe that also perceives: it keeps a count and notes the energy in scratch."""
+
+    def perceive(self, percept, state):
+        state.memory["perceived"] = state.memory.get("perceived", 0) + 1
+        energy = int(percept.energy)
+        if self.behaviour == "avoid":
+            state.scratch["energy"] = percept.energy
+        elif self.behaviour == "unavoid" and energy % 2:
+            state.avoid.discard("bad_fungus")
+        elif self.behaviour == "note" and energy % 3 == 1:
+            state.scratch["toward_middle"] = COMPASS[energy % 8]
+
+
+class Helper(Agent):
+    """A user's agent that acts only when a higher layer selects it."""
+
+    @only_when_selected
+    def propose(self, percept, state):
+        if not state.delegated:
+            return None
+        if int(percept.energy) % 3 == 0:
+            return None  # selected, but nothing to do: its layer decides
+        return Proposal.act(percept.heading.rotated(2), f"chosen by {state.selected_by}")
+
+
+class Chooser(Agent):
+    """A deliberative user agent: selects one of ``choices``, tunes, or abstains."""
+
+    level = "deliberative"
+
+    def __init__(self, choices, **kw) -> None:
+        super().__init__(**kw)
+        self.choices = tuple(choices)
+
+    def propose(self, percept, state):
+        choice = int(percept.energy) % 5
+        if choice < len(self.choices):
+            return Proposal.select(self.choices[choice], "chosen")
+        if choice == 4:
+            return Proposal.tune("tune", {"wander.turn_probability": 0.5})
+        return None
+
+
+def _kind(base: type[Agent], level: str) -> type[Agent]:
+    return type(f"{level.title()}{base.__name__}", (base,), {"level": level})
+
+
+PROBES = {
+    (level, base): _kind(base, level)
+    for level in ("reflexive", "reactive")
+    for base in (Probe, SensingProbe)
+}
+HELPERS = {level: _kind(Helper, level) for level in ("reflexive", "reactive")}
+TARGETS = ("seek_ore", "seek_standard_fungus", "move_forward", "move_left", "wander", "helper")
+
+placement = st.tuples(
+    st.sampled_from(BEHAVIOURS),
+    st.sampled_from(("reflexive", "reactive")),
+    st.integers(0, 12),
+    st.booleans(),
+)
+
+
+class LastFirst(Layer):
+    """A user's layer that asks its agents in reverse order."""
+
+    def arbitrate(self, candidates, percept, state):
+        return super().arbitrate(list(reversed(candidates)), percept, state)
+
+
+def mixed_mind(seed, placements, helper, chooser, reverse=False) -> Mind:
+    reflexive, reactive = reflexive_agents(), reactive_agents()
+    layers = {"reflexive": reflexive, "reactive": reactive}
+    for i, (behaviour, level, index, sensing) in enumerate(placements):
+        agents = layers[level]
+        top = len(agents) - 1 if level == "reflexive" else len(agents)  # the guard stays last
+        probe = PROBES[level, SensingProbe if sensing else Probe](f"probe{i}", behaviour=behaviour)
+        agents.insert(min(index, top), probe)
+    if helper is not None:
+        layers[helper].insert(0, HELPERS[helper]("helper"))
+    mind_layers = [
+        Layer("reflexive", reflexive),
+        (LastFirst if reverse else Layer)("reactive", reactive),
+    ]
+    if chooser:
+        targets = [t for t in chooser if t != "helper" or helper is not None] or ["wander"]
+        reach = dict.fromkeys([*targets, *(a.name for a in reactive)])
+        mind_layers.append(Layer("deliberative", [Chooser(targets, dominates=list(reach))]))
+    return Mind(mind_layers, seed=seed)
+
+
+def batches(seed: int, robots: int = 10, cycles: int = 4, radius: int = 3):
+    return [random_batch(seed * 100 + c, robots, radius, cycle=c) for c in range(cycles)]
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    placements=st.lists(placement, min_size=1, max_size=3),
+    helper=st.sampled_from((None, "reflexive", "reactive")),
+    chooser=st.one_of(
+        st.none(), st.lists(st.sampled_from(TARGETS), min_size=1, max_size=3, unique=True)
+    ),
+    reverse=st.booleans(),
+    seed=st.integers(0, 1000),
+)
+def test_user_agents_anywhere_decide_as_one_by_one(placements, helper, chooser, reverse, seed):
+    check_batch_mind(
+        lambda robot: mixed_mind(seed + robot, placements, helper, chooser, reverse),
+        batches(seed),
+    )
+
+
+@pytest.mark.parametrize("behaviour", BEHAVIOURS)
+@pytest.mark.parametrize(
+    ("level", "index"),
+    [
+        ("reactive", 0),
+        ("reactive", 3),
+        ("reactive", 12),
+        ("reflexive", 0),
+        ("reflexive", 9),
+        ("reflexive", 12),
+    ],
+    ids=["first", "between", "last-reactive", "first-reflexive", "before-wander", "after-wander"],
+)
+def test_each_behaviour_at_each_position(behaviour, level, index):
+    for sensing in (False, True):
+        place = [(behaviour, level, index, sensing)]
+        check_batch_mind(
+            lambda robot, p=place: mixed_mind(robot, p, None, None), batches(index + 3)
+        )
+
+
+@pytest.mark.parametrize("target", TARGETS)
+def test_delegating_to_twins_and_to_user_agents(target):
+    place = [("abstain", "reactive", 0, False)]
+    check_batch_mind(
+        lambda robot: mixed_mind(robot, place, "reflexive", [target, "wander"]),
+        batches(7, cycles=5),
+    )
+
+
+def test_check_batch_twin_still_wants_twins_for_every_agent():
+    place = [("abstain", "reactive", 0, False)]
+    with pytest.raises(AssertionError, match="no batch twin for probe0"):
+        check_batch_twin(lambda robot: mixed_mind(robot, place, None, None), batches(0))
+
+
+def test_a_mixed_mind_is_one_group_and_asks_only_its_user_agent_robot_by_robot():
+    asked = []
+
+    class Counting(PROBES["reactive", Probe]):
+        def propose(self, percept, state):
+            asked.append(percept.extras["robot"])
+            return None
+
+    def make(seed):
+        reactive = [Counting("counting", behaviour="abstain"), *reactive_agents()]
+        return Mind(
+            [Layer("reflexive", reflexive_agents()), Layer("reactive", reactive)], seed=seed
+        )
+
+    plan = BatchMinds([make(i) for i in range(8)])
+    assert len(plan.groups) == 1 and plan.batched.all() and plan.groups[0].mixed
+    decision = plan.decide(random_batch(3, 8))
+    assert sorted(asked) == list(range(8)) and decision.actions == {}
+
+
+def test_agents_that_read_the_trace_are_named_once():
+    class TraceReader(PROBES["reactive", Probe]):
+        reads_trace = True
+
+    def make(seed):
+        reactive = [TraceReader("reader", behaviour="abstain"), *reactive_agents()]
+        return Mind(
+            [Layer("reflexive", reflexive_agents()), Layer("reactive", reactive)], seed=seed
+        )
+
+    config = WorldConfig.scaled(20, 6, max_cycles=3)
+    with pytest.warns(
+        BatchWarning, match=r"6 of 6 minds .*'reader' \(TraceReader\) reads state.last_trace"
+    ):
+        run_minds(FungusWorld(config, seed=0), [make(s) for s in mind_seeds(0, 6)], batch=True)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        run_minds(
+            FungusWorld(config, seed=0), [build_mind("reactive", seed=s) for s in mind_seeds(0, 6)]
+        )
+
+
+def test_an_undeclared_trace_reader_is_stopped_with_a_clear_message():
+    class Sneaky(PROBES["reactive", Probe]):
+        def propose(self, percept, state):
+            return None if state.last_trace is None else None
+
+    def make(seed):
+        reactive = [Sneaky("sneaky", behaviour="abstain"), *reactive_agents()]
+        return Mind(
+            [Layer("reflexive", reflexive_agents()), Layer("reactive", reactive)], seed=seed
+        )
+
+    minds = [make(i) for i in range(4)]
+    plan = BatchMinds(minds)
+    plan.decide(random_batch(0, 4, cycle=0))  # a fresh state: no trace yet either way
+    with pytest.raises(AgentError, match="'sneaky' at cycle 1: read state.last_trace.*reads_trace"):
+        plan.decide(random_batch(1, 4, cycle=1))
+    assert minds[0].state.last_trace is None  # outside a decision: none kept
+
+
+@pytest.mark.parametrize(
+    "placements",
+    [
+        [("body", "reactive", 0, True)],
+        [("tune", "reflexive", 3, False), ("memory", "reactive", 2, True)],
+        [("unavoid", "reactive", 1, False), ("avoid", "reflexive", 0, True)],
+    ],
+)
+def test_mixed_minds_run_the_same_world_both_ways(placements):
+    config = WorldConfig.scaled(24, 30, max_cycles=60, max_radius=3)
+
+    def run(batch):
+        world = FungusWorld(config, seed=5)
+        moves = []
+        step = world.step_batch
+
+        def logged(m, cost=None, **kw):
+            moves.append((np.array(m), np.array(cost)))
+            return step(m, cost, **kw)
+
+        world.step_batch = logged
+        minds = [
+            mixed_mind(s, placements, "reactive", ["helper", "seek_ore"]) for s in mind_seeds(5, 30)
+        ]
+        metrics = run_minds(world, minds, batch=batch)
+        return moves, metrics.summary(), world.radius
+
+    alone, together = run(False), run(True)
+    assert len(alone[0]) == len(together[0]) > 0
+    for (a, ca), (b, cb) in zip(alone[0], together[0], strict=True):
+        np.testing.assert_array_equal(a, b)
+        np.testing.assert_array_equal(ca, cb)
+    assert alone[1] == together[1]
+    np.testing.assert_array_equal(alone[2], together[2])
+
+
+@pytest.mark.parametrize("behaviour", ("abstain", "unavoid", "note", "act"))
+def test_a_layer_with_its_own_arbitrate_is_asked_robot_by_robot(behaviour):
+    place = [(behaviour, "reactive", 2, True)]
+    check_batch_mind(lambda robot: mixed_mind(robot, place, None, None, True), batches(11))
+
+
+def test_states_of_another_class_and_costs_per_mind():
+    from smca.core import MindState
+
+    def make(robot):
+        mind = mixed_mind(robot, [("memory", "reactive", 0, True)], None, None)
+        mind.decision_costs["reactive"] = 0.1 * (robot % 3)
+        if robot % 2:
+            mind.state = MindState(robot)
+            mind.state.agents = mind._agents
+        return mind
+
+    check_batch_mind(make, batches(4))
+
+
+def test_minds_that_cannot_be_batched_say_why():
+    class Impatient(Mind):
+        def decide(self, percept):
+            return super().decide(percept)
+
+    def guarded(seed, guard):
+        agents = [a for a in reflexive_agents()[:-1]] + [guard]
+        return Mind([Layer("reflexive", agents)], seed=seed)
+
+    from smca.reflexive import CollisionGuard
+
+    class Careful(CollisionGuard):
+        def legalise(self, percept, state, move):
+            return super().legalise(percept, state, move)
+
+    minds = [
+        Impatient([Layer("reflexive", reflexive_agents())]),
+        build_mind("reactive", record_trace=True),
+        guarded(0, Careful()),
+        guarded(1, CollisionGuard()),
+    ]
+    plan = BatchMinds(minds)
+    assert plan.reasons == {
+        0: "Impatient overrides decide",
+        1: "it records its decision trace (record_trace=True)",
+        2: "its guard 'careful' (Careful) has no batch twin",
+    }
+    assert plan.explain().startswith("3 of 4 minds are decided robot by robot: 1 ('reflexive'")
+
+
+def test_a_layer_of_only_the_guard_costs_nothing_and_is_skipped():
+    from smca.reflexive import CollisionGuard
+
+    def make(seed):
+        layers = [Layer("reflexive", [CollisionGuard()]), Layer("reactive", reactive_agents())]
+        return Mind(layers, seed=seed, decision_costs={"reflexive": 1.0})
+
+    check_batch_twin(make, batches(2))
+
+
+def test_misbehaving_user_agents_are_named_in_batch_too():
+    class Wild(PROBES["reactive", Probe]):
+        def propose(self, percept, state):
+            if self.behaviour == "delegate":
+                return Proposal.select("seek_nothing", "nowhere")
+            if self.behaviour == "junk":
+                return Proposal(reason="junk", action="N")
+            return None
+
+    class Clumsy(PROBES["reactive", SensingProbe]):
+        def perceive(self, percept, state):
+            raise KeyError("lost")
+
+    def make(agent):
+        reactive = [agent, *reactive_agents()]
+        return BatchMinds(
+            [Mind([Layer("reflexive", reflexive_agents()), Layer("reactive", reactive)])]
+        )
+
+    with pytest.raises(AgentError, match="'wild' at cycle 0: delegated to 'seek_nothing'"):
+        make(Wild("wild", behaviour="delegate")).decide(random_batch(0, 1))
+    with pytest.raises(AgentError, match="'wild' at cycle 0: proposed an action that is not"):
+        make(Wild("wild", behaviour="junk")).decide(random_batch(0, 1))
+    with pytest.raises(AgentError, match="'clumsy' at cycle 0: raised KeyError"):
+        make(Clumsy("clumsy", behaviour="abstain")).decide(random_batch(0, 1))
