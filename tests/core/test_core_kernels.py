@@ -1,0 +1,138 @@
+"""The twin contract as data: agent classes name their kernels, which load on first use,
+and every kernel decides exactly as its agent class does."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import pytest
+
+from smca.core import Agent, Guard, Layer, Mind
+from smca.core.errors import MindError
+from smca.core.kernels import BatchKernel, kernel_for, register_kernel, registered_kernels
+from smca.minds import build_mind
+from smca.reactive import SeekKind, SeekOre, reactive_agents
+from smca.reflexive import reflexive_agents
+from smca.testing import check_batch_twin, random_batch
+
+STANDARD = {
+    "AvoidHarmKernel",
+    "CollisionGuardKernel",
+    "MoveRelativeKernel",
+    "SeekKindKernel",
+    "SenseBoundaryKernel",
+    "WanderKernel",
+}
+
+
+def test_importing_the_layers_loads_no_kernel():
+    code = (
+        "import sys, smca.minds, smca.reactive, smca.reflexive; "
+        "print([m for m in ('smca.reactive.batch', 'smca.reflexive.batch') if m in sys.modules])"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert done.stdout.strip() == "[]"
+
+
+def test_a_kernel_loads_when_first_asked_for():
+    code = (
+        "import sys; from smca.core.kernels import kernel_for; from smca.reactive import SeekOre; "
+        "k = kernel_for(SeekOre()); print(type(k).__name__, 'smca.reactive.batch' in sys.modules)"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert done.stdout.split() == ["SeekKindKernel", "True"]
+
+
+def instance_of(cls: type[Agent], kernel: BatchKernel) -> Agent:
+    """An agent of ``cls`` or of a subclass twinned by ``kernel``, built with defaults."""
+    for candidate in (cls, *_subclasses(cls)):
+        try:
+            agent = candidate()
+        except (TypeError, ValueError):
+            continue
+        if kernel_for(agent) is kernel:
+            return agent
+    raise AssertionError(f"no {cls.__name__} can be built with its defaults")
+
+
+def _subclasses(cls):
+    for sub in cls.__subclasses__():
+        yield sub
+        yield from _subclasses(sub)
+
+
+def mind_with(agent: Agent, seed: int) -> Mind:
+    reflexive, reactive = reflexive_agents(), reactive_agents()
+    if isinstance(agent, Guard):
+        reflexive[-1] = agent
+    elif agent.level == "reflexive":
+        reflexive = [a for a in reflexive if a.name != agent.name]
+        reflexive.insert(0, agent)
+    elif agent.level == "reactive":
+        reactive = [a for a in reactive if a.name != agent.name]
+        reactive.insert(0, agent)
+    layers = [Layer("reflexive", reflexive), Layer("reactive", reactive)]
+    if agent.level not in ("reflexive", "reactive"):
+        layers.append(Layer(agent.level, [agent]))
+    return Mind(layers, seed=seed)
+
+
+def standard_kernels() -> list[BatchKernel]:
+    import examples.batch_twin  # noqa: F401  (registers DisperseKernel)
+
+    return [
+        k
+        for k in registered_kernels()
+        if k.agent_class.__module__.startswith(("smca.", "examples."))
+    ]
+
+
+def test_every_kernel_decides_as_its_agent():
+    kernels = standard_kernels()
+    names = {type(k).__name__ for k in kernels}
+    assert names >= STANDARD | {"DisperseKernel"}
+    for kernel in kernels:
+        agent_class = type(instance_of(kernel.agent_class, kernel))
+        for radius in (1, 3):
+            batches = [random_batch(radius * 10 + c, 12, radius, cycle=c) for c in range(4)]
+            check_batch_twin(lambda robot, cls=agent_class: mind_with(cls(), robot), batches)
+
+
+def test_a_declared_twin_that_does_not_fit_is_named():
+    class Misnamed(SeekKind):
+        kinds = ("ore",)
+        batch_twin = "smca.reactive.batch:AvoidHarmKernel"
+
+    class Missing(SeekKind):
+        kinds = ("ore",)
+        batch_twin = "smca.reactive.batch:NoSuchKernel"
+
+    with pytest.raises(MindError, match="Misnamed.batch_twin = .*is not a BatchKernel whose"):
+        kernel_for(Misnamed())
+    with pytest.raises(MindError, match="Missing.batch_twin = .*cannot import it"):
+        kernel_for(Missing())
+
+
+def test_a_registered_kernel_replaces_a_declared_one_and_only_kernels_register():
+    class Greedy(SeekOre):
+        kinds = ("golden_ore",)
+
+    standard = kernel_for(Greedy())
+    assert type(standard).__name__ == "SeekKindKernel"
+
+    class GreedyKernel(type(standard)):
+        agent_class = Greedy
+
+    mine = register_kernel(GreedyKernel())
+    assert kernel_for(Greedy()) is mine and kernel_for(SeekOre()) is standard
+    with pytest.raises(TypeError, match="needs a BatchKernel instance"):
+        register_kernel(GreedyKernel)
+
+
+def test_a_method_replaced_on_one_agent_leaves_it_without_a_twin():
+    agent = SeekOre()
+    agent.wants = lambda percept, state: False
+    assert kernel_for(agent) is None and kernel_for(SeekOre()) is not None
+    mind = build_mind("reactive")
+    assert all(kernel_for(a) is not None for a in mind.agents())
