@@ -1,28 +1,35 @@
 """Hosting SMCA minds in the classic world: one mind per robot, one cycle at a time.
 
-The world and the minds meet only here, through percepts and actions. A misbehaving
-agent stops the run with its :class:`~smca.core.AgentError`, which carries the
-metrics measured up to that cycle, so nothing already measured is lost.
+The world and the minds meet only here, through percepts and actions. A
+:class:`Simulation` holds a world and its minds and advances them cycle by cycle, as a
+Mesa ``Model`` does (``step()``, ``run(cycles)``, a record per cycle); :func:`run_minds`
+runs one to the end. A misbehaving agent stops the run with its
+:class:`~smca.core.AgentError`, which carries the metrics measured up to that cycle, so
+nothing already measured is lost.
 
-Many robots whose minds are built from the standard agents are decided together
-(:mod:`smca.core.batch`): the world hands over one :class:`~smca.core.batch.PerceptBatch`
-per radius and takes the moves as arrays. The moves, and so the metrics, are the same as
-deciding robot by robot; only the decision traces are not kept.
+Many robots whose minds share a structure are decided together (:mod:`smca.core.batch`):
+the world hands over one :class:`~smca.core.batch.PerceptBatch` per radius and takes the
+moves as arrays. The moves, and so the metrics, are the same as deciding robot by
+robot; only the decision traces are not kept.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
-from typing import Literal
+from collections.abc import Callable, Mapping, Sequence
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
 from fungus_world.classic.metrics import WorldMetrics
 from fungus_world.classic.world import FungusWorld, StepResult
 from smca.core import Action, AgentError, Mind
-from smca.core.batch import BatchMinds
+from smca.core.batch import BatchMinds, PerceptBatch
+
+if TYPE_CHECKING:
+    import pandas
 
 CycleHook = Callable[[FungusWorld, Sequence[Mind], StepResult], None]
+Reporter = Callable[["Simulation"], Any]
 
 AUTO_BATCH_MIN = 4
 """``batch="auto"`` decides in batch from this many batchable minds on; below it, deciding
@@ -34,6 +41,186 @@ def mind_seeds(seed: int | None, robots: int) -> list[np.random.SeedSequence]:
     return np.random.SeedSequence(seed).spawn(robots)
 
 
+class Simulation:
+    """A classic world and one mind per robot (``minds[i]`` is robot ``i``), advanced one
+    cycle at a time: each :meth:`step` decides every living robot's action, steps the
+    world, tells the minds of robots that died (``mind.end(died=True)``) and records the
+    cycle. When the world is done (every robot dead, or ``max_cycles``) the minds of the
+    living robots are told the run is over (``mind.end(died=False)``); :meth:`end` does
+    it earlier for a run stopped before that.
+
+    Args:
+        world: a freshly reset world.
+        minds: one per robot.
+        batch: ``True`` decides the minds that share a structure together, in batch (the
+            rest one by one), and keeps no decision traces (``mind.last_trace`` is
+            ``None``); ``False`` decides every mind through :meth:`Mind.decide`;
+            ``"auto"`` batches when at least :data:`AUTO_BATCH_MIN` minds can be batched
+            and there is no ``on_cycle`` hook (hooks such as the CLI's trace printer read
+            ``last_trace``). Either way the robots make the same moves.
+        on_cycle: called after every cycle with the world, the minds and the step's
+            result; what it changes in the minds (parameters, a reset) is read again.
+        record: keep one record per cycle in :attr:`records`.
+        reporters: more columns for each record: name -> function of the simulation.
+    """
+
+    def __init__(
+        self,
+        world: FungusWorld,
+        minds: Sequence[Mind],
+        *,
+        batch: bool | Literal["auto"] = "auto",
+        on_cycle: CycleHook | None = None,
+        record: bool = True,
+        reporters: Mapping[str, Reporter] | None = None,
+    ) -> None:
+        if len(minds) != world.n_robots:
+            raise ValueError(
+                f"the world has {world.n_robots} robots but {len(minds)} minds were given"
+            )
+        if not (batch == "auto" if isinstance(batch, str) else batch in (True, False)):
+            raise ValueError(f"batch must be True, False or 'auto', not {batch!r}")
+        self.world = world
+        self.minds = list(minds)
+        self.on_cycle = on_cycle
+        self.record = record
+        self.reporters = dict(reporters or {})
+        self.records: list[dict[str, Any]] = []
+        """One dict per cycle run: ``cycle``, ``alive``, ``died``, ``moved``, ``failed``,
+        ``eaten``, ``score_gained``, ``energy_mean``, ``decision_cost`` and the reporters'."""
+        self.plan = self._plan(batch)
+        self.ended = False
+        self._percepts = None
+        self._batches: list[PerceptBatch] | None = None
+        if self.plan is not None:
+            for i in np.flatnonzero(self.plan.batched).tolist():
+                self.minds[i].last_trace = None
+
+    def _plan(self, batch: bool | str) -> BatchMinds | None:
+        auto = isinstance(batch, str)
+        if not ((auto and self.on_cycle is None) or (not auto and batch)):
+            return None
+        plan = BatchMinds(self.minds)
+        if batch is True or len(self.minds) >= AUTO_BATCH_MIN:
+            plan.warn(stacklevel=4)
+        batched = int(plan.batched.sum())
+        if batched == 0 or (auto and batched < AUTO_BATCH_MIN):
+            return None
+        return plan
+
+    @property
+    def batched(self) -> bool:
+        """Whether the minds are decided in batch."""
+        return self.plan is not None
+
+    @property
+    def done(self) -> bool:
+        """Whether the world is done (every robot dead, or ``max_cycles`` run)."""
+        return self.world.done
+
+    @property
+    def metrics(self) -> WorldMetrics:
+        """The world's metrics so far."""
+        return self.world.metrics
+
+    def step(self) -> StepResult:
+        """Run one cycle; returns the world's :class:`StepResult`."""
+        world = self.world
+        if world.done:
+            raise RuntimeError("the run is over (all robots dead or max_cycles reached)")
+        try:
+            result, costs = self._decide_and_step()
+        except AgentError as error:
+            error.partial_metrics = world.metrics
+            raise
+        for robot in result.died.nonzero()[0].tolist():
+            self.minds[robot].end(died=True)
+        if self.record:
+            self.records.append(self._record(result, costs))
+        if self.on_cycle is not None:
+            self.on_cycle(world, self.minds, result)
+            if self.plan is not None:
+                self.plan.refresh()
+        if world.done:
+            self.end()
+        return result
+
+    def run(self, cycles: int | None = None) -> WorldMetrics:
+        """Run ``cycles`` cycles, or until the world is done; returns the metrics."""
+        limit = self.world.config.max_cycles if cycles is None else cycles
+        for _ in range(limit):
+            if self.world.done:
+                break
+            self.step()
+        return self.world.metrics
+
+    def end(self) -> None:
+        """Tell the minds of the living robots that the run is over (once)."""
+        if self.ended:
+            return
+        self.ended = True
+        for robot in np.flatnonzero(self.world.alive).tolist():
+            self.minds[robot].end(died=False)
+
+    def to_pandas(self) -> pandas.DataFrame:
+        """:attr:`records` as a ``pandas.DataFrame`` (pandas is not a dependency of smca:
+        ``pip install pandas``)."""
+        try:
+            import pandas
+        except ImportError as exc:
+            raise ImportError("Simulation.to_pandas needs pandas: pip install pandas") from exc
+        return pandas.DataFrame.from_records(self.records)
+
+    # -- one cycle -------------------------------------------------------------------
+    def _decide_and_step(self) -> tuple[StepResult, np.ndarray]:
+        world, minds = self.world, self.minds
+        observe = self.on_cycle is not None
+        if self.plan is None:
+            percepts = self._percepts if self._percepts is not None else world.percepts()
+            actions: list[Action | None] = [None] * world.n_robots
+            costs = np.zeros(world.n_robots)
+            for percept in percepts:
+                robot = percept.extras["robot"]
+                action = actions[robot] = minds[robot].decide(percept)
+                costs[robot] = action.decision_cost
+            result = world.step(actions)
+            self._percepts = result.percepts or []
+            return result, costs
+        k = world.n_robots
+        moves = np.zeros(k, dtype=np.int64)
+        costs = np.zeros(k)
+        batches = self._batches if self._batches is not None else world.percept_batches()
+        for percepts in batches:
+            decision = self.plan.decide(percepts)
+            moves[percepts.index] = decision.moves
+            costs[percepts.index] = decision.decision_costs
+            for row, action in decision.actions.items():
+                if action.perception_radius is not None:
+                    world.set_radius(int(percepts.index[row]), action.perception_radius)
+        result = world.step_batch(moves, costs, observe=observe)
+        self._batches = [] if world.done else world.percept_batches()
+        return result, costs
+
+    def _record(self, result: StepResult, costs: np.ndarray) -> dict[str, Any]:
+        alive = self.world.alive
+        living = int(np.count_nonzero(alive))
+        energy = self.world.energy
+        record = {
+            "cycle": result.cycle,
+            "alive": living,
+            "died": int(np.count_nonzero(result.died)),
+            "moved": int(np.count_nonzero(result.moved)),
+            "failed": int(np.count_nonzero(result.failed)),
+            "eaten": int(np.count_nonzero(result.entered)),
+            "score_gained": float(result.score_gained.sum()),
+            "energy_mean": float(energy[alive].mean()) if living else 0.0,
+            "decision_cost": float(costs.sum()),
+        }
+        for name, report in self.reporters.items():
+            record[name] = report(self)
+        return record
+
+
 def run_minds(
     world: FungusWorld,
     minds: Sequence[Mind],
@@ -42,96 +229,14 @@ def run_minds(
     on_cycle: CycleHook | None = None,
     batch: bool | Literal["auto"] = "auto",
 ) -> WorldMetrics:
-    """Run ``minds[i]`` as robot ``i`` for ``cycles`` cycles (or until the world is done).
+    """Run ``minds[i]`` as robot ``i`` for ``cycles`` cycles (or until the world is done),
+    then tell the living robots' minds the run is over; returns the world's metrics.
 
-    The world should be freshly reset. Each mind is told when its body dies or the
-    run ends. Returns the world's metrics.
-
-    ``batch``: ``True`` decides the minds that can be decided together in batch (the rest
-    one by one) and keeps no decision traces (``mind.last_trace`` is ``None``); ``False``
-    decides every mind through :meth:`Mind.decide`; ``"auto"`` batches when at least
-    :data:`AUTO_BATCH_MIN` minds can be batched and there is no ``on_cycle`` hook (hooks
-    such as the CLI's trace printer read ``last_trace``). Either way the robots make the
-    same moves. With a hook and ``batch=True``, what a hook changes in the minds
-    (parameters, a reset) is read again after each call; in batch mode the hook's
-    ``StepResult`` still carries the next percepts.
+    The world should be freshly reset. ``batch`` and ``on_cycle`` are
+    :class:`Simulation`'s; with a hook and ``batch=True`` the hook's ``StepResult`` still
+    carries the next percepts.
     """
-    if len(minds) != world.n_robots:
-        raise ValueError(f"the world has {world.n_robots} robots but {len(minds)} minds were given")
-    if not (batch == "auto" if isinstance(batch, str) else batch in (True, False)):
-        raise ValueError(f"batch must be True, False or 'auto', not {batch!r}")
-    auto = isinstance(batch, str)
-    limit = world.config.max_cycles if cycles is None else cycles
-    plan = None
-    if (auto and on_cycle is None) or (not auto and batch):
-        plan = BatchMinds(minds)
-        if batch is True or len(minds) >= AUTO_BATCH_MIN:
-            plan.warn(stacklevel=2)
-        batched = int(plan.batched.sum())
-        if batched == 0 or (auto and batched < AUTO_BATCH_MIN):
-            plan = None
-    try:
-        if plan is None:
-            _run_one_by_one(world, minds, limit, on_cycle)
-        else:
-            _run_batched(world, minds, plan, limit, on_cycle)
-    except AgentError as error:
-        error.partial_metrics = world.metrics
-        raise
-    for robot in np.flatnonzero(world.alive):
-        minds[robot].end(died=False)
+    simulation = Simulation(world, minds, batch=batch, on_cycle=on_cycle, record=False)
+    simulation.run(cycles)
+    simulation.end()
     return world.metrics
-
-
-def _run_one_by_one(
-    world: FungusWorld, minds: Sequence[Mind], limit: int, on_cycle: CycleHook | None
-) -> None:
-    percepts = world.percepts()
-    ran = 0
-    while ran < limit and not world.done:
-        actions: list[Action | None] = [None] * world.n_robots
-        for percept in percepts:
-            robot = percept.extras["robot"]
-            actions[robot] = minds[robot].decide(percept)
-        result = world.step(actions)
-        ran += 1
-        _bury(minds, result)
-        if on_cycle is not None:
-            on_cycle(world, minds, result)
-        percepts = result.percepts or []
-
-
-def _run_batched(
-    world: FungusWorld,
-    minds: Sequence[Mind],
-    plan: BatchMinds,
-    limit: int,
-    on_cycle: CycleHook | None,
-) -> None:
-    for i in np.flatnonzero(plan.batched).tolist():
-        minds[i].last_trace = None
-    k = world.n_robots
-    batches = world.percept_batches()
-    ran = 0
-    while ran < limit and not world.done:
-        moves = np.zeros(k, dtype=np.int64)
-        costs = np.zeros(k)
-        for percepts in batches:
-            decision = plan.decide(percepts)
-            moves[percepts.index] = decision.moves
-            costs[percepts.index] = decision.decision_costs
-            for row, action in decision.actions.items():
-                if action.perception_radius is not None:
-                    world.set_radius(int(percepts.index[row]), action.perception_radius)
-        result = world.step_batch(moves, costs, observe=on_cycle is not None)
-        ran += 1
-        _bury(minds, result)
-        batches = [] if world.done else world.percept_batches()
-        if on_cycle is not None:
-            on_cycle(world, minds, result)
-            plan.refresh()
-
-
-def _bury(minds: Sequence[Mind], result: StepResult) -> None:
-    for robot in result.died.nonzero()[0].tolist():
-        minds[robot].end(died=True)
