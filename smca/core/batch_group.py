@@ -209,11 +209,9 @@ class MindGroup:
         slots, slots_of_runs = self.slots(members)
         if not self.mixed:
             return self._decide(state, slots, slots_of_runs, None)
-        rows = RowAsker(self, state)
         try:
-            return self._decide(state, slots, slots_of_runs, rows)
+            return self._decide(state, slots, slots_of_runs, RowAsker(self, state))
         finally:
-            rows.deciding = False
             if self.dirty:
                 self.update(self.dirty)
 

@@ -29,7 +29,7 @@ from smca.core.errors import AgentError
 from smca.core.layer import ask
 from smca.core.mind import Mind
 from smca.core.percept import Percept
-from smca.core.robot_state import PER_CYCLE, RobotState
+from smca.core.robot_state import NO_TRACE, defer, undefer
 from smca.core.trace import CycleTrace
 
 if TYPE_CHECKING:
@@ -69,8 +69,6 @@ class RowAsker:
         self.seen: dict[int, _Seen] = {}
         self.step = 0
         """Perceive steps run so far (those before it may be replayed for a robot)."""
-        self.asking: str | None = None
-        self.deciding = True
         self.solo: dict[int, Action] = {}
         """Rows decided robot by robot from some point on: their whole action."""
         self.solo_from_start: list[int] = []
@@ -93,27 +91,23 @@ class RowAsker:
             return state
         state = self.minds[self.members[row]].state
         self.states[row] = state
-        if type(state) is RobotState:
-            d = state.__dict__
-            if "scratch" in d:
-                for name in PER_CYCLE:
-                    d.pop(name, None)
-            d["_deferred"] = (self, row)
+        if defer(state, self, row):
             state.cycle = self.cycle
             state.delegated = False
             state.selected_by = None
             state.intent = None
-        else:  # a state of another class: begin it now, containers and all
+        else:  # a state of the user's own class: begin it now, containers and all
             state.begin_cycle(self.cycle)
             self._fill(row, state)
         return state
 
     def materialize(self, row: int) -> None:
         """Create the robot's per-cycle containers as deciding alone would have them now
-        (called by :class:`RobotState` on first use)."""
+        (called by :class:`~smca.core.robot_state.DeferredState` on first use)."""
         state = self.states[row]
         d = state.__dict__
         d["scratch"], d["avoid"], d["body"], d["requests"] = {}, set(), {}, []
+        undefer(state)
         self._fill(row, state)
 
     def _fill(self, row: int, state: MindState) -> None:
@@ -163,19 +157,6 @@ class RowAsker:
             self.state.avoid(codes, np.array(rows, dtype=np.int64))
         self._new_avoid.clear()
 
-    def last_trace(self, state: MindState) -> None:
-        """``state.last_trace`` of a robot decided in batch: no trace is kept, which an
-        agent asked during the decision is told."""
-        if self.deciding:
-            raise AgentError(
-                self.asking or "an agent",
-                self.cycle,
-                "read state.last_trace, which deciding in batch does not keep: set "
-                "reads_trace = True on its class (its minds are then decided robot by "
-                "robot) or decide with batch=False",
-            )
-        return None
-
     # -- the steps -----------------------------------------------------------------
     def perceive(self, step: int, position: int) -> None:
         """Perceive step ``step``: the agent at ``position`` takes in every robot's percept."""
@@ -186,9 +167,7 @@ class RowAsker:
             if row in seen:
                 self._catch_up(row, state)
             agent = agents[members[row]][position]
-            self.asking = agent.name
             _perceive(agent, self.percept(row), state)
-            self.asking = None
             if row in seen and self._diverged(row, state) and row not in self.solo_from_start:
                 self.solo_from_start.append(row)
         self._flush_avoid()
@@ -217,9 +196,7 @@ class RowAsker:
             member = members[row]
             if single is not None:
                 agent = agents_of[member][single]
-                self.asking = agent.name
                 proposal = ask(agent, percept, robot_state)
-                self.asking = None
                 result = None if proposal is None else (agent, proposal)
             else:
                 result = self._arbitrate(member, tier, step, percept, robot_state)
@@ -273,16 +250,12 @@ class RowAsker:
     ) -> tuple[Agent, Proposal] | None:
         if step.layer_wide:
             plan = self.minds[member]._plan[tier.index]
-            self.asking = f"the {plan.level} layer's arbitrate"
             result = plan.layer.arbitrate(plan.volunteers, percept, state)
-            self.asking = None
             return result
         agents = self.agents[member]
         for position in step.positions:
             agent = agents[position]
-            self.asking = agent.name
             proposal = ask(agent, percept, state)
-            self.asking = None
             if proposal is not None:
                 return agent, proposal
         return None
@@ -308,21 +281,17 @@ class RowAsker:
         """The rest of row ``row``'s cycle, robot by robot, from layer ``start`` of its
         mind's plan on."""
         mind, state, percept = self._ready(row)
-        self.asking = mind.name
         record = CycleTrace(self.cycle)
         intended, cost = mind._descend(
             percept, state, record, start, selected, selector, float(cost), rest
         )
         self.solo[row] = mind._conclude(percept, state, record, intended, cost)
-        self.asking = None
         self.state.decide(row, Move.STAY)  # out of the batch; STAY draws nothing at its guard
 
     def _alone_from_action(self, row: int, action: Action, cost: float) -> None:
         mind, state, percept = self._ready(row)
-        self.asking = mind.name
         record = CycleTrace(self.cycle)
         self.solo[row] = mind._conclude(percept, state, record, action, float(cost))
-        self.asking = None
         self.state.decide(row, Move.STAY)
 
     # -- the end of the decision ---------------------------------------------------
@@ -343,12 +312,8 @@ class RowAsker:
                 actions[row] = Mind.action(move, intended, body, float(cost[row]))
         for row in range(len(self.members)):
             state = self.states[row] or self.begin(row)
-            if type(state) is RobotState:
-                state.__dict__.pop("last_trace", None)
-            else:
-                state.last_trace = None
+            state.last_trace = NO_TRACE
             state.last_percept = self.percepts[row] or self.percept(row)
-        self.deciding = False
         return actions
 
 

@@ -32,7 +32,7 @@ from smca.core.errors import AgentError, MindError
 from smca.core.layer import Layer
 from smca.core.levels import LEVELS, level_rank
 from smca.core.percept import Percept
-from smca.core.robot_state import RobotState
+from smca.core.robot_state import DeferredState, undefer
 from smca.core.trace import CycleTrace
 
 DEFAULT_DECISION_COSTS: Mapping[str, float] = {
@@ -122,7 +122,7 @@ class Mind:
         )
 
     def _new_state(self) -> MindState:
-        state = RobotState(self.seed)
+        state = MindState(self.seed)
         state.agents = MappingProxyType(self._agents)
         return state
 
@@ -185,6 +185,8 @@ class Mind:
         """Run one top-down cycle of the Additive Dominating Structure."""
         state = self.state
         state.begin_cycle(percept.cycle)
+        if type(state) is DeferredState:  # last decided in batch
+            undefer(state)
         record = CycleTrace(percept.cycle)
         if self._perceivers:
             self._perceive(percept, state)

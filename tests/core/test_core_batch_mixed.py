@@ -20,6 +20,7 @@ from smca.core import (
     AgentError,
     Layer,
     Mind,
+    MindState,
     Move,
     Proposal,
     only_when_selected,
@@ -290,7 +291,8 @@ def test_agents_that_read_the_trace_are_named_once():
 def test_an_undeclared_trace_reader_is_stopped_with_a_clear_message():
     class Sneaky(PROBES["reactive", Probe]):
         def propose(self, percept, state):
-            return None if state.last_trace is None else None
+            trace = state.last_trace
+            return None if trace is None or trace.dominant is None else None
 
     def make(seed):
         reactive = [Sneaky("sneaky", behaviour="abstain"), *reactive_agents()]
@@ -301,9 +303,19 @@ def test_an_undeclared_trace_reader_is_stopped_with_a_clear_message():
     minds = [make(i) for i in range(4)]
     plan = BatchMinds(minds)
     plan.decide(random_batch(0, 4, cycle=0))  # a fresh state: no trace yet either way
-    with pytest.raises(AgentError, match="'sneaky' at cycle 1: read state.last_trace.*reads_trace"):
+    with pytest.raises(
+        AgentError, match="'sneaky' at cycle 1: .*keeps no decision trace.*reads_trace"
+    ):
         plan.decide(random_batch(1, 4, cycle=1))
-    assert minds[0].state.last_trace is None  # outside a decision: none kept
+    assert repr(minds[0].state.last_trace) == "NO_TRACE"
+
+
+def test_a_mind_decided_in_batch_then_alone_is_a_plain_mind_again():
+    minds = [mixed_mind(i, [("act", "reactive", 0, False)], None, None) for i in range(3)]
+    BatchMinds(minds).decide(random_batch(0, 3, cycle=0))
+    assert type(minds[0].state).__name__ == "DeferredState"
+    minds[0].decide(random_batch(1, 3, cycle=1).percept(0))
+    assert type(minds[0].state) is MindState and minds[0].state.last_trace.cycle == 1
 
 
 @pytest.mark.parametrize(
