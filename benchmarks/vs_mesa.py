@@ -2,18 +2,28 @@
 
 Both run the same rules and densities (``WorldConfig.scaled``) with reactive robots:
 ours is the standard ``reactive`` mind hosted by ``run_minds`` on ``FungusWorld``,
-decisions included, deciding in batch (numpy over robots) and, for honesty, robot by
-robot; Mesa's is :mod:`benchmarks.mesa_classic`, written as Mesa's own examples are.
-Robots start with a full 100 energy, so they turn hungry (<= 60) during the measured
-cycles but none starves before it ends; only living robot-cycles are counted in both.
-The clock runs from the end of the warm-up cycles to the end of the last cycle, so it
-holds every cycle's perceiving, deciding and stepping and no one-off cost (building the
-world or the model, compiling the batch plan, the final metrics). A round of a small
-world runs ten such worlds one after the other (:func:`worlds_per_round`), so that it
-lasts long enough to time. Every round runs in a fresh process (Mesa caches
-neighbourhoods per cell, the batch path per run), the three implementations take turns
-round after round so a busy machine slows all of them alike, and each reports the
-median round.
+decisions included, deciding in batch (numpy over robots), in batch with one agent class
+of a user's own that has no batch twin (:class:`Abstain`, first in the reactive layer,
+asked robot by robot every cycle), and robot by robot; Mesa's is
+:mod:`benchmarks.mesa_classic`, written as Mesa's own examples are.
+
+Two figures per case:
+
+- **steady**: robots start with a full 100 energy, so they turn hungry (<= 60) during the
+  measured cycles but none starves before it ends. The clock runs from the end of the
+  warm-up cycles to the end of the last cycle, so it holds every cycle's perceiving,
+  deciding and stepping and no one-off cost.
+- **whole run**: fresh worlds under the default rules (energy 50 of 100) run until every
+  robot is dead (or ``max_cycles``). Building the world (and the minds, or Mesa's model)
+  is outside the clock; everything ``run_minds`` does is inside: compiling the batch
+  plan, every cycle down to the last robot, telling the minds the run is over, the
+  final metrics.
+
+Only living robot-cycles are counted. A round of a small world runs several worlds one
+after the other (:func:`worlds_per_round`), so that it lasts long enough to time. Every
+round runs in a fresh process (Mesa caches neighbourhoods per cell, smca kernel plans per
+run), the implementations take turns round after round so a busy machine slows all of
+them alike, and each reports the median round.
 
     python -m benchmarks.vs_mesa [--rounds 3] [--warmup 10] [--cycles 30] [--seed 0]
 
@@ -35,14 +45,34 @@ from rich.console import Console
 from rich.table import Table
 
 from fungus_world.classic import FungusWorld, WorldConfig
+from smca.core import Layer, Mind
+from smca.reactive import ReactiveAgent, reactive_agents
+from smca.reflexive import reflexive_agents
 
 CASES: tuple[tuple[int, int], ...] = ((50, 100), (200, 1000))
 """(grid side, robots)."""
-IMPLEMENTATIONS = ("mesa", "smca batch", "smca per-robot")
+IMPLEMENTATIONS = ("mesa", "smca batch", "smca batch + user agent", "smca per-robot")
+FIGURES = ("steady", "whole run")
 ROBOTS_PER_ROUND = 1000
 """Robots a round runs through (over several worlds when a world has fewer)."""
 ENERGY = 100.0
-"""Start energy and cap: hungry after 20 cycles, alive for at least 50."""
+"""Start energy and cap of the steady figure: hungry after 20 cycles, alive for 50."""
+
+
+class Abstain(ReactiveAgent):
+    """A user's agent without a batch twin: it looks at nothing and abstains."""
+
+    def propose(self, percept, state):
+        return None
+
+
+def user_agent_mind(seed) -> Mind:
+    """The standard reactive mind with :class:`Abstain` first in its reactive layer."""
+    layers = [
+        Layer("reflexive", reflexive_agents()),
+        Layer("reactive", [Abstain(), *reactive_agents()]),
+    ]
+    return Mind(layers, name="reactive + user agent", seed=seed)
 
 
 def benchmark_config(size: int, robots: int, cycles: int) -> WorldConfig:
@@ -54,6 +84,11 @@ def benchmark_config(size: int, robots: int, cycles: int) -> WorldConfig:
         max_cycles=cycles,
         record_energy_trace=False,
     )
+
+
+def whole_run_config(size: int, robots: int) -> WorldConfig:
+    """The default rules at the default density, robots left to starve."""
+    return WorldConfig.scaled(size, robots)
 
 
 class ClockedWorld(FungusWorld):
@@ -78,17 +113,26 @@ def steady(ticks: list[tuple[float, float, int]], warmup: int) -> tuple[int, flo
     return sum(living for *_, living in ticks[warmup:]), wall1 - wall0, cpu1 - cpu0
 
 
+def smca_minds(implementation: str, robots: int, seed: int) -> list[Mind]:
+    from fungus_world.hosting import mind_seeds
+    from smca.minds import build_mind
+
+    seeds = mind_seeds(seed, robots)
+    if implementation == "smca batch + user agent":
+        return [user_agent_mind(s) for s in seeds]
+    return [build_mind("reactive", seed=s) for s in seeds]
+
+
 def measure_smca(
-    size: int, robots: int, warmup: int, cycles: int, seed: int, batch: bool
+    implementation: str, size: int, robots: int, warmup: int, cycles: int, seed: int
 ) -> tuple[int, float, float]:
     """Living robot-cycles, wall and CPU seconds of ``cycles`` cycles after ``warmup``
     cycles of one ``run_minds`` call."""
-    from fungus_world.hosting import mind_seeds, run_minds
-    from smca.minds import build_mind
+    from fungus_world.hosting import run_minds
 
     world = ClockedWorld(benchmark_config(size, robots, warmup + cycles), seed=seed)
-    minds = [build_mind("reactive", seed=s) for s in mind_seeds(seed, robots)]
-    run_minds(world, minds, batch=batch)
+    minds = smca_minds(implementation, robots, seed)
+    run_minds(world, minds, batch=implementation != "smca per-robot")
     return steady(world.ticks, warmup)
 
 
@@ -106,19 +150,58 @@ def measure_mesa(
     return steady(ticks, warmup)
 
 
+def whole_smca(implementation: str, size: int, robots: int, seed: int) -> tuple[int, float, float]:
+    """Living robot-cycles, wall and CPU seconds of one ``run_minds`` call on a fresh
+    world, from the call to its return."""
+    from fungus_world.hosting import run_minds
+
+    world = ClockedWorld(whole_run_config(size, robots), seed=seed)
+    minds = smca_minds(implementation, robots, seed)
+    wall, cpu = perf_counter(), process_time()
+    run_minds(world, minds, batch=implementation != "smca per-robot")
+    wall, cpu = perf_counter() - wall, process_time() - cpu
+    return sum(living for *_, living in world.ticks), wall, cpu
+
+
+def whole_mesa(size: int, robots: int, seed: int) -> tuple[int, float, float]:
+    """Living robot-cycles, wall and CPU seconds of Mesa's model stepped until every
+    robot is dead (or ``max_cycles``)."""
+    from benchmarks.mesa_classic import FungusModel
+
+    model = FungusModel(whole_run_config(size, robots), seed=seed)
+    robot_cycles, steps = 0, 0
+    wall, cpu = perf_counter(), process_time()
+    while model.living and steps < model.config.max_cycles:
+        robot_cycles += model.living
+        model.step()
+        steps += 1
+    return robot_cycles, perf_counter() - wall, process_time() - cpu
+
+
 def measure(
-    implementation: str, size: int, robots: int, warmup: int, cycles: int, seed: int
+    figure: str,
+    implementation: str,
+    size: int,
+    robots: int,
+    warmup: int,
+    cycles: int,
+    seed: int,
 ) -> tuple[int, float, float]:
     """Living robot-cycles, wall and CPU seconds of one round: :func:`worlds_per_round`
     worlds (seeds ``seed * 100 + j``) one after the other, their clocks summed."""
     total = [0, 0.0, 0.0]
     for j in range(worlds_per_round(robots)):
         world_seed = seed * 100 + j
-        if implementation == "mesa":
+        if figure == "whole run":
+            one = (
+                whole_mesa(size, robots, world_seed)
+                if implementation == "mesa"
+                else whole_smca(implementation, size, robots, world_seed)
+            )
+        elif implementation == "mesa":
             one = measure_mesa(size, robots, warmup, cycles, world_seed)
         else:
-            batch = implementation == "smca batch"
-            one = measure_smca(size, robots, warmup, cycles, world_seed, batch)
+            one = measure_smca(implementation, size, robots, warmup, cycles, world_seed)
         total = [a + b for a, b in zip(total, one, strict=True)]
     return int(total[0]), total[1], total[2]
 
@@ -131,11 +214,17 @@ def worlds_per_round(robots: int) -> int:
 
 
 def measure_in_subprocess(
-    implementation: str, size: int, robots: int, warmup: int, cycles: int, seed: int
+    figure: str,
+    implementation: str,
+    size: int,
+    robots: int,
+    warmup: int,
+    cycles: int,
+    seed: int,
 ) -> tuple[float, float]:
     """Robot-cycles per wall second and per CPU second of one round, measured in a fresh
     interpreter."""
-    args = [implementation, str(size), str(robots), str(warmup), str(cycles), str(seed)]
+    args = [figure, implementation, str(size), str(robots), str(warmup), str(cycles), str(seed)]
     command = [sys.executable, "-m", "benchmarks.vs_mesa", "--one", *args]
     done = subprocess.run(command, capture_output=True, text=True, check=False)
     if done.returncode != 0:
@@ -158,12 +247,15 @@ def main(argv: Sequence[str] | None = None) -> dict[str, float]:
     parser.add_argument("--warmup", type=int, default=10, help="cycles run before the clock")
     parser.add_argument("--cycles", type=int, default=30, help="cycles measured per round")
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--one", nargs=6, metavar="ARG", help=argparse.SUPPRESS)
+    parser.add_argument(
+        "--figures", nargs="+", choices=FIGURES, default=list(FIGURES), help="what to measure"
+    )
+    parser.add_argument("--one", nargs=7, metavar="ARG", help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     if args.one:  # a child process: one round, its result as JSON on stdout
-        implementation, *numbers = args.one
+        figure, implementation, *numbers = args.one
         size, robots, warmup, cycles, seed = map(int, numbers)
-        print(json.dumps(measure(implementation, size, robots, warmup, cycles, seed)))
+        print(json.dumps(measure(figure, implementation, size, robots, warmup, cycles, seed)))
         return {}
 
     console = Console()
@@ -174,50 +266,76 @@ def main(argv: Sequence[str] | None = None) -> dict[str, float]:
         parser.error("--warmup, --cycles and --rounds must be at least 1")
     if args.warmup + args.cycles > ENERGY / 2:
         parser.error(f"warmup + cycles must stay within {ENERGY / 2:.0f}, or robots starve")
-    rates: dict[tuple[int, int, str], list[tuple[float, float]]] = {}
-    for size, robots in CASES:  # no live spinner: its thread would compete with the rounds
-        console.print(f"measuring {size}x{size} with {robots} robots ...", highlight=False)
-        for round_ in range(args.rounds):
-            for implementation in IMPLEMENTATIONS:
-                rate = measure_in_subprocess(
-                    implementation, size, robots, args.warmup, args.cycles, args.seed + round_
-                )
-                rates.setdefault((size, robots, implementation), []).append(rate)
+    rates: dict[tuple[str, int, int, str], list[tuple[float, float]]] = {}
+    for figure in args.figures:
+        for size, robots in CASES:  # no live spinner: its thread would compete with the rounds
+            console.print(f"measuring {figure}, {size}x{size} with {robots} robots ...")
+            for round_ in range(args.rounds):
+                for implementation in IMPLEMENTATIONS:
+                    rate = measure_in_subprocess(
+                        figure,
+                        implementation,
+                        size,
+                        robots,
+                        args.warmup,
+                        args.cycles,
+                        args.seed + round_,
+                    )
+                    rates.setdefault((figure, size, robots, implementation), []).append(rate)
+    out: dict[str, float] = {}
+    for figure in args.figures:
+        console.print(_table(figure, rates, args, out))
+    console.print(
+        "wall: robot-cycles per second of wall-clock time; CPU: per second of the measuring "
+        "process's CPU time (steadier on a shared machine). x Mesa, x batch: ratios to Mesa "
+        "and to smca batch, same run. Rounds: the range over rounds of the wall ratio to Mesa."
+    )
+    return out
 
+
+def _table(figure: str, rates: dict, args: argparse.Namespace, out: dict[str, float]) -> Table:
+    what = (
+        f"{args.cycles} cycles after {args.warmup}"
+        if figure == "steady"
+        else "fresh worlds until every robot is dead"
+    )
     table = Table(
-        title=f"Classic world, reactive robots: robot-cycles per second, median of "
-        f"{args.rounds} rounds of {args.cycles} cycles after {args.warmup}"
+        title=f"Classic world, reactive robots, {figure}: robot-cycles per second, median "
+        f"of {args.rounds} rounds of {what}"
     )
     for column in ("grid", "robots", "implementation"):
         table.add_column(column)
-    for column in ("wall", "x Mesa", "CPU", "x Mesa "):
+    for column in ("wall", "x Mesa", "rounds", "CPU", "x Mesa ", "x batch"):
         table.add_column(column, justify="right")
-    out: dict[str, float] = {}
+    prefix = "" if figure == "steady" else "whole_"
     for size, robots in CASES:
-        wall_mesa, cpu_mesa = _medians(rates[size, robots, "mesa"])
+        mesa_rounds = rates[figure, size, robots, "mesa"]
+        wall_mesa, cpu_mesa = _medians(mesa_rounds)
+        _, cpu_batch = _medians(rates[figure, size, robots, "smca batch"])
         for implementation in IMPLEMENTATIONS:
-            wall, cpu = _medians(rates[size, robots, implementation])
+            mine = rates[figure, size, robots, implementation]
+            wall, cpu = _medians(mine)
+            per_round = [m[0] / b[0] for m, b in zip(mine, mesa_rounds, strict=True)]
             table.add_row(
                 f"{size}x{size}",
                 str(robots),
                 implementation,
                 f"{wall:,.0f}",
                 f"{wall / wall_mesa:.1f}",
+                f"{min(per_round):.1f}-{max(per_round):.1f}",
                 f"{cpu:,.0f}",
                 f"{cpu / cpu_mesa:.1f}",
+                "" if implementation == "mesa" else f"{cpu / cpu_batch:.2f}",
             )
-            key = f"{implementation.replace(' ', '_').replace('-', '_')}_{size}x{size}_{robots}"
+            name = implementation.replace(" + ", "_").replace(" ", "_").replace("-", "_")
+            key = f"{prefix}{name}_{size}x{size}_{robots}"
             out[f"{key}_robot_cycles_per_s"] = wall
             out[f"{key}_robot_cycles_per_cpu_s"] = cpu
             if implementation != "mesa":
                 out[f"{key}_vs_mesa"] = wall / wall_mesa
                 out[f"{key}_vs_mesa_cpu"] = cpu / cpu_mesa
-    console.print(table)
-    console.print(
-        "wall: robot-cycles per second of wall-clock time; CPU: per second of the measuring "
-        "process's CPU time (steadier on a shared machine). x Mesa: ratio to Mesa, same run."
-    )
-    return out
+                out[f"{key}_vs_batch_cpu"] = cpu / cpu_batch
+    return table
 
 
 def _medians(rounds: list[tuple[float, float]]) -> tuple[float, float]:

@@ -21,6 +21,11 @@ from smca.core.percept import Percept
 
 F = TypeVar("F")
 
+NO_CHANGES: Mapping[str, Any] = MappingProxyType({})
+"""The ``adjust`` of a proposal that changes nothing (one shared, read-only mapping)."""
+_STEPS = {move: Action(move=move) for move in Move}
+"""An :class:`Action` per move (actions are immutable, so proposals can share them)."""
+
 BODY_PARAMETERS = ("perception_radius", "power_level")
 """What an agent may ask of the body (``"body.<name>"`` adjustments, :meth:`MindState.request`)."""
 
@@ -39,7 +44,7 @@ class Proposal:
     reason: str
     delegate: str | None = None
     action: Action | None = None
-    adjust: Mapping[str, Any] = field(default_factory=lambda: MappingProxyType({}))
+    adjust: Mapping[str, Any] = field(default_factory=lambda: NO_CHANGES)
 
     @classmethod
     def select(cls, agent: str, reason: str, **adjust: Any) -> Proposal:
@@ -47,7 +52,7 @@ class Proposal:
 
     @classmethod
     def act(cls, move: Move, reason: str) -> Proposal:
-        return cls(reason=reason, action=Action(move=move))
+        return cls(reason, None, _STEPS[move])
 
     @classmethod
     def tune(cls, reason: str, changes: Mapping[str, Any]) -> Proposal:

@@ -49,6 +49,10 @@ metacognition minds), after the artificial-economics idea that higher minds thin
 Our default; the SMCA papers give none."""
 
 
+_MOVE_CHOICE = {move: f"move {move.name}" for move in Move}
+"""What a trace notes of a chosen move."""
+
+
 class LayerPlan(NamedTuple):
     """One layer as a cycle consults it (see :meth:`Mind._top_down_plan`)."""
 
@@ -271,7 +275,7 @@ class Mind:
                     raise AgentError(
                         agent.name, state.cycle, "proposed an action that is not an Action"
                     )
-                record.add(level, agent.name, f"move {intended.move.name}", proposal.reason)
+                record.add(level, agent.name, _MOVE_CHOICE[intended.move], proposal.reason)
                 return intended, cost
             else:
                 changes = ", ".join(f"{k}={v}" for k, v in proposal.adjust.items()) or "nothing"
@@ -299,7 +303,7 @@ class Mind:
             raise _raised(guard, state, exc) from exc
         if not isinstance(move, Move):
             raise AgentError(guard.name, state.cycle, "legalise() did not return a Move")
-        record.add("reflexive", guard.name, f"move {move.name}", why)
+        record.add("reflexive", guard.name, _MOVE_CHOICE[move], why)
         requests = state.requests
         for level, name, parameter, value, reason in requests:
             record.add(level, name, f"body {parameter}={value}", reason)

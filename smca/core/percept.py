@@ -65,7 +65,7 @@ class Percept:
     score: float = 0.0
     radio: RadioReading | None = None
     extras: Mapping[str, Any] = field(default_factory=lambda: MappingProxyType({}))
-    _counts: np.ndarray | None = field(default=None, init=False, repr=False, compare=False)
+    _counts: list[int] | None = field(default=None, init=False, repr=False, compare=False)
     """Cells of each code in ``window``, counted on first use (agents ask many kinds)."""
 
     def code(self, kind: str) -> int:
@@ -74,11 +74,12 @@ class Percept:
 
     def kind_at(self, dr: int, dc: int) -> str:
         """Name of the kind at offset (dr, dc) from the robot."""
-        code = int(self.window[self.radius + dr, self.radius + dc])
-        for name, value in self.legend.items():
-            if value == code:
-                return name
-        raise KeyError(f"cell code {code} has no name in the legend")
+        radius = self.radius
+        code = int(self.window[radius + dr, radius + dc])
+        name = _names_of(self.legend).get(code)
+        if name is None:
+            raise KeyError(f"cell code {code} has no name in the legend")
+        return name
 
     def is_free(self, dr: int, dc: int) -> bool:
         """Whether the robot could step to offset (dr, dc): in view, not blocked, no robot."""
@@ -103,18 +104,18 @@ class Percept:
 
     def count(self, kind: str) -> int:
         """How many visible cells hold ``kind``."""
-        code = self.code(kind)
+        code = self.legend.get(kind, -1)
         if code < 0:
             return 0
         counts = self._counts
         if counts is None:
             window = self.window.reshape(-1)
             try:
-                counts = np.bincount(window)
+                counts = np.bincount(window).tolist()
             except (TypeError, ValueError):  # not a world's codes (floats, negatives)
                 return int(np.count_nonzero(window == code))
             object.__setattr__(self, "_counts", counts)
-        return int(counts[code]) if code < counts.size else 0
+        return counts[code] if code < len(counts) else 0
 
     @property
     def energy_fraction(self) -> float:
@@ -129,3 +130,23 @@ def window_offsets(radius: int) -> np.ndarray:
     grid = np.indices((side, side)).reshape(2, -1).T - radius
     grid.setflags(write=False)
     return grid
+
+
+_NAMES: dict[int, tuple[Mapping[str, int], dict[int, str]]] = {}
+
+
+def _names_of(legend: Mapping[str, int]) -> dict[int, str]:
+    """Code -> kind name of ``legend`` (the first name of a code), kept per read-only
+    legend: a world hands every percept the same one."""
+    known = _NAMES.get(id(legend))
+    if known is not None and known[0] is legend:
+        return known[1]
+    names: dict[int, str] = {}
+    for name, code in legend.items():
+        names.setdefault(code, name)
+    if not isinstance(legend, MappingProxyType):  # a dict may change: not kept
+        return names
+    if len(_NAMES) > 64:
+        _NAMES.clear()
+    _NAMES[id(legend)] = (legend, names)
+    return names

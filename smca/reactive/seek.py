@@ -71,9 +71,15 @@ class SeekKind(ReactiveAgent):
     def propose(self, percept: Percept, state: MindState) -> Proposal | None:
         if not state.delegated and not self.wants(percept, state):
             return None
-        seen = [kind for kind in self.kinds if percept.count(kind)]
-        if not seen:  # the usual case, and cheap: counts are shared by every agent
-            return None
+        kinds = self.kinds
+        if len(kinds) == 1:  # the usual case, and cheap: counts are shared by every agent
+            if not percept.count(kinds[0]):
+                return None
+            seen: Sequence[str] = kinds
+        else:
+            seen = [kind for kind in kinds if percept.count(kind)]
+            if not seen:
+                return None
         avoid = frozenset(self.avoid) - frozenset(self.kinds)
         cells = np.concatenate([percept.offsets_of(kind) for kind in seen]) + percept.radius
         found = path_map(percept, state, avoid).nearest(cells)

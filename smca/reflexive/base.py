@@ -5,6 +5,7 @@ from __future__ import annotations
 from typing import ClassVar
 
 from smca.core import Agent, MindState, Move, Percept
+from smca.core.action import MOVE_OFFSETS
 
 RELATIVE: dict[str, int] = {
     "forward": 0,
@@ -29,7 +30,7 @@ def step_is_open(percept: Percept, state: MindState, move: Move) -> bool:
     """Whether ``move`` leads to a free cell whose kind this cycle does not avoid."""
     if move is Move.STAY:
         return True
-    dr, dc = move.offset
+    dr, dc = MOVE_OFFSETS[move]
     if not percept.is_free(dr, dc):
         return False
     if state.avoid:

@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+from functools import lru_cache
+
+import numpy as np
+
 from smca.core import BORDER, MindState, Move, Percept, Proposal, only_when_selected
 from smca.reflexive.base import ReflexiveAgent
 
@@ -21,15 +25,22 @@ class SenseBoundary(ReflexiveAgent):
         return None
 
     def perceive(self, percept: Percept, state: MindState) -> None:
-        border = percept.offsets_of(BORDER)
-        if len(border) == 0:
-            state.scratch.update(at_border=False, in_middle=True, toward_middle=None)
+        scratch = state.scratch
+        if not percept.count(BORDER):  # the usual case
+            scratch["at_border"], scratch["in_middle"], scratch["toward_middle"] = False, True, None
             return
-        adjacent = bool((abs(border).max(axis=1) <= 1).any())
-        mean = border.mean(axis=0)
-        away = Move.from_offset(-round(float(mean[0])), -round(float(mean[1])))
-        state.scratch.update(
-            at_border=adjacent,
-            in_middle=False,
-            toward_middle=away if away is not Move.STAY else None,
-        )
+        cells = percept.window == percept.code(BORDER)
+        adjacent, away = _border_shape(cells.tobytes(), cells.shape, percept.radius)
+        scratch["at_border"], scratch["in_middle"], scratch["toward_middle"] = adjacent, False, away
+
+
+@lru_cache(maxsize=4096)
+def _border_shape(cells: bytes, shape: tuple[int, ...], radius: int) -> tuple[bool, Move | None]:
+    """Whether the border cells of a window (``cells``, its mask as bytes) are adjacent to
+    the robot, and the step away from their mean offset (``None`` for none): the same few
+    border shapes recur, so each is worked out once."""
+    border = np.argwhere(np.frombuffer(cells, dtype=bool).reshape(shape)) - radius
+    adjacent = bool((abs(border).max(axis=1) <= 1).any())
+    mean = border.mean(axis=0)
+    away = Move.from_offset(-round(float(mean[0])), -round(float(mean[1])))
+    return adjacent, away if away is not Move.STAY else None

@@ -74,13 +74,30 @@ def test_the_mesa_model_is_determined_by_its_seed():
 
 
 def test_vs_mesa_reports_every_implementation_and_case():
-    out = vs_mesa.main(["--rounds", "1", "--warmup", "1", "--cycles", "2"])
+    out = vs_mesa.main(["--rounds", "1", "--warmup", "1", "--cycles", "2", "--figures", "steady"])
     for size, robots in vs_mesa.CASES:
-        for implementation in ("smca_batch", "smca_per_robot"):
+        for implementation in ("smca_batch", "smca_batch_user_agent", "smca_per_robot"):
             key = f"{implementation}_{size}x{size}_{robots}"
             assert out[f"{key}_robot_cycles_per_s"] > 0
-            assert out[f"{key}_vs_mesa"] > 0
+            assert out[f"{key}_vs_mesa"] > 0 and out[f"{key}_vs_batch_cpu"] > 0
         assert out[f"mesa_{size}x{size}_{robots}_robot_cycles_per_s"] > 0
+
+
+@pytest.mark.parametrize("implementation", vs_mesa.IMPLEMENTATIONS)
+def test_a_whole_run_lasts_until_every_robot_is_dead(implementation):
+    if implementation == "mesa":
+        robot_cycles, wall, cpu = vs_mesa.whole_mesa(20, 8, 1)
+    else:
+        robot_cycles, wall, cpu = vs_mesa.whole_smca(implementation, 20, 8, 1)
+    assert robot_cycles > 8 * 10 and wall > 0 and cpu > 0  # 50 energy at 2 a cycle, or more
+
+
+def test_the_user_agent_mind_is_decided_in_batch_and_asks_its_agent():
+    from smca.core.batch import BatchMinds
+
+    minds = [vs_mesa.user_agent_mind(seed) for seed in range(4)]
+    plan = BatchMinds(minds)
+    assert plan.batched.all() and plan.groups[0].mixed
 
 
 def test_vs_mesa_refuses_a_run_in_which_robots_would_starve():
