@@ -10,7 +10,7 @@ robot, at the same place.
 from __future__ import annotations
 
 from collections.abc import Hashable, Sequence
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -20,7 +20,8 @@ from smca.core.batch_rows import RowAsker
 from smca.core.kernels import BatchKernel, BatchState, Generators, Slot, kernel_for
 from smca.core.layer import Layer
 from smca.core.mind import Mind
-from smca.core.percept_batch import PerceptBatch
+from smca.core.percept_batch import PerceptBatch, RowPercept
+from smca.core.robot_state import NO_TRACE
 
 
 class RowStep(NamedTuple):
@@ -104,6 +105,13 @@ class MindGroup:
         """``scratch`` entries a twin's agent reads, which an agent without a twin may change."""
         self.dirty: set[int] = set()
         """Members whose agents' parameters a proposal changed during a decision."""
+        self._decisions: list[RowAsker] = []
+        self._last = np.full(len(minds), -1, dtype=np.int64)
+        """Per member, which of ``_decisions`` last decided it."""
+        self.current: RowAsker | None = None
+        """The decision under way."""
+        self.views: list[RowPercept | None] = [None] * len(minds)
+        """Per member, the percept view it saw last, which a decision may point anew."""
         self.refresh()
 
     def _tiers(self, first: Mind, position: dict[int, int]) -> list[Tier]:
@@ -197,6 +205,38 @@ class MindGroup:
         self._slots = (members.copy(), slots, runs)
         return slots, runs
 
+    def remember(self, decision: RowAsker) -> None:
+        """Note ``decision`` as the last one of its members (their ``last_percept``)."""
+        self._last[decision.state._members] = len(self._decisions)
+        self._decisions.append(decision)
+        if len(self._decisions) > 8:  # keep only the decisions some member still points to
+            kept = sorted(set(self._last.tolist()) - {-1})
+            renumber = np.full(len(self._decisions), -1, dtype=np.int64)
+            renumber[kept] = np.arange(len(kept))
+            self._decisions = [self._decisions[k] for k in kept]
+            self._last = np.where(self._last >= 0, renumber[self._last], -1)
+
+    # -- what a left-out robot state reads (see smca.core.robot_state) -------------
+    def _decision_of(self, member: int) -> RowAsker:
+        current = self.current
+        if current is not None and current.row_of(member) is not None:
+            return current
+        return self._decisions[int(self._last[member])]
+
+    def materialize(self, member: int) -> None:
+        decision = self._decision_of(member)
+        decision.materialize(decision.row_of(member))
+
+    def resolve(self, member: int, name: str) -> Any:
+        if name == "intent":
+            return None
+        if name == "last_trace":
+            return NO_TRACE
+        if name == "cycle":
+            return self._decision_of(member).cycle
+        k = int(self._last[member])  # last_percept: from the decision before this one
+        return None if k < 0 else self._decisions[k].percept_of(member)
+
     def supports(self, batch: PerceptBatch) -> bool:
         return all(kernel.supports(batch) for kernel in self._distinct_kernels)
 
@@ -209,11 +249,15 @@ class MindGroup:
         slots, slots_of_runs = self.slots(members)
         if not self.mixed:
             return self._decide(state, slots, slots_of_runs, None)
+        self.current = rows = RowAsker(self, state)
         try:
-            return self._decide(state, slots, slots_of_runs, RowAsker(self, state))
+            decided = self._decide(state, slots, slots_of_runs, rows)
         finally:
+            self.current = None
             if self.dirty:
                 self.update(self.dirty)
+        self.remember(rows)
+        return decided
 
     def _decide(
         self,

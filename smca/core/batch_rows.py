@@ -19,6 +19,7 @@ alone.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from sys import getrefcount
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -29,7 +30,8 @@ from smca.core.errors import AgentError
 from smca.core.layer import ask
 from smca.core.mind import Mind
 from smca.core.percept import Percept
-from smca.core.robot_state import NO_TRACE, defer, undefer
+from smca.core.percept_batch import PerceptBatch, RowPercept
+from smca.core.robot_state import NO_TRACE, DeferredState, defer, undefer
 from smca.core.trace import CycleTrace
 
 if TYPE_CHECKING:
@@ -62,10 +64,14 @@ class RowAsker:
         self.batch = batch
         self.cycle = batch.cycle
         self.members: list[int] = state._members.tolist()
+        self.whole = self.members == list(range(m))
+        """Whether row ``j`` is member ``j`` (the group's whole batch)."""
         self.minds = group.minds
         self.agents = group.agents
         self.percepts: list[Percept | None] = [None] * m
         self.states: list[MindState | None] = [None] * m
+        self.fresh: list[int] = []
+        """Rows whose state was a plain one at the start of this cycle."""
         self.seen: dict[int, _Seen] = {}
         self.step = 0
         """Perceive steps run so far (those before it may be replayed for a robot)."""
@@ -75,35 +81,68 @@ class RowAsker:
         self.intended: dict[int, Action] = {}
         """Rows an agent without a twin decided with an action, which the batch's guard
         makes legal."""
+        self.all_begun = False
         self._new_avoid: dict[frozenset[int], list[int]] = {}
+        self._row_of: dict[int, int] | None = None
 
     # -- a robot's percept and state -----------------------------------------------
     def percept(self, row: int) -> Percept:
+        """Row ``row``'s percept, the same object all cycle long."""
         percept = self.percepts[row]
         if percept is None:
-            percept = self.percepts[row] = self.batch.percept(row)
+            percept = self.percepts[row] = self._fresh_view(row)
         return percept
+
+    def _fresh_view(self, row: int) -> Percept:
+        """A view of row ``row``: last cycle's view of the same robot, pointed at this row,
+        when nothing but the group holds it any more, or a new one."""
+        views, member = self.group.views, self.members[row]
+        view = views[member]
+        if view is not None and getrefcount(view) == 3:  # views, ``view`` and the call
+            view._at = (self.batch, row)
+            view._counts = None
+            return view
+        view = views[member] = _new(RowPercept)
+        view._at = (self.batch, row)
+        return view
+
+    def row_of(self, member: int) -> int | None:
+        """The row of ``member`` in this decision, if it has one."""
+        if self.whole:
+            return member if member < len(self.members) else None
+        if self._row_of is None:
+            self._row_of = {m: r for r, m in enumerate(self.members)}
+        return self._row_of.get(member)
 
     def begin(self, row: int) -> MindState:
         """The robot's state, begun for this cycle (its per-cycle containers deferred)."""
         state = self.states[row]
         if state is not None:
             return state
-        state = self.minds[self.members[row]].state
-        self.states[row] = state
-        if defer(state, self, row):
-            state.cycle = self.cycle
-            state.delegated = False
-            state.selected_by = None
-            state.intent = None
-        else:  # a state of the user's own class: begin it now, containers and all
+        state = self.states[row] = self.minds[self.members[row]].state
+        d = state.__dict__
+        if type(state) is not DeferredState or "scratch" in d:  # not left out last cycle
+            self._begin_anew(row, state)
+        d["delegated"] = False
+        d["selected_by"] = None
+        return state
+
+    def _begin_anew(self, row: int, state: MindState) -> None:
+        if defer(state, self.group, self.members[row]):
+            self.fresh.append(row)
+        else:  # a state of the user's own class: begin it all now
             state.begin_cycle(self.cycle)
             self._fill(row, state)
-        return state
+
+    def percept_of(self, member: int) -> Percept | None:
+        """The percept member ``member`` had in this decision (a new view)."""
+        row = self.row_of(member)
+        return None if row is None else _view(self.batch, row)
 
     def materialize(self, row: int) -> None:
         """Create the robot's per-cycle containers as deciding alone would have them now
-        (called by :class:`~smca.core.robot_state.DeferredState` on first use)."""
+        (called, through its group, by :class:`~smca.core.robot_state.DeferredState` on
+        first use)."""
         state = self.states[row]
         d = state.__dict__
         d["scratch"], d["avoid"], d["body"], d["requests"] = {}, set(), {}, []
@@ -161,6 +200,7 @@ class RowAsker:
     def perceive(self, step: int, position: int) -> None:
         """Perceive step ``step``: the agent at ``position`` takes in every robot's percept."""
         self.step = step
+        self.all_begun = True
         agents, members, seen = self.agents, self.members, self.seen
         for row in range(len(members)):
             state = self.states[row] or self.begin(row)
@@ -186,23 +226,55 @@ class RowAsker:
         single = step.positions[0] if len(step.positions) == 1 and not step.layer_wide else None
         decided: list[int] = []
         moves: list[int] = []
+        if len(rows) == len(members):
+            self.all_begun = True
+        states, percepts, batch, views = self.states, self.percepts, self.batch, self.group.views
         for row in rows:
-            robot_state = self.states[row] or self.begin(row)
-            if row in seen:
-                self._catch_up(row, robot_state)
-            percept = self.percepts[row] or self.percept(row)
-            robot_state.delegated = False
-            robot_state.selected_by = None
             member = members[row]
+            robot_state = states[row]
+            if robot_state is None:
+                robot_state = states[row] = minds[member].state
+                d = robot_state.__dict__
+                if type(robot_state) is not DeferredState or "scratch" in d:
+                    self._begin_anew(row, robot_state)  # not left out last cycle
+                    d["delegated"] = False
+                    d["selected_by"] = None
+                # else: untouched since its last cycle, which left it own-initiative
+            else:
+                d = robot_state.__dict__
+                if row in seen:
+                    self._catch_up(row, robot_state)
+            percept = percepts[row]
+            if percept is None:
+                percept = views[member]
+                if percept is not None and getrefcount(percept) == 3:
+                    percept._at = (batch, row)  # held by nobody else: point it anew
+                    percept._counts = None
+                else:
+                    percept = views[member] = _new(RowPercept)
+                    percept._at = (batch, row)
+                percepts[row] = percept
             if single is not None:
                 agent = agents_of[member][single]
-                proposal = ask(agent, percept, robot_state)
-                result = None if proposal is None else (agent, proposal)
+                try:
+                    proposal = agent.propose(percept, robot_state)
+                except AgentError:
+                    raise
+                except Exception as exc:  # a user's agent may raise anything
+                    raise _raised(agent, robot_state, exc) from exc
+                if proposal is None:
+                    if d["delegated"] is False and d["selected_by"] is None and row not in seen:
+                        continue  # abstained and changed nothing: the usual case
+                    result = None
+                elif isinstance(proposal, Proposal):
+                    result = agent, proposal
+                else:
+                    raise _not_a_proposal(agent, robot_state, proposal)
             else:
                 result = self._arbitrate(member, tier, step, percept, robot_state)
             diverged = (
-                robot_state.delegated
-                or robot_state.selected_by is not None
+                d["delegated"]
+                or d["selected_by"] is not None
                 or (row in seen and self._diverged(row, robot_state))
             )
             if result is None:
@@ -310,11 +382,44 @@ class RowAsker:
             if body or (intended is not None and intended.power_level is not None):
                 move = Move(int(moves[row]))
                 actions[row] = Mind.action(move, intended, body, float(cost[row]))
-        for row in range(len(self.members)):
-            state = self.states[row] or self.begin(row)
+        for row in self.fresh:  # from now on read from this decision, as the others
+            state = self.states[row]
+            if type(state) is DeferredState:
+                state.__dict__.pop("last_percept", None)
+                state.__dict__.pop("last_trace", None)
+        for row in self.seen:  # plain states: what they would hold after this cycle
+            state = self.states[row]
+            state.last_percept = self.percept(row)
             state.last_trace = NO_TRACE
-            state.last_percept = self.percepts[row] or self.percept(row)
+        minds, members = self.minds, self.members
+        for row, state in enumerate(() if self.all_begun else self.states):
+            if state is None:  # not asked this cycle
+                state = minds[members[row]].state
+                if type(state) is not DeferredState:
+                    state.last_percept = self.percept(row)
+                    state.last_trace = NO_TRACE
+        self.percepts = [None] * len(members)  # their views may serve again next cycle
         return actions
+
+
+def _view(batch: PerceptBatch, row: int) -> RowPercept:
+    """``batch.percept(row)``, spelled out."""
+    view = _new(RowPercept)
+    view._at = (batch, row)
+    return view
+
+
+_new = object.__new__
+
+
+def _raised(agent: Agent, state: MindState, exc: Exception) -> AgentError:
+    return AgentError(agent.name, state.cycle, f"raised {type(exc).__name__}: {exc}")
+
+
+def _not_a_proposal(agent: Agent, state: MindState, answer: object) -> AgentError:
+    return AgentError(
+        agent.name, state.cycle, f"returned {type(answer).__name__}, expected a Proposal or None"
+    )
 
 
 def _perceive(agent: Agent, percept: Percept, state: MindState) -> None:

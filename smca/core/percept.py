@@ -107,7 +107,10 @@ class Percept:
         code = self.legend.get(kind, -1)
         if code < 0:
             return 0
-        counts = self._counts
+        try:
+            counts = self._counts
+        except AttributeError:  # a view of a batch row that has not counted yet
+            counts = None
         if counts is None:
             window = self.window.reshape(-1)
             try:

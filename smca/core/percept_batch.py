@@ -68,9 +68,7 @@ class PerceptBatch:
         """The :class:`Percept` of row ``row``, as the world would have built it (a
         :class:`RowPercept` that reads the batch on demand)."""
         view = _new(RowPercept)
-        _set_batch(view, self)
-        _set_row(view, row)
-        _set_counts(view, None)
+        view._at = (self, row)
         return view
 
     def percepts(self) -> list[Percept]:
@@ -102,9 +100,9 @@ class RowPercept(Percept):
     cycle, so the values never change). ``dataclasses.replace`` and copies give a plain
     :class:`Percept`."""
 
-    __slots__ = ("_batch", "_row")
-    _batch: PerceptBatch
-    _row: int
+    __slots__ = ("_at",)
+    _at: tuple[PerceptBatch, int]
+    __setattr__ = object.__setattr__  # fields are read-only properties; _at is set fast
 
     def __new__(cls, *args: Any, **kwargs: Any) -> Percept:  # type: ignore[misc]
         # Only copies and dataclasses.replace call the class: they get a plain Percept.
@@ -115,53 +113,61 @@ class RowPercept(Percept):
 
     @property
     def cycle(self) -> int:  # type: ignore[override]
-        return self._batch.cycle
+        return self._at[0].cycle
 
     @property
     def position(self) -> tuple[int, int]:  # type: ignore[override]
-        r, c = self._batch.positions[self._row].tolist()
+        batch, row = self._at
+        r, c = batch.positions[row].tolist()
         return r, c
 
     @property
     def heading(self) -> Move:  # type: ignore[override]
-        return MOVES[self._batch.headings[self._row]]
+        batch, row = self._at
+        return MOVES[batch.headings[row]]
 
     @property
     def energy(self) -> float:  # type: ignore[override]
-        return float(self._batch.energy[self._row])
+        batch, row = self._at
+        return float(batch.energy[row])
 
     @property
     def energy_cap(self) -> float:  # type: ignore[override]
-        return float(self._batch.energy_cap[self._row])
+        batch, row = self._at
+        return float(batch.energy_cap[row])
 
     @property
     def diseased(self) -> bool:  # type: ignore[override]
-        return bool(self._batch.diseased[self._row])
+        batch, row = self._at
+        return bool(batch.diseased[row])
 
     @property
     def window(self) -> np.ndarray:  # type: ignore[override]
-        return self._batch.windows[self._row]
+        batch, row = self._at
+        return batch.windows[row]
 
     @property
     def blocked(self) -> np.ndarray:  # type: ignore[override]
-        return self._batch.blocked[self._row]
+        batch, row = self._at
+        return batch.blocked[row]
 
     @property
     def robots(self) -> np.ndarray:  # type: ignore[override]
-        return self._batch.robots[self._row]
+        batch, row = self._at
+        return batch.robots[row]
 
     @property
     def legend(self) -> Mapping[str, int]:  # type: ignore[override]
-        return self._batch.legend
+        return self._at[0].legend
 
     @property
     def radius(self) -> int:  # type: ignore[override]
-        return self._batch.radius
+        return self._at[0].radius
 
     @property
     def score(self) -> float:  # type: ignore[override]
-        score = self._batch.score
-        return 0.0 if score is None else float(score[self._row])
+        batch, row = self._at
+        return 0.0 if batch.score is None else float(batch.score[row])
 
     @property
     def radio(self) -> None:  # type: ignore[override]
@@ -169,7 +175,7 @@ class RowPercept(Percept):
 
     @property
     def extras(self) -> Mapping[str, Any]:  # type: ignore[override]
-        batch, row = self._batch, self._row
+        batch, row = self._at
         extras = {"robot": int(batch.index[row])}
         extras.update({name: values[row].item() for name, values in batch.extras.items()})
         return MappingProxyType(extras)
@@ -177,6 +183,3 @@ class RowPercept(Percept):
 
 _FIELDS = tuple(f for f in Percept.__dataclass_fields__ if not f.startswith("_"))
 _new = object.__new__
-_set_batch = RowPercept.__dict__["_batch"].__set__
-_set_row = RowPercept.__dict__["_row"].__set__
-_set_counts = Percept.__dict__["_counts"].__set__

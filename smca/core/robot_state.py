@@ -21,40 +21,60 @@ from smca.core.errors import MindError
 
 PER_CYCLE = ("scratch", "avoid", "body", "requests")
 """The containers :meth:`MindState.begin_cycle` renews, which a batch may fill on demand."""
+RESOLVED = ("cycle", "intent", "last_percept", "last_trace")
+"""What a left-out state reads from the batch decision instead of keeping it: this way a
+robot whose agents look at nothing costs the batch no writes to its state."""
 
 
 class Filler(Protocol):
-    def materialize(self, row: int) -> None: ...
+    """What fills a left-out state: its group of minds (``key`` is its member)."""
+
+    def materialize(self, key: int) -> None: ...
+
+    def resolve(self, key: int, name: str) -> Any: ...
 
 
 class DeferredState(MindState):
-    """A :class:`MindState` whose per-cycle containers are filled on first use (by the
-    batch decision in ``_deferred``)."""
+    """A :class:`MindState` whose per-cycle containers are filled on first use, and whose
+    :data:`RESOLVED` fields are read from the batch decision in ``_deferred``."""
 
     def __getattr__(self, name: str) -> Any:  # only called when the attribute is missing
         deferred = self.__dict__.get("_deferred")
-        if deferred is not None and name in PER_CYCLE:
-            deferred[0].materialize(deferred[1])
-            return self.__dict__[name]
+        if deferred is not None:
+            if name in PER_CYCLE:
+                deferred[0].materialize(deferred[1])
+                return self.__dict__[name]
+            if name in RESOLVED:
+                return deferred[0].resolve(deferred[1], name)
         raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
 
 
-def defer(state: MindState, filler: Filler, row: int) -> bool:
-    """Leave out ``state``'s per-cycle containers until ``filler.materialize(row)``;
-    ``False`` when ``state`` is of a class of its own (a user's), which is left alone."""
+def defer(state: MindState, filler: Filler, key: int) -> bool:
+    """Leave out ``state``'s per-cycle containers until ``filler.materialize(key)``, and its
+    cycle and intent (``last_percept`` and ``last_trace`` stay for this cycle); ``False``
+    when ``state`` is of a class of its own (a user's), which is left alone."""
     if type(state) is not MindState and type(state) is not DeferredState:
         return False
     d = state.__dict__
     for name in PER_CYCLE:
         d.pop(name, None)
-    d["_deferred"] = (filler, row)
+    d.pop("cycle", None)
+    d.pop("intent", None)
+    d["_deferred"] = (filler, key)
     state.__class__ = DeferredState
     return True
 
 
 def undefer(state: MindState) -> None:
-    """``state`` as a plain :class:`MindState` (its containers must be there)."""
-    state.__dict__.pop("_deferred", None)
+    """``state`` as a plain :class:`MindState`, what was left out read in (its containers
+    must be there)."""
+    d = state.__dict__
+    deferred = d.pop("_deferred", None)
+    if deferred is not None:
+        filler, key = deferred
+        for name in RESOLVED:
+            if name not in d:
+                d[name] = filler.resolve(key, name)
     state.__class__ = MindState
 
 

@@ -41,6 +41,7 @@ BEHAVIOURS = (
     "body",  # asks the body for a perception radius, sometimes acts with a power level
     "note",  # overwrites the border notes Wander reads
     "memory",  # remembers across cycles and compares with state.last_percept
+    "keep",  # keeps last cycle's percept object and acts on what it showed
 )
 
 
@@ -86,6 +87,12 @@ class Probe(Agent):
         if behaviour == "note":
             if energy % 3 == 0:
                 state.scratch.update(at_border=True, toward_middle=COMPASS[energy % 8])
+            return None
+        if behaviour == "keep":
+            kept = state.memory.get("kept")
+            state.memory["kept"] = percept
+            if kept is not None and kept.energy > percept.energy and kept.cycle % 2:
+                return Proposal.act(Move.E, f"was at {kept.position}, energy {kept.energy}")
             return None
         if behaviour == "memory":
             seen = state.memory.get(self.name, 0) + 1
