@@ -17,7 +17,15 @@ import numpy as np
 from smca.core.action import Action
 from smca.core.agent import Agent, acts_unselected
 from smca.core.batch_rows import RowAsker
-from smca.core.kernels import BatchKernel, BatchState, Generators, Slot, kernel_for
+from smca.core.kernels import (
+    BatchKernel,
+    BatchState,
+    Generators,
+    Slot,
+    kernel_for,
+    mirrored_names,
+    registrations,
+)
 from smca.core.layer import Layer
 from smca.core.mind import Mind
 from smca.core.percept_batch import PerceptBatch, RowPercept
@@ -50,13 +58,37 @@ class Tier(NamedTuple):
     """The positions of each kernel step."""
 
 
+_SHAPES: dict[Hashable, tuple[Hashable, ...] | str] = {}
+
+
 def structure(mind: Mind) -> tuple[Hashable, ...] | str:
     """What minds must share to be decided together, or why ``mind`` is decided one by
-    one."""
+    one. Worked out once per layout of agent classes (minds are usually built alike),
+    unless some agent has an attribute of its own named like a method a kernel mirrors."""
     if type(mind).decide is not Mind.decide:
         return f"{type(mind).__name__} overrides decide"
     if mind.record_trace:
         return "it records its decision trace (record_trace=True)"
+    layers = mind.layers
+    agents = [agent for layer in layers for agent in layer]
+    mirrored = mirrored_names()
+    if any(not mirrored.isdisjoint(vars(agent)) for agent in agents):
+        return _structure(mind)
+    key = (
+        registrations(),
+        layers[0].agents.index(mind.guard),
+        tuple((layer.level, type(layer), len(layer)) for layer in layers),
+        tuple(map(type, agents)),
+    )
+    shape = _SHAPES.get(key)
+    if shape is None:
+        if len(_SHAPES) > 256:
+            _SHAPES.clear()
+        shape = _SHAPES[key] = _structure(mind)
+    return shape
+
+
+def _structure(mind: Mind) -> tuple[Hashable, ...] | str:
     shape: list[Hashable] = [mind.layers[0].agents.index(mind.guard)]
     for layer in mind.layers:
         entries: list[Hashable] = []

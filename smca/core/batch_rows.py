@@ -292,7 +292,7 @@ class RowAsker:
                 if any(not key.startswith("body.") for key in proposal.adjust):
                     self.group.dirty.add(member)
             if proposal.delegate is not None:
-                if not mind.graph.has_edge(agent.name, proposal.delegate):
+                if not mind.may_dominate(agent.name, proposal.delegate):
                     raise AgentError(
                         agent.name,
                         self.cycle,

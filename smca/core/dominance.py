@@ -11,19 +11,19 @@ from smca.core.layer import Layer
 from smca.core.levels import level_rank
 
 
-def build_dominance_graph(layers: Sequence[Layer]) -> nx.DiGraph:
-    """Build and validate the dominance graph of a mind's layers (bottom up).
-
-    Edges only point to lower layers, the graph has no cycles, and every agent is
-    reachable from an agent of the top layer. An agent with ``dominates=None``
-    dominates every agent of the next lower layer.
-    """
-    graph = nx.DiGraph()
-    for index, layer in enumerate(layers):
+def dominance_map(layers: Sequence[Layer]) -> dict[str, tuple[str, ...]]:
+    """Agent name -> the agents it may dominate, checked as :func:`build_dominance_graph`
+    checks them: edges only point to lower layers (so there is no cycle), and every agent
+    is reachable from an agent of the top layer. An agent with ``dominates=None``
+    dominates every agent of the next lower layer. Plain dictionaries: a mind is built
+    in microseconds, and builds its networkx graph only when asked for it."""
+    level_of: dict[str, str] = {}
+    for layer in layers:
         for agent in layer:
-            if agent.name in graph:
+            if agent.name in level_of:
                 raise MindError(f"two agents are named {agent.name!r}")
-            graph.add_node(agent.name, level=layer.level, rank=index, cls=type(agent).__name__)
+            level_of[agent.name] = layer.level
+    edges: dict[str, tuple[str, ...]] = {}
     for index, layer in enumerate(layers):
         for agent in layer:
             if agent.dominates is None:
@@ -31,12 +31,49 @@ def build_dominance_graph(layers: Sequence[Layer]) -> nx.DiGraph:
             else:
                 targets = list(agent.dominates)
             for target in targets:
-                if target not in graph:
+                if target not in level_of:
                     raise MindError(
                         f"agent {agent.name!r} dominates {target!r}, which is not in the mind"
                     )
-                graph.add_edge(agent.name, target)
-    validate_dominance_graph(graph)
+            edges[agent.name] = tuple(dict.fromkeys(targets))
+    for source, targets in edges.items():
+        for target in targets:
+            if level_rank(level_of[target]) >= level_rank(level_of[source]):
+                raise MindError(
+                    f"agent {source!r} ({level_of[source]}) may only dominate lower "
+                    f"layers, not {target!r} ({level_of[target]})"
+                )
+    if not level_of:
+        raise MindError("a mind needs at least one agent")
+    top = max(level_rank(level) for level in level_of.values())
+    reached = {name for name, level in level_of.items() if level_rank(level) == top}
+    frontier = list(reached)
+    while frontier:
+        for target in edges[frontier.pop()]:
+            if target not in reached:
+                reached.add(target)
+                frontier.append(target)
+    missing = sorted(set(level_of) - reached)
+    if missing:
+        raise MindError(f"agents not reachable from the top layer: {', '.join(missing)}")
+    return edges
+
+
+def build_dominance_graph(layers: Sequence[Layer]) -> nx.DiGraph:
+    """Build and validate the dominance graph of a mind's layers (bottom up).
+
+    Edges only point to lower layers, the graph has no cycles, and every agent is
+    reachable from an agent of the top layer. An agent with ``dominates=None``
+    dominates every agent of the next lower layer.
+    """
+    edges = dominance_map(layers)
+    graph = nx.DiGraph()
+    for index, layer in enumerate(layers):
+        for agent in layer:
+            graph.add_node(agent.name, level=layer.level, rank=index, cls=type(agent).__name__)
+    graph.add_edges_from(
+        (source, target) for source, targets in edges.items() for target in targets
+    )
     return graph
 
 

@@ -194,6 +194,26 @@ class BatchKernel:
 
 _KERNELS: dict[type[Agent], BatchKernel] = {}
 _BY_CLASS: dict[type[Agent], BatchKernel | None] = {}
+_REGISTRATIONS = [0]
+
+
+def registrations() -> int:
+    """How many kernels :func:`register_kernel` has registered so far (what was worked
+    out from the registry before may be stale after one more)."""
+    return _REGISTRATIONS[0]
+
+
+_MIRRORED: list[tuple[int, frozenset[str]]] = [(-1, frozenset())]
+
+
+def mirrored_names() -> frozenset[str]:
+    """Every method name a known kernel mirrors: an agent with an attribute of one of
+    these names of its own may have replaced that method."""
+    known, names = _MIRRORED[0]
+    if known != len(_KERNELS) + _REGISTRATIONS[0]:
+        names = frozenset(name for kernel in _KERNELS.values() for name in kernel.mirrors)
+        _MIRRORED[0] = (len(_KERNELS) + _REGISTRATIONS[0], names)
+    return names
 
 
 def register_kernel(kernel: BatchKernel) -> BatchKernel:
@@ -203,6 +223,7 @@ def register_kernel(kernel: BatchKernel) -> BatchKernel:
         raise TypeError(f"register_kernel needs a BatchKernel instance, not {kernel!r}")
     _KERNELS[kernel.agent_class] = kernel
     _BY_CLASS.clear()
+    _REGISTRATIONS[0] += 1
     return kernel
 
 

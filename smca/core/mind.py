@@ -27,7 +27,7 @@ from smca.core.agent import (
     Proposal,
     acts_unselected,
 )
-from smca.core.dominance import build_dominance_graph
+from smca.core.dominance import build_dominance_graph, dominance_map
 from smca.core.errors import AgentError, MindError
 from smca.core.layer import Layer
 from smca.core.levels import LEVELS, level_rank
@@ -96,7 +96,10 @@ class Mind:
                     f"decision_costs names unknown levels: {', '.join(sorted(unknown))}"
                 )
             self.decision_costs.update(decision_costs)
-        self.graph: nx.DiGraph = build_dominance_graph(self.layers)
+        self._dominates = {
+            name: frozenset(targets) for name, targets in dominance_map(self.layers).items()
+        }
+        self._graph: nx.DiGraph | None = None
         self._agents: dict[str, Agent] = {a.name: a for layer in self.layers for a in layer}
         self.guard: Guard = next(a for a in self.layers[0] if isinstance(a, Guard))
         self._perceivers = [
@@ -145,6 +148,18 @@ class Mind:
             )
 
     # -- introspection -------------------------------------------------------------
+    @property
+    def graph(self) -> nx.DiGraph:
+        """The dominance graph (agent -> agents it may dominate), a validated
+        ``networkx.DiGraph`` built when first asked for."""
+        if self._graph is None:
+            self._graph = build_dominance_graph(self.layers)
+        return self._graph
+
+    def may_dominate(self, agent: str, other: str) -> bool:
+        """Whether agent ``agent`` may hand control to ``other``."""
+        return other in self._dominates.get(agent, ())
+
     @property
     def level(self) -> str:
         """The highest level in this mind."""
@@ -261,7 +276,7 @@ class Mind:
             if proposal.adjust:
                 self._apply_adjustments(agent, proposal)
             if proposal.delegate is not None:
-                if not self.graph.has_edge(agent.name, proposal.delegate):
+                if not self.may_dominate(agent.name, proposal.delegate):
                     raise AgentError(
                         agent.name,
                         state.cycle,

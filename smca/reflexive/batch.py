@@ -20,7 +20,6 @@ from smca.core import BORDER, COMPASS, Move
 from smca.core.kernels import BatchKernel, BatchState, Slot
 from smca.core.percept import window_offsets
 from smca.core.percept_batch import PerceptBatch
-from smca.reflexive.base import turn_distance
 from smca.reflexive.guard import CollisionGuard
 from smca.reflexive.movement import TURNS, MoveRelative, Wander
 from smca.reflexive.senses import SenseBoundary
@@ -290,16 +289,15 @@ def _closest_steps() -> tuple[np.ndarray, np.ndarray]:
     """For every intended move and every set of open steps (bit d: ``COMPASS[d]`` is open),
     the open moves that turn least from it, in compass order (what ``CollisionGuard``
     chooses among), and how many there are."""
-    count = np.zeros((9, 256), dtype=np.int64)
-    choices = np.zeros((9, 256, 8), dtype=np.int64)
-    for intent in Move:
-        for open_set in range(1, 256):
-            options = [m for d, m in enumerate(COMPASS) if open_set >> d & 1]
-            distance = [turn_distance(intent, m) for m in options] if intent else [0] * 8
-            closest = [m for m, t in zip(options, distance, strict=False) if t == min(distance)]
-            count[intent, open_set] = len(closest)
-            choices[intent, open_set, : len(closest)] = [m.value for m in closest]
-    return count.ravel(), choices.ravel()
+    diff = np.abs(np.arange(9)[:, None] - np.arange(1, 9)[None, :]) % 8
+    distance = np.minimum(diff, 8 - diff)  # turn_distance(intent, COMPASS[d])
+    distance[Move.STAY] = 0  # staying intends no direction: every open step is as close
+    open_steps = (np.arange(256)[:, None] >> np.arange(8)) & 1 == 1
+    turns = np.where(open_steps[None], distance[:, None, :], 99)  # (intent, open set, d)
+    closest = (turns == turns.min(axis=2, keepdims=True)) & open_steps[None]
+    order = np.argsort(~closest, axis=2, kind="stable")  # the closest first, in compass order
+    choices = np.where(np.take_along_axis(closest, order, axis=2), order + 1, 0)
+    return closest.sum(axis=2).ravel(), choices.ravel()
 
 
 _CLOSEST_COUNT, _CLOSEST = _closest_steps()

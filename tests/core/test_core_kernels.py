@@ -136,3 +136,19 @@ def test_a_method_replaced_on_one_agent_leaves_it_without_a_twin():
     assert kernel_for(agent) is None and kernel_for(SeekOre()) is not None
     mind = build_mind("reactive")
     assert all(kernel_for(a) is not None for a in mind.agents())
+
+
+def test_a_method_replaced_on_one_agent_is_honoured_among_minds_built_alike():
+    from smca.core.batch import BatchMinds
+    from smca.testing import check_batch_mind
+
+    def make(robot):
+        mind = build_mind("reactive", seed=robot)
+        if robot % 3 == 0:
+            mind.agent("seek_ore").wants = lambda percept, state: percept.energy > 50
+        return mind
+
+    plan = BatchMinds([make(robot) for robot in range(6)])
+    assert len(plan.groups) == 2 and plan.batched.all()
+    batches = [random_batch(40 + c, 6, 3, cycle=c) for c in range(4)]
+    check_batch_mind(make, batches)

@@ -133,3 +133,22 @@ def test_a_one_cell_window_allows_only_staying():
     percept = percept_from_rows(["@"])
     assert open_moves(percept, MindState(0)) == []
     assert CollisionGuard().legalise(percept, MindState(0), Move.N)[0] is Move.STAY
+
+
+def test_the_guard_twin_tables_choose_what_the_guard_chooses_among():
+    from smca.core import COMPASS
+    from smca.reflexive.base import turn_distance
+    from smca.reflexive.batch import _closest_steps
+
+    count, choices = _closest_steps()
+    for intent in Move:
+        for open_set in range(256):
+            options = [m for d, m in enumerate(COMPASS) if open_set >> d & 1]
+            if intent is Move.STAY or not options:
+                closest = options
+            else:
+                best = min(turn_distance(intent, m) for m in options)
+                closest = [m for m in options if turn_distance(intent, m) == best]
+            case = intent * 256 + open_set
+            assert count[case] == len(closest)
+            assert list(choices[case * 8 : case * 8 + len(closest)]) == [m.value for m in closest]
