@@ -187,28 +187,48 @@ class MetricsRecorder:
             trace = np.stack(self.trace)
             trace.setflags(write=False)
         life = np.where(self.first_death >= 0, self.first_death, self.cycles)
+        # Whole arrays to Python numbers at once: the same values, without a numpy scalar
+        # per field and robot.
+        codes = [(kind, table.legend[kind]) for kind in kinds]
+        columns = zip(
+            self.alive.tolist(),
+            life.tolist(),
+            self.deaths.tolist(),
+            self.energy.astype(float).tolist(),
+            (self.energy_sum / self.energy_count).tolist(),
+            self.consumed.tolist(),
+            self.consumed[:, bad].sum(axis=1).tolist(),
+            self.cycles_diseased.tolist(),
+            self.score.astype(float).tolist(),
+            self.decision_cost.astype(float).tolist(),
+            self.moves.tolist(),
+            self.failed_moves.tolist(),
+            strict=True,
+        )
         robots = []
-        for i in range(self.energy.size):
-            row = self.consumed[i]
-            consumed = {kind: int(row[table.legend[kind]]) for kind in kinds}
+        for i, (alive, lived, deaths, energy, mean, row, bad_eaten, ill, *rest) in enumerate(
+            columns
+        ):
+            score, cost, moves, failed = rest
+            consumed = {kind: row[code] for kind, code in codes}
             robots.append(
                 RunMetrics(
                     robot=i,
-                    alive=bool(self.alive[i]),
-                    life_expectancy=int(life[i]),
-                    deaths=int(self.deaths[i]),
-                    energy=float(self.energy[i]),
-                    mean_energy=float(self.energy_sum[i] / self.energy_count[i]),
+                    alive=alive,
+                    life_expectancy=lived,
+                    deaths=deaths,
+                    energy=energy,
+                    mean_energy=mean,
                     energy_trace=None if trace is None else trace[:, i],
                     consumed=MappingProxyType(consumed),
                     fungus_eaten=MappingProxyType({k: consumed[k] for k in fungus}),
-                    bad_fungus_eaten=int(row[bad].sum()),
-                    cycles_diseased=int(self.cycles_diseased[i]),
+                    bad_fungus_eaten=bad_eaten,
+                    cycles_diseased=ill,
                     resources_collected=MappingProxyType({k: consumed[k] for k in resources}),
-                    score=float(self.score[i]),
-                    decision_cost=float(self.decision_cost[i]),
-                    moves=int(self.moves[i]),
-                    failed_moves=int(self.failed_moves[i]),
+                    score=score,
+                    decision_cost=cost,
+                    moves=moves,
+                    failed_moves=failed,
                 )
             )
         collected = float((self.consumed[:, scoring] * table.score[scoring]).sum())
