@@ -26,6 +26,10 @@ run), the implementations take turns round after round so a busy machine slows a
 them alike, and each reports the median round.
 
     python -m benchmarks.vs_mesa [--rounds 3] [--warmup 10] [--cycles 30] [--seed 0]
+                                 [--json FILE]
+
+``--json`` writes every round's rates (wall and CPU) beside the medians and ratios, so a
+published table can be traced to one run.
 
 Mesa is a benchmark-only dependency: ``pip install smca[bench]``.
 """
@@ -38,6 +42,7 @@ import statistics
 import subprocess
 import sys
 from collections.abc import Sequence
+from pathlib import Path
 from time import perf_counter, process_time
 
 import numpy as np
@@ -241,7 +246,7 @@ def mesa_missing() -> bool:
     return False
 
 
-def main(argv: Sequence[str] | None = None) -> dict[str, float]:
+def main(argv: Sequence[str] | None = None) -> dict[str, float | list[float]]:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--rounds", type=int, default=3, help="rounds per implementation")
     parser.add_argument("--warmup", type=int, default=10, help="cycles run before the clock")
@@ -250,6 +255,7 @@ def main(argv: Sequence[str] | None = None) -> dict[str, float]:
     parser.add_argument(
         "--figures", nargs="+", choices=FIGURES, default=list(FIGURES), help="what to measure"
     )
+    parser.add_argument("--json", type=Path, help="write every round and figure here")
     parser.add_argument("--one", nargs=7, metavar="ARG", help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     if args.one:  # a child process: one round, its result as JSON on stdout
@@ -282,9 +288,12 @@ def main(argv: Sequence[str] | None = None) -> dict[str, float]:
                         args.seed + round_,
                     )
                     rates.setdefault((figure, size, robots, implementation), []).append(rate)
-    out: dict[str, float] = {}
+    out: dict[str, float | list[float]] = {}
     for figure in args.figures:
         console.print(_table(figure, rates, args, out))
+    if args.json:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(json.dumps(_record(rates, args, out), indent=1) + "\n")
     console.print(
         "wall: robot-cycles per second of wall-clock time; CPU: per second of the measuring "
         "process's CPU time (steadier on a shared machine). x Mesa, x batch: ratios to Mesa "
@@ -293,7 +302,7 @@ def main(argv: Sequence[str] | None = None) -> dict[str, float]:
     return out
 
 
-def _table(figure: str, rates: dict, args: argparse.Namespace, out: dict[str, float]) -> Table:
+def _table(figure: str, rates: dict, args: argparse.Namespace, out: dict) -> Table:
     what = (
         f"{args.cycles} cycles after {args.warmup}"
         if figure == "steady"
@@ -311,7 +320,8 @@ def _table(figure: str, rates: dict, args: argparse.Namespace, out: dict[str, fl
     for size, robots in CASES:
         mesa_rounds = rates[figure, size, robots, "mesa"]
         wall_mesa, cpu_mesa = _medians(mesa_rounds)
-        _, cpu_batch = _medians(rates[figure, size, robots, "smca batch"])
+        batch_rounds = rates[figure, size, robots, "smca batch"]
+        _, cpu_batch = _medians(batch_rounds)
         for implementation in IMPLEMENTATIONS:
             mine = rates[figure, size, robots, implementation]
             wall, cpu = _medians(mine)
@@ -335,7 +345,39 @@ def _table(figure: str, rates: dict, args: argparse.Namespace, out: dict[str, fl
                 out[f"{key}_vs_mesa"] = wall / wall_mesa
                 out[f"{key}_vs_mesa_cpu"] = cpu / cpu_mesa
                 out[f"{key}_vs_batch_cpu"] = cpu / cpu_batch
+                out[f"{key}_vs_mesa_cpu_rounds"] = _ratios(mine, mesa_rounds)
+                out[f"{key}_vs_batch_cpu_rounds"] = _ratios(mine, batch_rounds)
     return table
+
+
+def _record(rates: dict, args: argparse.Namespace, out: dict) -> dict:
+    """Settings, every round's (wall, CPU) rates per case, and the medians and ratios."""
+    return {
+        "settings": {
+            "rounds": args.rounds,
+            "warmup": args.warmup,
+            "cycles": args.cycles,
+            "seed": args.seed,
+            "worlds_per_round": {str(robots): worlds_per_round(robots) for _, robots in CASES},
+        },
+        "rounds": [
+            {
+                "figure": figure,
+                "grid": size,
+                "robots": robots,
+                "implementation": implementation,
+                "robot_cycles_per_s": [round(wall) for wall, _ in values],
+                "robot_cycles_per_cpu_s": [round(cpu) for _, cpu in values],
+            }
+            for (figure, size, robots, implementation), values in rates.items()
+        ],
+        "figures": out,
+    }
+
+
+def _ratios(mine: list[tuple[float, float]], baseline: list[tuple[float, float]]) -> list:
+    """CPU-rate ratios round by round (the rounds of one case run back to back)."""
+    return [round(m[1] / b[1], 3) for m, b in zip(mine, baseline, strict=True)]
 
 
 def _medians(rounds: list[tuple[float, float]]) -> tuple[float, float]:

@@ -73,14 +73,21 @@ def test_the_mesa_model_is_determined_by_its_seed():
     assert trajectory(5) != trajectory(6)
 
 
-def test_vs_mesa_reports_every_implementation_and_case():
-    out = vs_mesa.main(["--rounds", "1", "--warmup", "1", "--cycles", "2", "--figures", "steady"])
+def test_vs_mesa_reports_every_implementation_and_case(tmp_path):
+    record = tmp_path / "out" / "vs_mesa.json"
+    argv = ["--rounds", "1", "--warmup", "1", "--cycles", "2", "--figures", "steady"]
+    out = vs_mesa.main([*argv, "--json", str(record)])
     for size, robots in vs_mesa.CASES:
         for implementation in ("smca_batch", "smca_batch_user_agent", "smca_per_robot"):
             key = f"{implementation}_{size}x{size}_{robots}"
             assert out[f"{key}_robot_cycles_per_s"] > 0
             assert out[f"{key}_vs_mesa"] > 0 and out[f"{key}_vs_batch_cpu"] > 0
         assert out[f"mesa_{size}x{size}_{robots}_robot_cycles_per_s"] > 0
+    written = json.loads(record.read_text())
+    assert written["figures"] == out
+    assert written["settings"]["rounds"] == 1
+    assert len(written["rounds"]) == len(vs_mesa.CASES) * len(vs_mesa.IMPLEMENTATIONS)
+    assert all(len(r["robot_cycles_per_cpu_s"]) == 1 for r in written["rounds"])
 
 
 @pytest.mark.parametrize("implementation", vs_mesa.IMPLEMENTATIONS)
