@@ -8,9 +8,9 @@ from typing import Any
 
 from rich.console import Console
 
-from experiments.report import write_json
-from fungus_world.radio.report import headline_first
-from smca.cli.shell import WORLDS, positive_int, summary_table
+from smca.cli.shell import WORLDS, positive_int, save_all, seed
+from smca.cli.summary import summary_table
+from smca.files import check_output_path
 
 
 def add_parser(worlds: Any) -> None:
@@ -19,7 +19,7 @@ def add_parser(worlds: Any) -> None:
         "--learner",
         choices=("madqrl", "qlearning", "random"),
         default="madqrl",
-        help="what controls A's power and B's moves (random: no learning)",
+        help="what controls A's power and B's moves; random learns nothing",
     )
     link.add_argument(
         "--iterations",
@@ -28,15 +28,19 @@ def add_parser(worlds: Any) -> None:
         help="episodes of --slots slots; learners persist across them",
     )
     link.add_argument("--slots", type=positive_int, help="slots per iteration (default: config)")
-    link.add_argument("--seed", type=int, default=0)
+    link.add_argument("--seed", type=seed, default=0, help="seed of the channel and the learners")
     link.add_argument("--config", metavar="FILE", help="link scenario config (TOML or JSON)")
     link.add_argument("--json", metavar="FILE", help="also write the summary as JSON")
     link.set_defaults(handler=run_link_scenario)
 
 
 def run_link_scenario(args: argparse.Namespace, console: Console) -> int:
+    from experiments.report import write_json
     from fungus_world.link import LinkConfig, run_link
+    from fungus_world.radio.report import headline_first
 
+    if args.json:
+        check_output_path(args.json, "JSON summary")
     config = LinkConfig.from_file(args.config) if args.config else LinkConfig()
     if args.slots is not None:
         config = config.model_copy(update={"slots": args.slots})
@@ -47,5 +51,12 @@ def run_link_scenario(args: argparse.Namespace, console: Console) -> int:
     title = f"link scenario, {args.learner}, seed {args.seed}, {args.iterations} iteration(s)"
     console.print(summary_table(title, summary))
     if args.json:
-        write_json(Path(args.json), {"world": "link", "summary": summary})
+        save_all(
+            [
+                (
+                    args.json,
+                    lambda: write_json(Path(args.json), {"world": "link", "summary": summary}),
+                )
+            ]
+        )
     return 0

@@ -33,7 +33,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from smca.core.action import Action
+from smca.core.action import MOVES, Action
 from smca.core.batch_group import MindGroup, groups_of
 from smca.core.kernels import (
     BatchKernel,
@@ -44,7 +44,7 @@ from smca.core.kernels import (
     registered_kernels,
 )
 from smca.core.mind import Mind
-from smca.core.percept_batch import MOVES, PerceptBatch, RowPercept
+from smca.core.percept_batch import PerceptBatch, RowPercept
 
 __all__ = [
     "MOVES",

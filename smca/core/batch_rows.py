@@ -25,9 +25,9 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from smca.core.action import Action, Move
-from smca.core.agent import Agent, MindState, Proposal
+from smca.core.agent import Agent, MindState, Proposal, checked_proposal
 from smca.core.errors import AgentError
-from smca.core.layer import ask
+from smca.core.layer import ask, raised
 from smca.core.mind import Mind
 from smca.core.percept import Percept
 from smca.core.percept_batch import PerceptBatch, RowPercept
@@ -82,6 +82,8 @@ class RowAsker:
         """Rows an agent without a twin decided with an action, which the batch's guard
         makes legal."""
         self.all_begun = False
+        self._asking = 0
+        """The row being asked (for the robot an error names)."""
         self._new_avoid: dict[frozenset[int], list[int]] = {}
         self._row_of: dict[int, int] | None = None
 
@@ -202,26 +204,47 @@ class RowAsker:
         self.step = step
         self.all_begun = True
         agents, members, seen = self.agents, self.members, self.seen
-        for row in range(len(members)):
-            state = self.states[row] or self.begin(row)
-            if row in seen:
-                self._catch_up(row, state)
-            agent = agents[members[row]][position]
-            _perceive(agent, self.percept(row), state)
-            if row in seen and self._diverged(row, state) and row not in self.solo_from_start:
-                self.solo_from_start.append(row)
+        row = 0
+        try:
+            for row in range(len(members)):
+                state = self.states[row] or self.begin(row)
+                if row in seen:
+                    self._catch_up(row, state)
+                agent = agents[members[row]][position]
+                _perceive(agent, self.percept(row), state)
+                if row in seen and self._diverged(row, state) and row not in self.solo_from_start:
+                    self.solo_from_start.append(row)
+        except AgentError as error:
+            self._named(error, row)
+            raise
         self._flush_avoid()
 
     def perceived(self, steps: int) -> None:
         """After the perceive steps: robots that left the batch while perceiving decide."""
         self.step = steps
         for row in self.solo_from_start:
-            self._alone(row, 0, None, None, 0.0)
+            try:
+                self._alone(row, 0, None, None, 0.0)
+            except AgentError as error:
+                self._named(error, row)
+                raise
 
     def ask(self, tier: Tier, step: RowStep, cost: np.ndarray) -> None:
         """The agents of ``step`` answer for every pending robot, in order."""
+        rows = self.state.pending.nonzero()[0].tolist()
+        try:
+            self._ask(tier, step, cost, rows)
+        except AgentError as error:
+            self._named(error, self._asking)
+            raise
+
+    def _named(self, error: AgentError, row: int) -> None:
+        """Name the robot of ``row`` in ``error``, as deciding alone names it."""
+        if error.robot is None:
+            error.robot = int(self.batch.index[row])
+
+    def _ask(self, tier: Tier, step: RowStep, cost: np.ndarray, rows: list[int]) -> None:
         state = self.state
-        rows = state.pending.nonzero()[0].tolist()
         agents_of, members, seen, minds = self.agents, self.members, self.seen, self.minds
         single = step.positions[0] if len(step.positions) == 1 and not step.layer_wide else None
         decided: list[int] = []
@@ -230,6 +253,7 @@ class RowAsker:
             self.all_begun = True
         states, percepts, batch, views = self.states, self.percepts, self.batch, self.group.views
         for row in rows:
+            self._asking = row
             member = members[row]
             robot_state = states[row]
             if robot_state is None:
@@ -261,15 +285,13 @@ class RowAsker:
                 except AgentError:
                     raise
                 except Exception as exc:  # a user's agent may raise anything
-                    raise _raised(agent, robot_state, exc) from exc
+                    raise raised(agent, robot_state.cycle, exc, "propose") from exc
                 if proposal is None:
                     if d["delegated"] is False and d["selected_by"] is None and row not in seen:
                         continue  # abstained and changed nothing: the usual case
                     result = None
-                elif isinstance(proposal, Proposal):
-                    result = agent, proposal
                 else:
-                    raise _not_a_proposal(agent, robot_state, proposal)
+                    result = agent, checked_proposal(agent, proposal, robot_state.cycle)
             else:
                 result = self._arbitrate(member, tier, step, percept, robot_state)
             diverged = (
@@ -412,20 +434,10 @@ def _view(batch: PerceptBatch, row: int) -> RowPercept:
 _new = object.__new__
 
 
-def _raised(agent: Agent, state: MindState, exc: Exception) -> AgentError:
-    return AgentError(agent.name, state.cycle, f"raised {type(exc).__name__}: {exc}")
-
-
-def _not_a_proposal(agent: Agent, state: MindState, answer: object) -> AgentError:
-    return AgentError(
-        agent.name, state.cycle, f"returned {type(answer).__name__}, expected a Proposal or None"
-    )
-
-
 def _perceive(agent: Agent, percept: Percept, state: MindState) -> None:
     try:
         agent.perceive(percept, state)
     except AgentError:
         raise
     except Exception as exc:  # a user's agent may raise anything
-        raise AgentError(agent.name, state.cycle, f"raised {type(exc).__name__}: {exc}") from exc
+        raise raised(agent, state.cycle, exc, "perceive") from exc

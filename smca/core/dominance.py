@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
+from typing import Any
 
 import networkx as nx
 
@@ -55,7 +56,12 @@ def dominance_map(layers: Sequence[Layer]) -> dict[str, tuple[str, ...]]:
                 frontier.append(target)
     missing = sorted(set(level_of) - reached)
     if missing:
-        raise MindError(f"agents not reachable from the top layer: {', '.join(missing)}")
+        nodes = {
+            agent.name: {"level": layer.level, "rank": index}
+            for index, layer in enumerate(layers)
+            for agent in layer
+        }
+        raise MindError(unreachable_message(nodes, missing))
     return edges
 
 
@@ -97,30 +103,47 @@ def validate_dominance_graph(graph: nx.DiGraph) -> None:
         reached |= nx.descendants(graph, root)
     missing = sorted(set(graph) - reached)
     if missing:
-        raise MindError(f"agents not reachable from the top layer: {', '.join(missing)}")
+        raise MindError(unreachable_message(graph.nodes, missing))
+
+
+def unreachable_message(nodes: Mapping[str, Mapping[str, Any]], missing: list[str]) -> str:
+    """Which agents no one can hand control to, and how to fix it (``nodes``: name ->
+    its ``level`` and ``rank``, as ``graph.nodes`` holds them)."""
+    first = missing[0]
+    rank = nodes[first]["rank"]
+    above = sorted(n for n in nodes if nodes[n]["rank"] == rank + 1)
+    named = ", ".join(f"{n} ({nodes[n]['level']})" for n in missing)
+    shown = ", ".join(above[:4]) + (", ..." if len(above) > 4 else "")
+    return (
+        f"agents not reachable from the top layer: {named}. To give them control, add them "
+        f'to the dominates of an agent of the layer above ({shown}): dominates = [..., "{first}"]; '
+        f"or leave its dominates unset (it then dominates the whole layer below); or remove them"
+    )
 
 
 def to_text(graph: nx.DiGraph) -> str:
-    """An indented listing, top layer first, of who dominates whom."""
+    """An indented listing of who dominates whom: top layer first, each layer's agents
+    in priority order (the order its layer asks them in), their targets in the order
+    given."""
     lines = []
-    order = sorted(graph, key=lambda n: (-graph.nodes[n]["rank"], n))
+    order = sorted(graph, key=lambda n: -graph.nodes[n]["rank"])  # stable: layer order
     current = None
     for node in order:
         level = graph.nodes[node]["level"]
         if level != current:
             lines.append(f"[{level}]")
             current = level
-        targets = ", ".join(sorted(graph.successors(node))) or "-"
+        targets = ", ".join(graph.successors(node)) or "-"
         lines.append(f"  {node} ({graph.nodes[node]['cls']}) -> {targets}")
     return "\n".join(lines)
 
 
 def to_dot(graph: nx.DiGraph, name: str = "mind") -> str:
-    """Graphviz DOT text, one cluster per layer, top layer first."""
+    """Graphviz DOT text, one cluster per layer, top layer first, agents in priority order."""
     lines = [f'digraph "{name}" {{', "  rankdir=TB;", "  node [shape=box, fontsize=10];"]
     levels = sorted({graph.nodes[n]["rank"] for n in graph}, reverse=True)
     for rank in levels:
-        members = sorted(n for n in graph if graph.nodes[n]["rank"] == rank)
+        members = [n for n in graph if graph.nodes[n]["rank"] == rank]
         level = graph.nodes[members[0]]["level"]
         lines.append(f'  subgraph "cluster_{level}" {{')
         lines.append(f'    label="{level}";')

@@ -18,7 +18,7 @@ from typing import Any, NamedTuple
 import networkx as nx
 import numpy as np
 
-from smca.core.action import Action, Move
+from smca.core.action import Action, Move, as_move
 from smca.core.agent import (
     BODY_PARAMETERS,
     Agent,
@@ -29,11 +29,12 @@ from smca.core.agent import (
 )
 from smca.core.dominance import build_dominance_graph, dominance_map
 from smca.core.errors import AgentError, MindError
-from smca.core.layer import Layer
+from smca.core.layer import Layer, raised
 from smca.core.levels import LEVELS, level_rank
 from smca.core.percept import Percept
 from smca.core.robot_state import DeferredState, undefer
 from smca.core.trace import CycleTrace
+from smca.core.tunable import DecisionCost, check_value
 
 DEFAULT_DECISION_COSTS: Mapping[str, float] = {
     "reflexive": 0.0,
@@ -95,7 +96,11 @@ class Mind:
                 raise MindError(
                     f"decision_costs names unknown levels: {', '.join(sorted(unknown))}"
                 )
-            self.decision_costs.update(decision_costs)
+            for level, cost in decision_costs.items():
+                try:
+                    self.decision_costs[level] = check_value(DecisionCost, cost, level)
+                except ValueError as error:
+                    raise MindError(f"decision_costs.{error}") from None
         self._dominates = {
             name: frozenset(targets) for name, targets in dominance_map(self.layers).items()
         }
@@ -193,15 +198,37 @@ class Mind:
         self.trace = []
         self.last_trace = None
         for agent in self._agents.values():
-            agent.reset()
+            try:
+                agent.reset()
+            except Exception as exc:
+                raise raised(agent, self.state.cycle, exc, "reset") from exc
 
     def end(self, died: bool) -> None:
         """Tell every agent the body's episode is over."""
         for agent in self._agents.values():
-            agent.on_end(self.state, died)
+            try:
+                agent.on_end(self.state, died)
+            except Exception as exc:
+                error = raised(agent, self.state.cycle, exc, "on_end")
+                last = self.state.last_percept
+                error.robot = last.extras.get("robot") if last is not None else None
+                raise error from exc
 
     def decide(self, percept: Percept) -> Action:
-        """Run one top-down cycle of the Additive Dominating Structure."""
+        """Run one top-down cycle of the Additive Dominating Structure.
+
+        An agent that raises or returns something unusable stops it with an
+        :class:`AgentError` naming the agent, the cycle and the robot (the percept's
+        ``extras["robot"]``, where the world numbers its robots).
+        """
+        try:
+            return self._decide(percept)
+        except AgentError as error:
+            if error.robot is None:
+                error.robot = percept.extras.get("robot")
+            raise
+
+    def _decide(self, percept: Percept) -> Action:
         state = self.state
         state.begin_cycle(percept.cycle)
         if type(state) is DeferredState:  # last decided in batch
@@ -227,7 +254,7 @@ class Mind:
             except AgentError:
                 raise
             except Exception as exc:
-                raise _raised(agent, state, exc) from exc
+                raise raised(agent, state.cycle, exc, "perceive") from exc
 
     def _descend(
         self,
@@ -284,12 +311,8 @@ class Mind:
                     )
                 selected, selector = proposal.delegate, agent.name
                 record.add(level, agent.name, f"select {selected}", proposal.reason)
-            elif proposal.action is not None:
+            elif proposal.action is not None:  # checked by ask(): an Action with a Move
                 intended = proposal.action
-                if not isinstance(intended, Action):
-                    raise AgentError(
-                        agent.name, state.cycle, "proposed an action that is not an Action"
-                    )
                 record.add(level, agent.name, _MOVE_CHOICE[intended.move], proposal.reason)
                 return intended, cost
             else:
@@ -311,13 +334,16 @@ class Mind:
         state.intent = intent
         guard = self.guard
         try:
-            move, why = guard.legalise(percept, state, intent)
+            legal, why = guard.legalise(percept, state, intent)
         except AgentError:
             raise
         except Exception as exc:
-            raise _raised(guard, state, exc) from exc
-        if not isinstance(move, Move):
-            raise AgentError(guard.name, state.cycle, "legalise() did not return a Move")
+            raise raised(guard, state.cycle, exc, "legalise") from exc
+        move = legal if type(legal) is Move else as_move(legal)
+        if move is None:
+            raise AgentError(
+                guard.name, state.cycle, f"legalise() did not return a Move: {legal!r}"
+            )
         record.add("reflexive", guard.name, _MOVE_CHOICE[move], why)
         requests = state.requests
         for level, name, parameter, value, reason in requests:
@@ -364,7 +390,3 @@ class Mind:
 
     def __repr__(self) -> str:
         return f"Mind({self.name!r}, levels={self.levels})"
-
-
-def _raised(agent: Agent, state: MindState, exc: Exception) -> AgentError:
-    return AgentError(agent.name, state.cycle, f"raised {type(exc).__name__}: {exc}")

@@ -16,10 +16,8 @@ from typing import Any
 
 import numpy as np
 
-from smca.core.action import Move
+from smca.core.action import MOVES, Move
 from smca.core.percept import Percept
-
-MOVES: tuple[Move, ...] = tuple(Move)
 
 
 @dataclass(frozen=True, eq=False)

@@ -15,6 +15,7 @@ from collections.abc import Sequence
 from typing import Any, ClassVar
 
 from smca.core import MindState, Percept, Proposal
+from smca.core.tunable import Cycles, Probability, Tunable
 from smca.metacognition.monitor import MetacognitiveAgent
 from smca.metacognition.situation import situation
 
@@ -33,6 +34,8 @@ class SchemaTraining(MetacognitiveAgent):
 
     tunable: ClassVar[tuple[str, ...]] = ("min_support", "lead")
     reads_trace: ClassVar[bool] = True
+    min_support = Tunable(Cycles)
+    lead = Tunable(Probability)
 
     def __init__(
         self,

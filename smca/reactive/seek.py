@@ -8,6 +8,7 @@ from typing import ClassVar
 import numpy as np
 
 from smca.core import Agent, MindState, Percept, Proposal, only_when_selected
+from smca.core.tunable import KindNames, NonNegativeFloat, Tunable
 from smca.reactive.pathing import path_map
 
 
@@ -36,6 +37,7 @@ class SeekKind(ReactiveAgent):
     drive: str = "always"
     tunable: ClassVar[tuple[str, ...]] = ("avoid",)
     batch_twin = "smca.reactive.batch:SeekKindKernel"
+    avoid = Tunable(KindNames)
 
     def __init__(
         self,
@@ -56,7 +58,7 @@ class SeekKind(ReactiveAgent):
             self.drive = drive
         if self.drive not in DRIVES:
             raise ValueError(f"drive must be one of {', '.join(DRIVES)}, not {self.drive!r}")
-        self.avoid = tuple(avoid)
+        self.avoid = avoid
         self.hungry_below = hungry_below
 
     def wants(self, percept: Percept, state: MindState) -> bool:
@@ -96,6 +98,7 @@ class SeekStandardFungus(SeekKind):
     kinds = ("standard_fungus",)
     drive = "hungry"
     tunable = ("avoid", "hungry_below")
+    hungry_below = Tunable(NonNegativeFloat)
 
 
 class SeekSmallFungus(SeekStandardFungus):
@@ -138,10 +141,11 @@ class AvoidHarm(ReactiveAgent):
 
     batch_twin = "smca.reactive.batch:AvoidHarmKernel"
     tunable: ClassVar[tuple[str, ...]] = ("kinds",)
+    kinds = Tunable(KindNames)
 
     def __init__(self, name: str | None = None, *, kinds: Sequence[str] = ("bad_fungus",), **kw):
         super().__init__(name, **kw)
-        self.kinds = tuple(kinds)
+        self.kinds = kinds
 
     def perceive(self, percept: Percept, state: MindState) -> None:
         state.avoid.update(self.kinds)

@@ -311,7 +311,7 @@ def test_an_undeclared_trace_reader_is_stopped_with_a_clear_message():
     plan = BatchMinds(minds)
     plan.decide(random_batch(0, 4, cycle=0))  # a fresh state: no trace yet either way
     with pytest.raises(
-        AgentError, match="'sneaky' at cycle 1: .*keeps no decision trace.*reads_trace"
+        AgentError, match="'sneaky' at cycle 1, robot 0: .*keeps no decision trace.*reads_trace"
     ):
         plan.decide(random_batch(1, 4, cycle=1))
     assert repr(minds[0].state.last_trace) == "NO_TRACE"
@@ -436,13 +436,19 @@ def test_misbehaving_user_agents_are_named_in_batch_too():
 
     def make(agent):
         reactive = [agent, *reactive_agents()]
-        return BatchMinds(
-            [Mind([Layer("reflexive", reflexive_agents()), Layer("reactive", reactive)])]
-        )
+        return Mind([Layer("reflexive", reflexive_agents()), Layer("reactive", reactive)])
 
-    with pytest.raises(AgentError, match="'wild' at cycle 0: delegated to 'seek_nothing'"):
-        make(Wild("wild", behaviour="delegate")).decide(random_batch(0, 1))
-    with pytest.raises(AgentError, match="'wild' at cycle 0: proposed an action that is not"):
-        make(Wild("wild", behaviour="junk")).decide(random_batch(0, 1))
-    with pytest.raises(AgentError, match="'clumsy' at cycle 0: raised KeyError"):
-        make(Clumsy("clumsy", behaviour="abstain")).decide(random_batch(0, 1))
+    cases = [
+        (Wild("wild", behaviour="delegate"), "'wild' at cycle 0, robot 0: delegated to 'seek_no"),
+        (Wild("wild", behaviour="junk"), "'wild' at cycle 0, robot 0: proposed the action 'N'"),
+        (Clumsy("clumsy", behaviour="abstain"), "'clumsy' at cycle 0, robot 0: perceive"),
+    ]
+    for agent, start in cases:
+        batch = random_batch(0, 1)
+        with pytest.raises(AgentError) as alone:
+            make(agent).decide(batch.percept(0))
+        with pytest.raises(AgentError) as together:
+            BatchMinds([make(agent)]).decide(batch)
+        assert start in str(alone.value)
+        assert str(together.value) == str(alone.value)
+        assert together.value.robot == 0

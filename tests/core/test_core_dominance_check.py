@@ -56,9 +56,9 @@ def structures(draw) -> list[Layer]:
 def networkx_check(layers: list[Layer]) -> nx.DiGraph:
     """The rules as the spec states them, on a networkx graph of the declared edges."""
     graph = nx.DiGraph()
-    for layer in layers:
+    for index, layer in enumerate(layers):
         for agent in layer:
-            graph.add_node(agent.name, level=layer.level)
+            graph.add_node(agent.name, level=layer.level, rank=index)
     for index, layer in enumerate(layers):
         for agent in layer:
             if agent.dominates is None:
