@@ -139,3 +139,21 @@ def test_the_entry_point_prints_a_table_and_writes_json(tmp_path):
     results = json.loads(out.read_text())
     assert list(results) == ["world_step"] and results["world_step"]
     assert "smca benchmarks" in done.stdout
+
+
+def test_whole_run_parts_add_up_to_every_living_robot_cycle(tmp_path):
+    from benchmarks import whole_run_parts
+
+    record = tmp_path / "parts.json"
+    argv = ["--size", "20", "--robots", "8", "--worlds", "2", "--json", str(record)]
+    out = whole_run_parts.main(argv)
+    parts = out["parts"]
+    assert {"plan", "end and metrics"} <= set(parts)
+    assert all(p["cpu_s"] >= 0 for p in parts.values())
+    cycles = {name: p for name, p in parts.items() if name.startswith("cycles, ")}
+    assert cycles and all(p["robot_cycles"] > 0 for p in cycles.values())
+    whole = sum(
+        vs_mesa.whole_smca("smca batch", 20, 8, seed)[0] for seed in range(2)
+    )  # the same worlds, run by run_minds
+    assert sum(p["robot_cycles"] for p in parts.values()) == whole
+    assert json.loads(record.read_text())["parts"] == parts
