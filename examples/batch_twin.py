@@ -2,10 +2,12 @@
 
 Run it:  python examples/batch_twin.py
 
-Minds made only of the standard agents are decided together, with numpy over the robots
-(``smca.core.batch``). A mind holding an agent class of your own is decided robot by
-robot: right, but several times slower with a hundred robots. To batch yours, write its
-twin, a ``BatchKernel`` whose ``propose`` decides the pending rows of a whole batch as your
+Minds of one structure are decided together, with numpy over the robots
+(``smca.core.batch``). An agent class of your own without a twin is asked robot by robot
+inside that batch, at its place in the structure: the same moves, at the cost of a Python
+call per robot and cycle (a robot whose agent delegates, or changes what the twins read,
+finishes that cycle robot by robot). To take that cost away, write its twin, a
+``BatchKernel`` whose ``propose`` decides the pending rows of a whole batch as your
 agent's ``propose`` decides one robot; register it; and let
 ``smca.testing.check_batch_twin`` confirm that both ways make the same moves.
 """
