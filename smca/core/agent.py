@@ -11,6 +11,7 @@ import difflib
 import re
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
+from functools import lru_cache
 from types import MappingProxyType
 from typing import Any, ClassVar, TypeVar
 
@@ -21,6 +22,11 @@ from smca.core.errors import AgentError, MindError
 from smca.core.percept import Percept
 
 F = TypeVar("F")
+
+NO_CHANGES: Mapping[str, Any] = MappingProxyType({})
+"""The ``adjust`` of a proposal that changes nothing (one shared, read-only mapping)."""
+_STEPS = {move: Action(move=move) for move in Move}
+"""An :class:`Action` per move (actions are immutable, so proposals can share them)."""
 
 BODY_PARAMETERS = ("perception_radius", "power_level")
 """What an agent may ask of the body (``"body.<name>"`` adjustments, :meth:`MindState.request`)."""
@@ -40,7 +46,7 @@ class Proposal:
     reason: str
     delegate: str | None = None
     action: Action | None = None
-    adjust: Mapping[str, Any] = field(default_factory=lambda: MappingProxyType({}))
+    adjust: Mapping[str, Any] = field(default_factory=lambda: NO_CHANGES)
 
     @classmethod
     def select(cls, agent: str, reason: str, **adjust: Any) -> Proposal:
@@ -49,9 +55,12 @@ class Proposal:
     @classmethod
     def act(cls, move: Move | int, reason: str) -> Proposal:
         """Step ``move``: a :class:`Move` or its code, an int in 0..8 (``Discrete(9)``)."""
+        if type(move) is Move:
+            return cls(reason, None, _STEPS[move])
         converted = as_move(move)
         # Anything else is kept as given, for the mind to reject naming the agent.
-        return cls(reason=reason, action=Action(move=move if converted is None else converted))
+        action = Action(move=move) if converted is None else _STEPS[converted]
+        return cls(reason, None, action)
 
     @classmethod
     def tune(cls, reason: str, changes: Mapping[str, Any]) -> Proposal:
@@ -234,6 +243,7 @@ def plain_summary(doc: str | None) -> str:
     return _LITERAL.sub(r"\1", text)
 
 
+@lru_cache(maxsize=1024)
 def _snake(name: str) -> str:
     return re.sub(r"(?<!^)(?=[A-Z])", "_", name).lower()
 
@@ -251,6 +261,14 @@ class Agent:
 
     level: ClassVar[str] = ""
     tunable: ClassVar[tuple[str, ...]] = ()
+    batch_twin: ClassVar[str | None] = None
+    """``"module:KernelClass"``: the :class:`~smca.core.kernels.BatchKernel` that decides as
+    this class does for many robots at once, imported when first needed. Without one
+    (or when a subclass replaces a method the kernel mirrors) the agent is asked robot by
+    robot inside the batch."""
+    reads_trace: ClassVar[bool] = False
+    """Whether the agent reads ``state.last_trace``, which batch deciding does not keep:
+    minds holding one are decided robot by robot."""
 
     def __init__(self, name: str | None = None, *, dominates: Sequence[str] | None = None):
         self.name = name or _snake(type(self).__name__)

@@ -2,13 +2,67 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
+from typing import Any
 
 import networkx as nx
 
 from smca.core.errors import MindError
 from smca.core.layer import Layer
 from smca.core.levels import level_rank
+
+
+def dominance_map(layers: Sequence[Layer]) -> dict[str, tuple[str, ...]]:
+    """Agent name -> the agents it may dominate, checked as :func:`build_dominance_graph`
+    checks them: edges only point to lower layers (so there is no cycle), and every agent
+    is reachable from an agent of the top layer. An agent with ``dominates=None``
+    dominates every agent of the next lower layer. Plain dictionaries: a mind is built
+    in microseconds, and builds its networkx graph only when asked for it."""
+    level_of: dict[str, str] = {}
+    for layer in layers:
+        for agent in layer:
+            if agent.name in level_of:
+                raise MindError(f"two agents are named {agent.name!r}")
+            level_of[agent.name] = layer.level
+    edges: dict[str, tuple[str, ...]] = {}
+    for index, layer in enumerate(layers):
+        for agent in layer:
+            if agent.dominates is None:
+                targets = [a.name for a in layers[index - 1]] if index > 0 else []
+            else:
+                targets = list(agent.dominates)
+            for target in targets:
+                if target not in level_of:
+                    raise MindError(
+                        f"agent {agent.name!r} dominates {target!r}, which is not in the mind"
+                    )
+            edges[agent.name] = tuple(dict.fromkeys(targets))
+    for source, targets in edges.items():
+        for target in targets:
+            if level_rank(level_of[target]) >= level_rank(level_of[source]):
+                raise MindError(
+                    f"agent {source!r} ({level_of[source]}) may only dominate lower "
+                    f"layers, not {target!r} ({level_of[target]})"
+                )
+    if not level_of:
+        raise MindError("a mind needs at least one agent")
+    top = max(level_rank(level) for level in level_of.values())
+    reached = {name for name, level in level_of.items() if level_rank(level) == top}
+    frontier = list(reached)
+    while frontier:
+        for target in edges[frontier.pop()]:
+            if target not in reached:
+                reached.add(target)
+                frontier.append(target)
+    missing = sorted(set(level_of) - reached)
+    if missing:
+        nodes = {
+            agent.name: {"level": layer.level, "rank": index}
+            for index, layer in enumerate(layers)
+            for agent in layer
+        }
+        raise MindError(unreachable_message(nodes, missing))
+    return edges
 
 
 def build_dominance_graph(layers: Sequence[Layer]) -> nx.DiGraph:
@@ -18,25 +72,14 @@ def build_dominance_graph(layers: Sequence[Layer]) -> nx.DiGraph:
     reachable from an agent of the top layer. An agent with ``dominates=None``
     dominates every agent of the next lower layer.
     """
+    edges = dominance_map(layers)
     graph = nx.DiGraph()
     for index, layer in enumerate(layers):
         for agent in layer:
-            if agent.name in graph:
-                raise MindError(f"two agents are named {agent.name!r}")
             graph.add_node(agent.name, level=layer.level, rank=index, cls=type(agent).__name__)
-    for index, layer in enumerate(layers):
-        for agent in layer:
-            if agent.dominates is None:
-                targets = [a.name for a in layers[index - 1]] if index > 0 else []
-            else:
-                targets = list(agent.dominates)
-            for target in targets:
-                if target not in graph:
-                    raise MindError(
-                        f"agent {agent.name!r} dominates {target!r}, which is not in the mind"
-                    )
-                graph.add_edge(agent.name, target)
-    validate_dominance_graph(graph)
+    graph.add_edges_from(
+        (source, target) for source, targets in edges.items() for target in targets
+    )
     return graph
 
 
@@ -60,15 +103,16 @@ def validate_dominance_graph(graph: nx.DiGraph) -> None:
         reached |= nx.descendants(graph, root)
     missing = sorted(set(graph) - reached)
     if missing:
-        raise MindError(unreachable_message(graph, missing))
+        raise MindError(unreachable_message(graph.nodes, missing))
 
 
-def unreachable_message(graph: nx.DiGraph, missing: list[str]) -> str:
-    """Which agents no one can hand control to, and how to fix it."""
+def unreachable_message(nodes: Mapping[str, Mapping[str, Any]], missing: list[str]) -> str:
+    """Which agents no one can hand control to, and how to fix it (``nodes``: name ->
+    its ``level`` and ``rank``, as ``graph.nodes`` holds them)."""
     first = missing[0]
-    rank = graph.nodes[first]["rank"]
-    above = sorted(n for n in graph if graph.nodes[n]["rank"] == rank + 1)
-    named = ", ".join(f"{n} ({graph.nodes[n]['level']})" for n in missing)
+    rank = nodes[first]["rank"]
+    above = sorted(n for n in nodes if nodes[n]["rank"] == rank + 1)
+    named = ", ".join(f"{n} ({nodes[n]['level']})" for n in missing)
     shown = ", ".join(above[:4]) + (", ..." if len(above) > 4 else "")
     return (
         f"agents not reachable from the top layer: {named}. To give them control, add them "

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from types import MappingProxyType
-from typing import Any
+from typing import Any, NamedTuple
 
 import networkx as nx
 import numpy as np
@@ -27,11 +27,12 @@ from smca.core.agent import (
     Proposal,
     acts_unselected,
 )
-from smca.core.dominance import build_dominance_graph
+from smca.core.dominance import build_dominance_graph, dominance_map
 from smca.core.errors import AgentError, MindError
 from smca.core.layer import Layer, raised
 from smca.core.levels import LEVELS, level_rank
 from smca.core.percept import Percept
+from smca.core.robot_state import DeferredState, undefer
 from smca.core.trace import CycleTrace
 from smca.core.tunable import DecisionCost, check_value
 
@@ -47,6 +48,20 @@ DEFAULT_DECISION_COSTS: Mapping[str, float] = {
 the notes' per-mind thinking costs (0, 0, 0.1, 0.1, 0.2, 0.2 for the reflexive ...
 metacognition minds), after the artificial-economics idea that higher minds think dearer.
 Our default; the SMCA papers give none."""
+
+
+_MOVE_CHOICE = {move: f"move {move.name}" for move in Move}
+"""What a trace notes of a chosen move."""
+
+
+class LayerPlan(NamedTuple):
+    """One layer as a cycle consults it (see :meth:`Mind._top_down_plan`)."""
+
+    layer: Layer
+    level: str
+    deciding: bool
+    volunteers: tuple[Agent, ...]
+    names: frozenset[str]
 
 
 class Mind:
@@ -86,29 +101,37 @@ class Mind:
                     self.decision_costs[level] = check_value(DecisionCost, cost, level)
                 except ValueError as error:
                     raise MindError(f"decision_costs.{error}") from None
-        self.graph: nx.DiGraph = build_dominance_graph(self.layers)
+        self._dominates = {
+            name: frozenset(targets) for name, targets in dominance_map(self.layers).items()
+        }
+        self._graph: nx.DiGraph | None = None
         self._agents: dict[str, Agent] = {a.name: a for layer in self.layers for a in layer}
         self.guard: Guard = next(a for a in self.layers[0] if isinstance(a, Guard))
         self._perceivers = [
             a for a in self._agents.values() if type(a).perceive is not Agent.perceive
         ]
-        # Top down, per layer: whether it has agents besides the guard (only then does it
-        # decide and cost), and those asked when no one above selected (not the ones whose
-        # propose acts only when selected).
-        self._top_down = [
-            (
-                layer,
-                any(a is not self.guard for a in layer),
-                [a for a in layer if a is not self.guard and acts_unselected(a)],
-            )
-            for layer in reversed(self.layers)
-        ]
+        self._plan = self._top_down_plan()
         self.record_trace = record_trace
         self.trace_limit = trace_limit
         self.trace: list[CycleTrace] = []
         self.last_trace: CycleTrace | None = None
         self.seed = seed
         self.state = self._new_state()
+
+    def _top_down_plan(self) -> tuple[LayerPlan, ...]:
+        """What a cycle consults, built once: per layer, top down, whether it decides
+        (it has agents besides the guard: only then does it cost) and the agents asked
+        when no one above selected (not those whose propose acts only when selected)."""
+        return tuple(
+            LayerPlan(
+                layer,
+                layer.level,
+                any(a is not self.guard for a in layer),
+                tuple(a for a in layer if a is not self.guard and acts_unselected(a)),
+                frozenset(a.name for a in layer),
+            )
+            for layer in reversed(self.layers)
+        )
 
     def _new_state(self) -> MindState:
         state = MindState(self.seed)
@@ -130,6 +153,18 @@ class Mind:
             )
 
     # -- introspection -------------------------------------------------------------
+    @property
+    def graph(self) -> nx.DiGraph:
+        """The dominance graph (agent -> agents it may dominate), a validated
+        ``networkx.DiGraph`` built when first asked for."""
+        if self._graph is None:
+            self._graph = build_dominance_graph(self.layers)
+        return self._graph
+
+    def may_dominate(self, agent: str, other: str) -> bool:
+        """Whether agent ``agent`` may hand control to ``other``."""
+        return other in self._dominates.get(agent, ())
+
     @property
     def level(self) -> str:
         """The highest level in this mind."""
@@ -196,83 +231,13 @@ class Mind:
     def _decide(self, percept: Percept) -> Action:
         state = self.state
         state.begin_cycle(percept.cycle)
+        if type(state) is DeferredState:  # last decided in batch
+            undefer(state)
         record = CycleTrace(percept.cycle)
-        selected: str | None = None
-        selector: str | None = None
-        intended: Action | None = None
-        cost = 0.0
-        for agent in self._perceivers:
-            try:
-                agent.perceive(percept, state)
-            except AgentError:
-                raise
-            except Exception as exc:
-                raise raised(agent, state.cycle, exc, "perceive") from exc
-        for layer, deciding, volunteers in self._top_down:
-            if selected is not None and selected not in layer:
-                continue
-            if selected is not None:
-                candidates: Sequence[Agent] = [layer[selected]]
-                state.delegated, state.selected_by = True, selector
-            else:
-                if not deciding:
-                    continue
-                candidates = volunteers
-                state.delegated, state.selected_by = False, None
-            cost += self.decision_costs[layer.level]
-            result = layer.arbitrate(candidates, percept, state)
-            if result is None and selected is not None:
-                record.add(layer.level, selected, "abstain", "nothing to do; its layer decides")
-                others = [a for a in volunteers if a.name != selected]
-                selected = None
-                state.delegated, state.selected_by = False, None
-                result = layer.arbitrate(others, percept, state) if others else None
-            if result is None:
-                continue
-            agent, proposal = result
-            self._apply_adjustments(agent, proposal)
-            if proposal.delegate is not None:
-                if not self.graph.has_edge(agent.name, proposal.delegate):
-                    raise AgentError(
-                        agent.name,
-                        state.cycle,
-                        f"delegated to {proposal.delegate!r}, which it may not dominate",
-                    )
-                selected, selector = proposal.delegate, agent.name
-                record.add(layer.level, agent.name, f"select {selected}", proposal.reason)
-            elif proposal.action is not None:  # checked by ask(): an Action with a Move
-                intended = proposal.action
-                record.add(layer.level, agent.name, f"move {intended.move.name}", proposal.reason)
-                break
-            else:
-                changes = ", ".join(f"{k}={v}" for k, v in proposal.adjust.items()) or "nothing"
-                record.add(layer.level, agent.name, f"adjust {changes}", proposal.reason)
-                selected = None
-        intent = intended.move if intended is not None else Move.STAY
-        state.intent = intent
-        try:
-            legal, why = self.guard.legalise(percept, state, intent)
-        except Exception as exc:
-            raise raised(self.guard, state.cycle, exc, "legalise") from exc
-        move = as_move(legal)
-        if move is None:
-            raise AgentError(
-                self.guard.name, state.cycle, f"legalise() did not return a Move: {legal!r}"
-            )
-        record.add("reflexive", self.guard.name, f"move {move.name}", why)
-        for level, name, parameter, value, reason in state.requests:
-            record.add(level, name, f"body {parameter}={value}", reason)
-        power = intended.power_level if intended is not None else None
-        if power is None:
-            power = state.body.get("power_level")
-        action = Action(
-            move=move,
-            power_level=power,
-            perception_radius=state.body.get("perception_radius"),
-            decision_cost=cost,
-        )
-        record.action = action
-        record.decision_cost = cost
+        if self._perceivers:
+            self._perceive(percept, state)
+        intended, cost = self._descend(percept, state, record, 0, None, None, 0.0)
+        action = self._conclude(percept, state, record, intended, cost)
         self.last_trace = record
         if self.record_trace:
             self.trace.append(record)
@@ -281,6 +246,126 @@ class Mind:
         state.last_percept = percept
         state.last_trace = record
         return action
+
+    def _perceive(self, percept: Percept, state: MindState) -> None:
+        for agent in self._perceivers:
+            try:
+                agent.perceive(percept, state)
+            except AgentError:
+                raise
+            except Exception as exc:
+                raise raised(agent, state.cycle, exc, "perceive") from exc
+
+    def _descend(
+        self,
+        percept: Percept,
+        state: MindState,
+        record: CycleTrace,
+        start: int,
+        selected: str | None,
+        selector: str | None,
+        cost: float,
+        rest: Sequence[Agent] | None = None,
+    ) -> tuple[Action | None, float]:
+        """The layers of ``self._plan`` from ``start`` on: the intended action (``None``
+        when every layer abstains) and the decision cost so far. ``selected`` is an agent
+        a higher layer chose; ``rest`` the agents of layer ``start`` still to ask when a
+        batch resumes this robot inside that layer (its cost already paid)."""
+        costs = self.decision_costs
+        plan = self._plan
+        for index in range(start, len(plan)):
+            layer, level, deciding, volunteers, names = plan[index]
+            if rest is not None:
+                candidates, rest = rest, None
+                state.delegated, state.selected_by = False, None
+            elif selected is not None:
+                if selected not in names:
+                    continue
+                candidates = (layer[selected],)
+                state.delegated, state.selected_by = True, selector
+                cost += costs[level]
+            else:
+                if not deciding:
+                    continue
+                candidates = volunteers
+                state.delegated, state.selected_by = False, None
+                cost += costs[level]
+            result = layer.arbitrate(candidates, percept, state)
+            if result is None and selected is not None:
+                record.add(level, selected, "abstain", "nothing to do; its layer decides")
+                others = [a for a in volunteers if a.name != selected]
+                selected = None
+                state.delegated, state.selected_by = False, None
+                result = layer.arbitrate(others, percept, state) if others else None
+            if result is None:
+                continue
+            agent, proposal = result
+            if proposal.adjust:
+                self._apply_adjustments(agent, proposal)
+            if proposal.delegate is not None:
+                if not self.may_dominate(agent.name, proposal.delegate):
+                    raise AgentError(
+                        agent.name,
+                        state.cycle,
+                        f"delegated to {proposal.delegate!r}, which it may not dominate",
+                    )
+                selected, selector = proposal.delegate, agent.name
+                record.add(level, agent.name, f"select {selected}", proposal.reason)
+            elif proposal.action is not None:  # checked by ask(): an Action with a Move
+                intended = proposal.action
+                record.add(level, agent.name, _MOVE_CHOICE[intended.move], proposal.reason)
+                return intended, cost
+            else:
+                changes = ", ".join(f"{k}={v}" for k, v in proposal.adjust.items()) or "nothing"
+                record.add(level, agent.name, f"adjust {changes}", proposal.reason)
+                selected = None
+        return None, cost
+
+    def _conclude(
+        self,
+        percept: Percept,
+        state: MindState,
+        record: CycleTrace,
+        intended: Action | None,
+        cost: float,
+    ) -> Action:
+        """The guard's legal step for the intended one, and the cycle's action."""
+        intent = intended.move if intended is not None else Move.STAY
+        state.intent = intent
+        guard = self.guard
+        try:
+            legal, why = guard.legalise(percept, state, intent)
+        except AgentError:
+            raise
+        except Exception as exc:
+            raise raised(guard, state.cycle, exc, "legalise") from exc
+        move = legal if type(legal) is Move else as_move(legal)
+        if move is None:
+            raise AgentError(
+                guard.name, state.cycle, f"legalise() did not return a Move: {legal!r}"
+            )
+        record.add("reflexive", guard.name, _MOVE_CHOICE[move], why)
+        requests = state.requests
+        for level, name, parameter, value, reason in requests:
+            record.add(level, name, f"body {parameter}={value}", reason)
+        action = self.action(move, intended, state.body, cost)
+        record.action = action
+        record.decision_cost = cost
+        return action
+
+    @staticmethod
+    def action(move: Move, intended: Action | None, body: Mapping[str, Any], cost: float) -> Action:
+        """The cycle's :class:`Action`: the legal ``move``, the intended action's power
+        level (else the body's request) and the body's perception radius request."""
+        power = intended.power_level if intended is not None else None
+        if power is None:
+            power = body.get("power_level")
+        return Action(
+            move=move,
+            power_level=power,
+            perception_radius=body.get("perception_radius"),
+            decision_cost=cost,
+        )
 
     def _apply_adjustments(self, agent: Agent, proposal: Proposal) -> None:
         for key, value in proposal.adjust.items():

@@ -33,6 +33,7 @@ class SchemaTraining(MetacognitiveAgent):
     """Remembers what worked where (K-lines) and re-activates it in similar situations."""
 
     tunable: ClassVar[tuple[str, ...]] = ("min_support", "lead")
+    reads_trace: ClassVar[bool] = True
     min_support = Tunable(Cycles)
     lead = Tunable(Probability)
 
