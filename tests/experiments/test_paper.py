@@ -154,3 +154,23 @@ def test_learners_that_never_act_are_flagged_and_left_out_of_memory():
     mem = summarise_paper(records, experiment)["memory_breakdown"]["madqrl"]
     assert mem["total_bytes"] == 1400 and mem["parts"]["replay_filled"] == 40
     assert mem["never_acting"] == {"sowing power": 2}
+
+
+def test_longer_link_windows_pair_madqrl_with_full_power_per_seed():
+    from experiments.link_longer import windows
+
+    def run(arm, seed, bits):
+        return {"arm": arm, "seed": seed, "bits": bits, "energy": [1.0, 1.0, 2.0]}
+
+    runs = [
+        run("madqrl", 1, [1.0, 3.0, 4.0]),
+        run("madqrl", 2, [2.0, 2.0, 8.0]),
+        run("full-power", 1, [2.0, 2.0, 2.0]),
+        run("full-power", 2, [2.0, 2.0, 2.0]),
+    ]
+    first, last = windows(runs, [(1, 2), (2, 3)])
+    assert first["madqrl"] == 2.0 and first["full_power"] == 2.0 and first["diff"] == 0.0
+    # iterations 2-3: seed 1 (3 + 4) / 3 - 4 / 3 = 1, seed 2 10 / 3 - 4 / 3 = 2
+    assert last["diff"] == pytest.approx(1.5) and last["n"] == 2
+    half = 12.706204736 * math.sqrt(0.5) / math.sqrt(2)  # t(0.975, 1) x sd / sqrt(n)
+    assert last["low"] == pytest.approx(1.5 - half) and last["high"] == pytest.approx(1.5 + half)
