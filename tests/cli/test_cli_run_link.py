@@ -55,8 +55,12 @@ def test_link_config_file_lays_over_the_preset(smca, tmp_path):
     assert json.loads((tmp_path / "s.json").read_text())["summary"]["mean_power_level"] == 4
 
 
-def test_link_bad_input_exits_2(smca, tmp_path):
-    assert smca("run", "link", "--arm", "sarsa").returncode == 2
+def test_link_bad_input_exits_2(smca, tmp_path, capsys):
+    from smca.cli import main  # what the console script runs, here without a new process
+
+    with pytest.raises(SystemExit) as stop:
+        main(["run", "link", "--arm", "sarsa"])
+    assert stop.value.code == 2 and "sarsa" in capsys.readouterr().err
     (tmp_path / "link.toml").write_text("slotz = 3\n")
     done = smca("run", "link", "--config", "link.toml")
     assert done.returncode == 2 and "slotz" in done.stderr
