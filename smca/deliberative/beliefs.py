@@ -72,11 +72,15 @@ class Beliefs:
         self.score = 0.0
         self.radius = 0
         self.cycle = -1
+        self.version = 0
+        self._where_cache: dict = {}
+        """Counts revisions: equal versions of one map mean equal beliefs (planners cache on it)."""
         self.last_revision = Revision(0, ())
 
     # -- revising ----------------------------------------------------------------------
     def revise(self, percept: Percept) -> Revision:
         """Take in one percept: the window overwrites what was believed of its cells."""
+        self.version += 1
         self.position = (int(percept.position[0]), int(percept.position[1]))
         self.heading = percept.heading
         self.energy = float(percept.energy)
@@ -230,11 +234,24 @@ class Beliefs:
     # -- the whole map -----------------------------------------------------------------
     def cells_of(self, kind: str) -> list[Cell]:
         """Every cell believed to hold ``kind``."""
-        code = self._codes.get(kind)
-        if code is None:
-            return []
-        r0, c0 = self._origin
-        return [(r0 + int(r), c0 + int(c)) for r, c in np.argwhere(self._kind == code)]
+        return [(int(r), int(c)) for r, c in self._where(kind).tolist()]
+
+    def _where(self, kind: str) -> np.ndarray:
+        """(n, 2) world cells believed to hold ``kind`` (cached until the next revision)."""
+        cache = self._where_cache
+        if cache.get(None) != self.version:
+            cache.clear()
+            cache[None] = self.version
+        found = cache.get(kind)
+        if found is None:
+            code = self._codes.get(kind)
+            if code is None:
+                found = np.empty((0, 2), dtype=np.int64)
+            else:
+                found = np.argwhere(self._kind == code) + np.array(self._origin)
+            found.setflags(write=False)
+            cache[kind] = found
+        return found
 
     def passable_cells(self, impassable: Iterable[str] = ()) -> list[Cell]:
         """Every known cell the robot could step on (not blocking, not ``impassable``)."""
@@ -297,17 +314,12 @@ class Beliefs:
 
     def count_near(self, kind: str, cells: Iterable[Cell]) -> int:
         """How many distinct cells of ``kind`` touch (8-neighbourhood) any of ``cells``."""
-        code = self._codes.get(kind)
-        if code is None:
+        items = self._where(kind)
+        path = np.array(list(cells), dtype=np.int64).reshape(-1, 2)
+        if not len(items) or not len(path):
             return 0
-        found: set[Cell] = set()
-        for r, c in cells:
-            for dr in (-1, 0, 1):
-                for dc in (-1, 0, 1):
-                    index = self._index((r + dr, c + dc))
-                    if index is not None and self._kind[index] == code:
-                        found.add((r + dr, c + dc))
-        return len(found)
+        gap = np.abs(items[:, None, :] - path[None, :, :]).max(axis=2)
+        return int((gap <= 1).any(axis=1).sum())
 
     def __repr__(self) -> str:
         known = int((self._kind != UNKNOWN).sum())

@@ -162,8 +162,9 @@ class Deliberation:
 
     def _search_frontier(self) -> Option | None:
         beliefs, params = self.beliefs, self.params
-        top, left, bottom, right = self.planner.box(beliefs, params)
-        open_, unknown = beliefs.open_and_unknown(top, left, bottom, right, params.impassable)
+        grid = self.planner.grid(beliefs, params)
+        top, left, bottom, right = grid.box
+        open_, unknown = grid.open_, grid.unknown
         mask = unknown & _dilate(open_) if params.unknown_passable else open_ & _dilate(unknown)
         position = beliefs.position
         here = (position[0] - top, position[1] - left)
@@ -182,15 +183,14 @@ class Deliberation:
                 return None
             mask &= seen == seen[mask].min()
             worth = np.zeros(mask.shape)
+        rows, cols = mask.nonzero()
+        dr, dc = rows - here[0], cols - here[1]
         heading = beliefs.heading.offset
-
-        def order(index: tuple[int, int]) -> tuple[float, float]:
-            dr, dc = index[0] - here[0], index[1] - here[1]
-            ahead = (dr * heading[0] + dc * heading[1]) / (math.hypot(dr, dc) or 1.0)
-            return params.path_cost * max(abs(dr), abs(dc)) - worth[index], -ahead
-
-        indices = sorted(map(tuple, np.argwhere(mask).tolist()), key=order)
-        for i, j in indices[: params.max_evaluations]:
+        ahead = (dr * heading[0] + dc * heading[1]) / np.maximum(np.hypot(dr, dc), 1.0)
+        net = params.path_cost * np.maximum(np.abs(dr), np.abs(dc)) - worth[rows, cols]
+        # cheapest net of worth first, then the most ahead; ties keep row-major order
+        order = np.lexsort((-ahead, net))[: params.max_evaluations]
+        for i, j in zip(rows[order].tolist(), cols[order].tolist(), strict=True):
             cell = (top + i, left + j)
             plan = self.planner.plan(beliefs, params, cell)
             self.plans += 1
@@ -205,10 +205,11 @@ class Deliberation:
 
 def _box_sum(mask: np.ndarray, r: int) -> np.ndarray:
     """How many True cells lie within Chebyshev distance ``r`` of each cell."""
-    padded = np.pad(mask.astype(np.int32), ((r + 1, r), (r + 1, r)))
+    rows, cols = mask.shape
+    padded = np.zeros((rows + 2 * r + 1, cols + 2 * r + 1), dtype=np.int32)
+    padded[r + 1 : r + 1 + rows, r + 1 : r + 1 + cols] = mask
     table = padded.cumsum(0).cumsum(1)
     k = 2 * r + 1
-    rows, cols = mask.shape
     return (
         table[k : k + rows, k : k + cols]
         - table[:rows, k : k + cols]
@@ -219,9 +220,10 @@ def _box_sum(mask: np.ndarray, r: int) -> np.ndarray:
 
 def _dilate(mask: np.ndarray) -> np.ndarray:
     """Cells with a True cell among their 8 neighbours (or themselves)."""
-    padded = np.pad(mask, 1)
-    out = np.zeros_like(mask)
     rows, cols = mask.shape
+    padded = np.zeros((rows + 2, cols + 2), dtype=bool)
+    padded[1:-1, 1:-1] = mask
+    out = np.zeros_like(mask)
     for dr in (0, 1, 2):
         for dc in (0, 1, 2):
             out |= padded[dr : dr + rows, dc : dc + cols]

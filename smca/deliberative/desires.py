@@ -96,6 +96,13 @@ def _explore_pays(option: Option | None, exploring: Option | None) -> bool:
     return exploring is not None and (option is None or exploring.utility > option.utility)
 
 
+def explore_ceiling(params: BDIParameters) -> float:
+    """The most exploring can be worth: ``explore_value`` less one step of path, no risk.
+
+    An option worth at least this needs no frontier search to beat exploring."""
+    return params.explore_value - params.path_cost
+
+
 def choose_desire(
     beliefs: Beliefs,
     best: BestOption,
@@ -135,6 +142,8 @@ def choose_desire(
     else:
         option = best(FOOD + collectables(params))
         why = f"energy {energy:g} between {params.e_low:g} and {params.e_high:g}, best utility"
+    if option is not None and option.utility >= explore_ceiling(params):
+        return DesireChoice(desire_of(option.kind or ""), option, why)
     exploring = explore(EXPLORE)
     if option is None or _explore_pays(option, exploring):
         return DesireChoice(EXPLORE, exploring, why)

@@ -1,27 +1,32 @@
 """A* over the believed map: the deliberative layer's route planner.
 
-The graph is 8-connected over the cells believed passable, inside the bounding box of
+The search runs on the believed grid itself, 8-connected, inside the bounding box of
 everything seen plus a margin of unknown cells. Blocks and bad fungus (the
-``impassable`` kinds) are never nodes; cells never seen are nodes, dearer by
-``unknown_penalty``, when ``unknown_passable``. The graph is kept between cycles and
-only the cells whose passability changed (a new block or bad fungus, a newly seen
-cell) are re-linked; an item eaten or collected changes nothing.
+``impassable`` kinds) are never entered; cells never seen may be, dearer by
+``unknown_penalty``, when ``unknown_passable``. A step costs the mean of the cost of
+entering its two cells (1, plus the penalty for a cell never seen), so a path's cost
+is its steps plus the penalty for each unknown cell it crosses (half for the last
+when it ends in one). The heuristic is the Chebyshev distance (no step costs less
+than 1), so the first path found is a cheapest one.
+
+The grid is made once per revision of the beliefs and shared by every search of that
+cycle; nothing is kept from earlier beliefs, so equal beliefs give equal plans
+(neighbours are tried in compass order, ties in the open list go to the older entry).
+A grid search in place of a general graph library: keeping a graph in step with a map
+that changes every cycle cost more than all the searches together.
 """
 
 from __future__ import annotations
 
+import heapq
 from dataclasses import dataclass
+from itertools import count
 
-import networkx as nx
 import numpy as np
 
 from smca.core import MindState
 from smca.deliberative.beliefs import Beliefs, Cell
 from smca.deliberative.parameters import BDIParameters
-from smca.deliberative.utility import chebyshev
-
-_STEPS = ((0, 1), (1, 0), (1, 1), (1, -1))
-"""Half of the 8 neighbour offsets; the other half are the same undirected edges."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -36,21 +41,101 @@ class Plan:
         return len(self.cells) - 1
 
 
+@dataclass(frozen=True, eq=False)
+class PlanningGrid:
+    """The believed map as a search space over ``box`` (top, left, bottom, right).
+
+    ``open_`` and ``unknown`` are (rows, cols) masks of the box: cells believed
+    passable, and cells never seen that may lie inside the world. The search works on
+    flat lists with a ring of unusable cells around the box, so a neighbour never
+    needs a bounds check.
+    """
+
+    box: tuple[int, int, int, int]
+    open_: np.ndarray
+    unknown: np.ndarray
+    usable: list[bool]
+    enter: list[float]
+    width: int
+
+    @classmethod
+    def build(cls, beliefs: Beliefs, params: BDIParameters, box) -> PlanningGrid:
+        open_, unknown = beliefs.open_and_unknown(*box, impassable=params.impassable)
+        usable = open_ | unknown if params.unknown_passable else open_
+        enter = 1.0 + params.unknown_penalty * unknown
+        for array in (open_, unknown):
+            array.setflags(write=False)
+        rows, cols = usable.shape
+        ringed = np.zeros((rows + 2, cols + 2), dtype=bool)
+        ringed[1:-1, 1:-1] = usable
+        costs = np.ones((rows + 2, cols + 2))
+        costs[1:-1, 1:-1] = enter
+        return cls(box, open_, unknown, ringed.ravel().tolist(), costs.ravel().tolist(), cols + 2)
+
+    def index(self, cell: Cell) -> int | None:
+        """The flat index of ``cell``, ``None`` outside the box."""
+        top, left, bottom, right = self.box
+        if not (top <= cell[0] <= bottom and left <= cell[1] <= right):
+            return None
+        return (cell[0] - top + 1) * self.width + cell[1] - left + 1
+
+    def cell(self, index: int) -> Cell:
+        row, col = divmod(index, self.width)
+        return self.box[0] + row - 1, self.box[1] + col - 1
+
+    def search(self, start: int, goal: int) -> tuple[list[int], float] | None:
+        """A cheapest path of flat indices from ``start`` to ``goal``, and its cost."""
+        usable, enter, width = self.usable, self.enter, self.width
+        goal_row, goal_col = divmod(goal, width)
+        steps = (-width, 1 - width, 1, width + 1, width, width - 1, -1, -width - 1)
+        tie = count()
+        start_row, start_col = divmod(start, width)
+        frontier = [
+            (float(max(abs(start_row - goal_row), abs(start_col - goal_col))), 0, start, 0.0, -1)
+        ]
+        best = {start: 0.0}
+        parent: dict[int, int] = {}
+        while frontier:
+            _, _, node, cost, came_from = heapq.heappop(frontier)
+            if node in parent:
+                continue
+            parent[node] = came_from
+            if node == goal:
+                path = [node]
+                while came_from >= 0:
+                    path.append(came_from)
+                    came_from = parent[came_from]
+                path.reverse()
+                return path, cost
+            here = enter[node]
+            for step in steps:
+                other = node + step
+                if not usable[other] or other in parent:
+                    continue
+                reached = cost + (here + enter[other]) * 0.5
+                known = best.get(other)
+                if known is not None and known <= reached:
+                    continue
+                best[other] = reached
+                row, col = divmod(other, width)
+                estimate = reached + max(abs(row - goal_row), abs(col - goal_col))
+                heapq.heappush(frontier, (estimate, next(tie), other, reached, node))
+        return None
+
+
 class Planner:
-    """Plans routes over one mind's beliefs, keeping the graph between cycles."""
+    """Plans routes over one mind's beliefs; one grid per revision of the beliefs."""
 
     def __init__(self) -> None:
-        self._graph: nx.Graph | None = None
+        self._grid: PlanningGrid | None = None
         self._key: tuple | None = None
-        self._box: tuple[int, int, int, int] | None = None
-        self._layout: np.ndarray | None = None
         self.builds = 0
-        """How many times the graph was built from scratch; for tests and monitoring."""
-        self.updates = 0
-        """How many times the graph was updated in place (cells whose passability changed)."""
+        """How many grids were made (at most one per revision of the beliefs)."""
+        self.searches = 0
+        """How many A* searches ran."""
 
     def box(self, beliefs: Beliefs, params: BDIParameters) -> tuple[int, int, int, int]:
-        """(top, left, bottom, right) the graph covers: the known map plus a margin."""
+        """(top, left, bottom, right) the search covers: the known map plus a margin."""
         bounds = beliefs.bounds()
         if bounds is None:
             r, c = beliefs.position
@@ -58,41 +143,21 @@ class Planner:
         m = params.margin if params.unknown_passable else 0
         return bounds[0] - m, bounds[1] - m, bounds[2] + m, bounds[3] + m
 
-    def graph(self, beliefs: Beliefs, params: BDIParameters) -> nx.Graph:
-        """The planning graph for the current beliefs.
-
-        Kept between cycles: only the cells whose passability changed (newly seen,
-        a block or bad fungus appeared or went) are re-linked; items eaten or collected
-        change nothing. Built from scratch when the planning parameters change.
-        """
-        box = self.box(beliefs, params)
-        open_, unknown = beliefs.open_and_unknown(*box, impassable=params.impassable)
-        usable = open_ | unknown if params.unknown_passable else open_
-        layout = np.where(open_, 1, np.where(usable, 2, 0)).astype(np.int8)
-        key = (params.impassable, params.unknown_passable, params.unknown_penalty)
-        previous = self._previous_layout(box) if key == self._key else None
-        if previous is None:
-            self._graph = _build(box, usable, unknown, params.unknown_penalty)
+    def grid(self, beliefs: Beliefs, params: BDIParameters) -> PlanningGrid:
+        """The search grid of the current beliefs (made once per revision)."""
+        key = (
+            id(beliefs),
+            beliefs.version,
+            params.impassable,
+            params.unknown_passable,
+            params.unknown_penalty,
+            params.margin,
+        )
+        if self._grid is None or key != self._key:
+            self._grid = PlanningGrid.build(beliefs, params, self.box(beliefs, params))
+            self._key = key
             self.builds += 1
-        else:
-            changed = np.argwhere(previous != layout)
-            if len(changed):
-                _relink(self._graph, box, layout, changed, params.unknown_penalty)
-                self.updates += 1
-        self._key, self._box, self._layout = key, box, layout
-        return self._graph
-
-    def _previous_layout(self, box: tuple[int, int, int, int]) -> np.ndarray | None:
-        """The cached layout placed in ``box`` (``None`` if it does not fit inside)."""
-        old, layout = self._box, self._layout
-        if self._graph is None or old is None or layout is None:
-            return None
-        if old[0] < box[0] or old[1] < box[1] or old[2] > box[2] or old[3] > box[3]:
-            return None
-        placed = np.zeros((box[2] - box[0] + 1, box[3] - box[1] + 1), dtype=np.int8)
-        i, j = old[0] - box[0], old[1] - box[1]
-        placed[i : i + layout.shape[0], j : j + layout.shape[1]] = layout
-        return placed
+        return self._grid
 
     def plan(
         self, beliefs: Beliefs, params: BDIParameters, goal: Cell, start: Cell | None = None
@@ -101,83 +166,24 @@ class Planner:
         start = beliefs.position if start is None else start
         if start == goal:
             return Plan((start,), 0.0)
-        graph = self.graph(beliefs, params)
-        if start not in graph or goal not in graph:
+        grid = self.grid(beliefs, params)
+        source, target = grid.index(start), grid.index(goal)
+        if source is None or target is None:
             return None
-        try:
-            cells = nx.astar_path(graph, start, goal, heuristic=chebyshev, weight="weight")
-        except nx.NetworkXNoPath:
+        if not (grid.usable[source] and grid.usable[target]):
             return None
-        cost = sum(graph[a][b]["weight"] for a, b in zip(cells[:-1], cells[1:], strict=True))
-        return Plan(tuple(cells), float(cost))
+        self.searches += 1
+        found = grid.search(source, target)
+        if found is None:
+            return None
+        path, cost = found
+        return Plan(tuple(grid.cell(i) for i in path), float(cost))
 
 
 def path_cost(cells: tuple[Cell, ...], beliefs: Beliefs, params: BDIParameters) -> float:
     """The planner's cost of following ``cells`` under the current beliefs."""
     enter = [1.0 + (0.0 if beliefs.known(c) else params.unknown_penalty) for c in cells]
     return float(sum((a + b) / 2.0 for a, b in zip(enter[:-1], enter[1:], strict=True)))
-
-
-def _build(
-    box: tuple[int, int, int, int], usable: np.ndarray, unknown: np.ndarray, penalty: float
-) -> nx.Graph:
-    """An 8-connected grid graph over the usable cells of ``box``.
-
-    The weight of an edge is the mean cost of entering its two ends (1, plus
-    ``penalty`` for a cell never seen), so a path's cost is its steps plus the penalty
-    for each unknown cell it crosses (half for the last when it ends in one).
-    """
-    top, left = box[0], box[1]
-    enter = 1.0 + penalty * unknown
-    graph = nx.Graph()
-    rows, cols = np.nonzero(usable)
-    graph.add_nodes_from(zip((rows + top).tolist(), (cols + left).tolist(), strict=True))
-    height, width = usable.shape
-    for dr, dc in _STEPS:
-        r0, r1 = 0, height - dr
-        c0, c1 = max(0, -dc), width - max(0, dc)
-        a = usable[r0:r1, c0:c1]
-        b = usable[r0 + dr : r1 + dr, c0 + dc : c1 + dc]
-        both = a & b
-        ar, ac = np.nonzero(both)
-        ar, ac = ar + r0, ac + c0
-        br, bc = ar + dr, ac + dc
-        weights = (enter[ar, ac] + enter[br, bc]) / 2.0
-        graph.add_weighted_edges_from(
-            zip(
-                zip((ar + top).tolist(), (ac + left).tolist(), strict=True),
-                zip((br + top).tolist(), (bc + left).tolist(), strict=True),
-                weights.tolist(),
-                strict=True,
-            )
-        )
-    return graph
-
-
-def _relink(
-    graph: nx.Graph,
-    box: tuple[int, int, int, int],
-    layout: np.ndarray,
-    changed: np.ndarray,
-    penalty: float,
-) -> None:
-    """Re-make the nodes of ``changed`` cells (layout 0 unusable, 1 known, 2 unknown)."""
-    top, left = box[0], box[1]
-    height, width = layout.shape
-    for i, j in changed.tolist():
-        cell = (top + i, left + j)
-        if cell in graph:
-            graph.remove_node(cell)
-        if not layout[i, j]:
-            continue
-        graph.add_node(cell)
-        enter = 1.0 + penalty * (layout[i, j] == 2)
-        for dr in (-1, 0, 1):
-            for dc in (-1, 0, 1):
-                ni, nj = i + dr, j + dc
-                if (dr or dc) and 0 <= ni < height and 0 <= nj < width and layout[ni, nj]:
-                    other = 1.0 + penalty * (layout[ni, nj] == 2)
-                    graph.add_edge(cell, (top + ni, left + nj), weight=(enter + other) / 2.0)
 
 
 PLANNER_KEY = "bdi_planner"

@@ -6,7 +6,6 @@ import numpy as np
 import pytest
 
 from smca.deliberative import BDIParameters, Beliefs, Planner
-from smca.deliberative.planning import _build
 from smca.testing import percept_from_rows
 
 # the robot at (0, 0), a wall in column 1 from row -2 to 2, ore at (0, 2)
@@ -60,27 +59,51 @@ def test_unknown_cells_are_passable_at_a_penalty_or_not_at_all():
     assert unknown and plan.cost == pytest.approx(plan.steps + 3.0 * (len(unknown) - 0.5))
 
 
-def test_the_graph_is_kept_and_only_relinked_where_passability_changed():
+def test_one_grid_per_revision_of_the_beliefs_serves_every_search():
     planner, params = Planner(), BDIParameters()
     beliefs = believe(WALL, cycle=0)
-    graph = planner.graph(beliefs, params)
-    assert (planner.builds, planner.updates) == (1, 0)
-    beliefs.revise(percept_from_rows([r.replace("o", ".") for r in WALL], cycle=1))  # ore taken
-    assert planner.graph(beliefs, params) is graph and planner.updates == 0
+    grid = planner.grid(beliefs, params)
+    assert planner.plan(beliefs, params, (0, 2)) is not None
+    assert planner.plan(beliefs, params, (2, 2)) is not None
+    assert planner.grid(beliefs, params) is grid and (planner.builds, planner.searches) == (1, 2)
     bad = [r[:5] + "b" + r[6:] if i == 2 else r for i, r in enumerate(WALL)]
-    beliefs.revise(percept_from_rows(bad, cycle=2))  # bad fungus appears above the ore
-    assert planner.graph(beliefs, params) is graph and planner.updates == 1
-    assert (-1, 2) not in graph
+    beliefs.revise(percept_from_rows(bad, cycle=1))  # bad fungus appears above the ore
     plan = planner.plan(beliefs, params, (0, 2))
+    assert planner.builds == 2
     assert plan is not None and (-1, 2) not in plan.cells
-    assert planner.builds == 1
+
+
+def _cheapest_costs(beliefs: Beliefs, params: BDIParameters, box, start) -> dict:
+    """Dijkstra over the same grid, written plainly: the reference for A*'s costs."""
+    import heapq
+
+    known_open, unknown = beliefs.open_and_unknown(*box, impassable=params.impassable)
+    usable = known_open | unknown
+    top, left = box[0], box[1]
+    enter = 1.0 + params.unknown_penalty * unknown
+    costs = {start: 0.0}
+    heap = [(0.0, start)]
+    while heap:
+        cost, (r, c) = heapq.heappop(heap)
+        if cost > costs[(r, c)]:
+            continue
+        for dr in (-1, 0, 1):
+            for dc in (-1, 0, 1):
+                i, j = r + dr - top, c + dc - left
+                if (dr or dc) and 0 <= i < usable.shape[0] and 0 <= j < usable.shape[1]:
+                    if usable[i, j]:
+                        step = (enter[r - top, c - left] + enter[i, j]) / 2.0
+                        if cost + step < costs.get((r + dr, c + dc), float("inf")):
+                            costs[(r + dr, c + dc)] = cost + step
+                            heapq.heappush(heap, (cost + step, (r + dr, c + dc)))
+    return costs
 
 
 @pytest.mark.parametrize("seed", range(5))
-def test_the_kept_graph_equals_one_built_from_scratch(seed):
+def test_astar_finds_the_cheapest_path_and_equal_beliefs_give_equal_plans(seed):
     rng = np.random.default_rng(seed)
     chars = np.array(list("....#bof"))
-    planner, params, beliefs = Planner(), BDIParameters(), Beliefs()
+    params, beliefs = BDIParameters(), Beliefs()
     position = np.array([0, 0])
     for cycle in range(25):
         rows = ["".join(rng.choice(chars, 7)) for _ in range(7)]
@@ -89,12 +112,16 @@ def test_the_kept_graph_equals_one_built_from_scratch(seed):
         beliefs.revise(
             percept_from_rows(rows, position=tuple(int(v) for v in position), cycle=cycle)
         )
-        kept = planner.graph(beliefs, params)
+        planner = Planner()
         box = planner.box(beliefs, params)
-        known_open, unknown = beliefs.open_and_unknown(*box, impassable=params.impassable)
-        fresh = _build(box, known_open | unknown, unknown, params.unknown_penalty)
-        assert set(kept.nodes) == set(fresh.nodes)
-        assert {frozenset(e) for e in kept.edges} == {frozenset(e) for e in fresh.edges}
-        for a, b, data in fresh.edges(data=True):
-            assert kept[a][b]["weight"] == pytest.approx(data["weight"])
-    assert planner.builds == 1
+        reference = _cheapest_costs(beliefs, params, box, beliefs.position)
+        goals = [(int(rng.integers(box[0], box[2] + 1)), int(rng.integers(box[1], box[3] + 1)))]
+        for goal in goals + list(reference)[:5]:
+            plan = planner.plan(beliefs, params, goal)
+            if goal not in reference:
+                assert plan is None
+                continue
+            assert plan is not None and plan.cells[0] == beliefs.position
+            assert plan.cells[-1] == goal
+            assert plan.cost == pytest.approx(reference[goal])
+            assert plan == Planner().plan(beliefs, params, goal)

@@ -55,7 +55,8 @@ def test_hungry_it_plans_around_a_wall_the_reactive_seeker_cannot_see_past(bdi_m
     reasons = [t.entries[0].reason for t in mind.trace]
     assert reasons[0].startswith("hungry (energy 25 < 30): standard fungus at (4, 5)")
     assert any("A* step" in r for r in reasons)
-    assert mind_planner(mind.state).builds == 1  # one graph, updated as the map grew
+    planner = mind_planner(mind.state)
+    assert 0 < planner.builds <= len(mind.trace)  # at most one grid per cycle's beliefs
 
 
 def test_it_goes_through_the_gap_and_never_eats_bad_fungus(bdi_mind):
