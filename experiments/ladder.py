@@ -29,23 +29,31 @@ MEASURES: tuple[Measure, ...] = (
 def run_one(spec: RunSpec) -> dict[str, Any]:
     """One robot with mind ``spec.config["mind"]`` in the classic world, one seed.
 
-    The mind first lives ``train_episodes`` lives in other worlds (seeded from the run's
-    seed), keeping what its learner and K-lines learned; then the measured life."""
+    A mind that learns (see :func:`smca.minds.learns`) first lives ``train_episodes``
+    lives in other worlds (seeded from the run's seed), keeping what its learner and
+    K-lines learned; a mind that keeps nothing between lives goes straight to the
+    measured life, which is the same either way. In the measured life learners act on
+    what they learned, without exploring (``explore_when_measured`` keeps their
+    exploration on); they still learn from it. ``decision_costs`` (energy per consulted
+    layer, by level) replaces the minds' defaults where given."""
     import numpy as np
 
     from fungus_world.classic import FungusWorld, WorldConfig
     from fungus_world.hosting import run_minds
-    from smca.minds import build_mind
+    from smca.minds import build_mind, learns
 
     config = spec.config
     world_config = WorldConfig.from_mapping({**config.get("world", {}), "robots": 1})
     children = np.random.SeedSequence(spec.seed).spawn(1 + config["train_episodes"])
     mind_seed, *training = (int(child.generate_state(1)[0]) for child in children)
-    mind = build_mind(config["mind"], seed=mind_seed)
-    for episode in training:
-        world = FungusWorld(world_config, seed=episode)
-        mind.reset(seed=episode)
-        run_minds(world, [mind], config["cycles"])
+    mind = build_mind(config["mind"], seed=mind_seed, decision_costs=config.get("decision_costs"))
+    if learns(mind):
+        for episode in training:
+            world = FungusWorld(world_config, seed=episode)
+            mind.reset(seed=episode)
+            run_minds(world, [mind], config["cycles"])
+        if not config.get("explore_when_measured", False):
+            _stop_exploring(mind)
     world = FungusWorld(world_config, seed=spec.seed)
     mind.reset(seed=mind_seed)
     metrics = run_minds(world, [mind], config["cycles"])
@@ -62,6 +70,14 @@ def run_one(spec: RunSpec) -> dict[str, Any]:
         "fungus_eaten": int(sum(robot.fungus_eaten.values())),
         "survived": robot.alive,
     }
+
+
+def _stop_exploring(mind) -> None:
+    from smca.learning.agent import LearningAgent
+
+    for agent in mind.agents():
+        if isinstance(agent, LearningAgent):
+            agent.epsilon = 0.0
 
 
 def ladder_specs(

@@ -52,6 +52,13 @@ def standard_layer(level: str) -> Layer:
     return Layer(level, STANDARD_AGENTS[level]())
 
 
+def learns(mind: Mind) -> bool:
+    """Whether ``mind`` keeps something from one episode to the next (a learner's values,
+    K-lines): only then can lives lived before a measured one change it. An agent says so
+    with a true ``learns_across_episodes`` class attribute."""
+    return any(getattr(agent, "learns_across_episodes", False) for agent in mind.agents())
+
+
 def build_mind(
     name: str,
     *,

@@ -1,60 +1,63 @@
 """The classic world's learning layer: learn which lower agent to hand control to.
 
 The state is small and symbolic, after the Fungus World notes (section 5): the energy
-band (low / mid / high), whether the robot is diseased, and the best resource in view
-(none, fungus, ore, crystal, golden ore, medicine). The actions are lower agents (by
-default the BDI agents); a choice is held for ``hold`` world cycles (counted by the
-percepts' cycle numbers, so cycles in which a higher layer took control without asking
-count too) and rewarded with what those cycles earned: score gained + ``energy_weight``
-* energy change, minus ``bad_fungus_penalty`` per bad fungus eaten and ``death_penalty``
-on death. All of these numbers are ours; the SMCA papers give none.
+band (low / mid / high), whether the robot is diseased, and a third feature that says
+what the robot knows to go for. By default (``view="desire"``) that is the BDI layer's
+own dominant desire (cure, eat, collect golden ore / crystal / ore, explore), the summary
+of everything the beliefs hold, so the learner learns when to follow its BDI layer and
+when to overrule it; ``view="sight"`` is the notes' "best resource in view" (none,
+fungus, ore, crystal, golden ore, medicine), which the BDI layer sees too but which says
+nothing of what it remembers. The actions are lower agents (by default the BDI agents);
+a choice is held for ``hold`` world cycles and rewarded with what those cycles earned:
+score gained + ``energy_weight`` * energy change, minus ``bad_fungus_penalty`` per bad
+fungus eaten and ``death_penalty`` on death. All of these numbers are ours; the SMCA
+papers give none.
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from typing import Any, ClassVar
+from typing import Any, ClassVar, Literal
 
 import numpy as np
 
 from smca.core import MindState, Percept, Proposal
+from smca.deliberative.deliberation import deliberate
+from smca.deliberative.parameters import BDIParameters
+from smca.deliberative.situation import (
+    STANDARD_BDI_AGENTS,
+    VISIBLE_CLASSES,
+    agent_for_desire,
+    best_in_view,
+    energy_band,
+)
 from smca.learning.agent import LearningAgent
 from smca.learning.protocol import Learner
 
 DEFER = "defer"
 """The option of choosing nobody: the learning layer abstains and the layer below decides."""
 
-BDI_OPTIONS: tuple[str, ...] = (
-    "bdi_cure",
-    "bdi_eat",
-    "bdi_collect_golden_ore",
-    "bdi_collect_crystal",
-    "bdi_collect_ore",
-    "bdi_explore",
-    DEFER,
-)
+BDI_OPTIONS: tuple[str, ...] = (*STANDARD_BDI_AGENTS, DEFER)
 """The standard deliberative agents, and deferring to their own choice: what the learner
 chooses among by default."""
 
-VISIBLE_CLASSES: tuple[tuple[str, tuple[str, ...]], ...] = (
-    ("none", ()),
-    ("fungus", ("standard_fungus", "small_fungus")),
-    ("ore", ("ore",)),
-    ("crystal", ("crystal",)),
-    ("golden_ore", ("golden_ore",)),
-    ("medicine", ("medicine",)),
-)
-"""Classes of "the best resource in view", worst first: the best is the last one seen."""
+View = Literal["desire", "sight"]
+VIEW_CLASSES: dict[str, int] = {"desire": len(STANDARD_BDI_AGENTS), "sight": len(VISIBLE_CLASSES)}
+"""How many values the third feature of each view takes."""
 
 
 def default_controller_learner(
-    n_actions: int, seed: int = 0, kind: str = "qlearning", defer_index: int | None = None
+    n_actions: int,
+    seed: int = 0,
+    kind: str = "qlearning",
+    defer_index: int | None = None,
+    classes: int = 6,
 ) -> dict:
-    """A learner config for the controller's 3 x 2 x 6 state: tabular by default (alpha
-    0.2, gamma 0.9, epsilon 1.0 -> 0.05; the notes suggest 0.1, 0.9, 1.0 -> 0.05), or
-    MADQRL on the same three numbers. With ``defer_index`` the table starts with a prior
-    of 1 for deferring to the layer below, so an untrained learner trusts its BDI agents
-    until it has learned better."""
+    """A learner config for the controller's 3 x 2 x ``classes`` state: tabular by default
+    (alpha 0.2, gamma 0.9, epsilon 1.0 -> 0.05; the notes suggest 0.1, 0.9, 1.0 -> 0.05),
+    or MADQRL on the same three numbers. With ``defer_index`` the table starts with a
+    prior of 1 for deferring to the layer below, so an untrained learner trusts its BDI
+    agents until it has learned better."""
     if kind == "qlearning":
         priors: float | list[float] = 0.0
         if defer_index is not None:
@@ -62,7 +65,11 @@ def default_controller_learner(
         return {
             "kind": "qlearning",
             "n_actions": n_actions,
-            "quantiser": {"low": [-0.5, -0.5, -0.5], "high": [2.5, 1.5, 5.5], "bins": [3, 2, 6]},
+            "quantiser": {
+                "low": [-0.5, -0.5, -0.5],
+                "high": [2.5, 1.5, classes - 0.5],
+                "bins": [3, 2, classes],
+            },
             "alpha": 0.2,
             "gamma": 0.9,
             "epsilon": {"start": 1.0, "end": 0.05, "decay_steps": 300},
@@ -75,7 +82,7 @@ def default_controller_learner(
             "n_actions": n_actions,
             "observation_size": 3,
             "obs_offset": [0.0, 0.0, 0.0],
-            "obs_scale": [2.0, 1.0, 5.0],
+            "obs_scale": [2.0, 1.0, float(classes - 1)],
             "window": 5,
             "grid_side": 5,
             "epsilon": {"start": 1.0, "end": 0.05, "decay_steps": 300},
@@ -93,8 +100,10 @@ class ControllerLearner(LearningAgent):
         options: the lower agents it may hand control to (default: the BDI agents), and
             ``"defer"``: let the layer below decide for itself.
         learner: a learner or learner config; default :func:`default_controller_learner`.
+        view: the third state feature, ``"desire"`` (the BDI layer's dominant desire) or
+            ``"sight"`` (the best resource in view).
         hold: world cycles a choice is kept before the learner chooses again (counted
-            from the percept's ``cycle``, whether or not this agent was asked in between).
+            from the percept's ``cycle``); a higher layer taking control ends it early.
         e_low, e_high: energy band edges.
     """
 
@@ -107,6 +116,7 @@ class ControllerLearner(LearningAgent):
         options: Sequence[str] = BDI_OPTIONS,
         learner: Learner | Mapping[str, Any] | None = None,
         learner_kind: str = "qlearning",
+        view: View = "desire",
         seed: int = 0,
         hold: int = 3,
         e_low: float = 30.0,
@@ -119,37 +129,54 @@ class ControllerLearner(LearningAgent):
         options = tuple(options)
         if not options:
             raise ValueError("a controller learner needs at least one option")
-        if hold < 1:
-            raise ValueError(f"hold must be at least 1 cycle, got {hold}")
+        if view not in VIEW_CLASSES:
+            raise ValueError(f"view must be one of {', '.join(VIEW_CLASSES)}, got {view!r}")
         if learner is None:
             defer = options.index(DEFER) if DEFER in options else None
-            learner = default_controller_learner(len(options), seed, learner_kind, defer)
+            learner = default_controller_learner(
+                len(options), seed, learner_kind, defer, VIEW_CLASSES[view]
+            )
         dominates = kw.pop("dominates", [o for o in options if o != DEFER])
-        super().__init__(learner, name, dominates=dominates, **kw)
+        super().__init__(learner, name, hold=hold, dominates=dominates, **kw)
         if self.learner.n_actions != len(options):
             raise ValueError(
                 f"the learner has {self.learner.n_actions} actions but there are "
                 f"{len(options)} options"
             )
         self.options = options
-        self.hold = hold
+        self.view = view
         self.e_low, self.e_high = e_low, e_high
         self.energy_weight = energy_weight
         self.bad_fungus_penalty = bad_fungus_penalty
         self.death_penalty = death_penalty
-        self._chosen_at = 0
-        self._choice = 0
-        self._earned = 0.0
-        self._previous: Percept | None = None
 
     # -- the learner's view ------------------------------------------------------------
     def observation(self, percept: Percept, state: MindState) -> np.ndarray:
-        band = 0 if percept.energy < self.e_low else 1 if percept.energy < self.e_high else 2
-        best = 0
-        for index, (_, kinds) in enumerate(VISIBLE_CLASSES):
-            if any(percept.sees(kind) for kind in kinds):
-                best = index
-        return np.array([band, float(percept.diseased), best], dtype=np.float64)
+        band = energy_band(percept.energy, self.e_low, self.e_high)
+        third = self.bdi_desire(percept, state) if self.view == "desire" else None
+        if third is None:
+            third = best_in_view(percept)
+        return np.array([band, float(percept.diseased), third], dtype=np.float64)
+
+    def bdi_desire(self, percept: Percept, state: MindState) -> int | None:
+        """Index into the standard BDI agents of the one the BDI layer would put in charge
+        this cycle (the last, explore, for a desire none of them has); ``None`` without a
+        BDI layer among the options."""
+        params = self._bdi_parameters(state)
+        if params is None:
+            return None
+        desire = deliberate(percept, state, params).choice.desire
+        agent = agent_for_desire(desire)
+        if agent in STANDARD_BDI_AGENTS:
+            return STANDARD_BDI_AGENTS.index(agent)
+        return len(STANDARD_BDI_AGENTS) - 1
+
+    def _bdi_parameters(self, state: MindState) -> BDIParameters | None:
+        for option in self.options:
+            params = getattr(state.agents.get(option), "params", None)
+            if isinstance(params, BDIParameters):
+                return params
+        return None
 
     def reward(self, before: Percept, after: Percept, state: MindState) -> float:
         value = (after.score - before.score) + self.energy_weight * (after.energy - before.energy)
@@ -158,7 +185,7 @@ class ControllerLearner(LearningAgent):
         return value
 
     def final_reward(self, before: Percept, state: MindState, died: bool) -> float:
-        return self._earned - (self.death_penalty if died else 0.0)
+        return -self.death_penalty if died else 0.0
 
     def proposal(self, action: int, percept: Percept, state: MindState) -> Proposal | None:
         option = self.options[action]
@@ -168,31 +195,10 @@ class ControllerLearner(LearningAgent):
         value = f", Q={q[action]:.2f}" if q is not None else ""
         return Proposal.select(option, f"learned choice {option}{value} (held {self.hold})")
 
-    # -- holding a choice for several cycles -------------------------------------------
-    def propose(self, percept: Percept, state: MindState) -> Proposal | None:
-        held = percept.cycle - self._chosen_at + 1  # the cycle this would be of the choice
-        if self._last is not None and 1 < held <= self.hold:
-            before = self._previous or self._last[2]
-            self._earned += float(self.reward(before, percept, state))
-            self._previous = percept
-            option = self.options[self._choice]
-            if option == DEFER:
-                return None
-            return Proposal.select(option, f"holding {option} ({held}/{self.hold})")
-        observation = np.asarray(self.observation(percept, state), dtype=np.float64)
-        if self._last is not None:
-            before_obs, before_action, before = self._last
-            last = self._previous or before
-            value = self._earned + float(self.reward(last, percept, state))
-            self.total_reward += value
-            self.last_loss = self.learner.observe(before_obs, before_action, value, observation)
-        self._choice = int(self.learner.act(observation))
-        self._last = (observation, self._choice, percept)
-        self._previous = None
-        self._chosen_at = percept.cycle
-        self._earned = 0.0
-        return self.proposal(self._choice, percept, state)
-
-    def reset(self) -> None:
-        super().reset()
-        self._chosen_at, self._choice, self._earned, self._previous = 0, 0, 0.0, None
+    def held_proposal(
+        self, action: int, held: int, percept: Percept, state: MindState
+    ) -> Proposal | None:
+        option = self.options[action]
+        if option == DEFER:
+            return None
+        return Proposal.select(option, f"holding {option} ({held}/{self.hold})")

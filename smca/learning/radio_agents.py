@@ -36,40 +36,12 @@ SILENT_RSSI_DBM = -100.0
 """RSSI assumed before any reading (about the noise floor of a 10 MHz receiver)."""
 
 
-class GatedLearningAgent(LearningAgent):
-    """A learning agent that takes part only in the cycles where :meth:`active` holds.
+class RadioLearningAgent(LearningAgent):
+    """Shared parts of the radio agents: the [RSSI, SINR] observation and SINR reward.
 
-    Each transition is closed at the next percept (its reward judged from it) whether or
-    not the agent is active again; inactive cycles start no transition, so the learner
-    learns only from choices that were carried out.
-    """
-
-    def active(self, percept: Percept, state: MindState) -> bool:
-        """Whether the agent chooses this cycle."""
-        return True
-
-    def propose(self, percept: Percept, state: MindState) -> Proposal | None:
-        observation = np.asarray(self.observation(percept, state), dtype=np.float64)
-        if self._last is not None:
-            before_obs, before_action, before = self._last
-            value = float(self.reward(before, percept, state))
-            self.total_reward += value
-            self.last_loss = self.learner.observe(before_obs, before_action, value, observation)
-            self._last = None
-        if not self.active(percept, state):
-            return None
-        action = int(self.learner.act(observation))
-        self._last = (observation, action, percept)
-        return self.proposal(action, percept, state)
-
-    def on_end(self, state: MindState, died: bool) -> None:
-        """An episode cut off by time leaves the last choice without an outcome: it is
-        dropped rather than learned from with an invented reward."""
-        self._last = None
-
-
-class RadioLearningAgent(GatedLearningAgent):
-    """Shared parts of the radio agents: the [RSSI, SINR] observation and SINR reward."""
+    Each takes part only in the cycles its :meth:`~LearningAgent.active` allows; a choice
+    is judged at the next percept, and inactive cycles start no transition, so the learner
+    learns only from choices that were carried out."""
 
     def __init__(
         self,

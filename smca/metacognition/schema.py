@@ -15,23 +15,20 @@ from collections.abc import Sequence
 from typing import Any, ClassVar
 
 from smca.core import MindState, Percept, Proposal
+from smca.deliberative.situation import STANDARD_BDI_AGENTS
 from smca.metacognition.monitor import MetacognitiveAgent
 from smca.metacognition.situation import situation
 
-CONTROLLERS: tuple[str, ...] = (
-    "bdi_cure",
-    "bdi_eat",
-    "bdi_collect_golden_ore",
-    "bdi_collect_crystal",
-    "bdi_collect_ore",
-    "bdi_explore",
-)
+CONTROLLERS: tuple[str, ...] = STANDARD_BDI_AGENTS
+"""The controllers K-lines remember: the standard BDI agents."""
 
 
 class SchemaTraining(MetacognitiveAgent):
     """Remembers what worked where (K-lines) and re-activates it in similar situations."""
 
     tunable: ClassVar[tuple[str, ...]] = ("min_support", "lead")
+    learns_across_episodes: ClassVar[bool] = True
+    """K-lines outlive episodes (see :func:`smca.minds.learns`)."""
 
     def __init__(
         self,

@@ -3,23 +3,11 @@
 from __future__ import annotations
 
 from smca.core import Percept
-
-VISIBLE_CLASSES: tuple[tuple[str, tuple[str, ...]], ...] = (
-    ("none", ()),
-    ("fungus", ("standard_fungus", "small_fungus")),
-    ("ore", ("ore",)),
-    ("crystal", ("crystal",)),
-    ("golden_ore", ("golden_ore",)),
-    ("medicine", ("medicine",)),
-)
-"""What may be in view, least valuable first: a situation names the best one."""
+from smca.deliberative.situation import ENERGY_BANDS, VISIBLE_CLASSES, best_in_view, energy_band
 
 
 def situation(percept: Percept, e_low: float = 30.0, e_high: float = 60.0) -> tuple[str, ...]:
     """(energy band, health, best thing in view), e.g. ``("low", "ill", "medicine")``."""
-    band = "low" if percept.energy < e_low else "mid" if percept.energy < e_high else "high"
-    best = "none"
-    for name, kinds in VISIBLE_CLASSES:
-        if any(percept.sees(kind) for kind in kinds):
-            best = name
+    band = ENERGY_BANDS[energy_band(percept.energy, e_low, e_high)]
+    best = VISIBLE_CLASSES[best_in_view(percept)][0]
     return band, "ill" if percept.diseased else "well", best

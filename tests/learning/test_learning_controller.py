@@ -18,7 +18,8 @@ import pytest
 
 from fungus_world.classic import FungusWorld, WorldConfig
 from fungus_world.hosting import run_minds
-from smca.core import AgentError, Layer, Mind, MindState
+from smca.core import Agent, AgentError, Layer, Mind, MindState, Proposal
+from smca.deliberative.situation import STANDARD_BDI_AGENTS
 from smca.learning import Learner, MADQRLLearner, TabularQLearner
 from smca.learning.controller import (
     BDI_OPTIONS,
@@ -145,6 +146,32 @@ def test_observation_is_energy_band_health_and_best_visible_class(
     assert observation.tolist() == [BAND[band], float(diseased), CLASS[best]]
 
 
+@pytest.mark.parametrize(
+    ("rows", "energy", "diseased", "agent"),
+    [
+        (FUNGUS, 20.0, False, "bdi_eat"),
+        ([".....", ".....", "..@.c", ".....", "....."], 80.0, False, "bdi_collect_crystal"),
+        ([".....", ".g...", "..@.o", ".....", "....."], 80.0, False, "bdi_collect_golden_ore"),
+        (["m....", ".....", "..@..", ".....", "....."], 80.0, True, "bdi_cure"),
+        (OPEN, 80.0, False, "bdi_explore"),
+    ],
+)
+def test_the_desire_view_is_the_bdi_layers_own_choice(rows, energy, diseased, agent):
+    controller = ControllerLearner(view="desire")
+    mind = learning_mind(controller)
+    percept = drawn(rows, energy=energy, diseased=diseased)
+    mind.state.begin_cycle(percept.cycle)
+    observation = controller.observation(percept, mind.state)
+    assert observation.tolist()[2] == STANDARD_BDI_AGENTS.index(agent)
+    sight = ControllerLearner(view="sight").observation(percept, mind.state)
+    assert sight.tolist()[:2] == observation.tolist()[:2]
+
+
+def test_an_unknown_view_is_refused():
+    with pytest.raises(ValueError, match="view must be one of"):
+        ControllerLearner(view="smell")
+
+
 def test_band_edges_follow_the_agents_own_thresholds():
     agent = ControllerLearner(e_low=10.0, e_high=20.0)
     bands = [agent.observation(drawn(energy=e), MindState(0))[0] for e in (9.0, 10.0, 19.0, 20.0)]
@@ -214,15 +241,33 @@ def test_a_choice_is_held_for_hold_cycles():
     assert [t.action for t in agent.learner.seen] == [4, 5]
 
 
-def test_hold_counts_world_cycles_even_when_the_agent_is_not_asked():
-    agent = recording(4, 5, 6, hold=3)
-    state = MindState(0)
-    # a higher layer took control at cycles 1 and 4: the learner is not asked then
-    proposals = {i: agent.propose(drawn(cycle=i, score=0.0), state) for i in (0, 2, 3, 5)}
-    assert agent.learner.steps == 2  # chose at cycles 0 and 3
-    assert proposals[2].reason == "holding bdi_collect_ore (3/3)"
-    assert proposals[3].reason.startswith("learned choice bdi_explore")
-    assert proposals[5].reason == "holding bdi_explore (3/3)"
+class TakeOver(Agent):
+    """A metacontrol agent that puts bdi_explore in charge in the given cycles."""
+
+    level = "metacontrol"
+
+    def __init__(self, cycles) -> None:
+        super().__init__("take_over", dominates=["bdi_explore", "q_learner"])
+        self.cycles = set(cycles)
+
+    def propose(self, percept, state):
+        if percept.cycle in self.cycles:
+            return Proposal.select("bdi_explore", "taking over")
+        return Proposal.select("q_learner", "the learner decides")
+
+
+def test_a_higher_layer_taking_control_ends_the_choice_where_it_lost_control():
+    agent = recording(4, 5, hold=3)
+    layers = [standard_layer(level) for level in ("reflexive", "reactive", "deliberative")]
+    mind = Mind([*layers, Layer("learning", [agent]), Layer("metacontrol", [TakeOver({2, 3})])])
+    for cycle in range(5):  # one point scored each cycle
+        mind.decide(drawn(energy=80.0, cycle=cycle, score=float(cycle), position=(0, cycle)))
+    assert agent.learner.steps == 2  # chose at cycles 0 and 4
+    (transition,) = agent.learner.seen
+    # carried out in cycles 0 and 1: rewarded with their two points, ending at cycle 2
+    assert transition.action == 4 and transition.reward == pytest.approx(2.0)
+    assert agent.interrupted == 1
+    assert mind.last_trace.entries[1].choice == "select bdi_explore"  # the second choice
 
 
 def test_hold_is_tunable_through_the_mind():
