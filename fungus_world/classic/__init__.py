@@ -1,7 +1,7 @@
 """The classic Fungus World: fungus, ores, medicine and blocks on a grid shared by robots."""
 
 from fungus_world.classic.cells import CellTable
-from fungus_world.classic.config import DEFAULT_KINDS, KindSpec, WorldConfig
+from fungus_world.classic.config import DEFAULT_KINDS, KindSpec, WorldConfig, WorldShift
 from fungus_world.classic.metrics import RunMetrics, WorldMetrics
 from fungus_world.classic.perception import WindowBatch
 from fungus_world.classic.render import render_rich, render_text
@@ -16,6 +16,7 @@ __all__ = [
     "StepResult",
     "WindowBatch",
     "WorldConfig",
+    "WorldShift",
     "WorldMetrics",
     "render_rich",
     "render_text",

@@ -53,6 +53,7 @@ class CellTable:
         specs = list(config.kinds.values())
         names = (EMPTY, *config.kinds, BORDER)
         resolved = config.counts()
+        rates = config.respawn_rates()
 
         def table(values: list[float | bool], dtype: type, border: float | bool) -> np.ndarray:
             array = np.array([0, *values, border], dtype=dtype)
@@ -71,7 +72,7 @@ class CellTable:
             diseases=table([s.diseases for s in specs], bool, False),
             cures=table([s.cures for s in specs], bool, False),
             blocks=blocks,
-            respawn_rate=table([s.respawn_rate for s in specs], np.float64, 0.0),
+            respawn_rate=table([rates[name] for name in config.kinds], np.float64, 0.0),
             consumable=consumable,
             counts=table([resolved[name] for name in config.kinds], np.int64, 0),
         )

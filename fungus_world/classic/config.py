@@ -74,6 +74,26 @@ DEFAULT_KINDS: Mapping[str, KindSpec] = {
 """The notes' default cell table, in code order (code 1 is ``block``)."""
 
 
+class WorldShift(BaseModel):
+    """A change of the world during an episode, as cycle ``cycle`` begins.
+
+    The percepts of cycle ``cycle`` already see the changed world; every episode (every
+    reset) starts from the unchanged config and meets the same shifts again.
+    """
+
+    model_config = ConfigDict(extra="forbid", frozen=True, use_attribute_docstrings=True)
+
+    cycle: int = Field(gt=0)
+    """The cycle from which the change holds."""
+    food_regrowth: float | None = Field(default=None, ge=0.0)
+    """From now on the food kinds respawn at their rates times this (instead of times the
+    world's ``food_regrowth``); ``None`` leaves the rates as they are."""
+    relocate: tuple[str, ...] = ()
+    """Kinds whose items move: each is taken off the grid and placed afresh, in newly
+    drawn patches when the world is clustered (later respawns follow the new patches),
+    else at random free cells. Items are conserved where there is room."""
+
+
 def merge_kinds(base: Mapping[str, KindSpec], patch: Mapping[str, Any]) -> dict[str, Any]:
     """``base`` updated by ``patch``: a table updates a known kind field by field,
     a :class:`KindSpec` replaces it, a new name is appended."""
@@ -83,6 +103,16 @@ def merge_kinds(base: Mapping[str, KindSpec], patch: Mapping[str, Any]) -> dict[
             spec = {**merged[name].model_dump(), **spec}
         merged[name] = spec
     return merged
+
+
+def is_harmful(spec: KindSpec) -> bool:
+    """A kind that diseases or takes energy (bad fungus)."""
+    return not spec.blocks and (spec.diseases or spec.energy_delta < 0)
+
+
+def is_food(spec: KindSpec) -> bool:
+    """A kind that gives energy and does no harm (standard and small fungus)."""
+    return not spec.blocks and spec.energy_delta > 0 and not is_harmful(spec)
 
 
 class WorldConfig(LoadableConfig, BaseModel):
@@ -140,6 +170,27 @@ class WorldConfig(LoadableConfig, BaseModel):
     record_energy_trace: bool = True
     """Keep every robot's energy of every cycle in the metrics."""
 
+    # -- conditions: scarcity, hazards, dispersion, change ---------------------------
+    food_abundance: float = Field(default=1.0, ge=0.0)
+    """Scales the reset count of every food kind (``energy_delta > 0``, not harmful):
+    below 1 a scarce world. Counts are rounded to whole items."""
+    food_regrowth: float = Field(default=1.0, ge=0.0)
+    """Scales the respawn rate of every food kind (0: eaten food never grows back)."""
+    hazard_density: float = Field(default=1.0, ge=0.0)
+    """Scales the reset count and the respawn rate of every harmful kind (one that
+    diseases or takes energy: bad fungus)."""
+    clusters: int = Field(default=0, ge=0)
+    """0: items are placed uniformly at random. ``n > 0``: the clustered kinds are placed,
+    and respawn, only within ``cluster_radius`` (Chebyshev) of ``n`` patch centres drawn
+    at reset, so most of the grid is bare. With ``2 * cluster_radius + 1`` no wider than
+    the perception window, a robot between patches sees nothing worth having."""
+    cluster_radius: int = Field(default=2, ge=0)
+    """Half-width of a patch (a patch is a square of side ``2 * cluster_radius + 1``)."""
+    clustered_kinds: tuple[str, ...] | None = None
+    """The kinds that grow in patches (default: every item kind, not blocks)."""
+    shifts: tuple[WorldShift, ...] = ()
+    """Changes during an episode, in cycle order (see :class:`WorldShift`)."""
+
     @field_validator("kinds", mode="before")
     @classmethod
     def _onto_defaults(cls, value: Any) -> Any:
@@ -154,6 +205,21 @@ class WorldConfig(LoadableConfig, BaseModel):
         if len(kinds) > MAX_KINDS:
             raise ValueError(f"at most {MAX_KINDS} kinds fit in the int8 cell codes")
         return kinds
+
+    @model_validator(mode="after")
+    def _conditions(self) -> WorldConfig:
+        items = [name for name, spec in self.kinds.items() if not spec.blocks]
+        for name in self.clustered_kinds or ():
+            if name not in items:
+                raise ValueError(f"clustered_kinds: {name!r} is not an item kind of this world")
+        cycles = [shift.cycle for shift in self.shifts]
+        if cycles != sorted(set(cycles)):
+            raise ValueError("shifts: cycles must be distinct and in increasing order")
+        for shift in self.shifts:
+            for name in shift.relocate:
+                if name not in items:
+                    raise ValueError(f"shifts: cannot relocate {name!r}, not an item kind")
+        return self
 
     @model_validator(mode="after")
     def _fits(self) -> WorldConfig:
@@ -190,11 +256,41 @@ class WorldConfig(LoadableConfig, BaseModel):
         return self.rows * self.cols
 
     def counts(self) -> dict[str, int]:
-        """Items of each kind placed at reset, with unset block counts resolved."""
+        """Items of each kind placed at reset: unset block counts resolved, food counts
+        times ``food_abundance`` and harmful ones times ``hazard_density`` (rounded)."""
         blocks = round(self.block_fraction * self.cells)
-        return {
-            name: blocks if spec.count is None else spec.count for name, spec in self.kinds.items()
-        }
+        out = {}
+        for name, spec in self.kinds.items():
+            if spec.count is None:
+                out[name] = blocks
+            else:
+                out[name] = round(spec.count * self._count_factor(spec))
+        return out
+
+    def respawn_rates(self, food_regrowth: float | None = None) -> dict[str, float]:
+        """Expected new items per cycle of each kind: food times ``food_regrowth`` (this
+        config's, or the one given: a shift's), harmful kinds times ``hazard_density``."""
+        regrowth = self.food_regrowth if food_regrowth is None else food_regrowth
+        out = {}
+        for name, spec in self.kinds.items():
+            factor = regrowth if is_food(spec) else self.hazard_density if is_harmful(spec) else 1.0
+            out[name] = spec.respawn_rate * factor
+        return out
+
+    def _count_factor(self, spec: KindSpec) -> float:
+        if is_food(spec):
+            return self.food_abundance
+        if is_harmful(spec):
+            return self.hazard_density
+        return 1.0
+
+    def clustered(self) -> tuple[str, ...]:
+        """The kinds placed in patches (none when ``clusters`` is 0)."""
+        if not self.clusters:
+            return ()
+        if self.clustered_kinds is not None:
+            return self.clustered_kinds
+        return tuple(name for name, spec in self.kinds.items() if not spec.blocks)
 
     def updated(self, **changes: Any) -> WorldConfig:
         """A validated copy with ``changes``; ``kinds`` changes merge onto this config's kinds."""

@@ -16,7 +16,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from fungus_world.classic.cells import CellTable
-from fungus_world.classic.config import WorldConfig
+from fungus_world.classic.config import WorldConfig, is_harmful
 from fungus_world.classic.glyphs import ROBOT_NAMES, glyphs
 
 Layout = str | Sequence[str]
@@ -53,4 +53,18 @@ def layout_config(base: WorldConfig, cells: np.ndarray, robots: int) -> WorldCon
         for name, spec in base.kinds.items()
     }
     rows, cols = cells.shape
-    return base.updated(size=max(rows, cols), height=rows, width=cols, robots=robots, kinds=kinds)
+    # The layout's counts are the counts: no abundance or hazard factor scales them again
+    # (the hazard factor is folded into the harmful kinds' respawn rates instead).
+    rates = base.respawn_rates(food_regrowth=1.0)
+    for name, spec in base.kinds.items():
+        if is_harmful(spec):
+            kinds[name] = kinds[name].model_copy(update={"respawn_rate": rates[name]})
+    return base.updated(
+        size=max(rows, cols),
+        height=rows,
+        width=cols,
+        robots=robots,
+        kinds=kinds,
+        food_abundance=1.0,
+        hazard_density=1.0,
+    )

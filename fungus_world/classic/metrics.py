@@ -148,6 +148,10 @@ class MetricsRecorder:
     def respawned(self, codes: np.ndarray) -> None:
         self.available_value += float(self._positive_score[codes].sum())
 
+    def withdrawn(self, codes: np.ndarray) -> None:
+        """Items taken off the grid uncollected (a shift found no room to move them)."""
+        self.available_value -= float(self._positive_score[codes].sum())
+
     def cycle(
         self,
         *,

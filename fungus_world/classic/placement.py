@@ -47,6 +47,37 @@ def sample_free_cells(
     return np.stack(np.divmod(picked[first], cols), axis=1), items[first]
 
 
+def sample_free_among(
+    rng: np.random.Generator,
+    cells: np.ndarray,
+    occupancy: np.ndarray,
+    candidates: np.ndarray,
+    n: int,
+    attempts: int,
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`sample_free_cells` with the tries drawn from ``candidates`` (flat indices
+    of ``cells``) instead of the whole grid: respawning inside patches."""
+    if n <= 0 or candidates.size == 0:
+        return np.empty((0, 2), dtype=np.int64), np.empty(0, dtype=np.int64)
+    cols = cells.shape[1]
+    tries = candidates[rng.integers(0, candidates.size, size=(n, attempts))]
+    r, c = np.divmod(tries, cols)
+    free = (cells[r, c] == EMPTY_CODE) & (occupancy[r, c] == NO_ROBOT)
+    items = free.any(axis=1).nonzero()[0]
+    picked = tries[items, free[items].argmax(axis=1)]
+    first = _first_of_each(picked)
+    return np.stack(np.divmod(picked[first], cols), axis=1), items[first]
+
+
+def patch_cells(shape: tuple[int, int], centres: np.ndarray, radius: int) -> np.ndarray:
+    """Flat indices of every cell within Chebyshev ``radius`` of one of ``centres``."""
+    rows, cols = shape
+    mask = np.zeros(shape, dtype=bool)
+    for r, c in np.asarray(centres, dtype=np.int64).reshape(-1, 2).tolist():
+        mask[max(r - radius, 0) : r + radius + 1, max(c - radius, 0) : c + radius + 1] = True
+    return np.flatnonzero(mask)
+
+
 def _first_of_each(values: np.ndarray) -> np.ndarray:
     """Ascending positions of the first occurrence of each distinct value."""
     if values.size <= 32:  # a handful per cycle: a dict beats sorting

@@ -82,8 +82,14 @@ class FungusWorld:
         self.seed_sequence = np.random.SeedSequence(seed)
         self._rng = np.random.default_rng(self.seed_sequence)
         self._pad = max(config.max_radius, 1)
-        self._spawning = np.flatnonzero(self.table.respawn_rate > 0)
-        self._spawn_rates = self.table.respawn_rate[self._spawning].tolist()
+        # Kinds that may respawn: a positive rate in the kind table (a shift may scale
+        # a rate from or to 0, and a Poisson draw at rate 0 takes nothing from the stream).
+        specs = list(config.kinds.values())
+        base = np.array([0.0, *(spec.respawn_rate for spec in specs), 0.0])
+        self._spawning = np.flatnonzero(base > 0)
+        self._patched = np.zeros(len(self.table.names), dtype=bool)
+        for name in config.clustered():
+            self._patched[self.table.legend[name]] = True
         self._layout = layout
         self._populate()
 
@@ -105,7 +111,14 @@ class FungusWorld:
         self._occupancy = np.full(self._cells.shape, placement.NO_ROBOT, dtype=np.int32)
         self._cells_in = self._cells[pad : pad + rows, pad : pad + cols]
         self._occupancy_in = self._occupancy[pad : pad + rows, pad : pad + cols]
-        if self._layout is None:
+        self._spawn_rates = self.table.respawn_rate[self._spawning].tolist()
+        self._next_shift = 0
+        self._patch_centres = np.empty((0, 2), dtype=np.int64)
+        self._patch = np.empty(0, dtype=np.int64)
+        if self._layout is None and cfg.clusters:
+            self._cells_in[...] = placement.EMPTY_CODE
+            self._pos = self._place_clustered(np.repeat(np.arange(table.counts.size), table.counts))
+        elif self._layout is None:
             self._cells_in[...] = placement.EMPTY_CODE
             free = placement.free_cells(self._cells_in, self._occupancy_in)
             n_items = int(table.counts.sum())
@@ -117,6 +130,8 @@ class FungusWorld:
             self._cells_in[...] = self._layout[0]
             self._pos = self._layout[1].copy()
         self._occupancy_in[self._pos[:, 0], self._pos[:, 1]] = np.arange(k)
+        if self._layout is not None and cfg.clusters:
+            self._draw_patches()  # a layout fixes the items; later respawns use patches
         # Flat views of the padded grids: a robot's cell is one index, a step one addition.
         self._width = cols + 2 * pad
         self._cells_flat = self._cells.reshape(-1)
@@ -140,6 +155,88 @@ class FungusWorld:
         self._recorder = MetricsRecorder(
             table, self._energy, cfg.record_energy_trace, table.counts * table.consumable
         )
+
+    # -- patches and shifts -----------------------------------------------------------
+
+    def _draw_patches(self) -> None:
+        """New patch centres at random free cells, and the cells they cover."""
+        cfg = self.config
+        free = placement.free_cells(self._cells_in, self._occupancy_in)
+        chosen = self._rng.choice(free, size=min(cfg.clusters, free.size), replace=False)
+        self._patch_centres = np.stack(np.divmod(chosen, cfg.cols), axis=1).astype(np.int64)
+        self._patch = placement.patch_cells(cfg.shape, self._patch_centres, cfg.cluster_radius)
+
+    def _place_clustered(self, codes: np.ndarray) -> np.ndarray:
+        """Reset in a clustered world: patch centres, the clustered items inside the
+        patches (any the patches cannot hold go anywhere), the rest and the robots at
+        random free cells. Returns the robots' cells."""
+        rng, cols = self._rng, self.config.cols
+        self._draw_patches()
+        patched = self._patched[codes]
+        overflow = self._put_in_patches(codes[patched])
+        rest = np.concatenate([codes[~patched], overflow])
+        free = placement.free_cells(self._cells_in, self._occupancy_in)
+        chosen = rng.choice(free, size=rest.size + self.config.robots, replace=False)
+        self._put(chosen[: rest.size], rest)
+        return np.stack(np.divmod(chosen[rest.size :], cols), axis=1).astype(np.int64)
+
+    def _put(self, flat: np.ndarray, codes: np.ndarray) -> None:
+        """Write ``codes`` at the (unpadded) flat cells ``flat``."""
+        r, c = np.divmod(flat, self.config.cols)
+        self._cells_in[r, c] = codes
+
+    def _put_in_patches(self, codes: np.ndarray) -> np.ndarray:
+        """Place ``codes`` at distinct free patch cells; returns those there was no room for."""
+        r, c = np.divmod(self._patch, self.config.cols)
+        free = (self._cells_in[r, c] == placement.EMPTY_CODE) & (
+            self._occupancy_in[r, c] == placement.NO_ROBOT
+        )
+        room = self._patch[free]
+        n = min(codes.size, room.size)
+        self._put(self._rng.choice(room, size=n, replace=False), codes[:n])
+        return codes[n:]
+
+    def _apply_shifts(self) -> None:
+        """Every shift whose cycle has come (see :class:`WorldShift`)."""
+        shifts = self.config.shifts
+        while self._next_shift < len(shifts) and shifts[self._next_shift].cycle <= self.cycle:
+            shift = shifts[self._next_shift]
+            self._next_shift += 1
+            if shift.food_regrowth is not None:
+                rates = self.config.respawn_rates(food_regrowth=shift.food_regrowth)
+                names = self.table.names
+                self._spawn_rates = [rates[names[code]] for code in self._spawning.tolist()]
+            if shift.relocate:
+                self._relocate([self.table.legend[name] for name in shift.relocate])
+
+    def _relocate(self, moving: list[int]) -> None:
+        """Take every item of the ``moving`` codes off the grid and place it afresh."""
+        rows, cols = np.nonzero(np.isin(self._cells_in, moving))
+        codes = self._cells_in[rows, cols].copy()
+        self._cells_in[rows, cols] = placement.EMPTY_CODE
+        if self.config.clusters:
+            self._draw_patches()
+        patched = self._patched[codes]
+        rest = np.concatenate([codes[~patched], self._put_in_patches(codes[patched])])
+        free = placement.free_cells(self._cells_in, self._occupancy_in)
+        n = min(rest.size, free.size)
+        self._put(self._rng.choice(free, size=n, replace=False), rest[:n])
+        if n < rest.size:
+            self._recorder.withdrawn(rest[n:])
+
+    @property
+    def patch_centres(self) -> np.ndarray:
+        """(n, 2) centres of the patches the clustered kinds grow in (empty: uniform)."""
+        return self._patch_centres.copy()
+
+    @property
+    def respawn_rates(self) -> dict[str, float]:
+        """Expected new items per cycle of each kind now (shifts change them)."""
+        names = self.table.names
+        rates = dict.fromkeys(names[1:-1], 0.0)
+        for code, rate in zip(self._spawning.tolist(), self._spawn_rates, strict=True):
+            rates[names[code]] = rate
+        return rates
 
     # -- one cycle --------------------------------------------------------------------
 
@@ -218,6 +315,8 @@ class FungusWorld:
         moved[movers] = True
         self._failed = tried & ~moved
         self.cycle += 1
+        if self._next_shift < len(cfg.shifts):
+            self._apply_shifts()
         self._recorder.cycle(
             energy=self._energy,
             alive=self._alive,
@@ -303,7 +402,8 @@ class FungusWorld:
         self._living = self._alive.nonzero()[0]
 
     def _respawn_items(self) -> None:
-        """New items of each respawning kind: a Poisson count, placed by rejection."""
+        """New items of each respawning kind: a Poisson count, placed by rejection
+        (inside the patches for clustered kinds)."""
         if self._spawning.size == 0:
             return
         # One scalar draw per kind: the numbers an array draw makes, at a fifth of its cost.
@@ -312,14 +412,26 @@ class FungusWorld:
         total = sum(counts)
         if total == 0:
             return
-        where, items = placement.sample_free_cells(
-            self._rng,
-            self._cells_in,
-            self._occupancy_in,
-            total,
-            self.config.respawn_attempts,
-        )
-        codes = np.repeat(self._spawning, counts)[items]
+        codes = np.repeat(self._spawning, counts)
+        if self._patch.size:
+            patched = self._patched[codes]
+            self._spawn(codes[patched], self._patch)
+            codes = codes[~patched]
+        self._spawn(codes)
+
+    def _spawn(self, codes: np.ndarray, among: np.ndarray | None = None) -> None:
+        if codes.size == 0:
+            return
+        attempts = self.config.respawn_attempts
+        if among is None:
+            where, items = placement.sample_free_cells(
+                self._rng, self._cells_in, self._occupancy_in, codes.size, attempts
+            )
+        else:
+            where, items = placement.sample_free_among(
+                self._rng, self._cells_in, self._occupancy_in, among, codes.size, attempts
+            )
+        codes = codes[items]
         self._cells_in[where[:, 0], where[:, 1]] = codes
         self._recorder.respawned(codes)
 

@@ -27,6 +27,15 @@ def scenarios(draw):
         count = min(draw(st.integers(0, 3)), room)
         room -= count
         kinds[name] = {"count": count, "respawn_rate": draw(st.sampled_from([0.0, 0.3, 2.0]))}
+    items = [name for name in kinds]
+    shifts = [
+        {
+            "cycle": cycle,
+            "food_regrowth": draw(st.one_of(st.none(), st.sampled_from([0.0, 0.5, 3.0]))),
+            "relocate": draw(st.lists(st.sampled_from(items), unique=True, max_size=3)),
+        }
+        for cycle in sorted(draw(st.sets(st.integers(1, 30), max_size=2)))
+    ]
     config = WorldConfig(
         size=cols,
         height=rows,
@@ -36,6 +45,12 @@ def scenarios(draw):
         energy_start=draw(st.sampled_from([3.0, 20.0, 50.0])),
         respawn_dead=draw(st.booleans()),
         max_cycles=40,
+        food_abundance=draw(st.sampled_from([1.0, 0.5, 0.0])),
+        food_regrowth=draw(st.sampled_from([1.0, 0.0, 2.0])),
+        hazard_density=draw(st.sampled_from([1.0, 0.0, 0.5])),
+        clusters=draw(st.integers(0, 3)),
+        cluster_radius=draw(st.integers(0, 2)),
+        shifts=shifts,
     )
     cycles = draw(st.integers(1, 25))
     moves = draw(
@@ -59,9 +74,12 @@ def actions(moves, radii):
     return [Action(Move(m), perception_radius=r) for m, r in zip(moves, radii, strict=True)]
 
 
-def check_cycle(world, grid0, pos0, alive0, moves, result):
+def check_cycle(world, grid0, pos0, alive0, moves, result, patch0=None):
     """Everything one cycle may and may not do."""
     cfg, table = world.config, world.table
+    shifted = [shift for shift in cfg.shifts if shift.cycle == world.cycle]
+    relocated = {table.legend[name] for shift in shifted for name in shift.relocate}
+    patched = {table.legend[name] for name in cfg.clustered()}
     rows, cols = world.shape
     grid, pos, alive = world.grid, world.positions, world.alive
 
@@ -98,17 +116,36 @@ def check_cycle(world, grid0, pos0, alive0, moves, result):
         swap = bool(partner) and tuple(pos0[partner[0]] + step[partner[0]]) == tuple(pos0[i])
         assert taken or swap
 
-    # Cells change only by consumption (a robot entered) or respawn (empty, unoccupied).
+    # Cells change only by consumption (a robot entered), respawn (empty, unoccupied,
+    # inside the patches for a clustered kind) or a shift moving a kind (unoccupied).
     entered = {tuple(moved_to[i]) for i in np.flatnonzero(result.moved)}
+    patch = {tuple(cell) for cell in np.argwhere(world_patch(world)).tolist()}
     for r, c in np.argwhere(grid != grid0).tolist():
         before, after = grid0[r, c], grid[r, c]
         assert not table.blocks[before] and not table.blocks[after]
+        if before in relocated or after in relocated:
+            assert occupancy[r, c] == -1 or after == 0
+            continue
+        if before == 0 and after in patched and not shifted:
+            assert (r, c) in patch
         if before != 0:
             assert (r, c) in entered
             # Refilled in the same cycle only when the robot died there and left the cell.
             assert after == 0 or occupancy[r, c] == -1
         else:
             assert occupancy[r, c] == -1
+
+
+def world_patch(world) -> np.ndarray:
+    """Cells within ``cluster_radius`` of a patch centre (all cells when uniform)."""
+    rows, cols = world.shape
+    if not world.config.clusters:
+        return np.ones((rows, cols), dtype=bool)
+    r, c = np.indices((rows, cols))
+    near = np.zeros((rows, cols), dtype=bool)
+    for cr, cc in world.patch_centres.tolist():
+        near |= np.maximum(abs(r - cr), abs(c - cc)) <= world.config.cluster_radius
+    return near
 
 
 @SETTINGS
