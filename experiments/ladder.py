@@ -1,18 +1,21 @@
 """The SMCA ladder: each cumulative mind in the classic world, over many seeds.
 
 Reflexive, reactive, deliberative, ... metacognition: each mind is the one below plus
-its own layer. For each mind and seed one robot lives in the default classic world
-until it dies or the cycles run out; we compare life expectancy, resources collected,
-efficiency (collected value / available value) and decision cost, with the mean and
-95% interval over seeds. Whether higher layers do better is measured, not assumed.
+its own layer. For each mind and seed one robot lives in a classic world (the default
+one, or any world config) until it dies or the cycles run out; we compare life
+expectancy, resources collected, efficiency (collected value / available value) and
+decision cost, with the mean and 95% interval over seeds, and each mind against the one
+below it, paired over the same seeds. Whether higher layers do better is measured, not
+assumed.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from experiments.paired import paired_difference
 from experiments.report import Measure, summarise, write_csv, write_json
 from experiments.runner import run_sweep
 from experiments.specs import RunSpec, make_specs, spawn_seeds
@@ -21,7 +24,7 @@ RUN_FUNCTION = "experiments.ladder:run_one"
 MEASURES: tuple[Measure, ...] = (
     Measure("life_expectancy", "life expectancy (cycles)", "life (cycles)"),
     Measure("resources_collected", "resources collected", "resources"),
-    Measure("efficiency", "efficiency (collected / available)", "efficiency"),
+    Measure("efficiency", "efficiency (collected / available)", "efficiency", "proportion"),
     Measure("decision_cost", "decision cost (energy)", "decision cost"),
 )
 
@@ -80,11 +83,50 @@ def _stop_exploring(mind) -> None:
             agent.epsilon = 0.0
 
 
+PAIRED: dict[str, str] = {"life_expectancy": "t", "efficiency": "bootstrap"}
+"""The metrics each mind is paired on against the one below, and the interval each takes."""
+
+
 def ladder_specs(
-    minds: Sequence[str], seeds: int, cycles: int, root_seed: int, train_episodes: int = 0
+    minds: Sequence[str],
+    seeds: int,
+    cycles: int,
+    root_seed: int,
+    train_episodes: int = 0,
+    world: Mapping[str, Any] | None = None,
+    extra: Mapping[str, Any] | None = None,
+    experiment: str = "ladder",
 ) -> list[RunSpec]:
-    configs = [{"mind": mind, "cycles": cycles, "train_episodes": train_episodes} for mind in minds]
-    return make_specs("ladder", configs, spawn_seeds(root_seed, seeds))
+    """One spec per mind and seed; ``world`` (a world config mapping) is left out of the
+    configs when empty, so the default world's runs keep their keys."""
+    base: dict[str, Any] = {"cycles": cycles, "train_episodes": train_episodes, **(extra or {})}
+    if world:
+        base["world"] = dict(world)
+    configs = [{"mind": mind, **base} for mind in minds]
+    return make_specs(experiment, configs, spawn_seeds(root_seed, seeds))
+
+
+def paired_comparisons(
+    by_mind: Mapping[str, Mapping[int, Mapping[str, Any]]], minds: Sequence[str]
+) -> dict[str, dict[str, dict[str, Any]]]:
+    """Each mind against the one below it: ``[upper][metric] = {diff, low, high, p, n,
+    interval}``, paired over the seeds both have (in seed order)."""
+    out: dict[str, dict[str, dict[str, Any]]] = {}
+    for lower, upper in zip(minds[:-1], minds[1:], strict=True):
+        seeds = sorted(set(by_mind[upper]) & set(by_mind[lower]))
+        out[upper] = {}
+        for metric, interval in PAIRED.items():
+            a = [float(by_mind[upper][s][metric]) for s in seeds]
+            b = [float(by_mind[lower][s][metric]) for s in seeds]
+            out[upper][metric] = paired_difference(a, b, interval).as_dict()
+    return out
+
+
+def by_mind_and_seed(records: Sequence[Mapping[str, Any]]) -> dict[str, dict[int, Any]]:
+    out: dict[str, dict[int, Any]] = {}
+    for record in records:
+        out.setdefault(record["config"]["mind"], {})[int(record["seed"])] = record["result"]
+    return out
 
 
 def run_ladder(
@@ -95,17 +137,20 @@ def run_ladder(
     cycles: int = 500,
     train_episodes: int = 20,
     root_seed: int = 0,
+    world: Mapping[str, Any] | None = None,
     executor: str = "local",
     workers: int | None = None,
     address: str | None = None,
     progress: bool = True,
 ) -> dict[str, Any]:
-    """Run (or resume) the ladder sweep into ``out`` and write its summary files."""
+    """Run (or resume) the ladder sweep into ``out`` and write its summary files.
+
+    ``world`` is a world config mapping (default: the default world)."""
     from smca.minds import LADDER
 
     minds = list(minds or LADDER)
     out.mkdir(parents=True, exist_ok=True)
-    specs = ladder_specs(minds, seeds, cycles, root_seed, train_episodes)
+    specs = ladder_specs(minds, seeds, cycles, root_seed, train_episodes, world)
     records = run_sweep(
         RUN_FUNCTION,
         specs,
@@ -117,14 +162,21 @@ def run_ladder(
     )
     groups = {mind: [r["result"] for r in records if r["config"]["mind"] == mind] for mind in minds}
     summary = summarise(groups, MEASURES)
+    comparisons = paired_comparisons(by_mind_and_seed(records), minds) if seeds >= 2 else {}
     meta = {
         "experiment": "ladder",
         "seeds": seeds,
         "cycles": cycles,
         "train_episodes": train_episodes,
         "root_seed": root_seed,
+        "world": dict(world or {}),
+        "intervals": {
+            "minds": "95%: Student-t; efficiency: percentile bootstrap (10000 resamples)",
+            "comparisons": "paired over seeds, 95%: life Student-t, efficiency percentile "
+            "bootstrap; p: paired t-test",
+        },
     }
-    write_json(out / "ladder_summary.json", {**meta, "minds": summary})
+    write_json(out / "ladder_summary.json", {**meta, "minds": summary, "comparisons": comparisons})
     write_csv(out / "ladder_summary.csv", "mind", summary, MEASURES)
     from experiments.plots import grouped_bars
 
@@ -134,4 +186,4 @@ def run_ladder(
         MEASURES,
         title=f"SMCA ladder in the classic world ({seeds} seeds, up to {cycles} cycles)",
     )
-    return {**meta, "minds": summary, "out": str(out)}
+    return {**meta, "minds": summary, "comparisons": comparisons, "out": str(out)}

@@ -17,11 +17,13 @@ from experiments.stats import mean_ci
 
 @dataclass(frozen=True)
 class Measure:
-    """A result field to summarise, and how tables and plots label it."""
+    """A result field to summarise, how tables and plots label it, and the interval that
+    fits it: ``"t"`` (Student-t) or ``"proportion"`` (percentile bootstrap, inside [0, 1])."""
 
     key: str
     label: str
     short: str = ""
+    interval: str = "t"
 
     @property
     def column(self) -> str:
@@ -37,7 +39,13 @@ def summarise(
     for group, results in groups.items():
         out[group] = {}
         for measure in measures:
-            interval = mean_ci(float(r[measure.key]) for r in results)
+            values = [float(r[measure.key]) for r in results]
+            if measure.interval == "proportion":
+                from experiments.paired import proportion_interval
+
+                out[group][measure.key] = proportion_interval(values)
+                continue
+            interval = mean_ci(values)
             out[group][measure.key] = {
                 "mean": interval.mean,
                 "low": interval.low,

@@ -7,6 +7,7 @@ from pathlib import Path
 from typing import Any
 
 from rich.console import Console
+from rich.table import Table
 
 from smca.cli.shell import non_negative_int, positive_int
 from smca.cli.sweep import add_sweep_arguments, sweep_options
@@ -22,26 +23,66 @@ def add_parser(experiments: Any) -> None:
         "--train-episodes",
         type=non_negative_int,
         default=20,
-        help="lives each mind lives before the measured one (default 20)",
+        help="lives each learning mind lives before the measured one (default 20)",
+    )
+    ladder.add_argument(
+        "--world", metavar="FILE", help="world config (TOML or JSON; default: the default world)"
     )
     ladder.add_argument("--out", default="runs/ladder", help="results folder (resumable)")
     add_sweep_arguments(ladder)
     ladder.set_defaults(handler=experiment_ladder)
 
 
+def world_mapping(path: str | None) -> dict[str, Any]:
+    """The world config a file describes, validated, as the fields that differ from the
+    default world (what the run configs and their keys hold)."""
+    if path is None:
+        return {}
+    from fungus_world.classic import WorldConfig
+
+    return WorldConfig.from_file(path).model_dump(mode="json", exclude_defaults=True)
+
+
 def experiment_ladder(args: argparse.Namespace, console: Console) -> int:
     from experiments.ladder import MEASURES, run_ladder
     from experiments.report import summary_table as interval_table
 
+    world = world_mapping(args.world)
     out = Path(args.out)
     result = run_ladder(
         out,
         seeds=args.seeds,
         cycles=args.cycles,
         train_episodes=args.train_episodes,
+        world=world,
         **sweep_options(args),
     )
-    title = f"SMCA ladder, classic world: mean [95% interval] over {args.seeds} seeds"
+    where = f"world {args.world}" if args.world else "default world"
+    title = f"SMCA ladder, classic {where}: mean [95% interval] over {args.seeds} seeds"
     console.print(interval_table(title, "mind", result["minds"], MEASURES))
+    if result["comparisons"]:
+        console.print(comparison_table(result["comparisons"], args.seeds))
     console.print(f"wrote {out}/ladder_summary.csv, ladder_summary.json, ladder.png")
     return 0
+
+
+def comparison_table(comparisons: dict[str, Any], seeds: int) -> Table:
+    """Each mind minus the one below, paired over seeds: diff [95% interval] and p."""
+    table = Table(
+        title=f"each mind minus the one below, paired over {seeds} seeds: diff [95% interval], p",
+        header_style="bold",
+    )
+    table.add_column("mind")
+    for metric in ("life_expectancy", "efficiency"):
+        table.add_column(metric.replace("_", " "), justify="right")
+    for upper, metrics in comparisons.items():
+        cells = []
+        for metric in ("life_expectancy", "efficiency"):
+            c = metrics[metric]
+            digits = 1 if metric == "life_expectancy" else 3
+            cells.append(
+                f"{c['diff']:+.{digits}f} [{c['low']:+.{digits}f}, {c['high']:+.{digits}f}], "
+                f"p={c['p']:.3g}"
+            )
+        table.add_row(upper, *cells)
+    return table

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+
 
 def test_ladder_prints_intervals_and_writes_files(smca, tmp_path):
     done = smca(
@@ -17,3 +19,29 @@ def test_ladder_rejects_address_without_ray(smca):
     done = smca("experiment", "ladder", "--address", "127.0.0.1:6379")
     assert done.returncode == 2
     assert "--executor ray" in done.stderr
+
+
+def test_ladder_runs_in_a_world_file_and_pairs_each_mind_with_the_one_below(smca, tmp_path):
+    (tmp_path / "scarce.toml").write_text("food_abundance = 0.5\nfood_regrowth = 0.0\n")
+    done = smca(
+        "experiment", "ladder", "--seeds", "2", "--cycles", "30", "--train-episodes", "1",
+        "--world", "scarce.toml", "--out", "lad", "--workers", "1",
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    assert "scarce.toml" in done.stdout and "paired" in done.stdout
+    summary = json.loads((tmp_path / "lad" / "ladder_summary.json").read_text())
+    assert summary["world"] == {"food_abundance": 0.5, "food_regrowth": 0.0}
+    assert set(summary["comparisons"]) == {
+        "reactive", "deliberative", "learning", "metacontrol", "metacognition",
+    }  # fmt: skip
+    assert set(summary["comparisons"]["learning"]) == {"life_expectancy", "efficiency"}
+    record = json.loads((tmp_path / "lad" / "ladder_runs.jsonl").read_text().splitlines()[0])
+    assert record["config"]["world"] == {"food_abundance": 0.5, "food_regrowth": 0.0}
+
+
+def test_ladder_refuses_a_bad_world_file_before_running(smca, tmp_path):
+    (tmp_path / "bad.toml").write_text("clusters = -1\n")
+    done = smca("experiment", "ladder", "--world", "bad.toml", "--out", "lad")
+    assert done.returncode == 2
+    assert "clusters" in done.stderr and "Traceback" not in done.stderr
+    assert not (tmp_path / "lad").exists()
