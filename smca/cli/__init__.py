@@ -14,7 +14,7 @@ from collections.abc import Sequence
 from rich.console import Console
 
 from fungus_world.errors import ConfigError
-from smca.cli import classic, field, graph, ladder, link, listing, paper
+from smca.cli import classic, field, graph, ladder, ladder_map, link, listing, paper
 from smca.cli.shell import EXIT_BAD_INPUT, InputError, Parser
 from smca.core import SmcaError
 
@@ -40,6 +40,7 @@ def build_parser() -> Parser:
     )
     experiments.required = True
     ladder.add_parser(experiments)
+    ladder_map.add_parser(experiments)
     paper.add_parser(experiments)
 
     graph.add_parser(commands)

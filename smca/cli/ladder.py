@@ -28,9 +28,50 @@ def add_parser(experiments: Any) -> None:
     ladder.add_argument(
         "--world", metavar="FILE", help="world config (TOML or JSON; default: the default world)"
     )
+    ladder.add_argument(
+        "--decision-costs",
+        metavar="LEVEL=ENERGY,...",
+        type=decision_costs,
+        help="energy a layer costs each cycle it is consulted, e.g. deliberative=0,metacontrol=0 "
+        f"(default: {default_costs()})",
+    )
     ladder.add_argument("--out", default="runs/ladder", help="results folder (resumable)")
     add_sweep_arguments(ladder)
     ladder.set_defaults(handler=experiment_ladder)
+
+
+def default_costs() -> str:
+    from smca.core.mind import DEFAULT_DECISION_COSTS
+
+    return ", ".join(f"{level} {cost:g}" for level, cost in DEFAULT_DECISION_COSTS.items())
+
+
+def decision_costs(text: str) -> dict[str, float]:
+    """``deliberative=0,metacontrol=0.2`` -> {level: energy}, every level and value checked."""
+    from smca.core.levels import LEVELS
+
+    costs: dict[str, float] = {}
+    for part in filter(None, (p.strip() for p in text.split(","))):
+        level, sep, value = part.partition("=")
+        level = level.strip()
+        if not sep or level not in LEVELS:
+            raise argparse.ArgumentTypeError(
+                f"expected LEVEL=ENERGY with LEVEL one of {', '.join(LEVELS)}, got {part!r}"
+            )
+        try:
+            energy = float(value)
+        except ValueError:
+            raise argparse.ArgumentTypeError(
+                f"{level}: {value.strip()!r} is not a number"
+            ) from None
+        if not 0.0 <= energy < float("inf"):
+            raise argparse.ArgumentTypeError(
+                f"{level}: a decision cost is at least 0, got {energy}"
+            )
+        costs[level] = energy
+    if not costs:
+        raise argparse.ArgumentTypeError("give at least one LEVEL=ENERGY")
+    return costs
 
 
 def world_mapping(path: str | None) -> dict[str, Any]:
@@ -55,6 +96,7 @@ def experiment_ladder(args: argparse.Namespace, console: Console) -> int:
         cycles=args.cycles,
         train_episodes=args.train_episodes,
         world=world,
+        decision_costs=args.decision_costs,
         **sweep_options(args),
     )
     where = f"world {args.world}" if args.world else "default world"

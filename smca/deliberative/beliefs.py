@@ -295,9 +295,8 @@ class Beliefs:
         self, kind: np.ndarray, blocked: np.ndarray, impassable: Iterable[str]
     ) -> np.ndarray:
         mask = (kind != UNKNOWN) & ~blocked
-        codes = self.codes_of(impassable)
-        if codes:
-            mask &= ~np.isin(kind, codes)
+        for code in self.codes_of(impassable):
+            mask &= kind != code
         return mask
 
     def open_and_unknown(

@@ -52,6 +52,7 @@ def default_controller_learner(
     kind: str = "qlearning",
     defer_index: int | None = None,
     classes: int = 6,
+    gamma: float = 0.9,
 ) -> dict:
     """A learner config for the controller's 3 x 2 x ``classes`` state: tabular by default
     (alpha 0.2, gamma 0.9, epsilon 1.0 -> 0.05; the notes suggest 0.1, 0.9, 1.0 -> 0.05),
@@ -71,7 +72,7 @@ def default_controller_learner(
                 "bins": [3, 2, classes],
             },
             "alpha": 0.2,
-            "gamma": 0.9,
+            "gamma": gamma,
             "epsilon": {"start": 1.0, "end": 0.05, "decay_steps": 300},
             "initial_q": priors,
             "seed": seed,
@@ -86,7 +87,7 @@ def default_controller_learner(
             "window": 5,
             "grid_side": 5,
             "epsilon": {"start": 1.0, "end": 0.05, "decay_steps": 300},
-            "gamma": 0.9,
+            "gamma": gamma,
             "seed": seed,
         }
     raise ValueError(f"unknown learner kind {kind!r}; choose qlearning or madqrl")
@@ -102,6 +103,8 @@ class ControllerLearner(LearningAgent):
         learner: a learner or learner config; default :func:`default_controller_learner`.
         view: the third state feature, ``"desire"`` (the BDI layer's dominant desire) or
             ``"sight"`` (the best resource in view).
+        gamma: the discount per choice of the default learner (a choice lasts ``hold``
+            cycles, so the horizon is about ``hold / (1 - gamma)`` cycles).
         hold: world cycles a choice is kept before the learner chooses again (counted
             from the percept's ``cycle``); a higher layer taking control ends it early.
         e_low, e_high: energy band edges.
@@ -117,6 +120,7 @@ class ControllerLearner(LearningAgent):
         learner: Learner | Mapping[str, Any] | None = None,
         learner_kind: str = "qlearning",
         view: View = "desire",
+        gamma: float = 0.9,
         seed: int = 0,
         hold: int = 3,
         e_low: float = 30.0,
@@ -134,7 +138,7 @@ class ControllerLearner(LearningAgent):
         if learner is None:
             defer = options.index(DEFER) if DEFER in options else None
             learner = default_controller_learner(
-                len(options), seed, learner_kind, defer, VIEW_CLASSES[view]
+                len(options), seed, learner_kind, defer, VIEW_CLASSES[view], gamma
             )
         dominates = kw.pop("dominates", [o for o in options if o != DEFER])
         super().__init__(learner, name, hold=hold, dominates=dominates, **kw)

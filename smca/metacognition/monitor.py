@@ -87,8 +87,7 @@ class Monitor(MetacognitiveAgent):
             self._stuck += 1
         else:
             self._stuck = 0
-        codes = [percept.code(kind) for kind in self.resource_kinds if percept.code(kind) >= 0]
-        items = int(np.isin(percept.window, codes).sum()) if codes else 0
+        items = sum(percept.count(kind) for kind in self.resource_kinds)
         density = items / percept.window.size
         self._rows.append(
             (percept.energy, percept.score, percept.diseased, percept.position, density)
@@ -101,8 +100,7 @@ class Monitor(MetacognitiveAgent):
         rows = list(self._rows)
         if len(rows) < self.window:
             return MonitorReport(0, 0.0, 0.0, 0, self._stuck, 0.0)
-        energy = np.array([r[0] for r in rows])
-        trend = float(np.polyfit(np.arange(len(rows)), energy, 1)[0])
+        trend = _slope([r[0] for r in rows])
         rate = (rows[-1][1] - rows[0][1]) / (len(rows) - 1)
         onsets = sum(1 for a, b in zip(rows, rows[1:], strict=False) if b[2] and not a[2])
         density = float(np.mean([r[4] for r in rows]))
@@ -110,6 +108,15 @@ class Monitor(MetacognitiveAgent):
 
     def propose(self, percept: Percept, state: MindState) -> Proposal | None:
         return None
+
+
+def _slope(values: Sequence[float]) -> float:
+    """Least-squares slope of ``values`` against 0, 1, 2, ... (per cycle)."""
+    n = len(values)
+    mean_x = (n - 1) / 2.0
+    mean_y = sum(values) / n
+    spread = sum((i - mean_x) ** 2 for i in range(n))
+    return sum((i - mean_x) * (v - mean_y) for i, v in enumerate(values)) / spread
 
 
 def current_report(state: MindState) -> MonitorReport | None:
