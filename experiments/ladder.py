@@ -138,6 +138,7 @@ def run_ladder(
     train_episodes: int = 20,
     root_seed: int = 0,
     world: Mapping[str, Any] | None = None,
+    decision_costs: Mapping[str, float] | None = None,
     executor: str = "local",
     workers: int | None = None,
     address: str | None = None,
@@ -145,12 +146,14 @@ def run_ladder(
 ) -> dict[str, Any]:
     """Run (or resume) the ladder sweep into ``out`` and write its summary files.
 
-    ``world`` is a world config mapping (default: the default world)."""
+    ``world`` is a world config mapping (default: the default world); ``decision_costs``
+    (energy per consulted layer, by level) replaces the minds' defaults where given."""
     from smca.minds import LADDER
 
     minds = list(minds or LADDER)
     out.mkdir(parents=True, exist_ok=True)
-    specs = ladder_specs(minds, seeds, cycles, root_seed, train_episodes, world)
+    extra = {"decision_costs": dict(decision_costs)} if decision_costs else None
+    specs = ladder_specs(minds, seeds, cycles, root_seed, train_episodes, world, extra)
     records = run_sweep(
         RUN_FUNCTION,
         specs,
@@ -170,6 +173,7 @@ def run_ladder(
         "train_episodes": train_episodes,
         "root_seed": root_seed,
         "world": dict(world or {}),
+        "decision_costs": dict(decision_costs or {}),
         "intervals": {
             "minds": "95%: Student-t; efficiency: percentile bootstrap (10000 resamples)",
             "comparisons": "paired over seeds, 95%: life Student-t, efficiency percentile "

@@ -93,6 +93,11 @@ class LearningAgent(Agent):
         """The proposal in the ``held``-th cycle of a kept choice (default: the same)."""
         return self.proposal(action, percept, state)
 
+    def choose(self, observation: np.ndarray, percept: Percept, state: MindState) -> int:
+        """The learner's action for ``observation`` (default: ``learner.act``, which
+        explores as its schedule says)."""
+        return int(self.learner.act(observation))
+
     def active(self, percept: Percept, state: MindState) -> bool:
         """Whether the agent makes a choice this cycle; when not, it abstains and starts
         no transition (default: always)."""
@@ -124,7 +129,7 @@ class LearningAgent(Agent):
             return None
         if observation is None:
             observation = self._observe(percept, state)
-        action = int(self.learner.act(observation))
+        action = int(self.choose(observation, percept, state))
         self._last = (observation, action, percept)
         self._judged, self._earned, self._held = percept, 0.0, 1
         return self.proposal(action, percept, state)

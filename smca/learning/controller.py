@@ -105,6 +105,8 @@ class ControllerLearner(LearningAgent):
             ``"sight"`` (the best resource in view).
         gamma: the discount per choice of the default learner (a choice lasts ``hold``
             cycles, so the horizon is about ``hold / (1 - gamma)`` cycles).
+        override_margin: how much more than deferring a greedy choice of another agent
+            must be worth (in reward units) before it overrules the layer below.
         hold: world cycles a choice is kept before the learner chooses again (counted
             from the percept's ``cycle``); a higher layer taking control ends it early.
         e_low, e_high: energy band edges.
@@ -121,6 +123,7 @@ class ControllerLearner(LearningAgent):
         learner_kind: str = "qlearning",
         view: View = "desire",
         gamma: float = 0.9,
+        override_margin: float = 0.0,
         seed: int = 0,
         hold: int = 3,
         e_low: float = 30.0,
@@ -147,8 +150,11 @@ class ControllerLearner(LearningAgent):
                 f"the learner has {self.learner.n_actions} actions but there are "
                 f"{len(options)} options"
             )
+        if override_margin < 0:
+            raise ValueError(f"override_margin must be at least 0, got {override_margin}")
         self.options = options
         self.view = view
+        self.override_margin = override_margin
         self.e_low, self.e_high = e_low, e_high
         self.energy_weight = energy_weight
         self.bad_fungus_penalty = bad_fungus_penalty
@@ -181,6 +187,21 @@ class ControllerLearner(LearningAgent):
             if isinstance(params, BDIParameters):
                 return params
         return None
+
+    def choose(self, observation: np.ndarray, percept: Percept, state: MindState) -> int:
+        """The learner's action, except that a greedy choice to overrule the layer below
+        needs a value above deferring's by ``override_margin`` (else it defers)."""
+        action = int(self.learner.act(observation))
+        if self.override_margin <= 0 or DEFER not in self.options:
+            return action
+        defer = self.options.index(DEFER)
+        if action == defer:
+            return action
+        q = np.asarray(self.learner.q_values(observation), dtype=np.float64)
+        greedy = q[action] >= q.max()
+        if greedy and q[action] < q[defer] + self.override_margin:
+            return defer
+        return action
 
     def reward(self, before: Percept, after: Percept, state: MindState) -> float:
         value = (after.score - before.score) + self.energy_weight * (after.energy - before.energy)

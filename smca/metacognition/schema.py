@@ -1,8 +1,10 @@
 """Schema training: K-lines that remember which controller succeeded in which situation.
 
-After each cycle that went well (score gained, or cured) the agent that
-was in control is credited in the situation the cycle started from; after one that
-went badly (fell ill) it is debited. In a later situation with the same signature
+After each cycle that went well (score gained, fed: energy rose, which only food
+does, or cured) the agent that was in control is credited in the situation the cycle
+started from; after one that went badly (fell ill) it is debited. Eating counts: the
+eat agent's success is a meal, and a memory that only credits collecting would send a
+starving robot after ore. In a later situation with the same signature
 whose best controller has ``min_support`` net successes (and a clear lead), the K-line
 re-activates that controller. K-lines outlive episodes: they are what the mind
 learned. Default numbers are ours.
@@ -67,9 +69,10 @@ class SchemaTraining(MetacognitiveAgent):
             controller = self._controller(state)
             if controller is not None:
                 gained = percept.score > before.score
+                fed = percept.energy > before.energy
                 cured = before.diseased and not percept.diseased
                 fell_ill = percept.diseased and not before.diseased
-                if gained or cured or fell_ill:
+                if gained or fed or cured or fell_ill:
                     line = self.klines.setdefault(signature, Counter())
                     line[controller] += -1 if fell_ill else 1
         self._before = (situation(percept), percept)

@@ -4,6 +4,9 @@ from __future__ import annotations
 
 import json
 
+from experiments.ladder_map import GRID, UPPER_LAYERS, load_grid
+from smca.minds import LADDER
+
 
 def test_ladder_prints_intervals_and_writes_files(smca, tmp_path):
     done = smca(
@@ -45,3 +48,23 @@ def test_ladder_refuses_a_bad_world_file_before_running(smca, tmp_path):
     assert done.returncode == 2
     assert "clusters" in done.stderr and "Traceback" not in done.stderr
     assert not (tmp_path / "lad").exists()
+
+
+def test_ladder_map_quick_through_the_cli(smca, tmp_path):
+    done = smca("experiment", "ladder-map", "--quick", "--out", "map", "--workers", "2")
+    assert done.returncode == 0, done.stderr
+    out = tmp_path / "map"
+    summary = json.loads((out / "ladder_map.json").read_text())
+    grid = load_grid(GRID)
+    assert [c["name"] for c in summary["conditions"]] == [c.name for c in grid.conditions]
+    assert summary["seeds"] == grid.quick.seeds
+    for condition in summary["conditions"]:
+        assert set(condition) >= {"name", "world", "default", "comparisons"}
+        for layer in UPPER_LAYERS:
+            for metric in ("life_expectancy", "efficiency"):
+                assert set(condition["comparisons"][layer][metric]) >= {"diff", "low", "high", "p"}
+    lines = (out / "ladder_map_runs.jsonl").read_text().splitlines()
+    assert len(lines) == len(grid.conditions) * len(LADDER) * grid.quick.seeds
+    assert (out / "ladder_map.md").read_text().count("###") >= len(grid.conditions)
+    assert (out / "ladder_map.png").stat().st_size > 5000
+    assert "wins in" in done.stdout

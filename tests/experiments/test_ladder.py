@@ -33,3 +33,38 @@ def test_sweep_writes_summaries_and_resumes(tmp_path):
     )
     assert again["minds"] == result["minds"]
     assert len((tmp_path / "ladder_runs.jsonl").read_text().splitlines()) == 6
+
+
+def test_minds_that_keep_nothing_between_lives_skip_training_with_the_same_result():
+    from smca.minds import LADDER, build_mind, learns
+
+    assert [learns(build_mind(name)) for name in LADDER] == [False] * 3 + [True] * 3
+    trained, untrained = (
+        run_one(ladder_specs(["deliberative"], 1, 60, 5, train_episodes=t)[0]) for t in (3, 0)
+    )
+    assert trained == untrained
+
+
+def test_learners_are_measured_without_exploring():
+    from experiments.ladder import _stop_exploring
+    from smca.minds import build_mind
+
+    mind = build_mind("metacognition")
+    learner = mind.agent("q_learner")
+    assert learner.learner.current_epsilon == 1.0  # the schedule starts at 1
+    _stop_exploring(mind)
+    assert learner.epsilon == 0.0 and learner.learner.current_epsilon == 0.0
+    spec = ladder_specs(["learning"], 1, 40, 2, train_episodes=1)[0]
+    assert run_one(spec) == run_one(spec)
+
+
+def test_decision_costs_and_world_reach_the_run():
+    from experiments.specs import RunSpec
+
+    world = {"food_abundance": 0.0, "food_regrowth": 0.0}
+    spec = ladder_specs(["deliberative"], 1, 30, 4, world=world)[0]
+    free = RunSpec(
+        spec.experiment, {**spec.config, "decision_costs": {"deliberative": 0}}, spec.seed
+    )
+    assert run_one(free)["decision_cost"] == 0 < run_one(spec)["decision_cost"]
+    assert run_one(spec)["fungus_eaten"] == 0  # no food in that world

@@ -283,6 +283,19 @@ def test_klines_remember_who_succeeded_where_once_support_is_reached():
     assert mind.last_trace.entries[1].agent == "bdi_collect_ore"
 
 
+def test_a_meal_credits_the_controller_that_ate():
+    mind = build_mind("metacognition", seed=0)
+    schema, state = mind.agent("schema_training"), mind.state
+    schema.perceive(drawn(ORE, energy=20.0), state)
+    for i in range(5):  # energy rises by a fungus each cycle, score unchanged
+        state.last_trace = in_control(i, "bdi_eat")
+        schema.perceive(drawn(ORE, energy=21.0 + i, cycle=i + 1), state)
+    assert schema.klines[("low", "well", "ore")]["bdi_eat"] == 5
+    state.last_trace = in_control(6, "bdi_eat")
+    schema.perceive(drawn(ORE, energy=24.0, cycle=7), state)  # energy fell: nothing to credit
+    assert sum(schema.klines[("low", "well", "ore")].values()) == 5
+
+
 def test_klines_survive_a_reset_of_the_mind():
     mind = build_mind("metacognition", seed=0, record_trace=True)
     schema = mind.agent("schema_training")
