@@ -135,7 +135,7 @@ def run_ladder(
     minds: Sequence[str] | None = None,
     seeds: int = 30,
     cycles: int = 500,
-    train_episodes: int = 20,
+    train_episodes: int = 10,
     root_seed: int = 0,
     world: Mapping[str, Any] | None = None,
     decision_costs: Mapping[str, float] | None = None,

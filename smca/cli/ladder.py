@@ -22,8 +22,8 @@ def add_parser(experiments: Any) -> None:
     ladder.add_argument(
         "--train-episodes",
         type=non_negative_int,
-        default=20,
-        help="lives each learning mind lives before the measured one (default 20)",
+        default=10,
+        help="lives each learning mind lives before the measured one (default 10)",
     )
     ladder.add_argument(
         "--world", metavar="FILE", help="world config (TOML or JSON; default: the default world)"

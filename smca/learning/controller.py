@@ -53,16 +53,21 @@ def default_controller_learner(
     defer_index: int | None = None,
     classes: int = 6,
     gamma: float = 0.9,
+    override_prior: float = -5.0,
 ) -> dict:
     """A learner config for the controller's 3 x 2 x ``classes`` state: tabular by default
     (alpha 0.2, gamma 0.9, epsilon 1.0 -> 0.05; the notes suggest 0.1, 0.9, 1.0 -> 0.05),
     or MADQRL on the same three numbers. With ``defer_index`` the table starts with a
-    prior of 1 for deferring to the layer below, so an untrained learner trusts its BDI
-    agents until it has learned better."""
+    prior of 1 for deferring to the layer below and ``override_prior`` for every other
+    option, so the learner trusts its BDI agents until it has learned better. The other
+    options must start below what deferring will be learned to be worth: with 0, every
+    option never tried looked better than deferring wherever things go badly (all real
+    values negative), and a learner acting on what it learned handed control, when hungry,
+    to agents it had never tried."""
     if kind == "qlearning":
         priors: float | list[float] = 0.0
         if defer_index is not None:
-            priors = [1.0 if i == defer_index else 0.0 for i in range(n_actions)]
+            priors = [1.0 if i == defer_index else override_prior for i in range(n_actions)]
         return {
             "kind": "qlearning",
             "n_actions": n_actions,
@@ -107,8 +112,11 @@ class ControllerLearner(LearningAgent):
             cycles, so the horizon is about ``hold / (1 - gamma)`` cycles).
         override_margin: how much more than deferring a greedy choice of another agent
             must be worth (in reward units) before it overrules the layer below.
-        hold: world cycles a choice is kept before the learner chooses again (counted
-            from the percept's ``cycle``); a higher layer taking control ends it early.
+        override_prior: the initial value of every option but deferring, for the default
+            learner (see :func:`default_controller_learner`).
+        hold: cycles a choice is kept before the learner chooses again; a higher layer
+            taking control ends it early. Over 3 cycles one choice changes too little of a
+            life for its value to stand out from the noise; 8 lets a choice reach a target.
         e_low, e_high: energy band edges.
     """
 
@@ -124,8 +132,9 @@ class ControllerLearner(LearningAgent):
         view: View = "desire",
         gamma: float = 0.9,
         override_margin: float = 0.0,
+        override_prior: float = -5.0,
         seed: int = 0,
-        hold: int = 3,
+        hold: int = 8,
         e_low: float = 30.0,
         e_high: float = 60.0,
         energy_weight: float = 0.25,
@@ -141,7 +150,13 @@ class ControllerLearner(LearningAgent):
         if learner is None:
             defer = options.index(DEFER) if DEFER in options else None
             learner = default_controller_learner(
-                len(options), seed, learner_kind, defer, VIEW_CLASSES[view], gamma
+                len(options),
+                seed,
+                learner_kind,
+                defer,
+                VIEW_CLASSES[view],
+                gamma,
+                override_prior,
             )
         dominates = kw.pop("dominates", [o for o in options if o != DEFER])
         super().__init__(learner, name, hold=hold, dominates=dominates, **kw)

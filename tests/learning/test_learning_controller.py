@@ -387,10 +387,21 @@ def test_learner_kind_from_a_mind_config_runs_in_the_world(kind, cls):
     world.reset()
     metrics = run_minds(world, [mind], cycles=9, batch=False)
     assert metrics.summary()["cycles"] == 9
-    assert agent.learner.steps == 9 // agent.hold
+    assert agent.learner.steps == math.ceil(9 / agent.hold)
     assert len(mind.trace) == 9
     top = {t.entries[0].level for t in mind.trace}
     assert top <= {"learning", "deliberative"}
+
+
+def test_options_never_tried_start_below_deferring():
+    agent = ControllerLearner()
+    q = agent.learner.q_values(np.array([0.0, 0.0, 1.0]))
+    assert q[BDI_OPTIONS.index(DEFER)] == 1.0
+    assert all(v == -5.0 for i, v in enumerate(q) if BDI_OPTIONS[i] != DEFER)
+    # after deferring has been learned to be worth little, it still beats the untried
+    state = np.array([0.0, 0.0, 1.0])
+    agent.learner.observe(state, BDI_OPTIONS.index(DEFER), -4.0, state, done=True)
+    assert agent.learner.greedy(np.array([0.0, 0.0, 1.0])) == BDI_OPTIONS.index(DEFER)
 
 
 def test_unknown_learner_kind_is_refused():
@@ -455,13 +466,13 @@ def test_training_in_the_classic_world_changes_the_q_table():
     mind = build_mind("learning", seed=0)
     learner = mind.agent("q_learner").learner
     before = q_table(learner)
-    # the untrained prior trusts the BDI layer: "defer" starts at 1, every agent at 0
-    assert (before == [0.0] * 6 + [1.0]).all()
+    # the untrained prior trusts the BDI layer: "defer" starts at 1, every agent at -5
+    assert (before == [-5.0] * 6 + [1.0]).all()
     train(mind, FungusWorld(WorldConfig(), seed=0), episodes=4, cycles=120)
     changed = np.argwhere(q_table(learner) != before)
     assert len(changed) >= 10  # many (state, option) values moved off their priors
     assert len({int(row) for row, _ in changed}) >= 3  # in several states
-    assert learner.steps > 40
+    assert learner.steps > 20
     assert learner.current_epsilon < 1.0  # exploration decayed as it went
 
 
