@@ -17,8 +17,6 @@ agents; ``prepend``, ``append`` and ``remove`` edit the base mind's layer.
 
 from __future__ import annotations
 
-import json
-import sys
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -26,12 +24,9 @@ from typing import Any
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from smca.core import LEVELS, Agent, Layer, Mind, MindError
-from smca.registry import build_agent
-
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover
-    import tomli as tomllib
+from smca.core.tunable import DecisionCost
+from smca.files import InputFileError, read_document
+from smca.registry import agent_class, build_agent
 
 AgentEntry = str | dict[str, Any]
 
@@ -55,26 +50,41 @@ class MindSpec(BaseModel):
     name: str = "custom"
     base: str | None = None
     layers: dict[str, LayerSpec] = Field(default_factory=dict)
-    decision_costs: dict[str, float] = Field(default_factory=dict)
+    decision_costs: dict[str, DecisionCost] = Field(default_factory=dict)
+    """Energy each consulted layer costs, by level name: finite and not negative."""
 
     def build(self, seed: Any = None, record_trace: bool = False) -> Mind:
         """The :class:`Mind` this spec describes."""
         return build_mind_from_spec(self, seed=seed, record_trace=record_trace)
 
 
-def _entry(entry: AgentEntry, level: str, index: int) -> Agent:
+def _split(entry: AgentEntry, level: str, index: int) -> tuple[str, dict[str, Any]]:
     if isinstance(entry, str):
-        type_name, params = entry, {}
-    else:
-        params = dict(entry)
-        type_name = params.pop("type", None)
-        if not isinstance(type_name, str):
-            raise MindError(f"layers.{level} agent #{index + 1}: needs a 'type'")
+        return entry, {}
+    params = dict(entry)
+    type_name = params.pop("type", None)
+    if not isinstance(type_name, str):
+        raise MindError(f"layers.{level} agent #{index + 1}: needs a 'type'")
+    return type_name, params
+
+
+def _entry(entry: AgentEntry, level: str, index: int) -> Agent:
+    type_name, params = _split(entry, level, index)
     where = f"layers.{level} agent {params.get('name', type_name)!r}"
     agent = build_agent(type_name, params, where)
     if agent.level != level:
         raise MindError(f"{where}: a {agent.level} agent cannot sit in the {level} layer")
     return agent
+
+
+def check_agent_types(spec: MindSpec) -> None:
+    """Look up every agent type the spec names (importing ``module:Class`` modules from
+    the working directory or installed packages only) before any agent is built."""
+    for level, layer in spec.layers.items():
+        for entries in (layer.agents or [], layer.prepend, layer.append):
+            for index, entry in enumerate(entries):
+                type_name, _ = _split(entry, level, index)
+                agent_class(type_name)
 
 
 def build_mind_from_spec(spec: MindSpec, seed: Any = None, record_trace: bool = False) -> Mind:
@@ -83,6 +93,7 @@ def build_mind_from_spec(spec: MindSpec, seed: Any = None, record_trace: bool = 
     unknown = sorted(set(spec.layers) - set(LEVELS))
     if unknown:
         raise MindError(f"unknown layer {unknown[0]!r}; layers are {', '.join(LEVELS)}")
+    check_agent_types(spec)
     agents: dict[str, list[Agent]] = {}
     if spec.base is not None:
         if spec.base not in LADDER:
@@ -126,19 +137,12 @@ def mind_spec_from_mapping(data: Mapping[str, Any], source: str = "mind config")
 
 
 def load_mind_spec(path: str | Path) -> MindSpec:
-    """Read a mind config (TOML, or JSON by extension); errors name the file."""
-    path = Path(path)
-    if not path.is_file():
-        raise MindError(f"{path}: no such file")
-    text = path.read_bytes()
+    """Read a mind config (TOML, or JSON by extension) within the limits of
+    :mod:`smca.limits`; errors name the file."""
     try:
-        if path.suffix.lower() == ".json":
-            data = json.loads(text)
-        else:
-            data = tomllib.loads(text.decode("utf-8"))
-    except (ValueError, UnicodeDecodeError) as error:
-        kind = "JSON" if path.suffix.lower() == ".json" else "TOML"
-        raise MindError(f"{path}: not valid {kind}: {' '.join(str(error).split())}") from None
+        data = read_document(path, "mind config")
+    except InputFileError as error:
+        raise MindError(str(error)) from None
     if not isinstance(data, dict):
         raise MindError(f"{path}: a mind config must be a table of fields")
     return mind_spec_from_mapping(data, str(path))

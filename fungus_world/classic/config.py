@@ -7,14 +7,17 @@ code: a researcher changes a value here, in Python or in a TOML/JSON file.
 
 from __future__ import annotations
 
+import difflib
 from collections.abc import Mapping
 from typing import Any, ClassVar
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
+from fungus_world.classic.footprint import estimated_parts
 from fungus_world.errors import ConfigError
 from fungus_world.loading import LoadableConfig, describe
 from smca.core.percept import BORDER
+from smca.limits import ENVIRONMENT_VARIABLE, current_limits, describe_size
 
 EMPTY = "empty"
 """Kind name of a cell that holds nothing (code 0)."""
@@ -94,13 +97,23 @@ class WorldShift(BaseModel):
     else at random free cells. Items are conserved where there is room."""
 
 
+NEW_KIND_PRESENCE = ("count", "respawn_rate")
+NEW_KIND_EFFECTS = ("energy_delta", "score", "diseases", "cures", "blocks")
+
+
 def merge_kinds(base: Mapping[str, KindSpec], patch: Mapping[str, Any]) -> dict[str, Any]:
     """``base`` updated by ``patch``: a table updates a known kind field by field,
-    a :class:`KindSpec` replaces it, a new name is appended."""
+    a :class:`KindSpec` replaces it or adds a kind. A table under a new name adds a kind
+    only if it says how many there are (``count`` or ``respawn_rate``) and what entering
+    one does (one of :data:`NEW_KIND_EFFECTS`); anything less is taken for a misspelt
+    kind and refused, naming the nearest known one."""
     merged: dict[str, Any] = dict(base)
     for name, spec in patch.items():
-        if isinstance(spec, Mapping) and isinstance(merged.get(name), KindSpec):
-            spec = {**merged[name].model_dump(), **spec}
+        if isinstance(spec, Mapping):
+            if isinstance(merged.get(name), KindSpec):
+                spec = {**merged[name].model_dump(), **spec}
+            elif name not in merged:
+                _check_new_kind(name, spec, merged)
         merged[name] = spec
     return merged
 
@@ -115,12 +128,29 @@ def is_food(spec: KindSpec) -> bool:
     return not spec.blocks and spec.energy_delta > 0 and not is_harmful(spec)
 
 
+def _check_new_kind(name: str, spec: Mapping[str, Any], known: Mapping[str, Any]) -> None:
+    missing = []
+    if not any(key in spec for key in NEW_KIND_PRESENCE):
+        missing.append(" or ".join(NEW_KIND_PRESENCE))
+    if not any(key in spec for key in NEW_KIND_EFFECTS):
+        missing.append("what entering it does (" + ", ".join(NEW_KIND_EFFECTS) + ")")
+    if not missing:
+        return
+    near = difflib.get_close_matches(str(name), [str(k) for k in known], n=1)
+    hint = f"did you mean {near[0]!r}? " if near else ""
+    raise ValueError(
+        f"{name!r} is not a kind of this world ({', '.join(map(str, known))}); {hint}"
+        f"a new kind needs {' and '.join(missing)}"
+    )
+
+
 class WorldConfig(LoadableConfig, BaseModel):
     """Parameters of one classic Fungus World.
 
     ``kinds`` is merged onto :data:`DEFAULT_KINDS`: ``[kinds.ore] count = 20`` in TOML
-    changes only the ore count; a new name adds a kind. A kind is left out of a run by
-    giving it ``count = 0`` and ``respawn_rate = 0``.
+    changes only the ore count; a new name adds a kind when its table gives a count (or
+    respawn rate) and an effect (``[kinds.uranium]`` with ``count = 2``, ``score = 9``).
+    A kind is left out of a run by giving it ``count = 0`` and ``respawn_rate = 0``.
 
     Loaders and the constructor raise :class:`~fungus_world.errors.ConfigError`.
     """
@@ -223,6 +253,7 @@ class WorldConfig(LoadableConfig, BaseModel):
 
     @model_validator(mode="after")
     def _fits(self) -> WorldConfig:
+        self._fits_memory()
         if self.energy_start > self.energy_cap:
             raise ValueError("energy_start: must not exceed energy_cap")
         if self.min_radius > self.max_radius:
@@ -238,6 +269,22 @@ class WorldConfig(LoadableConfig, BaseModel):
                 f"{blocks} blocks, {items} items and {self.robots} robots"
             )
         return self
+
+    def _fits_memory(self) -> None:
+        """Refuse, naming the field, a world that would take more memory than the
+        ``max_world_bytes`` limit (estimated by :mod:`fungus_world.classic.footprint`)."""
+        parts = estimated_parts(self)
+        total = sum(parts.values())
+        limit = current_limits().max_world_bytes
+        if total > limit:
+            field = max(parts, key=parts.__getitem__)
+            share = "the grid" if field != "robots" else f"{self.robots} robots"
+            raise ValueError(
+                f"{field}: a {self.rows}x{self.cols} world with {self.robots} robots needs "
+                f"about {describe_size(total)} ({describe_size(parts[field])} for {share}; "
+                f"estimated before allocating), over the {describe_size(limit)} limit; if it "
+                f"is meant, raise it with {ENVIRONMENT_VARIABLE}=max_world_bytes=..."
+            )
 
     @property
     def rows(self) -> int:

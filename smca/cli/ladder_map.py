@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 from typing import Any
 
 from rich.console import Console
@@ -11,6 +10,7 @@ from rich.table import Table
 
 from smca.cli.shell import positive_int
 from smca.cli.sweep import add_sweep_arguments, sweep_options
+from smca.files import check_output_folder
 
 
 def add_parser(experiments: Any) -> None:
@@ -34,24 +34,28 @@ def add_parser(experiments: Any) -> None:
 
 
 def experiment_ladder_map(args: argparse.Namespace, console: Console) -> int:
-    from experiments.ladder_map import GRID, UPPER_LAYERS, run_ladder_map, wins
+    from experiments.ladder_map import GRID, UPPER_LAYERS, load_grid, run_ladder_map, wins
+    from experiments.lock import folder_lock
 
     if args.seeds == 1:
         from smca.cli.shell import InputError
 
         raise InputError("--seeds: a paired comparison needs at least 2 seeds")
-    out = Path(args.out)
+    grid = args.grid or GRID
+    load_grid(grid)  # a bad grid is refused before anything is written
+    out = check_output_folder(args.out, "results")
     options = sweep_options(args)
-    result = run_ladder_map(
-        out,
-        grid_path=args.grid or GRID,
-        quick=args.quick,
-        seeds=args.seeds,
-        root_seed=options["root_seed"],
-        executor=options["executor"],
-        workers=options["workers"],
-        address=options["address"],
-    )
+    with folder_lock(out):  # the sweep and the files after it
+        result = run_ladder_map(
+            out,
+            grid_path=grid,
+            quick=args.quick,
+            seeds=args.seeds,
+            root_seed=options["root_seed"],
+            executor=options["executor"],
+            workers=options["workers"],
+            address=options["address"],
+        )
     table = Table(
         title=f"paired gain over the mind below, n = {result['seeds']} seeds: "
         "life (cycles) / efficiency; * p < 0.05",

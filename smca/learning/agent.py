@@ -21,6 +21,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from smca.core import Agent, MindState, Percept, Proposal
+from smca.core.tunable import Cycles, Tunable
 from smca.learning.protocol import Learner, make_learner
 
 
@@ -41,6 +42,7 @@ class LearningAgent(Agent):
     tunable: ClassVar[tuple[str, ...]] = ("learning_rate", "epsilon")
     learns_across_episodes: ClassVar[bool] = True
     """What it learned outlives the episode (see :func:`smca.minds.learns`)."""
+    hold = Tunable(Cycles)
 
     def __init__(
         self,
@@ -51,8 +53,6 @@ class LearningAgent(Agent):
         **kw: Any,
     ) -> None:
         super().__init__(name, **kw)
-        if hold < 1:
-            raise ValueError(f"hold must be at least 1 cycle, got {hold}")
         self.learner: Learner = learner if isinstance(learner, Learner) else make_learner(learner)
         self.hold = hold
         self._last: tuple[np.ndarray, int, Percept] | None = None

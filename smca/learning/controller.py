@@ -147,6 +147,7 @@ class ControllerLearner(LearningAgent):
             raise ValueError("a controller learner needs at least one option")
         if view not in VIEW_CLASSES:
             raise ValueError(f"view must be one of {', '.join(VIEW_CLASSES)}, got {view!r}")
+
         if learner is None:
             defer = options.index(DEFER) if DEFER in options else None
             learner = default_controller_learner(

@@ -17,6 +17,7 @@ from collections.abc import Sequence
 from typing import Any, ClassVar
 
 from smca.core import MindState, Percept, Proposal
+from smca.core.tunable import Cycles, Probability, Tunable
 from smca.deliberative.situation import STANDARD_BDI_AGENTS
 from smca.metacognition.monitor import MetacognitiveAgent
 from smca.metacognition.situation import situation
@@ -31,6 +32,9 @@ class SchemaTraining(MetacognitiveAgent):
     tunable: ClassVar[tuple[str, ...]] = ("min_support", "lead")
     learns_across_episodes: ClassVar[bool] = True
     """K-lines outlive episodes (see :func:`smca.minds.learns`)."""
+
+    min_support = Tunable(Cycles)
+    lead = Tunable(Probability)
 
     def __init__(
         self,

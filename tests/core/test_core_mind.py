@@ -324,9 +324,16 @@ def test_an_agent_returning_a_wrong_type_is_an_agent_error():
 
 
 def test_a_proposal_with_a_non_action_is_an_agent_error():
-    mind = _reactive_mind(Probe("raw", answer=Proposal(reason="raw", action=Move.N)))
-    with pytest.raises(AgentError, match="'raw' at cycle 2: .*not an Action"):
+    mind = _reactive_mind(Probe("raw", answer=Proposal(reason="raw", action="north")))
+    with pytest.raises(AgentError, match="'raw' at cycle 2: proposed the action 'north'"):
         mind.decide(percept_from_rows(OPEN, cycle=2))
+
+
+@pytest.mark.parametrize("action", [Move.N, 1, np.int64(1)])
+def test_a_bare_move_or_move_code_as_the_action_is_taken_as_that_move(action):
+    mind = _reactive_mind(Probe("raw", answer=Proposal(reason="raw", action=action)))
+    assert mind.decide(percept_from_rows(OPEN, cycle=2)).move is Move.N
+    assert "raw -> move N" in str(mind.last_trace)
 
 
 class BrokenGuard(Guard):
@@ -622,3 +629,22 @@ def test_a_layer_of_agents_on_call_still_costs_its_decision():
     mind = mind_with_top(Scripted(script=None), reactive=[OnCall("on_call")])
     cost = mind.decide(percept_from_rows(OPEN)).decision_cost
     assert cost == pytest.approx(sum(DEFAULT_DECISION_COSTS[level] for level in mind.levels))
+
+
+def test_an_agent_error_names_the_robot_the_percept_is_of():
+    from dataclasses import replace
+
+    class Ending(Probe):
+        def on_end(self, state, died):
+            raise RuntimeError("no goodbye")
+
+    percept = percept_from_rows(OPEN, cycle=4)
+    percept = replace(percept, extras={"robot": 7})
+    mind = _reactive_mind(Probe("sloppy", answer="N"))
+    with pytest.raises(AgentError, match="'sloppy' at cycle 4, robot 7: returned str") as info:
+        mind.decide(percept)
+    assert info.value.robot == 7
+    ending = _reactive_mind(Ending("ending", answer=None))
+    ending.decide(percept)
+    with pytest.raises(AgentError, match="'ending' at cycle 4, robot 7: on_end\\(\\) raised"):
+        ending.end(died=True)
