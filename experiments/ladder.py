@@ -188,6 +188,7 @@ def run_ladder(
         out / "ladder.png",
         summary,
         MEASURES,
-        title=f"SMCA ladder in the classic world ({seeds} seeds, up to {cycles} cycles)",
+        title=f"SMCA ladder in the classic world: mean and 95% interval over n = {seeds} seeds "
+        f"(Student-t; efficiency: percentile bootstrap), up to {cycles} cycles",
     )
     return {**meta, "minds": summary, "comparisons": comparisons, "out": str(out)}
