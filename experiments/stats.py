@@ -136,3 +136,66 @@ def _beta_fraction(a: float, b: float, x: float) -> float:
         if abs(c * d - 1.0) < 1e-15:
             break
     return fraction
+
+
+@dataclass(frozen=True)
+class PairedTest:
+    """Mean of per-seed differences a - b, its two-sided Student-t interval, and the
+    two-sided p-value of the paired t-test (H0: mean difference 0)."""
+
+    diff: float
+    low: float
+    high: float
+    p: float
+    n: int
+
+
+def paired_t(a: Iterable[float], b: Iterable[float], confidence: float = 0.95) -> PairedTest:
+    """The paired t-test of ``a`` against ``b`` (one value per seed, in seed order).
+
+    With n < 2 the interval and p are NaN. When every difference is the same the
+    standard error is 0: p is 1 if that difference is 0, else 0 (the interval is the
+    point)."""
+    xs, ys = [float(v) for v in a], [float(v) for v in b]
+    if len(xs) != len(ys):
+        raise ValueError(f"paired samples differ in length: {len(xs)} and {len(ys)}")
+    if not xs:
+        raise ValueError("paired_t needs at least one pair")
+    d = [x - y for x, y in zip(xs, ys, strict=True)]
+    n = len(d)
+    mean = math.fsum(d) / n
+    if n < 2:
+        return PairedTest(mean, math.nan, math.nan, math.nan, n)
+    variance = math.fsum((v - mean) ** 2 for v in d) / (n - 1)
+    se = math.sqrt(variance / n)
+    if se == 0.0 or se <= 1e-15 * max(abs(mean), 1e-300):
+        return PairedTest(mean, mean, mean, 1.0 if mean == 0.0 else 0.0, n)
+    half = t_quantile(0.5 + confidence / 2.0, n - 1) * se
+    t = abs(mean) / se
+    p = 2.0 * (1.0 - t_cdf(t, n - 1))
+    return PairedTest(mean, mean - half, mean + half, min(max(p, 0.0), 1.0), n)
+
+
+def bootstrap_mean_interval(
+    values: Iterable[float],
+    confidence: float = 0.95,
+    resamples: int = 10_000,
+    seed: int = 0,
+) -> Interval:
+    """Mean and percentile-bootstrap interval over the values (seeds resampled with
+    replacement). Means of values in [0, 1] stay in [0, 1], so the interval of a
+    proportion does too. Deterministic for a ``seed``; bounds are NaN for n < 2."""
+    import numpy as np
+
+    data = np.asarray([float(v) for v in values])
+    n = len(data)
+    if n == 0:
+        raise ValueError("bootstrap_mean_interval needs at least one value")
+    mean = float(data.mean())
+    if n < 2:
+        return Interval(mean, math.nan, math.nan, math.nan, n, confidence)
+    rng = np.random.default_rng(seed)
+    means = data[rng.integers(0, n, size=(resamples, n))].mean(axis=1)
+    tail = (1.0 - confidence) / 2.0
+    low, high = (float(q) for q in np.quantile(means, [tail, 1.0 - tail]))
+    return Interval(mean, low, high, (high - low) / 2.0, n, confidence)

@@ -8,7 +8,8 @@ import math
 import numpy as np
 import pytest
 
-from experiments.paired import bootstrap_interval, paired_difference, proportion_interval
+from experiments.paired import BOOTSTRAP_SEED, paired_difference, proportion_interval
+from experiments.stats import bootstrap_mean_interval
 
 UPPER = [3.0, 5.0, 4.0, 8.0]
 LOWER = [1.0, 2.0, 4.0, 3.0]  # differences 2, 3, 0, 5
@@ -52,9 +53,9 @@ def test_bootstrap_interval_is_close_to_the_exact_bootstrap():
     data = np.array([0.1, 0.4, 0.45, 0.9])
     means = sorted(np.mean(pick) for pick in itertools.product(data, repeat=4))
     low, high = np.quantile(means, [0.025, 0.975])
-    got = bootstrap_interval(data)
-    assert got[0] == pytest.approx(low, abs=0.02) and got[1] == pytest.approx(high, abs=0.02)
-    assert bootstrap_interval(data) == got  # seeded: repeatable
+    got = bootstrap_mean_interval(data, seed=BOOTSTRAP_SEED)
+    assert got.low == pytest.approx(low, abs=0.02) and got.high == pytest.approx(high, abs=0.02)
+    assert bootstrap_mean_interval(data, seed=BOOTSTRAP_SEED) == got  # seeded: repeatable
 
 
 def test_proportions_keep_their_interval_inside_zero_and_one():
