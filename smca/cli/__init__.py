@@ -18,20 +18,18 @@ from smca.cli import classic, field, graph, ladder, ladder_map, link, listing, p
 from smca.cli.shell import (
     EXIT_BAD_INPUT,
     EXIT_CLOSED_PIPE,
+    GuardedStdout,
     InputError,
     Parser,
     ShellConsole,
-    stdout_broken,
 )
 from smca.core import SmcaError
 from smca.limits import current_limits
 
 
-def _output_refused() -> int:
-    print(
-        "smca: error: standard output cannot be written (a full disk or a closed pipe)",
-        file=sys.stderr,
-    )
+def _output_refused(error: OSError) -> int:
+    reason = error.strerror or type(error).__name__
+    print(f"smca: error: standard output could not be written: {reason}", file=sys.stderr)
     return EXIT_BAD_INPUT
 
 
@@ -84,6 +82,8 @@ def bad_input(error: BaseException) -> bool:
     the shell reports in one line, rather than a fault of smca."""
     if isinstance(error, SmcaError | InputError | ImportError):
         return True
+    if isinstance(error, MemoryError):  # an allocation a config asked for, refused at once
+        return True
     if isinstance(error, ValueError):
         from fungus_world.errors import ConfigError
 
@@ -92,17 +92,23 @@ def bad_input(error: BaseException) -> bool:
 
 
 def one_line(error: BaseException) -> str:
-    return " ".join(str(error).split())
+    text = " ".join(str(error).split())
+    if isinstance(error, MemoryError):
+        return f"not enough memory for what the input asks ({text or 'MemoryError'})"
+    return text
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     console = ShellConsole()
+    stdout = sys.stdout = GuardedStdout(sys.stdout)
     try:
         current_limits()  # a bad SMCA_LIMITS is refused before any work
         status = args.handler(args, console)
-        sys.stdout.flush()
+        stdout.flush()
+        if stdout.failure is not None:
+            return _output_refused(stdout.failure)
         return status
     except KeyboardInterrupt:
         print("smca: interrupted", file=sys.stderr)
@@ -111,15 +117,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         return closed_pipe()
     except Exception as error:
         if bad_input(error):
-            stdout_broken()  # a summary printed before the error may not have reached it
+            stdout.flush()  # a summary printed before the error goes out first
             if args.debug:
                 traceback.print_exception(error)
-            console.file.flush()
             hint = " (--debug shows the traceback)" if error.__cause__ and not args.debug else ""
             print(f"smca: error: {one_line(error)}{hint}", file=sys.stderr)
             return EXIT_BAD_INPUT
-        if isinstance(error, OSError) and stdout_broken():
-            return _output_refused()
         from experiments.runner import SweepError
 
         if not isinstance(error, SweepError):
@@ -128,6 +131,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             traceback.print_exception(error)
         print(f"smca: {one_line(error)}", file=sys.stderr)
         return 1
+    finally:
+        sys.stdout = stdout.stream
 
 
 def closed_pipe() -> int:

@@ -12,6 +12,7 @@ import os
 import shutil
 import struct
 import zipfile
+import zlib
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -19,7 +20,7 @@ from typing import IO
 
 from smca.files.errors import InputFileError
 from smca.files.reading import check_input_file
-from smca.limits import current_limits, over_limit
+from smca.limits import ENVIRONMENT_VARIABLE, current_limits, describe_size, over_limit
 
 _END_RECORD = struct.Struct("<4s4H2LH")
 _END_SIGNATURE = b"PK\x05\x06"
@@ -59,8 +60,8 @@ class BoundedZip:
             self._check_members(limits.max_members)
         except BaseException as error:
             self._handle.close()
-            if isinstance(error, zipfile.BadZipFile | zipfile.LargeZipFile | EOFError | OSError):
-                raise self.unreadable(error) from None
+            if isinstance(error, Exception) and not isinstance(error, InputFileError):
+                raise self.unreadable(error) from None  # whatever zipfile makes of it
             raise
 
     def unreadable(self, error: BaseException) -> InputFileError:
@@ -86,8 +87,9 @@ class BoundedZip:
             entries, directory_bytes = zip64[7], zip64[8]
         if entries > max_members or directory_bytes > max_members * _DIRECTORY_BYTES_PER_MEMBER:
             raise InputFileError(
-                f"{self.source}: "
-                + over_limit(f"the {self.what}'s member list", directory_bytes, "max_members")
+                f"{self.source}: a member list of {entries} members in "
+                f"{describe_size(directory_bytes)}, more than the {max_members} members "
+                f"allowed; if it is meant, raise it with {ENVIRONMENT_VARIABLE}=max_members=..."
             )
 
     def _check_members(self, max_members: int) -> None:
@@ -132,9 +134,11 @@ class BoundedZip:
         try:
             with self._zip.open(info) as raw:
                 yield CountedStream(raw, limit, f"{self.source}: member {name!r}")
-        except (zipfile.BadZipFile, EOFError, OSError, ValueError) as error:
-            if isinstance(error, InputFileError):
-                raise
+        except InputFileError:
+            raise
+        except (zipfile.BadZipFile, EOFError, OSError, ValueError, zlib.error) as error:
+            raise self.unreadable(error) from None
+        except (NotImplementedError, RuntimeError) as error:  # a method or flag zipfile lacks
             raise self.unreadable(error) from None
 
     def read(self, name: str, limit: str = "max_member_bytes") -> bytes:
