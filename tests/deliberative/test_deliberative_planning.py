@@ -125,3 +125,47 @@ def test_astar_finds_the_cheapest_path_and_equal_beliefs_give_equal_plans(seed):
             assert plan.cells[-1] == goal
             assert plan.cost == pytest.approx(reference[goal])
             assert plan == Planner().plan(beliefs, params, goal)
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_the_grid_search_finds_the_path_networkx_astar_finds(seed):
+    """The same route as ``networkx.astar_path`` on the believed grid as a weighted
+    graph (neighbours in compass order, the Chebyshev heuristic), cell for cell."""
+    import networkx as nx
+
+    rng = np.random.default_rng(100 + seed)
+    chars = np.array(list("....#bof"))
+    params, beliefs = BDIParameters(), Beliefs()
+    for cycle in range(6):
+        rows = ["".join(rng.choice(chars, 7)) for _ in range(7)]
+        rows[3] = rows[3][:3] + "@" + rows[3][4:]
+        position = tuple(int(v) for v in rng.integers(-4, 5, size=2))
+        beliefs.revise(percept_from_rows(rows, position=position, cycle=cycle))
+    planner = Planner()
+    grid = planner.grid(beliefs, params)
+    compass = (-grid.width, 1 - grid.width, 1, grid.width + 1, grid.width, grid.width - 1, -1)
+    graph = nx.DiGraph()
+    for node, usable in enumerate(grid.usable):
+        for step in (*compass, -grid.width - 1) if usable else ():
+            if grid.usable[node + step]:
+                weight = (grid.enter[node] + grid.enter[node + step]) / 2.0
+                graph.add_edge(node, node + step, weight=weight)
+
+    def chebyshev(a: int, b: int) -> int:
+        (ra, ca), (rb, cb) = divmod(a, grid.width), divmod(b, grid.width)
+        return max(abs(ra - rb), abs(ca - cb))
+
+    source = grid.index(beliefs.position)
+    top, left, bottom, right = planner.box(beliefs, params)
+    found = 0
+    for _ in range(40):
+        goal = (int(rng.integers(top, bottom + 1)), int(rng.integers(left, right + 1)))
+        target = grid.index(goal)
+        plan = planner.plan(beliefs, params, goal)
+        if target not in graph or source not in graph or not nx.has_path(graph, source, target):
+            assert plan is None or plan.steps == 0
+            continue
+        path = nx.astar_path(graph, source, target, heuristic=chebyshev, weight="weight")
+        assert plan is not None and plan.cells == tuple(grid.cell(i) for i in path)
+        found += 1
+    assert found > 10
