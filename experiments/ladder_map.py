@@ -14,7 +14,6 @@ ends; an interrupted map resumes), ``ladder_map.json``, ``ladder_map.md`` and
 from __future__ import annotations
 
 import re
-import time
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any, ClassVar
@@ -163,7 +162,6 @@ def run_ladder_map(
         size = size.model_copy(update={"seeds": seeds})
     out.mkdir(parents=True, exist_ok=True)
     specs = map_specs(grid, size, LADDER, root_seed)
-    started = time.perf_counter()
     records = run_sweep(
         RUN_FUNCTION,
         specs,
@@ -174,14 +172,22 @@ def run_ladder_map(
         progress=progress,
     )
     summary = summarise_map(grid, size, records, LADDER, root_seed)
-    summary["grid"] = str(grid_path)
+    summary["grid"] = _shown(grid_path)
     summary["quick"] = quick
-    summary["wall_seconds_this_call"] = round(time.perf_counter() - started, 1)
     summary["sum_of_run_seconds"] = round(sum(r["wall_seconds"] for r in records), 1)
     write_json(out / "ladder_map.json", summary)
     (out / "ladder_map.md").write_text(markdown_report(summary), encoding="utf-8")
     heat_map(out / "ladder_map.png", summary)
     return {**summary, "out": str(out)}
+
+
+def _shown(path: Path) -> str:
+    """``path`` relative to the working directory where it lies inside it (so a
+    committed report names the repository's file, not one machine's folders)."""
+    try:
+        return str(Path(path).resolve().relative_to(Path.cwd().resolve()))
+    except ValueError:
+        return str(path)
 
 
 def summarise_map(
@@ -255,8 +261,8 @@ def markdown_report(summary: Mapping[str, Any]) -> str:
         "",
         f"Six cumulative minds in every condition of the declared grid ({summary['grid']}), "
         f"{n} seeds each (the same seeds for every mind and condition), up to "
-        f"{summary['cycles']} cycles per life, {summary['train_episodes']} training lives "
-        "for the minds that learn. Every condition declared is reported.",
+        f"{summary['cycles']} cycles per life, {_lives(summary['train_episodes'])} before the "
+        "measured one for the minds that learn. Every condition declared is reported.",
         "",
         "## Each layer against the mind below",
         "",
@@ -286,7 +292,7 @@ def markdown_report(summary: Mapping[str, Any]) -> str:
             "",
             condition["description"] or "",
             "",
-            f"World fields: `{condition['world'] or 'the default world'}`"
+            (f"World fields: `{condition['world']}`" if condition["world"] else "The default world")
             + (
                 f"; decision costs: `{condition['decision_costs']}`"
                 if condition["decision_costs"]
@@ -304,6 +310,10 @@ def markdown_report(summary: Mapping[str, Any]) -> str:
             lines.append(f"| {mind} | " + " | ".join(cells) + " |")
         lines.append("")
     return "\n".join(lines)
+
+
+def _lives(count: int) -> str:
+    return f"{count} training {'life' if count == 1 else 'lives'}"
 
 
 def _below(layer: str) -> str:
@@ -353,7 +363,9 @@ def heat_map(path: Path, summary: Mapping[str, Any]) -> Path:
         ax.set_title(f"{metric.replace('_', ' ')} gain ({unit})", fontsize=10)
         fig.colorbar(image, ax=ax, shrink=0.8)
     fig.suptitle(
-        f"Paired gain of each layer over the mind below, n = {summary['seeds']} seeds (* p < 0.05)",
+        f"Paired gain of each layer over the mind below, mean over n = {summary['seeds']} seeds "
+        "(* paired t-test p < 0.05; intervals in ladder_map.md: life paired Student-t, "
+        "efficiency paired percentile bootstrap)",
         fontsize=10,
     )
     path.parent.mkdir(parents=True, exist_ok=True)

@@ -8,23 +8,15 @@ from experiments.ladder_map import GRID, UPPER_LAYERS, load_grid
 from smca.minds import LADDER
 
 
-def test_ladder_prints_intervals_and_writes_files(smca, tmp_path):
-    done = smca(
-        "experiment", "ladder", "--seeds", "3", "--cycles", "40", "--out", "lad", "--workers", "1"
-    )
-    assert done.returncode == 0, done.stderr
-    assert "reactive" in done.stdout and "[" in done.stdout
-    for name in ("ladder_summary.csv", "ladder_summary.json", "ladder.png", "ladder_runs.jsonl"):
-        assert (tmp_path / "lad" / name).exists()
-
-
 def test_ladder_rejects_address_without_ray(smca):
     done = smca("experiment", "ladder", "--address", "127.0.0.1:6379")
     assert done.returncode == 2
     assert "--executor ray" in done.stderr
 
 
-def test_ladder_runs_in_a_world_file_and_pairs_each_mind_with_the_one_below(smca, tmp_path):
+def test_ladder_runs_in_a_world_file_prints_intervals_and_pairs_each_mind_with_the_one_below(
+    smca, tmp_path
+):
     (tmp_path / "scarce.toml").write_text("food_abundance = 0.5\nfood_regrowth = 0.0\n")
     done = smca(
         "experiment", "ladder", "--seeds", "2", "--cycles", "30", "--train-episodes", "1",
@@ -32,6 +24,9 @@ def test_ladder_runs_in_a_world_file_and_pairs_each_mind_with_the_one_below(smca
     )  # fmt: skip
     assert done.returncode == 0, done.stderr
     assert "scarce.toml" in done.stdout and "paired" in done.stdout
+    assert "reactive" in done.stdout and "[" in done.stdout
+    for name in ("ladder_summary.csv", "ladder_summary.json", "ladder.png", "ladder_runs.jsonl"):
+        assert (tmp_path / "lad" / name).exists()
     summary = json.loads((tmp_path / "lad" / "ladder_summary.json").read_text())
     assert summary["world"] == {"food_abundance": 0.5, "food_regrowth": 0.0}
     assert set(summary["comparisons"]) == {
