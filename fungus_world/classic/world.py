@@ -157,9 +157,15 @@ class FungusWorld:
     # -- patches and shifts -----------------------------------------------------------
 
     def _draw_patches(self) -> None:
-        """New patch centres at random free cells, and the cells they cover."""
+        """New patch centres at random free cells, and the cells they cover.
+
+        In a world too full for that (a shift that moves a kind when items cover the
+        ground) the centres may lie under items or robots: a patch is ground to grow on,
+        and without one a clustered kind would grow anywhere."""
         cfg = self.config
         free = placement.free_cells(self._cells_in, self._occupancy_in)
+        if free.size < cfg.clusters:
+            free = np.flatnonzero(~self.table.blocks[self._cells_in])
         chosen = self._rng.choice(free, size=min(cfg.clusters, free.size), replace=False)
         self._patch_centres = np.stack(np.divmod(chosen, cfg.cols), axis=1).astype(np.int64)
         self._patch = placement.patch_cells(cfg.shape, self._patch_centres, cfg.cluster_radius)

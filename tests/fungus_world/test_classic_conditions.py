@@ -176,6 +176,25 @@ def test_in_a_clustered_world_relocated_food_grows_in_new_patches():
     assert within(cells_of(world, FOOD), after, 1)
 
 
+def test_a_shift_in_a_world_without_free_ground_still_draws_its_patches():
+    """Every cell but the robot's holds medicine: the moved kind's new patches lie under
+    items (without them the clustered kinds would grow anywhere)."""
+    empty = {"count": 0, "respawn_rate": 0.0}
+    kinds = {kind: empty for kind in (*FOOD, "bad_fungus", "ore", "golden_ore", "crystal")}
+    config = WorldConfig.from_mapping(
+        {
+            "size": 3, "block_fraction": 0.0, **STILL, "clusters": 2, "cluster_radius": 0,
+            "clustered_kinds": ["medicine", "standard_fungus"],
+            "kinds": {**kinds, "medicine": {"count": 8, "respawn_rate": 0.5}},
+            "shifts": [{"cycle": 2, "relocate": ["standard_fungus"]}],
+        }
+    )  # fmt: skip
+    world = FungusWorld(config, seed=0)
+    assert count(world, "medicine") == 8
+    stay(world, 3)
+    assert world.patch_centres.shape == (2, 2)
+
+
 def test_regrowth_shifts_change_the_rates_at_their_cycles():
     world = FungusWorld(
         WorldConfig(
