@@ -203,29 +203,103 @@ def batch_from_percepts(percepts: Sequence[Percept]) -> PerceptBatch:
     )
 
 
+LEGEND: Mapping[str, int] = MappingProxyType(
+    {
+        name: code
+        for code, name in enumerate(
+            (
+                "empty",
+                "block",
+                "standard_fungus",
+                "small_fungus",
+                "bad_fungus",
+                "ore",
+                "golden_ore",
+                "crystal",
+                "medicine",
+                BORDER,
+            )
+        )
+    }
+)
+"""The classic world's kinds, in its code order: the legend of :func:`random_batch`."""
+_WEIGHTS = np.array([60, 10, 4, 4, 4, 4, 2, 2, 2, 0], dtype=float)
+
+
+def random_batch(seed: int, robots: int, radius: int = 3, cycle: int = 0) -> PerceptBatch:
+    """A :class:`~smca.core.batch.PerceptBatch` of ``robots`` random windows (items,
+    blocks, other robots, a third of them at the world's edge or in a corner), energies,
+    headings and illnesses: percepts no world would arrange, to check a batch twin on."""
+    rng = np.random.default_rng(seed)
+    w = 2 * radius + 1
+    windows = rng.choice(len(LEGEND), size=(robots, w, w), p=_WEIGHTS / _WEIGHTS.sum())
+    windows = windows.astype(np.int8)
+    for row in range(robots):
+        if rng.random() < 0.35:
+            edge = int(rng.integers(radius + 1))
+            if rng.random() < 0.5:
+                windows[row, :edge] = LEGEND[BORDER]
+            else:
+                windows[row, :, w - edge :] = LEGEND[BORDER]
+    windows[:, radius, radius] = LEGEND["empty"]
+    blocked = np.isin(windows, [LEGEND["block"], LEGEND[BORDER]])
+    others = (rng.random((robots, w, w)) < 0.1) & ~blocked
+    others[:, radius, radius] = False
+    return PerceptBatch(
+        cycle=cycle,
+        index=np.arange(robots),
+        positions=rng.integers(0, 50, size=(robots, 2)),
+        headings=rng.integers(1, 9, size=robots),
+        energy=rng.uniform(0, 100, size=robots).round(),
+        energy_cap=np.full(robots, 100.0),
+        diseased=rng.random(robots) < 0.3,
+        windows=windows,
+        blocked=blocked,
+        robots=others,
+        legend=LEGEND,
+        radius=radius,
+        score=np.zeros(robots),
+    )
+
+
 def check_batch_twin(make_mind: Callable[[int], Mind], batches: Sequence[PerceptBatch]) -> None:
     """Raise ``AssertionError`` unless minds decide ``batches`` in batch exactly as they do
-    one by one: the same moves, decision costs and random draws, cycle after cycle.
+    one by one: the same moves, decision costs, body requests and random draws, cycle
+    after cycle.
 
     ``batches`` are consecutive cycles' percepts (``world.percept_batches()``); row ``j``
     of each is robot ``batch.index[j]``, whose mind is ``make_mind(robot)`` (two twins
     are built per robot, one for each way). Use it on your own agent class once you have
     registered its :class:`~smca.core.batch.BatchKernel`: it also fails, naming the
-    agents, when the minds are not decided in batch at all.
+    agents, when some agent has no twin (see :func:`check_batch_mind` for minds that mix
+    twins and agents without one) or the minds are not decided in batch at all.
     """
+    _check_batch(make_mind, batches, twins_only=True)
+
+
+def check_batch_mind(make_mind: Callable[[int], Mind], batches: Sequence[PerceptBatch]) -> None:
+    """:func:`check_batch_twin` for minds that may hold agents without a batch twin (asked
+    robot by robot inside the batch): the minds must be decided in batch, and exactly as
+    one by one."""
+    _check_batch(make_mind, batches, twins_only=False)
+
+
+def _check_batch(
+    make_mind: Callable[[int], Mind], batches: Sequence[PerceptBatch], *, twins_only: bool
+) -> None:
     robots = 1 + max((int(batch.index.max()) for batch in batches if len(batch)), default=-1)
     alone = [make_mind(robot) for robot in range(robots)]
     together = [make_mind(robot) for robot in range(robots)]
     plan = BatchMinds(together)
     if not plan.batched.all():
-        mind = together[int(np.argmin(plan.batched))]
-        twinless = sorted({a.name for a in mind.agents() if kernel_for(a) is None})
-        why = (
-            f"no batch twin for {', '.join(twinless)}"
-            if twinless
-            else "it records traces or overrides decide or arbitrate"
+        robot = int(np.argmin(plan.batched))
+        raise AssertionError(
+            f"{together[robot].name} is not decided in batch: {plan.reasons[robot]}"
         )
-        raise AssertionError(f"{mind.name} is not decided in batch: {why}")
+    if twins_only:
+        twinless = sorted({a.name for m in together for a in m.agents() if kernel_for(a) is None})
+        if twinless:
+            raise AssertionError(f"no batch twin for {', '.join(twinless)}")
     for batch in batches:
         decision = plan.decide(batch)
         for row, robot in enumerate(batch.index.tolist()):
@@ -241,6 +315,10 @@ def check_batch_twin(make_mind: Callable[[int], Mind], batches: Sequence[Percept
             assert cost == action.decision_cost, (
                 f"{where}: decision cost one by one {action.decision_cost}, in batch {cost}"
             )
+            full = decision.actions.get(row, Action(move=batched, decision_cost=cost))
+            for request in ("power_level", "perception_radius"):
+                mine, theirs = getattr(full, request), getattr(action, request)
+                assert mine == theirs, f"{where}: {request} one by one {theirs}, in batch {mine}"
         for robot, (a, b) in enumerate(zip(alone, together, strict=True)):
             assert a.state.rng.bit_generator.state == b.state.rng.bit_generator.state, (
                 f"cycle {batch.cycle}, robot {robot}: the batch drew other random numbers"
@@ -248,12 +326,15 @@ def check_batch_twin(make_mind: Callable[[int], Mind], batches: Sequence[Percept
 
 
 __all__ = [
+    "LEGEND",
     "SYMBOLS",
     "batch_from_percepts",
     "check_agent",
+    "check_batch_mind",
     "check_batch_twin",
     "check_learner",
     "check_mind",
     "percept_from_rows",
+    "random_batch",
     "Proposal",
 ]

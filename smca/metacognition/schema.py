@@ -32,7 +32,7 @@ class SchemaTraining(MetacognitiveAgent):
     tunable: ClassVar[tuple[str, ...]] = ("min_support", "lead")
     learns_across_episodes: ClassVar[bool] = True
     """K-lines outlive episodes (see :func:`smca.minds.learns`)."""
-
+    reads_trace: ClassVar[bool] = True
     min_support = Tunable(Cycles)
     lead = Tunable(Probability)
 

@@ -41,5 +41,3 @@ __all__ = [
     "reactive_agents",
     "standard_agents",
 ]
-
-from smca.reactive import batch as _batch  # noqa: E402,F401  (registers the batch twins)

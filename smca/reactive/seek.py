@@ -18,17 +18,25 @@ class ReactiveAgent(Agent):
     level: ClassVar[str] = "reactive"
 
 
+DRIVES: tuple[str, ...] = ("always", "hungry", "diseased")
+"""When a seeker acts on its own initiative: always, when energy <= ``hungry_below``, or
+when diseased."""
+
+
 class SeekKind(ReactiveAgent):
     """Steers toward the nearest reachable visible cell of one of ``kinds``.
 
     It never plans a path through cells of the ``avoid`` kinds, and the reflexive guard
-    treats them as blocked for the cycle. On its own initiative it acts only when
-    :meth:`wants` says so; chosen by a higher layer it always tries. With no target in
-    view it abstains and the reflexive layer wanders.
+    treats them as blocked for the cycle. On its own initiative it acts only when its
+    ``drive`` (one of :data:`DRIVES`) is active, which :meth:`wants` reads; chosen by a
+    higher layer it always tries. With no target in view it abstains and the reflexive
+    layer wanders.
     """
 
     kinds: ClassVar[tuple[str, ...]] = ()
+    drive: str = "always"
     tunable: ClassVar[tuple[str, ...]] = ("avoid",)
+    batch_twin = "smca.reactive.batch:SeekKindKernel"
     avoid = Tunable(KindNames)
 
     def __init__(
@@ -37,6 +45,8 @@ class SeekKind(ReactiveAgent):
         *,
         kinds: Sequence[str] | None = None,
         avoid: Sequence[str] = ("bad_fungus",),
+        drive: str | None = None,
+        hungry_below: float = 60.0,
         **kw,
     ) -> None:
         super().__init__(name, **kw)
@@ -44,18 +54,34 @@ class SeekKind(ReactiveAgent):
             self.kinds = tuple(kinds)
         if not self.kinds:
             raise ValueError(f"{type(self).__name__} needs at least one target kind")
+        if drive is not None:
+            self.drive = drive
+        if self.drive not in DRIVES:
+            raise ValueError(f"drive must be one of {', '.join(DRIVES)}, not {self.drive!r}")
         self.avoid = avoid
+        self.hungry_below = hungry_below
 
     def wants(self, percept: Percept, state: MindState) -> bool:
         """Whether this agent's drive is active when nobody above chose it."""
-        return True
+        drive = self.drive
+        if drive == "always":
+            return True
+        if drive == "hungry":
+            return percept.energy <= self.hungry_below
+        return percept.diseased
 
     def propose(self, percept: Percept, state: MindState) -> Proposal | None:
         if not state.delegated and not self.wants(percept, state):
             return None
-        seen = [kind for kind in self.kinds if percept.count(kind)]
-        if not seen:  # the usual case, and cheap: counts are shared by every agent
-            return None
+        kinds = self.kinds
+        if len(kinds) == 1:  # the usual case, and cheap: counts are shared by every agent
+            if not percept.count(kinds[0]):
+                return None
+            seen: Sequence[str] = kinds
+        else:
+            seen = [kind for kind in kinds if percept.count(kind)]
+            if not seen:
+                return None
         avoid = frozenset(self.avoid) - frozenset(self.kinds)
         cells = np.concatenate([percept.offsets_of(kind) for kind in seen]) + percept.radius
         found = path_map(percept, state, avoid).nearest(cells)
@@ -70,15 +96,9 @@ class SeekStandardFungus(SeekKind):
     """Eats standard fungus when hungry (energy at or below ``hungry_below``)."""
 
     kinds = ("standard_fungus",)
+    drive = "hungry"
     tunable = ("avoid", "hungry_below")
     hungry_below = Tunable(NonNegativeFloat)
-
-    def __init__(self, name: str | None = None, *, hungry_below: float = 60.0, **kw) -> None:
-        super().__init__(name, **kw)
-        self.hungry_below = hungry_below
-
-    def wants(self, percept: Percept, state: MindState) -> bool:
-        return percept.energy <= self.hungry_below
 
 
 class SeekSmallFungus(SeekStandardFungus):
@@ -91,9 +111,7 @@ class SeekMedicine(SeekKind):
     """Takes medicine when diseased."""
 
     kinds = ("medicine",)
-
-    def wants(self, percept: Percept, state: MindState) -> bool:
-        return percept.diseased
+    drive = "diseased"
 
 
 class SeekOre(SeekKind):
@@ -121,6 +139,7 @@ class AvoidHarm(ReactiveAgent):
     chosen by any layer, goes around them.
     """
 
+    batch_twin = "smca.reactive.batch:AvoidHarmKernel"
     tunable: ClassVar[tuple[str, ...]] = ("kinds",)
     kinds = Tunable(KindNames)
 

@@ -54,5 +54,3 @@ __all__ = [
     "standard_agents",
     "step_is_open",
 ]
-
-from smca.reflexive import batch as _batch  # noqa: E402,F401  (registers the batch twins)

@@ -73,14 +73,38 @@ def test_the_mesa_model_is_determined_by_its_seed():
     assert trajectory(5) != trajectory(6)
 
 
-def test_vs_mesa_reports_every_implementation_and_case():
-    out = vs_mesa.main(["--rounds", "1", "--warmup", "1", "--cycles", "2"])
+def test_vs_mesa_reports_every_implementation_and_case(tmp_path):
+    record = tmp_path / "out" / "vs_mesa.json"
+    argv = ["--rounds", "1", "--warmup", "1", "--cycles", "2", "--figures", "steady"]
+    out = vs_mesa.main([*argv, "--json", str(record)])
     for size, robots in vs_mesa.CASES:
-        for implementation in ("smca_batch", "smca_per_robot"):
+        for implementation in ("smca_batch", "smca_batch_user_agent", "smca_per_robot"):
             key = f"{implementation}_{size}x{size}_{robots}"
             assert out[f"{key}_robot_cycles_per_s"] > 0
-            assert out[f"{key}_vs_mesa"] > 0
+            assert out[f"{key}_vs_mesa"] > 0 and out[f"{key}_vs_batch_cpu"] > 0
         assert out[f"mesa_{size}x{size}_{robots}_robot_cycles_per_s"] > 0
+    written = json.loads(record.read_text())
+    assert written["figures"] == out
+    assert written["settings"]["rounds"] == 1
+    assert len(written["rounds"]) == len(vs_mesa.CASES) * len(vs_mesa.IMPLEMENTATIONS)
+    assert all(len(r["robot_cycles_per_cpu_s"]) == 1 for r in written["rounds"])
+
+
+@pytest.mark.parametrize("implementation", vs_mesa.IMPLEMENTATIONS)
+def test_a_whole_run_lasts_until_every_robot_is_dead(implementation):
+    if implementation == "mesa":
+        robot_cycles, wall, cpu = vs_mesa.whole_mesa(20, 8, 1)
+    else:
+        robot_cycles, wall, cpu = vs_mesa.whole_smca(implementation, 20, 8, 1)
+    assert robot_cycles > 8 * 10 and wall > 0 and cpu > 0  # 50 energy at 2 a cycle, or more
+
+
+def test_the_user_agent_mind_is_decided_in_batch_and_asks_its_agent():
+    from smca.core.batch import BatchMinds
+
+    minds = [vs_mesa.user_agent_mind(seed) for seed in range(4)]
+    plan = BatchMinds(minds)
+    assert plan.batched.all() and plan.groups[0].mixed
 
 
 def test_vs_mesa_refuses_a_run_in_which_robots_would_starve():
@@ -115,3 +139,21 @@ def test_the_entry_point_prints_a_table_and_writes_json(tmp_path):
     results = json.loads(out.read_text())
     assert list(results) == ["world_step"] and results["world_step"]
     assert "smca benchmarks" in done.stdout
+
+
+def test_whole_run_parts_add_up_to_every_living_robot_cycle(tmp_path):
+    from benchmarks import whole_run_parts
+
+    record = tmp_path / "parts.json"
+    argv = ["--size", "20", "--robots", "8", "--worlds", "2", "--json", str(record)]
+    out = whole_run_parts.main(argv)
+    parts = out["parts"]
+    assert {"plan", "end and metrics"} <= set(parts)
+    assert all(p["cpu_s"] >= 0 for p in parts.values())
+    cycles = {name: p for name, p in parts.items() if name.startswith("cycles, ")}
+    assert cycles and all(p["robot_cycles"] > 0 for p in cycles.values())
+    whole = sum(
+        vs_mesa.whole_smca("smca batch", 20, 8, seed)[0] for seed in range(2)
+    )  # the same worlds, run by run_minds
+    assert sum(p["robot_cycles"] for p in parts.values()) == whole
+    assert json.loads(record.read_text())["parts"] == parts
