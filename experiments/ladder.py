@@ -38,7 +38,8 @@ def run_one(spec: RunSpec) -> dict[str, Any]:
     measured life, which is the same either way. In the measured life learners act on
     what they learned, without exploring (``explore_when_measured`` keeps their
     exploration on); they still learn from it. ``decision_costs`` (energy per consulted
-    layer, by level) replaces the minds' defaults where given."""
+    layer, by level) replaces the minds' defaults where given; ``controller`` (``hold``,
+    ``view``) changes the controller learners' settings."""
     import numpy as np
 
     from fungus_world.classic import FungusWorld, WorldConfig
@@ -50,6 +51,7 @@ def run_one(spec: RunSpec) -> dict[str, Any]:
     children = np.random.SeedSequence(spec.seed).spawn(1 + config["train_episodes"])
     mind_seed, *training = (int(child.generate_state(1)[0]) for child in children)
     mind = build_mind(config["mind"], seed=mind_seed, decision_costs=config.get("decision_costs"))
+    _override_controllers(mind, config.get("controller", {}))
     if learns(mind):
         for episode in training:
             world = FungusWorld(world_config, seed=episode)
@@ -73,6 +75,22 @@ def run_one(spec: RunSpec) -> dict[str, Any]:
         "fungus_eaten": int(sum(robot.fungus_eaten.values())),
         "survived": robot.alive,
     }
+
+
+def _override_controllers(mind, changes: Mapping[str, Any]) -> None:
+    """Set ``changes`` (``hold``, ``view``) on the mind's controller learners, to measure a
+    mind with one of its defaults changed."""
+    from smca.learning.controller import VIEW_CLASSES, ControllerLearner
+
+    unknown = set(changes) - {"hold", "view"}
+    if unknown:
+        raise ValueError(f"controller settings must be hold or view, got {sorted(unknown)}")
+    if changes.get("view", "desire") not in VIEW_CLASSES:
+        raise ValueError(f"view must be one of {', '.join(VIEW_CLASSES)}")
+    for agent in mind.agents():
+        if isinstance(agent, ControllerLearner):
+            for name, value in changes.items():
+                setattr(agent, name, value)
 
 
 def _stop_exploring(mind) -> None:

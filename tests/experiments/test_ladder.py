@@ -5,6 +5,8 @@ from __future__ import annotations
 import csv
 import json
 
+import pytest
+
 from experiments.ladder import ladder_specs, run_ladder, run_one
 
 
@@ -68,3 +70,18 @@ def test_decision_costs_and_world_reach_the_run():
     )
     assert run_one(free)["decision_cost"] == 0 < run_one(spec)["decision_cost"]
     assert run_one(spec)["fungus_eaten"] == 0  # no food in that world
+
+
+def test_controller_settings_reach_the_controller_and_others_are_refused():
+    from experiments.ladder import _override_controllers
+    from smca.learning.controller import ControllerLearner
+    from smca.minds import build_mind
+
+    mind = build_mind("metacontrol", seed=1)
+    _override_controllers(mind, {"hold": 3, "view": "sight"})
+    controllers = [a for a in mind.agents() if isinstance(a, ControllerLearner)]
+    assert controllers and all(c.hold == 3 and c.view == "sight" for c in controllers)
+    with pytest.raises(ValueError, match="hold or view"):
+        _override_controllers(mind, {"alpha": 0.5})
+    with pytest.raises(ValueError, match="view must be"):
+        _override_controllers(mind, {"view": "smell"})
