@@ -1,18 +1,21 @@
 """The SMCA ladder: each cumulative mind in the classic world, over many seeds.
 
 Reflexive, reactive, deliberative, ... metacognition: each mind is the one below plus
-its own layer. For each mind and seed one robot lives in the default classic world
-until it dies or the cycles run out; we compare life expectancy, resources collected,
-efficiency (collected value / available value) and decision cost, with the mean and
-95% interval over seeds. Whether higher layers do better is measured, not assumed.
+its own layer. For each mind and seed one robot lives in a classic world (the default
+one, or any world config) until it dies or the cycles run out; we compare life
+expectancy, resources collected, efficiency (collected value / available value) and
+decision cost, with the mean and 95% interval over seeds, and each mind against the one
+below it, paired over the same seeds. Whether higher layers do better is measured, not
+assumed.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from experiments.paired import paired_difference
 from experiments.report import Measure, summarise, write_csv, write_json
 from experiments.runner import run_sweep
 from experiments.specs import RunSpec, make_specs, spawn_seeds
@@ -21,7 +24,7 @@ RUN_FUNCTION = "experiments.ladder:run_one"
 MEASURES: tuple[Measure, ...] = (
     Measure("life_expectancy", "life expectancy (cycles)", "life (cycles)"),
     Measure("resources_collected", "resources collected", "resources"),
-    Measure("efficiency", "efficiency (collected / available)", "efficiency"),
+    Measure("efficiency", "efficiency (collected / available)", "efficiency", "proportion"),
     Measure("decision_cost", "decision cost (energy)", "decision cost"),
 )
 
@@ -29,23 +32,33 @@ MEASURES: tuple[Measure, ...] = (
 def run_one(spec: RunSpec) -> dict[str, Any]:
     """One robot with mind ``spec.config["mind"]`` in the classic world, one seed.
 
-    The mind first lives ``train_episodes`` lives in other worlds (seeded from the run's
-    seed), keeping what its learner and K-lines learned; then the measured life."""
+    A mind that learns (see :func:`smca.minds.learns`) first lives ``train_episodes``
+    lives in other worlds (seeded from the run's seed), keeping what its learner and
+    K-lines learned; a mind that keeps nothing between lives goes straight to the
+    measured life, which is the same either way. In the measured life learners act on
+    what they learned, without exploring (``explore_when_measured`` keeps their
+    exploration on); they still learn from it. ``decision_costs`` (energy per consulted
+    layer, by level) replaces the minds' defaults where given; ``controller`` (``hold``,
+    ``view``) changes the controller learners' settings."""
     import numpy as np
 
     from fungus_world.classic import FungusWorld, WorldConfig
     from fungus_world.hosting import run_minds
-    from smca.minds import build_mind
+    from smca.minds import build_mind, learns
 
     config = spec.config
     world_config = WorldConfig.from_mapping({**config.get("world", {}), "robots": 1})
     children = np.random.SeedSequence(spec.seed).spawn(1 + config["train_episodes"])
     mind_seed, *training = (int(child.generate_state(1)[0]) for child in children)
-    mind = build_mind(config["mind"], seed=mind_seed)
-    for episode in training:
-        world = FungusWorld(world_config, seed=episode)
-        mind.reset(seed=episode)
-        run_minds(world, [mind], config["cycles"])
+    mind = build_mind(config["mind"], seed=mind_seed, decision_costs=config.get("decision_costs"))
+    _override_controllers(mind, config.get("controller", {}))
+    if learns(mind):
+        for episode in training:
+            world = FungusWorld(world_config, seed=episode)
+            mind.reset(seed=episode)
+            run_minds(world, [mind], config["cycles"])
+        if not config.get("explore_when_measured", False):
+            _stop_exploring(mind)
     world = FungusWorld(world_config, seed=spec.seed)
     mind.reset(seed=mind_seed)
     metrics = run_minds(world, [mind], config["cycles"])
@@ -64,11 +77,74 @@ def run_one(spec: RunSpec) -> dict[str, Any]:
     }
 
 
+def _override_controllers(mind, changes: Mapping[str, Any]) -> None:
+    """Set ``changes`` (``hold``, ``view``) on the mind's controller learners, to measure a
+    mind with one of its defaults changed."""
+    from smca.learning.controller import VIEW_CLASSES, ControllerLearner
+
+    unknown = set(changes) - {"hold", "view"}
+    if unknown:
+        raise ValueError(f"controller settings must be hold or view, got {sorted(unknown)}")
+    if changes.get("view", "desire") not in VIEW_CLASSES:
+        raise ValueError(f"view must be one of {', '.join(VIEW_CLASSES)}")
+    for agent in mind.agents():
+        if isinstance(agent, ControllerLearner):
+            for name, value in changes.items():
+                setattr(agent, name, value)
+
+
+def _stop_exploring(mind) -> None:
+    from smca.learning.agent import LearningAgent
+
+    for agent in mind.agents():
+        if isinstance(agent, LearningAgent):
+            agent.epsilon = 0.0
+
+
+PAIRED: dict[str, str] = {"life_expectancy": "t", "efficiency": "bootstrap"}
+"""The metrics each mind is paired on against the one below, and the interval each takes."""
+
+
 def ladder_specs(
-    minds: Sequence[str], seeds: int, cycles: int, root_seed: int, train_episodes: int = 0
+    minds: Sequence[str],
+    seeds: int,
+    cycles: int,
+    root_seed: int,
+    train_episodes: int = 0,
+    world: Mapping[str, Any] | None = None,
+    extra: Mapping[str, Any] | None = None,
+    experiment: str = "ladder",
 ) -> list[RunSpec]:
-    configs = [{"mind": mind, "cycles": cycles, "train_episodes": train_episodes} for mind in minds]
-    return make_specs("ladder", configs, spawn_seeds(root_seed, seeds))
+    """One spec per mind and seed; ``world`` (a world config mapping) is left out of the
+    configs when empty, so the default world's runs keep their keys."""
+    base: dict[str, Any] = {"cycles": cycles, "train_episodes": train_episodes, **(extra or {})}
+    if world:
+        base["world"] = dict(world)
+    configs = [{"mind": mind, **base} for mind in minds]
+    return make_specs(experiment, configs, spawn_seeds(root_seed, seeds))
+
+
+def paired_comparisons(
+    by_mind: Mapping[str, Mapping[int, Mapping[str, Any]]], minds: Sequence[str]
+) -> dict[str, dict[str, dict[str, Any]]]:
+    """Each mind against the one below it: ``[upper][metric] = {diff, low, high, p, n,
+    interval}``, paired over the seeds both have (in seed order)."""
+    out: dict[str, dict[str, dict[str, Any]]] = {}
+    for lower, upper in zip(minds[:-1], minds[1:], strict=True):
+        seeds = sorted(set(by_mind[upper]) & set(by_mind[lower]))
+        out[upper] = {}
+        for metric, interval in PAIRED.items():
+            a = [float(by_mind[upper][s][metric]) for s in seeds]
+            b = [float(by_mind[lower][s][metric]) for s in seeds]
+            out[upper][metric] = paired_difference(a, b, interval).as_dict()
+    return out
+
+
+def by_mind_and_seed(records: Sequence[Mapping[str, Any]]) -> dict[str, dict[int, Any]]:
+    out: dict[str, dict[int, Any]] = {}
+    for record in records:
+        out.setdefault(record["config"]["mind"], {})[int(record["seed"])] = record["result"]
+    return out
 
 
 def run_ladder(
@@ -77,19 +153,25 @@ def run_ladder(
     minds: Sequence[str] | None = None,
     seeds: int = 30,
     cycles: int = 500,
-    train_episodes: int = 20,
+    train_episodes: int = 10,
     root_seed: int = 0,
+    world: Mapping[str, Any] | None = None,
+    decision_costs: Mapping[str, float] | None = None,
     executor: str = "local",
     workers: int | None = None,
     address: str | None = None,
     progress: bool = True,
 ) -> dict[str, Any]:
-    """Run (or resume) the ladder sweep into ``out`` and write its summary files."""
+    """Run (or resume) the ladder sweep into ``out`` and write its summary files.
+
+    ``world`` is a world config mapping (default: the default world); ``decision_costs``
+    (energy per consulted layer, by level) replaces the minds' defaults where given."""
     from smca.minds import LADDER
 
     minds = list(minds or LADDER)
     out.mkdir(parents=True, exist_ok=True)
-    specs = ladder_specs(minds, seeds, cycles, root_seed, train_episodes)
+    extra = {"decision_costs": dict(decision_costs)} if decision_costs else None
+    specs = ladder_specs(minds, seeds, cycles, root_seed, train_episodes, world, extra)
     records = run_sweep(
         RUN_FUNCTION,
         specs,
@@ -101,14 +183,22 @@ def run_ladder(
     )
     groups = {mind: [r["result"] for r in records if r["config"]["mind"] == mind] for mind in minds}
     summary = summarise(groups, MEASURES)
+    comparisons = paired_comparisons(by_mind_and_seed(records), minds) if seeds >= 2 else {}
     meta = {
         "experiment": "ladder",
         "seeds": seeds,
         "cycles": cycles,
         "train_episodes": train_episodes,
         "root_seed": root_seed,
+        "world": dict(world or {}),
+        "decision_costs": dict(decision_costs or {}),
+        "intervals": {
+            "minds": "95%: Student-t; efficiency: percentile bootstrap (10000 resamples)",
+            "comparisons": "paired over seeds, 95%: life Student-t, efficiency percentile "
+            "bootstrap; p: paired t-test",
+        },
     }
-    write_json(out / "ladder_summary.json", {**meta, "minds": summary})
+    write_json(out / "ladder_summary.json", {**meta, "minds": summary, "comparisons": comparisons})
     write_csv(out / "ladder_summary.csv", "mind", summary, MEASURES)
     from experiments.plots import grouped_bars
 
@@ -116,6 +206,7 @@ def run_ladder(
         out / "ladder.png",
         summary,
         MEASURES,
-        title=f"SMCA ladder in the classic world ({seeds} seeds, up to {cycles} cycles)",
+        title=f"SMCA ladder in the classic world: mean and 95% interval over n = {seeds} seeds "
+        f"(Student-t; efficiency: percentile bootstrap), up to {cycles} cycles",
     )
-    return {**meta, "minds": summary, "out": str(out)}
+    return {**meta, "minds": summary, "comparisons": comparisons, "out": str(out)}

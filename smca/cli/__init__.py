@@ -14,7 +14,7 @@ import sys
 import traceback
 from collections.abc import Sequence
 
-from smca.cli import classic, field, graph, ladder, link, listing, paper
+from smca.cli import classic, field, graph, ladder, ladder_map, link, listing, paper
 from smca.cli.shell import (
     EXIT_BAD_INPUT,
     EXIT_CLOSED_PIPE,
@@ -54,6 +54,7 @@ def build_parser() -> Parser:
     )
     experiments.required = True
     ladder.add_parser(experiments)
+    ladder_map.add_parser(experiments)
     paper.add_parser(experiments)
 
     graph.add_parser(commands)
