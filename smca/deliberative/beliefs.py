@@ -73,8 +73,9 @@ class Beliefs:
         self.radius = 0
         self.cycle = -1
         self.version = 0
-        self._where_cache: dict = {}
         """Counts revisions: equal versions of one map mean equal beliefs (planners cache on it)."""
+        self._where_cache: dict[str, tuple[np.ndarray, list[Cell]]] = {}
+        """Kind -> its cells (array and list), kept until a revision adds or removes one."""
         self.last_revision = Revision(0, ())
 
     # -- revising ----------------------------------------------------------------------
@@ -106,6 +107,7 @@ class Beliefs:
             )
             for r, c in np.argwhere(differs)
         )
+        self._forget_where(codes[~known_before | differs], old[differs])
         self._kind[view] = codes
         self._blocked[view] = percept.blocked
         self._seen[view] = self.cycle
@@ -233,25 +235,39 @@ class Beliefs:
 
     # -- the whole map -----------------------------------------------------------------
     def cells_of(self, kind: str) -> list[Cell]:
-        """Every cell believed to hold ``kind``."""
-        return [(int(r), int(c)) for r, c in self._where(kind).tolist()]
+        """Every cell believed to hold ``kind`` (row-major order)."""
+        return list(self._located(kind)[1])
 
     def _where(self, kind: str) -> np.ndarray:
-        """(n, 2) world cells believed to hold ``kind`` (cached until the next revision)."""
-        cache = self._where_cache
-        if cache.get(None) != self.version:
-            cache.clear()
-            cache[None] = self.version
-        found = cache.get(kind)
+        """(n, 2) world cells believed to hold ``kind``, row-major."""
+        return self._located(kind)[0]
+
+    def _located(self, kind: str) -> tuple[np.ndarray, list[Cell]]:
+        """The cells of ``kind`` as an array and a list, found once and then kept until a
+        revision puts ``kind`` on a cell or takes it off one (see :meth:`_forget_where`);
+        world coordinates, so growing the map leaves them valid."""
+        found = self._where_cache.get(kind)
         if found is None:
             code = self._codes.get(kind)
             if code is None:
-                found = np.empty((0, 2), dtype=np.int64)
+                cells = np.empty((0, 2), dtype=np.int64)
             else:
-                found = np.argwhere(self._kind == code) + np.array(self._origin)
-            found.setflags(write=False)
-            cache[kind] = found
+                cells = np.argwhere(self._kind == code) + np.array(self._origin)
+            cells.setflags(write=False)
+            found = self._where_cache[kind] = (
+                cells,
+                [(int(r), int(c)) for r, c in cells.tolist()],
+            )
         return found
+
+    def _forget_where(self, gained: np.ndarray, lost: np.ndarray) -> None:
+        """Drop the kept cells of every kind a revision gives a cell to or takes one from."""
+        if not self._where_cache:
+            return
+        touched = np.unique(np.concatenate((gained.ravel(), lost.ravel())))
+        for code in touched.tolist():
+            if code >= 0:
+                self._where_cache.pop(self._names[code], None)
 
     def passable_cells(self, impassable: Iterable[str] = ()) -> list[Cell]:
         """Every known cell the robot could step on (not blocking, not ``impassable``)."""
@@ -313,12 +329,20 @@ class Beliefs:
 
     def count_near(self, kind: str, cells: Iterable[Cell]) -> int:
         """How many distinct cells of ``kind`` touch (8-neighbourhood) any of ``cells``."""
-        items = self._where(kind)
-        path = np.array(list(cells), dtype=np.int64).reshape(-1, 2)
-        if not len(items) or not len(path):
+        items = self._located(kind)[1]
+        path = list(cells)
+        if not items or not path:
             return 0
-        gap = np.abs(items[:, None, :] - path[None, :, :]).max(axis=2)
-        return int((gap <= 1).any(axis=1).sum())
+        rows = [cell[0] for cell in path]
+        cols = [cell[1] for cell in path]
+        top, bottom, left, right = min(rows) - 1, max(rows) + 1, min(cols) - 1, max(cols) + 1
+        return sum(
+            1
+            for r, c in items
+            if top <= r <= bottom
+            and left <= c <= right
+            and any(abs(r - pr) <= 1 and abs(c - pc) <= 1 for pr, pc in path)
+        )
 
     def __repr__(self) -> str:
         known = int((self._kind != UNKNOWN).sum())

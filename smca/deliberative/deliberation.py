@@ -115,9 +115,9 @@ class Deliberation:
         floor = sticky.utility + params.switch_margin if sticky is not None else -math.inf
         candidates = sorted(
             (
-                (upper_bound(kind, cell, beliefs, params), kind, cell)
+                (upper_bound(kind, cell, beliefs, params, value), kind, cell)
                 for kind in kinds
-                if kind_value(kind, beliefs, params) > 0
+                if (value := kind_value(kind, beliefs, params)) > 0
                 for cell in beliefs.cells_of(kind)
                 if cell != beliefs.position and (sticky is None or cell != sticky.target)
             ),
