@@ -74,6 +74,8 @@ class Beliefs:
         self.cycle = -1
         self.version = 0
         """Counts revisions: equal versions of one map mean equal beliefs (planners cache on it)."""
+        self._tables: dict[tuple, np.ndarray] = {}
+        """A world legend -> the table from its codes (plus one) to this map's codes."""
         self._where_cache: dict[str, tuple[np.ndarray, list[Cell]]] = {}
         """Kind -> its cells (array and list), kept until a revision adds or removes one."""
         self.last_revision = Revision(0, ())
@@ -97,17 +99,21 @@ class Beliefs:
         view = (slice(i, i + size), slice(j, j + size))
         codes = self._translate(percept.window, percept.legend)
         old = self._kind[view].copy()
-        known_before = old != UNKNOWN
-        differs = known_before & (old != codes)
-        changed = tuple(
-            (
-                (top + int(r), left + int(c)),
-                self._name(int(old[r, c])),
-                self._name(int(codes[r, c])),
+        unknown_before = old == UNKNOWN
+        differs = ~unknown_before & (old != codes)
+        changed: tuple[tuple[Cell, str, str], ...] = ()
+        if differs.any():
+            changed = tuple(
+                (
+                    (top + int(r), left + int(c)),
+                    self._name(int(old[r, c])),
+                    self._name(int(codes[r, c])),
+                )
+                for r, c in np.argwhere(differs)
             )
-            for r, c in np.argwhere(differs)
-        )
-        self._forget_where(codes[~known_before | differs], old[differs])
+            self._forget_where(codes[unknown_before | differs], old[differs])
+        else:
+            self._forget_where(codes[unknown_before], None)
         self._kind[view] = codes
         self._blocked[view] = percept.blocked
         self._seen[view] = self.cycle
@@ -124,7 +130,7 @@ class Beliefs:
             )
         )
         self._note_edges(percept, top, left)
-        self.last_revision = Revision(int((~known_before).sum()), changed)
+        self.last_revision = Revision(int(unknown_before.sum()), changed)
         return self.last_revision
 
     def _note_edges(self, percept: Percept, top: int, left: int) -> None:
@@ -151,13 +157,20 @@ class Beliefs:
 
     def _translate(self, window: np.ndarray, legend: Mapping[str, int]) -> np.ndarray:
         """The window's codes as this map's codes (a world's codes may differ)."""
-        top = max(max(legend.values(), default=0), int(window.max(initial=0))) + 1
-        table = np.full(top, UNKNOWN, dtype=np.int16)
-        for name, code in legend.items():
-            if code >= 0:
-                table[code] = self._code(name)
-        codes = window.astype(np.int64)
-        return np.where(codes >= 0, table[np.clip(codes, 0, None)], UNKNOWN).astype(np.int16)
+        key = tuple(legend.items())
+        table = self._tables.get(key)
+        top = int(window.max(initial=0))
+        if table is None or top + 1 >= len(table):
+            size = max(max(legend.values(), default=0), top) + 2
+            table = np.full(size, UNKNOWN, dtype=np.int16)  # [0]: any negative code
+            for name, code in legend.items():
+                if code >= 0:
+                    table[code + 1] = self._code(name)
+            self._tables[key] = table
+        index = window.astype(np.intp)
+        np.clip(index, -1, None, out=index)
+        index += 1
+        return table[index]
 
     def _code(self, kind: str) -> int:
         code = self._codes.get(kind)
@@ -260,12 +273,14 @@ class Beliefs:
             )
         return found
 
-    def _forget_where(self, gained: np.ndarray, lost: np.ndarray) -> None:
+    def _forget_where(self, gained: np.ndarray, lost: np.ndarray | None) -> None:
         """Drop the kept cells of every kind a revision gives a cell to or takes one from."""
-        if not self._where_cache:
+        if not self._where_cache or not (gained.size or (lost is not None and lost.size)):
             return
-        touched = np.unique(np.concatenate((gained.ravel(), lost.ravel())))
-        for code in touched.tolist():
+        touched = set(gained.ravel().tolist())
+        if lost is not None:
+            touched.update(lost.ravel().tolist())
+        for code in touched:
             if code >= 0:
                 self._where_cache.pop(self._names[code], None)
 

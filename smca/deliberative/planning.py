@@ -20,7 +20,6 @@ from __future__ import annotations
 
 import heapq
 from dataclasses import dataclass
-from itertools import count
 
 import numpy as np
 
@@ -47,14 +46,14 @@ class PlanningGrid:
 
     ``open_`` and ``unknown`` are (rows, cols) masks of the box: cells believed
     passable, and cells never seen that may lie inside the world. The search works on
-    flat lists with a ring of unusable cells around the box, so a neighbour never
-    needs a bounds check.
+    flat sequences (``usable``: one byte per cell, 1 where it may be entered) with a
+    ring of unusable cells around the box, so a neighbour never needs a bounds check.
     """
 
     box: tuple[int, int, int, int]
     open_: np.ndarray
     unknown: np.ndarray
-    usable: list[bool]
+    usable: bytes
     enter: list[float]
     width: int
 
@@ -70,7 +69,7 @@ class PlanningGrid:
         ringed[1:-1, 1:-1] = usable
         costs = np.ones((rows + 2, cols + 2))
         costs[1:-1, 1:-1] = enter
-        return cls(box, open_, unknown, ringed.ravel().tolist(), costs.ravel().tolist(), cols + 2)
+        return cls(box, open_, unknown, ringed.tobytes(), costs.ravel().tolist(), cols + 2)
 
     def index(self, cell: Cell) -> int | None:
         """The flat index of ``cell``, ``None`` outside the box."""
@@ -85,10 +84,12 @@ class PlanningGrid:
 
     def search(self, start: int, goal: int) -> tuple[list[int], float] | None:
         """A cheapest path of flat indices from ``start`` to ``goal``, and its cost."""
-        usable, enter, width = self.usable, self.enter, self.width
+        enter, width = self.enter, self.width
+        free = bytearray(self.usable)  # usable and not yet expanded
         goal_row, goal_col = divmod(goal, width)
         steps = (-width, 1 - width, 1, width + 1, width, width - 1, -1, -width - 1)
-        tie = count()
+        push, pop = heapq.heappush, heapq.heappop
+        tie = 0
         start_row, start_col = divmod(start, width)
         frontier = [
             (float(max(abs(start_row - goal_row), abs(start_col - goal_col))), 0, start, 0.0, -1)
@@ -96,10 +97,11 @@ class PlanningGrid:
         best = {start: 0.0}
         parent: dict[int, int] = {}
         while frontier:
-            _, _, node, cost, came_from = heapq.heappop(frontier)
+            _, _, node, cost, came_from = pop(frontier)
             if node in parent:
                 continue
             parent[node] = came_from
+            free[node] = 0
             if node == goal:
                 path = [node]
                 while came_from >= 0:
@@ -110,7 +112,7 @@ class PlanningGrid:
             here = enter[node]
             for step in steps:
                 other = node + step
-                if not usable[other] or other in parent:
+                if not free[other]:
                     continue
                 reached = cost + (here + enter[other]) * 0.5
                 known = best.get(other)
@@ -118,8 +120,10 @@ class PlanningGrid:
                     continue
                 best[other] = reached
                 row, col = divmod(other, width)
-                estimate = reached + max(abs(row - goal_row), abs(col - goal_col))
-                heapq.heappush(frontier, (estimate, next(tie), other, reached, node))
+                dr = row - goal_row if row >= goal_row else goal_row - row
+                dc = col - goal_col if col >= goal_col else goal_col - col
+                push(frontier, (reached + (dr if dr > dc else dc), tie, other, reached, node))
+                tie += 1
         return None
 
 
