@@ -143,17 +143,23 @@ class Beliefs:
         if code < 0:
             return
         k = percept.radius
-        column = np.flatnonzero(percept.window[:, k] == code)
-        row = np.flatnonzero(percept.window[k, :] == code)
+        column = percept.window[:, k].tolist()
+        row = percept.window[k, :].tolist()
         edges = self._edges
-        if (column < k).any():
-            edges[0] = max(edges[0], top + int(column[column < k].max()))
-        if (column > k).any():
-            edges[2] = min(edges[2], top + int(column[column > k].min()))
-        if (row < k).any():
-            edges[1] = max(edges[1], left + int(row[row < k].max()))
-        if (row > k).any():
-            edges[3] = min(edges[3], left + int(row[row > k].min()))
+        if code in column:
+            above = [i for i in range(k) if column[i] == code]
+            below = [i for i in range(k + 1, len(column)) if column[i] == code]
+            if above:
+                edges[0] = max(edges[0], top + above[-1])
+            if below:
+                edges[2] = min(edges[2], top + below[0])
+        if code in row:
+            before = [j for j in range(k) if row[j] == code]
+            after = [j for j in range(k + 1, len(row)) if row[j] == code]
+            if before:
+                edges[1] = max(edges[1], left + before[-1])
+            if after:
+                edges[3] = min(edges[3], left + after[0])
 
     def _translate(self, window: np.ndarray, legend: Mapping[str, int]) -> np.ndarray:
         """The window's codes as this map's codes (a world's codes may differ)."""
@@ -300,10 +306,15 @@ class Beliefs:
         Cells outside the map are unknown (code -1, never seen); codes are this map's
         (see :meth:`codes_of`).
         """
+        return self._region(top, left, bottom, right, with_seen=True)
+
+    def _region(
+        self, top: int, left: int, bottom: int, right: int, with_seen: bool
+    ) -> tuple[np.ndarray, ...]:
         shape = (bottom - top + 1, right - left + 1)
         kind = np.full(shape, UNKNOWN, dtype=np.int16)
         blocked = np.zeros(shape, dtype=bool)
-        seen = np.full(shape, -1, dtype=np.int64)
+        seen = np.full(shape, -1, dtype=np.int64) if with_seen else None
         r0, c0 = self._origin
         rows, cols = self._kind.shape
         i0, j0 = max(top, r0), max(left, c0)
@@ -311,12 +322,11 @@ class Beliefs:
         if i0 <= i1 and j0 <= j1:
             dst = (slice(i0 - top, i1 - top + 1), slice(j0 - left, j1 - left + 1))
             src = (slice(i0 - r0, i1 - r0 + 1), slice(j0 - c0, j1 - c0 + 1))
-            kind[dst], blocked[dst], seen[dst] = (
-                self._kind[src],
-                self._blocked[src],
-                self._seen[src],
-            )
-        return kind, blocked, seen
+            kind[dst] = self._kind[src]
+            blocked[dst] = self._blocked[src]
+            if seen is not None:
+                seen[dst] = self._seen[src]
+        return (kind, blocked, seen) if seen is not None else (kind, blocked)
 
     def codes_of(self, kinds: Iterable[str]) -> list[int]:
         """This map's codes of ``kinds`` (kinds never seen are left out)."""
@@ -335,11 +345,12 @@ class Beliefs:
     ) -> tuple[np.ndarray, np.ndarray]:
         """Masks over a rectangle: cells believed passable, and cells never seen that
         may lie inside the world (see :meth:`outside`)."""
-        kind, blocked, _ = self.region(top, left, bottom, right)
-        rows = np.arange(top, bottom + 1)[:, None]
-        cols = np.arange(left, right + 1)[None, :]
+        kind, blocked = self._region(top, left, bottom, right, with_seen=False)
         t, lft, b, r = self._edges
-        inside = (rows > t) & (rows < b) & (cols > lft) & (cols < r)
+        inside = np.zeros(kind.shape, dtype=bool)
+        i0, i1 = max(t + 1 - top, 0), max(min(b - top, kind.shape[0]), 0)
+        j0, j1 = max(lft + 1 - left, 0), max(min(r - left, kind.shape[1]), 0)
+        inside[i0:i1, j0:j1] = True
         return self._open_mask(kind, blocked, impassable), (kind == UNKNOWN) & inside
 
     def count_near(self, kind: str, cells: Iterable[Cell]) -> int:
