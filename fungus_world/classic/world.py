@@ -22,7 +22,7 @@ from fungus_world.classic.cells import CellTable
 from fungus_world.classic.config import WorldConfig
 from fungus_world.classic.layout import Layout, layout_config, parse_layout
 from fungus_world.classic.metrics import MetricsRecorder, WorldMetrics
-from fungus_world.classic.perception import WindowBatch, window_batch
+from fungus_world.classic.perception import WindowBatch
 from smca.core.action import MOVES, Action
 from smca.core.batch import PerceptBatch
 from smca.core.percept import Percept
@@ -474,19 +474,18 @@ class FungusWorld:
         living = np.flatnonzero(self._alive)
         radii = self._radius[living]
         batches = []
-        for radius in np.unique(radii):
-            robots = living[radii == radius]
-            batches.append(
-                window_batch(
-                    self._cells,
-                    self._occupancy,
-                    self._pad,
-                    self.table.blocks,
-                    robots,
-                    self._pos[robots],
-                    int(radius),
-                )
-            )
+        single = radii.size and radii.min() == radii.max()
+        for radius in [int(radii[0])] if single else np.unique(radii).tolist():
+            robots = living if single else living[radii == radius]
+            cells, occupancy = self._window_views_of(radius)
+            corner = self._flat[robots] - radius * (self._width + 1)
+            windows = cells[corner]
+            others = occupancy[corner] >= 0
+            others[:, radius, radius] = False
+            blocked = self.table.blocks.take(windows)
+            for array in (windows, blocked, others):
+                array.setflags(write=False)
+            batches.append(WindowBatch(robots, radius, windows, blocked, others))
         return batches
 
     def percept_batches(self) -> list[PerceptBatch]:

@@ -181,7 +181,8 @@ class Planner:
         if found is None:
             return None
         path, cost = found
-        return Plan(tuple(grid.cell(i) for i in path), float(cost))
+        top, left, width = grid.box[0] - 1, grid.box[1] - 1, grid.width
+        return Plan(tuple((top + i // width, left + i % width) for i in path), float(cost))
 
 
 def path_cost(cells: tuple[Cell, ...], beliefs: Beliefs, params: BDIParameters) -> float:
