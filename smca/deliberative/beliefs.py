@@ -74,6 +74,9 @@ class Beliefs:
         self.cycle = -1
         self.version = 0
         """Counts revisions: equal versions of one map mean equal beliefs (planners cache on it)."""
+        self.map_version = 0
+        """Counts the revisions that changed the map (a kind, a block, a cell first seen, an
+        edge of the world found): equal map versions mean equal maps, wherever the body is."""
         self._tables: dict[tuple, np.ndarray] = {}
         """A world legend -> the table from its codes (plus one) to this map's codes."""
         self._where_cache: dict[str, tuple[np.ndarray, list[Cell]]] = {}
@@ -114,6 +117,12 @@ class Beliefs:
             self._forget_where(codes[unknown_before | differs], old[differs])
         else:
             self._forget_where(codes[unknown_before], None)
+        if (
+            changed
+            or unknown_before.any()
+            or not np.array_equal(self._blocked[view], percept.blocked)
+        ):
+            self.map_version += 1
         self._kind[view] = codes
         self._blocked[view] = percept.blocked
         self._seen[view] = self.cycle
@@ -146,6 +155,7 @@ class Beliefs:
         column = percept.window[:, k].tolist()
         row = percept.window[k, :].tolist()
         edges = self._edges
+        before = list(edges)
         if code in column:
             above = [i for i in range(k) if column[i] == code]
             below = [i for i in range(k + 1, len(column)) if column[i] == code]
@@ -160,6 +170,8 @@ class Beliefs:
                 edges[1] = max(edges[1], left + before[-1])
             if after:
                 edges[3] = min(edges[3], left + after[0])
+        if edges != before:
+            self.map_version += 1
 
     def _translate(self, window: np.ndarray, legend: Mapping[str, int]) -> np.ndarray:
         """The window's codes as this map's codes (a world's codes may differ)."""

@@ -9,8 +9,9 @@ is its steps plus the penalty for each unknown cell it crosses (half for the las
 when it ends in one). The heuristic is the Chebyshev distance (no step costs less
 than 1), so the first path found is a cheapest one.
 
-The grid is made once per revision of the beliefs and shared by every search of that
-cycle; nothing is kept from earlier beliefs, so equal beliefs give equal plans
+The grid is made again only when the believed map changes (a cell first seen, a kind
+or a block changed, an edge of the world found, the box grown) and serves every search
+until then; a grid depends on the map alone, so equal beliefs give equal plans
 (neighbours are tried in compass order, ties in the open list go to the older entry).
 A grid search in place of a general graph library: keeping a graph in step with a map
 that changes every cycle cost more than all the searches together.
@@ -128,7 +129,7 @@ class PlanningGrid:
 
 
 class Planner:
-    """Plans routes over one mind's beliefs; one grid per revision of the beliefs."""
+    """Plans routes over one mind's beliefs; one grid per change of the believed map."""
 
     def __init__(self) -> None:
         self._grid: PlanningGrid | None = None
@@ -148,17 +149,19 @@ class Planner:
         return bounds[0] - m, bounds[1] - m, bounds[2] + m, bounds[3] + m
 
     def grid(self, beliefs: Beliefs, params: BDIParameters) -> PlanningGrid:
-        """The search grid of the current beliefs (made once per revision)."""
+        """The search grid of the current beliefs (made again only when the map or the box
+        has changed)."""
+        box = self.box(beliefs, params)
         key = (
             id(beliefs),
-            beliefs.version,
+            beliefs.map_version,
+            box,
             params.impassable,
             params.unknown_passable,
             params.unknown_penalty,
-            params.margin,
         )
         if self._grid is None or key != self._key:
-            self._grid = PlanningGrid.build(beliefs, params, self.box(beliefs, params))
+            self._grid = PlanningGrid.build(beliefs, params, box)
             self._key = key
             self.builds += 1
         return self._grid
