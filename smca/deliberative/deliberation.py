@@ -27,10 +27,8 @@ from smca.deliberative.parameters import BDIParameters
 from smca.deliberative.planning import Planner, mind_planner
 from smca.deliberative.utility import (
     Option,
-    chebyshev,
     kind_value,
     path_risk,
-    upper_bound,
     utility,
 )
 
@@ -113,19 +111,25 @@ class Deliberation:
         beliefs, params = self.beliefs, self.params
         sticky = self.committed(kinds)
         floor = sticky.utility + params.switch_margin if sticky is not None else -math.inf
-        candidates = sorted(
-            (
-                (upper_bound(kind, cell, beliefs, params, value), kind, cell)
-                for kind in kinds
-                if (value := kind_value(kind, beliefs, params)) > 0
-                for cell in beliefs.cells_of(kind)
-                if cell != beliefs.position and (sticky is None or cell != sticky.target)
-            ),
-            key=lambda c: (-c[0], chebyshev(beliefs.position, c[2]), c[2]),
-        )
+        # upper_bound and chebyshev inline: this runs for every known item every cycle
+        position, skip = beliefs.position, sticky.target if sticky is not None else None
+        row, col, age_of = position[0], position[1], beliefs.age
+        candidates = []
+        for kind in kinds:
+            value = kind_value(kind, beliefs, params)
+            if value <= 0:
+                continue
+            for cell in beliefs.cells_of(kind):
+                if cell == position or cell == skip:
+                    continue
+                distance = max(abs(cell[0] - row), abs(cell[1] - col))
+                bound = value - params.path_cost * distance - params.age_risk * (age_of(cell) or 0)
+                candidates.append((-bound, distance, cell, kind))
+        candidates.sort()
         best: Option | None = None
         planned = 0
-        for bound, kind, cell in candidates:
+        for negative_bound, _, cell, kind in candidates:
+            bound = -negative_bound
             bar = max(floor, best.utility if best is not None else -math.inf)
             if bound <= bar or planned >= params.max_evaluations:
                 break

@@ -74,23 +74,14 @@ def utility(value: float, cost: float, risk: float, params: BDIParameters) -> fl
     return value - params.path_cost * cost - risk
 
 
-def upper_bound(
-    kind: str,
-    target: Cell,
-    beliefs: Beliefs,
-    params: BDIParameters,
-    value: float | None = None,
-) -> float:
+def upper_bound(kind: str, target: Cell, beliefs: Beliefs, params: BDIParameters) -> float:
     """The most ``target`` could be worth: a straight path (Chebyshev length), no bad fungus.
 
     No plan can do better, so options whose bound is below the best found need no plan.
-    ``value`` is ``kind_value(kind, ...)`` where the caller has it already.
     """
     distance = chebyshev(beliefs.position, target)
     age = beliefs.age(target) or 0
-    if value is None:
-        value = kind_value(kind, beliefs, params)
-    return value - params.path_cost * distance - params.age_risk * age
+    return kind_value(kind, beliefs, params) - params.path_cost * distance - params.age_risk * age
 
 
 def chebyshev(a: Cell, b: Cell) -> int:
