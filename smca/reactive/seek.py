@@ -5,8 +5,6 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import ClassVar
 
-import numpy as np
-
 from smca.core import Agent, MindState, Percept, Proposal, only_when_selected
 from smca.core.tunable import KindNames, NonNegativeFloat, Tunable
 from smca.reactive.pathing import path_map
@@ -83,8 +81,11 @@ class SeekKind(ReactiveAgent):
             if not seen:
                 return None
         avoid = frozenset(self.avoid) - frozenset(self.kinds)
-        cells = np.concatenate([percept.offsets_of(kind) for kind in seen]) + percept.radius
-        found = path_map(percept, state, avoid).nearest(cells)
+        window = percept.window.reshape(-1)
+        cells = [
+            cell for kind in seen for cell in (window == percept.code(kind)).nonzero()[0].tolist()
+        ]
+        found = path_map(percept, state, avoid).nearest_flat(cells)
         if found is None:
             return None
         move, steps = found
