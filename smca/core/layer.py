@@ -55,10 +55,15 @@ class Layer:
         self, candidates: Sequence[Agent], percept: Percept, state: MindState
     ) -> tuple[Agent, Proposal] | None:
         """The winning agent and its proposal, or ``None`` when all abstain."""
-        for agent in candidates:
-            proposal = ask(agent, percept, state)
+        for agent in candidates:  # ask() inlined: this loop runs for every agent asked
+            try:
+                proposal = agent.propose(percept, state)
+            except AgentError:
+                raise
+            except Exception as exc:  # a user's agent may raise anything
+                raise raised(agent, state.cycle, exc, "propose") from exc
             if proposal is not None:
-                return agent, proposal
+                return agent, checked_proposal(agent, proposal, state.cycle)
         return None
 
     def __repr__(self) -> str:

@@ -54,6 +54,11 @@ _MOVE_CHOICE = {move: f"move {move.name}" for move in Move}
 """What a trace notes of a chosen move."""
 
 
+_PLAIN_ACTIONS: dict[tuple[Move, float], Action] = {}
+"""Actions without power or radius requests by (move, cost): immutable, so minds share
+them rather than build one per robot-cycle."""
+
+
 class LayerPlan(NamedTuple):
     """One layer as a cycle consults it (see :meth:`Mind._top_down_plan`)."""
 
@@ -358,6 +363,14 @@ class Mind:
         """The cycle's :class:`Action`: the legal ``move``, the intended action's power
         level (else the body's request) and the body's perception radius request."""
         power = intended.power_level if intended is not None else None
+        if not body and power is None and type(cost) is float:  # the usual cycle: shared
+            key = (move, cost)
+            action = _PLAIN_ACTIONS.get(key)
+            if action is None:
+                if len(_PLAIN_ACTIONS) >= 4096:
+                    _PLAIN_ACTIONS.clear()
+                action = _PLAIN_ACTIONS[key] = Action(move=move, decision_cost=cost)
+            return action
         if power is None:
             power = body.get("power_level")
         return Action(

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 from smca.core.action import Action, Move
 
@@ -20,17 +20,59 @@ class TraceEntry:
         return f"{self.level}:{self.agent} -> {self.choice} ({self.reason})"
 
 
-@dataclass(slots=True)
 class CycleTrace:
-    """Everything the mind did in one cycle, top layer first."""
+    """Everything the mind did in one cycle, top layer first.
 
-    cycle: int
-    entries: list[TraceEntry] = field(default_factory=list)
-    action: Action | None = None
-    decision_cost: float = 0.0
+    A cycle notes its entries as plain tuples; ``entries`` turns them into
+    :class:`TraceEntry` objects when first read (most cycles' traces are never read).
+    """
+
+    __slots__ = ("cycle", "_rows", "_entries", "action", "decision_cost")
+
+    def __init__(
+        self,
+        cycle: int,
+        entries: list[TraceEntry] | None = None,
+        action: Action | None = None,
+        decision_cost: float = 0.0,
+    ) -> None:
+        self.cycle = cycle
+        self._rows: list[tuple[str, str, str, str]] = []
+        self._entries = list(entries) if entries is not None else None
+        self.action = action
+        self.decision_cost = decision_cost
 
     def add(self, level: str, agent: str, choice: str, reason: str) -> None:
-        self.entries.append(TraceEntry(level, agent, choice, reason))
+        if self._entries is not None:
+            self._entries.append(TraceEntry(level, agent, choice, reason))
+        else:
+            self._rows.append((level, agent, choice, reason))
+
+    @property
+    def entries(self) -> list[TraceEntry]:
+        """One :class:`TraceEntry` per layer's part, in the order they took part."""
+        if self._entries is None:
+            self._entries = [TraceEntry(*row) for row in self._rows]
+            self._rows = []
+        return self._entries
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, CycleTrace):
+            return NotImplemented
+        return (self.cycle, self.entries, self.action, self.decision_cost) == (
+            other.cycle,
+            other.entries,
+            other.action,
+            other.decision_cost,
+        )
+
+    __hash__ = None  # type: ignore[assignment]  # mutable, as the dataclass was
+
+    def __repr__(self) -> str:
+        return (
+            f"CycleTrace(cycle={self.cycle!r}, entries={self.entries!r}, "
+            f"action={self.action!r}, decision_cost={self.decision_cost!r})"
+        )
 
     @property
     def dominant(self) -> TraceEntry | None:
