@@ -76,7 +76,7 @@ class Percept:
         """Name of the kind at offset (dr, dc) from the robot."""
         radius = self.radius
         code = int(self.window[radius + dr, radius + dc])
-        name = _names_of(self.legend).get(code)
+        name = kind_names(self.legend).get(code)
         if name is None:
             raise KeyError(f"cell code {code} has no name in the legend")
         return name
@@ -138,7 +138,7 @@ def window_offsets(radius: int) -> np.ndarray:
 _NAMES: dict[int, tuple[Mapping[str, int], dict[int, str]]] = {}
 
 
-def _names_of(legend: Mapping[str, int]) -> dict[int, str]:
+def kind_names(legend: Mapping[str, int]) -> dict[int, str]:
     """Code -> kind name of ``legend`` (the first name of a code), kept per read-only
     legend: a world hands every percept the same one."""
     known = _NAMES.get(id(legend))

@@ -6,6 +6,7 @@ from typing import ClassVar
 
 from smca.core import Agent, MindState, Move, Percept
 from smca.core.action import MOVE_OFFSETS
+from smca.core.percept import kind_names
 
 RELATIVE: dict[str, int] = {
     "forward": 0,
@@ -27,20 +28,34 @@ class ReflexiveAgent(Agent):
 
 
 def step_is_open(percept: Percept, state: MindState, move: Move) -> bool:
-    """Whether ``move`` leads to a free cell whose kind this cycle does not avoid."""
+    """Whether ``move`` leads to a free cell whose kind this cycle does not avoid
+    (``Percept.is_free`` and ``Percept.kind_at`` in one: the guard and the movers ask
+    this several times a cycle)."""
     if move is Move.STAY:
         return True
     dr, dc = MOVE_OFFSETS[move]
-    if not percept.is_free(dr, dc):
+    radius = percept.radius
+    r, c = radius + dr, radius + dc
+    window = percept.window
+    size = window.shape[0]
+    if not (0 <= r < size and 0 <= c < size) or percept.blocked[r, c] or percept.robots[r, c]:
         return False
-    if state.avoid:
-        return percept.kind_at(dr, dc) not in state.avoid
+    avoid = state.avoid
+    if avoid:
+        code = int(window[r, c])
+        name = kind_names(percept.legend).get(code)
+        if name is None:
+            raise KeyError(f"cell code {code} has no name in the legend")
+        return name not in avoid
     return True
+
+
+_COMPASS_MOVES = tuple(m for m in Move if m is not Move.STAY)
 
 
 def open_moves(percept: Percept, state: MindState) -> list[Move]:
     """The compass moves that lead to a free, unavoided cell."""
-    return [m for m in Move if m is not Move.STAY and step_is_open(percept, state, m)]
+    return [m for m in _COMPASS_MOVES if step_is_open(percept, state, m)]
 
 
 def turn_distance(a: Move, b: Move) -> int:
