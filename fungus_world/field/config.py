@@ -20,10 +20,12 @@ from pydantic import (
     model_validator,
 )
 
-from fungus_world.errors import ConfigError
 from fungus_world.field.mindconfig import FieldMinds
-from fungus_world.link.presets import PRESETS, TUNED_LEARNING, deep_merge, tuned_epsilon
-from fungus_world.loading import LoadableConfig, read_table
+from fungus_world.link.presets import (
+    TUNED_LEARNING,
+    PresetConfig,
+    tuned_epsilon,
+)
 from fungus_world.radio import RadioConfig
 
 
@@ -104,7 +106,7 @@ power, no BDI layer, the sender moves after its own failed transmission, 10 powe
 and a silent one) with the tuned learners."""
 
 
-class FieldConfig(LoadableConfig, BaseModel):
+class FieldConfig(PresetConfig, BaseModel):
     """Parameters of one agriculture field.
 
     Loaders and the constructor raise :class:`~fungus_world.errors.ConfigError`.
@@ -112,6 +114,7 @@ class FieldConfig(LoadableConfig, BaseModel):
 
     model_config = ConfigDict(extra="forbid", frozen=True)
     config_name: ClassVar[str] = "field"
+    presets: ClassVar[Mapping[str, Mapping[str, Any]]] = FIELD_PRESETS
 
     size_m: float = Field(1000.0, gt=0, description="Side of the square field (m); the paper.")
     rows: int = Field(20, ge=2, description="Cell rows (ours: 20 x 20 cells of 50 m).")
@@ -285,29 +288,6 @@ class FieldConfig(LoadableConfig, BaseModel):
     def updated(self, **changes: Any) -> FieldConfig:
         """A validated copy with ``changes``."""
         return type(self)(**{**self.model_dump(), **changes})
-
-    # --- presets ----------------------------------------------------------------------------
-    @classmethod
-    def preset(
-        cls,
-        name: str = "paper",
-        overrides: Mapping[str, Any] | None = None,
-        source: str | None = None,
-    ) -> FieldConfig:
-        """The config of preset ``name`` ("paper" or "tuned") with ``overrides`` (a table
-        of fields, e.g. parsed TOML) laid over it."""
-        if name not in PRESETS:
-            raise ConfigError(f"unknown preset {name!r}; use one of {', '.join(PRESETS)}")
-        if overrides is not None and not isinstance(overrides, Mapping):
-            raise ConfigError(f"{source or 'field'}: a field config must be a table of fields")
-        return cls.from_mapping(deep_merge(FIELD_PRESETS[name], overrides or {}), source=source)
-
-    @classmethod
-    def preset_file(cls, name: str, path: str | None) -> FieldConfig:
-        """Preset ``name`` with the fields of a TOML/JSON file (if any) laid over it."""
-        if path is None:
-            return cls.preset(name)
-        return cls.preset(name, read_table(path), source=str(path))
 
     # --- loading ----------------------------------------------------------------------------
 

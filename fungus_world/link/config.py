@@ -41,17 +41,15 @@ from pydantic import (
     model_validator,
 )
 
-from fungus_world.errors import ConfigError
 from fungus_world.link.presets import (
     LEARNER_KINDS,
-    PRESETS,
     TUNED_LEARNING,
+    PresetConfig,
     RadioLearning,
     TableSettings,
     deep_merge,
     tuned_epsilon,
 )
-from fungus_world.loading import LoadableConfig, read_table
 from fungus_world.radio import RadioConfig
 from smca.learning import EpsilonSchedule, MADQRLConfig, TabularQConfig
 
@@ -130,7 +128,7 @@ class LearnerOverrides(BaseModel):
     )
 
 
-class LinkConfig(LoadableConfig, BaseModel):
+class LinkConfig(PresetConfig, BaseModel):
     """The paper's two robots A (transmitter) and B (receiver, mobile) and K interferers.
 
     Loaders and the constructor raise :class:`~fungus_world.errors.ConfigError`.
@@ -138,6 +136,7 @@ class LinkConfig(LoadableConfig, BaseModel):
 
     model_config = ConfigDict(extra="forbid", frozen=True)
     config_name: ClassVar[str] = "link"
+    presets: ClassVar[Mapping[str, Mapping[str, Any]]] = LINK_PRESETS
 
     field_size_m: float = Field(
         1000.0, gt=0, description="Side of the square field (m); the paper's 1000 m x 1000 m."
@@ -376,28 +375,5 @@ class LinkConfig(LoadableConfig, BaseModel):
         return self.interferer_learning.learner_config(
             self.power_levels + 1, seed, self.interferer_epsilon
         )
-
-    # --- presets --------------------------------------------------------------------------
-    @classmethod
-    def preset(
-        cls,
-        name: str = "paper",
-        overrides: Mapping[str, Any] | None = None,
-        source: str | None = None,
-    ) -> LinkConfig:
-        """The config of preset ``name`` ("paper" or "tuned") with ``overrides`` (a table
-        of fields, e.g. parsed TOML) laid over it."""
-        if name not in PRESETS:
-            raise ConfigError(f"unknown preset {name!r}; use one of {', '.join(PRESETS)}")
-        if overrides is not None and not isinstance(overrides, Mapping):
-            raise ConfigError(f"{source or 'link'}: a link config must be a table of fields")
-        return cls.from_mapping(deep_merge(LINK_PRESETS[name], overrides or {}), source=source)
-
-    @classmethod
-    def preset_file(cls, name: str, path: str | None) -> LinkConfig:
-        """Preset ``name`` with the fields of a TOML/JSON file (if any) laid over it."""
-        if path is None:
-            return cls.preset(name)
-        return cls.preset(name, read_table(path), source=str(path))
 
     # --- loading --------------------------------------------------------------------------

@@ -18,10 +18,12 @@ A preset is a table of config values: :data:`LINK_PRESETS` for
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import Any, Literal
+from typing import Any, ClassVar, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from fungus_world.errors import ConfigError
+from fungus_world.loading import LoadableConfig, read_table
 from smca.learning import EpsilonSchedule, MADQRLConfig, StateQuantiser, TabularQConfig
 
 PRESETS: tuple[str, ...] = ("paper", "tuned")
@@ -232,3 +234,34 @@ def deep_merge(base: Mapping[str, Any], over: Mapping[str, Any]) -> dict[str, An
         else:
             out[key] = value
     return out
+
+
+class PresetConfig(LoadableConfig):
+    """Mixin of the configs built from a preset (put it before ``BaseModel``):
+    ``preset(name, overrides)`` and ``preset_file(name, path)``."""
+
+    presets: ClassVar[Mapping[str, Mapping[str, Any]]] = {}
+    """The table of config values of each preset name."""
+
+    @classmethod
+    def preset(
+        cls,
+        name: str = "paper",
+        overrides: Mapping[str, Any] | None = None,
+        source: str | None = None,
+    ):
+        """The config of preset ``name`` ("paper" or "tuned") with ``overrides`` (a table
+        of fields, e.g. parsed TOML) laid over it."""
+        if name not in PRESETS:
+            raise ConfigError(f"unknown preset {name!r}; use one of {', '.join(PRESETS)}")
+        if overrides is not None and not isinstance(overrides, Mapping):
+            what = cls.config_name
+            raise ConfigError(f"{source or what}: a {what} config must be a table of fields")
+        return cls.from_mapping(deep_merge(cls.presets[name], overrides or {}), source=source)
+
+    @classmethod
+    def preset_file(cls, name: str, path: str | None):
+        """Preset ``name`` with the fields of a TOML/JSON file (if any) laid over it."""
+        if path is None:
+            return cls.preset(name)
+        return cls.preset(name, read_table(path), source=str(path))
