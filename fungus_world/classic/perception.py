@@ -1,8 +1,7 @@
-"""Cutting every robot's perception window at once.
+"""Perception windows: the batch type the classic world hands out, and cutting windows.
 
-The world keeps its cells and its robot occupancy in grids padded with the border
-(``pad`` >= the largest radius), so a window never needs bounds checks: one fancy
-index per radius cuts the windows of all robots that use that radius.
+The worlds keep their cells and robot occupancy in grids padded with the border
+(``pad`` >= the largest radius), so a window never needs bounds checks.
 """
 
 from __future__ import annotations
@@ -33,25 +32,3 @@ def cut(padded: np.ndarray, pad: int, positions: np.ndarray, radius: int) -> np.
     rows = (positions[:, 0] + pad)[:, None, None] + span[None, :, None]
     cols = (positions[:, 1] + pad)[:, None, None] + span[None, None, :]
     return padded[rows, cols]
-
-
-def window_batch(
-    cells: np.ndarray,
-    occupancy: np.ndarray,
-    pad: int,
-    blocks: np.ndarray,
-    robots: np.ndarray,
-    positions: np.ndarray,
-    radius: int,
-) -> WindowBatch:
-    """Windows of ``robots`` (indices) at ``positions`` (their (m, 2) cells), one radius.
-
-    ``cells`` and ``occupancy`` are the padded grids; ``blocks`` the blocking table by code.
-    """
-    window = cut(cells, pad, positions, radius)
-    others = cut(occupancy, pad, positions, radius) >= 0
-    others[:, radius, radius] = False
-    blocked = blocks[window]
-    for array in (window, blocked, others):
-        array.setflags(write=False)
-    return WindowBatch(robots=robots, radius=radius, cells=window, blocked=blocked, others=others)
