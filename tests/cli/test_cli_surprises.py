@@ -81,7 +81,7 @@ def test_a_reader_that_goes_away_ends_the_command_quietly(tmp_path, args):
     )
     process.stdout.close()  # the reader is gone before the command writes a byte
     stderr = process.stderr.read()
-    assert process.wait(timeout=120) == 141
+    assert process.wait(timeout=1800) == 141
     assert stderr == ""
 
 

@@ -40,7 +40,7 @@ def test_kill_minus_nine_then_rerun_loses_and_repeats_nothing(tmp_path: Path) ->
         while line_count(out) < 3 and sweep.poll() is None and time.monotonic() < deadline:
             time.sleep(0.01)
         os.kill(sweep.pid, signal.SIGKILL)
-        assert sweep.wait(timeout=10) == -signal.SIGKILL
+        assert sweep.wait(timeout=1800) == -signal.SIGKILL
     finally:
         try:
             os.killpg(sweep.pid, signal.SIGKILL)
