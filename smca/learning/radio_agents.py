@@ -137,16 +137,14 @@ class TransmitPowerLearner(RadioLearningAgent):
         return None
 
 
-class LinkMobilityLearner(RadioLearningAgent):
-    """Learns to stay or move (one of 8 steps) when the link fails a pending message.
-
-    Active only when a message is pending and the last transmission failed; reward
-    v = SINR - ``move_cost_db`` * [moved]. The mind's action still carries the power level
-    the power agent asked for this cycle (if any).
-    """
+class RadioMoveLearner(RadioLearningAgent):
+    """Shared parts of the radio agents that choose a link move: nine actions (action 0,
+    then the 8 steps) and a move's cost in dB (D_S) that their rewards take off."""
 
     tunable: ClassVar[tuple[str, ...]] = ("learning_rate", "epsilon", "move_cost_db")
     move_cost_db = Tunable(FiniteFloat)
+    action_zero: ClassVar[str] = "stay"
+    """What action 0 means, for the error message."""
 
     def __init__(
         self,
@@ -154,16 +152,26 @@ class LinkMobilityLearner(RadioLearningAgent):
         name: str | None = None,
         *,
         move_cost_db: float = 2.0,
-        sinr_floor_db: float = -30.0,
         **kw: Any,
     ) -> None:
-        super().__init__(learner, name, sinr_floor_db=sinr_floor_db, **kw)
+        super().__init__(learner, name, **kw)
         if self.learner.n_actions != len(Move):
             raise ValueError(
-                f"{self.name}: the learner has {self.learner.n_actions} actions, stay + 8 "
-                f"moves need {len(Move)}"
+                f"{self.name}: the learner has {self.learner.n_actions} actions, "
+                f"{self.action_zero} + 8 moves need {len(Move)}"
             )
         self.move_cost_db = move_cost_db
+
+
+class LinkMobilityLearner(RadioMoveLearner):
+    """Learns to stay or move (one of 8 steps) when the link fails a pending message.
+
+    Active only when a message is pending and the last transmission failed; reward
+    v = SINR - ``move_cost_db`` * [moved]. The mind's action still carries the power level
+    the power agent asked for this cycle (if any).
+    """
+
+    action_zero: ClassVar[str] = "stay"
 
     def active(self, percept: Percept, state: MindState) -> bool:
         return self.pending(percept) > 0 and bool(percept.extras.get("last_tx_failed", False))
@@ -179,7 +187,7 @@ class LinkMobilityLearner(RadioLearningAgent):
         return Proposal(reason=reason, action=Action(move=Move(action)))
 
 
-class ReceiverMobilityLearner(RadioLearningAgent):
+class ReceiverMobilityLearner(RadioMoveLearner):
     """Robot B of Algorithm 1: every slot a message for the robot waits, it decides from
     what it receives whether to make a link move (actions 1..8) or not (action 0).
 
@@ -190,25 +198,12 @@ class ReceiverMobilityLearner(RadioLearningAgent):
     cycle (so a scenario can count the energy of the moves the learner chose).
     """
 
-    tunable: ClassVar[tuple[str, ...]] = ("learning_rate", "epsilon", "move_cost_db")
-    move_cost_db = Tunable(FiniteFloat)
+    action_zero: ClassVar[str] = "no move"
 
     def __init__(
-        self,
-        learner: Learner | Mapping[str, Any] | Any,
-        name: str | None = None,
-        *,
-        move_cost_db: float = 2.0,
-        sinr_floor_db: float = -30.0,
-        **kw: Any,
+        self, learner: Learner | Mapping[str, Any] | Any, name: str | None = None, **kw: Any
     ) -> None:
-        super().__init__(learner, name, sinr_floor_db=sinr_floor_db, **kw)
-        if self.learner.n_actions != len(Move):
-            raise ValueError(
-                f"{self.name}: the learner has {self.learner.n_actions} actions, no move + 8 "
-                f"moves need {len(Move)}"
-            )
-        self.move_cost_db = move_cost_db
+        super().__init__(learner, name, **kw)
         self.chose_move = False
 
     def observation(self, percept: Percept, state: MindState) -> np.ndarray:
