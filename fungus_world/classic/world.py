@@ -477,14 +477,7 @@ class FungusWorld:
         single = radii.size and radii.min() == radii.max()
         for radius in [int(radii[0])] if single else np.unique(radii).tolist():
             robots = living if single else living[radii == radius]
-            cells, occupancy = self._window_views_of(radius)
-            corner = self._flat[robots] - radius * (self._width + 1)
-            windows = cells[corner]
-            others = occupancy[corner] >= 0
-            others[:, radius, radius] = False
-            blocked = self.table.blocks.take(windows)
-            for array in (windows, blocked, others):
-                array.setflags(write=False)
+            windows, blocked, others = self._windows_at(self._flat[robots], radius)
             batches.append(WindowBatch(robots, radius, windows, blocked, others))
         return batches
 
@@ -500,14 +493,8 @@ class FungusWorld:
         for radius in used:
             robots = living if len(used) == 1 else living[radii == radius]
             whole = everyone and len(used) == 1
-            cells, occupancy = self._window_views_of(radius)
-            corner = (self._flat if whole else self._flat[robots]) - radius * (self._width + 1)
-            windows = cells[corner]
-            others = occupancy[corner] >= 0
-            others[:, radius, radius] = False
-            blocked = self.table.blocks.take(windows)
-            for array in (windows, blocked, others):
-                array.setflags(write=False)
+            centres = self._flat if whole else self._flat[robots]
+            windows, blocked, others = self._windows_at(centres, radius)
             out.append(
                 PerceptBatch(
                     cycle=self.cycle,
@@ -529,6 +516,21 @@ class FungusWorld:
                 )
             )
         return out
+
+    def _windows_at(
+        self, centres: np.ndarray, radius: int
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Read-only (cells, blocked, other robots) windows of ``radius`` around the flat
+        padded cells ``centres``: one fancy index into the strided views per array."""
+        cells, occupancy = self._window_views_of(radius)
+        corner = centres - radius * (self._width + 1)
+        windows = cells[corner]
+        others = occupancy[corner] >= 0
+        others[:, radius, radius] = False
+        blocked = self.table.blocks.take(windows)
+        for array in (windows, blocked, others):
+            array.setflags(write=False)
+        return windows, blocked, others
 
     def _window_views_of(self, radius: int) -> tuple[np.ndarray, np.ndarray]:
         """Read-only views of every window of ``radius`` in the cell and occupancy grids,
