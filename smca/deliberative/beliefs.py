@@ -155,22 +155,18 @@ class Beliefs:
         column = percept.window[:, k].tolist()
         row = percept.window[k, :].tolist()
         edges = self._edges
-        before = list(edges)
-        if code in column:
-            above = [i for i in range(k) if column[i] == code]
-            below = [i for i in range(k + 1, len(column)) if column[i] == code]
-            if above:
-                edges[0] = max(edges[0], top + above[-1])
-            if below:
-                edges[2] = min(edges[2], top + below[0])
-        if code in row:
-            before = [j for j in range(k) if row[j] == code]
-            after = [j for j in range(k + 1, len(row)) if row[j] == code]
+        known = list(edges)
+        # (line through the robot, its offset in the map, edge before it, edge after it)
+        for line, origin, low, high in ((column, top, 0, 2), (row, left, 1, 3)):
+            if code not in line:
+                continue
+            before = [i for i in range(k) if line[i] == code]
+            after = [i for i in range(k + 1, len(line)) if line[i] == code]
             if before:
-                edges[1] = max(edges[1], left + before[-1])
+                edges[low] = max(edges[low], origin + before[-1])
             if after:
-                edges[3] = min(edges[3], left + after[0])
-        if edges != before:
+                edges[high] = min(edges[high], origin + after[0])
+        if edges != known:
             self.map_version += 1
 
     def _translate(self, window: np.ndarray, legend: Mapping[str, int]) -> np.ndarray:
