@@ -39,12 +39,7 @@ def sample_free_cells(
         return np.empty((0, 2), dtype=np.int64), np.empty(0, dtype=np.int64)
     rows, cols = cells.shape
     tries = rng.integers(0, rows * cols, size=(n, attempts))
-    r, c = np.divmod(tries, cols)
-    free = (cells[r, c] == EMPTY_CODE) & (occupancy[r, c] == NO_ROBOT)
-    items = free.any(axis=1).nonzero()[0]
-    picked = tries[items, free[items].argmax(axis=1)]
-    first = _first_of_each(picked)
-    return np.stack(np.divmod(picked[first], cols), axis=1), items[first]
+    return _first_free_tries(tries, cells, occupancy)
 
 
 def sample_free_among(
@@ -59,8 +54,16 @@ def sample_free_among(
     of ``cells``) instead of the whole grid: respawning inside patches."""
     if n <= 0 or candidates.size == 0:
         return np.empty((0, 2), dtype=np.int64), np.empty(0, dtype=np.int64)
-    cols = cells.shape[1]
     tries = candidates[rng.integers(0, candidates.size, size=(n, attempts))]
+    return _first_free_tries(tries, cells, occupancy)
+
+
+def _first_free_tries(
+    tries: np.ndarray, cells: np.ndarray, occupancy: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Each item's first try (flat indices, (n, attempts)) that lands on a free cell,
+    keeping only the first item at any cell: ``(where, items)`` as the samplers return."""
+    cols = cells.shape[1]
     r, c = np.divmod(tries, cols)
     free = (cells[r, c] == EMPTY_CODE) & (occupancy[r, c] == NO_ROBOT)
     items = free.any(axis=1).nonzero()[0]
