@@ -314,12 +314,7 @@ class RowAsker:
                 if any(not key.startswith("body.") for key in proposal.adjust):
                     self.group.dirty.add(member)
             if proposal.delegate is not None:
-                if not mind.may_dominate(agent.name, proposal.delegate):
-                    raise AgentError(
-                        agent.name,
-                        self.cycle,
-                        f"delegated to {proposal.delegate!r}, which it may not dominate",
-                    )
+                mind.check_delegation(agent.name, proposal.delegate, self.cycle)
                 self._alone(row, tier.index + 1, proposal.delegate, agent.name, cost[row])
             elif proposal.action is not None:
                 action = proposal.action

@@ -170,6 +170,12 @@ class Mind:
         """Whether agent ``agent`` may hand control to ``other``."""
         return other in self._dominates.get(agent, ())
 
+    def check_delegation(self, agent: str, delegate: str, cycle: int) -> None:
+        """Raise the :class:`AgentError` of ``agent`` handing control to ``delegate``
+        where the structure does not let it."""
+        if not self.may_dominate(agent, delegate):
+            raise AgentError(agent, cycle, f"delegated to {delegate!r}, which it may not dominate")
+
     @property
     def level(self) -> str:
         """The highest level in this mind."""
@@ -308,12 +314,7 @@ class Mind:
             if proposal.adjust:
                 self._apply_adjustments(agent, proposal)
             if proposal.delegate is not None:
-                if not self.may_dominate(agent.name, proposal.delegate):
-                    raise AgentError(
-                        agent.name,
-                        state.cycle,
-                        f"delegated to {proposal.delegate!r}, which it may not dominate",
-                    )
+                self.check_delegation(agent.name, proposal.delegate, state.cycle)
                 selected, selector = proposal.delegate, agent.name
                 record.add(level, agent.name, f"select {selected}", proposal.reason)
             elif proposal.action is not None:  # checked by ask(): an Action with a Move
