@@ -44,6 +44,7 @@ from pydantic import (
 from fungus_world.link.presets import (
     LEARNER_KINDS,
     TUNED_LEARNING,
+    MADQRLSettings,
     PresetConfig,
     RadioLearning,
     TableSettings,
@@ -69,10 +70,28 @@ transmitting, shadowing of 8 dB (the notes' upper end), 20 m decorrelation (thei
 end) on a 5 m map, all at the receiver, and Rician K = 10 dB (the notes' open-field LOS)."""
 
 LINK_LEARNING = RadioLearning(
+    madqrl=MADQRLSettings(
+        gamma=0.0,
+        learning_rate=0.003,
+        receiver_gamma=0.9,
+        receiver_learning_rate=0.001,
+        receiver_reward_scale=20.0,
+    ),
     transmitter_epsilon=EpsilonSchedule(start=0.9, end=0.001, decay_steps=1000),
     receiver_epsilon=EpsilonSchedule(start=0.9, end=0.001, decay_steps=1000),
 )
-"""The paper preset's learners in the link. Both robots decide every slot, so a learner
+"""The paper preset's learners in the link. The discount, step and reward units are ours
+(the paper gives none), one per robot, from what each robot's choice does (pilots on
+seeds other than the default run's, EXPERIMENTS.md): A's power changes only its own
+slot's rate (the channel does not remember it), so A's discount is 0 (eq. 9 without the
+bootstrapped max over 50 noisy Q-values, which only adds noise) and its step 0.003; a
+move of B pays over the slots after it (a 77 J move must buy nine slots of streaming),
+so B's discount is 0.9 (a horizon of ten slots; at 0.6 a move pays only for a lasting
+gain of 4 dB against D_S = 10 dB), and B's utility in dB is divided by 20 dB so that
+plain SGD fits Q-values of order one (unscaled, the TD errors of about 10 dB grew B's
+weights until they diverged; with a discount of 0.9 within six iterations).
+
+Both robots decide every slot, so a learner
 makes T = 100 decisions an iteration: epsilon falls 0.9 -> 0.001 over the first 1000
 decisions (10 iterations; MADQRL's first W = 11 are random), and from iteration 11 on,
 well before the first reported one (25), one choice in a thousand explores (ours: a

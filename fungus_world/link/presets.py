@@ -48,6 +48,12 @@ class MADQRLSettings(BaseModel):
         "0.01, 0.003 and 0.001 at which plain SGD on the squared loss did not diverge on "
         "every seed (EXPERIMENTS.md).",
     )
+    receiver_learning_rate: float | None = Field(
+        None,
+        gt=0,
+        description="SGD step size of the receiver's (B's) learner (None: learning_rate). "
+        "The paper is silent. Ours.",
+    )
     momentum: float = Field(
         0.0, ge=0, lt=1, description="SGD momentum; 0: the paper names plain SGD."
     )
@@ -71,6 +77,25 @@ class MADQRLSettings(BaseModel):
     gamma: float = Field(
         0.6, ge=0, le=1, description="beta, the discount; the paper is silent (GZHU: 0.6)."
     )
+    receiver_gamma: float | None = Field(
+        None,
+        ge=0,
+        le=1,
+        description="beta of the receiver's (B's) learner, whose moves pay over the slots "
+        "after them (None: gamma). The paper is silent. Ours.",
+    )
+    transmitter_reward_scale: float = Field(
+        1.0,
+        gt=0,
+        description="The transmitter's utility is divided by this before it is stored "
+        "(MADQRLConfig.reward_scale); 1: as given. Ours.",
+    )
+    receiver_reward_scale: float = Field(
+        1.0,
+        gt=0,
+        description="The receiver's utility (dB) is divided by this before it is stored, "
+        "so that plain SGD fits Q-values of order one; 1: as given. Ours.",
+    )
     replay_capacity: int = Field(
         2000, ge=1, description="E, experiences kept; the paper is silent. Ours."
     )
@@ -79,17 +104,31 @@ class MADQRLSettings(BaseModel):
     )
 
     def learner_config(
-        self, n_actions: int, seed: int, epsilon: EpsilonSchedule, **extra: Any
+        self,
+        n_actions: int,
+        seed: int,
+        epsilon: EpsilonSchedule,
+        role: str = "transmitter",
+        **extra: Any,
     ) -> MADQRLConfig:
-        """The :class:`MADQRLConfig` of a robot with ``n_actions`` actions. Plain SGD runs
-        in numpy (the same steps, several times faster at a batch of one)."""
+        """The :class:`MADQRLConfig` of a robot with ``n_actions`` actions in ``role``
+        ("transmitter" or "receiver"). Plain SGD runs in numpy (the same steps, several
+        times faster at a batch of one)."""
         plain_sgd = self.optimizer == "sgd" and self.momentum == 0.0
         extra.setdefault("network_compute", "numpy" if plain_sgd else "matmul")
+        receiver = role == "receiver"
+        gamma = self.gamma
+        if receiver and self.receiver_gamma is not None:
+            gamma = self.receiver_gamma
+        scale = self.receiver_reward_scale if receiver else self.transmitter_reward_scale
+        step = self.learning_rate
+        if receiver and self.receiver_learning_rate is not None:
+            step = self.receiver_learning_rate
         return MADQRLConfig(
             n_actions=n_actions,
             window=self.window,
             optimizer=self.optimizer,
-            learning_rate=self.learning_rate,
+            learning_rate=step,
             momentum=self.momentum,
             weight_decay=self.weight_decay,
             loss=self.loss,
@@ -97,7 +136,8 @@ class MADQRLSettings(BaseModel):
             updates_per_slot=self.updates_per_slot,
             learning_starts=self.learning_starts,
             grad_clip_norm=self.grad_clip_norm,
-            gamma=self.gamma,
+            gamma=gamma,
+            reward_scale=scale,
             replay_capacity=self.replay_capacity,
             target_sync_interval=self.target_sync_interval,
             epsilon=epsilon,
@@ -191,7 +231,7 @@ class RadioLearning(BaseModel):
             raise ValueError(f"unknown role {role!r}; use transmitter or receiver")
         epsilon = self.transmitter_epsilon if role == "transmitter" else self.receiver_epsilon
         if kind == "madqrl":
-            return self.madqrl.learner_config(n_actions, seed, epsilon, **extra)
+            return self.madqrl.learner_config(n_actions, seed, epsilon, role, **extra)
         if kind == "qlearning":
             window = self.madqrl.window
             return self.qlearning.learner_config(n_actions, seed, epsilon, window, **extra)
@@ -210,6 +250,10 @@ TUNED_LEARNING: dict[str, Any] = {
         "learning_starts": 32,
         "grad_clip_norm": 10.0,
         "gamma": 0.3,
+        "receiver_gamma": None,
+        "receiver_learning_rate": None,
+        "transmitter_reward_scale": 1.0,
+        "receiver_reward_scale": 1.0,
     },
     "qlearning": {"alpha": 0.2},
     "qlearning_compact": {"alpha": 0.2},

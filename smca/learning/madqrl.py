@@ -110,6 +110,14 @@ class MADQRLConfig(BaseModel):
 
     # learning (eq. 9)
     gamma: float = Field(0.6, ge=0.0, le=1.0, description="beta, the discount (GZHU: 0.6).")
+    reward_scale: float = Field(
+        1.0,
+        gt=0.0,
+        description="Rewards are divided by this before they are stored, so that the "
+        "Q-values plain SGD fits are of order one whatever the utility's units (a dB "
+        "utility with a long discount gives Q-values of tens); a positive scale leaves "
+        "the greedy policy unchanged. 1: the reward as given. Ours.",
+    )
     replay_capacity: int = Field(2000, ge=1, description="Transitions the replay memory keeps.")
     batch_size: int = Field(
         32, ge=1, description="Experiences per SGD step (1: single-experience SGD, the paper)."
@@ -444,7 +452,8 @@ class MADQRLLearner:
         self._write_sequence(self._state, t)  # mu(l)
         self._push_window(t, action)
         self._write_sequence(self._next_state, t_next)  # mu(l+1)
-        self.replay.add(self._state, action, reward, self._next_state, done)
+        scaled = reward / self.config.reward_scale if self.config.reward_scale != 1.0 else reward
+        self.replay.add(self._state, action, scaled, self._next_state, done)
         if len(self.replay) < self._learning_starts or self.config.updates_per_slot == 0:
             return None
         if self._target is not None and self._learn_slots % self.config.target_sync_interval == 0:

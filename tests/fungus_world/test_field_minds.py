@@ -66,6 +66,9 @@ def test_paper_and_tuned_settings_reach_the_field_learners():
     assert (c.optimizer, c.loss, c.batch_size, c.learning_starts) == ("sgd", "mse", 1, 1)
     assert c.epsilon == paper.minds.learning.transmitter_epsilon
     assert mobility.move_cost_db == paper.minds.move_cost_db
+    for learner in (power.learner, mobility.learner):  # the link's per-robot settings stay there
+        assert (learner.config.gamma, learner.config.reward_scale) == (0.6, 1.0)
+        assert learner.learning_rate == 0.0003
 
     tuned = FieldConfig.preset("tuned")
     assert tuned.power_levels == 10 and tuned.transmission == "packet"

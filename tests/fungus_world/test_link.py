@@ -54,11 +54,34 @@ def test_paper_preset_settings_reach_the_learners():
         c = learner.config
         assert (c.optimizer, c.loss, c.batch_size, c.learning_starts) == ("sgd", "mse", 1, 1)
         assert c.grad_clip_norm is None and c.momentum == 0 and c.weight_decay == 0
-        assert c.updates_per_slot == 4 and c.target_sync_interval == 1 and c.gamma == 0.6
+        assert c.updates_per_slot == 4 and c.target_sync_interval == 1
         assert c.network_compute == "numpy"  # plain SGD, the fast path
-        assert type(learner.optimizer).__name__ == "SGD" and learner.learning_rate == 0.001
+        assert type(learner.optimizer).__name__ == "SGD"
         assert c.epsilon.decay_steps == 1000 and c.epsilon.end == 0.001
         assert c.sequence_length == 35 and c.grid_side == 6  # the paper's 6 x 6 state image
+    a, b = scenario.learner_a, scenario.learner_b  # ours, per robot: discount, step, units
+    assert (a.config.gamma, a.learning_rate, a.config.reward_scale) == (0.0, 0.003, 1.0)
+    assert (b.config.gamma, b.learning_rate, b.config.reward_scale) == (0.9, 0.001, 20.0)
+
+
+def test_role_settings_reach_only_their_robot():
+    cfg = LinkConfig.preset(
+        "paper",
+        {"learning": {"madqrl": {"receiver_gamma": 0.8, "receiver_reward_scale": 4.0}}},
+    )
+    a, b = cfg.learner_config("a", "madqrl", 0), cfg.learner_config("b", "madqrl", 0)
+    assert (a.gamma, a.reward_scale) == (cfg.learning.madqrl.gamma, 1.0)
+    assert (b.gamma, b.reward_scale) == (0.8, 4.0)
+    steps = LinkConfig.preset("paper", {"learning": {"madqrl": {"receiver_learning_rate": 0.02}}})
+    assert steps.learner_config("b", "madqrl", 0).learning_rate == 0.02
+    assert steps.learner_config("a", "madqrl", 0).learning_rate == cfg.learning.madqrl.learning_rate
+    tuned = LinkConfig.preset("tuned")  # the tuned preset keeps one discount and step for both
+    assert tuned.learner_config("b", "madqrl", 0).gamma == tuned.learning.madqrl.gamma == 0.3
+    assert tuned.learner_config("b", "madqrl", 0).reward_scale == 1.0
+    scale_a = LinkConfig.preset("paper", {"learning": {"madqrl": {"transmitter_reward_scale": 2}}})
+    assert scale_a.learner_config("a", "madqrl", 0).reward_scale == 2.0
+    paper_b = LinkConfig().learner_config("b", "madqrl", 0)
+    assert scale_a.learner_config("b", "madqrl", 0).reward_scale == paper_b.reward_scale
 
 
 def test_tuned_preset_settings_reach_the_learners():

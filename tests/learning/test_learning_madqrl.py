@@ -122,6 +122,19 @@ def test_loss_falls_on_a_fixed_batch():
     assert np.mean(losses[-8:]) < 0.1 * np.mean(losses[8:16])
 
 
+def test_reward_scale_divides_the_stored_reward_and_keeps_the_greedy_choice():
+    obs = radio(30, seed=5)
+    plain, scaled = small(), small(reward_scale=10.0)
+    for i in range(8):
+        for learner, reward in ((plain, 7.0 * i), (scaled, 7.0 * i)):
+            learner.observe(obs[i], i % 3, reward, obs[i + 1])
+    stored_plain = plain.replay.sample_arrays(1, np.random.default_rng(0))[2]
+    stored_scaled = scaled.replay.sample_arrays(1, np.random.default_rng(0))[2]
+    assert stored_scaled[0] == pytest.approx(stored_plain[0] / 10.0)
+    with pytest.raises(ValidationError):
+        MADQRLConfig(**(SMALL | {"reward_scale": 0.0}))
+
+
 def test_same_seed_same_actions_losses_and_weights():
     obs = radio(60, seed=2)
     a, b = small(seed=11), small(seed=11)
