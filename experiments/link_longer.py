@@ -1,5 +1,7 @@
 """Does MADQRL pull ahead of full power if the link runs longer than the paper's 100
-iterations? MADQRL and full power (the paper preset) on the default seeds, each run's
+iterations? MADQRL and full power (the paper preset with one discount 0.6 and step 0.001
+for both robots, ``SHARED_LINK_LEARNING``, the settings its records were made with) on
+the default seeds, each run's
 per-iteration sums recorded, and MADQRL - full power paired over seeds per window.
 
 ``python -m experiments.link_longer OUT [--iterations 160] [--seeds 7]`` writes
@@ -28,10 +30,12 @@ ARMS = ("madqrl", "full-power")
 def run(job: tuple[str, int, int]) -> dict[str, Any]:
     """One arm on one seed for ``iterations`` iterations of the paper preset's link."""
     from fungus_world.link import LinkConfig, run_link
+    from fungus_world.link.config import SHARED_LINK_LEARNING
 
     arm, seed, iterations = job
     started = time.process_time()
-    result = run_link(LinkConfig.preset("paper"), arm, seed, iterations)
+    config = LinkConfig.preset("paper", {"learning": SHARED_LINK_LEARNING})
+    result = run_link(config, arm, seed, iterations)
     finite = all(learner.finite() for learner in result.learners if learner is not None)
     return {
         "arm": arm,

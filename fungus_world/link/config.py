@@ -98,6 +98,20 @@ well before the first reported one (25), one choice in a thousand explores (ours
 random move costs about nine slots of streaming; at a floor of 0.01 exploration moves
 alone cost some 8% of the energy)."""
 
+SHARED_LINK_LEARNING: dict[str, Any] = {
+    "madqrl": {
+        "gamma": 0.6,
+        "learning_rate": 0.001,
+        "receiver_gamma": 0.6,
+        "receiver_learning_rate": 0.001,
+        "receiver_reward_scale": 1.0,
+    }
+}
+"""A ``learning`` table that gives both robots' MADQRL learners the paper preset's earlier
+settings: one discount 0.6 (GZHU) and one step 0.001 for both, utilities as given. The
+records in ``experiments/results/paper/link-longer`` and ``link-interferer`` were made
+with it; it is also the ablation of the per-robot settings."""
+
 LINK_PRESETS: dict[str, dict[str, Any]] = {
     "paper": {},
     "tuned": {

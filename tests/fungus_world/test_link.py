@@ -17,6 +17,7 @@ from fungus_world.link import (
     run_link,
     window_summary,
 )
+from fungus_world.link.config import SHARED_LINK_LEARNING
 from smca.learning import MADQRLLearner, TabularQConfig, TabularQLearner
 from smca.learning.uniform import UniformChoice
 
@@ -75,6 +76,10 @@ def test_role_settings_reach_only_their_robot():
     steps = LinkConfig.preset("paper", {"learning": {"madqrl": {"receiver_learning_rate": 0.02}}})
     assert steps.learner_config("b", "madqrl", 0).learning_rate == 0.02
     assert steps.learner_config("a", "madqrl", 0).learning_rate == cfg.learning.madqrl.learning_rate
+    shared = LinkConfig.preset("paper", {"learning": SHARED_LINK_LEARNING})  # the ablation
+    for robot in ("a", "b"):
+        c = shared.learner_config(robot, "madqrl", 0)
+        assert (c.gamma, c.learning_rate, c.reward_scale) == (0.6, 0.001, 1.0)
     tuned = LinkConfig.preset("tuned")  # the tuned preset keeps one discount and step for both
     assert tuned.learner_config("b", "madqrl", 0).gamma == tuned.learning.madqrl.gamma == 0.3
     assert tuned.learner_config("b", "madqrl", 0).reward_scale == 1.0
