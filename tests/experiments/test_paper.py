@@ -174,3 +174,23 @@ def test_longer_link_windows_pair_madqrl_with_full_power_per_seed():
     assert last["diff"] == pytest.approx(1.5) and last["n"] == 2
     half = 12.706204736 * math.sqrt(0.5) / math.sqrt(2)  # t(0.975, 1) x sd / sqrt(n)
     assert last["low"] == pytest.approx(1.5 - half) and last["high"] == pytest.approx(1.5 + half)
+
+
+def test_link_diagnosis_oracle_walks_inside_the_disc_to_a_spot_no_worse():
+    import numpy as np
+
+    from experiments.link_diagnosis import FixedPolicy, fixed_and_oracle, pilot
+    from fungus_world.link import LinkConfig
+
+    cfg = LinkConfig(slots=5)
+    run = FixedPolicy(cfg, seed=3, level=cfg.power_levels, oracle=True)
+    a, b, _ = run._place()
+    power = float(cfg.radio.tx_power_dbm(cfg.power_levels))
+    spot = b + sum((run._steps[m] for m in run.plan), np.zeros(2))
+    assert len(run.plan) <= 4 and np.hypot(*(spot - b)) <= cfg.roam_radius_m + 1e-9
+    start = float(run.channel.mean_received_power_dbm(a, b, power))
+    assert float(run.channel.mean_received_power_dbm(a, spot, power)) >= start
+    out = fixed_and_oracle([3], 1, cfg)
+    assert out["fixed"]["1"][0]["moves"] == 0 and out["oracle"][0]["moves"] == len(run.plan)
+    rows = pilot({"slots": 5}, [3], 2)
+    assert rows[0]["finite"] == [True, True] and set(rows[0]) >= {"1-2", "seed"}
