@@ -34,7 +34,7 @@ SCENARIOS: tuple[str, ...] = ("link", "field")
 
 DEFAULT_SEEDS: dict[str, int] = {"link": 7, "field": 10}
 """Seeds of a scenario's default run, sized so that it takes at most 10 minutes on 2 cores
-(all five arms on every seed; the link's MADQRL runs cost about 93 CPU seconds each, the
+(all five arms on every seed; the link's MADQRL runs cost about 72 CPU seconds each, the
 field's about 36)."""
 
 PAPER_FIELD: dict[str, Any] = {

@@ -44,9 +44,10 @@ class MADQRLSettings(BaseModel):
     learning_rate: float = Field(
         0.001,
         gt=0,
-        description="SGD step size; the paper is silent. Ours: the largest of 0.03 (GZHU), "
-        "0.01, 0.003 and 0.001 at which plain SGD on the squared loss did not diverge on "
-        "every seed (EXPERIMENTS.md).",
+        description="SGD step size of the transmitter's learner, and of the receiver's "
+        "unless receiver_learning_rate is set; the paper is silent. Ours, from pilots of "
+        "plain SGD on the squared loss (the link: 0.003 for A, finite at discount 0; the "
+        "field: 0.0003, the largest that did not diverge; EXPERIMENTS.md).",
     )
     receiver_learning_rate: float | None = Field(
         None,
@@ -75,7 +76,11 @@ class MADQRLSettings(BaseModel):
         None, gt=0, description="Clip the gradient norm (None: no clipping, the paper)."
     )
     gamma: float = Field(
-        0.6, ge=0, le=1, description="beta, the discount; the paper is silent (GZHU: 0.6)."
+        0.6,
+        ge=0,
+        le=1,
+        description="beta, the discount of the transmitter's learner, and of the "
+        "receiver's unless receiver_gamma is set; the paper is silent (GZHU: 0.6).",
     )
     receiver_gamma: float | None = Field(
         None,
