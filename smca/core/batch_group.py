@@ -122,6 +122,8 @@ class MindGroup:
         flat = [a for layer in first.layers for a in layer]
         position = {id(agent): p for p, agent in enumerate(flat)}
         self.agents = [[a for layer in m.layers for a in layer] for m in minds]
+        self._columns: dict[int, list[Agent]] = {}
+        self.order = np.arange(len(minds))
         self.kernels: list[BatchKernel | None] = [kernel_for(a) for a in flat]
         self._distinct_kernels = tuple(k for k in dict.fromkeys(self.kernels) if k is not None)
         self.levels = [layer.level for layer in first.layers for _ in layer]
@@ -194,6 +196,8 @@ class MindGroup:
             self.values.append(tuple(seen))
         self._slots: tuple[np.ndarray, list[Slot | None], list[list[list[Slot]]]] | None = None
         self.generators = Generators(self.minds)
+        self.states = [mind.state for mind in self.minds]
+        """Each member's state, read with its generator."""
         self.costs: dict[str, float | np.ndarray] = {}
         for tier in self.tiers:
             costs = np.array([m.decision_costs[tier.level] for m in self.minds], dtype=float)
@@ -218,6 +222,13 @@ class MindGroup:
         if changed:
             self._slots = None
         members.clear()
+
+    def column(self, position: int) -> list[Agent]:
+        """The agent at ``position`` of every member."""
+        column = self._columns.get(position)
+        if column is None:
+            column = self._columns[position] = [agents[position] for agents in self.agents]
+        return column
 
     def slots(self, members: np.ndarray) -> tuple[list[Slot | None], list[list[list[Slot]]]]:
         """Every kernel position's :class:`Slot` for rows ``members``, and those of each

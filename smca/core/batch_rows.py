@@ -64,10 +64,11 @@ class RowAsker:
         self.batch = batch
         self.cycle = batch.cycle
         self.members: list[int] = state._members.tolist()
-        self.whole = self.members == list(range(m))
+        self.whole = bool(m == len(group.minds) and (state._members == group.order).all())
         """Whether row ``j`` is member ``j`` (the group's whole batch)."""
         self.minds = group.minds
         self.agents = group.agents
+        self.robot_states = group.states
         self.percepts: list[Percept | None] = [None] * m
         self.states: list[MindState | None] = [None] * m
         self.fresh: list[int] = []
@@ -121,7 +122,7 @@ class RowAsker:
         state = self.states[row]
         if state is not None:
             return state
-        state = self.states[row] = self.minds[self.members[row]].state
+        state = self.states[row] = self.robot_states[self.members[row]]
         d = state.__dict__
         if type(state) is not DeferredState or "scratch" in d:  # not left out last cycle
             self._begin_anew(row, state)
@@ -232,107 +233,176 @@ class RowAsker:
     def ask(self, tier: Tier, step: RowStep, cost: np.ndarray) -> None:
         """The agents of ``step`` answer for every pending robot, in order."""
         rows = self.state.pending.nonzero()[0].tolist()
+        if len(rows) == len(self.members):
+            self.all_begun = True
+        decided: list[int] = []
+        moves: list[int] = []
         try:
-            self._ask(tier, step, cost, rows)
+            if len(step.positions) == 1 and not step.layer_wide:
+                self._ask_one(tier, step, cost, rows, decided, moves)
+            else:
+                self._ask_each(tier, step, cost, rows, decided, moves)
         except AgentError as error:
             self._named(error, self._asking)
             raise
+        self._flush_avoid()
+        if decided:
+            self.state.decide(np.array(decided, dtype=np.int64), np.array(moves, dtype=np.int64))
 
     def _named(self, error: AgentError, row: int) -> None:
         """Name the robot of ``row`` in ``error``, as deciding alone names it."""
         if error.robot is None:
             error.robot = int(self.batch.index[row])
 
-    def _ask(self, tier: Tier, step: RowStep, cost: np.ndarray, rows: list[int]) -> None:
-        state = self.state
-        agents_of, members, seen, minds = self.agents, self.members, self.seen, self.minds
-        single = step.positions[0] if len(step.positions) == 1 and not step.layer_wide else None
-        decided: list[int] = []
-        moves: list[int] = []
-        if len(rows) == len(members):
-            self.all_begun = True
-        states, percepts, batch, views = self.states, self.percepts, self.batch, self.group.views
-        for row in rows:
-            self._asking = row
-            member = members[row]
-            robot_state = states[row]
-            if robot_state is None:
-                robot_state = states[row] = minds[member].state
-                d = robot_state.__dict__
-                if type(robot_state) is not DeferredState or "scratch" in d:
-                    self._begin_anew(row, robot_state)  # not left out last cycle
-                    d["delegated"] = False
-                    d["selected_by"] = None
-                # else: untouched since its last cycle, which left it own-initiative
-            else:
-                d = robot_state.__dict__
-                if row in seen:
-                    self._catch_up(row, robot_state)
-            percept = percepts[row]
-            if percept is None:
-                percept = views[member]
-                if percept is not None and getrefcount(percept) == 3:
-                    percept._at = (batch, row)  # held by nobody else: point it anew
-                    percept._counts = None
+    def _state(self, row: int) -> tuple[MindState, dict[str, Any]]:
+        """Row ``row``'s state, begun (or caught up) for this step, and its ``__dict__``."""
+        robot_state = self.states[row]
+        if robot_state is None:
+            robot_state = self.states[row] = self.robot_states[self.members[row]]
+            d = robot_state.__dict__
+            if type(robot_state) is not DeferredState or "scratch" in d:
+                self._begin_anew(row, robot_state)  # not left out last cycle
+                d["delegated"] = False
+                d["selected_by"] = None
+            # else: untouched since its last cycle, which left it own-initiative
+            return robot_state, d
+        if row in self.seen:
+            self._catch_up(row, robot_state)
+        return robot_state, robot_state.__dict__
+
+    def _ask_one(
+        self,
+        tier: Tier,
+        step: RowStep,
+        cost: np.ndarray,
+        rows: list[int],
+        decided: list[int],
+        moves: list[int],
+    ) -> None:
+        """One agent answers for each robot of ``rows``. The usual answer, an abstention
+        that changed nothing, costs only the call: the robot's percept is one spare view
+        pointed at each robot in turn while no agent keeps it, and its state is read
+        from the group's list."""
+        members, seen, states, percepts = self.members, self.seen, self.states, self.percepts
+        robot_states, batch = self.robot_states, self.batch
+        agents = self.group.column(step.positions[0])
+        spare: RowPercept | None = None
+        row = -1
+        try:
+            for row in rows:
+                member = members[row]
+                robot_state = states[row]
+                if robot_state is None:
+                    robot_state = states[row] = robot_states[member]
+                    d = robot_state.__dict__
+                    if type(robot_state) is not DeferredState or "scratch" in d:
+                        self._begin_anew(row, robot_state)  # not left out last cycle
+                        d["delegated"] = False
+                        d["selected_by"] = None
+                    # else: untouched since its last cycle, which left it own-initiative
                 else:
-                    percept = views[member] = _new(RowPercept)
+                    d = robot_state.__dict__
+                    if row in seen:
+                        self._catch_up(row, robot_state)
+                percept = percepts[row]
+                if percept is None:
+                    percept = spare
+                    if percept is None:
+                        percept = spare = _new(RowPercept)
+                    else:
+                        percept._counts = None
                     percept._at = (batch, row)
-                percepts[row] = percept
-            if single is not None:
-                agent = agents_of[member][single]
+                agent = agents[member]
                 try:
                     proposal = agent.propose(percept, robot_state)
                 except AgentError:
                     raise
                 except Exception as exc:  # a user's agent may raise anything
                     raise raised(agent, robot_state.cycle, exc, "propose") from exc
+                if percept is spare and getrefcount(spare) != 3:  # spare, percept, the call
+                    percepts[row] = spare  # kept: the robot's percept for the rest of the cycle
+                    spare = None
                 if proposal is None:
                     if d["delegated"] is False and d["selected_by"] is None and row not in seen:
                         continue  # abstained and changed nothing: the usual case
                     result = None
                 else:
                     result = agent, checked_proposal(agent, proposal, robot_state.cycle)
-            else:
-                result = self._arbitrate(member, tier, step, percept, robot_state)
-            diverged = (
-                d["delegated"]
-                or d["selected_by"] is not None
-                or (row in seen and self._diverged(row, robot_state))
-            )
-            if result is None:
-                if diverged:
-                    if step.rest is None:
-                        self._alone(row, tier.index + 1, None, None, cost[row])
-                    else:
-                        rest = minds[member]._plan[tier.index].volunteers[step.rest :]
-                        self._alone(row, tier.index, None, None, cost[row], rest)
-                continue
-            agent, proposal = result
-            mind = minds[member]
-            if proposal.adjust:
-                mind._apply_adjustments(agent, proposal)
-                if any(not key.startswith("body.") for key in proposal.adjust):
-                    self.group.dirty.add(member)
-            if proposal.delegate is not None:
-                mind.check_delegation(agent.name, proposal.delegate, self.cycle)
-                self._alone(row, tier.index + 1, proposal.delegate, agent.name, cost[row])
-            elif proposal.action is not None:
-                action = proposal.action
-                if not isinstance(action, Action):
-                    raise AgentError(
-                        agent.name, self.cycle, "proposed an action that is not an Action"
-                    )
-                if diverged:
-                    self._alone_from_action(row, action, cost[row])
+                if percept is spare:  # the rest of this robot's cycle may hand it on
+                    percepts[row] = spare
+                    spare = None
+                self._answer(tier, step, cost, row, robot_state, result, decided, moves)
+        except AgentError:
+            self._asking = row
+            raise
+
+    def _ask_each(
+        self,
+        tier: Tier,
+        step: RowStep,
+        cost: np.ndarray,
+        rows: list[int],
+        decided: list[int],
+        moves: list[int],
+    ) -> None:
+        """The agents of ``step`` (several, or the layer's own ``arbitrate``) answer for
+        each robot of ``rows``."""
+        for row in rows:
+            self._asking = row
+            robot_state, _ = self._state(row)
+            result = self._arbitrate(self.members[row], tier, step, self.percept(row), robot_state)
+            self._answer(tier, step, cost, row, robot_state, result, decided, moves)
+
+    def _answer(
+        self,
+        tier: Tier,
+        step: RowStep,
+        cost: np.ndarray,
+        row: int,
+        robot_state: MindState,
+        result: tuple[Agent, Proposal] | None,
+        decided: list[int],
+        moves: list[int],
+    ) -> None:
+        """Row ``row``'s answer at ``step`` joins the batch, or the rest of its cycle runs
+        robot by robot."""
+        member = self.members[row]
+        minds = self.minds
+        d = robot_state.__dict__
+        diverged = (
+            d["delegated"]
+            or d["selected_by"] is not None
+            or (row in self.seen and self._diverged(row, robot_state))
+        )
+        if result is None:
+            if diverged:
+                if step.rest is None:
+                    self._alone(row, tier.index + 1, None, None, cost[row])
                 else:
-                    decided.append(row)
-                    moves.append(action.move)
-                    self.intended[row] = action
+                    rest = minds[member]._plan[tier.index].volunteers[step.rest :]
+                    self._alone(row, tier.index, None, None, cost[row], rest)
+            return
+        agent, proposal = result
+        mind = minds[member]
+        if proposal.adjust:
+            mind._apply_adjustments(agent, proposal)
+            if any(not key.startswith("body.") for key in proposal.adjust):
+                self.group.dirty.add(member)
+        if proposal.delegate is not None:
+            mind.check_delegation(agent.name, proposal.delegate, self.cycle)
+            self._alone(row, tier.index + 1, proposal.delegate, agent.name, cost[row])
+        elif proposal.action is not None:
+            action = proposal.action
+            if not isinstance(action, Action):
+                raise AgentError(agent.name, self.cycle, "proposed an action that is not an Action")
+            if diverged:
+                self._alone_from_action(row, action, cost[row])
             else:
-                self._alone(row, tier.index + 1, None, None, cost[row])
-        self._flush_avoid()
-        if decided:
-            state.decide(np.array(decided, dtype=np.int64), np.array(moves, dtype=np.int64))
+                decided.append(row)
+                moves.append(action.move)
+                self.intended[row] = action
+        else:
+            self._alone(row, tier.index + 1, None, None, cost[row])
 
     def _arbitrate(
         self, member: int, tier: Tier, step: RowStep, percept: Percept, state: MindState
@@ -408,10 +478,10 @@ class RowAsker:
             state = self.states[row]
             state.last_percept = self.percept(row)
             state.last_trace = NO_TRACE
-        minds, members = self.minds, self.members
+        robot_states, members = self.robot_states, self.members
         for row, state in enumerate(() if self.all_begun else self.states):
             if state is None:  # not asked this cycle
-                state = minds[members[row]].state
+                state = robot_states[members[row]]
                 if type(state) is not DeferredState:
                     state.last_percept = self.percept(row)
                     state.last_trace = NO_TRACE

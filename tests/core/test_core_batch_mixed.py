@@ -42,6 +42,7 @@ BEHAVIOURS = (
     "note",  # overwrites the border notes Wander reads
     "memory",  # remembers across cycles and compares with state.last_percept
     "keep",  # keeps last cycle's percept object and acts on what it showed
+    "keep_some",  # keeps the percept of some robots only, and acts on what it showed
 )
 
 
@@ -93,6 +94,13 @@ class Probe(Agent):
             state.memory["kept"] = percept
             if kept is not None and kept.energy > percept.energy and kept.cycle % 2:
                 return Proposal.act(Move.E, f"was at {kept.position}, energy {kept.energy}")
+            return None
+        if behaviour == "keep_some":
+            kept = state.memory.pop("kept", None)
+            if energy % 3 == 0:
+                state.memory["kept"] = percept
+            if kept is not None and kept.position != percept.position and energy % 2:
+                return Proposal.act(Move.S, f"moved from {kept.position}, energy {kept.energy}")
             return None
         if behaviour == "memory":
             seen = state.memory.get(self.name, 0) + 1

@@ -7,9 +7,9 @@ import pytest
 
 from fungus_world.classic import FungusWorld, WorldConfig
 from fungus_world.hosting import AUTO_BATCH_MIN, mind_seeds, run_minds
-from smca.core import Layer, Mind
+from smca.core import Layer, Mind, Move, Proposal
 from smca.minds import build_mind
-from smca.reactive import SeekMedicine, SeekOre, SeekStandardFungus
+from smca.reactive import ReactiveAgent, SeekMedicine, SeekOre, SeekStandardFungus, reactive_agents
 from smca.reflexive import reflexive_agents
 
 
@@ -124,16 +124,39 @@ def test_mixed_minds_some_decided_one_by_one():
     assert_same_run(config, make, 5)
 
 
-def test_hooks_see_the_same_run_and_may_change_parameters():
+class Counter(ReactiveAgent):
+    """A user's agent without a twin that counts its cycles in the robot's state and
+    sometimes acts on the count: it must be asked with the state a reset put in place."""
+
+    def propose(self, percept, state):
+        seen = state.memory["seen"] = state.memory.get("seen", 0) + 1
+        if seen % 3 == 0 and int(percept.energy) % 2:
+            return Proposal.act(Move.E, f"count {seen}")
+        return None
+
+
+def counting_mind(seed):
+    layers = [
+        Layer("reflexive", reflexive_agents()),
+        Layer("reactive", [Counter(), *reactive_agents()]),
+    ]
+    return Mind(layers, seed=seed)
+
+
+@pytest.mark.parametrize("make", [lambda s: build_mind("reactive", seed=s), counting_mind])
+def test_hooks_see_the_same_run_and_may_change_parameters(make):
     def hook(world, minds, result):
         if result.cycle == 20:
             for mind in minds:
                 mind.adjust("seek_standard_fungus.hungry_below", 95.0)
-        if result.cycle == 30:
-            minds[0].reset(seed=99)  # a fresh generator, which the batch path must pick up
+        if result.cycle in (10, 30):
+            minds[result.cycle // 10].reset(seed=99)  # a fresh state and generator
+            minds[0].reset()
 
     config = WorldConfig.scaled(20, 15, max_cycles=80)
-    assert_same_run(config, lambda s: build_mind("reactive", seed=s), 6, on_cycle=hook)
+    minds = assert_same_run(config, make, 6, on_cycle=hook)
+    _, _, _, alone = run(config, make, 6, batch=False, on_cycle=hook)
+    assert [m.state.memory for m in minds] == [m.state.memory for m in alone]
 
 
 def test_auto_batches_only_without_hooks():
