@@ -123,6 +123,7 @@ class MindGroup:
         position = {id(agent): p for p, agent in enumerate(flat)}
         self.agents = [[a for layer in m.layers for a in layer] for m in minds]
         self._columns: dict[int, list[Agent]] = {}
+        self._proposers: dict[int, list[Any]] = {}
         self.order = np.arange(len(minds))
         self.kernels: list[BatchKernel | None] = [kernel_for(a) for a in flat]
         self._distinct_kernels = tuple(k for k in dict.fromkeys(self.kernels) if k is not None)
@@ -197,6 +198,7 @@ class MindGroup:
         self._slots: tuple[np.ndarray, list[Slot | None], list[list[list[Slot]]]] | None = None
         self.generators = Generators(self.minds)
         self.states = [mind.state for mind in self.minds]
+        self._proposers = {}
         """Each member's state, read with its generator."""
         self.costs: dict[str, float | np.ndarray] = {}
         for tier in self.tiers:
@@ -229,6 +231,14 @@ class MindGroup:
         if column is None:
             column = self._columns[position] = [agents[position] for agents in self.agents]
         return column
+
+    def proposers(self, position: int) -> list[Any]:
+        """The bound ``propose`` of the agent at ``position`` of every member, looked up
+        once per refresh."""
+        found = self._proposers.get(position)
+        if found is None:
+            found = self._proposers[position] = [a.propose for a in self.column(position)]
+        return found
 
     def slots(self, members: np.ndarray) -> tuple[list[Slot | None], list[list[list[Slot]]]]:
         """Every kernel position's :class:`Slot` for rows ``members``, and those of each

@@ -123,11 +123,12 @@ class RowAsker:
         if state is not None:
             return state
         state = self.states[row] = self.robot_states[self.members[row]]
-        d = state.__dict__
-        if type(state) is not DeferredState or "scratch" in d:  # not left out last cycle
+        if type(state) is not DeferredState:  # not left out last cycle
             self._begin_anew(row, state)
-        d["delegated"] = False
-        d["selected_by"] = None
+            d = state.__dict__
+            d["delegated"] = False
+            d["selected_by"] = None
+        # else: untouched since its last cycle, which left it own-initiative
         return state
 
     def _begin_anew(self, row: int, state: MindState) -> None:
@@ -147,6 +148,8 @@ class RowAsker:
         (called, through its group, by :class:`~smca.core.robot_state.DeferredState` on
         first use)."""
         state = self.states[row]
+        if state is None:  # not asked in this decision: left out since an earlier one
+            state = self.states[row] = self.robot_states[self.members[row]]
         d = state.__dict__
         d["scratch"], d["avoid"], d["body"], d["requests"] = {}, set(), {}, []
         undefer(state)
@@ -254,21 +257,14 @@ class RowAsker:
         if error.robot is None:
             error.robot = int(self.batch.index[row])
 
-    def _state(self, row: int) -> tuple[MindState, dict[str, Any]]:
-        """Row ``row``'s state, begun (or caught up) for this step, and its ``__dict__``."""
+    def _state(self, row: int) -> MindState:
+        """Row ``row``'s state, begun (or caught up) for this step."""
         robot_state = self.states[row]
         if robot_state is None:
-            robot_state = self.states[row] = self.robot_states[self.members[row]]
-            d = robot_state.__dict__
-            if type(robot_state) is not DeferredState or "scratch" in d:
-                self._begin_anew(row, robot_state)  # not left out last cycle
-                d["delegated"] = False
-                d["selected_by"] = None
-            # else: untouched since its last cycle, which left it own-initiative
-            return robot_state, d
-        if row in self.seen:
+            robot_state = self.begin(row)
+        elif row in self.seen:
             self._catch_up(row, robot_state)
-        return robot_state, robot_state.__dict__
+        return robot_state
 
     def _ask_one(
         self,
@@ -286,6 +282,7 @@ class RowAsker:
         members, seen, states, percepts = self.members, self.seen, self.states, self.percepts
         robot_states, batch = self.robot_states, self.batch
         agents = self.group.column(step.positions[0])
+        proposers = self.group.proposers(step.positions[0])
         spare: RowPercept | None = None
         row = -1
         try:
@@ -294,16 +291,14 @@ class RowAsker:
                 robot_state = states[row]
                 if robot_state is None:
                     robot_state = states[row] = robot_states[member]
-                    d = robot_state.__dict__
-                    if type(robot_state) is not DeferredState or "scratch" in d:
-                        self._begin_anew(row, robot_state)  # not left out last cycle
+                    if type(robot_state) is not DeferredState:  # not left out last cycle
+                        self._begin_anew(row, robot_state)
+                        d = robot_state.__dict__
                         d["delegated"] = False
                         d["selected_by"] = None
                     # else: untouched since its last cycle, which left it own-initiative
-                else:
-                    d = robot_state.__dict__
-                    if row in seen:
-                        self._catch_up(row, robot_state)
+                elif row in seen:
+                    self._catch_up(row, robot_state)
                 percept = percepts[row]
                 if percept is None:
                     percept = spare
@@ -312,21 +307,24 @@ class RowAsker:
                     else:
                         percept._counts = None
                     percept._at = (batch, row)
-                agent = agents[member]
                 try:
-                    proposal = agent.propose(percept, robot_state)
+                    proposal = proposers[member](percept, robot_state)
                 except AgentError:
                     raise
                 except Exception as exc:  # a user's agent may raise anything
-                    raise raised(agent, robot_state.cycle, exc, "propose") from exc
+                    raise raised(agents[member], robot_state.cycle, exc, "propose") from exc
                 if percept is spare and getrefcount(spare) != 3:  # spare, percept, the call
                     percepts[row] = spare  # kept: the robot's percept for the rest of the cycle
                     spare = None
                 if proposal is None:
+                    if type(robot_state) is DeferredState:
+                        continue  # abstained and wrote nothing: the usual case
+                    d = robot_state.__dict__
                     if d["delegated"] is False and d["selected_by"] is None and row not in seen:
-                        continue  # abstained and changed nothing: the usual case
+                        continue  # abstained and changed nothing
                     result = None
                 else:
+                    agent = agents[member]
                     result = agent, checked_proposal(agent, proposal, robot_state.cycle)
                 if percept is spare:  # the rest of this robot's cycle may hand it on
                     percepts[row] = spare
@@ -349,7 +347,7 @@ class RowAsker:
         each robot of ``rows``."""
         for row in rows:
             self._asking = row
-            robot_state, _ = self._state(row)
+            robot_state = self._state(row)
             result = self._arbitrate(self.members[row], tier, step, self.percept(row), robot_state)
             self._answer(tier, step, cost, row, robot_state, result, decided, moves)
 

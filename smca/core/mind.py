@@ -241,9 +241,9 @@ class Mind:
 
     def _decide(self, percept: Percept) -> Action:
         state = self.state
-        state.begin_cycle(percept.cycle)
-        if type(state) is DeferredState:  # last decided in batch
+        if type(state) is DeferredState:  # last decided in batch: its containers are renewed
             undefer(state)
+        state.begin_cycle(percept.cycle)
         record = CycleTrace(percept.cycle)
         if self._perceivers:
             self._perceive(percept, state)

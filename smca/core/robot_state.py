@@ -9,7 +9,9 @@ asks for one they are filled exactly as deciding alone would have left them.
 
 While its containers are left out, the state is a :class:`DeferredState` (the same
 object, its class switched): attribute reads on a class with ``__getattr__`` are slower,
-so the state is a plain :class:`MindState` again as soon as they are filled.
+so the state is a plain :class:`MindState` again as soon as they are filled, and they
+are filled before any attribute is set. So a state still deferred after an agent was
+asked is one nobody wrote to: the batch reads its class, not its fields.
 """
 
 from __future__ import annotations
@@ -47,6 +49,13 @@ class DeferredState(MindState):
             if name in RESOLVED:
                 return deferred[0].resolve(deferred[1], name)
         raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        if name != "__class__":
+            deferred = self.__dict__.get("_deferred")
+            if deferred is not None:
+                deferred[0].materialize(deferred[1])  # a plain MindState from here on
+        object.__setattr__(self, name, value)
 
 
 def defer(state: MindState, filler: Filler, key: int) -> bool:

@@ -333,6 +333,37 @@ def test_a_mind_decided_in_batch_then_alone_is_a_plain_mind_again():
     assert type(minds[0].state) is MindState and minds[0].state.last_trace.cycle == 1
 
 
+def test_writing_to_a_left_out_state_fills_it_first():
+    class Idle(PROBES["reactive", Probe]):
+        def propose(self, percept, state):
+            return None
+
+    def make(seed):
+        reactive = [Idle("idle", behaviour="abstain"), *reactive_agents()]
+        return Mind(
+            [Layer("reflexive", reflexive_agents()), Layer("reactive", reactive)], seed=seed
+        )
+
+    together, alone = [make(i) for i in range(4)], [make(i) for i in range(4)]
+    plan = BatchMinds(together)
+    for cycle in range(2):
+        batch = random_batch(cycle, 4, cycle=cycle)
+        plan.decide(batch)
+        for robot, mind in enumerate(alone):
+            mind.decide(batch.percept(robot))
+    state, reference = together[1].state, alone[1].state
+    assert type(state).__name__ == "DeferredState"
+    state.intent = Move.N
+    assert type(state) is MindState and state.intent is Move.N
+    assert (state.cycle, state.avoid) == (1, reference.avoid)
+    assert state.scratch and state.scratch.items() <= reference.scratch.items()  # the senses' notes
+    assert state.last_percept.position == reference.last_percept.position
+    for cycle in range(2, 6):
+        batch = random_batch(cycle, 4, cycle=cycle)
+        moves = plan.decide(batch).moves.tolist()
+        assert moves == [mind.decide(batch.percept(r)).move for r, mind in enumerate(alone)]
+
+
 @pytest.mark.parametrize(
     "placements",
     [

@@ -159,6 +159,34 @@ def test_hooks_see_the_same_run_and_may_change_parameters(make):
     assert [m.state.memory for m in minds] == [m.state.memory for m in alone]
 
 
+def counting_last_mind(seed):
+    """The user's agent last in its layer: most cycles the twins decide before it is asked."""
+    layers = [
+        Layer("reflexive", reflexive_agents()),
+        Layer("reactive", [*reactive_agents(), Counter()]),
+    ]
+    return Mind(layers, seed=seed)
+
+
+@pytest.mark.parametrize("make", [counting_mind, counting_last_mind])
+def test_hooks_may_read_and_write_the_robots_states_between_cycles(make):
+    seen = []
+
+    def hook(world, minds, result):
+        for robot, mind in enumerate(minds):
+            state, turn = mind.state, (robot + result.cycle) % 4
+            if turn == 0:
+                state.delegated = True  # stale by the next cycle, which begins anew
+            elif turn == 1:
+                state.scratch["hook"] = result.cycle
+            elif turn == 2:  # reading fills a left-out state
+                seen.append((len(state.avoid), state.scratch.get("at_border"), state.last_percept))
+
+    config = WorldConfig.scaled(20, 15, max_cycles=60)
+    assert_same_run(config, make, 4, on_cycle=hook)
+    assert len(seen) > 100
+
+
 def test_auto_batches_only_without_hooks():
     config = WorldConfig.scaled(20, 5, max_cycles=5)
     _, _, _, minds = run(config, lambda s: build_mind("reactive", seed=s), 0, batch="auto")
