@@ -277,13 +277,14 @@ class RowAsker:
     ) -> None:
         """One agent answers for each robot of ``rows``. The usual answer, an abstention
         that changed nothing, costs only the call: the robot's percept is one spare view
-        pointed at each robot in turn while no agent keeps it, and its state is read
-        from the group's list."""
+        whose row is moved on from robot to robot (a list item, not an attribute) while
+        no agent keeps it, and its state is read from the group's list."""
         members, seen, states, percepts = self.members, self.seen, self.states, self.percepts
         robot_states, batch = self.robot_states, self.batch
         agents = self.group.column(step.positions[0])
         proposers = self.group.proposers(step.positions[0])
         spare: RowPercept | None = None
+        cursor = [batch, 0]  # where the spare view reads: the batch and the row asked
         row = -1
         try:
             for row in rows:
@@ -304,9 +305,11 @@ class RowAsker:
                     percept = spare
                     if percept is None:
                         percept = spare = _new(RowPercept)
-                    else:
+                        percept._at = cursor
                         percept._counts = None
-                    percept._at = (batch, row)
+                    elif percept._counts is not None:
+                        percept._counts = None
+                    cursor[1] = row
                 try:
                     proposal = proposers[member](percept, robot_state)
                 except AgentError:
@@ -314,7 +317,8 @@ class RowAsker:
                 except Exception as exc:  # a user's agent may raise anything
                     raise raised(agents[member], robot_state.cycle, exc, "propose") from exc
                 if percept is spare and getrefcount(spare) != 3:  # spare, percept, the call
-                    percepts[row] = spare  # kept: the robot's percept for the rest of the cycle
+                    spare._at = (batch, row)  # kept: this robot's percept from now on
+                    percepts[row] = spare
                     spare = None
                 if proposal is None:
                     if type(robot_state) is DeferredState:
@@ -327,6 +331,7 @@ class RowAsker:
                     agent = agents[member]
                     result = agent, checked_proposal(agent, proposal, robot_state.cycle)
                 if percept is spare:  # the rest of this robot's cycle may hand it on
+                    spare._at = (batch, row)
                     percepts[row] = spare
                     spare = None
                 self._answer(tier, step, cost, row, robot_state, result, decided, moves)

@@ -99,7 +99,9 @@ class RowPercept(Percept):
     :class:`Percept`."""
 
     __slots__ = ("_at",)
-    _at: tuple[PerceptBatch, int]
+    _at: tuple[PerceptBatch, int] | list[Any]
+    """The batch and the row (a two-item list when a batch decision moves one view on
+    from robot to robot)."""
     __setattr__ = object.__setattr__  # fields are read-only properties; _at is set fast
 
     def __new__(cls, *args: Any, **kwargs: Any) -> Percept:  # type: ignore[misc]
