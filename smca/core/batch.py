@@ -85,8 +85,9 @@ class BatchMinds:
     Minds of one structure form a group, decided with numpy over its robots (agents
     without a twin asked robot by robot inside it); the others (see :attr:`reasons`, and
     rows whose window the twins cannot handle) are decided one by one. The grouping is
-    fixed when this is built; the agents' parameters, the decision costs and each mind's
-    generator (``state.rng``) are read then and again on :meth:`refresh`, which a host
+    fixed when this is built; the agents' parameters (and the ``propose`` of agents
+    without a twin), the decision costs and each mind's state and generator
+    (``state.rng``) are read then and again on :meth:`refresh`, which a host
     calls whenever someone else may have changed them (e.g. after a user's per-cycle
     hook, which may even reset a mind). Parameters a proposal changes (``adjust``) are
     read again by the batch itself.

@@ -198,8 +198,8 @@ class MindGroup:
         self._slots: tuple[np.ndarray, list[Slot | None], list[list[list[Slot]]]] | None = None
         self.generators = Generators(self.minds)
         self.states = [mind.state for mind in self.minds]
-        self._proposers = {}
         """Each member's state, read with its generator."""
+        self._proposers = {}
         self.costs: dict[str, float | np.ndarray] = {}
         for tier in self.tiers:
             costs = np.array([m.decision_costs[tier.level] for m in self.minds], dtype=float)
