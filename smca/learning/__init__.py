@@ -28,6 +28,7 @@ from smca.learning.registry import (
 )
 from smca.learning.schedule import EpsilonSchedule
 from smca.learning.tabular import TabularQConfig, TabularQLearner
+from smca.learning.values import ValueLearner
 
 if TYPE_CHECKING:
     from smca.learning.madqrl import MADQRLConfig, MADQRLLearner, q_network
@@ -43,8 +44,9 @@ _ON_FIRST_USE = {
 
 
 def standard_agents() -> list[Agent]:
-    """The standard learning layer: a Q-learner that picks the controlling BDI agent."""
-    return [ControllerLearner()]
+    """The standard learning layer: a Q-learner that picks the controlling BDI agent, and
+    a value learner that teaches the BDI layer what each kind collected pays."""
+    return [ControllerLearner(), ValueLearner()]
 
 
 def __getattr__(name: str) -> Any:
@@ -76,6 +78,7 @@ __all__ = [
     "StateQuantiser",
     "TabularQConfig",
     "TabularQLearner",
+    "ValueLearner",
     "atomic_write",
     "learner_class",
     "learner_kinds",

@@ -100,5 +100,11 @@ class AffectNorms(MetacontrolAgent):
 
 
 def metacontrol_agents(has_learner: bool = True) -> list[Agent]:
-    """The standard metacontrol layer: one set of affect norms."""
-    return [AffectNorms(default_controller="q_learner" if has_learner else None)]
+    """The standard metacontrol layer: one set of affect norms. Over the standard
+    learning layer they also dominate its value learner, which never takes control but
+    whose learning rate a layer above may tune."""
+    if not has_learner:
+        return [AffectNorms(default_controller=None)]
+    norms = AffectNorms(default_controller="q_learner")
+    norms.dominates = (*norms.dominates, "value_learner")
+    return [norms]

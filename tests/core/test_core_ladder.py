@@ -74,6 +74,7 @@ def test_the_top_layers_dominate_their_named_controllers():
         "bdi_eat",
         "bdi_explore",
         "q_learner",
+        "value_learner",
     }
     assert "bdi_eat" in set(graph.successors("q_learner"))
     assert "bdi_explore" in set(graph.successors("metacomprehension"))
