@@ -11,7 +11,7 @@ assumed.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -40,6 +40,17 @@ def run_one(spec: RunSpec) -> dict[str, Any]:
     exploration on); they still learn from it. ``decision_costs`` (energy per consulted
     layer, by level) replaces the minds' defaults where given; ``controller`` (``hold``,
     ``view``) changes the controller learners' settings."""
+    from fungus_world.hosting import run_minds
+
+    mind, world = trained_mind(spec)
+    metrics = run_minds(world, [mind], spec.config["cycles"])
+    return measured(metrics)
+
+
+def trained_mind(spec: RunSpec, build: Callable[..., Any] | None = None) -> tuple[Any, Any]:
+    """The mind of ``spec``, trained as :func:`run_one` says and reset for the measured
+    life, and the measured life's fresh world. ``build(name, seed=, decision_costs=)``
+    makes the mind (default :func:`smca.minds.build_mind`)."""
     import numpy as np
 
     from fungus_world.classic import FungusWorld, WorldConfig
@@ -50,7 +61,8 @@ def run_one(spec: RunSpec) -> dict[str, Any]:
     world_config = WorldConfig.from_mapping({**config.get("world", {}), "robots": 1})
     children = np.random.SeedSequence(spec.seed).spawn(1 + config["train_episodes"])
     mind_seed, *training = (int(child.generate_state(1)[0]) for child in children)
-    mind = build_mind(config["mind"], seed=mind_seed, decision_costs=config.get("decision_costs"))
+    build = build or build_mind
+    mind = build(config["mind"], seed=mind_seed, decision_costs=config.get("decision_costs"))
     _override_controllers(mind, config.get("controller", {}))
     if learns(mind):
         for episode in training:
@@ -61,7 +73,11 @@ def run_one(spec: RunSpec) -> dict[str, Any]:
             _stop_exploring(mind)
     world = FungusWorld(world_config, seed=spec.seed)
     mind.reset(seed=mind_seed)
-    metrics = run_minds(world, [mind], config["cycles"])
+    return mind, world
+
+
+def measured(metrics: Any) -> dict[str, Any]:
+    """A measured life's record (one robot)."""
     robot = metrics.robots[0]
     return {
         "life_expectancy": robot.life_expectancy,

@@ -55,6 +55,10 @@ class Condition(BaseModel):
     """World config fields that differ from the default world (see ``WorldConfig``)."""
     decision_costs: dict[str, float] | None = None
     """Energy per consulted layer, by level, where it differs from the minds' defaults."""
+    explore_when_measured: bool = False
+    """Learners keep exploring in the measured life, with the epsilon their training lives
+    left them (by default they act on what they learned): a robot that learns while it
+    lives, as SMCA's do."""
 
     @field_validator("name")
     @classmethod
@@ -128,6 +132,8 @@ def map_specs(grid: LadderGrid, size: RunSize, minds: Sequence[str], root_seed: 
         extra: dict[str, Any] = {"condition": condition.name}
         if condition.decision_costs:
             extra["decision_costs"] = dict(condition.decision_costs)
+        if condition.explore_when_measured:
+            extra["explore_when_measured"] = True
         specs += ladder_specs(
             minds,
             size.seeds,
@@ -210,6 +216,7 @@ def summarise_map(
                 "default": condition.default,
                 "world": condition.world,
                 "decision_costs": condition.decision_costs,
+                "explore_when_measured": condition.explore_when_measured,
                 "minds": summarise(groups, MEASURES),
                 "comparisons": pair_minds(by_mind_and_seed(mine), list(minds)),
             }
@@ -296,6 +303,11 @@ def markdown_report(summary: Mapping[str, Any]) -> str:
             + (
                 f"; decision costs: `{condition['decision_costs']}`"
                 if condition["decision_costs"]
+                else ""
+            )
+            + (
+                "; learners keep exploring in the measured life"
+                if condition.get("explore_when_measured")
                 else ""
             ),
             "",

@@ -72,6 +72,19 @@ def test_specs_pair_every_mind_on_the_same_seeds_in_every_condition():
     assert "world" not in plain.config and "decision_costs" not in plain.config
 
 
+def test_a_condition_can_keep_the_learners_exploring_in_the_measured_life():
+    grid = LadderGrid(
+        conditions=[
+            {"name": "plain", "default": True},
+            {"name": "exploring", "explore_when_measured": True},
+        ]
+    )
+    specs = map_specs(grid, RunSize(seeds=2, cycles=20, train_episodes=1), LADDER)
+    by_condition = {s.config["condition"]: s.config for s in specs}
+    assert by_condition["exploring"]["explore_when_measured"] is True
+    assert "explore_when_measured" not in by_condition["plain"]
+
+
 def test_paired_statistics_per_condition_match_a_hand_computation():
     size = RunSize(seeds=4, cycles=20, train_episodes=0)
     lives = {
