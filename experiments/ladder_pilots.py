@@ -10,8 +10,9 @@ condition went into the grid.
     python -m experiments.ladder_pilots [OUT]   # default experiments/results/ladder_pilots
 
 Each record is a measured life as :func:`experiments.ladder.run_one` gives it, plus
-``choices`` (the controller's defer / override choices) and ``norms`` (cycles each norm
-fired; ``agrees``: cycles a firing norm picked the agent of the BDI layer's own desire).
+``training_choices`` and ``epsilon_after_training`` (see :func:`_training`), ``choices``
+(the controller's defer / override choices) and ``norms`` (cycles each norm fired;
+``agrees``: cycles a firing norm picked the agent of the BDI layer's own desire).
 """
 
 from __future__ import annotations
@@ -79,11 +80,28 @@ def pilot_one(spec: RunSpec) -> dict[str, Any]:
 
     norms = spec.config.get("norms")
     mind, world = trained_mind(spec, lambda name, **kw: build_pilot_mind(name, norms=norms, **kw))
+    trained = _training(mind)
     choices: Counter[str] = Counter()
     fired: Counter[str] = Counter()
     _count(mind, choices, fired)
     result = measured(run_minds(world, [mind], spec.config["cycles"]))
-    return {**result, "choices": dict(choices), "norms": dict(fired)}
+    return {**result, **trained, "choices": dict(choices), "norms": dict(fired)}
+
+
+def _training(mind) -> dict[str, Any]:
+    """How many choices the controller learned from in training, and the epsilon the
+    measured life starts with (0 unless ``explore_when_measured``; then the epsilon the
+    training lives left it)."""
+    from smca.learning.controller import ControllerLearner
+
+    for agent in mind.agents():
+        if isinstance(agent, ControllerLearner):
+            learner = agent.learner
+            return {
+                "training_choices": getattr(learner, "steps", None),
+                "epsilon_after_training": getattr(learner, "current_epsilon", None),
+            }
+    return {}
 
 
 def _count(mind, choices: Counter[str], fired: Counter[str]) -> None:
@@ -160,8 +178,10 @@ def run_pilots(out: Path) -> dict[str, Any]:
 def _mean_counts(results: list[dict[str, Any]]) -> dict[str, Any]:
     n = len(results)
     out: dict[str, Any] = {"n": n}
-    for key in ("life_expectancy", "efficiency", "decision_cost"):
-        out[key] = round(sum(float(r[key]) for r in results) / n, 4)
+    for key in ("life_expectancy", "efficiency", "decision_cost", "training_choices",
+                "epsilon_after_training"):  # fmt: skip
+        if all(r.get(key) is not None for r in results):
+            out[key] = round(sum(float(r[key]) for r in results) / n, 4)
     for key in ("choices", "norms"):
         total: Counter[str] = Counter()
         for r in results:
