@@ -42,6 +42,7 @@ BEHAVIOURS = (
     "note",  # overwrites the border notes Wander reads
     "memory",  # remembers across cycles and compares with state.last_percept
     "keep",  # keeps last cycle's percept object and acts on what it showed
+    "keep_some",  # keeps the percept of some robots only, and acts on what it showed
 )
 
 
@@ -93,6 +94,13 @@ class Probe(Agent):
             state.memory["kept"] = percept
             if kept is not None and kept.energy > percept.energy and kept.cycle % 2:
                 return Proposal.act(Move.E, f"was at {kept.position}, energy {kept.energy}")
+            return None
+        if behaviour == "keep_some":
+            kept = state.memory.pop("kept", None)
+            if energy % 3 == 0:
+                state.memory["kept"] = percept
+            if kept is not None and kept.position != percept.position and energy % 2:
+                return Proposal.act(Move.S, f"moved from {kept.position}, energy {kept.energy}")
             return None
         if behaviour == "memory":
             seen = state.memory.get(self.name, 0) + 1
@@ -323,6 +331,37 @@ def test_a_mind_decided_in_batch_then_alone_is_a_plain_mind_again():
     assert type(minds[0].state).__name__ == "DeferredState"
     minds[0].decide(random_batch(1, 3, cycle=1).percept(0))
     assert type(minds[0].state) is MindState and minds[0].state.last_trace.cycle == 1
+
+
+def test_writing_to_a_left_out_state_fills_it_first():
+    class Idle(PROBES["reactive", Probe]):
+        def propose(self, percept, state):
+            return None
+
+    def make(seed):
+        reactive = [Idle("idle", behaviour="abstain"), *reactive_agents()]
+        return Mind(
+            [Layer("reflexive", reflexive_agents()), Layer("reactive", reactive)], seed=seed
+        )
+
+    together, alone = [make(i) for i in range(4)], [make(i) for i in range(4)]
+    plan = BatchMinds(together)
+    for cycle in range(2):
+        batch = random_batch(cycle, 4, cycle=cycle)
+        plan.decide(batch)
+        for robot, mind in enumerate(alone):
+            mind.decide(batch.percept(robot))
+    state, reference = together[1].state, alone[1].state
+    assert type(state).__name__ == "DeferredState"
+    state.intent = Move.N
+    assert type(state) is MindState and state.intent is Move.N
+    assert (state.cycle, state.avoid) == (1, reference.avoid)
+    assert state.scratch and state.scratch.items() <= reference.scratch.items()  # the senses' notes
+    assert state.last_percept.position == reference.last_percept.position
+    for cycle in range(2, 6):
+        batch = random_batch(cycle, 4, cycle=cycle)
+        moves = plan.decide(batch).moves.tolist()
+        assert moves == [mind.decide(batch.percept(r)).move for r, mind in enumerate(alone)]
 
 
 @pytest.mark.parametrize(
