@@ -452,7 +452,7 @@ class MADQRLLearner:
         self._write_sequence(self._state, t)  # mu(l)
         self._push_window(t, action)
         self._write_sequence(self._next_state, t_next)  # mu(l+1)
-        scaled = reward / self.config.reward_scale if self.config.reward_scale != 1.0 else reward
+        scaled = reward / self.config.reward_scale
         self.replay.add(self._state, action, scaled, self._next_state, done)
         if len(self.replay) < self._learning_starts or self.config.updates_per_slot == 0:
             return None
