@@ -56,8 +56,8 @@ def vs_sb3(quick: bool) -> dict[str, float]:
 
 def paper_seed(quick: bool) -> dict[str, float]:
     """Wall time of one seed of the paper experiment (the field), per arm (the defaults)."""
-    from experiments.paper import paper_specs, run_one
-    from experiments.paper_config import PaperExperiment
+    from smca_experiments.paper import paper_specs, run_one
+    from smca_experiments.paper_config import PaperExperiment
 
     iterations = [2, 5] if quick else [25, 50, 75, 100]
     out: dict[str, float] = {}

@@ -10,16 +10,16 @@ from importlib import import_module
 from typing import TYPE_CHECKING, Any
 
 _EXPORTS = {
-    "RunSpec": "experiments.specs",
-    "make_specs": "experiments.specs",
-    "spawn_seeds": "experiments.specs",
-    "load_records": "experiments.records",
-    "CorruptRecordsError": "experiments.records",
-    "run_sweep": "experiments.runner",
-    "SweepError": "experiments.runner",
-    "Interval": "experiments.stats",
-    "mean_ci": "experiments.stats",
-    "t_quantile": "experiments.stats",
+    "RunSpec": "smca_experiments.specs",
+    "make_specs": "smca_experiments.specs",
+    "spawn_seeds": "smca_experiments.specs",
+    "load_records": "smca_experiments.records",
+    "CorruptRecordsError": "smca_experiments.records",
+    "run_sweep": "smca_experiments.runner",
+    "SweepError": "smca_experiments.runner",
+    "Interval": "smca_experiments.stats",
+    "mean_ci": "smca_experiments.stats",
+    "t_quantile": "smca_experiments.stats",
 }
 
 __all__ = [
@@ -36,10 +36,10 @@ __all__ = [
 ]
 
 if TYPE_CHECKING:
-    from experiments.records import CorruptRecordsError, load_records
-    from experiments.runner import SweepError, run_sweep
-    from experiments.specs import RunSpec, make_specs, spawn_seeds
-    from experiments.stats import Interval, mean_ci, t_quantile
+    from smca_experiments.records import CorruptRecordsError, load_records
+    from smca_experiments.runner import SweepError, run_sweep
+    from smca_experiments.specs import RunSpec, make_specs, spawn_seeds
+    from smca_experiments.stats import Interval, mean_ci, t_quantile
 
 
 def __getattr__(name: str) -> Any:

@@ -1,6 +1,6 @@
 """A tiny experiment that ships with the package so the sweep runner can be tested end to end.
 
-It is a test fixture, not science: worker processes and Ray nodes import experiments by
+It is a test fixture, not science: worker processes and Ray nodes import smca_experiments by
 path, so the runner's own tests need one that lives in the installed package. Its result
 is a deterministic numpy computation from the seed, which makes any difference between
 executors, worker counts or resumed sweeps visible.
@@ -17,8 +17,7 @@ from collections import Counter
 from typing import Any
 
 import numpy as np
-
-from experiments.specs import RunSpec
+from smca_experiments.specs import RunSpec
 
 calls: Counter[str] = Counter()
 """Runs of `run_one` in this process, by spec key."""

@@ -15,8 +15,8 @@ from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Any
 
-from experiments import _worker
-from experiments.specs import RunSpec
+from smca_experiments import _worker
+from smca_experiments.specs import RunSpec
 
 EXECUTORS = ("local", "ray")
 

@@ -15,12 +15,12 @@ from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from experiments.paired import paired_difference
-from experiments.report import Measure, summarise, write_csv, write_json
-from experiments.runner import run_sweep
-from experiments.specs import RunSpec, make_specs, spawn_seeds
+from smca_experiments.paired import paired_difference
+from smca_experiments.report import Measure, summarise, write_csv, write_json
+from smca_experiments.runner import run_sweep
+from smca_experiments.specs import RunSpec, make_specs, spawn_seeds
 
-RUN_FUNCTION = "experiments.ladder:run_one"
+RUN_FUNCTION = "smca_experiments.ladder:run_one"
 MEASURES: tuple[Measure, ...] = (
     Measure("life_expectancy", "life expectancy (cycles)", "life (cycles)"),
     Measure("resources_collected", "resources collected", "resources"),
@@ -216,7 +216,7 @@ def run_ladder(
     }
     write_json(out / "ladder_summary.json", {**meta, "minds": summary, "comparisons": comparisons})
     write_csv(out / "ladder_summary.csv", "mind", summary, MEASURES)
-    from experiments.plots import grouped_bars
+    from smca_experiments.plots import grouped_bars
 
     grouped_bars(
         out / "ladder.png",

@@ -8,7 +8,7 @@ life (``explore``). Each arm is paired, seed by seed, with the committed default
 learning and deliberative minds (``experiments/results/ladder/ladder_runs.jsonl``), which
 ran the same seeds.
 
-    python -m experiments.ladder_ablations [OUT]   # default experiments/results/ladder
+    python -m smca_experiments.ladder_ablations [OUT]   # default experiments/results/ladder
 """
 
 from __future__ import annotations
@@ -18,10 +18,10 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from experiments.ladder import RUN_FUNCTION, ladder_specs
-from experiments.paired import paired_difference
-from experiments.report import write_json
-from experiments.runner import run_sweep
+from smca_experiments.ladder import RUN_FUNCTION, ladder_specs
+from smca_experiments.paired import paired_difference
+from smca_experiments.report import write_json
+from smca_experiments.runner import run_sweep
 
 ARMS: dict[str, dict[str, Any]] = {
     "hold3": {"controller": {"hold": 3}},

@@ -19,11 +19,11 @@ from pathlib import Path
 from typing import Any, ClassVar
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from smca_experiments.ladder import MEASURES, PAIRED, RUN_FUNCTION, by_mind_and_seed, ladder_specs
+from smca_experiments.ladder import paired_comparisons as pair_minds
+from smca_experiments.report import summarise, write_json
+from smca_experiments.runner import run_sweep
 
-from experiments.ladder import MEASURES, PAIRED, RUN_FUNCTION, by_mind_and_seed, ladder_specs
-from experiments.ladder import paired_comparisons as pair_minds
-from experiments.report import summarise, write_json
-from experiments.runner import run_sweep
 from fungus_world.errors import ConfigError
 from fungus_world.loading import LoadableConfig
 

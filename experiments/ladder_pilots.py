@@ -7,9 +7,9 @@ same agent, and what the value learner and a learner that keeps exploring change
 pilot is reported (EXPERIMENTS.md, the ladder map's pilots), whether or not its
 condition went into the grid.
 
-    python -m experiments.ladder_pilots [OUT]   # default experiments/results/ladder_pilots
+    python -m smca_experiments.ladder_pilots [OUT]   # default experiments/results/ladder_pilots
 
-Each record is a measured life as :func:`experiments.ladder.run_one` gives it, plus
+Each record is a measured life as :func:`smca_experiments.ladder.run_one` gives it, plus
 ``training_choices`` and ``epsilon_after_training`` (see :func:`_training`), ``choices``
 (the controller's defer / override choices) and ``norms`` (cycles each norm fired;
 ``agrees``: cycles a firing norm picked the agent of the BDI layer's own desire).
@@ -22,11 +22,11 @@ from collections import Counter
 from pathlib import Path
 from typing import Any
 
-from experiments.ladder import PAIRED, by_mind_and_seed, measured, trained_mind
-from experiments.paired import paired_difference
-from experiments.report import write_json
-from experiments.runner import run_sweep
-from experiments.specs import RunSpec, make_specs
+from smca_experiments.ladder import PAIRED, by_mind_and_seed, measured, trained_mind
+from smca_experiments.paired import paired_difference
+from smca_experiments.report import write_json
+from smca_experiments.runner import run_sweep
+from smca_experiments.specs import RunSpec, make_specs
 
 SEEDS: tuple[int, ...] = tuple(range(9000, 9008))
 """Eight seeds outside the map's (which are split from root seed 0)."""
@@ -145,7 +145,7 @@ def run_pilots(out: Path) -> dict[str, Any]:
         base |= {k: v for k, v in pilot.items() if k != "minds"}
         specs += make_specs("ladder_pilot", [{"mind": m, **base} for m in pilot["minds"]], SEEDS)
     records = run_sweep(
-        "experiments.ladder_pilots:pilot_one", specs, out / "pilots_runs.jsonl", progress=False
+        "smca_experiments.ladder_pilots:pilot_one", specs, out / "pilots_runs.jsonl", progress=False
     )
     summary: dict[str, Any] = {
         "seeds": list(SEEDS),

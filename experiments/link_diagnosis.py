@@ -11,7 +11,7 @@ take it? Three measurements on pilot seeds (``spawn_seeds(1, n)``, not the defau
   the last window (76-100), for a named ``learning`` table over the paper preset
   (``SETTINGS``).
 
-``python -m experiments.link_diagnosis OUT [--seeds 3] [--iterations 100]`` writes
+``python -m smca_experiments.link_diagnosis OUT [--seeds 3] [--iterations 100]`` writes
 ``diagnosis.json`` to folder OUT (serially: one process).
 """
 
@@ -23,9 +23,9 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from smca_experiments.report import write_json
+from smca_experiments.specs import spawn_seeds
 
-from experiments.report import write_json
-from experiments.specs import spawn_seeds
 from fungus_world.link import LinkConfig, LinkScenario, window_summary
 from fungus_world.link.config import SHARED_LINK_LEARNING
 

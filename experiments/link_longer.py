@@ -4,7 +4,7 @@ for both robots, ``SHARED_LINK_LEARNING``, the settings its records were made wi
 the default seeds, each run's
 per-iteration sums recorded, and MADQRL - full power paired over seeds per window.
 
-``python -m experiments.link_longer OUT [--iterations 160] [--seeds 7]`` writes
+``python -m smca_experiments.link_longer OUT [--iterations 160] [--seeds 7]`` writes
 ``runs.json`` (one entry per run: arm, seed, per-iteration delivered bits, radio energy,
 delivery ratio, moves and mean power level, whether its weights stayed finite, CPU
 seconds) and ``windows.json`` (the paired windows) to folder OUT, on a two-process pool.
@@ -19,10 +19,9 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-
-from experiments.report import write_json
-from experiments.specs import spawn_seeds
-from experiments.stats import paired_t
+from smca_experiments.report import write_json
+from smca_experiments.specs import spawn_seeds
+from smca_experiments.stats import paired_t
 
 ARMS = ("madqrl", "full-power")
 

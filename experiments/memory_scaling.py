@@ -10,7 +10,7 @@ with that state (MADQRL with the paper preset's settings: plain SGD, so no optim
 state, and a replay of 2000), except Q-tables too large to allocate here, which are
 computed as states x actions x 4 bytes and marked so.
 
-``python -m experiments.memory_scaling OUT`` writes the study to folder OUT.
+``python -m smca_experiments.memory_scaling OUT`` writes the study to folder OUT.
 """
 
 from __future__ import annotations
@@ -21,8 +21,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from smca_experiments.report import atomic_write_text, write_json
 
-from experiments.report import atomic_write_text, write_json
 from smca.files import atomic_write
 
 N_ACTIONS = 50

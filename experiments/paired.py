@@ -2,7 +2,7 @@
 
 Each seed gives one difference ``upper - lower``; what is reported is their mean, a 95%
 interval for it and the paired t-test's two-sided p-value for "no difference". The
-statistics are :mod:`experiments.stats`'s; this module only picks the interval:
+statistics are :mod:`smca_experiments.stats`'s; this module only picks the interval:
 
 - ``"t"``: Student-t on the differences, for an unbounded mean (life in cycles);
 - ``"bootstrap"``: the percentile bootstrap of the mean difference, for a proportion
@@ -16,7 +16,7 @@ from collections.abc import Sequence
 from dataclasses import asdict, dataclass
 from typing import Literal
 
-from experiments.stats import bootstrap_mean_interval, paired_t
+from smca_experiments.stats import bootstrap_mean_interval, paired_t
 
 IntervalKind = Literal["t", "bootstrap"]
 BOOTSTRAP_SEED = 20240607

@@ -14,8 +14,8 @@ records per iteration the sums every metric is a ratio of (never means of ratios
 - ``memory_bytes``: learner bytes at the iteration's end (learners that never acted are
   left out and flagged).
 
-:mod:`experiments.paper_summary` turns the records into per-arm intervals and paired
-tests, :mod:`experiments.paper_report` into the report and figures.
+:mod:`smca_experiments.paper_summary` turns the records into per-arm intervals and paired
+tests, :mod:`smca_experiments.paper_report` into the report and figures.
 """
 
 from __future__ import annotations
@@ -26,11 +26,11 @@ import time
 from pathlib import Path
 from typing import Any
 
-from experiments.paper_config import PaperExperiment
-from experiments.runner import run_sweep
-from experiments.specs import RunSpec, make_specs, spawn_seeds
+from smca_experiments.paper_config import PaperExperiment
+from smca_experiments.runner import run_sweep
+from smca_experiments.specs import RunSpec, make_specs, spawn_seeds
 
-RUN_FUNCTION = "experiments.paper:run_one"
+RUN_FUNCTION = "smca_experiments.paper:run_one"
 
 COUNTS: tuple[str, ...] = (
     "delivered_bits",
@@ -180,8 +180,8 @@ def run_paper(
     progress: bool = True,
 ) -> dict[str, Any]:
     """Run (or resume) the sweep into ``out``; write the summary, report and figures."""
-    from experiments.paper_report import write_outputs
-    from experiments.paper_summary import summarise_paper
+    from smca_experiments.paper_report import write_outputs
+    from smca_experiments.paper_summary import summarise_paper
 
     started = time.perf_counter()
     cpu_started = _cpu_seconds()

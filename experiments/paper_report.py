@@ -13,8 +13,8 @@ import math
 from pathlib import Path
 from typing import Any
 
-from experiments.paper_summary import METRIC, METRICS, PAPER_CLAIMS, improvement
-from experiments.report import atomic_write_text, write_json
+from smca_experiments.paper_summary import METRIC, METRICS, PAPER_CLAIMS, improvement
+from smca_experiments.report import atomic_write_text, write_json
 
 FIGURES: tuple[tuple[int, str, str], ...] = (
     (2, "radio_energy_efficiency", "energy"),

@@ -16,9 +16,8 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-
-from experiments.paper_config import PaperExperiment
-from experiments.stats import bootstrap_mean_interval, mean_ci, paired_t
+from smca_experiments.paper_config import PaperExperiment
+from smca_experiments.stats import bootstrap_mean_interval, mean_ci, paired_t
 
 
 @dataclass(frozen=True)

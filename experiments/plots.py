@@ -6,7 +6,8 @@ import math
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
-from experiments.report import Measure
+from smca_experiments.report import Measure
+
 from smca.files import atomic_write
 
 

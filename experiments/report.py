@@ -11,7 +11,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from experiments.stats import mean_ci
+from smca_experiments.stats import mean_ci
+
 from smca.files import atomic_write_text  # the one atomic writer, also used from here
 
 
@@ -41,7 +42,7 @@ def summarise(
         for measure in measures:
             values = [float(r[measure.key]) for r in results]
             if measure.interval == "proportion":
-                from experiments.paired import proportion_interval
+                from smca_experiments.paired import proportion_interval
 
                 out[group][measure.key] = proportion_interval(values)
                 continue

@@ -16,8 +16,8 @@ from contextlib import closing
 from pathlib import Path
 from typing import Any
 
-from experiments import _worker
-from experiments.executors import (
+from smca_experiments import _worker
+from smca_experiments.executors import (
     EXECUTORS,
     Outcome,
     available_cpus,
@@ -26,10 +26,10 @@ from experiments.executors import (
     run_pool,
     run_ray,
 )
-from experiments.lock import folder_lock
-from experiments.progress import sweep_progress
-from experiments.records import RecordLog
-from experiments.specs import RunSpec, check_unique
+from smca_experiments.lock import folder_lock
+from smca_experiments.progress import sweep_progress
+from smca_experiments.records import RecordLog
+from smca_experiments.specs import RunSpec, check_unique
 
 
 class SweepError(RuntimeError):
@@ -67,7 +67,7 @@ def run_sweep(
         SweepError: after all other runs finished, if any run raised or returned something
             that is not a JSON-able dict.
         CorruptRecordsError: if `out` is damaged before its last line.
-        FolderInUseError: if another sweep holds `out`'s folder (see `experiments.lock`).
+        FolderInUseError: if another sweep holds `out`'s folder (see `smca_experiments.lock`).
     """
     if executor not in EXECUTORS:
         raise ValueError(f"executor must be one of {', '.join(EXECUTORS)}, got {executor!r}")

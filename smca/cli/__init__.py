@@ -123,7 +123,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             hint = " (--debug shows the traceback)" if error.__cause__ and not args.debug else ""
             print(f"smca: error: {one_line(error)}{hint}", file=sys.stderr)
             return EXIT_BAD_INPUT
-        from experiments.runner import SweepError
+        from smca_experiments.runner import SweepError
 
         if not isinstance(error, SweepError):
             raise

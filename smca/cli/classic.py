@@ -104,7 +104,8 @@ def mind_label(args: argparse.Namespace) -> str:
 
 
 def run_classic(args: argparse.Namespace, console: Console) -> int:
-    from experiments.report import write_json
+    from smca_experiments.report import write_json
+
     from fungus_world.classic import FungusWorld, render_rich
     from fungus_world.hosting import run_minds
     from smca.checkpoint import load_minds, save_minds

@@ -83,9 +83,9 @@ def world_mapping(path: str | None) -> dict[str, Any]:
 
 
 def experiment_ladder(args: argparse.Namespace, console: Console) -> int:
-    from experiments.ladder import MEASURES, run_ladder
-    from experiments.lock import folder_lock
-    from experiments.report import summary_table as interval_table
+    from smca_experiments.ladder import MEASURES, run_ladder
+    from smca_experiments.lock import folder_lock
+    from smca_experiments.report import summary_table as interval_table
 
     world = world_mapping(args.world)
     out = check_output_folder(args.out, "results")

@@ -34,8 +34,8 @@ def add_parser(experiments: Any) -> None:
 
 
 def experiment_ladder_map(args: argparse.Namespace, console: Console) -> int:
-    from experiments.ladder_map import GRID, UPPER_LAYERS, load_grid, run_ladder_map, wins
-    from experiments.lock import folder_lock
+    from smca_experiments.ladder_map import GRID, UPPER_LAYERS, load_grid, run_ladder_map, wins
+    from smca_experiments.lock import folder_lock
 
     if args.seeds == 1:
         from smca.cli.shell import InputError

@@ -50,7 +50,8 @@ def add_parser(worlds: Any) -> None:
 
 
 def run_link_scenario(args: argparse.Namespace, console: Console) -> int:
-    from experiments.report import write_json
+    from smca_experiments.report import write_json
+
     from fungus_world.link import LinkConfig, run_link
     from fungus_world.radio.report import headline_first
 

@@ -81,7 +81,7 @@ def _iterations(text: str | None) -> list[int] | None:
 def paper_experiment(args: argparse.Namespace):
     """The experiment the flags ask for: defaults, then ``--config``, then the flags; with
     ``--quick`` the quick version of whatever was not given."""
-    from experiments.paper_config import PaperExperiment, quick
+    from smca_experiments.paper_config import PaperExperiment, quick
 
     changes: dict[str, Any] = {
         "preset": args.preset,
@@ -108,8 +108,8 @@ def paper_settings(args: argparse.Namespace) -> tuple[int, int, list[int]]:
 
 
 def experiment_paper(args: argparse.Namespace, console: Console) -> int:
-    from experiments.lock import folder_lock
-    from experiments.paper import run_paper
+    from smca_experiments.lock import folder_lock
+    from smca_experiments.paper import run_paper
 
     experiment = paper_experiment(args)
     out = check_output_folder(args.out or f"runs/paper/{experiment.scenario}", "results")

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import json
 
-from experiments.ladder_map import GRID, UPPER_LAYERS, load_grid
+from smca_experiments.ladder_map import GRID, UPPER_LAYERS, load_grid
+
 from smca.minds import LADDER
 
 

@@ -8,17 +8,17 @@ import sys
 import time
 from pathlib import Path
 
-from experiments.runner import run_sweep
-from experiments.specs import make_specs, spawn_seeds
+from smca_experiments.runner import run_sweep
+from smca_experiments.specs import make_specs, spawn_seeds
 
 ROOT = Path(__file__).resolve().parents[2]
-RUN_ONE = "experiments._selftest:run_one"
+RUN_ONE = "smca_experiments._selftest:run_one"
 SWEEP = """
 import sys
-from experiments.runner import run_sweep
-from experiments.specs import make_specs, spawn_seeds
+from smca_experiments.runner import run_sweep
+from smca_experiments.specs import make_specs, spawn_seeds
 specs = make_specs("selftest", [{"n": 32, "sleep": 0.2}], spawn_seeds(11, 16))
-run_sweep("experiments._selftest:run_one", specs, sys.argv[1], workers=2, progress=False)
+run_sweep("smca_experiments._selftest:run_one", specs, sys.argv[1], workers=2, progress=False)
 """
 
 

@@ -3,11 +3,10 @@
 from pathlib import Path
 
 import pytest
+from smca_experiments.runner import run_sweep
+from smca_experiments.specs import make_specs, spawn_seeds
 
-from experiments.runner import run_sweep
-from experiments.specs import make_specs, spawn_seeds
-
-RUN_ONE = "experiments._selftest:run_one"
+RUN_ONE = "smca_experiments._selftest:run_one"
 
 
 def test_ray_gives_the_same_records_as_the_local_pool(

@@ -5,8 +5,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
-from experiments.records import CorruptRecordsError, RecordLog, load_records
+from smca_experiments.records import CorruptRecordsError, RecordLog, load_records
 
 
 def record(key: str, value: float = 1.0) -> dict:

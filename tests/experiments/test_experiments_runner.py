@@ -6,12 +6,11 @@ import sys
 from pathlib import Path
 
 import pytest
+from smca_experiments import _selftest
+from smca_experiments.runner import SweepError, run_sweep
+from smca_experiments.specs import make_specs, spawn_seeds
 
-from experiments import _selftest
-from experiments.runner import SweepError, run_sweep
-from experiments.specs import make_specs, spawn_seeds
-
-RUN_ONE = "experiments._selftest:run_one"
+RUN_ONE = "smca_experiments._selftest:run_one"
 
 
 def without_timing(records: list[dict]) -> list[dict]:
@@ -59,7 +58,7 @@ def test_one_worker_and_two_give_the_same_records(tmp_path: Path) -> None:
 def test_pool_workers_run_on_one_thread_each(tmp_path: Path) -> None:
     specs = make_specs("threads", [{}], [1, 2, 3, 4])
     records = run_sweep(
-        "experiments._selftest:thread_limits",
+        "smca_experiments._selftest:thread_limits",
         specs,
         tmp_path / "t.jsonl",
         workers=2,
@@ -120,9 +119,9 @@ def test_bad_arguments_fail_before_anything_runs(
 def test_an_unknown_function_fails_before_anything_runs(tmp_path: Path) -> None:
     specs = make_specs("selftest", [{}], [1])
     with pytest.raises(ValueError, match="has no attribute"):
-        run_sweep("experiments._selftest:nothing", specs, tmp_path / "r.jsonl", progress=False)
+        run_sweep("smca_experiments._selftest:nothing", specs, tmp_path / "r.jsonl", progress=False)
     with pytest.raises(ModuleNotFoundError):
-        run_sweep("experiments.nowhere:run", specs, tmp_path / "r.jsonl", progress=False)
+        run_sweep("smca_experiments.nowhere:run", specs, tmp_path / "r.jsonl", progress=False)
 
 
 def test_ray_executor_without_ray_says_how_to_install_it(
@@ -136,9 +135,9 @@ def test_ray_executor_without_ray_says_how_to_install_it(
 
 def test_importing_the_package_loads_no_heavy_dependency() -> None:
     code = (
-        "import sys, experiments, experiments._worker\n"
+        "import sys, smca_experiments, smca_experiments._worker\n"
         "heavy = [m for m in ('numpy', 'rich', 'torch', 'ray') if m in sys.modules]\n"
         "assert not heavy, heavy\n"
-        "assert callable(experiments.run_sweep)\n"
+        "assert callable(smca_experiments.run_sweep)\n"
     )
     subprocess.run([sys.executable, "-c", code], check=True, cwd=Path(__file__).parents[2])

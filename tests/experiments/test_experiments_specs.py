@@ -4,8 +4,7 @@ import subprocess
 import sys
 
 import pytest
-
-from experiments.specs import RunSpec, make_specs, spawn_seeds
+from smca_experiments.specs import RunSpec, make_specs, spawn_seeds
 
 
 def test_spawn_seeds_is_the_same_list_for_the_same_root() -> None:
@@ -38,7 +37,7 @@ def test_key_changes_with_experiment_config_and_seed() -> None:
 
 def test_key_is_the_same_in_another_interpreter() -> None:
     code = (
-        "from experiments.specs import RunSpec\n"
+        "from smca_experiments.specs import RunSpec\n"
         "print(RunSpec('e', {'b': [1, 'z'], 'a': 0.5}, 9).key)"
     )
     other = subprocess.run(

@@ -6,8 +6,7 @@ import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
-
-from experiments.stats import mean_ci, t_cdf, t_quantile
+from smca_experiments.stats import mean_ci, t_cdf, t_quantile
 
 
 @pytest.mark.parametrize(
@@ -75,7 +74,7 @@ def test_mean_ci_covers_the_true_mean_95_percent_of_the_time_with_five_seeds() -
 
 def test_paired_t_against_a_hand_computation():
     # differences 1, 1, 2, 2: mean 1.5, sd sqrt(1/3), se sqrt(1/12), t = 1.5 / se = 5.196
-    from experiments.stats import paired_t
+    from smca_experiments.stats import paired_t
 
     got = paired_t([1, 2, 3, 4], [0, 1, 1, 2])
     se = (1 / 12) ** 0.5
@@ -88,7 +87,7 @@ def test_paired_t_against_a_hand_computation():
 
 
 def test_bootstrap_interval_of_a_proportion_stays_in_0_1():
-    from experiments.stats import bootstrap_mean_interval
+    from smca_experiments.stats import bootstrap_mean_interval
 
     got = bootstrap_mean_interval([0.0, 1.0, 1.0, 1.0, 0.98, 1.0])
     assert 0.0 <= got.low <= got.mean <= got.high <= 1.0

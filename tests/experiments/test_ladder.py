@@ -6,8 +6,7 @@ import csv
 import json
 
 import pytest
-
-from experiments.ladder import ladder_specs, run_ladder, run_one
+from smca_experiments.ladder import ladder_specs, run_ladder, run_one
 
 
 def test_one_run_is_deterministic_and_measures_the_robot():
@@ -48,7 +47,8 @@ def test_minds_that_keep_nothing_between_lives_skip_training_with_the_same_resul
 
 
 def test_learners_are_measured_without_exploring():
-    from experiments.ladder import _stop_exploring
+    from smca_experiments.ladder import _stop_exploring
+
     from smca.minds import build_mind
 
     mind = build_mind("metacognition")
@@ -61,7 +61,7 @@ def test_learners_are_measured_without_exploring():
 
 
 def test_decision_costs_and_world_reach_the_run():
-    from experiments.specs import RunSpec
+    from smca_experiments.specs import RunSpec
 
     world = {"food_abundance": 0.0, "food_regrowth": 0.0}
     spec = ladder_specs(["deliberative"], 1, 30, 4, world=world)[0]
@@ -73,7 +73,8 @@ def test_decision_costs_and_world_reach_the_run():
 
 
 def test_controller_settings_reach_the_controller_and_others_are_refused():
-    from experiments.ladder import _override_controllers
+    from smca_experiments.ladder import _override_controllers
+
     from smca.learning.controller import ControllerLearner
     from smca.minds import build_mind
 

@@ -5,8 +5,7 @@ from __future__ import annotations
 import math
 
 import pytest
-
-from experiments.ladder_map import (
+from smca_experiments.ladder_map import (
     GRID,
     UPPER_LAYERS,
     LadderGrid,
@@ -18,6 +17,7 @@ from experiments.ladder_map import (
     summarise_map,
     wins,
 )
+
 from fungus_world.classic import WorldConfig
 from fungus_world.errors import ConfigError
 from smca.minds import LADDER

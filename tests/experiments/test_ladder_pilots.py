@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
-from experiments.ladder_pilots import PILOTS, SEEDS, build_pilot_mind, pilot_one
-from experiments.specs import RunSpec, spawn_seeds
+from smca_experiments.ladder_pilots import PILOTS, SEEDS, build_pilot_mind, pilot_one
+from smca_experiments.specs import RunSpec, spawn_seeds
+
 from smca.learning import ControllerLearner, ValueLearner
 from smca.metacontrol import AffectNorms
 

@@ -7,9 +7,8 @@ import math
 
 import numpy as np
 import pytest
-
-from experiments.paired import BOOTSTRAP_SEED, paired_difference, proportion_interval
-from experiments.stats import bootstrap_mean_interval
+from smca_experiments.paired import BOOTSTRAP_SEED, paired_difference, proportion_interval
+from smca_experiments.stats import bootstrap_mean_interval
 
 UPPER = [3.0, 5.0, 4.0, 8.0]
 LOWER = [1.0, 2.0, 4.0, 3.0]  # differences 2, 3, 0, 5

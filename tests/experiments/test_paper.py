@@ -7,10 +7,10 @@ from __future__ import annotations
 import math
 
 import pytest
+from smca_experiments.paper import paper_specs
+from smca_experiments.paper_config import PaperExperiment, quick
+from smca_experiments.paper_summary import metric_value, summarise_paper, verdict
 
-from experiments.paper import paper_specs
-from experiments.paper_config import PaperExperiment, quick
-from experiments.paper_summary import metric_value, summarise_paper, verdict
 from fungus_world import ConfigError
 from fungus_world.link import LinkScenario
 
@@ -125,7 +125,7 @@ def test_paired_differences_and_verdicts_against_a_hand_computation():
 
 
 def s_metric(key: str):
-    from experiments.paper_summary import METRIC
+    from smca_experiments.paper_summary import METRIC
 
     return METRIC[key]
 
@@ -157,7 +157,7 @@ def test_learners_that_never_act_are_flagged_and_left_out_of_memory():
 
 
 def test_longer_link_windows_pair_madqrl_with_full_power_per_seed():
-    from experiments.link_longer import windows
+    from smca_experiments.link_longer import windows
 
     def run(arm, seed, bits):
         return {"arm": arm, "seed": seed, "bits": bits, "energy": [1.0, 1.0, 2.0]}
@@ -178,8 +178,8 @@ def test_longer_link_windows_pair_madqrl_with_full_power_per_seed():
 
 def test_link_diagnosis_oracle_walks_inside_the_disc_to_a_spot_no_worse():
     import numpy as np
+    from smca_experiments.link_diagnosis import FixedPolicy, fixed_and_oracle, pilot
 
-    from experiments.link_diagnosis import FixedPolicy, fixed_and_oracle, pilot
     from fungus_world.link import LinkConfig
 
     cfg = LinkConfig(slots=5)

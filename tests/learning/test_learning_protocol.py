@@ -97,6 +97,6 @@ def test_a_bad_field_is_named(config, field):
 
 def test_the_learning_package_imports_neither_testbed_nor_experiments():
     package = Path(smca.learning.__file__).parent
-    pattern = re.compile(r"^\s*(from|import)\s+(fungus_world|experiments)\b", re.M)
+    pattern = re.compile(r"^\s*(from|import)\s+(fungus_world|smca_experiments|experiments)\b", re.M)
     for source in package.glob("*.py"):
         assert not pattern.search(source.read_text()), source.name

@@ -9,8 +9,8 @@ import zipfile
 import numpy as np
 import pytest
 from hostile import Member, deflate_repeated, nested, npy_header, stored, zip_bytes
+from smca_experiments.records import CorruptRecordsError, load_records
 
-from experiments.records import CorruptRecordsError, load_records
 from fungus_world.classic import WorldConfig
 from fungus_world.errors import ConfigError
 from smca.files import (

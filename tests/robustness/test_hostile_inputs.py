@@ -17,8 +17,7 @@ from pathlib import Path
 
 import pytest
 from hostile import build_cases
-
-from experiments.lock import folder_lock
+from smca_experiments.lock import folder_lock
 
 DRIVER = Path(__file__).with_name("cli_driver.py")
 CEILING_KIB = 300 * 1024

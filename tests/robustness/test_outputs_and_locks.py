@@ -8,8 +8,8 @@ import subprocess
 import sys
 
 import pytest
+from smca_experiments.lock import LOCK_NAME, FolderInUseError, folder_lock
 
-from experiments.lock import LOCK_NAME, FolderInUseError, folder_lock
 from smca.checkpoint import save_minds
 from smca.files import OutputError, atomic_write, check_output_folder, check_output_path
 from smca.minds import build_mind
@@ -93,7 +93,7 @@ def test_a_sweep_folder_is_held_by_one_process_and_freed_when_it_dies(tmp_path):
             sys.executable,
             "-c",
             "import sys, time\n"
-            "from experiments.lock import folder_lock\n"
+            "from smca_experiments.lock import folder_lock\n"
             f"with folder_lock({str(tmp_path)!r}):\n"
             "    print('held', flush=True)\n"
             "    time.sleep(600)\n",
