@@ -1,0 +1,124 @@
+"""N MADQRL networks in numpy, every operation the one :class:`NumpyQNetwork` makes.
+
+Why it can be exact: numpy's ``matmul`` over a stack of matrices makes, for each
+network, the BLAS call the single network makes on its own matrix (same shape, same
+transposition), and the element-wise steps (bias, ReLU, masks, the SGD step) round
+each element the same wherever it sits. So each network's outputs and gradients are
+bit for bit the single learner's (``tests/learning/test_stacked_madqrl.py``), and only
+Python's and numpy's per-call costs are shared by the N networks.
+
+One product is not a BLAS call here: a weight gradient over a single experience
+(batch 1, the paper's step) is an outer product, each element one rounding of
+``a_i * b_j``, which a broadcast multiply gives exactly and several times faster than
+the K = 1 matrix product. Buffers are allocated once per shape: a fresh 256 kB array a
+step costs page faults that dominate the step at this size.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from smca.learning.madqrl import MADQRLConfig
+from smca.learning.matmul_q import MatmulQNetwork
+
+Arrays = list[np.ndarray]
+
+
+def patch_index(config: MADQRLConfig) -> np.ndarray:
+    """The flat input pixel of every (conv2 position, conv2 tap, conv1 tap), as the
+    single networks gather them."""
+    from smca.learning.madqrl import q_network
+
+    return MatmulQNetwork(q_network(config), config.grid_side)._index.numpy()
+
+
+class StackedNumpyNetwork:
+    """The forward pass and gradient of N networks whose parameters are given per call
+    as ``(N, *shape)`` numpy arrays in ``q_network`` order (views of the stacked rows)."""
+
+    def __init__(self, config: MADQRLConfig) -> None:
+        self.c1, self.c2 = config.conv1_channels, config.conv2_channels
+        self.k1sq = config.conv1_kernel**2
+        self.k2 = config.conv2_kernel
+        self.p = config.conv_output_side**2
+        self.index = patch_index(config)
+        self._buffers: dict[tuple, np.ndarray] = {}
+
+    def _buffer(self, name: str, shape: tuple[int, ...]) -> np.ndarray:
+        key = (name, shape)
+        buffer = self._buffers.get(key)
+        if buffer is None:
+            buffer = self._buffers[key] = np.empty(shape, np.float32)
+        return buffer
+
+    def w2_matrix(self, w2: np.ndarray) -> np.ndarray:
+        """conv2's weights with columns in patch (tap, channel) order: (N, C2, T * C1)."""
+        return w2.transpose(0, 1, 3, 4, 2).reshape(w2.shape[0], self.c2, -1)
+
+    def forward(self, params: Sequence[np.ndarray], states: np.ndarray) -> tuple[np.ndarray, tuple]:
+        """Q-values (N, b, A) of flat ``states`` (N, b, side * side) and the activations."""
+        w1, b1, w2, b2, wf, bf, wo, bo = params
+        n, b = states.shape[:2]
+        patches = states[:, :, self.index].reshape(n, -1, self.k1sq)
+        h1 = patches @ w1.reshape(n, self.c1, -1).transpose(0, 2, 1)
+        h1 += b1[:, None, :]
+        np.maximum(h1, 0.0, out=h1)
+        w2m = self.w2_matrix(w2)
+        h2 = h1.reshape(n, b * self.p, -1) @ w2m.transpose(0, 2, 1)
+        h2 += b2[:, None, :]
+        np.maximum(h2, 0.0, out=h2)
+        flat = h2.reshape(n, b, self.p, self.c2).transpose(0, 1, 3, 2).reshape(n, b, -1)
+        h3 = flat @ wf.transpose(0, 2, 1)
+        h3 += bf[:, None, :]
+        np.maximum(h3, 0.0, out=h3)
+        q = h3 @ wo.transpose(0, 2, 1)
+        q += bo[:, None, :]
+        return q, (patches, h1, w2m, h2, flat, h3)
+
+    def head(self, acts: tuple, b: int) -> tuple:
+        """The activations of the first ``b`` samples of each network."""
+        patches, h1, w2m, h2, flat, h3 = acts
+        rows = b * self.p
+        taps = h1.shape[1] // h2.shape[1]
+        return (
+            patches[:, : rows * taps],
+            h1[:, : rows * taps],
+            w2m,
+            h2[:, :rows],
+            flat[:, :b],
+            h3[:, :b],
+        )
+
+    def _weight_gradient(self, name: str, d: np.ndarray, x: np.ndarray) -> np.ndarray:
+        """``d^T @ x`` per network, (N, m, k) from (N, b, m) and (N, b, k)."""
+        if d.shape[1] == 1:  # an outer product: one rounding per element, as BLAS at K = 1
+            out = self._buffer(name, (d.shape[0], d.shape[2], x.shape[2]))
+            return np.multiply(d.transpose(0, 2, 1), x, out=out)
+        return d.transpose(0, 2, 1) @ x
+
+    def gradient(self, params: Sequence[np.ndarray], acts: tuple, grad_q: np.ndarray) -> Arrays:
+        """d loss / d parameter of each network (in ``q_network`` order, shapes
+        ``(N, *shape)``), given ``grad_q`` = d loss / d Q-values, (N, b, A)."""
+        _, _, _, _, wf, _, wo, _ = params
+        patches, h1, w2m, h2, flat, h3 = acts
+        n, b = grad_q.shape[:2]
+        g_wo = self._weight_gradient("wo", grad_q, h3)
+        g_bo = grad_q.sum(1)
+        d3 = (grad_q @ wo) * (h3 > 0)
+        g_wf = self._weight_gradient("wf", d3, flat)
+        g_bf = d3.sum(1)
+        d_flat = d3 @ wf  # (N, b, C2 * P), channel-major
+        d2 = d_flat.reshape(n, b, self.c2, self.p).transpose(0, 1, 3, 2).reshape(n, b * self.p, -1)
+        d2 *= h2 > 0
+        g_w2 = (d2.transpose(0, 2, 1) @ h1.reshape(n, b * self.p, -1)).reshape(
+            n, self.c2, self.k2, self.k2, -1
+        )
+        g_w2 = g_w2.transpose(0, 1, 4, 2, 3)
+        g_b2 = d2.sum(1)
+        d1 = (d2 @ w2m).reshape(n, -1, self.c1) * (h1 > 0)
+        g_w1 = (d1.transpose(0, 2, 1) @ patches).reshape(n, self.c1, 1, -1)
+        g_b1 = d1.sum(1)
+        side = int(round(self.k1sq**0.5))
+        return [g_w1.reshape(n, self.c1, 1, side, side), g_b1, g_w2, g_b2, g_wf, g_bf, g_wo, g_bo]
