@@ -80,6 +80,7 @@ class StackedMADQRL:
         seeds: Sequence[int] | None = None,
         device: str | torch.device = "cpu",
         tie_tolerance: float = TIE_TOLERANCE,
+        chunk: int | None = None,
     ) -> None:
         if isinstance(config, MADQRLConfig):
             if seeds is None:
@@ -103,6 +104,9 @@ class StackedMADQRL:
         self.n_actions = base.n_actions
         self.device = resolve_device(device)
         self.tie_tolerance = float(tie_tolerance)
+        if chunk is not None and chunk < 1:
+            raise ValueError(f"chunk must be >= 1 seeds, got {chunk}")
+        self.chunk = chunk  # seeds per batched step (None: all)
         self.exact_fallbacks = 0  # greedy decisions taken from a seed's own modules
         self.epsilon = None
         c, s = base, self.n_seeds
@@ -360,7 +364,10 @@ class StackedMADQRL:
             return losses
         if self.target is not None:
             sync = learning[self.learn_slots[learning] % c.target_sync_interval == 0]
-            if len(sync):
+            if len(sync) == self.n_seeds:
+                with torch.no_grad():
+                    self.target.flat.copy_(self.online.flat)
+            elif len(sync):
                 with torch.no_grad():
                     index = torch.as_tensor(sync, device=self.device)
                     self.target.flat[index] = self.online.flat[index]
@@ -372,28 +379,47 @@ class StackedMADQRL:
         return losses
 
     def _update(self, seeds: np.ndarray) -> np.ndarray:
-        """One SGD step of each seed in ``seeds`` on its own minibatch; returns the losses."""
+        """One SGD step of each seed in ``seeds`` on its own minibatch; returns the losses.
+
+        All seeds: contiguous blocks of ``chunk`` seeds, each a batched step on views of
+        its rows. Some seeds: their rows are gathered, stepped and written back."""
         c = self.config
         index = self.replay.draw(seeds, c.batch_size, self.rngs)
         batch = self.replay.gather(seeds, index)
-        full = len(seeds) == self.n_seeds
-        if full:
-            return self._step(seeds, batch, self.online, self.target, self.weights)
+        if len(seeds) == self.n_seeds:
+            chunk = self.n_seeds if self.chunk is None else self.chunk
+            if chunk >= self.n_seeds:
+                return self._step(seeds, batch, self.online, self.target, self.weights, self._grads)
+            losses = []
+            for start in range(0, self.n_seeds, chunk):
+                part = slice(start, start + chunk)
+                losses.append(
+                    self._step(
+                        seeds[part],
+                        tuple(column[part] for column in batch),
+                        self.online.sub(part),
+                        None if self.target is None else self.target.sub(part),
+                        None,
+                        self._grads.sub(part),
+                    )
+                )
+            return np.concatenate(losses)
         online = self._rows(self.online, seeds)
         target = None if self.target is None else self._rows(self.target, seeds)
-        losses = self._step(seeds, batch, online, target, None)
+        grads = StackedParameters(online.shapes, (len(seeds),), self.device, aligned=False)
+        losses = self._step(seeds, batch, online, target, None, grads)
         with torch.no_grad():
             self.online.flat[torch.as_tensor(seeds, device=self.device)] = online.flat
         return losses
 
-    def _step(self, seeds, batch, online, target, both) -> np.ndarray:
+    def _step(self, seeds, batch, online, target, both, grads) -> np.ndarray:
         if self.backend == "numpy":
             from smca.learning.stacked.numpy_step import numpy_step
 
             return numpy_step(self, seeds, batch, online, target, both)
         from smca.learning.stacked.torch_step import torch_step
 
-        return torch_step(self, seeds, batch, online, target, both)
+        return torch_step(self, seeds, batch, online, target, both, grads)
 
     def finite(self) -> np.ndarray:
         """Per seed: whether every weight is finite (False once an update diverged)."""

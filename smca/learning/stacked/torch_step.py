@@ -14,7 +14,9 @@ from smca.learning.stacked.layout import StackedParameters
 
 
 @torch.no_grad()
-def torch_step(stack, seeds, batch, online: StackedParameters, target, both) -> np.ndarray:
+def torch_step(
+    stack, seeds, batch, online: StackedParameters, target, both, grads: StackedParameters
+) -> np.ndarray:
     """Step ``online`` (the networks of ``seeds``, in order) on ``batch``; ``both`` (all
     seeds only) holds online and target rows as one stack of 2S networks."""
     c = stack.config
@@ -47,9 +49,6 @@ def torch_step(stack, seeds, batch, online: StackedParameters, target, both) -> 
     else:
         grad_taken = error.clamp_(-1.0, 1.0).mul_(1.0 / bs)
     grad_q = torch.zeros_like(q).scatter_(2, taken, grad_taken.unsqueeze(2))
-    grads = stack._grads
-    if n != stack.n_seeds:
-        grads = StackedParameters(online.shapes, (n,), device, aligned=False)
     net.backward(online.views, acts, grad_q, grads.views)
     if c.grad_clip_norm is not None:
         norms = torch.linalg.vector_norm(grads.flat, dim=1).tolist()
