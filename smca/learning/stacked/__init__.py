@@ -11,14 +11,12 @@ from __future__ import annotations
 from importlib import import_module
 from typing import TYPE_CHECKING, Any
 
+from smca.learning.stacked.tabular import StackedTabularQ
+
 if TYPE_CHECKING:
     from smca.learning.stacked.madqrl import StackedMADQRL
-    from smca.learning.stacked.tabular import StackedTabularQ
 
-_ON_FIRST_USE = {
-    "StackedMADQRL": "smca.learning.stacked.madqrl",
-    "StackedTabularQ": "smca.learning.stacked.tabular",
-}
+_ON_FIRST_USE = {"StackedMADQRL": "smca.learning.stacked.madqrl"}
 
 
 def __getattr__(name: str) -> Any:
