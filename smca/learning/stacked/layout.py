@@ -12,7 +12,9 @@ Weights are laid out ``aligned``: each parameter starts on a 64-byte boundary, a
 tensor of its own does. MKL's small matrix products can round differently when an
 operand starts elsewhere, so a network whose weights sat at an odd offset would not be
 bit for bit its single learner's. Gradients keep the single learner's packed layout (one
-flat run, no gaps), so that a norm over a row is the norm over its flat gradient.
+flat run, no gaps: ``aligned=False``), so that a norm over a row's first ``count``
+numbers is the norm over its flat gradient, and a product written into a gradient view
+lands where it lands in the single learner's buffer.
 """
 
 from __future__ import annotations
@@ -66,7 +68,9 @@ class StackedParameters:
                 end = -(-end // _ALIGN) * _ALIGN
             starts.append(end)
             end += size
-        self.size = -(-end // _ALIGN) * _ALIGN if aligned else end  # row length
+        # rows start on 64-byte boundaries either way, so that row i's views lie as a
+        # single network's own tensors (aligned) or its flat buffer (packed) would
+        self.size = -(-end // _ALIGN) * _ALIGN  # row length
         if data is None:
             data = torch.zeros((*lead, self.size), dtype=torch.float32, device=device)
         if tuple(data.shape) != (*lead, self.size):

@@ -81,6 +81,7 @@ class StackedMADQRL:
         device: str | torch.device = "cpu",
         tie_tolerance: float = TIE_TOLERANCE,
         chunk: int | None = None,
+        products: str | None = None,
     ) -> None:
         if isinstance(config, MADQRLConfig):
             if seeds is None:
@@ -129,7 +130,9 @@ class StackedMADQRL:
         if self.backend == "numpy":
             self._net = StackedNumpyNetwork(c)
         else:
-            self._net = StackedTorchNetwork(c, self.device)
+            if products is None:  # exact on a CPU; batched kernels on a GPU
+                products = "per_network" if self.device.type == "cpu" else "batched"
+            self._net = StackedTorchNetwork(c, self.device, products)
         self.optimizer_state = (
             None if c.network_compute == "numpy" else StackedOptimizerState(c, shapes, s, self.device)
         )

@@ -51,7 +51,7 @@ def torch_step(
     grad_q = torch.zeros_like(q).scatter_(2, taken, grad_taken.unsqueeze(2))
     net.backward(online.views, acts, grad_q, grads.views)
     if c.grad_clip_norm is not None:
-        norms = torch.linalg.vector_norm(grads.flat, dim=1).tolist()
+        norms = torch.linalg.vector_norm(grads.flat[:, : grads.count], dim=1).tolist()
         coefficients = [c.grad_clip_norm / (norm + 1e-6) for norm in norms]
         if any(k < 1.0 for k in coefficients):
             scale = [k if k < 1.0 else 1.0 for k in coefficients]
