@@ -97,6 +97,11 @@ class StackedTabularQ:
         self._key_dtype = np.dtype(np.int16 if n_cells < 2**15 else np.int64)
         self.history = np.full((s, 2 * c.window), -1, self._key_dtype)
         self._all = np.arange(s)
+        plan = list(zip(*c.quantiser._plan, strict=True))  # low, high, per unit, bins, stride
+        self._low, self._high, self._per_unit = (np.asarray(v, np.float64) for v in plan[:3])
+        self._bins = np.asarray(plan[3], np.int64)
+        self._strides = np.asarray(plan[4], np.int64)
+        self._epsilon_at: dict[int, float] = {}  # the schedule's value by step count
 
     @classmethod
     def from_learners(cls, learners: Sequence[TabularQLearner]) -> StackedTabularQ:
@@ -146,11 +151,17 @@ class StackedTabularQ:
         return np.flatnonzero(mask)
 
     def _cells(self, observations, seeds: np.ndarray) -> np.ndarray:
-        obs = np.asarray(observations)
-        n_dims = self.config.quantiser.n_dims
+        """Each seed's quantiser cell: ``StateQuantiser.indices`` with its arrays kept."""
+        obs = np.asarray(observations, dtype=np.float64)
+        n_dims = len(self._bins)
         if obs.shape != (self.n_seeds, n_dims):
             raise ValueError(f"observations of shape {obs.shape}, expected ({self.n_seeds}, {n_dims})")
-        return self.config.quantiser.indices(obs[seeds])
+        obs = obs[seeds]
+        if np.isnan(obs).any():
+            raise ValueError("observations contain NaN")
+        scaled = (np.clip(obs, self._low, self._high) - self._low) * self._per_unit
+        cells = np.minimum(np.floor(scaled).astype(np.int64), self._bins - 1)
+        return cells @ self._strides
 
     def _rows(self, seeds: np.ndarray, cells: np.ndarray, allocate: bool = False) -> np.ndarray:
         """Each seed's table row of its state (after its window); as ``_row``."""
@@ -201,7 +212,17 @@ class StackedTabularQ:
     def current_epsilon(self, seed_index: int) -> float:
         if self.epsilon is not None:
             return self.epsilon
-        return self.config.epsilon.value(int(self.steps[seed_index]))
+        return self._scheduled(int(self.steps[seed_index]))
+
+    def _scheduled(self, steps: int) -> float:
+        """The schedule's epsilon at ``steps``, computed once per step count (seeds that
+        act together share their counts)."""
+        epsilon = self._epsilon_at.get(steps)
+        if epsilon is None:
+            if len(self._epsilon_at) > 4096:
+                self._epsilon_at.clear()
+            epsilon = self._epsilon_at[steps] = self.config.epsilon.value(steps)
+        return epsilon
 
     def act(self, observations, active=None) -> np.ndarray:
         """Each seed's epsilon-greedy action; advances the step counts (-1: inactive)."""
@@ -209,11 +230,13 @@ class StackedTabularQ:
         cells = self._cells(observations, seeds)
         actions = np.full(self.n_seeds, -1, np.int64)
         greedy = []
-        schedule = self.config.epsilon.value
-        for j, i in enumerate(seeds):
-            epsilon = schedule(int(self.steps[i])) if self.epsilon is None else self.epsilon
-            self.steps[i] += 1
-            rng = self.rngs[i]
+        fixed = self.epsilon
+        steps = self.steps[seeds].tolist()
+        self.steps[seeds] += 1
+        rngs = self.rngs
+        for j, i in enumerate(seeds.tolist()):
+            epsilon = self._scheduled(steps[j]) if fixed is None else fixed
+            rng = rngs[i]
             if rng.random() < epsilon:
                 actions[i] = rng.integers(self.n_actions)
             else:
@@ -245,9 +268,12 @@ class StackedTabularQ:
         count = ties.sum(axis=1)
         best = ties.argmax(axis=1)
         finite = np.isfinite(values).all(axis=1)
-        for j in np.flatnonzero((count != 1) | ~finite):
+        for j in np.flatnonzero((count != 1) | ~finite).tolist():
             rng = self.rngs[seeds[j]]
-            best[j] = _best_of(values[j].tolist(), rng)
+            if finite[j]:  # the k-th of the tied actions, k drawn as the single learner draws it
+                best[j] = np.flatnonzero(ties[j])[int(rng.integers(count[j]))]
+            else:
+                best[j] = _best_of(values[j].tolist(), rng)
         return best
 
     # --- learning ------------------------------------------------------------------------

@@ -1,0 +1,325 @@
+"""Many seeds as one batch: stacked learners against the same learners one by one.
+
+Learners (the link's, both robots per seed): slots per CPU second of S = 30 seeds
+stepped as :class:`~smca.learning.stacked.StackedMADQRL` /
+:class:`~smca.learning.stacked.StackedTabularQ` against 30 separate learners of the same
+configs stepped in a loop, on the same observations and rewards, for the link's paper
+and tuned presets. ``link_madqrl_learner_speedup`` is the paper preset's ratio (the
+whole link loop's ``link_madqrl_speedup`` comes once the link steps its channel along
+a seed axis). The two sides alternate for several rounds; the median ratio is reported.
+
+Network backends (``--backends``): CPU seconds of one SGD step of S networks (forward
+of mu on the online and mu' on the target weights, eq. 9's squared loss, backward,
+plain SGD step) at S = 1, 5, 10, 30, for a batch of 1 (the paper) and of 32 (the tuned
+preset), as: ``loop`` (S single matmul evaluators), ``numpy`` (the stacked numpy
+network), ``per_network`` and ``bmm`` (the stacked torch network with each network's
+own products or one batched product), ``grouped_conv`` (convolutions with groups = S
+and batched linear layers, autograd) and ``vmap`` (``torch.func.vmap`` of
+``torch.func.grad`` over ``functional_call``).
+
+    python -m benchmarks.seed_batch [--seeds 30] [--slots 40] [--rounds 3] [--json FILE]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import sys
+import warnings
+from collections.abc import Callable
+from pathlib import Path
+from time import process_time
+
+if __package__ in (None, ""):  # run as a script: make the repository importable
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+import numpy as np
+
+TARGET_SPEEDUP = 5.0
+
+
+def _observations(slots: int, seeds: int, seed: int = 0) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    return np.stack(
+        [np.column_stack([rng.uniform(-100, -40, seeds), rng.uniform(-10, 30, seeds)])]
+        + [
+            np.column_stack([rng.uniform(-100, -40, seeds), rng.uniform(-10, 30, seeds)])
+            for _ in range(slots)
+        ]
+    )
+
+
+def _link_configs(preset: str, kind: str, seeds: int):
+    from fungus_world.link import LinkConfig
+
+    config = LinkConfig.preset(preset)
+    return {
+        robot: [config.learner_config(robot, kind, 1000 + s) for s in range(seeds)]
+        for robot in ("a", "b")
+    }
+
+
+def _stacked_run(stacks, obs: np.ndarray, start: int, slots: int) -> float:
+    """CPU seconds of ``slots`` slots of the stacked learners (A and B) from ``start``."""
+    begin = process_time()
+    for k in range(start, start + slots):
+        now, nxt = obs[k], obs[k + 1]
+        for stack in stacks:
+            actions = stack.act(now)
+            stack.observe(now, actions, nxt[:, 1] - 0.1 * actions, nxt)
+    return process_time() - begin
+
+
+def _loop_run(learners, obs: np.ndarray, start: int, slots: int) -> float:
+    """CPU seconds of the same slots with every seed's learners one by one."""
+    begin = process_time()
+    for k in range(start, start + slots):
+        now, nxt = obs[k], obs[k + 1]
+        for group in learners:
+            for i, learner in enumerate(group):
+                action = learner.act(now[i])
+                learner.observe(now[i], action, float(nxt[i, 1] - 0.1 * action), nxt[i])
+    return process_time() - begin
+
+
+def learner_ratio(kind: str, preset: str, seeds: int, slots: int, rounds: int) -> dict:
+    """Stacked against looped learners of the link's ``kind`` (both robots)."""
+    from smca.learning import make_learner
+
+    if kind == "madqrl":
+        from smca.learning.stacked import StackedMADQRL as Stack
+    else:
+        from smca.learning.stacked import StackedTabularQ as Stack
+    configs = _link_configs(preset, kind, seeds)
+    warm = 40 if kind == "madqrl" else 200  # past the tuned preset's 32-slot warm-up
+    obs = _observations(warm + rounds * slots + 1, seeds)
+    stacks = [Stack(configs[robot]) for robot in ("a", "b")]
+    loops = [[make_learner(c) for c in configs[robot]] for robot in ("a", "b")]
+    _stacked_run(stacks, obs, 0, warm)
+    _loop_run(loops, obs, 0, warm)
+    ratios, stacked_rates, loop_rates = [], [], []
+    for r in range(rounds):
+        start = warm + r * slots
+        order = (0, 1) if r % 2 == 0 else (1, 0)
+        times = [0.0, 0.0]
+        for side in order:
+            run = _stacked_run if side == 0 else _loop_run
+            times[side] = run(stacks if side == 0 else loops, obs, start, slots)
+        stacked_rates.append(slots / times[0])
+        loop_rates.append(slots / times[1])
+        ratios.append(times[1] / times[0])
+    return {
+        "seeds": seeds,
+        "slots_per_round": slots,
+        "rounds": rounds,
+        "stacked_slots_per_cpu_s": statistics.median(stacked_rates),
+        "loop_slots_per_cpu_s": statistics.median(loop_rates),
+        "speedup_median": statistics.median(ratios),
+        "speedup_rounds": ratios,
+    }
+
+
+# --- network backends ------------------------------------------------------------------
+
+
+def _backend_steps(config, seeds: int, batch: int) -> dict[str, Callable[[], None]]:
+    """One SGD step of ``seeds`` networks for each backend, ready to time."""
+    import torch
+    import torch.nn.functional as F
+
+    from smca.learning.madqrl import q_network
+    from smca.learning.matmul_q import MatmulQNetwork
+    from smca.learning.stacked.layout import StackedParameters, parameter_shapes
+    from smca.learning.stacked.numpy_net import StackedNumpyNetwork
+    from smca.learning.stacked.torch_net import StackedTorchNetwork
+
+    side, n_actions, lr, gamma = config.grid_side, config.n_actions, 1e-3, 0.6
+    shapes = parameter_shapes(config)
+    nets = [q_network(config) for _ in range(seeds)]
+    targets = [q_network(config).requires_grad_(False) for _ in range(seeds)]
+    online = StackedParameters(shapes, (seeds,))
+    target = StackedParameters(shapes, (seeds,))
+    with torch.no_grad():
+        for i in range(seeds):
+            for v, p in zip(online.row(i), nets[i].parameters(), strict=True):
+                v.copy_(p)
+            for v, p in zip(target.row(i), targets[i].parameters(), strict=True):
+                v.copy_(p)
+    g = torch.Generator().manual_seed(0)
+    states = torch.rand(seeds, batch, side * side, generator=g)
+    next_states = torch.rand(seeds, batch, side * side, generator=g)
+    actions = torch.randint(0, n_actions, (seeds, batch), generator=g)
+    rewards = torch.rand(seeds, batch, generator=g)
+    steps: dict[str, Callable[[], None]] = {}
+
+    singles = [MatmulQNetwork(net, side) for net in nets]
+    single_targets = [MatmulQNetwork(net, side) for net in targets]
+    single_grads = [[torch.zeros_like(p) for p in net.parameters()] for net in nets]
+
+    @torch.no_grad()
+    def loop() -> None:
+        for i in range(seeds):
+            s = states[i].view(batch, 1, side, side)
+            q, acts = singles[i].forward(s)
+            nq = single_targets[i].q_values(next_states[i].view(batch, 1, side, side))
+            y = rewards[i] + gamma * nq.amax(dim=1)
+            taken = actions[i].unsqueeze(1)
+            err = (q.gather(1, taken).squeeze(1) - y).mul_(2.0 / batch).unsqueeze(1)
+            singles[i].backward(acts, torch.zeros_like(q).scatter_(1, taken, err), single_grads[i])
+            torch._foreach_add_(list(nets[i].parameters()), single_grads[i], alpha=-lr)
+
+    steps["loop"] = loop
+
+    def torch_stacked(products: str) -> Callable[[], None]:
+        net = StackedTorchNetwork(config, "cpu", products)
+        grads = StackedParameters(shapes, (seeds,), aligned=False)
+
+        @torch.no_grad()
+        def step() -> None:
+            q, acts = net.forward(online.views, states)
+            nq = net.forward(target.views, next_states)[0].amax(dim=2)
+            y = rewards + gamma * nq
+            taken = actions.unsqueeze(2)
+            err = (q.gather(2, taken).squeeze(2) - y).mul_(2.0 / batch).unsqueeze(2)
+            net.backward(online.views, acts, torch.zeros_like(q).scatter_(2, taken, err), grads.views)
+            online.flat[:, : grads.count].sub_(grads.flat[:, : grads.count], alpha=lr)
+
+        return step
+
+    steps["per_network"] = torch_stacked("per_network")
+    steps["bmm"] = torch_stacked("batched")
+
+    numpy_net = StackedNumpyNetwork(config)
+    np_online, np_target = online.numpy(), target.numpy()
+    np_states, np_next = states.numpy(), next_states.numpy()
+    np_actions, np_rewards = actions.numpy(), rewards.numpy()
+    rows, nets_index = np.arange(batch)[None, :], np.arange(seeds)[:, None]
+
+    def numpy_step() -> None:
+        q, acts = numpy_net.forward(np_online, np_states)
+        nq = numpy_net.forward(np_target, np_next)[0].max(axis=2)
+        err = q[nets_index, rows, np_actions] - (np_rewards + np.float32(gamma) * nq)
+        grad_q = np.zeros_like(q)
+        grad_q[nets_index, rows, np_actions] = err * (2.0 / batch)
+        for p, gr in zip(np_online, numpy_net.gradient(np_online, acts, grad_q), strict=True):
+            p -= np.float32(lr) * gr
+
+    steps["numpy"] = numpy_step
+
+    # grouped convolutions (seeds as groups) and batched linear layers, autograd
+    c1, c2 = config.conv1_channels, config.conv2_channels
+    leaves = [v.detach().clone().requires_grad_(True) for v in online.views]
+    target_views = target.views
+
+    def grouped_forward(params, x):
+        w1, b1, w2, b2, wf, bf, wo, bo = params
+        image = x.view(seeds, batch, side, side).transpose(0, 1)  # (b, S, side, side)
+        h = F.relu(F.conv2d(image, w1.reshape(seeds * c1, 1, *w1.shape[3:]), b1.reshape(-1), groups=seeds))
+        h = F.relu(
+            F.conv2d(h, w2.reshape(seeds * c2, c1, *w2.shape[3:]), b2.reshape(-1), groups=seeds)
+        )
+        flat = h.view(batch, seeds, -1).transpose(0, 1)  # (S, b, C2 * P), channel-major
+        h3 = F.relu(torch.baddbmm(bf.unsqueeze(1), flat, wf.transpose(1, 2)))
+        return torch.baddbmm(bo.unsqueeze(1), h3, wo.transpose(1, 2))
+
+    def grouped() -> None:
+        with torch.no_grad():
+            nq = grouped_forward(target_views, next_states).amax(dim=2)
+            y = rewards + gamma * nq
+        q = grouped_forward(leaves, states).gather(2, actions.unsqueeze(2)).squeeze(2)
+        loss = F.mse_loss(q, y, reduction="none").mean(dim=1).sum()
+        grads = torch.autograd.grad(loss, leaves)
+        with torch.no_grad():
+            torch._foreach_add_(leaves, list(grads), alpha=-lr)
+
+    steps["grouped_conv"] = grouped
+
+    template = q_network(config)
+    names = [name for name, _ in template.named_parameters()]
+    vm_params = {name: v.detach().clone() for name, v in zip(names, online.views, strict=True)}
+    vm_target = dict(zip(names, target.views, strict=True))
+
+    def td_loss(params, target_params, s, a, r, s2):
+        q = torch.func.functional_call(template, params, (s.view(-1, 1, side, side),))
+        nq = torch.func.functional_call(template, target_params, (s2.view(-1, 1, side, side),))
+        y = r + gamma * nq.amax(dim=1).detach()
+        return F.mse_loss(q.gather(1, a.unsqueeze(1)).squeeze(1), y)
+
+    grad_fn = torch.func.vmap(torch.func.grad(td_loss))
+
+    def vmapped() -> None:
+        grads = grad_fn(vm_params, vm_target, states, actions, rewards, next_states)
+        with torch.no_grad():
+            for name in names:
+                vm_params[name].sub_(grads[name], alpha=lr)
+
+    steps["vmap"] = vmapped
+    return steps
+
+
+def backend_times(seed_counts: list[int], batches: list[int], repeats: int) -> dict:
+    """Median CPU milliseconds of one SGD step of S networks, per backend."""
+    from smca.learning import MADQRLConfig
+
+    config = MADQRLConfig(n_actions=9)
+    out: dict = {}
+    for batch in batches:
+        for seeds in seed_counts:
+            steps = _backend_steps(config, seeds, batch)
+            row = {}
+            for name, step in steps.items():
+                step()  # warm-up
+                samples = []
+                for _ in range(3):
+                    begin = process_time()
+                    for _ in range(repeats):
+                        step()
+                    samples.append((process_time() - begin) / repeats * 1e3)
+                row[name] = statistics.median(samples)
+            out[f"batch{batch}_S{seeds}"] = row
+    return out
+
+
+def main(argv: list[str] | None = None) -> dict:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seeds", type=int, default=30)
+    parser.add_argument("--slots", type=int, default=40, help="timed slots per round")
+    parser.add_argument("--rounds", type=int, default=3)
+    parser.add_argument("--no-backends", action="store_true", help="skip the backend table")
+    parser.add_argument("--json", type=Path, default=None)
+    args = parser.parse_args(argv)
+
+    import torch
+
+    torch.set_num_threads(1)
+    warnings.simplefilter("ignore", RuntimeWarning)  # a seed's learner may diverge
+    result: dict = {
+        "load_before": os.getloadavg(),
+        "torch": torch.__version__,
+        "numpy": np.__version__,
+        "cpu_threads": torch.get_num_threads(),
+        "learners": {},
+    }
+    for kind in ("madqrl", "qlearning-compact", "qlearning"):
+        for preset in ("paper", "tuned"):
+            slots = args.slots if kind == "madqrl" else 10 * args.slots
+            key = f"{kind}/{preset}"
+            result["learners"][key] = learner_ratio(kind, preset, args.seeds, slots, args.rounds)
+            print(f"{key}: {result['learners'][key]['speedup_median']:.2f}x", flush=True)
+    paper = result["learners"]["madqrl/paper"]["speedup_median"]
+    result["link_madqrl_learner_speedup"] = paper
+    result["link_madqrl_target"] = TARGET_SPEEDUP
+    if not args.no_backends:
+        result["backends_ms_per_step"] = backend_times([1, 5, 10, 30], [1, 32], repeats=5)
+        for key, row in result["backends_ms_per_step"].items():
+            print(key, {name: round(ms, 2) for name, ms in row.items()}, flush=True)
+    result["load_after"] = os.getloadavg()
+    if args.json is not None:
+        args.json.write_text(json.dumps(result, indent=2) + "\n")
+    return result
+
+
+if __name__ == "__main__":
+    main()
