@@ -183,7 +183,9 @@ def _backend_steps(config, seeds: int, batch: int) -> dict[str, Callable[[], Non
             y = rewards + gamma * nq
             taken = actions.unsqueeze(2)
             err = (q.gather(2, taken).squeeze(2) - y).mul_(2.0 / batch).unsqueeze(2)
-            net.backward(online.views, acts, torch.zeros_like(q).scatter_(2, taken, err), grads.views)
+            net.backward(
+                online.views, acts, torch.zeros_like(q).scatter_(2, taken, err), grads.views
+            )
             online.flat[:, : grads.count].sub_(grads.flat[:, : grads.count], alpha=lr)
 
         return step
@@ -216,7 +218,9 @@ def _backend_steps(config, seeds: int, batch: int) -> dict[str, Callable[[], Non
     def grouped_forward(params, x):
         w1, b1, w2, b2, wf, bf, wo, bo = params
         image = x.view(seeds, batch, side, side).transpose(0, 1)  # (b, S, side, side)
-        h = F.relu(F.conv2d(image, w1.reshape(seeds * c1, 1, *w1.shape[3:]), b1.reshape(-1), groups=seeds))
+        h = F.relu(
+            F.conv2d(image, w1.reshape(seeds * c1, 1, *w1.shape[3:]), b1.reshape(-1), groups=seeds)
+        )
         h = F.relu(
             F.conv2d(h, w2.reshape(seeds * c2, c1, *w2.shape[3:]), b2.reshape(-1), groups=seeds)
         )

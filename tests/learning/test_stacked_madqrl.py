@@ -114,8 +114,13 @@ def test_each_seed_is_its_own_learner_bit_for_bit(settings):
 @pytest.mark.parametrize(
     "variant",
     [
-        {"network_compute": "numpy", "momentum": 0.0, "batch_size": 4, "grad_clip_norm": 0.5,
-         "weight_decay": 1e-3},
+        {
+            "network_compute": "numpy",
+            "momentum": 0.0,
+            "batch_size": 4,
+            "grad_clip_norm": 0.5,
+            "weight_decay": 1e-3,
+        },
         {"network_compute": "matmul", "optimizer": "sgd", "momentum": 0.9, "batch_size": 1},
         {"network_compute": "matmul", "target_sync_interval": 3, "updates_per_slot": 2},
         {"network_compute": "numpy", "momentum": 0.0, "target_sync_interval": 0, "loss": "huber"},

@@ -38,8 +38,13 @@ def drive(stack, singles, slots, *, seed=0, active_share=None, float32=False, ep
         dones = rng.random(n) < 0.05
         td = stack.observe(obs, np.maximum(actions, 0), rewards, nxt, dones, active)
         single = [
-            learner.observe(obs[i], int(actions[i]), rewards[i] if float32 else float(rewards[i]),
-                            nxt[i], bool(dones[i]))
+            learner.observe(
+                obs[i],
+                int(actions[i]),
+                rewards[i] if float32 else float(rewards[i]),
+                nxt[i],
+                bool(dones[i]),
+            )
             if mask[i]
             else np.nan
             for i, learner in enumerate(singles)

@@ -126,7 +126,9 @@ class StackedMADQRL:
         self.online = self.weights.sub(0)
         self.target = self.weights.sub(1) if self._has_target else None
         self._grads = StackedParameters(shapes, (s,), self.device, aligned=False)
-        self.backend = "numpy" if c.network_compute == "numpy" and self.device.type == "cpu" else "torch"
+        self.backend = (
+            "numpy" if c.network_compute == "numpy" and self.device.type == "cpu" else "torch"
+        )
         if self.backend == "numpy":
             self._net = StackedNumpyNetwork(c)
         else:
@@ -134,7 +136,9 @@ class StackedMADQRL:
                 products = "per_network" if self.device.type == "cpu" else "batched"
             self._net = StackedTorchNetwork(c, self.device, products)
         self.optimizer_state = (
-            None if c.network_compute == "numpy" else StackedOptimizerState(c, shapes, s, self.device)
+            None
+            if c.network_compute == "numpy"
+            else StackedOptimizerState(c, shapes, s, self.device)
         )
         self._template = q_network(c).to(self.device).requires_grad_(False)
         self._names = [name for name, _ in self._template.named_parameters()]
@@ -345,7 +349,9 @@ class StackedMADQRL:
         bad = (taken < 0) | (taken >= self.n_actions)
         if bad.any():
             i = int(seeds[np.flatnonzero(bad)[0]])
-            raise ValueError(f"action {actions[i]} of seed index {i} outside 0..{self.n_actions - 1}")
+            raise ValueError(
+                f"action {actions[i]} of seed index {i} outside 0..{self.n_actions - 1}"
+            )
         t = self._normalised(observations, seeds)
         t_next = self._normalised(next_observations, seeds)
         state = self._sequence(seeds, t)  # mu(l)
@@ -355,9 +361,7 @@ class StackedMADQRL:
         done = np.zeros(len(seeds), np.float32) if dones is None else np.asarray(dones)[seeds]
         side = self.config.grid_side
         shape = (len(seeds), 1, side, side)
-        self.replay.add(
-            seeds, state.reshape(shape), taken, scaled, next_state.reshape(shape), done
-        )
+        self.replay.add(seeds, state.reshape(shape), taken, scaled, next_state.reshape(shape), done)
         losses = np.full(self.n_seeds, np.nan)
         c = self.config
         if c.updates_per_slot == 0:

@@ -63,8 +63,7 @@ class StackedTabularQ:
             if seeds is None:
                 raise ValueError("give the seeds, or one config per seed")
             configs = [
-                TabularQConfig.model_validate(config.model_dump() | {"seed": int(s)})
-                for s in seeds
+                TabularQConfig.model_validate(config.model_dump() | {"seed": int(s)}) for s in seeds
             ]
         else:
             configs = list(config)
@@ -155,7 +154,9 @@ class StackedTabularQ:
         obs = np.asarray(observations, dtype=np.float64)
         n_dims = len(self._bins)
         if obs.shape != (self.n_seeds, n_dims):
-            raise ValueError(f"observations of shape {obs.shape}, expected ({self.n_seeds}, {n_dims})")
+            raise ValueError(
+                f"observations of shape {obs.shape}, expected ({self.n_seeds}, {n_dims})"
+            )
         obs = obs[seeds]
         if np.isnan(obs).any():
             raise ValueError("observations contain NaN")
@@ -290,7 +291,9 @@ class StackedTabularQ:
         bad = (taken < 0) | (taken >= self.n_actions)
         if bad.any():
             i = int(seeds[np.flatnonzero(bad)[0]])
-            raise ValueError(f"action {actions[i]} of seed index {i} outside 0..{self.n_actions - 1}")
+            raise ValueError(
+                f"action {actions[i]} of seed index {i} outside 0..{self.n_actions - 1}"
+            )
         cells = self._cells(observations, seeds)
         rows = self._rows(seeds, cells, allocate=True)
         if self.config.window:

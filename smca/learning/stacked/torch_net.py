@@ -60,9 +60,7 @@ class StackedTorchNetwork:
         """``bias + a @ b`` per network, bias (N, cols)."""
         if not self.per_network:
             return torch.baddbmm(bias.unsqueeze(1), a, b)
-        return torch.stack(
-            [torch.addmm(c, _own(x), y) for c, x, y in zip(bias, a, b, strict=True)]
-        )
+        return torch.stack([torch.addmm(c, _own(x), y) for c, x, y in zip(bias, a, b, strict=True)])
 
     @torch.no_grad()
     def forward(self, params: Sequence[Tensor], states: Tensor) -> tuple[Tensor, tuple]:
