@@ -84,7 +84,9 @@ def _loop_run(learners, obs: np.ndarray, start: int, slots: int) -> float:
     return process_time() - begin
 
 
-def learner_ratio(kind: str, preset: str, seeds: int, slots: int, rounds: int) -> dict:
+def learner_ratio(
+    kind: str, preset: str, seeds: int, slots: int, rounds: int, warmup: int | None = None
+) -> dict:
     """Stacked against looped learners of the link's ``kind`` (both robots)."""
     from smca.learning import make_learner
 
@@ -93,7 +95,7 @@ def learner_ratio(kind: str, preset: str, seeds: int, slots: int, rounds: int) -
     else:
         from smca.learning.stacked import StackedTabularQ as Stack
     configs = _link_configs(preset, kind, seeds)
-    warm = 40 if kind == "madqrl" else 200  # past the tuned preset's 32-slot warm-up
+    warm = warmup if warmup is not None else 40 if kind == "madqrl" else 200  # past 32
     obs = _observations(warm + rounds * slots + 1, seeds)
     stacks = [Stack(configs[robot]) for robot in ("a", "b")]
     loops = [[make_learner(c) for c in configs[robot]] for robot in ("a", "b")]
@@ -291,6 +293,9 @@ def main(argv: list[str] | None = None) -> dict:
     parser.add_argument("--seeds", type=int, default=30)
     parser.add_argument("--slots", type=int, default=40, help="timed slots per round")
     parser.add_argument("--rounds", type=int, default=3)
+    parser.add_argument(
+        "--warmup", type=int, default=None, help="untimed slots first (default 40; tables 200)"
+    )
     parser.add_argument("--no-backends", action="store_true", help="skip the backend table")
     parser.add_argument("--json", type=Path, default=None)
     args = parser.parse_args(argv)
@@ -310,7 +315,9 @@ def main(argv: list[str] | None = None) -> dict:
         for preset in ("paper", "tuned"):
             slots = args.slots if kind == "madqrl" else 10 * args.slots
             key = f"{kind}/{preset}"
-            result["learners"][key] = learner_ratio(kind, preset, args.seeds, slots, args.rounds)
+            result["learners"][key] = learner_ratio(
+                kind, preset, args.seeds, slots, args.rounds, args.warmup
+            )
             print(f"{key}: {result['learners'][key]['speedup_median']:.2f}x", flush=True)
     paper = result["learners"]["madqrl/paper"]["speedup_median"]
     result["link_madqrl_learner_speedup"] = paper

@@ -1,0 +1,32 @@
+"""The seed-batch benchmark runs end to end and reports what it promises (the figures
+themselves are machine-dependent and not asserted)."""
+
+import json
+
+from benchmarks import seed_batch
+
+
+def test_the_learner_ratios_and_backend_table_are_reported(tmp_path):
+    out = tmp_path / "seed_batch.json"
+    result = seed_batch.main(
+        ["--seeds", "2", "--slots", "2", "--rounds", "1", "--warmup", "2", "--no-backends"]
+        + ["--json", str(out)]
+    )
+    assert json.loads(out.read_text()) == json.loads(json.dumps(result))
+    for key in ("madqrl/paper", "madqrl/tuned", "qlearning-compact/paper", "qlearning/tuned"):
+        row = result["learners"][key]
+        assert row["seeds"] == 2 and row["speedup_median"] > 0
+    assert (
+        result["link_madqrl_learner_speedup"]
+        == result["learners"]["madqrl/paper"]["speedup_median"]
+    )
+    table = seed_batch.backend_times([2], [1], repeats=1)
+    assert set(table["batch1_S2"]) == {
+        "loop",
+        "numpy",
+        "per_network",
+        "bmm",
+        "grouped_conv",
+        "vmap",
+    }
+    assert all(ms > 0 for ms in table["batch1_S2"].values())
