@@ -146,6 +146,17 @@ def test_modules_compute_agrees_to_float_rounding():
     assert_same_weights(stack, singles, exact=False, atol=1e-4)
 
 
+def test_a_numpy_config_in_torch_agrees_to_float_rounding():
+    """The path a GPU takes for the paper preset (torch products, plain SGD), here on
+    the CPU: MKL's sums round otherwise than OpenBLAS's, so weights agree to rounding."""
+    settings = SMALL_NET | {"network_compute": "numpy", "momentum": 0.0, "weight_decay": 1e-3}
+    cs = configs(settings | {"batch_size": 4, "learning_starts": 1})
+    singles = [MADQRLLearner(c) for c in cs]
+    stack = StackedMADQRL(cs, backend="torch")
+    drive(stack, singles, 40)
+    assert_same_weights(stack, singles, exact=False, atol=1e-5)
+
+
 def test_seeds_that_act_on_different_slots_stay_their_own():
     cs = configs(TUNED | {"batch_size": 4, "learning_starts": 4})
     singles = [MADQRLLearner(c) for c in cs]

@@ -82,6 +82,7 @@ class StackedMADQRL:
         tie_tolerance: float = TIE_TOLERANCE,
         chunk: int | None = None,
         products: str | None = None,
+        backend: str | None = None,
     ) -> None:
         if isinstance(config, MADQRLConfig):
             if seeds is None:
@@ -126,9 +127,13 @@ class StackedMADQRL:
         self.online = self.weights.sub(0)
         self.target = self.weights.sub(1) if self._has_target else None
         self._grads = StackedParameters(shapes, (s,), self.device, aligned=False)
-        self.backend = (
-            "numpy" if c.network_compute == "numpy" and self.device.type == "cpu" else "torch"
-        )
+        if backend is None:  # numpy where the single learner computes in numpy
+            backend = "numpy" if c.network_compute == "numpy" else "torch"
+        if backend not in ("numpy", "torch"):
+            raise ValueError(f"backend must be 'numpy' or 'torch', got {backend!r}")
+        if backend == "numpy" and (c.network_compute != "numpy" or self.device.type != "cpu"):
+            backend = "torch"  # numpy runs plain SGD on a CPU only
+        self.backend = backend
         if self.backend == "numpy":
             self._net = StackedNumpyNetwork(c)
         else:

@@ -50,12 +50,20 @@ def torch_step(
         grad_taken = error.clamp_(-1.0, 1.0).mul_(1.0 / bs)
     grad_q = torch.zeros_like(q).scatter_(2, taken, grad_taken.unsqueeze(2))
     net.backward(online.views, acts, grad_q, grads.views)
+    plain = stack.optimizer_state is None  # a numpy-compute config: _numpy_update's SGD
+    if plain and c.weight_decay:
+        for g, p in zip(grads.views, online.views, strict=True):
+            g.add_(p * c.weight_decay)
     if c.grad_clip_norm is not None:
         norms = torch.linalg.vector_norm(grads.flat[:, : grads.count], dim=1).tolist()
         coefficients = [c.grad_clip_norm / (norm + 1e-6) for norm in norms]
         if any(k < 1.0 for k in coefficients):
             scale = [k if k < 1.0 else 1.0 for k in coefficients]
             grads.flat.mul_(torch.tensor(scale, dtype=torch.float32, device=device)[:, None])
-    stack.optimizer_state.step(list(seeds), online, grads, stack.learning_rate)
+    if plain:
+        for g, p in zip(grads.views, online.views, strict=True):
+            p.sub_(g * stack.learning_rate)
+    else:
+        stack.optimizer_state.step(list(seeds), online, grads, stack.learning_rate)
     loss = stack._loss(q_taken, target_q, reduction="none").mean(dim=1)
     return loss.double().cpu().numpy()
