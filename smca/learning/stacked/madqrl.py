@@ -12,12 +12,14 @@ Equality with the single learner (``tests/learning/test_stacked_madqrl.py``):
 
 - ``network_compute="numpy"`` (the paper preset's plain SGD) and ``"matmul"`` (the
   tuned preset) on a CPU: every seed's actions, weights, replay and draws are bit for
-  bit those of its own learner, because each batched product makes the BLAS call the
-  single learner makes (see :mod:`~smca.learning.stacked.numpy_net` and
-  :mod:`~smca.learning.stacked.torch_net`). The single ``"matmul"`` learner picks its
-  greedy action through the nn modules, which round differently from the products: a
-  seed whose two best Q-values lie within ``tie_tolerance`` of each other (relative) is
-  decided by its own modules, so the decision is the single learner's.
+  bit those of its own learner. numpy's stacked ``matmul`` makes, per network, the BLAS
+  call the single learner makes (:mod:`~smca.learning.stacked.numpy_net`); in torch each
+  network gets its own ``mm``/``addmm`` on operands laid out as the single learner's
+  (:mod:`~smca.learning.stacked.torch_net`: MKL's batched products round otherwise), and
+  everything element-wise runs once for the stack. The single ``"matmul"`` learner picks
+  its greedy action through the nn modules, which round differently from the products:
+  a seed whose two best Q-values lie within ``tie_tolerance`` of each other (relative)
+  is decided by its own modules, so the decision is the single learner's.
 - ``network_compute="modules"`` and any GPU: the batched products equal the modules'
   function and gradient to float32 rounding (relative 1e-6 a step), so weights agree to
   that rounding and drift apart slowly; decisions agree while no two Q-values are
