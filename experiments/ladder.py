@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from smca_experiments.paired import paired_difference
+from smca_experiments.records import check_number_fields
 from smca_experiments.report import Measure, summarise, write_csv, write_json
 from smca_experiments.runner import run_sweep
 from smca_experiments.specs import RunSpec, make_specs, spawn_seeds
@@ -120,6 +121,9 @@ def _stop_exploring(mind) -> None:
 PAIRED: dict[str, str] = {"life_expectancy": "t", "efficiency": "bootstrap"}
 """The metrics each mind is paired on against the one below, and the interval each takes."""
 
+CHECK_RESULT = check_number_fields(tuple(dict.fromkeys([*(m.key for m in MEASURES), *PAIRED])))
+"""What a stored result must hold for the summaries: every measure, a finite number."""
+
 
 def ladder_specs(
     minds: Sequence[str],
@@ -196,6 +200,7 @@ def run_ladder(
         workers=workers,
         address=address,
         progress=progress,
+        check_result=CHECK_RESULT,
     )
     groups = {mind: [r["result"] for r in records if r["config"]["mind"] == mind] for mind in minds}
     summary = summarise(groups, MEASURES)

@@ -18,7 +18,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from smca_experiments.ladder import RUN_FUNCTION, ladder_specs
+from smca_experiments.ladder import CHECK_RESULT, RUN_FUNCTION, ladder_specs
 from smca_experiments.paired import paired_difference
 from smca_experiments.report import write_json
 from smca_experiments.runner import run_sweep
@@ -51,7 +51,13 @@ def run_ablations(out: Path, ladder: Path) -> dict[str, Any]:
             experiment="ladder_ablation",
         )  # fmt: skip
     ]
-    records = run_sweep(RUN_FUNCTION, specs, out / "ablations_runs.jsonl", progress=False)
+    records = run_sweep(
+        RUN_FUNCTION,
+        specs,
+        out / "ablations_runs.jsonl",
+        progress=False,
+        check_result=CHECK_RESULT,
+    )
     arms: dict[str, Any] = {}
     for arm, extra in ARMS.items():
         undone = {r["seed"]: r["result"] for r in records if r["config"]["arm"] == arm}

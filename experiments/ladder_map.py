@@ -19,7 +19,14 @@ from pathlib import Path
 from typing import Any, ClassVar
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
-from smca_experiments.ladder import MEASURES, PAIRED, RUN_FUNCTION, by_mind_and_seed, ladder_specs
+from smca_experiments.ladder import (
+    CHECK_RESULT,
+    MEASURES,
+    PAIRED,
+    RUN_FUNCTION,
+    by_mind_and_seed,
+    ladder_specs,
+)
 from smca_experiments.ladder import paired_comparisons as pair_minds
 from smca_experiments.report import summarise, write_json
 from smca_experiments.runner import run_sweep
@@ -176,6 +183,7 @@ def run_ladder_map(
         workers=workers,
         address=address,
         progress=progress,
+        check_result=CHECK_RESULT,
     )
     summary = summarise_map(grid, size, records, LADDER, root_seed)
     summary["grid"] = _shown(grid_path)

@@ -11,15 +11,18 @@ re-entrant, so a command may hold its folder around a sweep that locks it again.
 
 from __future__ import annotations
 
+import errno
 import json
 import os
 import socket
+import stat
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
 from smca.core.errors import SmcaError
+from smca.files import OutputError
 
 try:
     import fcntl
@@ -46,10 +49,40 @@ def _owner(descriptor: int) -> str:
     return f"process {pid} on {host}, since {started}"
 
 
+_FLAGS = os.O_RDWR | os.O_CREAT | os.O_CLOEXEC | getattr(os, "O_NOFOLLOW", 0)
+_FLAGS |= getattr(os, "O_NONBLOCK", 0)  # a pipe in its place must not block the open
+
+
+def _open_lock_file(path: Path) -> int:
+    """``path`` opened (created if missing) as a regular file of its own: a symbolic link
+    there is never followed (its target would be truncated), and a folder, pipe or
+    device there is refused, each as one :class:`~smca.files.OutputError` line."""
+    try:
+        descriptor = os.open(path, _FLAGS, 0o644)
+    except OSError as error:
+        if error.errno == errno.ELOOP or path.is_symlink():
+            reason = "is a symbolic link; a sweep never writes through one"
+        elif error.errno == errno.EISDIR:
+            reason = "is a folder"
+        else:
+            reason = f"cannot be opened: {error.strerror or type(error).__name__}"
+        raise OutputError(
+            f"{path}: {reason}; the sweep's lock file must be a plain file of its own "
+            "(remove what is there)"
+        ) from None
+    if not stat.S_ISREG(os.fstat(descriptor).st_mode):
+        os.close(descriptor)
+        raise OutputError(
+            f"{path}: is not a regular file; the sweep's lock file must be a plain file "
+            "of its own (remove what is there)"
+        )
+    return descriptor
+
+
 def _open_locked(path: Path) -> int:
     """A descriptor of ``path`` holding its lock, or :class:`FolderInUseError`."""
     while True:
-        descriptor = os.open(path, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC, 0o644)
+        descriptor = _open_lock_file(path)
         try:
             fcntl.flock(descriptor, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:

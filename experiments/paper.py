@@ -20,6 +20,7 @@ tests, :mod:`smca_experiments.paper_report` into the report and figures.
 
 from __future__ import annotations
 
+import math
 import platform
 import resource
 import time
@@ -139,6 +140,27 @@ def run_one(spec: RunSpec) -> dict[str, Any]:
     return out
 
 
+def check_result(result: Any) -> str | None:
+    """What the paper's summaries read of a stored run: per-iteration lists of finite
+    numbers, one entry per iteration, and a list of learner records."""
+    per, learners = result.get("per_iteration"), result.get("learners")
+    if not isinstance(per, dict) or not per or not isinstance(learners, list):
+        return "result without per-iteration metrics and learners"
+    lengths = set()
+    for name, values in per.items():
+        if not isinstance(values, list) or not all(
+            not isinstance(v, bool) and isinstance(v, int | float) and math.isfinite(v)
+            for v in values
+        ):
+            return f"result per_iteration.{name} is not a list of finite numbers"
+        lengths.add(len(values))
+    if len(lengths) != 1:
+        return "result per_iteration lists of different lengths"
+    if not all(isinstance(entry, dict) for entry in learners):
+        return "result learners are not tables"
+    return None
+
+
 def paper_specs(experiment: PaperExperiment) -> list[RunSpec]:
     """Every arm with every seed; the config holds the scenario's full settings, so a
     changed setting is a different run (and a resumed sweep reruns it)."""
@@ -194,6 +216,7 @@ def run_paper(
         workers=workers,
         address=address,
         progress=progress,
+        check_result=check_result,
     )
     summary = summarise_paper(records, experiment)
     summary["meta"] = {

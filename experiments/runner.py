@@ -28,7 +28,7 @@ from smca_experiments.executors import (
 )
 from smca_experiments.lock import folder_lock
 from smca_experiments.progress import sweep_progress
-from smca_experiments.records import RecordLog
+from smca_experiments.records import RecordLog, ResultCheck
 from smca_experiments.specs import RunSpec, check_unique
 
 
@@ -49,6 +49,7 @@ def run_sweep(
     workers: int | None = None,
     address: str | None = None,
     progress: bool = True,
+    check_result: ResultCheck | None = None,
 ) -> list[dict[str, Any]]:
     """Run every spec not yet in `out` and return all their records, in `specs` order.
 
@@ -62,11 +63,14 @@ def run_sweep(
             1 runs in this process without a pool), or the CPUs of a private local Ray.
         address: a Ray cluster to join (`"auto"`, `"ray://host:10001"`, ...).
         progress: draw a progress bar on stderr.
+        check_result: what the experiment's summaries need of a result (see
+            :data:`~smca_experiments.records.ResultCheck`); a stored record that fails it
+            stops the sweep naming its line, as any other damage does.
 
     Raises:
         SweepError: after all other runs finished, if any run raised or returned something
             that is not a JSON-able dict.
-        CorruptRecordsError: if `out` is damaged before its last line.
+        CorruptRecordsError: if a whole line of `out` is not a record of this sweep.
         FolderInUseError: if another sweep holds `out`'s folder (see `smca_experiments.lock`).
     """
     if executor not in EXECUTORS:
@@ -80,6 +84,7 @@ def run_sweep(
     check_unique(specs)
     _worker.resolve(function)
     with folder_lock(Path(out).parent), RecordLog(out) as log:
+        log.check([spec.key for spec in specs], check_result)
         pending = [spec for spec in specs if spec.key not in log.records]
         failures: list[Outcome] = []
         label = specs[0].experiment if specs else "sweep"
@@ -88,6 +93,9 @@ def run_sweep(
                 for outcome in outcomes:
                     if outcome.error is None:
                         try:
+                            problem = check_result(outcome.result) if check_result else None
+                            if problem is not None:
+                                raise ValueError(f"the run returned a {problem}")
                             log.append(_record(outcome))
                         except (TypeError, ValueError) as error:
                             outcome = Outcome(outcome.spec, error=error)

@@ -22,7 +22,7 @@ from smca.cli.shell import (
 from smca.cli.summary import summary_table
 from smca.core import AgentError, Mind, MindError
 from smca.core.agent import check_kind_names
-from smca.files import check_output_path
+from smca.files import check_distinct_paths, check_output_path
 from smca.mindconfig import check_agent_types, load_mind_spec
 from smca.minds import LADDER, build_mind
 
@@ -115,6 +115,10 @@ def run_classic(args: argparse.Namespace, console: Console) -> int:
         check_output_path(args.save, "checkpoint")
     if args.json:
         check_output_path(args.json, "JSON summary")
+    check_distinct_paths(
+        {"--save": args.save, "--json": args.json},
+        {"--config": args.config, "--mind-config": args.mind_config, "--load": args.load},
+    )
     config = world_config(args)
     minds = classic_minds(args, config.robots)
     if args.load:

@@ -11,7 +11,7 @@ from rich.console import Console
 from smca.cli.link import ARMS, PRESETS
 from smca.cli.shell import WORLDS, InputError, positive_int, save_all, seed
 from smca.cli.summary import summary_table
-from smca.files import check_output_path
+from smca.files import check_distinct_paths, check_output_path
 
 
 def add_parser(worlds: Any) -> None:
@@ -63,6 +63,7 @@ def run_field_scenario(args: argparse.Namespace, console: Console) -> int:
     arm = args.arm or "madqrl"
     if args.json:
         check_output_path(args.json, "JSON summary")
+    check_distinct_paths({"--json": args.json}, {"--config": args.config})
     config = FieldConfig.preset_file(args.preset, args.config)
     mind = None if args.mind == "learning" else args.mind
     result = run_field(

@@ -9,7 +9,7 @@ from rich.console import Console
 
 from smca.cli.shell import InputError
 from smca.core import to_dot, to_graphml, to_text
-from smca.files import atomic_write_text, check_output_path
+from smca.files import atomic_write_text, check_distinct_paths, check_output_path
 from smca.mindconfig import load_mind_spec
 from smca.minds import LADDER, build_mind
 
@@ -33,6 +33,7 @@ def show_graph(args: argparse.Namespace, console: Console) -> int:
         raise InputError("--mind and --mind-config both choose the mind; give one of them")
     if args.out:
         check_output_path(args.out, "graph")
+    check_distinct_paths({"--out": args.out}, {"--mind-config": args.mind_config})
     if args.mind_config:
         spec = load_mind_spec(args.mind_config)
         mind = spec.build()

@@ -10,7 +10,7 @@ from rich.console import Console
 
 from smca.cli.shell import WORLDS, positive_int, save_all, seed
 from smca.cli.summary import summary_table
-from smca.files import check_output_path
+from smca.files import check_distinct_paths, check_output_path
 
 ARMS = ("madqrl", "qlearning", "qlearning-compact", "full-power", "random")
 PRESETS = ("paper", "tuned")
@@ -57,6 +57,7 @@ def run_link_scenario(args: argparse.Namespace, console: Console) -> int:
 
     if args.json:
         check_output_path(args.json, "JSON summary")
+    check_distinct_paths({"--json": args.json}, {"--config": args.config})
     config = LinkConfig.preset_file(args.preset, args.config)
     if args.slots is not None:
         config = config.model_copy(update={"slots": args.slots})

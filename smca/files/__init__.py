@@ -15,6 +15,7 @@ from smca.files.reading import check_input_file, read_bounded
 from smca.files.writing import (
     atomic_write,
     atomic_write_text,
+    check_distinct_paths,
     check_output_folder,
     check_output_path,
 )
@@ -26,6 +27,7 @@ __all__ = [
     "OutputError",
     "atomic_write",
     "atomic_write_text",
+    "check_distinct_paths",
     "check_input_file",
     "check_output_folder",
     "check_output_path",

@@ -92,15 +92,20 @@ def nesting_depth(value: Any, limit: int | None = None, source: str = "document"
     return deepest
 
 
-def parse_json(data: bytes | str, source: str) -> Any:
-    """A JSON document, its nesting checked before and after parsing."""
+def _refuse_constant(name: str) -> Any:
+    raise ValueError(f"{name} is not a number in strict JSON")
+
+
+def parse_json(data: bytes | str, source: str, strict: bool = False) -> Any:
+    """A JSON document, its nesting checked before and after parsing; ``strict`` refuses
+    ``NaN`` and ``Infinity``, which Python's json writes but the JSON standard lacks."""
     raw = data.encode("utf-8", "surrogatepass") if isinstance(data, str) else data
     limit = current_limits().max_nesting
     structure = _JSON_STRING.sub(b"", _JSON_ESCAPE.sub(b"", raw)).translate(None, _NOT_BRACKETS)
     if _bracket_depth(structure, limit) > limit:
         raise _too_deep(source, limit)
     try:
-        value = json.loads(data)
+        value = json.loads(data, parse_constant=_refuse_constant if strict else None)
     except (ValueError, UnicodeDecodeError) as error:
         raise InputFileError(f"{source}: not valid JSON: {_one_line(str(error))}") from None
     except RecursionError:  # pragma: no cover - the bracket count above comes first

@@ -7,7 +7,9 @@ over the target; on any failure, a full disk included, the temporary file is rem
 the target is left as it was. A write killed before it could clean up leaves its
 temporary file, named with its pid; the next write to the same target removes it once
 that process is gone. :func:`check_output_path` says before a run whether a path can be
-written at all, so a long run is not lost to a typo at the end.
+written at all, so a long run is not lost to a typo at the end, and
+:func:`check_distinct_paths` that no output lands on another output or on an input.
+Nothing is written through a symbolic link or into a device or pipe.
 """
 
 from __future__ import annotations
@@ -48,8 +50,13 @@ def sync_directory(directory: Path) -> None:
         os.close(descriptor)
 
 
+_NAME_KEPT = 100
+"""Characters of the target's name a temporary file's name keeps (a name near the file
+system's 255 would not leave room for the rest)."""
+
+
 def _temporary_prefix(target: Path) -> str:
-    return f".{target.name}.{os.getpid()}."
+    return f".{target.name[:_NAME_KEPT]}.{os.getpid()}."
 
 
 def _remove_stale_temporaries(target: Path) -> None:
@@ -59,7 +66,7 @@ def _remove_stale_temporaries(target: Path) -> None:
         names = os.listdir(target.parent)
     except OSError:
         return
-    start = f".{target.name}."
+    start = f".{target.name[:_NAME_KEPT]}."
     for name in names:
         if not (name.startswith(start) and name.endswith(".tmp")):
             continue
@@ -82,27 +89,61 @@ def _running(pid: int) -> bool:
     return True
 
 
+def _lstat(path: str | os.PathLike[str], what: str) -> os.stat_result | None:
+    """The entry at ``path`` itself (a link is not followed), or None if there is none;
+    a name the file system refuses (too long, a loop of links) is one :class:`OutputError`."""
+    try:
+        return os.lstat(path)
+    except FileNotFoundError:
+        return None
+    except OSError as error:
+        if error.errno == errno.ENOTDIR:  # the folder is a file: said by the folder check
+            return None
+        raise OutputError(f"{path}: cannot be the {what}: {_describe(error)}") from None
+
+
+def _refuse_special(path: str | os.PathLike[str], info: os.stat_result, what: str) -> None:
+    """Only a regular file (or a new name) is written: never through a symbolic link,
+    never into a folder, a device or a pipe (a FIFO would block for its reader)."""
+    mode = info.st_mode
+    if stat.S_ISLNK(mode):
+        raise OutputError(
+            f"{path}: is a symbolic link; smca never writes through a link, so give the "
+            f"{what} the path of a regular file"
+        )
+    if stat.S_ISDIR(mode):
+        raise OutputError(f"{path}: is a folder; give the {what} a file name")
+    if not stat.S_ISREG(mode):
+        kind = "a pipe" if stat.S_ISFIFO(mode) else "a device or socket"
+        raise OutputError(f"{path}: is {kind}, not a regular file; give the {what} a file name")
+
+
 def check_output_path(path: str | os.PathLike[str], what: str = "output") -> Path:
-    """Refuse, before any work, a path that cannot be written: a folder, a missing or
-    unwritable folder to put it in, or a read-only file. Returns the path."""
+    """Refuse, before any work, a path that cannot be written: a folder, a symbolic link,
+    a device or pipe, a missing or unwritable folder to put it in, or a read-only file.
+    Returns the path."""
     target = Path(path)
     if str(path) == "":
         raise OutputError(f"no file name given for the {what}")
-    if target.is_dir():
-        raise OutputError(f"{path}: is a folder; give the {what} a file name")
-    if target.exists() and not target.is_file():
-        return target  # a device or pipe (/dev/stdout): written in place, checked when written
-    real = target.resolve() if target.is_symlink() else target
-    folder = real.parent
-    if not folder.exists():
-        raise OutputError(f"{path}: the folder {folder} does not exist (create it first)")
-    if not folder.is_dir():
+    info = _lstat(target, what)
+    if info is not None:
+        _refuse_special(path, info, what)
+    folder = target.parent
+    try:
+        folder_info = os.stat(folder)
+    except FileNotFoundError:
+        raise OutputError(f"{path}: the folder {folder} does not exist (create it first)") from None
+    except OSError as error:
+        if error.errno == errno.ENOTDIR:
+            raise OutputError(f"{path}: {folder} is not a folder") from None
+        raise OutputError(f"{path}: cannot be the {what}: {_describe(error)}") from None
+    if not stat.S_ISDIR(folder_info.st_mode):
         raise OutputError(f"{path}: {folder} is not a folder")
-    if real.exists() and not os.access(real, os.W_OK):
+    if info is not None and not os.access(target, os.W_OK):
         raise OutputError(f"{path}: the file is read-only")
     try:
         descriptor, probe = tempfile.mkstemp(
-            dir=folder, prefix=_temporary_prefix(real), suffix=".tmp"
+            dir=folder, prefix=_temporary_prefix(target), suffix=".tmp"
         )
     except OSError as error:
         raise OutputError(f"{path}: cannot write in {folder}: {_describe(error)}") from None
@@ -111,19 +152,60 @@ def check_output_path(path: str | os.PathLike[str], what: str = "output") -> Pat
     return target
 
 
+def check_distinct_paths(
+    outputs: dict[str, str | os.PathLike[str] | None],
+    inputs: dict[str, str | os.PathLike[str] | None] | None = None,
+) -> None:
+    """Refuse, before any work, one file named for two outputs, or for an input and an
+    output (``--save c.toml --config c.toml``): the second write, or the write over the
+    input, would lose a file. Keys are what messages call each path (``"--save"``)."""
+    seen: dict[tuple, str] = {}
+    for role, paths in (("output", outputs), ("input", inputs or {})):
+        for name, path in paths.items():
+            if path is None or str(path) == "":
+                continue
+            key = _identity(path)
+            if key in seen:
+                first = seen[key]
+                if role == "input":
+                    raise OutputError(
+                        f"{path}: given to {first} and to {name}; an output never replaces "
+                        "an input, so write it under another name"
+                    )
+                raise OutputError(
+                    f"{path}: given to both {first} and {name}; each output needs its own file"
+                )
+            if role == "output":
+                seen[key] = name
+
+
+def _identity(path: str | os.PathLike[str]) -> tuple:
+    """What makes two paths one file: the device and inode when it exists (hard links,
+    links to it, ``./x`` and ``x``), else the absolute normalised path."""
+    try:
+        info = os.stat(path)
+        return ("inode", info.st_dev, info.st_ino)
+    except OSError:
+        return ("path", os.path.normcase(os.path.abspath(os.path.realpath(path))))
+
+
 def check_output_folder(path: str | os.PathLike[str], what: str = "results") -> Path:
     """Refuse, before any work, a results folder that cannot be written: a file in its
     place, or (when it does not exist yet) no writable folder to create it in."""
     folder = Path(path)
     if str(path) == "":
         raise OutputError(f"no folder given for the {what}")
-    if folder.exists() and not folder.is_dir():
-        raise OutputError(f"{path}: is a file, not a folder for the {what}")
-    existing = folder
-    while not existing.exists():
-        if existing.parent == existing:
-            break
-        existing = existing.parent
+    try:
+        if folder.exists() and not folder.is_dir():
+            raise OutputError(f"{path}: is a file, not a folder for the {what}")
+        existing = folder
+        while not existing.exists():
+            if existing.parent == existing:
+                break
+            existing = existing.parent
+    except OSError as error:  # a name too long, a loop of links
+        reason = _describe(error)
+        raise OutputError(f"{path}: cannot be the folder for the {what}: {reason}") from None
     if not existing.is_dir():
         raise OutputError(f"{path}: {existing} is not a folder")
     try:
@@ -142,24 +224,20 @@ def atomic_write(path: str | os.PathLike[str], write: Callable[[BinaryIO], None]
     error raised by ``write`` propagates unchanged; a failure of the file system (no
     space, no permission, no folder) becomes one :class:`OutputError` line. Either way
     the temporary file is gone and ``path`` is untouched. An existing target keeps its
-    permission bits; a symbolic link is followed, so the file it points to is replaced.
-    A device or pipe (``/dev/stdout``) is written in place.
+    permission bits. Only a regular file is replaced: a symbolic link, a folder, a device
+    or a pipe at ``path`` is refused (the final rename never follows a link either).
     """
     target = Path(path)
-    if target.exists() and not target.is_file() and not target.is_dir():
-        _write_in_place(target, write)
-        return
-    real = target.resolve() if target.is_symlink() else target
-    try:
-        mode = stat.S_IMODE(real.stat().st_mode)
-    except FileNotFoundError:
+    info = _lstat(target, "output")
+    if info is not None:
+        _refuse_special(path, info, "output")
+        mode = stat.S_IMODE(info.st_mode)
+    else:
         mode = _new_file_mode()
-    except OSError as error:
-        raise OutputError(f"{path}: not written: {_describe(error)}") from None
-    _remove_stale_temporaries(real)
+    _remove_stale_temporaries(target)
     try:
         descriptor, temporary = tempfile.mkstemp(
-            dir=real.parent, prefix=_temporary_prefix(real), suffix=".tmp"
+            dir=target.parent, prefix=_temporary_prefix(target), suffix=".tmp"
         )
     except OSError as error:
         raise OutputError(f"{path}: not written: {_describe(error)}") from None
@@ -169,13 +247,13 @@ def atomic_write(path: str | os.PathLike[str], write: Callable[[BinaryIO], None]
             handle.flush()
             os.fsync(handle.fileno())
         os.chmod(temporary, mode)
-        os.replace(temporary, real)
+        os.replace(temporary, target)
     except BaseException as error:
         Path(temporary).unlink(missing_ok=True)
         if isinstance(error, OSError) and error.errno in _FILE_SYSTEM_ERRORS:
             raise OutputError(f"{path}: not written: {_describe(error)}") from None
         raise
-    sync_directory(real.parent)
+    sync_directory(target.parent)
 
 
 _FILE_SYSTEM_ERRORS = {
@@ -190,19 +268,9 @@ _FILE_SYSTEM_ERRORS = {
     errno.ENOTDIR,
     errno.EIO,
     errno.ENAMETOOLONG,
+    errno.ELOOP,
 }
 """Errors of the file system, as opposed to errors of the code that writes the data."""
-
-
-def _write_in_place(target: Path, write: Callable[[BinaryIO], None]) -> None:
-    try:
-        with target.open("wb") as handle:
-            write(handle)
-            handle.flush()
-    except OSError as error:
-        if error.errno in _FILE_SYSTEM_ERRORS:
-            raise OutputError(f"{target}: not written: {_describe(error)}") from None
-        raise
 
 
 def atomic_write_text(path: str | os.PathLike[str], text: str) -> None:

@@ -11,7 +11,13 @@ import pytest
 from smca_experiments.lock import LOCK_NAME, FolderInUseError, folder_lock
 
 from smca.checkpoint import save_minds
-from smca.files import OutputError, atomic_write, check_output_folder, check_output_path
+from smca.files import (
+    OutputError,
+    atomic_write,
+    check_distinct_paths,
+    check_output_folder,
+    check_output_path,
+)
 from smca.minds import build_mind
 
 
@@ -28,13 +34,20 @@ def test_an_overwritten_file_keeps_its_permissions_and_a_new_one_gets_the_umask(
     assert fresh.stat().st_mode & 0o777 == 0o666 & ~mask
 
 
-def test_a_symbolic_link_is_followed_and_stays_a_link(tmp_path):
+def test_a_symbolic_link_is_never_written_through(tmp_path):
     real = tmp_path / "real.txt"
     real.write_text("old")
     link = tmp_path / "link.txt"
     link.symlink_to(real)
-    atomic_write(link, lambda handle: handle.write(b"new"))
-    assert link.is_symlink() and real.read_text() == "new"
+    loop = tmp_path / "loop"
+    loop.symlink_to(loop)
+    for path in (link, loop):
+        with pytest.raises(OutputError, match="symbolic link"):
+            check_output_path(path)
+        with pytest.raises(OutputError, match="symbolic link"):
+            atomic_write(path, lambda handle: handle.write(b"new"))
+    assert link.is_symlink() and real.read_text() == "old"
+    assert sorted(os.listdir(tmp_path)) == ["link.txt", "loop", "real.txt"]
 
 
 @pytest.mark.parametrize("failure", [OSError("disk full"), KeyboardInterrupt(), ValueError()])
@@ -65,9 +78,40 @@ def test_a_killed_writers_temporary_file_is_removed_by_the_next_write(tmp_path):
     assert sorted(os.listdir(tmp_path)) == [f".out.json.{os.getppid()}.live.tmp", "out.json"]
 
 
-def test_a_full_device_is_one_output_error(tmp_path):
-    with pytest.raises(OutputError, match="/dev/full: not written: No space left on device"):
-        atomic_write("/dev/full", lambda handle: handle.write(b"x" * 65536))
+def test_devices_pipes_and_folders_are_refused_as_outputs(tmp_path):
+    pipe = tmp_path / "pipe"
+    os.mkfifo(pipe)
+    for path, message in [
+        ("/dev/full", "is a device"),
+        ("/dev/null", "is a device"),
+        (pipe, "is a pipe"),
+        (tmp_path, "is a folder"),
+        (tmp_path / ("x" * 300), "File name too long"),
+    ]:
+        with pytest.raises(OutputError, match=message):
+            check_output_path(path)
+        with pytest.raises(OutputError, match=message):
+            atomic_write(path, lambda handle: handle.write(b"x"))
+
+
+def test_a_long_name_gets_a_temporary_file_that_fits(tmp_path):
+    path = tmp_path / ("x" * 250)
+    check_output_path(path)
+    atomic_write(path, lambda handle: handle.write(b"x"))
+    assert path.read_bytes() == b"x" and os.listdir(tmp_path) == [path.name]
+
+
+def test_one_file_for_two_outputs_or_an_input_and_an_output_is_refused(tmp_path):
+    config = tmp_path / "c.toml"
+    config.write_text("size = 20\n")
+    (tmp_path / "hard.toml").hardlink_to(config)
+    check_distinct_paths({"--save": tmp_path / "a", "--json": tmp_path / "b"}, {"--config": config})
+    with pytest.raises(OutputError, match="given to both --save and --json"):
+        check_distinct_paths({"--save": tmp_path / "a", "--json": tmp_path / "." / "a"})
+    for same in (config, tmp_path / "hard.toml", tmp_path / "sub" / ".." / "c.toml"):
+        (tmp_path / "sub").mkdir(exist_ok=True)
+        with pytest.raises(OutputError, match="an output never replaces an input"):
+            check_distinct_paths({"--save": same}, {"--config": config})
 
 
 def test_output_paths_are_checked_before_a_run(tmp_path):
@@ -115,3 +159,24 @@ def test_a_sweep_folder_is_held_by_one_process_and_freed_when_it_dies(tmp_path):
         with folder_lock(tmp_path):  # and re-entered by its holder
             pass
     assert not (tmp_path / LOCK_NAME).exists()
+
+
+@pytest.mark.parametrize("kind", ["link", "dangling link", "folder", "pipe"])
+def test_a_lock_file_that_is_not_a_plain_file_is_refused_and_nothing_is_written(tmp_path, kind):
+    outside = tmp_path / "outside.txt"
+    outside.write_text("precious")
+    folder = tmp_path / "sweep"
+    folder.mkdir()
+    lock = folder / LOCK_NAME
+    if kind == "link":
+        lock.symlink_to(outside)
+    elif kind == "dangling link":
+        lock.symlink_to(tmp_path / "nothing")
+    elif kind == "folder":
+        lock.mkdir()
+    else:
+        os.mkfifo(lock)
+    with pytest.raises(OutputError, match="lock file must be a plain file"):
+        with folder_lock(folder):
+            pass
+    assert outside.read_text() == "precious" and not (tmp_path / "nothing").exists()
