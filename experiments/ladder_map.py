@@ -18,7 +18,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any, ClassVar
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import ConfigDict, Field, field_validator, model_validator
 from smca_experiments.ladder import (
     CHECK_RESULT,
     MEASURES,
@@ -33,6 +33,7 @@ from smca_experiments.runner import run_sweep
 
 from fungus_world.errors import ConfigError
 from fungus_world.loading import LoadableConfig
+from smca.finite import FiniteModel
 
 GRID = Path(__file__).with_name("ladder_grid.toml")
 """The declared grid of the committed map."""
@@ -47,7 +48,7 @@ UPPER_LAYERS: tuple[str, ...] = (
 """The minds compared with the one below them, bottom up."""
 
 
-class Condition(BaseModel):
+class Condition(FiniteModel):
     """One world condition of the grid."""
 
     model_config = ConfigDict(extra="forbid", frozen=True, use_attribute_docstrings=True)
@@ -98,7 +99,7 @@ class Condition(BaseModel):
         return costs
 
 
-class RunSize(BaseModel):
+class RunSize(FiniteModel):
     """How big each run of the map is."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)
@@ -108,7 +109,7 @@ class RunSize(BaseModel):
     train_episodes: int = Field(20, ge=0)
 
 
-class LadderGrid(LoadableConfig, BaseModel):
+class LadderGrid(LoadableConfig, FiniteModel):
     """A declared grid: the run size, a smaller ``quick`` size, and the conditions."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)

@@ -23,12 +23,13 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any, ClassVar, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import ConfigDict, Field, field_validator, model_validator
 
 from fungus_world.errors import ConfigError
 from fungus_world.field import FieldConfig
 from fungus_world.link import ARMS, LinkConfig, deep_merge
 from fungus_world.loading import LoadableConfig, read_table
+from smca.finite import FiniteModel
 
 SCENARIOS: tuple[str, ...] = ("link", "field")
 
@@ -54,7 +55,7 @@ robot per task of the paper's four, 2 chargers, T = 50 slots (ours: the paper gi
 grid, robot count or slot count)."""
 
 
-class PaperExperiment(LoadableConfig, BaseModel):
+class PaperExperiment(LoadableConfig, FiniteModel):
     """Everything one run of ``smca experiment paper`` is made of."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)

@@ -16,6 +16,8 @@ from typing import Any
 from smca_experiments.paper_summary import METRIC, METRICS, PAPER_CLAIMS, improvement
 from smca_experiments.report import atomic_write_text, write_json
 
+from smca.files import atomic_write
+
 FIGURES: tuple[tuple[int, str, str], ...] = (
     (2, "radio_energy_efficiency", "energy"),
     (3, "memory_bytes", "memory"),
@@ -372,7 +374,7 @@ def figure(path: Path, summary: dict[str, Any], number: int, key: str, claim: st
     fig.text(0.01, 0.01, caption, fontsize=7, wrap=True, va="bottom")
     fig.tight_layout(rect=(0, 0.1, 1, 1))
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
+    atomic_write(path, lambda handle: fig.savefig(handle, format="png", dpi=110))
     plt.close(fig)
     return path
 
@@ -419,7 +421,7 @@ def curves_figure(path: Path, summary: dict[str, Any]) -> Path:
         wrap=True,
     )
     fig.tight_layout(rect=(0, 0.08, 1, 1))
-    fig.savefig(path, dpi=110)
+    atomic_write(path, lambda handle: fig.savefig(handle, format="png", dpi=110))
     plt.close(fig)
     return path
 

@@ -20,6 +20,7 @@ from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
+from fungus_world.classic.footprint import check_minds_fit
 from fungus_world.classic.metrics import WorldMetrics
 from fungus_world.classic.world import FungusWorld, StepResult
 from smca.core import Action, AgentError, Mind
@@ -80,6 +81,7 @@ class Simulation:
             )
         if not (batch == "auto" if isinstance(batch, str) else batch in (True, False)):
             raise ValueError(f"batch must be True, False or 'auto', not {batch!r}")
+        check_minds_fit(world.config, minds)  # a BDI margin's planning grids, say
         self.world = world
         self.minds = list(minds)
         self.on_cycle = on_cycle

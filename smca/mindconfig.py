@@ -21,17 +21,18 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import ConfigDict, Field, ValidationError
 
 from smca.core import LEVELS, Agent, Layer, Mind, MindError
 from smca.core.tunable import DecisionCost
 from smca.files import InputFileError, read_document
+from smca.finite import FiniteModel
 from smca.registry import agent_class, build_agent
 
 AgentEntry = str | dict[str, Any]
 
 
-class LayerSpec(BaseModel):
+class LayerSpec(FiniteModel):
     """How one layer differs from the base mind's (or what it holds, with ``agents``)."""
 
     model_config = ConfigDict(extra="forbid")
@@ -42,7 +43,7 @@ class LayerSpec(BaseModel):
     remove: list[str] = Field(default_factory=list)
 
 
-class MindSpec(BaseModel):
+class MindSpec(FiniteModel):
     """A mind in a config file."""
 
     model_config = ConfigDict(extra="forbid")

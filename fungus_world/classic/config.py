@@ -11,12 +11,13 @@ import difflib
 from collections.abc import Mapping
 from typing import Any, ClassVar
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from fungus_world.classic.footprint import estimated_parts
 from fungus_world.errors import ConfigError
 from fungus_world.loading import LoadableConfig, describe
 from smca.core.percept import BORDER
+from smca.finite import FiniteModel
 from smca.limits import ENVIRONMENT_VARIABLE, current_limits, describe_size
 
 EMPTY = "empty"
@@ -26,16 +27,28 @@ REFERENCE_AREA = 20 * 20
 """Area the default counts and respawn rates are meant for; :meth:`WorldConfig.scaled`
 multiplies them by area / REFERENCE_AREA."""
 
+MAX_RATE = 1e6
+"""Most new items a kind may expect per cycle (a bound far above any grid's room, which
+keeps the Poisson draws, and ``food_regrowth`` times it, finite)."""
+
+MAX_SCALE = 1000.0
+"""Largest factor ``food_abundance``, ``food_regrowth`` and ``hazard_density`` may scale
+counts and rates by (a thousand times the default world's fungus)."""
+
+MAX_RADIUS = 1000
+"""Largest perception radius (a 2001 x 2001 window); the memory estimate refuses far
+less than this with the default limits."""
+
 MAX_KINDS = 120
 """Cell codes are int8: empty, the kinds and the border must fit below 127."""
 
 
-class KindSpec(BaseModel):
+class KindSpec(FiniteModel):
     """What one kind of cell content does to a robot that enters its cell."""
 
     model_config = ConfigDict(extra="forbid", frozen=True, use_attribute_docstrings=True)
 
-    count: int | None = Field(default=0, ge=0)
+    count: int | None = Field(default=0, ge=0, strict=True)
     """Items placed at reset. ``None`` (blocking kinds only): ``block_fraction`` of the cells."""
     energy_delta: float = 0.0
     """Energy gained on entry (negative for harmful fungus)."""
@@ -47,7 +60,7 @@ class KindSpec(BaseModel):
     """Entering cures the robot."""
     blocks: bool = False
     """Impassable: a move into it fails. Blocks are never consumed."""
-    respawn_rate: float = Field(default=0.0, ge=0.0)
+    respawn_rate: float = Field(default=0.0, ge=0.0, le=MAX_RATE)
     """Expected new items per cycle (Poisson), each placed at a random empty, unoccupied cell."""
 
     @model_validator(mode="after")
@@ -77,7 +90,7 @@ DEFAULT_KINDS: Mapping[str, KindSpec] = {
 """The notes' default cell table, in code order (code 1 is ``block``)."""
 
 
-class WorldShift(BaseModel):
+class WorldShift(FiniteModel):
     """A change of the world during an episode, as cycle ``cycle`` begins.
 
     The percepts of cycle ``cycle`` already see the changed world; every episode (every
@@ -86,9 +99,9 @@ class WorldShift(BaseModel):
 
     model_config = ConfigDict(extra="forbid", frozen=True, use_attribute_docstrings=True)
 
-    cycle: int = Field(gt=0)
+    cycle: int = Field(gt=0, strict=True)
     """The cycle from which the change holds."""
-    food_regrowth: float | None = Field(default=None, ge=0.0)
+    food_regrowth: float | None = Field(default=None, ge=0.0, le=MAX_SCALE)
     """From now on the food kinds respawn at their rates times this (instead of times the
     world's ``food_regrowth``); ``None`` leaves the rates as they are."""
     relocate: tuple[str, ...] = ()
@@ -144,7 +157,7 @@ def _check_new_kind(name: str, spec: Mapping[str, Any], known: Mapping[str, Any]
     )
 
 
-class WorldConfig(LoadableConfig, BaseModel):
+class WorldConfig(LoadableConfig, FiniteModel):
     """Parameters of one classic Fungus World.
 
     ``kinds`` is merged onto :data:`DEFAULT_KINDS`: ``[kinds.ore] count = 20`` in TOML
@@ -158,13 +171,13 @@ class WorldConfig(LoadableConfig, BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True, use_attribute_docstrings=True)
     config_name: ClassVar[str] = "world"
 
-    size: int = Field(default=20, gt=0)
+    size: int = Field(default=20, gt=0, strict=True)
     """Side of the square grid."""
-    height: int | None = Field(default=None, gt=0)
+    height: int | None = Field(default=None, gt=0, strict=True)
     """Rows, when the grid is not square (default: ``size``)."""
-    width: int | None = Field(default=None, gt=0)
+    width: int | None = Field(default=None, gt=0, strict=True)
     """Columns, when the grid is not square (default: ``size``)."""
-    robots: int = Field(default=1, gt=0)
+    robots: int = Field(default=1, gt=0, strict=True)
     """Robots sharing the world; no two stand in one cell."""
     block_fraction: float = Field(default=0.10, ge=0.0, lt=1.0)
     """Share of cells holding a blocking kind whose ``count`` is unset."""
@@ -184,37 +197,37 @@ class WorldConfig(LoadableConfig, BaseModel):
     charge_decision_cost: bool = True
     """Charge each action's ``decision_cost`` (the cost of thinking) as energy."""
 
-    radius: int = Field(default=3, ge=0)
+    radius: int = Field(default=3, ge=0, le=MAX_RADIUS, strict=True)
     """Initial Chebyshev radius of the perception window."""
-    min_radius: int = Field(default=1, ge=0)
+    min_radius: int = Field(default=1, ge=0, le=MAX_RADIUS, strict=True)
     """Smallest radius a mind may request."""
-    max_radius: int = Field(default=5, ge=0)
+    max_radius: int = Field(default=5, ge=0, le=MAX_RADIUS, strict=True)
     """Largest radius a mind may request."""
 
-    max_cycles: int = Field(default=500, gt=0)
+    max_cycles: int = Field(default=500, gt=0, strict=True)
     """The run ends after this many cycles."""
     respawn_dead: bool = False
     """Revive a dead robot with start energy at a random free cell (default: dead stays dead)."""
-    respawn_attempts: int = Field(default=8, gt=0)
+    respawn_attempts: int = Field(default=8, gt=0, strict=True)
     """Random cells tried per new item before it is dropped (the world never scans for room)."""
     record_energy_trace: bool = True
     """Keep every robot's energy of every cycle in the metrics."""
 
     # -- conditions: scarcity, hazards, dispersion, change ---------------------------
-    food_abundance: float = Field(default=1.0, ge=0.0)
+    food_abundance: float = Field(default=1.0, ge=0.0, le=MAX_SCALE)
     """Scales the reset count of every food kind (``energy_delta > 0``, not harmful):
     below 1 a scarce world. Counts are rounded to whole items."""
-    food_regrowth: float = Field(default=1.0, ge=0.0)
+    food_regrowth: float = Field(default=1.0, ge=0.0, le=MAX_SCALE)
     """Scales the respawn rate of every food kind (0: eaten food never grows back)."""
-    hazard_density: float = Field(default=1.0, ge=0.0)
+    hazard_density: float = Field(default=1.0, ge=0.0, le=MAX_SCALE)
     """Scales the reset count and the respawn rate of every harmful kind (one that
     diseases or takes energy: bad fungus)."""
-    clusters: int = Field(default=0, ge=0)
+    clusters: int = Field(default=0, ge=0, strict=True)
     """0: items are placed uniformly at random. ``n > 0``: the clustered kinds are placed,
     and respawn, only within ``cluster_radius`` (Chebyshev) of ``n`` patch centres drawn
     at reset, so most of the grid is bare. With ``2 * cluster_radius + 1`` no wider than
     the perception window, a robot between patches sees nothing worth having."""
-    cluster_radius: int = Field(default=2, ge=0)
+    cluster_radius: int = Field(default=2, ge=0, strict=True)
     """Half-width of a patch (a patch is a square of side ``2 * cluster_radius + 1``)."""
     clustered_kinds: tuple[str, ...] | None = None
     """The kinds that grow in patches (default: every item kind, not blocks)."""
@@ -273,18 +286,29 @@ class WorldConfig(LoadableConfig, BaseModel):
     def _fits_memory(self) -> None:
         """Refuse, naming the field, a world that would take more memory than the
         ``max_world_bytes`` limit (estimated by :mod:`fungus_world.classic.footprint`)."""
-        parts = estimated_parts(self)
+        message = self.over_memory(estimated_parts(self))
+        if message is not None:
+            raise ValueError(message)
+
+    def over_memory(self, parts: dict[str, int]) -> str | None:
+        """The message for a world whose estimated ``parts`` (bytes by the field that
+        asks for them) exceed ``max_world_bytes``, naming the largest; None if they fit."""
         total = sum(parts.values())
         limit = current_limits().max_world_bytes
-        if total > limit:
-            field = max(parts, key=parts.__getitem__)
-            share = "the grid" if field != "robots" else f"{self.robots} robots"
-            raise ValueError(
-                f"{field}: a {self.rows}x{self.cols} world with {self.robots} robots needs "
-                f"about {describe_size(total)} ({describe_size(parts[field])} for {share}; "
-                f"estimated before allocating), over the {describe_size(limit)} limit; if it "
-                f"is meant, raise it with {ENVIRONMENT_VARIABLE}=max_world_bytes=..."
-            )
+        if total <= limit:
+            return None
+        field = max(parts, key=parts.__getitem__)
+        share = {
+            "robots": f"{self.robots} robots",
+            "max_radius": "the perception windows",
+            "margin": "the BDI planning grids",
+        }.get(field, "the grid")
+        return (
+            f"{field}: a {self.rows}x{self.cols} world with {self.robots} robots needs "
+            f"about {describe_size(total)} ({describe_size(parts[field])} for {share}; "
+            f"estimated before allocating), over the {describe_size(limit)} limit; if it "
+            f"is meant, raise it with {ENVIRONMENT_VARIABLE}=max_world_bytes=..."
+        )
 
     @property
     def rows(self) -> int:

@@ -20,13 +20,14 @@ from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, ValidationError
+from pydantic import ConfigDict, ValidationError
 
 from fungus_world.errors import ConfigError
 from fungus_world.loading import describe
+from smca.finite import FiniteModel
 
 
-class ClassicReward(BaseModel):
+class ClassicReward(FiniteModel):
     """Weights of the classic-world reward (see the module docstring for the formula)."""
 
     model_config = ConfigDict(extra="forbid", frozen=True, use_attribute_docstrings=True)

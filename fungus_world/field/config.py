@@ -13,7 +13,6 @@ from typing import Any, ClassVar, Literal
 import networkx as nx
 import numpy as np
 from pydantic import (
-    BaseModel,
     ConfigDict,
     Field,
     field_validator,
@@ -27,9 +26,10 @@ from fungus_world.link.presets import (
     tuned_epsilon,
 )
 from fungus_world.radio import RadioConfig
+from smca.finite import FiniteModel
 
 
-class TaskSpec(BaseModel):
+class TaskSpec(FiniteModel):
     """One task of the pipeline, the robots that do it, and how long a cell takes.
 
     A cell's duration (slots) is
@@ -106,7 +106,7 @@ power, no BDI layer, the sender moves after its own failed transmission, 10 powe
 and a silent one) with the tuned learners."""
 
 
-class FieldConfig(PresetConfig, BaseModel):
+class FieldConfig(PresetConfig, FiniteModel):
     """Parameters of one agriculture field.
 
     Loaders and the constructor raise :class:`~fungus_world.errors.ConfigError`.

@@ -11,9 +11,10 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import ConfigDict, Field, field_validator, model_validator
 
 from fungus_world.link.presets import MADQRLSettings, RadioLearning, deep_merge
+from smca.finite import FiniteModel
 from smca.learning import EpsilonSchedule
 
 FIELD_LEARNING = RadioLearning(
@@ -31,7 +32,7 @@ SINR rewards reach 50 dB between neighbouring cells), at 0.0003 and 0.0001 on no
 those seeds over 40 iterations."""
 
 
-class FieldBDISettings(BaseModel):
+class FieldBDISettings(FiniteModel):
     """The field's deliberative layer (ours: the paper names BDI agents, no numbers)."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)
@@ -53,7 +54,7 @@ class FieldBDISettings(BaseModel):
     )
 
 
-class FieldMinds(BaseModel):
+class FieldMinds(FiniteModel):
     """How the field robots think: layers, utilities, battery rules, learners."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)

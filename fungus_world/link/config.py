@@ -33,7 +33,6 @@ from collections.abc import Mapping
 from typing import Any, ClassVar, Literal
 
 from pydantic import (
-    BaseModel,
     ConfigDict,
     Field,
     ValidationError,
@@ -52,6 +51,7 @@ from fungus_world.link.presets import (
     tuned_epsilon,
 )
 from fungus_world.radio import RadioConfig
+from smca.finite import FiniteModel
 from smca.learning import EpsilonSchedule, MADQRLConfig, TabularQConfig
 
 DEFAULT_LINK_RADIO = RadioConfig(
@@ -143,7 +143,7 @@ def _describe_learner(exc: ValidationError) -> str:
     return "; ".join(parts)
 
 
-class LearnerOverrides(BaseModel):
+class LearnerOverrides(FiniteModel):
     """Changes to one robot's learner config beyond the named settings of ``learning``,
     one table per learner kind (e.g. ``[learner_b.madqrl] hidden_units = 90``); the run's
     learner kind picks one."""
@@ -161,7 +161,7 @@ class LearnerOverrides(BaseModel):
     )
 
 
-class LinkConfig(PresetConfig, BaseModel):
+class LinkConfig(PresetConfig, FiniteModel):
     """The paper's two robots A (transmitter) and B (receiver, mobile) and K interferers.
 
     Loaders and the constructor raise :class:`~fungus_world.errors.ConfigError`.

@@ -20,10 +20,11 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any, ClassVar, Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import ConfigDict, Field
 
 from fungus_world.errors import ConfigError
 from fungus_world.loading import LoadableConfig, read_table
+from smca.finite import FiniteModel
 from smca.learning import EpsilonSchedule, MADQRLConfig, StateQuantiser, TabularQConfig
 
 PRESETS: tuple[str, ...] = ("paper", "tuned")
@@ -32,7 +33,7 @@ LEARNER_KINDS: tuple[str, ...] = ("madqrl", "qlearning", "qlearning-compact")
 same quantised mu; qlearning-compact: a dense table over the quantised current t."""
 
 
-class MADQRLSettings(BaseModel):
+class MADQRLSettings(FiniteModel):
     """The learning settings of every MADQRL learner (paper preset values)."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)
@@ -151,7 +152,7 @@ class MADQRLSettings(BaseModel):
         )
 
 
-class TableSettings(BaseModel):
+class TableSettings(FiniteModel):
     """The settings of a tabular Q-learner and the bins of its observation."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)
@@ -196,7 +197,7 @@ class TableSettings(BaseModel):
         )
 
 
-class RadioLearning(BaseModel):
+class RadioLearning(FiniteModel):
     """How the learners of the transmitter (power) and the receiver (moves) learn.
 
     The epsilon schedules count each learner's own decisions, so they are sized per

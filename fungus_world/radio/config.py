@@ -7,14 +7,16 @@ say "our default". Scenarios build one :class:`RadioConfig` and hand it to
 
 from __future__ import annotations
 
+import math
 from typing import Literal
 
 import numpy as np
 from numpy.typing import ArrayLike
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import ConfigDict, Field
 
 from fungus_world.radio.phy import BITS_PER_SYMBOL, noise_floor_dbm, ofdm_rate_bps
 from fungus_world.radio.units import mw_to_dbm, wavelength_m
+from smca.finite import FiniteModel
 
 PathLossModel = Literal["log_distance", "two_ray"]
 FadingModel = Literal["rician", "rayleigh", "none"]
@@ -22,7 +24,7 @@ Modulation = Literal["bpsk", "qpsk", "16qam"]
 ShadowingEnds = Literal["both", "receiver"]
 
 
-class RadioConfig(BaseModel):
+class RadioConfig(FiniteModel):
     """Physical-layer parameters of the OFDM link between robots."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)
@@ -100,6 +102,8 @@ class RadioConfig(BaseModel):
     )
     rician_k_db: float = Field(
         6.0,
+        allow_inf_nan=True,  # -inf is Rayleigh; NaN and +inf are refused below
+        lt=math.inf,
         description="Rician K-factor (dB), -inf gives Rayleigh; our default (notes: 6-10 dB LOS)",
     )
 

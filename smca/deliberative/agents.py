@@ -41,6 +41,7 @@ from smca.deliberative.intentions import (
     replan,
 )
 from smca.deliberative.parameters import PARAMETER_NAMES, BDIParameters
+from smca.deliberative.planning import planning_bytes
 from smca.reactive.pathing import path_map
 from smca.reflexive import RELATIVE
 
@@ -97,6 +98,11 @@ class DeliberativeAgent(Agent):
             name or bdi_name(type(self).__name__),
             dominates=uses if dominates is None else dominates,
         )
+
+    def memory_estimate(self, rows: int, cols: int) -> dict[str, int]:
+        """Bytes the mind's planning grid may take in a ``rows`` x ``cols`` world (the
+        whole map plus ``margin`` on every side), by the parameter that sizes it."""
+        return {"margin": planning_bytes(self.params, rows, cols)}
 
     # -- what this agent is about ----------------------------------------------------
     def kinds(self) -> tuple[str, ...]:

@@ -7,10 +7,15 @@ utility of an option is ``value - path_cost * path_length - risk``, in energy un
 
 from __future__ import annotations
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import ConfigDict, Field, model_validator
+
+from smca.finite import FiniteModel
+
+MAX_MARGIN = 256
+"""Widest planning margin: 256 unknown cells on every side of the known map."""
 
 
-class BDIParameters(BaseModel):
+class BDIParameters(FiniteModel):
     """Thresholds, values and planning costs shared by a society of BDI agents.
 
     One instance is shared by every agent of :func:`deliberative_agents`, so the desire
@@ -63,15 +68,16 @@ class BDIParameters(BaseModel):
     """Whether A* may plan through cells never seen."""
     unknown_penalty: float = Field(1.0, ge=0)
     """Extra cost per step into a cell never seen (when ``unknown_passable``)."""
-    margin: int = Field(2, ge=0)
-    """Unknown cells added around the known map's bounding box for planning."""
-    max_evaluations: int = Field(12, ge=1)
+    margin: int = Field(2, ge=0, le=MAX_MARGIN, strict=True)
+    """Unknown cells added around the known map's bounding box for planning (its grid
+    enters the memory estimate of a world that hosts the mind)."""
+    max_evaluations: int = Field(12, ge=1, le=10_000)
     """At most this many A* plans per option search and cycle (branch and bound)."""
 
     # -- intentions: commitment and reconsideration -----------------------------------
     switch_margin: float = Field(2.0, ge=0)
     """A new option must beat the committed one by this much utility to replace it."""
-    max_plan_age: int = Field(40, ge=1)
+    max_plan_age: int = Field(40, ge=1, le=10**9)
     """A plan older than this many cycles is stale and is made afresh."""
 
     @model_validator(mode="after")

@@ -128,6 +128,18 @@ class PlanningGrid:
         return None
 
 
+PLANNING_CELL_BYTES = 128
+"""Bytes a cell of the planning grid may take: its masks and entry costs (a Python float
+in a list), and the search's frontier, costs and parents when it expands the cell."""
+
+
+def planning_bytes(params: BDIParameters, rows: int, cols: int) -> int:
+    """The most a planning grid over a ``rows`` x ``cols`` world can take: the whole map
+    seen, plus ``margin`` unknown cells on every side, plus the search's ring."""
+    margin = params.margin if params.unknown_passable else 0
+    return (rows + 2 * margin + 2) * (cols + 2 * margin + 2) * PLANNING_CELL_BYTES
+
+
 class Planner:
     """Plans routes over one mind's beliefs; one grid per change of the believed map."""
 

@@ -33,11 +33,12 @@ from typing import Literal
 import numpy as np
 import torch
 import torch.nn.functional as F
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import ConfigDict, Field, model_validator
 from torch import nn
 
 from smca.core.tunable import PositiveFloat, Probability, Seed, Tunable, check_value
 from smca.files import InputFileError
+from smca.finite import FiniteModel
 from smca.learning.checkpoint import (
     FORMAT_VERSION,
     CheckpointError,
@@ -72,7 +73,7 @@ _CHECKPOINT_KEYS = (
 # --- config ------------------------------------------------------------------------------
 
 
-class MADQRLConfig(BaseModel):
+class MADQRLConfig(FiniteModel):
     """Everything that defines a :class:`MADQRLLearner`."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)

@@ -7,10 +7,12 @@ from collections.abc import Sequence
 from functools import cached_property
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import ConfigDict, Field, model_validator
+
+from smca.finite import FiniteModel
 
 
-class StateQuantiser(BaseModel):
+class StateQuantiser(FiniteModel):
     """A regular grid over a box of observations: each dimension is clipped to
     ``[low, high]`` and cut into ``bins`` equal intervals; the state is the row-major
     flat index of the cell (the last dimension varies fastest).

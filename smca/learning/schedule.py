@@ -5,10 +5,12 @@ from __future__ import annotations
 import math
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import ConfigDict, Field, model_validator
+
+from smca.finite import FiniteModel
 
 
-class EpsilonSchedule(BaseModel):
+class EpsilonSchedule(FiniteModel):
     """Epsilon (probability of a uniformly random action) as a function of the step.
 
     ``start`` is held for ``warmup_steps`` steps, then epsilon moves to ``end`` over

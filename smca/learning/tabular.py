@@ -29,10 +29,11 @@ import sys
 from typing import Annotated, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, Strict, model_validator
+from pydantic import ConfigDict, Field, Strict, model_validator
 
 from smca.core.tunable import Probability, Seed, Tunable
 from smca.files import InputFileError
+from smca.finite import FiniteModel
 from smca.learning.checkpoint import (
     FORMAT_VERSION,
     CheckpointError,
@@ -60,7 +61,7 @@ QValue = Annotated[float, Field(allow_inf_nan=False)]
 # --- config ------------------------------------------------------------------------------
 
 
-class TabularQConfig(BaseModel):
+class TabularQConfig(FiniteModel):
     """Everything that defines a :class:`TabularQLearner`."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)
