@@ -302,6 +302,7 @@ class WorldConfig(LoadableConfig, FiniteModel):
             "robots": f"{self.robots} robots",
             "max_radius": "the perception windows",
             "margin": "the BDI planning grids",
+            "cell_pixels": "one rendered frame",
         }.get(field, "the grid")
         return (
             f"{field}: a {self.rows}x{self.cols} world with {self.robots} robots needs "

@@ -34,7 +34,7 @@ from fungus_world.classic.config import WorldConfig
 from fungus_world.classic.layout import Layout
 from fungus_world.classic.render import render_text
 from fungus_world.envs.observation import WindowObservation
-from fungus_world.envs.pixels import rgb_frame
+from fungus_world.envs.pixels import check_frame_fits, rgb_frame
 from fungus_world.envs.reward import ClassicReward
 from fungus_world.envs.worlds import (
     RENDER_MODES,
@@ -44,6 +44,7 @@ from fungus_world.envs.worlds import (
     draw_world_seed,
 )
 from smca.core.action import MOVES
+from smca.core.tunable import CellPixels, check_value
 
 N_MOVES = len(MOVES)
 """Size of the action space: stay and the eight compass moves."""
@@ -75,7 +76,10 @@ class FungusWorldEnv(gym.Env[np.ndarray, np.int64]):
         cell_pixels: int = 8,
     ) -> None:
         check_render_mode(render_mode)
+        cell_pixels = check_value(CellPixels, cell_pixels, "cell_pixels")
         self.world = build_world(config, layout, max_cycles)
+        if render_mode == "rgb_array":
+            check_frame_fits(self.world.config, cell_pixels)
         if self.world.n_robots != 1:
             raise ValueError(
                 f"robots: FungusWorldEnv drives one robot, the config has {self.world.n_robots}; "

@@ -32,7 +32,7 @@ from fungus_world.classic.layout import Layout
 from fungus_world.classic.render import render_text
 from fungus_world.envs.classic import N_MOVES
 from fungus_world.envs.observation import WindowObservation
-from fungus_world.envs.pixels import rgb_frame
+from fungus_world.envs.pixels import check_frame_fits, rgb_frame
 from fungus_world.envs.reward import ClassicReward
 from fungus_world.envs.worlds import (
     RENDER_MODES,
@@ -41,6 +41,7 @@ from fungus_world.envs.worlds import (
     check_render_mode,
     draw_world_seed,
 )
+from smca.core.tunable import CellPixels, check_value
 
 AGENT_PREFIX = "robot_"
 DEFAULT_ROBOTS = 4
@@ -97,7 +98,10 @@ class FungusWorldParallelEnv(ParallelEnv[str, np.ndarray, int]):
             config = {}
         if isinstance(config, Mapping) and "robots" not in config and layout is None:
             config = {**config, "robots": DEFAULT_ROBOTS}
+        cell_pixels = check_value(CellPixels, cell_pixels, "cell_pixels")
         self.world = build_world(config, layout, max_cycles)
+        if render_mode == "rgb_array":
+            check_frame_fits(self.world.config, cell_pixels)
         self._layout = layout
         self.max_cycles = self.world.config.max_cycles
         self.reward_weights = ClassicReward.coerce(reward)

@@ -6,6 +6,7 @@ import zlib
 
 import numpy as np
 
+from fungus_world.classic.config import WorldConfig
 from fungus_world.classic.world import FungusWorld
 
 COLOURS: dict[str, tuple[int, int, int]] = {
@@ -32,6 +33,26 @@ def kind_colour(name: str) -> tuple[int, int, int]:
         return COLOURS[name]
     h = zlib.crc32(name.encode("utf-8"))
     return (64 + h % 192, 64 + (h >> 8) % 192, 64 + (h >> 16) % 192)
+
+
+FRAME_COPIES = 3
+"""Frames an ``rgb_array`` render holds at its peak (the image, each ``repeat`` step)."""
+
+
+def frame_bytes(config: WorldConfig, cell_pixels: int) -> int:
+    """Bytes one ``rgb_array`` render of a world of ``config`` may take."""
+    return config.rows * cell_pixels * config.cols * cell_pixels * 3 * FRAME_COPIES
+
+
+def check_frame_fits(config: WorldConfig, cell_pixels: int) -> None:
+    """Refuse frames that with the world they show exceed ``max_world_bytes``, naming
+    ``cell_pixels``, before the first render."""
+    from fungus_world.classic.footprint import estimated_parts
+
+    parts = {**estimated_parts(config), "cell_pixels": frame_bytes(config, cell_pixels)}
+    message = config.over_memory(parts)
+    if message is not None:
+        raise ValueError(message)
 
 
 def rgb_frame(world: FungusWorld, cell_pixels: int = 8) -> np.ndarray:

@@ -49,6 +49,7 @@ from gymnasium import spaces
 from fungus_world.envs.worlds import action_code, draw_world_seed
 from fungus_world.link import SLOT_ARRAYS, LinkConfig, LinkScenario, window_summary
 from fungus_world.radio import transmit_energy_j
+from smca.core.tunable import Window, check_value
 
 Control = Literal["receiver", "transmitter"]
 CONTROLS: tuple[str, ...] = ("receiver", "transmitter")
@@ -153,8 +154,7 @@ class RadioLinkEnv(gym.Env[np.ndarray, np.int64]):
             raise ValueError(f"unknown control {control!r}; use one of {', '.join(CONTROLS)}")
         if not (callable(other) or other in ("fixed", "random")):
             raise ValueError(f"other must be 'fixed', 'random' or a callable, not {other!r}")
-        if window < 0:
-            raise ValueError(f"window must be >= 0, got {window}")
+        window = check_value(Window, window, "window")  # sizes the observation
         if len(obs_offset) != 2 or len(obs_scale) != 2 or 0.0 in tuple(obs_scale):
             raise ValueError("obs_offset and obs_scale need two entries, scales non-zero")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:

@@ -36,6 +36,14 @@ Cycles = Annotated[int, Strict(), Field(ge=1, le=MAX_CYCLES)]
 """A whole number of cycles (or of events), at least one."""
 Count = Annotated[int, Strict(), Field(ge=0, le=MAX_CYCLES)]
 """A whole number of cycles (or of events), zero allowed."""
+MAX_WINDOW = 10_000
+"""The longest window of past slots an observation may hold (a radio link's W)."""
+Window = Annotated[int, Strict(), Field(ge=0, le=MAX_WINDOW)]
+"""A number of past slots kept in an observation."""
+MAX_CELL_PIXELS = 256
+"""The largest side, in pixels, of one grid cell in a rendered frame."""
+CellPixels = Annotated[int, Strict(), Field(ge=1, le=MAX_CELL_PIXELS)]
+"""The side of one grid cell in a rendered frame."""
 KindNames = tuple[Annotated[str, Strict()], ...]
 """Names of cell kinds (a list in a config file)."""
 DecisionCost = Annotated[float, Strict(), Field(ge=0.0, allow_inf_nan=False)]
