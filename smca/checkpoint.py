@@ -103,7 +103,7 @@ def _read_manifest(archive: BoundedZip, source: str) -> dict[str, Any]:
     manifest = parse_json(archive.read("manifest.json", "max_config_bytes"), f"{source}: manifest")
     if not isinstance(manifest, dict) or manifest.get("format") != FORMAT:
         raise CheckpointError(f"{source}: not an smca mind checkpoint")
-    if manifest.get("version") != VERSION:
+    if type(manifest.get("version")) is not int or manifest["version"] != VERSION:
         raise CheckpointError(
             f"{source}: checkpoint version {manifest.get('version')!r} is not supported "
             f"(this smca reads version {VERSION})"
@@ -148,7 +148,23 @@ _INTERFACE = ("kind", "n_actions", "quantiser", "observation_size", "obs_offset"
 """Config fields that bind a learner to its agent's observations and options."""
 
 
-def _load_learner(archive: BoundedZip, entry: dict[str, Any], current: Any, source: str) -> Any:
+class _Staged:
+    """Learner members copied out of the archive for their learners' ``load``: each one
+    once per load, however many robots load it, and only when a learner needs it."""
+
+    def __init__(self, archive: BoundedZip, folder: str) -> None:
+        self.archive, self.folder = archive, Path(folder)
+        self.paths: dict[str, Path] = {}
+
+    def path(self, member: str) -> Path:
+        if member not in self.paths:
+            path = self.folder / f"learner{len(self.paths)}"
+            self.archive.extract(member, path)
+            self.paths[member] = path
+        return self.paths[member]
+
+
+def _load_learner(staged: _Staged, entry: dict[str, Any], current: Any, source: str) -> Any:
     cls = learner_class_named(entry.get("class"))
     if cls is None:
         raise CheckpointError(
@@ -156,16 +172,14 @@ def _load_learner(archive: BoundedZip, entry: dict[str, Any], current: Any, sour
             f"must be registered (smca.learning.register_learner) before loading"
         )
     member = entry.get("member")
-    if not isinstance(member, str) or member not in archive:
+    if not isinstance(member, str) or member not in staged.archive:
         raise CheckpointError(f"{source}: learner data {member!r} is missing")
-    with tempfile.TemporaryDirectory() as folder:
-        path = Path(folder) / "learner"
-        archive.extract(member, path)
-        try:
-            learner = cls.load(path)
-        except CheckpointError as error:
-            detail = str(error).replace(f" {path}", "")
-            raise CheckpointError(f"{source}: {member}: {detail}") from None
+    path = staged.path(member)
+    try:
+        learner = cls.load(path)
+    except CheckpointError as error:
+        detail = str(error).replace(f" {path}", "")
+        raise CheckpointError(f"{source}: {member}: {detail}") from None
     _check_fits(learner, current, f"{source}: {member}")
     return learner
 
@@ -204,7 +218,7 @@ def _klines(value: Any, where: str) -> dict[tuple[str, ...], Counter]:
     return lines
 
 
-def _prepare(mind: Mind, saved: dict[str, Any], archive: BoundedZip, source: str):
+def _prepare(mind: Mind, saved: dict[str, Any], staged: _Staged, source: str):
     """Everything to put into ``mind``, read and checked, without touching it yet."""
     learners: dict[str, Any] = {}
     settings: list[tuple[str, str, Any]] = []
@@ -221,7 +235,7 @@ def _prepare(mind: Mind, saved: dict[str, Any], archive: BoundedZip, source: str
                     f"{source}: {name!r} learned with {entry['learner'].get('class')}, "
                     f"this mind uses {type(agent.learner).__name__}"
                 )
-            learners[name] = _load_learner(archive, entry["learner"], agent.learner, source)
+            learners[name] = _load_learner(staged, entry["learner"], agent.learner, source)
         parameters = entry.get("parameters") or {}
         if not isinstance(parameters, dict):
             raise CheckpointError(f"{source}: {name}: parameters are not a table")
@@ -268,7 +282,10 @@ def load_minds(minds: Sequence[Mind], path: str | os.PathLike[str]) -> None:
     """
     source = str(path)
     try:
-        with BoundedZip(path, "checkpoint", "max_checkpoint_bytes") as archive:
+        with (
+            BoundedZip(path, "checkpoint", "max_checkpoint_bytes") as archive,
+            tempfile.TemporaryDirectory() as folder,
+        ):
             manifest = _read_manifest(archive, source)
             saved = manifest["minds"]
             if len(saved) not in (1, len(minds)):
@@ -278,8 +295,9 @@ def load_minds(minds: Sequence[Mind], path: str | os.PathLike[str]) -> None:
             chosen = [saved[index if len(saved) > 1 else 0] for index in range(len(minds))]
             for mind, entry in zip(minds, chosen, strict=True):
                 _check_match(mind, entry, source)
+            staged = _Staged(archive, folder)
             prepared = [
-                _prepare(mind, entry, archive, source)
+                _prepare(mind, entry, staged, source)
                 for mind, entry in zip(minds, chosen, strict=True)
             ]
     except InputFileError as error:

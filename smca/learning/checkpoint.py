@@ -32,7 +32,10 @@ __all__ = [
     "check_finite",
     "check_header",
     "check_learner_bytes",
+    "check_rows",
     "check_runtime",
+    "saved_count",
+    "check_tensor_storage",
     "check_torch_file",
     "read_arrays",
     "read_json_text",
@@ -57,7 +60,7 @@ def check_header(found_format: object, found_version: object, expected_format: s
     the current :data:`FORMAT_VERSION`."""
     if found_format != expected_format:
         raise CheckpointError(f"not a {expected_format!r} checkpoint (format {found_format!r})")
-    if found_version != FORMAT_VERSION:
+    if type(found_version) is not int or found_version != FORMAT_VERSION:
         raise CheckpointError(
             f"checkpoint format version {found_version!r} is not supported "
             f"(this smca reads version {FORMAT_VERSION})"
@@ -91,10 +94,64 @@ def check_torch_file(path: str | os.PathLike[str]) -> None:
             stream.read_all()  # the object structure is JSON-sized, not array-sized
 
 
+def check_tensor_storage(value: Any, where: str = "checkpoint") -> None:
+    """Refuse, before any value is read, a tensor anywhere in ``value`` (a loaded dict of
+    tensors and plain containers) whose shape claims more elements than its storage
+    holds, as an ``expand()``-ed view does (200M rows over one element), or whose
+    elements exceed ``max_array_bytes``: what no ``save`` writes, and what would cost
+    the claimed size to check."""
+    import torch
+
+    stack: list[tuple[str, Any]] = [(where, value)]
+    while stack:
+        name, item = stack.pop()
+        if isinstance(item, dict):
+            stack.extend((f"{name}.{key}", child) for key, child in item.items())
+        elif isinstance(item, list | tuple):
+            stack.extend((f"{name}[{i}]", child) for i, child in enumerate(item))
+        elif torch.is_tensor(item):
+            size = item.numel() * item.element_size()
+            if size > current_limits().max_array_bytes:
+                raise CheckpointError(
+                    over_limit(f"{name} of shape {tuple(item.shape)}", size, "max_array_bytes")
+                )
+            stored = item.untyped_storage().nbytes()
+            if (
+                not item.is_contiguous()
+                or item.storage_offset() * item.element_size() + size > stored
+            ):
+                raise CheckpointError(
+                    f"{name} of shape {tuple(item.shape)} is a view over {stored} bytes, "
+                    "not a tensor of its own (no save writes one)"
+                )
+
+
+def check_rows(what: str, columns: dict[str, Any], capacity: int) -> None:
+    """Refuse stored columns (of a replay memory, say) with more rows than the
+    ``capacity`` the config declares, before any value of them is read."""
+    for name, column in columns.items():
+        count = column.shape[0] if getattr(column, "ndim", 0) else 0
+        if count > capacity:
+            raise CheckpointError(
+                f"{what} column {name!r} holds {count} rows, more than the capacity {capacity}"
+            )
+
+
 def check_finite(name: str, values: np.ndarray) -> None:
     """Refuse NaN and infinities, which no update writes into a table or a network."""
     if values.dtype.kind == "f" and not np.isfinite(values).all():
         raise CheckpointError(f"{name} holds NaN or infinite values, which no run writes")
+
+
+COUNT_MAX = 2**63 - 1
+"""Largest step count a checkpoint holds (an int64)."""
+
+
+def saved_count(count: int) -> int:
+    """A step count as a checkpoint stores it: held at :data:`COUNT_MAX`, so that a run
+    continued from a checkpoint at the largest count saves one it loads again (no
+    schedule reads a count that large)."""
+    return min(int(count), COUNT_MAX)
 
 
 def check_runtime(runtime: Any, expected: Iterable[str]) -> dict[str, Any]:
@@ -106,7 +163,7 @@ def check_runtime(runtime: Any, expected: Iterable[str]) -> dict[str, Any]:
         raise CheckpointError(f"run-time state holds {found}, expected {sorted(expected)}")
     for key in ("steps", "learn_slots"):
         value = runtime.get(key, 0)
-        if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value < 2**63:
+        if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value <= COUNT_MAX:
             raise CheckpointError(f"run-time {key} = {value!r} is not a count of steps")
     return runtime
 

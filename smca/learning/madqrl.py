@@ -46,9 +46,12 @@ from smca.learning.checkpoint import (
     check_finite,
     check_header,
     check_learner_bytes,
+    check_rows,
     check_runtime,
+    check_tensor_storage,
     check_torch_file,
     read_json_text,
+    saved_count,
     unreadable,
 )
 from smca.learning.matmul_q import MatmulQNetwork, NumpyQNetwork
@@ -597,8 +600,8 @@ class MADQRLLearner:
     def save(self, path: str | os.PathLike[str]) -> None:
         """Write weights, optimiser state, replay, window and run-time state, atomically."""
         runtime = {
-            "steps": self.steps,
-            "learn_slots": self._learn_slots,
+            "steps": saved_count(self.steps),
+            "learn_slots": saved_count(self._learn_slots),
             "epsilon": self.epsilon,
             "rng": self._rng.bit_generator.state,
         }
@@ -625,6 +628,7 @@ class MADQRLLearner:
         try:
             check_torch_file(path)
             data = torch.load(path, map_location="cpu", weights_only=True)
+            check_tensor_storage(data)
             if not isinstance(data, dict):
                 raise CheckpointError(f"{path} holds a {type(data).__name__}, not a checkpoint")
             check_header(data.get("format"), data.get("format_version"), CHECKPOINT_FORMAT)
@@ -713,6 +717,7 @@ class MADQRLLearner:
             if isinstance(state[key], bool) or not isinstance(state[key], int):
                 raise CheckpointError(f"replay {key} is not a whole number")
         expected = {name: self.replay._tensors[name] for name in columns}
+        check_rows("replay", {name: state[name] for name in columns}, self.replay.capacity)
         for name in columns:
             column = state[name]
             if not torch.is_tensor(column) or column.dtype != expected[name].dtype:

@@ -44,6 +44,7 @@ from smca.learning.checkpoint import (
     check_runtime,
     read_arrays,
     read_json_text,
+    saved_count,
     unreadable,
 )
 from smca.learning.quantise import StateQuantiser
@@ -315,7 +316,7 @@ class TabularQLearner:
     def save(self, path: str | os.PathLike[str]) -> None:
         """Write the table, config and run-time state to one ``.npz`` file, atomically."""
         runtime = {
-            "steps": self.steps,
+            "steps": saved_count(self.steps),
             "learning_rate": self.learning_rate,
             "epsilon": self.epsilon,
             "rng": self._rng.bit_generator.state,

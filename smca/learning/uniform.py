@@ -12,7 +12,18 @@ import os
 
 import numpy as np
 
-from smca.learning.checkpoint import FORMAT_VERSION, CheckpointError, atomic_write, check_header
+from smca.files import InputFileError
+from smca.learning.checkpoint import (
+    FORMAT_VERSION,
+    CheckpointError,
+    atomic_write,
+    check_header,
+    check_runtime,
+    read_arrays,
+    read_json_text,
+    saved_count,
+    unreadable,
+)
 
 CHECKPOINT_FORMAT = "smca.learning.uniform"
 
@@ -62,7 +73,7 @@ class UniformChoice:
 
     def save(self, path: str | os.PathLike[str]) -> None:
         """Write the action count, seed, step count and generator state (``.npz``)."""
-        runtime = {"n_actions": self.n_actions, "seed": self.seed, "steps": self.steps}
+        runtime = {"n_actions": self.n_actions, "seed": self.seed, "steps": saved_count(self.steps)}
         runtime["rng"] = self._rng.bit_generator.state
         arrays = {
             "format": np.array(CHECKPOINT_FORMAT),
@@ -73,18 +84,31 @@ class UniformChoice:
 
     @classmethod
     def load(cls, path: str | os.PathLike[str]) -> UniformChoice:
-        """Read a checkpoint written by :meth:`save` (pickles refused)."""
+        """Read a checkpoint written by :meth:`save` (pickles refused, every array read
+        within the limits)."""
         try:
-            with np.load(path, allow_pickle=False) as archive:
+            with read_arrays(path) as archive:
                 check_header(
-                    str(archive["format"]), int(archive["format_version"]), CHECKPOINT_FORMAT
+                    archive.text("format"), archive.integer("format_version"), CHECKPOINT_FORMAT
                 )
-                runtime = json.loads(str(archive["runtime"]))
-            learner = cls(int(runtime["n_actions"]), int(runtime["seed"]))
-            learner.steps = int(runtime["steps"])
+                runtime = read_json_text(archive.text("runtime"), "runtime")
+            check_runtime(runtime, ("n_actions", "seed", "steps", "rng"))
+            n_actions, seed = check_runtime_ints(runtime)
+            learner = cls(n_actions, seed)
+            learner.steps = runtime["steps"]
             learner._rng.bit_generator.state = runtime["rng"]
-        except CheckpointError:
-            raise
+        except (CheckpointError, InputFileError) as exc:
+            raise unreadable("uniform-choice", path, exc) from None
         except Exception as exc:
-            raise CheckpointError(f"cannot read uniform-choice checkpoint {path}: {exc}") from exc
+            raise unreadable("uniform-choice", path, exc) from exc
         return learner
+
+
+def check_runtime_ints(runtime: dict) -> tuple[int, int]:
+    """The action count and seed of a uniform-choice checkpoint, as a run writes them."""
+    n_actions, seed = runtime["n_actions"], runtime["seed"]
+    if type(n_actions) is not int or not 1 <= n_actions <= 2**31:
+        raise CheckpointError(f"n_actions = {n_actions!r} is not a count of actions")
+    if type(seed) is not int or not 0 <= seed < 2**64:
+        raise CheckpointError(f"seed = {seed!r} is not a seed")
+    return n_actions, seed

@@ -73,6 +73,18 @@ class AffectNorms(MetacontrolAgent):
         self.bored_controller = bored_controller
         self.default_controller = default_controller
 
+    def __setattr__(self, name: str, value: Any) -> None:
+        # a controller this agent may not hand control to would fail only when chosen,
+        # cycles later: refuse it when it is set (by a checkpoint, mind.adjust)
+        if name == "default_controller" and value is not None:
+            allowed = getattr(self, "dominates", None)
+            if allowed is not None and value not in allowed:
+                raise ValueError(
+                    f"default_controller: {value!r} is not among the agents "
+                    f"{self.name} may hand control to ({', '.join(allowed)})"
+                )
+        super().__setattr__(name, value)
+
     def perceive(self, percept: Percept, state: MindState) -> None:
         update_affect(percept, state)
 
