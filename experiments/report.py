@@ -11,6 +11,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 from smca_experiments.stats import mean_ci
 
 from smca.files import atomic_write_text  # the one atomic writer, also used from here
@@ -56,8 +57,26 @@ def summarise(
     return out
 
 
+def strict_json(value: Any) -> Any:
+    """``value`` with NaN and infinities as null and numpy numbers as Python's, so that
+    it dumps as strict JSON (which has no NaN or Infinity)."""
+    if isinstance(value, float | np.floating):
+        return float(value) if math.isfinite(value) else None
+    if isinstance(value, np.integer | np.bool_):
+        return value.item()
+    if isinstance(value, np.ndarray):
+        return strict_json(value.tolist())
+    if isinstance(value, dict):
+        return {str(k): strict_json(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [strict_json(v) for v in value]
+    return value
+
+
 def write_json(path: Path, payload: Any) -> None:
-    atomic_write_text(path, json.dumps(payload, indent=2, default=float) + "\n")
+    """``payload`` as strict JSON (NaN and infinities as null), atomically."""
+    text = json.dumps(strict_json(payload), indent=2, default=float, allow_nan=False)
+    atomic_write_text(path, text + "\n")
 
 
 def write_csv(

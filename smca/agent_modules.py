@@ -23,6 +23,7 @@ from pathlib import Path
 from types import ModuleType
 
 from smca.core import MindError
+from smca.core.errors import AGENT_FAILURES
 
 
 @lru_cache(maxsize=1)
@@ -84,7 +85,7 @@ def _import(module: str, spec: str) -> ModuleType:
         return importlib.import_module(module)
     except ImportError as error:
         raise MindError(f"agent type {spec!r} cannot be imported: {error}") from None
-    except Exception as error:  # the module's own code failed while it was imported
+    except AGENT_FAILURES as error:  # the module's own code failed while it was imported
         raise MindError(
             f"agent type {spec!r}: importing {module!r} raised {type(error).__name__}: {error}"
         ) from None

@@ -24,6 +24,7 @@ from typing import Any
 from pydantic import ConfigDict, Field, ValidationError
 
 from smca.core import LEVELS, Agent, Layer, Mind, MindError
+from smca.core.errors import printable
 from smca.core.tunable import DecisionCost
 from smca.files import InputFileError, read_document
 from smca.finite import FiniteModel
@@ -133,8 +134,8 @@ def mind_spec_from_mapping(data: Mapping[str, Any], source: str = "mind config")
         return MindSpec.model_validate(dict(data))
     except ValidationError as error:
         first = error.errors()[0]
-        where = ".".join(str(p) for p in first["loc"]) or "(top)"
-        raise MindError(f"{source}: {where}: {first['msg']}") from None
+        where = printable(".".join(str(p) for p in first["loc"])) or "(top)"
+        raise MindError(f"{source}: {where}: {printable(first['msg'])}") from None
 
 
 def load_mind_spec(path: str | Path) -> MindSpec:

@@ -22,6 +22,7 @@ from types import ModuleType
 from smca.agent_modules import import_agent_module
 from smca.core import Agent, MindError
 from smca.core.agent import _snake
+from smca.core.errors import AGENT_FAILURES
 
 _REGISTRY: dict[str, type[Agent]] = {}
 _LAYER_PACKAGES = (
@@ -134,6 +135,11 @@ def build_agent(type_name: str, params: dict[str, object], where: str) -> Agent:
     except (TypeError, ValueError) as error:
         text = " ".join(str(error).split())
         raise MindError(f"{where} ({cls.__name__}): bad parameter: {text}") from None
+    except AGENT_FAILURES as error:  # the class's own __init__ failed
+        text = " ".join(str(error).split()) or "no message"
+        raise MindError(
+            f"{where} ({cls.__name__}): building it raised {type(error).__name__}: {text}"
+        ) from error
 
 
 _SEQUENCE_ORIGINS = (

@@ -24,6 +24,7 @@ from smca.cli.shell import (
     ShellConsole,
 )
 from smca.core import SmcaError
+from smca.core.errors import printable
 from smca.limits import current_limits
 
 
@@ -92,7 +93,8 @@ def bad_input(error: BaseException) -> bool:
 
 
 def one_line(error: BaseException) -> str:
-    text = " ".join(str(error).split())
+    """The error as one printable line (names from files escaped, never raw controls)."""
+    text = " ".join(printable(str(error)).split())
     if isinstance(error, MemoryError):
         return f"not enough memory for what the input asks ({text or 'MemoryError'})"
     return text

@@ -22,6 +22,7 @@ from smca.cli.shell import (
 from smca.cli.summary import summary_table
 from smca.core import AgentError, Mind, MindError
 from smca.core.agent import check_kind_names
+from smca.core.errors import printable
 from smca.files import check_distinct_paths, check_output_path
 from smca.mindconfig import check_agent_types, load_mind_spec
 from smca.minds import LADDER, build_mind
@@ -97,7 +98,7 @@ def classic_minds(args: argparse.Namespace, robots: int) -> list[Mind]:
 
 def mind_label(args: argparse.Namespace) -> str:
     return (
-        f"{Path(args.mind_config).stem} (from {args.mind_config})"
+        printable(f"{Path(args.mind_config).stem} (from {args.mind_config})")
         if args.mind_config
         else args.mind
     )
@@ -177,7 +178,10 @@ def trace_printer(console: Console, robots: int) -> Callable[..., None]:
             if mind.last_trace is not None and mind.last_trace.cycle == result.cycle - 1:
                 prefix = f"robot {robot} " if robots > 1 else ""
                 console.print(
-                    f"{prefix}{mind.last_trace}", markup=False, highlight=False, soft_wrap=True
+                    printable(f"{prefix}{mind.last_trace}"),
+                    markup=False,
+                    highlight=False,
+                    soft_wrap=True,
                 )
 
     return show

@@ -8,6 +8,7 @@ A subclass overrides :meth:`Agent.propose` and nothing else.
 from __future__ import annotations
 
 import difflib
+import numbers
 import re
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
@@ -30,6 +31,16 @@ _STEPS = {move: Action(move=move) for move in Move}
 
 BODY_PARAMETERS = ("perception_radius", "power_level")
 """What an agent may ask of the body (``"body.<name>"`` adjustments, :meth:`MindState.request`)."""
+
+
+def body_problem(parameter: str, value: Any) -> str | None:
+    """What is wrong with asking the body for ``parameter`` = ``value`` (both requests
+    are whole numbers, not negative: a radius, a power level), or None."""
+    if not isinstance(value, numbers.Integral) or isinstance(value, bool):
+        return f"{parameter} must be a whole number, got {value!r}"
+    if value < 0:
+        return f"{parameter} must not be negative, got {value}"
+    return None
 
 
 @dataclass(frozen=True, slots=True)
@@ -210,6 +221,9 @@ class MindState:
         a lower layer chooses the move. The request goes into the cycle's trace."""
         if parameter not in BODY_PARAMETERS:
             raise AgentError(agent.name, self.cycle, f"unknown body request {parameter!r}")
+        problem = body_problem(parameter, value)
+        if problem is not None:
+            raise AgentError(agent.name, self.cycle, problem)
         self.body[parameter] = value
         self.requests.append((agent.level, agent.name, parameter, value, reason))
 

@@ -26,7 +26,7 @@ import numpy as np
 
 from smca.core.action import Action, Move
 from smca.core.agent import Agent, MindState, Proposal, checked_proposal
-from smca.core.errors import AgentError
+from smca.core.errors import AGENT_FAILURES, AgentError
 from smca.core.layer import ask, raised
 from smca.core.mind import Mind
 from smca.core.percept import Percept
@@ -314,7 +314,7 @@ class RowAsker:
                     proposal = proposers[member](percept, robot_state)
                 except AgentError:
                     raise
-                except Exception as exc:  # a user's agent may raise anything
+                except AGENT_FAILURES as exc:  # a user's agent may raise anything
                     raise raised(agents[member], robot_state.cycle, exc, "propose") from exc
                 if percept is spare and getrefcount(spare) != 3:  # spare, percept, the call
                     spare._at = (batch, row)  # kept: this robot's percept from now on
@@ -507,5 +507,5 @@ def _perceive(agent: Agent, percept: Percept, state: MindState) -> None:
         agent.perceive(percept, state)
     except AgentError:
         raise
-    except Exception as exc:  # a user's agent may raise anything
+    except AGENT_FAILURES as exc:  # a user's agent may raise anything
         raise raised(agent, state.cycle, exc, "perceive") from exc

@@ -2,6 +2,23 @@
 
 from __future__ import annotations
 
+AGENT_FAILURES: tuple[type[BaseException], ...] = (Exception, SystemExit)
+"""What an agent's own code may raise that stops the run as an :class:`AgentError`:
+any exception, and ``SystemExit`` (an agent calling ``sys.exit`` must not end the run
+as if it had finished). ``KeyboardInterrupt`` is the user's and passes through."""
+
+
+def printable(text: str) -> str:
+    """``text`` with every control or format character (a terminal escape sequence's
+    ESC, a newline, a bidi override) written as its Python escape (``\\x1b``): a name
+    read from a file reaches the terminal as text, never as a command to it."""
+    if text.isprintable():
+        return text
+    return "".join(
+        char if char.isprintable() or char == " " else char.encode("unicode_escape").decode("ascii")
+        for char in text
+    )
+
 
 class SmcaError(Exception):
     """Base of every error the architecture raises on purpose."""

@@ -5,7 +5,7 @@ from __future__ import annotations
 from collections.abc import Iterable, Iterator, Sequence
 
 from smca.core.agent import Agent, MindState, Proposal, check_initialised, checked_proposal
-from smca.core.errors import AgentError, MindError
+from smca.core.errors import AGENT_FAILURES, AgentError, MindError
 from smca.core.levels import LEVELS
 from smca.core.percept import Percept
 
@@ -60,7 +60,7 @@ class Layer:
                 proposal = agent.propose(percept, state)
             except AgentError:
                 raise
-            except Exception as exc:  # a user's agent may raise anything
+            except AGENT_FAILURES as exc:  # a user's agent may raise anything
                 raise raised(agent, state.cycle, exc, "propose") from exc
             if proposal is not None:
                 return agent, checked_proposal(agent, proposal, state.cycle)
@@ -76,11 +76,11 @@ def ask(agent: Agent, percept: Percept, state: MindState) -> Proposal | None:
         proposal = agent.propose(percept, state)
     except AgentError:
         raise
-    except Exception as exc:  # a user's agent may raise anything
+    except AGENT_FAILURES as exc:  # a user's agent may raise anything
         raise raised(agent, state.cycle, exc, "propose") from exc
     return checked_proposal(agent, proposal, state.cycle)
 
 
-def raised(agent: Agent, cycle: int, exc: Exception, method: str) -> AgentError:
+def raised(agent: Agent, cycle: int, exc: BaseException, method: str) -> AgentError:
     """The :class:`AgentError` for ``exc`` raised in ``agent.<method>``."""
     return AgentError(agent.name, cycle, f"{method}() raised {type(exc).__name__}: {exc}")

@@ -26,9 +26,10 @@ from smca.core.agent import (
     MindState,
     Proposal,
     acts_unselected,
+    body_problem,
 )
 from smca.core.dominance import build_dominance_graph, dominance_map
-from smca.core.errors import AgentError, MindError
+from smca.core.errors import AGENT_FAILURES, AgentError, MindError
 from smca.core.layer import Layer, raised
 from smca.core.levels import LEVELS, level_rank
 from smca.core.percept import Percept
@@ -211,7 +212,7 @@ class Mind:
         for agent in self._agents.values():
             try:
                 agent.reset()
-            except Exception as exc:
+            except AGENT_FAILURES as exc:
                 raise raised(agent, self.state.cycle, exc, "reset") from exc
 
     def end(self, died: bool) -> None:
@@ -219,7 +220,7 @@ class Mind:
         for agent in self._agents.values():
             try:
                 agent.on_end(self.state, died)
-            except Exception as exc:
+            except AGENT_FAILURES as exc:
                 error = raised(agent, self.state.cycle, exc, "on_end")
                 last = self.state.last_percept
                 error.robot = last.extras.get("robot") if last is not None else None
@@ -264,7 +265,7 @@ class Mind:
                 agent.perceive(percept, state)
             except AgentError:
                 raise
-            except Exception as exc:
+            except AGENT_FAILURES as exc:
                 raise raised(agent, state.cycle, exc, "perceive") from exc
 
     def _descend(
@@ -343,7 +344,7 @@ class Mind:
             legal, why = guard.legalise(percept, state, intent)
         except AgentError:
             raise
-        except Exception as exc:
+        except AGENT_FAILURES as exc:
             raise raised(guard, state.cycle, exc, "legalise") from exc
         move = legal if type(legal) is Move else as_move(legal)
         if move is None:
@@ -391,6 +392,9 @@ class Mind:
         if target == "body":
             if param not in BODY_PARAMETERS:
                 raise AgentError(by, self.state.cycle, f"unknown body request {param!r}")
+            problem = body_problem(param, value)
+            if problem is not None:
+                raise AgentError(by, self.state.cycle, f"adjusts {key!r}: {problem}")
             self.state.body[param] = value
             return
         if target not in self._agents:
@@ -400,7 +404,11 @@ class Mind:
             raise AgentError(
                 by, self.state.cycle, f"adjusts {key!r}: {param!r} is not tunable on {target!r}"
             )
-        setattr(agent, param, value)
+        try:
+            setattr(agent, param, value)
+        except (TypeError, ValueError) as error:  # the parameter's own range refused it
+            detail = " ".join(str(error).split())
+            raise AgentError(by, self.state.cycle, f"adjusts {key!r}: {detail}") from None
 
     def __repr__(self) -> str:
         return f"Mind({self.name!r}, levels={self.levels})"
