@@ -384,17 +384,25 @@ class Mind:
 
     def _apply_adjustments(self, agent: Agent, proposal: Proposal) -> None:
         for key, value in proposal.adjust.items():
-            self.adjust(key, value, by=agent.name)
+            try:
+                self.adjust(key, value, by=agent.name)
+            except (TypeError, ValueError) as error:  # the parameter's range refused it
+                detail = " ".join(str(error).split())
+                raise AgentError(
+                    agent.name, self.state.cycle, f"adjusts {key!r}: {detail}"
+                ) from None
 
     def adjust(self, key: str, value: Any, by: str = "user") -> None:
-        """Change ``"agent.param"`` (a tunable parameter) or ``"body.<request>"``."""
+        """Change ``"agent.param"`` (a tunable parameter) or ``"body.<request>"``; a
+        value the parameter refuses raises ``ValueError`` (from a proposal, an
+        :class:`AgentError` naming the agent)."""
         target, _, param = key.partition(".")
         if target == "body":
             if param not in BODY_PARAMETERS:
                 raise AgentError(by, self.state.cycle, f"unknown body request {param!r}")
             problem = body_problem(param, value)
             if problem is not None:
-                raise AgentError(by, self.state.cycle, f"adjusts {key!r}: {problem}")
+                raise ValueError(problem)
             self.state.body[param] = value
             return
         if target not in self._agents:
@@ -404,11 +412,7 @@ class Mind:
             raise AgentError(
                 by, self.state.cycle, f"adjusts {key!r}: {param!r} is not tunable on {target!r}"
             )
-        try:
-            setattr(agent, param, value)
-        except (TypeError, ValueError) as error:  # the parameter's own range refused it
-            detail = " ".join(str(error).split())
-            raise AgentError(by, self.state.cycle, f"adjusts {key!r}: {detail}") from None
+        setattr(agent, param, value)
 
     def __repr__(self) -> str:
         return f"Mind({self.name!r}, levels={self.levels})"

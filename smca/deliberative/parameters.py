@@ -7,7 +7,7 @@ utility of an option is ``value - path_cost * path_length - risk``, in energy un
 
 from __future__ import annotations
 
-from pydantic import ConfigDict, Field, model_validator
+from pydantic import ConfigDict, Field, ValidationError, model_validator
 
 from smca.finite import FiniteModel
 
@@ -90,7 +90,15 @@ class BDIParameters(FiniteModel):
         # validate the whole config with the new value first, so a rejected change
         # (say e_low above e_high) leaves every value as it was
         if name in type(self).model_fields:
-            type(self).model_validate({**self.__dict__, name: value})
+            try:
+                type(self).model_validate({**self.__dict__, name: value})
+            except ValidationError as error:  # one line naming the field, not pydantic's page
+                first = error.errors(include_url=False)[0]
+                detail = first["msg"].removeprefix("Value error, ")
+                if first["loc"]:
+                    where = ".".join(str(part) for part in first["loc"])
+                    detail = f"{where}: {detail}, got {first['input']!r}"
+                raise ValueError(detail) from None
         super().__setattr__(name, value)
 
     def value_scale(self, kind: str) -> float | None:

@@ -44,6 +44,10 @@ class NpzReader:
     def __contains__(self, name: object) -> bool:
         return f"{name}.npy" in self._zip
 
+    def names(self) -> list[str]:
+        """The members, as the archive's directory lists them (nothing is read)."""
+        return self._zip.names()
+
     def header(self, name: str) -> tuple[np.dtype, tuple[int, ...]]:
         """The dtype and shape array ``name`` declares, checked against the limits."""
         with self._zip.open(f"{name}.npy") as stream:

@@ -31,6 +31,7 @@ __all__ = [
     "atomic_write",
     "check_finite",
     "check_header",
+    "check_members",
     "check_learner_bytes",
     "check_rows",
     "check_runtime",
@@ -135,6 +136,15 @@ def check_rows(what: str, columns: dict[str, Any], capacity: int) -> None:
             raise CheckpointError(
                 f"{what} column {name!r} holds {count} rows, more than the capacity {capacity}"
             )
+
+
+def check_members(archive: NpzReader, arrays: Iterable[str]) -> None:
+    """Refuse learner data holding a member no ``save`` writes (only ``arrays``): it
+    would be carried and copied for nothing, whatever its size."""
+    expected = {f"{name}.npy" for name in arrays}
+    unknown = sorted(set(archive.names()) - expected)
+    if unknown:
+        raise CheckpointError(f"holds {', '.join(map(repr, unknown))}, which no save writes")
 
 
 def check_finite(name: str, values: np.ndarray) -> None:

@@ -41,6 +41,7 @@ from smca.learning.checkpoint import (
     check_finite,
     check_header,
     check_learner_bytes,
+    check_members,
     check_runtime,
     read_arrays,
     read_json_text,
@@ -53,6 +54,8 @@ from smca.learning.schedule import EpsilonSchedule
 CHECKPOINT_FORMAT = "smca.learning.tabular"
 _FIRST_SPARSE_ROWS = 64
 _RUNTIME = ("steps", "learning_rate", "epsilon", "rng")
+_ARRAYS = ("format", "format_version", "config", "runtime", "q", "states", "history")
+"""Every array a save may write."""
 
 LearningRate = Annotated[float, Strict(), Field(gt=0.0, le=1.0, allow_inf_nan=False)]
 """alpha: a finite step size in (0, 1]."""
@@ -349,6 +352,7 @@ class TabularQLearner:
         any file that is not one (pickled objects are refused, never loaded)."""
         try:
             with read_arrays(path) as archive:
+                check_members(archive, _ARRAYS)
                 check_header(
                     archive.text("format"), archive.integer("format_version"), CHECKPOINT_FORMAT
                 )

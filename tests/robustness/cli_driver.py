@@ -2,6 +2,9 @@
 
     python cli_driver.py CASES.json RESULTS.json
 
+A case with ``python`` instead runs that code (the Python API), which must raise one
+``ValueError`` or smca error: it ends the child the same way, one line and status 2.
+
 Importing smca and torch once and forking a child per case costs milliseconds a case
 instead of seconds. Each child runs ``smca.cli.main`` (what the console script runs) in
 the case's folder with its stdout and stderr sent to files; ``os.wait4`` gives that
@@ -36,7 +39,7 @@ def _child(case: dict, out: Path, err: Path) -> None:
     from smca.cli import main
 
     try:
-        code = main(case["argv"])
+        code = python_case(case["python"]) if case.get("python") else main(case["argv"])
     except SystemExit as stop:
         code = stop.code if isinstance(stop.code, int) else (0 if stop.code is None else 1)
     except BaseException:
@@ -48,6 +51,19 @@ def _child(case: dict, out: Path, err: Path) -> None:
         except OSError:
             pass
     os._exit(code)
+
+
+def python_case(code: str) -> int:
+    """Run a case of the Python API: ``code`` must raise one ``ValueError`` (or an smca
+    error), reported as the command would report it (one line, exit status 2)."""
+    from smca.cli import one_line
+
+    try:
+        exec(code, {})
+    except ValueError as error:
+        print(f"error: {one_line(error)}", file=sys.stderr)
+        return 2
+    return 0
 
 
 def run(cases: list[dict], scratch: Path) -> list[dict]:

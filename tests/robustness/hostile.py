@@ -190,6 +190,7 @@ class Case:
     stdout: str | None = None  # a file to send stdout to instead of a scratch file
     env: dict[str, str] | None = None
     file_size_limit: int | None = None  # RLIMIT_FSIZE: a disk that fills up
+    python: str | None = None  # code of the Python API to run instead of the command
 
 
 LEARNING = ["run", "classic", "--mind", "learning", "--cycles", "1"]
@@ -218,6 +219,8 @@ def _checkpoints(folder: Path) -> dict[str, dict[str, bytes]]:
 
     minds = {
         "learning": build_mind("learning", seed=0),
+        "deliberative": build_mind("deliberative", seed=0),
+        "metacontrol": build_mind("metacontrol", seed=0),
         "metacognition": build_mind("metacognition", seed=0),
         "madqrl": load_mind(folder / "madqrl_mind.toml", seed=0),
     }
@@ -387,7 +390,9 @@ def build_cases(folder: Path | None) -> list[Case]:
         lambda: with_manifest(learning(), lambda m: m.update(version=99)),
         "version 99",
     )
-    return cases + _config_cases(folder) + _output_cases(folder)
+    from hostile_more import more_cases
+
+    return cases + _config_cases(folder) + _output_cases(folder) + more_cases(folder, bases)
 
 
 def _padded_header(text: str) -> bytes:
@@ -485,8 +490,8 @@ def _output_cases(folder: Path | None) -> list[Case]:
         Case("graph_out_missing_folder", ["graph", "--out", "missing/g.txt"], "does not exist"),
         Case("graph_out_a_folder", ["graph", "--out", "a_folder"], "is a folder"),
         Case("sweep_out_is_a_file", [*sweep, "--out", "a_file"], "is a file"),
-        Case("json_to_dev_full", [*run, "--json", "/dev/full"], "No space left"),
-        Case("save_to_dev_full", [*run, "--mind", "learning", "--save", "/dev/full"], "No space"),
+        Case("json_to_dev_full", [*run, "--json", "/dev/full"], "is a device"),
+        Case("save_to_dev_full", [*run, "--mind", "learning", "--save", "/dev/full"], "a device"),
         Case("stdout_to_dev_full", run, "standard output", stdout="/dev/full"),
         Case(
             "save_on_a_full_disk",

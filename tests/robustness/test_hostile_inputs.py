@@ -17,6 +17,7 @@ from pathlib import Path
 
 import pytest
 from hostile import build_cases
+from hostile_more import UNTOUCHED
 from smca_experiments.lock import folder_lock
 
 DRIVER = Path(__file__).with_name("cli_driver.py")
@@ -33,6 +34,7 @@ def outcomes(tmp_path_factory) -> dict:
     work = folder / "work"
     work.mkdir()
     cases = build_cases(work)
+    before = {name: (work / name).read_bytes() for name in UNTOUCHED}
     spec = [{**dataclasses.asdict(case), "cwd": str(work)} for case in cases]
     (folder / "cases.json").write_text(json.dumps(spec))
     with folder_lock(work / "locked"):  # held by this process: the case's sweep is second
@@ -46,6 +48,7 @@ def outcomes(tmp_path_factory) -> dict:
         "cases": {result["name"]: result for result in report["cases"]},
         "children_max_rss_kib": report["children_max_rss_kib"],
         "work": work,
+        "before": before,
     }
 
 
@@ -56,10 +59,21 @@ def test_a_hostile_input_ends_in_one_line_and_exit_status_2(outcomes, name):
     where = f"{name}: {result['stderr'][-2000:]}"
     assert result["status"] == 2, where
     assert len(lines) == 1 and "Traceback" not in result["stderr"], where
+    assert "\x1b" not in result["stderr"], where  # names from files reach the terminal escaped
     assert case.expect in lines[0], where
     assert result["max_rss_kib"] < CEILING_KIB, f"{name}: {result['max_rss_kib']} KiB"
     baseline = outcomes["cases"]["bad_limits_variable"]["max_rss_kib"]
     assert result["max_rss_kib"] - baseline < GROWTH_KIB, f"{name}: {result['max_rss_kib']} KiB"
+
+
+def test_no_write_followed_a_link_or_landed_on_an_input(outcomes):
+    work = outcomes["work"]
+    for name, data in outcomes["before"].items():
+        assert (work / name).read_bytes() == data, name
+    assert (work / "save_link.smca").is_symlink() and (work / "loop").is_symlink()
+    assert not (work / "b.out").exists() and (work / "fifo").is_fifo()
+    assert (work / "lock_link" / ".smca-sweep.lock").is_symlink()
+    assert not list(work.rglob("*.damaged"))  # nothing set aside: every damage was named
 
 
 def test_no_case_took_more_than_the_ceiling(outcomes):
@@ -71,8 +85,10 @@ def test_failed_writes_leave_no_temporary_files_and_the_summary(outcomes):
     assert not list(work.rglob("*.tmp")), list(work.rglob("*.tmp"))
     full = work / "full.smca"
     assert full.read_bytes() == b"the checkpoint before" and full.stat().st_mode & 0o777 == 0o640
-    for name in ("json_to_dev_full", "save_to_dev_full", "save_on_a_full_disk"):
+    for name in ("save_on_a_full_disk",):
         assert "life expectancy" in outcomes["cases"][name]["stdout"], name
         assert "the run finished; its summary is above" in outcomes["cases"][name]["stderr"]
+    for name in ("json_to_dev_full", "save_to_dev_full", "save_to_a_fifo", "save_through_a_link"):
+        assert outcomes["cases"][name]["stdout"] == "", name  # refused before the run
     assert "line 2" in outcomes["cases"]["corrupt_sweep_line"]["stderr"]
     assert "fix or delete this line" in outcomes["cases"]["corrupt_sweep_line"]["stderr"]
