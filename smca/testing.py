@@ -23,6 +23,7 @@ from smca.core import (
 )
 from smca.core.agent import BODY_PARAMETERS, check_initialised
 from smca.core.batch import BatchMinds, PerceptBatch, kernel_for
+from smca.core.errors import AGENT_FAILURES
 from smca.core.layer import ask, raised
 from smca.learning.checks import check_learner
 
@@ -135,7 +136,7 @@ def _call(agent: Agent, method: str, state: MindState, *args: object) -> None:
         getattr(agent, method)(*args)
     except AgentError:
         raise
-    except Exception as exc:
+    except AGENT_FAILURES as exc:
         raise raised(agent, state.cycle, exc, method) from exc
 
 

@@ -178,7 +178,7 @@ def trace_printer(console: Console, robots: int) -> Callable[..., None]:
             if mind.last_trace is not None and mind.last_trace.cycle == result.cycle - 1:
                 prefix = f"robot {robot} " if robots > 1 else ""
                 console.print(
-                    printable(f"{prefix}{mind.last_trace}"),
+                    "\n".join(map(printable, f"{prefix}{mind.last_trace}".split("\n"))),
                     markup=False,
                     highlight=False,
                     soft_wrap=True,

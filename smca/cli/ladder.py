@@ -9,7 +9,7 @@ from rich.console import Console
 from rich.table import Table
 
 from smca.cli.shell import non_negative_int, positive_int
-from smca.cli.sweep import add_sweep_arguments, sweep_options
+from smca.cli.sweep import add_sweep_arguments, check_inputs_apart, sweep_options
 from smca.files import check_output_folder
 
 
@@ -89,6 +89,8 @@ def experiment_ladder(args: argparse.Namespace, console: Console) -> int:
 
     world = world_mapping(args.world)
     out = check_output_folder(args.out, "results")
+    writes = ("ladder_runs.jsonl", "ladder_runs.jsonl.damaged", "ladder_summary.csv")
+    check_inputs_apart(out, (*writes, "ladder_summary.json", "ladder.png"), {"--world": args.world})
     options = sweep_options(args)
     with folder_lock(out):  # the sweep and the summaries after it
         result = run_ladder(

@@ -9,7 +9,7 @@ from rich.console import Console
 from rich.table import Table
 
 from smca.cli.shell import positive_int
-from smca.cli.sweep import add_sweep_arguments, sweep_options
+from smca.cli.sweep import add_sweep_arguments, check_inputs_apart, sweep_options
 from smca.files import check_output_folder
 
 
@@ -44,6 +44,8 @@ def experiment_ladder_map(args: argparse.Namespace, console: Console) -> int:
     grid = args.grid or GRID
     load_grid(grid)  # a bad grid is refused before anything is written
     out = check_output_folder(args.out, "results")
+    writes = ("ladder_map_runs.jsonl", "ladder_map_runs.jsonl.damaged", "ladder_map.json")
+    check_inputs_apart(out, (*writes, "ladder_map.md", "ladder_map.png"), {"--grid": args.grid})
     options = sweep_options(args)
     with folder_lock(out):  # the sweep and the files after it
         result = run_ladder_map(

@@ -11,7 +11,7 @@ from rich.table import Table
 
 from smca.cli.link import PRESETS
 from smca.cli.shell import InputError, positive_int
-from smca.cli.sweep import add_sweep_arguments, sweep_options
+from smca.cli.sweep import add_sweep_arguments, check_inputs_apart, sweep_options
 from smca.files import check_output_folder
 
 
@@ -113,6 +113,9 @@ def experiment_paper(args: argparse.Namespace, console: Console) -> int:
 
     experiment = paper_experiment(args)
     out = check_output_folder(args.out or f"runs/paper/{experiment.scenario}", "results")
+    figures = ("fig2_energy.png", "fig3_memory.png", "fig4_learning.png", "fig5_curves.png")
+    writes = ("paper_runs.jsonl", "paper_runs.jsonl.damaged", "paper_summary.json")
+    check_inputs_apart(out, (*writes, "paper_report.md", *figures), {"--config": args.config})
     options = sweep_options(args)
     options.pop("root_seed", None)
     with folder_lock(out):  # the sweep and the report after it

@@ -20,6 +20,18 @@ def add_sweep_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--workers", type=positive_int, help="worker processes (default: CPUs)")
 
 
+def check_inputs_apart(out: Any, writes: tuple[str, ...], inputs: dict[str, Any]) -> None:
+    """Refuse an input file that is one the sweep writes into its results folder
+    (``--world out/ladder_summary.json``), before anything is written."""
+    from pathlib import Path
+
+    from smca.files import check_distinct_paths
+
+    names = (*writes, ".smca-sweep.lock")
+    outputs = {f"--out (its {name})": Path(out) / name for name in names}
+    check_distinct_paths(outputs, inputs)
+
+
 def sweep_options(args: argparse.Namespace) -> dict[str, Any]:
     if args.address and args.executor != "ray":
         raise InputError("--address needs --executor ray")

@@ -29,7 +29,12 @@ from hostile import (
 
 MiB = 2**20
 PRECIOUS = "precious: not to be overwritten\n"
-UNTOUCHED = ("outside.txt", "c.toml", "bad_last_line/ladder_runs.jsonl")
+UNTOUCHED = (
+    "outside.txt",
+    "c.toml",
+    "bad_last_line/ladder_runs.jsonl",
+    "world_in_out/ladder_summary.json",
+)
 """Files (in the scratch folder) that no case may change."""
 
 RUN = ["run", "classic", "--cycles", "2"]
@@ -175,6 +180,10 @@ def more_cases(folder: Path | None, bases: dict[str, dict[str, bytes]]) -> list[
     case("json_name_of_300_characters", [*RUN, "--json", "x" * 300], "too long")
     case("graph_out_over_its_mind_config", ["graph", "--mind-config", "c.toml", "--out", "c.toml"],
          "input")  # fmt: skip
+    text("world_in_out/ladder_summary.json", '{"size": 20}\n')
+    case("sweep_world_is_one_of_its_outputs",
+         [*SWEEP, "--world", "world_in_out/ladder_summary.json", "--out", "world_in_out"],
+         "an output never replaces an input")  # fmt: skip
     good = {"experiment": "ladder", "config": {}, "seed": 0, "wall_seconds": 0.0}
     line = json.dumps({**good, "key": "k", "result": {}})
     text("bad_last_line/ladder_runs.jsonl", f"{line}\n{line[:-1]}, oops}}\n")
