@@ -195,17 +195,19 @@ def check_output_folder(path: str | os.PathLike[str], what: str = "results") -> 
     folder = Path(path)
     if str(path) == "":
         raise OutputError(f"no folder given for the {what}")
-    try:
-        if folder.exists() and not folder.is_dir():
-            raise OutputError(f"{path}: is a file, not a folder for the {what}")
-        existing = folder
-        while not existing.exists():
+    existing, info = folder, None
+    while info is None:  # the folder, or the nearest folder above it that exists
+        try:
+            info = os.stat(existing)
+        except FileNotFoundError:
             if existing.parent == existing:
                 break
             existing = existing.parent
-    except OSError as error:  # a name too long, a loop of links
-        reason = _describe(error)
-        raise OutputError(f"{path}: cannot be the folder for the {what}: {reason}") from None
+        except OSError as error:  # a name too long, a loop of links, a file on the way
+            reason = _describe(error)
+            raise OutputError(f"{path}: cannot be the folder for the {what}: {reason}") from None
+    if existing == folder and info is not None and not stat.S_ISDIR(info.st_mode):
+        raise OutputError(f"{path}: is a file, not a folder for the {what}")
     if not existing.is_dir():
         raise OutputError(f"{path}: {existing} is not a folder")
     try:

@@ -178,6 +178,9 @@ def more_cases(folder: Path | None, bases: dict[str, dict[str, bytes]]) -> list[
     case("save_to_a_fifo", [*LEARNING, "--save", "fifo"], "is a pipe")
     case("save_to_dev_null", [*LEARNING, "--save", "/dev/null"], "is a device")
     case("json_name_of_300_characters", [*RUN, "--json", "x" * 300], "too long")
+    case("json_under_a_link_loop", [*RUN, "--json", "loop/out.json"], "symbolic links")
+    case("sweep_out_is_a_link_loop", [*SWEEP, "--out", "loop"], "symbolic links")
+    case("sweep_out_of_300_characters", [*SWEEP, "--out", "y" * 300], "too long")
     case("graph_out_over_its_mind_config", ["graph", "--mind-config", "c.toml", "--out", "c.toml"],
          "input")  # fmt: skip
     text("world_in_out/ladder_summary.json", '{"size": 20}\n')
