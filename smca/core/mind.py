@@ -26,9 +26,10 @@ from smca.core.agent import (
     MindState,
     Proposal,
     acts_unselected,
+    body_problem,
 )
 from smca.core.dominance import build_dominance_graph, dominance_map
-from smca.core.errors import AgentError, MindError
+from smca.core.errors import AGENT_FAILURES, AgentError, MindError
 from smca.core.layer import Layer, raised
 from smca.core.levels import LEVELS, level_rank
 from smca.core.percept import Percept
@@ -211,7 +212,7 @@ class Mind:
         for agent in self._agents.values():
             try:
                 agent.reset()
-            except Exception as exc:
+            except AGENT_FAILURES as exc:
                 raise raised(agent, self.state.cycle, exc, "reset") from exc
 
     def end(self, died: bool) -> None:
@@ -219,7 +220,7 @@ class Mind:
         for agent in self._agents.values():
             try:
                 agent.on_end(self.state, died)
-            except Exception as exc:
+            except AGENT_FAILURES as exc:
                 error = raised(agent, self.state.cycle, exc, "on_end")
                 last = self.state.last_percept
                 error.robot = last.extras.get("robot") if last is not None else None
@@ -264,7 +265,7 @@ class Mind:
                 agent.perceive(percept, state)
             except AgentError:
                 raise
-            except Exception as exc:
+            except AGENT_FAILURES as exc:
                 raise raised(agent, state.cycle, exc, "perceive") from exc
 
     def _descend(
@@ -343,7 +344,7 @@ class Mind:
             legal, why = guard.legalise(percept, state, intent)
         except AgentError:
             raise
-        except Exception as exc:
+        except AGENT_FAILURES as exc:
             raise raised(guard, state.cycle, exc, "legalise") from exc
         move = legal if type(legal) is Move else as_move(legal)
         if move is None:
@@ -383,14 +384,25 @@ class Mind:
 
     def _apply_adjustments(self, agent: Agent, proposal: Proposal) -> None:
         for key, value in proposal.adjust.items():
-            self.adjust(key, value, by=agent.name)
+            try:
+                self.adjust(key, value, by=agent.name)
+            except (TypeError, ValueError) as error:  # the parameter's range refused it
+                detail = " ".join(str(error).split())
+                raise AgentError(
+                    agent.name, self.state.cycle, f"adjusts {key!r}: {detail}"
+                ) from None
 
     def adjust(self, key: str, value: Any, by: str = "user") -> None:
-        """Change ``"agent.param"`` (a tunable parameter) or ``"body.<request>"``."""
+        """Change ``"agent.param"`` (a tunable parameter) or ``"body.<request>"``; a
+        value the parameter refuses raises ``ValueError`` (from a proposal, an
+        :class:`AgentError` naming the agent)."""
         target, _, param = key.partition(".")
         if target == "body":
             if param not in BODY_PARAMETERS:
                 raise AgentError(by, self.state.cycle, f"unknown body request {param!r}")
+            problem = body_problem(param, value)
+            if problem is not None:
+                raise ValueError(problem)
             self.state.body[param] = value
             return
         if target not in self._agents:
