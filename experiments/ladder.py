@@ -20,6 +20,8 @@ from smca_experiments.report import Measure, summarise, write_csv, write_json
 from smca_experiments.runner import run_sweep
 from smca_experiments.specs import RunSpec, make_specs, spawn_seeds
 
+from smca.core.mind import CHARGE_BYPASSED_LAYERS
+
 RUN_FUNCTION = "smca_experiments.ladder:run_one"
 MEASURES: tuple[Measure, ...] = (
     Measure("life_expectancy", "life expectancy (cycles)", "life (cycles)"),
@@ -38,8 +40,9 @@ def run_one(spec: RunSpec) -> dict[str, Any]:
     measured life, which is the same either way. In the measured life learners act on
     what they learned, without exploring (``explore_when_measured`` keeps their
     exploration on); they still learn from it. ``decision_costs`` (energy per consulted
-    layer, by level) replaces the minds' defaults where given; ``controller`` (``hold``,
-    ``view``) changes the controller learners' settings."""
+    layer, by level) replaces the minds' defaults where given; ``charge_bypassed_layers``
+    is the minds' charging rule (absent: the default); ``controller`` (``hold``, ``view``)
+    changes the controller learners' settings."""
     from fungus_world.hosting import run_minds
 
     mind, world = trained_mind(spec)
@@ -49,8 +52,8 @@ def run_one(spec: RunSpec) -> dict[str, Any]:
 
 def trained_mind(spec: RunSpec, build: Callable[..., Any] | None = None) -> tuple[Any, Any]:
     """The mind of ``spec``, trained as :func:`run_one` says and reset for the measured
-    life, and the measured life's fresh world. ``build(name, seed=, decision_costs=)``
-    makes the mind (default :func:`smca.minds.build_mind`)."""
+    life, and the measured life's fresh world. ``build(name, seed=, decision_costs=,
+    charge_bypassed_layers=)`` makes the mind (default :func:`smca.minds.build_mind`)."""
     import numpy as np
 
     from fungus_world.classic import FungusWorld, WorldConfig
@@ -62,7 +65,12 @@ def trained_mind(spec: RunSpec, build: Callable[..., Any] | None = None) -> tupl
     children = np.random.SeedSequence(spec.seed).spawn(1 + config["train_episodes"])
     mind_seed, *training = (int(child.generate_state(1)[0]) for child in children)
     build = build or build_mind
-    mind = build(config["mind"], seed=mind_seed, decision_costs=config.get("decision_costs"))
+    mind = build(
+        config["mind"],
+        seed=mind_seed,
+        decision_costs=config.get("decision_costs"),
+        charge_bypassed_layers=config.get("charge_bypassed_layers"),
+    )
     _override_controllers(mind, config.get("controller", {}))
     if learns(mind):
         for episode in training:
@@ -130,10 +138,18 @@ def ladder_specs(
     world: Mapping[str, Any] | None = None,
     extra: Mapping[str, Any] | None = None,
     experiment: str = "ladder",
+    charge_bypassed_layers: bool = CHARGE_BYPASSED_LAYERS,
 ) -> list[RunSpec]:
     """One spec per mind and seed; ``world`` (a world config mapping) is left out of the
-    configs when empty, so the default world's runs keep their keys."""
-    base: dict[str, Any] = {"cycles": cycles, "train_episodes": train_episodes, **(extra or {})}
+    configs when empty, so the default world's runs keep their keys. The charging rule is
+    always in the config, so a record says which rule made it and a resumed sweep never
+    takes a record made under the other."""
+    base: dict[str, Any] = {
+        "cycles": cycles,
+        "train_episodes": train_episodes,
+        "charge_bypassed_layers": charge_bypassed_layers,
+        **(extra or {}),
+    }
     if world:
         base["world"] = dict(world)
     configs = [{"mind": mind, **base} for mind in minds]

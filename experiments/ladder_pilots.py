@@ -56,7 +56,9 @@ list), and run settings. ``deliberative+values`` is the deliberative mind with o
 value learner above it; ``norms`` sets affect-norm thresholds."""
 
 
-def build_pilot_mind(name: str, *, seed: int, decision_costs=None, norms=None):
+def build_pilot_mind(
+    name: str, *, seed: int, decision_costs=None, charge_bypassed_layers=None, norms=None
+):
     from smca.core import Layer, Mind
     from smca.learning import ValueLearner
     from smca.metacontrol import AffectNorms
@@ -66,7 +68,12 @@ def build_pilot_mind(name: str, *, seed: int, decision_costs=None, norms=None):
         layers = [standard_layer(level) for level in ("reflexive", "reactive", "deliberative")]
         mind = Mind([*layers, Layer("learning", [ValueLearner()])], name=name, seed=seed)
     else:
-        mind = build_mind(name, seed=seed, decision_costs=decision_costs)
+        mind = build_mind(
+            name,
+            seed=seed,
+            decision_costs=decision_costs,
+            charge_bypassed_layers=charge_bypassed_layers,
+        )
     for agent in mind.agents():
         if isinstance(agent, AffectNorms):
             for key, value in (norms or {}).items():

@@ -24,6 +24,7 @@ from typing import Any
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from smca.core import LEVELS, Agent, Layer, Mind, MindError
+from smca.core.mind import CHARGE_BYPASSED_LAYERS
 from smca.core.tunable import DecisionCost
 from smca.files import InputFileError, read_document
 from smca.registry import agent_class, build_agent
@@ -52,6 +53,9 @@ class MindSpec(BaseModel):
     layers: dict[str, LayerSpec] = Field(default_factory=dict)
     decision_costs: dict[str, DecisionCost] = Field(default_factory=dict)
     """Energy each consulted layer costs, by level name: finite and not negative."""
+    charge_bypassed_layers: bool = CHARGE_BYPASSED_LAYERS
+    """A layer bypassed by a higher layer's selection pays its cost too (the default);
+    false charges only the layers consulted."""
 
     def build(self, seed: Any = None, record_trace: bool = False) -> Mind:
         """The :class:`Mind` this spec describes."""
@@ -123,6 +127,7 @@ def build_mind_from_spec(spec: MindSpec, seed: Any = None, record_trace: bool = 
         name=spec.name,
         seed=seed,
         decision_costs=spec.decision_costs or None,
+        charge_bypassed_layers=spec.charge_bypassed_layers,
         record_trace=record_trace,
     )
 

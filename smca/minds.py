@@ -65,12 +65,22 @@ def build_mind(
     seed: object = None,
     record_trace: bool = False,
     decision_costs: Mapping[str, float] | None = None,
+    charge_bypassed_layers: bool | None = None,
 ) -> Mind:
-    """The standard mind called ``name``: every standard layer up to that level."""
+    """The standard mind called ``name``: every standard layer up to that level.
+    ``charge_bypassed_layers`` None keeps :class:`Mind`'s default."""
     if name not in STANDARD_AGENTS:
         raise KeyError(f"unknown mind {name!r}; choose one of {', '.join(LADDER)}")
     top = LADDER.index(name)
     layers = [standard_layer(level) for level in LADDER[: top + 1]]
+    extra = (
+        {} if charge_bypassed_layers is None else {"charge_bypassed_layers": charge_bypassed_layers}
+    )
     return Mind(
-        layers, name=name, seed=seed, record_trace=record_trace, decision_costs=decision_costs
+        layers,
+        name=name,
+        seed=seed,
+        record_trace=record_trace,
+        decision_costs=decision_costs,
+        **extra,
     )

@@ -44,10 +44,20 @@ DEFAULT_DECISION_COSTS: Mapping[str, float] = {
     "metacontrol": 0.1,
     "metacognition": 0.0,
 }
-"""Energy a layer costs each cycle it is consulted. Summed over a mind's layers they give
+"""Energy a layer costs each cycle it is consulted (or bypassed, see
+:data:`CHARGE_BYPASSED_LAYERS`). Summed over a mind's layers they give
 the notes' per-mind thinking costs (0, 0, 0.1, 0.1, 0.2, 0.2 for the reflexive ...
 metacognition minds), after the artificial-economics idea that higher minds think dearer.
 Our default; the SMCA papers give none."""
+
+CHARGE_BYPASSED_LAYERS = True
+"""Whether a layer that a higher layer bypasses (by selecting an agent below it) pays its
+decision cost in that cycle. The notes price thinking per decision by the level of the
+mind that decides (0, 0, 0.1, 0.1, 0.2, 0.2 for the reflexive ... metacognition minds):
+the whole society stands behind each decision, so a metacognition mind whose K-line hands
+control straight to a BDI agent still pays for its metacontrol and learning layers. With
+False only the layers consulted pay, and a mind that skips its layers thinks cheaper
+than the mind below it. Our reading of the notes; the SMCA papers give no rule."""
 
 
 _MOVE_CHOICE = {move: f"move {move.name}" for move in Move}
@@ -77,6 +87,9 @@ class Mind:
         name: what listings and traces call this mind.
         seed: seeds the mind's own random generator (``state.rng``).
         decision_costs: energy per consulted layer, by level name.
+        charge_bypassed_layers: a layer bypassed by a higher layer's selection pays its
+            cost too (default :data:`CHARGE_BYPASSED_LAYERS`); False charges only the
+            layers consulted.
         record_trace: keep every cycle's :class:`CycleTrace` in ``self.trace``.
         trace_limit: keep at most this many cycles of trace (oldest dropped).
     """
@@ -88,6 +101,7 @@ class Mind:
         name: str | None = None,
         seed: int | np.random.SeedSequence | None = None,
         decision_costs: Mapping[str, float] | None = None,
+        charge_bypassed_layers: bool = CHARGE_BYPASSED_LAYERS,
         record_trace: bool = False,
         trace_limit: int = 100_000,
     ) -> None:
@@ -106,6 +120,9 @@ class Mind:
                     self.decision_costs[level] = check_value(DecisionCost, cost, level)
                 except ValueError as error:
                     raise MindError(f"decision_costs.{error}") from None
+        if not isinstance(charge_bypassed_layers, bool):
+            raise MindError("charge_bypassed_layers must be true or false")
+        self.charge_bypassed_layers = charge_bypassed_layers
         self._dominates = {
             name: frozenset(targets) for name, targets in dominance_map(self.layers).items()
         }
@@ -291,6 +308,8 @@ class Mind:
                 state.delegated, state.selected_by = False, None
             elif selected is not None:
                 if selected not in names:
+                    if deciding and self.charge_bypassed_layers:
+                        cost += costs[level]  # bypassed by the selection above: still paid
                     continue
                 candidates = (layer[selected],)
                 state.delegated, state.selected_by = True, selector

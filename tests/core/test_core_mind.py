@@ -379,13 +379,23 @@ def test_decision_cost_stops_at_the_layer_that_acts():
     assert mind.decide(percept_from_rows(ORE_N_GOLD_S)).decision_cost == pytest.approx(6.0)
 
 
-def test_decision_cost_skips_a_layer_delegated_past():
+@pytest.mark.parametrize(("charge_bypassed", "expected"), [(True, 7.0), (False, 5.0)])
+def test_a_layer_delegated_past_pays_only_under_the_bypass_rule(charge_bypassed, expected):
     top = Scripted(
         script=Proposal.select("move_forward", "ahead"),
         dominates=[*reactive_names(), "move_forward"],
     )
     mind = mind_with_top(top, decision_costs=COSTS)
-    assert mind.decide(percept_from_rows(OPEN)).decision_cost == pytest.approx(5.0)
+    assert mind.charge_bypassed_layers is True  # the default
+    mind.charge_bypassed_layers = charge_bypassed
+    # deliberative 4 (it selected) + reflexive 1 (it acted); reactive's 2 only if bypassed
+    assert mind.decide(percept_from_rows(OPEN)).decision_cost == pytest.approx(expected)
+
+
+def test_the_charging_rule_is_a_mind_setting():
+    with pytest.raises(MindError, match="charge_bypassed_layers"):
+        Mind(list(build_mind("reactive").layers), charge_bypassed_layers="yes")
+    assert build_mind("learning", charge_bypassed_layers=False).charge_bypassed_layers is False
 
 
 def test_default_decision_costs():
