@@ -125,8 +125,9 @@ def _stop_exploring(mind) -> None:
             agent.epsilon = 0.0
 
 
-PAIRED: dict[str, str] = {"life_expectancy": "t", "efficiency": "bootstrap"}
-"""The metrics each mind is paired on against the one below, and the interval each takes."""
+PAIRED: dict[str, str] = {"life_expectancy": "t", "efficiency": "t"}
+"""The metrics each mind is paired on against the one below, and the method (interval and
+p together, :mod:`smca_experiments.paired`) each takes."""
 
 
 def ladder_specs(
@@ -159,8 +160,8 @@ def ladder_specs(
 def paired_comparisons(
     by_mind: Mapping[str, Mapping[int, Mapping[str, Any]]], minds: Sequence[str]
 ) -> dict[str, dict[str, dict[str, Any]]]:
-    """Each mind against the one below it: ``[upper][metric] = {diff, low, high, p, n,
-    interval}``, paired over the seeds both have (in seed order)."""
+    """Each mind against the one below it: ``[upper][metric] = {diff, low, high, p, n, sd,
+    d_z, method, interval}``, paired over the seeds both have (in seed order)."""
     out: dict[str, dict[str, dict[str, Any]]] = {}
     for lower, upper in zip(minds[:-1], minds[1:], strict=True):
         seeds = sorted(set(by_mind[upper]) & set(by_mind[lower]))
@@ -226,8 +227,8 @@ def run_ladder(
         "decision_costs": dict(decision_costs or {}),
         "intervals": {
             "minds": "95%: Student-t; efficiency: percentile bootstrap (10000 resamples)",
-            "comparisons": "paired over seeds, 95%: life Student-t, efficiency percentile "
-            "bootstrap; p: paired t-test",
+            "comparisons": "paired over seeds: 95% Student-t interval and two-sided paired "
+            "t-test (one method for both)",
         },
     }
     write_json(out / "ladder_summary.json", {**meta, "minds": summary, "comparisons": comparisons})

@@ -72,7 +72,7 @@ def run_ablations(out: Path, ladder: Path) -> dict[str, Any]:
                     column(fixed, "life_expectancy"), column(undone, "life_expectancy"), "t"
                 ).as_dict(),
                 "efficiency": paired_difference(
-                    column(fixed, "efficiency"), column(undone, "efficiency"), "bootstrap"
+                    column(fixed, "efficiency"), column(undone, "efficiency"), "t"
                 ).as_dict(),
             },
             "undone_minus_deliberative": {
@@ -88,8 +88,7 @@ def run_ablations(out: Path, ladder: Path) -> dict[str, Any]:
         "cycles": meta["cycles"],
         "train_episodes": meta["train_episodes"],
         "paired_with": str(ladder / "ladder_runs.jsonl"),
-        "intervals": "95%, paired over seeds: life Student-t, efficiency percentile "
-        "bootstrap; p: paired t-test",
+        "intervals": "paired over seeds: 95% Student-t interval and two-sided paired t-test",
         "arms": arms,
     }
     write_json(out / "ablations.json", summary)

@@ -3,8 +3,8 @@
 Where does each SMCA layer pay for itself? The grid (a TOML file in the repository,
 :data:`GRID`) declares the conditions before anything is run; every condition is run on
 the same seeds for every mind and every one is reported. For each condition, each mind
-is paired against the one below it on life expectancy (Student-t interval) and
-efficiency (a proportion: percentile bootstrap interval), with the paired t-test's p.
+is paired against the one below it on life expectancy and efficiency (paired t interval
+and p), corrected over the map's family (:mod:`smca_experiments.map_family`).
 
 Files written to the output folder: ``ladder_map_runs.jsonl`` (one record per run, as it
 ends; an interrupted map resumes), ``ladder_map.json``, ``ladder_map.md`` and
@@ -19,7 +19,7 @@ from pathlib import Path
 from typing import Any, ClassVar
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
-from smca_experiments.ladder import MEASURES, PAIRED, RUN_FUNCTION, by_mind_and_seed, ladder_specs
+from smca_experiments.ladder import MEASURES, RUN_FUNCTION, by_mind_and_seed, ladder_specs
 from smca_experiments.ladder import paired_comparisons as pair_minds
 from smca_experiments.report import summarise, write_json
 from smca_experiments.runner import run_sweep
@@ -59,6 +59,10 @@ class Condition(BaseModel):
     """Learners keep exploring in the measured life, with the epsilon their training lives
     left them (by default they act on what they learned): a robot that learns while it
     lives, as SMCA's do."""
+    robustness_of: str | None = None
+    """A near-duplicate of the condition named here (most runs the same, or nearly): run
+    and reported as a robustness check of it, but its tests are not in the map's family
+    and it is no separate place where a layer wins."""
 
     @field_validator("name")
     @classmethod
@@ -107,6 +111,9 @@ class LadderGrid(LoadableConfig, BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
     config_name: ClassVar[str] = "ladder grid"
 
+    root_seed: int = Field(0, ge=0)
+    """The root the map's seeds split from: not the ladder's (0), so that the map's default
+    condition is a fresh sample rather than the ladder's first seeds again."""
     full: RunSize = RunSize()
     quick: RunSize = RunSize(seeds=2, cycles=60, train_episodes=1)
     conditions: tuple[Condition, ...] = Field(min_length=1)
@@ -119,6 +126,13 @@ class LadderGrid(LoadableConfig, BaseModel):
         defaults = [c.name for c in self.conditions if c.default]
         if len(defaults) != 1:
             raise ValueError(f"conditions: exactly one needs default = true, found {len(defaults)}")
+        primary = {c.name for c in self.conditions if c.robustness_of is None}
+        for condition in self.conditions:
+            if condition.robustness_of is not None and condition.robustness_of not in primary:
+                raise ValueError(
+                    f"conditions.{condition.name}.robustness_of: {condition.robustness_of!r} "
+                    "is not a condition of the grid that is itself no robustness check"
+                )
         return self
 
 
@@ -153,16 +167,19 @@ def run_ladder_map(
     grid_path: str | Path = GRID,
     quick: bool = False,
     seeds: int | None = None,
-    root_seed: int = 0,
+    root_seed: int | None = None,
     executor: str = "local",
     workers: int | None = None,
     address: str | None = None,
     progress: bool = True,
 ) -> dict[str, Any]:
-    """Run (or resume) the map of ``grid_path`` into ``out`` and write its files."""
+    """Run (or resume) the map of ``grid_path`` into ``out`` and write its files
+    (``root_seed`` None: the grid's)."""
     from smca.minds import LADDER
 
     grid = load_grid(grid_path)
+    if root_seed is None:
+        root_seed = grid.root_seed
     size = grid.quick if quick else grid.full
     if seeds is not None:
         size = size.model_copy(update={"seeds": seeds})
@@ -217,10 +234,14 @@ def summarise_map(
                 "world": condition.world,
                 "decision_costs": condition.decision_costs,
                 "explore_when_measured": condition.explore_when_measured,
+                "robustness_of": condition.robustness_of,
                 "minds": summarise(groups, MEASURES),
                 "comparisons": pair_minds(by_mind_and_seed(mine), list(minds)),
             }
         )
+    from smca_experiments.map_family import correct_map
+
+    families = correct_map(conditions, records, list(minds), size.seeds)
     return {
         "experiment": "ladder_map",
         "root_seed": root_seed,
@@ -230,32 +251,42 @@ def summarise_map(
         "intervals": {
             "minds": "mean and 95% interval over seeds: Student-t; efficiency: percentile "
             "bootstrap (10000 resamples, inside [0, 1])",
-            "comparisons": {
-                metric: ("paired Student-t" if kind == "t" else "paired percentile bootstrap")
-                for metric, kind in PAIRED.items()
-            },
-            "p": "two-sided paired t-test over seeds",
+            "comparisons": "paired over seeds: 95% Student-t interval and two-sided paired "
+            "t-test (one method for both)",
+            "correction": "Holm over the family (p_holm), Benjamini-Hochberg q beside (q_bh); "
+            "the primary conditions' distinct tests are one family, the robustness checks "
+            "another; a test whose two minds ran as in the default condition on every seed "
+            "is the default's test again (duplicate_of_default) and takes its values",
         },
+        "families": families,
         "conditions": conditions,
     }
 
 
-def wins(summary: Mapping[str, Any], alpha: float = 0.05) -> dict[str, list[str]]:
-    """Layer -> the conditions where it beats the mind below on some metric (paired
-    p < ``alpha``, positive difference)."""
+def wins(summary: Mapping[str, Any]) -> dict[str, list[str]]:
+    """Layer -> the primary conditions where it beats the mind below on some metric with
+    Holm's p (over the map's family) below alpha and a positive difference; a duplicate
+    of the default's test is no separate win."""
     out: dict[str, list[str]] = {layer: [] for layer in UPPER_LAYERS}
     for condition in summary["conditions"]:
+        if condition.get("robustness_of"):
+            continue
         for layer, metrics in condition["comparisons"].items():
-            if any(c["p"] < alpha and c["diff"] > 0 for c in metrics.values()):
+            if any(
+                c["survives"] and c["diff"] > 0 and not c["duplicate_of_default"]
+                for c in metrics.values()
+            ):
                 out[layer].append(condition["name"])
     return out
 
 
 def _cell(c: Mapping[str, Any], digits: int) -> str:
-    mark = "**" if c["p"] < 0.05 else ""
+    mark = "**" if c["survives"] else ""
+    low, high = c["low"], c["high"]
+    same = " (= default)" if c["duplicate_of_default"] else ""
     return (
-        f"{mark}{c['diff']:+.{digits}f}{mark} [{c['low']:+.{digits}f}, {c['high']:+.{digits}f}]"
-        f" p={c['p']:.2g}"
+        f"{mark}{c['diff']:+.{digits}f}{mark} [{low:+.{digits}f}, {high:+.{digits}f}]"
+        f" p={c['p']:.2g}, p_Holm={c['p_holm']:.2g}{same}"
     )
 
 
@@ -273,9 +304,15 @@ def markdown_report(summary: Mapping[str, Any]) -> str:
         "",
         "## Each layer against the mind below",
         "",
-        f"Paired difference upper - lower over n = {n} seeds, with its 95% interval "
-        "(life: paired Student-t; efficiency: paired percentile bootstrap) and the paired "
-        "t-test's p; **bold** where p < 0.05.",
+        f"Paired difference upper - lower over n = {n} seeds, with its 95% paired "
+        "Student-t interval and the two-sided paired t-test's p (one method for both), and "
+        "Holm's adjusted p over the family: the primary conditions' "
+        f"{summary['families']['primary']['tests']} distinct tests (life and efficiency), "
+        "the robustness checks' "
+        f"{summary['families']['robustness']['tests']} as a family of their own. **Bold**: "
+        "Holm's p < 0.05, and only that. '(= default)': both minds ran as in the default "
+        "condition on every seed, so the test is the default's again (its Holm p shown). "
+        "Condition marks: (R) a robustness check of the condition named, (!) a flag below.",
         "",
     ]
     for metric, digits, unit in (("life_expectancy", 1, "cycles"), ("efficiency", 3, "")):
@@ -283,7 +320,7 @@ def markdown_report(summary: Mapping[str, Any]) -> str:
         lines += [f"### {label}", "", "| condition | " + " | ".join(UPPER_LAYERS) + " |"]
         lines.append("|---|" + "---|" * len(UPPER_LAYERS))
         for condition in summary["conditions"]:
-            name = condition["name"] + (" (default)" if condition["default"] else "")
+            name = _label(condition)
             cells = [_cell(condition["comparisons"][u][metric], digits) for u in UPPER_LAYERS]
             lines.append(f"| {name} | " + " | ".join(cells) + " |")
         lines.append("")
@@ -291,7 +328,24 @@ def markdown_report(summary: Mapping[str, Any]) -> str:
     lines += ["## Where each layer wins", ""]
     for layer in UPPER_LAYERS:
         where = ", ".join(won[layer]) if won[layer] else "nowhere in this grid"
-        lines.append(f"- {layer} beats {_below(layer)} (p < 0.05, either metric): {where}")
+        lines.append(
+            f"- {layer} beats {_below(layer)} (Holm's p < 0.05 over the map's family, either "
+            f"metric, primary conditions): {where}"
+        )
+    lines += ["", "## Flags", ""]
+    flagged = [(c["name"], f) for c in summary["conditions"] for f in c.get("flags", [])]
+    lines += [f"- {name}: {flag}" for name, flag in flagged] or ["- none"]
+    lines += [
+        "",
+        f"Runs equal to the same mind's run in the default condition, of n = {n} seeds:",
+        "",
+        "| condition | " + " | ".join(summary["conditions"][0]["minds"]) + " |",
+        "|---|" + "---|" * len(summary["conditions"][0]["minds"]),
+    ]
+    for condition in summary["conditions"]:
+        counts = condition.get("runs_equal_to_default", {})
+        cells = [str(counts.get(m, 0)) for m in condition["minds"]]
+        lines.append(f"| {_label(condition)} | " + " | ".join(cells) + " |")
     lines += ["", "## The conditions", ""]
     for condition in summary["conditions"]:
         lines += [
@@ -322,6 +376,15 @@ def markdown_report(summary: Mapping[str, Any]) -> str:
             lines.append(f"| {mind} | " + " | ".join(cells) + " |")
         lines.append("")
     return "\n".join(lines)
+
+
+def _label(condition: Mapping[str, Any]) -> str:
+    name = condition["name"] + (" (default)" if condition["default"] else "")
+    if condition.get("robustness_of"):
+        name += f" (R: {condition['robustness_of']})"
+    if condition.get("flags"):
+        name += " (!)"
+    return name
 
 
 def _lives(count: int) -> str:
@@ -358,12 +421,14 @@ def heat_map(path: Path, summary: Mapping[str, Any]) -> Path:
         gain = np.array(
             [[c["comparisons"][u][metric]["diff"] for c in conditions] for u in UPPER_LAYERS]
         )
-        p = np.array([[c["comparisons"][u][metric]["p"] for c in conditions] for u in UPPER_LAYERS])
+        kept = np.array(
+            [[c["comparisons"][u][metric]["survives"] for c in conditions] for u in UPPER_LAYERS]
+        )
         top = float(np.abs(gain).max()) or 1.0
         image = ax.imshow(gain, cmap="RdBu", vmin=-top, vmax=top, aspect="auto")
         for i in range(gain.shape[0]):
             for j in range(gain.shape[1]):
-                star = " *" if p[i, j] < 0.05 else ""
+                star = " *" if kept[i, j] else ""
                 ax.text(
                     j, i, f"{gain[i, j]:+.{digits}f}{star}", ha="center", va="center", fontsize=7
                 )
@@ -376,8 +441,8 @@ def heat_map(path: Path, summary: Mapping[str, Any]) -> Path:
         fig.colorbar(image, ax=ax, shrink=0.8)
     fig.suptitle(
         f"Paired gain of each layer over the mind below, mean over n = {summary['seeds']} seeds "
-        "(* paired t-test p < 0.05; intervals in ladder_map.md: life paired Student-t, "
-        "efficiency paired percentile bootstrap)",
+        "(* Holm-adjusted paired t-test p < 0.05 over the map's family; 95% paired Student-t "
+        "intervals in ladder_map.md)",
         fontsize=10,
     )
     path.parent.mkdir(parents=True, exist_ok=True)

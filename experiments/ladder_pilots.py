@@ -156,8 +156,7 @@ def run_pilots(out: Path) -> dict[str, Any]:
     )
     summary: dict[str, Any] = {
         "seeds": list(SEEDS),
-        "intervals": "mean over seeds; paired: life Student-t 95%, efficiency percentile "
-        "bootstrap 95%, p two-sided paired t-test",
+        "intervals": "mean over seeds; paired: 95% Student-t interval and two-sided paired t-test",
         "pilots": {},
     }
     for name, pilot in PILOTS.items():

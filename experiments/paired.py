@@ -1,47 +1,68 @@
-"""Paired comparisons over seeds, with the interval that fits each metric.
+"""Paired comparisons over seeds: one method gives both the interval and the p-value.
 
 Each seed gives one difference ``upper - lower``; what is reported is their mean, a 95%
-interval for it and the paired t-test's two-sided p-value for "no difference". The
-statistics are :mod:`smca_experiments.stats`'s; this module only picks the interval:
+interval for it and the two-sided p-value for "no difference", both from one method:
 
-- ``"t"``: Student-t on the differences, for an unbounded mean (life in cycles);
-- ``"bootstrap"``: the percentile bootstrap of the mean difference, for a proportion
-  (efficiency). Its bounds are means of resampled differences, so they never leave the
-  range the differences can take ([-1, 1] for two proportions), unlike a t interval.
+- ``"t"`` (the default): the paired Student-t test and its interval;
+- ``"sign-flip"``: the paired sign-flip permutation test (exact up to 20 seeds, seeded
+  Monte Carlo beyond) and the interval got by inverting it, which stays inside the range
+  of the differences ([-1, 1] for two proportions). See
+  :mod:`smca_experiments.signflip`.
+
+An interval from one method beside a p from another can disagree (a bootstrap interval
+excluding 0 beside a t-test's p = 0.063): that is why there is no mixing here. A
+difference that is the same on every seed is reported as deterministic, not as a test.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass
 from typing import Literal
 
 from smca_experiments.stats import bootstrap_mean_interval, paired_t
 
-IntervalKind = Literal["t", "bootstrap"]
+Method = Literal["t", "sign-flip"]
+METHODS: tuple[str, ...] = ("t", "sign-flip")
 BOOTSTRAP_SEED = 20240607
-"""The bootstrap is seeded: the same differences give the same interval."""
+"""The bootstrap of one arm's proportion is seeded: the same values give the same interval."""
+
+DESCRIPTIONS = {
+    "t": "paired Student-t 95% interval and two-sided paired t-test",
+    "sign-flip": "paired sign-flip permutation test (exact for n <= 20, seeded Monte Carlo "
+    "beyond) and the 95% interval that inverts it",
+}
 
 
 @dataclass(frozen=True)
 class PairedDifference:
-    """Mean of ``upper - lower`` over paired seeds, its interval and the paired p-value."""
+    """Mean of ``upper - lower`` over paired seeds, its interval and p, from ``method``
+    (``"t"``, ``"sign-flip exact"``, ``"sign-flip Monte Carlo"`` or ``"deterministic"``);
+    ``interval`` is the method asked for."""
 
     diff: float
     low: float
     high: float
     p: float
     n: int
+    sd: float
+    d_z: float
+    method: str
     interval: str
 
-    def as_dict(self) -> dict[str, float | int | str]:
-        return asdict(self)
+    def as_dict(self) -> dict[str, float | int | str | None]:
+        """As JSON values: an infinite or undefined number becomes None."""
+        return {
+            key: (None if isinstance(value, float) and not math.isfinite(value) else value)
+            for key, value in asdict(self).items()
+        }
 
 
 def paired_difference(
     upper: Sequence[float],
     lower: Sequence[float],
-    interval: IntervalKind = "t",
+    method: Method = "t",
     confidence: float = 0.95,
 ) -> PairedDifference:
     """The paired difference of two arms measured on the same seeds, in the same order."""
@@ -49,15 +70,17 @@ def paired_difference(
         raise ValueError(f"paired arms need equal lengths, got {len(upper)} and {len(lower)}")
     if len(upper) < 2:
         raise ValueError("a paired comparison needs at least 2 seeds")
-    if interval not in ("t", "bootstrap"):
-        raise ValueError(f"interval must be 't' or 'bootstrap', got {interval!r}")
-    test = paired_t(upper, lower, confidence)
-    low, high = test.low, test.high
-    if interval == "bootstrap":
-        differences = [float(a) - float(b) for a, b in zip(upper, lower, strict=True)]
-        boot = bootstrap_mean_interval(differences, confidence, seed=BOOTSTRAP_SEED)
-        low, high = boot.low, boot.high
-    return PairedDifference(test.diff, low, high, test.p, test.n, interval)
+    if method not in METHODS:
+        raise ValueError(f"method must be one of {', '.join(METHODS)}, got {method!r}")
+    if method == "t":
+        test = paired_t(upper, lower, confidence)
+    else:
+        from smca_experiments.signflip import sign_flip_test
+
+        test = sign_flip_test(upper, lower, confidence)
+    return PairedDifference(
+        test.diff, test.low, test.high, test.p, test.n, test.sd, test.d_z, test.method, method
+    )
 
 
 def proportion_interval(values: Sequence[float], confidence: float = 0.95) -> dict[str, float]:

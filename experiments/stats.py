@@ -98,6 +98,28 @@ def t_cdf(t: float, df: float) -> float:
     return 1.0 - tail if t > 0 else tail
 
 
+SMALLEST_P = 5e-324
+"""A p-value below the smallest positive double is reported as this one, never as 0."""
+
+
+def t_sf(t: float, df: float) -> float:
+    """P(T > t), from the incomplete beta directly (never as 1 - cdf, which loses every
+    digit below 1e-16 and prints 2.2e-16 or 0 for a tiny tail)."""
+    if t < 0:
+        return 1.0 - t_sf(-t, df)
+    return 0.5 * t_two_sided_p(t, df)
+
+
+def t_two_sided_p(t: float, df: float) -> float:
+    """P(|T| >= |t|) = I_{df / (df + t^2)}(df / 2, 1 / 2), at least :data:`SMALLEST_P`."""
+    if not df > 0.0:
+        raise ValueError(f"df must be positive, got {df}")
+    if math.isinf(t):
+        return SMALLEST_P
+    x = df / (df + t * t)
+    return min(1.0, max(_incomplete_beta(df / 2.0, 0.5, x), SMALLEST_P))
+
+
 def _t_pdf(t: float, df: float) -> float:
     log_norm = math.lgamma((df + 1.0) / 2.0) - math.lgamma(df / 2.0) - 0.5 * math.log(df * math.pi)
     return math.exp(log_norm - (df + 1.0) / 2.0 * math.log1p(t * t / df))
@@ -140,22 +162,33 @@ def _beta_fraction(a: float, b: float, x: float) -> float:
 
 @dataclass(frozen=True)
 class PairedTest:
-    """Mean of per-seed differences a - b, its two-sided Student-t interval, and the
-    two-sided p-value of the paired t-test (H0: mean difference 0)."""
+    """Mean of per-seed differences a - b, its two-sided interval and the two-sided
+    p-value (H0: mean difference 0), both from one ``method``: ``"t"`` (the paired
+    t-test), ``"sign-flip exact"`` / ``"sign-flip Monte Carlo"`` (the permutation test
+    of :mod:`smca_experiments.signflip`) or ``"deterministic"`` (every seed gives the same
+    difference: no test, see :func:`paired_t`). ``sd`` is the differences' sample standard
+    deviation and ``d_z`` the mean over it (NaN where sd is 0)."""
 
     diff: float
     low: float
     high: float
     p: float
     n: int
+    sd: float = math.nan
+    d_z: float = math.nan
+    method: str = "t"
 
 
 def paired_t(a: Iterable[float], b: Iterable[float], confidence: float = 0.95) -> PairedTest:
     """The paired t-test of ``a`` against ``b`` (one value per seed, in seed order).
 
-    With n < 2 the interval and p are NaN. When every difference is the same the
-    standard error is 0: p is 1 if that difference is 0, else 0 (the interval is the
-    point)."""
+    With n < 2 the interval and p are NaN. When every difference is the same (the
+    standard error is 0, as for a deterministic quantity such as a learner's bytes) there
+    is no t statistic: the result says ``method="deterministic"``, the interval is the
+    point, and p is what an exact sign-flip test gives such data, 1 for a difference of 0
+    and 2 / 2^n otherwise (only the all-plus and all-minus flips are as extreme), so that
+    a family's correction can still count it. p comes from the t survival function
+    (:func:`t_two_sided_p`): never 0."""
     xs, ys = [float(v) for v in a], [float(v) for v in b]
     if len(xs) != len(ys):
         raise ValueError(f"paired samples differ in length: {len(xs)} and {len(ys)}")
@@ -167,13 +200,14 @@ def paired_t(a: Iterable[float], b: Iterable[float], confidence: float = 0.95) -
     if n < 2:
         return PairedTest(mean, math.nan, math.nan, math.nan, n)
     variance = math.fsum((v - mean) ** 2 for v in d) / (n - 1)
-    se = math.sqrt(variance / n)
+    sd = math.sqrt(variance)
+    se = sd / math.sqrt(n)
     if se == 0.0 or se <= 1e-15 * max(abs(mean), 1e-300):
-        return PairedTest(mean, mean, mean, 1.0 if mean == 0.0 else 0.0, n)
+        p = 1.0 if mean == 0.0 else max(2.0 ** (1 - n), SMALLEST_P)
+        return PairedTest(mean, mean, mean, p, n, 0.0, math.nan, "deterministic")
     half = t_quantile(0.5 + confidence / 2.0, n - 1) * se
-    t = abs(mean) / se
-    p = 2.0 * (1.0 - t_cdf(t, n - 1))
-    return PairedTest(mean, mean - half, mean + half, min(max(p, 0.0), 1.0), n)
+    p = t_two_sided_p(mean / se, n - 1)
+    return PairedTest(mean, mean - half, mean + half, p, n, sd, mean / sd, "t")
 
 
 def bootstrap_mean_interval(

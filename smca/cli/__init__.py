@@ -14,7 +14,7 @@ import sys
 import traceback
 from collections.abc import Sequence
 
-from smca.cli import classic, field, graph, ladder, ladder_map, link, listing, paper
+from smca.cli import classic, confirm, field, graph, ladder, ladder_map, link, listing, paper
 from smca.cli.shell import (
     EXIT_BAD_INPUT,
     EXIT_CLOSED_PIPE,
@@ -56,6 +56,7 @@ def build_parser() -> Parser:
     ladder.add_parser(experiments)
     ladder_map.add_parser(experiments)
     paper.add_parser(experiments)
+    confirm.add_parser(experiments)
 
     graph.add_parser(commands)
     listing.add_parser(commands)

@@ -30,7 +30,7 @@ def add_parser(experiments: Any) -> None:
     )
     ladder_map.add_argument("--out", default="runs/ladder_map", help="results folder (resumable)")
     add_sweep_arguments(ladder_map)
-    ladder_map.set_defaults(handler=experiment_ladder_map)
+    ladder_map.set_defaults(handler=experiment_ladder_map, seed=None)  # the grid's root
 
 
 def experiment_ladder_map(args: argparse.Namespace, console: Console) -> int:
@@ -58,7 +58,7 @@ def experiment_ladder_map(args: argparse.Namespace, console: Console) -> int:
         )
     table = Table(
         title=f"paired gain over the mind below, n = {result['seeds']} seeds: "
-        "life (cycles) / efficiency; * p < 0.05",
+        "life (cycles) / efficiency; paired t; * Holm's p < 0.05 over the map's family",
         header_style="bold",
     )
     table.add_column("condition")
@@ -80,5 +80,5 @@ def experiment_ladder_map(args: argparse.Namespace, console: Console) -> int:
 
 
 def _mark(comparison: dict[str, float], digits: int) -> str:
-    star = "*" if comparison["p"] < 0.05 else ""
+    star = "*" if comparison["survives"] else ""
     return f"{comparison['diff']:+.{digits}f}{star}"

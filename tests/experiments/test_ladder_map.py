@@ -114,19 +114,27 @@ def test_paired_statistics_per_condition_match_a_hand_computation():
         assert learning["low"] == pytest.approx(2.5 - half)
         assert learning["high"] == pytest.approx(2.5 + half)
         meta = condition["comparisons"]["metacontrol"]["efficiency"]
-        assert meta["diff"] == pytest.approx(0.175) and meta["interval"] == "bootstrap"
-        assert 0.0 <= meta["low"] <= 0.175 <= meta["high"] <= 0.4
+        assert meta["diff"] == pytest.approx(0.175) and meta["interval"] == "t"
+        # differences 0.1, 0.2, 0, 0.4: the paired t interval, the same method as its p
+        half = 3.182446305284263 * math.sqrt(0.0291666 / 4)
+        assert meta["low"] == pytest.approx(0.175 - half, abs=1e-4)
+        assert meta["family"] == "primary" and not meta["duplicate_of_default"]
         assert condition["comparisons"]["metacognition"]["efficiency"]["diff"] == pytest.approx(
             -0.175
         )
         assert condition["minds"]["learning"]["life_expectancy"]["n"] == 4
     lean = summary["conditions"][1]
     assert lean["world"] == {"food_abundance": 0.5} and not lean["default"]
-    # reactive gains 5, 6, 5, 6 and metacontrol 7, 5, 6, 2 cycles: both p < 0.05; learning's
-    # 2, 3, 0, 5 has p = 0.096 and metacontrol's efficiency gain p = 0.13: no win there
+    # reactive gains 5, 6, 5, 6 and metacontrol 7, 5, 6, 2 cycles: both p < 0.05 raw, but
+    # over the family of 20 tests only reactive's survives Holm; learning's 2, 3, 0, 5 has
+    # p = 0.096 and metacontrol's efficiency gain p = 0.13: no win there either
+    meta_life = summary["conditions"][0]["comparisons"]["metacontrol"]["life_expectancy"]
+    assert meta_life["p"] < 0.05 <= meta_life["p_holm"] and not meta_life["survives"]
+    assert summary["families"]["primary"]["tests"] == 20
     won = wins(summary)
-    assert won["reactive"] == won["metacontrol"] == ["plain", "lean"]
-    assert won["deliberative"] == won["learning"] == won["metacognition"] == []
+    assert won["reactive"] == ["plain", "lean"]
+    assert won["deliberative"] == won["learning"] == won["metacontrol"] == []
+    assert won["metacognition"] == []
 
 
 def test_report_and_heat_map_name_every_condition(tmp_path):
@@ -141,7 +149,7 @@ def test_report_and_heat_map_name_every_condition(tmp_path):
     text = markdown_report(summary)
     for name in ("plain (default)", "lean"):
         assert name in text
-    assert "n = 3" in text and "Student-t" in text and "bootstrap" in text
+    assert "n = 3" in text and "Student-t" in text and "Holm" in text
     png = heat_map(tmp_path / "map.png", summary)
     assert png.stat().st_size > 5000
 

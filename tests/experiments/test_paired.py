@@ -44,8 +44,9 @@ def test_the_pairing_is_by_position_and_the_sign_is_upper_minus_lower():
 def test_equal_differences_have_no_spread():
     same = paired_difference([1.0, 2.0, 3.0], [1.0, 2.0, 3.0], "t")
     assert (same.diff, same.low, same.high, same.p) == (0.0, 0.0, 0.0, 1.0)
-    shifted = paired_difference([2.0, 3.0, 4.0], [1.0, 2.0, 3.0], "bootstrap")
-    assert (shifted.diff, shifted.low, shifted.high, shifted.p) == (1.0, 1.0, 1.0, 0.0)
+    shifted = paired_difference([2.0, 3.0, 4.0], [1.0, 2.0, 3.0], "sign-flip")
+    assert (shifted.diff, shifted.low, shifted.high) == (1.0, 1.0, 1.0)
+    assert shifted.method == "deterministic" and shifted.p == pytest.approx(2 / 8)
 
 
 def test_bootstrap_interval_is_close_to_the_exact_bootstrap():
@@ -61,8 +62,10 @@ def test_proportions_keep_their_interval_inside_zero_and_one():
     values = [0.0, 0.0, 0.0, 0.02, 0.0, 1.0, 1.0]
     summary = proportion_interval(values)
     assert 0.0 <= summary["low"] <= summary["mean"] <= summary["high"] <= 1.0
-    d = paired_difference([1.0, 1.0, 0.9, 1.0], [0.0, 0.1, 0.0, 0.0], "bootstrap")
-    assert -1.0 <= d.low <= d.diff <= d.high <= 1.0
+    d = paired_difference(
+        [1.0, 1.0, 0.9, 1.0, 0.8, 1.0, 1.0], [0.0, 0.1, 0.0, 0.0, 0.2, 0.0, 0.3], "sign-flip"
+    )
+    assert -1.0 <= d.low <= d.diff <= d.high <= 1.0 and d.method == "sign-flip exact"
     with pytest.raises(ValueError, match="proportion"):
         proportion_interval([0.5, 1.5])
 
@@ -72,5 +75,5 @@ def test_unpaired_or_single_seed_input_is_refused():
         paired_difference([1.0, 2.0], [1.0])
     with pytest.raises(ValueError, match="at least 2"):
         paired_difference([1.0], [2.0])
-    with pytest.raises(ValueError, match="interval"):
-        paired_difference(UPPER, LOWER, "normal")
+    with pytest.raises(ValueError, match="method"):
+        paired_difference(UPPER, LOWER, "bootstrap")

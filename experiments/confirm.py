@@ -1,0 +1,319 @@
+"""Confirm the registered claims on the confirmation root: runs, tests, corrections, verdicts.
+
+Every claim selected runs its two minds or arms on the first n seeds of the confirmation
+root (n its family's), through the same run functions as the ladder and the paper
+experiments; the runs go to one resumable, locked sweep (``confirm_runs.jsonl``), every
+record carrying the registry's blob hash. Per claim: the paired difference a - b with the
+family's method (interval and p together), the difference as % of b's mean, d_z, and,
+within its family, Holm's adjusted p and the Benjamini-Hochberg q. A claim of the family
+that was not run this time counts as p = 1, so a partial run never corrects over fewer
+claims than were declared. The verdict follows from the registry alone:
+
+- ``confirmed``: Holm's p below the family's alpha, and a - b in the declared direction;
+- ``reversed``: Holm's p below alpha, and a - b the other way;
+- ``not confirmed``: anything else.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+from smca_experiments.claims import Claim, Registry, load_registry, registry_identity
+from smca_experiments.specs import RunSpec, spawn_seeds
+
+from smca.core.errors import SmcaError
+
+RUN_FUNCTION = "smca_experiments.confirm:run_one"
+RUNS = "confirm_runs.jsonl"
+
+
+class RegistryMismatchError(SmcaError, ValueError):
+    """The results folder holds records made under another registry."""
+
+
+def run_one(spec: RunSpec) -> dict[str, Any]:
+    """One mind or arm of one claim's experiment on one confirmation seed."""
+    if spec.config["experiment"].startswith("paper"):
+        from smca_experiments.paper import run_one as paper_run
+
+        return paper_run(spec)
+    from smca_experiments.ladder import run_one as ladder_run
+
+    return ladder_run(spec)
+
+
+# -- the runs a claim needs -----------------------------------------------------------
+
+
+def _ladder_configs(claim: Claim, registry: Registry, folder: Path) -> list[dict[str, Any]]:
+    from smca_experiments.ladder_map import load_grid
+
+    settings = registry.settings(claim.experiment)
+    grid = load_grid(folder / settings.grid)
+    conditions = {c.name: c for c in grid.conditions}
+    if claim.condition not in conditions:
+        raise ValueError(f"claims.{claim.id}: no condition {claim.condition!r} in {settings.grid}")
+    condition = conditions[claim.condition]
+    from smca.core.mind import CHARGE_BYPASSED_LAYERS
+
+    base: dict[str, Any] = {
+        "experiment": "ladder",
+        "condition": condition.name,
+        "cycles": settings.cycles,
+        "train_episodes": settings.train_episodes,
+        "charge_bypassed_layers": CHARGE_BYPASSED_LAYERS,
+    }
+    if condition.world:
+        base["world"] = dict(condition.world)
+    if condition.decision_costs:
+        base["decision_costs"] = dict(condition.decision_costs)
+    if condition.explore_when_measured:
+        base["explore_when_measured"] = True
+    return [{**base, "mind": mind} for mind in (claim.a, claim.b)]
+
+
+def _paper_configs(claim: Claim, registry: Registry, folder: Path) -> list[dict[str, Any]]:
+    from smca_experiments.paper_config import PaperExperiment
+
+    settings = registry.settings(claim.experiment)
+    config = str(folder / settings.config) if settings.config else None
+    experiment = PaperExperiment.load(
+        config,
+        {
+            "scenario": claim.scenario,
+            "preset": settings.preset,
+            "iterations": [claim.iteration],
+            "arms": [claim.a, claim.b],
+        },
+    )
+    scenario = experiment.scenario_config().model_dump(mode="json")
+    return [
+        {
+            "experiment": claim.experiment,
+            "scenario": claim.scenario,
+            "preset": experiment.preset,
+            "arm": arm,
+            "iterations": claim.iteration,
+            "settings": scenario,
+        }
+        for arm in (claim.a, claim.b)
+    ]
+
+
+def claim_configs(claim: Claim, registry: Registry, folder: Path) -> list[dict[str, Any]]:
+    """The run configs of a claim's a and b (without seed and registry hash)."""
+    if claim.experiment.startswith("paper"):
+        return _paper_configs(claim, registry, folder)
+    return _ladder_configs(claim, registry, folder)
+
+
+def confirmation_specs(
+    claims: Sequence[Claim], registry: Registry, folder: Path, blob: str
+) -> tuple[list[RunSpec], dict[str, tuple[RunSpec, ...]]]:
+    """Every distinct run the claims need, and each claim's runs as (a specs, b specs)."""
+    specs: dict[str, RunSpec] = {}
+    by_claim: dict[str, tuple[RunSpec, ...]] = {}
+    root = registry.seeds.confirmation_root
+    for claim in claims:
+        n = registry.families[claim.family].n
+        seeds = spawn_seeds(root, n)
+        mine = []
+        for config in claim_configs(claim, registry, folder):
+            for seed in seeds:
+                spec = RunSpec("confirm", {**config, "registry": blob}, seed)
+                spec = specs.setdefault(spec.key, spec)
+                mine.append(spec)
+        by_claim[claim.id] = tuple(mine)
+    return list(specs.values()), by_claim
+
+
+# -- the analysis ---------------------------------------------------------------------
+
+
+def claim_values(claim: Claim, record: Mapping[str, Any]) -> float:
+    """A claim's endpoint in one run's result."""
+    result = record["result"]
+    if claim.experiment.startswith("paper"):
+        from smca_experiments.paper_summary import metric_value
+
+        start = claim.first_iteration - 1
+        return metric_value(result["per_iteration"], claim.metric, start, claim.iteration)
+    return float(result[claim.metric])
+
+
+def verdict(diff: float, p_holm: float, direction: str, alpha: float) -> str:
+    """The registry's rule: see the module docstring."""
+    if not p_holm < alpha:
+        return "not confirmed"
+    agrees = diff > 0 if direction == "greater" else diff < 0
+    return "confirmed" if agrees else "reversed"
+
+
+def analyse_claim(
+    claim: Claim, registry: Registry, a: Sequence[float], b: Sequence[float]
+) -> dict[str, Any]:
+    from smca_experiments.paired import paired_difference
+
+    family = registry.families[claim.family]
+    test = paired_difference(a, b, family.method).as_dict()
+    baseline = math.fsum(b) / len(b)
+    percent = test["diff"] / abs(baseline) * 100.0 if baseline else None
+    return {
+        "id": claim.id,
+        "statement": claim.statement,
+        "family": claim.family,
+        "experiment": claim.experiment,
+        "endpoint": claim.endpoint(),
+        "comparison": f"{claim.a} - {claim.b}",
+        "direction": claim.direction,
+        "n": test["n"],
+        "mean_a": math.fsum(a) / len(a),
+        "mean_b": baseline,
+        "diff": test["diff"],
+        "low": test["low"],
+        "high": test["high"],
+        "percent_of_baseline": percent,
+        "sd": test["sd"],
+        "d_z": test["d_z"],
+        "p": test["p"],
+        "method": test["method"],
+    }
+
+
+def correct(rows: list[dict[str, Any]], registry: Registry) -> None:
+    """Holm's p and the BH q within each family, unrun claims counting as p = 1; then the
+    verdicts."""
+    from smca_experiments.multiplicity import benjamini_hochberg, holm
+
+    by_id = {row["id"]: row for row in rows}
+    for name, family in registry.families.items():
+        declared = registry.family_claims(name)
+        p = [by_id[c.id]["p"] if c.id in by_id else 1.0 for c in declared]
+        for claim, p_holm, q_bh in zip(declared, holm(p), benjamini_hochberg(p), strict=True):
+            row = by_id.get(claim.id)
+            if row is None:
+                continue
+            row["p_holm"], row["q_bh"] = p_holm, q_bh
+            row["m"] = len(declared)
+            row["not_run_in_family"] = [c.id for c in declared if c.id not in by_id]
+            row["verdict"] = verdict(row["diff"], p_holm, claim.direction, family.alpha)
+
+
+def confirm(
+    out: Path,
+    registry_path: str | Path | None = None,
+    only: list[str] | None = None,
+    *,
+    executor: str = "local",
+    workers: int | None = None,
+    address: str | None = None,
+    progress: bool = True,
+) -> dict[str, Any]:
+    """Run (or resume) the selected claims into ``out`` and write ``confirmation.json``
+    and ``confirmation.md``."""
+    from smca_experiments.claims import REGISTRY
+    from smca_experiments.lock import folder_lock
+    from smca_experiments.records import load_records
+    from smca_experiments.report import write_json
+    from smca_experiments.runner import run_sweep
+
+    path = Path(registry_path or REGISTRY)
+    registry = load_registry(path)
+    claims = registry.select(only)
+    identity = registry_identity(path)
+    specs, by_claim = confirmation_specs(claims, registry, path.parent, identity["blob"])
+    out.mkdir(parents=True, exist_ok=True)
+    with folder_lock(out):
+        check_same_registry(out, identity["blob"])
+        records = run_sweep(
+            RUN_FUNCTION,
+            specs,
+            out / RUNS,
+            executor=executor,
+            workers=workers,
+            address=address,
+            progress=progress,
+        )
+        del records
+        stored = load_records(out / RUNS)
+        rows = []
+        for claim in claims:
+            runs = by_claim[claim.id]
+            half = len(runs) // 2
+            a = [claim_values(claim, stored[s.key]) for s in runs[:half]]
+            b = [claim_values(claim, stored[s.key]) for s in runs[half:]]
+            rows.append(analyse_claim(claim, registry, a, b))
+        correct(rows, registry)
+        summary = {
+            "registry": identity,
+            "confirmation_root": registry.seeds.confirmation_root,
+            "families": {
+                name: {
+                    **family.model_dump(),
+                    "claims": [c.id for c in registry.family_claims(name)],
+                }
+                for name, family in registry.families.items()
+            },
+            "selected": [c.id for c in claims],
+            "declared_not_run": [c.id for c in registry.claims if c.id not in by_claim],
+            "claims": rows,
+            "run_cpu_seconds": _run_seconds(stored.values()),
+        }
+        write_json(out / "confirmation.json", _finite(summary))
+        from smca_experiments.confirm_report import markdown
+
+        from smca.files import atomic_write_text
+
+        atomic_write_text(out / "confirmation.md", markdown(summary))
+    return summary
+
+
+def check_same_registry(out: Path, blob: str) -> None:
+    """Refuse a folder whose records (or report) were made under another registry."""
+    import json
+
+    from smca_experiments.records import load_records
+
+    for record in load_records(out / RUNS).values():
+        made = record["config"].get("registry")
+        if made != blob:
+            raise RegistryMismatchError(
+                f"{out} holds confirmation records made under another claims registry "
+                f"(blob {str(made)[:12]}, this one is {blob[:12]}); confirm into another --out"
+            )
+    report = out / "confirmation.json"
+    if report.is_file():
+        from smca.files import read_bounded
+
+        try:
+            made = json.loads(read_bounded(report, "max_config_bytes", "report"))["registry"][
+                "blob"
+            ]
+        except (ValueError, KeyError, TypeError):
+            made = None
+        if made != blob:
+            raise RegistryMismatchError(
+                f"{report} was made under another claims registry; confirm into another --out"
+            )
+
+
+def _run_seconds(records: Any) -> float:
+    total = 0.0
+    for record in records:
+        result = record["result"]
+        total += float(result.get("cpu_seconds", record.get("wall_seconds", 0.0)))
+    return round(total, 1)
+
+
+def _finite(value: Any) -> Any:
+    """Strict JSON: infinite or undefined numbers become None."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, dict):
+        return {k: _finite(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_finite(v) for v in value]
+    return value

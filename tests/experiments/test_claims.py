@@ -1,0 +1,113 @@
+"""The registry of claims: its seeds, its rules, and the verdicts it gives."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+from smca_experiments.claims import (
+    REGISTRY,
+    Registry,
+    development_seeds,
+    git_blob,
+    load_registry,
+    overlap,
+)
+from smca_experiments.confirm import analyse_claim, correct, verdict
+from smca_experiments.specs import spawn_seeds
+
+from fungus_world.errors import ConfigError
+
+
+def test_the_project_registry_keeps_its_confirmation_seeds_apart():
+    registry = load_registry()
+    assert registry.seeds.confirmation_root == 20261223
+    assert set(range(100)) <= set(registry.seeds.development_roots)
+    assert set(range(9000, 9008)) <= set(registry.seeds.pilot_seeds)
+    assert overlap(registry) == set()
+    largest = max(f.n for f in registry.families.values())
+    confirmation = spawn_seeds(registry.seeds.confirmation_root, largest)
+    assert len(set(confirmation)) == largest
+    assert not set(confirmation) & development_seeds(registry.seeds)
+
+
+def registry(**changes) -> Registry:
+    data = {
+        "seeds": {"confirmation_root": 50, "development_roots": [0, 1], "checked_per_root": 10},
+        "families": {"f": {"description": "one family", "n": 5}},
+        "claims": [
+            {
+                "id": "one",
+                "statement": "reactive outlives reflexive",
+                "family": "f",
+                "experiment": "ladder",
+                "a": "reactive",
+                "b": "reflexive",
+                "metric": "life_expectancy",
+                "direction": "greater",
+            }
+        ],
+    }
+    for key, value in changes.items():
+        data[key] = value
+    return Registry.from_mapping(data)
+
+
+def test_the_disjointness_check_finds_a_clash():
+    clash = spawn_seeds(50, 5)[2]
+    bad = registry(
+        seeds={"confirmation_root": 50, "development_roots": [0], "pilot_seeds": [clash]}
+    )
+    assert overlap(bad) == {clash}
+    with pytest.raises(ConfigError, match="confirmation root is also a development root"):
+        registry(seeds={"confirmation_root": 1, "development_roots": [0, 1]})
+
+
+def test_a_claim_needs_a_known_family_and_a_fitting_endpoint():
+    good = registry().claims[0].model_dump()
+    with pytest.raises(ConfigError, match="no family"):
+        registry(claims=[{**good, "family": "g"}])
+    with pytest.raises(ConfigError, match="metric"):
+        registry(claims=[{**good, "metric": "radio_energy_efficiency"}])
+    with pytest.raises(ConfigError, match="declared twice"):
+        registry(claims=[good, good])
+    paper = {**good, "experiment": "paper-link", "a": "madqrl", "b": "random"}
+    with pytest.raises(ConfigError, match="iteration"):
+        registry(claims=[{**paper, "metric": "delivery_ratio"}])
+    with pytest.raises(ConfigError, match="window_start"):
+        registry(claims=[{**paper, "metric": "delivery_ratio", "scope": "window", "iteration": 10}])
+
+
+@pytest.mark.parametrize(
+    ("diff", "p_holm", "direction", "expected"),
+    [
+        (2.0, 0.01, "greater", "confirmed"),
+        (-2.0, 0.01, "greater", "reversed"),
+        (-2.0, 0.01, "less", "confirmed"),
+        (2.0, 0.01, "less", "reversed"),
+        (2.0, 0.05, "greater", "not confirmed"),  # alpha is strict
+        (2.0, math.nan, "greater", "not confirmed"),
+        (0.0, 0.001, "greater", "reversed"),  # significant but not in the declared direction
+    ],
+)
+def test_the_verdict_rule(diff, p_holm, direction, expected):
+    assert verdict(diff, p_holm, direction, 0.05) == expected
+
+
+def test_holm_runs_over_the_declared_family_with_unrun_claims_at_p_one():
+    base = registry().claims[0].model_dump()
+    two = registry(claims=[base, {**base, "id": "two", "a": "deliberative"}])
+    rows = [analyse_claim(two.claims[0], two, [5.0, 6.0, 7.0, 8.0, 9.0], [1.0, 1.5, 1.0, 2.0, 1.0])]
+    correct(rows, two)
+    row = rows[0]
+    assert row["m"] == 2 and row["not_run_in_family"] == ["two"]
+    assert row["p_holm"] == pytest.approx(2 * row["p"])  # Holm with the other at p = 1
+    assert row["q_bh"] == pytest.approx(2 * row["p"])
+    assert row["verdict"] == "confirmed"
+    assert row["percent_of_baseline"] == pytest.approx((7.0 - 1.3) / 1.3 * 100)
+
+
+def test_the_registry_hash_is_gits():
+    assert git_blob(b"") == "e69de29bb2d1d6434b8b29ae775ad8c2e48c5391"
+    assert git_blob(b"hello\n") == "ce013625030ba8dba906f756967f9e9ca394464a"
+    assert REGISTRY.name == "claims.toml"
