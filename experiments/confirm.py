@@ -12,6 +12,10 @@ claims than were declared. The verdict follows from the registry alone:
 - ``confirmed``: Holm's p below the family's alpha, and a - b in the declared direction;
 - ``reversed``: Holm's p below alpha, and a - b the other way;
 - ``not confirmed``: anything else.
+
+A difference that is the same nonzero value on every seed (a learner's bytes, say) is
+reported as deterministic: no test, no p; its sign decides, and the family's correction
+leaves it out, as it would a p of 0.
 """
 
 from __future__ import annotations
@@ -144,9 +148,15 @@ def claim_values(claim: Claim, record: Mapping[str, Any]) -> float:
     return float(result[claim.metric])
 
 
-def verdict(diff: float, p_holm: float, direction: str, alpha: float) -> str:
-    """The registry's rule: see the module docstring."""
-    if not p_holm < alpha:
+def verdict(
+    diff: float, p_holm: float | None, direction: str, alpha: float, deterministic: bool = False
+) -> str:
+    """The registry's rule: see the module docstring. A deterministic difference (the
+    same nonzero value on every seed) has no test: its sign decides."""
+    if deterministic:
+        if diff == 0:
+            return "not confirmed"
+    elif p_holm is None or not p_holm < alpha:
         return "not confirmed"
     agrees = diff > 0 if direction == "greater" else diff < 0
     return "confirmed" if agrees else "reversed"
@@ -192,6 +202,7 @@ def correct(rows: list[dict[str, Any]], registry: Registry) -> None:
     for name, family in registry.families.items():
         declared = registry.family_claims(name)
         p = [by_id[c.id]["p"] if c.id in by_id else 1.0 for c in declared]
+        p = [math.nan if v is None else v for v in p]  # deterministic: no test
         for claim, p_holm, q_bh in zip(declared, holm(p), benjamini_hochberg(p), strict=True):
             row = by_id.get(claim.id)
             if row is None:
@@ -199,7 +210,10 @@ def correct(rows: list[dict[str, Any]], registry: Registry) -> None:
             row["p_holm"], row["q_bh"] = p_holm, q_bh
             row["m"] = len(declared)
             row["not_run_in_family"] = [c.id for c in declared if c.id not in by_id]
-            row["verdict"] = verdict(row["diff"], p_holm, claim.direction, family.alpha)
+            deterministic = row["method"] == "deterministic"
+            row["verdict"] = verdict(
+                row["diff"], p_holm, claim.direction, family.alpha, deterministic
+            )
 
 
 def confirm(

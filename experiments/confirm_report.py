@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from typing import Any
 
@@ -10,7 +11,7 @@ from smca_experiments.paired import DESCRIPTIONS
 
 def number(value: float | None, digits: int = 3) -> str:
     """A value to ``digits`` significant digits, with its sign where it is a difference."""
-    if value is None:
+    if value is None or math.isnan(value):
         return "n/a"
     if value == 0:
         return "0"
@@ -26,16 +27,16 @@ def signed(value: float | None, digits: int = 3) -> str:
 
 def p_value(value: float | None) -> str:
     """A p-value as computed (never rounded to 0)."""
-    if value is None:
+    if value is None or math.isnan(value):
         return "n/a"
     return f"{value:.2g}" if value >= 1e-3 else f"{value:.1e}"
 
 
 def interval(row: Mapping[str, Any]) -> str:
     if row["method"] == "deterministic":
-        return f"{signed(row['diff'])} on every seed (deterministic: no test)"
-    low = "-inf" if row["low"] is None else signed(row["low"])
-    high = "+inf" if row["high"] is None else signed(row["high"])
+        return f"{signed(row['diff'])} on every seed (deterministic: no test, its sign decides)"
+    low = "-inf" if row["low"] is None or math.isinf(row["low"]) else signed(row["low"])
+    high = "+inf" if row["high"] is None or math.isinf(row["high"]) else signed(row["high"])
     return f"{signed(row['diff'])} [{low}, {high}]"
 
 

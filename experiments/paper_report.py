@@ -58,9 +58,15 @@ def _p(p: float) -> str:
 def _pair(test: dict[str, Any]) -> str:
     if not math.isfinite(test["low"]):
         return f"{_number(test['diff'])} (p n/a)"
+    if test.get("method") == "deterministic":
+        return f"{_number(test['diff'])} on every seed (deterministic, no t-test)"
+    holm = test.get("p_holm")
+    kept = holm is not None and holm < 0.05
+    mark = "**" if kept else ""
+    corrected = "" if holm is None else f", p Holm {_p(holm)}"
     return (
-        f"{_number(test['diff'])} [{_number(test['low'])}, {_number(test['high'])}], "
-        f"p {_p(test['p'])}"
+        f"{mark}{_number(test['diff'])}{mark} [{_number(test['low'])}, "
+        f"{_number(test['high'])}], p {_p(test['p'])}{corrected}"
     )
 
 
@@ -155,8 +161,10 @@ def _paired_tables(summary: dict[str, Any]) -> list[str]:
     out = [
         f"## MADQRL-SMCA against each arm at iteration {last} (paired over {n} seeds)",
         "",
-        "Mean difference MADQRL - other [95% t interval], two-sided paired t-test p; "
-        "cumulative over iterations 1..k and over the last window.",
+        f"Mean difference MADQRL - other [95% t interval], two-sided paired t-test p over "
+        f"n = {n} seeds, and Holm's p over the summary's pairwise family of "
+        f"{summary['families']['pairwise']['tests']} tests; **bold** only where Holm's "
+        "p < 0.05. Cumulative over iterations 1..k and over the last window.",
         "",
         "| metric | other arm | cumulative | last window |",
         "|---|---|---|---|",
@@ -180,7 +188,11 @@ def _claims(summary: dict[str, Any]) -> list[str]:
         "## The paper's claims: MADQRL-SMCA over Q-Learning-SMCA",
         "",
         f"Our improvement (MADQRL - Q-learning) / Q-learning in % (for memory, less is "
-        f"better), the paired test over {n} seeds (p < 0.05 decides), the paper's figure. "
+        f"better), the paired t-test over n = {n} seeds (95% t interval) with Holm's "
+        f"correction over the family of the {summary['families']['paper claims']['tests']} "
+        "claim tests (every claim at every reported iteration: nested sums of the same "
+        "runs, so correlated looks, not separate confirmations); Holm's p < 0.05 decides "
+        "and only that is bold; the paper's figure. "
         "The paper's conclusion gives 49.192% for energy, where its section III gives "
         "41.192% on average.",
         "",

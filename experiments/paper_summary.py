@@ -115,7 +115,16 @@ def interval(metric: Metric, values: Sequence[float]) -> dict[str, Any]:
 
 def _paired(a: Sequence[float], b: Sequence[float]) -> dict[str, float]:
     test = paired_t(a, b)
-    return {"diff": test.diff, "low": test.low, "high": test.high, "p": test.p, "n": test.n}
+    return {
+        "diff": test.diff,
+        "low": test.low,
+        "high": test.high,
+        "p": test.p,
+        "n": test.n,
+        "sd": test.sd,
+        "d_z": test.d_z,
+        "method": test.method,
+    }
 
 
 def per_seed(records: Sequence[dict], arms: Sequence[str]) -> dict[str, list[dict]]:
@@ -194,7 +203,8 @@ def summarise_paper(records: Sequence[dict], experiment: PaperExperiment) -> dic
         "paired": paired,
         "paired_window": paired_window,
         "paired_test": "paired Student t-test over seeds, two-sided; 95% t interval of the "
-        "mean difference",
+        "mean difference (one method for both; a difference the same on every seed is "
+        "'deterministic', no t-test); p_holm and q_bh within the test's family",
         "curves": curves,
         "memory_breakdown": _memory(runs, arms),
         "decisions": _decisions(runs, arms, report, _schedules(records)),
@@ -204,6 +214,10 @@ def summarise_paper(records: Sequence[dict], experiment: PaperExperiment) -> dic
             for name, claim in PAPER_CLAIMS.items()
         },
     }
+    from smca_experiments.paper_families import add_corrections
+
+    claim_metrics = [claim["metric"] for claim in PAPER_CLAIMS.values()]
+    summary["families"] = add_corrections(summary, claim_metrics)
     if "madqrl" in arms and "qlearning" in arms:
         summary["claims"] = verdicts(summary)
     if "interferer_level" in runs[arms[0]][0]:
@@ -322,8 +336,13 @@ def improvement(metric: Metric, ours: float, baseline: float) -> float:
 
 
 def verdict(test: dict[str, float], metric: Metric, alpha: float = 0.05) -> str:
-    """reproduced / reversed (significant either way) or not reproduced."""
-    if not (test["p"] < alpha):
+    """reproduced / reversed (significant either way after Holm's correction within the
+    claims' family, where the test has it) or not reproduced. A deterministic difference
+    (the same on every seed) has no test: its sign decides."""
+    if test.get("method") == "deterministic":
+        if test["diff"] == 0:
+            return "not reproduced"
+    elif not (test.get("p_holm", test["p"]) < alpha):
         return "not reproduced"
     better = test["diff"] > 0 if metric.better == "higher" else test["diff"] < 0
     return "reproduced" if better else "reversed"

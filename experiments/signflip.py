@@ -86,12 +86,17 @@ def sign_flip_test(
     sd = float(d.std(ddof=1))
     null = _Null(d, resamples, seed)
     method = "sign-flip exact" if null.exact else "sign-flip Monte Carlo"
-    if sd == 0.0:
-        return PairedTest(mean, mean, mean, null.p(0.0), n, 0.0, math.nan, "deterministic")
+    if sd == 0.0:  # the same difference on every seed: nothing to test (see paired_t)
+        p = 1.0 if mean == 0.0 else math.nan
+        return PairedTest(mean, mean, mean, p, n, 0.0, math.nan, "deterministic")
     alpha = 1.0 - confidence
     span = float(d.max() - d.min())
-    low = max(_bound(null, mean, float(d.min()) - span, alpha), float(d.min()))
-    high = min(_bound(null, mean, float(d.max()) + span, alpha), float(d.max()))
+    low = _bound(null, mean, float(d.min()) - span, alpha)
+    high = _bound(null, mean, float(d.max()) + span, alpha)
+    if math.isfinite(low):
+        low = max(low, float(d.min()))
+    if math.isfinite(high):
+        high = min(high, float(d.max()))
     return PairedTest(mean, low, high, null.p(0.0), n, sd, mean / sd, method)
 
 

@@ -184,11 +184,10 @@ def paired_t(a: Iterable[float], b: Iterable[float], confidence: float = 0.95) -
 
     With n < 2 the interval and p are NaN. When every difference is the same (the
     standard error is 0, as for a deterministic quantity such as a learner's bytes) there
-    is no t statistic: the result says ``method="deterministic"``, the interval is the
-    point, and p is what an exact sign-flip test gives such data, 1 for a difference of 0
-    and 2 / 2^n otherwise (only the all-plus and all-minus flips are as extreme), so that
-    a family's correction can still count it. p comes from the t survival function
-    (:func:`t_two_sided_p`): never 0."""
+    is nothing to test: the result says ``method="deterministic"``, the interval is the
+    point, and p is 1 for a difference of 0 and NaN otherwise (no test; a reader decides
+    it by its sign, and a family's correction leaves it out, as it would a p of 0).
+    Otherwise p comes from the t survival function (:func:`t_two_sided_p`): never 0."""
     xs, ys = [float(v) for v in a], [float(v) for v in b]
     if len(xs) != len(ys):
         raise ValueError(f"paired samples differ in length: {len(xs)} and {len(ys)}")
@@ -203,7 +202,7 @@ def paired_t(a: Iterable[float], b: Iterable[float], confidence: float = 0.95) -
     sd = math.sqrt(variance)
     se = sd / math.sqrt(n)
     if se == 0.0 or se <= 1e-15 * max(abs(mean), 1e-300):
-        p = 1.0 if mean == 0.0 else max(2.0 ** (1 - n), SMALLEST_P)
+        p = 1.0 if mean == 0.0 else math.nan
         return PairedTest(mean, mean, mean, p, n, 0.0, math.nan, "deterministic")
     half = t_quantile(0.5 + confidence / 2.0, n - 1) * se
     p = t_two_sided_p(mean / se, n - 1)

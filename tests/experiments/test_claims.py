@@ -94,6 +94,12 @@ def test_the_verdict_rule(diff, p_holm, direction, expected):
     assert verdict(diff, p_holm, direction, 0.05) == expected
 
 
+def test_a_deterministic_difference_is_decided_by_its_sign():
+    assert verdict(-5.0, None, "less", 0.05, deterministic=True) == "confirmed"
+    assert verdict(5.0, None, "less", 0.05, deterministic=True) == "reversed"
+    assert verdict(0.0, None, "less", 0.05, deterministic=True) == "not confirmed"
+
+
 def test_holm_runs_over_the_declared_family_with_unrun_claims_at_p_one():
     base = registry().claims[0].model_dump()
     two = registry(claims=[base, {**base, "id": "two", "a": "deliberative"}])

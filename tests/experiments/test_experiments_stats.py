@@ -81,8 +81,8 @@ def test_paired_t_against_a_hand_computation():
     assert got.diff == pytest.approx(1.5) and got.n == 4
     assert got.high - got.diff == pytest.approx(3.182446305284263 * se)  # t(0.975, 3)
     assert got.p == pytest.approx(0.013846832988859026, rel=1e-9)  # 2 (1 - T3(5.196))
-    # the same difference on every seed: no t-test, the exact sign-flip p 2 / 2^n
-    assert paired_t([2, 2], [1, 1]).p == 0.5 and paired_t([1, 2], [1, 2]).p == 1.0
+    # the same difference on every seed: no t-test (p NaN, its sign decides)
+    assert math.isnan(paired_t([2, 2], [1, 1]).p) and paired_t([1, 2], [1, 2]).p == 1.0
     with pytest.raises(ValueError, match="differ in length"):
         paired_t([1, 2], [1])
 

@@ -41,7 +41,7 @@ def test_a_deterministic_difference_is_no_t_test():
     same = paired_t([5.0] * 6, [2.0] * 6)
     assert same.method == "deterministic" and same.sd == 0.0
     assert (same.diff, same.low, same.high) == (3.0, 3.0, 3.0)
-    assert same.p == pytest.approx(2 / 2**6)  # the exact sign-flip p of such data
+    assert math.isnan(same.p)  # nothing to test: its sign decides
     assert paired_t([1.0, 2.0], [1.0, 2.0]).p == 1.0
 
 

@@ -46,7 +46,7 @@ def test_equal_differences_have_no_spread():
     assert (same.diff, same.low, same.high, same.p) == (0.0, 0.0, 0.0, 1.0)
     shifted = paired_difference([2.0, 3.0, 4.0], [1.0, 2.0, 3.0], "sign-flip")
     assert (shifted.diff, shifted.low, shifted.high) == (1.0, 1.0, 1.0)
-    assert shifted.method == "deterministic" and shifted.p == pytest.approx(2 / 8)
+    assert shifted.method == "deterministic" and math.isnan(shifted.p)
 
 
 def test_bootstrap_interval_is_close_to_the_exact_bootstrap():
