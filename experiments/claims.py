@@ -13,6 +13,7 @@ under one registry are never read as if made under another.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import re
 import subprocess
@@ -22,6 +23,7 @@ from typing import Any, ClassVar, Literal
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 from fungus_world.loading import LoadableConfig
+from smca.core.errors import SmcaError
 
 REGISTRY = Path(__file__).with_name("claims.toml")
 """The project's registry."""
@@ -252,11 +254,25 @@ def _git(folder: Path, *args: str) -> str:
     return done.stdout.strip() if done.returncode == 0 else ""
 
 
+@functools.cache
 def reserved_root(path: str | Path = REGISTRY) -> int | None:
     """The project registry's confirmation root (None if the registry is not there)."""
     if not Path(path).is_file():
         return None
     return load_registry(path).seeds.confirmation_root
+
+
+class ReservedSeedError(SmcaError, ValueError):
+    """A development run asked for the seeds kept for confirmation."""
+
+
+def check_development_root(root: int) -> None:
+    """Refuse the confirmation root for anything but ``smca experiment confirm``."""
+    if root == reserved_root():
+        raise ReservedSeedError(
+            f"root seed {root} is the confirmation root (experiments/claims.toml), reserved "
+            "for smca experiment confirm: no development, pilot or tuning run may use it"
+        )
 
 
 def development_seeds(plan: SeedPlan) -> set[int]:

@@ -145,6 +145,9 @@ def ladder_specs(
     configs when empty, so the default world's runs keep their keys. The charging rule is
     always in the config, so a record says which rule made it and a resumed sweep never
     takes a record made under the other."""
+    from smca_experiments.claims import check_development_root
+
+    check_development_root(root_seed)
     base: dict[str, Any] = {
         "cycles": cycles,
         "train_episodes": train_episodes,

@@ -142,6 +142,9 @@ def run_one(spec: RunSpec) -> dict[str, Any]:
 def paper_specs(experiment: PaperExperiment) -> list[RunSpec]:
     """Every arm with every seed; the config holds the scenario's full settings, so a
     changed setting is a different run (and a resumed sweep reruns it)."""
+    from smca_experiments.claims import check_development_root
+
+    check_development_root(experiment.root_seed)
     settings = experiment.scenario_config().model_dump(mode="json")
     configs = [
         {

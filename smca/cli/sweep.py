@@ -23,6 +23,10 @@ def add_sweep_arguments(parser: argparse.ArgumentParser) -> None:
 def sweep_options(args: argparse.Namespace) -> dict[str, Any]:
     if args.address and args.executor != "ray":
         raise InputError("--address needs --executor ray")
+    if args.seed is not None:
+        from smca_experiments.claims import check_development_root
+
+        check_development_root(args.seed)
     return {
         "executor": args.executor,
         "workers": args.workers,

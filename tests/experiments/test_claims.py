@@ -117,3 +117,17 @@ def test_the_registry_hash_is_gits():
     assert git_blob(b"") == "e69de29bb2d1d6434b8b29ae775ad8c2e48c5391"
     assert git_blob(b"hello\n") == "ce013625030ba8dba906f756967f9e9ca394464a"
     assert REGISTRY.name == "claims.toml"
+
+
+def test_development_sweeps_refuse_the_confirmation_root():
+    from smca_experiments.claims import ReservedSeedError
+    from smca_experiments.ladder import ladder_specs
+    from smca_experiments.paper import paper_specs
+    from smca_experiments.paper_config import PaperExperiment
+
+    with pytest.raises(ReservedSeedError, match="confirmation root"):
+        ladder_specs(["reactive"], 2, 10, 20261223)
+    experiment = PaperExperiment(scenario="link", seeds=2, root_seed=20261223)
+    with pytest.raises(ReservedSeedError):
+        paper_specs(experiment)
+    assert ladder_specs(["reactive"], 2, 10, 2)  # a development root is fine
