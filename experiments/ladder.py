@@ -176,6 +176,16 @@ def paired_comparisons(
     return out
 
 
+def correct_family(comparisons: Mapping[str, Mapping[str, dict[str, Any]]]) -> None:
+    """Holm's p and the BH q over every comparison of ``comparisons``, one family."""
+    from smca_experiments.multiplicity import benjamini_hochberg, holm
+
+    tests = [test for metrics in comparisons.values() for test in metrics.values()]
+    p = [float("nan") if t["p"] is None else t["p"] for t in tests]
+    for test, p_holm, q_bh in zip(tests, holm(p), benjamini_hochberg(p), strict=True):
+        test["p_holm"], test["q_bh"] = p_holm, q_bh
+
+
 def by_mind_and_seed(records: Sequence[Mapping[str, Any]]) -> dict[str, dict[int, Any]]:
     out: dict[str, dict[int, Any]] = {}
     for record in records:
@@ -220,6 +230,7 @@ def run_ladder(
     groups = {mind: [r["result"] for r in records if r["config"]["mind"] == mind] for mind in minds}
     summary = summarise(groups, MEASURES)
     comparisons = paired_comparisons(by_mind_and_seed(records), minds) if seeds >= 2 else {}
+    correct_family(comparisons)
     meta = {
         "experiment": "ladder",
         "seeds": seeds,
@@ -231,7 +242,8 @@ def run_ladder(
         "intervals": {
             "minds": "95%: Student-t; efficiency: percentile bootstrap (10000 resamples)",
             "comparisons": "paired over seeds: 95% Student-t interval and two-sided paired "
-            "t-test (one method for both)",
+            "t-test (one method for both); p_holm and q_bh over the ladder's family (every "
+            "mind against the one below, both metrics)",
         },
     }
     write_json(out / "ladder_summary.json", {**meta, "minds": summary, "comparisons": comparisons})

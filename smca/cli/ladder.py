@@ -112,7 +112,8 @@ def experiment_ladder(args: argparse.Namespace, console: Console) -> int:
 def comparison_table(comparisons: dict[str, Any], seeds: int) -> Table:
     """Each mind minus the one below, paired over seeds: diff [95% interval] and p."""
     table = Table(
-        title=f"each mind minus the one below, paired over {seeds} seeds: diff [95% interval], p",
+        title=f"each mind minus the one below, paired over n = {seeds} seeds: diff [95% paired "
+        "t interval], p, Holm's p over the ladder's 10 tests",
         header_style="bold",
     )
     table.add_column("mind")
@@ -125,7 +126,7 @@ def comparison_table(comparisons: dict[str, Any], seeds: int) -> Table:
             digits = 1 if metric == "life_expectancy" else 3
             cells.append(
                 f"{c['diff']:+.{digits}f} [{c['low']:+.{digits}f}, {c['high']:+.{digits}f}], "
-                f"p={c['p']:.3g}"
+                f"p={c['p']:.3g}, Holm {c.get('p_holm', float('nan')):.3g}"
             )
         table.add_row(upper, *cells)
     return table
