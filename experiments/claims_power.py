@@ -66,7 +66,11 @@ def power_table(registry: Registry) -> list[dict[str, Any]]:
         if claim.experiment not in loaded:
             loaded[claim.experiment] = list(load_records(source).values())
         a, b = development_differences(claim, loaded[claim.experiment])
-        row: dict[str, Any] = {"id": claim.id, "family": claim.family, "source": str(source)}
+        try:
+            shown = source.relative_to(RESULTS.parent.parent)
+        except ValueError:
+            shown = source
+        row: dict[str, Any] = {"id": claim.id, "family": claim.family, "source": str(shown)}
         row["dev_n"] = len(a)
         if len(a) < 2:
             rows.append(row)
