@@ -41,12 +41,20 @@ def wins(summary: Mapping[str, Any]) -> dict[str, list[str]]:
 
 def _cell(c: Mapping[str, Any], digits: int) -> str:
     mark = "**" if c["survives"] else ""
-    low, high = c["low"], c["high"]
     same = " (= default)" if c["duplicate_of_default"] else ""
-    return (
-        f"{mark}{c['diff']:+.{digits}f}{mark} [{low:+.{digits}f}, {high:+.{digits}f}]"
-        f" p={c['p']:.2g}, p_Holm={c['p_holm']:.2g}{same}"
-    )
+    diff = f"{mark}{c['diff']:+.{digits}f}{mark}"
+    if c.get("method") == "deterministic":
+        return f"{diff} on every seed (deterministic, no test){same}"
+    low, high = (_shown(c[k], f"+.{digits}f") for k in ("low", "high"))
+    p, holm = _shown(c["p"], ".2g"), _shown(c["p_holm"], ".2g")
+    return f"{diff} [{low}, {high}] p={p}, p_Holm={holm}{same}"
+
+
+def _shown(value: float | None, spec: str) -> str:
+    """A number, or n/a where there is none (fewer than 2 seeds, no test)."""
+    if value is None or value != value:
+        return "n/a"
+    return format(value, spec)
 
 
 def markdown_report(summary: Mapping[str, Any]) -> str:
