@@ -131,3 +131,26 @@ def test_development_sweeps_refuse_the_confirmation_root():
     with pytest.raises(ReservedSeedError):
         paper_specs(experiment)
     assert ladder_specs(["reactive"], 2, 10, 2)  # a development root is fine
+
+
+def test_a_paper_claims_endpoint_is_its_window_or_its_cumulative_sum():
+    from smca_experiments.claims import Claim
+    from smca_experiments.confirm import claim_values
+
+    per = {"delivered_bits": [10.0, 20.0, 30.0, 40.0], "radio_energy_j": [1.0, 1.0, 2.0, 2.0]}
+    record = {"result": {"per_iteration": per}}
+    base = {
+        "id": "x",
+        "statement": "s",
+        "family": "f",
+        "experiment": "paper-link",
+        "a": "madqrl",
+        "b": "full-power",
+        "metric": "radio_energy_efficiency",
+        "direction": "greater",
+    }
+    window = Claim(**base, scope="window", iteration=4, window_start=3)
+    cumulative = Claim(**base, scope="cumulative", iteration=2)
+    assert claim_values(window, record) == pytest.approx(70.0 / 4.0)
+    assert claim_values(cumulative, record) == pytest.approx(30.0 / 2.0)
+    assert "iterations 3-4" in window.endpoint()
