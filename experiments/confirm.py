@@ -238,6 +238,7 @@ def confirm(
     registry = load_registry(path)
     claims = registry.select(only)
     identity = registry_identity(path)
+    identity["path"] = _shown(path)
     specs, by_claim = confirmation_specs(claims, registry, path.parent, identity["blob"])
     out.mkdir(parents=True, exist_ok=True)
     with folder_lock(out):
@@ -274,7 +275,7 @@ def confirm(
             "selected": [c.id for c in claims],
             "declared_not_run": [c.id for c in registry.claims if c.id not in by_claim],
             "claims": rows,
-            "run_cpu_seconds": _run_seconds(stored.values()),
+            "run_seconds": _run_seconds(stored.values()),
         }
         write_json(out / "confirmation.json", _finite(summary))
         from smca_experiments.confirm_report import markdown
@@ -312,6 +313,15 @@ def check_same_registry(out: Path, blob: str) -> None:
             raise RegistryMismatchError(
                 f"{report} was made under another claims registry; confirm into another --out"
             )
+
+
+def _shown(path: Path) -> str:
+    """``path`` relative to the working directory where it lies inside it, so a committed
+    report names the repository's file rather than one machine's folders."""
+    try:
+        return str(path.resolve().relative_to(Path.cwd().resolve()))
+    except ValueError:
+        return str(path)
 
 
 def _run_seconds(records: Any) -> float:

@@ -25,6 +25,12 @@ def signed(value: float | None, digits: int = 3) -> str:
     return text if text.startswith("-") or text == "n/a" else f"+{text}"
 
 
+def percent(value: float | None) -> str:
+    if value is None or math.isnan(value):
+        return "n/a"
+    return f"{value:+.1f}%"
+
+
 def p_value(value: float | None) -> str:
     """A p-value as computed (never rounded to 0)."""
     if value is None or math.isnan(value):
@@ -85,7 +91,7 @@ def markdown(summary: Mapping[str, Any]) -> str:
             lines.append(
                 f"| `{row['id']}` | {row['comparison']} | {row['endpoint']} | {row['n']} | "
                 f"{number(row['mean_a'])} / {number(row['mean_b'])} | {interval(row)} | "
-                f"{signed(row['percent_of_baseline'], 2)}% | {number(row['d_z'], 2)} | "
+                f"{percent(row['percent_of_baseline'])} | {number(row['d_z'], 2)} | "
                 f"{p_value(row['p'])} | {p_value(row['p_holm'])} | {p_value(row['q_bh'])} | "
                 f"{shown} |"
             )
@@ -108,5 +114,9 @@ def markdown(summary: Mapping[str, Any]) -> str:
             + ".",
             "",
         ]
-    lines.append(f"CPU seconds in the runs: {summary['run_cpu_seconds']}.")
+    lines.append(
+        f"Seconds in the runs, summed over them: {summary['run_seconds']} (each run's CPU "
+        "seconds where it records them, else its wall seconds; on a shared machine the wall "
+        "seconds overstate the CPU)."
+    )
     return "\n".join(lines) + "\n"
