@@ -57,7 +57,7 @@ def test_paper_quick_runs_every_arm_and_says_it_decides_nothing(smca, tmp_path):
     arms = summary["arms"]
     assert arms == ["madqrl", "qlearning", "qlearning-compact", "full-power", "random"]
     pair = summary["paired"]["madqrl"]["full-power"]["radio_energy_efficiency"]["10"]
-    assert set(pair) == {"diff", "low", "high", "p", "n"}
+    assert set(pair) >= {"diff", "low", "high", "p", "n", "p_holm", "q_bh", "family", "method"}
     assert all(b in summary["paired"][a] for a in arms for b in arms if a != b)
     assert summary["meta"]["run_cpu_seconds"] > 0 and "torch" in summary["meta"]["versions"]
     assert "no claim about the paper" in done.stdout
