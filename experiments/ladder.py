@@ -21,6 +21,8 @@ from smca_experiments.report import Measure, summarise, write_csv, write_json
 from smca_experiments.runner import run_sweep
 from smca_experiments.specs import RunSpec, make_specs, spawn_seeds
 
+from smca.core.mind import CHARGE_BYPASSED_LAYERS
+
 RUN_FUNCTION = "smca_experiments.ladder:run_one"
 MEASURES: tuple[Measure, ...] = (
     Measure("life_expectancy", "life expectancy (cycles)", "life (cycles)"),
@@ -39,8 +41,9 @@ def run_one(spec: RunSpec) -> dict[str, Any]:
     measured life, which is the same either way. In the measured life learners act on
     what they learned, without exploring (``explore_when_measured`` keeps their
     exploration on); they still learn from it. ``decision_costs`` (energy per consulted
-    layer, by level) replaces the minds' defaults where given; ``controller`` (``hold``,
-    ``view``) changes the controller learners' settings."""
+    layer, by level) replaces the minds' defaults where given; ``charge_bypassed_layers``
+    is the minds' charging rule (absent: the default); ``controller`` (``hold``, ``view``)
+    changes the controller learners' settings."""
     from fungus_world.hosting import run_minds
 
     mind, world = trained_mind(spec)
@@ -50,8 +53,8 @@ def run_one(spec: RunSpec) -> dict[str, Any]:
 
 def trained_mind(spec: RunSpec, build: Callable[..., Any] | None = None) -> tuple[Any, Any]:
     """The mind of ``spec``, trained as :func:`run_one` says and reset for the measured
-    life, and the measured life's fresh world. ``build(name, seed=, decision_costs=)``
-    makes the mind (default :func:`smca.minds.build_mind`)."""
+    life, and the measured life's fresh world. ``build(name, seed=, decision_costs=,
+    charge_bypassed_layers=)`` makes the mind (default :func:`smca.minds.build_mind`)."""
     import numpy as np
 
     from fungus_world.classic import FungusWorld, WorldConfig
@@ -63,7 +66,12 @@ def trained_mind(spec: RunSpec, build: Callable[..., Any] | None = None) -> tupl
     children = np.random.SeedSequence(spec.seed).spawn(1 + config["train_episodes"])
     mind_seed, *training = (int(child.generate_state(1)[0]) for child in children)
     build = build or build_mind
-    mind = build(config["mind"], seed=mind_seed, decision_costs=config.get("decision_costs"))
+    mind = build(
+        config["mind"],
+        seed=mind_seed,
+        decision_costs=config.get("decision_costs"),
+        charge_bypassed_layers=config.get("charge_bypassed_layers"),
+    )
     _override_controllers(mind, config.get("controller", {}))
     if learns(mind):
         for episode in training:
@@ -118,8 +126,9 @@ def _stop_exploring(mind) -> None:
             agent.epsilon = 0.0
 
 
-PAIRED: dict[str, str] = {"life_expectancy": "t", "efficiency": "bootstrap"}
-"""The metrics each mind is paired on against the one below, and the interval each takes."""
+PAIRED: dict[str, str] = {"life_expectancy": "t", "efficiency": "t"}
+"""The metrics each mind is paired on against the one below, and the method (interval and
+p together, :mod:`smca_experiments.paired`) each takes."""
 
 CHECK_RESULT = check_number_fields(tuple(dict.fromkeys([*(m.key for m in MEASURES), *PAIRED])))
 """What a stored result must hold for the summaries: every measure, a finite number."""
@@ -134,10 +143,21 @@ def ladder_specs(
     world: Mapping[str, Any] | None = None,
     extra: Mapping[str, Any] | None = None,
     experiment: str = "ladder",
+    charge_bypassed_layers: bool = CHARGE_BYPASSED_LAYERS,
 ) -> list[RunSpec]:
     """One spec per mind and seed; ``world`` (a world config mapping) is left out of the
-    configs when empty, so the default world's runs keep their keys."""
-    base: dict[str, Any] = {"cycles": cycles, "train_episodes": train_episodes, **(extra or {})}
+    configs when empty, so the default world's runs keep their keys. The charging rule is
+    always in the config, so a record says which rule made it and a resumed sweep never
+    takes a record made under the other."""
+    from smca_experiments.claims import check_development_root
+
+    check_development_root(root_seed)
+    base: dict[str, Any] = {
+        "cycles": cycles,
+        "train_episodes": train_episodes,
+        "charge_bypassed_layers": charge_bypassed_layers,
+        **(extra or {}),
+    }
     if world:
         base["world"] = dict(world)
     configs = [{"mind": mind, **base} for mind in minds]
@@ -147,8 +167,8 @@ def ladder_specs(
 def paired_comparisons(
     by_mind: Mapping[str, Mapping[int, Mapping[str, Any]]], minds: Sequence[str]
 ) -> dict[str, dict[str, dict[str, Any]]]:
-    """Each mind against the one below it: ``[upper][metric] = {diff, low, high, p, n,
-    interval}``, paired over the seeds both have (in seed order)."""
+    """Each mind against the one below it: ``[upper][metric] = {diff, low, high, p, n, sd,
+    d_z, method, interval}``, paired over the seeds both have (in seed order)."""
     out: dict[str, dict[str, dict[str, Any]]] = {}
     for lower, upper in zip(minds[:-1], minds[1:], strict=True):
         seeds = sorted(set(by_mind[upper]) & set(by_mind[lower]))
@@ -158,6 +178,16 @@ def paired_comparisons(
             b = [float(by_mind[lower][s][metric]) for s in seeds]
             out[upper][metric] = paired_difference(a, b, interval).as_dict()
     return out
+
+
+def correct_family(comparisons: Mapping[str, Mapping[str, dict[str, Any]]]) -> None:
+    """Holm's p and the BH q over every comparison of ``comparisons``, one family."""
+    from smca_experiments.multiplicity import benjamini_hochberg, holm
+
+    tests = [test for metrics in comparisons.values() for test in metrics.values()]
+    p = [float("nan") if t["p"] is None else t["p"] for t in tests]
+    for test, p_holm, q_bh in zip(tests, holm(p), benjamini_hochberg(p), strict=True):
+        test["p_holm"], test["q_bh"] = p_holm, q_bh
 
 
 def by_mind_and_seed(records: Sequence[Mapping[str, Any]]) -> dict[str, dict[int, Any]]:
@@ -205,6 +235,7 @@ def run_ladder(
     groups = {mind: [r["result"] for r in records if r["config"]["mind"] == mind] for mind in minds}
     summary = summarise(groups, MEASURES)
     comparisons = paired_comparisons(by_mind_and_seed(records), minds) if seeds >= 2 else {}
+    correct_family(comparisons)
     meta = {
         "experiment": "ladder",
         "seeds": seeds,
@@ -215,8 +246,9 @@ def run_ladder(
         "decision_costs": dict(decision_costs or {}),
         "intervals": {
             "minds": "95%: Student-t; efficiency: percentile bootstrap (10000 resamples)",
-            "comparisons": "paired over seeds, 95%: life Student-t, efficiency percentile "
-            "bootstrap; p: paired t-test",
+            "comparisons": "paired over seeds: 95% Student-t interval and two-sided paired "
+            "t-test (one method for both); p_holm and q_bh over the ladder's family (every "
+            "mind against the one below, both metrics)",
         },
     }
     write_json(out / "ladder_summary.json", {**meta, "minds": summary, "comparisons": comparisons})
