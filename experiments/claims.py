@@ -20,10 +20,11 @@ import subprocess
 from pathlib import Path
 from typing import Any, ClassVar, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import ConfigDict, Field, field_validator, model_validator
 
 from fungus_world.loading import LoadableConfig
 from smca.core.errors import SmcaError
+from smca.finite import FiniteModel
 
 REGISTRY = Path(__file__).with_name("claims.toml")
 """The project's registry."""
@@ -39,7 +40,7 @@ PAPER_METRICS: tuple[str, ...] = (
 )
 
 
-class SeedPlan(BaseModel):
+class SeedPlan(FiniteModel):
     """Which seeds development used and which are kept for confirmation."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)
@@ -60,7 +61,7 @@ class SeedPlan(BaseModel):
         return self
 
 
-class Family(BaseModel):
+class Family(FiniteModel):
     """Claims corrected together."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)
@@ -84,7 +85,7 @@ class Family(BaseModel):
     left out of the default run (``--only`` runs them); says why."""
 
 
-class Claim(BaseModel):
+class Claim(FiniteModel):
     """One registered claim: a minus b on one endpoint, in one direction."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)
@@ -158,7 +159,7 @@ class Claim(BaseModel):
         return f"{self.metric}, {self.scope} ({span})"
 
 
-class ExperimentSettings(BaseModel):
+class ExperimentSettings(FiniteModel):
     """How the registry's experiments are run (the same for every claim of one)."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)
@@ -172,7 +173,7 @@ class ExperimentSettings(BaseModel):
     """A paper experiment TOML (relative to the registry's folder), else the defaults."""
 
 
-class Registry(LoadableConfig, BaseModel):
+class Registry(LoadableConfig, FiniteModel):
     """The whole registry."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)
