@@ -13,7 +13,6 @@ from rich.console import Console
 from smca.cli.shell import (
     WORLDS,
     InputError,
-    non_negative_int,
     positive_float,
     positive_int,
     save_all,
@@ -31,6 +30,8 @@ if TYPE_CHECKING:
 
 
 DEFAULT_MIND = "reactive"
+DEFAULT_DELAY = 0.05
+DEFAULT_SNAPSHOT_EVERY = 50
 
 
 def add_parser(worlds: Any) -> None:
@@ -41,7 +42,12 @@ def add_parser(worlds: Any) -> None:
     classic.add_argument(
         "--mind-config", metavar="FILE", help="a mind described in TOML/JSON (instead of --mind)"
     )
-    classic.add_argument("--cycles", type=non_negative_int, default=500, help="cycles to run")
+    classic.add_argument(
+        "--cycles",
+        type=positive_int,
+        help="cycles to run; the world's max_cycles becomes N, above or below it (default: "
+        "the world config's max_cycles, 500 in the default world)",
+    )
     classic.add_argument("--seed", type=seed, default=0, help="seed of the world and the minds")
     classic.add_argument(
         "--robots", type=positive_int, help="number of robots (default: the config's)"
@@ -49,19 +55,30 @@ def add_parser(worlds: Any) -> None:
     classic.add_argument("--config", metavar="FILE", help="world config (TOML or JSON)")
     classic.add_argument("--live", action="store_true", help="animate the grid in the terminal")
     classic.add_argument(
-        "--delay", type=positive_float, default=0.05, help="seconds between live frames"
+        "--delay",
+        type=positive_float,
+        help=f"with --live: seconds between frames in a terminal (default: {DEFAULT_DELAY})",
     )
     classic.add_argument(
         "--every",
         type=positive_int,
-        default=50,
-        help="cycles between text snapshots when --live has no terminal",
+        help="with --live or --record: cycles between frames (default: every cycle in a "
+        f"terminal and a recording, {DEFAULT_SNAPSHOT_EVERY} for text snapshots when --live "
+        "has no terminal)",
     )
     classic.add_argument("--trace", action="store_true", help="print each cycle's decision trace")
     classic.add_argument("--json", metavar="FILE", help="also write the summary as JSON")
     classic.add_argument("--load", metavar="FILE", help="start the minds from a checkpoint")
     classic.add_argument("--save", metavar="FILE", help="save what the minds learned")
     classic.set_defaults(handler=run_classic)
+
+
+def refuse_inert_flags(args: argparse.Namespace) -> None:
+    """Refuse flags that only act beside another that is missing (they would be ignored)."""
+    if args.every is not None and not (args.live or getattr(args, "record", None)):
+        raise InputError("--every sets the cycles between frames of --live or --record; give one")
+    if args.delay is not None and not args.live:
+        raise InputError("--delay sets the seconds between --live frames; give --live")
 
 
 def chosen_mind(args: argparse.Namespace) -> None:
@@ -78,6 +95,8 @@ def world_config(args: argparse.Namespace) -> WorldConfig:
     config = WorldConfig.from_file(args.config) if args.config else WorldConfig()
     if args.robots is not None:
         config = config.updated(robots=args.robots)
+    if args.cycles is not None and args.cycles != config.max_cycles:
+        config = config.updated(max_cycles=args.cycles)  # the run's limit is the world's
     return config
 
 
@@ -110,6 +129,7 @@ def run_classic(args: argparse.Namespace, console: Console) -> int:
     from fungus_world.hosting import run_minds
     from smca.checkpoint import load_minds, save_minds
 
+    refuse_inert_flags(args)
     chosen_mind(args)
     if args.save:
         check_output_path(args.save, "checkpoint")
@@ -133,17 +153,18 @@ def run_classic(args: argparse.Namespace, console: Console) -> int:
             from rich.live import Live
 
             live = Live(render_rich(world), console=console, auto_refresh=False)
-            hooks.append(live_updater(live, args.delay))
+            hooks.append(live_updater(live, args.delay, args.every or 1, config.max_cycles))
         else:
-            hooks.append(text_snapshots(console, world, args.every, args.cycles))
+            every = args.every or DEFAULT_SNAPSHOT_EVERY
+            hooks.append(text_snapshots(console, world, every, config.max_cycles))
     on_cycle = (lambda *a: [hook(*a) for hook in hooks]) if hooks else None
     started = time.perf_counter()
     try:
         if live is not None:
             with live:
-                metrics = run_minds(world, minds, args.cycles, on_cycle=on_cycle)
+                metrics = run_minds(world, minds, on_cycle=on_cycle)
         else:
-            metrics = run_minds(world, minds, args.cycles, on_cycle=on_cycle)
+            metrics = run_minds(world, minds, on_cycle=on_cycle)
     except AgentError as error:
         partial = getattr(error, "partial_metrics", None)
         if partial is not None:
@@ -179,10 +200,15 @@ def trace_printer(console: Console, robots: int) -> Callable[..., None]:
     return show
 
 
-def live_updater(live: Any, delay: float) -> Callable[..., None]:
+def live_updater(live: Any, delay: float | None, every: int, last: int) -> Callable[..., None]:
+    """Redraw the live view every ``every`` cycles (and at the last), then wait ``delay``."""
     from fungus_world.classic import render_rich
 
+    delay = DEFAULT_DELAY if delay is None else delay
+
     def update(world: FungusWorld, minds: Sequence[Mind], result: Any) -> None:
+        if not (result.cycle % every == 0 or result.cycle >= last or result.done):
+            return
         trace = minds[0].last_trace
         line = None
         if trace is not None and trace.dominant is not None:

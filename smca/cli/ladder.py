@@ -33,7 +33,9 @@ def add_parser(experiments: Any) -> None:
         help="energy a layer costs each cycle it is consulted, e.g. deliberative=0,metacontrol=0 "
         f"(default: {default_costs()})",
     )
-    ladder.add_argument("--out", default="runs/ladder", help="results folder (resumable)")
+    ladder.add_argument(
+        "--out", metavar="DIR", default="runs/ladder", help="results folder (resumable)"
+    )
     add_sweep_arguments(ladder)
     ladder.set_defaults(handler=experiment_ladder)
 

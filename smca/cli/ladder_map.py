@@ -28,7 +28,9 @@ def add_parser(experiments: Any) -> None:
     ladder_map.add_argument(
         "--seeds", type=positive_int, help="seeds per mind and condition (default: the grid's)"
     )
-    ladder_map.add_argument("--out", default="runs/ladder_map", help="results folder (resumable)")
+    ladder_map.add_argument(
+        "--out", metavar="DIR", default="runs/ladder_map", help="results folder (resumable)"
+    )
     add_sweep_arguments(ladder_map)
     ladder_map.set_defaults(handler=experiment_ladder_map)
 

@@ -53,7 +53,9 @@ def add_parser(experiments: Any) -> None:
         help="slots per iteration (default: the scenario's, 50 in the field, 100 in the link; "
         "--quick a fifth)",
     )
-    paper.add_argument("--out", help="results folder, resumable (default: runs/paper/<scenario>)")
+    paper.add_argument(
+        "--out", metavar="DIR", help="results folder, resumable (default: runs/paper/<scenario>)"
+    )
     paper.add_argument(
         "--quick",
         action="store_true",

@@ -19,6 +19,9 @@ WORLDS = {
     "field": "the agriculture field: task robots plough, level, manure, sow over the radio",
 }
 
+FILE_METAVARS = frozenset({"FILE", "DIR"})
+"""Metavars of options that name a file or folder (see :meth:`Parser.add_argument`)."""
+
 EXIT_BAD_INPUT = 2
 EXIT_CLOSED_PIPE = 141
 """128 + SIGPIPE: what a shell reports for a command whose reader closed the pipe."""
@@ -63,6 +66,13 @@ class Parser(argparse.ArgumentParser):
         kwargs.setdefault("formatter_class", DefaultsShown)
         super().__init__(*args, **kwargs)  # type: ignore[arg-type]
 
+    def add_argument(self, *args: Any, **kwargs: Any) -> argparse.Action:
+        """As argparse's, but an option whose metavar is ``FILE`` or ``DIR`` refuses an empty
+        name (``--json ''``), so no file option can be switched off by accident."""
+        if kwargs.get("metavar") in FILE_METAVARS and "type" not in kwargs:
+            kwargs["type"] = file_name
+        return super().add_argument(*args, **kwargs)
+
     def error(self, message: str) -> NoReturn:
         self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
 
@@ -92,6 +102,13 @@ def positive_float(text: str) -> float:
     if not value >= 0:
         raise argparse.ArgumentTypeError(f"must not be negative, got {text}")
     return value
+
+
+def file_name(text: str) -> str:
+    """A file or folder name: not empty (``--json ''`` is a mistake, never "no file")."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError("expected a file name, got an empty one")
+    return text
 
 
 def seed(text: str) -> int:

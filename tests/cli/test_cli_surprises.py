@@ -58,7 +58,7 @@ def test_help_shows_the_defaults(smca):
     done = smca("run", "classic", "--help")
     assert done.returncode == 0
     text = " ".join(done.stdout.split())
-    for shown in ("(default: reactive)", "(default: 500)", "(default: 50)", "(default: 0)"):
+    for shown in ("(default: reactive)", "(default: 0.05)", "(default: 0)", "max_cycles, 500"):
         assert shown in text
     assert "(default: None)" not in text and "(default: False)" not in text
 
