@@ -40,51 +40,52 @@ def _on_path(folder: Path) -> bool:
     return False
 
 
-def import_agent_module(module: str, spec: str) -> ModuleType:
-    """Import ``module`` (of the agent type ``spec``) if it lives in the working directory
-    or an installed package; raise :class:`MindError` with a hint otherwise."""
+def import_agent_module(module: str, spec: str, what: str = "agent type") -> ModuleType:
+    """Import ``module`` (of the agent type ``spec``, or the ``what`` it names: a learner
+    kind) if it lives in the working directory or an installed package; raise
+    :class:`MindError` with a hint otherwise."""
     parts = module.split(".")
     if not all(part.isidentifier() and not keyword.iskeyword(part) for part in parts):
         raise MindError(
-            f"agent type {spec!r}: {module!r} is not a module name; write package.module:Class "
+            f"{what} {spec!r}: {module!r} is not a module name; write package.module:Class "
             "(paths and relative names are not imported)"
         )
     top = parts[0]
     if top in sys.stdlib_module_names:
         raise MindError(
-            f"agent type {spec!r}: {top!r} is a module of the Python standard library, "
+            f"{what} {spec!r}: {top!r} is a module of the Python standard library, "
             "which holds no smca agents (nothing was imported)"
         )
     if top in sys.modules:
-        return _import(module, spec)
+        return _import(module, spec, what)
     here = Path.cwd().resolve()
     if importlib.machinery.PathFinder.find_spec(top, [str(here)]) is not None:
         if not _on_path(here):
             sys.path.insert(0, str(here))
-        return _import(module, spec)
+        return _import(module, spec, what)
     if top in _installed_top_levels():
-        return _import(module, spec)
+        return _import(module, spec, what)
     elsewhere = importlib.util.find_spec(top)
     if elsewhere is not None:
         where = elsewhere.origin or ", ".join(elsewhere.submodule_search_locations or [])
         raise MindError(
-            f"agent type {spec!r}: module {top!r} is at {where}, neither in the working "
+            f"{what} {spec!r}: module {top!r} is at {where}, neither in the working "
             f"directory ({here}) nor an installed package; run smca from its folder, or "
             "install it (pip install -e)"
         )
     raise MindError(
-        f"agent type {spec!r}: no module {top!r} in the working directory ({here}) or among "
+        f"{what} {spec!r}: no module {top!r} in the working directory ({here}) or among "
         f"the installed packages; run smca from the folder that holds {top}.py, or install "
         "the package that provides it"
     )
 
 
-def _import(module: str, spec: str) -> ModuleType:
+def _import(module: str, spec: str, what: str) -> ModuleType:
     try:
         return importlib.import_module(module)
     except ImportError as error:
-        raise MindError(f"agent type {spec!r} cannot be imported: {error}") from None
+        raise MindError(f"{what} {spec!r} cannot be imported: {error}") from None
     except Exception as error:  # the module's own code failed while it was imported
         raise MindError(
-            f"agent type {spec!r}: importing {module!r} raised {type(error).__name__}: {error}"
+            f"{what} {spec!r}: importing {module!r} raised {type(error).__name__}: {error}"
         ) from None

@@ -132,8 +132,29 @@ def build_agent(type_name: str, params: dict[str, object], where: str) -> Agent:
     except MindError:
         raise
     except (TypeError, ValueError) as error:
-        text = " ".join(str(error).split())
-        raise MindError(f"{where} ({cls.__name__}): bad parameter: {text}") from None
+        raise MindError(f"{where} ({cls.__name__}): bad parameter: {_reason(error)}") from None
+
+
+LEARNER_KIND_HINT = (
+    "; a learner of your own is named kind = \"module:name\", the module registering it "
+    "with @smca.learning.register_learner(\"name\")"
+)
+
+
+def _reason(error: Exception) -> str:
+    """One line for a constructor's error: a pydantic error as ``field: message`` per
+    problem (without its type codes and web links), anything else as it reads."""
+    from pydantic import ValidationError
+
+    if not isinstance(error, ValidationError):
+        return " ".join(str(error).split())
+    problems = []
+    for detail in error.errors(include_url=False):
+        where = ".".join(str(part) for part in detail["loc"])
+        problems.append(f"{where}: {detail['msg']}" if where else detail["msg"])
+        if detail["type"] in ("union_tag_invalid", "union_tag_not_found"):
+            problems[-1] += LEARNER_KIND_HINT
+    return " ".join("; ".join(problems).split())
 
 
 _SEQUENCE_ORIGINS = (

@@ -104,6 +104,29 @@ def learner_kinds() -> tuple[str, ...]:
     return (*_BUILT_IN, *_REGISTERED)
 
 
+def named_kind(kind: object) -> object:
+    """The registered kind a config's ``kind`` names: a plain name as it is, and
+    ``"module:name"`` the kind ``name`` once ``module`` is imported, by the rule of
+    ``"module:Class"`` agent types (the working directory or an installed package only,
+    :mod:`smca.agent_modules`); the module must register ``name`` itself."""
+    if not isinstance(kind, str) or ":" not in kind:
+        return kind
+    from smca.agent_modules import import_agent_module
+    from smca.core import MindError
+
+    module_name, _, name = kind.partition(":")
+    module = import_agent_module(module_name, kind, what="learner kind")
+    registered = _REGISTERED.get(name)
+    if registered is None or registered[0].__module__ != module.__name__:
+        own = [k for k, (cls, _) in _REGISTERED.items() if cls.__module__ == module.__name__]
+        raise MindError(
+            f"learner kind {kind!r}: module {module_name!r} registers no learner kind "
+            f"{name!r} (it registers {', '.join(map(repr, own)) or 'none'}; decorate the "
+            f"class with @smca.learning.register_learner({name!r}))"
+        )
+    return name
+
+
 def _resolve(kind: str) -> tuple[type, type[BaseModel] | None]:
     if kind in _REGISTERED:
         return _REGISTERED[kind]
@@ -187,13 +210,13 @@ def parse_learner_config(data: Mapping[str, Any] | BaseModel) -> BaseModel | dic
             f"a learner config is a table with a 'kind' ({', '.join(learner_kinds())}), "
             f"not {type(data).__name__}"
         )
-    kind = data.get("kind")
+    kind = named_kind(data.get("kind"))
     if not isinstance(kind, str) or kind not in learner_kinds():
         raise _kind_error(kind)
     config_class = _resolve(kind)[1]
+    fields = {**data, "kind": kind}
     if config_class is None:
-        return dict(data)
-    fields = dict(data)
+        return fields
     if "kind" not in config_class.model_fields:
         fields.pop("kind")
     return config_class.model_validate(fields)

@@ -159,7 +159,8 @@ def test_disperse_steps_away_from_a_crowd_and_its_twin_agrees():
 
 
 @pytest.mark.parametrize("path", CONFIGS, ids=lambda p: p.name)
-def test_every_example_config_loads_and_runs(path):
+def test_every_example_config_loads_and_runs(path, monkeypatch):
+    monkeypatch.chdir(EXAMPLES)  # as `cd examples && smca run ...`: module:name finds its module
     if is_mind_config(path):
         mind = load_mind(path, seed=0, record_trace=True)
         world = FungusWorld(WorldConfig(), seed=0)
