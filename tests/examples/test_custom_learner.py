@@ -11,6 +11,7 @@ import zipfile
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from smca.testing import check_learner
 
@@ -29,9 +30,9 @@ def smca_in_examples(smca_command: list[str], *args: str) -> subprocess.Complete
 
 
 def test_the_mind_config_runs_saves_and_loads_the_learner(tmp_path):
-    from conftest import smca_command
-
-    command = smca_command()
+    command = [str(Path(sys.executable).with_name("smca"))]
+    if not Path(command[0]).exists():
+        pytest.skip("the smca console script is not installed (pip install -e .)")
     run = ("run", "classic", "--mind-config", "custom_learner.toml", "--cycles", "120")
     saved = smca_in_examples(command, *run, "--save", str(tmp_path / "m.smca"))
     assert saved.returncode == 0, saved.stderr
