@@ -22,6 +22,7 @@ import numpy as np
 
 from fungus_world.classic.metrics import WorldMetrics
 from fungus_world.classic.world import FungusWorld, StepResult
+from fungus_world.robot_records import RobotRecords, RobotReporter
 from smca.core import Action, AgentError, Mind
 from smca.core.batch import BatchMinds, PerceptBatch
 
@@ -62,6 +63,12 @@ class Simulation:
             result; what it changes in the minds (parameters, a reset) is read again.
         record: keep one record per cycle in :attr:`records`.
         reporters: more columns for each record: name -> function of the simulation.
+        robot_reporters: per-robot values collected after every cycle into
+            :attr:`robot_records`: name -> a built-in field
+            (:data:`~fungus_world.robot_records.ROBOT_FIELDS`: ``"energy"``,
+            ``"position"``, ``"dominant"``, ...) or a function ``(simulation, robot)``,
+            as Mesa's agent reporters. ``"dominant"`` reads the decision traces, so with
+            it ``batch="auto"`` decides robot by robot (``batch=True`` is refused).
     """
 
     def __init__(
@@ -73,6 +80,7 @@ class Simulation:
         on_cycle: CycleHook | None = None,
         record: bool = True,
         reporters: Mapping[str, Reporter] | None = None,
+        robot_reporters: Mapping[str, str | RobotReporter] | None = None,
     ) -> None:
         if len(minds) != world.n_robots:
             raise ValueError(
@@ -88,6 +96,12 @@ class Simulation:
         self.records: list[dict[str, Any]] = []
         """One dict per cycle run: ``cycle``, ``alive``, ``died``, ``moved``, ``failed``,
         ``eaten``, ``score_gained``, ``energy_mean``, ``decision_cost`` and the reporters'."""
+        self.robot_records = RobotRecords(robot_reporters)
+        """One row per robot and cycle (``cycle``, ``robot`` and the robot reporters')."""
+        if self.robot_records.reads_trace:
+            if batch is True:
+                raise ValueError("robot reporter 'dominant' reads decision traces: use batch=False")
+            batch = False
         self.plan = self._plan(batch)
         self.ended = False
         self._percepts = None
@@ -137,6 +151,8 @@ class Simulation:
             self.minds[robot].end(died=True)
         if self.record:
             self.records.append(self._record(result, costs))
+        if self.robot_records.reporters:
+            self.robot_records.collect(self, result)
         if self.on_cycle is not None:
             self.on_cycle(world, self.minds, result)
             if self.plan is not None:
