@@ -11,7 +11,9 @@ first: ``gymnasium.make("fungus_world.envs:fungus_world/Classic-v0")``. (Gymnasi
 dropped the ``gymnasium.envs`` entry-point plugins of 0.2x, so no installed package can
 register ids before it is imported.)
 
-It also offers :class:`FungusWorldParallelEnv` for PettingZoo. Gymnasium and PettingZoo are an
+For PettingZoo it offers :class:`FungusWorldParallelEnv` and PettingZoo's factories,
+``fungus_world.envs.parallel_env(...)`` (the parallel API) and ``fungus_world.envs.env(...)``
+(the AEC API, through PettingZoo's own ``parallel_to_aec``). Gymnasium and PettingZoo are an
 optional extra (``pip install smca[rl]``); the rest of ``fungus_world`` never imports them.
 """
 
@@ -28,7 +30,7 @@ except ImportError as exc:  # pragma: no cover - exercised in a subprocess test
 
 from fungus_world.envs.classic import N_MOVES, FungusWorldEnv
 from fungus_world.envs.observation import ObservationParts, WindowObservation
-from fungus_world.envs.parallel import FungusWorldParallelEnv, agent_name
+from fungus_world.envs.parallel import FungusWorldParallelEnv, agent_name, env, parallel_env
 from fungus_world.envs.reward import ClassicReward
 
 ENV_IDS: dict[str, str] = {
@@ -67,5 +69,7 @@ __all__ = [
     "ObservationParts",
     "WindowObservation",
     "agent_name",
+    "env",
+    "parallel_env",
     "register_envs",
 ]

@@ -13,6 +13,9 @@ out of ``actions`` stays, and actions for agents already gone are ignored. The i
 agent whose episode ends holds ``metrics``, the world's metrics summary at that cycle, and
 ``robot_metrics``, its own record.
 
+:func:`parallel_env` and :func:`env` are PettingZoo's factories (``env()`` the AEC form,
+through PettingZoo's ``parallel_to_aec``).
+
 Seeding: ``reset(seed=s)`` seeds the adapter's generator, from which every reset draws the
 world's seed.
 """
@@ -25,7 +28,8 @@ from typing import Any
 import numpy as np
 from gymnasium import spaces
 from gymnasium.utils import seeding
-from pettingzoo import ParallelEnv
+from pettingzoo import AECEnv, ParallelEnv
+from pettingzoo.utils.conversions import parallel_to_aec
 
 from fungus_world.classic.config import WorldConfig
 from fungus_world.classic.layout import Layout
@@ -207,3 +211,16 @@ class FungusWorldParallelEnv(ParallelEnv[str, np.ndarray, int]):
             }
             for j, i in enumerate(robots.tolist())
         }
+
+
+def parallel_env(**kwargs: Any) -> FungusWorldParallelEnv:
+    """PettingZoo's ``parallel_env()`` factory: every robot of a classic world, acting at
+    once; ``kwargs`` are :class:`FungusWorldParallelEnv`'s."""
+    return FungusWorldParallelEnv(**kwargs)
+
+
+def env(**kwargs: Any) -> AECEnv[str, np.ndarray, int]:
+    """PettingZoo's ``env()`` factory: the same world as an AEC env (the robots choose in
+    turn, ``robot_0`` first, and the world steps once all have chosen), through
+    PettingZoo's own conversion of :func:`parallel_env` (which enforces the call order)."""
+    return parallel_to_aec(parallel_env(**kwargs))

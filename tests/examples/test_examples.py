@@ -24,6 +24,8 @@ from smca.testing import batch_from_percepts, check_agent, check_batch_twin, per
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES = ROOT / "examples"
 SCRIPTS = sorted(EXAMPLES.glob("*.py"))
+TRAINING = {"sb3_classic.py"}
+"""Scripts that train for a while: run with a small budget in their own test."""
 WINDOW_EMPTY = [".....", ".....", "..@..", ".....", "....."]
 CONFIGS = sorted(EXAMPLES.glob("*.toml"))
 
@@ -58,7 +60,9 @@ def run_script(path: Path) -> subprocess.CompletedProcess[str]:
     )
 
 
-@pytest.mark.parametrize("script", SCRIPTS, ids=lambda p: p.name)
+@pytest.mark.parametrize(
+    "script", [s for s in SCRIPTS if s.name not in TRAINING], ids=lambda p: p.name
+)
 def test_every_example_script_runs(script):
     done = run_script(script)
     assert done.returncode == 0, done.stderr[-3000:]
