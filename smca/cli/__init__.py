@@ -14,7 +14,7 @@ import sys
 import traceback
 from collections.abc import Sequence
 
-from smca.cli import classic, field, graph, ladder, ladder_map, link, listing, paper
+from smca.cli import classic, docs, field, graph, ladder, ladder_map, link, listing, paper
 from smca.cli.shell import (
     EXIT_BAD_INPUT,
     EXIT_CLOSED_PIPE,
@@ -59,6 +59,7 @@ def build_parser() -> Parser:
 
     graph.add_parser(commands)
     listing.add_parser(commands)
+    docs.add_parser(commands)
     add_debug_option(parser)
     return parser
 
