@@ -28,16 +28,12 @@ except ImportError as exc:  # pragma: no cover - exercised in a subprocess test
         "pip install smca[rl]"
     ) from exc
 
+from fungus_world.env_ids import ENV_IDS
 from fungus_world.envs.classic import N_MOVES, FungusWorldEnv
 from fungus_world.envs.observation import ObservationParts, WindowObservation
 from fungus_world.envs.parallel import FungusWorldParallelEnv, agent_name, env, parallel_env
 from fungus_world.envs.reward import ClassicReward
 
-ENV_IDS: dict[str, str] = {
-    "fungus_world/Classic-v0": "fungus_world.envs.classic:FungusWorldEnv",
-    "fungus_world/RadioLink-v0": "fungus_world.envs.radio_link:RadioLinkEnv",
-}
-"""Gymnasium id -> entry point of every registered adapter."""
 
 
 def register_envs() -> None:
