@@ -19,6 +19,13 @@ from pathlib import Path
 from typing import Any, ClassVar
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from smca_experiments.formatting import (
+    QUICK_NOTE,
+    estimate,
+    p_value,
+    significance_note,
+    significant,
+)
 from smca_experiments.ladder import MEASURES, PAIRED, RUN_FUNCTION, by_mind_and_seed, ladder_specs
 from smca_experiments.ladder import paired_comparisons as pair_minds
 from smca_experiments.report import summarise, write_json
@@ -241,31 +248,41 @@ def summarise_map(
 
 
 def wins(summary: Mapping[str, Any], alpha: float = 0.05) -> dict[str, list[str]]:
-    """Layer -> the conditions where it beats the mind below on some metric (paired
-    p < ``alpha``, positive difference)."""
+    """Layer -> the conditions where it beats the mind below on some metric (marked
+    significant by :func:`smca_experiments.formatting.significant` at ``alpha``, positive
+    difference); nowhere in a quick map, which makes no claim."""
+    quick = bool(summary.get("quick"))
     out: dict[str, list[str]] = {layer: [] for layer in UPPER_LAYERS}
     for condition in summary["conditions"]:
         for layer, metrics in condition["comparisons"].items():
-            if any(c["p"] < alpha and c["diff"] > 0 for c in metrics.values()):
+            if any(
+                significant(c, quick=quick, alpha=alpha) and c["diff"] > 0 for c in metrics.values()
+            ):
                 out[layer].append(condition["name"])
     return out
 
 
-def _cell(c: Mapping[str, Any], digits: int) -> str:
-    mark = "**" if c["p"] < 0.05 else ""
-    return (
-        f"{mark}{c['diff']:+.{digits}f}{mark} [{c['low']:+.{digits}f}, {c['high']:+.{digits}f}]"
-        f" p={c['p']:.2g}"
-    )
+def condition_label(condition: Mapping[str, Any]) -> str:
+    """A condition's name, with "(default)" after it where it is the default world and
+    its name does not say so already."""
+    name = condition["name"]
+    return name if not condition["default"] or "default" in name else f"{name} (default)"
+
+
+def _cell(c: Mapping[str, Any], quick: bool) -> str:
+    mark = "**" if significant(c, quick=quick) else ""
+    return f"{mark}{estimate(c, key='diff', sign=True)}{mark} p {p_value(c['p'])}"
 
 
 def markdown_report(summary: Mapping[str, Any]) -> str:
     """The map as Markdown: the paired gains per condition and layer, then each
     condition's six minds."""
     n = summary["seeds"]
+    quick = bool(summary.get("quick"))
     lines = [
         "# SMCA ladder map",
         "",
+        *([f"**{QUICK_NOTE[0].upper()}{QUICK_NOTE[1:]}.**", ""] if quick else []),
         f"Six cumulative minds in every condition of the declared grid ({summary['grid']}), "
         f"{n} seeds each (the same seeds for every mind and condition), up to "
         f"{summary['cycles']} cycles per life, {_lives(summary['train_episodes'])} before the "
@@ -275,27 +292,28 @@ def markdown_report(summary: Mapping[str, Any]) -> str:
         "",
         f"Paired difference upper - lower over n = {n} seeds, with its 95% interval "
         "(life: paired Student-t; efficiency: paired percentile bootstrap) and the paired "
-        "t-test's p; **bold** where p < 0.05.",
+        "t-test's p; " + significance_note(quick, marker="**bold**") + ".",
         "",
     ]
-    for metric, digits, unit in (("life_expectancy", 1, "cycles"), ("efficiency", 3, "")):
+    for metric, unit in (("life_expectancy", "cycles"), ("efficiency", "")):
         label = metric.replace("_", " ") + (f" ({unit})" if unit else " (proportion)")
         lines += [f"### {label}", "", "| condition | " + " | ".join(UPPER_LAYERS) + " |"]
         lines.append("|---|" + "---|" * len(UPPER_LAYERS))
         for condition in summary["conditions"]:
-            name = condition["name"] + (" (default)" if condition["default"] else "")
-            cells = [_cell(condition["comparisons"][u][metric], digits) for u in UPPER_LAYERS]
-            lines.append(f"| {name} | " + " | ".join(cells) + " |")
+            cells = [_cell(condition["comparisons"][u][metric], quick) for u in UPPER_LAYERS]
+            lines.append(f"| {condition_label(condition)} | " + " | ".join(cells) + " |")
         lines.append("")
     won = wins(summary)
     lines += ["## Where each layer wins", ""]
     for layer in UPPER_LAYERS:
         where = ", ".join(won[layer]) if won[layer] else "nowhere in this grid"
-        lines.append(f"- {layer} beats {_below(layer)} (p < 0.05, either metric): {where}")
+        if quick:
+            where = "not said (a quick map makes no claim)"
+        lines.append(f"- {layer} beats {_below(layer)} (marked, either metric): {where}")
     lines += ["", "## The conditions", ""]
     for condition in summary["conditions"]:
         lines += [
-            f"### {condition['name']}" + (" (default)" if condition["default"] else ""),
+            f"### {condition_label(condition)}",
             "",
             condition["description"] or "",
             "",
@@ -335,52 +353,11 @@ def _below(layer: str) -> str:
 
 
 def _interval(value: Mapping[str, float]) -> str:
-    return f"{value['mean']:.3g} [{value['low']:.3g}, {value['high']:.3g}]"
+    return estimate(value)
 
 
 def heat_map(path: Path, summary: Mapping[str, Any]) -> Path:
-    """Two panels (life, efficiency): rows the layers, columns the conditions, colour
-    the paired gain over the mind below; a dot marks p < 0.05."""
-    import matplotlib
+    """The map's figure, one heat map per metric (:mod:`smca_experiments.ladder_map_figure`)."""
+    from smca_experiments.ladder_map_figure import heat_map as draw
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    import numpy as np
-
-    conditions = summary["conditions"]
-    names = [c["name"] + (" (default)" if c["default"] else "") for c in conditions]
-    fig, axes = plt.subplots(
-        1, 2, figsize=(2.0 + 1.3 * len(conditions) * 2, 4.2), squeeze=False, constrained_layout=True
-    )
-    for ax, (metric, digits) in zip(
-        axes[0], (("life_expectancy", 1), ("efficiency", 2)), strict=True
-    ):
-        gain = np.array(
-            [[c["comparisons"][u][metric]["diff"] for c in conditions] for u in UPPER_LAYERS]
-        )
-        p = np.array([[c["comparisons"][u][metric]["p"] for c in conditions] for u in UPPER_LAYERS])
-        top = float(np.abs(gain).max()) or 1.0
-        image = ax.imshow(gain, cmap="RdBu", vmin=-top, vmax=top, aspect="auto")
-        for i in range(gain.shape[0]):
-            for j in range(gain.shape[1]):
-                star = " *" if p[i, j] < 0.05 else ""
-                ax.text(
-                    j, i, f"{gain[i, j]:+.{digits}f}{star}", ha="center", va="center", fontsize=7
-                )
-        ax.set_xticks(range(len(names)), names, rotation=35, ha="right", fontsize=8)
-        ax.set_yticks(
-            range(len(UPPER_LAYERS)), [f"{u} - {_below(u)}" for u in UPPER_LAYERS], fontsize=8
-        )
-        unit = "cycles" if metric == "life_expectancy" else "proportion"
-        ax.set_title(f"{metric.replace('_', ' ')} gain ({unit})", fontsize=10)
-        fig.colorbar(image, ax=ax, shrink=0.8)
-    fig.suptitle(
-        f"Paired gain of each layer over the mind below, mean over n = {summary['seeds']} seeds "
-        "(* paired t-test p < 0.05; intervals in ladder_map.md: life paired Student-t, "
-        "efficiency paired percentile bootstrap)",
-        fontsize=10,
-    )
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return draw(path, summary)

@@ -5,7 +5,6 @@ from __future__ import annotations
 import csv
 import io
 import json
-import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -81,12 +80,12 @@ def write_csv(
     atomic_write_text(path, buffer.getvalue())
 
 
-def format_interval(value: Mapping[str, float], digits: int = 3) -> str:
-    """``mean [low, high]`` (just the mean when the interval is undefined)."""
-    mean = value["mean"]
-    if math.isnan(value["low"]):
-        return f"{mean:.{digits}g}"
-    return f"{mean:.{digits}g} [{value['low']:.{digits}g}, {value['high']:.{digits}g}]"
+def format_interval(value: Mapping[str, float]) -> str:
+    """``mean [low, high]`` (just the mean when the interval is undefined), in the one
+    format of :mod:`smca_experiments.formatting`."""
+    from smca_experiments.formatting import estimate
+
+    return estimate(value)
 
 
 def summary_table(
@@ -94,14 +93,22 @@ def summary_table(
     group_name: str,
     summary: Mapping[str, Mapping[str, Mapping[str, float]]],
     measures: Sequence[Measure],
+    caption: str = "",
 ):
-    """A rich table: one row per group, one column per measure (mean [95% interval])."""
-    from rich.table import Table
+    """A rich table: one row per group, one column per measure, each cell the mean over
+    its 95% interval (two lines, so 80 columns hold the table without splitting either)."""
+    from smca_experiments.formatting import interval, number, number_column, stacked, table
 
-    table = Table(title=title, header_style="bold")
-    table.add_column(group_name)
+    out = table(title, caption)
+    out.add_column(group_name, overflow="fold")
     for m in measures:
-        table.add_column(m.column, justify="right")
+        number_column(out, m.column)
     for group, values in summary.items():
-        table.add_row(group, *(format_interval(values[m.key]) for m in measures))
-    return table
+        cells = [
+            stacked(
+                number(values[m.key]["mean"]), interval(values[m.key]["low"], values[m.key]["high"])
+            )
+            for m in measures
+        ]
+        out.add_row(group, *cells)
+    return out

@@ -136,8 +136,8 @@ def build_agent(type_name: str, params: dict[str, object], where: str) -> Agent:
 
 
 LEARNER_KIND_HINT = (
-    "; a learner of your own is named kind = \"module:name\", the module registering it "
-    "with @smca.learning.register_learner(\"name\")"
+    '; a learner of your own is named kind = "module:name", the module registering it '
+    'with @smca.learning.register_learner("name")'
 )
 
 

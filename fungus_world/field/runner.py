@@ -91,7 +91,7 @@ class FieldResult:
         out: dict[str, Any] = {
             "scenario": "field",
             "arm": self.arm,
-            "learner": self.learner_kind,
+            "learner": None if self.learner_kind in ("none", "uniform") else self.learner_kind,
             "mind": self.mind_level,
             "seed": self.seed,
             "iterations": len(self.iterations),

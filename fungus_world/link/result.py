@@ -173,7 +173,7 @@ class LinkResult:
         out: dict[str, Any] = {
             "scenario": "link",
             "arm": self.arm,
-            "learner": self.learner_kind,
+            "learner": self.learner_kind if self.policy == "learn" else None,  # none runs
             "policy": self.policy,
             "seed": self.seed,
             "iterations": self.iterations,

@@ -103,31 +103,52 @@ def experiment_ladder(args: argparse.Namespace, console: Console) -> int:
             **options,
         )
     where = f"world {args.world}" if args.world else "default world"
-    title = f"SMCA ladder, classic {where}: mean [95% interval] over {args.seeds} seeds"
-    console.print(interval_table(title, "mind", result["minds"], MEASURES))
+    title = f"SMCA ladder, classic {where}: mean and 95% interval"
+    caption = (
+        f"n = {args.seeds} seeds per mind, the same seeds for every mind; 95% intervals: "
+        "Student-t, efficiency percentile bootstrap"
+    )
+    console.print(interval_table(title, "mind", result["minds"], MEASURES, caption))
     if result["comparisons"]:
-        console.print(comparison_table(result["comparisons"], args.seeds))
+        console.print(comparison_table(result["comparisons"], args.seeds, list(result["minds"])))
     console.print(f"wrote {out}/ladder_summary.csv, ladder_summary.json, ladder.png")
     return 0
 
 
-def comparison_table(comparisons: dict[str, Any], seeds: int) -> Table:
-    """Each mind minus the one below, paired over seeds: diff [95% interval] and p."""
-    table = Table(
-        title=f"each mind minus the one below, paired over {seeds} seeds: diff [95% interval], p",
-        header_style="bold",
+def comparison_table(comparisons: dict[str, Any], seeds: int, minds: list[str]) -> Table:
+    """Each mind minus the one below, paired over seeds: the difference, its 95% interval
+    and p, each on its own line of the cell."""
+    from smca_experiments.formatting import (
+        interval,
+        number,
+        number_column,
+        p_value,
+        significance_note,
+        significant,
+        stacked,
+        table,
     )
-    table.add_column("mind")
+
+    out = table(
+        "each mind minus the one below, paired over the same seeds",
+        f"n = {seeds} seeds; difference, its 95% interval (life: paired Student-t; "
+        "efficiency: paired percentile bootstrap) and the paired t-test's p; "
+        + significance_note(quick=False),
+    )
+    out.add_column("mind", overflow="fold")
     for metric in ("life_expectancy", "efficiency"):
-        table.add_column(metric.replace("_", " "), justify="right")
+        number_column(out, metric.replace("_", " "))
     for upper, metrics in comparisons.items():
         cells = []
         for metric in ("life_expectancy", "efficiency"):
             c = metrics[metric]
-            digits = 1 if metric == "life_expectancy" else 3
+            star = "*" if significant(c, quick=False) else ""
             cells.append(
-                f"{c['diff']:+.{digits}f} [{c['low']:+.{digits}f}, {c['high']:+.{digits}f}], "
-                f"p={c['p']:.3g}"
+                stacked(
+                    number(c["diff"], sign=True) + star,
+                    interval(c["low"], c["high"], sign=True),
+                    f"p {p_value(c['p'])}",
+                )
             )
-        table.add_row(upper, *cells)
-    return table
+        out.add_row(f"{upper} - {minds[minds.index(upper) - 1]}", *cells)
+    return out

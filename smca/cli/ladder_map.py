@@ -36,7 +36,7 @@ def add_parser(experiments: Any) -> None:
 
 
 def experiment_ladder_map(args: argparse.Namespace, console: Console) -> int:
-    from smca_experiments.ladder_map import GRID, UPPER_LAYERS, load_grid, run_ladder_map, wins
+    from smca_experiments.ladder_map import GRID, load_grid, run_ladder_map, wins
     from smca_experiments.lock import folder_lock
 
     if args.seeds == 1:
@@ -58,29 +58,54 @@ def experiment_ladder_map(args: argparse.Namespace, console: Console) -> int:
             workers=options["workers"],
             address=options["address"],
         )
-    table = Table(
-        title=f"paired gain over the mind below, n = {result['seeds']} seeds: "
-        "life (cycles) / efficiency; * p < 0.05",
-        header_style="bold",
-    )
-    table.add_column("condition")
-    for layer in UPPER_LAYERS:
-        table.add_column(layer, justify="right")
-    for condition in result["conditions"]:
-        cells = []
-        for layer in UPPER_LAYERS:
-            life = condition["comparisons"][layer]["life_expectancy"]
-            eff = condition["comparisons"][layer]["efficiency"]
-            cells.append(f"{_mark(life, 1)} / {_mark(eff, 3)}")
-        name = condition["name"] + (" (default)" if condition["default"] else "")
-        table.add_row(name, *cells)
-    console.print(table)
-    for layer, where in wins(result).items():
-        console.print(f"{layer} wins in: {', '.join(where) if where else 'no condition'}")
+    for table in gain_tables(result):
+        console.print(table)
+    if result.get("quick"):
+        from smca_experiments.formatting import QUICK_NOTE
+
+        console.print(f"{QUICK_NOTE}; no layer is said to win anywhere")
+    else:
+        for layer, where in wins(result).items():
+            console.print(f"{layer} wins in: {', '.join(where) if where else 'no condition'}")
     console.print(f"wrote {out}/ladder_map.json, ladder_map.md, ladder_map.png")
     return 0
 
 
-def _mark(comparison: dict[str, float], digits: int) -> str:
-    star = "*" if comparison["p"] < 0.05 else ""
-    return f"{comparison['diff']:+.{digits}f}{star}"
+def gain_tables(result: dict[str, Any]) -> list[Table]:
+    """One table per metric: rows the conditions, columns each layer's paired gain over
+    the mind below (the intervals are in ladder_map.md)."""
+    from smca_experiments.formatting import (
+        QUICK_NOTE,
+        number,
+        number_column,
+        significance_note,
+        significant,
+        table,
+    )
+    from smca_experiments.ladder_map import UPPER_LAYERS, condition_label
+
+    quick = bool(result.get("quick"))
+    tables = []
+    for metric, unit in (("life_expectancy", "cycles"), ("efficiency", "collected / available")):
+        title = (
+            f"{metric.replace('_', ' ')} ({unit}): paired gain of each layer over the mind below"
+        )
+        caption = (
+            f"n = {result['seeds']} seeds, the same for every mind and condition; mean paired "
+            "difference (95% intervals in ladder_map.md); "
+            + significance_note(quick, corrected=False)
+        )
+        out = table(f"{QUICK_NOTE.split(':')[0].upper()}: {title}" if quick else title, caption)
+        out.add_column("condition", overflow="fold")
+        for layer in UPPER_LAYERS:
+            number_column(out, layer)
+        for condition in result["conditions"]:
+            cells = []
+            for layer in UPPER_LAYERS:
+                c = condition["comparisons"][layer][metric]
+                cells.append(
+                    number(c["diff"], sign=True) + ("*" if significant(c, quick=quick) else "")
+                )
+            out.add_row(condition_label(condition), *cells)
+        tables.append(out)
+    return tables

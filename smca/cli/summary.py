@@ -7,7 +7,7 @@ import math
 from collections.abc import Mapping
 from typing import Any
 
-from rich.table import Table
+from rich.table import Table  # noqa: F401  (the type of a summary table)
 from rich.text import Text
 
 UNIT_WORDS = {
@@ -102,20 +102,26 @@ def label_and_unit(key: str) -> tuple[str, str]:
 
 
 def shown(value: Any, unit: str) -> str:
-    """A value as the table prints it: counts whole, fractions to three decimals."""
+    """A value as the table prints it, in the reports' one format
+    (:func:`smca_experiments.formatting.number`): counts whole, ``None`` as ``none``."""
+    from smca_experiments.formatting import number
+
+    if value is None:
+        return "none"
     if isinstance(value, bool) or not isinstance(value, int | float):
         return str(value)
-    if isinstance(value, float) and not math.isfinite(value):
-        return str(value)
-    if isinstance(value, int) or unit in WHOLE_UNITS or float(value).is_integer():
-        return f"{round(value):,}"
-    return f"{value:,.3f}"
+    if unit in WHOLE_UNITS and math.isfinite(value):
+        value = round(value)
+    return number(value)
 
 
 def summary_table(title: str, summary: Mapping[str, Any]) -> Table:
-    table = Table(title=title, show_header=True, header_style="bold")
+    from rich import box
+    from smca_experiments.formatting import number_column, table
+
+    table = table(title, box=box.HEAVY_HEAD, collapse_padding=False)
     table.add_column("metric")
-    table.add_column("value", justify="right")
+    number_column(table, "value")
     table.add_column("unit")
     for key, value in summary.items():
         label, unit = label_and_unit(key)

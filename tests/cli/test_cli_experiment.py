@@ -63,4 +63,8 @@ def test_ladder_map_quick_through_the_cli(smca, tmp_path):
     assert len(lines) == len(grid.conditions) * len(LADDER) * grid.quick.seeds
     assert (out / "ladder_map.md").read_text().count("###") >= len(grid.conditions)
     assert (out / "ladder_map.png").stat().st_size > 5000
-    assert "wins in" in done.stdout
+    # a quick map marks everything quick and claims nothing
+    assert "QUICK RUN" in done.stdout and "no layer is said to win" in done.stdout
+    assert "wins in" not in done.stdout and "*" not in done.stdout
+    report = (out / "ladder_map.md").read_text()
+    assert "Quick run" in report and "**+" not in report and "**-" not in report

@@ -120,4 +120,5 @@ def test_summary_has_one_name_per_metric_with_units_and_whole_counts(smca):
     assert link.returncode == 0, link.stderr
     (delivered,) = [line for line in link.stdout.splitlines() if "│ delivered bits " in line]
     value, unit = [c.strip() for c in delivered.strip("│").split("│")][1:]
-    assert unit == "bit" and value.replace(",", "").isdigit()
+    assert unit == "bit" and "," not in value  # one format: 85.2k, never 85,168
+    assert value.isdigit() or (value[:-1].replace(".", "").isdigit() and value[-1] in "kMG")
