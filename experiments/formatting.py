@@ -30,6 +30,9 @@ QUICK_NOTE = (
 )
 """The mark every output of a quick run carries (tables, reports, figure captions)."""
 
+QUICK_VERDICT = "no claim (quick run)"
+"""The verdict on a claim in a quick run."""
+
 ALPHA = 0.05
 """The level markers test against."""
 
@@ -142,6 +145,7 @@ def table(title: str, caption: str = "", **kwargs: Any):
     kwargs.setdefault("header_style", "bold")
     kwargs.setdefault("box", box.SIMPLE_HEAD)
     kwargs.setdefault("collapse_padding", True)
+    kwargs.setdefault("pad_edge", False)
     return Table(title=title, caption=caption or None, caption_justify="left", **kwargs)
 
 

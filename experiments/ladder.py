@@ -222,7 +222,9 @@ def run_ladder(
         out / "ladder.png",
         summary,
         MEASURES,
-        title=f"SMCA ladder in the classic world: mean and 95% interval over n = {seeds} seeds "
-        f"(Student-t; efficiency: percentile bootstrap), up to {cycles} cycles",
+        title=f"SMCA ladder in the classic world, up to {cycles} cycles per life",
+        caption=f"Mean and 95% interval over n = {seeds} seeds per mind, the same seeds for "
+        "every mind (Student-t; efficiency: percentile bootstrap). No test is drawn, so no "
+        "correction applies; the paired comparisons are in ladder_summary.json.",
     )
     return {**meta, "minds": summary, "comparisons": comparisons, "out": str(out)}

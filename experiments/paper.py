@@ -207,6 +207,13 @@ def run_paper(
         "run_wall_seconds": float(sum(r["result"]["wall_seconds"] for r in records)),
         "machine": "2-core development machine shared with other work (wall times vary)",
     }
+    if quick:
+        from smca_experiments.formatting import QUICK_VERDICT
+
+        for claim in summary.get("claims", {}).values():  # a quick run decides nothing
+            for row in claim["at"].values():
+                row["verdict"] = QUICK_VERDICT
+            claim["overall"] = QUICK_VERDICT
     write_outputs(out, summary)
     return summary
 

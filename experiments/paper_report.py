@@ -13,6 +13,13 @@ import math
 from pathlib import Path
 from typing import Any
 
+from smca_experiments.formatting import (
+    QUICK_NOTE,
+    estimate,
+    number,
+    p_value,
+    percent,
+)
 from smca_experiments.paper_summary import METRIC, METRICS, PAPER_CLAIMS, improvement
 from smca_experiments.report import atomic_write_text, write_json
 
@@ -33,35 +40,10 @@ DEFINITIONS = {
 }
 
 
-def _number(value: float) -> str:
-    if not math.isfinite(value):
-        return "n/a"
-    if abs(value) >= 1e5:
-        return f"{value:.3g}"
-    if abs(value) >= 100:
-        return f"{value:,.0f}"
-    return f"{value:.3g}"
-
-
-def _cell(v: dict[str, Any]) -> str:
-    if not math.isfinite(v["low"]):
-        return _number(v["mean"])
-    return f"{_number(v['mean'])} [{_number(v['low'])}, {_number(v['high'])}]"
-
-
-def _p(p: float) -> str:
-    if not math.isfinite(p):
-        return "n/a"
-    return "<0.001" if p < 0.001 else f"{p:.3f}"
-
-
 def _pair(test: dict[str, Any]) -> str:
     if not math.isfinite(test["low"]):
-        return f"{_number(test['diff'])} (p n/a)"
-    return (
-        f"{_number(test['diff'])} [{_number(test['low'])}, {_number(test['high'])}], "
-        f"p {_p(test['p'])}"
-    )
+        return f"{number(test['diff'], sign=True)} (p n/a)"
+    return f"{estimate(test, key='diff', sign=True)}, p {p_value(test['p'])}"
 
 
 def markdown_report(summary: dict[str, Any]) -> str:
@@ -79,11 +61,7 @@ def markdown_report(summary: dict[str, Any]) -> str:
         "",
     ]
     if meta["quick"]:
-        lines += [
-            "**Quick mode: too few seeds, iterations and slots to decide anything. These "
-            "numbers make no claim about the paper.**",
-            "",
-        ]
+        lines += [f"**{QUICK_NOTE[0].upper()}{QUICK_NOTE[1:]} about the paper.**", ""]
     lines += [
         f"n = {n} seeds per arm, every arm on the same seeds and channels; {slots} slots "
         f"per iteration; learners persist across iterations; reported at iterations "
@@ -116,8 +94,8 @@ def markdown_report(summary: dict[str, Any]) -> str:
             "|---|" + "---|" * (len(report) + 1),
         ]
         for arm in arms:
-            cells = [_cell(summary["stats"][arm][metric.key][k]) for k in report]
-            cells.append(_cell(summary["window_stats"][arm][metric.key][last]))
+            cells = [estimate(summary["stats"][arm][metric.key][k]) for k in report]
+            cells.append(estimate(summary["window_stats"][arm][metric.key][last]))
             lines.append(f"| {labels[arm]} | " + " | ".join(cells) + " |")
         lines.append("")
     lines += _paired_tables(summary)
@@ -155,8 +133,9 @@ def _paired_tables(summary: dict[str, Any]) -> list[str]:
     out = [
         f"## MADQRL-SMCA against each arm at iteration {last} (paired over {n} seeds)",
         "",
-        "Mean difference MADQRL - other [95% t interval], two-sided paired t-test p; "
-        "cumulative over iterations 1..k and over the last window.",
+        "Mean difference MADQRL - other [95% t interval], two-sided paired t-test p "
+        "(uncorrected for the number of comparisons); cumulative over iterations 1..k and "
+        "over the last window.",
         "",
         "| metric | other arm | cumulative | last window |",
         "|---|---|---|---|",
@@ -180,7 +159,9 @@ def _claims(summary: dict[str, Any]) -> list[str]:
         "## The paper's claims: MADQRL-SMCA over Q-Learning-SMCA",
         "",
         f"Our improvement (MADQRL - Q-learning) / Q-learning in % (for memory, less is "
-        f"better), the paired test over {n} seeds (p < 0.05 decides), the paper's figure. "
+        f"better; n/a where the Q-learning mean or its interval's low end is not above 0), "
+        f"the paired test over {n} seeds (p < 0.05, uncorrected, decides; a quick run "
+        "decides nothing), the paper's figure. "
         "The paper's conclusion gives 49.192% for energy, where its section III gives "
         "41.192% on average.",
         "",
@@ -200,8 +181,7 @@ def _claims(summary: dict[str, Any]) -> list[str]:
         for k, row in claim["at"].items():
             paper = row["paper_percent"]
             paper_text = "not reported" if paper is None else f"+{paper:.2f}%"
-            ours = row["ours_percent"]
-            ours_text = "n/a" if not math.isfinite(ours) else f"{ours:+.1f}%"
+            ours_text = percent(row["ours_percent"])
             out.append(
                 f"| {claim['label']} | {k} | {ours_text} | {_pair(row)} | {paper_text} | "
                 f"{row['verdict']} |"
@@ -221,10 +201,10 @@ def _memory_table(summary: dict[str, Any]) -> list[str]:
     for arm, mem in summary["memory_breakdown"].items():
         if not mem["parts"] and not mem["never_acting"]:
             continue
-        parts = ", ".join(f"{k} {_number(v)}" for k, v in mem["parts"].items())
+        parts = ", ".join(f"{k} {number(v)}" for k, v in mem["parts"].items())
         never = ", ".join(f"{k} ({v})" for k, v in mem["never_acting"].items()) or "none"
         label = summary["labels"][arm]
-        out.append(f"| {label} | {parts} | {_number(mem['total_bytes'])} | {never} |")
+        out.append(f"| {label} | {parts} | {number(mem['total_bytes'])} | {never} |")
     out += [
         "",
         "Learners that never acted are left out of the totals (and of `memory_bytes`); "
@@ -315,7 +295,9 @@ def figure(path: Path, summary: dict[str, Any], number: int, key: str, claim: st
     if key == "memory_bytes":
         left.set_yscale("log")
     left.grid(axis="y", alpha=0.3)
-    left.legend(fontsize=7)
+    # below the axes, so the legend never covers a bar
+    left.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=3)
+    left.yaxis.set_major_formatter(_number_ticks())
     left.set_title(f"Fig. {number}: {metric.label}", fontsize=10)
     if "claims" in summary:
         rows = summary["claims"][claim]["at"]
@@ -324,7 +306,7 @@ def figure(path: Path, summary: dict[str, Any], number: int, key: str, claim: st
         lows, highs = [], []
         for k, b in zip(report, base, strict=True):
             row = rows[str(k)]
-            if b == 0 or not math.isfinite(row["low"]):
+            if not (math.isfinite(row["ours_percent"]) and math.isfinite(row["low"])):
                 lows.append(0.0)
                 highs.append(0.0)
                 continue
@@ -357,20 +339,25 @@ def figure(path: Path, summary: dict[str, Any], number: int, key: str, claim: st
         right.set_xticks(range(len(report)), [str(k) for k in report])
         right.set_xlabel("iterations")
         right.set_ylabel("MADQRL over Q-learning (%)")
-        right.legend(fontsize=7)
+        right.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=1)
         right.grid(axis="y", alpha=0.3)
         right.set_title("improvement over Q-Learning-SMCA", fontsize=10)
     else:
         right.axis("off")
+    quick = bool(summary.get("meta", {}).get("quick"))
     caption = (
         f"{metric.label}: {DEFINITIONS[key]}. Mean over n = {n} seeds per arm with "
         f"{metric.interval} intervals; right: (MADQRL - Q-learning) / Q-learning"
         f"{' (less is better, sign flipped)' if metric.better == 'lower' else ''}, interval "
-        f"from the paired t-test; stars: the paper's values. "
+        "from the paired t-test (uncorrected for the number of comparisons), no point where "
+        "the Q-learning baseline or its interval reaches 0; stars: the paper's values. "
         f"{summary['scenario']} scenario, preset {summary['preset']}."
     )
+    _mark_quick(fig, quick)
+    if quick:
+        caption = f"{QUICK_NOTE[0].upper()}{QUICK_NOTE[1:]}. {caption}"
     fig.text(0.01, 0.01, caption, fontsize=7, wrap=True, va="bottom")
-    fig.tight_layout(rect=(0, 0.1, 1, 1))
+    fig.tight_layout(rect=(0, 0.1, 1, 0.95 if quick else 1))
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -404,33 +391,64 @@ def curves_figure(path: Path, summary: dict[str, Any]) -> Path:
             ax.fill_between(centres, lows, highs, alpha=0.15, color=COLOURS.get(arm))
         if key == "memory_bytes":
             ax.set_yscale("log")
+        ax.yaxis.set_major_formatter(_number_ticks())
         ax.set_xlabel("iteration (window centre)")
         ax.set_ylabel(f"{metric.label} ({metric.unit})")
         ax.grid(alpha=0.3)
-    axes[0].legend(fontsize=7)
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(
+        handles,
+        labels,
+        fontsize=7,
+        loc="lower center",
+        bbox_to_anchor=(0.5, 0.075),
+        ncol=len(labels),
+        frameon=False,
+    )
+    quick = bool(summary.get("meta", {}).get("quick"))
+    _mark_quick(fig, quick)
     fig.text(
         0.01,
         0.01,
-        f"Learning curves: each point is one window of {curves['windows'][0][1]} iterations "
+        ("Quick run: no claim. " if quick else "")
+        + f"Learning curves: each point is one window of {curves['windows'][0][1]} iterations "
         f"(not cumulative); mean over n = {summary['n']} seeds, shaded 95% intervals "
-        "(t for bit/J and bytes, percentile bootstrap for proportions); memory at each "
-        f"window's end. {summary['scenario']} scenario, preset {summary['preset']}.",
+        "(t for bit/J and bytes, percentile bootstrap for proportions); no test is drawn, so "
+        "no correction applies; memory at each window's end. "
+        f"{summary['scenario']} scenario, preset {summary['preset']}.",
         fontsize=7,
         wrap=True,
     )
-    fig.tight_layout(rect=(0, 0.08, 1, 1))
+    fig.tight_layout(rect=(0, 0.15, 1, 0.95 if quick else 1))
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+def _number_ticks():
+    """Axis ticks in the reports' number format (``2M``, not an offset ``1e6``)."""
+    from matplotlib.ticker import FuncFormatter
+
+    return FuncFormatter(lambda value, _: number(value))
+
+
+def _mark_quick(fig: Any, quick: bool) -> None:
+    """A quick run's figure says so at its top, in red."""
+    if quick:
+        fig.suptitle(
+            "QUICK RUN, NO CLAIM: too few seeds and iterations to decide anything",
+            color="#B00000",
+            fontsize=10,
+        )
 
 
 def write_outputs(out: Path, summary: dict[str, Any]) -> None:
     """``paper_summary.json``, ``paper_report.md`` and the five figures into ``out``."""
     write_json(out / "paper_summary.json", _json_safe(summary))
     atomic_write_text(out / "paper_report.md", markdown_report(summary))
-    for number, key, claim in FIGURES:
-        name = {2: "energy", 3: "memory", 4: "learning"}[number]
-        figure(out / f"fig{number}_{name}.png", summary, number, key, claim)
+    for figure_number, key, claim in FIGURES:
+        name = {2: "energy", 3: "memory", 4: "learning"}[figure_number]
+        figure(out / f"fig{figure_number}_{name}.png", summary, figure_number, key, claim)
     curves_figure(out / "fig5_curves.png", summary)
 
 

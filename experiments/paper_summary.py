@@ -312,13 +312,18 @@ def _decisions(
     return out
 
 
-def improvement(metric: Metric, ours: float, baseline: float) -> float:
-    """MADQRL's improvement over Q-learning in %, positive = better (less memory)."""
-    if baseline == 0:
+def improvement(
+    metric: Metric, ours: float, baseline: float, baseline_low: float | None = None
+) -> float:
+    """MADQRL's improvement over Q-learning in %, positive = better (less memory); NaN
+    where a percentage says nothing: a baseline that is not positive, or whose interval
+    (low end ``baseline_low``) reaches 0 (:func:`smca_experiments.formatting.percent_change`)."""
+    from smca_experiments.formatting import percent_change
+
+    change = percent_change(ours, baseline, baseline_low)
+    if change is None:
         return math.nan
-    if metric.better == "lower":
-        return (baseline - ours) / baseline * 100.0
-    return (ours - baseline) / baseline * 100.0
+    return -change if metric.better == "lower" else change
 
 
 def verdict(test: dict[str, float], metric: Metric, alpha: float = 0.05) -> str:
@@ -338,10 +343,12 @@ def verdicts(summary: dict[str, Any]) -> dict[str, Any]:
         rows = {}
         for k in report:
             test = summary["paired"]["madqrl"]["qlearning"][metric.key][str(k)]
+            baseline = summary["stats"]["qlearning"][metric.key][str(k)]
             ours = improvement(
                 metric,
                 summary["stats"]["madqrl"][metric.key][str(k)]["mean"],
-                summary["stats"]["qlearning"][metric.key][str(k)]["mean"],
+                baseline["mean"],
+                baseline["low"],
             )
             rows[str(k)] = {
                 "ours_percent": ours,

@@ -32,12 +32,20 @@ def grouped_bars(
     measures: Sequence[Measure],
     *,
     title: str,
+    caption: str = "",
 ) -> Path:
-    """One panel per measure, one bar per group, with its 95% interval."""
+    """One panel per measure (two a row), one bar per group, with its 95% interval;
+    ``caption`` (n, interval type, correction) under the panels."""
     plt = _pyplot()
     groups = list(summary)
-    fig, axes = plt.subplots(1, len(measures), figsize=(4.2 * len(measures), 4.2), squeeze=False)
-    for ax, measure in zip(axes[0], measures, strict=True):
+    columns = min(2, len(measures))
+    rows = -(-len(measures) // columns)
+    fig, axes = plt.subplots(
+        rows, columns, figsize=(5.0 * columns, 3.4 * rows + 0.8), squeeze=False
+    )
+    for ax in axes.flat[len(measures) :]:
+        ax.axis("off")
+    for ax, measure in zip(axes.flat, measures, strict=False):
         values = [summary[g][measure.key] for g in groups]
         ax.bar(
             groups,
@@ -51,10 +59,12 @@ def grouped_bars(
         ax.set_title(measure.label, fontsize=10)
         ax.tick_params(axis="x", labelrotation=45, labelsize=8)
         ax.grid(axis="y", alpha=0.3)
-    fig.suptitle(title, fontsize=11)
-    fig.tight_layout()
+    fig.suptitle(title, fontsize=11, wrap=True)
+    if caption:
+        fig.text(0.01, 0.01, caption, fontsize=8, wrap=True, va="bottom")
+    fig.tight_layout(rect=(0, 0.07 if caption else 0, 1, 1))
     path.parent.mkdir(parents=True, exist_ok=True)
-    atomic_write(path, lambda handle: fig.savefig(handle, format="png", dpi=120))
+    atomic_write(path, lambda handle: fig.savefig(handle, format="png", dpi=110))
     plt.close(fig)
     return path
 

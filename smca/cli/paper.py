@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import math
 from typing import Any
 
 from rich.console import Console
@@ -110,6 +109,7 @@ def paper_settings(args: argparse.Namespace) -> tuple[int, int, list[int]]:
 
 
 def experiment_paper(args: argparse.Namespace, console: Console) -> int:
+    from smca_experiments.formatting import QUICK_NOTE
     from smca_experiments.lock import folder_lock
     from smca_experiments.paper import run_paper
 
@@ -119,11 +119,10 @@ def experiment_paper(args: argparse.Namespace, console: Console) -> int:
     options.pop("root_seed", None)
     with folder_lock(out):  # the sweep and the report after it
         summary = run_paper(out, experiment, quick=args.quick, **options)
-    console.print(results_table(summary))
+    for table in results_tables(summary):
+        console.print(table)
     if args.quick:
-        console.print(
-            "quick mode: too few seeds and iterations; these numbers make no claim about the paper"
-        )
+        console.print(f"{QUICK_NOTE} about the paper")
     meta = summary["meta"]
     console.print(
         f"wrote {out}/paper_report.md, paper_summary.json, paper_runs.jsonl and fig2-5 PNGs "
@@ -132,34 +131,76 @@ def experiment_paper(args: argparse.Namespace, console: Console) -> int:
     return 0
 
 
-def results_table(summary: dict[str, Any]) -> Table:
-    """Every arm at the last reported iteration, and the paper's claims."""
+KEYS = {
+    "radio_energy_efficiency": "radio energy\nbit/J",
+    "delivery_ratio": "delivery\nratio",
+    "memory_bytes": "learner memory\nbytes",
+}
+"""The metrics of the paper's three claims, with their short headers (the terminal shows
+these; the report has every metric, whole-robot bit/J and success rate too)."""
+
+
+def results_tables(summary: dict[str, Any]) -> list[Table]:
+    """Every arm at the last reported iteration; then the paper's claims, in a table of
+    their own."""
+    from smca_experiments.formatting import (
+        interval,
+        number,
+        number_column,
+        p_value,
+        percent,
+        stacked,
+        table,
+    )
+
     last = str(summary["iterations"][-1])
     n = summary["n"]
-    table = Table(
-        title=f"{summary['scenario']} scenario, preset {summary['preset']}: iteration {last}, "
-        f"mean [95% interval] over n = {n} seeds (t; bootstrap for proportions)",
-        header_style="bold",
+    quick = bool(summary.get("meta", {}).get("quick"))
+    mark = "QUICK RUN, NO CLAIM: " if quick else ""
+    arms = table(
+        f"{mark}{summary['scenario']} scenario, preset {summary['preset']}, iteration {last}: "
+        "mean and 95% interval",
+        f"n = {n} seeds per arm, the same seeds and channels for every arm; 95% intervals: "
+        "Student-t for bit/J and bytes, percentile bootstrap for proportions. radio energy: "
+        "delivered bits per joule of transmit and learner-chosen motion energy; delivery "
+        "ratio: delivered / created messages; arms as --arms names them (the report has every "
+        "metric)",
     )
-    table.add_column("arm")
-    keys = ("radio_energy_efficiency", "energy_efficiency", "delivery_ratio", "memory_bytes")
-    for key in keys:
-        table.add_column(summary["metrics"][key]["label"], justify="right")
+    arms.add_column("arm", overflow="fold")
+    for header in KEYS.values():
+        number_column(arms, header)
     for arm in summary["arms"]:
         cells = []
-        for key in keys:
+        for key in KEYS:
             v = summary["stats"][arm][key][last]
-            interval = "" if not math.isfinite(v["low"]) else f" [{v['low']:.3g}, {v['high']:.3g}]"
-            cells.append(f"{v['mean']:.3g}{interval}")
-        table.add_row(summary["labels"][arm], *cells)
-    for claim in summary.get("claims", {}).values():
-        row = claim["at"][last]
-        paper = row["paper_percent"]
-        table.add_row(
-            f"claim: {claim['label']}",
-            f"ours {row['ours_percent']:+.1f}%",
-            f"paper {'-' if paper is None else f'+{paper:.2f}%'}",
-            f"p {row['p']:.3g}" if math.isfinite(row["p"]) else "p n/a",
-            claim["overall"],
+            cells.append(stacked(number(v["mean"]), interval(v["low"], v["high"])))
+        arms.add_row(arm, *cells)  # the name --arms takes; the report gives the long labels
+    tables = [arms]
+    if summary.get("claims"):
+        claims = table(
+            f"{mark}the paper's claims, MADQRL over Q-learning at iteration {last}",
+            f"ours: (MADQRL - Q-learning) / Q-learning, n/a where the baseline's interval "
+            f"reaches 0; diff: paired mean difference, 95% t interval and the paired t-test's "
+            f"p over n = {n} seeds (uncorrected; p < 0.05 decides a verdict, a quick run none)",
         )
-    return table
+        claims.add_column("claim", overflow="fold", min_width=12)
+        number_column(claims, "ours")
+        number_column(claims, "paper")
+        number_column(claims, "diff")
+        claims.add_column("verdict", overflow="fold")
+        for claim in summary["claims"].values():
+            row = claim["at"][last]
+            paper = row["paper_percent"]
+            claims.add_row(
+                claim["label"],
+                percent(row["ours_percent"]),
+                "-" if paper is None else percent(paper),
+                stacked(
+                    number(row["diff"], sign=True),
+                    interval(row["low"], row["high"], sign=True),
+                    f"p {p_value(row['p'])}",
+                ),
+                claim["overall"],
+            )
+        tables.append(claims)
+    return tables
