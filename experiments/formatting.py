@@ -14,9 +14,10 @@ a percentage, and what it marks significant: one format, one place.
   in Markdown, a dot on a figure) asks. A quick run marks nothing; otherwise the
   family-corrected p decides where the summary holds one (:data:`CORRECTED_P`), else the
   raw p, and the caption says which (:func:`significance_note`).
-- Rich tables come from :func:`table`: the title and the caption (n, interval type,
-  correction) wrap at the width while the cells holding numbers never do (each value on
-  a line of its own, :func:`stacked`), so at 80 columns no number or interval is split.
+- Rich tables come from :func:`table` and are printed by :func:`show`: the title and the
+  caption (n, interval type, correction) wrap at the width, cells never do (each value on
+  a line of its own, :func:`stacked`), and a table wider than the terminal is printed as
+  one block per row instead, so no name, number or interval is ever split or cut.
 """
 
 from __future__ import annotations
@@ -147,6 +148,54 @@ def table(title: str, caption: str = "", **kwargs: Any):
     kwargs.setdefault("collapse_padding", True)
     kwargs.setdefault("pad_edge", False)
     return Table(title=title, caption=caption or None, caption_justify="left", **kwargs)
+
+
+def name_column(table: Any, header: str, **kwargs: Any) -> None:
+    """A column of names (arms, minds, conditions): never wrapped, never cut."""
+    table.add_column(header, no_wrap=True, **kwargs)
+
+
+def show(console: Any, table: Any) -> None:
+    """Print ``table``; where it is wider than the console, print each row as a block
+    instead (its first cell, then one ``header: value`` line per column), so nothing in it
+    is split or cut at 80 columns."""
+    from rich.text import Text
+
+    if _whole_at(console.width, table):
+        console.print(table)
+        return
+    if table.title:
+        console.print(Text(str(table.title), style="bold"))
+    columns = table.columns
+    headers = [" ".join(str(c.header).split()) for c in columns]
+    cells = [[str(cell) for cell in column.cells] for column in columns]
+    for row in range(table.row_count):
+        console.print(Text(cells[0][row], style="bold"), no_wrap=True, crop=False)
+        for header, column in zip(headers[1:], cells[1:], strict=True):
+            value = " ".join(column[row].split("\n"))
+            console.print(f"  {header}: {value}", markup=False, highlight=False, crop=False)
+    if table.caption:
+        console.print(Text(str(table.caption), style="dim"))
+
+
+def _whole_at(width: int, table: Any) -> bool:
+    """Whether ``table`` drawn ``width`` columns wide shows every line of every cell of its
+    never-wrapping columns whole (rich cuts such a cell where the columns cannot fit)."""
+    import io
+
+    from rich.console import Console
+
+    probe = Console(width=width, file=io.StringIO(), color_system=None, record=True)
+    probe.print(table)
+    lines = probe.export_text().splitlines()
+    return all(
+        any(part in line for line in lines)
+        for column in table.columns
+        if column.no_wrap
+        for cell in column.cells
+        for part in str(cell).splitlines()
+        if part.strip()
+    )
 
 
 def number_column(table: Any, header: str, **kwargs: Any) -> None:

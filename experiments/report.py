@@ -97,10 +97,17 @@ def summary_table(
 ):
     """A rich table: one row per group, one column per measure, each cell the mean over
     its 95% interval (two lines, so 80 columns hold the table without splitting either)."""
-    from smca_experiments.formatting import interval, number, number_column, stacked, table
+    from smca_experiments.formatting import (
+        interval,
+        name_column,
+        number,
+        number_column,
+        stacked,
+        table,
+    )
 
     out = table(title, caption)
-    out.add_column(group_name, overflow="fold")
+    name_column(out, group_name)
     for m in measures:
         number_column(out, m.column)
     for group, values in summary.items():

@@ -9,6 +9,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from rich.console import Console
+from smca_experiments.formatting import show
 
 from smca.cli.shell import (
     WORLDS,
@@ -169,13 +170,13 @@ def run_classic(args: argparse.Namespace, console: Console) -> int:
         partial = getattr(error, "partial_metrics", None)
         if partial is not None:
             title = f"classic / {mind_label(args)} (stopped early)"
-            console.print(summary_table(title, partial.summary()))
+            show(console, summary_table(title, partial.summary()))
         raise
     elapsed = time.perf_counter() - started
     summary = metrics.summary()
     summary["wall_seconds"] = round(elapsed, 3)
     title = f"classic world, {mind_label(args)} mind, seed {args.seed}"
-    console.print(summary_table(title, summary))
+    show(console, summary_table(title, summary))
     payload = {"world": "classic", "mind": mind_label(args), "seed": args.seed}
     writes = []
     if args.save:

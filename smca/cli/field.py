@@ -7,6 +7,7 @@ from pathlib import Path
 from typing import Any
 
 from rich.console import Console
+from smca_experiments.formatting import show
 
 from smca.cli.link import ARMS, PRESETS
 from smca.cli.shell import WORLDS, InputError, positive_int, save_all, seed
@@ -71,7 +72,7 @@ def run_field_scenario(args: argparse.Namespace, console: Console) -> int:
     summary = headline_first(result.summary())
     what = f"{arm}" if mind is None else f"{mind} mind, no learner"
     title = f"field, {what}, preset {args.preset}, seed {args.seed}"
-    console.print(summary_table(title, summary))
+    show(console, summary_table(title, summary))
     if args.json:
         payload = {"world": "field", "preset": args.preset, "summary": summary}
         save_all([(args.json, lambda: write_json(Path(args.json), payload))])

@@ -7,6 +7,7 @@ from typing import Any
 
 from rich.console import Console
 from rich.table import Table
+from smca_experiments.formatting import show
 
 from smca.cli.shell import non_negative_int, positive_int
 from smca.cli.sweep import add_sweep_arguments, sweep_options
@@ -108,9 +109,9 @@ def experiment_ladder(args: argparse.Namespace, console: Console) -> int:
         f"n = {args.seeds} seeds per mind, the same seeds for every mind; 95% intervals: "
         "Student-t, efficiency percentile bootstrap"
     )
-    console.print(interval_table(title, "mind", result["minds"], MEASURES, caption))
+    show(console, interval_table(title, "mind", result["minds"], MEASURES, caption))
     if result["comparisons"]:
-        console.print(comparison_table(result["comparisons"], args.seeds, list(result["minds"])))
+        show(console, comparison_table(result["comparisons"], args.seeds, list(result["minds"])))
     console.print(f"wrote {out}/ladder_summary.csv, ladder_summary.json, ladder.png")
     return 0
 
@@ -120,6 +121,7 @@ def comparison_table(comparisons: dict[str, Any], seeds: int, minds: list[str]) 
     and p, each on its own line of the cell."""
     from smca_experiments.formatting import (
         interval,
+        name_column,
         number,
         number_column,
         p_value,
@@ -135,7 +137,7 @@ def comparison_table(comparisons: dict[str, Any], seeds: int, minds: list[str]) 
         "efficiency: paired percentile bootstrap) and the paired t-test's p; "
         + significance_note(quick=False),
     )
-    out.add_column("mind", overflow="fold")
+    name_column(out, "mind")
     for metric in ("life_expectancy", "efficiency"):
         number_column(out, metric.replace("_", " "))
     for upper, metrics in comparisons.items():

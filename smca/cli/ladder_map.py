@@ -7,6 +7,7 @@ from typing import Any
 
 from rich.console import Console
 from rich.table import Table
+from smca_experiments.formatting import show
 
 from smca.cli.shell import positive_int
 from smca.cli.sweep import add_sweep_arguments, sweep_options
@@ -59,7 +60,7 @@ def experiment_ladder_map(args: argparse.Namespace, console: Console) -> int:
             address=options["address"],
         )
     for table in gain_tables(result):
-        console.print(table)
+        show(console, table)
     if result.get("quick"):
         from smca_experiments.formatting import QUICK_NOTE
 
@@ -76,6 +77,7 @@ def gain_tables(result: dict[str, Any]) -> list[Table]:
     the mind below (the intervals are in ladder_map.md)."""
     from smca_experiments.formatting import (
         QUICK_NOTE,
+        name_column,
         number,
         number_column,
         significance_note,
@@ -96,7 +98,7 @@ def gain_tables(result: dict[str, Any]) -> list[Table]:
             + significance_note(quick, corrected=False)
         )
         out = table(f"{QUICK_NOTE.split(':')[0].upper()}: {title}" if quick else title, caption)
-        out.add_column("condition", overflow="fold")
+        name_column(out, "condition")
         for layer in UPPER_LAYERS:
             number_column(out, layer)
         for condition in result["conditions"]:

@@ -7,6 +7,7 @@ from pathlib import Path
 from typing import Any
 
 from rich.console import Console
+from smca_experiments.formatting import show
 
 from smca.cli.shell import WORLDS, positive_int, save_all, seed
 from smca.cli.summary import summary_table
@@ -66,7 +67,7 @@ def run_link_scenario(args: argparse.Namespace, console: Console) -> int:
         f"link scenario, {args.arm}, preset {args.preset}, seed {args.seed}, "
         f"{args.iterations} iteration(s)"
     )
-    console.print(summary_table(title, summary))
+    show(console, summary_table(title, summary))
     if args.json:
         payload = {"world": "link", "preset": args.preset, "summary": summary}
         save_all([(args.json, lambda: write_json(Path(args.json), payload))])

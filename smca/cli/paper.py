@@ -7,6 +7,7 @@ from typing import Any
 
 from rich.console import Console
 from rich.table import Table
+from smca_experiments.formatting import show
 
 from smca.cli.link import PRESETS
 from smca.cli.shell import InputError, positive_int
@@ -120,7 +121,7 @@ def experiment_paper(args: argparse.Namespace, console: Console) -> int:
     with folder_lock(out):  # the sweep and the report after it
         summary = run_paper(out, experiment, quick=args.quick, **options)
     for table in results_tables(summary):
-        console.print(table)
+        show(console, table)
     if args.quick:
         console.print(f"{QUICK_NOTE} about the paper")
     meta = summary["meta"]
@@ -145,6 +146,7 @@ def results_tables(summary: dict[str, Any]) -> list[Table]:
     their own."""
     from smca_experiments.formatting import (
         interval,
+        name_column,
         number,
         number_column,
         p_value,
@@ -166,7 +168,7 @@ def results_tables(summary: dict[str, Any]) -> list[Table]:
         "ratio: delivered / created messages; arms as --arms names them (the report has every "
         "metric)",
     )
-    arms.add_column("arm", overflow="fold")
+    name_column(arms, "arm")
     for header in KEYS.values():
         number_column(arms, header)
     for arm in summary["arms"]:
