@@ -119,7 +119,7 @@ def summary_table(title: str, summary: Mapping[str, Any]) -> Table:
     from rich import box
     from smca_experiments.formatting import number_column, table
 
-    table = table(title, box=box.HEAVY_HEAD, collapse_padding=False)
+    table = table(title, box=box.HEAVY_HEAD, collapse_padding=False, pad_edge=True)
     table.add_column("metric")
     number_column(table, "value")
     table.add_column("unit")
