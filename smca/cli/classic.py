@@ -67,6 +67,12 @@ def add_parser(worlds: Any) -> None:
         f"terminal and a recording, {DEFAULT_SNAPSHOT_EVERY} for text snapshots when --live "
         "has no terminal)",
     )
+    classic.add_argument(
+        "--record",
+        metavar="FILE",
+        help="write the grid the live view draws as an animation: FILE.gif, or FILE.mp4 where "
+        "ffmpeg is installed (a frame every --every cycles)",
+    )
     classic.add_argument("--trace", action="store_true", help="print each cycle's decision trace")
     classic.add_argument("--json", metavar="FILE", help="also write the summary as JSON")
     classic.add_argument("--load", metavar="FILE", help="start the minds from a checkpoint")
@@ -136,7 +142,14 @@ def run_classic(args: argparse.Namespace, console: Console) -> int:
         check_output_path(args.save, "checkpoint")
     if args.json:
         check_output_path(args.json, "JSON summary")
+    if args.record:
+        check_output_path(args.record, "recording")
     config = world_config(args)
+    if args.record:
+        from fungus_world.classic.recording import check_recording, frame_shape
+
+        frames = config.max_cycles // (args.every or 1) + 2
+        check_recording(args.record, frame_shape(config.rows, config.cols), frames)
     minds = classic_minds(args, config.robots)
     if args.load:
         load_minds(minds, args.load)
@@ -158,6 +171,12 @@ def run_classic(args: argparse.Namespace, console: Console) -> int:
         else:
             every = args.every or DEFAULT_SNAPSHOT_EVERY
             hooks.append(text_snapshots(console, world, every, config.max_cycles))
+    recording = None
+    if args.record:
+        from fungus_world.classic.recording import Recording
+
+        recording = Recording(args.record, world)
+        hooks.append(frame_recorder(recording, world, args.every or 1, config.max_cycles))
     on_cycle = (lambda *a: [hook(*a) for hook in hooks]) if hooks else None
     started = time.perf_counter()
     try:
@@ -185,7 +204,11 @@ def run_classic(args: argparse.Namespace, console: Console) -> int:
         writes.append(
             (args.json, lambda: write_json(Path(args.json), {**payload, "summary": summary}))
         )
+    if recording is not None:
+        writes.append((args.record, recording.save))
     save_all(writes)
+    if recording is not None:
+        console.print(f"wrote {recording.count} frames to {args.record}", markup=False)
     return 0
 
 
@@ -219,6 +242,28 @@ def live_updater(live: Any, delay: float | None, every: int, last: int) -> Calla
             time.sleep(delay)
 
     return update
+
+
+def dominant_line(minds: Sequence[Mind]) -> str | None:
+    """What the first robot's dominating agent chose last cycle (the live view's subtitle)."""
+    trace = minds[0].last_trace if minds else None
+    if trace is None or trace.dominant is None:
+        return None
+    return str(trace.dominant)
+
+
+def frame_recorder(
+    recording: Any, world: FungusWorld, every: int, last: int
+) -> Callable[..., None]:
+    """Frames of a ``--record`` run: the world as it starts (captured now), then every
+    ``every`` cycles and the last cycle."""
+
+    def capture(world: FungusWorld, minds: Sequence[Mind], result: Any) -> None:
+        if result.cycle % every == 0 or result.cycle >= last or result.done:
+            recording.capture(world, dominant_line(minds))
+
+    recording.capture(world)
+    return capture
 
 
 def text_snapshots(
