@@ -15,6 +15,8 @@ from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from smca_experiments.own_minds import OwnMind, own_comparisons, own_run_configs
+from smca_experiments.own_minds import builder as own_builder
 from smca_experiments.paired import paired_difference
 from smca_experiments.report import Measure, summarise, write_csv, write_json
 from smca_experiments.runner import run_sweep
@@ -61,7 +63,7 @@ def trained_mind(spec: RunSpec, build: Callable[..., Any] | None = None) -> tupl
     world_config = WorldConfig.from_mapping({**config.get("world", {}), "robots": 1})
     children = np.random.SeedSequence(spec.seed).spawn(1 + config["train_episodes"])
     mind_seed, *training = (int(child.generate_state(1)[0]) for child in children)
-    build = build or build_mind
+    build = build or own_builder(config) or build_mind
     mind = build(config["mind"], seed=mind_seed, decision_costs=config.get("decision_costs"))
     _override_controllers(mind, config.get("controller", {}))
     if learns(mind):
@@ -130,13 +132,15 @@ def ladder_specs(
     world: Mapping[str, Any] | None = None,
     extra: Mapping[str, Any] | None = None,
     experiment: str = "ladder",
+    own: Sequence[OwnMind] = (),
 ) -> list[RunSpec]:
-    """One spec per mind and seed; ``world`` (a world config mapping) is left out of the
+    """One spec per mind and seed (``own``: mind configs of one's own, beside the standard
+    ``minds``, on the same seeds); ``world`` (a world config mapping) is left out of the
     configs when empty, so the default world's runs keep their keys."""
     base: dict[str, Any] = {"cycles": cycles, "train_episodes": train_episodes, **(extra or {})}
     if world:
         base["world"] = dict(world)
-    configs = [{"mind": mind, **base} for mind in minds]
+    configs = [{"mind": mind, **base} for mind in minds] + own_run_configs(own, base)
     return make_specs(experiment, configs, spawn_seeds(root_seed, seeds))
 
 
@@ -173,6 +177,7 @@ def run_ladder(
     root_seed: int = 0,
     world: Mapping[str, Any] | None = None,
     decision_costs: Mapping[str, float] | None = None,
+    own_minds: Sequence[OwnMind] = (),
     executor: str = "local",
     workers: int | None = None,
     address: str | None = None,
@@ -180,14 +185,21 @@ def run_ladder(
 ) -> dict[str, Any]:
     """Run (or resume) the ladder sweep into ``out`` and write its summary files.
 
+    ``minds``: the standard minds (default: all six; ``[]`` for none, with ``own_minds``);
+    ``own_minds``: mind configs of one's own, run on the same seeds and each paired
+    against the standard mind of its top layer (:mod:`smca_experiments.own_minds`);
     ``world`` is a world config mapping (default: the default world); ``decision_costs``
     (energy per consulted layer, by level) replaces the minds' defaults where given."""
     from smca.minds import LADDER
 
-    minds = list(minds or LADDER)
+    minds = list(LADDER if minds is None else minds)
+    if not minds and not own_minds:
+        raise ValueError("the ladder needs at least one mind")
     out.mkdir(parents=True, exist_ok=True)
     extra = {"decision_costs": dict(decision_costs)} if decision_costs else None
-    specs = ladder_specs(minds, seeds, cycles, root_seed, train_episodes, world, extra)
+    specs = ladder_specs(
+        minds, seeds, cycles, root_seed, train_episodes, world, extra, own=own_minds
+    )
     records = run_sweep(
         RUN_FUNCTION,
         specs,
@@ -197,9 +209,12 @@ def run_ladder(
         address=address,
         progress=progress,
     )
-    groups = {mind: [r["result"] for r in records if r["config"]["mind"] == mind] for mind in minds}
+    names = [*minds, *(m.label for m in own_minds)]
+    groups = {mind: [r["result"] for r in records if r["config"]["mind"] == mind] for mind in names}
     summary = summarise(groups, MEASURES)
-    comparisons = paired_comparisons(by_mind_and_seed(records), minds) if seeds >= 2 else {}
+    by_mind = by_mind_and_seed(records)
+    comparisons = paired_comparisons(by_mind, minds) if seeds >= 2 and len(minds) > 1 else {}
+    own = own_comparisons(by_mind, own_minds, PAIRED) if seeds >= 2 else {}
     meta = {
         "experiment": "ladder",
         "seeds": seeds,
@@ -208,13 +223,15 @@ def run_ladder(
         "root_seed": root_seed,
         "world": dict(world or {}),
         "decision_costs": dict(decision_costs or {}),
+        "own_minds": {m.label: {"source": m.source, "against": m.counterpart} for m in own_minds},
         "intervals": {
             "minds": "95%: Student-t; efficiency: percentile bootstrap (10000 resamples)",
             "comparisons": "paired over seeds, 95%: life Student-t, efficiency percentile "
             "bootstrap; p: paired t-test",
         },
     }
-    write_json(out / "ladder_summary.json", {**meta, "minds": summary, "comparisons": comparisons})
+    results = {"minds": summary, "comparisons": comparisons, "own_comparisons": own}
+    write_json(out / "ladder_summary.json", {**meta, **results})
     write_csv(out / "ladder_summary.csv", "mind", summary, MEASURES)
     from smca_experiments.plots import grouped_bars
 
@@ -227,4 +244,4 @@ def run_ladder(
         "every mind (Student-t; efficiency: percentile bootstrap). No test is drawn, so no "
         "correction applies; the paired comparisons are in ladder_summary.json.",
     )
-    return {**meta, "minds": summary, "comparisons": comparisons, "out": str(out)}
+    return {**meta, **results, "out": str(out)}

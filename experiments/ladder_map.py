@@ -28,6 +28,7 @@ from smca_experiments.formatting import (
 )
 from smca_experiments.ladder import MEASURES, PAIRED, RUN_FUNCTION, by_mind_and_seed, ladder_specs
 from smca_experiments.ladder import paired_comparisons as pair_minds
+from smca_experiments.own_minds import OwnMind, own_comparisons
 from smca_experiments.report import summarise, write_json
 from smca_experiments.runner import run_sweep
 
@@ -133,7 +134,15 @@ def load_grid(path: str | Path = GRID) -> LadderGrid:
     return LadderGrid.from_file(path)
 
 
-def map_specs(grid: LadderGrid, size: RunSize, minds: Sequence[str], root_seed: int = 0) -> list:
+def map_specs(
+    grid: LadderGrid,
+    size: RunSize,
+    minds: Sequence[str],
+    root_seed: int = 0,
+    own: Sequence[OwnMind] = (),
+) -> list:
+    """Every run of the map: each mind (and each of ``own``) in each condition, on the
+    same seeds."""
     specs = []
     for condition in grid.conditions:
         extra: dict[str, Any] = {"condition": condition.name}
@@ -150,6 +159,7 @@ def map_specs(grid: LadderGrid, size: RunSize, minds: Sequence[str], root_seed: 
             condition.world,
             extra,
             experiment="ladder_map",
+            own=own,
         )
     return specs
 
@@ -165,8 +175,11 @@ def run_ladder_map(
     workers: int | None = None,
     address: str | None = None,
     progress: bool = True,
+    own_minds: Sequence[OwnMind] = (),
 ) -> dict[str, Any]:
-    """Run (or resume) the map of ``grid_path`` into ``out`` and write its files."""
+    """Run (or resume) the map of ``grid_path`` into ``out`` and write its files;
+    ``own_minds`` (mind configs of one's own) run beside the six on the same seeds, each
+    paired against the standard mind of its top layer."""
     from smca.minds import LADDER
 
     grid = load_grid(grid_path)
@@ -174,7 +187,7 @@ def run_ladder_map(
     if seeds is not None:
         size = size.model_copy(update={"seeds": seeds})
     out.mkdir(parents=True, exist_ok=True)
-    specs = map_specs(grid, size, LADDER, root_seed)
+    specs = map_specs(grid, size, LADDER, root_seed, own_minds)
     records = run_sweep(
         RUN_FUNCTION,
         specs,
@@ -184,7 +197,7 @@ def run_ladder_map(
         address=address,
         progress=progress,
     )
-    summary = summarise_map(grid, size, records, LADDER, root_seed)
+    summary = summarise_map(grid, size, records, LADDER, root_seed, own_minds)
     summary["grid"] = _shown(grid_path)
     summary["quick"] = quick
     summary["sum_of_run_seconds"] = round(sum(r["wall_seconds"] for r in records), 1)
@@ -209,13 +222,15 @@ def summarise_map(
     records: Sequence[Mapping[str, Any]],
     minds: Sequence[str],
     root_seed: int = 0,
+    own: Sequence[OwnMind] = (),
 ) -> dict[str, Any]:
-    """The JSON of the map: per condition, each mind's summary and each layer's paired
-    comparison with the mind below."""
+    """The JSON of the map: per condition, each mind's summary, each layer's paired
+    comparison with the mind below and each own mind's with its counterpart."""
     conditions = []
+    names = [*minds, *(m.label for m in own)]
     for condition in grid.conditions:
         mine = [r for r in records if r["config"].get("condition") == condition.name]
-        groups = {m: [r["result"] for r in mine if r["config"]["mind"] == m] for m in minds}
+        groups = {m: [r["result"] for r in mine if r["config"]["mind"] == m] for m in names}
         conditions.append(
             {
                 "name": condition.name,
@@ -226,6 +241,7 @@ def summarise_map(
                 "explore_when_measured": condition.explore_when_measured,
                 "minds": summarise(groups, MEASURES),
                 "comparisons": pair_minds(by_mind_and_seed(mine), list(minds)),
+                "own_comparisons": own_comparisons(by_mind_and_seed(mine), own, PAIRED),
             }
         )
     return {
@@ -234,6 +250,7 @@ def summarise_map(
         "seeds": size.seeds,
         "cycles": size.cycles,
         "train_episodes": size.train_episodes,
+        "own_minds": {m.label: {"source": m.source, "against": m.counterpart} for m in own},
         "intervals": {
             "minds": "mean and 95% interval over seeds: Student-t; efficiency: percentile "
             "bootstrap (10000 resamples, inside [0, 1])",
@@ -303,6 +320,7 @@ def markdown_report(summary: Mapping[str, Any]) -> str:
             cells = [_cell(condition["comparisons"][u][metric], quick) for u in UPPER_LAYERS]
             lines.append(f"| {condition_label(condition)} | " + " | ".join(cells) + " |")
         lines.append("")
+    lines += _own_minds_section(summary, quick)
     won = wins(summary)
     lines += ["## Where each layer wins", ""]
     for layer in UPPER_LAYERS:
@@ -340,6 +358,37 @@ def markdown_report(summary: Mapping[str, Any]) -> str:
             lines.append(f"| {mind} | " + " | ".join(cells) + " |")
         lines.append("")
     return "\n".join(lines)
+
+
+def _own_minds_section(summary: Mapping[str, Any], quick: bool) -> list[str]:
+    """Each mind of one's own against the standard mind of its top layer, per condition."""
+    own = summary.get("own_minds") or {}
+    if not own:
+        return []
+    lines = [
+        "## Your minds against the standard mind of their top layer",
+        "",
+        f"Paired difference own - standard over the same n = {summary['seeds']} seeds, 95% "
+        "interval as above and the paired t-test's p; "
+        + significance_note(quick, marker="**bold**")
+        + ".",
+        "",
+    ]
+    for label, about in own.items():
+        lines += [
+            f"### {label} - {about['against']} (from `{about['source']}`)",
+            "",
+            "| condition | life expectancy (cycles) | efficiency |",
+            "|---|---|---|",
+        ]
+        for condition in summary["conditions"]:
+            found = condition.get("own_comparisons", {}).get(label)
+            if found is None:
+                continue
+            cells = [_cell(found[m], quick) for m in ("life_expectancy", "efficiency")]
+            lines.append(f"| {condition_label(condition)} | " + " | ".join(cells) + " |")
+        lines.append("")
+    return lines
 
 
 def _lives(count: int) -> str:

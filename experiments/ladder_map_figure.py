@@ -1,7 +1,8 @@
 """The ladder map's figure: one heat map per metric, rows the layers (each paired against
 the mind below), columns the conditions, each cell the mean paired gain.
 
-The colour is a diverging scale centred at 0 and scaled per row (each row's largest
+Minds of one's own (``--mind-config``) get a row each, against the standard mind of
+their top layer. The colour is a diverging scale centred at 0 and scaled per row (each row's largest
 |gain| is its darkest cell; the row's scale is written at its right), so the upper
 layers' gains read as clearly as the reactive layer's large one. The number in each cell
 is the gain itself; a star marks what :func:`smca_experiments.formatting.significant`
@@ -36,21 +37,24 @@ def heat_map(path: Path, summary: Mapping[str, Any]) -> Path:
 
     conditions = summary["conditions"]
     quick = bool(summary.get("quick"))
+    own = summary.get("own_minds") or {}
     rows = [f"{layer} - {_below(layer)}" for layer in UPPER_LAYERS]
+    rows += [f"{label} - {about['against']}" for label, about in own.items()]
     columns = [condition_label(c) for c in conditions]
-    width = 2.6 + 0.95 * len(columns)
+    width = max(7.0, 2.6 + 0.95 * len(columns))
     fig, axes = plt.subplots(
         len(METRICS),
         1,
-        figsize=(width, 1.2 + 2.05 * len(METRICS) + 0.9),
+        figsize=(width, 1.2 + (0.41 * len(rows) + 0.5) * len(METRICS) + 0.9),
         squeeze=False,
         constrained_layout=True,
     )
     for ax, (metric, title) in zip(axes[:, 0], METRICS, strict=True):
         cells = [[c["comparisons"][u][metric] for c in conditions] for u in UPPER_LAYERS]
+        cells += [[c["own_comparisons"][label][metric] for c in conditions] for label in own]
         gain = np.array([[cell["diff"] for cell in row] for row in cells], dtype=float)
-        scale = np.nanmax(np.abs(gain), axis=1, keepdims=True)
-        scale[~(scale > 0)] = 1.0
+        largest = np.nanmax(np.abs(gain), axis=1, keepdims=True)
+        scale = np.where(largest > 0, largest, 1.0)
         ax.imshow(gain / scale, cmap="RdBu", vmin=-1.0, vmax=1.0, aspect="auto")
         for i, row in enumerate(cells):
             for j, cell in enumerate(row):
@@ -73,12 +77,12 @@ def heat_map(path: Path, summary: Mapping[str, Any]) -> Path:
         ax.tick_params(which="minor", length=0)
         ax.set_title(title, fontsize=10, loc="left")
         twin = ax.secondary_yaxis("right")
-        twin.set_yticks(range(len(rows)), [f"±{number(s)}" for s in scale[:, 0]], fontsize=7)
+        twin.set_yticks(range(len(rows)), [f"±{number(s)}" for s in largest[:, 0]], fontsize=7)
         twin.set_ylabel("colour scale of the row", fontsize=7)
     heading = "Paired gain of each SMCA layer over the mind below, per world condition"
     if quick:
         heading = f"QUICK RUN, NO CLAIM. {heading}"
-    fig.suptitle(heading, fontsize=11, color="#B00000" if quick else "black")
+    fig.suptitle(heading, fontsize=11, color="#B00000" if quick else "black", wrap=True)
     intervals = summary.get("intervals", {}).get("comparisons", {})
     caption = (
         f"Mean paired difference (upper - lower mind) over n = {summary['seeds']} seeds, the "

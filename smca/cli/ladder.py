@@ -9,7 +9,7 @@ from rich.console import Console
 from rich.table import Table
 from smca_experiments.formatting import show
 
-from smca.cli.shell import non_negative_int, positive_int
+from smca.cli.shell import InputError, non_negative_int, positive_int
 from smca.cli.sweep import add_sweep_arguments, sweep_options
 from smca.files import check_output_folder
 
@@ -34,11 +34,54 @@ def add_parser(experiments: Any) -> None:
         help="energy a layer costs each cycle it is consulted, e.g. deliberative=0,metacontrol=0 "
         f"(default: {default_costs()})",
     )
+    add_own_mind_arguments(ladder)
+    ladder.add_argument(
+        "--minds",
+        metavar="NAME,...",
+        type=standard_minds,
+        help="the standard minds to sweep, comma separated, or none (with --mind-config) "
+        "(default: all six)",
+    )
     ladder.add_argument(
         "--out", metavar="DIR", default="runs/ladder", help="results folder (resumable)"
     )
     add_sweep_arguments(ladder)
     ladder.set_defaults(handler=experiment_ladder)
+
+
+def add_own_mind_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--mind-config",
+        metavar="FILE",
+        action="append",
+        default=[],
+        help="a mind of your own (TOML/JSON), swept on the same seeds beside the standard "
+        "minds and paired against the standard mind of its top layer; repeat for more",
+    )
+
+
+def standard_minds(text: str) -> list[str]:
+    """``reactive,learning`` -> those standard minds, in ladder order; ``none`` -> []."""
+    from smca.minds import LADDER
+
+    if text.strip() == "none":
+        return []
+    names = [name.strip() for name in text.split(",") if name.strip()]
+    unknown = [name for name in names if name not in LADDER]
+    if unknown or not names:
+        raise argparse.ArgumentTypeError(
+            f"expected standard minds ({', '.join(LADDER)}) or none, got {text!r}"
+        )
+    return [name for name in LADDER if name in names]
+
+
+def own_minds(args: argparse.Namespace) -> list:
+    """The --mind-config minds, each read and checked before anything runs."""
+    from smca_experiments.own_minds import load_own_minds
+
+    from smca.minds import LADDER
+
+    return load_own_minds(args.mind_config, taken=LADDER)
 
 
 def default_costs() -> str:
@@ -91,6 +134,9 @@ def experiment_ladder(args: argparse.Namespace, console: Console) -> int:
     from smca_experiments.report import summary_table as interval_table
 
     world = world_mapping(args.world)
+    if args.minds == [] and not args.mind_config:
+        raise InputError("--minds none leaves nothing to sweep: give --mind-config FILE")
+    own = own_minds(args)
     out = check_output_folder(args.out, "results")
     options = sweep_options(args)
     with folder_lock(out):  # the sweep and the summaries after it
@@ -101,6 +147,8 @@ def experiment_ladder(args: argparse.Namespace, console: Console) -> int:
             train_episodes=args.train_episodes,
             world=world,
             decision_costs=args.decision_costs,
+            minds=args.minds,
+            own_minds=own,
             **options,
         )
     where = f"world {args.world}" if args.world else "default world"
@@ -112,11 +160,22 @@ def experiment_ladder(args: argparse.Namespace, console: Console) -> int:
     show(console, interval_table(title, "mind", result["minds"], MEASURES, caption))
     if result["comparisons"]:
         show(console, comparison_table(result["comparisons"], args.seeds, list(result["minds"])))
+    if result["own_comparisons"]:
+        show(console, own_table(result["own_comparisons"], args.seeds))
     console.print(f"wrote {out}/ladder_summary.csv, ladder_summary.json, ladder.png")
     return 0
 
 
-def comparison_table(comparisons: dict[str, Any], seeds: int, minds: list[str]) -> Table:
+def own_table(comparisons: dict[str, Any], seeds: int) -> Table:
+    """Each mind of one's own against the standard mind of its top layer."""
+    rows = {f"{label} - {c['against']}": c for label, c in comparisons.items()}
+    title = "your minds against the standard mind of their top layer, over the same seeds"
+    return comparison_table(rows, seeds, [], title=title)
+
+
+def comparison_table(
+    comparisons: dict[str, Any], seeds: int, minds: list[str], title: str = ""
+) -> Table:
     """Each mind minus the one below, paired over seeds: the difference, its 95% interval
     and p, each on its own line of the cell."""
     from smca_experiments.formatting import (
@@ -132,7 +191,7 @@ def comparison_table(comparisons: dict[str, Any], seeds: int, minds: list[str]) 
     )
 
     out = table(
-        "each mind minus the one below, paired over the same seeds",
+        title or "each mind minus the one below, paired over the same seeds",
         f"n = {seeds} seeds; difference, its 95% interval (life: paired Student-t; "
         "efficiency: paired percentile bootstrap) and the paired t-test's p; "
         + significance_note(quick=False),
@@ -152,5 +211,5 @@ def comparison_table(comparisons: dict[str, Any], seeds: int, minds: list[str]) 
                     f"p {p_value(c['p'])}",
                 )
             )
-        out.add_row(f"{upper} - {minds[minds.index(upper) - 1]}", *cells)
+        out.add_row(f"{upper} - {minds[minds.index(upper) - 1]}" if minds else upper, *cells)
     return out

@@ -9,6 +9,7 @@ from rich.console import Console
 from rich.table import Table
 from smca_experiments.formatting import show
 
+from smca.cli.ladder import add_own_mind_arguments, own_minds
 from smca.cli.shell import positive_int
 from smca.cli.sweep import add_sweep_arguments, sweep_options
 from smca.files import check_output_folder
@@ -29,6 +30,7 @@ def add_parser(experiments: Any) -> None:
     ladder_map.add_argument(
         "--seeds", type=positive_int, help="seeds per mind and condition (default: the grid's)"
     )
+    add_own_mind_arguments(ladder_map)
     ladder_map.add_argument(
         "--out", metavar="DIR", default="runs/ladder_map", help="results folder (resumable)"
     )
@@ -46,6 +48,7 @@ def experiment_ladder_map(args: argparse.Namespace, console: Console) -> int:
         raise InputError("--seeds: a paired comparison needs at least 2 seeds")
     grid = args.grid or GRID
     load_grid(grid)  # a bad grid is refused before anything is written
+    own = own_minds(args)
     out = check_output_folder(args.out, "results")
     options = sweep_options(args)
     with folder_lock(out):  # the sweep and the files after it
@@ -58,6 +61,7 @@ def experiment_ladder_map(args: argparse.Namespace, console: Console) -> int:
             executor=options["executor"],
             workers=options["workers"],
             address=options["address"],
+            own_minds=own,
         )
     for table in gain_tables(result):
         show(console, table)
@@ -99,12 +103,16 @@ def gain_tables(result: dict[str, Any]) -> list[Table]:
         )
         out = table(f"{QUICK_NOTE.split(':')[0].upper()}: {title}" if quick else title, caption)
         name_column(out, "condition")
+        own = list(result.get("own_minds") or {})
         for layer in UPPER_LAYERS:
             number_column(out, layer)
+        for label in own:
+            number_column(out, f"{label}\n- {result['own_minds'][label]['against']}")
         for condition in result["conditions"]:
             cells = []
-            for layer in UPPER_LAYERS:
-                c = condition["comparisons"][layer][metric]
+            found = [condition["comparisons"][layer][metric] for layer in UPPER_LAYERS]
+            found += [condition["own_comparisons"][label][metric] for label in own]
+            for c in found:
                 cells.append(
                     number(c["diff"], sign=True) + ("*" if significant(c, quick=quick) else "")
                 )
