@@ -114,6 +114,13 @@ class Recording:
             self._palette = image.quantize(colors=64, dither=Image.Dither.NONE)
         self.frames.append(image.quantize(palette=self._palette, dither=Image.Dither.NONE))
 
+    def discard(self) -> None:
+        """Drop what was captured (a run that stopped): nothing is written."""
+        self.frames.clear()
+        if self._video is not None:
+            self._video.abandon()
+            self._video = None
+
     def save(self) -> Path:
         """Write the file (atomically: a temporary file beside it, renamed over it)."""
         from smca.files import atomic_write
@@ -175,6 +182,15 @@ class _Video:
         self.image.set_data(frame)
         self.writer.grab_frame()
         self.count += 1
+
+    def abandon(self) -> None:
+        import matplotlib.pyplot as plt
+
+        try:
+            self.writer.finish()
+        finally:
+            plt.close(self.figure)
+            self.temporary.unlink(missing_ok=True)
 
     def finish(self) -> None:
         import matplotlib.pyplot as plt

@@ -35,7 +35,6 @@ from fungus_world.envs.parallel import FungusWorldParallelEnv, agent_name, env, 
 from fungus_world.envs.reward import ClassicReward
 
 
-
 def register_envs() -> None:
     """Register :data:`ENV_IDS` with Gymnasium (done on import; repeating it is harmless)."""
     for env_id, entry_point in ENV_IDS.items():

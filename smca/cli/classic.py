@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -191,6 +192,9 @@ def run_classic(args: argparse.Namespace, console: Console) -> int:
             title = f"classic / {mind_label(args)} (stopped early)"
             show(console, summary_table(title, partial.summary()))
         raise
+    finally:
+        if recording is not None and sys.exc_info()[0] is not None:
+            recording.discard()  # a run that stopped leaves no half-written video behind
     elapsed = time.perf_counter() - started
     summary = metrics.summary()
     summary["wall_seconds"] = round(elapsed, 3)
