@@ -99,7 +99,9 @@ def run_ablations(out: Path, ladder: Path) -> dict[str, Any]:
 if __name__ == "__main__":
     folder = Path(sys.argv[1]) if len(sys.argv) > 1 else Path("experiments/results/ladder")
     result = run_ablations(folder, Path("experiments/results/ladder"))
+    from smca_experiments.formatting import estimate, p_value
+
     for name, arm in result["arms"].items():
         life = arm["fixed_minus_undone"]["life_expectancy"]
-        print(f"{name}: fixed - undone life {life['diff']:+.1f} [{life['low']:+.1f}, "
-              f"{life['high']:+.1f}], p = {life['p']:.2g}")  # fmt: skip
+        shown = estimate(life, key="diff", sign=True)
+        print(f"{name}: fixed - undone life {shown}, p {p_value(life['p'])}")

@@ -109,3 +109,14 @@ def test_an_empty_file_name_is_refused(path, option, capsys):
 def test_an_empty_file_name_is_refused_by_the_command(smca):
     line = refused(smca("run", "classic", "--json", ""))
     assert "--json" in line and "empty" in line
+
+
+@pytest.mark.parametrize("arm", ["full-power", "random"])
+def test_a_link_arm_without_a_learner_shows_none(smca, tmp_path, arm):
+    done = smca(
+        "run", "link", "--arm", arm, "--iterations", "1", "--slots", "3", "--json", "o.json"
+    )
+    assert done.returncode == 0, done.stderr
+    assert json.loads((tmp_path / "o.json").read_text())["summary"]["learner"] is None
+    rows = [[c.strip() for c in line.strip("│").split("│")] for line in done.stdout.splitlines()]
+    assert ["learner", "none", ""] in rows and "madqrl" not in done.stdout

@@ -133,7 +133,8 @@ def test_every_arm_runs_and_keeps_its_learners_across_iterations(arm):
     )
     assert s["delivery_ratio"] == pytest.approx(total.messages_delivered / total.messages_created)
     assert 0.0 <= s["success_rate"] <= 1.0 and s["wall_time_s"] > 0
-    assert all(isinstance(v, (int, float, str)) for v in s.values())
+    assert all(isinstance(v, (int, float, str)) for k, v in s.items() if k != "learner")
+    assert s["learner"] == (None if arm in ("full-power", "random") else arm)  # none runs
     if arm == "full-power":
         assert result.learners == [] and s["link_moves"] == 0 and s["learner_memory_bytes"] == 0
         return
