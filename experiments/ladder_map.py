@@ -18,7 +18,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any, ClassVar
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import ConfigDict, Field, field_validator, model_validator
 from smca_experiments.formatting import (
     QUICK_NOTE,
     estimate,
@@ -26,7 +26,14 @@ from smca_experiments.formatting import (
     significance_note,
     significant,
 )
-from smca_experiments.ladder import MEASURES, PAIRED, RUN_FUNCTION, by_mind_and_seed, ladder_specs
+from smca_experiments.ladder import (
+    CHECK_RESULT,
+    MEASURES,
+    PAIRED,
+    RUN_FUNCTION,
+    by_mind_and_seed,
+    ladder_specs,
+)
 from smca_experiments.ladder import paired_comparisons as pair_minds
 from smca_experiments.own_minds import OwnMind, own_comparisons
 from smca_experiments.report import summarise, write_json
@@ -34,6 +41,7 @@ from smca_experiments.runner import run_sweep
 
 from fungus_world.errors import ConfigError
 from fungus_world.loading import LoadableConfig
+from smca.finite import FiniteModel
 
 GRID = Path(__file__).with_name("ladder_grid.toml")
 """The declared grid of the committed map."""
@@ -48,7 +56,7 @@ UPPER_LAYERS: tuple[str, ...] = (
 """The minds compared with the one below them, bottom up."""
 
 
-class Condition(BaseModel):
+class Condition(FiniteModel):
     """One world condition of the grid."""
 
     model_config = ConfigDict(extra="forbid", frozen=True, use_attribute_docstrings=True)
@@ -99,7 +107,7 @@ class Condition(BaseModel):
         return costs
 
 
-class RunSize(BaseModel):
+class RunSize(FiniteModel):
     """How big each run of the map is."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)
@@ -109,7 +117,7 @@ class RunSize(BaseModel):
     train_episodes: int = Field(20, ge=0)
 
 
-class LadderGrid(LoadableConfig, BaseModel):
+class LadderGrid(LoadableConfig, FiniteModel):
     """A declared grid: the run size, a smaller ``quick`` size, and the conditions."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)
@@ -196,6 +204,7 @@ def run_ladder_map(
         workers=workers,
         address=address,
         progress=progress,
+        check_result=CHECK_RESULT,
     )
     summary = summarise_map(grid, size, records, LADDER, root_seed, own_minds)
     summary["grid"] = _shown(grid_path)

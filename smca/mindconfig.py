@@ -21,17 +21,19 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import ConfigDict, Field, ValidationError
 
 from smca.core import LEVELS, Agent, Layer, Mind, MindError
+from smca.core.errors import printable
 from smca.core.tunable import DecisionCost
 from smca.files import InputFileError, read_document
+from smca.finite import FiniteModel
 from smca.registry import agent_class, build_agent
 
 AgentEntry = str | dict[str, Any]
 
 
-class LayerSpec(BaseModel):
+class LayerSpec(FiniteModel):
     """How one layer differs from the base mind's (or what it holds, with ``agents``)."""
 
     model_config = ConfigDict(extra="forbid")
@@ -42,7 +44,7 @@ class LayerSpec(BaseModel):
     remove: list[str] = Field(default_factory=list)
 
 
-class MindSpec(BaseModel):
+class MindSpec(FiniteModel):
     """A mind in a config file."""
 
     model_config = ConfigDict(extra="forbid")
@@ -132,8 +134,8 @@ def mind_spec_from_mapping(data: Mapping[str, Any], source: str = "mind config")
         return MindSpec.model_validate(dict(data))
     except ValidationError as error:
         first = error.errors()[0]
-        where = ".".join(str(p) for p in first["loc"]) or "(top)"
-        raise MindError(f"{source}: {where}: {first['msg']}") from None
+        where = printable(".".join(str(p) for p in first["loc"])) or "(top)"
+        raise MindError(f"{source}: {where}: {printable(first['msg'])}") from None
 
 
 def load_mind_spec(path: str | Path) -> MindSpec:

@@ -10,7 +10,7 @@ from rich.table import Table
 from smca_experiments.formatting import show
 
 from smca.cli.shell import InputError, non_negative_int, positive_int
-from smca.cli.sweep import add_sweep_arguments, sweep_options
+from smca.cli.sweep import add_sweep_arguments, check_inputs_apart, sweep_options
 from smca.files import check_output_folder
 
 
@@ -84,6 +84,11 @@ def own_minds(args: argparse.Namespace) -> list:
     return load_own_minds(args.mind_config, taken=LADDER)
 
 
+def own_mind_inputs(args: argparse.Namespace) -> dict[str, str]:
+    """The --mind-config files, keyed as messages name them, for the inputs-apart check."""
+    return {f"--mind-config {path}": path for path in args.mind_config}
+
+
 def default_costs() -> str:
     from smca.core.mind import DEFAULT_DECISION_COSTS
 
@@ -138,6 +143,9 @@ def experiment_ladder(args: argparse.Namespace, console: Console) -> int:
         raise InputError("--minds none leaves nothing to sweep: give --mind-config FILE")
     own = own_minds(args)
     out = check_output_folder(args.out, "results")
+    writes = ("ladder_runs.jsonl", "ladder_runs.jsonl.damaged", "ladder_summary.csv")
+    inputs = {"--world": args.world, **own_mind_inputs(args)}
+    check_inputs_apart(out, (*writes, "ladder_summary.json", "ladder.png"), inputs)
     options = sweep_options(args)
     with folder_lock(out):  # the sweep and the summaries after it
         result = run_ladder(

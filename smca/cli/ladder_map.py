@@ -9,9 +9,9 @@ from rich.console import Console
 from rich.table import Table
 from smca_experiments.formatting import show
 
-from smca.cli.ladder import add_own_mind_arguments, own_minds
+from smca.cli.ladder import add_own_mind_arguments, own_mind_inputs, own_minds
 from smca.cli.shell import positive_int
-from smca.cli.sweep import add_sweep_arguments, sweep_options
+from smca.cli.sweep import add_sweep_arguments, check_inputs_apart, sweep_options
 from smca.files import check_output_folder
 
 
@@ -50,6 +50,9 @@ def experiment_ladder_map(args: argparse.Namespace, console: Console) -> int:
     load_grid(grid)  # a bad grid is refused before anything is written
     own = own_minds(args)
     out = check_output_folder(args.out, "results")
+    writes = ("ladder_map_runs.jsonl", "ladder_map_runs.jsonl.damaged", "ladder_map.json")
+    inputs = {"--grid": args.grid, **own_mind_inputs(args)}
+    check_inputs_apart(out, (*writes, "ladder_map.md", "ladder_map.png"), inputs)
     options = sweep_options(args)
     with folder_lock(out):  # the sweep and the files after it
         result = run_ladder_map(

@@ -29,10 +29,11 @@ import sys
 from typing import Annotated, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, Strict, model_validator
+from pydantic import ConfigDict, Field, Strict, model_validator
 
 from smca.core.tunable import Probability, Seed, Tunable
 from smca.files import InputFileError
+from smca.finite import FiniteModel
 from smca.learning.checkpoint import (
     FORMAT_VERSION,
     CheckpointError,
@@ -40,9 +41,11 @@ from smca.learning.checkpoint import (
     check_finite,
     check_header,
     check_learner_bytes,
+    check_members,
     check_runtime,
     read_arrays,
     read_json_text,
+    saved_count,
     unreadable,
 )
 from smca.learning.quantise import StateQuantiser
@@ -51,6 +54,8 @@ from smca.learning.schedule import EpsilonSchedule
 CHECKPOINT_FORMAT = "smca.learning.tabular"
 _FIRST_SPARSE_ROWS = 64
 _RUNTIME = ("steps", "learning_rate", "epsilon", "rng")
+_ARRAYS = ("format", "format_version", "config", "runtime", "q", "states", "history")
+"""Every array a save may write."""
 
 LearningRate = Annotated[float, Strict(), Field(gt=0.0, le=1.0, allow_inf_nan=False)]
 """alpha: a finite step size in (0, 1]."""
@@ -60,7 +65,7 @@ QValue = Annotated[float, Field(allow_inf_nan=False)]
 # --- config ------------------------------------------------------------------------------
 
 
-class TabularQConfig(BaseModel):
+class TabularQConfig(FiniteModel):
     """Everything that defines a :class:`TabularQLearner`."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)
@@ -314,7 +319,7 @@ class TabularQLearner:
     def save(self, path: str | os.PathLike[str]) -> None:
         """Write the table, config and run-time state to one ``.npz`` file, atomically."""
         runtime = {
-            "steps": self.steps,
+            "steps": saved_count(self.steps),
             "learning_rate": self.learning_rate,
             "epsilon": self.epsilon,
             "rng": self._rng.bit_generator.state,
@@ -347,6 +352,7 @@ class TabularQLearner:
         any file that is not one (pickled objects are refused, never loaded)."""
         try:
             with read_arrays(path) as archive:
+                check_members(archive, _ARRAYS)
                 check_header(
                     archive.text("format"), archive.integer("format_version"), CHECKPOINT_FORMAT
                 )
