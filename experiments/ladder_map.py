@@ -22,12 +22,20 @@ from pydantic import ConfigDict, Field, field_validator, model_validator
 from smca_experiments.ladder import (
     CHECK_RESULT,
     MEASURES,
+    PAIRED,
     RUN_FUNCTION,
     by_mind_and_seed,
     ladder_specs,
 )
 from smca_experiments.ladder import paired_comparisons as pair_minds
-from smca_experiments.ladder_map_report import UPPER_LAYERS, heat_map, markdown_report, wins
+from smca_experiments.ladder_map_report import (
+    UPPER_LAYERS,
+    condition_label,
+    heat_map,
+    markdown_report,
+    wins,
+)
+from smca_experiments.own_minds import OwnMind, own_comparisons
 from smca_experiments.report import summarise, write_json
 from smca_experiments.runner import run_sweep
 
@@ -38,7 +46,7 @@ from smca.finite import FiniteModel
 GRID = Path(__file__).with_name("ladder_grid.toml")
 """The declared grid of the committed map."""
 
-__all__ = ["GRID", "UPPER_LAYERS", "heat_map", "markdown_report", "wins"]
+__all__ = ["GRID", "UPPER_LAYERS", "condition_label", "heat_map", "markdown_report", "wins"]
 
 
 class Condition(FiniteModel):
@@ -141,7 +149,15 @@ def load_grid(path: str | Path = GRID) -> LadderGrid:
     return LadderGrid.from_file(path)
 
 
-def map_specs(grid: LadderGrid, size: RunSize, minds: Sequence[str], root_seed: int = 0) -> list:
+def map_specs(
+    grid: LadderGrid,
+    size: RunSize,
+    minds: Sequence[str],
+    root_seed: int = 0,
+    own: Sequence[OwnMind] = (),
+) -> list:
+    """Every run of the map: each mind (and each of ``own``) in each condition, on the
+    same seeds."""
     specs = []
     for condition in grid.conditions:
         extra: dict[str, Any] = {"condition": condition.name}
@@ -158,6 +174,7 @@ def map_specs(grid: LadderGrid, size: RunSize, minds: Sequence[str], root_seed: 
             condition.world,
             extra,
             experiment="ladder_map",
+            own=own,
         )
     return specs
 
@@ -173,9 +190,11 @@ def run_ladder_map(
     workers: int | None = None,
     address: str | None = None,
     progress: bool = True,
+    own_minds: Sequence[OwnMind] = (),
 ) -> dict[str, Any]:
     """Run (or resume) the map of ``grid_path`` into ``out`` and write its files
-    (``root_seed`` None: the grid's)."""
+    (``root_seed`` None: the grid's); ``own_minds`` (mind configs of one's own) run beside
+    the six on the same seeds, each paired against the standard mind of its top layer."""
     from smca.minds import LADDER
 
     grid = load_grid(grid_path)
@@ -185,7 +204,7 @@ def run_ladder_map(
     if seeds is not None:
         size = size.model_copy(update={"seeds": seeds})
     out.mkdir(parents=True, exist_ok=True)
-    specs = map_specs(grid, size, LADDER, root_seed)
+    specs = map_specs(grid, size, LADDER, root_seed, own_minds)
     records = run_sweep(
         RUN_FUNCTION,
         specs,
@@ -196,7 +215,7 @@ def run_ladder_map(
         progress=progress,
         check_result=CHECK_RESULT,
     )
-    summary = summarise_map(grid, size, records, LADDER, root_seed)
+    summary = summarise_map(grid, size, records, LADDER, root_seed, own_minds)
     summary["grid"] = _shown(grid_path)
     summary["quick"] = quick
     summary["sum_of_run_seconds"] = round(sum(r["wall_seconds"] for r in records), 1)
@@ -221,13 +240,15 @@ def summarise_map(
     records: Sequence[Mapping[str, Any]],
     minds: Sequence[str],
     root_seed: int = 0,
+    own: Sequence[OwnMind] = (),
 ) -> dict[str, Any]:
-    """The JSON of the map: per condition, each mind's summary and each layer's paired
-    comparison with the mind below."""
+    """The JSON of the map: per condition, each mind's summary, each layer's paired
+    comparison with the mind below and each own mind's with its counterpart."""
     conditions = []
+    names = [*minds, *(m.label for m in own)]
     for condition in grid.conditions:
         mine = [r for r in records if r["config"].get("condition") == condition.name]
-        groups = {m: [r["result"] for r in mine if r["config"]["mind"] == m] for m in minds}
+        groups = {m: [r["result"] for r in mine if r["config"]["mind"] == m] for m in names}
         conditions.append(
             {
                 "name": condition.name,
@@ -239,6 +260,7 @@ def summarise_map(
                 "robustness_of": condition.robustness_of,
                 "minds": summarise(groups, MEASURES),
                 "comparisons": pair_minds(by_mind_and_seed(mine), list(minds)),
+                "own_comparisons": own_comparisons(by_mind_and_seed(mine), own, PAIRED),
             }
         )
     from smca_experiments.map_family import correct_map
@@ -250,6 +272,7 @@ def summarise_map(
         "seeds": size.seeds,
         "cycles": size.cycles,
         "train_episodes": size.train_episodes,
+        "own_minds": {m.label: {"source": m.source, "against": m.counterpart} for m in own},
         "intervals": {
             "minds": "mean and 95% interval over seeds: Student-t; efficiency: percentile "
             "bootstrap (10000 resamples, inside [0, 1])",
@@ -259,6 +282,14 @@ def summarise_map(
             "the primary conditions' distinct tests are one family, the robustness checks "
             "another; a test whose two minds ran as in the default condition on every seed "
             "is the default's test again (duplicate_of_default) and takes its values",
+            **(
+                {
+                    "own_comparisons": "each own mind against its counterpart: the same paired "
+                    "t, outside the family, p uncorrected"
+                }
+                if own
+                else {}
+            ),
         },
         "families": families,
         "conditions": conditions,

@@ -1,7 +1,9 @@
 """The ladder map's report: the Markdown tables, where each layer wins, and the heat map.
 
-Only what survives Holm's correction over the map's family is bold or starred; every
-caption names n, the interval (paired Student-t) and the correction.
+Only what survives Holm's correction over the map's family is bold or starred (the one
+rule of :func:`smca_experiments.formatting.significant`; nothing in a quick map); every
+caption names n, the interval (paired Student-t) and the correction. Minds of one's own
+(``--mind-config``) get a section of their own, their tests outside the family.
 """
 
 from __future__ import annotations
@@ -10,6 +12,15 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
+from smca_experiments.formatting import (
+    QUICK_NOTE,
+    estimate,
+    interval,
+    number,
+    p_value,
+    significance_note,
+    significant,
+)
 from smca_experiments.ladder import MEASURES
 
 UPPER_LAYERS: tuple[str, ...] = (
@@ -22,48 +33,60 @@ UPPER_LAYERS: tuple[str, ...] = (
 """The minds compared with the one below them, bottom up."""
 
 
-def wins(summary: Mapping[str, Any]) -> dict[str, list[str]]:
-    """Layer -> the primary conditions where it beats the mind below on some metric with
-    Holm's p (over the map's family) below alpha and a positive difference; a duplicate
-    of the default's test is no separate win."""
+def wins(summary: Mapping[str, Any], alpha: float = 0.05) -> dict[str, list[str]]:
+    """Layer -> the primary conditions where it beats the mind below on some metric: marked
+    significant by :func:`smca_experiments.formatting.significant` (Holm's p over the map's
+    family below ``alpha``) with a positive difference; a duplicate of the default's test
+    is no separate win, and a quick map, which makes no claim, wins nowhere."""
+    quick = bool(summary.get("quick"))
     out: dict[str, list[str]] = {layer: [] for layer in UPPER_LAYERS}
     for condition in summary["conditions"]:
         if condition.get("robustness_of"):
             continue
         for layer, metrics in condition["comparisons"].items():
             if any(
-                c["survives"] and c["diff"] > 0 and not c["duplicate_of_default"]
+                significant(c, quick=quick, alpha=alpha)
+                and c["diff"] > 0
+                and not c.get("duplicate_of_default")
                 for c in metrics.values()
             ):
                 out[layer].append(condition["name"])
     return out
 
 
-def _cell(c: Mapping[str, Any], digits: int) -> str:
-    mark = "**" if c["survives"] else ""
-    same = " (= default)" if c["duplicate_of_default"] else ""
-    diff = f"{mark}{c['diff']:+.{digits}f}{mark}"
+def condition_label(condition: Mapping[str, Any]) -> str:
+    """A condition's name, with "(default)" after it where it is the default world and
+    its name does not say so already, and "(R: other)" where it is a robustness check of
+    the condition named."""
+    name = condition["name"]
+    if condition["default"] and "default" not in name:
+        name += " (default)"
+    if condition.get("robustness_of"):
+        name += f" (R: {condition['robustness_of']})"
+    return name
+
+
+def _cell(c: Mapping[str, Any], quick: bool) -> str:
+    mark = "**" if significant(c, quick=quick) else ""
+    same = " (= default)" if c.get("duplicate_of_default") else ""
+    diff = f"{mark}{number(c['diff'], sign=True)}{mark}"
     if c.get("method") == "deterministic":
         return f"{diff} on every seed (deterministic, no test){same}"
-    low, high = (_shown(c[k], f"+.{digits}f") for k in ("low", "high"))
-    p, holm = _shown(c["p"], ".2g"), _shown(c["p_holm"], ".2g")
-    return f"{diff} [{low}, {high}] p={p}, p_Holm={holm}{same}"
-
-
-def _shown(value: float | None, spec: str) -> str:
-    """A number, or n/a where there is none (fewer than 2 seeds, no test)."""
-    if value is None or value != value:
-        return "n/a"
-    return format(value, spec)
+    around = interval(c.get("low"), c.get("high"), sign=True)
+    holm = f", p Holm {p_value(c['p_holm'])}" if "p_holm" in c else ""
+    return f"{diff}{' ' + around if around else ''} p {p_value(c.get('p'))}{holm}{same}"
 
 
 def markdown_report(summary: Mapping[str, Any]) -> str:
-    """The map as Markdown: the paired gains per condition and layer, then each
-    condition's six minds."""
+    """The map as Markdown: the paired gains per condition and layer, the own minds'
+    gains, where each layer wins, the flags, then each condition's minds."""
     n = summary["seeds"]
+    quick = bool(summary.get("quick"))
+    families = summary["families"]
     lines = [
         "# SMCA ladder map",
         "",
+        *([f"**{QUICK_NOTE[0].upper()}{QUICK_NOTE[1:]}.**", ""] if quick else []),
         f"Six cumulative minds in every condition of the declared grid ({summary['grid']}), "
         f"{n} seeds each (the same seeds for every mind and condition), up to "
         f"{summary['cycles']} cycles per life, {_lives(summary['train_episodes'])} before the "
@@ -72,29 +95,36 @@ def markdown_report(summary: Mapping[str, Any]) -> str:
         "## Each layer against the mind below",
         "",
         f"Paired difference upper - lower over n = {n} seeds, with its 95% paired "
-        "Student-t interval and the two-sided paired t-test's p (one method for both), and "
-        "Holm's adjusted p over the family: the primary conditions' "
-        f"{summary['families']['primary']['tests']} distinct tests (life and efficiency), "
-        "the robustness checks' "
-        f"{summary['families']['robustness']['tests']} as a family of their own. **Bold**: "
-        "Holm's p < 0.05, and only that. '(= default)': both minds ran as in the default "
+        "Student-t interval and the two-sided paired t-test's p (one method for both "
+        "metrics), and Holm's adjusted p over the family: the primary conditions' "
+        f"{families['primary']['tests']} distinct tests (life and efficiency), the "
+        f"robustness checks' {families['robustness']['tests']} as a family of their own "
+        "(the Benjamini-Hochberg q beside Holm's p in ladder_map.json). "
+        + (
+            significance_note(quick, marker="**bold**")
+            if quick
+            else "**Bold**: Holm's p < 0.05, and only that"
+        )
+        + ". '(= default)': both minds ran as in the default "
         "condition on every seed, so the test is the default's again (its Holm p shown). "
         "Condition marks: (R) a robustness check of the condition named, (!) a flag below.",
         "",
     ]
-    for metric, digits, unit in (("life_expectancy", 1, "cycles"), ("efficiency", 3, "")):
+    for metric, unit in (("life_expectancy", "cycles"), ("efficiency", "")):
         label = metric.replace("_", " ") + (f" ({unit})" if unit else " (proportion)")
         lines += [f"### {label}", "", "| condition | " + " | ".join(UPPER_LAYERS) + " |"]
         lines.append("|---|" + "---|" * len(UPPER_LAYERS))
         for condition in summary["conditions"]:
-            name = _label(condition)
-            cells = [_cell(condition["comparisons"][u][metric], digits) for u in UPPER_LAYERS]
-            lines.append(f"| {name} | " + " | ".join(cells) + " |")
+            cells = [_cell(condition["comparisons"][u][metric], quick) for u in UPPER_LAYERS]
+            lines.append(f"| {_label(condition)} | " + " | ".join(cells) + " |")
         lines.append("")
+    lines += _own_minds_section(summary, quick)
     won = wins(summary)
     lines += ["## Where each layer wins", ""]
     for layer in UPPER_LAYERS:
         where = ", ".join(won[layer]) if won[layer] else "nowhere in this grid"
+        if quick:
+            where = "not said (a quick map makes no claim)"
         lines.append(
             f"- {layer} beats {_below(layer)} (Holm's p < 0.05 over the map's family, either "
             f"metric, primary conditions): {where}"
@@ -102,21 +132,22 @@ def markdown_report(summary: Mapping[str, Any]) -> str:
     lines += ["", "## Flags", ""]
     flagged = [(c["name"], f) for c in summary["conditions"] for f in c.get("flags", [])]
     lines += [f"- {name}: {flag}" for name, flag in flagged] or ["- none"]
+    counted = list(summary["conditions"][0].get("runs_equal_to_default", {}))
     lines += [
         "",
         f"Runs equal to the same mind's run in the default condition, of n = {n} seeds:",
         "",
-        "| condition | " + " | ".join(summary["conditions"][0]["minds"]) + " |",
-        "|---|" + "---|" * len(summary["conditions"][0]["minds"]),
+        "| condition | " + " | ".join(counted) + " |",
+        "|---|" + "---|" * len(counted),
     ]
     for condition in summary["conditions"]:
         counts = condition.get("runs_equal_to_default", {})
-        cells = [str(counts.get(m, 0)) for m in condition["minds"]]
+        cells = [str(counts.get(m, 0)) for m in counted]
         lines.append(f"| {_label(condition)} | " + " | ".join(cells) + " |")
     lines += ["", "## The conditions", ""]
     for condition in summary["conditions"]:
         lines += [
-            f"### {condition['name']}" + (" (default)" if condition["default"] else ""),
+            f"### {condition_label(condition)}",
             "",
             condition["description"] or "",
             "",
@@ -145,13 +176,40 @@ def markdown_report(summary: Mapping[str, Any]) -> str:
     return "\n".join(lines)
 
 
+def _own_minds_section(summary: Mapping[str, Any], quick: bool) -> list[str]:
+    """Each mind of one's own against the standard mind of its top layer, per condition
+    (outside the map's family: the p is not corrected)."""
+    own = summary.get("own_minds") or {}
+    if not own:
+        return []
+    lines = [
+        "## Your minds against the standard mind of their top layer",
+        "",
+        f"Paired difference own - standard over the same n = {summary['seeds']} seeds, 95% "
+        "paired Student-t interval and the paired t-test's p, as above; these tests are not "
+        "in the map's family, so " + significance_note(quick, marker="**bold**") + ".",
+        "",
+    ]
+    for label, about in own.items():
+        lines += [
+            f"### {label} - {about['against']} (from `{about['source']}`)",
+            "",
+            "| condition | life expectancy (cycles) | efficiency |",
+            "|---|---|---|",
+        ]
+        for condition in summary["conditions"]:
+            found = condition.get("own_comparisons", {}).get(label)
+            if found is None:
+                continue
+            cells = [_cell(found[m], quick) for m in ("life_expectancy", "efficiency")]
+            lines.append(f"| {_label(condition)} | " + " | ".join(cells) + " |")
+        lines.append("")
+    return lines
+
+
 def _label(condition: Mapping[str, Any]) -> str:
-    name = condition["name"] + (" (default)" if condition["default"] else "")
-    if condition.get("robustness_of"):
-        name += f" (R: {condition['robustness_of']})"
-    if condition.get("flags"):
-        name += " (!)"
-    return name
+    """A condition's label in the tables, with (!) where it carries a flag."""
+    return condition_label(condition) + (" (!)" if condition.get("flags") else "")
 
 
 def _lives(count: int) -> str:
@@ -165,54 +223,11 @@ def _below(layer: str) -> str:
 
 
 def _interval(value: Mapping[str, float]) -> str:
-    return f"{value['mean']:.3g} [{value['low']:.3g}, {value['high']:.3g}]"
+    return estimate(value)
 
 
 def heat_map(path: Path, summary: Mapping[str, Any]) -> Path:
-    """Two panels (life, efficiency): rows the layers, columns the conditions, colour
-    the paired gain over the mind below; a dot marks p < 0.05."""
-    import matplotlib
+    """The map's figure, one heat map per metric (:mod:`smca_experiments.ladder_map_figure`)."""
+    from smca_experiments.ladder_map_figure import heat_map as draw
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    import numpy as np
-
-    conditions = summary["conditions"]
-    names = [c["name"] + (" (default)" if c["default"] else "") for c in conditions]
-    fig, axes = plt.subplots(
-        1, 2, figsize=(2.0 + 1.3 * len(conditions) * 2, 4.2), squeeze=False, constrained_layout=True
-    )
-    for ax, (metric, digits) in zip(
-        axes[0], (("life_expectancy", 1), ("efficiency", 2)), strict=True
-    ):
-        gain = np.array(
-            [[c["comparisons"][u][metric]["diff"] for c in conditions] for u in UPPER_LAYERS]
-        )
-        kept = np.array(
-            [[c["comparisons"][u][metric]["survives"] for c in conditions] for u in UPPER_LAYERS]
-        )
-        top = float(np.abs(gain).max()) or 1.0
-        image = ax.imshow(gain, cmap="RdBu", vmin=-top, vmax=top, aspect="auto")
-        for i in range(gain.shape[0]):
-            for j in range(gain.shape[1]):
-                star = " *" if kept[i, j] else ""
-                ax.text(
-                    j, i, f"{gain[i, j]:+.{digits}f}{star}", ha="center", va="center", fontsize=7
-                )
-        ax.set_xticks(range(len(names)), names, rotation=35, ha="right", fontsize=8)
-        ax.set_yticks(
-            range(len(UPPER_LAYERS)), [f"{u} - {_below(u)}" for u in UPPER_LAYERS], fontsize=8
-        )
-        unit = "cycles" if metric == "life_expectancy" else "proportion"
-        ax.set_title(f"{metric.replace('_', ' ')} gain ({unit})", fontsize=10)
-        fig.colorbar(image, ax=ax, shrink=0.8)
-    fig.suptitle(
-        f"Paired gain of each layer over the mind below, mean over n = {summary['seeds']} seeds "
-        "(* Holm-adjusted paired t-test p < 0.05 over the map's family; 95% paired Student-t "
-        "intervals in ladder_map.md)",
-        fontsize=10,
-    )
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return draw(path, summary)

@@ -24,6 +24,8 @@ from smca.testing import batch_from_percepts, check_agent, check_batch_twin, per
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES = ROOT / "examples"
 SCRIPTS = sorted(EXAMPLES.glob("*.py"))
+TRAINING = {"sb3_classic.py"}
+"""Scripts that train for a while: run with a small budget in their own test."""
 WINDOW_EMPTY = [".....", ".....", "..@..", ".....", "....."]
 CONFIGS = sorted(EXAMPLES.glob("*.toml"))
 
@@ -58,7 +60,9 @@ def run_script(path: Path) -> subprocess.CompletedProcess[str]:
     )
 
 
-@pytest.mark.parametrize("script", SCRIPTS, ids=lambda p: p.name)
+@pytest.mark.parametrize(
+    "script", [s for s in SCRIPTS if s.name not in TRAINING], ids=lambda p: p.name
+)
 def test_every_example_script_runs(script):
     done = run_script(script)
     assert done.returncode == 0, done.stderr[-3000:]
@@ -159,7 +163,8 @@ def test_disperse_steps_away_from_a_crowd_and_its_twin_agrees():
 
 
 @pytest.mark.parametrize("path", CONFIGS, ids=lambda p: p.name)
-def test_every_example_config_loads_and_runs(path):
+def test_every_example_config_loads_and_runs(path, monkeypatch):
+    monkeypatch.chdir(EXAMPLES)  # as `cd examples && smca run ...`: module:name finds its module
     if is_mind_config(path):
         mind = load_mind(path, seed=0, record_trace=True)
         world = FungusWorld(WorldConfig(), seed=0)
