@@ -3,7 +3,7 @@
 Run it:  python examples/batch_twin.py
 
 Minds of one structure are decided together, with numpy over the robots
-(``smca.core.batch``). An agent class of your own without a twin is asked robot by robot
+(``smca.batch``). An agent class of your own without a twin is asked robot by robot
 inside that batch, at its place in the structure: the same moves, at the cost of a Python
 call per robot and cycle (a robot whose agent delegates, or changes what the twins read,
 finishes that cycle robot by robot). To take that cost away, write its twin, a
@@ -20,8 +20,8 @@ import numpy as np
 
 from fungus_world import FungusWorld, WorldConfig
 from fungus_world.hosting import mind_seeds, run_minds
+from smca.batch import BatchKernel, BatchMinds, BatchState, Slot, register_kernel
 from smca.core import Layer, Mind, MindState, Move, Percept, Proposal
-from smca.core.batch import BatchKernel, BatchMinds, BatchState, Slot, register_kernel
 from smca.core.percept import window_offsets
 from smca.minds import build_mind
 from smca.reactive import reactive_agents

@@ -7,8 +7,8 @@ runs one to the end. A misbehaving agent stops the run with its
 :class:`~smca.core.AgentError`, which carries the metrics measured up to that cycle, so
 nothing already measured is lost.
 
-Many robots whose minds share a structure are decided together (:mod:`smca.core.batch`):
-the world hands over one :class:`~smca.core.batch.PerceptBatch` per radius and takes the
+Many robots whose minds share a structure are decided together (:mod:`smca.batch`):
+the world hands over one :class:`~smca.batch.PerceptBatch` per radius and takes the
 moves as arrays. The moves, and so the metrics, are the same as deciding robot by
 robot; only the decision traces are not kept.
 """
@@ -22,8 +22,8 @@ import numpy as np
 
 from fungus_world.classic.metrics import WorldMetrics
 from fungus_world.classic.world import FungusWorld, StepResult
+from smca.batch import BatchMinds, PerceptBatch
 from smca.core import Action, AgentError, Mind
-from smca.core.batch import BatchMinds, PerceptBatch
 
 if TYPE_CHECKING:
     import pandas

@@ -8,6 +8,7 @@ from types import MappingProxyType
 
 import numpy as np
 
+from smca.batch import BatchMinds, PerceptBatch, kernel_for
 from smca.core import (
     BORDER,
     LEVELS,
@@ -22,7 +23,6 @@ from smca.core import (
     Proposal,
 )
 from smca.core.agent import BODY_PARAMETERS, check_initialised
-from smca.core.batch import BatchMinds, PerceptBatch, kernel_for
 from smca.core.layer import ask, raised
 from smca.learning.checks import check_learner
 
@@ -174,7 +174,7 @@ def check_mind(mind: Mind, percepts: Sequence[Percept]) -> None:
 
 
 def batch_from_percepts(percepts: Sequence[Percept]) -> PerceptBatch:
-    """The :class:`~smca.core.batch.PerceptBatch` of ``percepts`` (one radius, one legend),
+    """The :class:`~smca.batch.PerceptBatch` of ``percepts`` (one radius, one legend),
     row ``j`` robot ``j`` unless its extras name another: what a world would hand minds
     that decide in batch."""
     if not percepts:
@@ -227,7 +227,7 @@ _WEIGHTS = np.array([60, 10, 4, 4, 4, 4, 2, 2, 2, 0], dtype=float)
 
 
 def random_batch(seed: int, robots: int, radius: int = 3, cycle: int = 0) -> PerceptBatch:
-    """A :class:`~smca.core.batch.PerceptBatch` of ``robots`` random windows (items,
+    """A :class:`~smca.batch.PerceptBatch` of ``robots`` random windows (items,
     blocks, other robots, a third of them at the world's edge or in a corner), energies,
     headings and illnesses: percepts no world would arrange, to check a batch twin on."""
     rng = np.random.default_rng(seed)
@@ -270,7 +270,7 @@ def check_batch_twin(make_mind: Callable[[int], Mind], batches: Sequence[Percept
     ``batches`` are consecutive cycles' percepts (``world.percept_batches()``); row ``j``
     of each is robot ``batch.index[j]``, whose mind is ``make_mind(robot)`` (two twins
     are built per robot, one for each way). Use it on your own agent class once you have
-    registered its :class:`~smca.core.batch.BatchKernel`: it also fails, naming the
+    registered its :class:`~smca.batch.BatchKernel`: it also fails, naming the
     agents, when some agent has no twin (see :func:`check_batch_mind` for minds that mix
     twins and agents without one) or the minds are not decided in batch at all.
     """

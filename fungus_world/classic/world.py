@@ -23,8 +23,8 @@ from fungus_world.classic.config import WorldConfig
 from fungus_world.classic.layout import Layout, layout_config, parse_layout
 from fungus_world.classic.metrics import MetricsRecorder, WorldMetrics
 from fungus_world.classic.perception import WindowBatch
+from smca.batch import PerceptBatch
 from smca.core.action import MOVES, Action
-from smca.core.batch import PerceptBatch
 from smca.core.percept import Percept
 
 

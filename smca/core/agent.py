@@ -262,7 +262,7 @@ class Agent:
     level: ClassVar[str] = ""
     tunable: ClassVar[tuple[str, ...]] = ()
     batch_twin: ClassVar[str | None] = None
-    """``"module:KernelClass"``: the :class:`~smca.core.kernels.BatchKernel` that decides as
+    """``"module:KernelClass"``: the :class:`~smca.batch.contract.BatchKernel` that decides as
     this class does for many robots at once, imported when first needed. Without one
     (or when a subclass replaces a method the kernel mirrors) the agent is asked robot by
     robot inside the batch."""

@@ -34,7 +34,7 @@ class SeekKind(ReactiveAgent):
     kinds: ClassVar[tuple[str, ...]] = ()
     drive: str = "always"
     tunable: ClassVar[tuple[str, ...]] = ("avoid",)
-    batch_twin = "smca.reactive.batch:SeekKindKernel"
+    batch_twin = "smca.reactive.twins:SeekKindKernel"
     avoid = Tunable(KindNames)
 
     def __init__(
@@ -140,7 +140,7 @@ class AvoidHarm(ReactiveAgent):
     chosen by any layer, goes around them.
     """
 
-    batch_twin = "smca.reactive.batch:AvoidHarmKernel"
+    batch_twin = "smca.reactive.twins:AvoidHarmKernel"
     tunable: ClassVar[tuple[str, ...]] = ("kinds",)
     kinds = Tunable(KindNames)
 

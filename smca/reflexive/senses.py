@@ -18,7 +18,7 @@ class SenseBoundary(ReflexiveAgent):
     the border) for the other reflexive agents.
     """
 
-    batch_twin = "smca.reflexive.batch:SenseBoundaryKernel"
+    batch_twin = "smca.reflexive.twins:SenseBoundaryKernel"
 
     @only_when_selected
     def propose(self, percept: Percept, state: MindState) -> Proposal | None:

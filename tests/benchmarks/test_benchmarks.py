@@ -100,7 +100,7 @@ def test_a_whole_run_lasts_until_every_robot_is_dead(implementation):
 
 
 def test_the_user_agent_mind_is_decided_in_batch_and_asks_its_agent():
-    from smca.core.batch import BatchMinds
+    from smca.batch import BatchMinds
 
     minds = [vs_mesa.user_agent_mind(seed) for seed in range(4)]
     plan = BatchMinds(minds)

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from smca.batch import BatchKernel, register_kernel
 from smca.core import BORDER, Agent, Guard, Layer, Mind, MindError, Move, Proposal
-from smca.core.batch import BatchKernel, register_kernel
 from smca.minds import LADDER, build_mind
 from smca.reactive import reactive_agents
 from smca.reflexive import ReflexiveAgent, Wander, reflexive_agents

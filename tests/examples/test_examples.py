@@ -15,8 +15,8 @@ import pytest
 from fungus_world import FungusWorld, WorldConfig
 from fungus_world.hosting import run_minds
 from fungus_world.loading import read_table
+from smca.batch import kernel_for
 from smca.core import MindState, Move, validate_dominance_graph
-from smca.core.batch import kernel_for
 from smca.mindconfig import load_mind
 from smca.minds import build_mind
 from smca.testing import batch_from_percepts, check_agent, check_batch_twin, percept_from_rows

@@ -8,8 +8,8 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from smca.batch import BatchMinds, BatchState, PerceptBatch, kernel_for
 from smca.core import COMPASS, Layer, Mind
-from smca.core.batch import BatchMinds, BatchState, PerceptBatch, kernel_for
 from smca.reactive import (
     AvoidHarm,
     PathMap,
@@ -19,9 +19,9 @@ from smca.reactive import (
     SeekStandardFungus,
     reactive_agents,
 )
-from smca.reactive.batch import SeekKindKernel, first_hits, first_move, path_layers
+from smca.reactive.twins import SeekKindKernel, first_hits, first_move, path_layers
 from smca.reflexive import reflexive_agents
-from smca.reflexive.batch import WindowBits, geometry
+from smca.reflexive.twins import WindowBits, geometry
 
 KINDS = ("empty", "block", "standard_fungus", "small_fungus", "bad_fungus", "ore", "border")
 LEGEND = MappingProxyType({name: code for code, name in enumerate(KINDS)})

@@ -138,7 +138,7 @@ def test_a_one_cell_window_allows_only_staying():
 def test_the_guard_twin_tables_choose_what_the_guard_chooses_among():
     from smca.core import COMPASS
     from smca.reflexive.base import turn_distance
-    from smca.reflexive.batch import _closest_steps
+    from smca.reflexive.twins import _closest_steps
 
     count, choices = _closest_steps()
     for intent in Move:

@@ -1,7 +1,7 @@
 """Agents without a batch twin, asked robot by robot inside a batch decision.
 
 Each is asked at its place in the Additive Dominating Structure, with the robot's
-percept (a :class:`~smca.core.percept_batch.RowPercept`) and its mind's own state, begun
+percept (a :class:`~smca.batch.percepts.RowPercept`) and its mind's own state, begun
 for the cycle as deciding alone would begin it. What the twins' agents would have
 written into that state by then (the senses' notes, the avoided kinds) is written only
 if an agent looks: their own ``perceive`` runs for that robot then (see
@@ -24,19 +24,20 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from smca.batch.percepts import PerceptBatch, RowPercept
 from smca.core.action import Action, Move
 from smca.core.agent import Agent, MindState, Proposal, checked_proposal
 from smca.core.errors import AgentError
 from smca.core.layer import ask, raised
 from smca.core.mind import Mind
 from smca.core.percept import Percept
-from smca.core.percept_batch import PerceptBatch, RowPercept
 from smca.core.robot_state import NO_TRACE, DeferredState, defer, undefer
 from smca.core.trace import CycleTrace
 
 if TYPE_CHECKING:
-    from smca.core.batch_group import MindGroup, RowStep, Tier
-    from smca.core.kernels import BatchState
+    from smca.batch.group import MindGroup
+    from smca.batch.plan import RowStep, Tier
+    from smca.batch.state import BatchState
 
 _MISSING = object()
 

@@ -5,7 +5,7 @@ fields of :class:`~smca.core.percept.Percept` with a leading robot axis). Minds 
 one structure are then decided together: every agent with a vectorised twin (a
 :class:`BatchKernel`) decides with numpy over robots, and every agent without one is asked
 robot by robot at its place in the Additive Dominating Structure, with that robot's
-percept and mind state (:mod:`smca.core.batch_rows`). Both ways choose the same moves:
+percept and mind state (:mod:`smca.batch.rows`). Both ways choose the same moves:
 each kernel reproduces its agent's per-robot code, tie-breaks included, every random
 draw comes from the robot's own ``mind.state.rng`` in the per-robot order, and a robot
 whose cycle the kernels cannot follow (a delegation, say) finishes it robot by robot.
@@ -33,34 +33,11 @@ from typing import NamedTuple
 
 import numpy as np
 
-from smca.core.action import MOVES, Action
-from smca.core.batch_group import MindGroup, groups_of
-from smca.core.kernels import (
-    BatchKernel,
-    BatchState,
-    Slot,
-    kernel_for,
-    register_kernel,
-    registered_kernels,
-)
+from smca.batch.group import MindGroup
+from smca.batch.percepts import PerceptBatch
+from smca.batch.plan import groups_of
+from smca.core.action import Action
 from smca.core.mind import Mind
-from smca.core.percept_batch import PerceptBatch, RowPercept
-
-__all__ = [
-    "MOVES",
-    "BatchDecision",
-    "BatchKernel",
-    "BatchMinds",
-    "BatchState",
-    "BatchWarning",
-    "PerceptBatch",
-    "RowPercept",
-    "Slot",
-    "decide_batch",
-    "kernel_for",
-    "register_kernel",
-    "registered_kernels",
-]
 
 
 class BatchWarning(UserWarning):

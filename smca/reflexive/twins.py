@@ -1,5 +1,5 @@
 """The reflexive agents' batch twins: boundary sense, wander and the collision guard,
-deciding for many robots at once (see :mod:`smca.core.batch`).
+deciding for many robots at once (see :mod:`smca.batch`).
 
 Windows become bit planes: one unsigned 64-bit word per robot and per question ("which
 cells hold ore?", "which cells are blocked?"), cell (r, c) at bit ``8 * r + c``. The
@@ -16,10 +16,11 @@ from functools import lru_cache
 
 import numpy as np
 
+from smca.batch.contract import BatchKernel, Slot
+from smca.batch.percepts import PerceptBatch
+from smca.batch.state import BatchState
 from smca.core import BORDER, COMPASS, Move
-from smca.core.kernels import BatchKernel, BatchState, Slot
 from smca.core.percept import window_offsets
-from smca.core.percept_batch import PerceptBatch
 from smca.reflexive.guard import CollisionGuard
 from smca.reflexive.movement import TURNS, MoveRelative, Wander
 from smca.reflexive.senses import SenseBoundary

@@ -1,5 +1,5 @@
 """The reactive agents' batch twins: avoid harm and seek the nearest target, for many
-robots at once (see :mod:`smca.core.batch`).
+robots at once (see :mod:`smca.batch`).
 
 The per-robot :class:`~smca.reactive.pathing.PathMap` is a breadth-first search whose
 first move to a cell is the first move of the first-found path. Unrolled, that is the
@@ -19,9 +19,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from smca.core.kernels import BatchState, Slot
+from smca.batch.contract import Slot
+from smca.batch.state import BatchState
 from smca.reactive.seek import AvoidHarm, SeekKind
-from smca.reflexive.batch import WindowBits, WindowKernel, spread
+from smca.reflexive.twins import WindowBits, WindowKernel, spread
 
 
 @dataclass(frozen=True)

@@ -8,9 +8,9 @@ import sys
 
 import pytest
 
+from smca.batch.contract import BatchKernel, kernel_for, register_kernel, registered_kernels
 from smca.core import Agent, Guard, Layer, Mind
 from smca.core.errors import MindError
-from smca.core.kernels import BatchKernel, kernel_for, register_kernel, registered_kernels
 from smca.minds import build_mind
 from smca.reactive import SeekKind, SeekOre, reactive_agents
 from smca.reflexive import reflexive_agents
@@ -29,7 +29,7 @@ STANDARD = {
 def test_importing_the_layers_loads_no_kernel():
     code = (
         "import sys, smca.minds, smca.reactive, smca.reflexive; "
-        "print([m for m in ('smca.reactive.batch', 'smca.reflexive.batch') if m in sys.modules])"
+        "print([m for m in ('smca.reactive.twins', 'smca.reflexive.twins') if m in sys.modules])"
     )
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert done.stdout.strip() == "[]"
@@ -37,8 +37,8 @@ def test_importing_the_layers_loads_no_kernel():
 
 def test_a_kernel_loads_when_first_asked_for():
     code = (
-        "import sys; from smca.core.kernels import kernel_for; from smca.reactive import SeekOre; "
-        "k = kernel_for(SeekOre()); print(type(k).__name__, 'smca.reactive.batch' in sys.modules)"
+        "import sys; from smca.batch import kernel_for; from smca.reactive import SeekOre; "
+        "k = kernel_for(SeekOre()); print(type(k).__name__, 'smca.reactive.twins' in sys.modules)"
     )
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert done.stdout.split() == ["SeekKindKernel", "True"]
@@ -102,11 +102,11 @@ def test_every_kernel_decides_as_its_agent():
 def test_a_declared_twin_that_does_not_fit_is_named():
     class Misnamed(SeekKind):
         kinds = ("ore",)
-        batch_twin = "smca.reactive.batch:AvoidHarmKernel"
+        batch_twin = "smca.reactive.twins:AvoidHarmKernel"
 
     class Missing(SeekKind):
         kinds = ("ore",)
-        batch_twin = "smca.reactive.batch:NoSuchKernel"
+        batch_twin = "smca.reactive.twins:NoSuchKernel"
 
     with pytest.raises(MindError, match="Misnamed.batch_twin = .*is not a BatchKernel whose"):
         kernel_for(Misnamed())
@@ -139,7 +139,7 @@ def test_a_method_replaced_on_one_agent_leaves_it_without_a_twin():
 
 
 def test_a_method_replaced_on_one_agent_is_honoured_among_minds_built_alike():
-    from smca.core.batch import BatchMinds
+    from smca.batch import BatchMinds
     from smca.testing import check_batch_mind
 
     def make(robot):

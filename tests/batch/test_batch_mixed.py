@@ -13,6 +13,7 @@ from hypothesis import strategies as st
 
 from fungus_world.classic import FungusWorld, WorldConfig
 from fungus_world.hosting import mind_seeds, run_minds
+from smca.batch import BatchMinds, BatchWarning
 from smca.core import (
     COMPASS,
     Action,
@@ -25,7 +26,6 @@ from smca.core import (
     Proposal,
     only_when_selected,
 )
-from smca.core.batch import BatchMinds, BatchWarning
 from smca.minds import build_mind
 from smca.reactive import reactive_agents
 from smca.reflexive import reflexive_agents

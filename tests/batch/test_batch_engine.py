@@ -7,8 +7,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from smca.batch import BatchMinds, PerceptBatch, decide_batch, kernel_for
 from smca.core import Layer, Mind, Move
-from smca.core.batch import BatchMinds, PerceptBatch, decide_batch, kernel_for
 from smca.minds import build_mind
 from smca.reactive import AvoidHarm, SeekCrystal, SeekKind, SeekOre, SeekStandardFungus
 from smca.reflexive import CollisionGuard, MoveForward, SenseBoundary, Wander, reflexive_agents

@@ -1,0 +1,27 @@
+"""Deciding for many robots at once, beside the reference cycle of :mod:`smca.core`.
+
+A world hands its minds one :class:`PerceptBatch` per window radius; :class:`BatchMinds`
+decides every row with the vectorised twins of the agents (:class:`BatchKernel`) and asks
+the agents without one robot by robot, making exactly the moves, costs and random draws
+of :meth:`smca.core.Mind.decide`.
+"""
+
+from smca.batch.contract import BatchKernel, Slot, kernel_for, register_kernel, registered_kernels
+from smca.batch.engine import BatchDecision, BatchMinds, BatchWarning, decide_batch
+from smca.batch.percepts import PerceptBatch, RowPercept
+from smca.batch.state import BatchState
+
+__all__ = [
+    "BatchDecision",
+    "BatchKernel",
+    "BatchMinds",
+    "BatchState",
+    "BatchWarning",
+    "PerceptBatch",
+    "RowPercept",
+    "Slot",
+    "decide_batch",
+    "kernel_for",
+    "register_kernel",
+    "registered_kernels",
+]
