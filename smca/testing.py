@@ -23,7 +23,8 @@ from smca.core import (
     Proposal,
 )
 from smca.core.agent import BODY_PARAMETERS, check_initialised
-from smca.core.layer import ask, raised
+from smca.core.errors import call_agent
+from smca.core.layer import ask
 from smca.learning.checks import check_learner
 
 SYMBOLS: Mapping[str, str] = MappingProxyType(
@@ -131,12 +132,7 @@ def check_agent(agent: Agent, percepts: Sequence[Percept], seed: int = 0) -> Non
 
 
 def _call(agent: Agent, method: str, state: MindState, *args: object) -> None:
-    try:
-        getattr(agent, method)(*args)
-    except AgentError:
-        raise
-    except Exception as exc:
-        raise raised(agent, state.cycle, exc, method) from exc
+    call_agent(agent, method, state.cycle, *args)
 
 
 def _check_reach(agent: Agent, proposal: Proposal, cycle: int) -> None:

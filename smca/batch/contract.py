@@ -16,12 +16,13 @@ from typing import TYPE_CHECKING, ClassVar
 
 import numpy as np
 
-from smca.core.agent import Agent
+from smca.core.agent import Agent, MindState
 from smca.core.errors import MindError
 
 if TYPE_CHECKING:
     from smca.batch.percepts import PerceptBatch
     from smca.batch.state import BatchState
+
 
 class Slot:
     """One agent position of a group of minds, seen across the rows of a batch.
@@ -86,6 +87,14 @@ class BatchKernel:
 
     def perceive(self, slot: Slot, state: BatchState) -> None:
         """Batch twin of :meth:`Agent.perceive`."""
+
+    def write(
+        self, slot: Slot, state: BatchState, rows: Sequence[int], states: Sequence[MindState]
+    ) -> None:
+        """Write into the robot states ``states`` (of ``rows``, begun for the cycle) what
+        the agent's ``perceive`` writes, as it would: what an agent without a twin asked
+        about those robots then reads. Without it, the agent itself perceives, robot by
+        robot."""
 
     def propose(self, slots: Sequence[Slot], state: BatchState) -> None:
         """Batch twin of asking consecutive agents in order: decide the pending rows

@@ -9,8 +9,10 @@ nanoseconds instead of the microseconds it takes to fill every field of a new pe
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections import deque
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from itertools import repeat
 from types import MappingProxyType
 from typing import Any
 
@@ -65,9 +67,7 @@ class PerceptBatch:
     def percept(self, row: int) -> Percept:
         """The :class:`Percept` of row ``row``, as the world would have built it (a
         :class:`RowPercept` that reads the batch on demand)."""
-        view = _new(RowPercept)
-        view._at = (self, row)
-        return view
+        return row_view(self, row)
 
     def percepts(self) -> list[Percept]:
         return [self.percept(row) for row in range(len(self))]
@@ -94,15 +94,14 @@ class PerceptBatch:
 
 class RowPercept(Percept):
     """One row of a :class:`PerceptBatch` seen as a :class:`Percept`: each field is read
-    from the batch when asked for (the batch's arrays are the world's copies for that
-    cycle, so the values never change). ``dataclasses.replace`` and copies give a plain
-    :class:`Percept`."""
+    from the batch when asked for. Like every percept it is immutable, and an agent may
+    keep it: the batch's arrays are the world's copies for that cycle, which nothing
+    changes, and each robot asked in a batch decision gets a view of its own.
+    ``dataclasses.replace`` and copies give a plain :class:`Percept`."""
 
     __slots__ = ("_at",)
-    _at: tuple[PerceptBatch, int] | list[Any]
-    """The batch and the row (a two-item list when a batch decision moves one view on
-    from robot to robot)."""
-    __setattr__ = object.__setattr__  # fields are read-only properties; _at is set fast
+    _at: tuple[PerceptBatch, int]
+    """The batch and the row."""
 
     def __new__(cls, *args: Any, **kwargs: Any) -> Percept:  # type: ignore[misc]
         # Only copies and dataclasses.replace call the class: they get a plain Percept.
@@ -183,3 +182,19 @@ class RowPercept(Percept):
 
 _FIELDS = tuple(f for f in Percept.__dataclass_fields__ if not f.startswith("_"))
 _new = object.__new__
+_place = RowPercept.__dict__["_at"].__set__  # the slot itself: the view stays frozen
+
+
+def row_view(batch: PerceptBatch, row: int) -> RowPercept:
+    """The :class:`RowPercept` of row ``row`` of ``batch``."""
+    view = _new(RowPercept)
+    _place(view, (batch, row))
+    return view
+
+
+def row_views(batch: PerceptBatch, rows: Sequence[int]) -> list[RowPercept]:
+    """The views of ``rows`` of ``batch``, made in loops that run in C (a batch makes
+    one per robot asked)."""
+    views = list(map(_new, repeat(RowPercept, len(rows))))
+    deque(map(_place, views, zip(repeat(batch), rows)), maxlen=0)
+    return views

@@ -1,10 +1,10 @@
-"""What minds must share to be decided together, and the plan of a group's decision.
+"""What minds must share to be decided together, and their plan, as pure data.
 
-The plan is the mind's own top-down cycle (:meth:`Mind._top_down_plan`) with each
-agent position resolved once: a run of consecutive agents with one batch kernel is one
-kernel call for every robot; an agent without a twin (or a layer with its own
-``arbitrate``) is a step that :class:`~smca.batch.rows.RowAsker` takes robot by
-robot, at the same place.
+A group's plan is the mind's own top-down cycle (:attr:`Mind.plan`) with each agent
+position resolved once: a run of consecutive agents with one batch kernel is one kernel
+call for every robot; an agent without a twin (or a layer with its own ``arbitrate``)
+is a step that :class:`~smca.batch.rows.RowAsker` takes robot by robot, at the same
+place. Nothing here runs: :mod:`smca.batch.group` follows the plan.
 """
 
 from __future__ import annotations
@@ -16,6 +16,14 @@ from smca.batch.contract import BatchKernel, kernel_for, mirrored_names, registr
 from smca.core.agent import Agent, acts_unselected
 from smca.core.layer import Layer
 from smca.core.mind import Mind
+
+
+class PerceiveStep(NamedTuple):
+    """A perceiving agent, in the mind's perceive order: its position and its kernel
+    (``None``: it has no twin and perceives robot by robot)."""
+
+    position: int
+    kernel: BatchKernel | None
 
 
 class RowStep(NamedTuple):
@@ -37,11 +45,90 @@ class Tier(NamedTuple):
     """A deciding layer of the plan, top down."""
 
     index: int
-    """Its place in :attr:`Mind._plan`."""
+    """Its place in :attr:`Mind.plan`."""
     level: str
     steps: tuple[RowStep, ...]
     runs: tuple[tuple[int, ...], ...]
     """The positions of each kernel step."""
+
+
+class GroupPlan(NamedTuple):
+    """How a group of minds of one structure decides, position by position (agents
+    numbered bottom layer first, in layer order)."""
+
+    kernels: tuple[BatchKernel | None, ...]
+    """Each position's kernel (``None``: no twin)."""
+    levels: tuple[str, ...]
+    guard: int
+    """The guard's position."""
+    perceive_steps: tuple[PerceiveStep, ...]
+    tiers: tuple[Tier, ...]
+    mixed: bool
+    """Whether some agent is asked robot by robot."""
+    watched: tuple[str, ...]
+    """``scratch`` entries a twin's agent reads, which an agent without a twin may change."""
+
+    @property
+    def distinct_kernels(self) -> tuple[BatchKernel, ...]:
+        return tuple(k for k in dict.fromkeys(self.kernels) if k is not None)
+
+
+def compile_plan(mind: Mind) -> GroupPlan:
+    """The plan of the group whose first member is ``mind`` (see :func:`structure`)."""
+    flat = [a for layer in mind.layers for a in layer]
+    position = {id(agent): p for p, agent in enumerate(flat)}
+    kernels = tuple(kernel_for(a) for a in flat)
+    perceive_steps = tuple(
+        PerceiveStep(position[id(a)], kernels[position[id(a)]]) for a in mind.perceivers
+    )
+    tiers = tuple(_tiers(mind, position, kernels))
+    mixed = any(step.kernel is None for step in perceive_steps) or any(
+        step.kernel is None for tier in tiers for step in tier.steps
+    )
+    distinct = [k for k in dict.fromkeys(kernels) if k is not None]
+    return GroupPlan(
+        kernels=kernels,
+        levels=tuple(layer.level for layer in mind.layers for _ in layer),
+        guard=position[id(mind.guard)],
+        perceive_steps=perceive_steps,
+        tiers=tiers,
+        mixed=mixed,
+        watched=tuple(sorted({key for k in distinct for key in k.reads_scratch})),
+    )
+
+
+def _tiers(
+    mind: Mind, position: dict[int, int], kernels: tuple[BatchKernel | None, ...]
+) -> list[Tier]:
+    tiers = []
+    for index, plan in enumerate(mind.plan):
+        if not plan.deciding:
+            continue
+        steps: list[RowStep] = []
+        runs: list[tuple[int, ...]] = []
+        if type(plan.layer).arbitrate is not Layer.arbitrate:
+            positions = tuple(position[id(a)] for a in plan.volunteers)
+            steps.append(RowStep(positions, None, -1, True, None))
+        else:
+            for k, agent in enumerate(plan.volunteers):
+                p = position[id(agent)]
+                kernel = kernels[p]
+                if kernel is not None and not kernel.proposes:
+                    continue  # it abstains on its own initiative
+                last = steps[-1] if steps else None
+                if last is not None and last.kernel is kernel:
+                    run = last.run
+                    if kernel is not None:
+                        runs[run] = (*runs[run], p)
+                    steps[-1] = last._replace(positions=(*last.positions, p), rest=k + 1)
+                else:
+                    run = -1
+                    if kernel is not None:
+                        run = len(runs)
+                        runs.append((p,))
+                    steps.append(RowStep((p,), kernel, run, False, k + 1))
+        tiers.append(Tier(index, plan.level, tuple(steps), tuple(runs)))
+    return tiers
 
 
 _SHAPES: dict[Hashable, tuple[Hashable, ...] | str] = {}

@@ -4,23 +4,24 @@ what each avoids, and the robots' own generators."""
 from __future__ import annotations
 
 from collections.abc import Hashable, Iterable, Sequence
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, NoReturn
 
 import numpy as np
 
+from smca.core.errors import MindError
+
 if TYPE_CHECKING:
     from smca.batch.percepts import PerceptBatch
-    from smca.core.mind import Mind
 
 _RANDOM_RAW = np.random.PCG64.random_raw
 
 
 class Generators:
-    """The generators of a group's minds, looked up once (``state.rng`` chases three
-    pointers per robot, every cycle, otherwise)."""
+    """The robots' generators (their minds' ``state.rng``), looked up once: reaching
+    ``mind.state.rng`` chases three pointers per robot, every cycle, otherwise."""
 
-    def __init__(self, minds: Sequence[Mind]) -> None:
-        self.generators = [mind.state.rng for mind in minds]
+    def __init__(self, generators: Sequence[np.random.Generator]) -> None:
+        self.generators = list(generators)
         self.bit_generators = [rng.bit_generator for rng in self.generators]
         # PCG64's random() is (next 64 bits >> 11) / 2**53: read the raw words directly.
         self.raw_doubles = all(type(bits) is np.random.PCG64 for bits in self.bit_generators)
@@ -32,22 +33,25 @@ class BatchState:
     ``pending`` marks the rows no layer has decided yet; ``intent`` the step chosen for
     the decided ones; :meth:`avoid` collects the kinds each robot's guard treats as
     blocked (the per-robot ``state.avoid``); ``scratch`` caches shared work (bit planes,
-    path layers) for this decision. Row ``j`` is decided by ``minds[members[j]]``
-    (``minds[j]`` without ``members``).
+    path layers) for this decision. Row ``j`` draws from ``generators[members[j]]``
+    (``generators[j]`` without ``members``).
+
+    Rows never meet: what a kernel decides for one row depends on that row alone (its
+    percept, its agent's parameters, its generator), so rows of different worlds may
+    share a batch.
     """
 
     def __init__(
         self,
         batch: PerceptBatch,
-        minds: Sequence[Mind],
+        generators: Generators,
         members: np.ndarray | None = None,
-        generators: Generators | None = None,
     ) -> None:
         m = len(batch)
         self.batch = batch
         self.rows = m
-        self._minds = minds
-        self._members = np.arange(m) if members is None else members
+        self.members = np.arange(m) if members is None else members
+        """Row ``j`` is robot ``members[j]`` of the group deciding."""
         self._generators = generators
         self.pending = np.ones(m, dtype=bool)
         self.intent = np.zeros(m, dtype=np.int64)
@@ -57,29 +61,22 @@ class BatchState:
         """(rows, codes) pairs: codes only those rows avoid."""
         self.scratch: dict[Hashable, Any] = {}
 
-    def mind(self, row: int) -> Mind:
-        return self._minds[self._members[row]]
-
     def generators(self, rows: np.ndarray) -> list[np.random.Generator]:
-        """The generators (``state.rng``) of the minds deciding ``rows``, the ones the
+        """The generators (``state.rng``) of the robots of ``rows``, the ones the
         per-robot path would draw from."""
-        members = self._members[rows].tolist()
-        if self._generators is not None:
-            known = self._generators.generators
-            return [known[i] for i in members]
-        minds = self._minds
-        return [minds[i].state.rng for i in members]
+        known = self._generators.generators
+        return [known[i] for i in self.members[rows].tolist()]
 
     def uniforms(self, rows: np.ndarray) -> np.ndarray:
         """One ``rng.random()`` from the generator of each of ``rows``, in row order."""
-        if self._generators is not None and self._generators.raw_doubles:
+        if self._generators.raw_doubles:
             known = self._generators.bit_generators
-            members = self._members[rows].tolist()
+            members = self.members[rows].tolist()
             raw = np.fromiter(map(_RANDOM_RAW, map(known.__getitem__, members)), np.uint64)
             return (raw >> np.uint64(11)).astype(float) * 2.0**-53
         return np.array([rng.random() for rng in self.generators(rows)], dtype=float)
 
-    def decide(self, rows: np.ndarray, moves: np.ndarray) -> None:
+    def decide(self, rows: np.ndarray | int, moves: np.ndarray | int) -> None:
         """Fix the intended step of ``rows`` (a mask or indices of pending rows)."""
         self.intent[rows] = moves
         self.pending[rows] = False
@@ -106,3 +103,28 @@ class BatchState:
             if rows.dtype == bool and rows[row] or rows.dtype != bool and row in rows:
                 codes |= extra
         return frozenset(codes)
+
+
+class NoTrace:
+    """What ``state.last_trace`` holds after a cycle decided in batch, which keeps no
+    trace: using it (anything but ``is``) says so."""
+
+    __slots__ = ()
+
+    def _refuse(self, *args: Any) -> NoReturn:
+        raise MindError(
+            "state.last_trace: deciding in batch keeps no decision trace; give the agent "
+            "class that reads it reads_trace = True (its minds are then decided robot by "
+            "robot) or decide with batch=False"
+        )
+
+    def __getattr__(self, name: str) -> NoReturn:
+        self._refuse()
+
+    __bool__ = __iter__ = __len__ = __str__ = _refuse
+
+    def __repr__(self) -> str:
+        return "NO_TRACE"
+
+
+NO_TRACE = NoTrace()

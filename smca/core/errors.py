@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 
 class SmcaError(Exception):
     """Base of every error the architecture raises on purpose."""
@@ -29,3 +31,24 @@ class AgentError(SmcaError, RuntimeError):
     def __str__(self) -> str:
         robot = "" if self.robot is None else f", robot {self.robot}"
         return f"agent {self.agent!r} at cycle {self.cycle}{robot}: {self.problem}"
+
+
+def agent_failure(agent: Any, method: str, cycle: int, error: BaseException) -> BaseException:
+    """What to raise for ``error``, raised in ``agent.<method>``: an :class:`AgentError`
+    naming the agent, the method and the cycle, ``error`` its ``__cause__``, for anything
+    the agent's code raised (``SystemExit`` too); an :class:`AgentError` and
+    ``KeyboardInterrupt`` as they are. Every call into agent code, robot by robot or in
+    batch, goes through here."""
+    if isinstance(error, AgentError | KeyboardInterrupt):
+        return error
+    failure = AgentError(agent.name, cycle, f"{method}() raised {type(error).__name__}: {error}")
+    failure.__cause__ = error
+    return failure
+
+
+def call_agent(agent: Any, method: str, cycle: int, *args: Any) -> Any:
+    """``agent.<method>(*args)``, what it raises turned into :func:`agent_failure`'s."""
+    try:
+        return getattr(agent, method)(*args)
+    except BaseException as error:
+        raise agent_failure(agent, method, cycle, error)  # noqa: B904  (its cause is set)

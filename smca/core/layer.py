@@ -5,7 +5,7 @@ from __future__ import annotations
 from collections.abc import Iterable, Iterator, Sequence
 
 from smca.core.agent import Agent, MindState, Proposal, check_initialised, checked_proposal
-from smca.core.errors import AgentError, MindError
+from smca.core.errors import MindError, agent_failure, call_agent
 from smca.core.levels import LEVELS
 from smca.core.percept import Percept
 
@@ -55,13 +55,11 @@ class Layer:
         self, candidates: Sequence[Agent], percept: Percept, state: MindState
     ) -> tuple[Agent, Proposal] | None:
         """The winning agent and its proposal, or ``None`` when all abstain."""
-        for agent in candidates:  # ask() inlined: this loop runs for every agent asked
+        for agent in candidates:  # call_agent() inlined: this loop runs for every agent asked
             try:
                 proposal = agent.propose(percept, state)
-            except AgentError:
-                raise
-            except Exception as exc:  # a user's agent may raise anything
-                raise raised(agent, state.cycle, exc, "propose") from exc
+            except BaseException as error:
+                raise agent_failure(agent, "propose", state.cycle, error)  # noqa: B904
             if proposal is not None:
                 return agent, checked_proposal(agent, proposal, state.cycle)
         return None
@@ -72,15 +70,5 @@ class Layer:
 
 def ask(agent: Agent, percept: Percept, state: MindState) -> Proposal | None:
     """Call ``agent.propose`` and turn any misbehaviour into an :class:`AgentError`."""
-    try:
-        proposal = agent.propose(percept, state)
-    except AgentError:
-        raise
-    except Exception as exc:  # a user's agent may raise anything
-        raise raised(agent, state.cycle, exc, "propose") from exc
+    proposal = call_agent(agent, "propose", state.cycle, percept, state)
     return checked_proposal(agent, proposal, state.cycle)
-
-
-def raised(agent: Agent, cycle: int, exc: Exception, method: str) -> AgentError:
-    """The :class:`AgentError` for ``exc`` raised in ``agent.<method>``."""
-    return AgentError(agent.name, cycle, f"{method}() raised {type(exc).__name__}: {exc}")

@@ -28,11 +28,10 @@ from smca.core.agent import (
     acts_unselected,
 )
 from smca.core.dominance import build_dominance_graph, dominance_map
-from smca.core.errors import AgentError, MindError
-from smca.core.layer import Layer, raised
+from smca.core.errors import AgentError, MindError, call_agent
+from smca.core.layer import Layer
 from smca.core.levels import LEVELS, level_rank
 from smca.core.percept import Percept
-from smca.core.robot_state import DeferredState, undefer
 from smca.core.trace import CycleTrace
 from smca.core.tunable import DecisionCost, check_value
 
@@ -60,7 +59,7 @@ them rather than build one per robot-cycle."""
 
 
 class LayerPlan(NamedTuple):
-    """One layer as a cycle consults it (see :meth:`Mind._top_down_plan`)."""
+    """One layer as a cycle consults it (see :attr:`Mind.plan`)."""
 
     layer: Layer
     level: str
@@ -112,9 +111,9 @@ class Mind:
         self._graph: nx.DiGraph | None = None
         self._agents: dict[str, Agent] = {a.name: a for layer in self.layers for a in layer}
         self.guard: Guard = next(a for a in self.layers[0] if isinstance(a, Guard))
-        self._perceivers = [
+        self._perceivers = tuple(
             a for a in self._agents.values() if type(a).perceive is not Agent.perceive
-        ]
+        )
         self._plan = self._top_down_plan()
         self.record_trace = record_trace
         self.trace_limit = trace_limit
@@ -209,98 +208,97 @@ class Mind:
         self.trace = []
         self.last_trace = None
         for agent in self._agents.values():
-            try:
-                agent.reset()
-            except Exception as exc:
-                raise raised(agent, self.state.cycle, exc, "reset") from exc
+            call_agent(agent, "reset", self.state.cycle)
 
     def end(self, died: bool) -> None:
         """Tell every agent the body's episode is over."""
         for agent in self._agents.values():
             try:
-                agent.on_end(self.state, died)
-            except Exception as exc:
-                error = raised(agent, self.state.cycle, exc, "on_end")
+                call_agent(agent, "on_end", self.state.cycle, self.state, died)
+            except AgentError as error:
                 last = self.state.last_percept
-                error.robot = last.extras.get("robot") if last is not None else None
-                raise error from exc
+                if error.robot is None and last is not None:
+                    error.robot = last.extras.get("robot")
+                raise
 
     def decide(self, percept: Percept) -> Action:
-        """Run one top-down cycle of the Additive Dominating Structure.
+        """Run one top-down cycle of the Additive Dominating Structure: :meth:`begin`,
+        :meth:`perceive`, :meth:`descend` and :meth:`conclude`.
 
         An agent that raises or returns something unusable stops it with an
         :class:`AgentError` naming the agent, the cycle and the robot (the percept's
         ``extras["robot"]``, where the world numbers its robots).
         """
         try:
-            return self._decide(percept)
+            record = self.begin(percept)
+            if self._perceivers:
+                self.perceive(percept)
+            intended, cost = self.descend(percept, record)
+            action = self.conclude(percept, record, intended, cost)
         except AgentError as error:
             if error.robot is None:
                 error.robot = percept.extras.get("robot")
             raise
-
-    def _decide(self, percept: Percept) -> Action:
-        state = self.state
-        if type(state) is DeferredState:  # last decided in batch: its containers are renewed
-            undefer(state)
-        state.begin_cycle(percept.cycle)
-        record = CycleTrace(percept.cycle)
-        if self._perceivers:
-            self._perceive(percept, state)
-        intended, cost = self._descend(percept, state, record, 0, None, None, 0.0)
-        action = self._conclude(percept, state, record, intended, cost)
         self.last_trace = record
         if self.record_trace:
             self.trace.append(record)
             if len(self.trace) > self.trace_limit:
                 del self.trace[: len(self.trace) - self.trace_limit]
+        state = self.state
         state.last_percept = percept
         state.last_trace = record
         return action
 
-    def _perceive(self, percept: Percept, state: MindState) -> None:
-        for agent in self._perceivers:
-            try:
-                agent.perceive(percept, state)
-            except AgentError:
-                raise
-            except Exception as exc:
-                raise raised(agent, state.cycle, exc, "perceive") from exc
+    # -- the steps of a cycle ------------------------------------------------------
+    @property
+    def plan(self) -> tuple[LayerPlan, ...]:
+        """What a cycle consults, layer by layer, top down (built once, read-only)."""
+        return self._plan
 
-    def _descend(
+    @property
+    def perceivers(self) -> tuple[Agent, ...]:
+        """The agents that take in every percept (they override ``perceive``), in order."""
+        return self._perceivers
+
+    def begin(self, percept: Percept) -> CycleTrace:
+        """Begin the state's cycle (its per-cycle blackboard renewed); the cycle's trace."""
+        self.state.begin_cycle(percept.cycle)
+        return CycleTrace(percept.cycle)
+
+    def perceive(self, percept: Percept) -> None:
+        """Every perceiving agent takes in ``percept``, bottom up."""
+        state = self.state
+        for agent in self._perceivers:
+            call_agent(agent, "perceive", state.cycle, percept, state)
+
+    def descend(
         self,
         percept: Percept,
-        state: MindState,
         record: CycleTrace,
-        start: int,
-        selected: str | None,
-        selector: str | None,
-        cost: float,
-        rest: Sequence[Agent] | None = None,
+        start: int = 0,
+        selected: str | None = None,
+        selector: str | None = None,
+        cost: float = 0.0,
     ) -> tuple[Action | None, float]:
-        """The layers of ``self._plan`` from ``start`` on: the intended action (``None``
-        when every layer abstains) and the decision cost so far. ``selected`` is an agent
-        a higher layer chose; ``rest`` the agents of layer ``start`` still to ask when a
-        batch resumes this robot inside that layer (its cost already paid)."""
+        """The layers of :attr:`plan` from ``start`` on: the intended action (``None``
+        when every layer abstains) and the decision cost, ``cost`` included. ``selected``
+        is an agent a higher layer (its ``selector``) chose."""
+        state = self.state
         costs = self.decision_costs
         plan = self._plan
         for index in range(start, len(plan)):
             layer, level, deciding, volunteers, names = plan[index]
-            if rest is not None:
-                candidates, rest = rest, None
-                state.delegated, state.selected_by = False, None
-            elif selected is not None:
+            if selected is not None:
                 if selected not in names:
                     continue
                 candidates = (layer[selected],)
                 state.delegated, state.selected_by = True, selector
-                cost += costs[level]
             else:
                 if not deciding:
                     continue
                 candidates = volunteers
                 state.delegated, state.selected_by = False, None
-                cost += costs[level]
+            cost += costs[level]
             result = layer.arbitrate(candidates, percept, state)
             if result is None and selected is not None:
                 record.add(level, selected, "abstain", "nothing to do; its layer decides")
@@ -311,40 +309,46 @@ class Mind:
             if result is None:
                 continue
             agent, proposal = result
-            if proposal.adjust:
-                self._apply_adjustments(agent, proposal)
-            if proposal.delegate is not None:
-                self.check_delegation(agent.name, proposal.delegate, state.cycle)
-                selected, selector = proposal.delegate, agent.name
-                record.add(level, agent.name, f"select {selected}", proposal.reason)
-            elif proposal.action is not None:  # checked by ask(): an Action with a Move
-                intended = proposal.action
-                record.add(level, agent.name, _MOVE_CHOICE[intended.move], proposal.reason)
-                return intended, cost
+            outcome = self.follow(level, agent, proposal, record)
+            if type(outcome) is str:
+                selected, selector = outcome, agent.name
+            elif outcome is not None:
+                return outcome, cost
             else:
-                changes = ", ".join(f"{k}={v}" for k, v in proposal.adjust.items()) or "nothing"
-                record.add(level, agent.name, f"adjust {changes}", proposal.reason)
                 selected = None
         return None, cost
 
-    def _conclude(
-        self,
-        percept: Percept,
-        state: MindState,
-        record: CycleTrace,
-        intended: Action | None,
-        cost: float,
+    def follow(
+        self, level: str, agent: Agent, proposal: Proposal, record: CycleTrace
+    ) -> Action | str | None:
+        """Carry out the proposal that won a layer: its adjustments first, then the
+        intended :class:`Action`, or the name of the lower agent it hands control to
+        (checked against the structure), or ``None`` when it only tuned."""
+        if proposal.adjust:
+            for key, value in proposal.adjust.items():
+                self.adjust(key, value, by=agent.name)
+        delegate = proposal.delegate
+        if delegate is not None:
+            self.check_delegation(agent.name, delegate, self.state.cycle)
+            record.add(level, agent.name, f"select {delegate}", proposal.reason)
+            return delegate
+        intended = proposal.action
+        if intended is not None:  # checked by checked_proposal(): an Action with a Move
+            record.add(level, agent.name, _MOVE_CHOICE[intended.move], proposal.reason)
+            return intended
+        changes = ", ".join(f"{k}={v}" for k, v in proposal.adjust.items()) or "nothing"
+        record.add(level, agent.name, f"adjust {changes}", proposal.reason)
+        return None
+
+    def conclude(
+        self, percept: Percept, record: CycleTrace, intended: Action | None, cost: float
     ) -> Action:
         """The guard's legal step for the intended one, and the cycle's action."""
+        state = self.state
         intent = intended.move if intended is not None else Move.STAY
         state.intent = intent
         guard = self.guard
-        try:
-            legal, why = guard.legalise(percept, state, intent)
-        except AgentError:
-            raise
-        except Exception as exc:
-            raise raised(guard, state.cycle, exc, "legalise") from exc
+        legal, why = call_agent(guard, "legalise", state.cycle, percept, state, intent)
         move = legal if type(legal) is Move else as_move(legal)
         if move is None:
             raise AgentError(
@@ -380,10 +384,6 @@ class Mind:
             perception_radius=body.get("perception_radius"),
             decision_cost=cost,
         )
-
-    def _apply_adjustments(self, agent: Agent, proposal: Proposal) -> None:
-        for key, value in proposal.adjust.items():
-            self.adjust(key, value, by=agent.name)
 
     def adjust(self, key: str, value: Any, by: str = "user") -> None:
         """Change ``"agent.param"`` (a tunable parameter) or ``"body.<request>"``."""

@@ -10,16 +10,18 @@ to radius :data:`MAX_RADIUS` fit; wider ones are decided per robot.
 
 from __future__ import annotations
 
+from collections import deque
 from collections.abc import Hashable, Iterable, Sequence
 from dataclasses import dataclass
 from functools import lru_cache
+from operator import attrgetter
 
 import numpy as np
 
 from smca.batch.contract import BatchKernel, Slot
 from smca.batch.percepts import PerceptBatch
 from smca.batch.state import BatchState
-from smca.core import BORDER, COMPASS, Move
+from smca.core import BORDER, COMPASS, MindState, Move
 from smca.core.percept import window_offsets
 from smca.reflexive.guard import CollisionGuard
 from smca.reflexive.movement import TURNS, MoveRelative, Wander
@@ -235,6 +237,37 @@ class SenseBoundaryKernel(WindowKernel):
 
     def perceive(self, slot: Slot, state: BatchState) -> None:
         state.scratch[Boundary] = Boundary(state)
+
+    def write(
+        self, slot: Slot, state: BatchState, rows: Sequence[int], states: Sequence[MindState]
+    ) -> None:
+        """The notes :meth:`SenseBoundary.perceive` writes, from the border's bit plane:
+        the same few border shapes recur, so each shape's notes are worked out once."""
+        batch = state.batch
+        border = batch.code(BORDER)
+        if border < 0:
+            words = [0] * len(rows)
+        else:
+            words = WindowBits.of(state).plane(border)[rows].tolist()
+        notes = {word: _notes(word, batch.radius) for word in set(words)}
+        deque(map(dict.update, map(_SCRATCH, states), map(notes.__getitem__, words)), maxlen=0)
+
+
+@lru_cache(maxsize=4096)
+def _notes(border: int, radius: int) -> dict[str, object]:
+    """What :class:`SenseBoundary` notes for a window whose border cells are the bits of
+    ``border``, in the order it writes them."""
+    if not border:
+        return {"at_border": False, "in_middle": True, "toward_middle": None}
+    away = _away_from(border, radius)
+    return {
+        "at_border": bool(border & int(geometry(radius).near)),
+        "in_middle": False,
+        "toward_middle": Move(away) if away else None,
+    }
+
+
+_SCRATCH = attrgetter("scratch")
 
 
 # -- movement ---------------------------------------------------------------------------

@@ -276,7 +276,7 @@ def test_a_mixed_mind_is_one_group_and_asks_only_its_user_agent_robot_by_robot()
         )
 
     plan = BatchMinds([make(i) for i in range(8)])
-    assert len(plan.groups) == 1 and plan.batched.all() and plan.groups[0].mixed
+    assert len(plan.groups) == 1 and plan.batched.all() and plan.groups[0].plan.mixed
     decision = plan.decide(random_batch(3, 8))
     assert sorted(asked) == list(range(8)) and decision.actions == {}
 
@@ -325,15 +325,16 @@ def test_an_undeclared_trace_reader_is_stopped_with_a_clear_message():
     assert repr(minds[0].state.last_trace) == "NO_TRACE"
 
 
-def test_a_mind_decided_in_batch_then_alone_is_a_plain_mind_again():
+def test_a_mind_decided_in_batch_then_alone_keeps_a_plain_state():
     minds = [mixed_mind(i, [("act", "reactive", 0, False)], None, None) for i in range(3)]
     BatchMinds(minds).decide(random_batch(0, 3, cycle=0))
-    assert type(minds[0].state).__name__ == "DeferredState"
+    state = minds[0].state
+    assert type(state) is MindState and state.cycle == 0 and state.last_percept.cycle == 0
     minds[0].decide(random_batch(1, 3, cycle=1).percept(0))
-    assert type(minds[0].state) is MindState and minds[0].state.last_trace.cycle == 1
+    assert minds[0].state is state and state.last_trace.cycle == 1
 
 
-def test_writing_to_a_left_out_state_fills_it_first():
+def test_states_decided_in_batch_hold_what_the_agents_without_a_twin_saw():
     class Idle(PROBES["reactive", Probe]):
         def propose(self, percept, state):
             return None
@@ -352,12 +353,12 @@ def test_writing_to_a_left_out_state_fills_it_first():
         for robot, mind in enumerate(alone):
             mind.decide(batch.percept(robot))
     state, reference = together[1].state, alone[1].state
-    assert type(state).__name__ == "DeferredState"
-    state.intent = Move.N
-    assert type(state) is MindState and state.intent is Move.N
+    assert type(state) is MindState
     assert (state.cycle, state.avoid) == (1, reference.avoid)
     assert state.scratch and state.scratch.items() <= reference.scratch.items()  # the senses' notes
     assert state.last_percept.position == reference.last_percept.position
+    state.intent = Move.N  # a host's write between cycles reaches no decision
+    state.delegated = True
     for cycle in range(2, 6):
         batch = random_batch(cycle, 4, cycle=cycle)
         moves = plan.decide(batch).moves.tolist()

@@ -119,9 +119,9 @@ def test_avoid_harm_kinds_reach_the_guard():
     batch = maze(3, 6, 2, 0.1)
     mind = Mind([Layer("reflexive", reflexive_agents()), Layer("reactive", [AvoidHarm()])])
     group = BatchMinds([mind]).groups[0]
-    state = BatchState(batch, group.minds, np.zeros(len(batch), dtype=int))
+    state = BatchState(batch, group.members.generators, np.zeros(len(batch), dtype=int))
     slots, _ = group.slots(np.zeros(len(batch), dtype=int))
-    for position, kernel in group.perceive_steps:
+    for position, kernel in group.plan.perceive_steps:
         kernel.perceive(slots[position], state)
     assert state.avoided_everywhere == {LEGEND["bad_fungus"]}
     assert state.avoided_by_rows == []
