@@ -8,8 +8,10 @@ inside that batch, at its place in the structure: the same moves, at the cost of
 call per robot and cycle (a robot whose agent delegates, or changes what the twins read,
 finishes that cycle robot by robot). To take that cost away, write its twin, a
 ``BatchKernel`` whose ``propose`` decides the pending rows of a whole batch as your
-agent's ``propose`` decides one robot; register it; and let
-``smca.testing.check_batch_twin`` confirm that both ways make the same moves.
+agent's ``propose`` decides one robot; pair the two with ``@twin_of``; and let
+``smca.testing.check_batch_twin`` confirm that both ways make the same moves. (An agent
+written rows-first, ``smca.batch.RowsAgent``, needs no twin at all:
+``examples/rows_agent.py``.)
 """
 
 from __future__ import annotations
@@ -20,7 +22,7 @@ import numpy as np
 
 from fungus_world import FungusWorld, WorldConfig
 from fungus_world.hosting import mind_seeds, run_minds
-from smca.batch import BatchKernel, BatchMinds, BatchState, Slot, register_kernel
+from smca.batch import BatchKernel, BatchMinds, BatchState, Slot, twin_of
 from smca.core import Layer, Mind, MindState, Move, Percept, Proposal
 from smca.core.percept import window_offsets
 from smca.minds import build_mind
@@ -56,10 +58,11 @@ AWAY = np.array(
 """The move away from a crowd whose offsets sum to signs (dr, dc): ``AWAY[dr + 1, dc + 1]``."""
 
 
+@twin_of(Disperse)
 class DisperseKernel(BatchKernel):
     """Batch twin of :class:`Disperse`: the same count and step for every row at once."""
 
-    agent_class = Disperse
+    reads = ()  # nothing of the mind state: the percept and its parameter decide
 
     def parameters(self, agent: Disperse) -> int:
         return int(agent.crowd)  # all that may differ from one robot's Disperse to another's
@@ -75,9 +78,6 @@ class DisperseKernel(BatchKernel):
             acts = state.pending & (count >= crowd) & (away != Move.STAY)
             rows = acts.nonzero()[0]
             state.decide(rows, away[rows])
-
-
-register_kernel(DisperseKernel())
 
 
 def dispersing_mind(seed: int | np.random.SeedSequence = 0) -> Mind:

@@ -6,7 +6,14 @@ the agents without one robot by robot, making exactly the moves, costs and rando
 of :meth:`smca.core.Mind.decide`.
 """
 
-from smca.batch.contract import BatchKernel, Slot, kernel_for, register_kernel, registered_kernels
+from smca.batch.contract import (
+    BatchKernel,
+    Slot,
+    kernel_for,
+    register_kernel,
+    registered_kernels,
+    twin_of,
+)
 from smca.batch.engine import BatchDecision, BatchMinds, BatchWarning, decide_batch
 from smca.batch.percepts import PerceptBatch, RowPercept
 from smca.batch.state import BatchState
@@ -24,4 +31,5 @@ __all__ = [
     "kernel_for",
     "register_kernel",
     "registered_kernels",
+    "twin_of",
 ]

@@ -1,27 +1,57 @@
-"""Batch kernels: the vectorised twins of agent classes, and where they are found.
+"""The contract between an agent class and its batch twin, as data, and where twins are
+found.
 
 A :class:`BatchKernel` decides for many robots at once exactly as its agent class
-decides for one. What it mirrors is data: ``mirrors`` names the agent's methods the
-kernel reproduces (an agent class that replaces one has no twin), and the agent class
-names its twin in ``batch_twin`` (``"module:KernelClass"``), imported the first time a
-mind holding one is batched, so importing a layer package registers nothing.
-:func:`register_kernel` adds a twin directly, for a kernel already at hand.
+decides for one. It says so once, on the kernel: ``@twin_of(Wander)`` pairs it with its
+agent class, ``mirrors`` names the agent's methods it reproduces (an agent class or a
+single agent that replaces one has no twin), ``reads`` and ``writes`` the mind-state
+fields the agent reads and writes (``"scratch.at_border"`` for one note), and ``draws``
+whether it draws from the robots' generators. :func:`smca.batch.checks.check_kernel`
+checks the agent against these declarations; shadow mode (:mod:`smca.batch.shadow`)
+checks the kernel against the agent while a run goes.
+
+The standard twins live beside their agents (``smca.reflexive.twins``,
+``smca.reactive.twins``) and load the first time a twin is looked for, so importing a
+layer package loads no batch code; a twin of one's own registers when its module is
+imported.
 """
 
 from __future__ import annotations
 
 import importlib
-from collections.abc import Hashable, Sequence
-from typing import TYPE_CHECKING, ClassVar
+from collections.abc import Callable, Hashable, Sequence
+from typing import TYPE_CHECKING, ClassVar, TypeVar
 
 import numpy as np
 
 from smca.core.agent import Agent, MindState
-from smca.core.errors import MindError
 
 if TYPE_CHECKING:
     from smca.batch.percepts import PerceptBatch
     from smca.batch.state import BatchState
+
+K = TypeVar("K", bound="type[BatchKernel]")
+
+STANDARD_TWINS: tuple[str, ...] = ("smca.reflexive.twins", "smca.reactive.twins")
+"""The modules of the standard agents' twins, imported when a twin is first looked for."""
+
+STATE_FIELDS: frozenset[str] = frozenset(
+    (
+        "delegated",
+        "selected_by",
+        "avoid",
+        "rng",
+        "scratch",
+        "memory",
+        "body",
+        "requests",
+        "cycle",
+        "intent",
+        "last_percept",
+        "agents",
+    )
+)
+"""What ``reads`` and ``writes`` may name (and ``scratch.<entry>``)."""
 
 
 class Slot:
@@ -49,28 +79,50 @@ class Slot:
 
 
 class BatchKernel:
-    """The vectorised twin of one agent class (and its subclasses).
+    """The vectorised twin of one agent class (and its subclasses that change none of
+    the methods it mirrors).
 
-    ``mirrors`` names the agent's methods the kernel reproduces: a subclass, or a single
-    agent, that replaces any of them has no twin and is asked robot by robot. A kernel
-    that ``proposes`` decides some pending rows in :meth:`propose`; ``perceives`` kernels
-    run :meth:`perceive` first, in the mind's perceive order; a guard's kernel implements
-    :meth:`legalise`.
+    A kernel that ``proposes`` (it overrides :meth:`propose`) decides some pending rows;
+    one that perceives (it overrides :meth:`perceive`) runs first, in the mind's
+    perceive order; a guard's kernel implements :meth:`legalise`.
 
     The contract with the agent, which lets a mind mix twins and agents without one:
-    the agent's ``perceive`` only writes the mind state (it may be run again, robot by
-    robot, for the rows an agent without a twin looks at) and draws no random numbers;
-    its ``propose`` leaves the state as it found it when it abstains (caches aside); and
-    it reads of the state only ``delegated``, ``avoid``, the generator and the
-    ``scratch`` entries named in ``reads_scratch``.
+    the agent's ``perceive`` only writes the mind state (its ``writes``) and draws no
+    random numbers; its ``propose`` leaves the state as it found it when it abstains
+    (caches aside) and draws from the robot's generator only if the kernel ``draws``;
+    it reads of the state only its ``reads``; and what it decides for a robot depends on
+    that robot alone.
     """
 
     agent_class: ClassVar[type[Agent]] = Agent
+    """The agent class this kernel is the twin of (set by :func:`twin_of`)."""
     mirrors: ClassVar[tuple[str, ...]] = ("propose", "perceive")
-    reads_scratch: ClassVar[tuple[str, ...]] = ()
-    """Per-robot ``scratch`` entries the agent reads that other agents write."""
-    proposes: ClassVar[bool] = True
-    perceives: ClassVar[bool] = False
+    """The agent's methods the kernel reproduces."""
+    reads: ClassVar[tuple[str, ...]] = ()
+    """The mind-state fields the agent reads (``"scratch.<entry>"`` for a note)."""
+    writes: ClassVar[tuple[str, ...]] = ()
+    """The mind-state fields the agent writes (its perceive's notes, a cache)."""
+    draws: ClassVar[bool] = False
+    """Whether the agent draws from the robot's generator while deciding."""
+
+    def __init_subclass__(cls, **kwargs: object) -> None:
+        super().__init_subclass__(**kwargs)
+        for field in (*cls.reads, *cls.writes):
+            if field.partition(".")[0] not in STATE_FIELDS:
+                raise TypeError(f"{cls.__name__}: {field!r} is not a mind-state field")
+
+    @property
+    def reads_scratch(self) -> tuple[str, ...]:
+        """The ``scratch`` entries the agent reads, which other agents write."""
+        return tuple(f.partition(".")[2] for f in self.reads if f.startswith("scratch."))
+
+    @property
+    def proposes(self) -> bool:
+        return type(self).propose is not BatchKernel.propose
+
+    @property
+    def perceives(self) -> bool:
+        return type(self).perceive is not BatchKernel.perceive
 
     def accepts(self, cls: type[Agent]) -> bool:
         """Whether agents of class ``cls`` behave exactly as this kernel assumes (what
@@ -108,6 +160,23 @@ class BatchKernel:
 _KERNELS: dict[type[Agent], BatchKernel] = {}
 _BY_CLASS: dict[type[Agent], BatchKernel | None] = {}
 _REGISTRATIONS = [0]
+_LOADED = [False]
+
+
+def twin_of(agent_class: type[Agent]) -> Callable[[K], K]:
+    """Class decorator: make the decorated :class:`BatchKernel` the twin of
+    ``agent_class`` and of its subclasses that change none of the methods it mirrors."""
+    if not (isinstance(agent_class, type) and issubclass(agent_class, Agent)):
+        raise TypeError(f"twin_of needs an Agent class, not {agent_class!r}")
+
+    def pair(kernel_class: K) -> K:
+        if not (isinstance(kernel_class, type) and issubclass(kernel_class, BatchKernel)):
+            raise TypeError(f"twin_of({agent_class.__name__}) decorates a BatchKernel class")
+        kernel_class.agent_class = agent_class
+        register_kernel(kernel_class())
+        return kernel_class
+
+    return pair
 
 
 def registrations() -> int:
@@ -122,16 +191,17 @@ _MIRRORED: list[tuple[int, frozenset[str]]] = [(-1, frozenset())]
 def mirrored_names() -> frozenset[str]:
     """Every method name a known kernel mirrors: an agent with an attribute of one of
     these names of its own may have replaced that method."""
+    _load_standard()
     known, names = _MIRRORED[0]
-    if known != len(_KERNELS) + _REGISTRATIONS[0]:
+    if known != _REGISTRATIONS[0]:
         names = frozenset(name for kernel in _KERNELS.values() for name in kernel.mirrors)
-        _MIRRORED[0] = (len(_KERNELS) + _REGISTRATIONS[0], names)
+        _MIRRORED[0] = (_REGISTRATIONS[0], names)
     return names
 
 
 def register_kernel(kernel: BatchKernel) -> BatchKernel:
-    """Make ``kernel`` the vectorised twin of ``kernel.agent_class`` and its subclasses
-    (in place of any twin the class names in ``batch_twin``)."""
+    """Make ``kernel`` the twin of ``kernel.agent_class`` and its subclasses (in place of
+    any twin registered before); :func:`twin_of` is the usual way."""
     if not isinstance(kernel, BatchKernel):
         raise TypeError(f"register_kernel needs a BatchKernel instance, not {kernel!r}")
     _KERNELS[kernel.agent_class] = kernel
@@ -140,30 +210,16 @@ def register_kernel(kernel: BatchKernel) -> BatchKernel:
     return kernel
 
 
-def _declared(cls: type[Agent]) -> BatchKernel | None:
-    """The twin ``cls`` names in its own ``batch_twin``, imported and registered."""
-    where = vars(cls).get("batch_twin")
-    if not where:
-        return None
-    module, _, name = str(where).partition(":")
-    try:
-        found = getattr(importlib.import_module(module), name)
-    except (ImportError, AttributeError, ValueError) as exc:
-        raise MindError(
-            f"{cls.__name__}.batch_twin = {where!r}: cannot import it ({exc})"
-        ) from None
-    kernel = found() if isinstance(found, type) else found
-    if not isinstance(kernel, BatchKernel) or kernel.agent_class is not cls:
-        raise MindError(
-            f"{cls.__name__}.batch_twin = {where!r} is not a BatchKernel whose agent_class "
-            f"is {cls.__name__}"
-        )
-    _KERNELS[cls] = kernel
-    return kernel
+def _load_standard() -> None:
+    if not _LOADED[0]:
+        _LOADED[0] = True
+        for module in STANDARD_TWINS:
+            importlib.import_module(module)
 
 
 def kernel_for(agent: Agent) -> BatchKernel | None:
     """The kernel that decides exactly as ``agent`` does, or ``None``."""
+    _load_standard()
     cls = type(agent)
     try:
         kernel = _BY_CLASS[cls]
@@ -176,19 +232,13 @@ def kernel_for(agent: Agent) -> BatchKernel | None:
 
 def _class_kernel(cls: type[Agent]) -> BatchKernel | None:
     for base in cls.__mro__:
-        kernel = _KERNELS.get(base) or _declared(base)
+        kernel = _KERNELS.get(base)
         if kernel is not None:
             return kernel if kernel.accepts(cls) else None
     return None
 
 
 def registered_kernels() -> list[BatchKernel]:
-    """Every kernel known so far: the registered ones and the twins named by the agent
-    classes defined (imported) so far."""
-    pending = [Agent]
-    while pending:
-        cls = pending.pop()
-        pending.extend(cls.__subclasses__())
-        if cls not in _KERNELS:
-            _declared(cls)
+    """Every kernel known so far: the standard twins and those registered."""
+    _load_standard()
     return list(dict.fromkeys(_KERNELS.values()))

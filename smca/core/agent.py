@@ -261,11 +261,6 @@ class Agent:
 
     level: ClassVar[str] = ""
     tunable: ClassVar[tuple[str, ...]] = ()
-    batch_twin: ClassVar[str | None] = None
-    """``"module:KernelClass"``: the :class:`~smca.batch.contract.BatchKernel` that decides as
-    this class does for many robots at once, imported when first needed. Without one
-    (or when a subclass replaces a method the kernel mirrors) the agent is asked robot by
-    robot inside the batch."""
     reads_trace: ClassVar[bool] = False
     """Whether the agent reads ``state.last_trace``, which batch deciding does not keep:
     minds holding one are decided robot by robot."""

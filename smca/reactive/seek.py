@@ -34,7 +34,6 @@ class SeekKind(ReactiveAgent):
     kinds: ClassVar[tuple[str, ...]] = ()
     drive: str = "always"
     tunable: ClassVar[tuple[str, ...]] = ("avoid",)
-    batch_twin = "smca.reactive.twins:SeekKindKernel"
     avoid = Tunable(KindNames)
 
     def __init__(
@@ -140,7 +139,6 @@ class AvoidHarm(ReactiveAgent):
     chosen by any layer, goes around them.
     """
 
-    batch_twin = "smca.reactive.twins:AvoidHarmKernel"
     tunable: ClassVar[tuple[str, ...]] = ("kinds",)
     kinds = Tunable(KindNames)
 

@@ -22,7 +22,7 @@ from operator import attrgetter
 
 import numpy as np
 
-from smca.batch.contract import Slot
+from smca.batch.contract import Slot, twin_of
 from smca.batch.state import BatchState
 from smca.core import MindState
 from smca.reactive.seek import AvoidHarm, SeekKind
@@ -101,12 +101,11 @@ def first_move(
     return direction + 1
 
 
+@twin_of(AvoidHarm)
 class AvoidHarmKernel(WindowKernel):
     """Batch twin of :class:`AvoidHarm`: its kinds join every row's avoid set."""
 
-    agent_class = AvoidHarm
-    proposes = False
-    perceives = True
+    writes = ("avoid",)
 
     def parameters(self, agent: AvoidHarm) -> Hashable:
         return tuple(agent.kinds)
@@ -152,12 +151,14 @@ class _PathGroup:
     any_diseased: bool
 
 
+@twin_of(SeekKind)
 class SeekKindKernel(WindowKernel):
     """Batch twin of a run of :class:`SeekKind` agents asked in order: each row goes to
     the first agent that wants to act and reaches a target, toward its nearest one."""
 
-    agent_class = SeekKind
     mirrors = ("propose", "perceive", "wants")
+    reads = ("delegated", "avoid", "scratch")
+    writes = ("avoid", "scratch")
 
     def __init__(self) -> None:
         self._plans: dict[int, tuple[Sequence[Slot], object, tuple[_PathGroup, ...]]] = {}

@@ -13,8 +13,6 @@ class CollisionGuard(Guard):
     by the mind's generator); with no open step the robot stays.
     """
 
-    batch_twin = "smca.reflexive.twins:CollisionGuardKernel"
-
     def legalise(self, percept: Percept, state: MindState, move: Move) -> tuple[Move, str]:
         if step_is_open(percept, state, move):
             return move, "step is free" if move is not Move.STAY else "stay"

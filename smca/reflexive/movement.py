@@ -25,7 +25,6 @@ class MoveRelative(ReflexiveAgent):
     """
 
     direction: ClassVar[str] = "forward"
-    batch_twin = "smca.reflexive.twins:MoveRelativeKernel"
 
     @only_when_selected
     def propose(self, percept: Percept, state: MindState) -> Proposal | None:
@@ -74,7 +73,6 @@ class Wander(ReflexiveAgent):
     """
 
     tunable: ClassVar[tuple[str, ...]] = ("turn_probability",)
-    batch_twin = "smca.reflexive.twins:WanderKernel"
     turn_probability = Tunable(Probability)
 
     def __init__(self, name: str | None = None, *, turn_probability: float = 0.1, **kw) -> None:

@@ -18,8 +18,6 @@ class SenseBoundary(ReflexiveAgent):
     the border) for the other reflexive agents.
     """
 
-    batch_twin = "smca.reflexive.twins:SenseBoundaryKernel"
-
     @only_when_selected
     def propose(self, percept: Percept, state: MindState) -> Proposal | None:
         return None

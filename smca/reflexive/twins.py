@@ -18,7 +18,7 @@ from operator import attrgetter
 
 import numpy as np
 
-from smca.batch.contract import BatchKernel, Slot
+from smca.batch.contract import BatchKernel, Slot, twin_of
 from smca.batch.percepts import PerceptBatch
 from smca.batch.state import BatchState
 from smca.core import BORDER, COMPASS, MindState, Move
@@ -227,13 +227,12 @@ def _away_from(border: int, radius: int) -> int:
 _NONE = np.zeros(0, dtype=np.int64)
 
 
+@twin_of(SenseBoundary)
 class SenseBoundaryKernel(WindowKernel):
     """Batch twin of :class:`SenseBoundary`: makes :class:`Boundary` available to the
     reflexive kernels (the per-robot sense only feeds :class:`Wander`)."""
 
-    agent_class = SenseBoundary
-    proposes = False
-    perceives = True
+    writes = ("scratch.at_border", "scratch.in_middle", "scratch.toward_middle")
 
     def perceive(self, slot: Slot, state: BatchState) -> None:
         state.scratch[Boundary] = Boundary(state)
@@ -273,19 +272,20 @@ _SCRATCH = attrgetter("scratch")
 # -- movement ---------------------------------------------------------------------------
 
 
+@twin_of(MoveRelative)
 class MoveRelativeKernel(BatchKernel):
     """Batch twin of the relative movers: on their own initiative they abstain."""
 
-    agent_class = MoveRelative
-    proposes = False
+    reads = ("delegated",)
 
 
+@twin_of(Wander)
 class WanderKernel(BatchKernel):
     """Batch twin of :class:`Wander`: keep heading, turn toward the middle at the border,
     else turn at random with the robot's own generator, drawn as the per-robot code does."""
 
-    agent_class = Wander
-    reads_scratch = ("at_border", "toward_middle")
+    reads = ("rng", "scratch.at_border", "scratch.toward_middle")
+    draws = True
 
     def parameters(self, agent: Wander) -> Hashable:
         return float(agent.turn_probability)
@@ -339,14 +339,15 @@ _CLOSEST_COUNT, _CLOSEST = _closest_steps()
 _BIT = 1 << np.arange(8)
 
 
+@twin_of(CollisionGuard)
 class CollisionGuardKernel(WindowKernel):
     """Batch twin of :class:`CollisionGuard`: an intended step into a blocked, occupied or
     avoided cell becomes the open step that turns least from it (ties drawn from the
     robot's generator); with no open step the robot stays."""
 
-    agent_class = CollisionGuard
     mirrors = ("propose", "perceive", "legalise")
-    proposes = False
+    reads = ("avoid", "rng")
+    draws = True
 
     def legalise(self, slot: Slot, state: BatchState) -> np.ndarray:
         bits = WindowBits.of(state)

@@ -1,5 +1,5 @@
-"""The twin contract as data: agent classes name their kernels, which load on first use,
-and every kernel decides exactly as its agent class does."""
+"""The twin contract as data: a kernel names its agent class once (``twin_of``), the
+standard twins load on first use, and every kernel decides exactly as its agent class does."""
 
 from __future__ import annotations
 
@@ -8,12 +8,17 @@ import sys
 
 import pytest
 
-from smca.batch.contract import BatchKernel, kernel_for, register_kernel, registered_kernels
+from smca.batch.contract import (
+    BatchKernel,
+    kernel_for,
+    register_kernel,
+    registered_kernels,
+    twin_of,
+)
 from smca.core import Agent, Guard, Layer, Mind
-from smca.core.errors import MindError
 from smca.minds import build_mind
-from smca.reactive import SeekKind, SeekOre, reactive_agents
-from smca.reflexive import reflexive_agents
+from smca.reactive import SeekOre, reactive_agents
+from smca.reflexive import SenseBoundary, Wander, reflexive_agents
 from smca.testing import check_batch_twin, random_batch
 
 STANDARD = {
@@ -99,19 +104,22 @@ def test_every_kernel_decides_as_its_agent():
             check_batch_twin(lambda robot, cls=agent_class: mind_with(cls(), robot), batches)
 
 
-def test_a_declared_twin_that_does_not_fit_is_named():
-    class Misnamed(SeekKind):
-        kinds = ("ore",)
-        batch_twin = "smca.reactive.twins:AvoidHarmKernel"
+def test_a_twin_is_paired_once_on_the_kernel_and_its_contract_is_checked_data():
+    with pytest.raises(TypeError, match="twin_of needs an Agent class"):
+        twin_of(int)
+    with pytest.raises(TypeError, match="decorates a BatchKernel class"):
+        twin_of(SeekOre)(dict)
+    with pytest.raises(TypeError, match="'scratch_pad' is not a mind-state field"):
 
-    class Missing(SeekKind):
-        kinds = ("ore",)
-        batch_twin = "smca.reactive.twins:NoSuchKernel"
+        class Sloppy(BatchKernel):
+            reads = ("scratch_pad",)
 
-    with pytest.raises(MindError, match="Misnamed.batch_twin = .*is not a BatchKernel whose"):
-        kernel_for(Misnamed())
-    with pytest.raises(MindError, match="Missing.batch_twin = .*cannot import it"):
-        kernel_for(Missing())
+    wander = kernel_for(Wander())
+    assert type(wander).agent_class is Wander and wander.draws
+    assert wander.reads_scratch == ("at_border", "toward_middle")
+    assert wander.proposes and not wander.perceives
+    sense = kernel_for(SenseBoundary())
+    assert sense.perceives and not sense.proposes and "scratch.at_border" in sense.writes
 
 
 def test_a_registered_kernel_replaces_a_declared_one_and_only_kernels_register():
