@@ -36,6 +36,7 @@ import numpy as np
 from smca.batch.group import MindGroup
 from smca.batch.percepts import PerceptBatch
 from smca.batch.plan import groups_of
+from smca.batch.shadow import compare, copies, shadow_by_default
 from smca.core.action import Action
 from smca.core.mind import Mind
 
@@ -68,10 +69,16 @@ class BatchMinds:
     calls whenever someone else may have changed them (e.g. after a user's per-cycle
     hook, which may even reset a mind). Parameters a proposal changes (``adjust``) are
     read again by the batch itself.
+
+    ``shadow=True`` (default: the environment variable ``SMCA_BATCH_SHADOW``) runs the
+    reference beside every decision and raises
+    :class:`~smca.batch.shadow.ShadowMismatch` at the first difference
+    (:mod:`smca.batch.shadow`).
     """
 
-    def __init__(self, minds: Sequence[Mind]) -> None:
+    def __init__(self, minds: Sequence[Mind], *, shadow: bool | None = None) -> None:
         self.minds = list(minds)
+        self.shadow = shadow_by_default() if shadow is None else bool(shadow)
         indices, self.reasons = groups_of(self.minds)
         """Mind index -> why it is decided one by one."""
         self.group_of = np.full(len(self.minds), -1, dtype=np.int64)
@@ -120,6 +127,17 @@ class BatchMinds:
         which = batch.index if which is None else np.asarray(which, dtype=np.int64)
         if which.shape != (len(batch),):
             raise ValueError(f"which needs one mind index per row ({len(batch)})")
+        if not self.shadow:
+            return self._decide(batch, which)
+        indices = list(dict.fromkeys(which.tolist()))
+        reference = dict(zip(indices, copies([self.minds[i] for i in indices]), strict=True))
+        decision = self._decide(batch, which)
+        groups = self.group_of[which]
+        asks = np.array([g < 0 or self.groups[g].plan.mixed for g in groups.tolist()], dtype=bool)
+        compare(batch, which, decision, self.minds, reference, asks)
+        return decision
+
+    def _decide(self, batch: PerceptBatch, which: np.ndarray) -> BatchDecision:
         moves = np.zeros(len(batch), dtype=np.int64)
         costs = np.zeros(len(batch))
         actions: dict[int, Action] = {}

@@ -97,7 +97,7 @@ class RowPercept(Percept):
     from the batch when asked for. Like every percept it is immutable, and an agent may
     keep it: the batch's arrays are the world's copies for that cycle, which nothing
     changes, and each robot asked in a batch decision gets a view of its own.
-    ``dataclasses.replace`` and copies give a plain :class:`Percept`."""
+    ``dataclasses.replace`` gives a plain :class:`Percept`; a copy is the view itself."""
 
     __slots__ = ("_at",)
     _at: tuple[PerceptBatch, int]

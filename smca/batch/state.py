@@ -126,5 +126,14 @@ class NoTrace:
     def __repr__(self) -> str:
         return "NO_TRACE"
 
+    def __copy__(self) -> NoTrace:
+        return self
+
+    def __deepcopy__(self, memo: dict[int, Any]) -> NoTrace:
+        return self
+
+    def __reduce__(self) -> str:
+        return "NO_TRACE"
+
 
 NO_TRACE = NoTrace()

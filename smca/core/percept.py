@@ -72,6 +72,13 @@ class Percept:
         """The cell code of ``kind``, or -1 when this world has no such kind."""
         return self.legend.get(kind, -1)
 
+    def __copy__(self) -> Percept:
+        return self
+
+    def __deepcopy__(self, memo: dict[int, Any]) -> Percept:
+        """A percept is a value nothing changes: a copy of one is the percept itself."""
+        return self
+
     def kind_at(self, dr: int, dc: int) -> str:
         """Name of the kind at offset (dr, dc) from the robot."""
         radius = self.radius

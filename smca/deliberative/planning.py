@@ -153,7 +153,7 @@ class Planner:
         has changed)."""
         box = self.box(beliefs, params)
         key = (
-            id(beliefs),
+            beliefs,  # by identity: a copy of the mind keys on its own copy of the beliefs
             beliefs.map_version,
             box,
             params.impassable,
