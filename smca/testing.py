@@ -9,6 +9,7 @@ from types import MappingProxyType
 import numpy as np
 
 from smca.batch import BatchMinds, PerceptBatch, kernel_for
+from smca.batch.percepts import batch_from_percepts
 from smca.core import (
     BORDER,
     LEVELS,
@@ -167,36 +168,6 @@ def check_mind(mind: Mind, percepts: Sequence[Percept]) -> None:
         if action.move is not Move.STAY:
             dr, dc = action.move.offset
             assert percept.is_free(dr, dc), f"{mind.name} stepped into a blocked cell"
-
-
-def batch_from_percepts(percepts: Sequence[Percept]) -> PerceptBatch:
-    """The :class:`~smca.batch.PerceptBatch` of ``percepts`` (one radius, one legend),
-    row ``j`` robot ``j`` unless its extras name another: what a world would hand minds
-    that decide in batch."""
-    if not percepts:
-        raise ValueError("a batch needs at least one percept")
-    first = percepts[0]
-    if any(p.radius != first.radius or dict(p.legend) != dict(first.legend) for p in percepts):
-        raise ValueError("the percepts of one batch share one radius and one legend")
-    index = [p.extras.get("robot", row) for row, p in enumerate(percepts)]
-    names = set(first.extras).intersection(*(p.extras for p in percepts)) - {"robot"}
-    extras = {name: np.array([p.extras[name] for p in percepts]) for name in sorted(names)}
-    return PerceptBatch(
-        cycle=first.cycle,
-        index=np.array(index, dtype=np.int64),
-        positions=np.array([p.position for p in percepts], dtype=np.int64),
-        headings=np.array([p.heading for p in percepts], dtype=np.int64),
-        energy=np.array([p.energy for p in percepts], dtype=float),
-        energy_cap=np.array([p.energy_cap for p in percepts], dtype=float),
-        diseased=np.array([p.diseased for p in percepts], dtype=bool),
-        windows=np.stack([p.window for p in percepts]),
-        blocked=np.stack([p.blocked for p in percepts]),
-        robots=np.stack([p.robots for p in percepts]),
-        legend=first.legend,
-        radius=first.radius,
-        score=np.array([p.score for p in percepts], dtype=float),
-        extras=MappingProxyType(extras),
-    )
 
 
 LEGEND: Mapping[str, int] = MappingProxyType(

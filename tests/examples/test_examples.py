@@ -124,6 +124,14 @@ def test_batch_twin_prints_that_both_ways_agree():
     assert "same metrics both ways: True" in done.stdout
 
 
+def test_the_rows_first_example_needs_no_twin_and_agrees():
+    done = run_script(EXAMPLES / "rows_agent.py")
+    assert done.returncode == 0, done.stderr[-3000:]
+    assert "decided alike both ways, no twin written" in done.stdout
+    example = load_example("rows_agent")
+    assert kernel_for(example.Disperse()) is not None
+
+
 def test_disperse_steps_away_from_a_crowd_and_its_twin_agrees():
     example = load_example("batch_twin")
     agent = example.Disperse(crowd=3)
