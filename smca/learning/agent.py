@@ -22,7 +22,8 @@ import numpy as np
 
 from smca.core import Agent, MindState, Percept, Proposal
 from smca.core.tunable import Cycles, Tunable
-from smca.learning.protocol import Learner, make_learner
+from smca.learning.protocol import Learner
+from smca.learning.registry import make_learner
 
 
 class LearningAgent(Agent):

@@ -2,10 +2,11 @@
 
 A learner maps an observation (a numpy vector) to one of ``n_actions`` discrete actions
 and improves from the transitions it is shown. :class:`TabularQLearner` and
-:class:`MADQRLLearner` both satisfy :class:`Learner`; :func:`make_learner` builds either
-(or a learner of one's own, see :func:`~smca.learning.registry.register_learner`) from a
-config whose ``kind`` field names it, so swapping one for the other is a change of config
-only.
+:class:`MADQRLLearner` both satisfy :class:`Learner`;
+:func:`~smca.learning.registry.make_learner` builds either (or a learner of one's own,
+see :func:`~smca.learning.registry.register_learner`) from a config whose ``kind`` field
+names it, so swapping one for the other is a change of config only. The registry reads
+the protocol's methods and attributes from :class:`Learner` itself.
 
 Run-time knobs, the same names on every learner, for a metacognition layer to tune:
 
@@ -20,8 +21,6 @@ import os
 from typing import TYPE_CHECKING, Protocol, runtime_checkable
 
 import numpy as np
-
-from smca.learning.registry import make_learner, parse_learner_config
 
 if TYPE_CHECKING:
     from typing_extensions import Self
@@ -86,4 +85,4 @@ class Learner(Protocol):
         ...
 
 
-__all__ = ["Learner", "make_learner", "parse_learner_config"]
+__all__ = ["Learner"]

@@ -12,30 +12,23 @@ from __future__ import annotations
 import importlib
 import inspect
 from collections.abc import Callable, Mapping
-from typing import TYPE_CHECKING, Any, TypeVar
+from typing import Any, TypeVar
 
 from pydantic import BaseModel, ValidationError
 
-if TYPE_CHECKING:
-    from smca.learning.protocol import Learner
+from smca.learning.protocol import Learner
 
 T = TypeVar("T", bound=type)
 
-LEARNER_METHODS: tuple[str, ...] = (
-    "act",
-    "greedy",
-    "observe",
-    "begin_episode",
-    "q_values",
-    "memory_bytes",
-    "memory_breakdown",
-    "save",
-    "load",
+LEARNER_METHODS: tuple[str, ...] = tuple(
+    name
+    for name, value in vars(Learner).items()
+    if not name.startswith("_") and (callable(value) or isinstance(value, classmethod))
 )
-"""The methods of the :class:`~smca.learning.protocol.Learner` protocol."""
+"""The methods of the :class:`~smca.learning.protocol.Learner` protocol, read from it."""
 
-LEARNER_ATTRIBUTES: tuple[str, ...] = ("n_actions", "steps", "learning_rate", "epsilon")
-"""The attributes every learner instance carries."""
+LEARNER_ATTRIBUTES: tuple[str, ...] = tuple(Learner.__annotations__)
+"""The attributes every learner instance carries, read from the protocol."""
 
 _BUILT_IN: dict[str, tuple[str, str, str]] = {
     "qlearning": ("smca.learning.tabular", "TabularQLearner", "TabularQConfig"),
