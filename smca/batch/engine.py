@@ -29,7 +29,6 @@ from __future__ import annotations
 
 import warnings
 from collections.abc import Sequence
-from typing import NamedTuple
 
 import numpy as np
 
@@ -37,24 +36,13 @@ from smca.batch.group import MindGroup
 from smca.batch.percepts import PerceptBatch
 from smca.batch.plan import groups_of
 from smca.batch.shadow import compare, copies, shadow_by_default
+from smca.batch.state import BatchDecision
 from smca.core.action import Action
 from smca.core.mind import Mind
 
 
 class BatchWarning(UserWarning):
     """Some minds asked to decide in batch are decided robot by robot, and why."""
-
-
-class BatchDecision(NamedTuple):
-    """What :meth:`BatchMinds.decide` chose for a batch, row by row."""
-
-    moves: np.ndarray
-    """(m,) move codes."""
-    decision_costs: np.ndarray
-    """(m,) energy each mind spent deciding."""
-    actions: dict[int, Action]
-    """The full :class:`Action` of the rows decided one by one, or that asked the body
-    for something (a new perception radius, a power level)."""
 
 
 class BatchMinds:

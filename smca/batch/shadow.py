@@ -35,8 +35,8 @@ from smca.core.mind import Mind
 from smca.core.percept import Percept
 
 if TYPE_CHECKING:
-    from smca.batch.engine import BatchDecision
     from smca.batch.percepts import PerceptBatch
+    from smca.batch.state import BatchDecision
 
 SHADOW_VARIABLE = "SMCA_BATCH_SHADOW"
 """The environment variable that turns shadow mode on for every batch built (``1``)."""

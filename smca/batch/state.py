@@ -4,10 +4,11 @@ what each avoids, and the robots' own generators."""
 from __future__ import annotations
 
 from collections.abc import Hashable, Iterable, Sequence
-from typing import TYPE_CHECKING, Any, NoReturn
+from typing import TYPE_CHECKING, Any, NamedTuple, NoReturn
 
 import numpy as np
 
+from smca.core.action import Action
 from smca.core.errors import MindError
 
 if TYPE_CHECKING:
@@ -103,6 +104,18 @@ class BatchState:
             if rows.dtype == bool and rows[row] or rows.dtype != bool and row in rows:
                 codes |= extra
         return frozenset(codes)
+
+
+class BatchDecision(NamedTuple):
+    """What :meth:`BatchMinds.decide` chose for a batch, row by row."""
+
+    moves: np.ndarray
+    """(m,) move codes."""
+    decision_costs: np.ndarray
+    """(m,) energy each mind spent deciding."""
+    actions: dict[int, Action]
+    """The full :class:`Action` of the rows decided one by one, or that asked the body
+    for something (a new perception radius, a power level)."""
 
 
 class NoTrace:
