@@ -13,7 +13,6 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from types import MappingProxyType
 
 import numpy as np
 
@@ -22,8 +21,8 @@ from fungus_world.classic.cells import CellTable
 from fungus_world.classic.config import WorldConfig
 from fungus_world.classic.layout import Layout, layout_config, parse_layout
 from fungus_world.classic.metrics import MetricsRecorder, WorldMetrics
-from fungus_world.classic.perception import WindowBatch
-from smca.batch import PerceptBatch
+from fungus_world.classic.perception import WorldPerception
+from fungus_world.classic.placement import WorldPlacement
 from smca.core.action import MOVES, Action
 from smca.core.percept import Percept
 
@@ -48,8 +47,12 @@ class StepResult:
     done: bool
 
 
-class FungusWorld:
+class FungusWorld(WorldPlacement, WorldPerception):
     """A grid of cells shared by ``config.robots`` robots.
+
+    Where items and robots go (at reset, on respawn, when the world shifts) is
+    :class:`~fungus_world.classic.placement.WorldPlacement`'s; what robots see is
+    :class:`~fungus_world.classic.perception.WorldPerception`'s.
 
     All randomness comes from one generator seeded by ``SeedSequence(seed)``: the same
     config and seed give the same placements, moves, respawns and metrics. ``reset(seed)``
@@ -153,94 +156,6 @@ class FungusWorld:
         self._recorder = MetricsRecorder(
             table, self._energy, cfg.record_energy_trace, table.counts * table.consumable
         )
-
-    # -- patches and shifts -----------------------------------------------------------
-
-    def _draw_patches(self) -> None:
-        """New patch centres at random free cells, and the cells they cover.
-
-        In a world too full for that (a shift that moves a kind when items cover the
-        ground) the centres may lie under items or robots: a patch is ground to grow on,
-        and without one a clustered kind would grow anywhere."""
-        cfg = self.config
-        free = placement.free_cells(self._cells_in, self._occupancy_in)
-        if free.size < cfg.clusters:
-            free = np.flatnonzero(~self.table.blocks[self._cells_in])
-        chosen = self._rng.choice(free, size=min(cfg.clusters, free.size), replace=False)
-        self._patch_centres = np.stack(np.divmod(chosen, cfg.cols), axis=1).astype(np.int64)
-        self._patch = placement.patch_cells(cfg.shape, self._patch_centres, cfg.cluster_radius)
-
-    def _place_clustered(self, codes: np.ndarray) -> np.ndarray:
-        """Reset in a clustered world: patch centres, the clustered items inside the
-        patches (any the patches cannot hold go anywhere), the rest and the robots at
-        random free cells. Returns the robots' cells."""
-        rng, cols = self._rng, self.config.cols
-        self._draw_patches()
-        patched = self._patched[codes]
-        overflow = self._put_in_patches(codes[patched])
-        rest = np.concatenate([codes[~patched], overflow])
-        free = placement.free_cells(self._cells_in, self._occupancy_in)
-        chosen = rng.choice(free, size=rest.size + self.config.robots, replace=False)
-        self._put(chosen[: rest.size], rest)
-        return np.stack(np.divmod(chosen[rest.size :], cols), axis=1).astype(np.int64)
-
-    def _put(self, flat: np.ndarray, codes: np.ndarray) -> None:
-        """Write ``codes`` at the (unpadded) flat cells ``flat``."""
-        r, c = np.divmod(flat, self.config.cols)
-        self._cells_in[r, c] = codes
-
-    def _put_in_patches(self, codes: np.ndarray) -> np.ndarray:
-        """Place ``codes`` at distinct free patch cells; returns those there was no room for."""
-        r, c = np.divmod(self._patch, self.config.cols)
-        free = (self._cells_in[r, c] == placement.EMPTY_CODE) & (
-            self._occupancy_in[r, c] == placement.NO_ROBOT
-        )
-        room = self._patch[free]
-        n = min(codes.size, room.size)
-        self._put(self._rng.choice(room, size=n, replace=False), codes[:n])
-        return codes[n:]
-
-    def _apply_shifts(self) -> None:
-        """Every shift whose cycle has come (see :class:`WorldShift`)."""
-        shifts = self.config.shifts
-        while self._next_shift < len(shifts) and shifts[self._next_shift].cycle <= self.cycle:
-            shift = shifts[self._next_shift]
-            self._next_shift += 1
-            if shift.food_regrowth is not None:
-                rates = self.config.respawn_rates(food_regrowth=shift.food_regrowth)
-                names = self.table.names
-                self._spawn_rates = [rates[names[code]] for code in self._spawning.tolist()]
-            if shift.relocate:
-                self._relocate([self.table.legend[name] for name in shift.relocate])
-
-    def _relocate(self, moving: list[int]) -> None:
-        """Take every item of the ``moving`` codes off the grid and place it afresh."""
-        rows, cols = np.nonzero(np.isin(self._cells_in, moving))
-        codes = self._cells_in[rows, cols].copy()
-        self._cells_in[rows, cols] = placement.EMPTY_CODE
-        if self.config.clusters:
-            self._draw_patches()
-        patched = self._patched[codes]
-        rest = np.concatenate([codes[~patched], self._put_in_patches(codes[patched])])
-        free = placement.free_cells(self._cells_in, self._occupancy_in)
-        n = min(rest.size, free.size)
-        self._put(self._rng.choice(free, size=n, replace=False), rest[:n])
-        if n < rest.size:
-            self._recorder.withdrawn(rest[n:])
-
-    @property
-    def patch_centres(self) -> np.ndarray:
-        """(n, 2) centres of the patches the clustered kinds grow in (empty: uniform)."""
-        return self._patch_centres.copy()
-
-    @property
-    def respawn_rates(self) -> dict[str, float]:
-        """Expected new items per cycle of each kind now (shifts change them)."""
-        names = self.table.names
-        rates = dict.fromkeys(names[1:-1], 0.0)
-        for code, rate in zip(self._spawning.tolist(), self._spawn_rates, strict=True):
-            rates[names[code]] = rate
-        return rates
 
     # -- one cycle --------------------------------------------------------------------
 
@@ -405,179 +320,6 @@ class FungusWorld:
         self._occupancy_flat[self._flat[dead]] = placement.NO_ROBOT
         self._living = self._alive.nonzero()[0]
 
-    def _respawn_items(self) -> None:
-        """New items of each respawning kind: a Poisson count, placed by rejection
-        (inside the patches for clustered kinds)."""
-        if self._spawning.size == 0:
-            return
-        # One scalar draw per kind: the numbers an array draw makes, at a fifth of its cost.
-        poisson = self._rng.poisson
-        counts = [poisson(rate) for rate in self._spawn_rates]
-        total = sum(counts)
-        if total == 0:
-            return
-        codes = np.repeat(self._spawning, counts)
-        if self._patch.size:
-            patched = self._patched[codes]
-            self._spawn(codes[patched], self._patch)
-            codes = codes[~patched]
-        self._spawn(codes)
-
-    def _spawn(self, codes: np.ndarray, among: np.ndarray | None = None) -> None:
-        if codes.size == 0:
-            return
-        attempts = self.config.respawn_attempts
-        if among is None:
-            where, items = placement.sample_free_cells(
-                self._rng, self._cells_in, self._occupancy_in, codes.size, attempts
-            )
-        else:
-            where, items = placement.sample_free_among(
-                self._rng, self._cells_in, self._occupancy_in, among, codes.size, attempts
-            )
-        codes = codes[items]
-        self._cells_in[where[:, 0], where[:, 1]] = codes
-        self._recorder.respawned(codes)
-
-    def _revive(self) -> None:
-        """Dead robots come back with start energy at random free cells (when found)."""
-        dead = np.flatnonzero(~self._alive)
-        if dead.size == 0:
-            return
-        where, items = placement.sample_free_cells(
-            self._rng,
-            self._cells_in,
-            self._occupancy_in,
-            dead.size,
-            self.config.respawn_attempts,
-        )
-        back = dead[items]
-        self._pos[back] = where
-        self._flat[back] = self._flat_of(where)
-        self._occupancy_flat[self._flat[back]] = back
-        self._energy[back] = self.config.energy_start
-        self._diseased[back] = False
-        self._alive[back] = True
-        self._living = self._alive.nonzero()[0]
-
-    # -- perception -------------------------------------------------------------------
-
-    def set_radius(self, robot: int, radius: int) -> int:
-        """Set a robot's perception radius, clamped to [min_radius, max_radius]; returns it."""
-        cfg = self.config
-        clamped = int(min(max(radius, cfg.min_radius), cfg.max_radius))
-        self._radius[robot] = clamped
-        return clamped
-
-    def window_batches(self) -> list[WindowBatch]:
-        """The living robots' windows, one batch per radius in use (for batch minds)."""
-        living = np.flatnonzero(self._alive)
-        radii = self._radius[living]
-        batches = []
-        single = radii.size and radii.min() == radii.max()
-        for radius in [int(radii[0])] if single else np.unique(radii).tolist():
-            robots = living if single else living[radii == radius]
-            windows, blocked, others = self._windows_at(self._flat[robots], radius)
-            batches.append(WindowBatch(robots, radius, windows, blocked, others))
-        return batches
-
-    def percept_batches(self) -> list[PerceptBatch]:
-        """The living robots' percepts as arrays over robots, one :class:`PerceptBatch` per
-        radius in use: what :meth:`percepts` holds, for minds that decide in batch."""
-        living = self._living
-        everyone = living.size == self.n_robots
-        radii = self._radius if everyone else self._radius[living]
-        out = []
-        single = radii.size and radii.min() == radii.max()
-        used = [int(radii[0])] if single else np.unique(radii).tolist()
-        for radius in used:
-            robots = living if len(used) == 1 else living[radii == radius]
-            whole = everyone and len(used) == 1
-            centres = self._flat if whole else self._flat[robots]
-            windows, blocked, others = self._windows_at(centres, radius)
-            out.append(
-                PerceptBatch(
-                    cycle=self.cycle,
-                    index=robots,
-                    positions=self._pos.copy() if whole else self._pos[robots],
-                    headings=self._heading.copy() if whole else self._heading[robots],
-                    energy=self._energy.copy() if whole else self._energy[robots],
-                    energy_cap=self._energy_cap if whole else self._energy_cap[robots],
-                    diseased=self._diseased.copy() if whole else self._diseased[robots],
-                    windows=windows,
-                    blocked=blocked,
-                    robots=others,
-                    legend=self.table.legend,
-                    radius=radius,
-                    score=self._recorder.score.copy() if whole else self._recorder.score[robots],
-                    extras=MappingProxyType(
-                        {"move_failed": self._failed.copy() if whole else self._failed[robots]}
-                    ),
-                )
-            )
-        return out
-
-    def _windows_at(
-        self, centres: np.ndarray, radius: int
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Read-only (cells, blocked, other robots) windows of ``radius`` around the flat
-        padded cells ``centres``: one fancy index into the strided views per array."""
-        cells, occupancy = self._window_views_of(radius)
-        corner = centres - radius * (self._width + 1)
-        windows = cells[corner]
-        others = occupancy[corner] >= 0
-        others[:, radius, radius] = False
-        blocked = self.table.blocks.take(windows)
-        for array in (windows, blocked, others):
-            array.setflags(write=False)
-        return windows, blocked, others
-
-    def _window_views_of(self, radius: int) -> tuple[np.ndarray, np.ndarray]:
-        """Read-only views of every window of ``radius`` in the cell and occupancy grids,
-        indexed by the flat padded index of the window's top-left cell."""
-        views = self._window_views.get(radius)
-        if views is None:
-            views = self._window_views[radius] = (
-                _windows(self._cells_flat, self._width, radius),
-                _windows(self._occupancy_flat, self._width, radius),
-            )
-        return views
-
-    def percepts(self) -> list[Percept]:
-        """One percept per living robot, in robot order; ``extras`` holds ``robot`` (its
-        index) and ``move_failed`` (its last move was refused)."""
-        cfg, legend = self.config, self.table.legend
-        found: dict[int, Percept] = {}
-        for batch in self.window_batches():
-            robots = batch.robots
-            rows = zip(
-                robots.tolist(),
-                self._pos[robots].tolist(),
-                self._heading[robots].tolist(),
-                self._energy[robots].tolist(),
-                self._diseased[robots].tolist(),
-                self._recorder.score[robots].tolist(),
-                self._failed[robots].tolist(),
-                strict=True,
-            )
-            for j, (i, (r, c), heading, energy, diseased, score, failed) in enumerate(rows):
-                found[i] = Percept(
-                    cycle=self.cycle,
-                    position=(r, c),
-                    heading=MOVES[heading],
-                    energy=energy,
-                    energy_cap=cfg.energy_cap,
-                    diseased=diseased,
-                    window=batch.cells[j],
-                    blocked=batch.blocked[j],
-                    robots=batch.others[j],
-                    legend=legend,
-                    radius=batch.radius,
-                    score=score,
-                    extras=MappingProxyType({"robot": i, "move_failed": failed}),
-                )
-        return [found[i] for i in sorted(found)]
-
     # -- state ------------------------------------------------------------------------
 
     @property
@@ -644,12 +386,3 @@ class FungusWorld:
     def metrics(self) -> WorldMetrics:
         """A snapshot of the run's metrics so far."""
         return self._recorder.snapshot()
-
-
-def _windows(flat: np.ndarray, width: int, radius: int) -> np.ndarray:
-    """A read-only view (n, 2r + 1, 2r + 1) of every window of a padded grid of ``width``
-    columns, flattened to ``flat``: ``[i]`` is the window whose top-left cell is ``flat[i]``."""
-    size = 2 * radius + 1
-    step = flat.strides[0]
-    shape = (flat.size - (size - 1) * (width + 1), size, size)
-    return np.lib.stride_tricks.as_strided(flat, shape, (step, width * step, step), writeable=False)
