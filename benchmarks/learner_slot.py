@@ -42,8 +42,8 @@ from smca.learning import (
     StateQuantiser,
     TabularQConfig,
     TabularQLearner,
-    q_network,
 )
+from smca.learning.madqrl import q_network
 from smca.learning.matmul_q import MatmulQNetwork
 
 N_ACTIONS = 9  # stay + 8 moves

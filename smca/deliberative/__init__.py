@@ -13,8 +13,6 @@ layer; :func:`standard_agents` is the standard layer.
 
 from smca.core import Agent
 from smca.deliberative.agents import (
-    HARM_AVOIDER,
-    MOVERS,
     BDICollect,
     BDICollectCrystal,
     BDICollectGoldenOre,
@@ -23,51 +21,12 @@ from smca.deliberative.agents import (
     BDIEat,
     BDIExplore,
     DeliberativeAgent,
-    bdi_name,
     deliberative_agents,
-    mover_for,
 )
-from smca.deliberative.beliefs import BELIEFS_KEY, Beliefs, Cell, Revision, current_beliefs
-from smca.deliberative.deliberation import Deliberation, deliberate
-from smca.deliberative.desires import (
-    CURE,
-    EAT,
-    EXPLORE,
-    FOOD,
-    HEAL,
-    DesireChoice,
-    best_food,
-    choose_desire,
-    collect_desire,
-    collectables,
-    desire_kinds,
-    desire_of,
-)
-from smca.deliberative.intentions import (
-    DONE,
-    DROPPED,
-    INTENTION_KEY,
-    LOG_KEY,
-    REPLANNED,
-    Intention,
-    Reconsideration,
-    commit,
-    current_intention,
-    drop,
-    reconsiderations,
-    replan,
-)
-from smca.deliberative.parameters import PARAMETER_NAMES, BDIParameters
-from smca.deliberative.planning import PLANNER_KEY, Plan, Planner, mind_planner, path_cost
-from smca.deliberative.utility import (
-    Option,
-    chebyshev,
-    kind_value,
-    path_risk,
-    rank,
-    upper_bound,
-    utility,
-)
+from smca.deliberative.beliefs import Beliefs
+from smca.deliberative.deliberation import Deliberation
+from smca.deliberative.desires import DesireChoice
+from smca.deliberative.parameters import BDIParameters
 
 
 def standard_agents(params: BDIParameters | None = None) -> list[Agent]:
@@ -76,21 +35,6 @@ def standard_agents(params: BDIParameters | None = None) -> list[Agent]:
 
 
 __all__ = [
-    "BELIEFS_KEY",
-    "CURE",
-    "DONE",
-    "DROPPED",
-    "EAT",
-    "EXPLORE",
-    "FOOD",
-    "HARM_AVOIDER",
-    "HEAL",
-    "INTENTION_KEY",
-    "LOG_KEY",
-    "MOVERS",
-    "PARAMETER_NAMES",
-    "PLANNER_KEY",
-    "REPLANNED",
     "BDICollect",
     "BDICollectCrystal",
     "BDICollectGoldenOre",
@@ -100,39 +44,9 @@ __all__ = [
     "BDIExplore",
     "BDIParameters",
     "Beliefs",
-    "Cell",
-    "DeliberativeAgent",
     "Deliberation",
+    "DeliberativeAgent",
     "DesireChoice",
-    "Intention",
-    "Option",
-    "Plan",
-    "Planner",
-    "Reconsideration",
-    "Revision",
-    "bdi_name",
-    "best_food",
-    "chebyshev",
-    "choose_desire",
-    "collect_desire",
-    "collectables",
-    "commit",
-    "current_beliefs",
-    "current_intention",
-    "deliberate",
     "deliberative_agents",
-    "desire_kinds",
-    "desire_of",
-    "drop",
-    "kind_value",
-    "mind_planner",
-    "mover_for",
-    "path_cost",
-    "path_risk",
-    "rank",
-    "reconsiderations",
-    "replan",
     "standard_agents",
-    "upper_bound",
-    "utility",
 ]

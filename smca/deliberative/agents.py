@@ -42,7 +42,7 @@ from smca.deliberative.intentions import (
 )
 from smca.deliberative.parameters import PARAMETER_NAMES, BDIParameters
 from smca.reactive.pathing import path_map
-from smca.reflexive import RELATIVE
+from smca.reflexive.base import RELATIVE
 
 MOVERS: dict[int, str] = {turn: f"move_{direction}" for direction, turn in RELATIVE.items()}
 """Clockwise turn from the heading (eighths) -> the reflexive mover that steps that way."""

@@ -15,31 +15,21 @@ from typing import TYPE_CHECKING, Any
 
 from smca.core import Agent
 from smca.learning.agent import LearningAgent
-from smca.learning.checkpoint import CheckpointError, atomic_write
+from smca.learning.checkpoint import CheckpointError
 from smca.learning.controller import ControllerLearner
 from smca.learning.protocol import Learner
 from smca.learning.quantise import StateQuantiser
-from smca.learning.registry import (
-    learner_class,
-    learner_kinds,
-    make_learner,
-    parse_learner_config,
-    register_learner,
-)
+from smca.learning.registry import make_learner, register_learner
 from smca.learning.schedule import EpsilonSchedule
 from smca.learning.tabular import TabularQConfig, TabularQLearner
 from smca.learning.values import ValueLearner
 
 if TYPE_CHECKING:
-    from smca.learning.madqrl import MADQRLConfig, MADQRLLearner, q_network
-    from smca.learning.replay import ReplayBatch, ReplayMemory
+    from smca.learning.madqrl import MADQRLConfig, MADQRLLearner
 
 _ON_FIRST_USE = {
     "MADQRLConfig": "smca.learning.madqrl",
     "MADQRLLearner": "smca.learning.madqrl",
-    "q_network": "smca.learning.madqrl",
-    "ReplayBatch": "smca.learning.replay",
-    "ReplayMemory": "smca.learning.replay",
 }
 
 
@@ -73,18 +63,11 @@ __all__ = [
     "LearningAgent",
     "MADQRLConfig",
     "MADQRLLearner",
-    "ReplayBatch",
-    "ReplayMemory",
     "StateQuantiser",
     "TabularQConfig",
     "TabularQLearner",
     "ValueLearner",
-    "atomic_write",
-    "learner_class",
-    "learner_kinds",
     "make_learner",
-    "parse_learner_config",
-    "q_network",
     "register_learner",
     "standard_agents",
 ]

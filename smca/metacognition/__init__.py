@@ -9,15 +9,8 @@ Extension points: :class:`MetacognitiveAgent` (a strategy of one's own, reading 
 from smca.core import Agent
 from smca.metacognition.metacomprehension import Metacomprehension
 from smca.metacognition.metamanagement import Metamanagement
-from smca.metacognition.monitor import (
-    REPORT_KEY,
-    MetacognitiveAgent,
-    Monitor,
-    MonitorReport,
-    current_report,
-)
+from smca.metacognition.monitor import MetacognitiveAgent, Monitor, MonitorReport
 from smca.metacognition.schema import SchemaTraining
-from smca.metacognition.situation import situation
 
 
 def metacognition_agents() -> list[Agent]:
@@ -31,15 +24,12 @@ def standard_agents() -> list[Agent]:
 
 
 __all__ = [
-    "REPORT_KEY",
-    "Metacomprehension",
     "MetacognitiveAgent",
+    "Metacomprehension",
     "Metamanagement",
     "Monitor",
     "MonitorReport",
     "SchemaTraining",
-    "current_report",
     "metacognition_agents",
-    "situation",
     "standard_agents",
 ]

@@ -6,7 +6,7 @@ Extension points: :class:`MetacontrolAgent` (another way to pick the controller)
 """
 
 from smca.core import Agent
-from smca.metacontrol.affect import AFFECT_KEY, Affect, current_affect, update_affect
+from smca.metacontrol.affect import Affect
 from smca.metacontrol.norms import AffectNorms, MetacontrolAgent, metacontrol_agents
 
 
@@ -16,12 +16,9 @@ def standard_agents(has_learner: bool = True) -> list[Agent]:
 
 
 __all__ = [
-    "AFFECT_KEY",
     "Affect",
     "AffectNorms",
     "MetacontrolAgent",
-    "current_affect",
     "metacontrol_agents",
     "standard_agents",
-    "update_affect",
 ]

@@ -6,7 +6,6 @@ of named kinds, with a ``wants`` condition); :func:`standard_agents` is the stan
 """
 
 from smca.core import Agent
-from smca.reactive.pathing import PathMap, path_map
 from smca.reactive.seek import (
     AvoidHarm,
     ReactiveAgent,
@@ -28,7 +27,6 @@ def standard_agents() -> list[Agent]:
 
 __all__ = [
     "AvoidHarm",
-    "PathMap",
     "ReactiveAgent",
     "SeekCrystal",
     "SeekGoldenOre",
@@ -37,7 +35,6 @@ __all__ = [
     "SeekOre",
     "SeekSmallFungus",
     "SeekStandardFungus",
-    "path_map",
     "reactive_agents",
     "standard_agents",
 ]

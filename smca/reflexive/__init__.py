@@ -7,10 +7,9 @@ Extension points: :class:`ReflexiveAgent` (a new sense or reflex), :class:`MoveR
 """
 
 from smca.core import Agent
-from smca.reflexive.base import RELATIVE, ReflexiveAgent, open_moves, step_is_open
+from smca.reflexive.base import ReflexiveAgent
 from smca.reflexive.guard import CollisionGuard
 from smca.reflexive.movement import (
-    MOVERS,
     MoveBackLeft,
     MoveBackRight,
     MoveBackward,
@@ -22,7 +21,6 @@ from smca.reflexive.movement import (
     MoveRight,
     Wander,
     reflexive_agents,
-    relative_move,
 )
 from smca.reflexive.senses import SenseBoundary
 
@@ -33,8 +31,6 @@ def standard_agents() -> list[Agent]:
 
 
 __all__ = [
-    "MOVERS",
-    "RELATIVE",
     "CollisionGuard",
     "MoveBackLeft",
     "MoveBackRight",
@@ -48,9 +44,6 @@ __all__ = [
     "ReflexiveAgent",
     "SenseBoundary",
     "Wander",
-    "open_moves",
     "reflexive_agents",
-    "relative_move",
     "standard_agents",
-    "step_is_open",
 ]

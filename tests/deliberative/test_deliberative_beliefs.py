@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 from smca.core import MindState
-from smca.deliberative import BELIEFS_KEY, Beliefs, current_beliefs
+from smca.deliberative import Beliefs
+from smca.deliberative.beliefs import BELIEFS_KEY, current_beliefs
 from smca.testing import SYMBOLS, percept_from_rows
 
 ORE_NE = ["..o..", ".....", "..@..", ".....", "....."]  # ore at offset (-2, 0)

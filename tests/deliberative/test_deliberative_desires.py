@@ -4,12 +4,9 @@ from __future__ import annotations
 
 import pytest
 
-from smca.deliberative import (
-    BDIParameters,
-    Beliefs,
-    Option,
-    choose_desire,
-)
+from smca.deliberative import BDIParameters, Beliefs
+from smca.deliberative.desires import choose_desire
+from smca.deliberative.utility import Option
 from smca.testing import percept_from_rows
 
 

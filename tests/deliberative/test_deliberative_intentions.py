@@ -3,17 +3,16 @@
 from __future__ import annotations
 
 from smca.core import MindState
-from smca.deliberative import (
-    BDIParameters,
-    Beliefs,
+from smca.deliberative import BDIParameters, Beliefs
+from smca.deliberative.intentions import (
     Intention,
-    Option,
     commit,
     current_intention,
     drop,
     reconsiderations,
     replan,
 )
+from smca.deliberative.utility import Option
 from smca.testing import percept_from_rows
 
 ORE_EAST = [".......", ".......", ".......", "...@..o", ".......", ".......", "......."]

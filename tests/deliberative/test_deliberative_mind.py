@@ -5,14 +5,10 @@ from __future__ import annotations
 import pytest
 
 from smca.core import Agent, AgentError, Layer, Mind, Move, Proposal, validate_dominance_graph
-from smca.deliberative import (
-    PARAMETER_NAMES,
-    BDIParameters,
-    current_intention,
-    deliberative_agents,
-    mover_for,
-    reconsiderations,
-)
+from smca.deliberative import BDIParameters, deliberative_agents
+from smca.deliberative.agents import mover_for
+from smca.deliberative.intentions import current_intention, reconsiderations
+from smca.deliberative.parameters import PARAMETER_NAMES
 from smca.reactive import reactive_agents
 from smca.reflexive import reflexive_agents
 from smca.testing import check_agent, percept_from_rows

@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from smca.deliberative import BDIParameters, Beliefs, Planner
+from smca.deliberative import BDIParameters, Beliefs
+from smca.deliberative.planning import Planner
 from smca.testing import percept_from_rows
 
 # the robot at (0, 0), a wall in column 1 from row -2 to 2, ore at (0, 2)

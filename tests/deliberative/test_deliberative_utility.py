@@ -5,7 +5,8 @@ from __future__ import annotations
 import pytest
 
 from smca.core import MindState
-from smca.deliberative import BDIParameters, Beliefs, Deliberation, kind_value, upper_bound
+from smca.deliberative import BDIParameters, Beliefs, Deliberation
+from smca.deliberative.utility import kind_value, upper_bound
 from smca.testing import percept_from_rows
 
 # a small fungus 2 steps west, a standard fungus at the far east end of a 25-wide window

@@ -8,7 +8,8 @@ pytest.importorskip("fungus_world.classic")
 
 from fungus_world import FungusWorld, WorldConfig  # noqa: E402
 from fungus_world.hosting import run_minds  # noqa: E402
-from smca.deliberative import mind_planner, reconsiderations  # noqa: E402
+from smca.deliberative.intentions import reconsiderations
+from smca.deliberative.planning import mind_planner
 
 # A long wall between the robot and a standard fungus 3 cells east: in view, but the
 # reactive seeker cannot reach it inside its window; A* goes round through unseen rows.

@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 import torch
 
+from smca.files import atomic_write
 from smca.learning import (
     CheckpointError,
     MADQRLConfig,
@@ -12,7 +13,6 @@ from smca.learning import (
     StateQuantiser,
     TabularQConfig,
     TabularQLearner,
-    atomic_write,
 )
 
 

@@ -3,7 +3,8 @@ import pytest
 import torch
 from pydantic import ValidationError
 
-from smca.learning import EpsilonSchedule, MADQRLConfig, MADQRLLearner, q_network
+from smca.learning import EpsilonSchedule, MADQRLConfig, MADQRLLearner
+from smca.learning.madqrl import q_network
 
 SMALL = {
     "n_actions": 3,

@@ -6,7 +6,8 @@ import pytest
 import torch
 import torch.nn.functional as F
 
-from smca.learning import MADQRLConfig, MADQRLLearner, q_network
+from smca.learning import MADQRLConfig, MADQRLLearner
+from smca.learning.madqrl import q_network
 from smca.learning.matmul_q import MatmulQNetwork
 
 PAPER = {"n_actions": 9}

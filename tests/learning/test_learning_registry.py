@@ -16,15 +16,14 @@ from user_bandit import BanditConfig, BanditController, FullBandit  # noqa: E402
 
 from smca.checkpoint import load_minds, save_minds  # noqa: E402
 from smca.core import Layer, Mind  # noqa: E402
-from smca.learning import (  # noqa: E402
+from smca.learning import (
     CheckpointError,
     ControllerLearner,
     TabularQLearner,
-    learner_class,
-    learner_kinds,
     make_learner,
     register_learner,
 )
+from smca.learning.registry import learner_class, learner_kinds
 from smca.mindconfig import mind_spec_from_mapping  # noqa: E402
 from smca.minds import standard_layer  # noqa: E402
 from smca.testing import check_learner  # noqa: E402

@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 import torch
 
-from smca.learning import ReplayMemory
+from smca.learning.replay import ReplayMemory
 
 
 def fill(memory: ReplayMemory, n: int) -> None:

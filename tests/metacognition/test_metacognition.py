@@ -9,13 +9,9 @@ import pytest
 from fungus_world.classic import FungusWorld, WorldConfig
 from fungus_world.hosting import run_minds
 from smca.core import CycleTrace, Layer, Mind, MindState
-from smca.metacognition import (
-    REPORT_KEY,
-    Metamanagement,
-    Monitor,
-    current_report,
-    situation,
-)
+from smca.metacognition import Metamanagement, Monitor
+from smca.metacognition.monitor import REPORT_KEY, current_report
+from smca.metacognition.situation import situation
 from smca.minds import build_mind, standard_layer
 from smca.testing import percept_from_rows
 

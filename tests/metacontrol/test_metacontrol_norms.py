@@ -8,7 +8,8 @@ import pytest
 from fungus_world.classic import FungusWorld, WorldConfig
 from fungus_world.hosting import run_minds
 from smca.core import AgentError, MindState
-from smca.metacontrol import AFFECT_KEY, AffectNorms, current_affect, update_affect
+from smca.metacontrol import AffectNorms
+from smca.metacontrol.affect import AFFECT_KEY, current_affect, update_affect
 from smca.minds import build_mind
 from smca.testing import percept_from_rows
 

@@ -12,13 +12,13 @@ from smca.batch import BatchMinds, BatchState, PerceptBatch, kernel_for
 from smca.core import COMPASS, Layer, Mind
 from smca.reactive import (
     AvoidHarm,
-    PathMap,
     SeekKind,
     SeekMedicine,
     SeekSmallFungus,
     SeekStandardFungus,
     reactive_agents,
 )
+from smca.reactive.pathing import PathMap
 from smca.reactive.twins import SeekKindKernel, first_hits, first_move, path_layers
 from smca.reflexive import reflexive_agents
 from smca.reflexive.twins import WindowBits, geometry

@@ -9,7 +9,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from smca.core import COMPASS, MindState, Move
-from smca.reactive import PathMap, path_map
+from smca.reactive.pathing import PathMap, path_map
 from smca.testing import percept_from_rows
 
 AVOID = frozenset({"bad_fungus"})

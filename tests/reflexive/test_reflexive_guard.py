@@ -7,7 +7,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from smca.core import COMPASS, MindState, Move
-from smca.reflexive import CollisionGuard, open_moves, step_is_open
+from smca.reflexive import CollisionGuard
+from smca.reflexive.base import open_moves, step_is_open
 from smca.testing import percept_from_rows
 
 

@@ -9,8 +9,6 @@ from hypothesis import strategies as st
 from smca.core import COMPASS, Agent, Layer, Mind, MindState, Move, Proposal
 from smca.minds import build_mind
 from smca.reflexive import (
-    MOVERS,
-    RELATIVE,
     CollisionGuard,
     MoveBackLeft,
     MoveBackRight,
@@ -23,8 +21,9 @@ from smca.reflexive import (
     SenseBoundary,
     Wander,
     reflexive_agents,
-    relative_move,
 )
+from smca.reflexive.base import RELATIVE
+from smca.reflexive.movement import MOVERS, relative_move
 from smca.testing import percept_from_rows
 
 OPEN = [".....", ".....", "..@..", ".....", "....."]

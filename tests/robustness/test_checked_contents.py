@@ -13,7 +13,7 @@ import torch
 from fungus_world.classic import WorldConfig
 from fungus_world.errors import ConfigError
 from smca.core import Mind, MindError
-from smca.deliberative import PARAMETER_NAMES
+from smca.deliberative.parameters import PARAMETER_NAMES
 from smca.learning import CheckpointError, MADQRLConfig, MADQRLLearner, TabularQConfig
 from smca.learning.quantise import StateQuantiser
 from smca.limits import use_limits
