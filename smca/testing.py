@@ -3,12 +3,13 @@ and checks a researcher can run on their own agent subclasses."""
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from types import MappingProxyType
 
 import numpy as np
 
-from smca.batch import BatchMinds, PerceptBatch, kernel_for
+from smca.batch import PerceptBatch
+from smca.batch.checks import check_batch_mind, check_batch_twin, check_kernel
 from smca.batch.percepts import batch_from_percepts
 from smca.core import (
     BORDER,
@@ -229,69 +230,6 @@ def random_batch(seed: int, robots: int, radius: int = 3, cycle: int = 0) -> Per
     )
 
 
-def check_batch_twin(make_mind: Callable[[int], Mind], batches: Sequence[PerceptBatch]) -> None:
-    """Raise ``AssertionError`` unless minds decide ``batches`` in batch exactly as they do
-    one by one: the same moves, decision costs, body requests and random draws, cycle
-    after cycle.
-
-    ``batches`` are consecutive cycles' percepts (``world.percept_batches()``); row ``j``
-    of each is robot ``batch.index[j]``, whose mind is ``make_mind(robot)`` (two twins
-    are built per robot, one for each way). Use it on your own agent class once you have
-    registered its :class:`~smca.batch.BatchKernel`: it also fails, naming the
-    agents, when some agent has no twin (see :func:`check_batch_mind` for minds that mix
-    twins and agents without one) or the minds are not decided in batch at all.
-    """
-    _check_batch(make_mind, batches, twins_only=True)
-
-
-def check_batch_mind(make_mind: Callable[[int], Mind], batches: Sequence[PerceptBatch]) -> None:
-    """:func:`check_batch_twin` for minds that may hold agents without a batch twin (asked
-    robot by robot inside the batch): the minds must be decided in batch, and exactly as
-    one by one."""
-    _check_batch(make_mind, batches, twins_only=False)
-
-
-def _check_batch(
-    make_mind: Callable[[int], Mind], batches: Sequence[PerceptBatch], *, twins_only: bool
-) -> None:
-    robots = 1 + max((int(batch.index.max()) for batch in batches if len(batch)), default=-1)
-    alone = [make_mind(robot) for robot in range(robots)]
-    together = [make_mind(robot) for robot in range(robots)]
-    plan = BatchMinds(together)
-    if not plan.batched.all():
-        robot = int(np.argmin(plan.batched))
-        raise AssertionError(
-            f"{together[robot].name} is not decided in batch: {plan.reasons[robot]}"
-        )
-    if twins_only:
-        twinless = sorted({a.name for m in together for a in m.agents() if kernel_for(a) is None})
-        if twinless:
-            raise AssertionError(f"no batch twin for {', '.join(twinless)}")
-    for batch in batches:
-        decision = plan.decide(batch)
-        for row, robot in enumerate(batch.index.tolist()):
-            action = alone[robot].decide(batch.percept(row))
-            where = f"cycle {batch.cycle}, robot {robot}"
-            code = int(decision.moves[row])
-            assert 0 <= code < len(Move), f"{where}: in batch, move code {code} is not a Move"
-            batched = Move(code)
-            assert batched is action.move, (
-                f"{where}: one by one {action.move.name}, in batch {batched.name}"
-            )
-            cost = float(decision.decision_costs[row])
-            assert cost == action.decision_cost, (
-                f"{where}: decision cost one by one {action.decision_cost}, in batch {cost}"
-            )
-            full = decision.actions.get(row, Action(move=batched, decision_cost=cost))
-            for request in ("power_level", "perception_radius"):
-                mine, theirs = getattr(full, request), getattr(action, request)
-                assert mine == theirs, f"{where}: {request} one by one {theirs}, in batch {mine}"
-        for robot, (a, b) in enumerate(zip(alone, together, strict=True)):
-            assert a.state.rng.bit_generator.state == b.state.rng.bit_generator.state, (
-                f"cycle {batch.cycle}, robot {robot}: the batch drew other random numbers"
-            )
-
-
 __all__ = [
     "LEGEND",
     "SYMBOLS",
@@ -299,6 +237,7 @@ __all__ = [
     "check_agent",
     "check_batch_mind",
     "check_batch_twin",
+    "check_kernel",
     "check_learner",
     "check_mind",
     "percept_from_rows",

@@ -8,6 +8,7 @@ import sys
 
 import pytest
 
+from smca.batch import RowsAgent
 from smca.batch.contract import (
     BatchKernel,
     kernel_for,
@@ -19,7 +20,7 @@ from smca.core import Agent, Guard, Layer, Mind
 from smca.minds import build_mind
 from smca.reactive import SeekOre, reactive_agents
 from smca.reflexive import SenseBoundary, Wander, reflexive_agents
-from smca.testing import check_batch_twin, random_batch
+from smca.testing import check_batch_twin, check_kernel, random_batch
 
 STANDARD = {
     "AvoidHarmKernel",
@@ -90,6 +91,8 @@ def standard_kernels() -> list[BatchKernel]:
         k
         for k in registered_kernels()
         if k.agent_class.__module__.startswith(("smca.", "examples."))
+        and k.agent_class
+        is not RowsAgent  # every rows-first agent's: tests/batch/test_rows_agent.py
     ]
 
 
@@ -160,3 +163,34 @@ def test_a_method_replaced_on_one_agent_is_honoured_among_minds_built_alike():
     assert len(plan.groups) == 2 and plan.batched.all()
     batches = [random_batch(40 + c, 6, 3, cycle=c) for c in range(4)]
     check_batch_mind(make, batches)
+
+
+def test_every_standard_agent_keeps_the_contract_its_twin_declares():
+    batches = [random_batch(60 + c, 10, cycle=c) for c in range(3)]
+    for agent in build_mind("reactive").agents():
+        check_kernel(agent, batches)
+
+
+def test_a_twin_whose_agent_breaks_its_declared_contract_is_named():
+    class Dicey(SeekOre):
+        def propose(self, percept, state):
+            state.rng.random()
+            return super().propose(percept, state)
+
+    class Nosy(SeekOre):
+        def perceive(self, percept, state):
+            state.memory["seen"] = True
+
+    @twin_of(Dicey)
+    class DiceyKernel(type(kernel_for(SeekOre()))):
+        pass
+
+    @twin_of(Nosy)
+    class NosyKernel(type(kernel_for(SeekOre()))):
+        pass
+
+    batches = [random_batch(70, 6)]
+    with pytest.raises(AssertionError, match="DiceyKernel, cycle 0, row 0: propose\\(\\) drew"):
+        check_kernel(Dicey(), batches)
+    with pytest.raises(AssertionError, match="NosyKernel, cycle 0, row 0: perceive\\(\\) wrote"):
+        check_kernel(Nosy(), batches)
