@@ -25,7 +25,7 @@ from __future__ import annotations
 
 from collections import deque
 from collections.abc import Callable, Iterable, Sequence
-from itertools import repeat
+from itertools import compress, repeat
 from operator import attrgetter, is_, itemgetter, methodcaller
 from typing import Any
 
@@ -80,6 +80,10 @@ class RowAsker:
         """Rows an agent without a twin decided with an action, which the batch's guard
         makes legal."""
         self._new_avoid: dict[frozenset[int], list[int]] = {}
+        self._begun = 0
+        """How many rows have their state begun (``states`` not ``None``)."""
+        self._viewed = 0
+        """How many rows have their view."""
 
     # -- a robot's percept and state -----------------------------------------------
     def view(self, row: int) -> RowPercept:
@@ -87,22 +91,25 @@ class RowAsker:
         view = self.views[row]
         if view is None:
             view = self.views[row] = row_view(self.batch, row)
+            self._viewed += 1
         return view
 
     def _views(self, rows: list[int]) -> None:
         """Make sure each of ``rows`` has its percept view."""
         views = self.views
-        missing = [row for row in rows if views[row] is None]
+        missing = rows if self._viewed == 0 else [row for row in rows if views[row] is None]
         if missing:
+            self._viewed += len(missing)
             _scatter(views, missing, row_views(self.batch, missing))
 
     def begin(self, rows: list[int]) -> None:
         """Begin the states of ``rows`` not begun yet, and write into them what the
         perceive steps run so far wrote."""
         states = self.states
-        fresh = [row for row in rows if states[row] is None]
+        fresh = rows if self._begun == 0 else [row for row in rows if states[row] is None]
         if not fresh:
             return
+        self._begun += len(fresh)
         begun = list(map(self.members.states.__getitem__, map(self.member.__getitem__, fresh)))
         _scatter(states, fresh, begun)
         _each(methodcaller("begin_cycle", self.cycle), begun)
@@ -402,18 +409,18 @@ class RowAsker:
             moves[row] = action.move
             cost[row] = action.decision_cost
         states, intended = self.states, self.intended
-        for row in intended.keys() | {
-            row for row, s in enumerate(states) if s is not None and s.body
-        }:
+        every = list(range(len(states)))
+        asked = every if self._begun == len(states) else [r for r in every if states[r] is not None]
+        bodies = map(_body_of, map(states.__getitem__, asked))
+        for row in intended.keys() | set(compress(asked, bodies)):
             if row in self.solo:
                 continue
             body, mine = states[row].body, intended.get(row)
             if body or (mine is not None and mine.power_level is not None):
                 move = Move(int(moves[row]))
                 actions[row] = Mind.action(move, mine, body, float(cost[row]))
-        every = range(len(states))
-        self._views(list(every))
-        untouched = [row for row in every if states[row] is None]  # not asked this cycle
+        self._views(every)
+        untouched = [] if len(asked) == len(states) else [r for r in every if states[r] is None]
         if untouched:
             left = list(
                 map(self.members.states.__getitem__, map(self.member.__getitem__, untouched))
@@ -438,6 +445,7 @@ def _first(
 
 
 _avoid_of = attrgetter("avoid")
+_body_of = attrgetter("body")
 _scratch_of = attrgetter("scratch")
 
 
