@@ -4,7 +4,8 @@ Both run the same rules and densities (``WorldConfig.scaled``) with reactive rob
 ours is the standard ``reactive`` mind hosted by ``run_minds`` on ``FungusWorld``,
 decisions included, deciding in batch (numpy over robots), in batch with one agent class
 of a user's own that has no batch twin (:class:`Abstain`, first in the reactive layer,
-asked robot by robot every cycle), and robot by robot; Mesa's is
+asked robot by robot every cycle), in batch with the same agent written rows-first
+(:class:`RowsAbstain`, which needs no twin), and robot by robot; Mesa's is
 :mod:`benchmarks.mesa_classic`, written as Mesa's own examples are.
 
 Two figures per case:
@@ -50,13 +51,20 @@ from rich.console import Console
 from rich.table import Table
 
 from fungus_world.classic import FungusWorld, WorldConfig
+from smca.batch import RowsAgent
 from smca.core import Layer, Mind
 from smca.reactive import ReactiveAgent, reactive_agents
 from smca.reflexive import reflexive_agents
 
 CASES: tuple[tuple[int, int], ...] = ((50, 100), (200, 1000))
 """(grid side, robots)."""
-IMPLEMENTATIONS = ("mesa", "smca batch", "smca batch + user agent", "smca per-robot")
+IMPLEMENTATIONS = (
+    "mesa",
+    "smca batch",
+    "smca batch + user agent",
+    "smca batch + rows agent",
+    "smca per-robot",
+)
 FIGURES = ("steady", "whole run")
 ROBOTS_PER_ROUND = 1000
 """Robots a round runs through (over several worlds when a world has fewer)."""
@@ -71,11 +79,22 @@ class Abstain(ReactiveAgent):
         return None
 
 
-def user_agent_mind(seed) -> Mind:
-    """The standard reactive mind with :class:`Abstain` first in its reactive layer."""
+class RowsAbstain(RowsAgent):
+    """The same user's agent written rows-first (:class:`smca.batch.RowsAgent`), which
+    needs no twin: it looks at nothing and decides no row."""
+
+    level = "reactive"
+
+    def propose_rows(self, batch, rows, state):
+        return None
+
+
+def user_agent_mind(seed, agent: type = Abstain) -> Mind:
+    """The standard reactive mind with a user's agent (:class:`Abstain`) first in its
+    reactive layer."""
     layers = [
         Layer("reflexive", reflexive_agents()),
-        Layer("reactive", [Abstain(), *reactive_agents()]),
+        Layer("reactive", [agent(), *reactive_agents()]),
     ]
     return Mind(layers, name="reactive + user agent", seed=seed)
 
@@ -125,6 +144,8 @@ def smca_minds(implementation: str, robots: int, seed: int) -> list[Mind]:
     seeds = mind_seeds(seed, robots)
     if implementation == "smca batch + user agent":
         return [user_agent_mind(s) for s in seeds]
+    if implementation == "smca batch + rows agent":
+        return [user_agent_mind(s, RowsAbstain) for s in seeds]
     return [build_mind("reactive", seed=s) for s in seeds]
 
 

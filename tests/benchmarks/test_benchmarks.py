@@ -78,7 +78,12 @@ def test_vs_mesa_reports_every_implementation_and_case(tmp_path):
     argv = ["--rounds", "1", "--warmup", "1", "--cycles", "2", "--figures", "steady"]
     out = vs_mesa.main([*argv, "--json", str(record)])
     for size, robots in vs_mesa.CASES:
-        for implementation in ("smca_batch", "smca_batch_user_agent", "smca_per_robot"):
+        for implementation in (
+            "smca_batch",
+            "smca_batch_user_agent",
+            "smca_batch_rows_agent",
+            "smca_per_robot",
+        ):
             key = f"{implementation}_{size}x{size}_{robots}"
             assert out[f"{key}_robot_cycles_per_s"] > 0
             assert out[f"{key}_vs_mesa"] > 0 and out[f"{key}_vs_batch_cpu"] > 0
@@ -104,7 +109,9 @@ def test_the_user_agent_mind_is_decided_in_batch_and_asks_its_agent():
 
     minds = [vs_mesa.user_agent_mind(seed) for seed in range(4)]
     plan = BatchMinds(minds)
-    assert plan.batched.all() and plan.groups[0].mixed
+    assert plan.batched.all() and plan.groups[0].plan.mixed
+    rows_first = BatchMinds([vs_mesa.user_agent_mind(s, vs_mesa.RowsAbstain) for s in range(4)])
+    assert rows_first.batched.all() and not rows_first.groups[0].plan.mixed
 
 
 def test_vs_mesa_refuses_a_run_in_which_robots_would_starve():
