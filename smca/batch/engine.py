@@ -18,7 +18,11 @@ Decided one by one, always: minds that override ``decide``, record traces, hold 
 that reads the trace (``reads_trace``) or a guard without a twin. What a batch decision
 leaves out: it records no :class:`~smca.core.trace.CycleTrace` (``last_trace`` stays
 ``None``), and between cycles the per-cycle blackboard of a robot decided in batch holds
-what its senses wrote, not what its twins wrote while deciding.
+what its agents without a twin saw, not what its twins' agents would have written.
+
+Rows never meet: a row's decision depends on its own percept, its mind and its
+generator alone, so the rows of one batch may come from different worlds (the minds of
+several worlds in one :class:`BatchMinds`, ``which`` naming each row's mind).
 
 At a hundred rows numpy's fixed cost per call outweighs the work, so the kernels pick
 the cheaper spelling where two are equal (``mask.nonzero()[0]`` for ``np.flatnonzero``,
