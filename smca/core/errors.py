@@ -4,6 +4,23 @@ from __future__ import annotations
 
 from typing import Any
 
+AGENT_FAILURES: tuple[type[BaseException], ...] = (Exception, SystemExit)
+"""What an agent's own code may raise that stops the run as an :class:`AgentError`:
+any exception, and ``SystemExit`` (an agent calling ``sys.exit`` must not end the run
+as if it had finished). ``KeyboardInterrupt`` is the user's and passes through."""
+
+
+def printable(text: str) -> str:
+    """``text`` with every control or format character (a terminal escape sequence's
+    ESC, a newline, a bidi override) written as its Python escape (``\\x1b``): a name
+    read from a file reaches the terminal as text, never as a command to it."""
+    if text.isprintable():
+        return text
+    return "".join(
+        char if char.isprintable() or char == " " else char.encode("unicode_escape").decode("ascii")
+        for char in text
+    )
+
 
 class SmcaError(Exception):
     """Base of every error the architecture raises on purpose."""
@@ -35,11 +52,11 @@ class AgentError(SmcaError, RuntimeError):
 
 def agent_failure(agent: Any, method: str, cycle: int, error: BaseException) -> BaseException:
     """What to raise for ``error``, raised in ``agent.<method>``: an :class:`AgentError`
-    naming the agent, the method and the cycle, ``error`` its ``__cause__``, for anything
-    the agent's code raised (``SystemExit`` too); an :class:`AgentError` and
-    ``KeyboardInterrupt`` as they are. Every call into agent code, robot by robot or in
+    naming the agent, the method and the cycle, ``error`` its ``__cause__``, for what the
+    agent's code raised (:data:`AGENT_FAILURES`); an :class:`AgentError`, and
+    ``KeyboardInterrupt``, as they are. Every call into agent code, robot by robot or in
     batch, goes through here."""
-    if isinstance(error, AgentError | KeyboardInterrupt):
+    if isinstance(error, AgentError) or not isinstance(error, AGENT_FAILURES):
         return error
     failure = AgentError(agent.name, cycle, f"{method}() raised {type(error).__name__}: {error}")
     failure.__cause__ = error

@@ -26,6 +26,7 @@ from smca.core.agent import (
     MindState,
     Proposal,
     acts_unselected,
+    body_problem,
 )
 from smca.core.dominance import build_dominance_graph, dominance_map
 from smca.core.errors import AgentError, MindError, call_agent
@@ -324,9 +325,14 @@ class Mind:
         """Carry out the proposal that won a layer: its adjustments first, then the
         intended :class:`Action`, or the name of the lower agent it hands control to
         (checked against the structure), or ``None`` when it only tuned."""
-        if proposal.adjust:
-            for key, value in proposal.adjust.items():
+        for key, value in proposal.adjust.items():
+            try:
                 self.adjust(key, value, by=agent.name)
+            except (TypeError, ValueError) as error:  # the parameter's range refused it
+                detail = " ".join(str(error).split())
+                raise AgentError(
+                    agent.name, self.state.cycle, f"adjusts {key!r}: {detail}"
+                ) from None
         delegate = proposal.delegate
         if delegate is not None:
             self.check_delegation(agent.name, delegate, self.state.cycle)
@@ -386,11 +392,16 @@ class Mind:
         )
 
     def adjust(self, key: str, value: Any, by: str = "user") -> None:
-        """Change ``"agent.param"`` (a tunable parameter) or ``"body.<request>"``."""
+        """Change ``"agent.param"`` (a tunable parameter) or ``"body.<request>"``; a
+        value the parameter refuses raises ``ValueError`` (from a proposal, an
+        :class:`AgentError` naming the agent)."""
         target, _, param = key.partition(".")
         if target == "body":
             if param not in BODY_PARAMETERS:
                 raise AgentError(by, self.state.cycle, f"unknown body request {param!r}")
+            problem = body_problem(param, value)
+            if problem is not None:
+                raise ValueError(problem)
             self.state.body[param] = value
             return
         if target not in self._agents:
