@@ -3,11 +3,14 @@ and checks a researcher can run on their own agent subclasses."""
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from types import MappingProxyType
 
 import numpy as np
 
+from smca.batch import PerceptBatch
+from smca.batch.checks import check_batch_mind, check_batch_twin, check_kernel
+from smca.batch.percepts import batch_from_percepts
 from smca.core import (
     BORDER,
     LEVELS,
@@ -22,9 +25,8 @@ from smca.core import (
     Proposal,
 )
 from smca.core.agent import BODY_PARAMETERS, check_initialised
-from smca.core.batch import BatchMinds, PerceptBatch, kernel_for
-from smca.core.errors import AGENT_FAILURES
-from smca.core.layer import ask, raised
+from smca.core.errors import call_agent
+from smca.core.layer import ask
 from smca.learning.checks import check_learner
 
 SYMBOLS: Mapping[str, str] = MappingProxyType(
@@ -132,12 +134,7 @@ def check_agent(agent: Agent, percepts: Sequence[Percept], seed: int = 0) -> Non
 
 
 def _call(agent: Agent, method: str, state: MindState, *args: object) -> None:
-    try:
-        getattr(agent, method)(*args)
-    except AgentError:
-        raise
-    except AGENT_FAILURES as exc:
-        raise raised(agent, state.cycle, exc, method) from exc
+    call_agent(agent, method, state.cycle, *args)
 
 
 def _check_reach(agent: Agent, proposal: Proposal, cycle: int) -> None:
@@ -174,36 +171,6 @@ def check_mind(mind: Mind, percepts: Sequence[Percept]) -> None:
             assert percept.is_free(dr, dc), f"{mind.name} stepped into a blocked cell"
 
 
-def batch_from_percepts(percepts: Sequence[Percept]) -> PerceptBatch:
-    """The :class:`~smca.core.batch.PerceptBatch` of ``percepts`` (one radius, one legend),
-    row ``j`` robot ``j`` unless its extras name another: what a world would hand minds
-    that decide in batch."""
-    if not percepts:
-        raise ValueError("a batch needs at least one percept")
-    first = percepts[0]
-    if any(p.radius != first.radius or dict(p.legend) != dict(first.legend) for p in percepts):
-        raise ValueError("the percepts of one batch share one radius and one legend")
-    index = [p.extras.get("robot", row) for row, p in enumerate(percepts)]
-    names = set(first.extras).intersection(*(p.extras for p in percepts)) - {"robot"}
-    extras = {name: np.array([p.extras[name] for p in percepts]) for name in sorted(names)}
-    return PerceptBatch(
-        cycle=first.cycle,
-        index=np.array(index, dtype=np.int64),
-        positions=np.array([p.position for p in percepts], dtype=np.int64),
-        headings=np.array([p.heading for p in percepts], dtype=np.int64),
-        energy=np.array([p.energy for p in percepts], dtype=float),
-        energy_cap=np.array([p.energy_cap for p in percepts], dtype=float),
-        diseased=np.array([p.diseased for p in percepts], dtype=bool),
-        windows=np.stack([p.window for p in percepts]),
-        blocked=np.stack([p.blocked for p in percepts]),
-        robots=np.stack([p.robots for p in percepts]),
-        legend=first.legend,
-        radius=first.radius,
-        score=np.array([p.score for p in percepts], dtype=float),
-        extras=MappingProxyType(extras),
-    )
-
-
 LEGEND: Mapping[str, int] = MappingProxyType(
     {
         name: code
@@ -228,7 +195,7 @@ _WEIGHTS = np.array([60, 10, 4, 4, 4, 4, 2, 2, 2, 0], dtype=float)
 
 
 def random_batch(seed: int, robots: int, radius: int = 3, cycle: int = 0) -> PerceptBatch:
-    """A :class:`~smca.core.batch.PerceptBatch` of ``robots`` random windows (items,
+    """A :class:`~smca.batch.PerceptBatch` of ``robots`` random windows (items,
     blocks, other robots, a third of them at the world's edge or in a corner), energies,
     headings and illnesses: percepts no world would arrange, to check a batch twin on."""
     rng = np.random.default_rng(seed)
@@ -263,69 +230,6 @@ def random_batch(seed: int, robots: int, radius: int = 3, cycle: int = 0) -> Per
     )
 
 
-def check_batch_twin(make_mind: Callable[[int], Mind], batches: Sequence[PerceptBatch]) -> None:
-    """Raise ``AssertionError`` unless minds decide ``batches`` in batch exactly as they do
-    one by one: the same moves, decision costs, body requests and random draws, cycle
-    after cycle.
-
-    ``batches`` are consecutive cycles' percepts (``world.percept_batches()``); row ``j``
-    of each is robot ``batch.index[j]``, whose mind is ``make_mind(robot)`` (two twins
-    are built per robot, one for each way). Use it on your own agent class once you have
-    registered its :class:`~smca.core.batch.BatchKernel`: it also fails, naming the
-    agents, when some agent has no twin (see :func:`check_batch_mind` for minds that mix
-    twins and agents without one) or the minds are not decided in batch at all.
-    """
-    _check_batch(make_mind, batches, twins_only=True)
-
-
-def check_batch_mind(make_mind: Callable[[int], Mind], batches: Sequence[PerceptBatch]) -> None:
-    """:func:`check_batch_twin` for minds that may hold agents without a batch twin (asked
-    robot by robot inside the batch): the minds must be decided in batch, and exactly as
-    one by one."""
-    _check_batch(make_mind, batches, twins_only=False)
-
-
-def _check_batch(
-    make_mind: Callable[[int], Mind], batches: Sequence[PerceptBatch], *, twins_only: bool
-) -> None:
-    robots = 1 + max((int(batch.index.max()) for batch in batches if len(batch)), default=-1)
-    alone = [make_mind(robot) for robot in range(robots)]
-    together = [make_mind(robot) for robot in range(robots)]
-    plan = BatchMinds(together)
-    if not plan.batched.all():
-        robot = int(np.argmin(plan.batched))
-        raise AssertionError(
-            f"{together[robot].name} is not decided in batch: {plan.reasons[robot]}"
-        )
-    if twins_only:
-        twinless = sorted({a.name for m in together for a in m.agents() if kernel_for(a) is None})
-        if twinless:
-            raise AssertionError(f"no batch twin for {', '.join(twinless)}")
-    for batch in batches:
-        decision = plan.decide(batch)
-        for row, robot in enumerate(batch.index.tolist()):
-            action = alone[robot].decide(batch.percept(row))
-            where = f"cycle {batch.cycle}, robot {robot}"
-            code = int(decision.moves[row])
-            assert 0 <= code < len(Move), f"{where}: in batch, move code {code} is not a Move"
-            batched = Move(code)
-            assert batched is action.move, (
-                f"{where}: one by one {action.move.name}, in batch {batched.name}"
-            )
-            cost = float(decision.decision_costs[row])
-            assert cost == action.decision_cost, (
-                f"{where}: decision cost one by one {action.decision_cost}, in batch {cost}"
-            )
-            full = decision.actions.get(row, Action(move=batched, decision_cost=cost))
-            for request in ("power_level", "perception_radius"):
-                mine, theirs = getattr(full, request), getattr(action, request)
-                assert mine == theirs, f"{where}: {request} one by one {theirs}, in batch {mine}"
-        for robot, (a, b) in enumerate(zip(alone, together, strict=True)):
-            assert a.state.rng.bit_generator.state == b.state.rng.bit_generator.state, (
-                f"cycle {batch.cycle}, robot {robot}: the batch drew other random numbers"
-            )
-
-
 __all__ = [
     "LEGEND",
     "SYMBOLS",
@@ -333,6 +237,7 @@ __all__ = [
     "check_agent",
     "check_batch_mind",
     "check_batch_twin",
+    "check_kernel",
     "check_learner",
     "check_mind",
     "percept_from_rows",

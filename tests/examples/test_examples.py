@@ -15,8 +15,8 @@ import pytest
 from fungus_world import FungusWorld, WorldConfig
 from fungus_world.hosting import run_minds
 from fungus_world.loading import read_table
+from smca.batch import kernel_for
 from smca.core import MindState, Move, validate_dominance_graph
-from smca.core.batch import kernel_for
 from smca.mindconfig import load_mind
 from smca.minds import build_mind
 from smca.testing import batch_from_percepts, check_agent, check_batch_twin, percept_from_rows
@@ -126,6 +126,14 @@ def test_batch_twin_prints_that_both_ways_agree():
     assert done.returncode == 0, done.stderr[-3000:]
     assert "minds decided in batch: 100 of 100" in done.stdout
     assert "same metrics both ways: True" in done.stdout
+
+
+def test_the_rows_first_example_needs_no_twin_and_agrees():
+    done = run_script(EXAMPLES / "rows_agent.py")
+    assert done.returncode == 0, done.stderr[-3000:]
+    assert "decided alike both ways, no twin written" in done.stdout
+    example = load_example("rows_agent")
+    assert kernel_for(example.Disperse()) is not None
 
 
 def test_disperse_steps_away_from_a_crowd_and_its_twin_agrees():

@@ -8,20 +8,20 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from smca.batch import BatchMinds, BatchState, PerceptBatch, kernel_for
 from smca.core import COMPASS, Layer, Mind
-from smca.core.batch import BatchMinds, BatchState, PerceptBatch, kernel_for
 from smca.reactive import (
     AvoidHarm,
-    PathMap,
     SeekKind,
     SeekMedicine,
     SeekSmallFungus,
     SeekStandardFungus,
     reactive_agents,
 )
-from smca.reactive.batch import SeekKindKernel, first_hits, first_move, path_layers
+from smca.reactive.pathing import PathMap
+from smca.reactive.twins import SeekKindKernel, first_hits, first_move, path_layers
 from smca.reflexive import reflexive_agents
-from smca.reflexive.batch import WindowBits, geometry
+from smca.reflexive.twins import WindowBits, geometry
 
 KINDS = ("empty", "block", "standard_fungus", "small_fungus", "bad_fungus", "ore", "border")
 LEGEND = MappingProxyType({name: code for code, name in enumerate(KINDS)})
@@ -119,9 +119,9 @@ def test_avoid_harm_kinds_reach_the_guard():
     batch = maze(3, 6, 2, 0.1)
     mind = Mind([Layer("reflexive", reflexive_agents()), Layer("reactive", [AvoidHarm()])])
     group = BatchMinds([mind]).groups[0]
-    state = BatchState(batch, group.minds, np.zeros(len(batch), dtype=int))
+    state = BatchState(batch, group.members.generators, np.zeros(len(batch), dtype=int))
     slots, _ = group.slots(np.zeros(len(batch), dtype=int))
-    for position, kernel in group.perceive_steps:
+    for position, kernel in group.plan.perceive_steps:
         kernel.perceive(slots[position], state)
     assert state.avoided_everywhere == {LEGEND["bad_fungus"]}
     assert state.avoided_by_rows == []

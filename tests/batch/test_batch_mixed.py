@@ -13,6 +13,7 @@ from hypothesis import strategies as st
 
 from fungus_world.classic import FungusWorld, WorldConfig
 from fungus_world.hosting import mind_seeds, run_minds
+from smca.batch import BatchMinds, BatchWarning
 from smca.core import (
     COMPASS,
     Action,
@@ -25,7 +26,6 @@ from smca.core import (
     Proposal,
     only_when_selected,
 )
-from smca.core.batch import BatchMinds, BatchWarning
 from smca.minds import build_mind
 from smca.reactive import reactive_agents
 from smca.reflexive import reflexive_agents
@@ -183,7 +183,7 @@ class LastFirst(Layer):
         return super().arbitrate(list(reversed(candidates)), percept, state)
 
 
-def mixed_mind(seed, placements, helper, chooser, reverse=False) -> Mind:
+def mixed_mind(seed, placements, helper, chooser, reverse=False, **options) -> Mind:
     reflexive, reactive = reflexive_agents(), reactive_agents()
     layers = {"reflexive": reflexive, "reactive": reactive}
     for i, (behaviour, level, index, sensing) in enumerate(placements):
@@ -201,7 +201,7 @@ def mixed_mind(seed, placements, helper, chooser, reverse=False) -> Mind:
         targets = [t for t in chooser if t != "helper" or helper is not None] or ["wander"]
         reach = dict.fromkeys([*targets, *(a.name for a in reactive)])
         mind_layers.append(Layer("deliberative", [Chooser(targets, dominates=list(reach))]))
-    return Mind(mind_layers, seed=seed)
+    return Mind(mind_layers, seed=seed, **options)
 
 
 def batches(seed: int, robots: int = 10, cycles: int = 4, radius: int = 3):
@@ -255,6 +255,34 @@ def test_delegating_to_twins_and_to_user_agents(target):
     )
 
 
+@pytest.mark.parametrize("charge", [True, False])
+@pytest.mark.parametrize("target", ["helper", "move_forward", "seek_ore"])
+def test_a_bypassed_layer_pays_in_batch_as_alone(target, charge):
+    """The deliberative chooser selecting a reflexive agent bypasses the reactive layer,
+    which pays its cost under the default rule and not under the other, in batch as one
+    by one; selecting a reactive agent bypasses nothing."""
+    place = [("abstain", "reactive", 0, False)]
+    costs = {"reflexive": 0.5, "reactive": 0.25, "deliberative": 0.125}
+
+    def make(robot, rule=charge):
+        return mixed_mind(
+            robot,
+            place,
+            "reflexive",
+            [target],
+            decision_costs=costs,
+            charge_bypassed_layers=rule,
+        )
+
+    check_batch_mind(make, batches(7, cycles=5))
+    paid = {}
+    for rule in (True, False):
+        plan = BatchMinds([make(robot, rule) for robot in range(10)])
+        paid[rule] = sum(float(plan.decide(b).decision_costs.sum()) for b in batches(7, cycles=5))
+    bypasses = target != "seek_ore"  # seek_ore is a reactive agent
+    assert (paid[True] > paid[False]) is bypasses
+
+
 def test_check_batch_twin_still_wants_twins_for_every_agent():
     place = [("abstain", "reactive", 0, False)]
     with pytest.raises(AssertionError, match="no batch twin for probe0"):
@@ -276,7 +304,7 @@ def test_a_mixed_mind_is_one_group_and_asks_only_its_user_agent_robot_by_robot()
         )
 
     plan = BatchMinds([make(i) for i in range(8)])
-    assert len(plan.groups) == 1 and plan.batched.all() and plan.groups[0].mixed
+    assert len(plan.groups) == 1 and plan.batched.all() and plan.groups[0].plan.mixed
     decision = plan.decide(random_batch(3, 8))
     assert sorted(asked) == list(range(8)) and decision.actions == {}
 
@@ -325,15 +353,16 @@ def test_an_undeclared_trace_reader_is_stopped_with_a_clear_message():
     assert repr(minds[0].state.last_trace) == "NO_TRACE"
 
 
-def test_a_mind_decided_in_batch_then_alone_is_a_plain_mind_again():
+def test_a_mind_decided_in_batch_then_alone_keeps_a_plain_state():
     minds = [mixed_mind(i, [("act", "reactive", 0, False)], None, None) for i in range(3)]
     BatchMinds(minds).decide(random_batch(0, 3, cycle=0))
-    assert type(minds[0].state).__name__ == "DeferredState"
+    state = minds[0].state
+    assert type(state) is MindState and state.cycle == 0 and state.last_percept.cycle == 0
     minds[0].decide(random_batch(1, 3, cycle=1).percept(0))
-    assert type(minds[0].state) is MindState and minds[0].state.last_trace.cycle == 1
+    assert minds[0].state is state and state.last_trace.cycle == 1
 
 
-def test_writing_to_a_left_out_state_fills_it_first():
+def test_states_decided_in_batch_hold_what_the_agents_without_a_twin_saw():
     class Idle(PROBES["reactive", Probe]):
         def propose(self, percept, state):
             return None
@@ -352,12 +381,12 @@ def test_writing_to_a_left_out_state_fills_it_first():
         for robot, mind in enumerate(alone):
             mind.decide(batch.percept(robot))
     state, reference = together[1].state, alone[1].state
-    assert type(state).__name__ == "DeferredState"
-    state.intent = Move.N
-    assert type(state) is MindState and state.intent is Move.N
+    assert type(state) is MindState
     assert (state.cycle, state.avoid) == (1, reference.avoid)
     assert state.scratch and state.scratch.items() <= reference.scratch.items()  # the senses' notes
     assert state.last_percept.position == reference.last_percept.position
+    state.intent = Move.N  # a host's write between cycles reaches no decision
+    state.delegated = True
     for cycle in range(2, 6):
         batch = random_batch(cycle, 4, cycle=cycle)
         moves = plan.decide(batch).moves.tolist()

@@ -1,5 +1,5 @@
-"""The twin contract as data: agent classes name their kernels, which load on first use,
-and every kernel decides exactly as its agent class does."""
+"""The twin contract as data: a kernel names its agent class once (``twin_of``), the
+standard twins load on first use, and every kernel decides exactly as its agent class does."""
 
 from __future__ import annotations
 
@@ -8,13 +8,19 @@ import sys
 
 import pytest
 
+from smca.batch import RowsAgent
+from smca.batch.contract import (
+    BatchKernel,
+    kernel_for,
+    register_kernel,
+    registered_kernels,
+    twin_of,
+)
 from smca.core import Agent, Guard, Layer, Mind
-from smca.core.errors import MindError
-from smca.core.kernels import BatchKernel, kernel_for, register_kernel, registered_kernels
 from smca.minds import build_mind
-from smca.reactive import SeekKind, SeekOre, reactive_agents
-from smca.reflexive import reflexive_agents
-from smca.testing import check_batch_twin, random_batch
+from smca.reactive import SeekOre, reactive_agents
+from smca.reflexive import SenseBoundary, Wander, reflexive_agents
+from smca.testing import check_batch_twin, check_kernel, random_batch
 
 STANDARD = {
     "AvoidHarmKernel",
@@ -29,7 +35,7 @@ STANDARD = {
 def test_importing_the_layers_loads_no_kernel():
     code = (
         "import sys, smca.minds, smca.reactive, smca.reflexive; "
-        "print([m for m in ('smca.reactive.batch', 'smca.reflexive.batch') if m in sys.modules])"
+        "print([m for m in ('smca.reactive.twins', 'smca.reflexive.twins') if m in sys.modules])"
     )
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert done.stdout.strip() == "[]"
@@ -37,8 +43,8 @@ def test_importing_the_layers_loads_no_kernel():
 
 def test_a_kernel_loads_when_first_asked_for():
     code = (
-        "import sys; from smca.core.kernels import kernel_for; from smca.reactive import SeekOre; "
-        "k = kernel_for(SeekOre()); print(type(k).__name__, 'smca.reactive.batch' in sys.modules)"
+        "import sys; from smca.batch import kernel_for; from smca.reactive import SeekOre; "
+        "k = kernel_for(SeekOre()); print(type(k).__name__, 'smca.reactive.twins' in sys.modules)"
     )
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert done.stdout.split() == ["SeekKindKernel", "True"]
@@ -85,6 +91,8 @@ def standard_kernels() -> list[BatchKernel]:
         k
         for k in registered_kernels()
         if k.agent_class.__module__.startswith(("smca.", "examples."))
+        and k.agent_class
+        is not RowsAgent  # every rows-first agent's: tests/batch/test_rows_agent.py
     ]
 
 
@@ -99,19 +107,22 @@ def test_every_kernel_decides_as_its_agent():
             check_batch_twin(lambda robot, cls=agent_class: mind_with(cls(), robot), batches)
 
 
-def test_a_declared_twin_that_does_not_fit_is_named():
-    class Misnamed(SeekKind):
-        kinds = ("ore",)
-        batch_twin = "smca.reactive.batch:AvoidHarmKernel"
+def test_a_twin_is_paired_once_on_the_kernel_and_its_contract_is_checked_data():
+    with pytest.raises(TypeError, match="twin_of needs an Agent class"):
+        twin_of(int)
+    with pytest.raises(TypeError, match="decorates a BatchKernel class"):
+        twin_of(SeekOre)(dict)
+    with pytest.raises(TypeError, match="'scratch_pad' is not a mind-state field"):
 
-    class Missing(SeekKind):
-        kinds = ("ore",)
-        batch_twin = "smca.reactive.batch:NoSuchKernel"
+        class Sloppy(BatchKernel):
+            reads = ("scratch_pad",)
 
-    with pytest.raises(MindError, match="Misnamed.batch_twin = .*is not a BatchKernel whose"):
-        kernel_for(Misnamed())
-    with pytest.raises(MindError, match="Missing.batch_twin = .*cannot import it"):
-        kernel_for(Missing())
+    wander = kernel_for(Wander())
+    assert type(wander).agent_class is Wander and wander.draws
+    assert wander.reads_scratch == ("at_border", "toward_middle")
+    assert wander.proposes and not wander.perceives
+    sense = kernel_for(SenseBoundary())
+    assert sense.perceives and not sense.proposes and "scratch.at_border" in sense.writes
 
 
 def test_a_registered_kernel_replaces_a_declared_one_and_only_kernels_register():
@@ -139,7 +150,7 @@ def test_a_method_replaced_on_one_agent_leaves_it_without_a_twin():
 
 
 def test_a_method_replaced_on_one_agent_is_honoured_among_minds_built_alike():
-    from smca.core.batch import BatchMinds
+    from smca.batch import BatchMinds
     from smca.testing import check_batch_mind
 
     def make(robot):
@@ -152,3 +163,34 @@ def test_a_method_replaced_on_one_agent_is_honoured_among_minds_built_alike():
     assert len(plan.groups) == 2 and plan.batched.all()
     batches = [random_batch(40 + c, 6, 3, cycle=c) for c in range(4)]
     check_batch_mind(make, batches)
+
+
+def test_every_standard_agent_keeps_the_contract_its_twin_declares():
+    batches = [random_batch(60 + c, 10, cycle=c) for c in range(3)]
+    for agent in build_mind("reactive").agents():
+        check_kernel(agent, batches)
+
+
+def test_a_twin_whose_agent_breaks_its_declared_contract_is_named():
+    class Dicey(SeekOre):
+        def propose(self, percept, state):
+            state.rng.random()
+            return super().propose(percept, state)
+
+    class Nosy(SeekOre):
+        def perceive(self, percept, state):
+            state.memory["seen"] = True
+
+    @twin_of(Dicey)
+    class DiceyKernel(type(kernel_for(SeekOre()))):
+        pass
+
+    @twin_of(Nosy)
+    class NosyKernel(type(kernel_for(SeekOre()))):
+        pass
+
+    batches = [random_batch(70, 6)]
+    with pytest.raises(AssertionError, match="DiceyKernel, cycle 0, row 0: propose\\(\\) drew"):
+        check_kernel(Dicey(), batches)
+    with pytest.raises(AssertionError, match="NosyKernel, cycle 0, row 0: perceive\\(\\) wrote"):
+        check_kernel(Nosy(), batches)

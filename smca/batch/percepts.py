@@ -9,8 +9,10 @@ nanoseconds instead of the microseconds it takes to fill every field of a new pe
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections import deque
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from itertools import repeat
 from types import MappingProxyType
 from typing import Any
 
@@ -65,9 +67,7 @@ class PerceptBatch:
     def percept(self, row: int) -> Percept:
         """The :class:`Percept` of row ``row``, as the world would have built it (a
         :class:`RowPercept` that reads the batch on demand)."""
-        view = _new(RowPercept)
-        view._at = (self, row)
-        return view
+        return row_view(self, row)
 
     def percepts(self) -> list[Percept]:
         return [self.percept(row) for row in range(len(self))]
@@ -94,15 +94,14 @@ class PerceptBatch:
 
 class RowPercept(Percept):
     """One row of a :class:`PerceptBatch` seen as a :class:`Percept`: each field is read
-    from the batch when asked for (the batch's arrays are the world's copies for that
-    cycle, so the values never change). ``dataclasses.replace`` and copies give a plain
-    :class:`Percept`."""
+    from the batch when asked for. Like every percept it is immutable, and an agent may
+    keep it: the batch's arrays are the world's copies for that cycle, which nothing
+    changes, and each robot asked in a batch decision gets a view of its own.
+    ``dataclasses.replace`` gives a plain :class:`Percept`; a copy is the view itself."""
 
     __slots__ = ("_at",)
-    _at: tuple[PerceptBatch, int] | list[Any]
-    """The batch and the row (a two-item list when a batch decision moves one view on
-    from robot to robot)."""
-    __setattr__ = object.__setattr__  # fields are read-only properties; _at is set fast
+    _at: tuple[PerceptBatch, int]
+    """The batch and the row."""
 
     def __new__(cls, *args: Any, **kwargs: Any) -> Percept:  # type: ignore[misc]
         # Only copies and dataclasses.replace call the class: they get a plain Percept.
@@ -183,3 +182,49 @@ class RowPercept(Percept):
 
 _FIELDS = tuple(f for f in Percept.__dataclass_fields__ if not f.startswith("_"))
 _new = object.__new__
+_place = RowPercept.__dict__["_at"].__set__  # the slot itself: the view stays frozen
+
+
+def row_view(batch: PerceptBatch, row: int) -> RowPercept:
+    """The :class:`RowPercept` of row ``row`` of ``batch``."""
+    view = _new(RowPercept)
+    _place(view, (batch, row))
+    return view
+
+
+def row_views(batch: PerceptBatch, rows: Sequence[int]) -> list[RowPercept]:
+    """The views of ``rows`` of ``batch``, made in loops that run in C (a batch makes
+    one per robot asked)."""
+    views = list(map(_new, repeat(RowPercept, len(rows))))
+    deque(map(_place, views, zip(repeat(batch), rows)), maxlen=0)
+    return views
+
+
+def batch_from_percepts(percepts: Sequence[Percept]) -> PerceptBatch:
+    """The :class:`PerceptBatch` of ``percepts`` (one radius, one legend),
+    row ``j`` robot ``j`` unless its extras name another: what a world would hand minds
+    that decide in batch."""
+    if not percepts:
+        raise ValueError("a batch needs at least one percept")
+    first = percepts[0]
+    if any(p.radius != first.radius or dict(p.legend) != dict(first.legend) for p in percepts):
+        raise ValueError("the percepts of one batch share one radius and one legend")
+    index = [p.extras.get("robot", row) for row, p in enumerate(percepts)]
+    names = set(first.extras).intersection(*(p.extras for p in percepts)) - {"robot"}
+    extras = {name: np.array([p.extras[name] for p in percepts]) for name in sorted(names)}
+    return PerceptBatch(
+        cycle=first.cycle,
+        index=np.array(index, dtype=np.int64),
+        positions=np.array([p.position for p in percepts], dtype=np.int64),
+        headings=np.array([p.heading for p in percepts], dtype=np.int64),
+        energy=np.array([p.energy for p in percepts], dtype=float),
+        energy_cap=np.array([p.energy_cap for p in percepts], dtype=float),
+        diseased=np.array([p.diseased for p in percepts], dtype=bool),
+        windows=np.stack([p.window for p in percepts]),
+        blocked=np.stack([p.blocked for p in percepts]),
+        robots=np.stack([p.robots for p in percepts]),
+        legend=first.legend,
+        radius=first.radius,
+        score=np.array([p.score for p in percepts], dtype=float),
+        extras=MappingProxyType(extras),
+    )

@@ -1,5 +1,5 @@
 """The reactive agents' batch twins: avoid harm and seek the nearest target, for many
-robots at once (see :mod:`smca.core.batch`).
+robots at once (see :mod:`smca.batch`).
 
 The per-robot :class:`~smca.reactive.pathing.PathMap` is a breadth-first search whose
 first move to a cell is the first move of the first-found path. Unrolled, that is the
@@ -14,14 +14,19 @@ order.
 
 from __future__ import annotations
 
+from collections import deque
 from collections.abc import Hashable, Sequence
 from dataclasses import dataclass
+from itertools import repeat
+from operator import attrgetter
 
 import numpy as np
 
-from smca.core.kernels import BatchState, Slot
+from smca.batch.contract import Slot, twin_of
+from smca.batch.state import BatchState
+from smca.core import MindState
 from smca.reactive.seek import AvoidHarm, SeekKind
-from smca.reflexive.batch import WindowBits, WindowKernel, spread
+from smca.reflexive.twins import WindowBits, WindowKernel, spread
 
 
 @dataclass(frozen=True)
@@ -96,12 +101,11 @@ def first_move(
     return direction + 1
 
 
+@twin_of(AvoidHarm)
 class AvoidHarmKernel(WindowKernel):
     """Batch twin of :class:`AvoidHarm`: its kinds join every row's avoid set."""
 
-    agent_class = AvoidHarm
-    proposes = False
-    perceives = True
+    writes = ("avoid",)
 
     def parameters(self, agent: AvoidHarm) -> Hashable:
         return tuple(agent.kinds)
@@ -110,6 +114,17 @@ class AvoidHarmKernel(WindowKernel):
         for value, kinds in enumerate(slot.values):
             codes = state.avoid_codes(kinds)
             state.avoid(codes, None if slot.uniform else slot.ids == value)
+
+    def write(
+        self, slot: Slot, state: BatchState, rows: Sequence[int], states: Sequence[MindState]
+    ) -> None:
+        """:meth:`AvoidHarm.perceive`: the agent's kinds join each robot's avoid set."""
+        avoids = map(attrgetter("avoid"), states)
+        if slot.uniform:
+            kinds = repeat(slot.values[0])
+        else:
+            kinds = map(slot.values.__getitem__, slot.ids[rows].tolist())
+        deque(map(set.update, avoids, kinds), maxlen=0)
 
 
 @dataclass(frozen=True)
@@ -136,12 +151,14 @@ class _PathGroup:
     any_diseased: bool
 
 
+@twin_of(SeekKind)
 class SeekKindKernel(WindowKernel):
     """Batch twin of a run of :class:`SeekKind` agents asked in order: each row goes to
     the first agent that wants to act and reaches a target, toward its nearest one."""
 
-    agent_class = SeekKind
     mirrors = ("propose", "perceive", "wants")
+    reads = ("delegated", "avoid", "scratch")
+    writes = ("avoid", "scratch")
 
     def __init__(self) -> None:
         self._plans: dict[int, tuple[Sequence[Slot], object, tuple[_PathGroup, ...]]] = {}

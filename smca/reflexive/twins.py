@@ -1,5 +1,5 @@
 """The reflexive agents' batch twins: boundary sense, wander and the collision guard,
-deciding for many robots at once (see :mod:`smca.core.batch`).
+deciding for many robots at once (see :mod:`smca.batch`).
 
 Windows become bit planes: one unsigned 64-bit word per robot and per question ("which
 cells hold ore?", "which cells are blocked?"), cell (r, c) at bit ``8 * r + c``. The
@@ -10,16 +10,19 @@ to radius :data:`MAX_RADIUS` fit; wider ones are decided per robot.
 
 from __future__ import annotations
 
+from collections import deque
 from collections.abc import Hashable, Iterable, Sequence
 from dataclasses import dataclass
 from functools import lru_cache
+from operator import attrgetter
 
 import numpy as np
 
-from smca.core import BORDER, COMPASS, Move
-from smca.core.kernels import BatchKernel, BatchState, Slot
+from smca.batch.contract import BatchKernel, Slot, twin_of
+from smca.batch.percepts import PerceptBatch
+from smca.batch.state import BatchState
+from smca.core import BORDER, COMPASS, MindState, Move
 from smca.core.percept import window_offsets
-from smca.core.percept_batch import PerceptBatch
 from smca.reflexive.guard import CollisionGuard
 from smca.reflexive.movement import TURNS, MoveRelative, Wander
 from smca.reflexive.senses import SenseBoundary
@@ -224,34 +227,65 @@ def _away_from(border: int, radius: int) -> int:
 _NONE = np.zeros(0, dtype=np.int64)
 
 
+@twin_of(SenseBoundary)
 class SenseBoundaryKernel(WindowKernel):
     """Batch twin of :class:`SenseBoundary`: makes :class:`Boundary` available to the
     reflexive kernels (the per-robot sense only feeds :class:`Wander`)."""
 
-    agent_class = SenseBoundary
-    proposes = False
-    perceives = True
+    writes = ("scratch.at_border", "scratch.in_middle", "scratch.toward_middle")
 
     def perceive(self, slot: Slot, state: BatchState) -> None:
         state.scratch[Boundary] = Boundary(state)
+
+    def write(
+        self, slot: Slot, state: BatchState, rows: Sequence[int], states: Sequence[MindState]
+    ) -> None:
+        """The notes :meth:`SenseBoundary.perceive` writes, from the border's bit plane:
+        the same few border shapes recur, so each shape's notes are worked out once."""
+        batch = state.batch
+        border = batch.code(BORDER)
+        if border < 0:
+            words = [0] * len(rows)
+        else:
+            words = WindowBits.of(state).plane(border)[rows].tolist()
+        notes = {word: _notes(word, batch.radius) for word in set(words)}
+        deque(map(dict.update, map(_SCRATCH, states), map(notes.__getitem__, words)), maxlen=0)
+
+
+@lru_cache(maxsize=4096)
+def _notes(border: int, radius: int) -> dict[str, object]:
+    """What :class:`SenseBoundary` notes for a window whose border cells are the bits of
+    ``border``, in the order it writes them."""
+    if not border:
+        return {"at_border": False, "in_middle": True, "toward_middle": None}
+    away = _away_from(border, radius)
+    return {
+        "at_border": bool(border & int(geometry(radius).near)),
+        "in_middle": False,
+        "toward_middle": Move(away) if away else None,
+    }
+
+
+_SCRATCH = attrgetter("scratch")
 
 
 # -- movement ---------------------------------------------------------------------------
 
 
+@twin_of(MoveRelative)
 class MoveRelativeKernel(BatchKernel):
     """Batch twin of the relative movers: on their own initiative they abstain."""
 
-    agent_class = MoveRelative
-    proposes = False
+    reads = ("delegated",)
 
 
+@twin_of(Wander)
 class WanderKernel(BatchKernel):
     """Batch twin of :class:`Wander`: keep heading, turn toward the middle at the border,
     else turn at random with the robot's own generator, drawn as the per-robot code does."""
 
-    agent_class = Wander
-    reads_scratch = ("at_border", "toward_middle")
+    reads = ("rng", "scratch.at_border", "scratch.toward_middle")
+    draws = True
 
     def parameters(self, agent: Wander) -> Hashable:
         return float(agent.turn_probability)
@@ -305,14 +339,15 @@ _CLOSEST_COUNT, _CLOSEST = _closest_steps()
 _BIT = 1 << np.arange(8)
 
 
+@twin_of(CollisionGuard)
 class CollisionGuardKernel(WindowKernel):
     """Batch twin of :class:`CollisionGuard`: an intended step into a blocked, occupied or
     avoided cell becomes the open step that turns least from it (ties drawn from the
     robot's generator); with no open step the robot stays."""
 
-    agent_class = CollisionGuard
     mirrors = ("propose", "perceive", "legalise")
-    proposes = False
+    reads = ("avoid", "rng")
+    draws = True
 
     def legalise(self, slot: Slot, state: BatchState) -> np.ndarray:
         bits = WindowBits.of(state)

@@ -5,7 +5,7 @@ fields of :class:`~smca.core.percept.Percept` with a leading robot axis). Minds 
 one structure are then decided together: every agent with a vectorised twin (a
 :class:`BatchKernel`) decides with numpy over robots, and every agent without one is asked
 robot by robot at its place in the Additive Dominating Structure, with that robot's
-percept and mind state (:mod:`smca.core.batch_rows`). Both ways choose the same moves:
+percept and mind state (:mod:`smca.batch.rows`). Both ways choose the same moves:
 each kernel reproduces its agent's per-robot code, tie-breaks included, every random
 draw comes from the robot's own ``mind.state.rng`` in the per-robot order, and a robot
 whose cycle the kernels cannot follow (a delegation, say) finishes it robot by robot.
@@ -18,7 +18,11 @@ Decided one by one, always: minds that override ``decide``, record traces, hold 
 that reads the trace (``reads_trace``) or a guard without a twin. What a batch decision
 leaves out: it records no :class:`~smca.core.trace.CycleTrace` (``last_trace`` stays
 ``None``), and between cycles the per-cycle blackboard of a robot decided in batch holds
-what its senses wrote, not what its twins wrote while deciding.
+what its agents without a twin saw, not what its twins' agents would have written.
+
+Rows never meet: a row's decision depends on its own percept, its mind and its
+generator alone, so the rows of one batch may come from different worlds (the minds of
+several worlds in one :class:`BatchMinds`, ``which`` naming each row's mind).
 
 At a hundred rows numpy's fixed cost per call outweighs the work, so the kernels pick
 the cheaper spelling where two are equal (``mask.nonzero()[0]`` for ``np.flatnonzero``,
@@ -29,54 +33,20 @@ from __future__ import annotations
 
 import warnings
 from collections.abc import Sequence
-from typing import NamedTuple
 
 import numpy as np
 
-from smca.core.action import MOVES, Action
-from smca.core.batch_group import MindGroup, groups_of
-from smca.core.kernels import (
-    BatchKernel,
-    BatchState,
-    Slot,
-    kernel_for,
-    register_kernel,
-    registered_kernels,
-)
+from smca.batch.group import MindGroup
+from smca.batch.percepts import PerceptBatch
+from smca.batch.plan import groups_of
+from smca.batch.shadow import compare, copies, shadow_by_default
+from smca.batch.state import BatchDecision
+from smca.core.action import Action
 from smca.core.mind import Mind
-from smca.core.percept_batch import PerceptBatch, RowPercept
-
-__all__ = [
-    "MOVES",
-    "BatchDecision",
-    "BatchKernel",
-    "BatchMinds",
-    "BatchState",
-    "BatchWarning",
-    "PerceptBatch",
-    "RowPercept",
-    "Slot",
-    "decide_batch",
-    "kernel_for",
-    "register_kernel",
-    "registered_kernels",
-]
 
 
 class BatchWarning(UserWarning):
     """Some minds asked to decide in batch are decided robot by robot, and why."""
-
-
-class BatchDecision(NamedTuple):
-    """What :meth:`BatchMinds.decide` chose for a batch, row by row."""
-
-    moves: np.ndarray
-    """(m,) move codes."""
-    decision_costs: np.ndarray
-    """(m,) energy each mind spent deciding."""
-    actions: dict[int, Action]
-    """The full :class:`Action` of the rows decided one by one, or that asked the body
-    for something (a new perception radius, a power level)."""
 
 
 class BatchMinds:
@@ -91,10 +61,16 @@ class BatchMinds:
     calls whenever someone else may have changed them (e.g. after a user's per-cycle
     hook, which may even reset a mind). Parameters a proposal changes (``adjust``) are
     read again by the batch itself.
+
+    ``shadow=True`` (default: the environment variable ``SMCA_BATCH_SHADOW``) runs the
+    reference beside every decision and raises
+    :class:`~smca.batch.shadow.ShadowMismatch` at the first difference
+    (:mod:`smca.batch.shadow`).
     """
 
-    def __init__(self, minds: Sequence[Mind]) -> None:
+    def __init__(self, minds: Sequence[Mind], *, shadow: bool | None = None) -> None:
         self.minds = list(minds)
+        self.shadow = shadow_by_default() if shadow is None else bool(shadow)
         indices, self.reasons = groups_of(self.minds)
         """Mind index -> why it is decided one by one."""
         self.group_of = np.full(len(self.minds), -1, dtype=np.int64)
@@ -143,6 +119,17 @@ class BatchMinds:
         which = batch.index if which is None else np.asarray(which, dtype=np.int64)
         if which.shape != (len(batch),):
             raise ValueError(f"which needs one mind index per row ({len(batch)})")
+        if not self.shadow:
+            return self._decide(batch, which)
+        indices = list(dict.fromkeys(which.tolist()))
+        reference = dict(zip(indices, copies([self.minds[i] for i in indices]), strict=True))
+        decision = self._decide(batch, which)
+        groups = self.group_of[which]
+        asks = np.array([g < 0 or self.groups[g].plan.mixed for g in groups.tolist()], dtype=bool)
+        compare(batch, which, decision, self.minds, reference, asks)
+        return decision
+
+    def _decide(self, batch: PerceptBatch, which: np.ndarray) -> BatchDecision:
         moves = np.zeros(len(batch), dtype=np.int64)
         costs = np.zeros(len(batch))
         actions: dict[int, Action] = {}

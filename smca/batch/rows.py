@@ -1,0 +1,488 @@
+"""Agents without a batch twin, asked robot by robot inside a batch decision.
+
+Each is asked at its place in the Additive Dominating Structure, with the robot's
+percept (a :class:`~smca.batch.percepts.RowPercept` of its own, which the agent may
+keep) and its mind's own state. Before a robot's first question its state is begun for
+the cycle exactly as deciding alone begins it (:meth:`MindState.begin_cycle`) and holds
+what the twins' perceiving agents have written by then: each twin's kernel writes it
+(:meth:`BatchKernel.write`) or, for a kernel that has no writer, its agent perceives
+robot by robot.
+
+The answer joins the batch: an abstention leaves the robot to the agents below, an
+action decides it, and the kinds the agent adds to ``state.avoid`` reach the guard.
+Anything the twins cannot follow from there (a delegation, a proposal that only tunes,
+a changed note a twin's agent reads, a kind taken out of the avoid set) makes the rest
+of that robot's cycle run robot by robot, through the mind's own steps from that point
+on (:meth:`Mind.follow`, :meth:`Mind.descend`, :meth:`Mind.conclude`). Either way the
+robot makes exactly the moves, costs and random draws it would make alone.
+
+After the decision every robot of the group holds its percept in ``state.last_percept``
+and the cycle in ``state.cycle``, as deciding alone leaves them; ``state.last_trace`` is
+:data:`~smca.batch.state.NO_TRACE`.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from collections.abc import Callable, Iterable, Sequence
+from itertools import compress, repeat
+from operator import attrgetter, is_, itemgetter, methodcaller
+from typing import Any
+
+import numpy as np
+
+from smca.batch.contract import BatchKernel, Slot
+from smca.batch.members import Members
+from smca.batch.percepts import RowPercept, row_view, row_views
+from smca.batch.plan import GroupPlan, RowStep, Tier
+from smca.batch.state import NO_TRACE, BatchState
+from smca.core.action import Action, Move
+from smca.core.agent import Agent, MindState, Proposal, checked_proposal
+from smca.core.errors import AgentError, agent_failure, call_agent
+from smca.core.layer import ask
+from smca.core.mind import Mind
+from smca.core.trace import CycleTrace
+
+_ABSENT = object()
+"""Noted for a robot whose ``scratch`` lacks an entry the twins read."""
+
+
+class RowAsker:
+    """Asks the agents without a twin of one group decision, robot by robot."""
+
+    def __init__(
+        self, members: Members, plan: GroupPlan, state: BatchState, slots: Sequence[Slot | None]
+    ) -> None:
+        batch = state.batch
+        m = len(batch)
+        self.members = members
+        self.plan = plan
+        self.state = state
+        self.slots = slots
+        self.batch = batch
+        self.cycle = batch.cycle
+        self.member: list[int] = state.members.tolist()
+        """Row ``j`` is member ``member[j]``."""
+        self.views: list[RowPercept | None] = [None] * m
+        self.states: list[MindState | None] = [None] * m
+        """Row ``j``'s state once begun for this cycle."""
+        self.avoided: list[frozenset[str]] = [frozenset()] * m
+        """What the twins take row ``j``'s ``state.avoid`` to hold (for begun rows)."""
+        self.noted: list[Any] = [()] * m
+        """The ``scratch`` entries twins read (``plan.watched``), as the twins left them."""
+        self._watched = _reader(plan.watched)
+        self.step = 0
+        """Perceive steps run so far."""
+        self.solo: dict[int, Action] = {}
+        """Rows decided robot by robot from some point on: their whole action."""
+        self.solo_from_start: list[int] = []
+        self.intended: dict[int, Action] = {}
+        """Rows an agent without a twin decided with an action, which the batch's guard
+        makes legal."""
+        self._new_avoid: dict[frozenset[int], list[int]] = {}
+        self._begun = 0
+        """How many rows have their state begun (``states`` not ``None``)."""
+        self._viewed = 0
+        """How many rows have their view."""
+
+    # -- a robot's percept and state -----------------------------------------------
+    def view(self, row: int) -> RowPercept:
+        """Row ``row``'s percept, the same object all cycle long."""
+        view = self.views[row]
+        if view is None:
+            view = self.views[row] = row_view(self.batch, row)
+            self._viewed += 1
+        return view
+
+    def _views(self, rows: list[int]) -> None:
+        """Make sure each of ``rows`` has its percept view."""
+        views = self.views
+        missing = rows if self._viewed == 0 else [row for row in rows if views[row] is None]
+        if missing:
+            self._viewed += len(missing)
+            _scatter(views, missing, row_views(self.batch, missing))
+
+    def begin(self, rows: list[int]) -> None:
+        """Begin the states of ``rows`` not begun yet, and write into them what the
+        perceive steps run so far wrote."""
+        states = self.states
+        fresh = rows if self._begun == 0 else [row for row in rows if states[row] is None]
+        if not fresh:
+            return
+        self._begun += len(fresh)
+        begun = list(map(self.members.states.__getitem__, map(self.member.__getitem__, fresh)))
+        _scatter(states, fresh, begun)
+        _each(methodcaller("begin_cycle", self.cycle), begun)
+        for index in range(self.step):
+            self._write(index, fresh, begun)
+        self._note(fresh, begun)
+
+    def _write(self, index: int, rows: list[int], states: list[MindState]) -> None:
+        """What the twin of perceive step ``index`` wrote, written into ``states`` (of
+        ``rows``): by its kernel, or by each robot's agent perceiving."""
+        position, kernel = self.plan.perceive_steps[index]
+        if type(kernel).write is not BatchKernel.write:
+            kernel.write(self.slots[position], self.state, rows, states)
+            return
+        agents, member, cycle = self.members.column(position), self.member, self.cycle
+        row = -1
+        try:
+            for row, state in zip(rows, states, strict=True):
+                call_agent(agents[member[row]], "perceive", cycle, self.view(row), state)
+        except AgentError as error:
+            self._named(error, row)
+            raise
+
+    def _note(self, rows: list[int], states: list[MindState]) -> None:
+        """Note what the twins take ``states`` (of ``rows``) to hold."""
+        _scatter(self.avoided, rows, list(map(frozenset, map(_avoid_of, states))))
+        read = self._watched
+        if read is not None:
+            try:
+                notes = list(map(read, map(_scratch_of, states)))
+            except KeyError:  # some robot's scratch lacks an entry
+                notes = [_read_or_absent(read, state.scratch) for state in states]
+            _scatter(self.noted, rows, notes)
+
+    def _diverged(self, row: int, state: MindState) -> bool:
+        """Whether the agent just asked changed the robot's state in a way the twins
+        cannot follow; kinds it added to ``avoid`` go to the batch."""
+        if state.delegated or state.selected_by is not None:
+            return True
+        avoid, avoided = state.avoid, self.avoided[row]
+        if avoid != avoided:
+            if not avoid >= avoided:
+                return True
+            codes = frozenset(self.state.avoid_codes(avoid - avoided))
+            if codes:
+                self._new_avoid.setdefault(codes, []).append(row)
+            self.avoided[row] = frozenset(avoid)
+        return self._watched is not None and not _same(
+            self._watched, state.scratch, self.noted[row]
+        )
+
+    def _flush_avoid(self) -> None:
+        for codes, rows in self._new_avoid.items():
+            self.state.avoid(codes, np.array(rows, dtype=np.int64))
+        self._new_avoid.clear()
+
+    def _named(self, error: AgentError, row: int) -> None:
+        """Name the robot of ``row`` in ``error``, as deciding alone names it."""
+        if error.robot is None and row >= 0:
+            error.robot = int(self.batch.index[row])
+
+    # -- perceiving ----------------------------------------------------------------
+    def perceive(self, index: int, position: int) -> None:
+        """Perceive step ``index``, of an agent without a twin: the agent at ``position``
+        of every robot takes in its percept."""
+        self.step = index
+        rows = range(len(self.member))
+        self.begin(rows)
+        agents, member, states = self.members.column(position), self.member, self.states
+        cycle = self.cycle
+        solo = set(self.solo_from_start)
+        row = -1
+        try:
+            for row in rows:
+                state = states[row]
+                call_agent(agents[member[row]], "perceive", cycle, self.view(row), state)
+                if row not in solo and self._diverged(row, state):
+                    solo.add(row)
+                    self.solo_from_start.append(row)
+        except AgentError as error:
+            self._named(error, row)
+            raise
+        self.step = index + 1
+        self._flush_avoid()
+
+    def perceived_by_twin(self, index: int) -> None:
+        """After a twin's perceive step ``index``: what it wrote, in the begun states."""
+        self.step = index + 1
+        begun = [row for row, state in enumerate(self.states) if state is not None]
+        if begun:
+            states = [self.states[row] for row in begun]
+            self._write(index, begun, states)
+            self._note(begun, states)
+
+    def perceived(self, steps: int) -> None:
+        """After the perceive steps: robots whose perceiving left the batch decide."""
+        self.step = steps
+        row = -1
+        try:
+            for row in self.solo_from_start:
+                self._alone(row, 0, None, None, 0.0, CycleTrace(self.cycle))
+        except AgentError as error:
+            self._named(error, row)
+            raise
+
+    # -- asking --------------------------------------------------------------------
+    def ask(self, tier: Tier, step: RowStep, cost: np.ndarray) -> None:
+        """The agents of ``step`` answer for every pending robot, in order."""
+        rows = self.state.pending.nonzero()[0].tolist()
+        self.begin(rows)
+        decided: list[int] = []
+        moves: list[int] = []
+        if len(step.positions) == 1 and not step.layer_wide:
+            self._ask_one(tier, step, cost, rows, decided, moves)
+        else:
+            self._ask_each(tier, step, cost, rows, decided, moves)
+        self._flush_avoid()
+        if decided:
+            self.state.decide(np.array(decided, dtype=np.int64), np.array(moves, dtype=np.int64))
+
+    def _ask_one(
+        self,
+        tier: Tier,
+        step: RowStep,
+        cost: np.ndarray,
+        rows: list[int],
+        decided: list[int],
+        moves: list[int],
+    ) -> None:
+        """One agent answers for each robot of ``rows``. The usual answer, an abstention
+        that changed nothing the twins read, costs the call and a look at the state."""
+        agents, member, states = self.members.column(step.positions[0]), self.member, self.states
+        self._views(rows)
+        views, avoided, noted, read, cycle = (
+            self.views,
+            self.avoided,
+            self.noted,
+            self._watched,
+            self.cycle,
+        )
+        row = -1
+        try:
+            for row in rows:
+                state, agent = states[row], agents[member[row]]
+                try:
+                    proposal = agent.propose(views[row], state)
+                except BaseException as exc:
+                    raise agent_failure(agent, "propose", cycle, exc)  # noqa: B904
+                if proposal is None:
+                    if read is not None:
+                        try:
+                            same = read(state.scratch) == noted[row]
+                        except (KeyError, ValueError, TypeError):
+                            same = False  # _diverged looks closer
+                    else:
+                        same = True
+                    if (
+                        not same
+                        or state.delegated
+                        or state.selected_by is not None
+                        or state.avoid != avoided[row]
+                    ) and self._diverged(row, state):
+                        self._resume(row, tier, step, cost[row])
+                    continue
+                proposal = checked_proposal(agent, proposal, cycle)
+                self._answer(row, tier, agent, proposal, cost[row], decided, moves)
+        except AgentError as error:
+            self._named(error, row)
+            raise
+
+    def _ask_each(
+        self,
+        tier: Tier,
+        step: RowStep,
+        cost: np.ndarray,
+        rows: list[int],
+        decided: list[int],
+        moves: list[int],
+    ) -> None:
+        """The agents of ``step`` (several, or the layer's own ``arbitrate``) answer for
+        each robot of ``rows``."""
+        minds, agents = self.members.minds, self.members.agents
+        member, states = self.member, self.states
+        row = -1
+        try:
+            for row in rows:
+                state, view = states[row], self.view(row)
+                if step.layer_wide:
+                    plan = minds[member[row]].plan[tier.index]
+                    result = plan.layer.arbitrate(plan.volunteers, view, state)
+                else:
+                    result = _first(agents[member[row]], step.positions, view, state)
+                if result is None:
+                    if self._diverged(row, state):
+                        self._resume(row, tier, step, cost[row])
+                    continue
+                self._answer(row, tier, *result, cost[row], decided, moves)
+        except AgentError as error:
+            self._named(error, row)
+            raise
+
+    def _answer(
+        self,
+        row: int,
+        tier: Tier,
+        agent: Agent,
+        proposal: Proposal,
+        cost: float,
+        decided: list[int],
+        moves: list[int],
+    ) -> None:
+        """Row ``row``'s winning proposal at ``tier``: an action the twins can follow
+        joins the batch, anything else takes the rest of the cycle robot by robot."""
+        state = self.states[row]
+        follows = not self._diverged(row, state)
+        record = CycleTrace(self.cycle)
+        outcome = self._follow(row, tier.level, agent, proposal, record)
+        if follows and isinstance(outcome, Action):
+            decided.append(row)
+            moves.append(outcome.move)
+            self.intended[row] = outcome
+        else:
+            self._carry(row, tier.index, agent, outcome, cost, record)
+
+    def _follow(
+        self, row: int, level: str, agent: Agent, proposal: Proposal, record: CycleTrace
+    ) -> Action | str | None:
+        member = self.member[row]
+        outcome = self.members.minds[member].follow(level, agent, proposal, record)
+        if any(not key.startswith("body.") for key in proposal.adjust):
+            self.members.dirty.add(member)  # the kernels read parameters again
+        return outcome
+
+    def _resume(self, row: int, tier: Tier, step: RowStep, cost: float) -> None:
+        """Row ``row`` abstained after changing what the twins read: the rest of its
+        layer's volunteers and the layers below, robot by robot."""
+        record = CycleTrace(self.cycle)
+        if step.rest is not None:
+            state = self.states[row]
+            plan = self.members.minds[self.member[row]].plan[tier.index]
+            rest = plan.volunteers[step.rest :]
+            state.delegated, state.selected_by = False, None
+            result = plan.layer.arbitrate(rest, self.view(row), state) if rest else None
+            if result is not None:
+                agent, proposal = result
+                outcome = self._follow(row, tier.level, agent, proposal, record)
+                self._carry(row, tier.index, agent, outcome, cost, record)
+                return
+        self._alone(row, tier.index + 1, None, None, cost, record)
+
+    # -- robots that leave the batch -----------------------------------------------
+    def _carry(
+        self,
+        row: int,
+        index: int,
+        agent: Agent,
+        outcome: Action | str | None,
+        cost: float,
+        record: CycleTrace,
+    ) -> None:
+        """The rest of row ``row``'s cycle after layer ``index`` chose ``outcome``."""
+        if isinstance(outcome, Action):
+            self._conclude(row, record, outcome, cost)
+        elif outcome is not None:
+            self._alone(row, index + 1, outcome, agent.name, cost, record)
+        else:
+            self._alone(row, index + 1, None, None, cost, record)
+
+    def _alone(
+        self,
+        row: int,
+        start: int,
+        selected: str | None,
+        selector: str | None,
+        cost: float,
+        record: CycleTrace,
+    ) -> None:
+        """The rest of row ``row``'s cycle, robot by robot, from layer ``start`` of its
+        mind's plan on."""
+        mind = self.members.minds[self.member[row]]
+        view = self.view(row)
+        intended, cost = mind.descend(view, record, start, selected, selector, float(cost))
+        self._conclude(row, record, intended, cost)
+
+    def _conclude(self, row: int, record: CycleTrace, intended: Action | None, cost: float) -> None:
+        mind = self.members.minds[self.member[row]]
+        self.solo[row] = mind.conclude(self.view(row), record, intended, float(cost))
+        self.state.decide(row, Move.STAY)  # out of the batch; STAY draws nothing at its guard
+
+    # -- the end of the decision ---------------------------------------------------
+    def conclude(self, moves: np.ndarray, cost: np.ndarray) -> dict[int, Action]:
+        """Fold the robots decided alone into ``moves`` and ``cost``, leave every robot's
+        state as the cycle leaves it, and return the full action of every row that asked
+        the body for something or was decided alone."""
+        actions = dict(self.solo)
+        for row, action in self.solo.items():
+            moves[row] = action.move
+            cost[row] = action.decision_cost
+        states, intended = self.states, self.intended
+        every = list(range(len(states)))
+        asked = every if self._begun == len(states) else [r for r in every if states[r] is not None]
+        bodies = map(_body_of, map(states.__getitem__, asked))
+        for row in intended.keys() | set(compress(asked, bodies)):
+            if row in self.solo:
+                continue
+            body, mine = states[row].body, intended.get(row)
+            if body or (mine is not None and mine.power_level is not None):
+                move = Move(int(moves[row]))
+                actions[row] = Mind.action(move, mine, body, float(cost[row]))
+        self._views(every)
+        untouched = [] if len(asked) == len(states) else [r for r in every if states[r] is None]
+        if untouched:
+            left = list(
+                map(self.members.states.__getitem__, map(self.member.__getitem__, untouched))
+            )
+            _each(setattr, left, repeat("cycle"), repeat(self.cycle))
+            _scatter(states, untouched, left)
+        _each(setattr, states, repeat("last_percept"), self.views)
+        _each(setattr, states, repeat("last_trace"), repeat(NO_TRACE))
+        return actions
+
+
+def _first(
+    agents: list[Agent], positions: tuple[int, ...], percept: RowPercept, state: MindState
+) -> tuple[Agent, Proposal] | None:
+    """The first of the agents at ``positions`` that proposes, and its proposal."""
+    for position in positions:
+        agent = agents[position]
+        proposal = ask(agent, percept, state)
+        if proposal is not None:
+            return agent, proposal
+    return None
+
+
+_avoid_of = attrgetter("avoid")
+_body_of = attrgetter("body")
+_scratch_of = attrgetter("scratch")
+
+
+def _each(function: Callable[..., Any], *iterables: Iterable[Any]) -> None:
+    """``function`` called on each item of ``iterables``, in a loop that runs in C: the
+    loops over every robot of a batch."""
+    deque(map(function, *iterables), maxlen=0)
+
+
+def _scatter(target: list[Any], rows: list[int], values: list[Any]) -> None:
+    """``target[rows[i]] = values[i]`` for each ``i``."""
+    if len(rows) == len(target):  # every row, in order: the usual case
+        target[:] = values
+        return
+    for row, value in zip(rows, values, strict=True):
+        target[row] = value
+
+
+def _reader(keys: tuple[str, ...]) -> Callable[[dict[str, Any]], Any] | None:
+    """What reads the ``scratch`` entries ``keys`` (``None`` for none)."""
+    return itemgetter(*keys) if keys else None
+
+
+def _same(read: Callable[[dict[str, Any]], Any], scratch: dict[str, Any], noted: Any) -> bool:
+    """Whether ``scratch`` still holds the entries noted (equal values: the twins read
+    them as values)."""
+    try:
+        return read(scratch) == noted
+    except KeyError:
+        return noted is _ABSENT
+    except (ValueError, TypeError):  # values without a plain truth (arrays): by identity
+        values = read(scratch)
+        return type(noted) is tuple and all(map(is_, values, noted)) or values is noted
+
+
+def _read_or_absent(read: Callable[[dict[str, Any]], Any], scratch: dict[str, Any]) -> Any:
+    try:
+        return read(scratch)
+    except KeyError:
+        return _ABSENT
