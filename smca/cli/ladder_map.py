@@ -119,7 +119,8 @@ def gain_tables(result: dict[str, Any]) -> list[Table]:
                 cells.append(
                     number(c["diff"], sign=True) + ("*" if significant(c, quick=quick) else "")
                 )
-            out.add_row(condition_label(condition), *cells)
+            # robustness checks are named in the caption: the table keeps 80 columns
+            out.add_row(condition_label({**condition, "robustness_of": None}), *cells)
         tables.append(out)
     return tables
 
@@ -130,10 +131,16 @@ def _marks(result: dict[str, Any], quick: bool, note: Any) -> str:
     families = result.get("families")
     if quick or not families:
         return note(quick)
+    checks = [
+        f"{c['name']} of {c['robustness_of']}"
+        for c in result["conditions"]
+        if c.get("robustness_of")
+    ]
+    robustness = f" ({', '.join(checks)})" if checks else ""
     text = (
         f"* Holm's p < 0.05 over the map's family ({families['primary']['tests']} tests; "
-        f"robustness checks (R): {families['robustness']['tests']} of their own; BH q in "
-        "ladder_map.json)"
+        f"the robustness checks{robustness}: {families['robustness']['tests']} tests of "
+        "their own; BH q in ladder_map.json)"
     )
     if result.get("own_minds"):
         text += "; own minds: * p < 0.05, outside the family, uncorrected"
