@@ -54,14 +54,17 @@ def tabular_bytes(interferers: int, bin_db: float) -> tuple[int, bool]:
 def madqrl_bytes(interferers: int, replay: int = 2000, window: int = 11) -> int:
     """Real footprint of a MADQRL learner whose observation has 2 + interferers values,
     after one update (so the optimiser state exists) with a full replay preallocated."""
-    from fungus_world.link import MADQRLSettings
+    from fungus_world.radio_learning import RADIO_LEARNING
     from smca.learning import EpsilonSchedule, MADQRLLearner
 
     d = 2 + interferers
     side = math.ceil(math.sqrt((d + 1) * window + d))
-    settings = MADQRLSettings(window=window, replay_capacity=replay)
+    settings = RADIO_LEARNING.madqrl.model_copy(
+        update={"window": window, "replay_capacity": replay}
+    )
     learner = MADQRLLearner(
         settings.learner_config(
+            "transmitter",
             N_ACTIONS,
             0,
             EpsilonSchedule(),

@@ -21,12 +21,9 @@ from pydantic import (
 )
 
 from fungus_world.field.mindconfig import FieldMinds
-from fungus_world.link.presets import (
-    TUNED_LEARNING,
-    PresetConfig,
-    tuned_epsilon,
-)
+from fungus_world.link.presets import PresetConfig
 from fungus_world.radio import RadioConfig
+from fungus_world.radio_learning import TUNED_LEARNING, tuned_epsilon
 
 
 class TaskSpec(BaseModel):

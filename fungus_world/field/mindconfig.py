@@ -13,22 +13,14 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
-from fungus_world.link.presets import MADQRLSettings, RadioLearning, deep_merge
-from smca.learning import EpsilonSchedule
+from fungus_world.link.presets import deep_merge
+from fungus_world.radio_learning import RADIO_LEARNING, RadioLearning
 
-FIELD_LEARNING = RadioLearning(
-    madqrl=MADQRLSettings(learning_rate=0.0003),
-    transmitter_epsilon=EpsilonSchedule(start=0.9, end=0.001, decay_steps=80),
-    receiver_epsilon=EpsilonSchedule(start=0.9, end=0.001, decay_steps=80),
-)
-"""The paper preset's learners in the field. A robot decides only in the slots it sends
-(power) or is sent to (mobility): in the experiment's field some 3-8 decisions an
-iteration per acting learner (measured; EXPERIMENTS.md), so epsilon falls 0.9 -> 0.001
-over 80 decisions, which the least active acting learner makes by about iteration 25
-(ours; a random link move is a 100 m drive, worth nine slots of streaming). The SGD step
-is 0.0003: at the link's 0.001 the field's learners diverged on 4 of 4 seeds (their
-SINR rewards reach 50 dB between neighbouring cells), at 0.0003 and 0.0001 on none of
-those seeds over 40 iterations."""
+FIELD_LEARNING = RADIO_LEARNING
+"""The field's learners: the one learner configuration of both scenarios
+(:data:`fungus_world.radio_learning.RADIO_LEARNING`, the paper preset), read, not copied:
+each robot's discount, step and reward unit, the memory and the epsilon schedules are the
+link's."""
 
 
 class FieldBDISettings(BaseModel):

@@ -11,13 +11,14 @@ from fungus_world.link.config import (
     LearnerOverrides,
     LinkConfig,
 )
-from fungus_world.link.presets import (
+from fungus_world.link.presets import PRESETS, deep_merge
+from fungus_world.radio_learning import (
     LEARNER_KINDS,
-    PRESETS,
-    MADQRLSettings,
+    MADQRLLearning,
     RadioLearning,
+    RoleLearning,
+    TableLearning,
     TableSettings,
-    deep_merge,
 )
 from fungus_world.link.result import SLOT_ARRAYS, LinkResult, window_summary
 from fungus_world.link.scenario import (
@@ -44,8 +45,10 @@ __all__ = [
     "LinkConfig",
     "LinkResult",
     "LinkScenario",
-    "MADQRLSettings",
+    "MADQRLLearning",
     "RadioLearning",
+    "RoleLearning",
+    "TableLearning",
     "TableSettings",
     "arm_policy",
     "deep_merge",

@@ -41,17 +41,16 @@ from pydantic import (
     model_validator,
 )
 
-from fungus_world.link.presets import (
+from fungus_world.link.presets import PresetConfig, deep_merge
+from fungus_world.radio import RadioConfig
+from fungus_world.radio_learning import (
     LEARNER_KINDS,
+    RADIO_LEARNING,
     TUNED_LEARNING,
-    MADQRLSettings,
-    PresetConfig,
     RadioLearning,
     TableSettings,
-    deep_merge,
     tuned_epsilon,
 )
-from fungus_world.radio import RadioConfig
 from smca.learning import EpsilonSchedule, MADQRLConfig, TabularQConfig
 
 DEFAULT_LINK_RADIO = RadioConfig(
@@ -69,48 +68,32 @@ paper's eq. 1) and (ours) a 10 s slot (one move), 0.5 W of radio circuit power w
 transmitting, shadowing of 8 dB (the notes' upper end), 20 m decorrelation (their lower
 end) on a 5 m map, all at the receiver, and Rician K = 10 dB (the notes' open-field LOS)."""
 
-LINK_LEARNING = RadioLearning(
-    madqrl=MADQRLSettings(
-        gamma=0.0,
-        learning_rate=0.003,
-        receiver_gamma=0.9,
-        receiver_learning_rate=0.001,
-        receiver_reward_scale=20.0,
-    ),
-    transmitter_epsilon=EpsilonSchedule(start=0.9, end=0.001, decay_steps=1000),
-    receiver_epsilon=EpsilonSchedule(start=0.9, end=0.001, decay_steps=1000),
-)
-"""The paper preset's learners in the link. The discount, step and reward units are ours
-(the paper gives none), one per robot, from what each robot's choice does (pilots on
-seeds other than the default run's, EXPERIMENTS.md): A's power changes only its own
-slot's rate (the channel does not remember it), so A's discount is 0 (eq. 9 without the
-bootstrapped max over 50 noisy Q-values, which only adds noise) and its step 0.003; a
-move of B pays over the slots after it (a 77 J move must buy nine slots of streaming),
-so B's discount is 0.9 (a horizon of ten slots; at 0.6 a move pays only for a lasting
-gain of 4 dB against D_S = 10 dB), and B's utility in dB is divided by 20 dB so that
-plain SGD fits Q-values of order one (unscaled, the TD errors of about 10 dB grew B's
-weights until they diverged; with a discount of 0.9 within six iterations).
+LINK_LEARNING = RADIO_LEARNING
+"""The link's learners: the one learner configuration of both scenarios
+(:data:`fungus_world.radio_learning.RADIO_LEARNING`, the paper preset), read, not copied.
+Both robots decide every slot, so a learner makes T = 100 decisions an iteration and its
+epsilon reaches its floor in ten iterations, well before the first reported one (25)."""
 
-Both robots decide every slot, so a learner
-makes T = 100 decisions an iteration: epsilon falls 0.9 -> 0.001 over the first 1000
-decisions (10 iterations; MADQRL's first W = 11 are random), and from iteration 11 on,
-well before the first reported one (25), one choice in a thousand explores (ours: a
-random move costs about nine slots of streaming; at a floor of 0.01 exploration moves
-alone cost some 8% of the energy)."""
+RING_E_LEARNING: dict[str, Any] = {"madqrl": {"replay_capacity": 2000}}
+"""A ``learning`` table that bounds MADQRL's experience memory E to a ring of 2000, as the
+paper preset had it before E followed Algorithm 1 (unbounded); the link records made
+before then reproduce with it (the ablation of the memory)."""
 
 SHARED_LINK_LEARNING: dict[str, Any] = {
     "madqrl": {
         "gamma": 0.6,
         "learning_rate": 0.001,
-        "receiver_gamma": 0.6,
-        "receiver_learning_rate": 0.001,
-        "receiver_reward_scale": 1.0,
+        "reward_scale": 1.0,
+        "replay_capacity": 2000,
+        "transmitter": {"gamma": None, "step": None, "reward_scale": None},
+        "receiver": {"gamma": None, "step": None, "reward_scale": None},
     }
 }
 """A ``learning`` table that gives both robots' MADQRL learners the paper preset's earlier
-settings: one discount 0.6 (GZHU) and one step 0.001 for both, utilities as given. The
-records in ``experiments/results/paper/link-longer`` and ``link-interferer`` were made
-with it; it is also the ablation of the per-robot settings."""
+settings: one discount 0.6 (GZHU) and one step 0.001 for both, utilities as given, E a
+ring of 2000. The records in ``experiments/results/paper/link-longer`` and
+``link-interferer`` were made with it; it is also the ablation of the per-robot
+settings."""
 
 LINK_PRESETS: dict[str, dict[str, Any]] = {
     "paper": {},
@@ -305,7 +288,8 @@ class LinkConfig(PresetConfig, BaseModel):
     )
     learning: RadioLearning = Field(
         LINK_LEARNING,
-        description="How A's and B's learners learn (the preset's named settings).",
+        description="How A's and B's learners learn (fungus_world.radio_learning: the "
+        "one learner configuration of both scenarios).",
     )
     learner_a: LearnerOverrides = Field(
         default_factory=LearnerOverrides, description="Changes to A's learner config."

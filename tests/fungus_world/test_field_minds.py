@@ -17,6 +17,7 @@ from fungus_world.field import (
     run_field,
 )
 from smca.core import Mind
+from fungus_world.link import LinkConfig
 from smca.learning import MADQRLLearner, TabularQLearner
 from smca.learning.radio_agents import (
     LinkMobilityLearner,
@@ -66,9 +67,11 @@ def test_paper_and_tuned_settings_reach_the_field_learners():
     assert (c.optimizer, c.loss, c.batch_size, c.learning_starts) == ("sgd", "mse", 1, 1)
     assert c.epsilon == paper.minds.learning.transmitter_epsilon
     assert mobility.move_cost_db == paper.minds.move_cost_db
-    for learner in (power.learner, mobility.learner):  # the link's per-robot settings stay there
-        assert (learner.config.gamma, learner.config.reward_scale) == (0.6, 1.0)
-        assert learner.learning_rate == 0.0003
+    # the one learner configuration of both scenarios: the link's per-robot settings here too
+    assert paper.minds.learning == LinkConfig().learning
+    assert (power.learner.config.gamma, power.learner.learning_rate) == (0.0, 0.003)
+    b = mobility.learner.config
+    assert (b.gamma, b.learning_rate, b.reward_scale) == (0.9, 0.001, 20.0)
 
     tuned = FieldConfig.preset("tuned")
     assert tuned.power_levels == 10 and tuned.transmission == "packet"

@@ -56,7 +56,8 @@ def test_paper_preset_settings_reach_the_learners():
         assert (c.optimizer, c.loss, c.batch_size, c.learning_starts) == ("sgd", "mse", 1, 1)
         assert c.grad_clip_norm is None and c.momentum == 0 and c.weight_decay == 0
         assert c.updates_per_slot == 4 and c.target_sync_interval == 1
-        assert c.network_compute == "numpy"  # plain SGD, the fast path
+        assert c.compute == "numpy"  # plain SGD, the fast path
+        assert c.replay_capacity is None and learner.replay.capacity is None  # E unbounded
         assert type(learner.optimizer).__name__ == "SGD"
         assert c.epsilon.decay_steps == 1000 and c.epsilon.end == 0.001
         assert c.sequence_length == 35 and c.grid_side == 6  # the paper's 6 x 6 state image
@@ -67,26 +68,30 @@ def test_paper_preset_settings_reach_the_learners():
 
 def test_role_settings_reach_only_their_robot():
     cfg = LinkConfig.preset(
-        "paper",
-        {"learning": {"madqrl": {"receiver_gamma": 0.8, "receiver_reward_scale": 4.0}}},
+        "paper", {"learning": {"madqrl": {"receiver": {"gamma": 0.8, "reward_scale": 4.0}}}}
     )
     a, b = cfg.learner_config("a", "madqrl", 0), cfg.learner_config("b", "madqrl", 0)
-    assert (a.gamma, a.reward_scale) == (cfg.learning.madqrl.gamma, 1.0)
-    assert (b.gamma, b.reward_scale) == (0.8, 4.0)
-    steps = LinkConfig.preset("paper", {"learning": {"madqrl": {"receiver_learning_rate": 0.02}}})
+    assert (a.gamma, a.reward_scale) == (0.0, 1.0)  # A keeps the preset's own settings
+    assert (b.gamma, b.reward_scale, b.learning_rate) == (0.8, 4.0, 0.001)
+    steps = LinkConfig.preset("paper", {"learning": {"madqrl": {"receiver": {"step": 0.02}}}})
     assert steps.learner_config("b", "madqrl", 0).learning_rate == 0.02
-    assert steps.learner_config("a", "madqrl", 0).learning_rate == cfg.learning.madqrl.learning_rate
+    assert steps.learner_config("a", "madqrl", 0).learning_rate == 0.003
     shared = LinkConfig.preset("paper", {"learning": SHARED_LINK_LEARNING})  # the ablation
     for robot in ("a", "b"):
         c = shared.learner_config(robot, "madqrl", 0)
         assert (c.gamma, c.learning_rate, c.reward_scale) == (0.6, 0.001, 1.0)
+        assert c.replay_capacity == 2000
     tuned = LinkConfig.preset("tuned")  # the tuned preset keeps one discount and step for both
     assert tuned.learner_config("b", "madqrl", 0).gamma == tuned.learning.madqrl.gamma == 0.3
     assert tuned.learner_config("b", "madqrl", 0).reward_scale == 1.0
-    scale_a = LinkConfig.preset("paper", {"learning": {"madqrl": {"transmitter_reward_scale": 2}}})
-    assert scale_a.learner_config("a", "madqrl", 0).reward_scale == 2.0
-    paper_b = LinkConfig().learner_config("b", "madqrl", 0)
-    assert scale_a.learner_config("b", "madqrl", 0).reward_scale == paper_b.reward_scale
+    # the tables take each robot's own discount and step (alpha) the same way
+    table = {"qlearning_compact": {"transmitter": {"gamma": 0.0, "step": 0.3}}}
+    tables = LinkConfig.preset("paper", {"learning": table})
+    ta, tb = (tables.learner_config(r, "qlearning-compact", 0) for r in ("a", "b"))
+    assert (ta.gamma, ta.alpha) == (0.0, 0.3) and (tb.gamma, tb.alpha) == (0.5, 0.5)
+    assert "reward_scale" in _error(
+        lambda: LinkConfig(learning={"qlearning": {"receiver": {"reward_scale": 2.0}}})
+    )
 
 
 def test_tuned_preset_settings_reach_the_learners():
@@ -96,7 +101,7 @@ def test_tuned_preset_settings_reach_the_learners():
     scenario = LinkScenario(cfg, "madqrl", seed=0)
     c = scenario.learner_a.config
     assert (c.optimizer, c.loss, c.batch_size, c.learning_starts) == ("adam", "huber", 32, 32)
-    assert c.grad_clip_norm == 10.0 and c.gamma == 0.3 and c.network_compute == "matmul"
+    assert c.grad_clip_norm == 10.0 and c.gamma == 0.3 and c.compute == "matmul"
     assert c.epsilon.decay_steps == 40 * 11 and scenario.learner_b.config.epsilon.decay_steps == 360
     assert type(scenario.learner_a.optimizer).__name__ == "Adam"
     table = LinkScenario(cfg, "qlearning-compact", seed=0).learner_a.config

@@ -158,7 +158,7 @@ def test_target_network_is_the_previous_slot_weights():
     drive(learner, obs[:6])
     before = parameters(learner)
     learner.observe(obs[6], 0, 1.0, obs[7])
-    for target, old in zip(learner._target.parameters(), before, strict=True):
+    for target, old in zip(learner.target.parameters(), before, strict=True):
         assert torch.equal(target, old)
     assert small(target_sync_interval=0).memory_breakdown()["target_parameters"] == 0
 

@@ -1,0 +1,180 @@
+"""The three ways a MADQRL learner runs eq. 9's update, one class each with one entry
+point, :meth:`update` (one SGD step on a minibatch drawn from the learner's replay; the
+mean loss back):
+
+- :class:`ModulesUpdate`: the ``nn`` modules and autograd, the reference;
+- :class:`MatmulUpdate`: the same network as matrix products with the gradient written
+  out (:class:`~smca.learning.matmul_q.MatmulQNetwork`), about twice as fast on a CPU;
+- :class:`NumpyUpdate`: numpy on the parameters' own memory (plain SGD only), several
+  times faster at the paper's single-experience steps, and the learner acts through it.
+
+All three draw the same minibatch from the same generator and compute the same targets,
+loss, gradient, weight decay, clipping and step, to float rounding.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+import torch
+import torch.nn.functional as F
+from torch import nn
+
+from smca.learning.matmul_q import MatmulQNetwork, NumpyQNetwork
+
+if TYPE_CHECKING:
+    from smca.learning.madqrl.learner import MADQRLLearner
+
+
+def _stacks(learner: MADQRLLearner) -> bool:
+    """Whether the bootstrap weights equal the online ones at update time (no target
+    network, or one synced before each single update): one forward pass serves both."""
+    c = learner.config
+    return learner.target is None or (c.target_sync_interval == 1 and c.updates_per_slot == 1)
+
+
+class ModulesUpdate:
+    """The update through ``nn`` modules and autograd."""
+
+    def __init__(self, learner: MADQRLLearner) -> None:
+        self.learner = learner
+        self._loss = F.mse_loss if learner.config.loss == "mse" else F.huber_loss
+        self._bootstrap = learner.online if learner.target is None else learner.target
+
+    def update(self) -> float:
+        learner, c = self.learner, self.learner.config
+        batch = learner.replay.sample(c.batch_size, learner.rng)
+        with torch.no_grad():
+            next_q = self._bootstrap(batch.next_states).max(dim=1).values
+            target = batch.rewards + c.gamma * (1.0 - batch.dones) * next_q
+        q = learner.online(batch.states).gather(1, batch.actions.unsqueeze(1)).squeeze(1)
+        loss = self._loss(q, target)
+        optimizer = learner.optimizer
+        optimizer.zero_grad(set_to_none=True)
+        loss.backward()
+        if c.grad_clip_norm is not None:
+            nn.utils.clip_grad_norm_(learner.online_params, c.grad_clip_norm)
+        optimizer.step()
+        return loss.item()
+
+
+class MatmulUpdate:
+    """The update with the network as matrix products: the gradient lands in views of one
+    flat buffer, so clipping is one norm and one scale."""
+
+    def __init__(self, learner: MADQRLLearner) -> None:
+        self.learner = learner
+        side = learner.config.grid_side
+        self._loss = F.mse_loss if learner.config.loss == "mse" else F.huber_loss
+        self.net = MatmulQNetwork(learner.online, side)  # params in online_params order
+        self.target = None if _stacks(learner) else MatmulQNetwork(learner.target, side)
+        params = learner.online_params
+        sizes = [p.numel() for p in params]
+        self.flat_grad = torch.zeros(sum(sizes))
+        pieces = torch.split(self.flat_grad, sizes)
+        self.grads = [g.view_as(p) for g, p in zip(pieces, params, strict=True)]
+
+    @torch.no_grad()
+    def update(self) -> float:
+        learner, c = self.learner, self.learner.config
+        batch = learner.replay.sample(c.batch_size, learner.rng)
+        n = len(batch.actions)
+        if self.target is None:  # one pass over mu and mu' with the same weights
+            q_both, acts = self.net.forward(torch.cat((batch.states, batch.next_states)))
+            q, next_q, acts = q_both[:n], q_both[n:].amax(dim=1), acts.head(n)
+        else:
+            q, acts = self.net.forward(batch.states)
+            next_q = self.target.q_values(batch.next_states).amax(dim=1)
+        target = batch.rewards + c.gamma * (1.0 - batch.dones) * next_q
+        taken = batch.actions.unsqueeze(1)
+        q_taken = q.gather(1, taken).squeeze(1)
+        grad_taken = self._loss_gradient(q_taken - target).unsqueeze(1)
+        self.net.backward(acts, torch.zeros_like(q).scatter_(1, taken, grad_taken), self.grads)
+        for p, grad in zip(learner.online_params, self.grads, strict=True):
+            p.grad = grad  # (re)attach: survives a zero_grad(set_to_none=True) elsewhere
+        if c.grad_clip_norm is not None:
+            self._clip(c.grad_clip_norm)
+        learner.optimizer.step()
+        return self._loss(q_taken, target).item()
+
+    def _loss_gradient(self, error: torch.Tensor) -> torch.Tensor:
+        """d loss / d Q(mu, y) of the mean loss, given ``error`` = Q(mu, y) - target
+        (overwritten): 2 error / n for mse, the error clamped to +-1 (delta 1) / n for
+        huber, as torch's mse_loss and huber_loss backwards."""
+        if self.learner.config.loss == "mse":
+            return error.mul_(2.0 / len(error))
+        return error.clamp_(-1.0, 1.0).mul_(1.0 / len(error))
+
+    def _clip(self, max_norm: float) -> None:
+        """``clip_grad_norm_`` on the flat gradient buffer: one norm and at most one scale
+        (the same coefficient, max_norm / (norm + 1e-6) when below 1)."""
+        norm = float(torch.linalg.vector_norm(self.flat_grad))
+        coefficient = max_norm / (norm + 1e-6)
+        if coefficient < 1.0:
+            self.flat_grad.mul_(coefficient)
+
+
+def _head(acts: tuple[np.ndarray, ...], n: int, net: NumpyQNetwork) -> tuple[np.ndarray, ...]:
+    """The numpy activations of the first ``n`` samples of a stacked forward pass."""
+    patches, h1, w2, h2, flat, h3 = acts
+    rows = n * net.p
+    taps = h1.shape[0] // h2.shape[0]
+    return (patches[: rows * taps], h1[: rows * taps], w2, h2[:rows], flat[:n], h3[:n])
+
+
+class NumpyUpdate:
+    """The update in numpy on the parameters' memory (plain SGD); the learner's Q-values
+    come from :attr:`net` too."""
+
+    def __init__(self, learner: MADQRLLearner) -> None:
+        self.learner = learner
+        side = learner.config.grid_side
+        self.net = NumpyQNetwork(learner.online, side)
+        self.target = None if learner.target is None else NumpyQNetwork(learner.target, side)
+        self._stack = self.target is None or _stacks(learner)
+
+    def update(self) -> float:
+        learner, c = self.learner, self.learner.config
+        states, actions, rewards, next_states, dones = learner.replay.sample_arrays(
+            c.batch_size, learner.rng
+        )
+        n = len(actions)
+        net = self.net
+        if self._stack:
+            q_both, acts = net.forward(np.concatenate((states, next_states)).reshape(2 * n, -1))
+            q, next_q = q_both[:n], q_both[n:].max(axis=1)
+            acts = _head(acts, n, net)
+        else:
+            q, acts = net.forward(states.reshape(n, -1))
+            next_q = self.target.q_values(next_states.reshape(n, -1)).max(axis=1)
+        target = rewards + np.float32(c.gamma) * (1.0 - dones) * next_q
+        rows = np.arange(n)
+        error = q[rows, actions] - target
+        if c.loss == "mse":
+            loss = float(np.mean(error * error))
+            grad_taken = error * (2.0 / n)
+        else:
+            size = np.abs(error)
+            loss = float(np.mean(np.where(size < 1.0, 0.5 * error * error, size - 0.5)))
+            grad_taken = np.clip(error, -1.0, 1.0) / n
+        grad_q = np.zeros_like(q)
+        grad_q[rows, actions] = grad_taken
+        grads = net.gradient(acts, grad_q)
+        if c.weight_decay:
+            for g, p in zip(grads, net.params, strict=True):
+                g += c.weight_decay * p
+        if c.grad_clip_norm is not None:
+            norm = float(np.sqrt(sum(float(np.vdot(g, g)) for g in grads)))
+            coefficient = c.grad_clip_norm / (norm + 1e-6)
+            if coefficient < 1.0:
+                for g in grads:
+                    g *= coefficient
+        step = np.float32(learner.learning_rate)
+        for p, g in zip(net.params, grads, strict=True):
+            p -= step * g
+        return loss
+
+
+BACKENDS = {"modules": ModulesUpdate, "matmul": MatmulUpdate, "numpy": NumpyUpdate}
+"""network_compute -> the update class."""
