@@ -43,12 +43,12 @@ class FixedPolicy(LinkScenario):
 
     def __init__(self, config: LinkConfig, seed: int, level: int, oracle: bool = False):
         super().__init__(config, "full-power", seed=seed)
-        self.level, self.oracle = level, oracle
+        self.level, self.walk = level, oracle
         self.plan: list[int] = []
 
     def _place(self):
         a, b, interferers = super()._place()
-        if self.oracle:
+        if self.walk:
             self.plan = self._best_walk(a, b)
         return a, b, interferers
 
@@ -76,9 +76,9 @@ class FixedPolicy(LinkScenario):
             frontier = grown
         return best[1]
 
-    def _choose(self, observation: np.ndarray) -> tuple[int, int]:
+    def _decide(self, percepts) -> tuple[int, int]:
         move = self.plan.pop(0) if self.plan else 0
-        return self.config.action_of(self.level), move
+        return self.level, move
 
 
 def _total(records: list[dict[str, np.ndarray]]) -> dict[str, float]:

@@ -27,10 +27,14 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator, model_valida
 
 from fungus_world.errors import ConfigError
 from fungus_world.field import FieldConfig
+from fungus_world.field.runner import FIELD_ARMS
 from fungus_world.link import ARMS, LinkConfig, deep_merge
 from fungus_world.loading import LoadableConfig, read_table
 
 SCENARIOS: tuple[str, ...] = ("link", "field")
+
+SCENARIO_ARMS: dict[str, tuple[str, ...]] = {"link": ARMS, "field": FIELD_ARMS}
+"""The arms each scenario can run (the default: all of them)."""
 
 DEFAULT_SEEDS: dict[str, int] = {"link": 7, "field": 10}
 """Seeds of a scenario's default run, sized so that it takes at most 10 minutes on 2 cores
@@ -76,7 +80,11 @@ class PaperExperiment(LoadableConfig, BaseModel):
         "largest. An iteration is an episode of T slots; learners persist across them.",
     )
     root_seed: int = Field(0, ge=0, description="The seeds split from this one.")
-    arms: list[str] = Field(list(ARMS), min_length=2, description="Arms to compare.")
+    arms: list[str] = Field(
+        list(ARMS),
+        min_length=2,
+        description="Arms to compare. Not given: every arm of the scenario (SCENARIO_ARMS).",
+    )
     link: dict[str, Any] = Field(
         default_factory=dict, description="LinkConfig fields over the preset's values."
     )
@@ -92,6 +100,9 @@ class PaperExperiment(LoadableConfig, BaseModel):
         if isinstance(data, Mapping) and data.get("seeds") is None:
             data = dict(data)
             data["seeds"] = DEFAULT_SEEDS.get(data.get("scenario", "field"), 10)
+        if isinstance(data, Mapping) and data.get("arms") is None:
+            data = dict(data)
+            data["arms"] = list(SCENARIO_ARMS.get(data.get("scenario", "field"), ARMS))
         return data
 
     @field_validator("iterations")
@@ -103,15 +114,18 @@ class PaperExperiment(LoadableConfig, BaseModel):
             raise ValueError("at most 100000 iterations")
         return sorted(set(value))
 
-    @field_validator("arms")
-    @classmethod
-    def _known_arms(cls, value: list[str]) -> list[str]:
-        unknown = [arm for arm in value if arm not in ARMS]
+    @model_validator(mode="after")
+    def _known_arms(self) -> PaperExperiment:
+        known = SCENARIO_ARMS[self.scenario]
+        unknown = [arm for arm in self.arms if arm not in known]
         if unknown:
-            raise ValueError(f"unknown arm {unknown[0]!r}; use some of {', '.join(ARMS)}")
-        if len(set(value)) != len(value):
-            raise ValueError("an arm is listed twice")
-        return value
+            raise ValueError(
+                f"arms: unknown arm {unknown[0]!r} in the {self.scenario}; use some of "
+                f"{', '.join(known)}"
+            )
+        if len(set(self.arms)) != len(self.arms):
+            raise ValueError("arms: an arm is listed twice")
+        return self
 
     @model_validator(mode="after")
     def _scenario_config_valid(self) -> PaperExperiment:

@@ -48,7 +48,6 @@ from gymnasium import spaces
 
 from fungus_world.envs.worlds import action_code, draw_world_seed
 from fungus_world.link import SLOT_ARRAYS, LinkConfig, LinkScenario, window_summary
-from fungus_world.radio import transmit_energy_j
 
 Control = Literal["receiver", "transmitter"]
 CONTROLS: tuple[str, ...] = ("receiver", "transmitter")
@@ -69,53 +68,25 @@ def coerce_link_config(config: LinkConfig | Mapping[str, Any] | None) -> LinkCon
 
 
 class _LinkEpisode:
-    """One iteration of a :class:`LinkScenario`, slot by slot.
-
-    It follows ``LinkScenario.run_iteration`` step for step (placement, fresh fading, a
-    full-power probe, then per slot: B's move, the channel's measurement, energies and
-    utilities), drawing from the scenario's own generators in the same order, so a slot
-    here equals the slot there under the same actions (a test holds it to that).
-    """
+    """One iteration of a :class:`LinkScenario`, slot by slot: the scenario's own
+    :meth:`~LinkScenario.begin_iteration` and :meth:`~LinkScenario.play_slot`, so a slot
+    here is the slot there under the same actions."""
 
     def __init__(self, scenario: LinkScenario) -> None:
         self.scenario = scenario
-        cfg = scenario.config
-        self.a, self.b, self.interferers = scenario._place()
-        scenario.channel.forget_links()
-        self.rssi, self.sinr, _, _ = scenario._measure(
-            self.a, self.b, self.interferers, cfg.power_levels
-        )
+        self.state = scenario.begin_iteration()
+
+    @property
+    def rssi(self) -> float:
+        return self.state.rssi
+
+    @property
+    def sinr(self) -> float:
+        return self.state.sinr
 
     def slot(self, level: int, move: int) -> dict[str, float]:
         """Play one slot; returns its record (the fields of :data:`SLOT_ARRAYS`)."""
-        scenario = self.scenario
-        cfg = scenario.config
-        radio = cfg.radio
-        moved = False
-        if move:
-            target = self.b + scenario._steps[move]
-            if np.all((target >= 0.0) & (target <= cfg.field_size_m)):
-                self.b, moved = target, True
-        rssi, sinr, delivered, success = scenario._measure(self.a, self.b, self.interferers, level)
-        tx_energy = float(
-            transmit_energy_j(radio.tx_power_dbm(level), cfg.slot_s, radio.pa_efficiency)
-        )
-        if level > 0:
-            tx_energy += radio.circuit_power_w * cfg.slot_s
-        self.rssi, self.sinr = rssi, sinr
-        return {
-            "utility_a": scenario.transmitter_utility(level, sinr, success),
-            "utility_b": sinr - cfg.move_cost_db * moved,
-            "sinr_db": sinr,
-            "rssi_dbm": rssi,
-            "delivered": delivered,
-            "delivered_bits": cfg.bits_per_slot * success if level > 0 else 0.0,
-            "transmit_energy_j": tx_energy,
-            "motion_energy_j": scenario._move_energy if moved else 0.0,
-            "power_level": level,
-            "move": move if moved else 0,
-            "distance_m": float(np.hypot(*(self.b - self.a))),
-        }
+        return self.scenario.play_slot(self.state, level, move)
 
 
 class RadioLinkEnv(gym.Env[np.ndarray, np.int64]):

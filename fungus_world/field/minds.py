@@ -10,7 +10,8 @@ Reactive layer, in priority order:
   reflexive layer wanders.
 
 Deliberative layer: :mod:`fungus_world.field.deliberative` (recharge and work desires,
-committed target cells). Learning layer: the
+committed target cells). Learning layer: built by :func:`fungus_world.radio_minds.radio_mind`,
+the factory the link's robots come from too: the
 :class:`~smca.learning.radio_agents.TransmitPowerLearner` (the robot as sender) and the
 :class:`~smca.learning.radio_agents.ReceiverMobilityLearner` (the robot as receiver,
 robot B of Algorithm 1) or, with ``mobility="sender"``, the
@@ -30,21 +31,12 @@ import numpy as np
 
 from fungus_world.field.deliberative import field_deliberative_agents
 from fungus_world.field.mindconfig import FieldMinds
-from fungus_world.link.presets import LEARNER_KINDS
+from fungus_world.radio_minds import CHOOSERS, MobilityRole, PowerRole, radio_mind
 from smca.core import Layer, Mind, MindState, Move, Percept, Proposal
-from smca.learning import make_learner
-from smca.learning.radio_agents import (
-    LinkMobilityLearner,
-    ReceiverMobilityLearner,
-    TransmitPowerLearner,
-)
-from smca.learning.uniform import UniformChoice
 from smca.reactive import ReactiveAgent, SeekKind
 from smca.reflexive import reflexive_agents
 
 MIND_LEVELS: tuple[str, ...] = ("reactive", "deliberative", "learning")
-CHOOSERS: tuple[str, ...] = (*LEARNER_KINDS, "uniform")
-"""What drives the learning layer: a learner kind, or uniform random choices."""
 
 
 def _head(offset: tuple[int, int] | None) -> Move | None:
@@ -183,37 +175,34 @@ def field_mind(
             move_energy_per_cell_j=move_energy_per_cell_j,
         )
         layers.append(Layer("deliberative", bdi))
-    if level == "learning":
-        overrides = dict(learner_overrides or {})
-        power_actions = power_levels + int(m.silent_level)
-        seeds = (int(power_seq.generate_state(1)[0]), int(mobility_seq.generate_state(1)[0]))
-        choosers = []
-        for (role, n_actions, key), s in zip(
-            (("transmitter", power_actions, "power"), ("receiver", len(Move), "mobility")),
-            seeds,
-            strict=True,
-        ):
-            if learner_kind == "uniform":
-                choosers.append(UniformChoice(n_actions, s))
-                continue
-            config = m.learning.learner_config(learner_kind, role, n_actions, s)
-            extra = dict(overrides.get(key, {}))
-            if extra:
-                config = type(config).model_validate({**config.model_dump(), **extra})
-            choosers.append(make_learner(config))
-        power = TransmitPowerLearner(
-            choosers[0],
-            power_levels,
-            power_cost_db=m.power_cost_db,
-            sinr_floor_db=sinr_floor_db,
-            silent_level=m.silent_level,
-            rate_mbps=link_rate_mbps if m.transmitter_utility == "rate" else None,
-            power_cost_mbps=m.power_cost_mbps,
-        )
-        mover_class = ReceiverMobilityLearner if m.mobility == "receiver" else LinkMobilityLearner
-        mobility = mover_class(
-            choosers[1], move_cost_db=m.move_cost_db, sinr_floor_db=sinr_floor_db
-        )
-        layers.append(Layer("learning", [power, mobility]))
     name = f"field-{level}" if level != "learning" else f"field-{learner_kind}"
-    return Mind(layers, name=name, seed=mind_seq, record_trace=record_trace)
+    if level != "learning":
+        return Mind(layers, name=name, seed=mind_seq, record_trace=record_trace)
+    overrides = dict(learner_overrides or {})
+
+    def config_of(role: str, n_actions: int, seed: int) -> Any:
+        config = m.learning.learner_config(learner_kind, role, n_actions, seed)
+        extra = dict(overrides.get("power" if role == "transmitter" else "mobility", {}))
+        if extra:
+            config = type(config).model_validate({**config.model_dump(), **extra})
+        return config
+
+    return radio_mind(
+        layers,
+        learner_kind,
+        config_of,
+        power=PowerRole(
+            power_levels,
+            silent_level=m.silent_level,
+            utility=m.transmitter_utility,
+            power_cost_db=m.power_cost_db,
+            power_cost_mbps=m.power_cost_mbps,
+            link_rate_mbps=link_rate_mbps,
+            sinr_floor_db=sinr_floor_db,
+        ),
+        mobility=MobilityRole(m.mobility, m.move_cost_db, sinr_floor_db),
+        seeds=(int(power_seq.generate_state(1)[0]), int(mobility_seq.generate_state(1)[0])),
+        mind_seed=mind_seq,
+        name=name,
+        record_trace=record_trace,
+    )

@@ -12,14 +12,6 @@ from fungus_world.link.config import (
     LinkConfig,
 )
 from fungus_world.link.presets import PRESETS, deep_merge
-from fungus_world.radio_learning import (
-    LEARNER_KINDS,
-    MADQRLLearning,
-    RadioLearning,
-    RoleLearning,
-    TableLearning,
-    TableSettings,
-)
 from fungus_world.link.result import SLOT_ARRAYS, LinkResult, window_summary
 from fungus_world.link.scenario import (
     ARMS,
@@ -29,6 +21,14 @@ from fungus_world.link.scenario import (
     arm_policy,
     link_summary,
     run_link,
+)
+from fungus_world.radio_learning import (
+    LEARNER_KINDS,
+    MADQRLLearning,
+    RadioLearning,
+    RoleLearning,
+    TableLearning,
+    TableSettings,
 )
 
 __all__ = [

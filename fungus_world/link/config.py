@@ -226,6 +226,21 @@ class LinkConfig(PresetConfig, BaseModel):
         description="Length of a slot (s): A streams for all of it, B's move fits in it. "
         "None: step_length_m / radio.robot_speed_mps (ours, see the module docstring).",
     )
+    oracle_success_target: float = Field(
+        0.9,
+        gt=0,
+        le=1,
+        description="The oracle arm sends at the lowest level whose packet success on the "
+        "slot's true channel reaches this (else at the level of most expected bits per "
+        "joule). Ours.",
+    )
+    oracle_max_moves: int = Field(
+        6,
+        ge=0,
+        le=12,
+        description="The oracle arm considers every spot of B's plot within this many moves "
+        "(6 x 10 m covers the 60 m roam disc). Ours.",
+    )
     interferers: int = Field(2, ge=0, description="K, other robots on the channel; ours.")
     interferer_placement: Literal["per_seed", "per_iteration"] = Field(
         "per_seed",
@@ -325,6 +340,8 @@ class LinkConfig(PresetConfig, BaseModel):
             raise ValueError("start_snr_db: need low <= high")
         if self.radio.robot_speed_mps <= 0 and self.slot_duration_s is None:
             raise ValueError("slot_duration_s: needed when radio.robot_speed_mps is 0")
+        if self.moves != 8:
+            raise ValueError("moves: B is an SMCA mind whose moves are the 8 compass moves")
         for robot in ("a", "b"):
             for kind in LEARNER_KINDS:
                 where = f"learner_{robot}.{kind.replace('-', '_')}"

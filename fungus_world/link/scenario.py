@@ -13,10 +13,15 @@ One slot (Algorithm 1, with both robots learning at once from the shared feedbac
 4. utilities v_A = SINR - D_U y and v_B = SINR - D_S [moved] (eq. 7, notes 1.5), and
    each learner is shown its transition.
 
-Arms (:data:`ARMS`), all on the same channel of a seed: ``madqrl``, ``qlearning`` (a
-sparse table over the same quantised mu), ``qlearning-compact`` (a dense table over the
-quantised current t), ``full-power`` (A at level L, B never moves) and ``random``
-(uniform levels and moves).
+Robots A and B are SMCA minds (:func:`fungus_world.radio_minds.radio_mind`, the factory
+the field's robots come from): a reflexive layer whose guard refuses a move off the field
+or out of B's roam disc, and a learning layer whose agent picks A's power or B's move.
+Arms (:data:`ARMS`), all on the same channel of a seed: ``madqrl`` (MADQRL-SMCA: minds
+whose learning layers hold MADQRL), ``qlearning`` (a sparse table over the same quantised
+mu), ``qlearning-compact`` (a dense table over the quantised current t), ``full-power``
+(minds without a learning layer: A at level L, B never moves), ``random`` (the learning
+agents choosing uniformly) and ``oracle`` (not a learner: it knows each slot's true
+channel and the shadowing map, :mod:`fungus_world.link.oracle`).
 
 What a slot delivers: A streams ``bits_per_slot`` bits in 8000-bit packets that all see
 the slot's SINR; the delivered bits are their expected goodput (bits x packet success
@@ -41,31 +46,76 @@ from __future__ import annotations
 
 import math
 import time
+from dataclasses import dataclass
+from types import MappingProxyType
 from typing import Literal
 
 import numpy as np
 
 from fungus_world.link.config import LinkConfig
-from fungus_world.link.presets import LEARNER_KINDS
 from fungus_world.link.result import SLOT_ARRAYS, LinkResult, window_summary
 from fungus_world.radio import RadioChannel, move_energy_j, transmit_energy_j
 from fungus_world.radio.report import HEADLINE_KEYS, headline_first
+from fungus_world.radio_learning import LEARNER_KINDS
+from fungus_world.radio_minds import MobilityRole, PowerRole, learning_agents, radio_mind
+from smca.core import Layer, Mind, Move, Percept, RadioReading
+from smca.core.action import MOVE_OFFSETS
 from smca.learning import Learner, make_learner
+from smca.reflexive import StrictGuard
 
-Policy = Literal["learn", "random", "full-power"]
+Policy = Literal["learn", "random", "full-power", "oracle"]
 _PLACEMENT_TRIES = 1000
-POLICIES: tuple[str, ...] = ("learn", "random", "full-power")
-ARMS: tuple[str, ...] = ("madqrl", "qlearning", "qlearning-compact", "full-power", "random")
-"""The arms of the experiment: three learners and two policies without learning."""
+POLICIES: tuple[str, ...] = ("learn", "random", "full-power", "oracle")
+ARMS: tuple[str, ...] = (
+    "madqrl",
+    "qlearning",
+    "qlearning-compact",
+    "full-power",
+    "random",
+    "oracle",
+)
+"""The arms of the experiment: three learners, two policies without learning, and the
+oracle that bounds what any policy could win."""
+
+_LEGEND = MappingProxyType({"open": 0})
+_OPEN = np.zeros((3, 3), dtype=np.int64)
+_FREE = np.zeros((3, 3), dtype=bool)
+for _array in (_OPEN, _FREE):
+    _array.setflags(write=False)
+_WINDOW_CELL = [(1 + MOVE_OFFSETS[Move(m)][0], 1 + MOVE_OFFSETS[Move(m)][1]) for m in range(1, 9)]
+"""The 3 x 3 window cell of each of B's moves 1..8 (north up)."""
 
 
 def arm_policy(arm: str) -> tuple[str, str]:
     """(learner kind, policy) of an arm; the kind is "madqrl" for the policies."""
     if arm in LEARNER_KINDS:
         return arm, "learn"
-    if arm in ("random", "full-power"):
+    if arm in ("random", "full-power", "oracle"):
         return "madqrl", arm
     raise ValueError(f"unknown arm {arm!r}; use one of {', '.join(ARMS)}")
+
+
+@dataclass
+class LinkSlotState:
+    """Where an iteration stands: the robots' positions, B's home (its roam disc's
+    centre) and the last slot's reading (what the feedback channel reports)."""
+
+    a: np.ndarray
+    b: np.ndarray
+    home: np.ndarray
+    interferers: np.ndarray
+    rssi: float
+    sinr: float
+    delivered: bool = False
+    delivered_rate_mbps: float = 0.0
+    level: int = 0
+    moved: bool = False
+    slot: int = 0
+
+    @property
+    def observation(self) -> np.ndarray:
+        """t(l) = [RSSI(l-1), SINR(l-1)]."""
+        return np.array([self.rssi, self.sinr])
 
 
 class LinkScenario:
@@ -101,27 +151,35 @@ class LinkScenario:
         self._traffic = np.random.default_rng(traffic_seq)
         self._policy_rng = np.random.default_rng(learner_seq.spawn(1)[0])
         seed_a, seed_b = (int(s.generate_state(1)[0]) for s in learner_seq.spawn(2))
-        self.learner_a: Learner | None = None
-        self.learner_b: Learner | None = None
         if learners is not None:
             if policy != "learn":
                 raise ValueError("learners are given, so the policy must be 'learn'")
-            self.learner_a, self.learner_b = learners
             wanted = (cfg.power_actions, cfg.moves + 1)
-            if (self.learner_a.n_actions, self.learner_b.n_actions) != wanted:
+            if (learners[0].n_actions, learners[1].n_actions) != wanted:
                 raise ValueError(f"the learners need {wanted[0]} and {wanted[1]} actions")
-        elif policy == "learn":
-            self.learner_a = make_learner(cfg.learner_config("a", learner_kind, seed_a))
-            self.learner_b = make_learner(cfg.learner_config("b", learner_kind, seed_b))
         self.interferer_learners: list[Learner] = []
         if cfg.interferer == "adaptive":
             seeds = [int(s.generate_state(1)[0]) for s in learner_seq.spawn(cfg.interferers)]
             self.interferer_learners = [make_learner(cfg.interferer_config(s)) for s in seeds]
+        mind_seeds = learner_seq.spawn(2)
+        self.mind_a, self.mind_b = self._minds(learners, (seed_a, seed_b), mind_seeds)
+        self.learner_a: Learner | None = None
+        self.learner_b: Learner | None = None
+        if policy == "learn":
+            self.learner_a = learning_agents(self.mind_a)[0].learner
+            self.learner_b = learning_agents(self.mind_b)[0].learner
+        self._slot_energy = self._slot_energies()
+        self.oracle = None
+        if policy == "oracle":
+            from fungus_world.link.oracle import LinkOracle
+
+            self.oracle = LinkOracle(self)
         self._interferer_levels = np.zeros(cfg.interferers, dtype=np.int64)
         angles = 2.0 * np.pi * np.arange(cfg.moves) / cfg.moves
         self._steps = cfg.step_length_m * np.stack(
             [np.zeros(2), *np.stack([np.sin(angles), np.cos(angles)], axis=1)]
         )
+        self._step_list = [(float(x), float(y)) for x, y in self._steps[1:]]
         self._move_energy = float(move_energy_j(cfg.radio, cfg.step_length_m))
         self._idle_energy_per_slot = 2.0 * cfg.robot_idle_power_w * cfg.slot_s
         self._interferers: np.ndarray | None = None
@@ -175,14 +233,33 @@ class LinkScenario:
         """(RSSI dBm, reported SINR dB, delivered, packet success probability) of a slot.
         ``interferer_levels`` (adaptive interferers) replace the random traffic's levels;
         the traffic stream draws the same numbers either way."""
+        m = self.slot_measurement(
+            self.channel, self._traffic, a, b, interferers, level, interferer_levels
+        )
+        sinr = max(float(m.sinr_db[0]), self.config.sinr_floor_db)
+        delivered = bool(m.delivered[0]) and level > 0
+        return float(m.rssi_dbm[0]), sinr, delivered, float(m.success_probability[0])
+
+    def slot_measurement(
+        self,
+        channel: RadioChannel,
+        traffic: np.random.Generator,
+        a: np.ndarray,
+        b: np.ndarray,
+        interferers: np.ndarray,
+        level: int,
+        interferer_levels: np.ndarray | None = None,
+    ):
+        """The channel's measurement of a slot at A's ``level``, the interferers' activity
+        and levels drawn from ``traffic`` (an oracle passes copies to look ahead)."""
         cfg = self.config
         k = cfg.interferers
-        active = self._traffic.random(k) < cfg.interferer_activity
-        levels = self._traffic.integers(1, cfg.power_levels + 1, k)
+        active = traffic.random(k) < cfg.interferer_activity
+        levels = traffic.integers(1, cfg.power_levels + 1, k)
         if interferer_levels is not None:
             active, levels = interferer_levels > 0, interferer_levels
         power = np.where(active, cfg.radio.tx_power_dbm(levels), -np.inf)
-        m = self.channel.measure(
+        return channel.measure(
             a,
             b,
             cfg.radio.tx_power_dbm(level),
@@ -191,21 +268,161 @@ class LinkScenario:
             link_ids=("ab",),
             dt_s=cfg.slot_s,
         )
-        sinr = max(float(m.sinr_db[0]), cfg.sinr_floor_db)
-        delivered = bool(m.delivered[0]) and level > 0
-        return float(m.rssi_dbm[0]), sinr, delivered, float(m.success_probability[0])
 
-    # --- choosing -------------------------------------------------------------------------
-    def _choose(self, observation: np.ndarray) -> tuple[int, int]:
-        """(A's action, B's move) of the slot; A's action indexes its levels."""
+    # --- the robots' minds ----------------------------------------------------------------
+    def _minds(
+        self,
+        learners: tuple[Learner, Learner] | None,
+        seeds: tuple[int, int],
+        mind_seeds: list[np.random.SeedSequence],
+    ) -> tuple[Mind, Mind]:
+        """A's and B's minds for the policy: learning layers driven by the learner kind
+        (``learn``), by uniform choices (``random``; one generator for both robots), or
+        none (``full-power``, ``oracle``: the world's full power, B stays)."""
         cfg = self.config
-        if self.policy == "random":
-            rng = self._policy_rng
-            return int(rng.integers(cfg.power_actions)), int(rng.integers(cfg.moves + 1))
-        if self.policy == "full-power":
-            return cfg.action_of(cfg.power_levels), 0
-        assert self.learner_a is not None and self.learner_b is not None
-        return self.learner_a.act(observation), self.learner_b.act(observation)
+        chooser = {"learn": self.learner_kind, "random": "uniform"}.get(self.policy)
+        robot = {"transmitter": "a", "receiver": "b"}
+        given = dict(zip(("transmitter", "receiver"), learners or (None, None), strict=True))
+
+        def config_of(role: str, n_actions: int, seed: int):
+            if given[role] is not None:
+                return given[role]
+            return cfg.learner_config(robot[role], self.learner_kind, seed)
+
+        power = PowerRole(
+            cfg.power_levels,
+            silent_level=cfg.silent_level,
+            utility=cfg.transmitter_utility,
+            power_cost_db=cfg.power_cost_db,
+            power_cost_mbps=cfg.power_cost_mbps,
+            link_rate_mbps=cfg.radio.bit_rate_bps / 1e6,
+            sinr_floor_db=cfg.sinr_floor_db,
+        )
+        mobility = MobilityRole("receiver", cfg.move_cost_db, cfg.sinr_floor_db)
+        name = self.arm
+        uniform = self._policy_rng if chooser == "uniform" else None
+        a = radio_mind(
+            [Layer("reflexive", [StrictGuard()])],
+            chooser,
+            config_of,
+            power=power,
+            seeds=(seeds[0], 0),
+            mind_seed=mind_seeds[0],
+            name=f"A-{name}",
+            uniform_rng=uniform,
+        )
+        b = radio_mind(
+            [Layer("reflexive", [StrictGuard()])],
+            chooser,
+            config_of,
+            mobility=mobility,
+            seeds=(0, seeds[1]),
+            mind_seed=mind_seeds[1],
+            name=f"B-{name}",
+            uniform_rng=uniform,
+        )
+        return a, b
+
+    def percepts(self, state: LinkSlotState) -> tuple[Percept, Percept]:
+        """What A and B sense at the start of a slot: the last slot's reading (A's from B
+        on the ideal feedback channel: the acknowledgement and the delivered rate) and,
+        for B, which of its moves its plot allows."""
+        reading = RadioReading(state.rssi, state.sinr, state.delivered)
+        common = dict(
+            cycle=state.slot,
+            heading=Move.N,
+            energy=1.0,
+            energy_cap=1.0,
+            diseased=False,
+            window=_OPEN,
+            robots=_FREE,
+            legend=_LEGEND,
+            radius=1,
+            radio=reading,
+        )
+        a = Percept(
+            position=(0, 0),
+            blocked=_FREE,
+            extras=MappingProxyType(
+                {
+                    "pending_messages": 1,
+                    "transmitted": state.level > 0,
+                    "delivered_rate_mbps": state.delivered_rate_mbps,
+                }
+            ),
+            **common,
+        )
+        blocked = np.zeros((3, 3), dtype=bool)
+        for (r, c), ok in zip(_WINDOW_CELL, self._allowed_moves(state), strict=True):
+            blocked[r, c] = not ok
+        b = Percept(
+            position=(int(round(state.b[1])), int(round(state.b[0]))),
+            blocked=blocked,
+            extras=MappingProxyType(
+                {"incoming": 1, "heard": True, "reception": reading, "moved": state.moved}
+            ),
+            **common,
+        )
+        return a, b
+
+    def move_allowed(self, targets: np.ndarray, home: np.ndarray) -> np.ndarray:
+        """(n,) whether B may stand at each of ``targets`` (n, 2): inside the field and,
+        with ``roam_radius_m``, within it of ``home``."""
+        cfg = self.config
+        size = cfg.field_size_m
+        ok = np.all((targets >= 0.0) & (targets <= size), axis=-1)
+        if cfg.roam_radius_m is not None:
+            offset = targets - home
+            ok &= np.hypot(offset[..., 0], offset[..., 1]) <= cfg.roam_radius_m + 1e-9
+        return ok
+
+    def _allowed_moves(self, state: LinkSlotState) -> list[bool]:
+        """:meth:`move_allowed` of B's 8 moves from where it stands, in plain floats (the
+        percept's window is built every slot)."""
+        cfg = self.config
+        size, roam = cfg.field_size_m, cfg.roam_radius_m
+        bx, by = float(state.b[0]), float(state.b[1])
+        hx, hy = float(state.home[0]), float(state.home[1])
+        out = []
+        for dx, dy in self._step_list:
+            x, y = bx + dx, by + dy
+            ok = 0.0 <= x <= size and 0.0 <= y <= size
+            if ok and roam is not None:
+                ok = math.hypot(x - hx, y - hy) <= roam + 1e-9
+            out.append(ok)
+        return out
+
+    def _decide(self, percepts: tuple[Percept, Percept]) -> tuple[int, int]:
+        """(A's power level, B's move) the minds choose for the slot."""
+        action_a = self.mind_a.decide(percepts[0])
+        action_b = self.mind_b.decide(percepts[1])
+        level = action_a.power_level
+        return (self.config.power_levels if level is None else int(level)), int(action_b.move)
+
+    def _conclude(self, percepts: tuple[Percept, Percept]) -> None:
+        """The iteration's end: the minds learn the last slot's outcome, then end."""
+        for mind, percept in zip((self.mind_a, self.mind_b), percepts, strict=True):
+            for agent in learning_agents(mind):
+                agent.conclude(percept, mind.state)
+            mind.end(died=False)
+
+    def slot_energy_j(self, level: int | np.ndarray) -> np.ndarray:
+        """A's energy for a slot at ``level``: radiated power / eta_PA and, while it
+        sends, the circuit's power."""
+        return np.asarray(self._slot_energy)[np.asarray(level)]
+
+    def _slot_energies(self) -> list[float]:
+        """:meth:`slot_energy_j` of every level 0..L, computed once."""
+        radio, slot_s = self.config.radio, self.config.slot_s
+        out = []
+        for level in range(self.config.power_levels + 1):
+            energy = float(
+                transmit_energy_j(radio.tx_power_dbm(level), slot_s, radio.pa_efficiency)
+            )
+            if level > 0:
+                energy += radio.circuit_power_w * slot_s
+            out.append(energy)
+        return out
 
     def _jam(self, observation: np.ndarray) -> np.ndarray | None:
         """The adaptive interferers' levels for the slot (None: random traffic)."""
@@ -230,68 +447,87 @@ class LinkScenario:
         return -heard - cfg.interferer_cost_db * level
 
     # --- one iteration --------------------------------------------------------------------
+    def begin_iteration(self) -> LinkSlotState:
+        """Place the robots, start fresh fading, reset the minds (learners keep what they
+        learned), and read the probe packet at full power (not counted)."""
+        cfg = self.config
+        a, b, interferers = self._place()
+        self.channel.forget_links()
+        for mind in (self.mind_a, self.mind_b):
+            mind.reset()
+        for learner in self.interferer_learners:
+            learner.begin_episode()
+        rssi, sinr, _, _ = self._measure(a, b, interferers, cfg.power_levels)  # probe
+        state = LinkSlotState(a, b, b.copy(), interferers, rssi, sinr)
+        if self.oracle is not None:
+            self.oracle.begin_iteration(state)
+        return state
+
+    def play_slot(
+        self, state: LinkSlotState, level: int, move: int, jam: np.ndarray | None = None
+    ) -> dict[str, float]:
+        """The world's side of one slot: B's move (refused off the field or its plot), the
+        channel's measurement at A's ``level``, energies and utilities. Updates ``state``
+        to the slot's reading; returns the slot's record (:data:`SLOT_ARRAYS`)."""
+        cfg = self.config
+        moved = False
+        if move:
+            target = state.b + self._steps[move]
+            if bool(self.move_allowed(target, state.home)):
+                state.b, moved = target, True
+        if self.oracle is not None:
+            level = self.oracle.level(state)
+        rssi, sinr, delivered, success = self._measure(
+            state.a, state.b, state.interferers, level, jam
+        )
+        rate = cfg.bits_per_slot * success / cfg.slot_s / 1e6 if level > 0 else 0.0
+        record = {
+            "utility_a": self.transmitter_utility(level, sinr, success),
+            "utility_b": sinr - cfg.move_cost_db * moved,
+            "sinr_db": sinr,
+            "rssi_dbm": rssi,
+            "delivered": delivered,
+            "delivered_bits": cfg.bits_per_slot * success if level > 0 else 0.0,
+            "transmit_energy_j": self._slot_energy[level],
+            "motion_energy_j": self._move_energy if moved else 0.0,
+            "power_level": level,
+            "move": move if moved else 0,
+            "distance_m": float(np.hypot(*(state.b - state.a))),
+        }
+        state.rssi, state.sinr, state.delivered = rssi, sinr, delivered
+        state.delivered_rate_mbps, state.level, state.moved = rate, level, moved
+        state.slot += 1
+        return record
+
     def run_iteration(self) -> dict[str, float]:
         """Run one episode of T slots; returns its summary."""
         started = time.perf_counter()
         cfg = self.config
-        size = cfg.field_size_m
         slots = cfg.slots
         rec = {
             name: np.zeros(slots, dtype=bool if name == "delivered" else np.float64)
             for name in SLOT_ARRAYS
         }
-        a, b, interferers = self._place()
-        home = b.copy()
-        roam = cfg.roam_radius_m
-        self.channel.forget_links()
-        for learner in (self.learner_a, self.learner_b, *self.interferer_learners):
-            if learner is not None:
-                learner.begin_episode()
-        rssi, sinr, _, _ = self._measure(a, b, interferers, cfg.power_levels)  # probe
-        observation = np.array([rssi, sinr])
-        bits_per_slot = cfg.bits_per_slot
-        slot_s = cfg.slot_s
-        radio = cfg.radio
+        state = self.begin_iteration()
         jamming = np.zeros((slots, cfg.interferers), dtype=np.int16)
         for slot in range(slots):
-            action, move = self._choose(observation)
-            level = cfg.level_of(action)
+            observation = state.observation
+            if self.oracle is not None:
+                level, move = cfg.power_levels, self.oracle.move(state)
+            else:
+                level, move = self._decide(self.percepts(state))
             jam = self._jam(observation)
-            moved = False
-            if move:
-                target = b + self._steps[move]
-                inside = bool(np.all((target >= 0.0) & (target <= size)))
-                if inside and (roam is None or np.hypot(*(target - home)) <= roam + 1e-9):
-                    b, moved = target, True
-            rssi, sinr, delivered, success = self._measure(a, b, interferers, level, jam)
-            tx_energy = float(
-                transmit_energy_j(radio.tx_power_dbm(level), slot_s, radio.pa_efficiency)
-            )
-            if level > 0:
-                tx_energy += radio.circuit_power_w * slot_s
-            utility_a = self.transmitter_utility(level, sinr, success)
-            utility_b = sinr - cfg.move_cost_db * moved
-            next_observation = np.array([rssi, sinr])
-            if self.learner_a is not None and self.learner_b is not None:
-                self.learner_a.observe(observation, action, utility_a, next_observation)
-                self.learner_b.observe(observation, move, utility_b, next_observation)
+            record = self.play_slot(state, level, move, jam)
             if jam is not None:
                 jamming[slot] = jam
+                next_observation = state.observation
                 for z, learner in zip(jam.tolist(), self.interferer_learners, strict=True):
-                    value = self._interferer_utility(rssi, sinr, z)
+                    value = self._interferer_utility(state.rssi, state.sinr, z)
                     learner.observe(observation, z, value, next_observation)
-            observation = next_observation
-            rec["utility_a"][slot] = utility_a
-            rec["utility_b"][slot] = utility_b
-            rec["sinr_db"][slot] = sinr
-            rec["rssi_dbm"][slot] = rssi
-            rec["delivered"][slot] = delivered
-            rec["delivered_bits"][slot] = bits_per_slot * success if level > 0 else 0.0
-            rec["transmit_energy_j"][slot] = tx_energy
-            rec["motion_energy_j"][slot] = self._move_energy if moved else 0.0
-            rec["power_level"][slot] = level
-            rec["move"][slot] = move if moved else 0
-            rec["distance_m"][slot] = float(np.hypot(*(b - a)))
+            for name, value in record.items():
+                rec[name][slot] = value
+        if self.oracle is None:
+            self._conclude(self.percepts(state))
         self._records.append(rec)
         self._jamming.append(jamming)
         memory = tuple(

@@ -44,8 +44,8 @@ def add_parser(experiments: Any) -> None:
     )
     paper.add_argument(
         "--arms",
-        help="arms, comma separated (default: madqrl,qlearning,qlearning-compact,full-power,"
-        "random)",
+        help="arms, comma separated (default: every arm of the scenario: madqrl, qlearning, "
+        "qlearning-compact, full-power, random, and in the link oracle)",
     )
     paper.add_argument(
         "--slots",

@@ -159,6 +159,14 @@ class LearningAgent(Agent):
         self.last_loss = self.learner.observe(before_obs, action, self._earned, after)
         self._last, self._judged, self._earned = None, None, 0.0
 
+    def conclude(self, percept: Percept, state: MindState) -> None:
+        """Learn the open choice's transition ending at ``percept`` without choosing again:
+        for an episode cut off by time after its last outcome was seen (the last slot's
+        reading came back), so that outcome is not lost. Call it before ``on_end``."""
+        if self._last is None:
+            return
+        self._close(percept, state)
+
     def on_end(self, state: MindState, died: bool) -> None:
         """Death ends the last choice's transition as terminal; a run cut off by time
         leaves it without an outcome, so it is dropped (a time limit is not a terminal

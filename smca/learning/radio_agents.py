@@ -6,7 +6,7 @@ slot observation t(l) = [RSSI, SINR] of the robot's last transmission (``percept
 
 - :class:`TransmitPowerLearner` picks the power level (1..L, and 0 = silence if allowed)
   of every slot in which the robot has a message to send; utility v = SINR - D_U * level
-  (notes 1.5).
+  (notes 1.5), or the delivered rate the acknowledgement reports - D_U' * level.
 - :class:`ReceiverMobilityLearner` is robot B of Algorithm 1: every slot in which a
   message for the robot waits, it chooses from its reading of what it receives whether to
   make a link move (one of the 8 moves) or not (action 0: "if y != 0 then move", so the
@@ -22,9 +22,13 @@ no request and the world uses its own default level.
 
 What a world must put in the percept: ``radio`` (the last transmission's reading) and, in
 ``extras``, ``pending_messages`` (queued messages), ``transmitted`` (whether the robot
-sent last slot) and ``last_tx_failed``; for the receiver, ``incoming`` (messages waiting
-for it), ``heard`` (a transmission to it arrived last slot) and ``reception`` (its
-reading of the latest one). Missing extras mean "always sending", "nothing incoming".
+sent last slot), ``last_tx_failed`` and, where the acknowledgement reports it,
+``delivered_rate_mbps`` (the rate the last slot delivered); for the receiver,
+``incoming`` (messages waiting for it), ``heard`` (a transmission to it arrived last
+slot), ``reception`` (its reading of the latest one) and, where positions are not a
+grid's, ``moved`` (the body carried out its last move). Missing extras mean "always
+sending", "nothing incoming", "the rate if acknowledged", "moved if the position
+changed".
 """
 
 from __future__ import annotations
@@ -41,6 +45,13 @@ from smca.learning.protocol import Learner
 
 SILENT_RSSI_DBM = -100.0
 """RSSI assumed before any reading (about the noise floor of a 10 MHz receiver)."""
+
+
+def _moved(before: Percept, after: Percept) -> bool:
+    """Whether the body carried out its last move: as the world says (``moved``), else
+    whether its position changed."""
+    said = after.extras.get("moved")
+    return bool(said) if said is not None else before.position != after.position
 
 
 class RadioLearningAgent(LearningAgent):
@@ -83,8 +94,9 @@ class TransmitPowerLearner(RadioLearningAgent):
     """Learns the transmit power level (0..L) of each slot with a message to send.
 
     Reward v = SINR - ``power_cost_db`` * level (a silent slot earns the SINR floor), or,
-    with ``rate_mbps``, v = rate_mbps * [acknowledged] - ``power_cost_mbps`` * level (the
-    IIT-Lab code's rate - C p). It never dominates: it asks the body for the level and
+    with ``rate_mbps``, v = R - ``power_cost_mbps`` * level (the IIT-Lab code's rate - C p)
+    with R the delivered rate the acknowledgement reports (``delivered_rate_mbps``), else
+    rate_mbps * [acknowledged]. It never dominates: it asks the body for the level and
     abstains.
     """
 
@@ -124,6 +136,9 @@ class TransmitPowerLearner(RadioLearningAgent):
         assert self._last is not None
         level = self._last[1] + self.lowest_level
         if self.rate_mbps is not None:
+            reported = after.extras.get("delivered_rate_mbps")
+            if reported is not None:
+                return reported - self.power_cost_mbps * level
             radio = after.radio
             sent = level > 0 and after.extras.get("transmitted", True)
             acknowledged = sent and radio is not None and radio.delivered
@@ -177,7 +192,7 @@ class LinkMobilityLearner(RadioMoveLearner):
         return self.pending(percept) > 0 and bool(percept.extras.get("last_tx_failed", False))
 
     def reward(self, before: Percept, after: Percept, state: MindState) -> float:
-        moved = before.position != after.position
+        moved = _moved(before, after)
         return self.slot_sinr(after) - self.move_cost_db * moved
 
     def proposal(self, action: int, percept: Percept, state: MindState) -> Proposal:
@@ -224,7 +239,7 @@ class ReceiverMobilityLearner(RadioMoveLearner):
         reading = after.extras.get("reception")
         heard = bool(after.extras.get("heard", False)) and reading is not None
         sinr = max(reading.sinr_db, self.sinr_floor_db) if heard else self.sinr_floor_db
-        moved = self._last[1] != 0 and before.position != after.position
+        moved = self._last[1] != 0 and _moved(before, after)
         return sinr - self.move_cost_db * moved
 
     def proposal(self, action: int, percept: Percept, state: MindState) -> Proposal | None:

@@ -23,7 +23,11 @@ class UniformChoice:
     Satisfies :class:`~smca.learning.protocol.Learner` (zero memory, Q-values all zero).
     """
 
-    def __init__(self, n_actions: int, seed: int = 0) -> None:
+    def __init__(
+        self, n_actions: int, seed: int = 0, *, rng: np.random.Generator | None = None
+    ) -> None:
+        """``rng``: draw from this generator instead of one seeded with ``seed`` (two
+        robots of one arm sharing it draw one interleaved stream)."""
         if n_actions < 1:
             raise ValueError(f"n_actions must be >= 1, got {n_actions}")
         self.n_actions = int(n_actions)
@@ -31,7 +35,7 @@ class UniformChoice:
         self.steps = 0
         self.learning_rate = 0.0
         self.epsilon: float | None = 1.0
-        self._rng = np.random.default_rng(seed)
+        self._rng = np.random.default_rng(seed) if rng is None else rng
 
     @property
     def current_epsilon(self) -> float:

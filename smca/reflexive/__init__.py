@@ -8,7 +8,7 @@ Extension points: :class:`ReflexiveAgent` (a new sense or reflex), :class:`MoveR
 
 from smca.core import Agent
 from smca.reflexive.base import RELATIVE, ReflexiveAgent, open_moves, step_is_open
-from smca.reflexive.guard import CollisionGuard
+from smca.reflexive.guard import CollisionGuard, StrictGuard
 from smca.reflexive.movement import (
     MOVERS,
     MoveBackLeft,
@@ -47,6 +47,7 @@ __all__ = [
     "MoveRight",
     "ReflexiveAgent",
     "SenseBoundary",
+    "StrictGuard",
     "Wander",
     "open_moves",
     "reflexive_agents",

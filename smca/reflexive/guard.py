@@ -25,3 +25,14 @@ class CollisionGuard(Guard):
         closest = [m for m in options if turn_distance(move, m) == best]
         chosen = closest[int(state.rng.integers(len(closest)))] if len(closest) > 1 else closest[0]
         return chosen, f"{move.name} blocked: changed path to {chosen.name}"
+
+
+class StrictGuard(Guard):
+    """Never into a block, the border or a robot, and never a step no layer chose: a
+    blocked step is refused and the robot stays (a body that must not stray, such as a
+    receiver held to its work plot)."""
+
+    def legalise(self, percept: Percept, state: MindState, move: Move) -> tuple[Move, str]:
+        if step_is_open(percept, state, move):
+            return move, "step is free" if move is not Move.STAY else "stay"
+        return Move.STAY, f"{move.name} blocked: refused, stay"

@@ -50,7 +50,7 @@ def test_a_toml_file_over_a_preset_reaches_the_learner(tmp_path):
     learner = LinkScenario(config, "madqrl", seed=0).learner_b
     assert learner.learning_rate == 0.0004 and learner.config.optimizer == "adam"
     specs = paper_specs(experiment)
-    assert len(specs) == 5 * 5 and {s.config["arm"] for s in specs} >= {"madqrl", "random"}
+    assert len(specs) == 6 * 5 and {s.config["arm"] for s in specs} >= {"madqrl", "random"}
     assert specs[0].config["settings"]["learning"]["madqrl"]["learning_rate"] == 0.0004
     small = quick(experiment)
     assert small.seeds == 2 and small.iterations == [1] and small.scenario_config().slots == 5

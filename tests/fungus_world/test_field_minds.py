@@ -16,8 +16,8 @@ from fungus_world.field import (
     field_mind,
     run_field,
 )
-from smca.core import Mind
 from fungus_world.link import LinkConfig
+from smca.core import Mind
 from smca.learning import MADQRLLearner, TabularQLearner
 from smca.learning.radio_agents import (
     LinkMobilityLearner,
