@@ -10,7 +10,10 @@ records per iteration the sums every metric is a ratio of (never means of ratios
   moves the learners chose), bit/J; the headline;
 - ``energy_efficiency``: delivered bits / the whole robots' energy, bit/J;
 - ``delivery_ratio``: messages delivered / messages created (silence is not free);
-- ``success_rate``: messages delivered / transmissions attempted;
+- ``success_rate``: messages delivered / transmissions attempted (success per attempt);
+- ``transmit_energy_j``, ``move_energy_j``, ``robot_energy_j``: the transmit energy, the
+  energy of the learners' link moves and the whole robots' energy, apart (J per
+  iteration);
 - ``memory_bytes``: learner bytes at the iteration's end (learners that never acted are
   left out and flagged).
 
@@ -35,6 +38,8 @@ RUN_FUNCTION = "smca_experiments.paper:run_one"
 COUNTS: tuple[str, ...] = (
     "delivered_bits",
     "radio_energy_j",
+    "transmit_energy_j",
+    "move_energy_j",
     "robot_energy_j",
     "messages_created",
     "messages_delivered",
@@ -63,6 +68,8 @@ def _link_run(settings: dict[str, Any], arm: str, seed: int, iterations: int) ->
     per = {
         "delivered_bits": [r["delivered_bits"] for r in rows],
         "radio_energy_j": [r["energy_j"] for r in rows],
+        "transmit_energy_j": [r["transmit_energy_j"] for r in rows],
+        "move_energy_j": [r["motion_energy_j"] for r in rows],
         "robot_energy_j": [r["robot_energy_j"] for r in rows],
         "messages_created": [r["messages_created"] for r in rows],
         "messages_delivered": [r["messages_delivered"] for r in rows],
@@ -77,8 +84,11 @@ def _link_run(settings: dict[str, Any], arm: str, seed: int, iterations: int) ->
             continue
         breakdown = dict(learner.memory_breakdown())
         replay = getattr(learner, "replay", None)
+        extra_learner: dict[str, Any] = {}
         if replay is not None:
             breakdown["replay_filled"] = int(replay.filled_bytes)
+            extra_learner["transition_bytes"] = int(replay.transition_bytes)
+            extra_learner["replay_capacity"] = replay.capacity
         learners.append(
             {
                 "robot": name,
@@ -90,6 +100,7 @@ def _link_run(settings: dict[str, Any], arm: str, seed: int, iterations: int) ->
                 "memory_breakdown": breakdown,
                 "finite": learner_finite(learner),
                 "decisions_per_iteration": [config.slots] * iterations,
+                **extra_learner,
             }
         )
     extra = {}
@@ -109,6 +120,8 @@ def _field_run(settings: dict[str, Any], arm: str, seed: int, iterations: int) -
     per = {
         "delivered_bits": [m.delivered_bits for m in its],
         "radio_energy_j": [m.radio_energy_j for m in its],
+        "transmit_energy_j": [m.transmit_energy_j for m in its],
+        "move_energy_j": [m.link_motion_energy_j for m in its],
         "robot_energy_j": [m.robot_energy_j for m in its],
         "messages_created": [m.messages_created for m in its],
         "messages_delivered": [m.messages_delivered for m in its],

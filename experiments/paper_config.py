@@ -130,9 +130,11 @@ class PaperExperiment(LoadableConfig, BaseModel):
     @model_validator(mode="after")
     def _scenario_config_valid(self) -> PaperExperiment:
         try:
-            self.scenario_config()
+            config = self.scenario_config()
         except ConfigError as exc:
             raise ValueError(f"{self.scenario}: {exc}") from None
+        if self.scenario == "link" and "madqrl" in self.arms:
+            config.check_memory(self.last_iteration)  # E unbounded: sized before the run
         return self
 
     def scenario_config(self) -> LinkConfig | FieldConfig:

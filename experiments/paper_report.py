@@ -27,7 +27,11 @@ DEFINITIONS = {
     "energy_efficiency": "delivered bits / whole-robot energy, cumulative",
     "delivery_ratio": "messages delivered / messages created (a message never sent is not "
     "delivered), cumulative",
-    "success_rate": "messages delivered / transmissions attempted, cumulative",
+    "success_rate": "messages delivered / transmissions attempted (success per attempt), "
+    "cumulative",
+    "transmit_energy_j": "A's (the senders') transmit energy, radiated and circuit, per iteration",
+    "move_energy_j": "energy of the link moves the learners (or the oracle) chose, per iteration",
+    "robot_energy_j": "the whole robots' energy (transmit, moves, idle or work), per iteration",
     "memory_bytes": "bytes of the learners that acted, at the end of iteration k (real "
     "arrays: table, parameters, optimiser state, target copy, allocated replay)",
 }
@@ -120,9 +124,12 @@ def markdown_report(summary: dict[str, Any]) -> str:
             cells.append(_cell(summary["window_stats"][arm][metric.key][last]))
             lines.append(f"| {labels[arm]} | " + " | ".join(cells) + " |")
         lines.append("")
+    lines += _headroom(summary)
     lines += _paired_tables(summary)
+    lines += _mu_table(summary)
     lines += _claims(summary)
     lines += _memory_table(summary)
+    lines += _memory_capacity(summary)
     lines += _decisions_table(summary)
     if "interferer_level" in summary:
         lines += [
@@ -145,6 +152,106 @@ def markdown_report(summary: dict[str, Any]) -> str:
         "",
     ]
     return "\n".join(lines)
+
+
+def _headroom(summary: dict[str, Any]) -> list[str]:
+    if "headroom" not in summary:
+        return []
+    head, n = summary["headroom"], summary["n"]
+    last = str(summary["iterations"][-1])
+    out = [
+        "## Headroom: the oracle over full power (radio energy efficiency, bit/J)",
+        "",
+        "The oracle knows each slot's true channel and the shadowing map; it is not a "
+        "learner and bounds what one could win. Mean difference oracle - full power "
+        f"[95% t interval], paired t-test p, n = {n} seeds, no correction (one test per "
+        "row); the share of the headroom each learner won is its own mean gain over full "
+        "power / the oracle's.",
+        "",
+        "| iteration | cumulative | % of full power | last window | % of full power |",
+        "|---|---|---|---|---|",
+    ]
+    for k in map(str, summary["iterations"]):
+        cum, win = head["cumulative"][k], head["window"][k]
+        out.append(
+            f"| {k} | {_pair(cum)} | {cum['percent_of_full_power']:+.0f}% | {_pair(win)} | "
+            f"{win['percent_of_full_power']:+.0f}% |"
+        )
+    shares = head["window"][last]["share_won"]
+    if shares:
+        out += [
+            "",
+            f"Share of the headroom won in the window to {last}: "
+            + ", ".join(f"{summary['labels'][a]} {v:+.2f}" for a, v in shares.items())
+            + ".",
+        ]
+    out.append("")
+    return out
+
+
+def _mu_table(summary: dict[str, Any]) -> list[str]:
+    if "mu_table_vs_random" not in summary:
+        return []
+    rows = summary["mu_table_vs_random"]
+    n = summary["n"]
+    out = [
+        '## The table over mu against random choices (the paper\'s "MDP has many variables")',
+        "",
+        "Q-Learning-SMCA's table over the quantised state sequence mu meets almost every "
+        "state once, so it chooses among untried values, at random. Mean difference table "
+        f"over mu - random [95% t interval], paired t-test p, n = {n} seeds, no correction; "
+        "indistinguishable: p >= 0.05.",
+        "",
+        "| metric | iteration | cumulative | last window | indistinguishable (window) |",
+        "|---|---|---|---|---|",
+    ]
+    for key, by_kind in rows.items():
+        for k in map(str, summary["iterations"]):
+            cum, win = by_kind["cumulative"][k], by_kind["window"][k]
+            out.append(
+                f"| {METRIC[key].label} | {k} | {_pair(cum)} | {_pair(win)} | "
+                f"{'yes' if win['indistinguishable'] else 'no'} |"
+            )
+    out.append("")
+    return out
+
+
+def _memory_capacity(summary: dict[str, Any]) -> list[str]:
+    if "memory_vs_capacity" not in summary:
+        return []
+    mem = summary["memory_vs_capacity"]
+    report = [str(k) for k in summary["iterations"]]
+    out = [
+        "## Memory as a function of E's capacity",
+        "",
+        "MADQRL's learner bytes (both robots) had its experience memory E held 500, 2000, "
+        "10000 transitions (a ring, allocated whole) or every one (unbounded, Algorithm 1; "
+        f"{mem['transition_bytes']} B a transition), its network, target and optimiser "
+        "state as measured; the tables' bytes as measured. Mean over "
+        f"n = {summary['n']} seeds (memory is deterministic given the decisions, so the "
+        "verdict compares the means: no test, no interval).",
+        "",
+        "| learner | E | " + " | ".join(f"iteration {k}" for k in report) + " |",
+        "|---|---|" + "---|" * len(report),
+    ]
+    for name, by_k in mem["bytes"]["madqrl"].items():
+        verdict = mem.get("verdict", {}).get(name, {})
+        cells = [
+            _number(by_k[k]) + (f" ({verdict[k].split(' ')[0]})" if k in verdict else "")
+            for k in report
+        ]
+        out.append(f"| {summary['labels']['madqrl']} | {name} | " + " | ".join(cells) + " |")
+    for arm in ("qlearning", "qlearning-compact"):
+        if arm in mem["bytes"]:
+            cells = [_number(mem["bytes"][arm][k]) for k in report]
+            out.append(f"| {summary['labels'][arm]} | - | " + " | ".join(cells) + " |")
+    out += [
+        "",
+        "In brackets: the paper's memory claim (MADQRL smaller than Q-Learning-SMCA) "
+        "reproduced or reversed at that capacity and iteration.",
+        "",
+    ]
+    return out
 
 
 def _paired_tables(summary: dict[str, Any]) -> list[str]:
@@ -276,6 +383,7 @@ COLOURS = {
     "qlearning-compact": "#C44E52",
     "full-power": "#55A868",
     "random": "#8172B2",
+    "oracle": "#222222",
 }
 
 

@@ -39,7 +39,10 @@ METRICS: tuple[Metric, ...] = (
     Metric("radio_energy_efficiency", "radio energy efficiency", "bit/J", "higher"),
     Metric("energy_efficiency", "whole-robot energy efficiency", "bit/J", "higher"),
     Metric("delivery_ratio", "delivery ratio", "delivered / created", "higher", True),
-    Metric("success_rate", "success rate", "delivered / attempted", "higher", True),
+    Metric("success_rate", "success per attempt", "delivered / attempted", "higher", True),
+    Metric("transmit_energy_j", "transmit energy", "J per iteration", "lower"),
+    Metric("move_energy_j", "link-move energy", "J per iteration", "lower"),
+    Metric("robot_energy_j", "whole-robot energy", "J per iteration", "lower"),
     Metric("memory_bytes", "learner memory", "bytes", "lower"),
 )
 METRIC = {m.key: m for m in METRICS}
@@ -70,10 +73,11 @@ Its conclusion gives 49.192% for energy, where section III gives an average of 4
 
 LABELS = {
     "madqrl": "MADQRL-SMCA",
-    "qlearning": "Q-Learning-SMCA (table over mu)",
-    "qlearning-compact": "Q-learning, compact table",
+    "qlearning": "Q-Learning-SMCA (table over mu: the paper's 'MDP has many variables')",
+    "qlearning-compact": "Q-learning, compact table (the headline baseline)",
     "full-power": "full power, no learner",
     "random": "random",
+    "oracle": "oracle (true channel; not a learner)",
 }
 
 
@@ -96,6 +100,10 @@ def metric_value(per: dict[str, list], key: str, start: int, stop: int) -> float
     if key == "success_rate":
         done = total("successes") if "successes" in per else total("messages_delivered")
         return _ratio(done, total("attempts"))
+    if key in ("transmit_energy_j", "move_energy_j", "robot_energy_j"):
+        if key not in per:  # records made before the energies were kept apart
+            return math.nan
+        return total(key) / max(stop - start, 1)
     if key == "memory_bytes":
         return float(per["memory_bytes"][stop - 1])
     raise KeyError(key)
@@ -206,6 +214,13 @@ def summarise_paper(records: Sequence[dict], experiment: PaperExperiment) -> dic
     }
     if "madqrl" in arms and "qlearning" in arms:
         summary["claims"] = verdicts(summary)
+    if "oracle" in arms and "full-power" in arms:
+        summary["headroom"] = headroom(summary)
+    if "qlearning" in arms and "random" in arms:
+        summary["mu_table_vs_random"] = against_random(summary)
+    memory = memory_vs_capacity(runs, arms, report)
+    if memory:
+        summary["memory_vs_capacity"] = memory
     if "interferer_level" in runs[arms[0]][0]:
         summary["interferer_level"] = {
             arm: float(np.mean([np.mean(r["interferer_level"]) for r in runs[arm]])) for arm in arms
@@ -357,3 +372,126 @@ def verdicts(summary: dict[str, Any]) -> dict[str, Any]:
         )
         out[name] = {"metric": metric.key, "label": claim["label"], "at": rows, "overall": overall}
     return out
+
+
+HEADROOM_METRIC = "radio_energy_efficiency"
+
+
+def headroom(summary: dict[str, Any]) -> dict[str, Any]:
+    """What any policy could win: ``oracle`` minus ``full-power`` on radio bit/J, paired,
+    cumulative and over each window, with each learner's share of it (its own gain over
+    full power / the oracle's)."""
+    key = HEADROOM_METRIC
+    out: dict[str, Any] = {"metric": key, "cumulative": {}, "window": {}}
+    learners = [a for a in ("madqrl", "qlearning-compact", "qlearning") if a in summary["arms"]]
+    for kind, paired, stats in (
+        ("cumulative", summary["paired"], summary["stats"]),
+        ("window", summary["paired_window"], summary["window_stats"]),
+    ):
+        for k in map(str, summary["iterations"]):
+            test = dict(paired["oracle"]["full-power"][key][k])
+            base = stats["full-power"][key][k]["mean"]
+            test["percent_of_full_power"] = 100.0 * test["diff"] / base if base else math.nan
+            test["share_won"] = {
+                arm: (paired[arm]["full-power"][key][k]["diff"] / test["diff"])
+                if test["diff"]
+                else math.nan
+                for arm in learners
+            }
+            out[kind][k] = test
+    return out
+
+
+def against_random(summary: dict[str, Any]) -> dict[str, Any]:
+    """The table over mu against random choices, per reported iteration and metric: the
+    paired difference and whether it is indistinguishable from random (p >= 0.05)."""
+    out: dict[str, Any] = {}
+    for key in ("radio_energy_efficiency", "delivery_ratio"):
+        out[key] = {}
+        for kind, paired in (
+            ("cumulative", summary["paired"]),
+            ("window", summary["paired_window"]),
+        ):
+            rows = {}
+            for k in map(str, summary["iterations"]):
+                test = dict(paired["qlearning"]["random"][key][k])
+                test["indistinguishable"] = not (test["p"] < 0.05)
+                rows[k] = test
+            out[key][kind] = rows
+    return out
+
+
+MEMORY_CAPACITIES: tuple[int | None, ...] = (500, 2000, 10000, None)
+"""The capacities of MADQRL's experience memory E that the memory verdict is given at
+(None: unbounded, Algorithm 1)."""
+
+
+def memory_vs_capacity(
+    runs: dict[str, list[dict]], arms: Sequence[str], report: Sequence[int]
+) -> dict[str, Any]:
+    """Each learner arm's bytes at each reported iteration, MADQRL's at each capacity of E
+    (a ring allocates its capacity, an unbounded E holds every transition it was given;
+    the rest of its memory as measured), and the memory verdict (MADQRL against the
+    table over mu) at each capacity and iteration. Memory is deterministic given the
+    decisions, so the verdict is a comparison of the mean bytes."""
+    if "madqrl" not in arms or not runs["madqrl"]:
+        return {}
+    transition = _transition_bytes(runs["madqrl"][0])
+    if transition is None:
+        return {}
+    out: dict[str, Any] = {"capacities": [c for c in MEMORY_CAPACITIES], "bytes": {}}
+    out["transition_bytes"] = transition
+    mad: dict[str, dict[str, float]] = {}
+    for capacity in MEMORY_CAPACITIES:
+        name = "unbounded" if capacity is None else str(capacity)
+        mad[name] = {
+            str(k): float(
+                np.mean([_madqrl_bytes(r, k, capacity, transition) for r in runs["madqrl"]])
+            )
+            for k in report
+        }
+    out["bytes"]["madqrl"] = mad
+    for arm in ("qlearning", "qlearning-compact"):
+        if arm in arms and runs[arm]:
+            out["bytes"][arm] = {
+                str(k): float(
+                    np.mean([r["per_iteration"]["memory_bytes"][k - 1] for r in runs[arm]])
+                )
+                for k in report
+            }
+    if "qlearning" in out["bytes"]:
+        verdicts_by: dict[str, dict[str, str]] = {}
+        for name, by_k in mad.items():
+            verdicts_by[name] = {
+                k: (
+                    "reproduced (MADQRL smaller)"
+                    if v < out["bytes"]["qlearning"][k]
+                    else "reversed (MADQRL larger)"
+                    if v > out["bytes"]["qlearning"][k]
+                    else "equal"
+                )
+                for k, v in by_k.items()
+            }
+        out["verdict"] = verdicts_by
+    return out
+
+
+def _transition_bytes(run: dict) -> int | None:
+    for learner in run["learners"]:
+        if "transition_bytes" in learner:
+            return int(learner["transition_bytes"])
+    return None
+
+
+def _madqrl_bytes(run: dict, k: int, capacity: int | None, transition: int) -> float:
+    """A MADQRL run's learner bytes at the end of iteration ``k`` had E held ``capacity``."""
+    total = 0.0
+    for learner in run["learners"]:
+        if not learner["acted"]:
+            continue
+        parts = learner["memory_breakdown"]
+        fixed = sum(v for p, v in parts.items() if p not in ("replay", "replay_filled"))
+        stored = int(np.sum(learner["decisions_per_iteration"][:k]))
+        held = stored if capacity is None else capacity
+        total += fixed + held * transition
+    return total

@@ -52,6 +52,7 @@ from fungus_world.radio_learning import (
     tuned_epsilon,
 )
 from smca.learning import EpsilonSchedule, MADQRLConfig, TabularQConfig
+from smca.learning.madqrl import check_run_memory
 
 DEFAULT_LINK_RADIO = RadioConfig(
     n_power_levels=50,
@@ -403,6 +404,14 @@ class LinkConfig(PresetConfig, BaseModel):
             raise ValueError(f"{', '.join(sorted(bad))} is set by the scenario")
         merged = deep_merge(base.model_dump(), overrides)
         return type(base).model_validate(merged)
+
+    def check_memory(self, iterations: int) -> None:
+        """Refuse, in one line (``ValueError``), a run of ``iterations`` whose MADQRL
+        learners would outgrow ``max_learner_bytes``: an unbounded E keeps one transition a
+        slot, so its size follows from T and the iterations before the run starts."""
+        for robot in ("a", "b"):
+            config = self.learner_config(robot, "madqrl", 0)
+            check_run_memory(config, self.slots * iterations, f"robot {robot.upper()}'s MADQRL")
 
     def interferer_config(self, seed: int) -> TabularQConfig:
         """The table of one adaptive interferer: its levels 0..L over the overheard t."""

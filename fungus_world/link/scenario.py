@@ -580,6 +580,8 @@ def run_link(
     if iterations < 1:
         raise ValueError(f"iterations must be >= 1, got {iterations}")
     scenario = LinkScenario(config, arm, seed, policy, learners)
+    if scenario.learner_kind == "madqrl" and scenario.policy == "learn":
+        scenario.config.check_memory(iterations)
     for _ in range(iterations):
         scenario.run_iteration()
     return scenario.result()
