@@ -13,6 +13,8 @@ from smca.cli.summary import summary_table
 from smca.files import check_output_path
 
 ARMS = ("madqrl", "qlearning", "qlearning-compact", "full-power", "random")
+LINK_ARMS = (*ARMS, "oracle")
+"""The link's arms (fungus_world.link.ARMS), named here so that --help imports nothing."""
 PRESETS = ("paper", "tuned")
 
 
@@ -22,11 +24,12 @@ def add_parser(worlds: Any) -> None:
         "--arm",
         "--learner",
         dest="arm",
-        choices=ARMS,
+        choices=LINK_ARMS,
         default="madqrl",
         help="what controls A's power and B's moves: a learner (qlearning: the paper's "
         "table over the state sequence; qlearning-compact: a table over the current "
-        "reading) or no learner (full-power; random learns nothing)",
+        "reading), no learner (full-power; random learns nothing) or the oracle (knows "
+        "the true channel: the headroom)",
     )
     link.add_argument(
         "--preset",

@@ -6,13 +6,13 @@ import pytest
 
 from fungus_world.link import LinkConfig, run_link
 from fungus_world.radio import RadioChannel, RadioConfig
-from fungus_world.radio.channel import rehearsal
 from fungus_world.radio.phy import ber, ebn0_from_sinr, packet_success_probability
 from fungus_world.radio.units import db_to_linear
 from fungus_world.radio_oracle import (
     best_reposition,
     lowest_delivering_level,
     reachable_spots,
+    rehearsal,
     success_by_level,
 )
 
