@@ -152,9 +152,37 @@ def run_one(spec: RunSpec) -> dict[str, Any]:
     return out
 
 
+LINK_LEARNING_READ: dict[str, tuple[str, ...]] = {
+    "madqrl": ("madqrl",),
+    "qlearning": ("qlearning",),
+    "qlearning-compact": ("qlearning_compact",),
+}
+"""The learner settings each link arm reads (the arms without learning read none)."""
+
+
+def arm_settings(scenario: str, arm: str, settings: dict[str, Any]) -> dict[str, Any]:
+    """What of the scenario's settings an arm's run reads: in the link a learner arm keeps
+    its own kind's learning settings and the epsilon schedules (the table over mu also
+    MADQRL's window W, which it shares), an arm without learning none; so a changed
+    setting reruns the arms that read it and only those."""
+    if scenario != "link":
+        return settings
+    learning = settings["learning"]
+    kept: dict[str, Any] = {}
+    for key in LINK_LEARNING_READ.get(arm, ()):
+        kept[key] = learning[key]
+    if arm in LINK_LEARNING_READ:
+        kept["transmitter_epsilon"] = learning["transmitter_epsilon"]
+        kept["receiver_epsilon"] = learning["receiver_epsilon"]
+    if arm == "qlearning":
+        kept["madqrl"] = {"window": learning["madqrl"]["window"]}
+    return {**settings, "learning": kept}
+
+
 def paper_specs(experiment: PaperExperiment) -> list[RunSpec]:
-    """Every arm with every seed; the config holds the scenario's full settings, so a
-    changed setting is a different run (and a resumed sweep reruns it)."""
+    """Every arm with every seed; the config holds the settings the arm reads, so a
+    changed setting is a different run for the arms that read it (and a resumed sweep
+    reruns those)."""
     settings = experiment.scenario_config().model_dump(mode="json")
     configs = [
         {
@@ -162,7 +190,7 @@ def paper_specs(experiment: PaperExperiment) -> list[RunSpec]:
             "preset": experiment.preset,
             "arm": arm,
             "iterations": experiment.last_iteration,
-            "settings": settings,
+            "settings": arm_settings(experiment.scenario, arm, settings),
         }
         for arm in experiment.arms
     ]

@@ -274,17 +274,16 @@ def _memory(runs: dict[str, list[dict]], arms: Sequence[str]) -> dict[str, Any]:
 
 def _schedules(records: Sequence[dict]) -> dict[str, Any]:
     """The epsilon schedules (by role) and MADQRL's random first slots of the settings."""
-    if not records:
-        return {}
-    settings = records[0]["config"].get("settings", {})
-    learning = settings.get("learning") or settings.get("minds", {}).get("learning", {})
-    if not learning:
-        return {}
-    return {
-        "transmitter": learning["transmitter_epsilon"],
-        "receiver": learning["receiver_epsilon"],
-        "window": learning["madqrl"]["window"],
-    }
+    for record in records:  # the first run that reads learning settings
+        settings = record["config"].get("settings", {})
+        learning = settings.get("learning") or settings.get("minds", {}).get("learning", {})
+        if learning and "transmitter_epsilon" in learning:
+            return {
+                "transmitter": learning["transmitter_epsilon"],
+                "receiver": learning["receiver_epsilon"],
+                "window": learning.get("madqrl", {}).get("window", 0),
+            }
+    return {}
 
 
 def _epsilon(schedules: dict[str, Any], role: str, arm: str, decisions: float) -> float:
