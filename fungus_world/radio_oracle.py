@@ -2,8 +2,8 @@
 not a learner; it bounds what a learner could win (the headroom over full power).
 
 It knows, for each slot, the true channel: the path loss, the shadowing map, this slot's
-fading and interference (a :func:`~fungus_world.radio.channel.rehearsal` of the channel
-measures the coming slot without touching it). Two decisions, each a plain function a
+fading and interference (a :func:`rehearsal` of the channel measures the coming slot
+without touching it). Two decisions, each a plain function a
 scenario calls with what it knows:
 
 - power, every slot: :func:`lowest_delivering_level`, the lowest level whose packet
@@ -21,12 +21,13 @@ along :func:`best_reposition`'s moves.
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
-from fungus_world.radio.channel import LinkMeasurement
+from fungus_world.radio.channel import LinkMeasurement, RadioChannel
 from fungus_world.radio.config import RadioConfig
 from fungus_world.radio.phy import (
     ber,
@@ -35,6 +36,16 @@ from fungus_world.radio.phy import (
     sinr_db,
 )
 from fungus_world.radio.units import db_to_linear
+
+
+def rehearsal(channel: RadioChannel) -> RadioChannel:
+    """A copy of ``channel`` that draws exactly what ``channel`` would draw next (fading,
+    interferers' fading, delivery) and shares its shadowing map: measuring on it shows the
+    coming slot's true channel without touching the real one (the oracle's look ahead)."""
+    peek = copy.copy(channel)
+    peek.rng, peek.fading = copy.deepcopy((channel.rng, channel.fading))
+    peek._link_index = dict(channel._link_index)
+    return peek
 
 
 def success_by_level(

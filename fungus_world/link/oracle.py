@@ -2,7 +2,7 @@
 
 It knows the shadowing map and, each slot, the slot's true channel (its fading and the
 interferers' activity, seen through a rehearsal of the channel that draws what the real
-one will draw: :func:`~fungus_world.radio.channel.rehearsal`). At the start of an
+one will draw: :func:`~fungus_world.radio_oracle.rehearsal`). At the start of an
 iteration it walks B to the spot of its plot with the most expected bits per joule over
 the iteration, its moves charged, if any spot pays for them
 (:func:`~fungus_world.radio_oracle.best_reposition`, on the mean channel: path loss and
@@ -18,13 +18,13 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from fungus_world.radio.channel import rehearsal
 from fungus_world.radio.phy import ber, ebn0_from_sinr, packet_success_probability
 from fungus_world.radio.units import db_to_linear
 from fungus_world.radio_oracle import (
     best_reposition,
     lowest_delivering_level,
     reachable_spots,
+    rehearsal,
     success_by_level,
 )
 

@@ -299,15 +299,3 @@ class RadioChannel:
             reach = np.broadcast_to(np.asarray(mask, dtype=bool), (k, m))
             received = np.where(reach, received, -np.inf)
         return received
-
-
-def rehearsal(channel: RadioChannel) -> RadioChannel:
-    """A copy of ``channel`` that draws exactly what ``channel`` would draw next (fading,
-    interferers' fading, delivery) and shares its shadowing map: measuring on it shows the
-    coming slot's true channel without touching the real one (an oracle's look ahead)."""
-    import copy
-
-    peek = copy.copy(channel)
-    peek.rng, peek.fading = copy.deepcopy((channel.rng, channel.fading))
-    peek._link_index = dict(channel._link_index)
-    return peek
