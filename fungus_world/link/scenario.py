@@ -29,6 +29,11 @@ probability), and ``delivered`` (the success the learners' feedback and the succ
 rate count) is the fate of the slot's first packet, drawn by the channel. A silent slot
 (level 0) delivers nothing, costs nothing and reports the SINR floor.
 
+A slot is three plain steps, each a function of the iteration's :class:`LinkSlotState`
+and the last reading: :meth:`LinkScenario.percepts` (what A and B sense), the minds'
+``decide`` (the learners' act and observe), :meth:`LinkScenario.play_slot` (the world's
+side); so slots of many seeds can be stacked step by step.
+
 An iteration is an episode of T slots. Learners persist across iterations; every iteration
 places A, B and (with ``interferer_placement="per_iteration"``) the interferers afresh
 and starts a fresh fading state, while the shadowing map stays that of the seed, so what
