@@ -202,7 +202,7 @@ PAPER_MADQRL: dict[str, Any] = {
     "learning_rate": 0.001,
     "network_compute": "auto",
     "transmitter": {"gamma": 0.0, "step": 0.003},
-    "receiver": {"gamma": 0.9, "step": 0.001, "reward_scale": 20.0},
+    "receiver": {"gamma": 0.9, "step": 0.003, "reward_scale": 20.0},
 }
 """The paper preset's MADQRL, over the settings' defaults. The paper: SGD on eq. 9's
 square, one experience per step, from the first slot (Algorithm 1), no clipping, the
@@ -213,7 +213,9 @@ channel does not remember it), so its discount is 0 (eq. 9 without a bootstrappe
 over 50 noisy Q-values) and its step 0.003; a move of B pays over the slots after it (a
 77 J move must buy nine slots of streaming), so B's discount is 0.9 and its utility in dB
 is divided by 20 dB so that plain SGD fits Q-values of order one (unscaled, TD errors of
-about 10 dB grew B's weights until they diverged). 'auto': plain SGD runs in numpy (the
+about 10 dB grew B's weights until they diverged). B's step 0.003: the best of four
+configurations tried with E unbounded (``experiments/results/pilots/link-tuning``; 0.001
+before). 'auto': plain SGD runs in numpy (the
 same steps, several times faster at a batch of one)."""
 
 PAPER_LEARNING: dict[str, Any] = {
