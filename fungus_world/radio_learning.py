@@ -218,8 +218,20 @@ configurations tried with E unbounded (``experiments/results/pilots/link-tuning`
 before). 'auto': plain SGD runs in numpy (the
 same steps, several times faster at a batch of one)."""
 
+PAPER_COMPACT_TABLE: dict[str, Any] = {
+    "alpha": 0.1,
+    "transmitter": {"gamma": 0.0},
+    "receiver": {"gamma": 0.95},
+}
+"""The paper preset's compact table, over the IIT-Lab code's alpha = gamma = 0.5: the best
+of four configurations tried with the same budget as MADQRL's (ours; A's discount 0 and
+B's long one, as MADQRL's; ``experiments/results/pilots/link-tuning``). The table over mu
+keeps the IIT-Lab values: none of its four tries differed from another by more than the
+seeds' spread (it meets almost every state once)."""
+
 PAPER_LEARNING: dict[str, Any] = {
     "madqrl": PAPER_MADQRL,
+    "qlearning_compact": PAPER_COMPACT_TABLE,
     "transmitter_epsilon": {"start": 0.9, "end": 0.001, "decay_steps": 1000},
     "receiver_epsilon": {"start": 0.9, "end": 0.001, "decay_steps": 1000},
 }
@@ -248,7 +260,11 @@ TUNED_LEARNING: dict[str, Any] = {
         "receiver": {"gamma": None, "step": None, "reward_scale": None},
     },
     "qlearning": {"alpha": 0.2},
-    "qlearning_compact": {"alpha": 0.2},
+    "qlearning_compact": {
+        "alpha": 0.2,
+        "transmitter": {"gamma": None, "step": None},
+        "receiver": {"gamma": None, "step": None},
+    },
 }
 """The tuned learner engineering, laid over the paper preset's: Adam 1e-3 (the DQN_E
 code), Huber (GZHU), norm clipping at 10, minibatch 32 after 32 slots, one discount 0.3

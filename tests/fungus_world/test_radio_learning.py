@@ -49,3 +49,13 @@ def test_the_link_and_the_field_read_one_learner_configuration():
     assert (b.gamma, b.learning_rate, b.reward_scale) == (fb.gamma, fb.learning_rate, 20.0)
     assert a.replay_capacity is None and fb.replay_capacity is None  # E unbounded: the paper
     assert LinkConfig.preset("tuned").learner_config("a", "madqrl", 0).replay_capacity == 2000
+
+
+def test_the_tuned_tables_reach_their_robots_and_the_tuned_preset_keeps_its_own():
+    link = LinkConfig()
+    a, b = (link.learner_config(r, "qlearning-compact", 0) for r in ("a", "b"))
+    assert (a.alpha, a.gamma, b.alpha, b.gamma) == (0.1, 0.0, 0.1, 0.95)
+    mu = link.learner_config("b", "qlearning", 0)
+    assert (mu.alpha, mu.gamma) == (0.5, 0.5)  # the IIT-Lab values: no try did better
+    tuned = LinkConfig.preset("tuned").learner_config("b", "qlearning-compact", 0)
+    assert (tuned.alpha, tuned.gamma) == (0.2, 0.5)
