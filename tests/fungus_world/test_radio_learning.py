@@ -35,7 +35,8 @@ def test_one_settings_model_that_the_presets_fill():
         got = getattr(tuned, key)
         assert (got.model_dump() if hasattr(got, "model_dump") else got) == value
     assert LINK_PRESETS["tuned"]["learning"]["madqrl"] is TUNED_LEARNING["madqrl"]
-    assert set(PAPER_LEARNING) <= {"madqrl", "transmitter_epsilon", "receiver_epsilon"}
+    assert set(PAPER_LEARNING) <= set(RADIO_LEARNING.model_fields)
+    assert set(PAPER_LEARNING["qlearning_compact"]) <= set(TableLearning.model_fields)
 
 
 def test_the_link_and_the_field_read_one_learner_configuration():
