@@ -88,7 +88,7 @@ def test_role_settings_reach_only_their_robot():
     table = {"qlearning_compact": {"transmitter": {"gamma": 0.0, "step": 0.3}}}
     tables = LinkConfig.preset("paper", {"learning": table})
     ta, tb = (tables.learner_config(r, "qlearning-compact", 0) for r in ("a", "b"))
-    assert (ta.gamma, ta.alpha) == (0.0, 0.3) and (tb.gamma, tb.alpha) == (0.5, 0.5)
+    assert (ta.gamma, ta.alpha) == (0.0, 0.3) and (tb.gamma, tb.alpha) == (0.95, 0.1)
     assert "reward_scale" in _error(
         lambda: LinkConfig(learning={"qlearning": {"receiver": {"reward_scale": 2.0}}})
     )
