@@ -10,7 +10,10 @@ records per iteration the sums every metric is a ratio of (never means of ratios
   moves the learners chose), bit/J; the headline;
 - ``energy_efficiency``: delivered bits / the whole robots' energy, bit/J;
 - ``delivery_ratio``: messages delivered / messages created (silence is not free);
-- ``success_rate``: messages delivered / transmissions attempted;
+- ``success_rate``: messages delivered / transmissions attempted (success per attempt);
+- ``transmit_energy_j``, ``move_energy_j``, ``robot_energy_j``: the transmit energy, the
+  energy of the learners' link moves and the whole robots' energy, apart (J per
+  iteration);
 - ``memory_bytes``: learner bytes at the iteration's end (learners that never acted are
   left out and flagged).
 
@@ -36,6 +39,8 @@ RUN_FUNCTION = "smca_experiments.paper:run_one"
 COUNTS: tuple[str, ...] = (
     "delivered_bits",
     "radio_energy_j",
+    "transmit_energy_j",
+    "move_energy_j",
     "robot_energy_j",
     "messages_created",
     "messages_delivered",
@@ -64,6 +69,8 @@ def _link_run(settings: dict[str, Any], arm: str, seed: int, iterations: int) ->
     per = {
         "delivered_bits": [r["delivered_bits"] for r in rows],
         "radio_energy_j": [r["energy_j"] for r in rows],
+        "transmit_energy_j": [r["transmit_energy_j"] for r in rows],
+        "move_energy_j": [r["motion_energy_j"] for r in rows],
         "robot_energy_j": [r["robot_energy_j"] for r in rows],
         "messages_created": [r["messages_created"] for r in rows],
         "messages_delivered": [r["messages_delivered"] for r in rows],
@@ -78,8 +85,11 @@ def _link_run(settings: dict[str, Any], arm: str, seed: int, iterations: int) ->
             continue
         breakdown = dict(learner.memory_breakdown())
         replay = getattr(learner, "replay", None)
+        extra_learner: dict[str, Any] = {}
         if replay is not None:
             breakdown["replay_filled"] = int(replay.filled_bytes)
+            extra_learner["transition_bytes"] = int(replay.transition_bytes)
+            extra_learner["replay_capacity"] = replay.capacity
         learners.append(
             {
                 "robot": name,
@@ -91,6 +101,7 @@ def _link_run(settings: dict[str, Any], arm: str, seed: int, iterations: int) ->
                 "memory_breakdown": breakdown,
                 "finite": learner_finite(learner),
                 "decisions_per_iteration": [config.slots] * iterations,
+                **extra_learner,
             }
         )
     extra = {}
@@ -110,6 +121,8 @@ def _field_run(settings: dict[str, Any], arm: str, seed: int, iterations: int) -
     per = {
         "delivered_bits": [m.delivered_bits for m in its],
         "radio_energy_j": [m.radio_energy_j for m in its],
+        "transmit_energy_j": [m.transmit_energy_j for m in its],
+        "move_energy_j": [m.link_motion_energy_j for m in its],
         "robot_energy_j": [m.robot_energy_j for m in its],
         "messages_created": [m.messages_created for m in its],
         "messages_delivered": [m.messages_delivered for m in its],
@@ -161,9 +174,37 @@ def check_result(result: Any) -> str | None:
     return None
 
 
+LINK_LEARNING_READ: dict[str, tuple[str, ...]] = {
+    "madqrl": ("madqrl",),
+    "qlearning": ("qlearning",),
+    "qlearning-compact": ("qlearning_compact",),
+}
+"""The learner settings each link arm reads (the arms without learning read none)."""
+
+
+def arm_settings(scenario: str, arm: str, settings: dict[str, Any]) -> dict[str, Any]:
+    """What of the scenario's settings an arm's run reads: in the link a learner arm keeps
+    its own kind's learning settings and the epsilon schedules (the table over mu also
+    MADQRL's window W, which it shares), an arm without learning none; so a changed
+    setting reruns the arms that read it and only those."""
+    if scenario != "link":
+        return settings
+    learning = settings["learning"]
+    kept: dict[str, Any] = {}
+    for key in LINK_LEARNING_READ.get(arm, ()):
+        kept[key] = learning[key]
+    if arm in LINK_LEARNING_READ:
+        kept["transmitter_epsilon"] = learning["transmitter_epsilon"]
+        kept["receiver_epsilon"] = learning["receiver_epsilon"]
+    if arm == "qlearning":
+        kept["madqrl"] = {"window": learning["madqrl"]["window"]}
+    return {**settings, "learning": kept}
+
+
 def paper_specs(experiment: PaperExperiment) -> list[RunSpec]:
-    """Every arm with every seed; the config holds the scenario's full settings, so a
-    changed setting is a different run (and a resumed sweep reruns it)."""
+    """Every arm with every seed; the config holds the settings the arm reads, so a
+    changed setting is a different run for the arms that read it (and a resumed sweep
+    reruns those)."""
     from smca_experiments.claims import check_development_root
 
     check_development_root(experiment.root_seed)
@@ -174,7 +215,7 @@ def paper_specs(experiment: PaperExperiment) -> list[RunSpec]:
             "preset": experiment.preset,
             "arm": arm,
             "iterations": experiment.last_iteration,
-            "settings": settings,
+            "settings": arm_settings(experiment.scenario, arm, settings),
         }
         for arm in experiment.arms
     ]

@@ -10,11 +10,12 @@ numpy Generator, drawn in the same order.
 
 Equality with the single learner (``tests/learning/test_stacked_madqrl.py``):
 
-- ``network_compute="numpy"`` (the paper preset's plain SGD) and ``"matmul"`` (the
-  tuned preset) on a CPU: every seed's actions, weights, replay and draws are bit for
-  bit those of its own learner. numpy's stacked ``matmul`` makes, per network, the BLAS
-  call the single learner makes (:mod:`~smca.learning.stacked.numpy_net`); in torch each
-  network gets its own ``mm``/``addmm`` on operands laid out as the single learner's
+- the ``"numpy"`` backend (the paper preset's plain SGD, ``network_compute`` "numpy" or
+  "auto") and ``"matmul"`` (the tuned preset) on a CPU: every seed's actions, weights,
+  replay and draws are bit for bit those of its own learner. numpy's stacked ``matmul``
+  makes, per network, the BLAS call the single learner makes
+  (:mod:`~smca.learning.stacked.numpy_net`); in torch each network gets its own
+  ``mm``/``addmm`` on operands laid out as the single learner's
   (:mod:`~smca.learning.stacked.torch_net`: MKL's batched products round otherwise), and
   everything element-wise runs once for the stack. The single ``"matmul"`` learner picks
   its greedy action through the nn modules, which round differently from the products:
@@ -99,6 +100,11 @@ class StackedMADQRL:
         if not configs:
             raise ValueError("a stack needs at least one seed")
         base = _same_but_seed(configs)
+        if base.replay_capacity is None:
+            raise ValueError(
+                "a stack keeps each seed's replay memory E as a ring: give replay_capacity "
+                "(an unbounded E runs one seed at a time, as a MADQRLLearner)"
+            )
         if base.num_threads is not None:
             torch.set_num_threads(base.num_threads)
         self.configs = configs
@@ -130,10 +136,10 @@ class StackedMADQRL:
         self.target = self.weights.sub(1) if self._has_target else None
         self._grads = StackedParameters(shapes, (s,), self.device, aligned=False)
         if backend is None:  # numpy where the single learner computes in numpy
-            backend = "numpy" if c.network_compute == "numpy" else "torch"
+            backend = "numpy" if c.compute == "numpy" else "torch"
         if backend not in ("numpy", "torch"):
             raise ValueError(f"backend must be 'numpy' or 'torch', got {backend!r}")
-        if backend == "numpy" and (c.network_compute != "numpy" or self.device.type != "cpu"):
+        if backend == "numpy" and (c.compute != "numpy" or self.device.type != "cpu"):
             backend = "torch"  # numpy runs plain SGD on a CPU only
         self.backend = backend
         if self.backend == "numpy":
@@ -143,13 +149,11 @@ class StackedMADQRL:
                 products = "per_network" if self.device.type == "cpu" else "batched"
             self._net = StackedTorchNetwork(c, self.device, products)
         self.optimizer_state = (
-            None
-            if c.network_compute == "numpy"
-            else StackedOptimizerState(c, shapes, s, self.device)
+            None if c.compute == "numpy" else StackedOptimizerState(c, shapes, s, self.device)
         )
         self._template = q_network(c).to(self.device).requires_grad_(False)
         self._names = [name for name, _ in self._template.named_parameters()]
-        self._exact_modules = c.network_compute == "matmul" and self.device.type == "cpu"
+        self._exact_modules = c.compute == "matmul" and self.device.type == "cpu"
         self._stack_target = not self._has_target or (
             c.target_sync_interval == 1 and c.updates_per_slot == 1
         )
