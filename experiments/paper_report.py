@@ -404,7 +404,7 @@ def figure(path: Path, summary: dict[str, Any], number: int, key: str, claim: st
     metric = METRIC[key]
     arms, labels, n = summary["arms"], summary["labels"], summary["n"]
     report = summary["iterations"]
-    fig, (left, right) = plt.subplots(1, 2, figsize=(11, 4.6), gridspec_kw={"width_ratios": [3, 2]})
+    fig, (left, right) = plt.subplots(1, 2, figsize=(11, 5.6), gridspec_kw={"width_ratios": [3, 2]})
     width = 0.8 / len(arms)
     for j, arm in enumerate(arms):
         values = [summary["stats"][arm][key][str(k)] for k in report]
@@ -431,10 +431,8 @@ def figure(path: Path, summary: dict[str, Any], number: int, key: str, claim: st
     left.set_xlabel("iterations")
     left.set_ylabel(f"{metric.label} ({metric.unit})")
     if key == "memory_bytes":
-        left.set_yscale("log")
+        _log_axis(left)
     left.grid(axis="y", alpha=0.3)
-    # below the axes, so the legend never covers a bar
-    left.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=3)
     left.yaxis.set_major_formatter(_number_ticks())
     left.set_title(f"Fig. {number}: {metric.label}", fontsize=10)
     if "claims" in summary:
@@ -477,26 +475,45 @@ def figure(path: Path, summary: dict[str, Any], number: int, key: str, claim: st
         right.set_xticks(range(len(report)), [str(k) for k in report])
         right.set_xlabel("iterations")
         right.set_ylabel("MADQRL over Q-learning (%)")
-        right.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=1)
         right.grid(axis="y", alpha=0.3)
         right.set_title("improvement over Q-Learning-SMCA", fontsize=10)
     else:
         right.axis("off")
     quick = bool(summary.get("meta", {}).get("quick"))
-    caption = (
-        f"{metric.label}: {DEFINITIONS[key]}. Mean over n = {n} seeds per arm with "
-        f"{metric.interval} intervals; right: (MADQRL - Q-learning) / Q-learning"
+    right_text = (
+        "; right: (MADQRL - Q-learning) / Q-learning"
         f"{' (less is better, sign flipped)' if metric.better == 'lower' else ''}, 95% "
         "paired t interval over the same n (an interval, not adjusted for the family; Holm's "
         "p over the claims' family and the BH q are in paper_report.md), no point where "
-        "the Q-learning baseline or its interval reaches 0; stars: the paper's values. "
+        "the Q-learning baseline or its interval reaches 0; stars: the paper's values"
+        if "claims" in summary
+        else " (no Q-Learning-SMCA arm: no comparison with the paper's claims)"
+    )
+    caption = (
+        f"{metric.label}: {DEFINITIONS[key]}. Mean over n = {n} seeds per arm with "
+        f"{metric.interval} intervals{right_text}. "
         f"{summary['scenario']} scenario, preset {summary['preset']}."
     )
     _mark_quick(fig, quick)
     if quick:
         caption = f"{QUICK_NOTE[0].upper()}{QUICK_NOTE[1:]}. {caption}"
     fig.text(0.01, 0.01, caption, fontsize=7, wrap=True, va="bottom")
-    fig.tight_layout(rect=(0, 0.1, 1, 0.95 if quick else 1))
+    # one legend for both panels, below them and above the caption: it never covers a bar,
+    # and long arm names keep their own width
+    handles, names = left.get_legend_handles_labels()
+    if "claims" in summary:
+        more = right.get_legend_handles_labels()
+        handles, names = handles + more[0], names + more[1]
+    fig.legend(
+        handles,
+        names,
+        fontsize=7,
+        loc="lower center",
+        bbox_to_anchor=(0.5, 0.08),
+        ncol=2,
+        frameon=False,
+    )
+    fig.tight_layout(rect=(0, 0.26, 1, 0.95 if quick else 1))
     path.parent.mkdir(parents=True, exist_ok=True)
     atomic_write(path, lambda handle: fig.savefig(handle, format="png", dpi=110))
     plt.close(fig)
@@ -529,7 +546,7 @@ def curves_figure(path: Path, summary: dict[str, Any]) -> Path:
             highs = [r["high"] if math.isfinite(r["high"]) else r["mean"] for r in rows]
             ax.fill_between(centres, lows, highs, alpha=0.15, color=COLOURS.get(arm))
         if key == "memory_bytes":
-            ax.set_yscale("log")
+            _log_axis(ax)
         ax.yaxis.set_major_formatter(_number_ticks())
         ax.set_xlabel("iteration (window centre)")
         ax.set_ylabel(f"{metric.label} ({metric.unit})")
@@ -562,6 +579,16 @@ def curves_figure(path: Path, summary: dict[str, Any]) -> Path:
     atomic_write(path, lambda handle: fig.savefig(handle, format="png", dpi=110))
     plt.close(fig)
     return path
+
+
+def _log_axis(ax: Any) -> None:
+    """A log axis with ticks at 1, 2 and 5 of each decade, all in the number format (the
+    default minor labels would read ``2 x 10^6`` beside ``1M``)."""
+    from matplotlib.ticker import LogLocator, NullFormatter
+
+    ax.set_yscale("log")
+    ax.yaxis.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
+    ax.yaxis.set_minor_formatter(NullFormatter())
 
 
 def _number_ticks():
