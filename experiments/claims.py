@@ -7,8 +7,11 @@ did not choose it: the confirmation root, which no development run may use. Each
 declares its correction (Holm, with the Benjamini-Hochberg q beside it), its alpha, its
 method (paired t or sign-flip, interval and p together) and its n, chosen by a power
 calculation on the development variance (``python -m smca_experiments.claims_power``).
-The registry's git blob hash is recorded with every confirmation record, so records made
-under one registry are never read as if made under another.
+Every confirmation record carries the hash of its family's definition (the family, its
+claims and the settings of their experiments, as the file declares them:
+:func:`family_hash`), so records made under one definition of a family are never read
+as if made under another, while an edit of one family leaves the records of the others
+valid. ``confirmation.json`` records the registry file's git blob and commit beside.
 """
 
 from __future__ import annotations
@@ -221,6 +224,44 @@ class Registry(LoadableConfig, FiniteModel):
 
 def load_registry(path: str | Path = REGISTRY) -> Registry:
     return Registry.from_file(path)
+
+
+def family_definition(registry: Registry, name: str) -> dict[str, Any]:
+    """What a family's confirmation records depend on, as the registry declares it: the
+    family's settings (``pending`` aside: it says whether the default run selects the
+    family, not what it claims), its claims in order, the settings of the experiments
+    they name, and the confirmation root. Only values the file sets count (as a hash of
+    the text would), so a new setting with a default elsewhere in the code leaves every
+    family's hash as it was."""
+    family = registry.families[name]
+    claims = registry.family_claims(name)
+    experiments = sorted({claim.experiment for claim in claims})
+    return {
+        "family": name,
+        "definition": family.model_dump(mode="json", exclude_unset=True, exclude={"pending"}),
+        "claims": [claim.model_dump(mode="json", exclude_unset=True) for claim in claims],
+        "experiments": {
+            experiment: (
+                registry.experiments[experiment].model_dump(mode="json", exclude_unset=True)
+                if experiment in registry.experiments
+                else {}
+            )
+            for experiment in experiments
+        },
+        "confirmation_root": registry.seeds.confirmation_root,
+    }
+
+
+def family_hash(registry: Registry, name: str) -> str:
+    """The SHA-1 of the family's definition in canonical JSON: what its records carry."""
+    from smca_experiments.specs import canonical_json
+
+    text = canonical_json(family_definition(registry, name))
+    return hashlib.sha1(text.encode("utf-8")).hexdigest()
+
+
+def family_hashes(registry: Registry) -> dict[str, str]:
+    return {name: family_hash(registry, name) for name in registry.families}
 
 
 def git_blob(data: bytes) -> str:

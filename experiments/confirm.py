@@ -3,7 +3,11 @@
 Every claim selected runs its two minds or arms on the first n seeds of the confirmation
 root (n its family's), through the same run functions as the ladder and the paper
 experiments; the runs go to one resumable, locked sweep (``confirm_runs.jsonl``), every
-record carrying the registry's blob hash. Per claim: the paired difference a - b with the
+record carrying its family's name and the hash of the family's definition
+(:func:`~smca_experiments.claims.family_hash`). Records of a family whose definition is
+unchanged are reused, whatever else in the registry changed (and its claims are reported
+again, whether selected or not); a folder holding records of a family whose definition
+changed is refused. Per claim: the paired difference a - b with the
 family's method (interval and p together), the difference as % of b's mean, d_z, and,
 within its family, Holm's adjusted p and the Benjamini-Hochberg q. A claim of the family
 that was not run this time counts as p = 1, so a partial run never corrects over fewer
@@ -25,7 +29,13 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from smca_experiments.claims import Claim, Registry, load_registry, registry_identity
+from smca_experiments.claims import (
+    Claim,
+    Registry,
+    family_hashes,
+    load_registry,
+    registry_identity,
+)
 from smca_experiments.specs import RunSpec, spawn_seeds
 
 from smca.core.errors import SmcaError
@@ -115,19 +125,21 @@ def claim_configs(claim: Claim, registry: Registry, folder: Path) -> list[dict[s
 
 
 def confirmation_specs(
-    claims: Sequence[Claim], registry: Registry, folder: Path, blob: str
+    claims: Sequence[Claim], registry: Registry, folder: Path, hashes: Mapping[str, str]
 ) -> tuple[list[RunSpec], dict[str, tuple[RunSpec, ...]]]:
-    """Every distinct run the claims need, and each claim's runs as (a specs, b specs)."""
+    """Every distinct run the claims need, and each claim's runs as (a specs, b specs);
+    each run's config names its family and the family's hash (``hashes``)."""
     specs: dict[str, RunSpec] = {}
     by_claim: dict[str, tuple[RunSpec, ...]] = {}
     root = registry.seeds.confirmation_root
     for claim in claims:
         n = registry.families[claim.family].n
         seeds = spawn_seeds(root, n)
+        tag = {"family": claim.family, "family_hash": hashes[claim.family]}
         mine = []
         for config in claim_configs(claim, registry, folder):
             for seed in seeds:
-                spec = RunSpec("confirm", {**config, "registry": blob}, seed)
+                spec = RunSpec("confirm", {**config, **tag}, seed)
                 spec = specs.setdefault(spec.key, spec)
                 mine.append(spec)
         by_claim[claim.id] = tuple(mine)
@@ -239,10 +251,11 @@ def confirm(
     claims = registry.select(only)
     identity = registry_identity(path)
     identity["path"] = _shown(path)
-    specs, by_claim = confirmation_specs(claims, registry, path.parent, identity["blob"])
+    hashes = family_hashes(registry)
+    specs, by_claim = confirmation_specs(claims, registry, path.parent, hashes)
     out.mkdir(parents=True, exist_ok=True)
     with folder_lock(out):
-        check_same_registry(out, identity["blob"])
+        check_same_families(out, hashes)
         records = run_sweep(
             RUN_FUNCTION,
             specs,
@@ -254,26 +267,31 @@ def confirm(
         )
         del records
         stored = load_records(out / RUNS)
+        reused = _reused(stored, claims, registry, path.parent, hashes)
+        by_claim.update(reused)
         rows = []
-        for claim in claims:
+        for claim in [*claims, *(c for c in registry.claims if c.id in reused)]:
             runs = by_claim[claim.id]
             half = len(runs) // 2
             a = [claim_values(claim, stored[s.key]) for s in runs[:half]]
             b = [claim_values(claim, stored[s.key]) for s in runs[half:]]
             rows.append(analyse_claim(claim, registry, a, b))
         correct(rows, registry)
+        reported = {row["id"] for row in rows}
         summary = {
             "registry": identity,
             "confirmation_root": registry.seeds.confirmation_root,
             "families": {
                 name: {
                     **family.model_dump(),
+                    "hash": hashes[name],
                     "claims": [c.id for c in registry.family_claims(name)],
                 }
                 for name, family in registry.families.items()
             },
             "selected": [c.id for c in claims],
-            "declared_not_run": [c.id for c in registry.claims if c.id not in by_claim],
+            "reused": [c.id for c in registry.claims if c.id in reused],
+            "declared_not_run": [c.id for c in registry.claims if c.id not in reported],
             "claims": rows,
             "run_seconds": _run_seconds(stored.values()),
         }
@@ -286,33 +304,82 @@ def confirm(
     return summary
 
 
-def check_same_registry(out: Path, blob: str) -> None:
-    """Refuse a folder whose records (or report) were made under another registry."""
+def _reused(
+    stored: Mapping[str, Any],
+    selected: Sequence[Claim],
+    registry: Registry,
+    folder: Path,
+    hashes: Mapping[str, str],
+) -> dict[str, tuple[RunSpec, ...]]:
+    """The claims not selected this time whose every run is already in the folder (their
+    family's definition unchanged: :func:`check_same_families` saw to that)."""
+    present = {record["config"].get("family") for record in stored.values()}
+    chosen = {claim.id for claim in selected}
+    others = [c for c in registry.claims if c.family in present and c.id not in chosen]
+    if not others:
+        return {}
+    _, by_claim = confirmation_specs(others, registry, folder, hashes)
+    return {
+        claim_id: runs
+        for claim_id, runs in by_claim.items()
+        if all(spec.key in stored for spec in runs)
+    }
+
+
+UPGRADE = "python -m smca_experiments.confirm_upgrade"
+
+
+def check_same_families(out: Path, hashes: Mapping[str, str]) -> None:
+    """Refuse a folder holding records (or a report) of a family whose definition is not
+    the registry's now (``hashes``: each family's hash), or records made before records
+    carried their family."""
     import json
 
     from smca_experiments.records import load_records
 
-    for record in load_records(out / RUNS).values():
-        made = record["config"].get("registry")
-        if made != blob:
-            raise RegistryMismatchError(
-                f"{out} holds confirmation records made under another claims registry "
-                f"(blob {str(made)[:12]}, this one is {blob[:12]}); confirm into another --out"
+    def mismatch(name: Any, made: Any, what: str) -> RegistryMismatchError | None:
+        if name not in hashes:
+            return RegistryMismatchError(
+                f"{out} holds {what} of family {name!r}, which this claims registry does not "
+                "declare; confirm into another --out"
             )
+        if made != hashes[name]:
+            return RegistryMismatchError(
+                f"{out} holds {what} of family {name!r} made under another definition of it "
+                f"in the claims registry (hash {str(made)[:12]}, this registry's is "
+                f"{hashes[name][:12]}); confirm into another --out"
+            )
+        return None
+
+    for record in load_records(out / RUNS).values():
+        config = record["config"]
+        if "family_hash" not in config:
+            raise RegistryMismatchError(
+                f"{out} holds confirmation records made under a whole-registry hash (blob "
+                f"{str(config.get('registry'))[:12]}); give them their family's hash with "
+                f"{UPGRADE} {out} --made-under FILE, or confirm into another --out"
+            )
+        problem = mismatch(config.get("family"), config["family_hash"], "confirmation records")
+        if problem is not None:
+            raise problem
     report = out / "confirmation.json"
     if report.is_file():
         from smca.files import read_bounded
 
         try:
-            made = json.loads(read_bounded(report, "max_config_bytes", "report"))["registry"][
-                "blob"
-            ]
-        except (ValueError, KeyError, TypeError):
-            made = None
-        if made != blob:
+            summary = json.loads(read_bounded(report, "max_config_bytes", "report"))
+            families = summary["families"]
+            shown = {row["family"] for row in summary["claims"]}
+            made = {name: families[name].get("hash") for name in shown}
+        except (ValueError, KeyError, TypeError, AttributeError):
             raise RegistryMismatchError(
-                f"{report} was made under another claims registry; confirm into another --out"
-            )
+                f"{report} is not a confirmation report of this registry's format; confirm "
+                "into another --out"
+            ) from None
+        for name, made_hash in made.items():
+            problem = mismatch(name, made_hash, "a report")
+            if problem is not None:
+                raise problem
 
 
 def _shown(path: Path) -> str:

@@ -79,7 +79,21 @@ def markdown(summary: Mapping[str, Any]) -> str:
         if not mine:
             continue
         m = len(family["claims"])
-        lines += [f"## {name}", "", family["description"], "", caption(family, m), ""]
+        lines += [f"## {name}", "", family["description"], ""]
+        if family.get("hash"):
+            reused = [r["id"] for r in mine if r["id"] in summary.get("reused", ())]
+            lines += [
+                f"Family definition hash `{family['hash']}`: every record of this family "
+                "carries it, and a record made under another definition of the family is "
+                "refused."
+                + (
+                    f" Reused from earlier runs in this folder: {', '.join(reused)}."
+                    if reused
+                    else ""
+                ),
+                "",
+            ]
+        lines += [caption(family, m), ""]
         lines += [
             "| claim | a - b | endpoint | n | mean a / mean b | a - b [95% interval] | % of b "
             "| d_z | p | p Holm | q BH | verdict |",

@@ -27,7 +27,9 @@ def add_parser(experiments: Any) -> None:
         help="confirm only these claims (default: every claim whose family is not pending)",
     )
     confirm.add_argument(
-        "--out", default="runs/confirm", help="results folder (resumable, one registry per folder)"
+        "--out",
+        default="runs/confirm",
+        help="results folder (resumable; records of a family edited since are refused)",
     )
     confirm.add_argument(
         "--executor", choices=("local", "ray"), default="local", help="a local pool or Ray"

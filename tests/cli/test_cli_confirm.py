@@ -88,12 +88,75 @@ def test_confirm_runs_resumes_and_refuses_another_registry(smca, tmp_path):
     assert again.returncode == 0, again.stderr
     assert (tmp_path / "out" / "confirm_runs.jsonl").read_text().splitlines() == runs
 
-    write_registry(tmp_path, method="sign-flip")  # the registry changed after the run
+    write_registry(tmp_path, method="sign-flip")  # the family changed after the run
     refused = smca("experiment", "confirm", "--claims", str(registry), "--out", "out")
     assert refused.returncode == 2
     assert len(refused.stderr.strip().splitlines()) == 1
-    assert "another claims registry" in refused.stderr and "Traceback" not in refused.stderr
+    assert "family 'tiny' made under another definition" in refused.stderr
+    assert "Traceback" not in refused.stderr
     assert (tmp_path / "out" / "confirm_runs.jsonl").read_text().splitlines() == runs
+
+
+OTHER = """
+[families.other]
+description = "{description}"
+n = 3
+
+[[claims]]
+id = "deliberative-lives-longer"
+family = "other"
+statement = "The deliberative mind outlives the reactive one."
+experiment = "ladder"
+a = "deliberative"
+b = "reactive"
+metric = "life_expectancy"
+direction = "greater"
+"""
+
+
+def test_an_edit_of_one_family_leaves_the_records_of_another_reused(smca, tmp_path):
+    registry = tmp_path / "claims.toml"
+    tiny = TINY.format(grid=GRID.as_posix(), method="t")
+    registry.write_text(tiny + OTHER.format(description="Declared, not yet run."))
+    only_tiny = ("--only", "reactive-lives-longer,reflexive-collects-more")
+    confirm = ("experiment", "confirm", "--claims", str(registry), "--out", "out")
+    done = smca(*confirm, *only_tiny, "--workers", "1")
+    assert done.returncode == 0, done.stderr
+    runs_file = tmp_path / "out" / "confirm_runs.jsonl"
+    runs = runs_file.read_text().splitlines()
+    assert {json.loads(line)["config"]["family"] for line in runs} == {"tiny"}
+
+    # The other family is edited (its description, its n) before any of its runs.
+    registry.write_text(tiny + OTHER.format(description="Edited.").replace("n = 3", "n = 2"))
+    again = smca(*confirm, *only_tiny, "--workers", "1")
+    assert again.returncode == 0, again.stderr
+    assert runs_file.read_text().splitlines() == runs  # tiny's records reused, none rerun
+
+    # Running the other family alone still reports tiny's claims from their records.
+    other = smca(*confirm, "--only", "deliberative-lives-longer", "--workers", "1")
+    assert other.returncode == 0, other.stderr
+    lines = runs_file.read_text().splitlines()
+    assert lines[: len(runs)] == runs and len(lines) == len(runs) + 2 * 2
+    summary = json.loads((tmp_path / "out" / "confirmation.json").read_text())
+    assert summary["selected"] == ["deliberative-lives-longer"]
+    assert summary["reused"] == ["reactive-lives-longer", "reflexive-collects-more"]
+    assert {row["id"] for row in summary["claims"]} == {
+        "reactive-lives-longer",
+        "reflexive-collects-more",
+        "deliberative-lives-longer",
+    }
+    assert summary["declared_not_run"] == []
+    assert summary["families"]["tiny"]["hash"] != summary["families"]["other"]["hash"]
+    report = (tmp_path / "out" / "confirmation.md").read_text()
+    assert "Reused from earlier runs in this folder: reactive-lives-longer" in report
+
+    # Now tiny itself changes: its records are refused, in one line, and nothing is lost.
+    registry.write_text(tiny.replace("n = 4", "n = 5") + OTHER.format(description="Edited."))
+    refused = smca(*confirm, *only_tiny)
+    assert refused.returncode == 2, refused.stderr
+    assert len(refused.stderr.strip().splitlines()) == 1
+    assert "family 'tiny' made under another definition" in refused.stderr
+    assert runs_file.read_text().splitlines() == lines
 
 
 def test_confirm_refuses_an_unknown_claim_and_a_bad_registry(smca, tmp_path):

@@ -154,3 +154,113 @@ def test_a_paper_claims_endpoint_is_its_window_or_its_cumulative_sum():
     assert claim_values(window, record) == pytest.approx(70.0 / 4.0)
     assert claim_values(cumulative, record) == pytest.approx(30.0 / 2.0)
     assert "iterations 3-4" in window.endpoint()
+
+
+def two_families(**family_g) -> Registry:
+    base = registry().claims[0].model_dump(exclude_unset=True)
+    return registry(
+        families={
+            "f": {"description": "one family", "n": 5},
+            "g": {"description": "another", "n": 3, **family_g},
+        },
+        claims=[base, {**base, "id": "two", "family": "g", "a": "deliberative"}],
+    )
+
+
+def test_a_familys_hash_changes_with_its_own_definition_only():
+    from smca_experiments.claims import family_hashes
+
+    before = family_hashes(two_families())
+    assert before["f"] != before["g"]
+    edited = family_hashes(two_families(n=4))
+    assert edited["f"] == before["f"] and edited["g"] != before["g"]
+    statement = two_families().model_dump(exclude_unset=True)
+    statement["claims"][1]["statement"] = "the deliberative mind outlives the reflexive one"
+    assert family_hashes(Registry.from_mapping(statement))["f"] == before["f"]
+    assert family_hashes(Registry.from_mapping(statement))["g"] != before["g"]
+    # pending says whether the default run selects a family, not what it claims
+    assert family_hashes(two_families(pending="not yet")) == before
+    moved = two_families().model_dump(exclude_unset=True)
+    moved["seeds"]["confirmation_root"] = 51
+    assert family_hashes(Registry.from_mapping(moved))["f"] != before["f"]
+
+
+def _legacy_record(config: dict, seed: int) -> dict:
+    from smca_experiments.specs import RunSpec
+
+    spec = RunSpec("confirm", config, seed)
+    return {
+        "key": spec.key,
+        "experiment": "confirm",
+        "config": spec.config,
+        "seed": seed,
+        "result": {"life_expectancy": seed % 97},
+        "wall_seconds": 0.5,
+    }
+
+
+def test_records_made_under_a_whole_registry_hash_are_refused_then_upgraded(tmp_path):
+    import json
+
+    from smca_experiments.claims import family_hashes
+    from smca_experiments.confirm import RegistryMismatchError, check_same_families
+    from smca_experiments.confirm_upgrade import upgrade
+
+    old = tmp_path / "old.toml"
+    old.write_text(
+        """
+[seeds]
+confirmation_root = 50
+development_roots = [0]
+checked_per_root = 10
+
+[families.f]
+description = "one family"
+n = 2
+
+[[claims]]
+id = "one"
+statement = "reactive outlives reflexive"
+family = "f"
+experiment = "ladder"
+a = "reactive"
+b = "reflexive"
+metric = "life_expectancy"
+direction = "greater"
+"""
+    )
+    blob = git_blob(old.read_bytes())
+    out = tmp_path / "out"
+    out.mkdir()
+    base = {"experiment": "ladder", "condition": "default", "cycles": 25, "registry": blob}
+    records = [
+        _legacy_record({**base, "mind": mind}, seed)
+        for mind in ("reactive", "reflexive")
+        for seed in spawn_seeds(50, 2)
+    ]
+    runs = out / "confirm_runs.jsonl"
+    runs.write_text("".join(json.dumps(r) + "\n" for r in records))
+    hashes = family_hashes(load_registry(old))
+    with pytest.raises(RegistryMismatchError, match="whole-registry hash"):
+        check_same_families(out, hashes)
+
+    assert upgrade(out, old) == {"f": 4}
+    upgraded = [json.loads(line) for line in runs.read_text().splitlines()]
+    assert [r["result"] for r in upgraded] == [r["result"] for r in records]
+    for record in upgraded:
+        assert "registry" not in record["config"]
+        assert record["config"]["family"] == "f"
+        assert record["config"]["family_hash"] == hashes["f"]
+    check_same_families(out, hashes)  # now reused under the same definition
+    with pytest.raises(RegistryMismatchError, match="another definition"):
+        check_same_families(out, {"f": "0" * 40})
+
+    stray = tmp_path / "stray"
+    stray.mkdir()
+    other = {**base, "mind": "deliberative"}  # no claim of the registry needs it
+    (stray / "confirm_runs.jsonl").write_text(json.dumps(_legacy_record(other, 7)) + "\n")
+    with pytest.raises(RegistryMismatchError, match="not of one"):
+        upgrade(stray, old)
+    old.write_text(old.read_text() + "\n# edited\n")
+    with pytest.raises(RegistryMismatchError, match="was made under registry blob"):
+        upgrade(stray, old)
