@@ -2,7 +2,9 @@
 
 For every registered claim: its paired differences on the committed development records
 (the ladder on root 0, the ladder map on root 2, the paper's link and field runs on root
-0; never the confirmation root), their mean and standard deviation, the n the paired
+0; never the confirmation root), their mean and standard deviation (for the link the
+larger of that and the sd pooled with the tuning sweep's picked configurations,
+:data:`TUNING`), the n the paired
 t-test needs for the family's power at Holm's first level (alpha / m), and the minimal
 detectable effect at the family's declared n. A family's n is at least the largest n its
 claims need, where the budget allows; where it does not, the detectable effect says what
@@ -29,6 +31,35 @@ SOURCES: dict[str, Path] = {
     "paper-field": RESULTS / "paper" / "field" / "paper_runs.jsonl",
 }
 """The development records each experiment's claims are sized on."""
+TUNING: dict[str, Path] = {
+    "paper-link": RESULTS / "pilots" / "link-tuning-100",
+}
+"""Tuning sweeps whose picked configurations add development variance (their seeds are
+other roots' than the default run's): each learner arm's chosen try, and the references."""
+
+
+def picked_records(folder: Path) -> list[dict[str, Any]]:
+    """The tuning sweep's runs of each learner arm's chosen try and of the references,
+    read as if they were one default run (empty where the sweep is not there)."""
+    import json
+
+    from smca.files import read_bounded
+
+    summary = folder / "tuning.json"
+    if not summary.is_file():
+        return []
+    chosen = json.loads(read_bounded(summary, "max_config_bytes", "tuning summary"))["chosen"]
+    return [
+        record
+        for record in load_records(folder / "tuning_runs.jsonl").values()
+        if record["config"]["try"] in (chosen.get(record["config"]["arm"]), "reference")
+    ]
+
+
+def pooled_sd(parts: list[tuple[int, float]]) -> float:
+    """The standard deviation pooled over samples of (n, sd), weighted by n - 1."""
+    dof = sum(n - 1 for n, _ in parts)
+    return math.sqrt(sum((n - 1) * sd * sd for n, sd in parts) / dof)
 
 
 def development_differences(claim: Claim, records: list[dict[str, Any]]) -> tuple[list, list]:
@@ -85,17 +116,33 @@ def power_table(registry: Registry) -> list[dict[str, Any]]:
             level=level,
             declared_n=family.n,
         )
+        sd, parts = test.sd, [(len(a), test.sd)]
+        if claim.experiment in TUNING:
+            key = f"tuning:{claim.experiment}"
+            if key not in loaded:
+                loaded[key] = picked_records(TUNING[claim.experiment])
+            ta, tb = development_differences(claim, loaded[key])
+            if len(ta) >= 2:
+                tuned = paired_t(ta, tb)
+                row.update(tune_n=len(ta), tune_mean_diff=tuned.diff, tune_sd=tuned.sd)
+                parts.append((len(ta), tuned.sd))
+                row["pooled_sd"] = pooled_sd(parts)
+                sd = max(test.sd, row["pooled_sd"])
+        row["sd_used"] = sd
         if test.method == "deterministic":
             row["needed_n"] = 2
             row["mde"] = 0.0
         else:
             agrees = test.diff > 0 if claim.direction == "greater" else test.diff < 0
             row["needed_n"] = (
-                required_n(test.diff, test.sd, level, family.power)
+                required_n(test.diff, sd, level, family.power)
                 if agrees and test.diff
                 else None  # the development runs point the other way: no n is enough
             )
-            row["mde"] = minimal_detectable_effect(family.n, test.sd, level, family.power)
+            row["mde"] = minimal_detectable_effect(family.n, sd, level, family.power)
+            row["mde_by_n"] = {
+                str(n): minimal_detectable_effect(n, sd, level, family.power) for n in (20, 30)
+            }
         row["mde_percent_of_b"] = row["mde"] / abs(baseline) * 100.0 if baseline else None
         rows.append(row)
     return rows
@@ -108,21 +155,37 @@ def markdown(rows: list[dict[str, Any]], registry: Registry) -> str:
         "Development records only (the confirmation root is not read). Per claim: the "
         "paired differences a - b on those records, the n the two-sided paired t-test "
         "needs for the family's power at Holm's first level alpha / m, and the minimal "
-        "detectable effect (MDE) at the family's declared n and that level.",
+        "detectable effect (MDE) at the family's declared n and that level. Where a tuning "
+        "sweep's picked configurations ran the claim's two arms on other development seeds "
+        "(the link: `experiments/results/pilots/link-tuning-100`, each learner arm's chosen "
+        "try and full power), the sd used is the larger of the default run's and the two "
+        "samples' sd pooled (weighted by n - 1; the larger, since the choice may have "
+        "picked a try whose spread is low on its seeds), and the mean difference stays the "
+        "default run's (the tuning's is inflated by the choice); the tuning's columns are "
+        "empty where it did not run both arms.",
         "",
-        "| claim | development source | dev n | dev a - b | dev sd | level | n needed | "
-        "declared n | MDE at declared n | MDE % of b |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "| claim | development source | dev n | dev a - b | dev sd | tuning n | tuning a - b "
+        "| tuning sd | sd used | level | n needed | declared n | MDE at declared n | "
+        "MDE % of b |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for row in rows:
         if "dev_sd" not in row:
-            lines.append(f"| `{row['id']}` | {row['source']} | {row['dev_n']} | no records |||||||")
+            lines.append(
+                f"| `{row['id']}` | {row['source']} | {row['dev_n']} | no records ||||||||||"
+            )
             continue
         needed = "none (points the other way)" if row["needed_n"] is None else row["needed_n"]
         share = row["mde_percent_of_b"]
+        tuning = (
+            f"{row['tune_n']} | {row['tune_mean_diff']:+.4g} | {row['tune_sd']:.4g}"
+            if "tune_n" in row
+            else " | | "
+        )
         lines.append(
             f"| `{row['id']}` | {Path(row['source']).parent.name} | {row['dev_n']} | "
-            f"{row['dev_mean_diff']:+.4g} | {row['dev_sd']:.4g} | {row['level']:.3g} | {needed} | "
+            f"{row['dev_mean_diff']:+.4g} | {row['dev_sd']:.4g} | {tuning} | "
+            f"{row['sd_used']:.4g} | {row['level']:.3g} | {needed} | "
             f"{row['declared_n']} | {row['mde']:.4g} | "
             f"{'n/a' if share is None or math.isnan(share) else f'{share:.1f}%'} |"
         )
