@@ -203,7 +203,7 @@ PAPER_MADQRL: dict[str, Any] = {
     "learning_rate": 0.001,
     "network_compute": "auto",
     "transmitter": {"gamma": 0.0, "step": 0.003},
-    "receiver": {"gamma": 0.9, "step": 0.003, "reward_scale": 20.0},
+    "receiver": {"gamma": 0.9, "step": 0.001, "reward_scale": 20.0},
 }
 """The paper preset's MADQRL, over the settings' defaults. The paper: SGD on eq. 9's
 square, one experience per step, from the first slot (Algorithm 1), no clipping, the
@@ -214,21 +214,24 @@ channel does not remember it), so its discount is 0 (eq. 9 without a bootstrappe
 over 50 noisy Q-values) and its step 0.003; a move of B pays over the slots after it (a
 77 J move must buy nine slots of streaming), so B's discount is 0.9 and its utility in dB
 is divided by 20 dB so that plain SGD fits Q-values of order one (unscaled, TD errors of
-about 10 dB grew B's weights until they diverged). B's step 0.003: the best of four
-configurations tried with E unbounded (``experiments/results/pilots/link-tuning``; 0.001
-before). 'auto': plain SGD runs in numpy (the
-same steps, several times faster at a batch of one)."""
+about 10 dB grew B's weights until they diverged). B's step 0.001: the best of six
+configurations tried with E unbounded on runs as long as the endpoint, scored on it
+(radio bit/J over iterations 76-100; ``experiments/results/pilots/link-tuning-100``,
+:data:`smca_experiments.link_tuning.ENDPOINT`); the earlier 30-iteration tuning's 0.003
+lost at iteration 100. 'auto': plain SGD runs in numpy (the same steps, several times
+faster at a batch of one)."""
 
 PAPER_COMPACT_TABLE: dict[str, Any] = {
     "alpha": 0.1,
     "transmitter": {"gamma": 0.0},
-    "receiver": {"gamma": 0.95},
+    "receiver": {"gamma": 0.8},
 }
 """The paper preset's compact table, over the IIT-Lab code's alpha = gamma = 0.5: the best
-of four configurations tried with the same budget as MADQRL's (ours; A's discount 0 and
-B's long one, as MADQRL's; ``experiments/results/pilots/link-tuning``). The table over mu
-keeps the IIT-Lab values: none of its four tries differed from another by more than the
-seeds' spread (it meets almost every state once)."""
+of six configurations tried with the same budget and endpoint as MADQRL's (ours; A's
+discount 0 and B's 0.8 at alpha 0.1; ``experiments/results/pilots/link-tuning-100``).
+The table over mu keeps the IIT-Lab values: its six tries were the same six, and the
+IIT-Lab values had the best mean (all six between 154k and 159k bit/J: it meets almost
+every state once)."""
 
 PAPER_LEARNING: dict[str, Any] = {
     "madqrl": PAPER_MADQRL,

@@ -92,3 +92,24 @@ def test_summarise_pairs_each_try_with_full_power():
     assert row["minus_full_power"]["positive_seeds"] == ENDPOINT.seeds
     assert row["moves_per_iteration"] == pytest.approx(2.0)
     assert summary["endpoint"].startswith("radio_energy_efficiency over iterations 76-100")
+
+
+def test_the_paper_preset_carries_the_committed_tuning_picks():
+    import json
+    from pathlib import Path
+
+    import smca_experiments
+
+    from fungus_world.link import LinkConfig
+
+    folder = Path(smca_experiments.__file__).parent / "results/pilots/link-tuning-100"
+    summary = json.loads((folder / "tuning.json").read_text())
+    assert summary["protocol"] == "endpoint" and summary["iterations"] == ENDPOINT.iterations
+    preset = LinkConfig().learning
+    for arm in LEARNER_ARMS:
+        name = summary["chosen"][arm]
+        means = {n: row["mean"] for n, row in summary["results"][arm].items()}
+        assert len(means) == len(ENDPOINT.grids[arm]) and choose(ENDPOINT, means, arm) == name
+        key = SETTINGS_KEY[arm]
+        picked = ENDPOINT.settings(ENDPOINT.grids[arm][name]).learning
+        assert getattr(preset, key) == getattr(picked, key), arm

@@ -71,7 +71,7 @@ def test_paper_and_tuned_settings_reach_the_field_learners():
     assert paper.minds.learning == LinkConfig().learning
     assert (power.learner.config.gamma, power.learner.learning_rate) == (0.0, 0.003)
     b = mobility.learner.config
-    assert (b.gamma, b.learning_rate, b.reward_scale) == (0.9, 0.003, 20.0)
+    assert (b.gamma, b.learning_rate, b.reward_scale) == (0.9, 0.001, 20.0)
 
     tuned = FieldConfig.preset("tuned")
     assert tuned.power_levels == 10 and tuned.transmission == "packet"

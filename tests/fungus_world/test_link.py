@@ -63,7 +63,7 @@ def test_paper_preset_settings_reach_the_learners():
         assert c.sequence_length == 35 and c.grid_side == 6  # the paper's 6 x 6 state image
     a, b = scenario.learner_a, scenario.learner_b  # ours, per robot: discount, step, units
     assert (a.config.gamma, a.learning_rate, a.config.reward_scale) == (0.0, 0.003, 1.0)
-    assert (b.config.gamma, b.learning_rate, b.config.reward_scale) == (0.9, 0.003, 20.0)
+    assert (b.config.gamma, b.learning_rate, b.config.reward_scale) == (0.9, 0.001, 20.0)
 
 
 def test_role_settings_reach_only_their_robot():
@@ -72,7 +72,7 @@ def test_role_settings_reach_only_their_robot():
     )
     a, b = cfg.learner_config("a", "madqrl", 0), cfg.learner_config("b", "madqrl", 0)
     assert (a.gamma, a.reward_scale) == (0.0, 1.0)  # A keeps the preset's own settings
-    assert (b.gamma, b.reward_scale, b.learning_rate) == (0.8, 4.0, 0.003)
+    assert (b.gamma, b.reward_scale, b.learning_rate) == (0.8, 4.0, 0.001)
     steps = LinkConfig.preset("paper", {"learning": {"madqrl": {"receiver": {"step": 0.02}}}})
     assert steps.learner_config("b", "madqrl", 0).learning_rate == 0.02
     assert steps.learner_config("a", "madqrl", 0).learning_rate == 0.003
@@ -88,7 +88,7 @@ def test_role_settings_reach_only_their_robot():
     table = {"qlearning_compact": {"transmitter": {"gamma": 0.0, "step": 0.3}}}
     tables = LinkConfig.preset("paper", {"learning": table})
     ta, tb = (tables.learner_config(r, "qlearning-compact", 0) for r in ("a", "b"))
-    assert (ta.gamma, ta.alpha) == (0.0, 0.3) and (tb.gamma, tb.alpha) == (0.95, 0.1)
+    assert (ta.gamma, ta.alpha) == (0.0, 0.3) and (tb.gamma, tb.alpha) == (0.8, 0.1)
     assert "reward_scale" in _error(
         lambda: LinkConfig(learning={"qlearning": {"receiver": {"reward_scale": 2.0}}})
     )

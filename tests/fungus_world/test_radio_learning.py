@@ -55,7 +55,7 @@ def test_the_link_and_the_field_read_one_learner_configuration():
 def test_the_tuned_tables_reach_their_robots_and_the_tuned_preset_keeps_its_own():
     link = LinkConfig()
     a, b = (link.learner_config(r, "qlearning-compact", 0) for r in ("a", "b"))
-    assert (a.alpha, a.gamma, b.alpha, b.gamma) == (0.1, 0.0, 0.1, 0.95)
+    assert (a.alpha, a.gamma, b.alpha, b.gamma) == (0.1, 0.0, 0.1, 0.8)
     mu = link.learner_config("b", "qlearning", 0)
     assert (mu.alpha, mu.gamma) == (0.5, 0.5)  # the IIT-Lab values: no try did better
     tuned = LinkConfig.preset("tuned").learner_config("b", "qlearning-compact", 0)
