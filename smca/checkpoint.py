@@ -156,10 +156,12 @@ class _Staged:
         self.archive, self.folder = archive, Path(folder)
         self.paths: dict[str, Path] = {}
 
-    def path(self, member: str) -> Path:
+    def path(self, member: str, member_names: Callable[[str], bool] | None = None) -> Path:
+        """Where ``member`` is copied; with ``member_names`` (its learner's
+        ``CHECKPOINT_MEMBERS``), an inner member no save writes stops the copy."""
         if member not in self.paths:
             path = self.folder / f"learner{len(self.paths)}"
-            self.archive.extract(member, path)
+            self.archive.extract(member, path, member_names)
             self.paths[member] = path
         return self.paths[member]
 
@@ -174,7 +176,13 @@ def _load_learner(staged: _Staged, entry: dict[str, Any], current: Any, source: 
     member = entry.get("member")
     if not isinstance(member, str) or member not in staged.archive:
         raise CheckpointError(f"{source}: learner data {member!r} is missing")
-    path = staged.path(member)
+    try:
+        path = staged.path(member, getattr(cls, "CHECKPOINT_MEMBERS", None))
+    except InputFileError as error:
+        detail = str(error).removeprefix(f"{staged.archive.source}: member {member!r}: ")
+        raise CheckpointError(
+            f"{source}: {member}: cannot read {cls.__name__} data: {detail}"
+        ) from None
     try:
         learner = cls.load(path)
     except CheckpointError as error:

@@ -13,13 +13,14 @@ import shutil
 import struct
 import zipfile
 import zlib
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
 from typing import IO
 
 from smca.files.errors import InputFileError
 from smca.files.reading import check_input_file
+from smca.files.zip_names import MemberNameGuard
 from smca.limits import ENVIRONMENT_VARIABLE, current_limits, describe_size, over_limit
 
 _END_RECORD = struct.Struct("<4s4H2LH")
@@ -146,10 +147,26 @@ class BoundedZip:
         with self.open(name, limit) as stream:
             return stream.read_all()
 
-    def extract(self, name: str, target: str | os.PathLike[str]) -> None:
-        """Copy member ``name`` to the file ``target`` in chunks (never whole in memory)."""
+    def extract(
+        self,
+        name: str,
+        target: str | os.PathLike[str],
+        member_names: Callable[[str], bool] | None = None,
+    ) -> None:
+        """Copy member ``name`` to the file ``target`` in chunks (never whole in memory).
+
+        With ``member_names``, the member is itself a zip archive whose members must be
+        names it accepts: one it refuses stops the copy before its bytes are written.
+        """
+        if member_names is None:
+            with self.open(name) as stream, Path(target).open("wb") as out:
+                shutil.copyfileobj(stream, out, _CHUNK)
+            return
+        guard = MemberNameGuard(member_names, f"{self.source}: member {name!r}")
         with self.open(name) as stream, Path(target).open("wb") as out:
-            shutil.copyfileobj(stream, out, _CHUNK)
+            while piece := stream.read(_CHUNK):
+                guard.feed(piece)
+                out.write(piece)
 
     def members_are_stored(self) -> bool:
         """Whether every member is stored uncompressed with consistent sizes (as

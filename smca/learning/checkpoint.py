@@ -13,7 +13,8 @@ from __future__ import annotations
 
 import math
 import os
-from collections.abc import Iterable
+import re
+from collections.abc import Callable, Iterable
 from typing import Any
 
 import numpy as np
@@ -38,6 +39,9 @@ __all__ = [
     "saved_count",
     "check_tensor_storage",
     "check_torch_file",
+    "check_torch_storages",
+    "npz_member_names",
+    "torch_member_names",
     "read_arrays",
     "read_json_text",
     "unreadable",
@@ -88,6 +92,9 @@ def check_torch_file(path: str | os.PathLike[str]) -> None:
     with BoundedZip(path, "learner checkpoint", "max_member_bytes") as archive:
         if not archive.members_are_stored():
             raise CheckpointError("compressed members, which torch.save never writes")
+        unknown = [name for name in archive.names() if not torch_member_names(name)]
+        if unknown:
+            raise CheckpointError(f"holds {unknown[0]!r}, which torch.save never writes")
         pickles = [name for name in archive.names() if name.endswith(".pkl")]
         if len(pickles) != 1:
             raise CheckpointError(f"{len(pickles)} pickle members, torch.save writes one")
@@ -145,6 +152,47 @@ def check_members(archive: NpzReader, arrays: Iterable[str]) -> None:
     unknown = sorted(set(archive.names()) - expected)
     if unknown:
         raise CheckpointError(f"holds {', '.join(map(repr, unknown))}, which no save writes")
+
+
+def npz_member_names(arrays: Iterable[str]) -> Callable[[str], bool]:
+    """The member names a ``numpy.savez`` of ``arrays`` writes, as a test."""
+    expected = frozenset(f"{name}.npy" for name in arrays)
+    return expected.__contains__
+
+
+_TORCH_MEMBER = re.compile(
+    r"[^/]{1,255}/(data\.pkl|byteorder|version|\.format_version|\.storage_alignment"
+    r"|\.data/version|\.data/serialization_id|data/[0-9]{1,9})"
+)
+
+
+def torch_member_names(name: str) -> bool:
+    """Whether ``name`` is a member ``torch.save`` writes (one folder, a pickle, its
+    storages ``data/<n>`` and its small records)."""
+    return _TORCH_MEMBER.fullmatch(name) is not None
+
+
+def check_torch_storages(path: str | os.PathLike[str], loaded: Any) -> None:
+    """Refuse a ``torch.save`` file with storages its pickle never names: they cost
+    disk and copying for nothing, and no ``save`` writes them."""
+    import torch
+
+    storages: set[int] = set()
+    stack: list[Any] = [loaded]
+    while stack:
+        item = stack.pop()
+        if isinstance(item, dict):
+            stack.extend(item.values())
+        elif isinstance(item, list | tuple):
+            stack.extend(item)
+        elif torch.is_tensor(item):
+            storages.add(item.untyped_storage()._cdata)  # one per storage, views shared
+    with BoundedZip(path, "learner checkpoint", "max_member_bytes") as archive:
+        stored = [name for name in archive.names() if re.fullmatch(r"[^/]+/data/[0-9]+", name)]
+    if len(stored) > len(storages):
+        raise CheckpointError(
+            f"holds {len(stored)} stored tensors, of which its contents use {len(storages)}"
+        )
 
 
 def check_finite(name: str, values: np.ndarray) -> None:

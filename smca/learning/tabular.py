@@ -43,6 +43,7 @@ from smca.learning.checkpoint import (
     check_learner_bytes,
     check_members,
     check_runtime,
+    npz_member_names,
     read_arrays,
     read_json_text,
     saved_count,
@@ -137,6 +138,9 @@ class TabularQLearner:
     ``epsilon`` (a fixed epsilon, or None to follow the schedule), checked as the
     config checks alpha.
     """
+
+    CHECKPOINT_MEMBERS = staticmethod(npz_member_names(_ARRAYS))
+    """Which members a checkpoint may hold (refused before they are copied)."""
 
     learning_rate = Tunable(LearningRate)
     epsilon = Tunable(Probability | None)

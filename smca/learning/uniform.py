@@ -18,7 +18,9 @@ from smca.learning.checkpoint import (
     CheckpointError,
     atomic_write,
     check_header,
+    check_members,
     check_runtime,
+    npz_member_names,
     read_arrays,
     read_json_text,
     saved_count,
@@ -26,6 +28,8 @@ from smca.learning.checkpoint import (
 )
 
 CHECKPOINT_FORMAT = "smca.learning.uniform"
+_ARRAYS = ("format", "format_version", "runtime")
+"""Every array a save writes."""
 
 
 class UniformChoice:
@@ -33,6 +37,9 @@ class UniformChoice:
 
     Satisfies :class:`~smca.learning.protocol.Learner` (zero memory, Q-values all zero).
     """
+
+    CHECKPOINT_MEMBERS = staticmethod(npz_member_names(_ARRAYS))
+    """Which members a checkpoint may hold (refused before they are copied)."""
 
     def __init__(
         self, n_actions: int, seed: int = 0, *, rng: np.random.Generator | None = None
@@ -92,6 +99,7 @@ class UniformChoice:
         within the limits)."""
         try:
             with read_arrays(path) as archive:
+                check_members(archive, _ARRAYS)
                 check_header(
                     archive.text("format"), archive.integer("format_version"), CHECKPOINT_FORMAT
                 )

@@ -24,8 +24,10 @@ from smca.learning.checkpoint import (
     check_runtime,
     check_tensor_storage,
     check_torch_file,
+    check_torch_storages,
     read_json_text,
     saved_count,
+    torch_member_names,
     unreadable,
 )
 from smca.learning.madqrl.config import MADQRLConfig
@@ -36,6 +38,8 @@ from smca.limits import current_limits
 L = TypeVar("L", bound=LearnerState)
 
 CHECKPOINT_FORMAT = "smca.learning.madqrl"
+MEMBER_NAMES = torch_member_names
+"""Which members a checkpoint may hold: what ``torch.save`` writes."""
 _RUNTIME = ("steps", "learn_slots", "epsilon", "rng")
 _CHECKPOINT_KEYS = (
     "format",
@@ -82,6 +86,7 @@ def load(cls: Callable[[MADQRLConfig], L], path: str | os.PathLike[str]) -> L:
         check_torch_file(path)
         data = torch.load(path, map_location="cpu", weights_only=True)
         check_tensor_storage(data)
+        check_torch_storages(path, data)
         if not isinstance(data, dict):
             raise CheckpointError(f"{path} holds a {type(data).__name__}, not a checkpoint")
         check_header(data.get("format"), data.get("format_version"), CHECKPOINT_FORMAT)

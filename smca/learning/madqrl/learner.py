@@ -45,6 +45,9 @@ class MADQRLLearner:
     the schedule), checked as the config checks them.
     """
 
+    CHECKPOINT_MEMBERS = staticmethod(checkpoint.MEMBER_NAMES)
+    """Which members a checkpoint may hold (refused before they are copied)."""
+
     epsilon = Tunable(Probability | None)
 
     def __init__(self, config: MADQRLConfig) -> None:
