@@ -87,8 +87,9 @@ def test_a_learner_member_is_staged_once_for_many_robots(tmp_path, monkeypatch):
     monkeypatch.setattr(
         BoundedZip,
         "extract",
-        lambda self, name, target, names=None: calls.append(name)
-        or extract(self, name, target, names),
+        lambda self, name, target, names=None: (
+            calls.append(name) or extract(self, name, target, names)
+        ),
     )
     minds = [build_mind("learning", seed=seed) for seed in range(8)]
     load_minds(minds, path)
