@@ -207,10 +207,18 @@ def _check_fits(learner: Any, current: Any, where: str) -> None:
             )
 
 
-def _klines(value: Any, where: str) -> dict[tuple[str, ...], Counter]:
+def _klines(value: Any, where: str, agent: Any) -> dict[tuple[str, ...], Counter]:
+    """K-lines as the agent keeps them; with the agent's ``kline_vocabulary()``, only
+    signatures it can meet and controllers it has (no more lines than a run makes)."""
     lines: dict[tuple[str, ...], Counter] = {}
     if not isinstance(value, list):
         raise CheckpointError(f"{where}: malformed K-lines")
+    vocabulary = getattr(agent, "kline_vocabulary", None)
+    signatures, controllers = vocabulary() if callable(vocabulary) else (None, None)
+    if signatures is not None and len(value) > len(signatures):
+        raise CheckpointError(
+            f"{where}: {len(value)} K-lines, more than the {len(signatures)} situations it has"
+        )
     for item in value:
         if not (isinstance(item, list) and len(item) == 2):
             raise CheckpointError(f"{where}: malformed K-lines")
@@ -222,6 +230,13 @@ def _klines(value: Any, where: str) -> dict[tuple[str, ...], Counter]:
             for name, count in line.items()
         ):
             raise CheckpointError(f"{where}: a K-line is not a table of counts")
+        if signatures is not None and tuple(signature) not in signatures:
+            shown = repr(signature) if len(repr(signature)) <= 60 else repr(signature)[:57] + "..."
+            raise CheckpointError(f"{where}: a K-line for {shown}, which no situation is")
+        if controllers is not None and not set(line) <= controllers:
+            unknown = repr(sorted(set(line) - controllers))
+            unknown = unknown if len(unknown) <= 60 else unknown[:57] + "..."
+            raise CheckpointError(f"{where}: a K-line names {unknown}, which it does not control")
         lines[tuple(signature)] = Counter(line)
     return lines
 
@@ -251,7 +266,7 @@ def _prepare(mind: Mind, saved: dict[str, Any], staged: _Staged, source: str):
             if key in agent.tunable and value is not None:
                 settings.append((name, key, tuple(value) if isinstance(value, list) else value))
         if "klines" in entry and hasattr(agent, "klines"):
-            klines[name] = _klines(entry["klines"], f"{source}: {name}")
+            klines[name] = _klines(entry["klines"], f"{source}: {name}", agent)
     return learners, settings, klines
 
 

@@ -17,7 +17,7 @@ import numpy as np
 from pydantic import Field, Strict
 
 from smca.core import Agent, MindState, Percept, Proposal
-from smca.core.tunable import MAX_CYCLES, Tunable
+from smca.core.tunable import MAX_WINDOW, Tunable
 
 REPORT_KEY = "monitor_report"
 RESOURCE_KINDS: tuple[str, ...] = (
@@ -57,6 +57,10 @@ class MonitorReport:
         )
 
 
+_ROW_BYTES = 320
+"""Bytes one observation of the window takes in CPython (280 measured, with room)."""
+
+
 class Monitor(MetacognitiveAgent):
     """Keeps the window of observations and writes a :class:`MonitorReport` each cycle.
 
@@ -64,7 +68,7 @@ class Monitor(MetacognitiveAgent):
     """
 
     tunable: ClassVar[tuple[str, ...]] = ("window",)
-    window = Tunable(Annotated[int, Strict(), Field(ge=2, le=MAX_CYCLES)])
+    window = Tunable(Annotated[int, Strict(), Field(ge=2, le=MAX_WINDOW)])
 
     def __init__(
         self,
@@ -78,6 +82,11 @@ class Monitor(MetacognitiveAgent):
         self.window = window
         self.resource_kinds = tuple(resource_kinds)
         self.reset()
+
+    def memory_estimate(self, rows: int, cols: int) -> dict[str, int]:
+        """Bytes the window of observations grows to (``window`` rows of a robot's
+        energy, score, health, position and density), by the parameter that sizes it."""
+        return {"window": self.window * _ROW_BYTES}
 
     def reset(self) -> None:
         self._rows: deque[tuple[float, float, bool, tuple[int, int], float]] = deque()

@@ -20,7 +20,7 @@ from smca.core import MindState, Percept, Proposal
 from smca.core.tunable import Cycles, Probability, Tunable
 from smca.deliberative.situation import STANDARD_BDI_AGENTS
 from smca.metacognition.monitor import MetacognitiveAgent
-from smca.metacognition.situation import situation
+from smca.metacognition.situation import SITUATIONS, situation
 
 CONTROLLERS: tuple[str, ...] = STANDARD_BDI_AGENTS
 """The controllers K-lines remember: the standard BDI agents."""
@@ -57,6 +57,11 @@ class SchemaTraining(MetacognitiveAgent):
 
     def reset(self) -> None:
         self._before = None
+
+    def kline_vocabulary(self) -> tuple[frozenset[tuple[str, ...]], frozenset[str]]:
+        """The signatures a K-line may have and the controllers it may name: what a
+        checkpoint's K-lines are checked against (so they stay as small as a run's)."""
+        return SITUATIONS, frozenset(self.controllers)
 
     def _controller(self, state: MindState) -> str | None:
         trace = state.last_trace
