@@ -180,7 +180,8 @@ def show(console: Any, table: Any) -> None:
 
 def _whole_at(width: int, table: Any) -> bool:
     """Whether ``table`` drawn ``width`` columns wide shows every line of every cell of its
-    never-wrapping columns whole (rich cuts such a cell where the columns cannot fit)."""
+    never-wrapping columns whole (rich cuts such a cell where the columns cannot fit), and
+    every word of every header (a header may wrap between words, never inside one)."""
     import io
 
     from rich.console import Console
@@ -188,7 +189,7 @@ def _whole_at(width: int, table: Any) -> bool:
     probe = Console(width=width, file=io.StringIO(), color_system=None, record=True)
     probe.print(table)
     lines = probe.export_text().splitlines()
-    return all(
+    cells_whole = all(
         any(part in line for line in lines)
         for column in table.columns
         if column.no_wrap
@@ -196,6 +197,12 @@ def _whole_at(width: int, table: Any) -> bool:
         for part in str(cell).splitlines()
         if part.strip()
     )
+    headers_whole = all(
+        any(word in line for line in lines)
+        for column in table.columns
+        for word in str(column.header).split()
+    )
+    return cells_whole and headers_whole
 
 
 def number_column(table: Any, header: str, **kwargs: Any) -> None:

@@ -185,3 +185,17 @@ def test_a_table_too_wide_for_the_terminal_is_printed_a_block_per_row():
     text = check_fits(table)
     assert "reflexive_with_a_long_name_of_its_own\n" in text
     assert "  life (cycles): " in text
+
+
+def test_a_header_that_would_be_cut_sends_the_table_to_the_block_layout():
+    from rich.table import Table
+
+    table = Table(title="long headers")
+    for i in range(6):
+        table.add_column(f"a_header_word_of_twenty_{i}", no_wrap=True)
+    table.add_row(*["1.2" for _ in range(6)])
+    text = rendered(table)
+    assert "…" not in text
+    for i in range(1, 6):  # the first column names the block
+        assert f"a_header_word_of_twenty_{i}: 1.2" in text
+    assert max(len(line) for line in text.splitlines()) <= 80
