@@ -23,6 +23,7 @@ import numpy as np
 from fungus_world.classic.footprint import check_minds_fit
 from fungus_world.classic.metrics import WorldMetrics
 from fungus_world.classic.world import FungusWorld, StepResult
+from fungus_world.classic.worlds import AUTO_BATCH_MIN, batch_plan, cycle_record, mind_seeds
 from fungus_world.robot_records import RobotRecords, RobotReporter
 from smca.batch import BatchMinds, PerceptBatch
 from smca.core import Action, AgentError, Mind
@@ -30,17 +31,10 @@ from smca.core import Action, AgentError, Mind
 if TYPE_CHECKING:
     import pandas
 
+__all__ = ["AUTO_BATCH_MIN", "Simulation", "mind_seeds", "run_minds"]
+
 CycleHook = Callable[[FungusWorld, Sequence[Mind], StepResult], None]
 Reporter = Callable[["Simulation"], Any]
-
-AUTO_BATCH_MIN = 4
-"""``batch="auto"`` decides in batch from this many batchable minds on; below it, deciding
-robot by robot is as fast and keeps the traces."""
-
-
-def mind_seeds(seed: int | None, robots: int) -> list[np.random.SeedSequence]:
-    """Independent seeds for the minds of a run, split from the run's seed."""
-    return np.random.SeedSequence(seed).spawn(robots)
 
 
 class Simulation:
@@ -104,25 +98,12 @@ class Simulation:
             if batch is True:
                 raise ValueError("robot reporter 'dominant' reads decision traces: use batch=False")
             batch = False
-        self.plan = self._plan(batch)
+        self.plan: BatchMinds | None = batch_plan(
+            self.minds, batch, self.on_cycle is not None, stacklevel=3
+        )
         self.ended = False
         self._percepts = None
         self._batches: list[PerceptBatch] | None = None
-        if self.plan is not None:
-            for i in np.flatnonzero(self.plan.batched).tolist():
-                self.minds[i].last_trace = None
-
-    def _plan(self, batch: bool | str) -> BatchMinds | None:
-        auto = isinstance(batch, str)
-        if not ((auto and self.on_cycle is None) or (not auto and batch)):
-            return None
-        plan = BatchMinds(self.minds)
-        if batch is True or len(self.minds) >= AUTO_BATCH_MIN:
-            plan.warn(stacklevel=4)
-        batched = int(plan.batched.sum())
-        if batched == 0 or (auto and batched < AUTO_BATCH_MIN):
-            return None
-        return plan
 
     @property
     def batched(self) -> bool:
@@ -220,20 +201,7 @@ class Simulation:
         return result, costs
 
     def _record(self, result: StepResult, costs: np.ndarray) -> dict[str, Any]:
-        alive = self.world.alive
-        living = int(np.count_nonzero(alive))
-        energy = self.world.energy
-        record = {
-            "cycle": result.cycle,
-            "alive": living,
-            "died": int(np.count_nonzero(result.died)),
-            "moved": int(np.count_nonzero(result.moved)),
-            "failed": int(np.count_nonzero(result.failed)),
-            "eaten": int(np.count_nonzero(result.entered)),
-            "score_gained": float(result.score_gained.sum()),
-            "energy_mean": float(energy[alive].mean()) if living else 0.0,
-            "decision_cost": float(costs.sum()),
-        }
+        record = cycle_record(result, self.world.alive, self.world.energy, costs)
         for name, report in self.reporters.items():
             record[name] = report(self)
         return record
@@ -255,6 +223,6 @@ def run_minds(
     carries the next percepts.
     """
     simulation = Simulation(world, minds, batch=batch, on_cycle=on_cycle, record=False)
-    simulation.run(cycles)
-    simulation.end()
-    return world.metrics
+    metrics = simulation.run(cycles)
+    simulation.end()  # tells the minds; the world's metrics are as the run left them
+    return metrics

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
+from itertools import repeat
 from types import MappingProxyType
 from typing import Any
 
@@ -175,8 +176,13 @@ class MetricsRecorder:
         self.energy_count += alive
         if self.trace is not None:
             self.trace.append(energy.copy())
-        self.energy = energy.copy()
-        self.alive = alive.copy()
+        np.copyto(self.energy, energy)  # in place: a stack of worlds shares these arrays
+        np.copyto(self.alive, alive)
+
+    def _mappings(self, kinds: tuple[str, ...], legend: Mapping[str, int]) -> list[Mapping]:
+        """Per robot, a read-only ``kind -> items consumed`` of ``kinds``, in their order."""
+        rows = self.consumed[:, [legend[kind] for kind in kinds]].tolist()
+        return list(map(MappingProxyType, map(dict, map(zip, repeat(kinds), rows))))
 
     def snapshot(self) -> WorldMetrics:
         table = self.table
@@ -190,54 +196,37 @@ class MetricsRecorder:
             trace = np.stack(self.trace)
             trace.setflags(write=False)
         life = np.where(self.first_death >= 0, self.first_death, self.cycles)
-        # Whole arrays to Python numbers at once: the same values, without a numpy scalar
-        # per field and robot.
-        codes = [(kind, table.legend[kind]) for kind in kinds]
-        columns = zip(
-            self.alive.tolist(),
-            life.tolist(),
-            self.deaths.tolist(),
-            self.energy.astype(float).tolist(),
-            (self.energy_sum / self.energy_count).tolist(),
-            self.consumed.tolist(),
-            self.consumed[:, bad].sum(axis=1).tolist(),
-            self.cycles_diseased.tolist(),
-            self.score.astype(float).tolist(),
-            self.decision_cost.astype(float).tolist(),
-            self.moves.tolist(),
-            self.failed_moves.tolist(),
-            strict=True,
-        )
-        robots = []
-        for i, (alive, lived, deaths, energy, mean, row, bad_eaten, ill, *rest) in enumerate(
-            columns
-        ):
-            score, cost, moves, failed = rest
-            consumed = {kind: row[code] for kind, code in codes}
-            robots.append(
-                RunMetrics(
-                    robot=i,
-                    alive=alive,
-                    life_expectancy=lived,
-                    deaths=deaths,
-                    energy=energy,
-                    mean_energy=mean,
-                    energy_trace=None if trace is None else trace[:, i],
-                    consumed=MappingProxyType(consumed),
-                    fungus_eaten=MappingProxyType({k: consumed[k] for k in fungus}),
-                    bad_fungus_eaten=bad_eaten,
-                    cycles_diseased=ill,
-                    resources_collected=MappingProxyType({k: consumed[k] for k in resources}),
-                    score=score,
-                    decision_cost=cost,
-                    moves=moves,
-                    failed_moves=failed,
-                )
+        k = life.size
+        legend = table.legend
+        # Whole arrays to Python numbers at once and every robot's record made in loops
+        # that run in C: the same values, without a numpy scalar or a Python loop step
+        # per field and robot (a run of a thousand robots makes a thousand records).
+        traces = repeat(None, k) if trace is None else trace.T
+        robots = tuple(
+            map(
+                RunMetrics,
+                range(k),
+                self.alive.tolist(),
+                life.tolist(),
+                self.deaths.tolist(),
+                self.energy.astype(float).tolist(),
+                (self.energy_sum / self.energy_count).tolist(),
+                traces,
+                self._mappings(kinds, legend),
+                self._mappings(fungus, legend),
+                self.consumed[:, bad].sum(axis=1).tolist(),
+                self.cycles_diseased.tolist(),
+                self._mappings(resources, legend),
+                self.score.astype(float).tolist(),
+                self.decision_cost.astype(float).tolist(),
+                self.moves.tolist(),
+                self.failed_moves.tolist(),
             )
+        )
         collected = float((self.consumed[:, scoring] * table.score[scoring]).sum())
         return WorldMetrics(
             cycles=self.cycles,
-            robots=tuple(robots),
+            robots=robots,
             collected_value=collected,
             available_value=self.available_value,
             energy_trace=trace,

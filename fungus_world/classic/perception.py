@@ -39,7 +39,39 @@ def cut(padded: np.ndarray, pad: int, positions: np.ndarray, radius: int) -> np.
     return padded[rows, cols]
 
 
-class WorldPerception:
+class WindowCutting:
+    """Windows cut from flat padded grids (``_cells_flat``, ``_occupancy_flat``, ``_width``
+    columns) around flat centres: the views are made once per radius and kept in
+    ``_window_views``."""
+
+    def _windows_at(
+        self, centres: np.ndarray, radius: int
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Read-only (cells, blocked, other robots) windows of ``radius`` around the flat
+        padded cells ``centres``: one fancy index into the strided views per array."""
+        cells, occupancy = self._window_views_of(radius)
+        corner = centres - radius * (self._width + 1)
+        windows = cells[corner]
+        others = occupancy[corner] >= 0
+        others[:, radius, radius] = False
+        blocked = self.table.blocks.take(windows)
+        for array in (windows, blocked, others):
+            array.setflags(write=False)
+        return windows, blocked, others
+
+    def _window_views_of(self, radius: int) -> tuple[np.ndarray, np.ndarray]:
+        """Read-only views of every window of ``radius`` in the cell and occupancy grids,
+        indexed by the flat padded index of the window's top-left cell."""
+        views = self._window_views.get(radius)
+        if views is None:
+            views = self._window_views[radius] = (
+                _windows(self._cells_flat, self._width, radius),
+                _windows(self._occupancy_flat, self._width, radius),
+            )
+        return views
+
+
+class WorldPerception(WindowCutting):
     """The classic world's perception: each robot's window of its radius, as percepts or
     as one :class:`~smca.batch.PerceptBatch` per radius. A part of
     :class:`~fungus_world.classic.world.FungusWorld`, on its grids."""
@@ -98,32 +130,6 @@ class WorldPerception:
                 )
             )
         return out
-
-    def _windows_at(
-        self, centres: np.ndarray, radius: int
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Read-only (cells, blocked, other robots) windows of ``radius`` around the flat
-        padded cells ``centres``: one fancy index into the strided views per array."""
-        cells, occupancy = self._window_views_of(radius)
-        corner = centres - radius * (self._width + 1)
-        windows = cells[corner]
-        others = occupancy[corner] >= 0
-        others[:, radius, radius] = False
-        blocked = self.table.blocks.take(windows)
-        for array in (windows, blocked, others):
-            array.setflags(write=False)
-        return windows, blocked, others
-
-    def _window_views_of(self, radius: int) -> tuple[np.ndarray, np.ndarray]:
-        """Read-only views of every window of ``radius`` in the cell and occupancy grids,
-        indexed by the flat padded index of the window's top-left cell."""
-        views = self._window_views.get(radius)
-        if views is None:
-            views = self._window_views[radius] = (
-                _windows(self._cells_flat, self._width, radius),
-                _windows(self._occupancy_flat, self._width, radius),
-            )
-        return views
 
     def percepts(self) -> list[Percept]:
         """One percept per living robot, in robot order; ``extras`` holds ``robot`` (its

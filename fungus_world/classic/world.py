@@ -23,6 +23,7 @@ from fungus_world.classic.layout import Layout, layout_config, parse_layout
 from fungus_world.classic.metrics import MetricsRecorder, WorldMetrics
 from fungus_world.classic.perception import WorldPerception
 from fungus_world.classic.placement import WorldPlacement
+from fungus_world.classic.steps import RobotSteps
 from smca.core.action import MOVES, Action
 from smca.core.percept import Percept
 
@@ -47,7 +48,7 @@ class StepResult:
     done: bool
 
 
-class FungusWorld(WorldPlacement, WorldPerception):
+class FungusWorld(WorldPlacement, WorldPerception, RobotSteps):
     """A grid of cells shared by ``config.robots`` robots.
 
     Where items and robots go (at reset, on respawn, when the world shifts) is
@@ -92,12 +93,15 @@ class FungusWorld(WorldPlacement, WorldPerception):
         for name in config.clustered():
             self._patched[self.table.legend[name]] = True
         self._layout = layout
+        self._stack: object | None = None
+        """The :class:`~fungus_world.classic.stack.WorldStack` that steps this world, if any."""
         self._populate()
 
     # -- life cycle -------------------------------------------------------------------
 
     def reset(self, seed: int | None = None) -> list[Percept]:
         """A fresh world; the percepts of its robots."""
+        self._check_alone("reset")
         if seed is not None:
             self.seed_sequence = np.random.SeedSequence(seed)
             self._rng = np.random.default_rng(self.seed_sequence)
@@ -187,6 +191,7 @@ class FungusWorld(WorldPlacement, WorldPerception):
     ) -> StepResult:
         """:meth:`step` for minds that decide for all robots at once: ``moves`` (k,) move
         codes, ``decision_cost`` (k,) energy spent thinking (default 0)."""
+        self._check_alone("step")
         if self.done:
             raise RuntimeError("the run is over (all robots dead or max_cycles reached)")
         k = self.n_robots
@@ -214,16 +219,7 @@ class FungusWorld(WorldPlacement, WorldPerception):
         movers = living[moved_local]
         entered = self._consume(movers, new)
 
-        burn = cfg.base_cost + cfg.move_cost * tried
-        if cfg.disease_cost:
-            burn += cfg.disease_cost * self._diseased
-        if cfg.charge_decision_cost:
-            burn += cost
-        if everyone:
-            self._energy -= burn
-        else:
-            self._energy[living] -= burn[living]
-        died = was_alive & (self._energy <= 0)
+        died = self._burn(tried, cost, living, everyone, was_alive)
         if np.count_nonzero(died):
             self._kill(died)
         self._respawn_items()
@@ -257,6 +253,12 @@ class FungusWorld(WorldPlacement, WorldPerception):
             died=died,
             done=self.done,
         )
+
+    def _check_alone(self, what: str) -> None:
+        if self._stack is not None:
+            raise RuntimeError(
+                f"this world shares its arrays with a WorldStack: {what} the stack, not the world"
+            )
 
     def _flat_of(self, pos: np.ndarray) -> np.ndarray:
         """Flat indices into the padded grids of unpadded (row, column) cells."""
@@ -292,26 +294,6 @@ class FungusWorld(WorldPlacement, WorldPerception):
         else:
             self._heading[living[turned]] = moves[turned]
         return moved, new
-
-    def _consume(self, movers: np.ndarray, new: np.ndarray) -> np.ndarray:
-        """Apply the effect of each entered cell and empty it; returns, per robot, the code
-        of the item it took (0 for none)."""
-        table = self.table
-        entered = np.zeros(self.n_robots, dtype=np.int8)
-        codes = self._cells_flat[new]
-        take = table.consumable[codes]
-        if not np.count_nonzero(take):
-            return entered
-        got, got_codes, where = movers[take], codes[take], new[take]
-        self._energy[got] = np.minimum(
-            self._energy[got] + table.energy_delta[got_codes], self.config.energy_cap
-        )
-        sick, cured = table.diseases[got_codes], table.cures[got_codes]
-        self._diseased[got] = (self._diseased[got] | sick) & ~cured
-        self._cells_flat[where] = placement.EMPTY_CODE
-        self._recorder.entered(got, got_codes)
-        entered[got] = got_codes
-        return entered
 
     def _kill(self, died: np.ndarray) -> None:
         dead = died.nonzero()[0]

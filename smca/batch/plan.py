@@ -145,7 +145,7 @@ def structure(mind: Mind) -> tuple[Hashable, ...] | str:
     layers = mind.layers
     agents = [agent for layer in layers for agent in layer]
     mirrored = mirrored_names()
-    if any(not mirrored.isdisjoint(vars(agent)) for agent in agents):
+    if not all(map(mirrored.isdisjoint, map(vars, agents))):
         return _structure(mind)
     key = (
         registrations(),

@@ -132,6 +132,13 @@ class Mind:
         self._perceivers = tuple(
             a for a in self._agents.values() if type(a).perceive is not Agent.perceive
         )
+        self._enders = tuple(
+            a
+            for a in self._agents.values()
+            if type(a).on_end is not Agent.on_end or "on_end" in vars(a)
+        )
+        """The agents that do something when the episode ends (a mind of the standard
+        reactive agents has none, and a run ends a thousand minds at a time)."""
         self._plan = self._top_down_plan()
         self.record_trace = record_trace
         self.trace_limit = trace_limit
@@ -229,8 +236,8 @@ class Mind:
             call_agent(agent, "reset", self.state.cycle)
 
     def end(self, died: bool) -> None:
-        """Tell every agent the body's episode is over."""
-        for agent in self._agents.values():
+        """Tell every agent the body's episode is over (those that take note of it)."""
+        for agent in self._enders:
             try:
                 call_agent(agent, "on_end", self.state.cycle, self.state, died)
             except AgentError as error:

@@ -1,0 +1,56 @@
+"""The parts of a cycle that are the same array work for the robots of one world and for
+those of a stack of worlds (:class:`~fungus_world.classic.stack.WorldStack`): feeding the
+robots that entered an item's cell, and charging every robot's energy."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from fungus_world.classic import placement
+
+
+class RobotSteps:
+    """Steps over arrays indexed by robot (``_energy``, ``_diseased``) and a flat padded
+    grid (``_cells_flat``), with ``table``, ``config``, ``n_robots`` and ``_recorder``."""
+
+    def _consume(self, movers: np.ndarray, new: np.ndarray) -> np.ndarray:
+        """Apply the effect of each entered cell and empty it; returns, per robot, the code
+        of the item it took (0 for none)."""
+        table = self.table
+        entered = np.zeros(self.n_robots, dtype=np.int8)
+        codes = self._cells_flat[new]
+        take = table.consumable[codes]
+        if not np.count_nonzero(take):
+            return entered
+        got, got_codes, where = movers[take], codes[take], new[take]
+        self._energy[got] = np.minimum(
+            self._energy[got] + table.energy_delta[got_codes], self.config.energy_cap
+        )
+        sick, cured = table.diseases[got_codes], table.cures[got_codes]
+        self._diseased[got] = (self._diseased[got] | sick) & ~cured
+        self._cells_flat[where] = placement.EMPTY_CODE
+        self._recorder.entered(got, got_codes)
+        entered[got] = got_codes
+        return entered
+
+    def _burn(
+        self,
+        tried: np.ndarray,
+        cost: np.ndarray,
+        living: np.ndarray,
+        everyone: bool,
+        was_alive: np.ndarray,
+    ) -> np.ndarray:
+        """Charge the living robots' metabolism, moves, disease and (when the config says
+        so) decisions; returns the robots that died of it."""
+        cfg = self.config
+        burn = cfg.base_cost + cfg.move_cost * tried
+        if cfg.disease_cost:
+            burn += cfg.disease_cost * self._diseased
+        if cfg.charge_decision_cost:
+            burn += cost
+        if everyone:
+            self._energy -= burn
+        else:
+            self._energy[living] -= burn[living]
+        return was_alive & (self._energy <= 0)

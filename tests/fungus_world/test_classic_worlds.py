@@ -1,0 +1,178 @@
+"""Worlds of many seeds as one batch: each world's run is the run it makes alone."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from fungus_world.classic import (
+    FungusWorld,
+    WorldConfig,
+    WorldsSimulation,
+    WorldStack,
+    run_worlds,
+)
+from fungus_world.hosting import Simulation, mind_seeds, run_minds
+from smca.core import Layer, Mind, Proposal
+from smca.minds import LADDER, build_mind
+from smca.reactive import ReactiveAgent, reactive_agents
+from smca.reflexive import reflexive_agents
+
+SEEDS = (3, 11, 12)
+
+
+def metrics_json(metrics) -> str:
+    robots = [robot.as_dict() for robot in metrics.robots]
+    totals = (metrics.cycles, metrics.collected_value, metrics.available_value)
+    return json.dumps([totals, robots], sort_keys=True)
+
+
+def minds_of(name: str, seed: int, robots: int):
+    return [build_mind(name, seed=s) for s in mind_seeds(seed, robots)]
+
+
+def alone(config, name, seed, cycles=None):
+    """What one world of ``seed`` gives when run by itself: records, metrics, states."""
+    world = FungusWorld(config, seed=seed)
+    minds = minds_of(name, seed, config.robots)
+    simulation = Simulation(world, minds, batch=False)
+    simulation.run(cycles)
+    simulation.end()
+    return simulation.records, world, minds
+
+
+def assert_each_world_runs_as_alone(config, name, seeds, cycles=None, batch=True):
+    worlds = [FungusWorld(config, seed=seed) for seed in seeds]
+    minds = [minds_of(name, seed, config.robots) for seed in seeds]
+    simulation = WorldsSimulation(worlds, minds, batch=batch)
+    simulation.run(cycles)
+    simulation.end()
+    for w, seed in enumerate(seeds):
+        records, world, its_minds = alone(config, name, seed, cycles)
+        assert simulation.records[w] == records, f"seed {seed}: records differ"
+        assert metrics_json(worlds[w].metrics) == metrics_json(world.metrics)
+        assert worlds[w]._rng.bit_generator.state == world._rng.bit_generator.state
+        for mine, reference in zip(minds[w], its_minds, strict=True):
+            assert mine.state.rng.bit_generator.state == reference.state.rng.bit_generator.state
+        np.testing.assert_array_equal(worlds[w].grid, world.grid)
+        np.testing.assert_array_equal(worlds[w].occupancy, world.occupancy)
+    return simulation
+
+
+@pytest.mark.parametrize("name", LADDER)
+def test_every_standard_mind_in_worlds_of_one_robot_as_the_ladder_runs_them(name):
+    config = WorldConfig.scaled(20, 1, max_cycles=150)
+    simulation = assert_each_world_runs_as_alone(config, name, SEEDS)
+    assert simulation.batched == (name != "metacognition")  # it reads the trace
+
+
+@pytest.mark.parametrize("name", ["reactive", "deliberative", "metacognition"])
+def test_worlds_of_several_robots_that_die_at_different_cycles(name):
+    config = WorldConfig.scaled(16, 6, max_cycles=120)
+    simulation = assert_each_world_runs_as_alone(config, name, (0, 1, 2, 5))
+    lengths = {len(records) for records in simulation.records}
+    assert len(lengths) > 1  # some worlds ended before others and stopped
+
+
+def test_revived_robots_shifted_patches_and_a_stack_of_one():
+    config = WorldConfig.scaled(
+        18,
+        5,
+        max_cycles=70,
+        respawn_dead=True,
+        clusters=2,
+        cluster_radius=2,
+        shifts=[{"cycle": 20, "relocate": ["standard_fungus"]}, {"cycle": 30, "food_regrowth": 0}],
+    )
+    assert_each_world_runs_as_alone(config, "reactive", (4, 9))
+    assert_each_world_runs_as_alone(config, "learning", (4,))
+
+
+def test_robot_by_robot_in_worlds_gives_the_same_runs():
+    config = WorldConfig.scaled(16, 3, max_cycles=80)
+    simulation = assert_each_world_runs_as_alone(config, "learning", (0, 1), batch=False)
+    assert not simulation.batched
+
+
+def test_run_worlds_equals_run_minds_per_seed():
+    config = WorldConfig.scaled(20, 4, max_cycles=100)
+    together = run_worlds(config, "reactive", SEEDS)
+    for seed, metrics in zip(SEEDS, together, strict=True):
+        world = FungusWorld(config, seed=seed)
+        expected = run_minds(world, minds_of("reactive", seed, config.robots), batch=False)
+        assert metrics_json(metrics) == metrics_json(expected)
+    by_function = run_worlds(config, lambda seed: minds_of("reactive", seed, 4), SEEDS[:1])
+    assert metrics_json(by_function[0]) == metrics_json(together[0])
+
+
+def test_stacked_worlds_are_read_not_stepped():
+    config = WorldConfig.scaled(12, 3)
+    worlds = [FungusWorld(config, seed=s) for s in (0, 1)]
+    stack = WorldStack(worlds)
+    assert np.shares_memory(worlds[1]._cells, stack._cells_flat)
+    assert len(worlds[0].percepts()) == 3
+    with pytest.raises(RuntimeError, match="WorldStack"):
+        worlds[0].step([None] * 3)
+    with pytest.raises(RuntimeError, match="WorldStack"):
+        worlds[0].reset()
+    with pytest.raises(ValueError, match="one stack only"):
+        WorldStack(worlds[:1])
+    with pytest.raises(ValueError, match="one config"):
+        WorldStack([FungusWorld(config, seed=0), FungusWorld(WorldConfig.scaled(13, 3), seed=0)])
+    with pytest.raises(ValueError, match="at least one world"):
+        WorldStack([])
+
+
+def test_worlds_refuse_wrong_minds():
+    config = WorldConfig.scaled(12, 2)
+    mind = build_mind("reactive", seed=0)
+    with pytest.raises(ValueError, match="2 robots but 1 minds"):
+        WorldsSimulation([FungusWorld(config, seed=0)], [[mind]])
+    with pytest.raises(ValueError, match="appears twice"):
+        WorldsSimulation([FungusWorld(config, seed=0)], [[mind, mind]])
+    with pytest.raises(ValueError, match="lists of minds"):
+        WorldsSimulation([FungusWorld(config, seed=0)], [])
+
+
+class Squint(ReactiveAgent):
+    """A user's agent without a twin that asks the body for another perception radius
+    every few cycles (one robot in two), so the worlds' robots see at several radii."""
+
+    def propose(self, percept, state):
+        robot = percept.extras["robot"]
+        if (percept.cycle + robot) % 5 == 0:
+            radius = 1 + (percept.cycle + robot) % 4
+            return Proposal.tune("squint", {"body.perception_radius": radius})
+        return None
+
+
+def squinting_minds(seed: int, robots: int):
+    return [
+        Mind(
+            [
+                Layer("reflexive", reflexive_agents()),
+                Layer("reactive", [Squint(), *reactive_agents()]),
+            ],
+            seed=s,
+        )
+        for s in mind_seeds(seed, robots)
+    ]
+
+
+def test_robots_asking_for_other_radii_in_batch():
+    config = WorldConfig.scaled(16, 4, max_cycles=60, min_radius=1, max_radius=4)
+    seeds = (0, 1, 2)
+    worlds = [FungusWorld(config, seed=seed) for seed in seeds]
+    simulation = WorldsSimulation(worlds, [squinting_minds(s, 4) for s in seeds], batch=True)
+    simulation.run()
+    assert simulation.batched
+    for w, seed in enumerate(seeds):
+        world = FungusWorld(config, seed=seed)
+        reference = Simulation(world, squinting_minds(seed, 4), batch=False)
+        reference.run()
+        assert simulation.records[w] == reference.records
+        assert metrics_json(worlds[w].metrics) == metrics_json(world.metrics)
+        np.testing.assert_array_equal(worlds[w].radius, world.radius)
+    assert len({int(r) for w in worlds for r in w.radius}) > 1
