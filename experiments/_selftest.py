@@ -21,6 +21,8 @@ from smca_experiments.specs import RunSpec
 
 calls: Counter[str] = Counter()
 """Runs of `run_one` in this process, by spec key."""
+batches: list[tuple[str, ...]] = []
+"""The spec keys of each `run_seeds` call in this process."""
 
 
 def run_one(spec: RunSpec) -> dict[str, Any]:
@@ -38,6 +40,14 @@ def run_one(spec: RunSpec) -> dict[str, Any]:
         "first": draws[:3],
         "pick": int(rng.integers(0, 1_000_000)),
     }
+
+
+def run_seeds(specs: list[RunSpec]) -> list[dict[str, Any]]:
+    """`run_one` for several seeds of one config, as a sweep's batch; a config with
+    `short` returns one result too few."""
+    batches.append(tuple(spec.key for spec in specs))
+    results = [run_one(spec) for spec in specs]
+    return results[:-1] if specs[0].config.get("short", False) else results
 
 
 def thread_limits(spec: RunSpec) -> dict[str, Any]:

@@ -80,7 +80,29 @@ def call(function: str, spec: Any) -> tuple[Any, float]:
     return result, time.perf_counter() - start
 
 
-def call_capped(function: str, spec: Any) -> tuple[Any, float]:
-    """`call` for workers that have no initialiser (Ray tasks)."""
+def call_task(function: str, specs: tuple[Any, ...], batched: bool) -> tuple[list[Any], float]:
+    """One task of a sweep: `function(spec)` for its one spec, or, `batched`,
+    `function(specs)` for several seeds at once (a list of results, one per spec, in
+    order); returns the results and the seconds the task took."""
+    if not batched:
+        result, seconds = call(function, specs[0])
+        return [result], seconds
+    target = resolve(function)
+    start = time.perf_counter()
+    results = target(list(specs))
+    seconds = time.perf_counter() - start
+    if not isinstance(results, list) or len(results) != len(specs):
+        raise TypeError(
+            f"{function} must return a list of {len(specs)} results, one per spec, "
+            f"got {type(results).__name__}"
+            + (f" of {len(results)}" if isinstance(results, list) else "")
+        )
+    return results, seconds
+
+
+def call_task_capped(
+    function: str, specs: tuple[Any, ...], batched: bool
+) -> tuple[list[Any], float]:
+    """`call_task` for workers that have no initialiser (Ray tasks)."""
     limit_threads()
-    return call(function, spec)
+    return call_task(function, specs, batched)

@@ -31,6 +31,7 @@ from smca_experiments.specs import RunSpec, spawn_seeds
 from smca.core.errors import SmcaError
 
 RUN_FUNCTION = "smca_experiments.confirm:run_one"
+BATCH_FUNCTION = "smca_experiments.confirm:run_seeds"
 RUNS = "confirm_runs.jsonl"
 
 
@@ -47,6 +48,16 @@ def run_one(spec: RunSpec) -> dict[str, Any]:
     from smca_experiments.ladder import run_one as ladder_run
 
     return ladder_run(spec)
+
+
+def run_seeds(specs: Sequence[RunSpec]) -> list[dict[str, Any]]:
+    """:func:`run_one` for several seeds of one config: a ladder claim's as one batch
+    (:func:`smca_experiments.ladder.run_seeds`), a paper claim's one after another."""
+    if specs[0].config["experiment"].startswith("paper"):
+        return [run_one(spec) for spec in specs]
+    from smca_experiments.ladder import run_seeds as ladder_seeds
+
+    return ladder_seeds(specs)
 
 
 # -- the runs a claim needs -----------------------------------------------------------
@@ -225,10 +236,14 @@ def confirm(
     workers: int | None = None,
     address: str | None = None,
     progress: bool = True,
+    seed_batch: int | None = None,
 ) -> dict[str, Any]:
     """Run (or resume) the selected claims into ``out`` and write ``confirmation.json``
-    and ``confirmation.md``."""
+    and ``confirmation.md``; ``seed_batch`` seeds of one mind or arm run as one batch
+    (default: the ladder's :data:`~smca_experiments.ladder.SEED_BATCH`; 1: one at a
+    time), which changes no record."""
     from smca_experiments.claims import REGISTRY
+    from smca_experiments.ladder import SEED_BATCH
     from smca_experiments.lock import folder_lock
     from smca_experiments.records import load_records
     from smca_experiments.report import write_json
@@ -251,6 +266,8 @@ def confirm(
             workers=workers,
             address=address,
             progress=progress,
+            seed_batch=SEED_BATCH if seed_batch is None else seed_batch,
+            batch_function=BATCH_FUNCTION,
         )
         del records
         stored = load_records(out / RUNS)

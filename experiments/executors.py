@@ -1,8 +1,10 @@
 """Where runs execute: in this process, on a local process pool, or on Ray.
 
-Each executor yields one `Outcome` per run as the run finishes, in finishing order, and
-never stops at a failed run: the others still finish and are recorded. Results cannot
-depend on the executor, because every run seeds itself from its spec.
+Work goes out as tasks: one run each, or, for an experiment that runs several seeds as
+one batch, the runs of one config on up to K seeds (:class:`Task`). Each executor
+yields one `Outcome` per run as its task finishes, in finishing order, and never stops
+at a failed task: the others still finish and are recorded. Results cannot depend on
+the executor or on how runs were batched, because every run seeds itself from its spec.
 """
 
 from __future__ import annotations
@@ -28,6 +30,50 @@ guard, and each worker imports the experiment's modules once."""
 
 
 @dataclass(frozen=True)
+class Task:
+    """The runs one call makes: ``function(spec)`` for one spec, or, ``batched``,
+    ``function(specs)`` for several seeds of one config, which returns one result per
+    spec."""
+
+    function: str
+    specs: tuple[RunSpec, ...]
+    batched: bool = False
+
+
+def one_run_each(function: str, specs: Sequence[RunSpec]) -> list[Task]:
+    return [Task(function, (spec,)) for spec in specs]
+
+
+def seed_batches(function: str, specs: Sequence[RunSpec], size: int) -> list[Task]:
+    """The runs of each config (of one experiment), in the order listed, in batches of up
+    to ``size`` seeds: what ``function(specs)`` runs at once."""
+    from smca_experiments.specs import canonical_json
+
+    by_config: dict[str, list[RunSpec]] = {}
+    for spec in specs:
+        key = canonical_json([spec.experiment, spec.config])
+        by_config.setdefault(key, []).append(spec)
+    return [
+        Task(function, tuple(runs[start : start + size]), batched=True)
+        for runs in by_config.values()
+        for start in range(0, len(runs), size)
+    ]
+
+
+def outcomes_of(task: Task, results: list[Any], seconds: float) -> Iterator[Outcome]:
+    """One outcome per run of ``task``; a batch's seconds shared out evenly."""
+    share = seconds / len(task.specs)
+    for spec, result in zip(task.specs, results, strict=True):
+        yield Outcome(spec, result, share)
+
+
+def failures_of(task: Task, error: BaseException) -> Iterator[Outcome]:
+    """A task that raised fails every one of its runs."""
+    for spec in task.specs:
+        yield Outcome(spec, error=error)
+
+
+@dataclass(frozen=True)
 class Outcome:
     """How one run ended: a result, or the exception it raised."""
 
@@ -44,16 +90,16 @@ def available_cpus() -> int:
     return max(1, os.cpu_count() or 1)
 
 
-def run_inline(function: str, specs: Sequence[RunSpec]) -> Iterator[Outcome]:
-    """Runs one after another in this process: plain tracebacks and breakpoints work."""
+def run_inline(tasks: Sequence[Task]) -> Iterator[Outcome]:
+    """Tasks one after another in this process: plain tracebacks and breakpoints work."""
     with _single_threaded_torch():
-        for spec in specs:
+        for task in tasks:
             try:
-                result, seconds = _worker.call(function, spec)
+                results, seconds = _worker.call_task(task.function, task.specs, task.batched)
             except Exception as error:
-                yield Outcome(spec, error=error)
+                yield from failures_of(task, error)
             else:
-                yield Outcome(spec, result, seconds)
+                yield from outcomes_of(task, results, seconds)
 
 
 @contextmanager
@@ -76,33 +122,31 @@ def _single_threaded_torch() -> Iterator[None]:
         torch.set_num_threads(before)
 
 
-def run_pool(function: str, specs: Sequence[RunSpec], workers: int) -> Iterator[Outcome]:
-    """Runs on `workers` fresh processes, each capped at one compute thread."""
+def run_pool(tasks: Sequence[Task], workers: int) -> Iterator[Outcome]:
+    """Tasks on `workers` fresh processes, each capped at one compute thread."""
     pool = ProcessPoolExecutor(
         max_workers=workers,
         mp_context=multiprocessing.get_context(START_METHOD),
         initializer=_worker.start_worker,
     )
     try:
-        running: dict[Future[tuple[Any, float]], RunSpec] = {
-            pool.submit(_worker.call, function, spec): spec for spec in specs
+        running: dict[Future[tuple[list[Any], float]], Task] = {
+            pool.submit(_worker.call_task, task.function, task.specs, task.batched): task
+            for task in tasks
         }
         for future in as_completed(running):
-            spec = running[future]
+            task = running[future]
             error = future.exception()
             if error is not None:
-                yield Outcome(spec, error=error)
+                yield from failures_of(task, error)
             else:
-                result, seconds = future.result()
-                yield Outcome(spec, result, seconds)
+                yield from outcomes_of(task, *future.result())
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
 
 
-def run_ray(
-    function: str, specs: Sequence[RunSpec], workers: int | None, address: str | None
-) -> Iterator[Outcome]:
-    """Runs as Ray tasks of one CPU each, gathered with `ray.wait` as they finish.
+def run_ray(tasks: Sequence[Task], workers: int | None, address: str | None) -> Iterator[Outcome]:
+    """Tasks as Ray tasks of one CPU each, gathered with `ray.wait` as they finish.
 
     With `address`, joins that cluster (whose nodes must have this package installed);
     without one, starts a private Ray on loopback with `workers` CPUs and stops it after.
@@ -121,21 +165,21 @@ def run_ray(
                 log_to_driver=False,
                 _node_ip_address="127.0.0.1",
             )
-    pending: dict[Any, RunSpec] = {}
+    pending: dict[Any, Task] = {}
     try:
-        task = ray.remote(num_cpus=1, max_retries=0)(_worker.call_capped)
-        pending = {task.remote(function, spec): spec for spec in specs}
+        remote = ray.remote(num_cpus=1, max_retries=0)(_worker.call_task_capped)
+        pending = {remote.remote(t.function, t.specs, t.batched): t for t in tasks}
         waiting = list(pending)
         while waiting:
             ready, waiting = ray.wait(waiting, num_returns=1)
             for ref in ready:
-                spec = pending.pop(ref)
+                task = pending.pop(ref)
                 try:
-                    result, seconds = ray.get(ref)
+                    results, seconds = ray.get(ref)
                 except Exception as error:
-                    yield Outcome(spec, error=error)
+                    yield from failures_of(task, error)
                 else:
-                    yield Outcome(spec, result, seconds)
+                    yield from outcomes_of(task, results, seconds)
     finally:
         for ref in pending:
             ray.cancel(ref, force=True)

@@ -21,7 +21,7 @@ from smca_experiments.paired import paired_difference
 from smca_experiments.records import check_number_fields
 from smca_experiments.report import Measure, summarise, write_csv, write_json
 from smca_experiments.runner import run_sweep
-from smca_experiments.specs import RunSpec, make_specs, spawn_seeds
+from smca_experiments.specs import SEED_BATCH, RunSpec, make_specs, spawn_seeds
 
 from smca.core.mind import CHARGE_BYPASSED_LAYERS
 
@@ -32,6 +32,10 @@ MEASURES: tuple[Measure, ...] = (
     Measure("efficiency", "efficiency (collected / available)", "efficiency", "proportion"),
     Measure("decision_cost", "decision cost (energy)", "decision cost"),
 )
+
+
+BATCH_FUNCTION = "smca_experiments.ladder:run_seeds"
+"""Several seeds of one ladder config as one batch (:func:`run_seeds`)."""
 
 
 def run_one(spec: RunSpec) -> dict[str, Any]:
@@ -46,45 +50,87 @@ def run_one(spec: RunSpec) -> dict[str, Any]:
     layer, by level) replaces the minds' defaults where given; ``charge_bypassed_layers``
     is the minds' charging rule (absent: the default); ``controller`` (``hold``, ``view``)
     changes the controller learners' settings."""
-    from fungus_world.hosting import run_minds
+    return run_seeds([spec])[0]
 
-    mind, world = trained_mind(spec)
-    metrics = run_minds(world, [mind], spec.config["cycles"])
-    return measured(metrics)
+
+def run_seeds(specs: Sequence[RunSpec]) -> list[dict[str, Any]]:
+    """:func:`run_one` for each of ``specs`` (one config, any seeds), as one batch: each
+    life of every seed's robot is lived in one stack of worlds (the seeds' worlds stepped
+    and their minds decided together, :func:`fungus_world.classic.run_worlds`), which
+    gives each seed exactly the record :func:`run_one` gives it."""
+    minds, worlds = trained_minds(specs)
+    return [measured(metrics) for metrics in live(worlds, minds, specs[0].config["cycles"])]
 
 
 def trained_mind(spec: RunSpec, build: Callable[..., Any] | None = None) -> tuple[Any, Any]:
     """The mind of ``spec``, trained as :func:`run_one` says and reset for the measured
     life, and the measured life's fresh world. ``build(name, seed=, decision_costs=,
     charge_bypassed_layers=)`` makes the mind (default :func:`smca.minds.build_mind`)."""
+    minds, worlds = trained_minds([spec], build)
+    return minds[0], worlds[0]
+
+
+def trained_minds(
+    specs: Sequence[RunSpec], build: Callable[..., Any] | None = None
+) -> tuple[list[Any], list[Any]]:
+    """:func:`trained_mind` for several seeds of one config: their training lives lived
+    side by side, one stack of worlds per life."""
     import numpy as np
 
     from fungus_world.classic import FungusWorld, WorldConfig
-    from fungus_world.hosting import run_minds
     from smca.minds import build_mind, learns
 
-    config = spec.config
+    config = specs[0].config
+    if any(spec.config != config for spec in specs):
+        raise ValueError("the runs of one batch share one config (only their seeds differ)")
     world_config = WorldConfig.from_mapping({**config.get("world", {}), "robots": 1})
-    children = np.random.SeedSequence(spec.seed).spawn(1 + config["train_episodes"])
-    mind_seed, *training = (int(child.generate_state(1)[0]) for child in children)
     build = build or own_builder(config) or build_mind
-    mind = build(
-        config["mind"],
-        seed=mind_seed,
-        decision_costs=config.get("decision_costs"),
-        charge_bypassed_layers=config.get("charge_bypassed_layers"),
-    )
-    _override_controllers(mind, config.get("controller", {}))
-    if learns(mind):
-        for episode in training:
-            world = FungusWorld(world_config, seed=episode)
-            mind.reset(seed=episode)
-            run_minds(world, [mind], config["cycles"])
+    minds, mind_seeds, training = [], [], []
+    for spec in specs:
+        children = np.random.SeedSequence(spec.seed).spawn(1 + config["train_episodes"])
+        mind_seed, *episodes = (int(child.generate_state(1)[0]) for child in children)
+        mind = build(
+            config["mind"],
+            seed=mind_seed,
+            decision_costs=config.get("decision_costs"),
+            charge_bypassed_layers=config.get("charge_bypassed_layers"),
+        )
+        _override_controllers(mind, config.get("controller", {}))
+        minds.append(mind)
+        mind_seeds.append(mind_seed)
+        training.append(episodes)
+    if learns(minds[0]):
+        for episodes in zip(*training, strict=True):
+            worlds = [FungusWorld(world_config, seed=episode) for episode in episodes]
+            for mind, episode in zip(minds, episodes, strict=True):
+                mind.reset(seed=episode)
+            live(worlds, minds, config["cycles"])
         if not config.get("explore_when_measured", False):
-            _stop_exploring(mind)
-    world = FungusWorld(world_config, seed=spec.seed)
-    mind.reset(seed=mind_seed)
-    return mind, world
+            for mind in minds:
+                _stop_exploring(mind)
+    worlds = [FungusWorld(world_config, seed=spec.seed) for spec in specs]
+    for mind, mind_seed in zip(minds, mind_seeds, strict=True):
+        mind.reset(seed=mind_seed)
+    return minds, worlds
+
+
+def live(worlds: Sequence[Any], minds: Sequence[Any], cycles: int) -> list[Any]:
+    """One life of ``minds[w]`` (one robot) in each of ``worlds``, run as one batch; the
+    metrics of each (one world: ``run_minds``, as a run of one seed always went)."""
+    import warnings
+
+    from fungus_world.classic import WorldsSimulation
+    from fungus_world.hosting import run_minds
+    from smca.batch import BatchWarning
+
+    if len(worlds) == 1:
+        return [run_minds(worlds[0], [minds[0]], cycles)]
+    with warnings.catch_warnings():  # minds decided robot by robot make the same runs
+        warnings.simplefilter("ignore", BatchWarning)
+        simulation = WorldsSimulation(worlds, [[mind] for mind in minds], record=False)
+    metrics = simulation.run(cycles)
+    simulation.end()
+    return metrics
 
 
 def measured(metrics: Any) -> dict[str, Any]:
@@ -216,6 +262,7 @@ def run_ladder(
     workers: int | None = None,
     address: str | None = None,
     progress: bool = True,
+    seed_batch: int = SEED_BATCH,
 ) -> dict[str, Any]:
     """Run (or resume) the ladder sweep into ``out`` and write its summary files.
 
@@ -223,7 +270,9 @@ def run_ladder(
     ``own_minds``: mind configs of one's own, run on the same seeds and each paired
     against the standard mind of its top layer (:mod:`smca_experiments.own_minds`);
     ``world`` is a world config mapping (default: the default world); ``decision_costs``
-    (energy per consulted layer, by level) replaces the minds' defaults where given."""
+    (energy per consulted layer, by level) replaces the minds' defaults where given;
+    ``seed_batch`` seeds of one mind run as one batch (:func:`run_seeds`; 1: one at a
+    time), which changes no record."""
     from smca.minds import LADDER
 
     minds = list(LADDER if minds is None else minds)
@@ -243,6 +292,8 @@ def run_ladder(
         address=address,
         progress=progress,
         check_result=CHECK_RESULT,
+        seed_batch=seed_batch,
+        batch_function=BATCH_FUNCTION,
     )
     names = [*minds, *(m.label for m in own_minds)]
     groups = {mind: [r["result"] for r in records if r["config"]["mind"] == mind] for mind in names}

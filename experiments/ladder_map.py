@@ -20,10 +20,12 @@ from typing import Any, ClassVar
 
 from pydantic import ConfigDict, Field, field_validator, model_validator
 from smca_experiments.ladder import (
+    BATCH_FUNCTION,
     CHECK_RESULT,
     MEASURES,
     PAIRED,
     RUN_FUNCTION,
+    SEED_BATCH,
     by_mind_and_seed,
     ladder_specs,
 )
@@ -191,10 +193,13 @@ def run_ladder_map(
     address: str | None = None,
     progress: bool = True,
     own_minds: Sequence[OwnMind] = (),
+    seed_batch: int = SEED_BATCH,
 ) -> dict[str, Any]:
     """Run (or resume) the map of ``grid_path`` into ``out`` and write its files
     (``root_seed`` None: the grid's); ``own_minds`` (mind configs of one's own) run beside
-    the six on the same seeds, each paired against the standard mind of its top layer."""
+    the six on the same seeds, each paired against the standard mind of its top layer;
+    ``seed_batch`` seeds of one mind and condition run as one batch (1: one at a time),
+    which changes no record."""
     from smca.minds import LADDER
 
     grid = load_grid(grid_path)
@@ -214,6 +219,8 @@ def run_ladder_map(
         address=address,
         progress=progress,
         check_result=CHECK_RESULT,
+        seed_batch=seed_batch,
+        batch_function=BATCH_FUNCTION,
     )
     summary = summarise_map(grid, size, records, LADDER, root_seed, own_minds)
     summary["grid"] = _shown(grid_path)

@@ -20,11 +20,14 @@ from smca_experiments import _worker
 from smca_experiments.executors import (
     EXECUTORS,
     Outcome,
+    Task,
     available_cpus,
     import_ray,
+    one_run_each,
     run_inline,
     run_pool,
     run_ray,
+    seed_batches,
 )
 from smca_experiments.lock import folder_lock
 from smca_experiments.progress import sweep_progress
@@ -50,6 +53,8 @@ def run_sweep(
     address: str | None = None,
     progress: bool = True,
     check_result: ResultCheck | None = None,
+    seed_batch: int = 1,
+    batch_function: str | None = None,
 ) -> list[dict[str, Any]]:
     """Run every spec not yet in `out` and return all their records, in `specs` order.
 
@@ -59,13 +64,20 @@ def run_sweep(
         specs: the runs; each must be distinct.
         out: the JSON-lines results file, created if missing and appended to otherwise.
         executor: `"local"` (a process pool) or `"ray"`.
-        workers: local pool size (default: the usable CPUs, at most one per pending run;
+        workers: local pool size (default: the usable CPUs, at most one per pending task;
             1 runs in this process without a pool), or the CPUs of a private local Ray.
         address: a Ray cluster to join (`"auto"`, `"ray://host:10001"`, ...).
         progress: draw a progress bar on stderr.
         check_result: what the experiment's summaries need of a result (see
             :data:`~smca_experiments.records.ResultCheck`); a stored record that fails it
             stops the sweep naming its line, as any other damage does.
+        seed_batch: runs of one config given to one call at a time: 1 calls `function`
+            once per run; more gives up to that many seeds of one config (in the order
+            listed) to `batch_function`, which runs them as one batch and returns one
+            result per spec, each what `function` returns for it. Records are the same
+            either way, one line per run, so a sweep resumes whatever batch size ran it;
+            a batched run's `wall_seconds` is its share of its batch's.
+        batch_function: `"package.module:name"` of the function taking a list of specs.
 
     Raises:
         SweepError: after all other runs finished, if any run raised or returned something
@@ -79,17 +91,27 @@ def run_sweep(
         raise ValueError(f"workers must be at least 1, got {workers}")
     if address is not None and executor != "ray":
         raise ValueError("address is only used by the ray executor")
+    if isinstance(seed_batch, bool) or not isinstance(seed_batch, int) or seed_batch < 1:
+        raise ValueError(f"seed_batch must be a whole number of at least 1, got {seed_batch!r}")
+    if seed_batch > 1 and batch_function is None:
+        raise ValueError("seed_batch above 1 needs a batch_function that runs several seeds")
     if executor == "ray":
         import_ray()
     check_unique(specs)
     _worker.resolve(function)
+    if seed_batch > 1:
+        _worker.resolve(batch_function)
     with folder_lock(Path(out).parent), RecordLog(out) as log:
         log.check([spec.key for spec in specs], check_result)
         pending = [spec for spec in specs if spec.key not in log.records]
         failures: list[Outcome] = []
         label = specs[0].experiment if specs else "sweep"
         with sweep_progress(label, len(specs), len(specs) - len(pending), enabled=progress) as tick:
-            with closing(_outcomes(function, pending, executor, workers, address)) as outcomes:
+            if seed_batch > 1:
+                tasks = seed_batches(batch_function, pending, seed_batch)
+            else:
+                tasks = one_run_each(function, pending)
+            with closing(_outcomes(tasks, executor, workers, address)) as outcomes:
                 for outcome in outcomes:
                     if outcome.error is None:
                         try:
@@ -108,22 +130,21 @@ def run_sweep(
 
 
 def _outcomes(
-    function: str,
-    pending: Sequence[RunSpec],
+    tasks: Sequence[Task],
     executor: str,
     workers: int | None,
     address: str | None,
 ) -> Generator[Outcome, None, None]:
-    if not pending:
+    if not tasks:
         return
     if executor == "ray":
-        yield from run_ray(function, pending, workers, address)
+        yield from run_ray(tasks, workers, address)
         return
-    count = min(workers or available_cpus(), len(pending))
+    count = min(workers or available_cpus(), len(tasks))
     if count == 1:
-        yield from run_inline(function, pending)
+        yield from run_inline(tasks)
     else:
-        yield from run_pool(function, pending, count)
+        yield from run_pool(tasks, count)
 
 
 def _record(outcome: Outcome) -> dict[str, Any]:

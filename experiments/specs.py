@@ -15,6 +15,11 @@ from typing import Any
 
 import numpy as np
 
+SEED_BATCH = 10
+"""Seeds of one config that a sweep of the classic world runs as one batch by default
+(``--seed-batch``), chosen from the ladder's timings (EXPERIMENTS.md, "Seeds as one
+batch")."""
+
 
 def canonical_json(value: Any) -> str:
     """One spelling per value: sorted keys, no spaces, strict JSON (no NaN)."""

@@ -204,15 +204,15 @@ class WorldsSimulation:
         return stack.step(moves, costs), costs
 
     def _decide_one_by_one(self, moves: np.ndarray, costs: np.ndarray) -> None:
-        stack, k = self.stack, self.stack.robots_per_world
-        for w in stack.active.nonzero()[0].tolist():
-            world, minds = stack.worlds[w], self.minds[w]
-            for percept in world.percepts():
-                robot = percept.extras["robot"]
-                action = minds[robot].decide(percept)
-                moves[w * k + robot], costs[w * k + robot] = action.move, action.decision_cost
+        """Every living robot's mind decides alone (:meth:`Mind.decide`), on its row of
+        the stacked percepts (a view, as the batch's robot-by-robot minds get)."""
+        stack, minds = self.stack, self.all_minds
+        for batch, robots in stack.percept_batches():
+            for row, robot in enumerate(robots.tolist()):
+                action = minds[robot].decide(batch.percept(row))
+                moves[robot], costs[robot] = action.move, action.decision_cost
                 if action.perception_radius is not None:
-                    world.set_radius(robot, action.perception_radius)
+                    stack.set_radius(robot, action.perception_radius)
 
 
 def run_worlds(

@@ -9,6 +9,7 @@ from rich.console import Console
 from rich.table import Table
 
 from smca.cli.shell import InputError, positive_int
+from smca.cli.sweep import add_seed_batch_argument
 from smca.files import check_input_file, check_output_folder
 
 
@@ -34,6 +35,7 @@ def add_parser(experiments: Any) -> None:
     )
     confirm.add_argument("--address", help="Ray cluster address (default: start a local Ray)")
     confirm.add_argument("--workers", type=positive_int, help="worker processes (default: CPUs)")
+    add_seed_batch_argument(confirm)
     confirm.set_defaults(handler=experiment_confirm)
 
 
@@ -64,6 +66,7 @@ def experiment_confirm(args: argparse.Namespace, console: Console) -> int:
         executor=args.executor,
         workers=args.workers,
         address=args.address,
+        seed_batch=args.seed_batch,
     )
     table = Table(
         title="registered claims on the confirmation seeds (Holm within each family)",

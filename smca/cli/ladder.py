@@ -10,7 +10,12 @@ from rich.table import Table
 from smca_experiments.formatting import show
 
 from smca.cli.shell import InputError, non_negative_int, positive_int
-from smca.cli.sweep import add_sweep_arguments, check_inputs_apart, sweep_options
+from smca.cli.sweep import (
+    add_seed_batch_argument,
+    add_sweep_arguments,
+    check_inputs_apart,
+    sweep_options,
+)
 from smca.files import check_output_folder
 
 
@@ -46,6 +51,7 @@ def add_parser(experiments: Any) -> None:
         "--out", metavar="DIR", default="runs/ladder", help="results folder (resumable)"
     )
     add_sweep_arguments(ladder)
+    add_seed_batch_argument(ladder)
     ladder.set_defaults(handler=experiment_ladder)
 
 
@@ -157,6 +163,7 @@ def experiment_ladder(args: argparse.Namespace, console: Console) -> int:
             decision_costs=args.decision_costs,
             minds=args.minds,
             own_minds=own,
+            seed_batch=args.seed_batch,
             **options,
         )
     where = f"world {args.world}" if args.world else "default world"

@@ -11,7 +11,12 @@ from smca_experiments.formatting import show
 
 from smca.cli.ladder import add_own_mind_arguments, own_mind_inputs, own_minds
 from smca.cli.shell import positive_int
-from smca.cli.sweep import add_sweep_arguments, check_inputs_apart, sweep_options
+from smca.cli.sweep import (
+    add_seed_batch_argument,
+    add_sweep_arguments,
+    check_inputs_apart,
+    sweep_options,
+)
 from smca.files import check_output_folder
 
 
@@ -35,6 +40,7 @@ def add_parser(experiments: Any) -> None:
         "--out", metavar="DIR", default="runs/ladder_map", help="results folder (resumable)"
     )
     add_sweep_arguments(ladder_map)
+    add_seed_batch_argument(ladder_map)
     ladder_map.set_defaults(handler=experiment_ladder_map, seed=None)  # the grid's root
 
 
@@ -65,6 +71,7 @@ def experiment_ladder_map(args: argparse.Namespace, console: Console) -> int:
             workers=options["workers"],
             address=options["address"],
             own_minds=own,
+            seed_batch=args.seed_batch,
         )
     for table in gain_tables(result):
         show(console, table)

@@ -20,6 +20,20 @@ def add_sweep_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--workers", type=positive_int, help="worker processes (default: CPUs)")
 
 
+def add_seed_batch_argument(parser: argparse.ArgumentParser) -> None:
+    """``--seed-batch K``, for the sweeps of the classic world whose runs batch seeds."""
+    from smca_experiments.specs import SEED_BATCH
+
+    parser.add_argument(
+        "--seed-batch",
+        type=positive_int,
+        default=SEED_BATCH,
+        metavar="K",
+        help=f"seeds of one mind run as one batch of worlds (default {SEED_BATCH}; 1: one at "
+        "a time); the records are the same either way, so a sweep resumes under any K",
+    )
+
+
 def check_inputs_apart(out: Any, writes: tuple[str, ...], inputs: dict[str, Any]) -> None:
     """Refuse an input file that is one the sweep writes into its results folder
     (``--world out/ladder_summary.json``), before anything is written."""
