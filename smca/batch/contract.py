@@ -19,8 +19,10 @@ imported.
 from __future__ import annotations
 
 import importlib
-from collections.abc import Callable, Hashable, Sequence
-from typing import TYPE_CHECKING, ClassVar, TypeVar
+from collections import deque
+from collections.abc import Callable, Hashable, Iterable, Mapping, Sequence
+from operator import attrgetter
+from typing import TYPE_CHECKING, Any, ClassVar, NamedTuple, TypeVar
 
 import numpy as np
 
@@ -52,6 +54,26 @@ STATE_FIELDS: frozenset[str] = frozenset(
     )
 )
 """What ``reads`` and ``writes`` may name (and ``scratch.<entry>``)."""
+
+
+class Notes(NamedTuple):
+    """What a perceiving agent writes into the states of some rows, row by row: the
+    ``scratch`` entries it sets (in the order it sets them) and the kinds it adds to
+    ``avoid`` (``None``: it writes none). Rows with the same notes share one object."""
+
+    scratch: Sequence[Mapping[str, Any]] | None = None
+    avoid: Sequence[Iterable[str]] | None = None
+
+    def write(self, states: Sequence[MindState]) -> None:
+        """Write the notes into ``states`` (one per row, in order)."""
+        if self.scratch is not None:
+            deque(map(dict.update, map(_SCRATCH, states), self.scratch), maxlen=0)
+        if self.avoid is not None:
+            deque(map(set.update, map(_AVOID, states), self.avoid), maxlen=0)
+
+
+_SCRATCH = attrgetter("scratch")
+_AVOID = attrgetter("avoid")
 
 
 class Slot:
@@ -140,13 +162,30 @@ class BatchKernel:
     def perceive(self, slot: Slot, state: BatchState) -> None:
         """Batch twin of :meth:`Agent.perceive`."""
 
+    def notes(self, slot: Slot, state: BatchState, rows: Sequence[int]) -> Notes | None:
+        """What the agent's ``perceive`` writes into the states of ``rows``, row by row,
+        as :class:`Notes` (rows that get the same notes share one object), so a batch
+        begins a robot's state with every twin's notes in one step; ``None``: the kernel
+        writes with :meth:`write`, or not at all."""
+        return None
+
     def write(
         self, slot: Slot, state: BatchState, rows: Sequence[int], states: Sequence[MindState]
     ) -> None:
         """Write into the robot states ``states`` (of ``rows``, begun for the cycle) what
         the agent's ``perceive`` writes, as it would: what an agent without a twin asked
-        about those robots then reads. Without it, the agent itself perceives, robot by
-        robot."""
+        about those robots then reads. By default the :meth:`notes`; a kernel with
+        neither has its agent perceive, robot by robot."""
+        notes = self.notes(slot, state, rows)
+        if notes is not None:
+            notes.write(states)
+
+    @property
+    def writes_states(self) -> bool:
+        """Whether the kernel writes its agent's notes itself (:meth:`notes` or
+        :meth:`write`)."""
+        kind = type(self)
+        return kind.notes is not BatchKernel.notes or kind.write is not BatchKernel.write
 
     def propose(self, slots: Sequence[Slot], state: BatchState) -> None:
         """Batch twin of asking consecutive agents in order: decide the pending rows

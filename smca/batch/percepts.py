@@ -99,9 +99,9 @@ class RowPercept(Percept):
     changes, and each robot asked in a batch decision gets a view of its own.
     ``dataclasses.replace`` gives a plain :class:`Percept`; a copy is the view itself."""
 
-    __slots__ = ("_at",)
-    _at: tuple[PerceptBatch, int]
-    """The batch and the row."""
+    __slots__ = ("_batch", "_row")
+    _batch: PerceptBatch
+    _row: int
 
     def __new__(cls, *args: Any, **kwargs: Any) -> Percept:  # type: ignore[misc]
         # Only copies and dataclasses.replace call the class: they get a plain Percept.
@@ -112,60 +112,60 @@ class RowPercept(Percept):
 
     @property
     def cycle(self) -> int:  # type: ignore[override]
-        return self._at[0].cycle
+        return self._batch.cycle
 
     @property
     def position(self) -> tuple[int, int]:  # type: ignore[override]
-        batch, row = self._at
+        batch, row = self._batch, self._row
         r, c = batch.positions[row].tolist()
         return r, c
 
     @property
     def heading(self) -> Move:  # type: ignore[override]
-        batch, row = self._at
+        batch, row = self._batch, self._row
         return MOVES[batch.headings[row]]
 
     @property
     def energy(self) -> float:  # type: ignore[override]
-        batch, row = self._at
+        batch, row = self._batch, self._row
         return float(batch.energy[row])
 
     @property
     def energy_cap(self) -> float:  # type: ignore[override]
-        batch, row = self._at
+        batch, row = self._batch, self._row
         return float(batch.energy_cap[row])
 
     @property
     def diseased(self) -> bool:  # type: ignore[override]
-        batch, row = self._at
+        batch, row = self._batch, self._row
         return bool(batch.diseased[row])
 
     @property
     def window(self) -> np.ndarray:  # type: ignore[override]
-        batch, row = self._at
+        batch, row = self._batch, self._row
         return batch.windows[row]
 
     @property
     def blocked(self) -> np.ndarray:  # type: ignore[override]
-        batch, row = self._at
+        batch, row = self._batch, self._row
         return batch.blocked[row]
 
     @property
     def robots(self) -> np.ndarray:  # type: ignore[override]
-        batch, row = self._at
+        batch, row = self._batch, self._row
         return batch.robots[row]
 
     @property
     def legend(self) -> Mapping[str, int]:  # type: ignore[override]
-        return self._at[0].legend
+        return self._batch.legend
 
     @property
     def radius(self) -> int:  # type: ignore[override]
-        return self._at[0].radius
+        return self._batch.radius
 
     @property
     def score(self) -> float:  # type: ignore[override]
-        batch, row = self._at
+        batch, row = self._batch, self._row
         return 0.0 if batch.score is None else float(batch.score[row])
 
     @property
@@ -174,7 +174,7 @@ class RowPercept(Percept):
 
     @property
     def extras(self) -> Mapping[str, Any]:  # type: ignore[override]
-        batch, row = self._at
+        batch, row = self._batch, self._row
         extras = {"robot": int(batch.index[row])}
         extras.update({name: values[row].item() for name, values in batch.extras.items()})
         return MappingProxyType(extras)
@@ -182,13 +182,16 @@ class RowPercept(Percept):
 
 _FIELDS = tuple(f for f in Percept.__dataclass_fields__ if not f.startswith("_"))
 _new = object.__new__
-_place = RowPercept.__dict__["_at"].__set__  # the slot itself: the view stays frozen
+# The slots themselves: the view stays frozen to everyone else.
+_set_batch = RowPercept.__dict__["_batch"].__set__
+_set_row = RowPercept.__dict__["_row"].__set__
 
 
 def row_view(batch: PerceptBatch, row: int) -> RowPercept:
     """The :class:`RowPercept` of row ``row`` of ``batch``."""
     view = _new(RowPercept)
-    _place(view, (batch, row))
+    _set_batch(view, batch)
+    _set_row(view, row)
     return view
 
 
@@ -196,7 +199,8 @@ def row_views(batch: PerceptBatch, rows: Sequence[int]) -> list[RowPercept]:
     """The views of ``rows`` of ``batch``, made in loops that run in C (a batch makes
     one per robot asked)."""
     views = list(map(_new, repeat(RowPercept, len(rows))))
-    deque(map(_place, views, zip(repeat(batch), rows)), maxlen=0)
+    deque(map(_set_batch, views, repeat(batch)), maxlen=0)
+    deque(map(_set_row, views, rows), maxlen=0)
     return views
 
 

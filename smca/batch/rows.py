@@ -26,12 +26,12 @@ from __future__ import annotations
 from collections import deque
 from collections.abc import Callable, Iterable, Sequence
 from itertools import compress, repeat
-from operator import attrgetter, is_, itemgetter, methodcaller
+from operator import attrgetter, eq, is_, itemgetter, methodcaller
 from typing import Any
 
 import numpy as np
 
-from smca.batch.contract import BatchKernel, Slot
+from smca.batch.contract import Slot
 from smca.batch.members import Members
 from smca.batch.percepts import RowPercept, row_view, row_views
 from smca.batch.plan import GroupPlan, RowStep, Tier
@@ -112,16 +112,63 @@ class RowAsker:
         self._begun += len(fresh)
         begun = list(map(self.members.states.__getitem__, map(self.member.__getitem__, fresh)))
         _scatter(states, fresh, begun)
+        if self.step and self._begin_noted(fresh, begun):
+            return
         _each(methodcaller("begin_cycle", self.cycle), begun)
         for index in range(self.step):
             self._write(index, fresh, begun)
         self._note(fresh, begun)
 
+    def _begin_noted(self, rows: list[int], states: list[MindState]) -> bool:
+        """Begin ``states`` (of ``rows``) with every twin's notes so far in one step per
+        robot, and note what they hold from the notes themselves, when every perceive
+        step so far is a twin's that gives its :class:`~smca.batch.contract.Notes`: the
+        few distinct notes are composed once, not once per robot. Whether it did."""
+        steps = []
+        for position, kernel in self.plan.perceive_steps[: self.step]:
+            notes = None if kernel is None else kernel.notes(self.slots[position], self.state, rows)
+            if notes is None:
+                return False
+            steps.append(notes)
+        columns = [c for notes in steps for c in (notes.scratch, notes.avoid) if c is not None]
+        keys = (
+            list(zip(*(map(id, column) for column in columns), strict=True))
+            if columns
+            else [()] * len(rows)
+        )
+        first: dict[tuple[int, ...], int] = {}
+        for at, key in enumerate(keys):
+            first.setdefault(key, at)
+        read = self._watched
+        composed: dict[tuple[int, ...], tuple[dict[str, Any], frozenset[str], Any]] = {}
+        for key, at in first.items():
+            scratch: dict[str, Any] = {}
+            avoid: set[str] = set()
+            for notes in steps:
+                if notes.scratch is not None:
+                    scratch.update(notes.scratch[at])
+                if notes.avoid is not None:
+                    avoid.update(notes.avoid[at])
+            noted = () if read is None else _read_or_absent(read, scratch)
+            composed[key] = (scratch, frozenset(avoid), noted)
+        cycle = self.cycle
+        mine = list(map(composed.__getitem__, keys))
+        for state, (scratch, avoid, _) in zip(states, mine, strict=True):
+            state.begin_cycle(cycle)
+            if scratch:
+                state.scratch.update(scratch)
+            if avoid:
+                state.avoid.update(avoid)
+        _scatter(self.avoided, rows, list(map(_second, mine)))
+        if read is not None:
+            _scatter(self.noted, rows, list(map(_third, mine)))
+        return True
+
     def _write(self, index: int, rows: list[int], states: list[MindState]) -> None:
         """What the twin of perceive step ``index`` wrote, written into ``states`` (of
         ``rows``): by its kernel, or by each robot's agent perceiving."""
         position, kernel = self.plan.perceive_steps[index]
-        if type(kernel).write is not BatchKernel.write:
+        if kernel.writes_states:
             kernel.write(self.slots[position], self.state, rows, states)
             return
         agents, member, cycle = self.members.column(position), self.member, self.cycle
@@ -134,8 +181,15 @@ class RowAsker:
             raise
 
     def _note(self, rows: list[int], states: list[MindState]) -> None:
-        """Note what the twins take ``states`` (of ``rows``) to hold."""
-        _scatter(self.avoided, rows, list(map(frozenset, map(_avoid_of, states))))
+        """Note what the twins take ``states`` (of ``rows``) to hold. Robots' avoid sets
+        are usually one set (the same kinds avoided by every agent of a position): then
+        one copy serves them all."""
+        avoids = list(map(_avoid_of, states))
+        first = frozenset(avoids[0]) if avoids else frozenset()
+        if all(map(eq, repeat(first), avoids)):
+            _scatter(self.avoided, rows, [first] * len(rows))
+        else:
+            _scatter(self.avoided, rows, list(map(frozenset, avoids)))
         read = self._watched
         if read is not None:
             try:
@@ -445,6 +499,8 @@ def _first(
 
 
 _avoid_of = attrgetter("avoid")
+_second = itemgetter(1)
+_third = itemgetter(2)
 _body_of = attrgetter("body")
 _scratch_of = attrgetter("scratch")
 

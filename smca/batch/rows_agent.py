@@ -66,7 +66,7 @@ class RowsAgent(Agent):
     def propose(self, percept: Percept, state: MindState) -> Proposal | None:
         """The one-row case of :meth:`propose_rows`."""
         if isinstance(percept, RowPercept):
-            batch, row = percept._at
+            batch, row = percept._batch, percept._row
         else:
             batch, row = batch_from_percepts([percept]), 0
         one = BatchState(batch, Generators([state.rng]), np.zeros(len(batch), dtype=np.int64))

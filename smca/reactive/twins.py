@@ -14,17 +14,13 @@ order.
 
 from __future__ import annotations
 
-from collections import deque
 from collections.abc import Hashable, Sequence
 from dataclasses import dataclass
-from itertools import repeat
-from operator import attrgetter
 
 import numpy as np
 
-from smca.batch.contract import Slot, twin_of
+from smca.batch.contract import Notes, Slot, twin_of
 from smca.batch.state import BatchState
-from smca.core import MindState
 from smca.reactive.seek import AvoidHarm, SeekKind
 from smca.reflexive.twins import WindowBits, WindowKernel, spread
 
@@ -115,16 +111,11 @@ class AvoidHarmKernel(WindowKernel):
             codes = state.avoid_codes(kinds)
             state.avoid(codes, None if slot.uniform else slot.ids == value)
 
-    def write(
-        self, slot: Slot, state: BatchState, rows: Sequence[int], states: Sequence[MindState]
-    ) -> None:
+    def notes(self, slot: Slot, state: BatchState, rows: Sequence[int]) -> Notes:
         """:meth:`AvoidHarm.perceive`: the agent's kinds join each robot's avoid set."""
-        avoids = map(attrgetter("avoid"), states)
         if slot.uniform:
-            kinds = repeat(slot.values[0])
-        else:
-            kinds = map(slot.values.__getitem__, slot.ids[rows].tolist())
-        deque(map(set.update, avoids, kinds), maxlen=0)
+            return Notes(avoid=[slot.values[0]] * len(rows))
+        return Notes(avoid=list(map(slot.values.__getitem__, slot.ids[rows].tolist())))
 
 
 @dataclass(frozen=True)

@@ -10,7 +10,6 @@ to radius :data:`MAX_RADIUS` fit; wider ones are decided per robot.
 
 from __future__ import annotations
 
-from collections import deque
 from collections.abc import Hashable, Iterable, Sequence
 from dataclasses import dataclass
 from functools import lru_cache
@@ -18,10 +17,10 @@ from operator import attrgetter
 
 import numpy as np
 
-from smca.batch.contract import BatchKernel, Slot, twin_of
+from smca.batch.contract import BatchKernel, Notes, Slot, twin_of
 from smca.batch.percepts import PerceptBatch
 from smca.batch.state import BatchState
-from smca.core import BORDER, COMPASS, MindState, Move
+from smca.core import BORDER, COMPASS, Move
 from smca.core.percept import window_offsets
 from smca.reflexive.guard import CollisionGuard
 from smca.reflexive.movement import TURNS, MoveRelative, Wander
@@ -237,9 +236,7 @@ class SenseBoundaryKernel(WindowKernel):
     def perceive(self, slot: Slot, state: BatchState) -> None:
         state.scratch[Boundary] = Boundary(state)
 
-    def write(
-        self, slot: Slot, state: BatchState, rows: Sequence[int], states: Sequence[MindState]
-    ) -> None:
+    def notes(self, slot: Slot, state: BatchState, rows: Sequence[int]) -> Notes:
         """The notes :meth:`SenseBoundary.perceive` writes, from the border's bit plane:
         the same few border shapes recur, so each shape's notes are worked out once."""
         batch = state.batch
@@ -249,7 +246,7 @@ class SenseBoundaryKernel(WindowKernel):
         else:
             words = WindowBits.of(state).plane(border)[rows].tolist()
         notes = {word: _notes(word, batch.radius) for word in set(words)}
-        deque(map(dict.update, map(_SCRATCH, states), map(notes.__getitem__, words)), maxlen=0)
+        return Notes(scratch=list(map(notes.__getitem__, words)))
 
 
 @lru_cache(maxsize=4096)
