@@ -3,7 +3,8 @@ change path when blocked, never collide.
 
 Extension points: :class:`ReflexiveAgent` (a new sense or reflex), :class:`MoveRelative`
 (a mover relative to the heading) and :class:`~smca.core.Guard` (the last word on a move);
-:func:`standard_agents` is the standard layer.
+:func:`standard_agents` is the standard layer. :class:`~smca.reflexive.guard.StrictGuard`
+(refuse a blocked step rather than change path) is imported from its module.
 """
 
 from smca.core import Agent

@@ -17,7 +17,7 @@ def give_state(stack, i: int) -> MADQRLLearner:
     """Seed ``i`` of ``stack`` as a new learner holding a copy of its state."""
     learner = MADQRLLearner(stack.configs[i])
     with torch.no_grad():
-        for p, v in zip(learner._online_params, stack.online.row(i), strict=True):
+        for p, v in zip(learner.online_params, stack.online.row(i), strict=True):
             p.copy_(v.cpu())
         if stack.target is not None:
             for p, v in zip(learner._target_params, stack.target.row(i), strict=True):
@@ -29,15 +29,15 @@ def give_state(stack, i: int) -> MADQRLLearner:
         optimizer = learner.optimizer  # its learner has built it by its first update
         entries = state.state_of(i)
         if entries is not None:
-            for p, entry in zip(learner._online_params, entries, strict=True):
+            for p, entry in zip(learner.online_params, entries, strict=True):
                 if entry:
                     optimizer.state[p] = {k: v.cpu() for k, v in entry.items()}
     stack.replay.export(i, learner.replay)
-    learner._history[:] = stack.history[i]
+    learner.history[:] = stack.history[i]
     learner.steps = int(stack.steps[i])
-    learner._learn_slots = int(stack.learn_slots[i])
+    learner.learn_slots = int(stack.learn_slots[i])
     learner.epsilon = stack.epsilon
-    learner._rng.bit_generator.state = stack.rngs[i].bit_generator.state
+    learner.rng.bit_generator.state = stack.rngs[i].bit_generator.state
     return learner
 
 
@@ -47,7 +47,7 @@ def take_state(stack, i: int, learner: MADQRLLearner) -> None:
         raise ValueError(f"learner {i} has another config than the stack's seed {i}")
     device = stack.device
     with torch.no_grad():
-        for v, p in zip(stack.online.row(i), learner._online_params, strict=True):
+        for v, p in zip(stack.online.row(i), learner.online_params, strict=True):
             v.copy_(p.detach().to(device))
         if stack.target is not None:
             for v, p in zip(stack.target.row(i), learner._target_params, strict=True):
@@ -58,7 +58,7 @@ def take_state(stack, i: int, learner: MADQRLLearner) -> None:
         if optimizer is not None:
             entries = [
                 {k: v.to(device) for k, v in optimizer.state.get(p, {}).items()}
-                for p in learner._online_params
+                for p in learner.online_params
             ]
         stack.optimizer_state.load(i, entries)
     if i == 0:
@@ -66,11 +66,11 @@ def take_state(stack, i: int, learner: MADQRLLearner) -> None:
     elif learner.learning_rate != stack.learning_rate:
         raise ValueError("the learners' learning rates differ; a stack shares one")
     stack.replay.load(i, learner.replay)
-    stack.history[i] = learner._history
+    stack.history[i] = learner.history
     stack.steps[i] = learner.steps
-    stack.learn_slots[i] = learner._learn_slots
+    stack.learn_slots[i] = learner.learn_slots
     if i == 0:
         stack.epsilon = learner.epsilon
     elif learner.epsilon != stack.epsilon:
         raise ValueError("the learners' epsilon overrides differ; a stack shares one")
-    stack.rngs[i].bit_generator.state = learner._rng.bit_generator.state
+    stack.rngs[i].bit_generator.state = learner.rng.bit_generator.state
