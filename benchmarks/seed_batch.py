@@ -17,7 +17,23 @@ own products or one batched product), ``grouped_conv`` (convolutions with groups
 and batched linear layers, autograd) and ``vmap`` (``torch.func.vmap`` of
 ``torch.func.grad`` over ``functional_call``).
 
-    python -m benchmarks.seed_batch [--seeds 30] [--slots 40] [--rounds 3] [--json FILE]
+Classic worlds (``classic_worlds_speedup``): W = 10 fresh worlds of 50x50 with 100
+robots of the standard ``reactive`` mind under the default rules, run until every robot
+is dead, as one :func:`~fungus_world.classic.run_worlds` call against W ``run_minds``
+calls one after the other; each side's clock holds everything a user waits for
+(building the worlds and minds, every cycle, the final metrics). Each side of each round
+runs in a fresh process and the sides take turns; the ratio is the loop's CPU seconds
+over the batch's for the same worlds, median over rounds.
+
+The ladder map (``--ladder-map``): ``smca experiment ladder-map --seeds 30 --seed-batch
+10 --workers 2`` into a scratch folder, its wall-clock seconds and the sum of its runs'
+seconds (the machine's load beside them).
+
+``--json FILE`` writes the parts measured into FILE and keeps the parts already there
+that were not measured this time (``--parts`` names them).
+
+    python -m benchmarks.seed_batch [--parts learners backends worlds] [--seeds 30]
+        [--slots 40] [--rounds 3] [--worlds 10] [--ladder-map] [--json FILE]
 """
 
 from __future__ import annotations
@@ -26,11 +42,13 @@ import argparse
 import json
 import os
 import statistics
+import subprocess
 import sys
+import tempfile
 import warnings
 from collections.abc import Callable
 from pathlib import Path
-from time import process_time
+from time import perf_counter, process_time
 
 if __package__ in (None, ""):  # run as a script: make the repository importable
     sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
@@ -38,6 +56,9 @@ if __package__ in (None, ""):  # run as a script: make the repository importable
 import numpy as np
 
 TARGET_SPEEDUP = 5.0
+WORLDS_TARGET = 3.0
+LADDER_MAP_TARGET_S = 600.0
+PARTS = ("learners", "backends", "worlds")
 
 
 def _observations(slots: int, seeds: int, seed: int = 0) -> np.ndarray:
@@ -293,8 +314,108 @@ def backend_times(seed_counts: list[int], batches: list[int], repeats: int) -> d
     return out
 
 
+# --- classic worlds ----------------------------------------------------------------------
+
+
+def worlds_round(side: str, size: int, robots: int, worlds: int, mind: str, seed: int) -> dict:
+    """One side of a round, in this process: ``worlds`` fresh worlds (seeds ``seed * 100
+    + j``) of the ``mind`` as one batch (``"batched"``) or one after the other
+    (``"loop"``). Robot-cycles are the sum of the robots' lives (the default rules
+    revive no one)."""
+    from fungus_world.classic import FungusWorld, WorldConfig, run_worlds
+    from fungus_world.classic.worlds import mind_seeds
+    from fungus_world.hosting import run_minds
+    from smca.minds import build_mind
+
+    config = WorldConfig.scaled(size, robots)
+    seeds = [seed * 100 + j for j in range(worlds)]
+    wall, cpu = perf_counter(), process_time()
+    if side == "batched":
+        metrics = run_worlds(config, mind, seeds)
+    else:
+        metrics = [
+            run_minds(
+                FungusWorld(config, seed=s),
+                [build_mind(mind, seed=m) for m in mind_seeds(s, config.robots)],
+            )
+            for s in seeds
+        ]
+    wall, cpu = perf_counter() - wall, process_time() - cpu
+    lives = sum(r.life_expectancy for m in metrics for r in m.robots)
+    return {"robot_cycles": lives, "wall_s": wall, "cpu_s": cpu}
+
+
+def _worlds_in_subprocess(side: str, *numbers: int | str) -> dict:
+    command = [sys.executable, "-m", "benchmarks.seed_batch", "--one-worlds", side]
+    command += [str(n) for n in numbers]
+    done = subprocess.run(command, capture_output=True, text=True, check=False)
+    if done.returncode != 0:
+        raise RuntimeError(f"{side} round failed:\n{done.stderr.strip()}")
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+def worlds_ratio(size: int, robots: int, worlds: int, mind: str, rounds: int) -> dict:
+    """Batched worlds against the same worlds one at a time, rounds in fresh processes."""
+    sides: dict[str, list[dict]] = {"batched": [], "loop": []}
+    for r in range(rounds):
+        order = ("batched", "loop") if r % 2 == 0 else ("loop", "batched")
+        for side in order:
+            sides[side].append(_worlds_in_subprocess(side, size, robots, worlds, mind, r))
+    for b, lo in zip(sides["batched"], sides["loop"], strict=True):
+        if b["robot_cycles"] != lo["robot_cycles"]:
+            raise RuntimeError("the batched worlds lived other lives than the worlds alone")
+    pairs = list(zip(sides["batched"], sides["loop"], strict=True))
+    cpu = [lo["cpu_s"] / b["cpu_s"] for b, lo in pairs]
+    wall = [lo["wall_s"] / b["wall_s"] for b, lo in pairs]
+    return {
+        "size": size,
+        "robots": robots,
+        "worlds": worlds,
+        "mind": mind,
+        "rounds": rounds,
+        "batched_robot_cycles_per_cpu_s": statistics.median(
+            b["robot_cycles"] / b["cpu_s"] for b in sides["batched"]
+        ),
+        "loop_robot_cycles_per_cpu_s": statistics.median(
+            lo["robot_cycles"] / lo["cpu_s"] for lo in sides["loop"]
+        ),
+        "speedup_cpu_median": statistics.median(cpu),
+        "speedup_wall_median": statistics.median(wall),
+        "speedup_cpu_rounds": cpu,
+        "rounds_measured": sides,
+    }
+
+
+def ladder_map_wall(seeds: int, seed_batch: int, workers: int) -> dict:
+    """Wall-clock seconds of the ladder map at ``seeds`` seeds into a scratch folder."""
+    with tempfile.TemporaryDirectory(prefix="ladder_map_bench_") as scratch:
+        out = Path(scratch) / "map"
+        command = [sys.executable, "-m", "smca", "experiment", "ladder-map", "--seeds",
+                   str(seeds), "--seed-batch", str(seed_batch), "--workers", str(workers),
+                   "--out", str(out)]  # fmt: skip
+        load_before, wall = os.getloadavg(), perf_counter()
+        done = subprocess.run(command, capture_output=True, text=True, check=False)
+        wall = perf_counter() - wall
+        if done.returncode != 0:
+            raise RuntimeError(f"the ladder map failed:\n{done.stderr.strip()[-2000:]}")
+        summary = json.loads((out / "ladder_map.json").read_text())
+    return {
+        "seeds": seeds,
+        "seed_batch": seed_batch,
+        "workers": workers,
+        "wall_s": wall,
+        "sum_of_run_seconds": summary["sum_of_run_seconds"],
+        "target_wall_s": LADDER_MAP_TARGET_S,
+        "load_before": load_before,
+        "load_after": os.getloadavg(),
+    }
+
+
 def main(argv: list[str] | None = None) -> dict:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument(
+        "--parts", nargs="+", choices=PARTS, default=list(PARTS), help="what to measure"
+    )
     parser.add_argument("--seeds", type=int, default=30)
     parser.add_argument("--slots", type=int, default=40, help="timed slots per round")
     parser.add_argument("--rounds", type=int, default=3)
@@ -302,9 +423,44 @@ def main(argv: list[str] | None = None) -> dict:
         "--warmup", type=int, default=None, help="untimed slots first (default 40; tables 200)"
     )
     parser.add_argument("--no-backends", action="store_true", help="skip the backend table")
+    parser.add_argument("--worlds", type=int, default=10, help="worlds batched (50x50, 100)")
+    parser.add_argument("--worlds-mind", default="reactive", help="the worlds' standard mind")
+    parser.add_argument(
+        "--ladder-map", action="store_true", help="time the ladder map at --seeds seeds"
+    )
     parser.add_argument("--json", type=Path, default=None)
+    parser.add_argument("--one-worlds", nargs=6, metavar="ARG", help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
+    if args.one_worlds:  # a child process: one side of one round, as JSON on stdout
+        side, size, robots, worlds, mind, seed = args.one_worlds
+        print(json.dumps(worlds_round(side, int(size), int(robots), int(worlds), mind, int(seed))))
+        return {}
+    if min(args.seeds, args.slots, args.rounds, args.worlds) < 1:
+        parser.error("--seeds, --slots, --rounds and --worlds must be at least 1")
+    parts = set(args.parts) - ({"backends"} if args.no_backends else set())
+    result: dict = {}
+    if args.json is not None and args.json.is_file():  # keep the parts not measured now
+        result = json.loads(args.json.read_text())
+    if parts & {"learners", "backends"}:
+        result.update(_learners(args, parts))
+    if "worlds" in parts:
+        load = os.getloadavg()
+        worlds = worlds_ratio(50, 100, args.worlds, args.worlds_mind, args.rounds)
+        worlds["load_before"], worlds["load_after"] = load, os.getloadavg()
+        result["classic_worlds"] = worlds
+        result["classic_worlds_speedup"] = worlds["speedup_cpu_median"]
+        result["classic_worlds_target"] = WORLDS_TARGET
+        print(f"classic worlds: {worlds['speedup_cpu_median']:.2f}x (CPU)", flush=True)
+    if args.ladder_map:
+        result["ladder_map"] = ladder_map_wall(args.seeds, 10, 2)
+        print(f"ladder map: {result['ladder_map']['wall_s']:.0f} s wall", flush=True)
+    if args.json is not None:
+        args.json.write_text(json.dumps(result, indent=2) + "\n")
+    return result
 
+
+def _learners(args: argparse.Namespace, parts: set[str]) -> dict:
+    """The learner and backend parts."""
     import torch
 
     torch.set_num_threads(1)
@@ -314,26 +470,25 @@ def main(argv: list[str] | None = None) -> dict:
         "torch": torch.__version__,
         "numpy": np.__version__,
         "cpu_threads": torch.get_num_threads(),
-        "learners": {},
     }
-    for kind in ("madqrl", "qlearning-compact", "qlearning"):
-        for preset in ("paper", "tuned"):
-            slots = args.slots if kind == "madqrl" else 10 * args.slots
-            key = f"{kind}/{preset}"
-            result["learners"][key] = learner_ratio(
-                kind, preset, args.seeds, slots, args.rounds, args.warmup
-            )
-            print(f"{key}: {result['learners'][key]['speedup_median']:.2f}x", flush=True)
-    paper = result["learners"]["madqrl/paper"]["speedup_median"]
-    result["link_madqrl_learner_speedup"] = paper
-    result["link_madqrl_target"] = TARGET_SPEEDUP
-    if not args.no_backends:
+    if "learners" in parts:
+        result["learners"] = {}
+        for kind in ("madqrl", "qlearning-compact", "qlearning"):
+            for preset in ("paper", "tuned"):
+                slots = args.slots if kind == "madqrl" else 10 * args.slots
+                key = f"{kind}/{preset}"
+                result["learners"][key] = learner_ratio(
+                    kind, preset, args.seeds, slots, args.rounds, args.warmup
+                )
+                print(f"{key}: {result['learners'][key]['speedup_median']:.2f}x", flush=True)
+        paper = result["learners"]["madqrl/paper"]["speedup_median"]
+        result["link_madqrl_learner_speedup"] = paper
+        result["link_madqrl_target"] = TARGET_SPEEDUP
+    if "backends" in parts:
         result["backends_ms_per_step"] = backend_times([1, 5, 10, 30], [1, 32], repeats=5)
         for key, row in result["backends_ms_per_step"].items():
             print(key, {name: round(ms, 2) for name, ms in row.items()}, flush=True)
     result["load_after"] = os.getloadavg()
-    if args.json is not None:
-        args.json.write_text(json.dumps(result, indent=2) + "\n")
     return result
 
 

@@ -124,6 +124,8 @@ class RowAsker:
         robot, and note what they hold from the notes themselves, when every perceive
         step so far is a twin's that gives its :class:`~smca.batch.contract.Notes`: the
         few distinct notes are composed once, not once per robot. Whether it did."""
+        if not all(map(is_, map(type, states), repeat(MindState))):
+            return False  # a state of its own kind begins as its class says
         steps = []
         for position, kernel in self.plan.perceive_steps[: self.step]:
             notes = None if kernel is None else kernel.notes(self.slots[position], self.state, rows)
@@ -131,17 +133,18 @@ class RowAsker:
                 return False
             steps.append(notes)
         columns = [c for notes in steps for c in (notes.scratch, notes.avoid) if c is not None]
-        keys = (
-            list(zip(*(map(id, column) for column in columns), strict=True))
-            if columns
-            else [()] * len(rows)
-        )
-        first: dict[tuple[int, ...], int] = {}
-        for at, key in enumerate(keys):
-            first.setdefault(key, at)
+        varying = [c for c in columns if not all(map(is_, c, repeat(c[0])))]
+        if not varying:  # every robot noted alike
+            keys: list[Any] = [0] * len(rows)
+        elif len(varying) == 1:
+            keys = list(map(id, varying[0]))
+        else:
+            keys = list(zip(*(map(id, column) for column in varying), strict=True))
+        # Rows of one key share their notes' objects, so any one of them stands for all.
+        standing = dict(zip(keys, range(len(rows)), strict=True))
         read = self._watched
-        composed: dict[tuple[int, ...], tuple[dict[str, Any], frozenset[str], Any]] = {}
-        for key, at in first.items():
+        composed: dict[Any, tuple[dict[str, Any], frozenset[str], Any]] = {}
+        for key, at in standing.items():
             scratch: dict[str, Any] = {}
             avoid: set[str] = set()
             for notes in steps:
@@ -151,14 +154,8 @@ class RowAsker:
                     avoid.update(notes.avoid[at])
             noted = () if read is None else _read_or_absent(read, scratch)
             composed[key] = (scratch, frozenset(avoid), noted)
-        cycle = self.cycle
         mine = list(map(composed.__getitem__, keys))
-        for state, (scratch, avoid, _) in zip(states, mine, strict=True):
-            state.begin_cycle(cycle)
-            if scratch:
-                state.scratch.update(scratch)
-            if avoid:
-                state.avoid.update(avoid)
+        _begin(states, self.cycle, mine)
         _scatter(self.avoided, rows, list(map(_second, mine)))
         if read is not None:
             _scatter(self.noted, rows, list(map(_third, mine)))
@@ -509,6 +506,25 @@ def _each(function: Callable[..., Any], *iterables: Iterable[Any]) -> None:
     """``function`` called on each item of ``iterables``, in a loop that runs in C: the
     loops over every robot of a batch."""
     deque(map(function, *iterables), maxlen=0)
+
+
+def _begin(
+    states: list[MindState],
+    cycle: int,
+    notes: list[tuple[dict[str, Any], frozenset[str], Any]],
+) -> None:
+    """:meth:`MindState.begin_cycle` of each of ``states``, its ``scratch`` and ``avoid``
+    begun holding its notes (``(scratch, avoid, _)``): the fields begin_cycle sets, set
+    in one loop (a test holds the two equal)."""
+    for state, (scratch, avoid, _) in zip(states, notes, strict=True):
+        state.cycle = cycle
+        state.scratch = scratch.copy()
+        state.avoid = set(avoid)
+        state.delegated = False
+        state.selected_by = None
+        state.intent = None
+        state.body = {}
+        state.requests = []
 
 
 def _scatter(target: list[Any], rows: list[int], values: list[Any]) -> None:

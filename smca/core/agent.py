@@ -206,20 +206,14 @@ class MindState:
         """The mind's agents by name, so higher layers can read lower layers' parameters."""
 
     def begin_cycle(self, cycle: int) -> None:
-        """Begin cycle ``cycle``: the per-cycle blackboard (``scratch``, ``avoid``, ``body``,
-        ``requests``) is emptied in place, so an agent that needs something of it past
-        the cycle keeps a copy, not the container."""
         self.cycle = cycle
-        try:
-            self.scratch.clear()
-            self.avoid.clear()
-            self.body.clear()
-            self.requests.clear()
-        except AttributeError:  # an agent put something else there: start afresh
-            self.scratch, self.avoid, self.body, self.requests = {}, set(), {}, []
+        self.scratch = {}
+        self.avoid = set()
         self.delegated = False
         self.selected_by = None
         self.intent = None
+        self.body = {}
+        self.requests = []
 
     def request(self, agent: Agent, parameter: str, value: Any, reason: str = "") -> None:
         """Ask the body for ``parameter`` (one of :data:`BODY_PARAMETERS`) this cycle, without

@@ -520,3 +520,27 @@ def test_misbehaving_user_agents_are_named_in_batch_too():
         assert start in str(alone.value)
         assert str(together.value) == str(alone.value)
         assert together.value.robot == 0
+
+
+def test_a_state_begun_with_notes_is_the_state_begin_cycle_leaves_with_them():
+    from smca.batch.rows import _begin
+
+    def used(state):
+        state.cycle, state.delegated, state.selected_by, state.intent = 3, True, "x", Move.N
+        state.scratch["old"], state.body["perception_radius"] = 1, 2
+        state.avoid.add("ore")
+        state.requests.append(("reactive", "a", "perception_radius", 2, ""))
+        state.memory["kept"] = 5
+        return state
+
+    notes = {"at_border": False, "toward_middle": None}
+    begun, reference = used(MindState(0)), used(MindState(0))
+    _begin([begun], 7, [(notes, frozenset({"bad_fungus"}), ())])
+    reference.begin_cycle(7)
+    reference.scratch.update(notes)
+    reference.avoid.update({"bad_fungus"})
+    mine, theirs = vars(begun), vars(reference)
+    assert mine.keys() == theirs.keys()
+    for name in mine.keys() - {"rng", "agents"}:
+        assert mine[name] == theirs[name] and type(mine[name]) is type(theirs[name]), name
+    assert begun.scratch is not notes
