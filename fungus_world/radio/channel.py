@@ -62,6 +62,106 @@ class LinkMeasurement:
         return int(self.signal_dbm.shape[0])
 
 
+@dataclass(frozen=True)
+class SlotChannel:
+    """One slot's channel on k links, drawn before the powers are chosen.
+
+    ``gain_db[i]`` is link i's gain from its transmitter's power to its receiver's
+    received power (antennas, large-scale loss, this slot's fading), and
+    ``interferer_gain_db[i, j]`` interferer j's to receiver i (-inf where it does not
+    reach). ``uniforms`` decide delivery: a packet is delivered when its uniform lies
+    below its success probability.
+    """
+
+    config: RadioConfig
+    large_scale_loss_db: np.ndarray
+    fading_db: np.ndarray
+    interferer_loss_db: np.ndarray
+    """(k, m) large-scale loss from each interferer to each receiver (dB)."""
+    interferer_fading_db: np.ndarray
+    interferer_reach: np.ndarray | None
+    """(k, m) True where interferer j reaches receiver i; None: all."""
+    uniforms: np.ndarray
+    distance_m: np.ndarray
+
+    @property
+    def noise_dbm(self) -> float:
+        return self.config.noise_floor_dbm
+
+    @property
+    def gain_db(self) -> np.ndarray:
+        """(k,) gain from each transmitter's power to its received power (dB)."""
+        return 2.0 * self.config.antenna_gain_dbi - self.large_scale_loss_db + self.fading_db
+
+    @property
+    def interferer_gain_db(self) -> np.ndarray:
+        """(k, m) gain from each interferer's power to each receiver (dB; -inf: no reach)."""
+        return self._interference_dbm(np.zeros(self.interferer_loss_db.shape[1]))
+
+    def _signal_dbm(self, tx_power_dbm: ArrayLike) -> np.ndarray:
+        p = np.asarray(tx_power_dbm, dtype=float)
+        return p + 2.0 * self.config.antenna_gain_dbi - self.large_scale_loss_db + self.fading_db
+
+    def sinr_db(self, tx_power_dbm: ArrayLike, interferer_power_dbm: ArrayLike | None = None):
+        """SINR (dB) of each link at these powers; ``tx_power_dbm`` may carry leading axes
+        (e.g. one row per candidate power level) that broadcast against (k,)."""
+        signal = self._signal_dbm(tx_power_dbm)
+        interference = self._interference_dbm(interferer_power_dbm)
+        return sinr_db(signal, interference, self.noise_dbm)
+
+    def success_probability(self, sinr: ArrayLike) -> np.ndarray:
+        """Packet success probability of a packet received at ``sinr`` dB."""
+        cfg = self.config
+        ebn0 = ebn0_from_sinr(db_to_linear(sinr), cfg.bandwidth_hz, cfg.bit_rate_bps)
+        return packet_success_probability(ber(cfg.modulation, ebn0), cfg.packet_bits)
+
+    def _interference_dbm(self, power_dbm: ArrayLike | None) -> np.ndarray:
+        """Received power (k, m) of each interferer at each receiver; -inf where it does
+        not reach."""
+        k, m = self.interferer_loss_db.shape
+        if m == 0:
+            return np.full((k, 0), -np.inf)
+        if power_dbm is None:
+            raise ValueError("interferer_power_dbm is required with interferers")
+        p = np.broadcast_to(np.asarray(power_dbm, dtype=float), (m,))
+        antennas = 2.0 * self.config.antenna_gain_dbi
+        received = p[None, :] + antennas - self.interferer_loss_db + self.interferer_fading_db
+        if self.interferer_reach is not None:
+            received = np.where(self.interferer_reach, received, -np.inf)
+        return received
+
+    def measure(
+        self, tx_power_dbm: ArrayLike, interferer_power_dbm: ArrayLike | None = None
+    ) -> LinkMeasurement:
+        """What the k receivers hear with these transmit and interferer powers."""
+        cfg = self.config
+        k = self.large_scale_loss_db.shape[0]
+        p_tx = np.broadcast_to(np.asarray(tx_power_dbm, dtype=float), (k,))
+        signal = self._signal_dbm(p_tx)
+        interference = self._interference_dbm(interferer_power_dbm)
+        noise = np.full(k, cfg.noise_floor_dbm)
+        sinr = sinr_db(signal, interference, noise)
+        ebn0 = ebn0_from_sinr(db_to_linear(sinr), cfg.bandwidth_hz, cfg.bit_rate_bps)
+        bit_error = ber(cfg.modulation, ebn0)
+        success = packet_success_probability(bit_error, cfg.packet_bits)
+        delivered = self.uniforms < success
+        interference_total = mw_to_dbm(np.sum(dbm_to_mw(interference), axis=-1))
+        return LinkMeasurement(
+            signal_dbm=signal,
+            interference_dbm=interference_total,
+            noise_dbm=noise,
+            rssi_dbm=rssi_dbm(signal, interference, noise),
+            sinr_db=sinr,
+            ber=bit_error,
+            success_probability=success,
+            delivered=delivered,
+            delivered_bits=np.where(delivered, cfg.packet_bits, 0),
+            distance_m=self.distance_m,
+            large_scale_loss_db=self.large_scale_loss_db,
+            fading_db=self.fading_db,
+        )
+
+
 def _positions(xy: ArrayLike, name: str) -> np.ndarray:
     arr = np.atleast_2d(np.asarray(xy, dtype=float))
     if arr.ndim != 2 or arr.shape[1] != 2:
@@ -226,14 +326,46 @@ class RadioChannel:
                 False for a link's own transmitter when all robots are listed); default all.
             speed_mps: relative speed per link for the Doppler; default the robot speed.
             dt_s: time since the previous slot; default the slot duration.
+
+        The same as :meth:`draw_slot` followed by :meth:`SlotChannel.measure`.
         """
+        if interferer_positions is not None and np.size(interferer_positions) != 0:
+            if interferer_power_dbm is None:
+                raise ValueError("interferer_power_dbm is required with interferer_positions")
+        slot = self.draw_slot(
+            tx_positions,
+            rx_positions,
+            interferer_positions,
+            link_ids=link_ids,
+            interference_mask=interference_mask,
+            speed_mps=speed_mps,
+            dt_s=dt_s,
+        )
+        return slot.measure(tx_power_dbm, interferer_power_dbm)
+
+    def draw_slot(
+        self,
+        tx_positions: ArrayLike,
+        rx_positions: ArrayLike,
+        interferer_positions: ArrayLike | None = None,
+        *,
+        link_ids: Sequence[Hashable] | None = None,
+        interference_mask: ArrayLike | None = None,
+        speed_mps: ArrayLike | None = None,
+        dt_s: float | None = None,
+    ) -> SlotChannel:
+        """Draw one slot's channel on k links without choosing their powers yet: the
+        wanted links' fading (advanced one slot), the interferers' fading and the
+        uniform numbers that decide delivery. Whoever knows the slot's true channel (an
+        oracle) can read it before the powers are chosen; :meth:`SlotChannel.measure`
+        then gives what the receivers hear at the chosen powers. The draws come in the
+        same order as ever, whatever the powers."""
         cfg = self.config
         tx = _positions(tx_positions, "tx_positions")
         rx = _positions(rx_positions, "rx_positions")
         k = tx.shape[0]
         if rx.shape[0] != k:
             raise ValueError("tx_positions and rx_positions must have the same number of rows")
-        p_tx = np.broadcast_to(np.asarray(tx_power_dbm, dtype=float), (k,))
         ids = list(range(k)) if link_ids is None else list(link_ids)
         if len(ids) != k:
             raise ValueError("link_ids must have one id per link")
@@ -244,58 +376,34 @@ class RadioChannel:
         rho = np.broadcast_to(slot_correlation(speed, cfg.carrier_frequency_hz, dt), (k,))
         self.fading.advance(rho[known], idx[known])
         fading_db = linear_to_db(self.fading.power(idx))
-
         large_scale = self.large_scale_loss_db(tx, rx)
-        signal = p_tx + 2.0 * cfg.antenna_gain_dbi - large_scale + fading_db
-        interference = self._interference_dbm(
-            rx, interferer_positions, interferer_power_dbm, interference_mask
-        )
-        noise = np.full(k, cfg.noise_floor_dbm)
-
-        sinr = sinr_db(signal, interference, noise)
-        ebn0 = ebn0_from_sinr(db_to_linear(sinr), cfg.bandwidth_hz, cfg.bit_rate_bps)
-        bit_error = ber(cfg.modulation, ebn0)
-        success = packet_success_probability(bit_error, cfg.packet_bits)
-        delivered = self.rng.random(k) < success
-        interference_total = mw_to_dbm(np.sum(dbm_to_mw(interference), axis=-1))
-        return LinkMeasurement(
-            signal_dbm=signal,
-            interference_dbm=interference_total,
-            noise_dbm=noise,
-            rssi_dbm=rssi_dbm(signal, interference, noise),
-            sinr_db=sinr,
-            ber=bit_error,
-            success_probability=success,
-            delivered=delivered,
-            delivered_bits=np.where(delivered, cfg.packet_bits, 0),
-            distance_m=np.hypot(rx[:, 0] - tx[:, 0], rx[:, 1] - tx[:, 1]),
+        loss, fading, reach = self._interferers(rx, interferer_positions, interference_mask)
+        uniforms = self.rng.random(k)
+        return SlotChannel(
+            config=cfg,
             large_scale_loss_db=large_scale,
             fading_db=fading_db,
+            interferer_loss_db=loss,
+            interferer_fading_db=fading,
+            interferer_reach=reach,
+            uniforms=uniforms,
+            distance_m=np.hypot(rx[:, 0] - tx[:, 0], rx[:, 1] - tx[:, 1]),
         )
 
-    def _interference_dbm(
-        self,
-        rx: np.ndarray,
-        positions: ArrayLike | None,
-        power_dbm: ArrayLike | None,
-        mask: ArrayLike | None,
-    ) -> np.ndarray:
-        """Received power (k, m) of each interferer at each receiver; -inf where masked out."""
+    def _interferers(
+        self, rx: np.ndarray, positions: ArrayLike | None, mask: ArrayLike | None
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+        """Large-scale loss (k, m) and this slot's fading (k, m) from each interferer to
+        each receiver, and where it reaches (None: everywhere)."""
         k = rx.shape[0]
         if positions is None or np.size(positions) == 0:
-            return np.full((k, 0), -np.inf)
+            return np.zeros((k, 0)), np.zeros((k, 0)), None
         src = _positions(positions, "interferer_positions")
         m = src.shape[0]
-        if power_dbm is None:
-            raise ValueError("interferer_power_dbm is required with interferer_positions")
-        p = np.broadcast_to(np.asarray(power_dbm, dtype=float), (m,))
         loss = self.large_scale_loss_db(src[None, :, :], rx[:, None, :])
         if self.config.fading_model == "none":
             fading_db = np.zeros((k, m))
         else:
             fading_db = linear_to_db(rayleigh_power(self.rng, (k, m)))
-        received = p[None, :] + 2.0 * self.config.antenna_gain_dbi - loss + fading_db
-        if mask is not None:
-            reach = np.broadcast_to(np.asarray(mask, dtype=bool), (k, m))
-            received = np.where(reach, received, -np.inf)
-        return received
+        reach = None if mask is None else np.broadcast_to(np.asarray(mask, dtype=bool), (k, m))
+        return loss, fading_db, reach
