@@ -20,6 +20,7 @@ from pydantic import (
     model_validator,
 )
 
+from fungus_world.field.links import FieldLink, pipeline_links
 from fungus_world.field.mindconfig import FieldMinds
 from fungus_world.link.presets import (
     TUNED_LEARNING,
@@ -106,6 +107,35 @@ power, no BDI layer, the sender moves after its own failed transmission, 10 powe
 and a silent one) with the tuned learners."""
 
 
+class FieldOracleSettings(BaseModel):
+    """The oracle arm: it knows the slot's true channel and the shadowing map."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    success: float = Field(
+        0.99,
+        gt=0,
+        lt=1,
+        description="A level 'delivers' when the slot's packet success probability at "
+        "that level reaches this; the oracle sends at the lowest such level (when none "
+        "does, at the level of most bits - lambda energy, lambda the bits per joule of a "
+        "delivering full-power slot: full power on a marginal link, level 1 on a "
+        "hopeless one). Ours.",
+    )
+    repositions: bool = Field(
+        True,
+        description="Whether the oracle's receivers reposition (False: power alone, to "
+        "see what each part of the headroom is worth).",
+    )
+    knows_fading: bool = Field(
+        True,
+        description="Whether the oracle's power levels know this slot's small-scale "
+        "fading (True: the true channel of the slot) or only the mean channel (path "
+        "loss, foliage, shadowing: what a learner could come to know), to see how much "
+        "of the headroom is foresight of fading.",
+    )
+
+
 class FieldConfig(PresetConfig, BaseModel):
     """Parameters of one agriculture field.
 
@@ -180,11 +210,34 @@ class FieldConfig(PresetConfig, BaseModel):
         description="Length of a slot (s); None: the time to cross one cell at "
         "radio.robot_speed_mps (50 s for the defaults).",
     )
-    transmission: Literal["slot", "packet"] = Field(
-        "slot",
-        description="'slot': a sender streams for the whole slot at the link rate, as in "
-        "the link scenario (so a move and a slot of transmission are charged over the same "
-        "span); 'packet': one packet of radio.packet_bits a message. Ours.",
+    transmission: Literal["stream", "slot", "packet"] = Field(
+        "stream",
+        description="'stream' (the paper preset): Algorithm 1 every slot: every link of "
+        "the pipeline (fungus_world.field.links: the j-th robot of a task's crew to the "
+        "j-th of its successor's, one channel per pipeline edge) streams for the whole "
+        "slot at the link rate (sensor data, with the head message for the receiver's "
+        "crew riding on its first packet), so the receiver has a fresh reading and the "
+        "sender a fresh acknowledgement every slot; 'slot': only robots with a queued "
+        "message stream, to the nearest robot of the message's kind; 'packet': as "
+        "'slot', one packet of radio.packet_bits a message (the field before). Ours.",
+    )
+    reposition_m: float = Field(
+        10.0,
+        gt=0,
+        description="Length of a repositioning step (m), along each axis: the link "
+        "scenario's step, far below a 100 m task move (a step of 10 m costs 77 J at the "
+        "radio's motion power). Ours.",
+    )
+    reposition_reach_m: float | None = Field(
+        None,
+        ge=0,
+        description="How far (m, on each axis) a robot may reposition from its cell's "
+        "centre; None: the largest whole number of steps below half a cell, so a robot "
+        "stays in its cell (40 m in 100 m cells, 20 m in 50 m cells). Ours.",
+    )
+    oracle: FieldOracleSettings = Field(
+        default_factory=lambda: FieldOracleSettings(),
+        description="The oracle arm (fungus_world.field.oracle).",
     )
     default_power_level: int | None = Field(
         None, ge=0, description="Power level of an action without one (None: L, full power)."
@@ -232,6 +285,15 @@ class FieldConfig(PresetConfig, BaseModel):
             raise ValueError(f"tasks: {self.n_robots} robots do not fit the field's free cells")
         if self.default_power_level is not None and self.default_power_level > self.power_levels:
             raise ValueError(f"default_power_level: must lie in 0..{self.power_levels}")
+        if (
+            self.reposition_reach_m is not None
+            and self.reposition_reach_m >= min(self.cell_size_m) / 2
+        ):
+            half = min(self.cell_size_m) / 2
+            raise ValueError(
+                f"reposition_reach_m: must lie below half a cell ({half:g} m), so that a "
+                "robot stays in its cell"
+            )
         if self.slot_duration_s is None and self.radio.robot_speed_mps <= 0:
             raise ValueError("slot_duration_s: needed when radio.robot_speed_mps is 0")
         return self
@@ -274,6 +336,20 @@ class FieldConfig(PresetConfig, BaseModel):
         """Bits a sender streams in one slot (whole packets at the link rate)."""
         packets = max(int(self.slot_s * self.radio.bit_rate_bps // self.radio.packet_bits), 1)
         return packets * self.radio.packet_bits
+
+    @property
+    def reach_m(self) -> float:
+        """How far a robot may reposition from its cell's centre (m, each axis)."""
+        if self.reposition_reach_m is not None:
+            return self.reposition_reach_m
+        half = min(self.cell_size_m) / 2
+        return max(np.ceil(half / self.reposition_m - 1.0), 0.0) * self.reposition_m
+
+    def links(self) -> tuple[FieldLink, ...]:
+        """The pipeline's radio links (:func:`~fungus_world.field.links.pipeline_links`)."""
+        index = {name: i for i, name in enumerate(self.task_names)}
+        edges = [(index[a], index[b]) for a, b in self.edges]
+        return pipeline_links([t.robots for t in self.tasks], edges)
 
     @property
     def power_levels(self) -> int:

@@ -10,6 +10,9 @@ agents to satisfy the job assigned"):
 - **work** otherwise: among the known ready cells the utility is
   ``1 - path_cost * steps``; the robot commits to the best (its intention) and keeps it
   until the cell is done or no longer ready, or another beats it by ``switch_margin``.
+  With no known ready cell it waits where it is (``wait_when_idle``, ours): in the field
+  a robot learns of ready cells only from messages (its root task's cells are always
+  known), so driving about finds nothing and costs a cell's drive a slot.
 
 Each step is carried out through the society: on the target the reactive ``work_cell``
 agent works it, in view the reactive ``seek_task`` steers, otherwise the BDI agent steps
@@ -58,9 +61,11 @@ class FieldBDI(Agent):
         low_battery: float = 0.3,
         resume_battery: float = 0.95,
         move_energy_per_cell_j: float = 0.0,
+        wait_when_idle: bool = True,
         **kw: Any,
     ) -> None:
         kw.setdefault("dominates", ("recharge", "work_cell", "seek_task"))
+        self.wait_when_idle = bool(wait_when_idle)
         super().__init__(name, **kw)
         self.path_cost = path_cost
         self.switch_margin = switch_margin
@@ -115,6 +120,8 @@ class BDIWork(FieldBDI):
         options = self.options(percept)
         if not options:
             state.memory[INTENTION] = None
+            if self.wait_when_idle:
+                return Proposal.act(Move.STAY, "no known work: waiting for word of some")
             return None  # nothing known: the reactive and reflexive layers explore
         utility_of = {cell: u for u, cell in options}
         target = state.memory.get(INTENTION)

@@ -2,11 +2,13 @@
 
 Efficiencies are ratios of sums (notes 3.1):
 
-- ``radio_energy_efficiency`` = delivered bits / (transmit energy + the energy of the link
-  moves the learners chose), bit/J: what the radio decisions spend (the tasks' own
-  driving is not theirs);
+- ``radio_energy_efficiency`` = delivered bits / (transmit energy + the energy of the
+  moves made for the link: repositioning steps, or the link moves the learners chose),
+  bit/J: what the radio decisions spend (the tasks' own driving is not theirs);
 - ``energy_efficiency`` = delivered bits / (transmit + all motion + work energy), the whole
   robots' bit/J (dominated by driving and work);
+- the three energies apart: ``transmit_energy_j``, ``move_energy_j`` (for the link) and
+  ``robot_energy_j`` (everything);
 - ``delivery_ratio`` = messages delivered / messages created (a message never sent counts
   as not delivered); ``success_rate`` = successful / attempted transmissions.
 """
@@ -47,6 +49,10 @@ class FieldMetrics:
     """Moves a learning layer chose for the link (filled in by the runner)."""
     link_motion_energy_j: float = 0.0
     """Their motion energy (part of ``motion_energy_j``)."""
+    repositions: int = 0
+    """Repositioning steps made (the receivers' link-scale moves, apart from task driving)."""
+    reposition_energy_j: float = 0.0
+    """Their motion energy (not part of ``motion_energy_j``)."""
     battery_mean_j: float = 0.0
     battery_min_j: float = 0.0
     stranded_robot_slots: int = 0
@@ -63,14 +69,26 @@ class FieldMetrics:
         return sum(self.cells_completed.values()) / total if total else 0.0
 
     @property
+    def move_energy_j(self) -> float:
+        """The motion energy spent for the link: repositioning steps and the learners'
+        link moves."""
+        return self.reposition_energy_j + self.link_motion_energy_j
+
+    @property
     def radio_energy_j(self) -> float:
-        """Transmit energy + the energy of the learners' link moves."""
-        return self.transmit_energy_j + self.link_motion_energy_j
+        """Transmit energy + the energy of the moves made for the link."""
+        return self.transmit_energy_j + self.move_energy_j
 
     @property
     def robot_energy_j(self) -> float:
-        """Everything the batteries gave: transmit, all motion, work."""
-        return self.transmit_energy_j + self.motion_energy_j + self.work_energy_j
+        """Everything the batteries gave: transmit, all motion (task driving and
+        repositioning), work."""
+        return (
+            self.transmit_energy_j
+            + self.motion_energy_j
+            + self.reposition_energy_j
+            + self.work_energy_j
+        )
 
     @property
     def radio_energy_efficiency(self) -> float:
@@ -105,6 +123,7 @@ class FieldMetrics:
                 out[f.name] = value
         out.update(
             pipeline_completion=self.pipeline_completion,
+            move_energy_j=self.move_energy_j,
             radio_energy_j=self.radio_energy_j,
             robot_energy_j=self.robot_energy_j,
             radio_energy_efficiency=self.radio_energy_efficiency,

@@ -51,6 +51,12 @@ class FieldBDISettings(BaseModel):
         le=1,
         description="Battery kept in reserve beyond the drive to the nearest charger.",
     )
+    wait_when_idle: bool = Field(
+        True,
+        description="A robot that knows no ready cell waits where it is (False: the "
+        "reactive and reflexive layers wander). A robot learns of ready cells only from "
+        "messages, so wandering finds nothing; ours.",
+    )
 
 
 class FieldMinds(BaseModel):

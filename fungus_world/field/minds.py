@@ -178,6 +178,7 @@ def field_mind(
             path_cost=m.bdi.path_cost,
             switch_margin=m.bdi.switch_margin,
             reserve_fraction=m.bdi.reserve_fraction,
+            wait_when_idle=m.bdi.wait_when_idle,
             low_battery=m.low_battery,
             resume_battery=m.resume_battery,
             move_energy_per_cell_j=move_energy_per_cell_j,

@@ -6,9 +6,12 @@ they learned and forget only their episode history), then T slots run.
 
 Arms (:data:`FIELD_ARMS`, as in the link): ``madqrl``, ``qlearning``,
 ``qlearning-compact`` (learning layers), ``random`` (the same learning agents choosing
-uniformly at the same moments) and ``full-power`` (no learning layer: the world's full
-power, no link moves). A move counts as a link move when the dominating agent of the
-robot's cycle was its mobility learner and the robot moved.
+uniformly at the same moments), ``full-power`` (no learning layer: the world's full
+power, no link moves) and ``oracle`` (the minds of full power, with the power levels and
+repositioning steps of :class:`~fungus_world.field.oracle.FieldOracle`, which knows the
+slot's true channel and the shadowing map: the headroom, not a learner). A move counts
+as a link move when the dominating agent of the robot's cycle was its mobility learner
+and the robot moved (the task-cell moves of the minds before the stream mode).
 """
 
 from __future__ import annotations
@@ -22,6 +25,7 @@ import numpy as np
 from fungus_world.field.config import FieldConfig
 from fungus_world.field.metrics import FieldMetrics
 from fungus_world.field.minds import MIND_LEVELS, field_mind
+from fungus_world.field.oracle import FieldOracle
 from fungus_world.field.world import FieldWorld
 from fungus_world.link.presets import LEARNER_KINDS
 from fungus_world.radio import move_energy_j
@@ -29,7 +33,14 @@ from fungus_world.radio.report import HEADLINE_KEYS, headline_first
 from smca.core import Move
 from smca.learning.agent import LearningAgent
 
-FIELD_ARMS: tuple[str, ...] = ("madqrl", "qlearning", "qlearning-compact", "full-power", "random")
+FIELD_ARMS: tuple[str, ...] = (
+    "madqrl",
+    "qlearning",
+    "qlearning-compact",
+    "full-power",
+    "random",
+    "oracle",
+)
 
 
 def field_arm(arm: str, deliberative: bool = True) -> tuple[str, str]:
@@ -38,7 +49,7 @@ def field_arm(arm: str, deliberative: bool = True) -> tuple[str, str]:
         return "learning", arm
     if arm == "random":
         return "learning", "uniform"
-    if arm == "full-power":
+    if arm in ("full-power", "oracle"):
         return ("deliberative" if deliberative else "reactive"), "madqrl"
     raise ValueError(f"unknown arm {arm!r}; use one of {', '.join(FIELD_ARMS)}")
 
@@ -164,6 +175,7 @@ def run_field(
     }
     options.update(mind_options)
     minds = [field_mind(level, chooser, s, **options) for s in minds_seq.spawn(world.n_robots)]
+    oracle = FieldOracle(cfg, slots) if arm == "oracle" and mind_level is None else None
     owners = [
         (agent, i)
         for i, m in enumerate(minds)
@@ -187,7 +199,7 @@ def run_field(
         link_moves, link_energy = 0, 0.0
         for _ in range(slots):
             actions = [mind.decide(p) for mind, p in zip(minds, percepts, strict=True)]
-            step = world.step(actions)
+            step = world.step(actions, policy=oracle)
             for i, mind in enumerate(minds):
                 if not step.moved[i] or not movers[i]:
                     continue

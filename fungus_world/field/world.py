@@ -43,12 +43,14 @@ from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass
 from types import MappingProxyType
+from typing import Protocol
 
 import numpy as np
 
 from fungus_world.classic import movement
 from fungus_world.classic.perception import cut
 from fungus_world.field.config import FieldConfig
+from fungus_world.field.links import co_channel, reposition_steps
 from fungus_world.field.metrics import FieldMetrics
 from fungus_world.field.terrain import (
     BLOCKING,
@@ -63,13 +65,26 @@ from fungus_world.field.terrain import (
 )
 from fungus_world.radio import (
     RadioChannel,
+    SlotChannel,
     move_energy_j,
     slot_transmit_energy_j,
     transmit_energy_j,
 )
-from smca.core import MOVES, Action, Percept, RadioReading
+from smca.core import MOVES, Action, Move, Percept, RadioReading
 
 LEGEND = MappingProxyType({name: code for code, name in enumerate(KIND_NAMES)})
+
+
+class SlotPolicy(Protocol):
+    """What may act inside a slot with the world's own knowledge (the oracle arm)."""
+
+    def repositions(self, world: FieldWorld) -> np.ndarray:
+        """(robots,) the Move of each robot's repositioning step (0: none), chosen after
+        the slot's task moves."""
+
+    def levels(self, world: FieldWorld, slot: SlotChannel, mask: np.ndarray) -> np.ndarray:
+        """(links,) the power level of each of the slot's transmissions, chosen from the
+        slot's drawn channel; ``mask[i, j]``: transmission j interferes at receiver i."""
 
 
 @dataclass
@@ -93,7 +108,11 @@ class FieldStep:
     delivered: np.ndarray
     worked: np.ndarray
     motion_energy_j: np.ndarray
-    """Energy each robot's move cost this slot (J)."""
+    """Energy each robot's task move cost this slot (J)."""
+    repositioned: np.ndarray
+    """Robots that made a repositioning step this slot."""
+    reposition_energy_j: np.ndarray
+    """Energy each robot's repositioning step cost this slot (J)."""
     finished: list[tuple[int, str, tuple[int, int]]]
     """(robot, task, cell) of each task finished this slot."""
     done: bool
@@ -136,6 +155,19 @@ class FieldWorld:
         self._static[pad:-pad, pad:-pad] = self.map.cells
         self._chargers = self.map.chargers
         self._work_energy = np.array([t.work_energy_j for t in cfg.tasks])
+        self.links = cfg.links()
+        k = cfg.n_robots
+        self.link_sender = np.array([link.sender for link in self.links], dtype=np.int64)
+        self.link_receiver = np.array([link.receiver for link in self.links], dtype=np.int64)
+        self.co_channel = co_channel(self.links)
+        self._link_ids = [(link.sender, link.receiver) for link in self.links]
+        self._first_out = np.full(k, -1, dtype=np.int64)
+        self._first_in = np.full(k, -1, dtype=np.int64)
+        for i in reversed(range(len(self.links))):
+            self._first_out[self.link_sender[i]] = i
+            self._first_in[self.link_receiver[i]] = i
+        self._steps = reposition_steps(cfg.reposition_m)
+        self._step_energy = move_energy_j(cfg.radio, np.hypot(*self._steps.T))
         self.reset()
 
     # --- geometry ---------------------------------------------------------------------------
@@ -145,6 +177,11 @@ class FieldWorld:
         return np.stack(
             [(cells[..., 1] + 0.5) * self._cell_w, (cells[..., 0] + 0.5) * self._cell_h], -1
         )
+
+    def antenna_xy(self, robots: np.ndarray | None = None) -> np.ndarray:
+        """(n, 2) [x, y] metres of the robots' antennas: cell centre plus offset."""
+        idx = np.arange(self.config.n_robots) if robots is None else np.asarray(robots)
+        return self.metres(self._pos[idx]) + self._offset[idx]
 
     def _foliage_depth(self, tx: np.ndarray, rx: np.ndarray) -> np.ndarray:
         """Canopy depth along each path: tree cells crossed (sampled at 16 points) times
@@ -193,6 +230,12 @@ class FieldWorld:
         self._rx_delivered = np.zeros(k, dtype=bool)
         self._heard = np.zeros(k, dtype=bool)  # a transmission to it arrived last slot
         self._motion = np.zeros(k)
+        self._offset = np.zeros((k, 2))
+        self._moved = np.zeros(k, dtype=bool)
+        self._last_level = np.zeros(k, dtype=np.int64)
+        self._repositioned = np.zeros(k, dtype=bool)
+        self._reposition_failed = np.zeros(k, dtype=bool)
+        self._reposition_energy = np.zeros(k)
         self._completed_by = np.zeros(k, dtype=np.int64)
         self.cycle = 0
         self._metrics = FieldMetrics(robots=k, workable_cells=int(self.map.workable.sum()))
@@ -215,6 +258,7 @@ class FieldWorld:
         if len({tuple(c) for c in cells.tolist()}) != len(cells):
             raise ValueError("two robots cannot share a cell")
         self._pos = cells.copy()
+        self._offset[:] = 0.0
         return self.percepts()
 
     # --- knowledge --------------------------------------------------------------------------
@@ -233,19 +277,30 @@ class FieldWorld:
         return ready
 
     # --- one slot ---------------------------------------------------------------------------
-    def step(self, actions: Sequence[Action | None], *, observe: bool = True) -> FieldStep:
+    def step(
+        self,
+        actions: Sequence[Action | None],
+        *,
+        observe: bool = True,
+        policy: SlotPolicy | None = None,
+    ) -> FieldStep:
         """Advance one slot with ``actions[i]`` for robot ``i`` (``None``: stay, default
-        power). Power levels must lie in 0..L."""
+        power). Power levels must lie in 0..L. ``policy`` (the oracle) replaces the
+        actions' repositioning steps, once the task moves are made, and the links' power
+        levels, once the slot's channel is drawn."""
         cfg = self.config
         k = cfg.n_robots
         if len(actions) != k:
             raise ValueError(f"step needs one action per robot ({k}), got {len(actions)}")
         moves = np.zeros(k, dtype=np.int64)
+        repositions = np.zeros(k, dtype=np.int64)
         levels = np.full(k, cfg.power_level, dtype=np.int64)
         for i, action in enumerate(actions):
             if action is None:
                 continue
             moves[i] = int(action.move)
+            if action.reposition is not None:
+                repositions[i] = int(Move(action.reposition))
             if action.power_level is not None:
                 level = int(action.power_level)
                 if not 0 <= level <= cfg.power_levels:
@@ -256,8 +311,11 @@ class FieldWorld:
         powered = self._battery > 0
         moves[~powered] = 0
         moved = self._move(moves)
+        if policy is not None:
+            repositions = np.asarray(policy.repositions(self), dtype=np.int64)
+        self._reposition(repositions, moved)
         self._heard[:] = False
-        transmitted, delivered = self._radio(levels)
+        transmitted, delivered = self._radio(levels, policy)
         worked, finished = self._work(moves == 0)
         self._charge()
         self.cycle += 1
@@ -274,9 +332,28 @@ class FieldWorld:
             delivered=delivered,
             worked=worked,
             motion_energy_j=self._motion.copy(),
+            repositioned=self._repositioned.copy(),
+            reposition_energy_j=self._reposition_energy.copy(),
             finished=finished,
             done=self.done,
         )
+
+    def _reposition(self, steps: np.ndarray, moved: np.ndarray) -> None:
+        """Each robot that did not make a task move and has battery makes its
+        repositioning step if it stays within reach of its cell's centre (links.py)."""
+        reach = self.config.reach_m + 1e-9
+        want = (steps != 0) & ~moved & (self._battery > 0)
+        target = self._offset + self._steps[steps]
+        inside = (np.abs(target) <= reach).all(axis=1)
+        done = want & inside
+        energy = np.where(done, self._step_energy[steps], 0.0)
+        self._battery = np.maximum(self._battery - energy, 0.0)
+        self._offset[done] = target[done]
+        self._repositioned = done
+        self._reposition_failed = want & ~inside
+        self._reposition_energy = energy
+        self._metrics.reposition_energy_j += float(energy.sum())
+        self._metrics.repositions += int(done.sum())
 
     def _move(self, moves: np.ndarray) -> np.ndarray:
         cfg, k = self.config, self.config.n_robots
@@ -302,6 +379,8 @@ class FieldWorld:
         self._motion = energy
         self._battery = np.maximum(self._battery - energy, 0.0)
         self._pos = np.stack(np.divmod(final, cfg.cols), axis=1)
+        self._offset[moved] = 0.0  # a task move arrives at the cell's centre
+        self._moved = moved
         self._heading[tried] = moves[tried]
         self._move_failed = tried & ~moved
         self._metrics.motion_energy_j += float(energy.sum())
@@ -317,72 +396,103 @@ class FieldWorld:
         d = np.hypot(*(self._pos[crew] - self._pos[sender]).T)
         return int(crew[np.argmin(d)])
 
-    def _radio(self, levels: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        cfg, k = self.config, self.config.n_robots
-        transmitted = np.zeros(k, dtype=bool)
-        delivered = np.zeros(k, dtype=bool)
+    def _slot_links(self, levels: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(senders, receivers, interference mask) of the slot's transmissions. Stream:
+        every link of the pipeline whose two robots have battery (silent ones too, so a
+        slot draws the same channel numbers whatever the levels); otherwise every robot
+        with a queued message, battery and a level above 0, to the nearest robot of the
+        message's kind, all interfering."""
+        battery = self._battery
+        if self.config.transmission == "stream":
+            alive = (battery[self.link_sender] > 0) & (battery[self.link_receiver] > 0)
+            mask = self.co_channel[np.ix_(alive, alive)]
+            return self.link_sender[alive], self.link_receiver[alive], mask
         senders, receivers = [], []
-        for i in range(k):
-            if self._queues[i] and self._battery[i] > 0 and levels[i] > 0:
+        for i in range(self.config.n_robots):
+            if self._queues[i] and battery[i] > 0 and levels[i] > 0:
                 receiver = self._receiver(i, self._queues[i][0].to_kind)
                 if receiver is not None:
                     senders.append(i)
                     receivers.append(receiver)
+        s = np.array(senders, dtype=np.int64)
+        return s, np.array(receivers, dtype=np.int64), ~np.eye(len(s), dtype=bool)
+
+    def _message(self, sender: int, receiver: int) -> Message | None:
+        """The message a transmission from ``sender`` to ``receiver`` carries: the first
+        queued for the receiver's kind (stream), or the head of the queue."""
+        queue = self._queues[sender]
+        if self.config.transmission != "stream":
+            return queue[0]
+        kind = int(self.kinds[receiver])
+        return next((message for message in queue if message.to_kind == kind), None)
+
+    def _radio(
+        self, levels: np.ndarray, policy: SlotPolicy | None = None
+    ) -> tuple[np.ndarray, np.ndarray]:
+        cfg, k = self.config, self.config.n_robots
+        transmitted = np.zeros(k, dtype=bool)
+        delivered = np.zeros(k, dtype=bool)
         self._transmitted[:] = False
-        if not senders:
+        self._last_level[:] = 0
+        s, r, mask = self._slot_links(levels)
+        if not len(s):
             return transmitted, delivered
-        s = np.array(senders)
-        r = np.array(receivers)
-        power = cfg.radio.tx_power_dbm(levels[s])
-        tx_xy = self.metres(self._pos[s])
-        mask = ~np.eye(len(s), dtype=bool)
-        result = self.channel.measure(
+        tx_xy = self.antenna_xy(s)
+        slot = self.channel.draw_slot(
             tx_xy,
-            self.metres(self._pos[r]),
-            power,
+            self.antenna_xy(r),
             tx_xy,
-            power,
             link_ids=[(int(a), int(b)) for a, b in zip(s, r, strict=True)],
             interference_mask=mask,
             dt_s=cfg.slot_s,
         )
-        if cfg.transmission == "slot":  # the sender streams for the whole slot (the link's model)
-            energy = transmit_energy_j(
-                power, cfg.slot_s, cfg.radio.pa_efficiency, cfg.radio.circuit_power_w, cfg.slot_s
-            )
-        else:
+        level = levels[s] if policy is None else np.asarray(policy.levels(self, slot, mask))
+        sending = level > 0
+        power = cfg.radio.tx_power_dbm(level)
+        result = slot.measure(power, power)
+        self._last_level[s] = level
+        if cfg.transmission == "packet":
             energy = slot_transmit_energy_j(cfg.radio, power)
-        self._battery[s] = np.maximum(self._battery[s] - energy, 0.0)
+        else:  # the sender streams for the whole slot (the link's model)
+            radio = cfg.radio
+            energy = transmit_energy_j(
+                power, cfg.slot_s, radio.pa_efficiency, radio.circuit_power_w, cfg.slot_s
+            )
+        energy = np.where(sending, energy, 0.0)
+        np.subtract.at(self._battery, s, energy)
+        np.maximum(self._battery, 0.0, out=self._battery)
         m = self._metrics
         m.transmit_energy_j += float(energy.sum())
-        m.transmissions_attempted += len(s)
-        for j, i in enumerate(senders):
-            message = self._queues[i][0]
-            if message.attempts > 0:
-                m.retries += 1
-            message.attempts += 1
+        m.transmissions_attempted += int(sending.sum())
+        m.transmissions_succeeded += int((result.delivered & sending).sum())
+        if cfg.transmission == "packet":
+            m.delivered_bits += float(result.delivered_bits[sending].sum())
+        else:  # expected goodput of the slot's stream
+            m.delivered_bits += cfg.bits_per_slot * float(result.success_probability[sending].sum())
+        for j in reversed(range(len(s))):  # the first link of a robot sets its readings
+            i, rx = int(s[j]), int(r[j])
+            if not sending[j]:
+                continue
             ok = bool(result.delivered[j])
-            if ok:
-                self._queues[i].popleft()
-                self._told[message.to_kind, message.task][message.cell] = True
-                m.transmissions_succeeded += 1
-                m.messages_delivered += 1
-                if cfg.transmission == "packet":
-                    m.delivered_bits += float(result.delivered_bits[j])
-            if cfg.transmission == "slot":  # expected goodput of the slot's stream
-                m.delivered_bits += cfg.bits_per_slot * float(result.success_probability[j])
+            message = self._message(i, rx)
+            if message is not None:
+                if message.attempts > 0:
+                    m.retries += 1
+                message.attempts += 1
+                if ok:
+                    self._queues[i].remove(message)
+                    self._told[message.to_kind, message.task][message.cell] = True
+                    m.messages_delivered += 1
             transmitted[i] = True
             delivered[i] = ok
             self._rssi[i] = float(result.rssi_dbm[j])
             self._sinr[i] = max(float(result.sinr_db[j]), cfg.sinr_floor_db)
             self._delivered[i] = ok
             self._last_failed[i] = not ok
-            rx = receivers[j]
-            if not self._heard[rx]:  # of several senders to one robot, the first counts
-                self._heard[rx] = True
-                self._rx_rssi[rx] = self._rssi[i]
-                self._rx_sinr[rx] = self._sinr[i]
-                self._rx_delivered[rx] = ok
+            self._heard[rx] = True
+            self._rx_rssi[rx] = self._rssi[i]
+            self._rx_sinr[rx] = self._sinr[i]
+            self._rx_delivered[rx] = ok
         self._transmitted[:] = transmitted
         return transmitted, delivered
 
@@ -444,15 +554,20 @@ class FieldWorld:
         ``on_charger``, ``nearest_task`` and ``nearest_charger`` ((dr, dc) offsets of the
         nearest cell it knows is ready for its task, and of the nearest charger, or None),
         ``known_tasks`` (offsets of every cell its crew knows is ready for its task),
-        ``incoming`` (queued messages whose receiver it is now), ``heard`` (a transmission
-        addressed to it arrived last slot) and ``reception`` (its reading of the latest
-        such transmission: RSSI, SINR, delivered)."""
+        ``incoming`` (transmissions waiting for it now: its live links as a receiver in
+        the stream mode, else queued messages whose receiver it is), ``sends`` (it
+        transmits this slot at a level above 0), ``repositioned`` and
+        ``reposition_failed`` (its repositioning step of last slot was made, or refused
+        at the edge of its reach), ``heard`` (a transmission addressed to it arrived
+        last slot) and ``reception`` (its reading of the latest such transmission: RSSI,
+        SINR, delivered)."""
         cfg, pad, r = self.config, self._pad, self.config.radius
         views = self._views()
         occupancy = np.full(self._static.shape, -1, dtype=np.int64)
         occupancy[self._pos[:, 0] + pad, self._pos[:, 1] + pad] = np.arange(cfg.n_robots)
         ready_cells = [np.argwhere(self.ready_known(kind)) for kind in range(len(views))]
         incoming = self.incoming()
+        sends = self.sends()
         out = []
         for i in range(cfg.n_robots):
             kind = int(self.kinds[i])
@@ -478,6 +593,9 @@ class FieldWorld:
                     (int(dr), int(dc)) for dr, dc in (ready_cells[kind] - self._pos[i])
                 ),
                 "incoming": int(incoming[i]),
+                "sends": bool(sends[i]),
+                "repositioned": bool(self._repositioned[i]),
+                "reposition_failed": bool(self._reposition_failed[i]),
                 "heard": bool(self._heard[i]),
                 "reception": RadioReading(
                     float(self._rx_rssi[i]), float(self._rx_sinr[i]), bool(self._rx_delivered[i])
@@ -506,14 +624,45 @@ class FieldWorld:
         return out
 
     def incoming(self) -> np.ndarray:
-        """(robots,) messages at the head of a queue whose receiver is each robot now."""
+        """(robots,) transmissions waiting for each robot now: the links to it whose two
+        robots have battery (stream), or queued messages at the head of a queue whose
+        receiver it is."""
         count = np.zeros(self.config.n_robots, dtype=np.int64)
+        if self.config.transmission == "stream":
+            alive = (self._battery[self.link_sender] > 0) & (self._battery[self.link_receiver] > 0)
+            np.add.at(count, self.link_receiver[alive], 1)
+            return count
         for i, queue in enumerate(self._queues):
             if queue and self._battery[i] > 0:
                 receiver = self._receiver(i, queue[0].to_kind)
                 if receiver is not None:
                     count[receiver] += 1
         return count
+
+    def sends(self) -> np.ndarray:
+        """(robots,) whether each robot transmits this slot if its level is above 0: it
+        has a live link to stream on (stream), or a queued message and battery."""
+        if self.config.transmission == "stream":
+            out = np.zeros(self.config.n_robots, dtype=bool)
+            alive = (self._battery[self.link_sender] > 0) & (self._battery[self.link_receiver] > 0)
+            out[self.link_sender[alive]] = True
+            return out
+        return np.array([bool(q) for q in self._queues]) & (self._battery > 0)
+
+    @property
+    def moved_last(self) -> np.ndarray:
+        """(robots,) whether each robot made a task move in the latest slot."""
+        return self._moved.copy()
+
+    @property
+    def last_levels(self) -> np.ndarray:
+        """(robots,) the power level of each robot's latest transmission (0: none)."""
+        return self._last_level.copy()
+
+    @property
+    def offsets(self) -> np.ndarray:
+        """(robots, 2) each antenna's [x, y] offset from its cell's centre (m)."""
+        return self._offset.copy()
 
     # --- state ------------------------------------------------------------------------------
     @property

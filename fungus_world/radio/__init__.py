@@ -6,7 +6,13 @@ Scenarios build a :class:`RadioConfig`, create one :class:`RadioChannel` per epi
 world, and call :meth:`RadioChannel.measure` once a slot.
 """
 
-from fungus_world.radio.channel import FoliageDepth, LinkMeasurement, RadioChannel, TerrainHeight
+from fungus_world.radio.channel import (
+    FoliageDepth,
+    LinkMeasurement,
+    RadioChannel,
+    SlotChannel,
+    TerrainHeight,
+)
 from fungus_world.radio.config import RadioConfig
 from fungus_world.radio.energy import (
     motion_energy_j,
@@ -58,6 +64,7 @@ __all__ = [
     "FadingProcess",
     "FoliageDepth",
     "LinkMeasurement",
+    "SlotChannel",
     "RadioChannel",
     "RadioConfig",
     "RegularGrid",

@@ -79,6 +79,9 @@ class Action:
         move: where to step; the world refuses illegal steps (the robot stays).
         power_level: transmit power index for worlds with a radio; ``None`` elsewhere.
         perception_radius: a request to change the perception window from next cycle on.
+        reposition: for worlds with a radio, a short repositioning step beside ``move``
+            (the direction of a step on the link's scale, far shorter than a move), or
+            ``None``; the world decides its length, bounds and cost.
         decision_cost: energy the mind spent deciding (the artificial-economics
             "cost of decision making"); a world may charge it.
     """
@@ -86,6 +89,7 @@ class Action:
     move: Move = Move.STAY
     power_level: int | None = None
     perception_radius: int | None = None
+    reposition: Move | None = None
     decision_cost: float = 0.0
 
 

@@ -28,7 +28,7 @@ NO_CHANGES: Mapping[str, Any] = MappingProxyType({})
 _STEPS = {move: Action(move=move) for move in Move}
 """An :class:`Action` per move (actions are immutable, so proposals can share them)."""
 
-BODY_PARAMETERS = ("perception_radius", "power_level")
+BODY_PARAMETERS = ("perception_radius", "power_level", "reposition")
 """What an agent may ask of the body (``"body.<name>"`` adjustments, :meth:`MindState.request`)."""
 
 

@@ -378,6 +378,7 @@ class Mind:
             move=move,
             power_level=power,
             perception_radius=body.get("perception_radius"),
+            reposition=body.get("reposition"),
             decision_cost=cost,
         )
 

@@ -134,7 +134,7 @@ def test_every_arm_runs_and_keeps_its_learners_across_iterations(arm):
     assert s["delivery_ratio"] == pytest.approx(total.messages_delivered / total.messages_created)
     assert 0.0 <= s["success_rate"] <= 1.0 and s["wall_time_s"] > 0
     assert all(isinstance(v, (int, float, str)) for v in s.values())
-    if arm == "full-power":
+    if arm in ("full-power", "oracle"):
         assert result.learners == [] and s["link_moves"] == 0 and s["learner_memory_bytes"] == 0
         return
     kinds = {"madqrl": MADQRLLearner, "random": UniformChoice}
