@@ -26,11 +26,13 @@ from typing import Any, ClassVar, Literal
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 from fungus_world.errors import ConfigError
-from fungus_world.field import FieldConfig
+from fungus_world.field import FIELD_ARMS, FieldConfig
 from fungus_world.link import ARMS, LinkConfig, deep_merge
 from fungus_world.loading import LoadableConfig, read_table
 
 SCENARIOS: tuple[str, ...] = ("link", "field")
+SCENARIO_ARMS: dict[str, tuple[str, ...]] = {"link": ARMS, "field": FIELD_ARMS}
+"""The arms each scenario can run (the field's include its oracle)."""
 
 DEFAULT_SEEDS: dict[str, int] = {"link": 7, "field": 10}
 """Seeds of a scenario's default run, sized so that it takes at most 10 minutes on 2 cores
@@ -41,17 +43,18 @@ PAPER_FIELD: dict[str, Any] = {
     "rows": 10,
     "cols": 10,
     "chargers": 2,
-    "slots": 50,
+    "slots": 30,
     "tasks": [
-        {"name": "ploughing", "robots": 1, "base_slots": 6, "moisture_factor": -1.0},
-        {"name": "levelling", "robots": 1, "base_slots": 4, "slope_factor": 5.0},
-        {"name": "manuring", "robots": 1, "base_slots": 2},
-        {"name": "sowing", "robots": 1, "base_slots": 3},
+        {"name": "ploughing", "robots": 2, "base_slots": 6, "moisture_factor": -1.0},
+        {"name": "levelling", "robots": 2, "base_slots": 4, "slope_factor": 5.0},
+        {"name": "manuring", "robots": 2, "base_slots": 2},
+        {"name": "sowing", "robots": 2, "base_slots": 3},
     ],
 }
-"""The field of the experiment: the paper's 1000 m x 1000 m on 10 x 10 cells of 100 m, one
-robot per task of the paper's four, 2 chargers, T = 50 slots (ours: the paper gives no
-grid, robot count or slot count)."""
+"""The field of the experiment: the paper's 1000 m x 1000 m on 10 x 10 cells of 100 m, two
+robots per task of the paper's four (so the two pairs of each pipeline edge share a
+channel and interfere), 2 chargers, T = 30 slots of 100 s (ours: the paper gives no grid,
+robot count or slot count; sized so that the default run fits 10 minutes on 2 cores)."""
 
 
 class PaperExperiment(LoadableConfig, BaseModel):
@@ -76,14 +79,27 @@ class PaperExperiment(LoadableConfig, BaseModel):
         "largest. An iteration is an episode of T slots; learners persist across them.",
     )
     root_seed: int = Field(0, ge=0, description="The seeds split from this one.")
-    arms: list[str] = Field(list(ARMS), min_length=2, description="Arms to compare.")
+    arms: list[str] = Field(
+        list(ARMS),
+        min_length=2,
+        description="Arms to compare. Not given: every arm of the scenario (SCENARIO_ARMS).",
+    )
     link: dict[str, Any] = Field(
         default_factory=dict, description="LinkConfig fields over the preset's values."
     )
     field: dict[str, Any] = Field(
         default_factory=lambda: dict(PAPER_FIELD),
-        description="FieldConfig fields over the preset's values (default: PAPER_FIELD).",
+        description="FieldConfig fields over the preset's values, laid over PAPER_FIELD "
+        "(the experiment's field) key by key.",
     )
+
+    @field_validator("field", mode="before")
+    @classmethod
+    def _over_paper_field(cls, value: Any) -> Any:
+        """A field table changes only what it names of PAPER_FIELD."""
+        if isinstance(value, Mapping):
+            return deep_merge(PAPER_FIELD, value)
+        return value
 
     @model_validator(mode="before")
     @classmethod
@@ -92,6 +108,9 @@ class PaperExperiment(LoadableConfig, BaseModel):
         if isinstance(data, Mapping) and data.get("seeds") is None:
             data = dict(data)
             data["seeds"] = DEFAULT_SEEDS.get(data.get("scenario", "field"), 10)
+        if isinstance(data, Mapping) and data.get("arms") is None:
+            data = dict(data)
+            data["arms"] = list(SCENARIO_ARMS.get(data.get("scenario", "field"), ARMS))
         return data
 
     @field_validator("iterations")
@@ -106,12 +125,20 @@ class PaperExperiment(LoadableConfig, BaseModel):
     @field_validator("arms")
     @classmethod
     def _known_arms(cls, value: list[str]) -> list[str]:
-        unknown = [arm for arm in value if arm not in ARMS]
-        if unknown:
-            raise ValueError(f"unknown arm {unknown[0]!r}; use some of {', '.join(ARMS)}")
         if len(set(value)) != len(value):
             raise ValueError("an arm is listed twice")
         return value
+
+    @model_validator(mode="after")
+    def _scenario_arms(self) -> PaperExperiment:
+        known = SCENARIO_ARMS[self.scenario]
+        unknown = [arm for arm in self.arms if arm not in known]
+        if unknown:
+            raise ValueError(
+                f"arms: unknown arm {unknown[0]!r} in the {self.scenario}; use some of "
+                f"{', '.join(known)}"
+            )
+        return self
 
     @model_validator(mode="after")
     def _scenario_config_valid(self) -> PaperExperiment:

@@ -74,6 +74,7 @@ LABELS = {
     "qlearning-compact": "Q-learning, compact table",
     "full-power": "full power, no learner",
     "random": "random",
+    "oracle": "oracle (knows the channel)",
 }
 
 

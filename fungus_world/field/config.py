@@ -27,7 +27,12 @@ from fungus_world.link.presets import (
     PresetConfig,
     tuned_epsilon,
 )
-from fungus_world.radio import RadioConfig
+from fungus_world.radio import (
+    RadioConfig,
+    move_energy_j,
+    slot_transmit_energy_j,
+    transmit_energy_j,
+)
 
 
 class TaskSpec(BaseModel):
@@ -350,6 +355,55 @@ class FieldConfig(PresetConfig, BaseModel):
         index = {name: i for i, name in enumerate(self.task_names)}
         edges = [(index[a], index[b]) for a, b in self.edges]
         return pipeline_links([t.robots for t in self.tasks], edges)
+
+    @property
+    def full_slot_energy_j(self) -> float:
+        """E_slot: what a slot of streaming at full power costs (amplifier + circuit)."""
+        radio = self.radio
+        if self.transmission == "packet":
+            return float(slot_transmit_energy_j(radio, radio.max_tx_power_dbm))
+        return float(
+            transmit_energy_j(
+                radio.max_tx_power_dbm,
+                self.slot_s,
+                radio.pa_efficiency,
+                radio.circuit_power_w,
+                self.slot_s,
+            )
+        )
+
+    @property
+    def move_energy_j(self) -> float:
+        """E_move: one move of the receiver's mobility mode (a repositioning step, or a
+        task cell)."""
+        if self.minds.mobility == "reposition":
+            return float(move_energy_j(self.radio, self.reposition_m))
+        return float(move_energy_j(self.radio, min(self.cell_size_m)))
+
+    @property
+    def move_cost_db(self) -> float:
+        """D_S: ``minds.move_cost_db``, else slot_value_db * E_move / E_slot."""
+        if self.minds.move_cost_db is not None:
+            return self.minds.move_cost_db
+        return self.minds.slot_value_db * self.move_energy_j / self.full_slot_energy_j
+
+    @property
+    def power_cost_mbps(self) -> float:
+        """D_U': ``minds.power_cost_mbps``, else R * (E_PA / L) / E_slot."""
+        if self.minds.power_cost_mbps is not None:
+            return self.minds.power_cost_mbps
+        radio = self.radio
+        airtime = radio.packet_airtime_s if self.transmission == "packet" else self.slot_s
+        amplifier = float(transmit_energy_j(radio.max_tx_power_dbm, airtime, radio.pa_efficiency))
+        rate = radio.bit_rate_bps / 1e6
+        return rate * amplifier / self.power_levels / self.full_slot_energy_j
+
+    @property
+    def resolved_minds(self) -> FieldMinds:
+        """``minds`` with D_S and D_U' filled in from this field's energies."""
+        return self.minds.model_copy(
+            update={"move_cost_db": self.move_cost_db, "power_cost_mbps": self.power_cost_mbps}
+        )
 
     @property
     def power_levels(self) -> int:

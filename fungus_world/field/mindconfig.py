@@ -67,11 +67,14 @@ class FieldMinds(BaseModel):
     deliberative: bool = Field(
         True, description="Include the BDI layer (Fig. 1 has one; False: the old minds)."
     )
-    mobility: Literal["receiver", "sender"] = Field(
-        "receiver",
-        description="Who learns to move for the link: 'receiver' (robot B of Algorithm 1: "
-        "the robot a message waits for, every such slot) or 'sender' (the sender, after "
-        "its own failed transmission; the minds before they followed the paper).",
+    mobility: Literal["reposition", "receiver", "sender"] = Field(
+        "reposition",
+        description="Who learns to move for the link, and how: 'reposition' (robot B of "
+        "Algorithm 1: every slot a transmission for it waits, the receiver picks stay or "
+        "a repositioning step of the world's reposition_m, beside its task driving), "
+        "'receiver' (the receiver, with task-cell moves that stop its work) or 'sender' "
+        "(the sender, after its own failed transmission; the minds before they followed "
+        "the paper).",
     )
     silent_level: bool = Field(
         False,
@@ -86,11 +89,31 @@ class FieldMinds(BaseModel):
     power_cost_db: float = Field(
         0.1, ge=0, description="D_U per power level (dB) of 'sinr'; ours, D_U L = 5 dB."
     )
-    power_cost_mbps: float = Field(
-        0.01, ge=0, description="D_U' per power level (Mb/s) of 'rate'; ours, as in the link."
+    power_cost_mbps: float | None = Field(
+        None,
+        ge=0,
+        description="D_U' per power level (Mb/s) of 'rate'. None: D_U' = R * (E_PA / L) / "
+        "E_slot, with R the link rate, E_PA the amplifier's energy of a full-power slot "
+        "(P_max T / eta) and E_slot the whole full-power slot's (E_PA + circuit): a "
+        "level's energy priced at the bit rate a full-power slot buys per joule, so that "
+        "R [ack] - D_U' y is the slot's bits less what its energy costs at full power's "
+        "bits per joule, up to a constant (0.024 Mb/s for the field's radio). Ours.",
     )
-    move_cost_db: float = Field(
-        10.0, ge=0, description="D_S, the cost of a link move (dB); ours, as in the link."
+    move_cost_db: float | None = Field(
+        None,
+        ge=0,
+        description="D_S, the cost of a link move in the receiver's utility (dB). None: "
+        "D_S = slot_value_db * E_move / E_slot, the energy of one move (a repositioning "
+        "step of reposition_m, or a task cell for the other mobility modes) in full-power "
+        "slots of streaming, each worth slot_value_db. Ours.",
+    )
+    slot_value_db: float = Field(
+        1.08,
+        ge=0,
+        description="What the energy of one full-power slot of streaming is worth in the "
+        "receiver's SINR utility (dB), for D_S. 1.08 dB gives the link scenario's "
+        "D_S = 10 dB for its 77 J step against 8.33 J slots; in the field (a 77 J step "
+        "against 83.3 J slots) D_S = 1.0 dB. Ours.",
     )
     low_battery: float = Field(
         0.3, gt=0, lt=1, description="Head for a charger at this battery fraction; ours."

@@ -154,7 +154,9 @@ def field_mind(
             "qlearning-compact" or "uniform" (random choices at the same moments).
         seed: seeds the mind's generator and its learners.
         minds: the settings (layers, D_U, D_S, battery rules, learners); default
-            :class:`FieldMinds` (the paper preset).
+            :class:`FieldMinds` (the paper preset). D_S and D_U' left to their formulas
+            (None) are those of the default field; a runner passes
+            :attr:`FieldConfig.resolved_minds`.
         power_levels: L of the world's radio.
         move_energy_per_cell_j: what a one-cell move costs, for the BDI layer's battery
             reserve.
@@ -167,6 +169,10 @@ def field_mind(
     if learner_kind not in CHOOSERS:
         raise ValueError(f"unknown learner kind {learner_kind!r}; use one of {', '.join(CHOOSERS)}")
     m = minds if minds is not None else FieldMinds()
+    if m.move_cost_db is None or m.power_cost_mbps is None:  # the default field's energies
+        from fungus_world.field.config import FieldConfig
+
+        m = FieldConfig(minds=m).resolved_minds
     sequence = seed if isinstance(seed, np.random.SeedSequence) else np.random.SeedSequence(seed)
     mind_seq, power_seq, mobility_seq = sequence.spawn(3)
     layers = [
@@ -211,10 +217,17 @@ def field_mind(
             rate_mbps=link_rate_mbps if m.transmitter_utility == "rate" else None,
             power_cost_mbps=m.power_cost_mbps,
         )
-        mover_class = ReceiverMobilityLearner if m.mobility == "receiver" else LinkMobilityLearner
-        mobility = mover_class(
-            choosers[1], move_cost_db=m.move_cost_db, sinr_floor_db=sinr_floor_db
-        )
+        if m.mobility == "sender":
+            mobility = LinkMobilityLearner(
+                choosers[1], move_cost_db=m.move_cost_db, sinr_floor_db=sinr_floor_db
+            )
+        else:
+            mobility = ReceiverMobilityLearner(
+                choosers[1],
+                move_cost_db=m.move_cost_db,
+                sinr_floor_db=sinr_floor_db,
+                reposition=m.mobility == "reposition",
+            )
         layers.append(Layer("learning", [power, mobility]))
     name = f"field-{level}" if level != "learning" else f"field-{learner_kind}"
     return Mind(layers, name=name, seed=mind_seq, record_trace=record_trace)

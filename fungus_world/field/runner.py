@@ -167,7 +167,7 @@ def run_field(
     world = FieldWorld(cfg, seed=int(world_seq.generate_state(1)[0]))
     cell = float(move_energy_j(cfg.radio, min(cfg.cell_size_m)))
     options: dict[str, Any] = {
-        "minds": cfg.minds,
+        "minds": cfg.resolved_minds,
         "power_levels": cfg.power_levels,
         "sinr_floor_db": cfg.sinr_floor_db,
         "move_energy_per_cell_j": cell,

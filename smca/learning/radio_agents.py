@@ -8,9 +8,11 @@ slot observation t(l) = [RSSI, SINR] of the robot's last transmission (``percept
   of every slot in which the robot has a message to send; utility v = SINR - D_U * level
   (notes 1.5).
 - :class:`ReceiverMobilityLearner` is robot B of Algorithm 1: every slot in which a
-  message for the robot waits, it chooses from its reading of what it receives whether to
-  make a link move (one of the 8 moves) or not (action 0: "if y != 0 then move", so the
-  lower layers steer); utility v = SINR - D_S * [moved] (eq. 7).
+  transmission for the robot waits (every slot, where its link streams every slot), it
+  chooses from its reading of what it receives whether to move (one of the 8 moves: a
+  link move, or a short repositioning step asked of the body beside the task's move) or
+  not (action 0: "if y != 0 then move", so the lower layers steer); utility
+  v = SINR - D_S * [moved] (eq. 7).
 - :class:`LinkMobilityLearner` is the sender-side variant: stay or one of the 8 moves,
   only when a message is pending and the robot's own last transmission failed.
 
@@ -21,10 +23,12 @@ the move, the mind's action carries that level; in a cycle with nothing to send 
 no request and the world uses its own default level.
 
 What a world must put in the percept: ``radio`` (the last transmission's reading) and, in
-``extras``, ``pending_messages`` (queued messages), ``transmitted`` (whether the robot
-sent last slot) and ``last_tx_failed``; for the receiver, ``incoming`` (messages waiting
-for it), ``heard`` (a transmission to it arrived last slot) and ``reception`` (its
-reading of the latest one). Missing extras mean "always sending", "nothing incoming".
+``extras``, ``pending_messages`` (queued messages) or ``sends`` (it transmits this slot),
+``transmitted`` (whether the robot sent last slot) and ``last_tx_failed``; for the
+receiver, ``incoming`` (transmissions waiting for it), ``heard`` (a transmission to it
+arrived last slot), ``reception`` (its reading of the latest one) and, for repositioning,
+``repositioned`` (its step was made). Missing extras mean "always sending", "nothing
+incoming".
 """
 
 from __future__ import annotations
@@ -118,7 +122,10 @@ class TransmitPowerLearner(RadioLearningAgent):
         self.lowest_level = low
 
     def active(self, percept: Percept, state: MindState) -> bool:
-        return self.pending(percept) > 0
+        """Every slot the robot transmits: the world's ``sends`` where it says (a link
+        that streams every slot), else a queued message."""
+        sends = percept.extras.get("sends")
+        return bool(sends) if sends is not None else self.pending(percept) > 0
 
     def reward(self, before: Percept, after: Percept, state: MindState) -> float:
         assert self._last is not None
@@ -188,22 +195,32 @@ class LinkMobilityLearner(RadioMoveLearner):
 
 
 class ReceiverMobilityLearner(RadioMoveLearner):
-    """Robot B of Algorithm 1: every slot a message for the robot waits, it decides from
-    what it receives whether to make a link move (actions 1..8) or not (action 0).
+    """Robot B of Algorithm 1: every slot a transmission for the robot waits, it decides
+    from what it receives whether to move (actions 1..8) or not (action 0).
 
     Observation: its reading [RSSI, SINR] of the latest transmission addressed to it.
     Reward v = SINR of the slot's transmission to it (the floor if none came) - D_S *
     [it moved]. Action 0 abstains, so the layers below steer (the robot goes on with its
-    task); a move dominates them. :attr:`chose_move` tells whether it proposed a move this
-    cycle (so a scenario can count the energy of the moves the learner chose).
+    task). With ``reposition`` a move is a short repositioning step asked of the body
+    (:meth:`MindState.request`, ``"reposition"``) beside whatever move the layers below
+    choose, and it counts as made when the world says so (``extras["repositioned"]``);
+    without, a move is a step that dominates the layers below. :attr:`chose_move` tells
+    whether it chose a move this cycle (so a scenario can count the energy of the moves
+    the learner chose).
     """
 
     action_zero: ClassVar[str] = "no move"
 
     def __init__(
-        self, learner: Learner | Mapping[str, Any] | Any, name: str | None = None, **kw: Any
+        self,
+        learner: Learner | Mapping[str, Any] | Any,
+        name: str | None = None,
+        *,
+        reposition: bool = False,
+        **kw: Any,
     ) -> None:
         super().__init__(learner, name, **kw)
+        self.reposition = bool(reposition)
         self.chose_move = False
 
     def observation(self, percept: Percept, state: MindState) -> np.ndarray:
@@ -224,7 +241,10 @@ class ReceiverMobilityLearner(RadioMoveLearner):
         reading = after.extras.get("reception")
         heard = bool(after.extras.get("heard", False)) and reading is not None
         sinr = max(reading.sinr_db, self.sinr_floor_db) if heard else self.sinr_floor_db
-        moved = self._last[1] != 0 and before.position != after.position
+        if self.reposition:
+            moved = self._last[1] != 0 and bool(after.extras.get("repositioned", False))
+        else:
+            moved = self._last[1] != 0 and before.position != after.position
         return sinr - self.move_cost_db * moved
 
     def proposal(self, action: int, percept: Percept, state: MindState) -> Proposal | None:
@@ -235,4 +255,7 @@ class ReceiverMobilityLearner(RadioMoveLearner):
         reason = "receiving"
         if reading is not None:
             reason += f" at SINR {reading.sinr_db:.1f} dB"
+        if self.reposition:
+            state.request(self, "reposition", Move(action), reason)
+            return None
         return Proposal(reason=reason, action=Action(move=Move(action)))
