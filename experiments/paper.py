@@ -114,6 +114,9 @@ def _field_run(settings: dict[str, Any], arm: str, seed: int, iterations: int) -
         "messages_delivered": [m.messages_delivered for m in its],
         "attempts": [m.transmissions_attempted for m in its],
         "successes": [m.transmissions_succeeded for m in its],
+        "transmit_energy_j": [m.transmit_energy_j for m in its],
+        "move_energy_j": [m.move_energy_j for m in its],
+        "repositions": [m.repositions for m in its],
         "link_moves": [m.link_moves for m in its],
         "memory_bytes": [int(b) for b in result.memory_bytes],
         "pipeline_completion": [m.pipeline_completion for m in its],
@@ -180,6 +183,7 @@ def run_paper(
     progress: bool = True,
 ) -> dict[str, Any]:
     """Run (or resume) the sweep into ``out``; write the summary, report and figures."""
+    from smca_experiments.field_report import field_summary
     from smca_experiments.paper_report import write_outputs
     from smca_experiments.paper_summary import summarise_paper
 
@@ -196,6 +200,8 @@ def run_paper(
         progress=progress,
     )
     summary = summarise_paper(records, experiment)
+    if experiment.scenario == "field":
+        summary["field"] = field_summary(records, experiment.arms, experiment.iterations)
     summary["meta"] = {
         "quick": quick,
         "experiment": experiment.model_dump(mode="json"),

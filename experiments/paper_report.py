@@ -13,6 +13,7 @@ import math
 from pathlib import Path
 from typing import Any
 
+from smca_experiments.field_report import field_markdown
 from smca_experiments.paper_summary import METRIC, METRICS, PAPER_CLAIMS, improvement
 from smca_experiments.report import atomic_write_text, write_json
 
@@ -133,6 +134,8 @@ def markdown_report(summary: dict[str, Any]) -> str:
             + f" (utility {settings.get('interferer_utility')}).",
             "",
         ]
+    if "field" in summary:
+        lines.append(field_markdown(summary["field"], labels))
     lines += [
         "## Files",
         "",

@@ -381,22 +381,26 @@ class FieldConfig(PresetConfig, BaseModel):
         return float(move_energy_j(self.radio, min(self.cell_size_m)))
 
     @property
+    def amplifier_slot_energy_j(self) -> float:
+        """E_PA: what the amplifier draws in a slot at full power (P_max T / eta)."""
+        radio = self.radio
+        airtime = radio.packet_airtime_s if self.transmission == "packet" else self.slot_s
+        return float(transmit_energy_j(radio.max_tx_power_dbm, airtime, radio.pa_efficiency))
+
+    @property
     def move_cost_db(self) -> float:
-        """D_S: ``minds.move_cost_db``, else slot_value_db * E_move / E_slot."""
+        """D_S: ``minds.move_cost_db``, else E_move / (E_PA ln(10) / 10)."""
         if self.minds.move_cost_db is not None:
             return self.minds.move_cost_db
-        return self.minds.slot_value_db * self.move_energy_j / self.full_slot_energy_j
+        return self.move_energy_j / (self.amplifier_slot_energy_j * np.log(10.0) / 10.0)
 
     @property
     def power_cost_mbps(self) -> float:
         """D_U': ``minds.power_cost_mbps``, else R * (E_PA / L) / E_slot."""
         if self.minds.power_cost_mbps is not None:
             return self.minds.power_cost_mbps
-        radio = self.radio
-        airtime = radio.packet_airtime_s if self.transmission == "packet" else self.slot_s
-        amplifier = float(transmit_energy_j(radio.max_tx_power_dbm, airtime, radio.pa_efficiency))
-        rate = radio.bit_rate_bps / 1e6
-        return rate * amplifier / self.power_levels / self.full_slot_energy_j
+        rate = self.radio.bit_rate_bps / 1e6
+        return rate * self.amplifier_slot_energy_j / self.power_levels / self.full_slot_energy_j
 
     @property
     def resolved_minds(self) -> FieldMinds:

@@ -103,17 +103,12 @@ class FieldMinds(BaseModel):
         None,
         ge=0,
         description="D_S, the cost of a link move in the receiver's utility (dB). None: "
-        "D_S = slot_value_db * E_move / E_slot, the energy of one move (a repositioning "
-        "step of reposition_m, or a task cell for the other mobility modes) in full-power "
-        "slots of streaming, each worth slot_value_db. Ours.",
-    )
-    slot_value_db: float = Field(
-        1.08,
-        ge=0,
-        description="What the energy of one full-power slot of streaming is worth in the "
-        "receiver's SINR utility (dB), for D_S. 1.08 dB gives the link scenario's "
-        "D_S = 10 dB for its 77 J step against 8.33 J slots; in the field (a 77 J step "
-        "against 83.3 J slots) D_S = 1.0 dB. Ours.",
+        "D_S = E_move / (E_PA ln(10) / 10), the dB-slots of transmit power the move's "
+        "energy would buy at full power: one dB more for one slot costs E_PA ln(10) / 10 "
+        "joules there, E_PA being the amplifier's energy of a full-power slot "
+        "(P_max T / eta) and E_move the energy of one move (a repositioning step of "
+        "reposition_m, or a task cell for the other mobility modes). 10.0 dB for the "
+        "field's 10 m step (76.9 J) against E_PA = 33.3 J. Ours.",
     )
     low_battery: float = Field(
         0.3, gt=0, lt=1, description="Head for a charger at this battery fraction; ours."

@@ -281,8 +281,11 @@ def test_d_s_and_d_u_follow_from_the_energies():
     assert cfg.full_slot_energy_j == pytest.approx(slot) == pytest.approx(83.333, abs=1e-3)
     step = float(move_energy_j(radio, 10.0))
     assert cfg.move_energy_j == pytest.approx(step) == pytest.approx(76.9)
-    assert cfg.move_cost_db == pytest.approx(1.08 * step / slot)
     amplifier = 0.1 * 100.0 / radio.pa_efficiency  # 100 mW for 100 s through the PA
+    assert cfg.amplifier_slot_energy_j == pytest.approx(amplifier)
+    # one dB more at full power for one slot costs amplifier * ln(10) / 10 joules
+    assert cfg.move_cost_db == pytest.approx(step / (amplifier * np.log(10) / 10))
+    assert cfg.move_cost_db == pytest.approx(10.0, abs=0.05)
     assert cfg.power_cost_mbps == pytest.approx(3.0 * amplifier / 50 / slot)
     given = cfg.updated(minds={"move_cost_db": 4.0, "power_cost_mbps": 0.05})
     assert given.move_cost_db == 4.0 and given.power_cost_mbps == 0.05
