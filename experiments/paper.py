@@ -117,6 +117,7 @@ def _field_run(settings: dict[str, Any], arm: str, seed: int, iterations: int) -
         "transmit_energy_j": [m.transmit_energy_j for m in its],
         "move_energy_j": [m.move_energy_j for m in its],
         "repositions": [m.repositions for m in its],
+        "mean_power_level": [m.mean_power_level for m in its],
         "link_moves": [m.link_moves for m in its],
         "memory_bytes": [int(b) for b in result.memory_bytes],
         "pipeline_completion": [m.pipeline_completion for m in its],

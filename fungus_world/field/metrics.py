@@ -37,6 +37,8 @@ class FieldMetrics:
     messages_pending: int = 0
     transmissions_attempted: int = 0
     transmissions_succeeded: int = 0
+    power_level_sum: int = 0
+    """Sum of the power levels of the attempted transmissions."""
     retries: int = 0
     """Attempts that resent a message whose earlier attempt failed."""
     delivered_bits: float = 0.0
@@ -107,6 +109,12 @@ class FieldMetrics:
         return self.messages_delivered / n if n else 0.0
 
     @property
+    def mean_power_level(self) -> float:
+        """Mean power level (0..L) of the attempted transmissions (0 when none)."""
+        n = self.transmissions_attempted
+        return self.power_level_sum / n if n else 0.0
+
+    @property
     def success_rate(self) -> float:
         """Successful transmissions / attempted transmissions."""
         n = self.transmissions_attempted
@@ -130,6 +138,7 @@ class FieldMetrics:
             energy_efficiency=self.energy_efficiency,
             delivery_ratio=self.delivery_ratio,
             success_rate=self.success_rate,
+            mean_power_level=self.mean_power_level,
         )
         return out
 

@@ -221,6 +221,7 @@ class FieldWorld:
         self._rssi = np.full(k, noise)
         self._sinr = np.full(k, cfg.sinr_floor_db)
         self._delivered = np.zeros(k, dtype=bool)
+        self._fraction = np.zeros(k)
         self._transmitted = np.zeros(k, dtype=bool)
         self._last_failed = np.zeros(k, dtype=bool)
         self._move_failed = np.zeros(k, dtype=bool)
@@ -434,6 +435,7 @@ class FieldWorld:
         delivered = np.zeros(k, dtype=bool)
         self._transmitted[:] = False
         self._last_level[:] = 0
+        self._fraction[:] = 0.0
         s, r, mask = self._slot_links(levels)
         if not len(s):
             return transmitted, delivered
@@ -464,6 +466,7 @@ class FieldWorld:
         m = self._metrics
         m.transmit_energy_j += float(energy.sum())
         m.transmissions_attempted += int(sending.sum())
+        m.power_level_sum += int(level[sending].sum())
         m.transmissions_succeeded += int((result.delivered & sending).sum())
         if cfg.transmission == "packet":
             m.delivered_bits += float(result.delivered_bits[sending].sum())
@@ -488,6 +491,7 @@ class FieldWorld:
             self._rssi[i] = float(result.rssi_dbm[j])
             self._sinr[i] = max(float(result.sinr_db[j]), cfg.sinr_floor_db)
             self._delivered[i] = ok
+            self._fraction[i] = float(result.success_probability[j])
             self._last_failed[i] = not ok
             self._heard[rx] = True
             self._rx_rssi[rx] = self._rssi[i]
@@ -554,7 +558,9 @@ class FieldWorld:
         ``on_charger``, ``nearest_task`` and ``nearest_charger`` ((dr, dc) offsets of the
         nearest cell it knows is ready for its task, and of the nearest charger, or None),
         ``known_tasks`` (offsets of every cell its crew knows is ready for its task),
-        ``incoming`` (transmissions waiting for it now: its live links as a receiver in
+        ``delivered_fraction`` (stream: the share of its last slot's stream the receiver
+        acknowledged on the feedback channel, the slot's packet success probability; None
+        otherwise), ``incoming`` (transmissions waiting for it now: its live links as a receiver in
         the stream mode, else queued messages whose receiver it is), ``sends`` (it
         transmits this slot at a level above 0), ``repositioned`` and
         ``reposition_failed`` (its repositioning step of last slot was made, or refused
@@ -568,6 +574,7 @@ class FieldWorld:
         ready_cells = [np.argwhere(self.ready_known(kind)) for kind in range(len(views))]
         incoming = self.incoming()
         sends = self.sends()
+        stream = cfg.transmission == "stream"
         out = []
         for i in range(cfg.n_robots):
             kind = int(self.kinds[i])
@@ -584,6 +591,7 @@ class FieldWorld:
                 "task": self.task_names[kind],
                 "pending_messages": len(self._queues[i]),
                 "transmitted": bool(self._transmitted[i]),
+                "delivered_fraction": float(self._fraction[i]) if stream else None,
                 "last_tx_failed": bool(self._last_failed[i]),
                 "move_failed": bool(self._move_failed[i]),
                 "on_charger": bool(self.map.cells[row, col] == CHARGER),

@@ -87,9 +87,11 @@ class TransmitPowerLearner(RadioLearningAgent):
     """Learns the transmit power level (0..L) of each slot with a message to send.
 
     Reward v = SINR - ``power_cost_db`` * level (a silent slot earns the SINR floor), or,
-    with ``rate_mbps``, v = rate_mbps * [acknowledged] - ``power_cost_mbps`` * level (the
-    IIT-Lab code's rate - C p). It never dominates: it asks the body for the level and
-    abstains.
+    with ``rate_mbps``, v = rate_mbps * delivered - ``power_cost_mbps`` * level (the
+    IIT-Lab code's rate - C p), ``delivered`` being the share of the slot's stream the
+    receiver acknowledged (``extras["delivered_fraction"]``) or, where the world reports
+    none, whether the slot's packet was acknowledged. It never dominates: it asks the
+    body for the level and abstains.
     """
 
     tunable: ClassVar[tuple[str, ...]] = ("learning_rate", "epsilon", "power_cost_db")
@@ -133,8 +135,10 @@ class TransmitPowerLearner(RadioLearningAgent):
         if self.rate_mbps is not None:
             radio = after.radio
             sent = level > 0 and after.extras.get("transmitted", True)
-            acknowledged = sent and radio is not None and radio.delivered
-            return self.rate_mbps * acknowledged - self.power_cost_mbps * level
+            fraction = after.extras.get("delivered_fraction")
+            if fraction is None:  # only the first packet's acknowledgement
+                fraction = float(sent and radio is not None and radio.delivered)
+            return self.rate_mbps * float(fraction) * sent - self.power_cost_mbps * level
         sinr = self.slot_sinr(after) if level > 0 else self.sinr_floor_db
         return sinr - self.power_cost_db * level
 
