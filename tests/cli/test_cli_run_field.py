@@ -55,12 +55,13 @@ def test_paper_quick_runs_every_arm_and_says_it_decides_nothing(smca, tmp_path):
     summary = json.loads((out / "paper_summary.json").read_text())
     assert summary["scenario"] == "field" and summary["n"] == 2 and summary["meta"]["quick"]
     arms = summary["arms"]
-    assert arms == ["madqrl", "qlearning", "qlearning-compact", "full-power", "random"]
+    assert arms == ["madqrl", "qlearning", "qlearning-compact", "full-power", "random", "oracle"]
     pair = summary["paired"]["madqrl"]["full-power"]["radio_energy_efficiency"]["10"]
     assert set(pair) == {"diff", "low", "high", "p", "n"}
     assert all(b in summary["paired"][a] for a in arms for b in arms if a != b)
     assert summary["meta"]["run_cpu_seconds"] > 0 and "torch" in summary["meta"]["versions"]
     assert "no claim about the paper" in done.stdout
+    assert "The field's headroom" in report and summary["field"]["headroom"]["window"]["n"] == 2
 
 
 def test_paper_bad_input_exits_2(smca, tmp_path, monkeypatch, capsys):

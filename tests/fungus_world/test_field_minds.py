@@ -59,20 +59,28 @@ def test_the_paper_minds_have_the_four_layers_of_fig_1():
 
 def test_paper_and_tuned_settings_reach_the_field_learners():
     paper = FieldConfig.preset("paper")
-    mind = field_mind("learning", "madqrl", 0, minds=paper.minds, power_levels=50)
+    minds = paper.resolved_minds
+    mind = field_mind("learning", "madqrl", 0, minds=minds, power_levels=50)
     power, mobility = mind.layer("learning").agents
     assert power.learner.n_actions == 50 and power.lowest_level == 1  # levels 1..50
     c = power.learner.config
     assert (c.optimizer, c.loss, c.batch_size, c.learning_starts) == ("sgd", "mse", 1, 1)
     assert c.epsilon == paper.minds.learning.transmitter_epsilon
-    assert mobility.move_cost_db == paper.minds.move_cost_db
-    for learner in (power.learner, mobility.learner):  # the link's per-robot settings stay there
-        assert (learner.config.gamma, learner.config.reward_scale) == (0.6, 1.0)
-        assert learner.learning_rate == 0.0003
+    assert mobility.move_cost_db == paper.move_cost_db and mobility.reposition
+    assert power.power_cost_mbps == paper.power_cost_mbps
+    settings = paper.minds.learning.madqrl
+    assert (c.gamma, c.reward_scale, power.learner.learning_rate) == (
+        settings.gamma,
+        settings.transmitter_reward_scale,
+        settings.learning_rate,
+    )
+    b = mobility.learner.config
+    assert b.gamma == (settings.receiver_gamma if settings.receiver_gamma is not None else c.gamma)
+    assert b.reward_scale == settings.receiver_reward_scale
 
     tuned = FieldConfig.preset("tuned")
     assert tuned.power_levels == 10 and tuned.transmission == "packet"
-    mind = field_mind("learning", "madqrl", 0, minds=tuned.minds, power_levels=10)
+    mind = field_mind("learning", "madqrl", 0, minds=tuned.resolved_minds, power_levels=10)
     assert mind.levels == ["reflexive", "reactive", "learning"]  # the old minds: no BDI
     power, mobility = mind.layer("learning").agents
     assert isinstance(mobility, LinkMobilityLearner) and power.learner.n_actions == 11
@@ -129,7 +137,8 @@ def test_every_arm_runs_and_keeps_its_learners_across_iterations(arm):
     assert s["iterations"] == 2 and s["slots_per_iteration"] == 40 and s["arm"] == arm
     total = result.total
     assert s["radio_energy_efficiency"] == pytest.approx(
-        total.delivered_bits / (total.transmit_energy_j + total.link_motion_energy_j)
+        total.delivered_bits
+        / (total.transmit_energy_j + total.link_motion_energy_j + total.reposition_energy_j)
     )
     assert s["delivery_ratio"] == pytest.approx(total.messages_delivered / total.messages_created)
     assert 0.0 <= s["success_rate"] <= 1.0 and s["wall_time_s"] > 0
@@ -153,12 +162,23 @@ def test_every_arm_runs_and_keeps_its_learners_across_iterations(arm):
 
 
 def test_link_moves_are_counted_and_charged():
-    result = run_field(TINY, "random", seed=3, iterations=2)
+    cells = TINY.updated(minds={"mobility": "receiver"})  # the receiver's task-cell moves
+    result = run_field(cells, "random", seed=3, iterations=2)
     total = result.total
     assert total.link_moves > 0 and total.link_moves <= total.moves
     assert 0 < total.link_motion_energy_j <= total.motion_energy_j
-    reactive = run_field(TINY, "full-power", seed=3, iterations=1).total
+    reactive = run_field(cells, "full-power", seed=3, iterations=1).total
     assert reactive.link_moves == 0 and reactive.link_motion_energy_j == 0
+
+
+def test_repositioning_steps_are_counted_and_charged_apart_from_driving():
+    stream = TINY.updated(transmission="stream")
+    total = run_field(stream, "random", seed=3, iterations=2).total
+    assert total.link_moves == 0 and total.repositions > 0
+    assert total.move_energy_j == pytest.approx(total.reposition_energy_j)
+    assert total.move_energy_j > 0
+    assert total.radio_energy_j == pytest.approx(total.transmit_energy_j + total.move_energy_j)
+    assert run_field(stream, "full-power", seed=3, iterations=1).total.repositions == 0
 
 
 def test_run_field_is_deterministic():
