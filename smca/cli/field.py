@@ -13,6 +13,10 @@ from smca.cli.shell import WORLDS, InputError, positive_int, save_all, seed
 from smca.cli.summary import summary_table
 from smca.files import check_output_path
 
+FIELD_ARMS = (*ARMS, "oracle")
+"""The field's arms (as fungus_world.field.FIELD_ARMS, written out so that the parser
+imports no world): the link's and the oracle."""
+
 
 def add_parser(worlds: Any) -> None:
     field = worlds.add_parser("field", help=WORLDS["field"])
@@ -20,9 +24,10 @@ def add_parser(worlds: Any) -> None:
         "--arm",
         "--learner",
         dest="arm",
-        choices=ARMS,
+        choices=FIELD_ARMS,
         help="what drives the learning layer (power and mobility): a learner, random "
-        "choices, or full-power (no learning layer) (default: madqrl)",
+        "choices, full-power (no learning layer), or the oracle (full power's minds, with "
+        "the power and repositioning of a policy that knows the channel) (default: madqrl)",
     )
     field.add_argument(
         "--mind",

@@ -77,3 +77,10 @@ def test_paper_bad_input_exits_2(smca, tmp_path, monkeypatch, capsys):
     done = smca("experiment", "paper", "--scenario", "link", "--config", "p.toml")
     assert done.returncode == 2 and "p.toml" in done.stderr and "slots" in done.stderr
     assert len(done.stderr.strip().splitlines()) == 1
+
+
+def test_the_field_command_offers_every_arm_of_the_field():
+    from fungus_world.field import FIELD_ARMS
+    from smca.cli.field import FIELD_ARMS as OFFERED
+
+    assert OFFERED == FIELD_ARMS
