@@ -32,8 +32,11 @@ VARIANTS: dict[str, dict[str, Any]] = {
     "oracle-power": {"repositions": False},
     "oracle-mean": {"knows_fading": False},
     "oracle-mean-power": {"knows_fading": False, "repositions": False},
+    "fixed-25": {"level": 25},
+    "fixed-8": {"level": 8},
 }
-"""Arm name -> the oracle settings it runs with (full power has none)."""
+"""Arm name -> the oracle settings it runs with (full power has none); ``fixed-y``: full
+power's minds, every transmission at level y (no learner: what one fixed power buys)."""
 
 
 def field_config(changes: dict[str, Any]):
@@ -46,8 +49,11 @@ def field_config(changes: dict[str, Any]):
 def run_variant(config, variant: str, seed: int, iterations: int) -> dict[str, Any]:
     from fungus_world.field import run_field
 
-    oracle = VARIANTS[variant]
-    arm = "full-power" if variant == "full-power" else "oracle"
+    oracle = dict(VARIANTS[variant])
+    level = oracle.pop("level", None)
+    arm = "oracle" if variant.startswith("oracle") else "full-power"
+    if level is not None:
+        config = config.updated(default_power_level=level)
     if oracle:
         config = config.model_validate({**config.model_dump(), "oracle": oracle})
     started = time.process_time()
