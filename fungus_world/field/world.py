@@ -558,10 +558,11 @@ class FieldWorld:
         ``on_charger``, ``nearest_task`` and ``nearest_charger`` ((dr, dc) offsets of the
         nearest cell it knows is ready for its task, and of the nearest charger, or None),
         ``known_tasks`` (offsets of every cell its crew knows is ready for its task),
-        ``delivered_fraction`` (stream: the share of its last slot's stream the receiver
-        acknowledged on the feedback channel, the slot's packet success probability; None
-        otherwise), ``incoming`` (transmissions waiting for it now: its live links as a receiver in
-        the stream mode, else queued messages whose receiver it is), ``sends`` (it
+        ``delivered_rate_mbps`` (stream: the rate its last slot's stream delivered, as the
+        receiver's acknowledgement on the feedback channel reports it: the link rate times
+        the slot's packet success probability; None otherwise), ``incoming``
+        (transmissions waiting for it now: its live links as a receiver in the stream
+        mode, else queued messages whose receiver it is), ``sends`` (it
         transmits this slot at a level above 0), ``repositioned`` and
         ``reposition_failed`` (its repositioning step of last slot was made, or refused
         at the edge of its reach), ``heard`` (a transmission addressed to it arrived
@@ -575,6 +576,7 @@ class FieldWorld:
         incoming = self.incoming()
         sends = self.sends()
         stream = cfg.transmission == "stream"
+        rate = cfg.radio.bit_rate_bps / 1e6
         out = []
         for i in range(cfg.n_robots):
             kind = int(self.kinds[i])
@@ -591,7 +593,7 @@ class FieldWorld:
                 "task": self.task_names[kind],
                 "pending_messages": len(self._queues[i]),
                 "transmitted": bool(self._transmitted[i]),
-                "delivered_fraction": float(self._fraction[i]) if stream else None,
+                "delivered_rate_mbps": rate * float(self._fraction[i]) if stream else None,
                 "last_tx_failed": bool(self._last_failed[i]),
                 "move_failed": bool(self._move_failed[i]),
                 "on_charger": bool(self.map.cells[row, col] == CHARGER),

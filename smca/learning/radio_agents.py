@@ -24,7 +24,8 @@ no request and the world uses its own default level.
 
 What a world must put in the percept: ``radio`` (the last transmission's reading) and, in
 ``extras``, ``pending_messages`` (queued messages) or ``sends`` (it transmits this slot),
-``transmitted`` (whether the robot sent last slot) and ``last_tx_failed``; for the
+``transmitted`` (whether the robot sent last slot), ``last_tx_failed`` and, where the
+acknowledgement reports it, ``delivered_rate_mbps`` (the rate the last slot delivered); for the
 receiver, ``incoming`` (transmissions waiting for it), ``heard`` (a transmission to it
 arrived last slot), ``reception`` (its reading of the latest one) and, for repositioning,
 ``repositioned`` (its step was made). Missing extras mean "always sending", "nothing
@@ -87,11 +88,10 @@ class TransmitPowerLearner(RadioLearningAgent):
     """Learns the transmit power level (0..L) of each slot with a message to send.
 
     Reward v = SINR - ``power_cost_db`` * level (a silent slot earns the SINR floor), or,
-    with ``rate_mbps``, v = rate_mbps * delivered - ``power_cost_mbps`` * level (the
-    IIT-Lab code's rate - C p), ``delivered`` being the share of the slot's stream the
-    receiver acknowledged (``extras["delivered_fraction"]``) or, where the world reports
-    none, whether the slot's packet was acknowledged. It never dominates: it asks the
-    body for the level and abstains.
+    with ``rate_mbps``, v = R - ``power_cost_mbps`` * level (the IIT-Lab code's rate - C p)
+    with R the delivered rate the acknowledgement reports (``delivered_rate_mbps``), else
+    rate_mbps * [acknowledged]. It never dominates: it asks the body for the level and
+    abstains.
     """
 
     tunable: ClassVar[tuple[str, ...]] = ("learning_rate", "epsilon", "power_cost_db")
@@ -133,12 +133,13 @@ class TransmitPowerLearner(RadioLearningAgent):
         assert self._last is not None
         level = self._last[1] + self.lowest_level
         if self.rate_mbps is not None:
+            reported = after.extras.get("delivered_rate_mbps")
+            if reported is not None:
+                return reported - self.power_cost_mbps * level
             radio = after.radio
             sent = level > 0 and after.extras.get("transmitted", True)
-            fraction = after.extras.get("delivered_fraction")
-            if fraction is None:  # only the first packet's acknowledgement
-                fraction = float(sent and radio is not None and radio.delivered)
-            return self.rate_mbps * float(fraction) * sent - self.power_cost_mbps * level
+            acknowledged = sent and radio is not None and radio.delivered
+            return self.rate_mbps * acknowledged - self.power_cost_mbps * level
         sinr = self.slot_sinr(after) if level > 0 else self.sinr_floor_db
         return sinr - self.power_cost_db * level
 
