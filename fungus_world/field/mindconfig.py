@@ -13,22 +13,29 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
+from fungus_world.link.config import LearnerOverrides
 from fungus_world.link.presets import MADQRLSettings, RadioLearning, deep_merge
 from smca.learning import EpsilonSchedule
 
 FIELD_LEARNING = RadioLearning(
-    madqrl=MADQRLSettings(learning_rate=0.0003),
-    transmitter_epsilon=EpsilonSchedule(start=0.9, end=0.001, decay_steps=80),
-    receiver_epsilon=EpsilonSchedule(start=0.9, end=0.001, decay_steps=80),
+    madqrl=MADQRLSettings(
+        gamma=0.0,
+        learning_rate=0.003,
+        receiver_gamma=0.9,
+        receiver_learning_rate=0.001,
+        receiver_reward_scale=20.0,
+    ),
+    transmitter_epsilon=EpsilonSchedule(start=0.9, end=0.001, decay_steps=300),
+    receiver_epsilon=EpsilonSchedule(start=0.9, end=0.001, decay_steps=300),
 )
-"""The paper preset's learners in the field. A robot decides only in the slots it sends
-(power) or is sent to (mobility): in the experiment's field some 3-8 decisions an
-iteration per acting learner (measured; EXPERIMENTS.md), so epsilon falls 0.9 -> 0.001
-over 80 decisions, which the least active acting learner makes by about iteration 25
-(ours; a random link move is a 100 m drive, worth nine slots of streaming). The SGD step
-is 0.0003: at the link's 0.001 the field's learners diverged on 4 of 4 seeds (their
-SINR rewards reach 50 dB between neighbouring cells), at 0.0003 and 0.0001 on none of
-those seeds over 40 iterations."""
+"""The paper preset's learners in the field: the link's per-robot settings (A's power
+changes only its own slot: discount 0, step 0.003; B's move pays over the slots after it:
+discount 0.9, step 0.001, utility divided by 20 dB; the link's LINK_LEARNING), with
+epsilon sized to the field's decisions: in the stream mode every sender decides its power
+and every receiver stay or a repositioning step every slot, T = 30 decisions an
+iteration in the experiment's field, so epsilon falls 0.9 -> 0.001 over 300 decisions
+(10 iterations, as the link's 1000 decisions at T = 100). Ours; the tuning on
+development seeds is in EXPERIMENTS.md."""
 
 
 class FieldBDISettings(BaseModel):
@@ -122,6 +129,26 @@ class FieldMinds(BaseModel):
     learning: RadioLearning = Field(
         FIELD_LEARNING, description="How the power and mobility learners learn."
     )
+    power_learner: LearnerOverrides = Field(
+        default_factory=LearnerOverrides,
+        description="Changes to the power learner's config (the robot as sender, A) beyond "
+        "the named settings of learning, one table per learner kind (e.g. "
+        "[minds.power_learner.qlearning_compact] gamma = 0.0).",
+    )
+    mobility_learner: LearnerOverrides = Field(
+        default_factory=LearnerOverrides,
+        description="Changes to the mobility learner's config (the robot as receiver, B), "
+        "as power_learner.",
+    )
+
+    def overrides(self, kind: str) -> dict[str, dict[str, Any]]:
+        """``field_mind``'s learner_overrides for learner ``kind``: the power and the
+        mobility learner's changes."""
+        key = kind.replace("-", "_")
+        return {
+            "power": dict(getattr(self.power_learner, key, {})),
+            "mobility": dict(getattr(self.mobility_learner, key, {})),
+        }
 
     @field_validator("learning", mode="before")
     @classmethod

@@ -191,7 +191,9 @@ def field_mind(
         )
         layers.append(Layer("deliberative", bdi))
     if level == "learning":
-        overrides = dict(learner_overrides or {})
+        overrides = m.overrides(learner_kind) if learner_kind != "uniform" else {}
+        for key, extra in (learner_overrides or {}).items():
+            overrides[key] = {**overrides.get(key, {}), **extra}
         power_actions = power_levels + int(m.silent_level)
         seeds = (int(power_seq.generate_state(1)[0]), int(mobility_seq.generate_state(1)[0]))
         choosers = []
