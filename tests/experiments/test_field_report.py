@@ -1,0 +1,95 @@
+"""The field's report: headroom, share of it, energies apart; the tuning protocol."""
+
+from __future__ import annotations
+
+import pytest
+from smca_experiments.field_report import field_markdown, field_summary
+from smca_experiments.field_tuning import TRIES, summarise, tuning_specs
+
+
+def _record(arm: str, seed: int, bits: float, radio_j: float, successes: int = 3) -> dict:
+    iterations = 4
+    per = {
+        "delivered_bits": [bits] * iterations,
+        "radio_energy_j": [radio_j] * iterations,
+        "robot_energy_j": [radio_j * 10] * iterations,
+        "transmit_energy_j": [radio_j * 0.75] * iterations,
+        "move_energy_j": [radio_j * 0.25] * iterations,
+        "repositions": [2] * iterations,
+        "messages_created": [4] * iterations,
+        "messages_delivered": [4] * iterations,
+        "attempts": [4] * iterations,
+        "successes": [successes] * iterations,
+    }
+    return {"config": {"arm": arm}, "seed": seed, "result": {"per_iteration": per}}
+
+
+def test_headroom_and_share_on_a_hand_built_case():
+    # full power 1 bit/J, the oracle 3, MADQRL 2 (+1: half the headroom), compact 1.5
+    per_arm = {"full-power": 1.0, "oracle": 3.0, "madqrl": 2.0, "qlearning-compact": 1.5}
+    records = []
+    for seed, wobble in ((0, 0.0), (1, 0.1), (2, -0.1)):
+        for arm, ee in per_arm.items():
+            bonus = wobble if arm != "full-power" else 0.0
+            records.append(_record(arm, seed, (ee + bonus) * 100.0, 100.0))
+    summary = field_summary(records, list(per_arm), [2, 4])
+    assert summary["window"] == [3, 4] and summary["n"] == 3
+    head = summary["headroom"]["window"]
+    assert head["diff"] == pytest.approx(2.0) and head["percent_of_full_power"] == pytest.approx(
+        200
+    )
+    mine = summary["share_of_headroom"]["madqrl"]["window"]
+    assert mine["share"] == pytest.approx(0.5)
+    assert mine["minus_half_headroom"]["diff"] == pytest.approx(0.0, abs=1e-12)
+    assert mine["minus_full_power"]["diff"] == pytest.approx(1.0)
+    assert summary["share_of_headroom"]["qlearning-compact"]["window"]["share"] == pytest.approx(
+        0.25
+    )
+    assert summary["madqrl_minus_compact"]["window"]["diff"] == pytest.approx(0.5)
+    row = summary["arms"]["madqrl"]
+    assert row["success_per_attempt_window"]["mean"] == pytest.approx(0.75)
+    assert row["delivery_ratio_window"]["mean"] == 1.0  # at its ceiling: retried until delivered
+    assert row["transmit_energy_j_per_iteration_window"]["mean"] == pytest.approx(75.0)
+    assert row["move_energy_j_per_iteration_window"]["mean"] == pytest.approx(25.0)
+    text = field_markdown(summary, {"madqrl": "MADQRL-SMCA"})
+    assert "share of the headroom" in text and "| MADQRL-SMCA | 0.50 |" in text
+    assert "n = 3 paired seeds" in text and "no correction" in text
+
+
+def test_the_tuning_gives_every_learner_arm_the_same_budget():
+    assert {arm: len(tries) for arm, tries in TRIES.items()} == {
+        "madqrl": 4,
+        "qlearning-compact": 4,
+        "qlearning": 4,
+    }
+    specs = tuning_specs([11, 12], 3)
+    assert len(specs) == (12 + 2) * 2
+    by = {(s.config["arm"], s.config["try"]) for s in specs}
+    assert ("oracle", "reference") in by and ("full-power", "reference") in by
+    compact = next(
+        s
+        for s in specs
+        if s.config["try"].startswith("t3") and s.config["arm"] == "qlearning-compact"
+    )
+    minds = compact.config["settings"]["minds"]
+    assert minds["power_learner"]["qlearning_compact"] == {"gamma": 0.0}
+    assert minds["mobility_learner"]["qlearning_compact"] == {"gamma": 0.9}
+    assert minds["learning"]["qlearning_compact"]["alpha"] == 0.2
+    records = [
+        {
+            "config": s.config,
+            "seed": s.seed,
+            "result": {
+                "per_iteration": {
+                    "delivered_bits": [2.0 if s.config["try"].startswith("m3") else 1.0] * 3,
+                    "radio_energy_j": [1.0, 1.0, 1.0],
+                },
+                "cpu_seconds": 1.0,
+                "diverged": False,
+            },
+        }
+        for s in specs
+    ]
+    summary = summarise(records, 3)
+    assert summary["chosen"]["madqrl"] == "m3 B step 0.003"
+    assert summary["results"]["madqrl"]["m3 B step 0.003"]["mean"] == 2.0
