@@ -34,14 +34,19 @@ ENDPOINT = "radio_energy_efficiency"
 
 MADQRL_TRIES: dict[str, dict[str, Any]] = {
     "m1 preset": {},
-    "m2 B discount 0.95": {"learning": {"madqrl": {"receiver_gamma": 0.95}}},
-    "m3 B step 0.003": {"learning": {"madqrl": {"receiver_learning_rate": 0.003}}},
-    "m4 A step 0.001, B units 10 dB": {
-        "learning": {"madqrl": {"learning_rate": 0.001, "receiver_reward_scale": 10.0}}
+    "m2 B units 60 dB": {"learning": {"madqrl": {"receiver_reward_scale": 60.0}}},
+    "m3 B units 60 dB, B step 0.0003": {
+        "learning": {"madqrl": {"receiver_reward_scale": 60.0, "receiver_learning_rate": 3e-4}}
+    },
+    "m4 B units 60 dB, A step 0.001": {
+        "learning": {"madqrl": {"receiver_reward_scale": 60.0, "learning_rate": 0.001}}
     },
 }
-"""MADQRL's tries, each a table of ``minds`` over the field's paper preset (the link's
-tries: the preset's per-robot discount, step and reward unit, then one change each)."""
+"""MADQRL's tries, each a table of ``minds`` over the field's paper preset: the preset
+(the link's per-robot discount, step and reward unit), then B's utility in units of 60 dB
+(the field's SINR spread at full power is about three times the link's: 10-90% from -17
+to +18 dB, floor -30, up to 45; at the link's 20 dB one receiver's weights diverged in
+two of the first three runs), alone and with a smaller step for B or for A."""
 
 
 def table_tries(kind: str) -> dict[str, dict[str, Any]]:

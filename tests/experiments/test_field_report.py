@@ -91,5 +91,5 @@ def test_the_tuning_gives_every_learner_arm_the_same_budget():
         for s in specs
     ]
     summary = summarise(records, 3)
-    assert summary["chosen"]["madqrl"] == "m3 B step 0.003"
-    assert summary["results"]["madqrl"]["m3 B step 0.003"]["mean"] == 2.0
+    assert summary["chosen"]["madqrl"] == "m3 B units 60 dB, B step 0.0003"
+    assert summary["results"]["madqrl"]["m3 B units 60 dB, B step 0.0003"]["mean"] == 2.0
