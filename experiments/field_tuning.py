@@ -38,15 +38,17 @@ MADQRL_TRIES: dict[str, dict[str, Any]] = {
     "m3 B units 60 dB, B step 0.0003": {
         "learning": {"madqrl": {"receiver_reward_scale": 60.0, "receiver_learning_rate": 3e-4}}
     },
-    "m4 B units 60 dB, A step 0.001": {
-        "learning": {"madqrl": {"receiver_reward_scale": 60.0, "learning_rate": 0.001}}
+    "m4 B units 60 dB, A step 0.01": {
+        "learning": {"madqrl": {"receiver_reward_scale": 60.0, "learning_rate": 0.01}}
     },
 }
 """MADQRL's tries, each a table of ``minds`` over the field's paper preset: the preset
 (the link's per-robot discount, step and reward unit), then B's utility in units of 60 dB
 (the field's SINR spread at full power is about three times the link's: 10-90% from -17
 to +18 dB, floor -30, up to 45; at the link's 20 dB one receiver's weights diverged in
-two of the first three runs), alone and with a smaller step for B or for A."""
+two of the first three runs), alone, with a smaller step for B, or with a larger step for
+A (whose discount 0 regresses a bounded reward without bootstrapping; at 0.003 its mean
+level was still falling at iteration 100 of the first pilots)."""
 
 
 def table_tries(kind: str) -> dict[str, dict[str, Any]]:
