@@ -80,11 +80,14 @@ DEFAULT_FIELD_RADIO = RadioConfig(
     foliage_enabled=True,
     n_power_levels=50,
     circuit_power_w=0.5,
+    slot_fading="average",
 )
 """The field's radio: the radio defaults except two-ray path loss (so terrain height
 changes the link, notes 2.2), foliage loss through tree cells, L = 50 power levels (the
-paper's eq. 1) and, as in the link scenario, 0.5 W of circuit power while transmitting
-(ours)."""
+paper's eq. 1), as in the link scenario 0.5 W of circuit power while transmitting
+(ours), and fading averaged over the slot (ours): a slot of 100 s is thousands of
+coherence times (some 50 ms at 1 m/s and 2.4 GHz, notes 2.4), so its stream meets the
+fading distribution rather than one fade."""
 
 FIELD_PRESETS: dict[str, dict[str, Any]] = {
     "paper": {},
@@ -126,6 +129,16 @@ class FieldOracleSettings(BaseModel):
         "does, at the level of most bits - lambda energy, lambda the bits per joule of a "
         "delivering full-power slot: full power on a marginal link, level 1 on a "
         "hopeless one). Ours.",
+    )
+    rule: Literal["best", "lowest"] = Field(
+        "best",
+        description="How the oracle picks a level: 'best', each link's level of most "
+        "bits - lambda energy given the others' levels (best responses until none "
+        "changes; where a link's success jumps from 0 to 1 with its power, as with one "
+        "fade a slot, that is the lowest level that delivers, and where it rises "
+        "gradually, as averaged over fading, it weighs a little success against a lot "
+        "of energy); 'lowest', the lowest level that delivers (success reaches "
+        "`success`). Ours.",
     )
     repositions: bool = Field(
         True,

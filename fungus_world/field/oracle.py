@@ -2,26 +2,28 @@
 
 It is not a learner and learns nothing; it bounds (without proving optimality) what a
 learner could win, so that an experiment can tell a field where learning can pay from
-one where no policy can. It acts inside each slot with the world's own knowledge:
+one where no policy can. It acts inside each slot with the world's own knowledge, and
+prices energy at ``lambda``, the bits per joule of a delivering full-power slot:
 
-- **Power**: it knows the slot's true channel (this slot's fading and every
-  interferer's), so it sends each transmission at the lowest level whose packet
-  success probability reaches ``oracle.success`` (0.99), given the levels the others
-  send at: starting from level 1 for all, each transmission is raised to its lowest
-  delivering level against the others' interference until none changes (the minimal
-  power vector of the classical power-control iteration). A transmission that cannot
-  deliver at any level is sent at the level of most ``bits - lambda * energy`` (below):
-  full power on a marginal link, level 1 on a hopeless one.
+- **Power**: it knows the slot's true channel (every link's and every interferer's gain,
+  and the slot's fading where a slot meets one fade), so with ``oracle.rule = "best"``
+  each transmission is sent at its level of most ``bits - lambda * energy`` given the
+  others' levels (all answer together from level 1 until none changes; where the
+  answers cycle, the profile of most total worth seen). Where success jumps from 0 to 1
+  with the power that is the lowest level that delivers; with ``rule = "lowest"`` it is
+  that by definition: the lowest level whose success reaches ``oracle.success`` (the
+  minimal power vector, reached from below by the classical power-control iteration),
+  and a transmission that cannot reach it takes its level of most worth.
 - **Repositioning** (the stream mode): it knows the shadowing map, the terrain and the
   foliage, i.e. every spot's mean channel. Every slot, each receiver that stays on its
   cell looks at every spot within reach; a spot's value per slot is the sum over the
-  robot's links of ``bits - lambda * energy`` at the level the spot needs on its own mean
-  channel (without the other links' interference, which changes over a stay), with
-  ``lambda`` the bits per joule of a delivering full-power slot (a move is worth what
-  its energy would buy at full power). It steps toward the best spot when
-  ``stay * (value there - value here)`` exceeds ``lambda`` times the energy of the walk,
-  ``stay`` being the slots it will stay: the work its cell still needs if it is working,
-  the rest of the episode if it knows no work and waits, none if it is about to drive.
+  robot's links of ``bits - lambda * energy`` at the level the rule gives them there, on
+  the spot's mean channel with the co-channel senders' mean interference at their
+  latest levels. It steps toward the best spot when ``stay * (value there - value
+  here)`` exceeds ``lambda`` times the energy of the walk, ``stay`` being the slots it
+  will stay: the work its cell still needs if it is working, none if it is about to
+  drive or waits for work (how long depends on messages it cannot foresee: valued over
+  the rest of the episode, the waiting robots' walks cost more than they won).
 """
 
 from __future__ import annotations
@@ -34,41 +36,65 @@ import numpy as np
 from fungus_world.field.config import FieldConfig
 from fungus_world.field.links import first_step, path_length_m, reachable_offsets
 from fungus_world.radio import (
-    RadioConfig,
     SlotChannel,
     move_energy_j,
     slot_transmit_energy_j,
     transmit_energy_j,
 )
-from fungus_world.radio.phy import ber, ebn0_from_sinr, packet_success_probability
-from fungus_world.radio.units import db_to_linear, dbm_to_mw, mw_to_dbm
+from fungus_world.radio.averaged import mean_success
+from fungus_world.radio.units import dbm_to_mw, mw_to_dbm
 
 if TYPE_CHECKING:
     from fungus_world.field.world import FieldWorld
 
 
-def success_threshold_db(radio: RadioConfig, success: float) -> float:
-    """The SINR (dB) at which a packet's success probability reaches ``success`` (the
-    probability rises with the SINR), to 1e-6 dB."""
-    low, high = -40.0, 60.0
-    for _ in range(60):
-        mid = 0.5 * (low + high)
-        low, high = (mid, high) if packet_success(radio, np.array(mid)) < success else (low, mid)
-    return high
+def best_response_levels(
+    slot: SlotChannel,
+    mask: np.ndarray,
+    levels_dbm: np.ndarray,
+    value: np.ndarray,
+    max_rounds: int = 20,
+) -> np.ndarray:
+    """Index (into ``levels_dbm``) of each transmission's level of most
+    ``p * value[0] - value[1:]`` (``p`` its success probability at each level against the
+    others at their own levels; ``value``: a slot's bits, then lambda times each level's
+    energy), all links answering the others' levels together from level 1 for all, until
+    no link changes; where the answers cycle, the profile of most total worth visited."""
+    k = slot.large_scale_loss_db.shape[0]
+    reach = np.asarray(mask, dtype=bool)
+    if slot.interferer_reach is not None:
+        reach = reach & slot.interferer_reach
+    slot = replace(slot, interferer_reach=reach)
+    chosen = np.zeros(k, dtype=np.int64)
+    seen: dict[bytes, float] = {}
+    links = np.arange(k)
+    for _ in range(max_rounds):
+        every = slot.success(levels_dbm[:, None], levels_dbm[chosen])  # (levels, k)
+        worth = every * value[0] - value[1:, None]
+        seen[chosen.tobytes()] = float(worth[chosen, links].sum())
+        new = np.argmax(worth, axis=0)
+        if np.array_equal(new, chosen):
+            return chosen
+        if new.tobytes() in seen:  # a cycle: the best profile visited
+            break
+        chosen = new
+    best = max(seen, key=seen.get)
+    return np.frombuffer(best, dtype=np.int64).copy()
 
 
 def lowest_delivering_levels(
     slot: SlotChannel,
     mask: np.ndarray,
     levels_dbm: np.ndarray,
-    threshold_db: float,
+    success: float,
     fallback: np.ndarray | None = None,
     max_rounds: int = 100,
 ) -> np.ndarray:
     """Index (into ``levels_dbm``, lowest power first) of each transmission's lowest
-    level whose SINR reaches ``threshold_db`` against the interference of the others at
-    their own levels (the minimal power vector, reached from below by the classical
-    power-control iteration: levels only rise). A transmission that cannot reach it at
+    level whose success probability (:meth:`SlotChannel.success`: at the slot's fading,
+    or averaged over it) reaches ``success`` against the interference of the others at
+    their own levels: the minimal power vector, reached from below by the classical
+    power-control iteration (levels only rise). A transmission that cannot reach it at
     any level takes the index maximising ``p * fallback[0] - fallback[1:]`` (``p`` its
     success probability at each level; ``fallback``: a slot's bits, then lambda times
     each level's energy), after which the others are found again from below; without
@@ -76,31 +102,49 @@ def lowest_delivering_levels(
     interferes at receiver i."""
     k = slot.large_scale_loss_db.shape[0]
     n = len(levels_dbm)
-    cross = np.where(np.asarray(mask, dtype=bool), slot.interferer_gain_db, -np.inf)
-    gain = slot.gain_db
-    noise_mw = float(dbm_to_mw(slot.noise_dbm))
+    reach = np.asarray(mask, dtype=bool)
+    if slot.interferer_reach is not None:
+        reach = reach & slot.interferer_reach
+    slot = replace(slot, interferer_reach=reach)
 
-    def floor_dbm(chosen: np.ndarray) -> np.ndarray:
-        received = levels_dbm[chosen][None, :] + cross
-        return mw_to_dbm(dbm_to_mw(received).sum(axis=1) + noise_mw)
+    def p_at(index: np.ndarray, chosen: np.ndarray) -> np.ndarray:
+        """Success of each link at level ``index[i]`` with the others at ``chosen``."""
+        return slot.success(levels_dbm[index], levels_dbm[chosen])
+
+    def lowest(chosen: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Each link's lowest level reaching ``success`` against the others at
+        ``chosen``, and whether any does: every level at once (one fade a slot is
+        cheap), or by bisection (averaged over the fading, a level's success costs a
+        mean over quadrature samples)."""
+        if not slot.averaged:
+            ok = slot.success(levels_dbm[:, None], levels_dbm[chosen]) >= success
+            return ok.argmax(axis=0), ok.any(axis=0)
+        low, high = np.zeros(k, dtype=np.int64), np.full(k, n - 1)
+        able = p_at(high, chosen) >= success
+        while True:
+            open_ = able & (low < high)
+            if not open_.any():
+                return high, able
+            mid = (low + high) // 2
+            ok = p_at(mid, chosen) >= success
+            high = np.where(open_ & ok, mid, high)
+            low = np.where(open_ & ~ok, mid + 1, low)
 
     def from_below(chosen: np.ndarray, fixed: np.ndarray) -> np.ndarray:
         for _ in range(max_rounds):
-            need = threshold_db - gain + floor_dbm(chosen)  # transmit power needed (dBm)
-            new = np.searchsorted(levels_dbm, need - 1e-9)
-            new = np.where(fixed, chosen, np.maximum(np.minimum(new, n - 1), chosen))
+            level, able = lowest(chosen)
+            new = np.where(fixed, chosen, np.maximum(np.where(able, level, n - 1), chosen))
             if np.array_equal(new, chosen):
                 break
             chosen = new
         return chosen
 
     chosen = from_below(np.zeros(k, dtype=np.int64), np.zeros(k, dtype=bool))
-    sinr = levels_dbm[chosen] + gain - floor_dbm(chosen)
-    hopeless = sinr < threshold_db - 1e-9
+    hopeless = p_at(chosen, chosen) < success
     if fallback is None or not hopeless.any():
         return chosen
-    all_sinr = levels_dbm[:, None] + gain[None, :] - floor_dbm(chosen)[None, :]
-    value = slot.success_probability(all_sinr) * fallback[0] - fallback[1:, None]
+    every = slot.success(levels_dbm[:, None], levels_dbm[chosen])  # (n, k)
+    value = every * fallback[0] - fallback[1:, None]
     chosen = np.where(hopeless, value.argmax(axis=0), 0)
     return from_below(chosen, hopeless)
 
@@ -128,7 +172,6 @@ class FieldOracle:
         """lambda: bits per joule of a delivering full-power slot."""
         self._offsets = reachable_offsets(cfg.reposition_m, cfg.reach_m)
         self._cache: dict[tuple, np.ndarray] = {}
-        self._threshold = success_threshold_db(radio, cfg.oracle.success)
 
     # --- power --------------------------------------------------------------------------
     def levels(self, world: FieldWorld, slot: SlotChannel, mask: np.ndarray) -> np.ndarray:
@@ -139,7 +182,12 @@ class FieldOracle:
                 interferer_fading_db=np.zeros_like(slot.interferer_fading_db),
             )
         fallback = np.concatenate([[self._bits], self.price * self._energy])
-        index = lowest_delivering_levels(slot, mask, self._levels_dbm, self._threshold, fallback)
+        if self.config.oracle.rule == "best":
+            index = best_response_levels(slot, mask, self._levels_dbm, fallback)
+        else:
+            index = lowest_delivering_levels(
+                slot, mask, self._levels_dbm, self.config.oracle.success, fallback
+            )
         return self._levels[index]
 
     # --- repositioning ------------------------------------------------------------------
@@ -178,7 +226,7 @@ class FieldOracle:
         if ready[row, col]:
             need = int(world.map.durations[kind, row, col]) - int(world.progress[kind, row, col])
             return max(need, 0)
-        return self.slots if not ready.any() else 0  # waits for work, or drives to it
+        return 0  # it drives to known work, or waits for word it cannot foresee
 
     def _offset_index(self, offset: np.ndarray) -> int:
         """Index of a lattice offset in the reachable offsets."""
@@ -186,50 +234,66 @@ class FieldOracle:
 
     def _spot_values(self, world: FieldWorld, robot: int) -> np.ndarray:
         """(n,) bits - lambda * energy per slot, over the robot's links, if its antenna
-        stood at each offset from its cell's centre, on each spot's own mean channel (path
-        loss, foliage, shadowing and noise; no fading, and no interference: the other
-        links' powers and places change over a stay, and valued with them the walks
-        chased noise and cost more than they won)."""
+        stood at each offset from its cell's centre, on each spot's mean channel (path
+        loss, foliage, shadowing, noise and the co-channel senders' mean interference at
+        their latest levels; no fading), each link at the level the oracle's rule gives
+        it there. The receiver's shadowing is shared by the wanted and the interfering
+        paths, so a spot buys an interference-limited link little."""
         centre = world.metres(world.positions[robot])
         antennas = world.antenna_xy()
-        partners = []  # (partner robot, whether the robot receives from it)
-        for link in world.links:
-            if link.receiver == robot:
-                partners.append((link.sender, True))
-            elif link.sender == robot:
-                partners.append((link.receiver, False))
-        key = (robot, *centre, *(float(v) for p, _ in partners for v in antennas[p]))
+        levels = world.last_levels
+        links = [i for i, link in enumerate(world.links) if robot in (link.sender, link.receiver)]
+        others = {i: world.link_sender[np.flatnonzero(world.co_channel[i])] for i in links}
+        key = (
+            robot,
+            *centre,
+            *(
+                float(v)
+                for i in links
+                for r in (world.links[i].sender, world.links[i].receiver, *others[i])
+                for v in (*antennas[r], levels[r])
+            ),
+        )
         if key in self._cache:
             return self._cache[key]
         spots = centre[None, :] + self._offsets
         radio = self.config.radio
         full = float(self._levels_dbm[-1])
-        snr_at_full = full + 2.0 * radio.antenna_gain_dbi - radio.noise_floor_dbm
+        gains = 2.0 * radio.antenna_gain_dbi
+        noise = radio.noise_floor_dbm
+        power = np.where(levels > 0, radio.tx_power_dbm(np.maximum(levels, 1)), -np.inf)
         total = np.zeros(len(spots))
-        for partner, receiving in partners:
-            other = antennas[partner][None, :]
-            if receiving:
-                loss = world.channel.large_scale_loss_db(other, spots)
-            else:
-                loss = world.channel.large_scale_loss_db(spots, other)
-            total += self._link_value(snr_at_full - loss, full)
+        for i in links:
+            link, senders = world.links[i], others[i]
+            if link.receiver == robot:  # the spot moves the receiving end
+                loss = world.channel.large_scale_loss_db(antennas[link.sender][None, :], spots)
+                heard = world.channel.large_scale_loss_db(
+                    antennas[senders][None, :, :], spots[:, None, :]
+                )  # (spots, senders)
+            else:  # the spot moves the sending end; the interference at the receiver stays
+                receiver = antennas[link.receiver][None, :]
+                loss = world.channel.large_scale_loss_db(spots, receiver)
+                heard = np.broadcast_to(
+                    world.channel.large_scale_loss_db(antennas[senders], receiver),
+                    (len(spots), len(senders)),
+                )
+            interference_mw = dbm_to_mw(power[senders][None, :] + gains - heard).sum(axis=1)
+            inr = mw_to_dbm(interference_mw) - noise
+            total += self._link_value(full + gains - loss - noise, inr, full)
         if len(self._cache) > 4096:
             self._cache.clear()
         self._cache[key] = total
         return total
 
-    def _link_value(self, snr_full_db: np.ndarray, full_dbm: float) -> np.ndarray:
-        """bits - lambda * energy of a slot on links of these mean SINRs at full power,
-        sent at the lowest level that delivers (full power where none does)."""
-        sinr = snr_full_db[None, :] + (self._levels_dbm - full_dbm)[:, None]  # (levels, n)
-        success = packet_success(self.config.radio, sinr)
-        ok = success >= self.config.oracle.success
+    def _link_value(self, snr_full_db: np.ndarray, inr_db: np.ndarray, full_dbm: float):
+        """bits - lambda * energy of a slot on links of these mean SNRs at full power and
+        INRs, at the level the oracle's rule picks (the best one, or the lowest that
+        delivers; where none does, the best)."""
+        offset = (self._levels_dbm - full_dbm)[:, None]
+        success = mean_success(self.config.radio, snr_full_db[None, :] + offset, inr_db[None, :])
         value = self._bits * success - self.price * self._energy[:, None]
+        if self.config.oracle.rule == "best":
+            return value.max(axis=0)
+        ok = success >= self.config.oracle.success
         index = np.where(ok.any(axis=0), ok.argmax(axis=0), value.argmax(axis=0))
-        return value[index, np.arange(sinr.shape[1])]
-
-
-def packet_success(radio: RadioConfig, sinr_db: np.ndarray) -> np.ndarray:
-    """Success probability of a packet received at ``sinr_db``."""
-    ebn0 = ebn0_from_sinr(db_to_linear(sinr_db), radio.bandwidth_hz, radio.bit_rate_bps)
-    return packet_success_probability(ber(radio.modulation, ebn0), radio.packet_bits)
+        return value[index, np.arange(success.shape[1])]

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
+from fungus_world.radio.averaged import averaged_success
 from fungus_world.radio.config import RadioConfig
 from fungus_world.radio.fading import FadingProcess, rayleigh_power, slot_correlation
 from fungus_world.radio.foliage import weissberger_loss_db
@@ -98,24 +99,45 @@ class SlotChannel:
         """(k, m) gain from each interferer's power to each receiver (dB; -inf: no reach)."""
         return self._interference_dbm(np.zeros(self.interferer_loss_db.shape[1]))
 
-    def _signal_dbm(self, tx_power_dbm: ArrayLike) -> np.ndarray:
+    @property
+    def averaged(self) -> bool:
+        """Whether the slot's packets meet the fading distribution (``slot_fading``)."""
+        return self.config.slot_fading == "average"
+
+    def _signal_dbm(self, tx_power_dbm: ArrayLike, faded: bool = True) -> np.ndarray:
         p = np.asarray(tx_power_dbm, dtype=float)
+        if not faded:
+            return p + 2.0 * self.config.antenna_gain_dbi - self.large_scale_loss_db
         return p + 2.0 * self.config.antenna_gain_dbi - self.large_scale_loss_db + self.fading_db
 
     def sinr_db(self, tx_power_dbm: ArrayLike, interferer_power_dbm: ArrayLike | None = None):
-        """SINR (dB) of each link at these powers; ``tx_power_dbm`` may carry leading axes
-        (e.g. one row per candidate power level) that broadcast against (k,)."""
-        signal = self._signal_dbm(tx_power_dbm)
-        interference = self._interference_dbm(interferer_power_dbm)
+        """SINR (dB) of each link at these powers (the slot's mean powers when averaged);
+        ``tx_power_dbm`` may carry leading axes (e.g. one row per candidate power level)
+        that broadcast against (k,)."""
+        faded = not self.averaged
+        signal = self._signal_dbm(tx_power_dbm, faded)
+        interference = self._interference_dbm(interferer_power_dbm, faded)
         return sinr_db(signal, interference, self.noise_dbm)
 
     def success_probability(self, sinr: ArrayLike) -> np.ndarray:
-        """Packet success probability of a packet received at ``sinr`` dB."""
+        """Packet success probability of a packet received at ``sinr`` dB (one fade)."""
         cfg = self.config
         ebn0 = ebn0_from_sinr(db_to_linear(sinr), cfg.bandwidth_hz, cfg.bit_rate_bps)
         return packet_success_probability(ber(cfg.modulation, ebn0), cfg.packet_bits)
 
-    def _interference_dbm(self, power_dbm: ArrayLike | None) -> np.ndarray:
+    def success(
+        self, tx_power_dbm: ArrayLike, interferer_power_dbm: ArrayLike | None = None
+    ) -> np.ndarray:
+        """Each link's packet success probability at these powers: at the slot's drawn
+        fading, or averaged over the fading (``slot_fading="average"``).
+        ``tx_power_dbm`` may carry leading axes that broadcast against (k,)."""
+        if not self.averaged:
+            return self.success_probability(self.sinr_db(tx_power_dbm, interferer_power_dbm))
+        signal = self._signal_dbm(tx_power_dbm, faded=False)
+        interference = self._interference_dbm(interferer_power_dbm, faded=False)
+        return averaged_success(self.config, signal, interference, self.noise_dbm)
+
+    def _interference_dbm(self, power_dbm: ArrayLike | None, faded: bool = True) -> np.ndarray:
         """Received power (k, m) of each interferer at each receiver; -inf where it does
         not reach."""
         k, m = self.interferer_loss_db.shape
@@ -125,7 +147,10 @@ class SlotChannel:
             raise ValueError("interferer_power_dbm is required with interferers")
         p = np.broadcast_to(np.asarray(power_dbm, dtype=float), (m,))
         antennas = 2.0 * self.config.antenna_gain_dbi
-        received = p[None, :] + antennas - self.interferer_loss_db + self.interferer_fading_db
+        if faded:
+            received = p[None, :] + antennas - self.interferer_loss_db + self.interferer_fading_db
+        else:
+            received = p[None, :] + antennas - self.interferer_loss_db
         if self.interferer_reach is not None:
             received = np.where(self.interferer_reach, received, -np.inf)
         return received
@@ -133,17 +158,23 @@ class SlotChannel:
     def measure(
         self, tx_power_dbm: ArrayLike, interferer_power_dbm: ArrayLike | None = None
     ) -> LinkMeasurement:
-        """What the k receivers hear with these transmit and interferer powers."""
+        """What the k receivers hear with these transmit and interferer powers: with
+        ``slot_fading="average"`` the slot's mean powers, and the success averaged over
+        the fading."""
         cfg = self.config
         k = self.large_scale_loss_db.shape[0]
         p_tx = np.broadcast_to(np.asarray(tx_power_dbm, dtype=float), (k,))
-        signal = self._signal_dbm(p_tx)
-        interference = self._interference_dbm(interferer_power_dbm)
+        faded = not self.averaged
+        signal = self._signal_dbm(p_tx, faded)
+        interference = self._interference_dbm(interferer_power_dbm, faded)
         noise = np.full(k, cfg.noise_floor_dbm)
         sinr = sinr_db(signal, interference, noise)
         ebn0 = ebn0_from_sinr(db_to_linear(sinr), cfg.bandwidth_hz, cfg.bit_rate_bps)
         bit_error = ber(cfg.modulation, ebn0)
-        success = packet_success_probability(bit_error, cfg.packet_bits)
+        if faded:
+            success = packet_success_probability(bit_error, cfg.packet_bits)
+        else:
+            success = averaged_success(cfg, signal, interference, cfg.noise_floor_dbm)
         delivered = self.uniforms < success
         interference_total = mw_to_dbm(np.sum(dbm_to_mw(interference), axis=-1))
         return LinkMeasurement(

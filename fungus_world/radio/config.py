@@ -20,6 +20,7 @@ PathLossModel = Literal["log_distance", "two_ray"]
 FadingModel = Literal["rician", "rayleigh", "none"]
 Modulation = Literal["bpsk", "qpsk", "16qam"]
 ShadowingEnds = Literal["both", "receiver"]
+SlotFading = Literal["draw", "average"]
 
 
 class RadioConfig(BaseModel):
@@ -101,6 +102,16 @@ class RadioConfig(BaseModel):
     rician_k_db: float = Field(
         6.0,
         description="Rician K-factor (dB), -inf gives Rayleigh; our default (notes: 6-10 dB LOS)",
+    )
+    slot_fading: SlotFading = Field(
+        "draw",
+        description="How a slot meets small-scale fading: 'draw', one fading value per link "
+        "a slot, correlated slot to slot by the Doppler (right for a slot shorter than the "
+        "coherence time, notes 2.4); 'average', a slot much longer than the coherence time "
+        "whose packets meet the fading distribution: the reported RSSI and SINR are the "
+        "slot's mean powers, and a packet's success probability is averaged over the "
+        "signal's fading and each interferer's Rayleigh fading (fixed quadrature "
+        "samples). Our default 'draw'.",
     )
 
     # --- foliage --------------------------------------------------------------------------

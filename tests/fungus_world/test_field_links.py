@@ -18,12 +18,7 @@ from fungus_world.field.links import (
     reachable_offsets,
 )
 from fungus_world.field.metrics import FieldMetrics
-from fungus_world.field.oracle import (
-    FieldOracle,
-    lowest_delivering_levels,
-    packet_success,
-    success_threshold_db,
-)
+from fungus_world.field.oracle import FieldOracle, best_response_levels, lowest_delivering_levels
 from fungus_world.radio import RadioConfig, SlotChannel, move_energy_j, transmit_energy_j
 from smca.core import Action, Move
 from smca.learning.radio_agents import ReceiverMobilityLearner, TransmitPowerLearner
@@ -212,30 +207,47 @@ def _slot(gain_db, cross_db=None, reach=None, radio=QUIET) -> SlotChannel:
     )
 
 
+def _threshold_db(radio: RadioConfig, success: float) -> float:
+    """The SINR at which one packet's success reaches ``success`` (bisection)."""
+    from fungus_world.radio.averaged import mean_success
+
+    low, high = -40.0, 60.0
+    for _ in range(60):
+        mid = (low + high) / 2
+        low, high = (mid, high) if mean_success(radio, np.array(mid)) < success else (low, mid)
+    return high
+
+
 def test_the_oracle_picks_the_lowest_level_that_delivers_on_a_hand_built_channel():
     levels = np.arange(1, 11)
     levels_dbm = np.asarray(QUIET.tx_power_dbm(levels))
-    threshold = success_threshold_db(QUIET, 0.99)
-    assert packet_success(QUIET, np.array(threshold)) == pytest.approx(0.99, abs=1e-6)
+    threshold = _threshold_db(QUIET, 0.99)
     noise = QUIET.noise_floor_dbm
     # the link's gain puts level 7 just above the threshold and level 6 just below it
     target = (levels_dbm[6] + levels_dbm[5]) / 2
     gain = threshold + noise - target
-    chosen = lowest_delivering_levels(_slot([gain]), np.zeros((1, 1)), levels_dbm, threshold)
+    chosen = lowest_delivering_levels(_slot([gain]), np.zeros((1, 1)), levels_dbm, 0.99)
     assert levels[chosen[0]] == 7
     sinr = levels_dbm[chosen] + gain - noise
     assert sinr >= threshold and levels_dbm[chosen - 1] + gain - noise < threshold
+    # the best level is the one of most bits - lambda energy: at or above the lowest that
+    # delivers, where the last bits of success still pay for the energy
+    worth = np.concatenate([[1000.0], np.linspace(1.0, 2.0, 10)])
+    slot = _slot([gain])
+    best = best_response_levels(slot, np.zeros((1, 1)), levels_dbm, worth)[0]
+    value = slot.success(levels_dbm[:, None], np.array([-np.inf]))[:, 0] * 1000.0 - worth[1:]
+    assert best == np.argmax(value) and best >= chosen[0]
 
 
 def test_the_oracle_raises_levels_against_interference_to_the_minimal_vector():
     levels_dbm = np.asarray(QUIET.tx_power_dbm(np.arange(1, 11)))
-    threshold = success_threshold_db(QUIET, 0.99)
+    threshold = _threshold_db(QUIET, 0.99)
     noise = QUIET.noise_floor_dbm
     gain = threshold + noise - levels_dbm[2] + 0.1  # level 3 delivers against noise alone
     cross = np.array([[0.0, gain - 30.0], [gain - 30.0, 0.0]])  # 30 dB weaker interferers
     mask = np.array([[False, True], [True, False]])
-    alone = lowest_delivering_levels(_slot([gain, gain]), np.zeros((2, 2)), levels_dbm, threshold)
-    both = lowest_delivering_levels(_slot([gain, gain], cross), mask, levels_dbm, threshold)
+    alone = lowest_delivering_levels(_slot([gain, gain]), np.zeros((2, 2)), levels_dbm, 0.99)
+    both = lowest_delivering_levels(_slot([gain, gain], cross), mask, levels_dbm, 0.99)
     assert alone.tolist() == [2, 2] and (both >= alone).all()
     interference = levels_dbm[both] + gain - 30.0  # each at the other's level
     floor = 10 * np.log10(10 ** (interference / 10) + 10 ** (noise / 10))
@@ -244,16 +256,53 @@ def test_the_oracle_raises_levels_against_interference_to_the_minimal_vector():
 
 def test_a_hopeless_transmission_falls_back_to_the_cheapest_level():
     levels_dbm = np.asarray(QUIET.tx_power_dbm(np.arange(1, 11)))
-    threshold = success_threshold_db(QUIET, 0.99)
+    threshold = _threshold_db(QUIET, 0.99)
     gain = threshold + QUIET.noise_floor_dbm - levels_dbm[-1] - 20.0  # 20 dB short at full
-    energy = np.linspace(1.0, 2.0, 10)
-    fallback = np.concatenate([[1000.0], energy])
-    chosen = lowest_delivering_levels(
-        _slot([gain]), np.zeros((1, 1)), levels_dbm, threshold, fallback
-    )
+    fallback = np.concatenate([[1000.0], np.linspace(1.0, 2.0, 10)])
+    slot = _slot([gain])
+    chosen = lowest_delivering_levels(slot, np.zeros((1, 1)), levels_dbm, 0.99, fallback)
     assert chosen.tolist() == [0]
-    without = lowest_delivering_levels(_slot([gain]), np.zeros((1, 1)), levels_dbm, threshold)
-    assert without.tolist() == [9]
+    assert lowest_delivering_levels(slot, np.zeros((1, 1)), levels_dbm, 0.99).tolist() == [9]
+    assert best_response_levels(slot, np.zeros((1, 1)), levels_dbm, fallback).tolist() == [0]
+
+
+def test_averaged_fading_gives_the_mean_success_and_the_mean_powers():
+    from fungus_world.radio.averaged import averaged_success, mean_success
+    from fungus_world.radio.phy import ber, ebn0_from_sinr, packet_success_probability
+
+    radio = RadioConfig(slot_fading="average", rician_k_db=6.0)
+    rng = np.random.default_rng(0)
+    n = 200_000
+    g = (rng.standard_normal(n) + 1j * rng.standard_normal(n)) * np.sqrt(0.5)
+    k = 10**0.6
+    h = np.abs(np.sqrt(k / (k + 1)) + np.sqrt(1 / (k + 1)) * g) ** 2
+    fade = rng.exponential(1.0, n)
+    noise = radio.noise_floor_dbm
+    for signal, interferer in ((-90.0, -200.0), (-85.0, -95.0), (-80.0, -85.0)):
+        sinr = 10 ** (signal / 10) * h / (10 ** (interferer / 10) * fade + 10 ** (noise / 10))
+        ebn0 = ebn0_from_sinr(sinr, radio.bandwidth_hz, radio.bit_rate_bps)
+        monte_carlo = packet_success_probability(ber("bpsk", ebn0), radio.packet_bits).mean()
+        got = averaged_success(radio, np.array([signal]), np.array([[interferer]]), noise)[0]
+        assert got == pytest.approx(monte_carlo, abs=0.04)
+    # without interference the table agrees with the direct mean
+    assert mean_success(radio, np.array([5.0]))[0] == pytest.approx(
+        averaged_success(radio, np.array([noise + 5.0]), np.full((1, 1), -np.inf), noise)[0],
+        abs=1e-3,
+    )
+    # the reading of an averaged slot is its mean powers: no fading in the SINR
+    slot = SlotChannel(
+        config=radio,
+        large_scale_loss_db=np.array([100.0]),
+        fading_db=np.array([-12.0]),  # a deep fade, which the average does not see
+        interferer_loss_db=np.zeros((1, 0)),
+        interferer_fading_db=np.zeros((1, 0)),
+        interferer_reach=None,
+        uniforms=np.array([0.5]),
+        distance_m=np.ones(1),
+    )
+    m = slot.measure(np.array([0.0]))
+    assert m.sinr_db[0] == pytest.approx(-100.0 - noise)
+    assert m.success_probability[0] == pytest.approx(mean_success(radio, -100.0 - noise), abs=1e-3)
 
 
 def test_the_oracle_runs_and_beats_full_power_on_a_small_field():

@@ -1,0 +1,173 @@
+"""Packet success averaged over small-scale fading, for slots far longer than a coherence time.
+
+At 1 m/s and 2.4 GHz the Doppler is 8 Hz and the coherence time some 50 ms (notes 2.4), so
+a 100 s slot's stream of packets meets thousands of independent fades: its delivered
+share is the packet success probability averaged over the fading, not one fade's. With
+``slot_fading="average"`` a slot's success is
+
+    E[ psr( S h / (sum_j I_j g_j + N) ) ]
+
+over the wanted signal's fading power h (Rician with the config's K, mean 1) and each
+interferer's Rayleigh power g_j (exponential, mean 1), S and I_j being the mean received
+powers. The expectation is a mean over :data:`SAMPLES` fixed quadrature points (each
+distribution's quantiles, paired as a Latin hypercube), the same in every run; nothing
+is drawn from the channel's random stream.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from fungus_world.radio.config import RadioConfig
+from fungus_world.radio.phy import ber, ebn0_from_sinr, packet_success_probability
+from fungus_world.radio.units import db_to_linear, dbm_to_mw
+
+SAMPLES = 64
+"""Quadrature points of the fading in each expectation."""
+_SEED = 20240611
+"""Seed of the quadrature's own generator (fixed: the points are part of the model)."""
+
+
+def _quantiles() -> np.ndarray:
+    """(SAMPLES,) mid-point probabilities (i + 1/2) / SAMPLES: a stratified quadrature."""
+    return (np.arange(SAMPLES) + 0.5) / SAMPLES
+
+
+@lru_cache(maxsize=64)
+def signal_fading(model: str, k_factor_db: float) -> np.ndarray:
+    """(SAMPLES,) fading powers of the wanted signal at the quantiles of its
+    distribution (Rician with K, from 2**16 draws of its own generator), mean 1."""
+    if model == "none":
+        h = np.ones(SAMPLES)
+    else:
+        rng = np.random.default_rng(_SEED)
+        n = 2**16
+        g = (rng.standard_normal(n) + 1j * rng.standard_normal(n)) * np.sqrt(0.5)
+        k = float(db_to_linear(k_factor_db)) if model == "rician" else 0.0
+        draws = np.abs(np.sqrt(k / (k + 1.0)) + np.sqrt(1.0 / (k + 1.0)) * g) ** 2
+        h = np.quantile(draws, _quantiles())
+        h = h / h.mean()
+    h.setflags(write=False)
+    return h
+
+
+@lru_cache(maxsize=64)
+def interferer_fading(model: str, m: int) -> np.ndarray:
+    """(SAMPLES, m) Rayleigh fading powers of m interferers: each column the exponential
+    distribution's quantiles, in its own fixed order (the points pair up as a Latin
+    hypercube with the signal's), mean 1."""
+    if model == "none":
+        g = np.ones((SAMPLES, m))
+    else:
+        rng = np.random.default_rng(_SEED + 1)
+        base = -np.log1p(-_quantiles())
+        base = base / base.mean()
+        g = np.stack([base[rng.permutation(SAMPLES)] for _ in range(m)], axis=1)
+        g = g.reshape(SAMPLES, m)
+    g.setflags(write=False)
+    return g
+
+
+def averaged_success(
+    config: RadioConfig,
+    signal_dbm: ArrayLike,
+    interference_dbm: ArrayLike,
+    noise_dbm: float,
+) -> np.ndarray:
+    """Mean packet success of links whose mean signal is ``signal_dbm`` (..., k) and whose
+    mean interferer powers are ``interference_dbm`` (k, m) (-inf: none), averaged over
+    the fading of both. Where no link hears more than one interferer the mean is read
+    from a table over (SNR, INR) built once from the same quadrature (bilinear, 0.25 dB
+    steps); otherwise it is taken over the quadrature points directly."""
+    signal = np.asarray(signal_dbm, dtype=float)
+    interference = np.asarray(interference_dbm, dtype=float)
+    k, m = interference.shape
+    heard = np.isfinite(interference)
+    if m == 0 or heard.sum(axis=1).max() <= 1:
+        noise = float(noise_dbm)
+        inr = np.full(k, -np.inf)
+        if m:
+            loudest = np.max(np.where(heard, interference, -np.inf), axis=1)
+            inr = np.where(heard.any(axis=1), loudest, -np.inf)
+        return _table_success(config, signal - noise, np.broadcast_to(inr - noise, signal.shape))
+    return _quadrature_success(config, signal, interference, noise_dbm)
+
+
+def _quadrature_success(
+    config: RadioConfig, signal_dbm: np.ndarray, interference_dbm: np.ndarray, noise_dbm: float
+) -> np.ndarray:
+    signal = dbm_to_mw(signal_dbm)
+    interference = dbm_to_mw(interference_dbm)
+    k, m = interference.shape
+    h = signal_fading(config.fading_model, config.rician_k_db)
+    g = interferer_fading(config.fading_model, m)
+    floor = g @ interference.T + float(dbm_to_mw(noise_dbm))  # (samples, k)
+    sinr = signal[..., None, :] * h[:, None] / floor  # (..., samples, k)
+    ebn0 = ebn0_from_sinr(sinr, config.bandwidth_hz, config.bit_rate_bps)
+    success = packet_success_probability(ber(config.modulation, ebn0), config.packet_bits)
+    return success.mean(axis=-2)
+
+
+_SNR_GRID = np.arange(-40.0, 70.25, 0.25)
+_INR_GRID = np.arange(-40.0, 70.25, 0.25)
+
+
+@lru_cache(maxsize=16)
+def _success_table(
+    model: str,
+    k_factor_db: float,
+    bandwidth_hz: float,
+    bit_rate_bps: float,
+    modulation: str,
+    packet_bits: int,
+) -> np.ndarray:
+    """(SNR, INR) grid of the mean success with one interferer, from the quadrature."""
+    h = signal_fading(model, k_factor_db)
+    g = interferer_fading(model, 1)[:, 0]
+    snr = db_to_linear(_SNR_GRID)
+    inr = db_to_linear(_INR_GRID)
+    table = np.empty((len(snr), len(inr)))
+    for j, i_lin in enumerate(inr):  # one INR column at a time keeps the memory small
+        sinr = snr[:, None] * h[None, :] / (i_lin * g[None, :] + 1.0)
+        ebn0 = ebn0_from_sinr(sinr, bandwidth_hz, bit_rate_bps)
+        table[:, j] = packet_success_probability(ber(modulation, ebn0), packet_bits).mean(axis=1)
+    table.setflags(write=False)
+    return table
+
+
+def _table_success(config: RadioConfig, snr_db: np.ndarray, inr_db: np.ndarray) -> np.ndarray:
+    table = _success_table(
+        config.fading_model,
+        config.rician_k_db,
+        config.bandwidth_hz,
+        config.bit_rate_bps,
+        config.modulation,
+        config.packet_bits,
+    )
+    step = 0.25
+    fx = np.clip((snr_db - _SNR_GRID[0]) / step, 0.0, len(_SNR_GRID) - 1.0)
+    fy = np.clip(
+        (np.nan_to_num(inr_db, neginf=-1e9) - _INR_GRID[0]) / step, 0.0, len(_INR_GRID) - 1.0
+    )
+    ix = np.minimum(fx.astype(int), len(_SNR_GRID) - 2)
+    iy = np.minimum(fy.astype(int), len(_INR_GRID) - 2)
+    tx, ty = fx - ix, fy - iy
+    top = table[ix, iy] * (1 - ty) + table[ix, iy + 1] * ty
+    bottom = table[ix + 1, iy] * (1 - ty) + table[ix + 1, iy + 1] * ty
+    return top * (1 - tx) + bottom * tx
+
+
+def mean_success(config: RadioConfig, snr_db: ArrayLike, inr_db: ArrayLike | None = None):
+    """Packet success at mean SNR ``snr_db`` against one interferer of mean INR ``inr_db``
+    (None or -inf: none), noise-normalised: averaged over the fading with
+    ``slot_fading="average"``, at the mean SINR otherwise."""
+    snr = np.asarray(snr_db, dtype=float)
+    inr = np.full(snr.shape, -np.inf) if inr_db is None else np.broadcast_to(inr_db, snr.shape)
+    if config.slot_fading == "average":
+        return _table_success(config, snr, inr)
+    sinr = snr - 10.0 * np.log10(1.0 + db_to_linear(inr))
+    ebn0 = ebn0_from_sinr(db_to_linear(sinr), config.bandwidth_hz, config.bit_rate_bps)
+    return packet_success_probability(ber(config.modulation, ebn0), config.packet_bits)
