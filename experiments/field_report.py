@@ -12,9 +12,10 @@ and cumulatively (1..last). Per seed, radio energy efficiency is a ratio of sums
 - **Energies apart**, per iteration: transmit, moves for the link (repositioning steps),
   and the whole robots' (transmit, all motion, work).
 - **Success per attempt** (successful / attempted transmissions): the field's learning
-  efficiency. Failed messages are retried on the next slot's stream, so nearly every
-  message created is delivered in the end and the delivery ratio sits at its ceiling
-  whatever the policy; success per attempt is what a better link changes.
+  efficiency. A failed message is retried on the next slot's stream until it gets
+  through, so the delivery ratio counts only the messages still pending when the episode
+  ends (made late, or behind a bad link); success per attempt is what a better link
+  changes in every slot.
 """
 
 from __future__ import annotations
@@ -145,7 +146,9 @@ def _p(p: float) -> str:
 
 def _test_cell(t: dict[str, float], signed: bool = True) -> str:
     sign = "+" if signed and t["diff"] > 0 else ""
-    return f"{sign}{_num(t['diff'])} [{_num(t['low'])}, {_num(t['high'])}], p = {_p(t['p'])}"
+    p = _p(t["p"])
+    p = p if p.startswith("<") else f"= {p}"
+    return f"{sign}{_num(t['diff'])} [{_num(t['low'])}, {_num(t['high'])}], p {p}"
 
 
 def field_markdown(summary: dict[str, Any], labels: dict[str, str]) -> str:
@@ -195,8 +198,9 @@ def field_markdown(summary: dict[str, Any], labels: dict[str, str]) -> str:
         f"Energies apart and success per attempt, per arm (last window, iterations {lo}-{hi}; "
         f"mean [95% interval] over n = {n} seeds: Student-t, percentile bootstrap for the "
         "proportions; no correction). Success per attempt is the field's "
-        "learning efficiency: failed messages are retried on the next slot's stream, so "
-        "the delivery ratio sits at its ceiling whatever the policy.",
+        "learning efficiency: a failed message is retried on the next slot's stream until "
+        "it gets through, so the delivery ratio counts only what the retries had not "
+        "delivered when the episode ended, whatever the policy did before.",
         "",
         "| arm | radio bit/J | transmit J / iteration | link-move J / iteration | "
         "whole-robot J / iteration | repositioning steps / iteration | success per "
