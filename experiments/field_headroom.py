@@ -30,8 +30,7 @@ VARIANTS: dict[str, dict[str, Any]] = {
     "full-power": {},
     "oracle": {},
     "oracle-power": {"repositions": False},
-    "oracle-mean": {"knows_fading": False},
-    "oracle-mean-power": {"knows_fading": False, "repositions": False},
+    "oracle-lowest": {"rule": "lowest"},
     "fixed-25": {"level": 25},
     "fixed-8": {"level": 8},
 }
