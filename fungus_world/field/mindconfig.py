@@ -74,14 +74,15 @@ class FieldMinds(BaseModel):
     deliberative: bool = Field(
         True, description="Include the BDI layer (Fig. 1 has one; False: the old minds)."
     )
-    mobility: Literal["reposition", "receiver", "sender"] = Field(
+    mobility: Literal["reposition", "receiver", "sender", "none"] = Field(
         "reposition",
         description="Who learns to move for the link, and how: 'reposition' (robot B of "
         "Algorithm 1: every slot a transmission for it waits, the receiver picks stay or "
         "a repositioning step of the world's reposition_m, beside its task driving), "
-        "'receiver' (the receiver, with task-cell moves that stop its work) or 'sender' "
+        "'receiver' (the receiver, with task-cell moves that stop its work), 'sender' "
         "(the sender, after its own failed transmission; the minds before they followed "
-        "the paper).",
+        "the paper) or 'none' (no mobility learner: the power learner alone, an "
+        "ablation).",
     )
     silent_level: bool = Field(
         False,

@@ -219,17 +219,18 @@ def field_mind(
             rate_mbps=link_rate_mbps if m.transmitter_utility == "rate" else None,
             power_cost_mbps=m.power_cost_mbps,
         )
+        mobility = None
         if m.mobility == "sender":
             mobility = LinkMobilityLearner(
                 choosers[1], move_cost_db=m.move_cost_db, sinr_floor_db=sinr_floor_db
             )
-        else:
+        elif m.mobility != "none":
             mobility = ReceiverMobilityLearner(
                 choosers[1],
                 move_cost_db=m.move_cost_db,
                 sinr_floor_db=sinr_floor_db,
                 reposition=m.mobility == "reposition",
             )
-        layers.append(Layer("learning", [power, mobility]))
+        layers.append(Layer("learning", [power] if mobility is None else [power, mobility]))
     name = f"field-{level}" if level != "learning" else f"field-{learner_kind}"
     return Mind(layers, name=name, seed=mind_seq, record_trace=record_trace)
