@@ -52,8 +52,9 @@ level was still falling at iteration 100 of the first pilots)."""
 
 
 def table_tries(kind: str) -> dict[str, dict[str, Any]]:
-    """A table's tries: the IIT-Lab defaults, then the per-robot discounts MADQRL uses
-    (A 0: its power changes only its own slot; B long: a move pays later) at three steps."""
+    """A table's tries: the IIT-Lab settings, then the per-robot discounts MADQRL uses
+    (A 0: its power changes only its own slot; B long: a move pays later) at three steps.
+    Each names its values (the field's defaults are the picks of these tries)."""
     key = kind.replace("-", "_")
 
     def roles(alpha: float, power_gamma: float, mobility_gamma: float) -> dict[str, Any]:
@@ -64,7 +65,7 @@ def table_tries(kind: str) -> dict[str, dict[str, Any]]:
         }
 
     return {
-        "t1 IIT-Lab alpha 0.5, gamma 0.5": {},
+        "t1 IIT-Lab alpha 0.5, gamma 0.5": roles(0.5, 0.5, 0.5),
         "t2 A gamma 0, B gamma 0.9, alpha 0.5": roles(0.5, 0.0, 0.9),
         "t3 A gamma 0, B gamma 0.9, alpha 0.2": roles(0.2, 0.0, 0.9),
         "t4 A gamma 0, B gamma 0.95, alpha 0.1": roles(0.1, 0.0, 0.95),

@@ -34,10 +34,10 @@ SCENARIOS: tuple[str, ...] = ("link", "field")
 SCENARIO_ARMS: dict[str, tuple[str, ...]] = {"link": ARMS, "field": FIELD_ARMS}
 """The arms each scenario can run (the field's include its oracle)."""
 
-DEFAULT_SEEDS: dict[str, int] = {"link": 7, "field": 10}
+DEFAULT_SEEDS: dict[str, int] = {"link": 7, "field": 6}
 """Seeds of a scenario's default run, sized so that it takes at most 10 minutes on 2 cores
-(all five arms on every seed; the link's MADQRL runs cost about 72 CPU seconds each, the
-field's about 36)."""
+(every arm on every seed; the link's MADQRL runs cost about 72 CPU seconds each; in the
+field, where 12 learners decide every slot, about 100, and a seed's six arms about 180)."""
 
 PAPER_FIELD: dict[str, Any] = {
     "rows": 10,

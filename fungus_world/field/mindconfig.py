@@ -14,7 +14,7 @@ from typing import Any, Literal
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 from fungus_world.link.config import LearnerOverrides
-from fungus_world.link.presets import MADQRLSettings, RadioLearning, deep_merge
+from fungus_world.link.presets import MADQRLSettings, RadioLearning, TableSettings, deep_merge
 from smca.learning import EpsilonSchedule
 
 FIELD_LEARNING = RadioLearning(
@@ -25,6 +25,8 @@ FIELD_LEARNING = RadioLearning(
         receiver_learning_rate=0.001,
         receiver_reward_scale=20.0,
     ),
+    qlearning=TableSettings(alpha=0.1),
+    qlearning_compact=TableSettings(alpha=0.2),
     transmitter_epsilon=EpsilonSchedule(start=0.9, end=0.001, decay_steps=300),
     receiver_epsilon=EpsilonSchedule(start=0.9, end=0.001, decay_steps=300),
 )
@@ -34,8 +36,20 @@ discount 0.9, step 0.001, utility divided by 20 dB; the link's LINK_LEARNING), w
 epsilon sized to the field's decisions: in the stream mode every sender decides its power
 and every receiver stay or a repositioning step every slot, T = 30 decisions an
 iteration in the experiment's field, so epsilon falls 0.9 -> 0.001 over 300 decisions
-(10 iterations, as the link's 1000 decisions at T = 100). Ours; the tuning on
-development seeds is in EXPERIMENTS.md."""
+(10 iterations, as the link's 1000 decisions at T = 100). The tables' steps (alpha 0.1
+over mu, 0.2 compact) with the per-robot discounts of FIELD_POWER_LEARNER and
+FIELD_MOBILITY_LEARNER are the tuning's picks, and MADQRL's pick was the preset above:
+four tries per learner arm on spawn_seeds(2, 3) (experiments/field_tuning.py,
+EXPERIMENTS.md). Ours."""
+
+FIELD_POWER_LEARNER = LearnerOverrides(qlearning={"gamma": 0.0}, qlearning_compact={"gamma": 0.0})
+"""The power learners' tables: discount 0 (a power level changes only its own slot), the
+tuning's pick."""
+FIELD_MOBILITY_LEARNER = LearnerOverrides(
+    qlearning={"gamma": 0.95}, qlearning_compact={"gamma": 0.9}
+)
+"""The mobility learners' tables: a long discount (a move pays over the slots after it),
+0.95 over mu and 0.9 compact, the tuning's picks."""
 
 
 class FieldBDISettings(BaseModel):
@@ -131,13 +145,13 @@ class FieldMinds(BaseModel):
         FIELD_LEARNING, description="How the power and mobility learners learn."
     )
     power_learner: LearnerOverrides = Field(
-        default_factory=LearnerOverrides,
+        FIELD_POWER_LEARNER,
         description="Changes to the power learner's config (the robot as sender, A) beyond "
         "the named settings of learning, one table per learner kind (e.g. "
         "[minds.power_learner.qlearning_compact] gamma = 0.0).",
     )
     mobility_learner: LearnerOverrides = Field(
-        default_factory=LearnerOverrides,
+        FIELD_MOBILITY_LEARNER,
         description="Changes to the mobility learner's config (the robot as receiver, B), "
         "as power_learner.",
     )

@@ -38,6 +38,7 @@ TINY = FieldConfig(
     edges=[("ploughing", "levelling"), ("levelling", "sowing")],
     slots=40,
     transmission="packet",
+    radio={"slot_fading": "draw"},  # these tests are about the minds and the pipeline
 )
 
 
