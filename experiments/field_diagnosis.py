@@ -4,10 +4,12 @@ Runs one learner arm of the experiment's field (the paper preset, ``PAPER_FIELD`
 development seeds for ``iterations`` iterations and, over the last ``window`` of them,
 records every decision of every receiver's mobility learner (robot B of a link): whether
 it stepped, the SINR it read before and after the slot, the mean-channel SINR of its
-incoming link at its old and new spot (path loss, foliage, shadowing, the co-channel
-senders at the levels they sent at: what the step changed for good), the rate the link
-delivered, and, for MADQRL and the tables, the learner's Q-value gap between the step it
-took and staying. Summaries by what the receiver did, and the stepping receivers' share
+incoming link before and after (path loss, foliage, shadowing, the co-channel senders at
+the levels they sent at), the step's own effect (the mean-channel SINR at the new spot
+less at the old one, everything else as it was in the slot: what the step changed for
+good), how its sender's power level changed, the rate the link delivered, and, for
+MADQRL and the tables, the learner's Q-value gap between the step it took and staying.
+Summaries by what the receiver did, and the stepping receivers' share
 of the arm's radio energy.
 
     python -m smca_experiments.field_diagnosis OUT [--arm madqrl] [--root 2] [--seeds 3]
@@ -27,14 +29,17 @@ from smca_experiments.report import atomic_write_text, write_json
 from smca_experiments.specs import spawn_seeds
 
 
-def _mean_sinr_db(world, link: int) -> float:
-    """The link's SINR on its mean channel with the co-channel senders at their levels."""
+def _mean_sinr_db(world, link: int, receiver_xy: np.ndarray | None = None) -> float:
+    """The link's SINR on its mean channel with the co-channel senders at their levels
+    (the receiver's antenna at ``receiver_xy`` if given)."""
     from fungus_world.radio.units import dbm_to_mw, mw_to_dbm
 
     radio = world.config.radio
     levels = world.last_levels
     sender, receiver = int(world.link_sender[link]), int(world.link_receiver[link])
     antennas = world.antenna_xy()
+    if receiver_xy is not None:
+        antennas[receiver] = receiver_xy
     level = max(int(levels[sender]), 1)
     signal = float(radio.tx_power_dbm(level)) - float(
         world.channel.large_scale_loss_db(antennas[sender], antennas[receiver])
@@ -82,10 +87,9 @@ def diagnose(arm: str, seed: int, iterations: int, window: int) -> dict[str, Any
                 if measured
                 else {}
             )
+            spots, levels = world.antenna_xy(), world.last_levels
             step = world.step(actions)
             if measured:
-                m = world.metrics
-                energy["transmit"], energy["moves"] = m.transmit_energy_j, m.reposition_energy_j
                 for r, agent in movers.items():
                     if r not in incoming or not percepts[r].extras.get("incoming"):
                         continue
@@ -97,6 +101,8 @@ def diagnose(arm: str, seed: int, iterations: int, window: int) -> dict[str, Any
                         q = np.asarray(q_values(obs), dtype=float)
                         gap = float(q[int(chosen)] - q[0])
                     after = step.percepts[r]
+                    sender = int(world.link_sender[incoming[r]])
+                    here = _mean_sinr_db(world, incoming[r])
                     rows.append(
                         {
                             "chose_step": bool(chosen),
@@ -104,7 +110,9 @@ def diagnose(arm: str, seed: int, iterations: int, window: int) -> dict[str, Any
                             "task_move": bool(step.moved[r]),
                             "sinr_before_db": float(obs[1]),
                             "sinr_after_db": float(after.extras["reception"].sinr_db),
-                            "mean_sinr_change_db": _mean_sinr_db(world, incoming[r]) - before[r],
+                            "mean_sinr_change_db": here - before[r],
+                            "step_effect_db": here - _mean_sinr_db(world, incoming[r], spots[r]),
+                            "sender_level_change": int(world.last_levels[sender] - levels[sender]),
                             "q_gap": gap,
                             "rate_after_mbps": float(
                                 step.percepts[int(world.link_sender[incoming[r]])].extras.get(
@@ -117,7 +125,11 @@ def diagnose(arm: str, seed: int, iterations: int, window: int) -> dict[str, Any
             percepts = step.percepts
         for mind in minds:
             mind.end(died=False)
-    return {"arm": arm, "seed": seed, "rows": rows, "energy_last_iteration": energy}
+        if measured:
+            m = world.metrics
+            energy["transmit"] += m.transmit_energy_j
+            energy["moves"] += m.reposition_energy_j
+    return {"arm": arm, "seed": seed, "rows": rows, "energy_window": energy}
 
 
 def summarise(runs: list[dict[str, Any]]) -> dict[str, Any]:
@@ -137,10 +149,17 @@ def summarise(runs: list[dict[str, Any]]) -> dict[str, Any]:
             "mean_channel_change_db": mean([r["mean_sinr_change_db"] for r in group]),
             "share_mean_channel_better": mean([r["mean_sinr_change_db"] > 0 for r in group]),
             "rate_after_mbps": mean([r["rate_after_mbps"] for r in group]),
+            "step_effect_db": mean([r["step_effect_db"] for r in group]),
+            "share_step_effect_above_1db": mean([r["step_effect_db"] > 1.0 for r in group]),
+            "sender_level_change": mean([r["sender_level_change"] for r in group]),
+            "sender_level_rose": mean([r["sender_level_change"] > 0 for r in group]),
         }
 
     gaps = [r["q_gap"] for r in stepped if r["q_gap"] is not None]
+    moves = sum(run["energy_window"]["moves"] for run in runs)
+    transmit = sum(run["energy_window"]["transmit"] for run in runs)
     return {
+        "move_share_of_radio_energy": moves / (moves + transmit) if moves + transmit else 0.0,
         "receiver_decisions": len(rows),
         "step_share": len(stepped) / len(rows) if rows else float("nan"),
         "stepped": part(stepped),
