@@ -8,7 +8,8 @@ incoming link before and after (path loss, foliage, shadowing, the co-channel se
 the levels they sent at), the step's own effect (the mean-channel SINR at the new spot
 less at the old one, everything else as it was in the slot: what the step changed for
 good), how its sender's power level changed, the rate the link delivered, and, for
-MADQRL and the tables, the learner's Q-value gap between the step it took and staying.
+MADQRL and the tables, the learner's Q-value gap between the step it took and staying
+(and whether the step had a value of exactly 0, untried, while staying's was below 0).
 Summaries by what the receiver did, and the stepping receivers' share
 of the arm's radio energy.
 
@@ -95,11 +96,12 @@ def diagnose(arm: str, seed: int, iterations: int, window: int) -> dict[str, Any
                         continue
                     chosen = actions[r].reposition
                     obs = agent.observation(percepts[r], None)
-                    gap = None
+                    gap = untried = None
                     q_values = getattr(agent.learner, "q_values", None)
                     if q_values is not None and chosen:
                         q = np.asarray(q_values(obs), dtype=float)
                         gap = float(q[int(chosen)] - q[0])
+                        untried = bool(q[int(chosen)] == 0.0 and q[0] < 0.0)
                     after = step.percepts[r]
                     sender = int(world.link_sender[incoming[r]])
                     here = _mean_sinr_db(world, incoming[r])
@@ -114,6 +116,7 @@ def diagnose(arm: str, seed: int, iterations: int, window: int) -> dict[str, Any
                             "step_effect_db": here - _mean_sinr_db(world, incoming[r], spots[r]),
                             "sender_level_change": int(world.last_levels[sender] - levels[sender]),
                             "q_gap": gap,
+                            "step_untried": untried,
                             "rate_after_mbps": float(
                                 step.percepts[int(world.link_sender[incoming[r]])].extras.get(
                                     "delivered_rate_mbps"
@@ -156,6 +159,7 @@ def summarise(runs: list[dict[str, Any]]) -> dict[str, Any]:
         }
 
     gaps = [r["q_gap"] for r in stepped if r["q_gap"] is not None]
+    untried = [r["step_untried"] for r in stepped if r.get("step_untried") is not None]
     moves = sum(run["energy_window"]["moves"] for run in runs)
     transmit = sum(run["energy_window"]["transmit"] for run in runs)
     return {
@@ -170,6 +174,7 @@ def summarise(runs: list[dict[str, Any]]) -> dict[str, Any]:
             "mean": mean(gaps),
             "median": float(np.median(gaps)) if gaps else float("nan"),
             "share_below_0.1": mean([g < 0.1 for g in gaps]),
+            "share_untried_over_negative_stay": mean(untried),
         },
     }
 
