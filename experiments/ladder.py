@@ -15,10 +15,15 @@ from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from smca_experiments.own_minds import OwnMind, own_comparisons, own_run_configs
+from smca_experiments.own_minds import builder as own_builder
 from smca_experiments.paired import paired_difference
+from smca_experiments.records import check_number_fields
 from smca_experiments.report import Measure, summarise, write_csv, write_json
 from smca_experiments.runner import run_sweep
 from smca_experiments.specs import RunSpec, make_specs, spawn_seeds
+
+from smca.core.mind import CHARGE_BYPASSED_LAYERS
 
 RUN_FUNCTION = "smca_experiments.ladder:run_one"
 MEASURES: tuple[Measure, ...] = (
@@ -38,8 +43,9 @@ def run_one(spec: RunSpec) -> dict[str, Any]:
     measured life, which is the same either way. In the measured life learners act on
     what they learned, without exploring (``explore_when_measured`` keeps their
     exploration on); they still learn from it. ``decision_costs`` (energy per consulted
-    layer, by level) replaces the minds' defaults where given; ``controller`` (``hold``,
-    ``view``) changes the controller learners' settings."""
+    layer, by level) replaces the minds' defaults where given; ``charge_bypassed_layers``
+    is the minds' charging rule (absent: the default); ``controller`` (``hold``, ``view``)
+    changes the controller learners' settings."""
     from fungus_world.hosting import run_minds
 
     mind, world = trained_mind(spec)
@@ -49,8 +55,8 @@ def run_one(spec: RunSpec) -> dict[str, Any]:
 
 def trained_mind(spec: RunSpec, build: Callable[..., Any] | None = None) -> tuple[Any, Any]:
     """The mind of ``spec``, trained as :func:`run_one` says and reset for the measured
-    life, and the measured life's fresh world. ``build(name, seed=, decision_costs=)``
-    makes the mind (default :func:`smca.minds.build_mind`)."""
+    life, and the measured life's fresh world. ``build(name, seed=, decision_costs=,
+    charge_bypassed_layers=)`` makes the mind (default :func:`smca.minds.build_mind`)."""
     import numpy as np
 
     from fungus_world.classic import FungusWorld, WorldConfig
@@ -61,8 +67,13 @@ def trained_mind(spec: RunSpec, build: Callable[..., Any] | None = None) -> tupl
     world_config = WorldConfig.from_mapping({**config.get("world", {}), "robots": 1})
     children = np.random.SeedSequence(spec.seed).spawn(1 + config["train_episodes"])
     mind_seed, *training = (int(child.generate_state(1)[0]) for child in children)
-    build = build or build_mind
-    mind = build(config["mind"], seed=mind_seed, decision_costs=config.get("decision_costs"))
+    build = build or own_builder(config) or build_mind
+    mind = build(
+        config["mind"],
+        seed=mind_seed,
+        decision_costs=config.get("decision_costs"),
+        charge_bypassed_layers=config.get("charge_bypassed_layers"),
+    )
     _override_controllers(mind, config.get("controller", {}))
     if learns(mind):
         for episode in training:
@@ -117,8 +128,12 @@ def _stop_exploring(mind) -> None:
             agent.epsilon = 0.0
 
 
-PAIRED: dict[str, str] = {"life_expectancy": "t", "efficiency": "bootstrap"}
-"""The metrics each mind is paired on against the one below, and the interval each takes."""
+PAIRED: dict[str, str] = {"life_expectancy": "t", "efficiency": "t"}
+"""The metrics each mind is paired on against the one below, and the method (interval and
+p together, :mod:`smca_experiments.paired`) each takes."""
+
+CHECK_RESULT = check_number_fields(tuple(dict.fromkeys([*(m.key for m in MEASURES), *PAIRED])))
+"""What a stored result must hold for the summaries: every measure, a finite number."""
 
 
 def ladder_specs(
@@ -130,21 +145,34 @@ def ladder_specs(
     world: Mapping[str, Any] | None = None,
     extra: Mapping[str, Any] | None = None,
     experiment: str = "ladder",
+    charge_bypassed_layers: bool = CHARGE_BYPASSED_LAYERS,
+    own: Sequence[OwnMind] = (),
 ) -> list[RunSpec]:
-    """One spec per mind and seed; ``world`` (a world config mapping) is left out of the
-    configs when empty, so the default world's runs keep their keys."""
-    base: dict[str, Any] = {"cycles": cycles, "train_episodes": train_episodes, **(extra or {})}
+    """One spec per mind and seed (``own``: mind configs of one's own, beside the standard
+    ``minds``, on the same seeds); ``world`` (a world config mapping) is left out of the
+    configs when empty, so the default world's runs keep their keys. The charging rule is
+    always in the config, so a record says which rule made it and a resumed sweep never
+    takes a record made under the other; own minds are charged by the same rule."""
+    from smca_experiments.claims import check_development_root
+
+    check_development_root(root_seed)
+    base: dict[str, Any] = {
+        "cycles": cycles,
+        "train_episodes": train_episodes,
+        "charge_bypassed_layers": charge_bypassed_layers,
+        **(extra or {}),
+    }
     if world:
         base["world"] = dict(world)
-    configs = [{"mind": mind, **base} for mind in minds]
+    configs = [{"mind": mind, **base} for mind in minds] + own_run_configs(own, base)
     return make_specs(experiment, configs, spawn_seeds(root_seed, seeds))
 
 
 def paired_comparisons(
     by_mind: Mapping[str, Mapping[int, Mapping[str, Any]]], minds: Sequence[str]
 ) -> dict[str, dict[str, dict[str, Any]]]:
-    """Each mind against the one below it: ``[upper][metric] = {diff, low, high, p, n,
-    interval}``, paired over the seeds both have (in seed order)."""
+    """Each mind against the one below it: ``[upper][metric] = {diff, low, high, p, n, sd,
+    d_z, method, interval}``, paired over the seeds both have (in seed order)."""
     out: dict[str, dict[str, dict[str, Any]]] = {}
     for lower, upper in zip(minds[:-1], minds[1:], strict=True):
         seeds = sorted(set(by_mind[upper]) & set(by_mind[lower]))
@@ -154,6 +182,16 @@ def paired_comparisons(
             b = [float(by_mind[lower][s][metric]) for s in seeds]
             out[upper][metric] = paired_difference(a, b, interval).as_dict()
     return out
+
+
+def correct_family(comparisons: Mapping[str, Mapping[str, dict[str, Any]]]) -> None:
+    """Holm's p and the BH q over every comparison of ``comparisons``, one family."""
+    from smca_experiments.multiplicity import benjamini_hochberg, holm
+
+    tests = [test for metrics in comparisons.values() for test in metrics.values()]
+    p = [float("nan") if t["p"] is None else t["p"] for t in tests]
+    for test, p_holm, q_bh in zip(tests, holm(p), benjamini_hochberg(p), strict=True):
+        test["p_holm"], test["q_bh"] = p_holm, q_bh
 
 
 def by_mind_and_seed(records: Sequence[Mapping[str, Any]]) -> dict[str, dict[int, Any]]:
@@ -173,6 +211,7 @@ def run_ladder(
     root_seed: int = 0,
     world: Mapping[str, Any] | None = None,
     decision_costs: Mapping[str, float] | None = None,
+    own_minds: Sequence[OwnMind] = (),
     executor: str = "local",
     workers: int | None = None,
     address: str | None = None,
@@ -180,14 +219,21 @@ def run_ladder(
 ) -> dict[str, Any]:
     """Run (or resume) the ladder sweep into ``out`` and write its summary files.
 
+    ``minds``: the standard minds (default: all six; ``[]`` for none, with ``own_minds``);
+    ``own_minds``: mind configs of one's own, run on the same seeds and each paired
+    against the standard mind of its top layer (:mod:`smca_experiments.own_minds`);
     ``world`` is a world config mapping (default: the default world); ``decision_costs``
     (energy per consulted layer, by level) replaces the minds' defaults where given."""
     from smca.minds import LADDER
 
-    minds = list(minds or LADDER)
+    minds = list(LADDER if minds is None else minds)
+    if not minds and not own_minds:
+        raise ValueError("the ladder needs at least one mind")
     out.mkdir(parents=True, exist_ok=True)
     extra = {"decision_costs": dict(decision_costs)} if decision_costs else None
-    specs = ladder_specs(minds, seeds, cycles, root_seed, train_episodes, world, extra)
+    specs = ladder_specs(
+        minds, seeds, cycles, root_seed, train_episodes, world, extra, own=own_minds
+    )
     records = run_sweep(
         RUN_FUNCTION,
         specs,
@@ -196,10 +242,15 @@ def run_ladder(
         workers=workers,
         address=address,
         progress=progress,
+        check_result=CHECK_RESULT,
     )
-    groups = {mind: [r["result"] for r in records if r["config"]["mind"] == mind] for mind in minds}
+    names = [*minds, *(m.label for m in own_minds)]
+    groups = {mind: [r["result"] for r in records if r["config"]["mind"] == mind] for mind in names}
     summary = summarise(groups, MEASURES)
-    comparisons = paired_comparisons(by_mind_and_seed(records), minds) if seeds >= 2 else {}
+    by_mind = by_mind_and_seed(records)
+    comparisons = paired_comparisons(by_mind, minds) if seeds >= 2 and len(minds) > 1 else {}
+    correct_family(comparisons)
+    own = own_comparisons(by_mind, own_minds, PAIRED) if seeds >= 2 else {}
     meta = {
         "experiment": "ladder",
         "seeds": seeds,
@@ -208,13 +259,24 @@ def run_ladder(
         "root_seed": root_seed,
         "world": dict(world or {}),
         "decision_costs": dict(decision_costs or {}),
+        "own_minds": {m.label: {"source": m.source, "against": m.counterpart} for m in own_minds},
         "intervals": {
             "minds": "95%: Student-t; efficiency: percentile bootstrap (10000 resamples)",
-            "comparisons": "paired over seeds, 95%: life Student-t, efficiency percentile "
-            "bootstrap; p: paired t-test",
+            "comparisons": "paired over seeds: 95% Student-t interval and two-sided paired "
+            "t-test (one method for both); p_holm and q_bh over the ladder's family (every "
+            "mind against the one below, both metrics)",
+            **(
+                {
+                    "own_comparisons": "each own mind against its counterpart: the same paired "
+                    "t, outside the family, p uncorrected"
+                }
+                if own_minds
+                else {}
+            ),
         },
     }
-    write_json(out / "ladder_summary.json", {**meta, "minds": summary, "comparisons": comparisons})
+    results = {"minds": summary, "comparisons": comparisons, "own_comparisons": own}
+    write_json(out / "ladder_summary.json", {**meta, **results})
     write_csv(out / "ladder_summary.csv", "mind", summary, MEASURES)
     from smca_experiments.plots import grouped_bars
 
@@ -222,7 +284,9 @@ def run_ladder(
         out / "ladder.png",
         summary,
         MEASURES,
-        title=f"SMCA ladder in the classic world: mean and 95% interval over n = {seeds} seeds "
-        f"(Student-t; efficiency: percentile bootstrap), up to {cycles} cycles",
+        title=f"SMCA ladder in the classic world, up to {cycles} cycles per life",
+        caption=f"Mean and 95% interval over n = {seeds} seeds per mind, the same seeds for "
+        "every mind (Student-t; efficiency: percentile bootstrap). No test is drawn, so no "
+        "correction applies; the paired comparisons are in ladder_summary.json.",
     )
-    return {**meta, "minds": summary, "comparisons": comparisons, "out": str(out)}
+    return {**meta, **results, "out": str(out)}

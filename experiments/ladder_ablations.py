@@ -18,7 +18,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from smca_experiments.ladder import RUN_FUNCTION, ladder_specs
+from smca_experiments.ladder import CHECK_RESULT, RUN_FUNCTION, ladder_specs
 from smca_experiments.paired import paired_difference
 from smca_experiments.report import write_json
 from smca_experiments.runner import run_sweep
@@ -51,7 +51,13 @@ def run_ablations(out: Path, ladder: Path) -> dict[str, Any]:
             experiment="ladder_ablation",
         )  # fmt: skip
     ]
-    records = run_sweep(RUN_FUNCTION, specs, out / "ablations_runs.jsonl", progress=False)
+    records = run_sweep(
+        RUN_FUNCTION,
+        specs,
+        out / "ablations_runs.jsonl",
+        progress=False,
+        check_result=CHECK_RESULT,
+    )
     arms: dict[str, Any] = {}
     for arm, extra in ARMS.items():
         undone = {r["seed"]: r["result"] for r in records if r["config"]["arm"] == arm}
@@ -72,7 +78,7 @@ def run_ablations(out: Path, ladder: Path) -> dict[str, Any]:
                     column(fixed, "life_expectancy"), column(undone, "life_expectancy"), "t"
                 ).as_dict(),
                 "efficiency": paired_difference(
-                    column(fixed, "efficiency"), column(undone, "efficiency"), "bootstrap"
+                    column(fixed, "efficiency"), column(undone, "efficiency"), "t"
                 ).as_dict(),
             },
             "undone_minus_deliberative": {
@@ -88,8 +94,7 @@ def run_ablations(out: Path, ladder: Path) -> dict[str, Any]:
         "cycles": meta["cycles"],
         "train_episodes": meta["train_episodes"],
         "paired_with": str(ladder / "ladder_runs.jsonl"),
-        "intervals": "95%, paired over seeds: life Student-t, efficiency percentile "
-        "bootstrap; p: paired t-test",
+        "intervals": "paired over seeds: 95% Student-t interval and two-sided paired t-test",
         "arms": arms,
     }
     write_json(out / "ablations.json", summary)
@@ -99,7 +104,9 @@ def run_ablations(out: Path, ladder: Path) -> dict[str, Any]:
 if __name__ == "__main__":
     folder = Path(sys.argv[1]) if len(sys.argv) > 1 else Path("experiments/results/ladder")
     result = run_ablations(folder, Path("experiments/results/ladder"))
+    from smca_experiments.formatting import estimate, p_value
+
     for name, arm in result["arms"].items():
         life = arm["fixed_minus_undone"]["life_expectancy"]
-        print(f"{name}: fixed - undone life {life['diff']:+.1f} [{life['low']:+.1f}, "
-              f"{life['high']:+.1f}], p = {life['p']:.2g}")  # fmt: skip
+        shown = estimate(life, key="diff", sign=True)
+        print(f"{name}: fixed - undone life {shown}, p {p_value(life['p'])}")

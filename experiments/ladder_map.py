@@ -3,8 +3,8 @@
 Where does each SMCA layer pay for itself? The grid (a TOML file in the repository,
 :data:`GRID`) declares the conditions before anything is run; every condition is run on
 the same seeds for every mind and every one is reported. For each condition, each mind
-is paired against the one below it on life expectancy (Student-t interval) and
-efficiency (a proportion: percentile bootstrap interval), with the paired t-test's p.
+is paired against the one below it on life expectancy and efficiency (paired t interval
+and p), corrected over the map's family (:mod:`smca_experiments.map_family`).
 
 Files written to the output folder: ``ladder_map_runs.jsonl`` (one record per run, as it
 ends; an interrupted map resumes), ``ladder_map.json``, ``ladder_map.md`` and
@@ -18,29 +18,38 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any, ClassVar
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
-from smca_experiments.ladder import MEASURES, PAIRED, RUN_FUNCTION, by_mind_and_seed, ladder_specs
+from pydantic import ConfigDict, Field, field_validator, model_validator
+from smca_experiments.ladder import (
+    CHECK_RESULT,
+    MEASURES,
+    PAIRED,
+    RUN_FUNCTION,
+    by_mind_and_seed,
+    ladder_specs,
+)
 from smca_experiments.ladder import paired_comparisons as pair_minds
+from smca_experiments.ladder_map_report import (
+    UPPER_LAYERS,
+    condition_label,
+    heat_map,
+    markdown_report,
+    wins,
+)
+from smca_experiments.own_minds import OwnMind, own_comparisons
 from smca_experiments.report import summarise, write_json
 from smca_experiments.runner import run_sweep
 
 from fungus_world.errors import ConfigError
 from fungus_world.loading import LoadableConfig
+from smca.finite import FiniteModel
 
 GRID = Path(__file__).with_name("ladder_grid.toml")
 """The declared grid of the committed map."""
 
-UPPER_LAYERS: tuple[str, ...] = (
-    "reactive",
-    "deliberative",
-    "learning",
-    "metacontrol",
-    "metacognition",
-)
-"""The minds compared with the one below them, bottom up."""
+__all__ = ["GRID", "UPPER_LAYERS", "condition_label", "heat_map", "markdown_report", "wins"]
 
 
-class Condition(BaseModel):
+class Condition(FiniteModel):
     """One world condition of the grid."""
 
     model_config = ConfigDict(extra="forbid", frozen=True, use_attribute_docstrings=True)
@@ -59,6 +68,10 @@ class Condition(BaseModel):
     """Learners keep exploring in the measured life, with the epsilon their training lives
     left them (by default they act on what they learned): a robot that learns while it
     lives, as SMCA's do."""
+    robustness_of: str | None = None
+    """A near-duplicate of the condition named here (most runs the same, or nearly): run
+    and reported as a robustness check of it, but its tests are not in the map's family
+    and it is no separate place where a layer wins."""
 
     @field_validator("name")
     @classmethod
@@ -91,7 +104,7 @@ class Condition(BaseModel):
         return costs
 
 
-class RunSize(BaseModel):
+class RunSize(FiniteModel):
     """How big each run of the map is."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)
@@ -101,12 +114,15 @@ class RunSize(BaseModel):
     train_episodes: int = Field(20, ge=0)
 
 
-class LadderGrid(LoadableConfig, BaseModel):
+class LadderGrid(LoadableConfig, FiniteModel):
     """A declared grid: the run size, a smaller ``quick`` size, and the conditions."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)
     config_name: ClassVar[str] = "ladder grid"
 
+    root_seed: int = Field(0, ge=0)
+    """The root the map's seeds split from: not the ladder's (0), so that the map's default
+    condition is a fresh sample rather than the ladder's first seeds again."""
     full: RunSize = RunSize()
     quick: RunSize = RunSize(seeds=2, cycles=60, train_episodes=1)
     conditions: tuple[Condition, ...] = Field(min_length=1)
@@ -119,6 +135,13 @@ class LadderGrid(LoadableConfig, BaseModel):
         defaults = [c.name for c in self.conditions if c.default]
         if len(defaults) != 1:
             raise ValueError(f"conditions: exactly one needs default = true, found {len(defaults)}")
+        primary = {c.name for c in self.conditions if c.robustness_of is None}
+        for condition in self.conditions:
+            if condition.robustness_of is not None and condition.robustness_of not in primary:
+                raise ValueError(
+                    f"conditions.{condition.name}.robustness_of: {condition.robustness_of!r} "
+                    "is not a condition of the grid that is itself no robustness check"
+                )
         return self
 
 
@@ -126,7 +149,15 @@ def load_grid(path: str | Path = GRID) -> LadderGrid:
     return LadderGrid.from_file(path)
 
 
-def map_specs(grid: LadderGrid, size: RunSize, minds: Sequence[str], root_seed: int = 0) -> list:
+def map_specs(
+    grid: LadderGrid,
+    size: RunSize,
+    minds: Sequence[str],
+    root_seed: int = 0,
+    own: Sequence[OwnMind] = (),
+) -> list:
+    """Every run of the map: each mind (and each of ``own``) in each condition, on the
+    same seeds."""
     specs = []
     for condition in grid.conditions:
         extra: dict[str, Any] = {"condition": condition.name}
@@ -143,6 +174,7 @@ def map_specs(grid: LadderGrid, size: RunSize, minds: Sequence[str], root_seed: 
             condition.world,
             extra,
             experiment="ladder_map",
+            own=own,
         )
     return specs
 
@@ -153,21 +185,26 @@ def run_ladder_map(
     grid_path: str | Path = GRID,
     quick: bool = False,
     seeds: int | None = None,
-    root_seed: int = 0,
+    root_seed: int | None = None,
     executor: str = "local",
     workers: int | None = None,
     address: str | None = None,
     progress: bool = True,
+    own_minds: Sequence[OwnMind] = (),
 ) -> dict[str, Any]:
-    """Run (or resume) the map of ``grid_path`` into ``out`` and write its files."""
+    """Run (or resume) the map of ``grid_path`` into ``out`` and write its files
+    (``root_seed`` None: the grid's); ``own_minds`` (mind configs of one's own) run beside
+    the six on the same seeds, each paired against the standard mind of its top layer."""
     from smca.minds import LADDER
 
     grid = load_grid(grid_path)
+    if root_seed is None:
+        root_seed = grid.root_seed
     size = grid.quick if quick else grid.full
     if seeds is not None:
         size = size.model_copy(update={"seeds": seeds})
     out.mkdir(parents=True, exist_ok=True)
-    specs = map_specs(grid, size, LADDER, root_seed)
+    specs = map_specs(grid, size, LADDER, root_seed, own_minds)
     records = run_sweep(
         RUN_FUNCTION,
         specs,
@@ -176,8 +213,9 @@ def run_ladder_map(
         workers=workers,
         address=address,
         progress=progress,
+        check_result=CHECK_RESULT,
     )
-    summary = summarise_map(grid, size, records, LADDER, root_seed)
+    summary = summarise_map(grid, size, records, LADDER, root_seed, own_minds)
     summary["grid"] = _shown(grid_path)
     summary["quick"] = quick
     summary["sum_of_run_seconds"] = round(sum(r["wall_seconds"] for r in records), 1)
@@ -202,13 +240,15 @@ def summarise_map(
     records: Sequence[Mapping[str, Any]],
     minds: Sequence[str],
     root_seed: int = 0,
+    own: Sequence[OwnMind] = (),
 ) -> dict[str, Any]:
-    """The JSON of the map: per condition, each mind's summary and each layer's paired
-    comparison with the mind below."""
+    """The JSON of the map: per condition, each mind's summary, each layer's paired
+    comparison with the mind below and each own mind's with its counterpart."""
     conditions = []
+    names = [*minds, *(m.label for m in own)]
     for condition in grid.conditions:
         mine = [r for r in records if r["config"].get("condition") == condition.name]
-        groups = {m: [r["result"] for r in mine if r["config"]["mind"] == m] for m in minds}
+        groups = {m: [r["result"] for r in mine if r["config"]["mind"] == m] for m in names}
         conditions.append(
             {
                 "name": condition.name,
@@ -217,170 +257,40 @@ def summarise_map(
                 "world": condition.world,
                 "decision_costs": condition.decision_costs,
                 "explore_when_measured": condition.explore_when_measured,
+                "robustness_of": condition.robustness_of,
                 "minds": summarise(groups, MEASURES),
                 "comparisons": pair_minds(by_mind_and_seed(mine), list(minds)),
+                "own_comparisons": own_comparisons(by_mind_and_seed(mine), own, PAIRED),
             }
         )
+    from smca_experiments.map_family import correct_map
+
+    families = correct_map(conditions, records, list(minds), size.seeds)
     return {
         "experiment": "ladder_map",
         "root_seed": root_seed,
         "seeds": size.seeds,
         "cycles": size.cycles,
         "train_episodes": size.train_episodes,
+        "own_minds": {m.label: {"source": m.source, "against": m.counterpart} for m in own},
         "intervals": {
             "minds": "mean and 95% interval over seeds: Student-t; efficiency: percentile "
             "bootstrap (10000 resamples, inside [0, 1])",
-            "comparisons": {
-                metric: ("paired Student-t" if kind == "t" else "paired percentile bootstrap")
-                for metric, kind in PAIRED.items()
-            },
-            "p": "two-sided paired t-test over seeds",
+            "comparisons": "paired over seeds: 95% Student-t interval and two-sided paired "
+            "t-test (one method for both)",
+            "correction": "Holm over the family (p_holm), Benjamini-Hochberg q beside (q_bh); "
+            "the primary conditions' distinct tests are one family, the robustness checks "
+            "another; a test whose two minds ran as in the default condition on every seed "
+            "is the default's test again (duplicate_of_default) and takes its values",
+            **(
+                {
+                    "own_comparisons": "each own mind against its counterpart: the same paired "
+                    "t, outside the family, p uncorrected"
+                }
+                if own
+                else {}
+            ),
         },
+        "families": families,
         "conditions": conditions,
     }
-
-
-def wins(summary: Mapping[str, Any], alpha: float = 0.05) -> dict[str, list[str]]:
-    """Layer -> the conditions where it beats the mind below on some metric (paired
-    p < ``alpha``, positive difference)."""
-    out: dict[str, list[str]] = {layer: [] for layer in UPPER_LAYERS}
-    for condition in summary["conditions"]:
-        for layer, metrics in condition["comparisons"].items():
-            if any(c["p"] < alpha and c["diff"] > 0 for c in metrics.values()):
-                out[layer].append(condition["name"])
-    return out
-
-
-def _cell(c: Mapping[str, Any], digits: int) -> str:
-    mark = "**" if c["p"] < 0.05 else ""
-    return (
-        f"{mark}{c['diff']:+.{digits}f}{mark} [{c['low']:+.{digits}f}, {c['high']:+.{digits}f}]"
-        f" p={c['p']:.2g}"
-    )
-
-
-def markdown_report(summary: Mapping[str, Any]) -> str:
-    """The map as Markdown: the paired gains per condition and layer, then each
-    condition's six minds."""
-    n = summary["seeds"]
-    lines = [
-        "# SMCA ladder map",
-        "",
-        f"Six cumulative minds in every condition of the declared grid ({summary['grid']}), "
-        f"{n} seeds each (the same seeds for every mind and condition), up to "
-        f"{summary['cycles']} cycles per life, {_lives(summary['train_episodes'])} before the "
-        "measured one for the minds that learn. Every condition declared is reported.",
-        "",
-        "## Each layer against the mind below",
-        "",
-        f"Paired difference upper - lower over n = {n} seeds, with its 95% interval "
-        "(life: paired Student-t; efficiency: paired percentile bootstrap) and the paired "
-        "t-test's p; **bold** where p < 0.05.",
-        "",
-    ]
-    for metric, digits, unit in (("life_expectancy", 1, "cycles"), ("efficiency", 3, "")):
-        label = metric.replace("_", " ") + (f" ({unit})" if unit else " (proportion)")
-        lines += [f"### {label}", "", "| condition | " + " | ".join(UPPER_LAYERS) + " |"]
-        lines.append("|---|" + "---|" * len(UPPER_LAYERS))
-        for condition in summary["conditions"]:
-            name = condition["name"] + (" (default)" if condition["default"] else "")
-            cells = [_cell(condition["comparisons"][u][metric], digits) for u in UPPER_LAYERS]
-            lines.append(f"| {name} | " + " | ".join(cells) + " |")
-        lines.append("")
-    won = wins(summary)
-    lines += ["## Where each layer wins", ""]
-    for layer in UPPER_LAYERS:
-        where = ", ".join(won[layer]) if won[layer] else "nowhere in this grid"
-        lines.append(f"- {layer} beats {_below(layer)} (p < 0.05, either metric): {where}")
-    lines += ["", "## The conditions", ""]
-    for condition in summary["conditions"]:
-        lines += [
-            f"### {condition['name']}" + (" (default)" if condition["default"] else ""),
-            "",
-            condition["description"] or "",
-            "",
-            (f"World fields: `{condition['world']}`" if condition["world"] else "The default world")
-            + (
-                f"; decision costs: `{condition['decision_costs']}`"
-                if condition["decision_costs"]
-                else ""
-            )
-            + (
-                "; learners keep exploring in the measured life"
-                if condition.get("explore_when_measured")
-                else ""
-            ),
-            "",
-            f"Mean [95% interval] over n = {n} seeds (life, resources, decision cost: "
-            "Student-t; efficiency: percentile bootstrap).",
-            "",
-            "| mind | " + " | ".join(m.column for m in MEASURES) + " |",
-            "|---|" + "---|" * len(MEASURES),
-        ]
-        for mind, values in condition["minds"].items():
-            cells = [_interval(values[m.key]) for m in MEASURES]
-            lines.append(f"| {mind} | " + " | ".join(cells) + " |")
-        lines.append("")
-    return "\n".join(lines)
-
-
-def _lives(count: int) -> str:
-    return f"{count} training {'life' if count == 1 else 'lives'}"
-
-
-def _below(layer: str) -> str:
-    from smca.minds import LADDER
-
-    return LADDER[LADDER.index(layer) - 1]
-
-
-def _interval(value: Mapping[str, float]) -> str:
-    return f"{value['mean']:.3g} [{value['low']:.3g}, {value['high']:.3g}]"
-
-
-def heat_map(path: Path, summary: Mapping[str, Any]) -> Path:
-    """Two panels (life, efficiency): rows the layers, columns the conditions, colour
-    the paired gain over the mind below; a dot marks p < 0.05."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    import numpy as np
-
-    conditions = summary["conditions"]
-    names = [c["name"] + (" (default)" if c["default"] else "") for c in conditions]
-    fig, axes = plt.subplots(
-        1, 2, figsize=(2.0 + 1.3 * len(conditions) * 2, 4.2), squeeze=False, constrained_layout=True
-    )
-    for ax, (metric, digits) in zip(
-        axes[0], (("life_expectancy", 1), ("efficiency", 2)), strict=True
-    ):
-        gain = np.array(
-            [[c["comparisons"][u][metric]["diff"] for c in conditions] for u in UPPER_LAYERS]
-        )
-        p = np.array([[c["comparisons"][u][metric]["p"] for c in conditions] for u in UPPER_LAYERS])
-        top = float(np.abs(gain).max()) or 1.0
-        image = ax.imshow(gain, cmap="RdBu", vmin=-top, vmax=top, aspect="auto")
-        for i in range(gain.shape[0]):
-            for j in range(gain.shape[1]):
-                star = " *" if p[i, j] < 0.05 else ""
-                ax.text(
-                    j, i, f"{gain[i, j]:+.{digits}f}{star}", ha="center", va="center", fontsize=7
-                )
-        ax.set_xticks(range(len(names)), names, rotation=35, ha="right", fontsize=8)
-        ax.set_yticks(
-            range(len(UPPER_LAYERS)), [f"{u} - {_below(u)}" for u in UPPER_LAYERS], fontsize=8
-        )
-        unit = "cycles" if metric == "life_expectancy" else "proportion"
-        ax.set_title(f"{metric.replace('_', ' ')} gain ({unit})", fontsize=10)
-        fig.colorbar(image, ax=ax, shrink=0.8)
-    fig.suptitle(
-        f"Paired gain of each layer over the mind below, mean over n = {summary['seeds']} seeds "
-        "(* paired t-test p < 0.05; intervals in ladder_map.md: life paired Student-t, "
-        "efficiency paired percentile bootstrap)",
-        fontsize=10,
-    )
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path

@@ -23,12 +23,13 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any, ClassVar, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import ConfigDict, Field, field_validator, model_validator
 
 from fungus_world.errors import ConfigError
 from fungus_world.field import FIELD_ARMS, FieldConfig
 from fungus_world.link import ARMS, LinkConfig, deep_merge
 from fungus_world.loading import LoadableConfig, read_table
+from smca.finite import FiniteModel
 
 SCENARIOS: tuple[str, ...] = ("link", "field")
 SCENARIO_ARMS: dict[str, tuple[str, ...]] = {"link": ARMS, "field": FIELD_ARMS}
@@ -57,7 +58,7 @@ channel and interfere), 2 chargers, T = 30 slots of 100 s (ours: the paper gives
 robot count or slot count; sized so that the default run fits 10 minutes on 2 cores)."""
 
 
-class PaperExperiment(LoadableConfig, BaseModel):
+class PaperExperiment(LoadableConfig, FiniteModel):
     """Everything one run of ``smca experiment paper`` is made of."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)

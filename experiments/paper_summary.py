@@ -116,7 +116,16 @@ def interval(metric: Metric, values: Sequence[float]) -> dict[str, Any]:
 
 def _paired(a: Sequence[float], b: Sequence[float]) -> dict[str, float]:
     test = paired_t(a, b)
-    return {"diff": test.diff, "low": test.low, "high": test.high, "p": test.p, "n": test.n}
+    return {
+        "diff": test.diff,
+        "low": test.low,
+        "high": test.high,
+        "p": test.p,
+        "n": test.n,
+        "sd": test.sd,
+        "d_z": test.d_z,
+        "method": test.method,
+    }
 
 
 def per_seed(records: Sequence[dict], arms: Sequence[str]) -> dict[str, list[dict]]:
@@ -195,7 +204,8 @@ def summarise_paper(records: Sequence[dict], experiment: PaperExperiment) -> dic
         "paired": paired,
         "paired_window": paired_window,
         "paired_test": "paired Student t-test over seeds, two-sided; 95% t interval of the "
-        "mean difference",
+        "mean difference (one method for both; a difference the same on every seed is "
+        "'deterministic', no t-test); p_holm and q_bh within the test's family",
         "curves": curves,
         "memory_breakdown": _memory(runs, arms),
         "decisions": _decisions(runs, arms, report, _schedules(records)),
@@ -205,6 +215,10 @@ def summarise_paper(records: Sequence[dict], experiment: PaperExperiment) -> dic
             for name, claim in PAPER_CLAIMS.items()
         },
     }
+    from smca_experiments.paper_families import add_corrections
+
+    claim_metrics = [claim["metric"] for claim in PAPER_CLAIMS.values()]
+    summary["families"] = add_corrections(summary, claim_metrics)
     if "madqrl" in arms and "qlearning" in arms:
         summary["claims"] = verdicts(summary)
     if "interferer_level" in runs[arms[0]][0]:
@@ -313,18 +327,28 @@ def _decisions(
     return out
 
 
-def improvement(metric: Metric, ours: float, baseline: float) -> float:
-    """MADQRL's improvement over Q-learning in %, positive = better (less memory)."""
-    if baseline == 0:
+def improvement(
+    metric: Metric, ours: float, baseline: float, baseline_low: float | None = None
+) -> float:
+    """MADQRL's improvement over Q-learning in %, positive = better (less memory); NaN
+    where a percentage says nothing: a baseline that is not positive, or whose interval
+    (low end ``baseline_low``) reaches 0 (:func:`smca_experiments.formatting.percent_change`)."""
+    from smca_experiments.formatting import percent_change
+
+    change = percent_change(ours, baseline, baseline_low)
+    if change is None:
         return math.nan
-    if metric.better == "lower":
-        return (baseline - ours) / baseline * 100.0
-    return (ours - baseline) / baseline * 100.0
+    return -change if metric.better == "lower" else change
 
 
 def verdict(test: dict[str, float], metric: Metric, alpha: float = 0.05) -> str:
-    """reproduced / reversed (significant either way) or not reproduced."""
-    if not (test["p"] < alpha):
+    """reproduced / reversed (significant either way after Holm's correction within the
+    claims' family, where the test has it) or not reproduced. A deterministic difference
+    (the same on every seed) has no test: its sign decides."""
+    if test.get("method") == "deterministic":
+        if test["diff"] == 0:
+            return "not reproduced"
+    elif not (test.get("p_holm", test["p"]) < alpha):
         return "not reproduced"
     better = test["diff"] > 0 if metric.better == "higher" else test["diff"] < 0
     return "reproduced" if better else "reversed"
@@ -339,10 +363,12 @@ def verdicts(summary: dict[str, Any]) -> dict[str, Any]:
         rows = {}
         for k in report:
             test = summary["paired"]["madqrl"]["qlearning"][metric.key][str(k)]
+            baseline = summary["stats"]["qlearning"][metric.key][str(k)]
             ours = improvement(
                 metric,
                 summary["stats"]["madqrl"][metric.key][str(k)]["mean"],
-                summary["stats"]["qlearning"][metric.key][str(k)]["mean"],
+                baseline["mean"],
+                baseline["low"],
             )
             rows[str(k)] = {
                 "ours_percent": ours,

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 from smca_experiments.stats import mean_ci
 
 from smca.files import atomic_write_text  # the one atomic writer, also used from here
@@ -56,8 +57,26 @@ def summarise(
     return out
 
 
+def strict_json(value: Any) -> Any:
+    """``value`` with NaN and infinities as null and numpy numbers as Python's, so that
+    it dumps as strict JSON (which has no NaN or Infinity)."""
+    if isinstance(value, float | np.floating):
+        return float(value) if math.isfinite(value) else None
+    if isinstance(value, np.integer | np.bool_):
+        return value.item()
+    if isinstance(value, np.ndarray):
+        return strict_json(value.tolist())
+    if isinstance(value, dict):
+        return {str(k): strict_json(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [strict_json(v) for v in value]
+    return value
+
+
 def write_json(path: Path, payload: Any) -> None:
-    atomic_write_text(path, json.dumps(payload, indent=2, default=float) + "\n")
+    """``payload`` as strict JSON (NaN and infinities as null), atomically."""
+    text = json.dumps(strict_json(payload), indent=2, default=float, allow_nan=False)
+    atomic_write_text(path, text + "\n")
 
 
 def write_csv(
@@ -81,12 +100,12 @@ def write_csv(
     atomic_write_text(path, buffer.getvalue())
 
 
-def format_interval(value: Mapping[str, float], digits: int = 3) -> str:
-    """``mean [low, high]`` (just the mean when the interval is undefined)."""
-    mean = value["mean"]
-    if math.isnan(value["low"]):
-        return f"{mean:.{digits}g}"
-    return f"{mean:.{digits}g} [{value['low']:.{digits}g}, {value['high']:.{digits}g}]"
+def format_interval(value: Mapping[str, float]) -> str:
+    """``mean [low, high]`` (just the mean when the interval is undefined), in the one
+    format of :mod:`smca_experiments.formatting`."""
+    from smca_experiments.formatting import estimate
+
+    return estimate(value)
 
 
 def summary_table(
@@ -94,14 +113,29 @@ def summary_table(
     group_name: str,
     summary: Mapping[str, Mapping[str, Mapping[str, float]]],
     measures: Sequence[Measure],
+    caption: str = "",
 ):
-    """A rich table: one row per group, one column per measure (mean [95% interval])."""
-    from rich.table import Table
+    """A rich table: one row per group, one column per measure, each cell the mean over
+    its 95% interval (two lines, so 80 columns hold the table without splitting either)."""
+    from smca_experiments.formatting import (
+        interval,
+        name_column,
+        number,
+        number_column,
+        stacked,
+        table,
+    )
 
-    table = Table(title=title, header_style="bold")
-    table.add_column(group_name)
+    out = table(title, caption)
+    name_column(out, group_name)
     for m in measures:
-        table.add_column(m.column, justify="right")
+        number_column(out, m.column)
     for group, values in summary.items():
-        table.add_row(group, *(format_interval(values[m.key]) for m in measures))
-    return table
+        cells = [
+            stacked(
+                number(values[m.key]["mean"]), interval(values[m.key]["low"], values[m.key]["high"])
+            )
+            for m in measures
+        ]
+        out.add_row(group, *cells)
+    return out

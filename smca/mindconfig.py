@@ -21,17 +21,20 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import ConfigDict, Field, ValidationError
 
 from smca.core import LEVELS, Agent, Layer, Mind, MindError
+from smca.core.errors import printable
+from smca.core.mind import CHARGE_BYPASSED_LAYERS
 from smca.core.tunable import DecisionCost
 from smca.files import InputFileError, read_document
+from smca.finite import FiniteModel
 from smca.registry import agent_class, build_agent
 
 AgentEntry = str | dict[str, Any]
 
 
-class LayerSpec(BaseModel):
+class LayerSpec(FiniteModel):
     """How one layer differs from the base mind's (or what it holds, with ``agents``)."""
 
     model_config = ConfigDict(extra="forbid")
@@ -42,7 +45,7 @@ class LayerSpec(BaseModel):
     remove: list[str] = Field(default_factory=list)
 
 
-class MindSpec(BaseModel):
+class MindSpec(FiniteModel):
     """A mind in a config file."""
 
     model_config = ConfigDict(extra="forbid")
@@ -52,6 +55,9 @@ class MindSpec(BaseModel):
     layers: dict[str, LayerSpec] = Field(default_factory=dict)
     decision_costs: dict[str, DecisionCost] = Field(default_factory=dict)
     """Energy each consulted layer costs, by level name: finite and not negative."""
+    charge_bypassed_layers: bool = CHARGE_BYPASSED_LAYERS
+    """A layer bypassed by a higher layer's selection pays its cost too (the default);
+    false charges only the layers consulted."""
 
     def build(self, seed: Any = None, record_trace: bool = False) -> Mind:
         """The :class:`Mind` this spec describes."""
@@ -123,6 +129,7 @@ def build_mind_from_spec(spec: MindSpec, seed: Any = None, record_trace: bool = 
         name=spec.name,
         seed=seed,
         decision_costs=spec.decision_costs or None,
+        charge_bypassed_layers=spec.charge_bypassed_layers,
         record_trace=record_trace,
     )
 
@@ -132,8 +139,8 @@ def mind_spec_from_mapping(data: Mapping[str, Any], source: str = "mind config")
         return MindSpec.model_validate(dict(data))
     except ValidationError as error:
         first = error.errors()[0]
-        where = ".".join(str(p) for p in first["loc"]) or "(top)"
-        raise MindError(f"{source}: {where}: {first['msg']}") from None
+        where = printable(".".join(str(p) for p in first["loc"])) or "(top)"
+        raise MindError(f"{source}: {where}: {printable(first['msg'])}") from None
 
 
 def load_mind_spec(path: str | Path) -> MindSpec:

@@ -13,6 +13,9 @@ out of ``actions`` stays, and actions for agents already gone are ignored. The i
 agent whose episode ends holds ``metrics``, the world's metrics summary at that cycle, and
 ``robot_metrics``, its own record.
 
+:func:`parallel_env` and :func:`env` are PettingZoo's factories (``env()`` the AEC form,
+through PettingZoo's ``parallel_to_aec``).
+
 Seeding: ``reset(seed=s)`` seeds the adapter's generator, from which every reset draws the
 world's seed.
 """
@@ -25,14 +28,15 @@ from typing import Any
 import numpy as np
 from gymnasium import spaces
 from gymnasium.utils import seeding
-from pettingzoo import ParallelEnv
+from pettingzoo import AECEnv, ParallelEnv
+from pettingzoo.utils.conversions import parallel_to_aec
 
 from fungus_world.classic.config import WorldConfig
 from fungus_world.classic.layout import Layout
 from fungus_world.classic.render import render_text
 from fungus_world.envs.classic import N_MOVES
 from fungus_world.envs.observation import WindowObservation
-from fungus_world.envs.pixels import rgb_frame
+from fungus_world.envs.pixels import check_frame_fits, rgb_frame
 from fungus_world.envs.reward import ClassicReward
 from fungus_world.envs.worlds import (
     RENDER_MODES,
@@ -41,6 +45,7 @@ from fungus_world.envs.worlds import (
     check_render_mode,
     draw_world_seed,
 )
+from smca.core.tunable import CellPixels, check_value
 
 AGENT_PREFIX = "robot_"
 DEFAULT_ROBOTS = 4
@@ -97,7 +102,10 @@ class FungusWorldParallelEnv(ParallelEnv[str, np.ndarray, int]):
             config = {}
         if isinstance(config, Mapping) and "robots" not in config and layout is None:
             config = {**config, "robots": DEFAULT_ROBOTS}
+        cell_pixels = check_value(CellPixels, cell_pixels, "cell_pixels")
         self.world = build_world(config, layout, max_cycles)
+        if render_mode == "rgb_array":
+            check_frame_fits(self.world.config, cell_pixels)
         self._layout = layout
         self.max_cycles = self.world.config.max_cycles
         self.reward_weights = ClassicReward.coerce(reward)
@@ -207,3 +215,16 @@ class FungusWorldParallelEnv(ParallelEnv[str, np.ndarray, int]):
             }
             for j, i in enumerate(robots.tolist())
         }
+
+
+def parallel_env(**kwargs: Any) -> FungusWorldParallelEnv:
+    """PettingZoo's ``parallel_env()`` factory: every robot of a classic world, acting at
+    once; ``kwargs`` are :class:`FungusWorldParallelEnv`'s."""
+    return FungusWorldParallelEnv(**kwargs)
+
+
+def env(**kwargs: Any) -> AECEnv[str, np.ndarray, int]:
+    """PettingZoo's ``env()`` factory: the same world as an AEC env (the robots choose in
+    turn, ``robot_0`` first, and the world steps once all have chosen), through
+    PettingZoo's own conversion of :func:`parallel_env` (which enforces the call order)."""
+    return parallel_to_aec(parallel_env(**kwargs))

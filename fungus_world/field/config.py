@@ -13,7 +13,6 @@ from typing import Any, ClassVar, Literal
 import networkx as nx
 import numpy as np
 from pydantic import (
-    BaseModel,
     ConfigDict,
     Field,
     field_validator,
@@ -33,9 +32,10 @@ from fungus_world.radio import (
     slot_transmit_energy_j,
     transmit_energy_j,
 )
+from smca.finite import FiniteModel
 
 
-class TaskSpec(BaseModel):
+class TaskSpec(FiniteModel):
     """One task of the pipeline, the robots that do it, and how long a cell takes.
 
     A cell's duration (slots) is
@@ -115,7 +115,7 @@ power, no BDI layer, the sender moves after its own failed transmission, 10 powe
 and a silent one) with the tuned learners."""
 
 
-class FieldOracleSettings(BaseModel):
+class FieldOracleSettings(FiniteModel):
     """The oracle arm: it knows the slot's true channel and the shadowing map."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)
@@ -154,7 +154,7 @@ class FieldOracleSettings(BaseModel):
     )
 
 
-class FieldConfig(PresetConfig, BaseModel):
+class FieldConfig(PresetConfig, FiniteModel):
     """Parameters of one agriculture field.
 
     Loaders and the constructor raise :class:`~fungus_world.errors.ConfigError`.

@@ -11,10 +11,11 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import ConfigDict, Field, field_validator, model_validator
 
 from fungus_world.link.config import LearnerOverrides
 from fungus_world.link.presets import MADQRLSettings, RadioLearning, TableSettings, deep_merge
+from smca.finite import FiniteModel
 from smca.learning import EpsilonSchedule
 
 FIELD_LEARNING = RadioLearning(
@@ -52,7 +53,7 @@ FIELD_MOBILITY_LEARNER = LearnerOverrides(
 0.95 over mu and 0.9 compact, the tuning's picks."""
 
 
-class FieldBDISettings(BaseModel):
+class FieldBDISettings(FiniteModel):
     """The field's deliberative layer (ours: the paper names BDI agents, no numbers)."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)
@@ -80,7 +81,7 @@ class FieldBDISettings(BaseModel):
     )
 
 
-class FieldMinds(BaseModel):
+class FieldMinds(FiniteModel):
     """How the field robots think: layers, utilities, battery rules, learners."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)

@@ -14,7 +14,18 @@ import sys
 import traceback
 from collections.abc import Sequence
 
-from smca.cli import classic, field, graph, ladder, ladder_map, link, listing, paper
+from smca.cli import (
+    classic,
+    confirm,
+    docs,
+    field,
+    graph,
+    ladder,
+    ladder_map,
+    link,
+    listing,
+    paper,
+)
 from smca.cli.shell import (
     EXIT_BAD_INPUT,
     EXIT_CLOSED_PIPE,
@@ -24,6 +35,7 @@ from smca.cli.shell import (
     ShellConsole,
 )
 from smca.core import SmcaError
+from smca.core.errors import printable
 from smca.limits import current_limits
 
 
@@ -56,9 +68,11 @@ def build_parser() -> Parser:
     ladder.add_parser(experiments)
     ladder_map.add_parser(experiments)
     paper.add_parser(experiments)
+    confirm.add_parser(experiments)
 
     graph.add_parser(commands)
     listing.add_parser(commands)
+    docs.add_parser(commands)
     add_debug_option(parser)
     return parser
 
@@ -92,7 +106,8 @@ def bad_input(error: BaseException) -> bool:
 
 
 def one_line(error: BaseException) -> str:
-    text = " ".join(str(error).split())
+    """The error as one printable line (names from files escaped, never raw controls)."""
+    text = " ".join(printable(str(error)).split())
     if isinstance(error, MemoryError):
         return f"not enough memory for what the input asks ({text or 'MemoryError'})"
     return text

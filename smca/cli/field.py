@@ -7,11 +7,12 @@ from pathlib import Path
 from typing import Any
 
 from rich.console import Console
+from smca_experiments.formatting import show
 
 from smca.cli.link import ARMS, PRESETS
 from smca.cli.shell import WORLDS, InputError, positive_int, save_all, seed
 from smca.cli.summary import summary_table
-from smca.files import check_output_path
+from smca.files import check_distinct_paths, check_output_path
 
 FIELD_ARMS = (*ARMS, "oracle")
 """The field's arms (as fungus_world.field.FIELD_ARMS, written out so that the parser
@@ -68,6 +69,7 @@ def run_field_scenario(args: argparse.Namespace, console: Console) -> int:
     arm = args.arm or "madqrl"
     if args.json:
         check_output_path(args.json, "JSON summary")
+    check_distinct_paths({"--json": args.json}, {"--config": args.config})
     config = FieldConfig.preset_file(args.preset, args.config)
     mind = None if args.mind == "learning" else args.mind
     result = run_field(
@@ -76,7 +78,7 @@ def run_field_scenario(args: argparse.Namespace, console: Console) -> int:
     summary = headline_first(result.summary())
     what = f"{arm}" if mind is None else f"{mind} mind, no learner"
     title = f"field, {what}, preset {args.preset}, seed {args.seed}"
-    console.print(summary_table(title, summary))
+    show(console, summary_table(title, summary))
     if args.json:
         payload = {"world": "field", "preset": args.preset, "summary": summary}
         save_all([(args.json, lambda: write_json(Path(args.json), payload))])

@@ -7,10 +7,11 @@ from pathlib import Path
 from typing import Any
 
 from rich.console import Console
+from smca_experiments.formatting import show
 
 from smca.cli.shell import WORLDS, positive_int, save_all, seed
 from smca.cli.summary import summary_table
-from smca.files import check_output_path
+from smca.files import check_distinct_paths, check_output_path
 
 ARMS = ("madqrl", "qlearning", "qlearning-compact", "full-power", "random")
 PRESETS = ("paper", "tuned")
@@ -57,6 +58,7 @@ def run_link_scenario(args: argparse.Namespace, console: Console) -> int:
 
     if args.json:
         check_output_path(args.json, "JSON summary")
+    check_distinct_paths({"--json": args.json}, {"--config": args.config})
     config = LinkConfig.preset_file(args.preset, args.config)
     if args.slots is not None:
         config = config.model_copy(update={"slots": args.slots})
@@ -66,7 +68,7 @@ def run_link_scenario(args: argparse.Namespace, console: Console) -> int:
         f"link scenario, {args.arm}, preset {args.preset}, seed {args.seed}, "
         f"{args.iterations} iteration(s)"
     )
-    console.print(summary_table(title, summary))
+    show(console, summary_table(title, summary))
     if args.json:
         payload = {"world": "link", "preset": args.preset, "summary": summary}
         save_all([(args.json, lambda: write_json(Path(args.json), payload))])

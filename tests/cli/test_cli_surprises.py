@@ -58,7 +58,7 @@ def test_help_shows_the_defaults(smca):
     done = smca("run", "classic", "--help")
     assert done.returncode == 0
     text = " ".join(done.stdout.split())
-    for shown in ("(default: reactive)", "(default: 500)", "(default: 50)", "(default: 0)"):
+    for shown in ("(default: reactive)", "(default: 0.05)", "(default: 0)", "max_cycles, 500"):
         assert shown in text
     assert "(default: None)" not in text and "(default: False)" not in text
 
@@ -120,4 +120,5 @@ def test_summary_has_one_name_per_metric_with_units_and_whole_counts(smca):
     assert link.returncode == 0, link.stderr
     (delivered,) = [line for line in link.stdout.splitlines() if "│ delivered bits " in line]
     value, unit = [c.strip() for c in delivered.strip("│").split("│")][1:]
-    assert unit == "bit" and value.replace(",", "").isdigit()
+    assert unit == "bit" and "," not in value  # one format: 85.2k, never 85,168
+    assert value.isdigit() or (value[:-1].replace(".", "").isdigit() and value[-1] in "kMG")

@@ -7,7 +7,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from smca.core import COMPASS, MindState, Move
-from smca.reflexive import CollisionGuard, open_moves, step_is_open
+from smca.reflexive import CollisionGuard
+from smca.reflexive.base import open_moves, step_is_open
 from smca.testing import percept_from_rows
 
 
@@ -138,7 +139,7 @@ def test_a_one_cell_window_allows_only_staying():
 def test_the_guard_twin_tables_choose_what_the_guard_chooses_among():
     from smca.core import COMPASS
     from smca.reflexive.base import turn_distance
-    from smca.reflexive.batch import _closest_steps
+    from smca.reflexive.twins import _closest_steps
 
     count, choices = _closest_steps()
     for intent in Move:

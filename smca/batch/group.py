@@ -1,0 +1,149 @@
+"""Minds of one structure, decided together: their agents' parameters, row slots and one
+decision, which follows the group's plan (:mod:`smca.batch.plan`)."""
+
+from __future__ import annotations
+
+from collections.abc import Hashable, Sequence
+
+import numpy as np
+
+from smca.batch.contract import BatchKernel, Slot
+from smca.batch.members import Members
+from smca.batch.percepts import PerceptBatch
+from smca.batch.plan import compile_plan
+from smca.batch.rows import RowAsker
+from smca.batch.state import BatchState
+from smca.core.action import Action
+from smca.core.mind import Mind
+
+
+class MindGroup:
+    """Minds of one structure: their plan, their agents' parameters by position, and
+    their decision costs, read when built and on :meth:`refresh`."""
+
+    def __init__(self, minds: Sequence[Mind]) -> None:
+        self.members = Members(minds)
+        self.minds = self.members.minds
+        self.plan = compile_plan(self.minds[0])
+        self._distinct_kernels = self.plan.distinct_kernels
+        self.refresh()
+
+    def refresh(self) -> None:
+        """Read every agent's parameters, the minds' states, generators and decision
+        costs again."""
+        kernels, agents = self.plan.kernels, self.members.agents
+        self.values: list[tuple[Hashable, ...]] = []
+        self._index: list[dict[Hashable, int]] = []
+        self.ids = np.zeros((len(kernels), len(self.minds)), dtype=np.int64)
+        for position, kernel in enumerate(kernels):
+            seen: dict[Hashable, int] = {}
+            if kernel is None or type(kernel).parameters is BatchKernel.parameters:
+                seen[()] = 0
+            else:
+                ids = self.ids[position]
+                for member, mine in enumerate(agents):
+                    ids[member] = seen.setdefault(kernel.parameters(mine[position]), len(seen))
+            self._index.append(seen)
+            self.values.append(tuple(seen))
+        self._slots: tuple[np.ndarray, list[Slot | None], list[list[list[Slot]]]] | None = None
+        self.members.refresh()
+        self.costs: dict[str, float | np.ndarray] = {}
+        for tier in self.plan.tiers:
+            costs = np.array([m.decision_costs[tier.level] for m in self.minds], dtype=float)
+            self.costs[tier.level] = float(costs[0]) if (costs == costs[0]).all() else costs
+        self.members.dirty.clear()
+
+    def update(self, members: set[int]) -> None:
+        """Read again the parameters of ``members``' agents (a proposal changed some)."""
+        changed = False
+        for position, kernel in enumerate(self.plan.kernels):
+            if kernel is None or type(kernel).parameters is BatchKernel.parameters:
+                continue
+            seen = self._index[position]
+            for member in members:
+                value = kernel.parameters(self.members.agents[member][position])
+                if value not in seen:
+                    seen[value] = len(seen)
+                    self.values[position] = tuple(seen)
+                if self.ids[position, member] != seen[value]:
+                    self.ids[position, member] = seen[value]
+                    changed = True
+        if changed:
+            self._slots = None
+        members.clear()
+
+    def slots(self, members: np.ndarray) -> tuple[list[Slot | None], list[list[list[Slot]]]]:
+        """Every kernel position's :class:`Slot` for rows ``members``, and those of each
+        tier's kernel runs (the same lists while the members stay, so kernels may cache
+        on them)."""
+        cached = self._slots
+        if cached is not None and np.array_equal(cached[0], members):
+            return cached[1], cached[2]
+        ids = self.ids[:, members]
+        plan = self.plan
+        slots: list[Slot | None] = [
+            None if kernel is None else Slot(kernel, level, values, ids[p])
+            for p, (kernel, level, values) in enumerate(
+                zip(plan.kernels, plan.levels, self.values, strict=True)
+            )
+        ]
+        runs = [[[slots[p] for p in run] for run in tier.runs] for tier in plan.tiers]
+        self._slots = (members.copy(), slots, runs)
+        return slots, runs
+
+    def supports(self, batch: PerceptBatch) -> bool:
+        return all(kernel.supports(batch) for kernel in self._distinct_kernels)
+
+    def decide(
+        self, batch: PerceptBatch, members: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, dict[int, Action]]:
+        """Moves, decision costs and the full actions of rows that asked the body for
+        something or left the batch, for ``batch`` (row ``j`` is member ``members[j]``)."""
+        state = BatchState(batch, self.members.generators, members)
+        slots, slots_of_runs = self.slots(members)
+        if not self.plan.mixed:
+            return self._decide(state, slots, slots_of_runs, None)
+        asker = RowAsker(self.members, self.plan, state, slots)
+        try:
+            return self._decide(state, slots, slots_of_runs, asker)
+        finally:
+            if self.members.dirty:
+                self.update(self.members.dirty)
+
+    def _decide(
+        self,
+        state: BatchState,
+        slots: list[Slot | None],
+        slots_of_runs: list[list[list[Slot]]],
+        rows: RowAsker | None,
+    ) -> tuple[np.ndarray, np.ndarray, dict[int, Action]]:
+        plan = self.plan
+        for step, (position, kernel) in enumerate(plan.perceive_steps):
+            if kernel is None:
+                rows.perceive(step, position)
+            else:
+                kernel.perceive(slots[position], state)
+                if rows is not None:
+                    rows.perceived_by_twin(step)
+        if rows is not None:
+            rows.perceived(len(plan.perceive_steps))
+        cost = np.zeros(state.rows)
+        pending, members = state.pending, state.members
+        for tier, run_slots in zip(plan.tiers, slots_of_runs, strict=True):
+            if not np.count_nonzero(pending):
+                break
+            level_cost = self.costs[tier.level]
+            if isinstance(level_cost, np.ndarray):
+                cost[pending] += level_cost[members[pending]]
+            elif level_cost:
+                cost[pending] += level_cost
+            for step in tier.steps:
+                if not np.count_nonzero(pending):
+                    break
+                if step.kernel is None:
+                    rows.ask(tier, step, cost)
+                else:
+                    step.kernel.propose(run_slots[step.run], state)
+        moves = plan.kernels[plan.guard].legalise(slots[plan.guard], state)
+        actions = rows.conclude(moves, cost) if rows is not None else {}
+        return moves, cost, actions
