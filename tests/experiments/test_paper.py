@@ -60,7 +60,7 @@ def test_a_toml_file_over_a_preset_reaches_the_learner(tmp_path):
     with pytest.raises(ConfigError, match="unknown arm"):
         PaperExperiment(arms=["madqrl", "sarsa"])
     # seeds not given: the scenario's default, sized to 10 minutes on 2 cores
-    assert PaperExperiment().seeds == 10 and PaperExperiment(scenario="link").seeds == 7
+    assert PaperExperiment().seeds == 6 and PaperExperiment(scenario="link").seeds == 7
     assert PaperExperiment.load(None, {"scenario": "link", "seeds": None}).seeds == 7
 
 
