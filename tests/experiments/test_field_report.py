@@ -93,3 +93,55 @@ def test_the_tuning_gives_every_learner_arm_the_same_budget():
     summary = summarise(records, 3)
     assert summary["chosen"]["madqrl"] == "m3 B units 60 dB, B step 0.0003"
     assert summary["results"]["madqrl"]["m3 B units 60 dB, B step 0.0003"]["mean"] == 2.0
+
+
+def test_headroom_summary_pairs_every_variant_with_full_power():
+    from smca_experiments.field_headroom import VARIANTS
+    from smca_experiments.field_headroom import summarise as headroom
+
+    records = []
+    for seed in (1, 2):
+        for variant in VARIANTS:
+            ee = 2.0 if variant.startswith("oracle") else 1.0
+            records.append(
+                {
+                    "variant": variant,
+                    "seed": seed,
+                    "delivered_bits": [ee * (10.0 + seed)] * 4,
+                    "radio_energy_j": [10.0 + seed] * 4,
+                    "repositions": [1] * 4,
+                    "cpu_seconds": 0.1,
+                }
+            )
+    out = headroom(records, 4)
+    assert out["n"] == 2 and out["oracle"]["last_quarter"]["mean"] == 2.0
+    assert out["oracle"]["last_quarter"]["minus_full_power"]["percent"] == pytest.approx(100.0)
+    assert "minus_full_power" not in out["full-power"]["last_quarter"]
+
+
+def test_diagnosis_summary_splits_steps_from_stays():
+    from smca_experiments.field_diagnosis import summarise as diagnosis
+
+    def row(stepped: bool, before: float, effect: float, gap: float | None) -> dict:
+        return {
+            "chose_step": stepped,
+            "stepped": stepped,
+            "task_move": False,
+            "sinr_before_db": before,
+            "sinr_after_db": before + 2.0,
+            "mean_sinr_change_db": effect,
+            "step_effect_db": effect if stepped else 0.0,
+            "sender_level_change": 1,
+            "q_gap": gap,
+            "step_untried": False if stepped else None,
+            "rate_after_mbps": 1.0,
+        }
+
+    rows = [row(True, -5.0, 2.0, 0.05), row(True, 3.0, 0.0, 0.3), row(False, 1.0, 0.0, None)]
+    run = {"rows": rows, "energy_window": {"transmit": 300.0, "moves": 100.0}}
+    out = diagnosis([run])
+    assert out["receiver_decisions"] == 3 and out["step_share"] == pytest.approx(2 / 3)
+    assert out["move_share_of_radio_energy"] == pytest.approx(0.25)
+    assert out["stepped"]["step_effect_db"] == pytest.approx(1.0)
+    assert out["low_sinr_stepped"]["decisions"] == 1 and out["stayed"]["decisions"] == 1
+    assert out["q_gap_of_steps"]["share_below_0.1"] == pytest.approx(0.5)
