@@ -13,27 +13,21 @@ from typing import Any, Literal
 
 from pydantic import ConfigDict, Field, field_validator, model_validator
 
-from fungus_world.link.config import LearnerOverrides
-from fungus_world.link.presets import MADQRLSettings, RadioLearning, TableSettings, deep_merge
+from fungus_world.link.config import LINK_LEARNING, LearnerOverrides
+from fungus_world.link.presets import RadioLearning, TableSettings, deep_merge
 from smca.finite import FiniteModel
 from smca.learning import EpsilonSchedule
 
 FIELD_LEARNING = RadioLearning(
-    madqrl=MADQRLSettings(
-        gamma=0.0,
-        learning_rate=0.003,
-        receiver_gamma=0.9,
-        receiver_learning_rate=0.001,
-        receiver_reward_scale=20.0,
-    ),
+    madqrl=LINK_LEARNING.madqrl,
     qlearning=TableSettings(alpha=0.1),
     qlearning_compact=TableSettings(alpha=0.2),
     transmitter_epsilon=EpsilonSchedule(start=0.9, end=0.001, decay_steps=300),
     receiver_epsilon=EpsilonSchedule(start=0.9, end=0.001, decay_steps=300),
 )
-"""The paper preset's learners in the field: the link's per-robot settings (A's power
-changes only its own slot: discount 0, step 0.003; B's move pays over the slots after it:
-discount 0.9, step 0.001, utility divided by 20 dB; the link's LINK_LEARNING), with
+"""The paper preset's learners in the field: the link's per-robot MADQRL settings, read
+from LINK_LEARNING (A's power changes only its own slot: discount 0, step 0.003; B's move
+pays over the slots after it: discount 0.9, step 0.001, utility divided by 20 dB), with
 epsilon sized to the field's decisions: in the stream mode every sender decides its power
 and every receiver stay or a repositioning step every slot, T = 30 decisions an
 iteration in the experiment's field, so epsilon falls 0.9 -> 0.001 over 300 decisions

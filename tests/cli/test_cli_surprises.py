@@ -42,12 +42,12 @@ def test_a_field_run_without_a_learner_does_not_report_one(smca):
 @pytest.mark.parametrize(
     ("args", "expected"),
     [
-        ([], (10, 50, [25, 50, 75, 100])),
+        ([], (6, 30, [25, 50, 75, 100])),
         (["--scenario", "link"], (7, 100, [25, 50, 75, 100])),
-        (["--quick"], (2, 10, [2, 5, 7, 10])),
-        (["--quick", "--seeds", "5"], (5, 10, [2, 5, 7, 10])),
+        (["--quick"], (2, 6, [2, 5, 7, 10])),
+        (["--quick", "--seeds", "5"], (5, 6, [2, 5, 7, 10])),
         (["--quick", "--slots", "30", "--iterations", "3"], (2, 30, [3])),
-        (["--seeds", "4"], (4, 50, [25, 50, 75, 100])),
+        (["--seeds", "4"], (4, 30, [25, 50, 75, 100])),
     ],
 )
 def test_paper_seeds_slots_and_iterations_given_are_honoured(args, expected):
