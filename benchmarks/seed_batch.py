@@ -53,8 +53,13 @@ def _observations(slots: int, seeds: int, seed: int = 0) -> np.ndarray:
 
 def _link_configs(preset: str, kind: str, seeds: int):
     from fungus_world.link import LinkConfig
+    from fungus_world.link.config import RING_E_LEARNING
 
     config = LinkConfig.preset(preset)
+    if config.learning.madqrl.replay_capacity is None:
+        # A stack keeps E as a ring: an unbounded E (the paper preset's) is bounded as it was
+        # before it followed Algorithm 1, a ring of 2000, for the stacked and looped sides.
+        config = LinkConfig.preset(preset, {"learning": RING_E_LEARNING})
     return {
         robot: [config.learner_config(robot, kind, 1000 + s) for s in range(seeds)]
         for robot in ("a", "b")

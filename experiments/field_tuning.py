@@ -34,21 +34,23 @@ ENDPOINT = "radio_energy_efficiency"
 
 MADQRL_TRIES: dict[str, dict[str, Any]] = {
     "m1 preset": {},
-    "m2 B units 60 dB": {"learning": {"madqrl": {"receiver_reward_scale": 60.0}}},
+    "m2 B units 60 dB": {"learning": {"madqrl": {"receiver": {"reward_scale": 60.0}}}},
     "m3 B units 60 dB, B step 0.0003": {
-        "learning": {"madqrl": {"receiver_reward_scale": 60.0, "receiver_learning_rate": 3e-4}}
+        "learning": {"madqrl": {"receiver": {"reward_scale": 60.0, "step": 3e-4}}}
     },
     "m4 B units 60 dB, A step 0.01": {
-        "learning": {"madqrl": {"receiver_reward_scale": 60.0, "learning_rate": 0.01}}
+        "learning": {"madqrl": {"receiver": {"reward_scale": 60.0}, "transmitter": {"step": 0.01}}}
     },
 }
 """MADQRL's tries, each a table of ``minds`` over the field's paper preset: the preset
-(the link's per-robot discount, step and reward unit), then B's utility in units of 60 dB
-(the field's SINR spread at full power is about three times the link's: 10-90% from -17
-to +18 dB, floor -30, up to 45; at the link's 20 dB one receiver's weights diverged in
-two of the first three runs), alone, with a smaller step for B, or with a larger step for
-A (whose discount 0 regresses a bounded reward without bootstrapping; at 0.003 its mean
-level was still falling at iteration 100 of the first pilots)."""
+(the link's per-robot discount, step and reward unit, with B's step 0.001), then B's
+utility in units of 60 dB (the field's SINR spread at full power is about three times the
+link's: 10-90% from -17 to +18 dB, floor -30, up to 45; at the link's 20 dB one receiver's
+weights diverged in two of the first three runs with one fade a slot), alone, with a
+smaller step for B, or with a larger step for A (whose discount 0 regresses a bounded
+reward without bootstrapping; at 0.003 its mean level was still falling at iteration 100
+of the first pilots). The committed records (pilot t02) were made with the settings
+model before the shared one; their tries are these."""
 
 
 def table_tries(kind: str) -> dict[str, dict[str, Any]]:
@@ -58,11 +60,12 @@ def table_tries(kind: str) -> dict[str, dict[str, Any]]:
     key = kind.replace("-", "_")
 
     def roles(alpha: float, power_gamma: float, mobility_gamma: float) -> dict[str, Any]:
-        return {
-            "learning": {key: {"alpha": alpha}},
-            "power_learner": {key: {"gamma": power_gamma}},
-            "mobility_learner": {key: {"gamma": mobility_gamma}},
+        table = {
+            "alpha": alpha,
+            "transmitter": {"gamma": power_gamma, "step": None},
+            "receiver": {"gamma": mobility_gamma, "step": None},
         }
+        return {"learning": {key: table}}
 
     return {
         "t1 IIT-Lab alpha 0.5, gamma 0.5": roles(0.5, 0.5, 0.5),

@@ -26,7 +26,8 @@ from typing import Any, ClassVar, Literal
 from pydantic import ConfigDict, Field, field_validator, model_validator
 
 from fungus_world.errors import ConfigError
-from fungus_world.field import FIELD_ARMS, FieldConfig
+from fungus_world.field import FieldConfig
+from fungus_world.field.runner import FIELD_ARMS
 from fungus_world.link import ARMS, LinkConfig, deep_merge
 from fungus_world.loading import LoadableConfig, read_table
 from smca.finite import FiniteModel
@@ -71,7 +72,7 @@ class PaperExperiment(LoadableConfig, FiniteModel):
         ge=1,
         le=10_000,
         description="Seeds; every arm runs every seed. Not given: the scenario's "
-        "DEFAULT_SEEDS (7 in the link, 10 in the field).",
+        "DEFAULT_SEEDS (7 in the link, 6 in the field).",
     )
     iterations: list[int] = Field(
         [25, 50, 75, 100],
@@ -123,15 +124,8 @@ class PaperExperiment(LoadableConfig, FiniteModel):
             raise ValueError("at most 100000 iterations")
         return sorted(set(value))
 
-    @field_validator("arms")
-    @classmethod
-    def _known_arms(cls, value: list[str]) -> list[str]:
-        if len(set(value)) != len(value):
-            raise ValueError("an arm is listed twice")
-        return value
-
     @model_validator(mode="after")
-    def _scenario_arms(self) -> PaperExperiment:
+    def _known_arms(self) -> PaperExperiment:
         known = SCENARIO_ARMS[self.scenario]
         unknown = [arm for arm in self.arms if arm not in known]
         if unknown:
@@ -139,14 +133,18 @@ class PaperExperiment(LoadableConfig, FiniteModel):
                 f"arms: unknown arm {unknown[0]!r} in the {self.scenario}; use some of "
                 f"{', '.join(known)}"
             )
+        if len(set(self.arms)) != len(self.arms):
+            raise ValueError("arms: an arm is listed twice")
         return self
 
     @model_validator(mode="after")
     def _scenario_config_valid(self) -> PaperExperiment:
         try:
-            self.scenario_config()
+            config = self.scenario_config()
         except ConfigError as exc:
             raise ValueError(f"{self.scenario}: {exc}") from None
+        if self.scenario == "link" and "madqrl" in self.arms:
+            config.check_memory(self.last_iteration)  # E unbounded: sized before the run
         return self
 
     def scenario_config(self) -> LinkConfig | FieldConfig:

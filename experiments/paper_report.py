@@ -40,7 +40,11 @@ DEFINITIONS = {
     "energy_efficiency": "delivered bits / whole-robot energy, cumulative",
     "delivery_ratio": "messages delivered / messages created (a message never sent is not "
     "delivered), cumulative",
-    "success_rate": "messages delivered / transmissions attempted, cumulative",
+    "success_rate": "messages delivered / transmissions attempted (success per attempt), "
+    "cumulative",
+    "transmit_energy_j": "A's (the senders') transmit energy, radiated and circuit, per iteration",
+    "move_energy_j": "energy of the link moves the learners (or the oracle) chose, per iteration",
+    "robot_energy_j": "the whole robots' energy (transmit, moves, idle or work), per iteration",
     "memory_bytes": "bytes of the learners that acted, at the end of iteration k (real "
     "arrays: table, parameters, optimiser state, target copy, allocated replay)",
 }
@@ -111,9 +115,12 @@ def markdown_report(summary: dict[str, Any]) -> str:
             cells.append(estimate(summary["window_stats"][arm][metric.key][last]))
             lines.append(f"| {labels[arm]} | " + " | ".join(cells) + " |")
         lines.append("")
+    lines += _headroom(summary)
     lines += _paired_tables(summary)
+    lines += _mu_table(summary)
     lines += _claims(summary)
     lines += _memory_table(summary)
+    lines += _memory_capacity(summary)
     lines += _decisions_table(summary)
     if "interferer_level" in summary:
         lines += [
@@ -138,6 +145,113 @@ def markdown_report(summary: dict[str, Any]) -> str:
         "",
     ]
     return "\n".join(lines)
+
+
+def _headroom(summary: dict[str, Any]) -> list[str]:
+    if "headroom" not in summary:
+        return []
+    head, n = summary["headroom"], summary["n"]
+    last = str(summary["iterations"][-1])
+    quick = bool(summary["meta"].get("quick"))
+    out = [
+        "## Headroom: the oracle over full power (radio energy efficiency, bit/J)",
+        "",
+        "The oracle knows each slot's true channel and the shadowing map; it is not a "
+        "learner and bounds what one could win. Mean difference oracle - full power "
+        f"[95% t interval], two-sided paired t-test p over n = {n} seeds, and Holm's p "
+        "over the summary's pairwise family, which these tests belong to; "
+        + significance_note(quick, corrected=True, marker="**bold**")
+        + ". The share of the headroom each learner won is its own mean gain over full "
+        "power / the oracle's.",
+        "",
+        "| iteration | cumulative | % of full power | last window | % of full power |",
+        "|---|---|---|---|---|",
+    ]
+    for k in map(str, summary["iterations"]):
+        cum, win = head["cumulative"][k], head["window"][k]
+        out.append(
+            f"| {k} | {_pair(cum, quick)} | {percent(cum['percent_of_full_power'])} | "
+            f"{_pair(win, quick)} | {percent(win['percent_of_full_power'])} |"
+        )
+    shares = head["window"][last]["share_won"]
+    if shares:
+        out += [
+            "",
+            f"Share of the headroom won in the window to {last}: "
+            + ", ".join(f"{summary['labels'][a]} {number(v, sign=True)}" for a, v in shares.items())
+            + ".",
+        ]
+    out.append("")
+    return out
+
+
+def _mu_table(summary: dict[str, Any]) -> list[str]:
+    if "mu_table_vs_random" not in summary:
+        return []
+    rows = summary["mu_table_vs_random"]
+    n = summary["n"]
+    quick = bool(summary["meta"].get("quick"))
+    out = [
+        '## The table over mu against random choices (the paper\'s "MDP has many variables")',
+        "",
+        "Q-Learning-SMCA's table over the quantised state sequence mu meets almost every "
+        "state once, so it chooses among untried values, at random. Mean difference table "
+        f"over mu - random [95% t interval], two-sided paired t-test p over n = {n} seeds, "
+        "and Holm's p over the summary's pairwise family, which these tests belong to; "
+        + significance_note(quick, corrected=True, marker="**bold**")
+        + "; indistinguishable: the raw p >= 0.05 (the stricter reading: a correction "
+        "would only call more of them indistinguishable).",
+        "",
+        "| metric | iteration | cumulative | last window | indistinguishable (window) |",
+        "|---|---|---|---|---|",
+    ]
+    for key, by_kind in rows.items():
+        for k in map(str, summary["iterations"]):
+            cum, win = by_kind["cumulative"][k], by_kind["window"][k]
+            out.append(
+                f"| {METRIC[key].label} | {k} | {_pair(cum, quick)} | {_pair(win, quick)} | "
+                f"{'yes' if win['indistinguishable'] else 'no'} |"
+            )
+    out.append("")
+    return out
+
+
+def _memory_capacity(summary: dict[str, Any]) -> list[str]:
+    if "memory_vs_capacity" not in summary:
+        return []
+    mem = summary["memory_vs_capacity"]
+    report = [str(k) for k in summary["iterations"]]
+    out = [
+        "## Memory as a function of E's capacity",
+        "",
+        "MADQRL's learner bytes (both robots) had its experience memory E held 500, 2000, "
+        "10000 transitions (a ring, allocated whole) or every one (unbounded, Algorithm 1; "
+        f"{mem['transition_bytes']} B a transition), its network, target and optimiser "
+        "state as measured; the tables' bytes as measured. Mean over "
+        f"n = {summary['n']} seeds (memory is deterministic given the decisions, so the "
+        "verdict compares the means: no test, no interval).",
+        "",
+        "| learner | E | " + " | ".join(f"iteration {k}" for k in report) + " |",
+        "|---|---|" + "---|" * len(report),
+    ]
+    for name, by_k in mem["bytes"]["madqrl"].items():
+        verdict = mem.get("verdict", {}).get(name, {})
+        cells = [
+            number(by_k[k]) + (f" ({verdict[k].split(' ')[0]})" if k in verdict else "")
+            for k in report
+        ]
+        out.append(f"| {summary['labels']['madqrl']} | {name} | " + " | ".join(cells) + " |")
+    for arm in ("qlearning", "qlearning-compact"):
+        if arm in mem["bytes"]:
+            cells = [number(mem["bytes"][arm][k]) for k in report]
+            out.append(f"| {summary['labels'][arm]} | - | " + " | ".join(cells) + " |")
+    out += [
+        "",
+        "In brackets: the paper's memory claim (MADQRL smaller than Q-Learning-SMCA) "
+        "reproduced or reversed at that capacity and iteration.",
+        "",
+    ]
+    return out
 
 
 def _paired_tables(summary: dict[str, Any]) -> list[str]:
@@ -282,6 +396,7 @@ COLOURS = {
     "qlearning-compact": "#C44E52",
     "full-power": "#55A868",
     "random": "#8172B2",
+    "oracle": "#222222",
 }
 
 
@@ -292,7 +407,7 @@ def figure(path: Path, summary: dict[str, Any], number: int, key: str, claim: st
     metric = METRIC[key]
     arms, labels, n = summary["arms"], summary["labels"], summary["n"]
     report = summary["iterations"]
-    fig, (left, right) = plt.subplots(1, 2, figsize=(11, 4.6), gridspec_kw={"width_ratios": [3, 2]})
+    fig, (left, right) = plt.subplots(1, 2, figsize=(11, 5.6), gridspec_kw={"width_ratios": [3, 2]})
     width = 0.8 / len(arms)
     for j, arm in enumerate(arms):
         values = [summary["stats"][arm][key][str(k)] for k in report]
@@ -319,10 +434,8 @@ def figure(path: Path, summary: dict[str, Any], number: int, key: str, claim: st
     left.set_xlabel("iterations")
     left.set_ylabel(f"{metric.label} ({metric.unit})")
     if key == "memory_bytes":
-        left.set_yscale("log")
+        _log_axis(left)
     left.grid(axis="y", alpha=0.3)
-    # below the axes, so the legend never covers a bar
-    left.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=3)
     left.yaxis.set_major_formatter(_number_ticks())
     left.set_title(f"Fig. {number}: {metric.label}", fontsize=10)
     if "claims" in summary:
@@ -365,26 +478,45 @@ def figure(path: Path, summary: dict[str, Any], number: int, key: str, claim: st
         right.set_xticks(range(len(report)), [str(k) for k in report])
         right.set_xlabel("iterations")
         right.set_ylabel("MADQRL over Q-learning (%)")
-        right.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=1)
         right.grid(axis="y", alpha=0.3)
         right.set_title("improvement over Q-Learning-SMCA", fontsize=10)
     else:
         right.axis("off")
     quick = bool(summary.get("meta", {}).get("quick"))
-    caption = (
-        f"{metric.label}: {DEFINITIONS[key]}. Mean over n = {n} seeds per arm with "
-        f"{metric.interval} intervals; right: (MADQRL - Q-learning) / Q-learning"
+    right_text = (
+        "; right: (MADQRL - Q-learning) / Q-learning"
         f"{' (less is better, sign flipped)' if metric.better == 'lower' else ''}, 95% "
         "paired t interval over the same n (an interval, not adjusted for the family; Holm's "
         "p over the claims' family and the BH q are in paper_report.md), no point where "
-        "the Q-learning baseline or its interval reaches 0; stars: the paper's values. "
+        "the Q-learning baseline or its interval reaches 0; stars: the paper's values"
+        if "claims" in summary
+        else " (no Q-Learning-SMCA arm: no comparison with the paper's claims)"
+    )
+    caption = (
+        f"{metric.label}: {DEFINITIONS[key]}. Mean over n = {n} seeds per arm with "
+        f"{metric.interval} intervals{right_text}. "
         f"{summary['scenario']} scenario, preset {summary['preset']}."
     )
     _mark_quick(fig, quick)
     if quick:
         caption = f"{QUICK_NOTE[0].upper()}{QUICK_NOTE[1:]}. {caption}"
     fig.text(0.01, 0.01, caption, fontsize=7, wrap=True, va="bottom")
-    fig.tight_layout(rect=(0, 0.1, 1, 0.95 if quick else 1))
+    # one legend for both panels, below them and above the caption: it never covers a bar,
+    # and long arm names keep their own width
+    handles, names = left.get_legend_handles_labels()
+    if "claims" in summary:
+        more = right.get_legend_handles_labels()
+        handles, names = handles + more[0], names + more[1]
+    fig.legend(
+        handles,
+        names,
+        fontsize=7,
+        loc="lower center",
+        bbox_to_anchor=(0.5, 0.08),
+        ncol=2,
+        frameon=False,
+    )
+    fig.tight_layout(rect=(0, 0.26, 1, 0.95 if quick else 1))
     path.parent.mkdir(parents=True, exist_ok=True)
     atomic_write(path, lambda handle: fig.savefig(handle, format="png", dpi=110))
     plt.close(fig)
@@ -417,7 +549,7 @@ def curves_figure(path: Path, summary: dict[str, Any]) -> Path:
             highs = [r["high"] if math.isfinite(r["high"]) else r["mean"] for r in rows]
             ax.fill_between(centres, lows, highs, alpha=0.15, color=COLOURS.get(arm))
         if key == "memory_bytes":
-            ax.set_yscale("log")
+            _log_axis(ax)
         ax.yaxis.set_major_formatter(_number_ticks())
         ax.set_xlabel("iteration (window centre)")
         ax.set_ylabel(f"{metric.label} ({metric.unit})")
@@ -450,6 +582,16 @@ def curves_figure(path: Path, summary: dict[str, Any]) -> Path:
     atomic_write(path, lambda handle: fig.savefig(handle, format="png", dpi=110))
     plt.close(fig)
     return path
+
+
+def _log_axis(ax: Any) -> None:
+    """A log axis with ticks at 1, 2 and 5 of each decade, all in the number format (the
+    default minor labels would read ``2 x 10^6`` beside ``1M``)."""
+    from matplotlib.ticker import LogLocator, NullFormatter
+
+    ax.set_yscale("log")
+    ax.yaxis.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
+    ax.yaxis.set_minor_formatter(NullFormatter())
 
 
 def _number_ticks():

@@ -21,17 +21,14 @@ from pydantic import (
 
 from fungus_world.field.links import FieldLink, pipeline_links
 from fungus_world.field.mindconfig import FieldMinds
-from fungus_world.link.presets import (
-    TUNED_LEARNING,
-    PresetConfig,
-    tuned_epsilon,
-)
+from fungus_world.link.presets import PresetConfig
 from fungus_world.radio import (
     RadioConfig,
     move_energy_j,
     slot_transmit_energy_j,
     transmit_energy_j,
 )
+from fungus_world.radio_learning import TUNED_LEARNING, tuned_epsilon
 from smca.finite import FiniteModel
 
 

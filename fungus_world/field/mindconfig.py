@@ -13,38 +13,33 @@ from typing import Any, Literal
 
 from pydantic import ConfigDict, Field, field_validator, model_validator
 
-from fungus_world.link.config import LINK_LEARNING, LearnerOverrides
-from fungus_world.link.presets import RadioLearning, TableSettings, deep_merge
+from fungus_world.link.presets import deep_merge
+from fungus_world.radio_learning import RADIO_LEARNING, RadioLearning
 from smca.finite import FiniteModel
-from smca.learning import EpsilonSchedule
 
-FIELD_LEARNING = RadioLearning(
-    madqrl=LINK_LEARNING.madqrl,
-    qlearning=TableSettings(alpha=0.1),
-    qlearning_compact=TableSettings(alpha=0.2),
-    transmitter_epsilon=EpsilonSchedule(start=0.9, end=0.001, decay_steps=300),
-    receiver_epsilon=EpsilonSchedule(start=0.9, end=0.001, decay_steps=300),
-)
-"""The paper preset's learners in the field: the link's per-robot MADQRL settings, read
-from LINK_LEARNING (A's power changes only its own slot: discount 0, step 0.003; B's move
-pays over the slots after it: discount 0.9, step 0.001, utility divided by 20 dB), with
-epsilon sized to the field's decisions: in the stream mode every sender decides its power
-and every receiver stay or a repositioning step every slot, T = 30 decisions an
-iteration in the experiment's field, so epsilon falls 0.9 -> 0.001 over 300 decisions
-(10 iterations, as the link's 1000 decisions at T = 100). The tables' steps (alpha 0.1
-over mu, 0.2 compact) with the per-robot discounts of FIELD_POWER_LEARNER and
-FIELD_MOBILITY_LEARNER are the tuning's picks, and MADQRL's pick was the preset above:
-four tries per learner arm on spawn_seeds(2, 3) (experiments/field_tuning.py,
-EXPERIMENTS.md). Ours."""
+FIELD_LEARNING_CHANGES: dict[str, Any] = {
+    "madqrl": {"receiver": {"step": 0.001}},
+    "qlearning": {"alpha": 0.1, "transmitter": {"gamma": 0.0}, "receiver": {"gamma": 0.95}},
+    "qlearning_compact": {"alpha": 0.2, "transmitter": {"gamma": 0.0}, "receiver": {"gamma": 0.9}},
+    "transmitter_epsilon": {"decay_steps": 300},
+    "receiver_epsilon": {"decay_steps": 300},
+}
+"""What the field's learners take other than the one learner configuration of both
+scenarios (:data:`fungus_world.radio_learning.RADIO_LEARNING`, the paper preset), in one
+place. Epsilon is sized to the field's decisions: every sender decides its power and
+every receiver stay or a repositioning step every slot, T = 30 decisions an iteration in
+the experiment's field, so epsilon falls 0.9 -> 0.001 over 300 decisions (10 iterations,
+as the link's 1000 at T = 100). The rest are the field's tuning picks, four tries per
+learner arm on spawn_seeds(2, 3) (experiments/field_tuning.py, EXPERIMENTS.md): B's
+MADQRL step 0.001 (the link's pick is 0.003, which the field did not try; 0.0003 was
+worse), the compact table's alpha 0.2 with A's discount 0 and B's 0.9, the table over
+mu's alpha 0.1 with A's 0 and B's 0.95. Ours."""
 
-FIELD_POWER_LEARNER = LearnerOverrides(qlearning={"gamma": 0.0}, qlearning_compact={"gamma": 0.0})
-"""The power learners' tables: discount 0 (a power level changes only its own slot), the
-tuning's pick."""
-FIELD_MOBILITY_LEARNER = LearnerOverrides(
-    qlearning={"gamma": 0.95}, qlearning_compact={"gamma": 0.9}
+FIELD_LEARNING = RadioLearning.model_validate(
+    deep_merge(RADIO_LEARNING.model_dump(), FIELD_LEARNING_CHANGES)
 )
-"""The mobility learners' tables: a long discount (a move pays over the slots after it),
-0.95 over mu and 0.9 compact, the tuning's picks."""
+"""The field's learners: RADIO_LEARNING (each robot's discount, step and reward unit, the
+unbounded memory E of the paper preset) with FIELD_LEARNING_CHANGES laid over it."""
 
 
 class FieldBDISettings(FiniteModel):
@@ -139,26 +134,6 @@ class FieldMinds(FiniteModel):
     learning: RadioLearning = Field(
         FIELD_LEARNING, description="How the power and mobility learners learn."
     )
-    power_learner: LearnerOverrides = Field(
-        FIELD_POWER_LEARNER,
-        description="Changes to the power learner's config (the robot as sender, A) beyond "
-        "the named settings of learning, one table per learner kind (e.g. "
-        "[minds.power_learner.qlearning_compact] gamma = 0.0).",
-    )
-    mobility_learner: LearnerOverrides = Field(
-        FIELD_MOBILITY_LEARNER,
-        description="Changes to the mobility learner's config (the robot as receiver, B), "
-        "as power_learner.",
-    )
-
-    def overrides(self, kind: str) -> dict[str, dict[str, Any]]:
-        """``field_mind``'s learner_overrides for learner ``kind``: the power and the
-        mobility learner's changes."""
-        key = kind.replace("-", "_")
-        return {
-            "power": dict(getattr(self.power_learner, key, {})),
-            "mobility": dict(getattr(self.mobility_learner, key, {})),
-        }
 
     @field_validator("learning", mode="before")
     @classmethod

@@ -11,23 +11,25 @@ from fungus_world.link.config import (
     LearnerOverrides,
     LinkConfig,
 )
-from fungus_world.link.presets import (
-    LEARNER_KINDS,
-    PRESETS,
-    MADQRLSettings,
-    RadioLearning,
-    TableSettings,
-    deep_merge,
-)
+from fungus_world.link.presets import PRESETS, deep_merge
 from fungus_world.link.result import SLOT_ARRAYS, LinkResult, window_summary
 from fungus_world.link.scenario import (
     ARMS,
     POLICIES,
     SUMMARY_KEYS,
     LinkScenario,
+    LinkSlotState,
     arm_policy,
     link_summary,
     run_link,
+)
+from fungus_world.radio_learning import (
+    LEARNER_KINDS,
+    MADQRLLearning,
+    RadioLearning,
+    RoleLearning,
+    TableLearning,
+    TableSettings,
 )
 
 __all__ = [
@@ -44,8 +46,11 @@ __all__ = [
     "LinkConfig",
     "LinkResult",
     "LinkScenario",
-    "MADQRLSettings",
+    "LinkSlotState",
+    "MADQRLLearning",
     "RadioLearning",
+    "RoleLearning",
+    "TableLearning",
     "TableSettings",
     "arm_policy",
     "deep_merge",

@@ -6,7 +6,7 @@ slot observation t(l) = [RSSI, SINR] of the robot's last transmission (``percept
 
 - :class:`TransmitPowerLearner` picks the power level (1..L, and 0 = silence if allowed)
   of every slot in which the robot has a message to send; utility v = SINR - D_U * level
-  (notes 1.5).
+  (notes 1.5), or the delivered rate the acknowledgement reports - D_U' * level.
 - :class:`ReceiverMobilityLearner` is robot B of Algorithm 1: every slot in which a
   transmission for the robot waits (every slot, where its link streams every slot), it
   chooses from its reading of what it receives whether to move (one of the 8 moves: a
@@ -25,11 +25,12 @@ no request and the world uses its own default level.
 What a world must put in the percept: ``radio`` (the last transmission's reading) and, in
 ``extras``, ``pending_messages`` (queued messages) or ``sends`` (it transmits this slot),
 ``transmitted`` (whether the robot sent last slot), ``last_tx_failed`` and, where the
-acknowledgement reports it, ``delivered_rate_mbps`` (the rate the last slot delivered); for the
-receiver, ``incoming`` (transmissions waiting for it), ``heard`` (a transmission to it
-arrived last slot), ``reception`` (its reading of the latest one) and, for repositioning,
+acknowledgement reports it, ``delivered_rate_mbps`` (the rate the last slot delivered); for
+the receiver, ``incoming`` (transmissions waiting for it), ``heard`` (a transmission to
+it arrived last slot), ``reception`` (its reading of the latest one) and, where positions
+are not a grid's, ``moved`` (the body carried out its last move) or, for repositioning,
 ``repositioned`` (its step was made). Missing extras mean "always sending", "nothing
-incoming".
+incoming", "the rate if acknowledged", "moved if the position changed".
 """
 
 from __future__ import annotations
@@ -46,6 +47,13 @@ from smca.learning.protocol import Learner
 
 SILENT_RSSI_DBM = -100.0
 """RSSI assumed before any reading (about the noise floor of a 10 MHz receiver)."""
+
+
+def _moved(before: Percept, after: Percept) -> bool:
+    """Whether the body carried out its last move: as the world says (``moved``), else
+    whether its position changed."""
+    said = after.extras.get("moved")
+    return bool(said) if said is not None else before.position != after.position
 
 
 class RadioLearningAgent(LearningAgent):
@@ -189,7 +197,7 @@ class LinkMobilityLearner(RadioMoveLearner):
         return self.pending(percept) > 0 and bool(percept.extras.get("last_tx_failed", False))
 
     def reward(self, before: Percept, after: Percept, state: MindState) -> float:
-        moved = before.position != after.position
+        moved = _moved(before, after)
         return self.slot_sinr(after) - self.move_cost_db * moved
 
     def proposal(self, action: int, percept: Percept, state: MindState) -> Proposal:
@@ -249,7 +257,7 @@ class ReceiverMobilityLearner(RadioMoveLearner):
         if self.reposition:
             moved = self._last[1] != 0 and bool(after.extras.get("repositioned", False))
         else:
-            moved = self._last[1] != 0 and before.position != after.position
+            moved = self._last[1] != 0 and _moved(before, after)
         return sinr - self.move_cost_db * moved
 
     def proposal(self, action: int, percept: Percept, state: MindState) -> Proposal | None:

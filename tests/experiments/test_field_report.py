@@ -71,10 +71,9 @@ def test_the_tuning_gives_every_learner_arm_the_same_budget():
         for s in specs
         if s.config["try"].startswith("t3") and s.config["arm"] == "qlearning-compact"
     )
-    minds = compact.config["settings"]["minds"]
-    assert minds["power_learner"]["qlearning_compact"] == {"gamma": 0.0}
-    assert minds["mobility_learner"]["qlearning_compact"] == {"gamma": 0.9}
-    assert minds["learning"]["qlearning_compact"]["alpha"] == 0.2
+    table = compact.config["settings"]["minds"]["learning"]["qlearning_compact"]
+    assert table["transmitter"]["gamma"] == 0.0 and table["receiver"]["gamma"] == 0.9
+    assert table["alpha"] == 0.2
     records = [
         {
             "config": s.config,

@@ -16,6 +16,7 @@ from fungus_world.field import (
     field_mind,
     run_field,
 )
+from fungus_world.link import LinkConfig
 from smca.core import Mind
 from smca.learning import MADQRLLearner, TabularQLearner
 from smca.learning.radio_agents import (
@@ -69,15 +70,16 @@ def test_paper_and_tuned_settings_reach_the_field_learners():
     assert c.epsilon == paper.minds.learning.transmitter_epsilon
     assert mobility.move_cost_db == paper.move_cost_db and mobility.reposition
     assert power.power_cost_mbps == paper.power_cost_mbps
-    settings = paper.minds.learning.madqrl
-    assert (c.gamma, c.reward_scale, power.learner.learning_rate) == (
-        settings.gamma,
-        settings.transmitter_reward_scale,
-        settings.learning_rate,
-    )
+    # the one learner configuration of both scenarios, with the field's changes laid over it
+    from fungus_world.field.mindconfig import FIELD_LEARNING_CHANGES
+    from fungus_world.link.presets import deep_merge
+
+    shared = LinkConfig().learning.model_dump()
+    assert paper.minds.learning.model_dump() == deep_merge(shared, FIELD_LEARNING_CHANGES)
+    assert (power.learner.config.gamma, power.learner.learning_rate) == (0.0, 0.003)
     b = mobility.learner.config
-    assert b.gamma == (settings.receiver_gamma if settings.receiver_gamma is not None else c.gamma)
-    assert b.reward_scale == settings.receiver_reward_scale
+    assert (b.gamma, b.learning_rate, b.reward_scale) == (0.9, 0.001, 20.0)
+    assert b.replay_capacity is None  # E unbounded, the paper preset's
 
     tuned = FieldConfig.preset("tuned")
     assert tuned.power_levels == 10 and tuned.transmission == "packet"

@@ -91,7 +91,7 @@ def drive(stack, singles, slots, *, seed=0, active_share=None, reward_gain=None,
 
 def assert_same_weights(stack, singles, exact=True, atol=0.0):
     for i, learner in enumerate(singles):
-        for mine, theirs in zip(stack.online.row(i), learner._online_params, strict=True):
+        for mine, theirs in zip(stack.online.row(i), learner.online_params, strict=True):
             if exact:
                 assert torch.equal(mine, theirs.detach()), f"seed index {i}"
             else:
@@ -108,7 +108,7 @@ def test_each_seed_is_its_own_learner_bit_for_bit(settings):
     np.testing.assert_array_equal(losses, [np.nan if v is None else v for v in single])
     for i, learner in enumerate(singles):
         assert stack.memory_breakdown(i) == learner.memory_breakdown()
-        assert stack.learner(i)._rng.bit_generator.state == learner._rng.bit_generator.state
+        assert stack.learner(i).rng.bit_generator.state == learner.rng.bit_generator.state
 
 
 @pytest.mark.parametrize(
