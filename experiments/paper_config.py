@@ -24,6 +24,7 @@ from collections.abc import Mapping
 from typing import Any, ClassVar, Literal
 
 from pydantic import ConfigDict, Field, field_validator, model_validator
+from smca_experiments.paper_defaults import DEFAULT_SEEDS, DEFAULT_SLOTS, QUICK_SEEDS
 
 from fungus_world.errors import ConfigError
 from fungus_world.field import FieldConfig
@@ -36,16 +37,11 @@ SCENARIOS: tuple[str, ...] = ("link", "field")
 SCENARIO_ARMS: dict[str, tuple[str, ...]] = {"link": ARMS, "field": FIELD_ARMS}
 """The arms each scenario can run (the field's include its oracle)."""
 
-DEFAULT_SEEDS: dict[str, int] = {"link": 7, "field": 6}
-"""Seeds of a scenario's default run, sized so that it takes at most 10 minutes on 2 cores
-(every arm on every seed; the link's MADQRL runs cost about 72 CPU seconds each; in the
-field, where 12 learners decide every slot, about 100, and a seed's six arms about 180)."""
-
 PAPER_FIELD: dict[str, Any] = {
     "rows": 10,
     "cols": 10,
     "chargers": 2,
-    "slots": 30,
+    "slots": DEFAULT_SLOTS["field"],
     "tasks": [
         {"name": "ploughing", "robots": 2, "base_slots": 6, "moisture_factor": -1.0},
         {"name": "levelling", "robots": 2, "base_slots": 4, "slope_factor": 5.0},
@@ -72,7 +68,8 @@ class PaperExperiment(LoadableConfig, FiniteModel):
         ge=1,
         le=10_000,
         description="Seeds; every arm runs every seed. Not given: the scenario's "
-        "DEFAULT_SEEDS (7 in the link, 6 in the field).",
+        f"DEFAULT_SEEDS ({DEFAULT_SEEDS['link']} in the link, {DEFAULT_SEEDS['field']} in the "
+        "field).",
     )
     iterations: list[int] = Field(
         [25, 50, 75, 100],
@@ -183,7 +180,7 @@ def quick(experiment: PaperExperiment, seeds_given: bool = False) -> PaperExperi
     iterations = sorted({max(1, k // 10) for k in experiment.iterations})
     changes: dict[str, Any] = {"iterations": iterations}
     if not seeds_given:
-        changes["seeds"] = min(experiment.seeds, 2)
+        changes["seeds"] = min(experiment.seeds, QUICK_SEEDS)
     table = dict(experiment.link if experiment.scenario == "link" else experiment.field)
     base = experiment.scenario_config()
     table["slots"] = max(5, base.slots // 5)

@@ -8,6 +8,7 @@ from typing import Any
 from rich.console import Console
 from rich.table import Table
 from smca_experiments.formatting import show
+from smca_experiments.paper_defaults import DEFAULT_SEEDS, DEFAULT_SLOTS, QUICK_SEEDS
 
 from smca.cli.link import PRESETS
 from smca.cli.shell import InputError, positive_int
@@ -36,7 +37,8 @@ def add_parser(experiments: Any) -> None:
     paper.add_argument(
         "--seeds",
         type=positive_int,
-        help="seeds per arm (default: 7 in the link, 10 in the field; --quick 2)",
+        help=f"seeds per arm (default: {DEFAULT_SEEDS['link']} in the link, "
+        f"{DEFAULT_SEEDS['field']} in the field; --quick {QUICK_SEEDS})",
     )
     paper.add_argument(
         "--iterations",
@@ -45,13 +47,13 @@ def add_parser(experiments: Any) -> None:
     paper.add_argument(
         "--arms",
         help="arms, comma separated (default: every arm of the scenario: madqrl, qlearning, "
-        "qlearning-compact, full-power, random, and in the link oracle)",
+        "qlearning-compact, full-power, random, oracle)",
     )
     paper.add_argument(
         "--slots",
         type=positive_int,
-        help="slots per iteration (default: the scenario's, 50 in the field, 100 in the link; "
-        "--quick a fifth)",
+        help=f"slots per iteration (default: the scenario's, {DEFAULT_SLOTS['field']} in the "
+        f"field, {DEFAULT_SLOTS['link']} in the link; --quick a fifth)",
     )
     paper.add_argument(
         "--out", metavar="DIR", help="results folder, resumable (default: runs/paper/<scenario>)"
@@ -59,8 +61,8 @@ def add_parser(experiments: Any) -> None:
     paper.add_argument(
         "--quick",
         action="store_true",
-        help="an under-a-minute version (2 seeds, a tenth of the iterations, a fifth of the "
-        "slots, unless given) that makes no claim about the paper",
+        help=f"an under-a-minute version ({QUICK_SEEDS} seeds, a tenth of the iterations, a "
+        "fifth of the slots, unless given) that makes no claim about the paper",
     )
     add_sweep_arguments(paper)
     paper.set_defaults(handler=experiment_paper)

@@ -4,10 +4,12 @@ read as the README shows them."""
 
 from __future__ import annotations
 
+import re
 import subprocess
 
 import pytest
 from conftest import smca_command
+from smca_experiments.paper_config import SCENARIO_ARMS
 
 from smca.cli import build_parser
 from smca.cli.paper import paper_settings
@@ -52,6 +54,35 @@ def test_a_field_run_without_a_learner_does_not_report_one(smca):
 )
 def test_paper_seeds_slots_and_iterations_given_are_honoured(args, expected):
     assert paper_settings(build_parser().parse_args(["experiment", "paper", *args])) == expected
+
+
+def test_paper_help_shows_each_scenarios_defaults(smca):
+    """The help's seeds and slots are the ones a run without flags gets."""
+    done = smca("experiment", "paper", "--help")
+    assert done.returncode == 0, done.stderr
+    text = " ".join(done.stdout.split())
+
+    def settings(*args: str) -> tuple[int, int, list[int]]:
+        return paper_settings(build_parser().parse_args(["experiment", "paper", *args]))
+
+    seeds = re.search(
+        r"seeds per arm \(default: (\d+) in the link, (\d+) in the field; "
+        r"--quick (\d+)\)",
+        text,
+    )
+    slots = re.search(
+        r"slots per iteration \(default: the scenario's, (\d+) in the field, "
+        r"(\d+) in the link",
+        text,
+    )
+    assert seeds and slots, text
+    link, field = settings("--scenario", "link"), settings("--scenario", "field")
+    assert [int(g) for g in seeds.groups()] == [link[0], field[0], settings("--quick")[0]]
+    assert [int(g) for g in slots.groups()] == [field[1], link[1]]
+    arms = re.search(r"every arm of the scenario: ([a-z, -]+)\)", text)
+    assert arms, text
+    for scenario in ("link", "field"):
+        assert set(arms.group(1).split(", ")) == set(SCENARIO_ARMS[scenario])
 
 
 def test_help_shows_the_defaults(smca):
