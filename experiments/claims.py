@@ -20,6 +20,7 @@ import functools
 import hashlib
 import re
 import subprocess
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, ClassVar, Literal
 
@@ -112,6 +113,12 @@ class Claim(FiniteModel):
     window_start: int | None = Field(None, ge=1)
     direction: Literal["greater", "less"]
     """The sign of a - b the claim says."""
+    bound: str | None = None
+    """An arm that bounds what ``a`` could win over ``b`` (the oracle): with ``share``,
+    the claim compares a with b + share (bound - b) on the same seeds, so "a gains at
+    least half of the bound's headroom over b" is a - (b + bound) / 2 > 0."""
+    share: float | None = Field(None, gt=0.0, le=1.0)
+    """The share of the headroom (bound - b) that a is claimed to reach."""
     development: dict[str, Any] = Field(default_factory=dict)
     """What the development runs showed (their n, mean difference, sd): the basis of the
     power calculation, and the hypothesis the claim came from."""
@@ -127,6 +134,10 @@ class Claim(FiniteModel):
     def _endpoint(self) -> Claim:
         if self.a == self.b:
             raise ValueError("a claim compares two different minds or arms")
+        if (self.bound is None) != (self.share is None):
+            raise ValueError("bound and share go together: the share of bound - b claimed")
+        if self.bound in (self.a, self.b):
+            raise ValueError("the bound is a third arm, neither a nor b")
         ladder = self.experiment in ("ladder", "ladder-map")
         metrics = LADDER_METRICS if ladder else PAPER_METRICS
         if self.metric not in metrics:
@@ -145,6 +156,25 @@ class Claim(FiniteModel):
         elif self.window_start is not None:
             raise ValueError("window_start is only for scope = 'window'")
         return self
+
+    @property
+    def arms(self) -> tuple[str, ...]:
+        """The minds or arms the claim runs on every seed: a, b and any bound."""
+        return (self.a, self.b) if self.bound is None else (self.a, self.b, self.bound)
+
+    def comparison(self) -> str:
+        if self.bound is None:
+            return f"{self.a} - {self.b}"
+        return f"{self.a} - ({self.b} + {self.share:g} ({self.bound} - {self.b}))"
+
+    def reference(self, b: Sequence[float], bound: Sequence[float] | None) -> list[float]:
+        """What a is compared with on each seed: b, or b + share (bound - b)."""
+        if self.bound is None:
+            return list(b)
+        if bound is None or len(bound) != len(b):
+            raise ValueError(f"claims.{self.id}: the bound's values pair with b's by seed")
+        share = float(self.share or 0.0)
+        return [y + share * (z - y) for y, z in zip(b, bound, strict=True)]
 
     @property
     def scenario(self) -> str:

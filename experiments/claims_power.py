@@ -32,7 +32,8 @@ SOURCES: dict[str, Path] = {
 
 
 def development_differences(claim: Claim, records: list[dict[str, Any]]) -> tuple[list, list]:
-    """The claim's a and b values on the development records, paired by seed."""
+    """The claim's a values and what a is compared with (b, or b + share (bound - b)) on
+    the development records, paired by seed."""
     from smca_experiments.confirm import claim_values
 
     def side(name: str) -> dict[int, float]:
@@ -47,9 +48,10 @@ def development_differences(claim: Claim, records: list[dict[str, Any]]) -> tupl
             out[int(record["seed"])] = claim_values(claim, record)
         return out
 
-    a, b = side(claim.a), side(claim.b)
-    seeds = sorted(set(a) & set(b))
-    return [a[s] for s in seeds], [b[s] for s in seeds]
+    sides = [side(name) for name in claim.arms]
+    seeds = sorted(set.intersection(*(set(values) for values in sides)))
+    a, b, *bound = ([values[s] for s in seeds] for values in sides)
+    return a, claim.reference(b, bound[0] if bound else None)
 
 
 def power_table(registry: Registry) -> list[dict[str, Any]]:

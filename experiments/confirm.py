@@ -86,7 +86,7 @@ def _ladder_configs(claim: Claim, registry: Registry, folder: Path) -> list[dict
         base["decision_costs"] = dict(condition.decision_costs)
     if condition.explore_when_measured:
         base["explore_when_measured"] = True
-    return [{**base, "mind": mind} for mind in (claim.a, claim.b)]
+    return [{**base, "mind": mind} for mind in claim.arms]
 
 
 def _paper_configs(claim: Claim, registry: Registry, folder: Path) -> list[dict[str, Any]]:
@@ -100,7 +100,7 @@ def _paper_configs(claim: Claim, registry: Registry, folder: Path) -> list[dict[
             "scenario": claim.scenario,
             "preset": settings.preset,
             "iterations": [claim.iteration],
-            "arms": [claim.a, claim.b],
+            "arms": list(claim.arms),
         },
     )
     scenario = experiment.scenario_config().model_dump(mode="json")
@@ -113,12 +113,12 @@ def _paper_configs(claim: Claim, registry: Registry, folder: Path) -> list[dict[
             "iterations": claim.iteration,
             "settings": scenario,
         }
-        for arm in (claim.a, claim.b)
+        for arm in claim.arms
     ]
 
 
 def claim_configs(claim: Claim, registry: Registry, folder: Path) -> list[dict[str, Any]]:
-    """The run configs of a claim's a and b (without seed and registry hash)."""
+    """The run configs of a claim's a, b and any bound (without seed and family hash)."""
     if claim.experiment.startswith("paper"):
         return _paper_configs(claim, registry, folder)
     return _ladder_configs(claim, registry, folder)
@@ -127,8 +127,9 @@ def claim_configs(claim: Claim, registry: Registry, folder: Path) -> list[dict[s
 def confirmation_specs(
     claims: Sequence[Claim], registry: Registry, folder: Path, hashes: Mapping[str, str]
 ) -> tuple[list[RunSpec], dict[str, tuple[RunSpec, ...]]]:
-    """Every distinct run the claims need, and each claim's runs as (a specs, b specs);
-    each run's config names its family and the family's hash (``hashes``)."""
+    """Every distinct run the claims need, and each claim's runs, arm after arm in the
+    order of ``claim.arms`` (a's seeds, then b's, then any bound's); each run's config
+    names its family and the family's hash (``hashes``)."""
     specs: dict[str, RunSpec] = {}
     by_claim: dict[str, tuple[RunSpec, ...]] = {}
     root = registry.seeds.confirmation_root
@@ -175,21 +176,37 @@ def verdict(
 
 
 def analyse_claim(
-    claim: Claim, registry: Registry, a: Sequence[float], b: Sequence[float]
+    claim: Claim,
+    registry: Registry,
+    a: Sequence[float],
+    b: Sequence[float],
+    bound: Sequence[float] | None = None,
 ) -> dict[str, Any]:
+    """The paired test of a against the claim's reference (b, or b + share (bound - b)
+    where the claim names a bound), with the family's method."""
     from smca_experiments.paired import paired_difference
 
     family = registry.families[claim.family]
-    test = paired_difference(a, b, family.method).as_dict()
-    baseline = math.fsum(b) / len(b)
+    reference = claim.reference(b, bound)
+    test = paired_difference(a, reference, family.method).as_dict()
+    baseline = math.fsum(reference) / len(reference)
     percent = test["diff"] / abs(baseline) * 100.0 if baseline else None
+    extra: dict[str, Any] = {}
+    if bound is not None and claim.bound is not None:
+        gained = math.fsum(a) / len(a) - math.fsum(b) / len(b)
+        headroom = (math.fsum(bound) - math.fsum(b)) / len(b)
+        extra = {
+            "mean_bound": math.fsum(bound) / len(bound),
+            "headroom": headroom,
+            "share_of_headroom": gained / headroom if headroom else None,
+        }
     return {
         "id": claim.id,
         "statement": claim.statement,
         "family": claim.family,
         "experiment": claim.experiment,
         "endpoint": claim.endpoint(),
-        "comparison": f"{claim.a} - {claim.b}",
+        "comparison": claim.comparison(),
         "direction": claim.direction,
         "n": test["n"],
         "mean_a": math.fsum(a) / len(a),
@@ -202,6 +219,7 @@ def analyse_claim(
         "d_z": test["d_z"],
         "p": test["p"],
         "method": test["method"],
+        **extra,
     }
 
 
@@ -272,10 +290,12 @@ def confirm(
         rows = []
         for claim in [*claims, *(c for c in registry.claims if c.id in reused)]:
             runs = by_claim[claim.id]
-            half = len(runs) // 2
-            a = [claim_values(claim, stored[s.key]) for s in runs[:half]]
-            b = [claim_values(claim, stored[s.key]) for s in runs[half:]]
-            rows.append(analyse_claim(claim, registry, a, b))
+            n = len(runs) // len(claim.arms)
+            values = [
+                [claim_values(claim, stored[s.key]) for s in runs[k * n : (k + 1) * n]]
+                for k in range(len(claim.arms))
+            ]
+            rows.append(analyse_claim(claim, registry, *values))
         correct(rows, registry)
         reported = {row["id"] for row in rows}
         summary = {

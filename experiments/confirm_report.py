@@ -56,6 +56,15 @@ def caption(family: Mapping[str, Any], m: int) -> str:
     )
 
 
+def _headroom(row: Mapping[str, Any]) -> str:
+    """For a claim against a share of a bound's headroom: the share a reached."""
+    if row.get("headroom") is None:
+        return ""
+    share = row.get("share_of_headroom")
+    reached = "n/a" if share is None else f"{share:.2f}"
+    return f" (the bound's headroom over b: {signed(row['headroom'])}; a reached {reached} of it)"
+
+
 def markdown(summary: Mapping[str, Any]) -> str:
     registry = summary["registry"]
     declared = (
@@ -116,7 +125,7 @@ def markdown(summary: Mapping[str, Any]) -> str:
                 f"Not run this time, counted as p = 1 in the correction: {', '.join(unrun)}.",
             ]
         lines += ["", "Statements:", ""]
-        lines += [f"- `{r['id']}`: {r['statement']}" for r in mine]
+        lines += [f"- `{r['id']}`: {r['statement']}{_headroom(r)}" for r in mine]
         lines.append("")
     if summary["declared_not_run"]:
         lines += [

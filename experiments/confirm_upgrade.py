@@ -26,16 +26,16 @@ from smca_experiments.specs import RunSpec, spawn_seeds
 
 
 def _needs(claim: Claim, config: dict[str, Any]) -> bool:
-    """Whether a run with this config is one of the claim's two sides."""
+    """Whether a run with this config is one of the claim's arms (a, b, any bound)."""
     if claim.experiment in ("ladder", "ladder-map"):
         return (
             config.get("experiment") == "ladder"
             and config.get("condition", "default") == claim.condition
-            and config.get("mind") in (claim.a, claim.b)
+            and config.get("mind") in claim.arms
         )
     return (
         config.get("experiment") == claim.experiment
-        and config.get("arm") in (claim.a, claim.b)
+        and config.get("arm") in claim.arms
         and config.get("iterations") == claim.iteration
     )
 

@@ -264,3 +264,81 @@ direction = "greater"
     old.write_text(old.read_text() + "\n# edited\n")
     with pytest.raises(RegistryMismatchError, match="was made under registry blob"):
         upgrade(stray, old)
+
+
+def headroom_claim(**changes) -> dict:
+    return {
+        "id": "half",
+        "statement": "madqrl gains at least half of the oracle's headroom over full power",
+        "family": "f",
+        "experiment": "paper-field",
+        "a": "madqrl",
+        "b": "full-power",
+        "bound": "oracle",
+        "share": 0.5,
+        "metric": "radio_energy_efficiency",
+        "scope": "window",
+        "iteration": 4,
+        "window_start": 3,
+        "direction": "greater",
+        **changes,
+    }
+
+
+def test_a_share_of_the_headroom_needs_its_bound_and_a_third_arm():
+    assert registry(claims=[headroom_claim()]).claims[0].arms == ("madqrl", "full-power", "oracle")
+    with pytest.raises(ConfigError, match="bound and share go together"):
+        registry(claims=[headroom_claim(share=None)])
+    with pytest.raises(ConfigError, match="bound and share go together"):
+        registry(claims=[headroom_claim(bound=None)])
+    with pytest.raises(ConfigError, match="third arm"):
+        registry(claims=[headroom_claim(bound="madqrl")])
+    with pytest.raises(ConfigError, match="share"):
+        registry(claims=[headroom_claim(share=1.5)])
+
+
+def test_a_share_of_the_headroom_is_a_paired_test_against_b_plus_that_share():
+    two = registry(claims=[headroom_claim()])
+    claim = two.claims[0]
+    b = [10.0, 12.0, 11.0, 13.0, 10.0]
+    bound = [20.0, 20.0, 21.0, 23.0, 22.0]  # headroom 10, 8, 10, 10, 12: mean 10
+    a = [16.0, 17.0, 15.0, 19.0, 17.0]  # gains 6, 5, 4, 6, 7: mean 5.6
+    row = analyse_claim(claim, two, a, b, bound)
+    reference = [15.0, 16.0, 16.0, 18.0, 16.0]
+    plain = analyse_claim(
+        claim.model_copy(update={"bound": None, "share": None}), two, a, reference
+    )
+    assert row["diff"] == pytest.approx(5.6 - 5.0)
+    assert row["p"] == pytest.approx(plain["p"]) and row["low"] == pytest.approx(plain["low"])
+    assert row["mean_b"] == pytest.approx(16.2) and row["headroom"] == pytest.approx(10.0)
+    assert row["share_of_headroom"] == pytest.approx(0.56)
+    assert row["comparison"] == "madqrl - (full-power + 0.5 (oracle - full-power))"
+    short = analyse_claim(claim, two, [14.0, 15.0, 14.0, 16.0, 15.0], b, bound)
+    assert short["diff"] < 0 and short["share_of_headroom"] == pytest.approx(0.36)
+
+
+def test_a_headroom_claim_runs_its_three_arms_on_the_same_seeds(tmp_path):
+    from smca_experiments.claims import family_hashes
+    from smca_experiments.confirm import confirmation_specs
+
+    plain = {**headroom_claim(id="plain"), "bound": None, "share": None}
+    two = registry(claims=[headroom_claim(), plain])
+    specs, by_claim = confirmation_specs(list(two.claims), two, tmp_path, family_hashes(two))
+    arms = [spec.config["arm"] for spec in by_claim["half"]]
+    assert arms == ["madqrl"] * 5 + ["full-power"] * 5 + ["oracle"] * 5
+    seeds = [spec.seed for spec in by_claim["half"]]
+    assert seeds[:5] == seeds[5:10] == seeds[10:] == spawn_seeds(50, 5)
+    assert len(specs) == 15  # the plain claim's madqrl and full-power runs are the same runs
+
+
+def test_the_development_values_of_a_headroom_claim_pair_by_seed():
+    from smca_experiments.claims_power import development_differences
+
+    def record(arm: str, seed: int, bits: float) -> dict:
+        per = {"delivered_bits": [0.0, 0.0, bits, bits], "radio_energy_j": [1.0, 1.0, 1.0, 1.0]}
+        return {"config": {"arm": arm}, "seed": seed, "result": {"per_iteration": per}}
+
+    records = [record("madqrl", 1, 16.0), record("full-power", 1, 10.0), record("oracle", 1, 20.0)]
+    records += [record("madqrl", 2, 14.0), record("full-power", 2, 12.0)]  # no oracle: left out
+    claim = registry(claims=[headroom_claim()]).claims[0]
+    assert development_differences(claim, records) == ([16.0], [15.0])
