@@ -194,3 +194,31 @@ def test_link_diagnosis_oracle_walks_inside_the_disc_to_a_spot_no_worse():
     assert out["fixed"]["1"][0]["moves"] == 0 and out["oracle"][0]["moves"] == len(run.plan)
     rows = pilot({"slots": 5}, [3], 2)
     assert rows[0]["finite"] == [True, True] and set(rows[0]) >= {"1-2", "seed"}
+
+
+def test_a_field_records_iterations_give_the_runs_own_metrics():
+    """What the summary reads from a field record (sums over iterations) is what the run
+    measured in total."""
+    from smca_experiments.paper import _field_run
+
+    from fungus_world.field import FieldConfig, run_field
+
+    settings = {
+        "rows": 6,
+        "cols": 6,
+        "chargers": 1,
+        "slots": 8,
+        "tasks": [
+            {"name": "ploughing", "robots": 2, "base_slots": 2},
+            {"name": "sowing", "robots": 2, "base_slots": 1},
+        ],
+        "edges": [["ploughing", "sowing"]],
+    }
+    per = _field_run(settings, "random", 3, 2)["per_iteration"]
+    total = run_field(FieldConfig.from_mapping(settings), "random", seed=3, iterations=2).total
+    assert total.transmissions_attempted > total.transmissions_succeeded > 0
+    assert total.repositions > 0
+    for key in ("radio_energy_efficiency", "energy_efficiency", "delivery_ratio", "success_rate"):
+        assert metric_value(per, key, 0, 2) == pytest.approx(getattr(total, key)), key
+    for key in ("transmit_energy_j", "move_energy_j", "robot_energy_j"):
+        assert metric_value(per, key, 0, 2) == pytest.approx(getattr(total, key) / 2), key

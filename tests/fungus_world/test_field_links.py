@@ -360,3 +360,54 @@ def test_the_energies_are_reported_apart_on_a_hand_built_case():
     assert m.success_rate == 0.75 and m.delivery_ratio == 1.0
     summary = m.summary()
     assert summary["move_energy_j"] == 50.0 and summary["transmit_energy_j"] == 100.0
+
+
+def test_every_field_metric_on_a_hand_built_case():
+    """Delivery and success see retries and pending messages apart; progress, power and
+    the sums of several episodes follow their definitions."""
+    one = FieldMetrics(
+        slots=10,
+        cells_completed={"ploughing": 4, "sowing": 1},
+        workable_cells=5,
+        messages_created=4,
+        messages_delivered=3,  # one still pending at the end
+        messages_pending=1,
+        transmissions_attempted=8,  # three retries of a message that failed first
+        transmissions_succeeded=3,
+        retries=3,
+        power_level_sum=8 * 25,
+        delivered_bits=3.0e6,
+        transmit_energy_j=2.0,
+        reposition_energy_j=1.0,
+        link_motion_energy_j=0.0,
+        battery_mean_j=100.0,
+        battery_min_j=40.0,
+    )
+    assert one.delivery_ratio == 0.75 and one.success_rate == 3 / 8
+    assert one.mean_power_level == 25.0
+    assert one.pipeline_completion == pytest.approx(5 / 10)
+    assert one.radio_energy_efficiency == pytest.approx(1.0e6)
+    two = FieldMetrics(
+        slots=10,
+        cells_completed={"ploughing": 1, "sowing": 0},
+        workable_cells=5,
+        messages_created=1,
+        transmissions_attempted=2,
+        power_level_sum=2 * 50,
+        delivered_bits=0.0,
+        transmit_energy_j=2.0,
+        battery_mean_j=50.0,
+        battery_min_j=10.0,
+    )
+    both = FieldMetrics.merged([one, two])
+    assert both.slots == 20 and both.cells_completed == {"ploughing": 5, "sowing": 1}
+    # ratios of sums, not means of ratios
+    assert both.delivery_ratio == pytest.approx(3 / 5)
+    assert both.success_rate == pytest.approx(3 / 10)
+    assert both.mean_power_level == pytest.approx(300 / 10)
+    assert both.radio_energy_efficiency == pytest.approx(3.0e6 / 5.0)
+    assert both.battery_mean_j == 75.0 and both.battery_min_j == 10.0
+    # nothing sent, nothing spent: zero, not a division by zero
+    idle = FieldMetrics()
+    assert idle.delivery_ratio == idle.success_rate == idle.radio_energy_efficiency == 0.0
+    assert idle.mean_power_level == idle.pipeline_completion == 0.0
