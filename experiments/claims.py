@@ -111,8 +111,11 @@ class Claim(FiniteModel):
     (cumulative) or ``window_start``..``iteration`` (window)."""
     iteration: int | None = Field(None, ge=1)
     window_start: int | None = Field(None, ge=1)
-    direction: Literal["greater", "less"]
-    """The sign of a - b the claim says."""
+    direction: Literal["greater", "less", "equivalent"]
+    """The sign of a - b the claim says, or ``equivalent``: a - b lies within
+    +-``margin`` (two one-sided tests), a claim that two arms are indistinguishable."""
+    margin: float | None = Field(None, gt=0.0)
+    """An equivalence claim's margin, in the metric's units."""
     bound: str | None = None
     """An arm that bounds what ``a`` could win over ``b`` (the oracle): with ``share``,
     the claim compares a with b + share (bound - b) on the same seeds, so "a gains at
@@ -138,6 +141,8 @@ class Claim(FiniteModel):
             raise ValueError("bound and share go together: the share of bound - b claimed")
         if self.bound in (self.a, self.b):
             raise ValueError("the bound is a third arm, neither a nor b")
+        if (self.direction == "equivalent") != (self.margin is not None):
+            raise ValueError("an equivalence claim, and only one, declares its margin")
         ladder = self.experiment in ("ladder", "ladder-map")
         metrics = LADDER_METRICS if ladder else PAPER_METRICS
         if self.metric not in metrics:

@@ -55,7 +55,12 @@ def development_differences(claim: Claim, records: list[dict[str, Any]]) -> tupl
 
 
 def power_table(registry: Registry) -> list[dict[str, Any]]:
-    from smca_experiments.power import minimal_detectable_effect, required_n
+    from smca_experiments.power import (
+        minimal_detectable_effect,
+        required_equivalence_n,
+        required_n,
+        smallest_equivalence_margin,
+    )
     from smca_experiments.stats import paired_t
 
     loaded: dict[str, list[dict[str, Any]]] = {}
@@ -90,6 +95,15 @@ def power_table(registry: Registry) -> list[dict[str, Any]]:
         if test.method == "deterministic":
             row["needed_n"] = 2
             row["mde"] = 0.0
+        elif claim.margin is not None:  # equivalence: the n and the narrowest margin
+            margin = claim.margin
+            row["margin"] = margin
+            row["needed_n"] = (
+                required_equivalence_n(test.diff, test.sd, margin, level, family.power)
+                if abs(test.diff) < margin
+                else None  # the development difference lies beyond the margin
+            )
+            row["mde"] = smallest_equivalence_margin(family.n, test.sd, level, family.power)
         else:
             agrees = test.diff > 0 if claim.direction == "greater" else test.diff < 0
             row["needed_n"] = (
@@ -110,7 +124,10 @@ def markdown(rows: list[dict[str, Any]], registry: Registry) -> str:
         "Development records only (the confirmation root is not read). Per claim: the "
         "paired differences a - b on those records, the n the two-sided paired t-test "
         "needs for the family's power at Holm's first level alpha / m, and the minimal "
-        "detectable effect (MDE) at the family's declared n and that level.",
+        "detectable effect (MDE) at the family's declared n and that level; for an "
+        "equivalence claim (a - b within +-margin, two one-sided tests), the n the TOST "
+        "needs at the development difference, and as MDE the narrowest margin the declared "
+        "n shows a true difference of 0 to lie within.",
         "",
         "| claim | development source | dev n | dev a - b | dev sd | level | n needed | "
         "declared n | MDE at declared n | MDE % of b |",
@@ -120,7 +137,11 @@ def markdown(rows: list[dict[str, Any]], registry: Registry) -> str:
         if "dev_sd" not in row:
             lines.append(f"| `{row['id']}` | {row['source']} | {row['dev_n']} | no records |||||||")
             continue
-        needed = "none (points the other way)" if row["needed_n"] is None else row["needed_n"]
+        needed = row["needed_n"]
+        if needed is None:
+            needed = (
+                "none (beyond the margin)" if "margin" in row else "none (points the other way)"
+            )
         share = row["mde_percent_of_b"]
         lines.append(
             f"| `{row['id']}` | {Path(row['source']).parent.name} | {row['dev_n']} | "

@@ -17,6 +17,10 @@ claims than were declared. The verdict follows from the registry alone:
 - ``reversed``: Holm's p below alpha, and a - b the other way;
 - ``not confirmed``: anything else.
 
+An equivalence claim (a - b within +-margin) takes its p from two one-sided tests
+(:func:`~smca_experiments.paired.equivalence_p`) and is confirmed where Holm's p is
+below alpha; it is never reversed.
+
 A difference that is the same nonzero value on every seed (a learner's bytes, say) is
 reported as deterministic: no test, no p; its sign decides, and the family's correction
 leaves it out, as it would a p of 0.
@@ -162,10 +166,22 @@ def claim_values(claim: Claim, record: Mapping[str, Any]) -> float:
 
 
 def verdict(
-    diff: float, p_holm: float | None, direction: str, alpha: float, deterministic: bool = False
+    diff: float,
+    p_holm: float | None,
+    direction: str,
+    alpha: float,
+    deterministic: bool = False,
+    margin: float | None = None,
 ) -> str:
     """The registry's rule: see the module docstring. A deterministic difference (the
-    same nonzero value on every seed) has no test: its sign decides."""
+    same value on every seed) has no test: its sign decides, or for an equivalence claim
+    whether it lies within the margin."""
+    if direction == "equivalent":
+        if margin is None:
+            raise ValueError("an equivalence verdict needs the claim's margin")
+        if deterministic:
+            return "confirmed" if abs(diff) < margin else "not confirmed"
+        return "confirmed" if p_holm is not None and p_holm < alpha else "not confirmed"
     if deterministic:
         if diff == 0:
             return "not confirmed"
@@ -184,18 +200,23 @@ def analyse_claim(
 ) -> dict[str, Any]:
     """The paired test of a against the claim's reference (b, or b + share (bound - b)
     where the claim names a bound), with the family's method."""
-    from smca_experiments.paired import paired_difference
+    from smca_experiments.paired import equivalence_p, paired_difference
 
     family = registry.families[claim.family]
     reference = claim.reference(b, bound)
     test = paired_difference(a, reference, family.method).as_dict()
+    extra: dict[str, Any] = {}
+    if claim.margin is not None and test["method"] != "deterministic":
+        extra = {"margin": claim.margin, "p_difference": test["p"]}
+        test["p"] = equivalence_p(a, reference, claim.margin, family.method)
+    elif claim.margin is not None:
+        extra = {"margin": claim.margin}
     baseline = math.fsum(reference) / len(reference)
     percent = test["diff"] / abs(baseline) * 100.0 if baseline else None
-    extra: dict[str, Any] = {}
     if bound is not None and claim.bound is not None:
         gained = math.fsum(a) / len(a) - math.fsum(b) / len(b)
         headroom = (math.fsum(bound) - math.fsum(b)) / len(b)
-        extra = {
+        extra |= {
             "mean_bound": math.fsum(bound) / len(bound),
             "headroom": headroom,
             "share_of_headroom": gained / headroom if headroom else None,
@@ -242,7 +263,7 @@ def correct(rows: list[dict[str, Any]], registry: Registry) -> None:
             row["not_run_in_family"] = [c.id for c in declared if c.id not in by_id]
             deterministic = row["method"] == "deterministic"
             row["verdict"] = verdict(
-                row["diff"], p_holm, claim.direction, family.alpha, deterministic
+                row["diff"], p_holm, claim.direction, family.alpha, deterministic, claim.margin
             )
 
 

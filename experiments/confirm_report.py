@@ -56,13 +56,20 @@ def caption(family: Mapping[str, Any], m: int) -> str:
     )
 
 
-def _headroom(row: Mapping[str, Any]) -> str:
-    """For a claim against a share of a bound's headroom: the share a reached."""
-    if row.get("headroom") is None:
-        return ""
-    share = row.get("share_of_headroom")
-    reached = "n/a" if share is None else f"{share:.2f}"
-    return f" (the bound's headroom over b: {signed(row['headroom'])}; a reached {reached} of it)"
+def _notes(row: Mapping[str, Any]) -> str:
+    """What a claim's row needs beside its statement: for a share of a bound's headroom,
+    the share a reached; for an equivalence claim, its margin and where its p is from."""
+    notes = []
+    if row.get("headroom") is not None:
+        share = row.get("share_of_headroom")
+        reached = "n/a" if share is None else f"{share:.2f}"
+        notes.append(f"the bound's headroom over b: {signed(row['headroom'])}; a reached {reached}")
+    if row.get("margin") is not None:
+        notes.append(
+            f"equivalence within +-{number(row['margin'])}: p from two one-sided tests; the "
+            f"test of no difference gave p = {p_value(row.get('p_difference'))}"
+        )
+    return f" ({'; '.join(notes)})" if notes else ""
 
 
 def markdown(summary: Mapping[str, Any]) -> str:
@@ -125,7 +132,7 @@ def markdown(summary: Mapping[str, Any]) -> str:
                 f"Not run this time, counted as p = 1 in the correction: {', '.join(unrun)}.",
             ]
         lines += ["", "Statements:", ""]
-        lines += [f"- `{r['id']}`: {r['statement']}{_headroom(r)}" for r in mine]
+        lines += [f"- `{r['id']}`: {r['statement']}{_notes(r)}" for r in mine]
         lines.append("")
     if summary["declared_not_run"]:
         lines += [

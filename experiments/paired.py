@@ -90,3 +90,27 @@ def proportion_interval(values: Sequence[float], confidence: float = 0.95) -> di
         raise ValueError("a proportion lies in [0, 1]")
     boot = bootstrap_mean_interval(data, confidence, seed=BOOTSTRAP_SEED)
     return {"mean": boot.mean, "low": boot.low, "high": boot.high, "n": boot.n}
+
+
+def equivalence_p(
+    upper: Sequence[float], lower: Sequence[float], margin: float, method: Method = "t"
+) -> float:
+    """Two one-sided tests (TOST) of "the mean difference lies within +-``margin``": the
+    larger of the one-sided p-values that it lies above -margin and below +margin, each
+    from ``method`` on the differences shifted by the margin. Both methods' null
+    distributions are symmetric, so a one-sided p is half the two-sided one where the
+    shifted mean lies on the claimed side, else one minus that half. NaN where every
+    seed gives the same difference (no test: whether it lies within the margin decides).
+    """
+    if not margin > 0.0:
+        raise ValueError(f"an equivalence margin is positive, got {margin}")
+    d = [float(u) - float(v) for u, v in zip(upper, lower, strict=True)]
+    zeros = [0.0] * len(d)
+    one_sided = []
+    for shift, side in ((-margin, 1.0), (margin, -1.0)):
+        test = paired_difference([x - shift for x in d], zeros, method)
+        if test.method == "deterministic":
+            return math.nan
+        half = test.p / 2.0
+        one_sided.append(half if side * test.diff > 0.0 else 1.0 - half)
+    return max(one_sided)

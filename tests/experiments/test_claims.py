@@ -342,3 +342,49 @@ def test_the_development_values_of_a_headroom_claim_pair_by_seed():
     records += [record("madqrl", 2, 14.0), record("full-power", 2, 12.0)]  # no oracle: left out
     claim = registry(claims=[headroom_claim()]).claims[0]
     assert development_differences(claim, records) == ([16.0], [15.0])
+
+
+def equivalence_claim(**changes) -> dict:
+    return {
+        "id": "same",
+        "statement": "the table over mu is as good as random, within 5",
+        "family": "f",
+        "experiment": "paper-field",
+        "a": "qlearning",
+        "b": "random",
+        "metric": "radio_energy_efficiency",
+        "scope": "window",
+        "iteration": 4,
+        "window_start": 3,
+        "direction": "equivalent",
+        "margin": 5.0,
+        **changes,
+    }
+
+
+def test_an_equivalence_claim_declares_its_margin_and_is_never_reversed():
+    with pytest.raises(ConfigError, match="margin"):
+        registry(claims=[equivalence_claim(margin=None)])
+    with pytest.raises(ConfigError, match="margin"):
+        registry(claims=[{**equivalence_claim(), "direction": "greater"}])
+    assert verdict(1.0, 0.01, "equivalent", 0.05, margin=5.0) == "confirmed"
+    assert verdict(1.0, 0.2, "equivalent", 0.05, margin=5.0) == "not confirmed"
+    assert verdict(9.0, math.nan, "equivalent", 0.05, True, margin=5.0) == "not confirmed"
+    assert verdict(0.0, 1.0, "equivalent", 0.05, True, margin=5.0) == "confirmed"
+
+
+def test_an_equivalence_claims_p_comes_from_two_one_sided_tests():
+    from smca_experiments.paired import equivalence_p
+
+    same = registry(claims=[equivalence_claim()])
+    a = [100.0, 102.0, 99.0, 101.0, 100.5, 99.5]
+    b = [100.5, 101.0, 100.0, 100.0, 101.0, 99.0]
+    rows = [analyse_claim(same.claims[0], same, a, b)]
+    correct(rows, same)
+    row = rows[0]
+    assert row["p"] == pytest.approx(equivalence_p(a, b, 5.0)) and row["p"] < 0.01
+    assert row["p_difference"] > 0.5 and row["margin"] == 5.0
+    assert row["verdict"] == "confirmed"
+    wide = [analyse_claim(same.claims[0], same, [x + 6.0 for x in a], b)]  # beyond it
+    correct(wide, same)
+    assert wide[0]["verdict"] == "not confirmed"

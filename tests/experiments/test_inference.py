@@ -150,3 +150,74 @@ def test_required_n_and_detectable_effect_agree():
     assert n == 34  # the textbook figure for d = 0.5 at 80% power, two-sided 5%
     assert t_power(n, 0.5, 1.0) >= 0.8 > t_power(n - 1, 0.5, 1.0)
     assert minimal_detectable_effect(n, 1.0) <= 0.5 < minimal_detectable_effect(n - 1, 1.0)
+
+
+# -- equivalence (two one-sided tests) -----------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("n", "effect", "sd", "alpha", "expected"),
+    [(10, 1.0, 2.0, 0.05, 0.4272898267711785), (20, 0.3, 1.0, 0.01, 0.14047996902554305)],
+)
+def test_one_sided_power_matches_the_noncentral_t(n, effect, sd, alpha, expected):
+    from smca_experiments.power import one_sided_t_power
+
+    assert one_sided_t_power(n, effect, sd, alpha) == pytest.approx(expected, abs=1e-8)
+
+
+def test_the_equivalence_p_is_the_larger_one_sided_t_test():
+    from smca_experiments.paired import equivalence_p
+    from smca_experiments.stats import t_cdf
+
+    d = [0.4, -0.2, 0.1, 0.3, -0.1, 0.2]
+    n, margin = len(d), 0.5
+    mean = sum(d) / n
+    se = math.sqrt(sum((x - mean) ** 2 for x in d) / (n - 1) / n)
+    above = t_sf((mean + margin) / se, n - 1)  # H0: mean <= -margin
+    below = t_cdf((mean - margin) / se, n - 1)  # H0: mean >= +margin
+    assert equivalence_p(d, [0.0] * n, margin) == pytest.approx(max(above, below))
+    assert equivalence_p(d, [0.0] * n, 0.01) > 0.5  # a margin inside the noise: not shown
+    with pytest.raises(ValueError, match="positive"):
+        equivalence_p(d, [0.0] * n, 0.0)
+
+
+def test_the_sign_flip_equivalence_p_equals_enumeration():
+    from smca_experiments.paired import equivalence_p
+
+    d = [0.4, -0.2, 0.1, 0.3, -0.1, 0.2, 0.05]
+    margin = 0.3
+
+    def one_sided(shifted, side):
+        observed = side * sum(shifted)
+        sums = [
+            side * sum(s * x for s, x in zip(signs, shifted, strict=True))
+            for signs in itertools.product((-1.0, 1.0), repeat=len(shifted))
+        ]
+        return sum(v >= observed - 1e-12 for v in sums) / len(sums)
+
+    expected = max(
+        one_sided([x + margin for x in d], 1.0), one_sided([x - margin for x in d], -1.0)
+    )
+    assert equivalence_p(d, [0.0] * len(d), margin, "sign-flip") == pytest.approx(expected)
+
+
+def test_the_equivalence_power_bound_holds_by_simulation():
+    import numpy as np
+    from smca_experiments.paired import equivalence_p
+    from smca_experiments.power import (
+        equivalence_power,
+        required_equivalence_n,
+        smallest_equivalence_margin,
+    )
+
+    n = required_equivalence_n(0.1, 1.0, 0.8, alpha=0.05, power=0.8)
+    assert equivalence_power(n, 0.1, 1.0, 0.8) >= 0.8 > equivalence_power(n - 1, 0.1, 1.0, 0.8)
+    margin = smallest_equivalence_margin(n, 1.0)
+    assert equivalence_power(n, 0.0, 1.0, margin) == pytest.approx(0.8, abs=1e-6)
+    rng = np.random.default_rng(5)
+    found = [
+        equivalence_p(list(rng.normal(0.1, 1.0, n)), [0.0] * n, 0.8) < 0.05 for _ in range(400)
+    ]
+    assert np.mean(found) >= 0.8 - 0.06  # the bound is a lower bound on the true power
+    with pytest.raises(ValueError, match="margin"):
+        required_equivalence_n(0.9, 1.0, 0.8)
