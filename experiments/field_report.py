@@ -11,6 +11,9 @@ and cumulatively (1..last). Per seed, radio energy efficiency is a ratio of sums
   ``(arm - full-power) - 0.5 (oracle - full-power)`` (paired t, its sign).
 - **Energies apart**, per iteration: transmit, moves for the link (repositioning steps),
   and the whole robots' (transmit, all motion, work).
+- **The table over mu against random**: their paired difference and, for "indistinguishable
+  from random", two one-sided tests (TOST) that it lies within +-``EQUIVALENCE_SHARE`` of
+  random's mean (paired t).
 - **Success per attempt** (successful / attempted transmissions): the field's learning
   efficiency. A failed message is retried on the next slot's stream until it gets
   through, so the delivery ratio counts only the messages still pending when the episode
@@ -27,6 +30,10 @@ import numpy as np
 from smca_experiments.stats import bootstrap_mean_interval, mean_ci, paired_t
 
 ENERGY_KEYS: tuple[str, ...] = ("transmit_energy_j", "move_energy_j", "robot_energy_j")
+EQUIVALENCE_SHARE = 0.05
+"""The report's margin for "the table over mu is indistinguishable from random": +-5% of
+random's mean radio bit/J, small beside the gaps the claims are about (MADQRL over full
+power, +12% in the first default run). The claims registry declares its own margin."""
 
 
 def _window(iterations: Sequence[int]) -> tuple[int, int]:
@@ -113,6 +120,19 @@ def field_summary(records: Sequence[dict], arms: Sequence[str], iterations: Sequ
                     "minus_half_headroom": half,
                     "minus_full_power": over,
                 }
+    if "qlearning" in ee and "random" in ee:
+        from smca_experiments.paired import equivalence_p
+
+        out["table_over_mu_vs_random"] = {}
+        for span in spans:
+            mu, rnd = ee["qlearning"][span], ee["random"][span]
+            test = _test(mu, rnd)
+            margin = EQUIVALENCE_SHARE * abs(float(np.mean(rnd)))
+            test["margin"] = margin
+            test["p_equivalence"] = (
+                equivalence_p(mu, rnd, margin) if margin > 0 and len(mu) > 1 else float("nan")
+            )
+            out["table_over_mu_vs_random"][span] = test
     if "madqrl" in ee and "qlearning-compact" in ee:
         out["madqrl_minus_compact"] = {
             span: _test(ee["madqrl"][span], ee["qlearning-compact"][span]) for span in spans
@@ -144,11 +164,14 @@ def _p(p: float) -> str:
     return "n/a" if not np.isfinite(p) else ("< 0.001" if p < 0.001 else f"{p:.3f}")
 
 
+def _p_cell(p: float) -> str:
+    shown = _p(p)
+    return shown if shown.startswith("<") or shown == "n/a" else f"= {shown}"
+
+
 def _test_cell(t: dict[str, float], signed: bool = True) -> str:
     sign = "+" if signed and t["diff"] > 0 else ""
-    p = _p(t["p"])
-    p = p if p.startswith("<") else f"= {p}"
-    return f"{sign}{_num(t['diff'])} [{_num(t['low'])}, {_num(t['high'])}], p {p}"
+    return f"{sign}{_num(t['diff'])} [{_num(t['low'])}, {_num(t['high'])}], p {_p_cell(t['p'])}"
 
 
 def field_markdown(summary: dict[str, Any], labels: dict[str, str]) -> str:
@@ -192,6 +215,19 @@ def field_markdown(summary: dict[str, Any], labels: dict[str, str]) -> str:
         lines += [
             "MADQRL-SMCA - Q-learning (compact table), radio bit/J: last window "
             f"{_test_cell(t['window'])}; cumulative {_test_cell(t['cumulative'])}.",
+            "",
+        ]
+    if "table_over_mu_vs_random" in summary:
+        cells = []
+        for span, name in (("window", "last window"), ("cumulative", "cumulative")):
+            t = summary["table_over_mu_vs_random"][span]
+            cells.append(
+                f"{name} {_test_cell(t)}, within +-{_num(t['margin'])} "
+                f"({EQUIVALENCE_SHARE:.0%} of random's mean): two one-sided tests p "
+                f"{_p_cell(t['p_equivalence'])}"
+            )
+        lines += [
+            "Q-Learning-SMCA (table over mu) - random, radio bit/J: " + "; ".join(cells) + ".",
             "",
         ]
     lines += [

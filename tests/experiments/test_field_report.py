@@ -56,6 +56,27 @@ def test_headroom_and_share_on_a_hand_built_case():
     assert "n = 3 paired seeds" in text and "no correction" in text
 
 
+def test_the_table_over_mu_against_random_is_tested_for_equivalence():
+    # random 1 bit/J; the table over mu within 1% of it on every seed, then 10% above
+    records = []
+    for seed, wobble in enumerate((0.004, -0.006, 0.002, 0.008, -0.004)):
+        records.append(_record("random", seed, 100.0, 100.0))
+        records.append(_record("qlearning", seed, (1.0 + wobble) * 100.0, 100.0))
+    close = field_summary(records, ["qlearning", "random"], [2, 4])["table_over_mu_vs_random"]
+    assert close["window"]["margin"] == pytest.approx(0.05)
+    assert close["window"]["p"] > 0.5 and close["window"]["p_equivalence"] < 0.001
+    apart = [
+        _record(r["config"]["arm"], r["seed"], 110.0 + r["seed"], 100.0)
+        if r["config"]["arm"] == "qlearning"
+        else r
+        for r in records
+    ]
+    far = field_summary(apart, ["qlearning", "random"], [2, 4])
+    assert far["table_over_mu_vs_random"]["window"]["p_equivalence"] > 0.5
+    text = field_markdown(far, {})
+    assert "two one-sided tests" in text and "5% of random's mean" in text
+
+
 def test_the_tuning_gives_every_learner_arm_the_same_budget():
     assert {arm: len(tries) for arm, tries in TRIES.items()} == {
         "madqrl": 4,
