@@ -319,18 +319,24 @@ def _decisions(
     schedules: dict[str, Any],
 ) -> dict[str, Any]:
     """Per arm and learner: mean decisions made by each reported iteration, and the
-    epsilon a learner with that many decisions explores with."""
+    epsilon a learner with that many decisions explores with. The mean is over every
+    learner of that name (a field task has several robots) in every run."""
     out: dict[str, Any] = {}
     for arm in arms:
         learners: dict[str, dict[str, Any]] = {}
+        counts: dict[str, int] = {}
         for run in runs[arm]:
             for learner in run["learners"]:
                 name = f"{learner['task']} {learner['agent']}"
                 cumulative = np.cumsum(learner["decisions_per_iteration"])
                 row = learners.setdefault(name, {str(k): 0.0 for k in report})
                 row["role"] = "transmitter" if "power" in learner["agent"] else "receiver"
+                counts[name] = counts.get(name, 0) + 1
                 for k in report:
-                    row[str(k)] += float(cumulative[k - 1]) / len(runs[arm])
+                    row[str(k)] += float(cumulative[k - 1])
+        for name, row in learners.items():
+            for k in report:
+                row[str(k)] /= counts[name]
         if schedules and arm in ("madqrl", "qlearning", "qlearning-compact"):
             for row in learners.values():
                 row["epsilon"] = {

@@ -124,8 +124,14 @@ def learner_record(agent: LearningAgent, robot: int, task: str) -> dict[str, Any
     learner = agent.learner
     breakdown = dict(learner.memory_breakdown())
     replay = getattr(learner, "replay", None)
+    extra: dict[str, Any] = {}
     if replay is not None:
         breakdown["replay_filled"] = int(replay.filled_bytes)
+        # what memory at another capacity of E would hold (the summary's memory_vs_capacity)
+        extra = {
+            "transition_bytes": int(replay.transition_bytes),
+            "replay_capacity": replay.capacity,
+        }
     return {
         "robot": robot,
         "task": task,
@@ -135,6 +141,7 @@ def learner_record(agent: LearningAgent, robot: int, task: str) -> dict[str, Any
         "memory_bytes": int(learner.memory_bytes()),
         "memory_breakdown": breakdown,
         "finite": bool(getattr(learner, "finite", lambda: True)()),
+        **extra,
     }
 
 

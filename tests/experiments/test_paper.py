@@ -222,3 +222,26 @@ def test_a_field_records_iterations_give_the_runs_own_metrics():
         assert metric_value(per, key, 0, 2) == pytest.approx(getattr(total, key)), key
     for key in ("transmit_energy_j", "move_energy_j", "robot_energy_j"):
         assert metric_value(per, key, 0, 2) == pytest.approx(getattr(total, key) / 2), key
+
+
+def test_decisions_are_a_mean_over_the_learners_of_one_name():
+    """A field task has several robots: its learners' decisions are averaged, not summed."""
+    from smca_experiments.paper_summary import _decisions
+
+    def learner(robot: int, per_iteration: list[int]) -> dict:
+        return {
+            "robot": robot,
+            "task": "levelling",
+            "agent": "transmit_power_learner",
+            "decisions_per_iteration": per_iteration,
+        }
+
+    runs = {
+        "random": [
+            {"learners": [learner(0, [30, 30]), learner(1, [30, 10])]},
+            {"learners": [learner(0, [30, 30]), learner(1, [10, 10])]},
+        ]
+    }
+    row = _decisions(runs, ["random"], [1, 2], {})["random"]["levelling transmit_power_learner"]
+    assert row["1"] == pytest.approx((30 + 30 + 30 + 10) / 4)
+    assert row["2"] == pytest.approx((60 + 40 + 60 + 20) / 4)

@@ -157,6 +157,10 @@ def test_every_arm_runs_and_keeps_its_learners_across_iterations(arm):
     assert acted and all(x["decisions"] > 0 for x in acted)
     if arm != "random":
         assert result.memory_bytes[-1] == sum(x["memory_bytes"] for x in acted)
+    if arm == "madqrl":  # what E holds, for the memory at other capacities of E
+        for x in acted:
+            stored, rest = divmod(x["memory_breakdown"]["replay_filled"], x["transition_bytes"])
+            assert rest == 0 and 0 < stored <= x["decisions"]
     never = [x for x in result.learners if not x["acted"]]
     # the first task's robots receive nothing: their mobility learners never act
     assert any(x["task"] == "ploughing" and "mobility" in x["agent"] for x in never)
