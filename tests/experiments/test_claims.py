@@ -388,3 +388,20 @@ def test_an_equivalence_claims_p_comes_from_two_one_sided_tests():
     wide = [analyse_claim(same.claims[0], same, [x + 6.0 for x in a], b)]  # beyond it
     correct(wide, same)
     assert wide[0]["verdict"] == "not confirmed"
+
+
+def test_the_field_family_runs_each_arm_its_claims_need_once_a_seed():
+    from smca_experiments.claims import REGISTRY, family_hashes
+    from smca_experiments.confirm import confirmation_specs
+
+    project = load_registry()
+    field = project.family_claims("field")
+    assert project.families["field"].pending is None and project.families["field"].n >= 20
+    specs, by_claim = confirmation_specs(field, project, REGISTRY.parent, family_hashes(project))
+    n = project.families["field"].n
+    arms = {spec.config["arm"] for spec in specs}
+    assert arms == {"madqrl", "qlearning", "qlearning-compact", "full-power", "random", "oracle"}
+    assert len(specs) == len(arms) * n  # every run shared by the claims that need it
+    assert {spec.seed for spec in specs} == set(spawn_seeds(project.seeds.confirmation_root, n))
+    assert len(by_claim["field-half-headroom"]) == 3 * n
+    assert {spec.config["iterations"] for spec in specs} == {100}
