@@ -63,7 +63,8 @@ def pooled_sd(parts: list[tuple[int, float]]) -> float:
 
 
 def development_differences(claim: Claim, records: list[dict[str, Any]]) -> tuple[list, list]:
-    """The claim's a and b values on the development records, paired by seed."""
+    """The claim's a values and what a is compared with (b, or b + share (bound - b)) on
+    the development records, paired by seed."""
     from smca_experiments.confirm import claim_values
 
     def side(name: str) -> dict[int, float]:
@@ -78,13 +79,19 @@ def development_differences(claim: Claim, records: list[dict[str, Any]]) -> tupl
             out[int(record["seed"])] = claim_values(claim, record)
         return out
 
-    a, b = side(claim.a), side(claim.b)
-    seeds = sorted(set(a) & set(b))
-    return [a[s] for s in seeds], [b[s] for s in seeds]
+    sides = [side(name) for name in claim.arms]
+    seeds = sorted(set.intersection(*(set(values) for values in sides)))
+    a, b, *bound = ([values[s] for s in seeds] for values in sides)
+    return a, claim.reference(b, bound[0] if bound else None)
 
 
 def power_table(registry: Registry) -> list[dict[str, Any]]:
-    from smca_experiments.power import minimal_detectable_effect, required_n
+    from smca_experiments.power import (
+        minimal_detectable_effect,
+        required_equivalence_n,
+        required_n,
+        smallest_equivalence_margin,
+    )
     from smca_experiments.stats import paired_t
 
     loaded: dict[str, list[dict[str, Any]]] = {}
@@ -132,6 +139,15 @@ def power_table(registry: Registry) -> list[dict[str, Any]]:
         if test.method == "deterministic":
             row["needed_n"] = 2
             row["mde"] = 0.0
+        elif claim.margin is not None:  # equivalence: the n and the narrowest margin
+            margin = claim.margin
+            row["margin"] = margin
+            row["needed_n"] = (
+                required_equivalence_n(test.diff, test.sd, margin, level, family.power)
+                if abs(test.diff) < margin
+                else None  # the development difference lies beyond the margin
+            )
+            row["mde"] = smallest_equivalence_margin(family.n, test.sd, level, family.power)
         else:
             agrees = test.diff > 0 if claim.direction == "greater" else test.diff < 0
             row["needed_n"] = (
@@ -162,7 +178,10 @@ def markdown(rows: list[dict[str, Any]], registry: Registry) -> str:
         "samples' sd pooled (weighted by n - 1; the larger, since the choice may have "
         "picked a try whose spread is low on its seeds), and the mean difference stays the "
         "default run's (the tuning's is inflated by the choice); the tuning's columns are "
-        "empty where it did not run both arms.",
+        "empty where it did not run both arms. For an equivalence claim (a - b within "
+        "+-margin, two one-sided tests), the n the TOST needs at the development "
+        "difference, and as MDE the narrowest margin the declared n shows a true difference "
+        "of 0 to lie within.",
         "",
         "| claim | development source | dev n | dev a - b | dev sd | tuning n | tuning a - b "
         "| tuning sd | sd used | level | n needed | declared n | MDE at declared n | "
@@ -175,7 +194,11 @@ def markdown(rows: list[dict[str, Any]], registry: Registry) -> str:
                 f"| `{row['id']}` | {row['source']} | {row['dev_n']} | no records ||||||||||"
             )
             continue
-        needed = "none (points the other way)" if row["needed_n"] is None else row["needed_n"]
+        needed = row["needed_n"]
+        if needed is None:
+            needed = (
+                "none (beyond the margin)" if "margin" in row else "none (points the other way)"
+            )
         share = row["mde_percent_of_b"]
         tuning = (
             f"{row['tune_n']} | {row['tune_mean_diff']:+.4g} | {row['tune_sd']:.4g}"

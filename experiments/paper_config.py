@@ -24,6 +24,7 @@ from collections.abc import Mapping
 from typing import Any, ClassVar, Literal
 
 from pydantic import ConfigDict, Field, field_validator, model_validator
+from smca_experiments.paper_defaults import DEFAULT_SEEDS, DEFAULT_SLOTS, QUICK_SEEDS
 
 from fungus_world.errors import ConfigError
 from fungus_world.field import FieldConfig
@@ -33,30 +34,25 @@ from fungus_world.loading import LoadableConfig, read_table
 from smca.finite import FiniteModel
 
 SCENARIOS: tuple[str, ...] = ("link", "field")
-
 SCENARIO_ARMS: dict[str, tuple[str, ...]] = {"link": ARMS, "field": FIELD_ARMS}
-"""The arms each scenario can run (the default: all of them)."""
-
-DEFAULT_SEEDS: dict[str, int] = {"link": 7, "field": 10}
-"""Seeds of a scenario's default run, sized so that it takes at most 10 minutes on 2 cores
-(all five arms on every seed; the link's MADQRL runs cost about 72 CPU seconds each, the
-field's about 36)."""
+"""The arms each scenario can run (the field's include its oracle)."""
 
 PAPER_FIELD: dict[str, Any] = {
     "rows": 10,
     "cols": 10,
     "chargers": 2,
-    "slots": 50,
+    "slots": DEFAULT_SLOTS["field"],
     "tasks": [
-        {"name": "ploughing", "robots": 1, "base_slots": 6, "moisture_factor": -1.0},
-        {"name": "levelling", "robots": 1, "base_slots": 4, "slope_factor": 5.0},
-        {"name": "manuring", "robots": 1, "base_slots": 2},
-        {"name": "sowing", "robots": 1, "base_slots": 3},
+        {"name": "ploughing", "robots": 2, "base_slots": 6, "moisture_factor": -1.0},
+        {"name": "levelling", "robots": 2, "base_slots": 4, "slope_factor": 5.0},
+        {"name": "manuring", "robots": 2, "base_slots": 2},
+        {"name": "sowing", "robots": 2, "base_slots": 3},
     ],
 }
-"""The field of the experiment: the paper's 1000 m x 1000 m on 10 x 10 cells of 100 m, one
-robot per task of the paper's four, 2 chargers, T = 50 slots (ours: the paper gives no
-grid, robot count or slot count)."""
+"""The field of the experiment: the paper's 1000 m x 1000 m on 10 x 10 cells of 100 m, two
+robots per task of the paper's four (so the two pairs of each pipeline edge share a
+channel and interfere), 2 chargers, T = 30 slots of 100 s (ours: the paper gives no grid,
+robot count or slot count; sized so that the default run fits 10 minutes on 2 cores)."""
 
 
 class PaperExperiment(LoadableConfig, FiniteModel):
@@ -72,7 +68,8 @@ class PaperExperiment(LoadableConfig, FiniteModel):
         ge=1,
         le=10_000,
         description="Seeds; every arm runs every seed. Not given: the scenario's "
-        "DEFAULT_SEEDS (7 in the link, 10 in the field).",
+        f"DEFAULT_SEEDS ({DEFAULT_SEEDS['link']} in the link, {DEFAULT_SEEDS['field']} in the "
+        "field).",
     )
     iterations: list[int] = Field(
         [25, 50, 75, 100],
@@ -91,8 +88,17 @@ class PaperExperiment(LoadableConfig, FiniteModel):
     )
     field: dict[str, Any] = Field(
         default_factory=lambda: dict(PAPER_FIELD),
-        description="FieldConfig fields over the preset's values (default: PAPER_FIELD).",
+        description="FieldConfig fields over the preset's values, laid over PAPER_FIELD "
+        "(the experiment's field) key by key.",
     )
+
+    @field_validator("field", mode="before")
+    @classmethod
+    def _over_paper_field(cls, value: Any) -> Any:
+        """A field table changes only what it names of PAPER_FIELD."""
+        if isinstance(value, Mapping):
+            return deep_merge(PAPER_FIELD, value)
+        return value
 
     @model_validator(mode="before")
     @classmethod
@@ -174,7 +180,7 @@ def quick(experiment: PaperExperiment, seeds_given: bool = False) -> PaperExperi
     iterations = sorted({max(1, k // 10) for k in experiment.iterations})
     changes: dict[str, Any] = {"iterations": iterations}
     if not seeds_given:
-        changes["seeds"] = min(experiment.seeds, 2)
+        changes["seeds"] = min(experiment.seeds, QUICK_SEEDS)
     table = dict(experiment.link if experiment.scenario == "link" else experiment.field)
     base = experiment.scenario_config()
     table["slots"] = max(5, base.slots // 5)

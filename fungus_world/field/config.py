@@ -19,9 +19,15 @@ from pydantic import (
     model_validator,
 )
 
+from fungus_world.field.links import FieldLink, pipeline_links
 from fungus_world.field.mindconfig import FieldMinds
 from fungus_world.link.presets import PresetConfig
-from fungus_world.radio import RadioConfig
+from fungus_world.radio import (
+    RadioConfig,
+    move_energy_j,
+    slot_transmit_energy_j,
+    transmit_energy_j,
+)
 from fungus_world.radio_learning import TUNED_LEARNING, tuned_epsilon
 from smca.finite import FiniteModel
 
@@ -71,11 +77,14 @@ DEFAULT_FIELD_RADIO = RadioConfig(
     foliage_enabled=True,
     n_power_levels=50,
     circuit_power_w=0.5,
+    slot_fading="average",
 )
 """The field's radio: the radio defaults except two-ray path loss (so terrain height
 changes the link, notes 2.2), foliage loss through tree cells, L = 50 power levels (the
-paper's eq. 1) and, as in the link scenario, 0.5 W of circuit power while transmitting
-(ours)."""
+paper's eq. 1), as in the link scenario 0.5 W of circuit power while transmitting
+(ours), and fading averaged over the slot (ours): a slot of 100 s is thousands of
+coherence times (some 50 ms at 1 m/s and 2.4 GHz, notes 2.4), so its stream meets the
+fading distribution rather than one fade."""
 
 FIELD_PRESETS: dict[str, dict[str, Any]] = {
     "paper": {},
@@ -101,6 +110,45 @@ FIELD_PRESETS: dict[str, dict[str, Any]] = {
 the field and minds before they followed the paper (one packet a message, no circuit
 power, no BDI layer, the sender moves after its own failed transmission, 10 power levels
 and a silent one) with the tuned learners."""
+
+
+class FieldOracleSettings(FiniteModel):
+    """The oracle arm: it knows the slot's true channel and the shadowing map."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    success: float = Field(
+        0.99,
+        gt=0,
+        lt=1,
+        description="A level 'delivers' when the slot's packet success probability at "
+        "that level reaches this; the oracle sends at the lowest such level (when none "
+        "does, at the level of most bits - lambda energy, lambda the bits per joule of a "
+        "delivering full-power slot: full power on a marginal link, level 1 on a "
+        "hopeless one). Ours.",
+    )
+    rule: Literal["best", "lowest"] = Field(
+        "best",
+        description="How the oracle picks a level: 'best', each link's level of most "
+        "bits - lambda energy given the others' levels (best responses until none "
+        "changes; where a link's success jumps from 0 to 1 with its power, as with one "
+        "fade a slot, that is the lowest level that delivers, and where it rises "
+        "gradually, as averaged over fading, it weighs a little success against a lot "
+        "of energy); 'lowest', the lowest level that delivers (success reaches "
+        "`success`). Ours.",
+    )
+    repositions: bool = Field(
+        True,
+        description="Whether the oracle's receivers reposition (False: power alone, to "
+        "see what each part of the headroom is worth).",
+    )
+    knows_fading: bool = Field(
+        True,
+        description="Whether the oracle's power levels know this slot's small-scale "
+        "fading (True: the true channel of the slot) or only the mean channel (path "
+        "loss, foliage, shadowing: what a learner could come to know), to see how much "
+        "of the headroom is foresight of fading.",
+    )
 
 
 class FieldConfig(PresetConfig, FiniteModel):
@@ -177,11 +225,34 @@ class FieldConfig(PresetConfig, FiniteModel):
         description="Length of a slot (s); None: the time to cross one cell at "
         "radio.robot_speed_mps (50 s for the defaults).",
     )
-    transmission: Literal["slot", "packet"] = Field(
-        "slot",
-        description="'slot': a sender streams for the whole slot at the link rate, as in "
-        "the link scenario (so a move and a slot of transmission are charged over the same "
-        "span); 'packet': one packet of radio.packet_bits a message. Ours.",
+    transmission: Literal["stream", "slot", "packet"] = Field(
+        "stream",
+        description="'stream' (the paper preset): Algorithm 1 every slot: every link of "
+        "the pipeline (fungus_world.field.links: the j-th robot of a task's crew to the "
+        "j-th of its successor's, one channel per pipeline edge) streams for the whole "
+        "slot at the link rate (sensor data, with the head message for the receiver's "
+        "crew riding on its first packet), so the receiver has a fresh reading and the "
+        "sender a fresh acknowledgement every slot; 'slot': only robots with a queued "
+        "message stream, to the nearest robot of the message's kind; 'packet': as "
+        "'slot', one packet of radio.packet_bits a message (the field before). Ours.",
+    )
+    reposition_m: float = Field(
+        10.0,
+        gt=0,
+        description="Length of a repositioning step (m), along each axis: the link "
+        "scenario's step, far below a 100 m task move (a step of 10 m costs 77 J at the "
+        "radio's motion power). Ours.",
+    )
+    reposition_reach_m: float | None = Field(
+        None,
+        ge=0,
+        description="How far (m, on each axis) a robot may reposition from its cell's "
+        "centre; None: the largest whole number of steps below half a cell, so a robot "
+        "stays in its cell (40 m in 100 m cells, 20 m in 50 m cells). Ours.",
+    )
+    oracle: FieldOracleSettings = Field(
+        default_factory=lambda: FieldOracleSettings(),
+        description="The oracle arm (fungus_world.field.oracle).",
     )
     default_power_level: int | None = Field(
         None, ge=0, description="Power level of an action without one (None: L, full power)."
@@ -229,6 +300,15 @@ class FieldConfig(PresetConfig, FiniteModel):
             raise ValueError(f"tasks: {self.n_robots} robots do not fit the field's free cells")
         if self.default_power_level is not None and self.default_power_level > self.power_levels:
             raise ValueError(f"default_power_level: must lie in 0..{self.power_levels}")
+        if (
+            self.reposition_reach_m is not None
+            and self.reposition_reach_m >= min(self.cell_size_m) / 2
+        ):
+            half = min(self.cell_size_m) / 2
+            raise ValueError(
+                f"reposition_reach_m: must lie below half a cell ({half:g} m), so that a "
+                "robot stays in its cell"
+            )
         if self.slot_duration_s is None and self.radio.robot_speed_mps <= 0:
             raise ValueError("slot_duration_s: needed when radio.robot_speed_mps is 0")
         return self
@@ -271,6 +351,73 @@ class FieldConfig(PresetConfig, FiniteModel):
         """Bits a sender streams in one slot (whole packets at the link rate)."""
         packets = max(int(self.slot_s * self.radio.bit_rate_bps // self.radio.packet_bits), 1)
         return packets * self.radio.packet_bits
+
+    @property
+    def reach_m(self) -> float:
+        """How far a robot may reposition from its cell's centre (m, each axis)."""
+        if self.reposition_reach_m is not None:
+            return self.reposition_reach_m
+        half = min(self.cell_size_m) / 2
+        return max(np.ceil(half / self.reposition_m - 1.0), 0.0) * self.reposition_m
+
+    def links(self) -> tuple[FieldLink, ...]:
+        """The pipeline's radio links (:func:`~fungus_world.field.links.pipeline_links`)."""
+        index = {name: i for i, name in enumerate(self.task_names)}
+        edges = [(index[a], index[b]) for a, b in self.edges]
+        return pipeline_links([t.robots for t in self.tasks], edges)
+
+    @property
+    def full_slot_energy_j(self) -> float:
+        """E_slot: what a slot of streaming at full power costs (amplifier + circuit)."""
+        radio = self.radio
+        if self.transmission == "packet":
+            return float(slot_transmit_energy_j(radio, radio.max_tx_power_dbm))
+        return float(
+            transmit_energy_j(
+                radio.max_tx_power_dbm,
+                self.slot_s,
+                radio.pa_efficiency,
+                radio.circuit_power_w,
+                self.slot_s,
+            )
+        )
+
+    @property
+    def move_energy_j(self) -> float:
+        """E_move: one move of the receiver's mobility mode (a repositioning step, or a
+        task cell)."""
+        if self.minds.mobility == "reposition":
+            return float(move_energy_j(self.radio, self.reposition_m))
+        return float(move_energy_j(self.radio, min(self.cell_size_m)))
+
+    @property
+    def amplifier_slot_energy_j(self) -> float:
+        """E_PA: what the amplifier draws in a slot at full power (P_max T / eta)."""
+        radio = self.radio
+        airtime = radio.packet_airtime_s if self.transmission == "packet" else self.slot_s
+        return float(transmit_energy_j(radio.max_tx_power_dbm, airtime, radio.pa_efficiency))
+
+    @property
+    def move_cost_db(self) -> float:
+        """D_S: ``minds.move_cost_db``, else E_move / (E_PA ln(10) / 10)."""
+        if self.minds.move_cost_db is not None:
+            return self.minds.move_cost_db
+        return self.move_energy_j / (self.amplifier_slot_energy_j * np.log(10.0) / 10.0)
+
+    @property
+    def power_cost_mbps(self) -> float:
+        """D_U': ``minds.power_cost_mbps``, else R * (E_PA / L) / E_slot."""
+        if self.minds.power_cost_mbps is not None:
+            return self.minds.power_cost_mbps
+        rate = self.radio.bit_rate_bps / 1e6
+        return rate * self.amplifier_slot_energy_j / self.power_levels / self.full_slot_energy_j
+
+    @property
+    def resolved_minds(self) -> FieldMinds:
+        """``minds`` with D_S and D_U' filled in from this field's energies."""
+        return self.minds.model_copy(
+            update={"move_cost_db": self.move_cost_db, "power_cost_mbps": self.power_cost_mbps}
+        )
 
     @property
     def power_levels(self) -> int:

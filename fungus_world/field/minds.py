@@ -146,7 +146,9 @@ def field_mind(
             "qlearning-compact" or "uniform" (random choices at the same moments).
         seed: seeds the mind's generator and its learners.
         minds: the settings (layers, D_U, D_S, battery rules, learners); default
-            :class:`FieldMinds` (the paper preset).
+            :class:`FieldMinds` (the paper preset). D_S and D_U' left to their formulas
+            (None) are those of the default field; a runner passes
+            :attr:`FieldConfig.resolved_minds`.
         power_levels: L of the world's radio.
         move_energy_per_cell_j: what a one-cell move costs, for the BDI layer's battery
             reserve.
@@ -159,6 +161,10 @@ def field_mind(
     if learner_kind not in CHOOSERS:
         raise ValueError(f"unknown learner kind {learner_kind!r}; use one of {', '.join(CHOOSERS)}")
     m = minds if minds is not None else FieldMinds()
+    if m.move_cost_db is None or m.power_cost_mbps is None:  # the default field's energies
+        from fungus_world.field.config import FieldConfig
+
+        m = FieldConfig(minds=m).resolved_minds
     sequence = seed if isinstance(seed, np.random.SeedSequence) else np.random.SeedSequence(seed)
     mind_seq, power_seq, mobility_seq = sequence.spawn(3)
     layers = [
@@ -170,6 +176,7 @@ def field_mind(
             path_cost=m.bdi.path_cost,
             switch_margin=m.bdi.switch_margin,
             reserve_fraction=m.bdi.reserve_fraction,
+            wait_when_idle=m.bdi.wait_when_idle,
             low_battery=m.low_battery,
             resume_battery=m.resume_battery,
             move_energy_per_cell_j=move_energy_per_cell_j,
@@ -200,7 +207,9 @@ def field_mind(
             link_rate_mbps=link_rate_mbps,
             sinr_floor_db=sinr_floor_db,
         ),
-        mobility=MobilityRole(m.mobility, m.move_cost_db, sinr_floor_db),
+        mobility=None
+        if m.mobility == "none"
+        else MobilityRole(m.mobility, m.move_cost_db, sinr_floor_db),
         seeds=(int(power_seq.generate_state(1)[0]), int(mobility_seq.generate_state(1)[0])),
         mind_seed=mind_seq,
         name=name,

@@ -60,7 +60,7 @@ def test_a_toml_file_over_a_preset_reaches_the_learner(tmp_path):
     with pytest.raises(ConfigError, match="unknown arm"):
         PaperExperiment(arms=["madqrl", "sarsa"])
     # seeds not given: the scenario's default, sized to 10 minutes on 2 cores
-    assert PaperExperiment().seeds == 10 and PaperExperiment(scenario="link").seeds == 7
+    assert PaperExperiment().seeds == 6 and PaperExperiment(scenario="link").seeds == 7
     assert PaperExperiment.load(None, {"scenario": "link", "seeds": None}).seeds == 7
 
 
@@ -194,3 +194,54 @@ def test_link_diagnosis_oracle_walks_inside_the_disc_to_a_spot_no_worse():
     assert out["fixed"]["1"][0]["moves"] == 0 and out["oracle"][0]["moves"] == len(run.plan)
     rows = pilot({"slots": 5}, [3], 2)
     assert rows[0]["finite"] == [True, True] and set(rows[0]) >= {"1-2", "seed"}
+
+
+def test_a_field_records_iterations_give_the_runs_own_metrics():
+    """What the summary reads from a field record (sums over iterations) is what the run
+    measured in total."""
+    from smca_experiments.paper import _field_run
+
+    from fungus_world.field import FieldConfig, run_field
+
+    settings = {
+        "rows": 6,
+        "cols": 6,
+        "chargers": 1,
+        "slots": 8,
+        "tasks": [
+            {"name": "ploughing", "robots": 2, "base_slots": 2},
+            {"name": "sowing", "robots": 2, "base_slots": 1},
+        ],
+        "edges": [["ploughing", "sowing"]],
+    }
+    per = _field_run(settings, "random", 3, 2)["per_iteration"]
+    total = run_field(FieldConfig.from_mapping(settings), "random", seed=3, iterations=2).total
+    assert total.transmissions_attempted > total.transmissions_succeeded > 0
+    assert total.repositions > 0
+    for key in ("radio_energy_efficiency", "energy_efficiency", "delivery_ratio", "success_rate"):
+        assert metric_value(per, key, 0, 2) == pytest.approx(getattr(total, key)), key
+    for key in ("transmit_energy_j", "move_energy_j", "robot_energy_j"):
+        assert metric_value(per, key, 0, 2) == pytest.approx(getattr(total, key) / 2), key
+
+
+def test_decisions_are_a_mean_over_the_learners_of_one_name():
+    """A field task has several robots: its learners' decisions are averaged, not summed."""
+    from smca_experiments.paper_summary import _decisions
+
+    def learner(robot: int, per_iteration: list[int]) -> dict:
+        return {
+            "robot": robot,
+            "task": "levelling",
+            "agent": "transmit_power_learner",
+            "decisions_per_iteration": per_iteration,
+        }
+
+    runs = {
+        "random": [
+            {"learners": [learner(0, [30, 30]), learner(1, [30, 10])]},
+            {"learners": [learner(0, [30, 30]), learner(1, [10, 10])]},
+        ]
+    }
+    row = _decisions(runs, ["random"], [1, 2], {})["random"]["levelling transmit_power_learner"]
+    assert row["1"] == pytest.approx((30 + 30 + 30 + 10) / 4)
+    assert row["2"] == pytest.approx((60 + 40 + 60 + 20) / 4)

@@ -39,6 +39,7 @@ TINY = FieldConfig(
     edges=[("ploughing", "levelling"), ("levelling", "sowing")],
     slots=40,
     transmission="packet",
+    radio={"slot_fading": "draw"},  # these tests are about the minds and the pipeline
 )
 
 
@@ -60,22 +61,29 @@ def test_the_paper_minds_have_the_four_layers_of_fig_1():
 
 def test_paper_and_tuned_settings_reach_the_field_learners():
     paper = FieldConfig.preset("paper")
-    mind = field_mind("learning", "madqrl", 0, minds=paper.minds, power_levels=50)
+    minds = paper.resolved_minds
+    mind = field_mind("learning", "madqrl", 0, minds=minds, power_levels=50)
     power, mobility = mind.layer("learning").agents
     assert power.learner.n_actions == 50 and power.lowest_level == 1  # levels 1..50
     c = power.learner.config
     assert (c.optimizer, c.loss, c.batch_size, c.learning_starts) == ("sgd", "mse", 1, 1)
     assert c.epsilon == paper.minds.learning.transmitter_epsilon
-    assert mobility.move_cost_db == paper.minds.move_cost_db
-    # the one learner configuration of both scenarios: the link's per-robot settings here too
-    assert paper.minds.learning == LinkConfig().learning
+    assert mobility.move_cost_db == paper.move_cost_db and mobility.reposition
+    assert power.power_cost_mbps == paper.power_cost_mbps
+    # the one learner configuration of both scenarios, with the field's changes laid over it
+    from fungus_world.field.mindconfig import FIELD_LEARNING_CHANGES
+    from fungus_world.link.presets import deep_merge
+
+    shared = LinkConfig().learning.model_dump()
+    assert paper.minds.learning.model_dump() == deep_merge(shared, FIELD_LEARNING_CHANGES)
     assert (power.learner.config.gamma, power.learner.learning_rate) == (0.0, 0.003)
     b = mobility.learner.config
     assert (b.gamma, b.learning_rate, b.reward_scale) == (0.9, 0.001, 20.0)
+    assert b.replay_capacity is None  # E unbounded, the paper preset's
 
     tuned = FieldConfig.preset("tuned")
     assert tuned.power_levels == 10 and tuned.transmission == "packet"
-    mind = field_mind("learning", "madqrl", 0, minds=tuned.minds, power_levels=10)
+    mind = field_mind("learning", "madqrl", 0, minds=tuned.resolved_minds, power_levels=10)
     assert mind.levels == ["reflexive", "reactive", "learning"]  # the old minds: no BDI
     power, mobility = mind.layer("learning").agents
     assert isinstance(mobility, LinkMobilityLearner) and power.learner.n_actions == 11
@@ -132,13 +140,14 @@ def test_every_arm_runs_and_keeps_its_learners_across_iterations(arm):
     assert s["iterations"] == 2 and s["slots_per_iteration"] == 40 and s["arm"] == arm
     total = result.total
     assert s["radio_energy_efficiency"] == pytest.approx(
-        total.delivered_bits / (total.transmit_energy_j + total.link_motion_energy_j)
+        total.delivered_bits
+        / (total.transmit_energy_j + total.link_motion_energy_j + total.reposition_energy_j)
     )
     assert s["delivery_ratio"] == pytest.approx(total.messages_delivered / total.messages_created)
     assert 0.0 <= s["success_rate"] <= 1.0 and s["wall_time_s"] > 0
     assert all(isinstance(v, (int, float, str)) for k, v in s.items() if k != "learner")
-    assert s["learner"] == (None if arm in ("full-power", "random") else arm)  # none runs
-    if arm == "full-power":
+    assert s["learner"] == (None if arm in ("full-power", "random", "oracle") else arm)
+    if arm in ("full-power", "oracle"):
         assert result.learners == [] and s["link_moves"] == 0 and s["learner_memory_bytes"] == 0
         return
     kinds = {"madqrl": MADQRLLearner, "random": UniformChoice}
@@ -148,6 +157,10 @@ def test_every_arm_runs_and_keeps_its_learners_across_iterations(arm):
     assert acted and all(x["decisions"] > 0 for x in acted)
     if arm != "random":
         assert result.memory_bytes[-1] == sum(x["memory_bytes"] for x in acted)
+    if arm == "madqrl":  # what E holds, for the memory at other capacities of E
+        for x in acted:
+            stored, rest = divmod(x["memory_breakdown"]["replay_filled"], x["transition_bytes"])
+            assert rest == 0 and 0 < stored <= x["decisions"]
     never = [x for x in result.learners if not x["acted"]]
     # the first task's robots receive nothing: their mobility learners never act
     assert any(x["task"] == "ploughing" and "mobility" in x["agent"] for x in never)
@@ -157,12 +170,23 @@ def test_every_arm_runs_and_keeps_its_learners_across_iterations(arm):
 
 
 def test_link_moves_are_counted_and_charged():
-    result = run_field(TINY, "random", seed=3, iterations=2)
+    cells = TINY.updated(minds={"mobility": "receiver"})  # the receiver's task-cell moves
+    result = run_field(cells, "random", seed=3, iterations=2)
     total = result.total
     assert total.link_moves > 0 and total.link_moves <= total.moves
     assert 0 < total.link_motion_energy_j <= total.motion_energy_j
-    reactive = run_field(TINY, "full-power", seed=3, iterations=1).total
+    reactive = run_field(cells, "full-power", seed=3, iterations=1).total
     assert reactive.link_moves == 0 and reactive.link_motion_energy_j == 0
+
+
+def test_repositioning_steps_are_counted_and_charged_apart_from_driving():
+    stream = TINY.updated(transmission="stream")
+    total = run_field(stream, "random", seed=3, iterations=2).total
+    assert total.link_moves == 0 and total.repositions > 0
+    assert total.move_energy_j == pytest.approx(total.reposition_energy_j)
+    assert total.move_energy_j > 0
+    assert total.radio_energy_j == pytest.approx(total.transmit_energy_j + total.move_energy_j)
+    assert run_field(stream, "full-power", seed=3, iterations=1).total.repositions == 0
 
 
 def test_run_field_is_deterministic():
