@@ -13,6 +13,7 @@ import math
 from pathlib import Path
 from typing import Any
 
+from smca_experiments.field_report import field_markdown
 from smca_experiments.formatting import (
     QUICK_NOTE,
     estimate,
@@ -130,6 +131,8 @@ def markdown_report(summary: dict[str, Any]) -> str:
             + f" (utility {settings.get('interferer_utility')}).",
             "",
         ]
+    if "field" in summary:
+        lines.append(field_markdown(summary["field"], labels))
     lines += [
         "## Files",
         "",

@@ -61,9 +61,11 @@ class PowerRole:
 @dataclass(frozen=True)
 class MobilityRole:
     """Who moves for the link: the receiver every slot a message waits for it (robot B of
-    Algorithm 1), or the sender after its own failed transmission; and a move's cost."""
+    Algorithm 1), with a move of its own (``"receiver"``) or a repositioning step asked
+    of the body beside the lower layers' move (``"reposition"``), or the sender after its
+    own failed transmission; and a move's cost."""
 
-    who: Literal["receiver", "sender"] = "receiver"
+    who: Literal["receiver", "reposition", "sender"] = "receiver"
     move_cost_db: float = 10.0
     sinr_floor_db: float = -30.0
 
@@ -131,14 +133,20 @@ def radio_mind(
             learner = radio_chooser(
                 chooser, config_of, "receiver", MOVE_ACTIONS, seeds[1], uniform_rng
             )
-            mover = ReceiverMobilityLearner if mobility.who == "receiver" else LinkMobilityLearner
-            agents.append(
-                mover(
+            if mobility.who == "sender":
+                mover = LinkMobilityLearner(
                     learner,
                     move_cost_db=mobility.move_cost_db,
                     sinr_floor_db=mobility.sinr_floor_db,
                 )
-            )
+            else:
+                mover = ReceiverMobilityLearner(
+                    learner,
+                    move_cost_db=mobility.move_cost_db,
+                    sinr_floor_db=mobility.sinr_floor_db,
+                    reposition=mobility.who == "reposition",
+                )
+            agents.append(mover)
         if agents:
             layers.append(Layer("learning", agents))
     return Mind(layers, name=name, seed=mind_seed, record_trace=record_trace)

@@ -40,14 +40,22 @@ def test_one_settings_model_that_the_presets_fill():
 
 
 def test_the_link_and_the_field_read_one_learner_configuration():
+    from fungus_world.field.mindconfig import FIELD_LEARNING_CHANGES
+    from fungus_world.link.presets import deep_merge
+
     link, field = LinkConfig(), FieldConfig()
-    assert link.learning == field.minds.learning == RADIO_LEARNING
+    assert link.learning == RADIO_LEARNING
+    # the field reads it too, with its own changes laid over it in one named table
+    assert field.minds.learning.model_dump() == deep_merge(
+        RADIO_LEARNING.model_dump(), FIELD_LEARNING_CHANGES
+    )
     a = link.learner_config("a", "madqrl", 0)
     b = link.learner_config("b", "madqrl", 0)
     fa = field.minds.learning.learner_config("madqrl", "transmitter", 50, 0)
     fb = field.minds.learning.learner_config("madqrl", "receiver", 9, 0)
     assert (a.gamma, a.learning_rate, a.reward_scale) == (fa.gamma, fa.learning_rate, 1.0)
-    assert (b.gamma, b.learning_rate, b.reward_scale) == (fb.gamma, fb.learning_rate, 20.0)
+    assert (b.gamma, b.reward_scale) == (fb.gamma, 20.0)
+    assert fb.learning_rate == FIELD_LEARNING_CHANGES["madqrl"]["receiver"]["step"]
     assert a.replay_capacity is None and fb.replay_capacity is None  # E unbounded: the paper
     assert LinkConfig.preset("tuned").learner_config("a", "madqrl", 0).replay_capacity == 2000
 
