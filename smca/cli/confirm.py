@@ -6,7 +6,6 @@ import argparse
 from typing import Any
 
 from rich.console import Console
-from rich.table import Table
 
 from smca.cli.shell import InputError, positive_int
 from smca.cli.sweep import add_seed_batch_argument
@@ -70,16 +69,33 @@ def experiment_confirm(args: argparse.Namespace, console: Console) -> int:
         address=args.address,
         seed_batch=args.seed_batch,
     )
-    table = Table(
-        title="registered claims on the confirmation seeds (Holm within each family)",
-        header_style="bold",
-    )
-    for column in ("claim", "a - b", "n", "diff [95% interval]", "p", "p Holm", "verdict"):
-        table.add_column(column)
-    from smca_experiments.confirm_report import interval, p_value
+    from smca_experiments.formatting import show
 
+    show(console, claims_table(summary))
+    if not summary["registry"]["committed"]:
+        console.print("note: the registry was not committed as read; see confirmation.md")
+    console.print(f"wrote {out}/confirmation.json, confirmation.md")
+    return 0
+
+
+def claims_table(summary: dict[str, Any]) -> Any:
+    """The verdicts in the reports' style: names and numbers never cut (where 80 columns
+    cannot hold the row, each claim prints as a block)."""
+    from smca_experiments.confirm_report import interval, p_value
+    from smca_experiments.formatting import name_column, number_column, table
+
+    claims = table(
+        "registered claims on the confirmation seeds",
+        "n paired seeds; 95% interval and p by each family's method (confirmation.md); "
+        "Holm within each family",
+    )
+    name_column(claims, "claim")
+    name_column(claims, "a - b")
+    for header in ("n", "a - b [95% interval]", "p", "p Holm"):
+        number_column(claims, header)
+    name_column(claims, "verdict")
     for row in summary["claims"]:
-        table.add_row(
+        claims.add_row(
             row["id"],
             row["comparison"],
             str(row["n"]),
@@ -88,8 +104,4 @@ def experiment_confirm(args: argparse.Namespace, console: Console) -> int:
             p_value(row["p_holm"]),
             row["verdict"],
         )
-    console.print(table)
-    if not summary["registry"]["committed"]:
-        console.print("note: the registry was not committed as read; see confirmation.md")
-    console.print(f"wrote {out}/confirmation.json, confirmation.md")
-    return 0
+    return claims

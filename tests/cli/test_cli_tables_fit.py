@@ -199,3 +199,17 @@ def test_a_header_that_would_be_cut_sends_the_table_to_the_block_layout():
     for i in range(1, 6):  # the first column names the block
         assert f"a_header_word_of_twenty_{i}: 1.2" in text
     assert max(len(line) for line in text.splitlines()) <= 80
+
+
+def test_the_confirmation_table_fits():
+    from smca.cli.confirm import claims_table
+
+    rows = [
+        {"id": f"ladder-metacognition-{i}", "comparison": "metacognition - metacontrol",
+         "n": 141, "diff": value(i), "low": value(i) - 3 * abs(value(i)),
+         "high": value(i) + 2 * abs(value(i)), "p": 0.0123 * i, "p_holm": 0.05 * i,
+         "verdict": "not confirmed", "method": "t"}
+        for i in range(6)
+    ]  # fmt: skip
+    text = check_fits(claims_table({"claims": rows}))
+    assert "ladder-metacognition-5" in text and "metacognition - metacontrol" in text
