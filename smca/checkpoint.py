@@ -156,10 +156,12 @@ class _Staged:
         self.archive, self.folder = archive, Path(folder)
         self.paths: dict[str, Path] = {}
 
-    def path(self, member: str) -> Path:
+    def path(self, member: str, member_names: Callable[[str], bool] | None = None) -> Path:
+        """Where ``member`` is copied; with ``member_names`` (its learner's
+        ``CHECKPOINT_MEMBERS``), an inner member no save writes stops the copy."""
         if member not in self.paths:
             path = self.folder / f"learner{len(self.paths)}"
-            self.archive.extract(member, path)
+            self.archive.extract(member, path, member_names)
             self.paths[member] = path
         return self.paths[member]
 
@@ -174,7 +176,13 @@ def _load_learner(staged: _Staged, entry: dict[str, Any], current: Any, source: 
     member = entry.get("member")
     if not isinstance(member, str) or member not in staged.archive:
         raise CheckpointError(f"{source}: learner data {member!r} is missing")
-    path = staged.path(member)
+    try:
+        path = staged.path(member, getattr(cls, "CHECKPOINT_MEMBERS", None))
+    except InputFileError as error:
+        detail = str(error).removeprefix(f"{staged.archive.source}: member {member!r}: ")
+        raise CheckpointError(
+            f"{source}: {member}: cannot read {cls.__name__} data: {detail}"
+        ) from None
     try:
         learner = cls.load(path)
     except CheckpointError as error:
@@ -199,10 +207,18 @@ def _check_fits(learner: Any, current: Any, where: str) -> None:
             )
 
 
-def _klines(value: Any, where: str) -> dict[tuple[str, ...], Counter]:
+def _klines(value: Any, where: str, agent: Any) -> dict[tuple[str, ...], Counter]:
+    """K-lines as the agent keeps them; with the agent's ``kline_vocabulary()``, only
+    signatures it can meet and controllers it has (no more lines than a run makes)."""
     lines: dict[tuple[str, ...], Counter] = {}
     if not isinstance(value, list):
         raise CheckpointError(f"{where}: malformed K-lines")
+    vocabulary = getattr(agent, "kline_vocabulary", None)
+    signatures, controllers = vocabulary() if callable(vocabulary) else (None, None)
+    if signatures is not None and len(value) > len(signatures):
+        raise CheckpointError(
+            f"{where}: {len(value)} K-lines, more than the {len(signatures)} situations it has"
+        )
     for item in value:
         if not (isinstance(item, list) and len(item) == 2):
             raise CheckpointError(f"{where}: malformed K-lines")
@@ -214,6 +230,13 @@ def _klines(value: Any, where: str) -> dict[tuple[str, ...], Counter]:
             for name, count in line.items()
         ):
             raise CheckpointError(f"{where}: a K-line is not a table of counts")
+        if signatures is not None and tuple(signature) not in signatures:
+            shown = repr(signature) if len(repr(signature)) <= 60 else repr(signature)[:57] + "..."
+            raise CheckpointError(f"{where}: a K-line for {shown}, which no situation is")
+        if controllers is not None and not set(line) <= controllers:
+            unknown = repr(sorted(set(line) - controllers))
+            unknown = unknown if len(unknown) <= 60 else unknown[:57] + "..."
+            raise CheckpointError(f"{where}: a K-line names {unknown}, which it does not control")
         lines[tuple(signature)] = Counter(line)
     return lines
 
@@ -243,7 +266,7 @@ def _prepare(mind: Mind, saved: dict[str, Any], staged: _Staged, source: str):
             if key in agent.tunable and value is not None:
                 settings.append((name, key, tuple(value) if isinstance(value, list) else value))
         if "klines" in entry and hasattr(agent, "klines"):
-            klines[name] = _klines(entry["klines"], f"{source}: {name}")
+            klines[name] = _klines(entry["klines"], f"{source}: {name}", agent)
     return learners, settings, klines
 
 
