@@ -319,30 +319,42 @@ def backend_times(seed_counts: list[int], batches: list[int], repeats: int) -> d
 
 def worlds_round(side: str, size: int, robots: int, worlds: int, mind: str, seed: int) -> dict:
     """One side of a round, in this process: ``worlds`` fresh worlds (seeds ``seed * 100
-    + j``) of the ``mind`` as one batch (``"batched"``) or one after the other
-    (``"loop"``). Robot-cycles are the sum of the robots' lives (the default rules
-    revive no one)."""
-    from fungus_world.classic import FungusWorld, WorldConfig, run_worlds
+    + j``) of the ``mind`` as one batch (``"batched"``, what :func:`run_worlds` does) or
+    one ``run_minds`` call after another (``"loop"``). ``cpu_s`` and ``wall_s`` clock the
+    runs as ``benchmarks.vs_mesa`` clocks a whole run (compiling the batch plan, every
+    cycle, telling the minds, the metrics); ``*_building`` add building the worlds and
+    the minds, which batching does not share. Robot-cycles are the sum of the robots'
+    lives (the default rules revive no one). One world of another seed runs first,
+    unclocked, as a sweep's worker has run others before: imports and first compiles
+    are a process's, not a batch's."""
+    from fungus_world.classic import FungusWorld, WorldConfig, WorldsSimulation
     from fungus_world.classic.worlds import mind_seeds
     from fungus_world.hosting import run_minds
     from smca.minds import build_mind
 
     config = WorldConfig.scaled(size, robots)
+    warm = FungusWorld(config, seed=10**6 + seed)  # imports and first compiles: a worker's
+    run_minds(warm, [build_mind(mind, seed=m) for m in mind_seeds(10**6 + seed, robots)])
     seeds = [seed * 100 + j for j in range(worlds)]
-    wall, cpu = perf_counter(), process_time()
+    wall0, cpu0 = perf_counter(), process_time()
+    stack = [FungusWorld(config, seed=s) for s in seeds]
+    minds = [[build_mind(mind, seed=m) for m in mind_seeds(s, config.robots)] for s in seeds]
+    wall1, cpu1 = perf_counter(), process_time()
     if side == "batched":
-        metrics = run_worlds(config, mind, seeds)
+        simulation = WorldsSimulation(stack, minds, record=False)
+        metrics = simulation.run(None)
+        simulation.end()
     else:
-        metrics = [
-            run_minds(
-                FungusWorld(config, seed=s),
-                [build_mind(mind, seed=m) for m in mind_seeds(s, config.robots)],
-            )
-            for s in seeds
-        ]
-    wall, cpu = perf_counter() - wall, process_time() - cpu
+        metrics = [run_minds(world, own) for world, own in zip(stack, minds, strict=True)]
+    wall2, cpu2 = perf_counter(), process_time()
     lives = sum(r.life_expectancy for m in metrics for r in m.robots)
-    return {"robot_cycles": lives, "wall_s": wall, "cpu_s": cpu}
+    return {
+        "robot_cycles": lives,
+        "wall_s": wall2 - wall1,
+        "cpu_s": cpu2 - cpu1,
+        "wall_s_building": wall2 - wall0,
+        "cpu_s_building": cpu2 - cpu0,
+    }
 
 
 def _worlds_in_subprocess(side: str, *numbers: int | str) -> dict:
@@ -367,6 +379,7 @@ def worlds_ratio(size: int, robots: int, worlds: int, mind: str, rounds: int) ->
     pairs = list(zip(sides["batched"], sides["loop"], strict=True))
     cpu = [lo["cpu_s"] / b["cpu_s"] for b, lo in pairs]
     wall = [lo["wall_s"] / b["wall_s"] for b, lo in pairs]
+    building = [lo["cpu_s_building"] / b["cpu_s_building"] for b, lo in pairs]
     return {
         "size": size,
         "robots": robots,
@@ -382,6 +395,8 @@ def worlds_ratio(size: int, robots: int, worlds: int, mind: str, rounds: int) ->
         "speedup_cpu_median": statistics.median(cpu),
         "speedup_wall_median": statistics.median(wall),
         "speedup_cpu_rounds": cpu,
+        "speedup_cpu_with_building_median": statistics.median(building),
+        "speedup_cpu_with_building_rounds": building,
         "rounds_measured": sides,
     }
 

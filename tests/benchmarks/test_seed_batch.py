@@ -9,8 +9,8 @@ from benchmarks import seed_batch
 def test_the_learner_ratios_and_backend_table_are_reported(tmp_path):
     out = tmp_path / "seed_batch.json"
     result = seed_batch.main(
-        ["--seeds", "2", "--slots", "2", "--rounds", "1", "--warmup", "2", "--no-backends"]
-        + ["--json", str(out)]
+        ["--parts", "learners", "--seeds", "2", "--slots", "2", "--rounds", "1"]
+        + ["--warmup", "2", "--json", str(out)]
     )
     assert json.loads(out.read_text()) == json.loads(json.dumps(result))
     for key in ("madqrl/paper", "madqrl/tuned", "qlearning-compact/paper", "qlearning/tuned"):
@@ -30,3 +30,22 @@ def test_the_learner_ratios_and_backend_table_are_reported(tmp_path):
         "vmap",
     }
     assert all(ms > 0 for ms in table["batch1_S2"].values())
+
+
+def test_worlds_batched_and_alone_live_the_same_lives():
+    batched = seed_batch.worlds_round("batched", 20, 6, 3, "reactive", 0)
+    alone = seed_batch.worlds_round("loop", 20, 6, 3, "reactive", 0)
+    assert batched["robot_cycles"] == alone["robot_cycles"] > 0
+    assert all(batched[k] > 0 for k in ("cpu_s", "wall_s", "cpu_s_building"))
+
+
+def test_the_worlds_ratio_joins_the_parts_already_written(tmp_path):
+    out = tmp_path / "seed_batch.json"
+    out.write_text(json.dumps({"learners": {"kept": 1}}))
+    result = seed_batch.main(
+        ["--parts", "worlds", "--rounds", "1", "--worlds", "2"] + ["--json", str(out)]
+    )
+    written = json.loads(out.read_text())
+    assert written["learners"] == {"kept": 1}
+    assert written["classic_worlds_speedup"] == result["classic_worlds"]["speedup_cpu_median"] > 0
+    assert written["classic_worlds"]["worlds"] == 2
