@@ -97,6 +97,8 @@ class RowAsker:
     def _views(self, rows: list[int]) -> None:
         """Make sure each of ``rows`` has its percept view."""
         views = self.views
+        if self._viewed == len(views):
+            return
         missing = rows if self._viewed == 0 else [row for row in rows if views[row] is None]
         if missing:
             self._viewed += len(missing)

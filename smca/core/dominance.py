@@ -37,17 +37,18 @@ def dominance_map(layers: Sequence[Layer]) -> dict[str, tuple[str, ...]]:
                         f"agent {agent.name!r} dominates {target!r}, which is not in the mind"
                     )
             edges[agent.name] = tuple(dict.fromkeys(targets))
+    rank_of = {name: level_rank(level) for name, level in level_of.items()}
     for source, targets in edges.items():
         for target in targets:
-            if level_rank(level_of[target]) >= level_rank(level_of[source]):
+            if rank_of[target] >= rank_of[source]:
                 raise MindError(
                     f"agent {source!r} ({level_of[source]}) may only dominate lower "
                     f"layers, not {target!r} ({level_of[target]})"
                 )
     if not level_of:
         raise MindError("a mind needs at least one agent")
-    top = max(level_rank(level) for level in level_of.values())
-    reached = {name for name, level in level_of.items() if level_rank(level) == top}
+    top = max(rank_of.values())
+    reached = {name for name, rank in rank_of.items() if rank == top}
     frontier = list(reached)
     while frontier:
         for target in edges[frontier.pop()]:
