@@ -176,3 +176,18 @@ def test_robots_asking_for_other_radii_in_batch():
         assert metrics_json(worlds[w].metrics) == metrics_json(world.metrics)
         np.testing.assert_array_equal(worlds[w].radius, world.radius)
     assert len({int(r) for w in worlds for r in w.radius}) > 1
+
+
+def test_the_readme_worlds_example_runs_as_shown():
+    from pathlib import Path
+
+    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text()
+    blocks = [b.split("```", 1)[0] for b in readme.split("```python\n")[1:]]
+    example = next(b for b in blocks if "run_worlds(" in b)
+    namespace: dict = {}
+    exec(compile(example, "README worlds example", "exec"), namespace)
+    metrics, config = namespace["metrics"], WorldConfig.scaled(50, 100)
+    assert len(metrics) == 10
+    assert metrics_json(metrics[7]) == metrics_json(
+        run_minds(FungusWorld(config, seed=7), minds_of("reactive", 7, config.robots))
+    )
