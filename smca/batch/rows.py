@@ -251,6 +251,8 @@ class RowAsker:
     def perceived_by_twin(self, index: int) -> None:
         """After a twin's perceive step ``index``: what it wrote, in the begun states."""
         self.step = index + 1
+        if not self._begun:
+            return
         begun = [row for row, state in enumerate(self.states) if state is not None]
         if begun:
             states = [self.states[row] for row in begun]
