@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Hashable, Mapping, Sequence
 from typing import Any
 
 import networkx as nx
@@ -11,6 +11,10 @@ from smca.core.errors import MindError
 from smca.core.layer import Layer
 from smca.core.levels import level_rank
 
+_CHECKED: dict[Hashable, dict[str, tuple[str, ...]]] = {}
+"""The maps of the layouts checked so far (minds are usually built alike, by the
+thousand)."""
+
 
 def dominance_map(layers: Sequence[Layer]) -> dict[str, tuple[str, ...]]:
     """Agent name -> the agents it may dominate, checked as :func:`build_dominance_graph`
@@ -18,6 +22,27 @@ def dominance_map(layers: Sequence[Layer]) -> dict[str, tuple[str, ...]]:
     is reachable from an agent of the top layer. An agent with ``dominates=None``
     dominates every agent of the next lower layer. Plain dictionaries: a mind is built
     in microseconds, and builds its networkx graph only when asked for it."""
+    try:
+        key: Hashable = tuple(
+            (layer.level, tuple((a.name, _targets(a.dominates)) for a in layer)) for layer in layers
+        )
+        checked = _CHECKED.get(key)
+    except TypeError:  # a name or target that cannot be hashed: checked below
+        key, checked = None, None
+    if checked is None:
+        checked = _check(layers)
+        if key is not None:
+            if len(_CHECKED) >= 256:
+                _CHECKED.clear()
+            _CHECKED[key] = checked
+    return dict(checked)
+
+
+def _targets(dominates: Any) -> tuple[Any, ...] | None:
+    return None if dominates is None else tuple(dominates)
+
+
+def _check(layers: Sequence[Layer]) -> dict[str, tuple[str, ...]]:
     level_of: dict[str, str] = {}
     for layer in layers:
         for agent in layer:

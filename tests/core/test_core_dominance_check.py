@@ -130,3 +130,20 @@ def test_a_cycle_is_refused_by_both():
     mine, theirs = outcome(dominance_map, layers), outcome(networkx_check, layers)
     assert mine == theirs
     assert mine[0] == "refused"
+
+
+def test_a_layout_checked_before_is_checked_again_once_an_agent_changes_its_targets():
+    def layers(targets):
+        upper = Member("upper", "reactive", targets)
+        return [Layer("reflexive", [CollisionGuard()]), Layer("reactive", [upper])]
+
+    first = dominance_map(layers(["collision_guard"]))
+    first["upper"] = ()  # a caller's edit reaches no later mind
+    assert dominance_map(layers(["collision_guard"])) == {
+        "collision_guard": (),
+        "upper": ("collision_guard",),
+    }
+    with pytest.raises(MindError, match="not in the mind"):
+        dominance_map(layers(["nobody"]))
+    with pytest.raises(MindError, match="not reachable"):
+        dominance_map(layers([]))
