@@ -97,6 +97,8 @@ class RowAsker:
     def _views(self, rows: list[int]) -> None:
         """Make sure each of ``rows`` has its percept view."""
         views = self.views
+        if self._viewed == len(views):
+            return
         missing = rows if self._viewed == 0 else [row for row in rows if views[row] is None]
         if missing:
             self._viewed += len(missing)
@@ -249,6 +251,8 @@ class RowAsker:
     def perceived_by_twin(self, index: int) -> None:
         """After a twin's perceive step ``index``: what it wrote, in the begun states."""
         self.step = index + 1
+        if not self._begun:
+            return
         begun = [row for row, state in enumerate(self.states) if state is not None]
         if begun:
             states = [self.states[row] for row in begun]
