@@ -2,6 +2,8 @@
 
 ``run_link(LinkConfig(), "madqrl", seed=0, iterations=10).summary()`` runs one arm;
 :data:`ARMS` names them all (learners, full power, random) on the same channel.
+``run_link_seeds(config, arm, seeds, iterations)`` runs many seeds of an arm as one
+batch, each seed's result its own ``run_link``'s.
 """
 
 from fungus_world.link.config import (
@@ -23,6 +25,7 @@ from fungus_world.link.scenario import (
     link_summary,
     run_link,
 )
+from fungus_world.link.seeds import LinkSeeds, run_link_seeds
 from fungus_world.radio_learning import (
     LEARNER_KINDS,
     MADQRLLearning,
@@ -46,6 +49,7 @@ __all__ = [
     "LinkConfig",
     "LinkResult",
     "LinkScenario",
+    "LinkSeeds",
     "LinkSlotState",
     "MADQRLLearning",
     "RadioLearning",
@@ -56,5 +60,6 @@ __all__ = [
     "deep_merge",
     "link_summary",
     "run_link",
+    "run_link_seeds",
     "window_summary",
 ]

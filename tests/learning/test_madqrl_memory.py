@@ -100,9 +100,3 @@ def test_an_unbounded_memory_read_back_is_bounded_by_the_limit(tmp_path):
             MADQRLLearner.load(tmp_path / "m.pt")  # refused before a value is read
     assert len(MADQRLLearner.load(tmp_path / "m.pt").replay) == 1000
 
-
-def test_a_stack_refuses_an_unbounded_memory():
-    from smca.learning.stacked import StackedMADQRL
-
-    with pytest.raises(ValueError, match="as a ring"):
-        StackedMADQRL(MADQRLConfig(**SMALL, replay_capacity=None), seeds=[0, 1])

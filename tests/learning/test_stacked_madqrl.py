@@ -237,3 +237,43 @@ def test_bad_input_is_named():
 def test_a_cpu_stack_leaves_cuda_alone():
     StackedMADQRL(MADQRLConfig(**SMALL_NET), seeds=[0, 1]).act(np.zeros((2, 2)) - 60.0)
     assert not torch.cuda.is_initialized()
+
+
+def test_unbounded_memories_grow_as_their_own(monkeypatch):
+    """E unbounded (the paper's Algorithm 1): each seed's rows grow and double as its own
+    memory's would, and the runs stay bit for bit (a small first allocation makes the
+    memories grow twice within a short run)."""
+    from smca.learning import replay
+    from smca.learning.stacked import replay as stacked_replay
+
+    monkeypatch.setattr(replay, "FIRST_ALLOCATION", 8)
+    monkeypatch.setattr(stacked_replay, "FIRST_ALLOCATION", 8)
+    settings = SMALL_NET | {"replay_capacity": None, "batch_size": 4, "learning_starts": 1}
+    cs = configs(settings)
+    singles = [MADQRLLearner(c) for c in cs]
+    stack = StackedMADQRL(cs)
+    drive(stack, singles, 30, active_share=0.7)
+    assert_same_weights(stack, singles)
+    for i, learner in enumerate(singles):
+        assert stack.memory_breakdown(i) == learner.memory_breakdown()
+        assert stack.replay.rows[i] == learner.replay._rows
+        out = stack.learner(i).replay
+        assert len(out) == len(learner.replay) and out._rows == learner.replay._rows
+    assert len({int(r) for r in stack.replay.rows}) > 1  # the seeds grew apart
+
+
+def test_an_unbounded_memory_past_its_limit_is_refused(monkeypatch):
+    from smca.learning import replay
+    from smca.learning.stacked import replay as stacked_replay
+    from smca.limits import use_limits
+
+    monkeypatch.setattr(replay, "FIRST_ALLOCATION", 4)
+    monkeypatch.setattr(stacked_replay, "FIRST_ALLOCATION", 4)
+    settings = SMALL_NET | {"replay_capacity": None, "batch_size": 2, "learning_starts": 1}
+    stack = StackedMADQRL(configs(settings, [0, 1]))
+    singles = [MADQRLLearner(c) for c in configs(settings, [0, 1])]
+    rows = 40  # 4, 8, 16, 32, then 40: the 41st transition is refused
+    with use_limits(max_learner_bytes=rows * stack.replay.transition_bytes):
+        drive(stack, singles, rows)
+        with pytest.raises(MemoryError, match="max_learner_bytes"):
+            drive(stack, singles, 1, seed=1)

@@ -5,8 +5,9 @@ and C small SGD steps whose cost is mostly per call, so :class:`StackedMADQRL` k
 the S networks as stacked weights (:mod:`~smca.learning.stacked.layout`) and makes one
 batched forward and one batched backward per SGD step for all of them, while each seed
 keeps what its own :class:`~smca.learning.madqrl.MADQRLLearner` would keep: its replay
-ring, step count, epsilon schedule, (t, y) window, target weights, optimiser state and
-numpy Generator, drawn in the same order.
+memory E (a ring, or unbounded as Algorithm 1 has it, growing as its own would), step
+count, epsilon schedule, (t, y) window, target weights, optimiser state and numpy
+Generator, drawn in the same order.
 
 Equality with the single learner (``tests/learning/test_stacked_madqrl.py``):
 
@@ -100,11 +101,6 @@ class StackedMADQRL:
         if not configs:
             raise ValueError("a stack needs at least one seed")
         base = _same_but_seed(configs)
-        if base.replay_capacity is None:
-            raise ValueError(
-                "a stack keeps each seed's replay memory E as a ring: give replay_capacity "
-                "(an unbounded E runs one seed at a time, as a MADQRLLearner)"
-            )
         if base.num_threads is not None:
             torch.set_num_threads(base.num_threads)
         self.configs = configs
@@ -301,6 +297,10 @@ class StackedMADQRL:
     @torch.no_grad()
     def _q(self, seeds: np.ndarray, image: np.ndarray) -> np.ndarray:
         full = len(seeds) == self.n_seeds
+        if not full and 2 * len(seeds) > self.n_seeds:  # cheaper than copying their rows
+            padded = np.zeros((self.n_seeds, image.shape[1]), np.float32)
+            padded[seeds] = image
+            return self._q(self._all, padded)[seeds]
         if self.backend == "numpy":
             params = self.online.numpy() if full else self.online.sub(seeds).numpy()
             # ``sub`` with an index array copies; the single forward reads the copy
@@ -380,55 +380,64 @@ class StackedMADQRL:
         learning = seeds[self.replay.size[seeds] >= self._learning_starts]
         if not len(learning):
             return losses
+        due = np.zeros(len(learning), bool)
         if self.target is not None:
-            sync = learning[self.learn_slots[learning] % c.target_sync_interval == 0]
-            if len(sync) == self.n_seeds:
-                with torch.no_grad():
-                    self.target.flat.copy_(self.online.flat)
-            elif len(sync):
-                with torch.no_grad():
-                    index = torch.as_tensor(sync, device=self.device)
-                    self.target.flat[index] = self.online.flat[index]
+            due = self.learn_slots[learning] % c.target_sync_interval == 0
         self.learn_slots[learning] += 1
-        total = np.zeros(len(learning))
-        for _ in range(c.updates_per_slot):
-            total += self._update(learning)
-        losses[learning] = total / c.updates_per_slot
+        losses[learning] = self._learn(learning, due) / c.updates_per_slot
         return losses
 
-    def _update(self, seeds: np.ndarray) -> np.ndarray:
-        """One SGD step of each seed in ``seeds`` on its own minibatch; returns the losses.
+    def _learn(self, seeds: np.ndarray, due: np.ndarray) -> np.ndarray:
+        """The slot's C updates of each seed in ``seeds`` (its target synced first where
+        ``due``); returns the summed losses.
 
-        All seeds: contiguous blocks of ``chunk`` seeds, each a batched step on views of
-        its rows. Some seeds: their rows are gathered, stepped and written back."""
+        All seeds: contiguous blocks of ``chunk`` seeds, each block synced and stepped C
+        times on views of its rows before the next (its weights stay in cache over the C
+        steps). Some seeds: their rows are gathered, stepped and written back."""
         c = self.config
-        index = self.replay.draw(seeds, c.batch_size, self.rngs)
-        batch = self.replay.gather(seeds, index)
+        total = np.zeros(len(seeds))
         if len(seeds) == self.n_seeds:
             chunk = self.n_seeds if self.chunk is None else self.chunk
-            if chunk >= self.n_seeds:
-                return self._step(seeds, batch, self.online, self.target, self.weights, self._grads)
-            losses = []
             for start in range(0, self.n_seeds, chunk):
                 part = slice(start, start + chunk)
-                losses.append(
-                    self._step(
-                        seeds[part],
-                        tuple(column[part] for column in batch),
-                        self.online.sub(part),
-                        None if self.target is None else self.target.sub(part),
-                        None,
-                        self._grads.sub(part),
+                whole = chunk >= self.n_seeds
+                self._sync(part, due[part])
+                online = self.online if whole else self.online.sub(part)
+                target = self.target
+                if target is not None and not whole:
+                    target = target.sub(part)
+                both = self.weights if whole else None
+                grads = self._grads if whole else self._grads.sub(part)
+                block = seeds[part]
+                for _ in range(c.updates_per_slot):
+                    batch = self.replay.gather(
+                        block, self.replay.draw(block, c.batch_size, self.rngs)
                     )
-                )
-            return np.concatenate(losses)
+                    total[part] += self._step(block, batch, online, target, both, grads)
+            return total
+        self._sync(seeds, due)
         online = self._rows(self.online, seeds)
         target = None if self.target is None else self._rows(self.target, seeds)
         grads = StackedParameters(online.shapes, (len(seeds),), self.device, aligned=False)
-        losses = self._step(seeds, batch, online, target, None, grads)
+        for _ in range(c.updates_per_slot):
+            batch = self.replay.gather(seeds, self.replay.draw(seeds, c.batch_size, self.rngs))
+            total += self._step(seeds, batch, online, target, None, grads)
         with torch.no_grad():
             self.online.flat[torch.as_tensor(seeds, device=self.device)] = online.flat
-        return losses
+        return total
+
+    @torch.no_grad()
+    def _sync(self, rows: slice | np.ndarray, due: np.ndarray) -> None:
+        """Copy the online weights of ``rows`` (a block or index array) whose sync is
+        ``due`` into their target rows."""
+        if self.target is None or not due.any():
+            return
+        if isinstance(rows, slice) and due.all():
+            self.target.flat[rows].copy_(self.online.flat[rows])
+            return
+        index = np.arange(self.n_seeds)[rows][due] if isinstance(rows, slice) else rows[due]
+        index = torch.as_tensor(index, device=self.device)
+        self.target.flat[index] = self.online.flat[index]
 
     def _step(self, seeds, batch, online, target, both, grads) -> np.ndarray:
         if self.backend == "numpy":
@@ -457,7 +466,7 @@ class StackedMADQRL:
             "parameters": params,
             "target_parameters": params if self.target is not None else 0,
             "optimizer_state": optimizer,
-            "replay": self.replay.nbytes_per_seed,
+            "replay": self.replay.nbytes(seed_index),
             "state_window": self.history[0].nbytes + 2 * 4 * side * side,
         }
 
