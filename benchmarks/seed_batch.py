@@ -4,9 +4,21 @@ Learners (the link's, both robots per seed): slots per CPU second of S = 30 seed
 stepped as :class:`~smca.learning.stacked.StackedMADQRL` /
 :class:`~smca.learning.stacked.StackedTabularQ` against 30 separate learners of the same
 configs stepped in a loop, on the same observations and rewards, for the link's paper
-and tuned presets. ``link_madqrl_learner_speedup`` is the paper preset's ratio (the
-whole link loop's ``link_madqrl_speedup`` comes once the link steps its channel along
-a seed axis). The two sides alternate for several rounds; the median ratio is reported.
+and tuned presets. ``link_madqrl_learner_speedup`` is the paper preset's ratio. The two
+sides alternate for several rounds; the median ratio is reported.
+
+The whole link (``link_madqrl_speedup``): seed-slots per CPU second of
+:func:`~fungus_world.link.run_link_seeds` over S = 30 seeds of the MADQRL arm (paper
+preset, E unbounded as Algorithm 1) against the same seeds' :class:`LinkScenario` run one
+after the other, one iteration of T slots each, built outside the timer, the sides
+alternating. Two regimes: ``late`` (epsilon at its floor, as after the first 10 of the
+paper run's 100 iterations: every slot a greedy forward and C = 4 SGD steps) is the
+headline; ``fresh`` is the paper preset's first iteration (epsilon 0.9, few forwards).
+
+The paper experiment (``link_paper_estimate``): CPU seconds per seed-slot of every arm
+batched at S = 30 (late regime), scaled to the default run's 100 iterations of T = 100
+at 30 seeds: total CPU seconds, and the wall on 2 cores with the seeds split in batches
+of 15 (the largest job, one MADQRL batch, against half the total).
 
 Network backends (``--backends``): CPU seconds of one SGD step of S networks (forward
 of mu on the online and mu' on the target weights, eq. 9's squared loss, backward,
@@ -128,6 +140,95 @@ def learner_ratio(
     }
 
 
+# --- the whole link ---------------------------------------------------------------------
+
+LATE_EPSILON = {"start": 0.001, "end": 0.001, "decay_steps": 1}
+"""The paper preset's epsilon floor from the first decision: the regime of 90% of its run."""
+
+
+def _link_config(preset: str, slots: int, regime: str):
+    from fungus_world.link import LinkConfig
+
+    over: dict = {"slots": slots}
+    if regime == "late":
+        over["learning"] = {"transmitter_epsilon": LATE_EPSILON, "receiver_epsilon": LATE_EPSILON}
+    return LinkConfig.preset(preset, over)
+
+
+def _batch_iteration(config, arm: str, seeds: list[int]) -> float:
+    """CPU seconds of one iteration of every seed batched (built outside the timer)."""
+    from fungus_world.link import LinkSeeds
+
+    batch = LinkSeeds(config, arm, seeds)
+    begin = process_time()
+    batch.run_iteration()
+    return process_time() - begin
+
+
+def _loop_iteration(config, arm: str, seeds: list[int]) -> float:
+    """CPU seconds of one iteration of every seed, one after the other."""
+    from fungus_world.link import LinkScenario
+
+    scenarios = [LinkScenario(config, arm, seed) for seed in seeds]
+    begin = process_time()
+    for scenario in scenarios:
+        scenario.run_iteration()
+    return process_time() - begin
+
+
+def link_ratio(preset: str, seeds: int, slots: int, rounds: int, regime: str) -> dict:
+    """The MADQRL arm of S seeds batched against the per-seed loop, seed-slots / CPU s."""
+    config = _link_config(preset, slots, regime)
+    ids = list(range(5000, 5000 + seeds))  # literal development seeds of this benchmark
+    _batch_iteration(_link_config(preset, 3, regime), "madqrl", ids[:2])  # imports, warm-up
+    _loop_iteration(_link_config(preset, 3, regime), "madqrl", ids[:2])
+    ratios, batch_rates, loop_rates = [], [], []
+    work = seeds * slots
+    for r in range(rounds):
+        times = {}
+        for side in ("batch", "loop") if r % 2 == 0 else ("loop", "batch"):
+            run = _batch_iteration if side == "batch" else _loop_iteration
+            times[side] = run(config, "madqrl", ids)
+        batch_rates.append(work / times["batch"])
+        loop_rates.append(work / times["loop"])
+        ratios.append(times["loop"] / times["batch"])
+    return {
+        "preset": preset,
+        "regime": regime,
+        "seeds": seeds,
+        "slots": slots,
+        "rounds": rounds,
+        "batch_seed_slots_per_cpu_s": statistics.median(batch_rates),
+        "loop_seed_slots_per_cpu_s": statistics.median(loop_rates),
+        "speedup_median": statistics.median(ratios),
+        "speedup_rounds": ratios,
+    }
+
+
+def link_paper_estimate(seeds: int, slots: int, batch: int = 15) -> dict:
+    """The link's paper experiment at ``seeds`` seeds, from each arm's batched cost."""
+    from fungus_world.link import ARMS
+
+    config = _link_config("paper", slots, "late")
+    ids = list(range(6000, 6000 + seeds))
+    per_slot = {arm: _batch_iteration(config, arm, ids) / (seeds * slots) for arm in ARMS}
+    run_slots = seeds * 100 * 100  # seeds x 100 iterations x T = 100
+    total = {arm: cost * run_slots for arm, cost in per_slot.items()}
+    largest = max(cost * run_slots * batch / seeds for cost in per_slot.values())
+    five = [arm for arm in ARMS if arm != "oracle"]
+    out = {
+        "seeds": seeds,
+        "measured_slots": slots,
+        "cpu_s_per_seed_slot": per_slot,
+        "run_cpu_s_by_arm": total,
+        "seed_batch": batch,
+    }
+    for name, arms in (("six_arms", list(ARMS)), ("five_arms", five)):
+        cpu = sum(total[arm] for arm in arms)
+        out[name] = {"arms": arms, "cpu_s": cpu, "wall_s_2_cores": max(cpu / 2.0, largest)}
+    return out
+
+
 # --- network backends ------------------------------------------------------------------
 
 
@@ -206,13 +307,16 @@ def _backend_steps(config, seeds: int, batch: int) -> dict[str, Callable[[], Non
     np_actions, np_rewards = actions.numpy(), rewards.numpy()
     rows, nets_index = np.arange(batch)[None, :], np.arange(seeds)[:, None]
 
+    buffer = numpy_net.gradient_rows(shapes, seeds)
+
     def numpy_step() -> None:
         q, acts = numpy_net.forward(np_online, np_states)
         nq = numpy_net.forward(np_target, np_next)[0].max(axis=2)
         err = q[nets_index, rows, np_actions] - (np_rewards + np.float32(gamma) * nq)
         grad_q = np.zeros_like(q)
         grad_q[nets_index, rows, np_actions] = err * (2.0 / batch)
-        for p, gr in zip(np_online, numpy_net.gradient(np_online, acts, grad_q), strict=True):
+        grads = numpy_net.gradient(np_online, acts, grad_q, buffer.numpy())
+        for p, gr in zip(np_online, grads, strict=True):
             p -= np.float32(lr) * gr
 
     steps["numpy"] = numpy_step
@@ -301,7 +405,10 @@ def main(argv: list[str] | None = None) -> dict:
     parser.add_argument(
         "--warmup", type=int, default=None, help="untimed slots first (default 40; tables 200)"
     )
+    parser.add_argument("--link-slots", type=int, default=40, help="T of the link rounds")
     parser.add_argument("--no-backends", action="store_true", help="skip the backend table")
+    parser.add_argument("--no-learners", action="store_true", help="skip the learner ratios")
+    parser.add_argument("--no-estimate", action="store_true", help="skip the paper estimate")
     parser.add_argument("--json", type=Path, default=None)
     args = parser.parse_args(argv)
 
@@ -316,7 +423,7 @@ def main(argv: list[str] | None = None) -> dict:
         "cpu_threads": torch.get_num_threads(),
         "learners": {},
     }
-    for kind in ("madqrl", "qlearning-compact", "qlearning"):
+    for kind in () if args.no_learners else ("madqrl", "qlearning-compact", "qlearning"):
         for preset in ("paper", "tuned"):
             slots = args.slots if kind == "madqrl" else 10 * args.slots
             key = f"{kind}/{preset}"
@@ -324,9 +431,24 @@ def main(argv: list[str] | None = None) -> dict:
                 kind, preset, args.seeds, slots, args.rounds, args.warmup
             )
             print(f"{key}: {result['learners'][key]['speedup_median']:.2f}x", flush=True)
-    paper = result["learners"]["madqrl/paper"]["speedup_median"]
-    result["link_madqrl_learner_speedup"] = paper
+    if not args.no_learners:
+        paper = result["learners"]["madqrl/paper"]["speedup_median"]
+        result["link_madqrl_learner_speedup"] = paper
+    result["link"] = {}
+    for regime in ("late", "fresh"):
+        row = link_ratio("paper", args.seeds, args.link_slots, args.rounds, regime)
+        result["link"][regime] = row
+        print(f"link madqrl/paper {regime}: {row['speedup_median']:.2f}x", flush=True)
+    result["link_madqrl_speedup"] = result["link"]["late"]["speedup_median"]
     result["link_madqrl_target"] = TARGET_SPEEDUP
+    if not args.no_estimate:
+        estimate = link_paper_estimate(args.seeds, args.link_slots)
+        result["link_paper_estimate"] = estimate
+        print(
+            "link paper experiment, estimated wall on 2 cores:",
+            {k: round(estimate[k]["wall_s_2_cores"]) for k in ("six_arms", "five_arms")},
+            flush=True,
+        )
     if not args.no_backends:
         result["backends_ms_per_step"] = backend_times([1, 5, 10, 30], [1, 32], repeats=5)
         for key, row in result["backends_ms_per_step"].items():

@@ -10,7 +10,7 @@ def test_the_learner_ratios_and_backend_table_are_reported(tmp_path):
     out = tmp_path / "seed_batch.json"
     result = seed_batch.main(
         ["--seeds", "2", "--slots", "2", "--rounds", "1", "--warmup", "2", "--no-backends"]
-        + ["--json", str(out)]
+        + ["--link-slots", "3", "--json", str(out)]
     )
     assert json.loads(out.read_text()) == json.loads(json.dumps(result))
     for key in ("madqrl/paper", "madqrl/tuned", "qlearning-compact/paper", "qlearning/tuned"):
@@ -20,6 +20,17 @@ def test_the_learner_ratios_and_backend_table_are_reported(tmp_path):
         result["link_madqrl_learner_speedup"]
         == result["learners"]["madqrl/paper"]["speedup_median"]
     )
+    for regime in ("late", "fresh"):
+        row = result["link"][regime]
+        assert row["seeds"] == 2 and row["slots"] == 3 and row["speedup_median"] > 0
+    assert result["link_madqrl_speedup"] == result["link"]["late"]["speedup_median"]
+    estimate = result["link_paper_estimate"]
+    assert set(estimate["cpu_s_per_seed_slot"]) == {
+        "madqrl", "qlearning", "qlearning-compact", "full-power", "random", "oracle"
+    }  # fmt: skip
+    five = estimate["five_arms"]
+    assert "oracle" not in five["arms"] and five["cpu_s"] < estimate["six_arms"]["cpu_s"]
+    assert five["wall_s_2_cores"] >= five["cpu_s"] / 2
     table = seed_batch.backend_times([2], [1], repeats=1)
     assert set(table["batch1_S2"]) == {
         "loop",

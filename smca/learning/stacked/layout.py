@@ -76,6 +76,8 @@ class StackedParameters:
         if tuple(data.shape) != (*lead, self.size):
             raise ValueError(f"parameter rows of shape {tuple(data.shape)}, expected {lead}")
         self.flat = data
+        self._numpy: list | None = None
+        self._networks: StackedParameters | None = None
         self.views: list[torch.Tensor] = [
             data[..., start : start + size].view(*lead, *shape)
             for shape, start, size in zip(self.shapes, starts, sizes, strict=True)
@@ -93,10 +95,15 @@ class StackedParameters:
         )
 
     def networks(self) -> StackedParameters:
-        """All the networks of a many-dimensional lead as one stack (views)."""
-        flat = self.flat.reshape(-1, self.size)
-        return StackedParameters(self.shapes, (flat.shape[0],), data=flat, aligned=self.aligned)
+        """All the networks of a many-dimensional lead as one stack (views; made once)."""
+        if self._networks is None:
+            flat = self.flat.reshape(-1, self.size)
+            lead = (flat.shape[0],)
+            self._networks = StackedParameters(self.shapes, lead, data=flat, aligned=self.aligned)
+        return self._networks
 
     def numpy(self) -> list:
-        """The views as numpy arrays sharing the memory (CPU only)."""
-        return [view.numpy() for view in self.views]
+        """The views as numpy arrays sharing the memory (CPU only; made once)."""
+        if self._numpy is None:
+            self._numpy = [view.numpy() for view in self.views]
+        return self._numpy

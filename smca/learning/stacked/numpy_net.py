@@ -10,8 +10,10 @@ Python's and numpy's per-call costs are shared by the N networks.
 One product is not a BLAS call here: a weight gradient over a single experience
 (batch 1, the paper's step) is an outer product, each element one rounding of
 ``a_i * b_j``, which a broadcast multiply gives exactly and several times faster than
-the K = 1 matrix product. Buffers are allocated once per shape: a fresh 256 kB array a
-step costs page faults that dominate the step at this size.
+the K = 1 matrix product (torch's multiply, several times faster than numpy's broadcast
+on these shapes). Gradients are written into a buffer kept per number of networks (a
+fresh 256 kB array a step costs page faults that dominate the step at this size) and
+laid out as the weights, so that the SGD step is two passes over whole rows.
 """
 
 from __future__ import annotations
@@ -19,9 +21,11 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
+import torch
 
 from smca.learning.madqrl import MADQRLConfig
 from smca.learning.matmul_q import MatmulQNetwork
+from smca.learning.stacked.layout import StackedParameters
 
 Arrays = list[np.ndarray]
 
@@ -44,14 +48,15 @@ class StackedNumpyNetwork:
         self.k2 = config.conv2_kernel
         self.p = config.conv_output_side**2
         self.index = patch_index(config)
-        self._buffers: dict[tuple, np.ndarray] = {}
+        self._gradients: dict[int, StackedParameters] = {}
 
-    def _buffer(self, name: str, shape: tuple[int, ...]) -> np.ndarray:
-        key = (name, shape)
-        buffer = self._buffers.get(key)
-        if buffer is None:
-            buffer = self._buffers[key] = np.empty(shape, np.float32)
-        return buffer
+    def gradient_rows(self, shapes: Sequence[tuple[int, ...]], n: int) -> StackedParameters:
+        """A gradient buffer of ``n`` networks laid out as their weights (aligned), kept
+        per ``n``: the plain SGD step is then two element-wise passes over whole rows."""
+        rows = self._gradients.get(n)
+        if rows is None:
+            rows = self._gradients[n] = StackedParameters(shapes, (n,))
+        return rows
 
     def w2_matrix(self, w2: np.ndarray) -> np.ndarray:
         """conv2's weights with columns in patch (tap, channel) order: (N, C2, T * C1)."""
@@ -91,34 +96,47 @@ class StackedNumpyNetwork:
             h3[:, :b],
         )
 
-    def _weight_gradient(self, name: str, d: np.ndarray, x: np.ndarray) -> np.ndarray:
-        """``d^T @ x`` per network, (N, m, k) from (N, b, m) and (N, b, k)."""
+    def _weight_gradient(self, d: np.ndarray, x: np.ndarray, out: np.ndarray) -> None:
+        """``d^T @ x`` per network into ``out``, (N, m, k) from (N, b, m) and (N, b, k)."""
         if d.shape[1] == 1:  # an outer product: one rounding per element, as BLAS at K = 1
-            out = self._buffer(name, (d.shape[0], d.shape[2], x.shape[2]))
-            return np.multiply(d.transpose(0, 2, 1), x, out=out)
-        return d.transpose(0, 2, 1) @ x
+            # torch's broadcast multiply rounds each element as numpy's and runs several
+            # times faster on these shapes; it writes into the strided view in place
+            torch.mul(
+                torch.from_numpy(d.transpose(0, 2, 1)),
+                torch.from_numpy(x),
+                out=torch.from_numpy(out),
+            )
+        else:
+            out[...] = d.transpose(0, 2, 1) @ x
 
-    def gradient(self, params: Sequence[np.ndarray], acts: tuple, grad_q: np.ndarray) -> Arrays:
-        """d loss / d parameter of each network (in ``q_network`` order, shapes
-        ``(N, *shape)``), given ``grad_q`` = d loss / d Q-values, (N, b, A)."""
+    def gradient(
+        self,
+        params: Sequence[np.ndarray],
+        acts: tuple,
+        grad_q: np.ndarray,
+        out: Arrays,
+    ) -> Arrays:
+        """d loss / d parameter of each network written into ``out`` (numpy views, in
+        ``q_network`` order, shapes ``(N, *shape)``), given ``grad_q`` = d loss / d
+        Q-values, (N, b, A); returns ``out``."""
         _, _, _, _, wf, _, wo, _ = params
         patches, h1, w2m, h2, flat, h3 = acts
+        g_w1, g_b1, g_w2, g_b2, g_wf, g_bf, g_wo, g_bo = out
         n, b = grad_q.shape[:2]
-        g_wo = self._weight_gradient("wo", grad_q, h3)
-        g_bo = grad_q.sum(1)
+        self._weight_gradient(grad_q, h3, g_wo)
+        np.sum(grad_q, axis=1, out=g_bo)
         d3 = (grad_q @ wo) * (h3 > 0)
-        g_wf = self._weight_gradient("wf", d3, flat)
-        g_bf = d3.sum(1)
+        self._weight_gradient(d3, flat, g_wf)
+        np.sum(d3, axis=1, out=g_bf)
         d_flat = d3 @ wf  # (N, b, C2 * P), channel-major
         d2 = d_flat.reshape(n, b, self.c2, self.p).transpose(0, 1, 3, 2).reshape(n, b * self.p, -1)
         d2 *= h2 > 0
-        g_w2 = (d2.transpose(0, 2, 1) @ h1.reshape(n, b * self.p, -1)).reshape(
+        w2_grad = (d2.transpose(0, 2, 1) @ h1.reshape(n, b * self.p, -1)).reshape(
             n, self.c2, self.k2, self.k2, -1
         )
-        g_w2 = g_w2.transpose(0, 1, 4, 2, 3)
-        g_b2 = d2.sum(1)
+        g_w2[...] = w2_grad.transpose(0, 1, 4, 2, 3)
+        np.sum(d2, axis=1, out=g_b2)
         d1 = (d2 @ w2m).reshape(n, -1, self.c1) * (h1 > 0)
-        g_w1 = (d1.transpose(0, 2, 1) @ patches).reshape(n, self.c1, 1, -1)
-        g_b1 = d1.sum(1)
-        side = int(round(self.k1sq**0.5))
-        return [g_w1.reshape(n, self.c1, 1, side, side), g_b1, g_w2, g_b2, g_wf, g_bf, g_wo, g_bo]
+        g_w1[...] = (d1.transpose(0, 2, 1) @ patches).reshape(g_w1.shape)
+        np.sum(d1, axis=1, out=g_b1)
+        return out

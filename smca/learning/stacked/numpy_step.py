@@ -1,7 +1,9 @@
 """One SGD step of many seeds in numpy: ``MADQRLLearner._numpy_update`` per seed.
 
 Every expression is the single learner's, with a seed axis in front, so each seed's
-targets, loss, gradient, weight decay, clipping and plain SGD step round as its own.
+targets, loss, gradient, weight decay, clipping and plain SGD step round as its own
+(the element-wise SGD step runs in torch over whole rows: each element one float32
+product and one difference, as numpy's).
 """
 
 from __future__ import annotations
@@ -46,7 +48,8 @@ def numpy_step(stack, seeds, batch, online: StackedParameters, target, both) -> 
         grad_taken = np.clip(error, -1.0, 1.0) / bs
     grad_q = np.zeros_like(q)
     grad_q[nets, rows, actions] = grad_taken
-    grads = net.gradient(params, acts, grad_q)
+    rows = net.gradient_rows(online.shapes, n)
+    grads = net.gradient(params, acts, grad_q, rows.numpy())
     if c.weight_decay:
         for g, p in zip(grads, params, strict=True):
             g += c.weight_decay * p
@@ -57,8 +60,8 @@ def numpy_step(stack, seeds, batch, online: StackedParameters, target, both) -> 
             if coefficient < 1.0:
                 for g in grads:
                     g[i] *= coefficient
-    step = np.float32(stack.learning_rate)
-    for p, g in zip(params, grads, strict=True):
-        np.multiply(step, g, out=g)
-        np.subtract(p, g, out=p)
+    # p -= step * g, element by element as numpy's float32 ops round it, over whole rows
+    # (the gaps between parameters hold zeros on both sides)
+    rows.flat.mul_(float(np.float32(stack.learning_rate)))
+    online.flat.sub_(rows.flat)
     return loss.astype(np.float64)
