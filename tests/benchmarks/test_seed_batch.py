@@ -9,8 +9,9 @@ from benchmarks import seed_batch
 def test_the_learner_ratios_and_backend_table_are_reported(tmp_path):
     out = tmp_path / "seed_batch.json"
     result = seed_batch.main(
-        ["--seeds", "2", "--slots", "2", "--rounds", "1", "--warmup", "2", "--no-backends"]
-        + ["--link-slots", "3", "--json", str(out)]
+        ["--seeds", "2", "--slots", "2", "--rounds", "1", "--warmup", "2"]
+        + ["--parts", "learners", "link", "estimate", "worlds", "--link-slots", "3"]
+        + ["--json", str(out)]
     )
     assert json.loads(out.read_text()) == json.loads(json.dumps(result))
     for key in ("madqrl/paper", "madqrl/tuned", "qlearning-compact/paper", "qlearning/tuned"):
