@@ -61,10 +61,14 @@ def run_one(spec: RunSpec) -> dict[str, Any]:
 
 
 def run_seeds(specs: Sequence[RunSpec]) -> list[dict[str, Any]]:
-    """:func:`run_one` for several seeds of one config: a ladder claim's as one batch
-    (:func:`smca_experiments.ladder.run_seeds`), a paper claim's one after another."""
+    """:func:`run_one` for several seeds of one config, as one batch: a ladder claim's
+    (:func:`smca_experiments.ladder.run_seeds`) and a paper claim's
+    (:func:`smca_experiments.paper.run_seeds`: the link's seeds batched, the field's one
+    after another)."""
     if specs[0].config["experiment"].startswith("paper"):
-        return [run_one(spec) for spec in specs]
+        from smca_experiments.paper import run_seeds as paper_seeds
+
+        return paper_seeds(list(specs))
     from smca_experiments.ladder import run_seeds as ladder_seeds
 
     return ladder_seeds(specs)

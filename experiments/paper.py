@@ -32,9 +32,10 @@ from typing import Any
 
 from smca_experiments.paper_config import PaperExperiment
 from smca_experiments.runner import run_sweep
-from smca_experiments.specs import RunSpec, make_specs, spawn_seeds
+from smca_experiments.specs import SEED_BATCH, RunSpec, make_specs, spawn_seeds
 
 RUN_FUNCTION = "smca_experiments.paper:run_one"
+BATCH_FUNCTION = "smca_experiments.paper:run_seeds"
 
 COUNTS: tuple[str, ...] = (
     "delivered_bits",
@@ -63,7 +64,11 @@ def _link_run(settings: dict[str, Any], arm: str, seed: int, iterations: int) ->
     from fungus_world.link import LinkConfig, run_link
 
     config = LinkConfig.from_mapping(settings)
-    result = run_link(config, arm, seed, iterations)
+    return _link_record(config, run_link(config, arm, seed, iterations), iterations)
+
+
+def _link_record(config: Any, result: Any, iterations: int) -> dict:
+    """What a link run records, from its :class:`~fungus_world.link.LinkResult`."""
     rows = [result.iteration(i) for i in range(iterations)]
     memory = result.memory_bytes_a + result.memory_bytes_b
     per = {
@@ -151,6 +156,34 @@ def run_one(spec: RunSpec) -> dict[str, Any]:
     out["cpu_seconds"] = time.process_time() - cpu_started
     out["wall_seconds"] = time.perf_counter() - started
     return out
+
+
+def run_seeds(specs: list[RunSpec]) -> list[dict[str, Any]]:
+    """:func:`run_one` for several seeds of one config. The link's seeds run as one batch
+    (:func:`fungus_world.link.run_link_seeds`: each seed's record is the one
+    :func:`run_one` gives it, but for the seconds, here its share of the batch's); the
+    field's run one after another (its robots' loop has no seed axis yet)."""
+    config = specs[0].config
+    if any(spec.config != config for spec in specs):
+        raise ValueError("the runs of one batch share one config (only their seeds differ)")
+    if config["scenario"] != "link":
+        return [run_one(spec) for spec in specs]
+    from fungus_world.link import LinkConfig, run_link_seeds
+
+    cpu_started = time.process_time()
+    started = time.perf_counter()
+    link = LinkConfig.from_mapping(config["settings"])
+    iterations = int(config["iterations"])
+    seeds = [spec.seed for spec in specs]
+    results = run_link_seeds(link, config["arm"], seeds, iterations)
+    outs = [_link_record(link, result, iterations) for result in results]
+    cpu = (time.process_time() - cpu_started) / len(specs)
+    wall = (time.perf_counter() - started) / len(specs)
+    for out in outs:
+        out["diverged"] = not all(x.get("finite", True) for x in out["learners"])
+        out["cpu_seconds"] = cpu
+        out["wall_seconds"] = wall
+    return outs
 
 
 def check_result(result: Any) -> str | None:
@@ -244,8 +277,11 @@ def run_paper(
     workers: int | None = None,
     address: str | None = None,
     progress: bool = True,
+    seed_batch: int = SEED_BATCH,
 ) -> dict[str, Any]:
-    """Run (or resume) the sweep into ``out``; write the summary, report and figures."""
+    """Run (or resume) the sweep into ``out``; write the summary, report and figures.
+    ``seed_batch`` seeds of one arm run as one batch (:func:`run_seeds`; 1: one at a
+    time); the records are the same either way, so a sweep resumes under any batch."""
     from smca_experiments.paper_report import write_outputs
     from smca_experiments.paper_summary import summarise_paper
 
@@ -261,10 +297,13 @@ def run_paper(
         address=address,
         progress=progress,
         check_result=check_result,
+        seed_batch=seed_batch,
+        batch_function=BATCH_FUNCTION,
     )
     summary = summarise_paper(records, experiment)
     summary["meta"] = {
         "quick": quick,
+        "seed_batch": seed_batch,
         "experiment": experiment.model_dump(mode="json"),
         "settings": experiment.scenario_config().model_dump(mode="json"),
         "versions": versions(),

@@ -11,7 +11,12 @@ from smca_experiments.formatting import show
 
 from smca.cli.link import PRESETS
 from smca.cli.shell import InputError, positive_int
-from smca.cli.sweep import add_sweep_arguments, check_inputs_apart, sweep_options
+from smca.cli.sweep import (
+    add_seed_batch_argument,
+    add_sweep_arguments,
+    check_inputs_apart,
+    sweep_options,
+)
 from smca.files import check_output_folder
 
 
@@ -63,6 +68,9 @@ def add_parser(experiments: Any) -> None:
         "slots, unless given) that makes no claim about the paper",
     )
     add_sweep_arguments(paper)
+    add_seed_batch_argument(
+        paper, "seeds of one arm run as one batch (the link's; the field's run one at a time)"
+    )
     paper.set_defaults(handler=experiment_paper)
 
 
@@ -122,7 +130,9 @@ def experiment_paper(args: argparse.Namespace, console: Console) -> int:
     options = sweep_options(args)
     options.pop("root_seed", None)
     with folder_lock(out):  # the sweep and the report after it
-        summary = run_paper(out, experiment, quick=args.quick, **options)
+        summary = run_paper(
+            out, experiment, quick=args.quick, seed_batch=args.seed_batch, **options
+        )
     for table in results_tables(summary):
         show(console, table)
     if args.quick:

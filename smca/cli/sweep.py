@@ -20,8 +20,10 @@ def add_sweep_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--workers", type=positive_int, help="worker processes (default: CPUs)")
 
 
-def add_seed_batch_argument(parser: argparse.ArgumentParser) -> None:
-    """``--seed-batch K``, for the sweeps of the classic world whose runs batch seeds."""
+def add_seed_batch_argument(
+    parser: argparse.ArgumentParser, what: str = "seeds of one mind run as one batch of worlds"
+) -> None:
+    """``--seed-batch K``, for the sweeps whose runs batch seeds (``what`` says how)."""
     from smca_experiments.specs import SEED_BATCH
 
     parser.add_argument(
@@ -29,8 +31,8 @@ def add_seed_batch_argument(parser: argparse.ArgumentParser) -> None:
         type=positive_int,
         default=SEED_BATCH,
         metavar="K",
-        help=f"seeds of one mind run as one batch of worlds (default {SEED_BATCH}; 1: one at "
-        "a time); the records are the same either way, so a sweep resumes under any K",
+        help=f"{what} (default {SEED_BATCH}; 1: one at a time); the records are the same "
+        "either way, so a sweep resumes under any K",
     )
 
 
