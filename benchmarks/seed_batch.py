@@ -176,14 +176,20 @@ def _link_config(preset: str, slots: int, regime: str):
     return LinkConfig.preset(preset, over)
 
 
-def _batch_iteration(config, arm: str, seeds: list[int]) -> float:
-    """CPU seconds of one iteration of every seed batched (built outside the timer)."""
+def _batch_iteration(config, arm: str, seeds: list[int], device: str = "cpu") -> float:
+    """CPU seconds of one iteration of every seed batched (built outside the timer); on
+    a GPU, wall seconds (the GPU's work is not this process's CPU time)."""
     from fungus_world.link import LinkSeeds
 
-    batch = LinkSeeds(config, arm, seeds)
-    begin = process_time()
+    batch = LinkSeeds(config, arm, seeds, device=device)
+    clock = process_time if device == "cpu" else perf_counter
+    begin = clock()
     batch.run_iteration()
-    return process_time() - begin
+    if device != "cpu":
+        import torch
+
+        torch.cuda.synchronize()
+    return clock() - begin
 
 
 def _loop_iteration(config, arm: str, seeds: list[int]) -> float:
@@ -197,25 +203,32 @@ def _loop_iteration(config, arm: str, seeds: list[int]) -> float:
     return process_time() - begin
 
 
-def link_ratio(preset: str, seeds: int, slots: int, rounds: int, regime: str) -> dict:
-    """The MADQRL arm of S seeds batched against the per-seed loop, seed-slots / CPU s."""
+def link_ratio(
+    preset: str, seeds: int, slots: int, rounds: int, regime: str, device: str = "cpu"
+) -> dict:
+    """The MADQRL arm of S seeds batched against the per-seed loop, seed-slots / CPU s
+    (``device`` "cuda": the batch's networks on the GPU, its wall seconds)."""
     config = _link_config(preset, slots, regime)
     ids = list(range(5000, 5000 + seeds))  # literal development seeds of this benchmark
-    _batch_iteration(_link_config(preset, 3, regime), "madqrl", ids[:2])  # imports, warm-up
-    _loop_iteration(_link_config(preset, 3, regime), "madqrl", ids[:2])
+    warm = _link_config(preset, 3, regime)
+    _batch_iteration(warm, "madqrl", ids[:2], device)  # imports, warm-up
+    _loop_iteration(warm, "madqrl", ids[:2])
     ratios, batch_rates, loop_rates = [], [], []
     work = seeds * slots
     for r in range(rounds):
         times = {}
         for side in ("batch", "loop") if r % 2 == 0 else ("loop", "batch"):
-            run = _batch_iteration if side == "batch" else _loop_iteration
-            times[side] = run(config, "madqrl", ids)
+            if side == "batch":
+                times[side] = _batch_iteration(config, "madqrl", ids, device)
+            else:
+                times[side] = _loop_iteration(config, "madqrl", ids)
         batch_rates.append(work / times["batch"])
         loop_rates.append(work / times["loop"])
         ratios.append(times["loop"] / times["batch"])
     return {
         "preset": preset,
         "regime": regime,
+        "device": device,
         "seeds": seeds,
         "slots": slots,
         "rounds": rounds,
@@ -533,6 +546,12 @@ def main(argv: list[str] | None = None) -> dict:
     parser.add_argument(
         "--ladder-map", action="store_true", help="time the ladder map at --seeds seeds"
     )
+    parser.add_argument(
+        "--device",
+        choices=("cpu", "cuda"),
+        default="cpu",
+        help="where the link part's batched networks run (cuda: its wall seconds)",
+    )
     parser.add_argument("--json", type=Path, default=None)
     parser.add_argument("--one-worlds", nargs=6, metavar="ARG", help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
@@ -543,6 +562,13 @@ def main(argv: list[str] | None = None) -> dict:
     if min(args.seeds, args.slots, args.rounds, args.worlds) < 1:
         parser.error("--seeds, --slots, --rounds and --worlds must be at least 1")
     parts = set(args.parts) - ({"backends"} if args.no_backends else set())
+    if args.device != "cpu":
+        from smca.learning.stacked.device import resolve_device
+
+        try:
+            resolve_device(args.device)
+        except ValueError as error:
+            parser.error(f"--device {args.device}: {str(error).split(': ', 1)[-1]}")
     result: dict = {}
     if args.json is not None and args.json.is_file():  # keep the parts not measured now
         result = json.loads(args.json.read_text())
@@ -591,7 +617,7 @@ def _learners(args: argparse.Namespace, parts: set[str]) -> dict:
     if "link" in parts:
         result["link"] = {}
         for regime in ("late", "fresh"):
-            row = link_ratio("paper", args.seeds, args.link_slots, args.rounds, regime)
+            row = link_ratio("paper", args.seeds, args.link_slots, args.rounds, regime, args.device)
             result["link"][regime] = row
             print(f"link madqrl/paper {regime}: {row['speedup_median']:.2f}x", flush=True)
         result["link_madqrl_speedup"] = result["link"]["late"]["speedup_median"]

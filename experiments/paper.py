@@ -146,8 +146,11 @@ def _field_run(settings: dict[str, Any], arm: str, seed: int, iterations: int) -
 
 
 def run_one(spec: RunSpec) -> dict[str, Any]:
-    """One arm and one seed of the scenario, measured per iteration."""
+    """One arm and one seed of the scenario, measured per iteration (a run whose config
+    names a ``device`` other than the CPU: a batch of one seed, there)."""
     config = spec.config
+    if config.get("device", "cpu") != "cpu":
+        return run_seeds([spec])[0]
     cpu_started = time.process_time()
     started = time.perf_counter()
     run = _link_run if config["scenario"] == "link" else _field_run
@@ -162,11 +165,15 @@ def run_seeds(specs: list[RunSpec]) -> list[dict[str, Any]]:
     """:func:`run_one` for several seeds of one config. The link's seeds run as one batch
     (:func:`fungus_world.link.run_link_seeds`: each seed's record is the one
     :func:`run_one` gives it, but for the seconds, here its share of the batch's); the
-    field's run one after another (its robots' loop has no seed axis yet)."""
+    field's run one after another (its robots' loop has no seed axis yet). A config's
+    ``device`` ("cuda") places the link's stacked MADQRL networks on that GPU."""
     config = specs[0].config
     if any(spec.config != config for spec in specs):
         raise ValueError("the runs of one batch share one config (only their seeds differ)")
+    device = config.get("device", "cpu")
     if config["scenario"] != "link":
+        if device != "cpu":
+            raise ValueError(f"device {device!r}: the field's learners run on the CPU only")
         return [run_one(spec) for spec in specs]
     from fungus_world.link import LinkConfig, run_link_seeds
 
@@ -175,7 +182,7 @@ def run_seeds(specs: list[RunSpec]) -> list[dict[str, Any]]:
     link = LinkConfig.from_mapping(config["settings"])
     iterations = int(config["iterations"])
     seeds = [spec.seed for spec in specs]
-    results = run_link_seeds(link, config["arm"], seeds, iterations)
+    results = run_link_seeds(link, config["arm"], seeds, iterations, device=device)
     outs = [_link_record(link, result, iterations) for result in results]
     cpu = (time.process_time() - cpu_started) / len(specs)
     wall = (time.perf_counter() - started) / len(specs)
@@ -234,10 +241,12 @@ def arm_settings(scenario: str, arm: str, settings: dict[str, Any]) -> dict[str,
     return {**settings, "learning": kept}
 
 
-def paper_specs(experiment: PaperExperiment) -> list[RunSpec]:
+def paper_specs(experiment: PaperExperiment, device: str = "cpu") -> list[RunSpec]:
     """Every arm with every seed; the config holds the settings the arm reads, so a
     changed setting is a different run for the arms that read it (and a resumed sweep
-    reruns those)."""
+    reruns those). A ``device`` other than the CPU is named in the configs: a GPU's
+    networks agree with the CPU's to float rounding only, so its runs are runs of their
+    own."""
     from smca_experiments.claims import check_development_root
 
     check_development_root(experiment.root_seed)
@@ -249,6 +258,7 @@ def paper_specs(experiment: PaperExperiment) -> list[RunSpec]:
             "arm": arm,
             "iterations": experiment.last_iteration,
             "settings": arm_settings(experiment.scenario, arm, settings),
+            **({} if device == "cpu" else {"device": device}),
         }
         for arm in experiment.arms
     ]
@@ -278,10 +288,13 @@ def run_paper(
     address: str | None = None,
     progress: bool = True,
     seed_batch: int = SEED_BATCH,
+    device: str = "cpu",
 ) -> dict[str, Any]:
     """Run (or resume) the sweep into ``out``; write the summary, report and figures.
     ``seed_batch`` seeds of one arm run as one batch (:func:`run_seeds`; 1: one at a
-    time); the records are the same either way, so a sweep resumes under any batch."""
+    time); the records are the same either way, so a sweep resumes under any batch.
+    ``device`` "cuda" runs the link's MADQRL networks on the GPU (see
+    :func:`paper_specs`)."""
     from smca_experiments.paper_report import write_outputs
     from smca_experiments.paper_summary import summarise_paper
 
@@ -290,7 +303,7 @@ def run_paper(
     out.mkdir(parents=True, exist_ok=True)
     records = run_sweep(
         RUN_FUNCTION,
-        paper_specs(experiment),
+        paper_specs(experiment, device),
         out / "paper_runs.jsonl",
         executor=executor,
         workers=workers,
@@ -304,6 +317,7 @@ def run_paper(
     summary["meta"] = {
         "quick": quick,
         "seed_batch": seed_batch,
+        "device": device,
         "experiment": experiment.model_dump(mode="json"),
         "settings": experiment.scenario_config().model_dump(mode="json"),
         "versions": versions(),

@@ -71,6 +71,13 @@ def add_parser(experiments: Any) -> None:
     add_seed_batch_argument(
         paper, "seeds of one arm run as one batch (the link's; the field's run one at a time)"
     )
+    paper.add_argument(
+        "--device",
+        choices=("cpu", "cuda"),
+        default="cpu",
+        help="where the link's batched MADQRL networks run (default cpu, the tested path; "
+        "cuda: a GPU torch sees, its runs kept apart from the CPU's)",
+    )
     paper.set_defaults(handler=experiment_paper)
 
 
@@ -117,12 +124,27 @@ def paper_settings(args: argparse.Namespace) -> tuple[int, int, list[int]]:
     return experiment.seeds, experiment.scenario_config().slots, experiment.iterations
 
 
+def check_device(device: str, scenario: str) -> None:
+    """Refuse, before anything is written, a device the run cannot use."""
+    if device == "cpu":
+        return
+    if scenario != "link":
+        raise InputError(f"--device {device}: the field's learners run on the CPU only")
+    from smca.learning.stacked.device import resolve_device
+
+    try:
+        resolve_device(device)
+    except ValueError as error:  # "device 'cuda': why"; the flag names the device
+        raise InputError(f"--device {device}: {str(error).split(': ', 1)[-1]}") from None
+
+
 def experiment_paper(args: argparse.Namespace, console: Console) -> int:
     from smca_experiments.formatting import QUICK_NOTE
     from smca_experiments.lock import folder_lock
     from smca_experiments.paper import run_paper
 
     experiment = paper_experiment(args)
+    check_device(args.device, experiment.scenario)
     out = check_output_folder(args.out or f"runs/paper/{experiment.scenario}", "results")
     figures = ("fig2_energy.png", "fig3_memory.png", "fig4_learning.png", "fig5_curves.png")
     writes = ("paper_runs.jsonl", "paper_runs.jsonl.damaged", "paper_summary.json")
@@ -131,7 +153,12 @@ def experiment_paper(args: argparse.Namespace, console: Console) -> int:
     options.pop("root_seed", None)
     with folder_lock(out):  # the sweep and the report after it
         summary = run_paper(
-            out, experiment, quick=args.quick, seed_batch=args.seed_batch, **options
+            out,
+            experiment,
+            quick=args.quick,
+            seed_batch=args.seed_batch,
+            device=args.device,
+            **options,
         )
     for table in results_tables(summary):
         show(console, table)

@@ -42,3 +42,16 @@ def test_the_learner_ratios_and_backend_table_are_reported(tmp_path):
         "vmap",
     }
     assert all(ms > 0 for ms in table["batch1_S2"].values())
+
+
+def test_cuda_without_a_gpu_is_refused_before_anything_runs(tmp_path, capsys):
+    import pytest
+    import torch
+
+    if torch.cuda.is_available():
+        pytest.skip("this machine has a CUDA GPU")
+    out = tmp_path / "seed_batch.json"
+    with pytest.raises(SystemExit) as exited:
+        seed_batch.main(["--parts", "link", "--device", "cuda", "--json", str(out)])
+    assert exited.value.code == 2 and "no CUDA GPU" in capsys.readouterr().err
+    assert not out.exists()

@@ -137,3 +137,14 @@ def test_the_confirmations_link_claims_run_through_the_batch(monkeypatch):
     batched = confirm.run_seeds(specs)
     assert calls == [2]  # one batch of both seeds
     assert [untimed(r) for r in batched] == [untimed(confirm.run_one(s)) for s in specs]
+
+
+def test_a_device_is_named_in_the_configs_so_its_runs_stay_apart():
+    cpu = paper.paper_specs(small(["madqrl", "random"], seeds=1))
+    gpu = paper.paper_specs(small(["madqrl", "random"], seeds=1), device="cuda")
+    assert all("device" not in s.config for s in cpu)  # the CPU's keys as before
+    assert [s.config["device"] for s in gpu] == ["cuda", "cuda"]
+    assert {s.key for s in cpu}.isdisjoint(s.key for s in gpu)
+    field = paper.paper_specs(small(["random", "full-power"], 1, "field"), device="cuda")
+    with pytest.raises(ValueError, match="CPU only"):
+        paper.run_seeds(field[:1])
