@@ -99,4 +99,3 @@ def test_an_unbounded_memory_read_back_is_bounded_by_the_limit(tmp_path):
         with pytest.raises(CheckpointError, match="holds 1000 rows"):
             MADQRLLearner.load(tmp_path / "m.pt")  # refused before a value is read
     assert len(MADQRLLearner.load(tmp_path / "m.pt").replay) == 1000
-
