@@ -15,10 +15,11 @@ alternating. Two regimes: ``late`` (epsilon at its floor, as after the first 10 
 paper run's 100 iterations: every slot a greedy forward and C = 4 SGD steps) is the
 headline; ``fresh`` is the paper preset's first iteration (epsilon 0.9, few forwards).
 
-The paper experiment (``link_paper_estimate``): CPU seconds per seed-slot of every arm
-batched at S = 30 (late regime), scaled to the default run's 100 iterations of T = 100
-at 30 seeds: total CPU seconds, and the wall on 2 cores with the seeds split in batches
-of 15 (the largest job, one MADQRL batch, against half the total).
+The paper experiment (``link_paper_estimate``): CPU seconds of one iteration (T = 100,
+late regime) of every arm batched at S = 30, times the default run's 100 iterations:
+total CPU seconds, and the wall on 2 cores with the seeds split in batches of 15 (the
+largest job against half the total). An estimate: E grows over a real run (its doubling
+copies are not in one iteration) and the first 10 iterations explore (cheaper).
 
 Network backends (``--backends``): CPU seconds of one SGD step of S networks (forward
 of mu on the online and mu' on the target weights, eq. 9's squared loss, backward,
@@ -239,21 +240,23 @@ def link_ratio(
     }
 
 
-def link_paper_estimate(seeds: int, slots: int, batch: int = 15) -> dict:
-    """The link's paper experiment at ``seeds`` seeds, from each arm's batched cost."""
-    from fungus_world.link import ARMS
+def link_paper_estimate(seeds: int, batch: int = 15) -> dict:
+    """The link's paper experiment at ``seeds`` seeds, from each arm's batched cost of one
+    whole iteration (T = 100 slots, so that the oracle's per-iteration plan is counted
+    per iteration) scaled to the run's 100 iterations."""
+    from fungus_world.link import ARMS, LinkConfig
 
+    slots = LinkConfig().slots
     config = _link_config("paper", slots, "late")
     ids = list(range(6000, 6000 + seeds))
-    per_slot = {arm: _batch_iteration(config, arm, ids) / (seeds * slots) for arm in ARMS}
-    run_slots = seeds * 100 * 100  # seeds x 100 iterations x T = 100
-    total = {arm: cost * run_slots for arm, cost in per_slot.items()}
-    largest = max(cost * run_slots * batch / seeds for cost in per_slot.values())
+    per_iteration = {arm: _batch_iteration(config, arm, ids) for arm in ARMS}
+    total = {arm: cost * 100 for arm, cost in per_iteration.items()}  # 100 iterations
+    largest = max(cost * batch / seeds for cost in total.values())
     five = [arm for arm in ARMS if arm != "oracle"]
     out = {
         "seeds": seeds,
         "measured_slots": slots,
-        "cpu_s_per_seed_slot": per_slot,
+        "cpu_s_per_seed_slot": {arm: c / (seeds * slots) for arm, c in per_iteration.items()},
         "run_cpu_s_by_arm": total,
         "seed_batch": batch,
     }
@@ -623,7 +626,7 @@ def _learners(args: argparse.Namespace, parts: set[str]) -> dict:
         result["link_madqrl_speedup"] = result["link"]["late"]["speedup_median"]
         result["link_madqrl_target"] = TARGET_SPEEDUP
     if "estimate" in parts:
-        estimate = link_paper_estimate(args.seeds, args.link_slots)
+        estimate = link_paper_estimate(args.seeds)
         result["link_paper_estimate"] = estimate
         walls = {k: round(estimate[k]["wall_s_2_cores"]) for k in ("six_arms", "five_arms")}
         print("link paper experiment, estimated wall s on 2 cores:", walls, flush=True)
