@@ -4,9 +4,22 @@ Learners (the link's, both robots per seed): slots per CPU second of S = 30 seed
 stepped as :class:`~smca.learning.stacked.StackedMADQRL` /
 :class:`~smca.learning.stacked.StackedTabularQ` against 30 separate learners of the same
 configs stepped in a loop, on the same observations and rewards, for the link's paper
-and tuned presets. ``link_madqrl_learner_speedup`` is the paper preset's ratio (the
-whole link loop's ``link_madqrl_speedup`` comes once the link steps its channel along
-a seed axis). The two sides alternate for several rounds; the median ratio is reported.
+and tuned presets. ``link_madqrl_learner_speedup`` is the paper preset's ratio. The two
+sides alternate for several rounds; the median ratio is reported.
+
+The whole link (``link_madqrl_speedup``): seed-slots per CPU second of
+:func:`~fungus_world.link.run_link_seeds` over S = 30 seeds of the MADQRL arm (paper
+preset, E unbounded as Algorithm 1) against the same seeds' :class:`LinkScenario` run one
+after the other, one iteration of T slots each, built outside the timer, the sides
+alternating. Two regimes: ``late`` (epsilon at its floor, as after the first 10 of the
+paper run's 100 iterations: every slot a greedy forward and C = 4 SGD steps) is the
+headline; ``fresh`` is the paper preset's first iteration (epsilon 0.9, few forwards).
+
+The paper experiment (``link_paper_estimate``): CPU seconds of one iteration (T = 100,
+late regime) of every arm batched at S = 30, times the default run's 100 iterations:
+total CPU seconds, and the wall on 2 cores with the seeds split in batches of 15 (the
+largest job against half the total). An estimate: E grows over a real run (its doubling
+copies are not in one iteration) and the first 10 iterations explore (cheaper).
 
 Network backends (``--backends``): CPU seconds of one SGD step of S networks (forward
 of mu on the online and mu' on the target weights, eq. 9's squared loss, backward,
@@ -32,8 +45,8 @@ seconds (the machine's load beside them).
 ``--json FILE`` writes the parts measured into FILE and keeps the parts already there
 that were not measured this time (``--parts`` names them).
 
-    python -m benchmarks.seed_batch [--parts learners backends worlds] [--seeds 30]
-        [--slots 40] [--rounds 3] [--worlds 10] [--ladder-map] [--json FILE]
+    python -m benchmarks.seed_batch [--parts learners link estimate backends worlds] [--seeds 30]
+        [--slots 40] [--link-slots 40] [--rounds 3] [--worlds 10] [--ladder-map] [--json FILE]
 """
 
 from __future__ import annotations
@@ -58,7 +71,7 @@ import numpy as np
 TARGET_SPEEDUP = 5.0
 WORLDS_TARGET = 3.0
 LADDER_MAP_TARGET_S = 600.0
-PARTS = ("learners", "backends", "worlds")
+PARTS = ("learners", "link", "estimate", "backends", "worlds")
 
 
 def _observations(slots: int, seeds: int, seed: int = 0) -> np.ndarray:
@@ -149,6 +162,110 @@ def learner_ratio(
     }
 
 
+# --- the whole link ---------------------------------------------------------------------
+
+LATE_EPSILON = {"start": 0.001, "end": 0.001, "decay_steps": 1}
+"""The paper preset's epsilon floor from the first decision: the regime of 90% of its run."""
+
+
+def _link_config(preset: str, slots: int, regime: str):
+    from fungus_world.link import LinkConfig
+
+    over: dict = {"slots": slots}
+    if regime == "late":
+        over["learning"] = {"transmitter_epsilon": LATE_EPSILON, "receiver_epsilon": LATE_EPSILON}
+    return LinkConfig.preset(preset, over)
+
+
+def _batch_iteration(config, arm: str, seeds: list[int], device: str = "cpu") -> float:
+    """CPU seconds of one iteration of every seed batched (built outside the timer); on
+    a GPU, wall seconds (the GPU's work is not this process's CPU time)."""
+    from fungus_world.link import LinkSeeds
+
+    batch = LinkSeeds(config, arm, seeds, device=device)
+    clock = process_time if device == "cpu" else perf_counter
+    begin = clock()
+    batch.run_iteration()
+    if device != "cpu":
+        import torch
+
+        torch.cuda.synchronize()
+    return clock() - begin
+
+
+def _loop_iteration(config, arm: str, seeds: list[int]) -> float:
+    """CPU seconds of one iteration of every seed, one after the other."""
+    from fungus_world.link import LinkScenario
+
+    scenarios = [LinkScenario(config, arm, seed) for seed in seeds]
+    begin = process_time()
+    for scenario in scenarios:
+        scenario.run_iteration()
+    return process_time() - begin
+
+
+def link_ratio(
+    preset: str, seeds: int, slots: int, rounds: int, regime: str, device: str = "cpu"
+) -> dict:
+    """The MADQRL arm of S seeds batched against the per-seed loop, seed-slots / CPU s
+    (``device`` "cuda": the batch's networks on the GPU, its wall seconds)."""
+    config = _link_config(preset, slots, regime)
+    ids = list(range(5000, 5000 + seeds))  # literal development seeds of this benchmark
+    warm = _link_config(preset, 3, regime)
+    _batch_iteration(warm, "madqrl", ids[:2], device)  # imports, warm-up
+    _loop_iteration(warm, "madqrl", ids[:2])
+    ratios, batch_rates, loop_rates = [], [], []
+    work = seeds * slots
+    for r in range(rounds):
+        times = {}
+        for side in ("batch", "loop") if r % 2 == 0 else ("loop", "batch"):
+            if side == "batch":
+                times[side] = _batch_iteration(config, "madqrl", ids, device)
+            else:
+                times[side] = _loop_iteration(config, "madqrl", ids)
+        batch_rates.append(work / times["batch"])
+        loop_rates.append(work / times["loop"])
+        ratios.append(times["loop"] / times["batch"])
+    return {
+        "preset": preset,
+        "regime": regime,
+        "device": device,
+        "seeds": seeds,
+        "slots": slots,
+        "rounds": rounds,
+        "batch_seed_slots_per_cpu_s": statistics.median(batch_rates),
+        "loop_seed_slots_per_cpu_s": statistics.median(loop_rates),
+        "speedup_median": statistics.median(ratios),
+        "speedup_rounds": ratios,
+    }
+
+
+def link_paper_estimate(seeds: int, batch: int = 15) -> dict:
+    """The link's paper experiment at ``seeds`` seeds, from each arm's batched cost of one
+    whole iteration (T = 100 slots, so that the oracle's per-iteration plan is counted
+    per iteration) scaled to the run's 100 iterations."""
+    from fungus_world.link import ARMS, LinkConfig
+
+    slots = LinkConfig().slots
+    config = _link_config("paper", slots, "late")
+    ids = list(range(6000, 6000 + seeds))
+    per_iteration = {arm: _batch_iteration(config, arm, ids) for arm in ARMS}
+    total = {arm: cost * 100 for arm, cost in per_iteration.items()}  # 100 iterations
+    largest = max(cost * batch / seeds for cost in total.values())
+    five = [arm for arm in ARMS if arm != "oracle"]
+    out = {
+        "seeds": seeds,
+        "measured_slots": slots,
+        "cpu_s_per_seed_slot": {arm: c / (seeds * slots) for arm, c in per_iteration.items()},
+        "run_cpu_s_by_arm": total,
+        "seed_batch": batch,
+    }
+    for name, arms in (("six_arms", list(ARMS)), ("five_arms", five)):
+        cpu = sum(total[arm] for arm in arms)
+        out[name] = {"arms": arms, "cpu_s": cpu, "wall_s_2_cores": max(cpu / 2.0, largest)}
+    return out
+
+
 # --- network backends ------------------------------------------------------------------
 
 
@@ -227,13 +344,16 @@ def _backend_steps(config, seeds: int, batch: int) -> dict[str, Callable[[], Non
     np_actions, np_rewards = actions.numpy(), rewards.numpy()
     rows, nets_index = np.arange(batch)[None, :], np.arange(seeds)[:, None]
 
+    buffer = numpy_net.gradient_rows(shapes, seeds)
+
     def numpy_step() -> None:
         q, acts = numpy_net.forward(np_online, np_states)
         nq = numpy_net.forward(np_target, np_next)[0].max(axis=2)
         err = q[nets_index, rows, np_actions] - (np_rewards + np.float32(gamma) * nq)
         grad_q = np.zeros_like(q)
         grad_q[nets_index, rows, np_actions] = err * (2.0 / batch)
-        for p, gr in zip(np_online, numpy_net.gradient(np_online, acts, grad_q), strict=True):
+        grads = numpy_net.gradient(np_online, acts, grad_q, buffer.numpy())
+        for p, gr in zip(np_online, grads, strict=True):
             p -= np.float32(lr) * gr
 
     steps["numpy"] = numpy_step
@@ -437,11 +557,18 @@ def main(argv: list[str] | None = None) -> dict:
     parser.add_argument(
         "--warmup", type=int, default=None, help="untimed slots first (default 40; tables 200)"
     )
+    parser.add_argument("--link-slots", type=int, default=40, help="T of the link rounds")
     parser.add_argument("--no-backends", action="store_true", help="skip the backend table")
     parser.add_argument("--worlds", type=int, default=10, help="worlds batched (50x50, 100)")
     parser.add_argument("--worlds-mind", default="reactive", help="the worlds' standard mind")
     parser.add_argument(
         "--ladder-map", action="store_true", help="time the ladder map at --seeds seeds"
+    )
+    parser.add_argument(
+        "--device",
+        choices=("cpu", "cuda"),
+        default="cpu",
+        help="where the link part's batched networks run (cuda: its wall seconds)",
     )
     parser.add_argument("--json", type=Path, default=None)
     parser.add_argument("--one-worlds", nargs=6, metavar="ARG", help=argparse.SUPPRESS)
@@ -453,10 +580,17 @@ def main(argv: list[str] | None = None) -> dict:
     if min(args.seeds, args.slots, args.rounds, args.worlds) < 1:
         parser.error("--seeds, --slots, --rounds and --worlds must be at least 1")
     parts = set(args.parts) - ({"backends"} if args.no_backends else set())
+    if args.device != "cpu":
+        from smca.learning.stacked.device import resolve_device
+
+        try:
+            resolve_device(args.device)
+        except ValueError as error:
+            parser.error(f"--device {args.device}: {str(error).split(': ', 1)[-1]}")
     result: dict = {}
     if args.json is not None and args.json.is_file():  # keep the parts not measured now
         result = json.loads(args.json.read_text())
-    if parts & {"learners", "backends"}:
+    if parts & {"learners", "link", "estimate", "backends"}:
         result.update(_learners(args, parts))
     if "worlds" in parts:
         load = os.getloadavg()
@@ -498,7 +632,19 @@ def _learners(args: argparse.Namespace, parts: set[str]) -> dict:
                 print(f"{key}: {result['learners'][key]['speedup_median']:.2f}x", flush=True)
         paper = result["learners"]["madqrl/paper"]["speedup_median"]
         result["link_madqrl_learner_speedup"] = paper
+    if "link" in parts:
+        result["link"] = {}
+        for regime in ("late", "fresh"):
+            row = link_ratio("paper", args.seeds, args.link_slots, args.rounds, regime, args.device)
+            result["link"][regime] = row
+            print(f"link madqrl/paper {regime}: {row['speedup_median']:.2f}x", flush=True)
+        result["link_madqrl_speedup"] = result["link"]["late"]["speedup_median"]
         result["link_madqrl_target"] = TARGET_SPEEDUP
+    if "estimate" in parts:
+        estimate = link_paper_estimate(args.seeds)
+        result["link_paper_estimate"] = estimate
+        walls = {k: round(estimate[k]["wall_s_2_cores"]) for k in ("six_arms", "five_arms")}
+        print("link paper experiment, estimated wall s on 2 cores:", walls, flush=True)
     if "backends" in parts:
         result["backends_ms_per_step"] = backend_times([1, 5, 10, 30], [1, 32], repeats=5)
         for key, row in result["backends_ms_per_step"].items():

@@ -9,8 +9,9 @@ from benchmarks import seed_batch
 def test_the_learner_ratios_and_backend_table_are_reported(tmp_path):
     out = tmp_path / "seed_batch.json"
     result = seed_batch.main(
-        ["--parts", "learners", "--seeds", "2", "--slots", "2", "--rounds", "1"]
-        + ["--warmup", "2", "--json", str(out)]
+        ["--seeds", "2", "--slots", "2", "--rounds", "1", "--warmup", "2"]
+        + ["--parts", "learners", "link", "estimate", "--link-slots", "3"]
+        + ["--json", str(out)]
     )
     assert json.loads(out.read_text()) == json.loads(json.dumps(result))
     for key in ("madqrl/paper", "madqrl/tuned", "qlearning-compact/paper", "qlearning/tuned"):
@@ -20,6 +21,17 @@ def test_the_learner_ratios_and_backend_table_are_reported(tmp_path):
         result["link_madqrl_learner_speedup"]
         == result["learners"]["madqrl/paper"]["speedup_median"]
     )
+    for regime in ("late", "fresh"):
+        row = result["link"][regime]
+        assert row["seeds"] == 2 and row["slots"] == 3 and row["speedup_median"] > 0
+    assert result["link_madqrl_speedup"] == result["link"]["late"]["speedup_median"]
+    estimate = result["link_paper_estimate"]
+    assert set(estimate["cpu_s_per_seed_slot"]) == {
+        "madqrl", "qlearning", "qlearning-compact", "full-power", "random", "oracle"
+    }  # fmt: skip
+    five = estimate["five_arms"]
+    assert "oracle" not in five["arms"] and five["cpu_s"] < estimate["six_arms"]["cpu_s"]
+    assert five["wall_s_2_cores"] >= five["cpu_s"] / 2
     table = seed_batch.backend_times([2], [1], repeats=1)
     assert set(table["batch1_S2"]) == {
         "loop",
@@ -49,3 +61,16 @@ def test_the_worlds_ratio_joins_the_parts_already_written(tmp_path):
     assert written["learners"] == {"kept": 1}
     assert written["classic_worlds_speedup"] == result["classic_worlds"]["speedup_cpu_median"] > 0
     assert written["classic_worlds"]["worlds"] == 2
+
+
+def test_cuda_without_a_gpu_is_refused_before_anything_runs(tmp_path, capsys):
+    import pytest
+    import torch
+
+    if torch.cuda.is_available():
+        pytest.skip("this machine has a CUDA GPU")
+    out = tmp_path / "seed_batch.json"
+    with pytest.raises(SystemExit) as exited:
+        seed_batch.main(["--parts", "link", "--device", "cuda", "--json", str(out)])
+    assert exited.value.code == 2 and "no CUDA GPU" in capsys.readouterr().err
+    assert not out.exists()
