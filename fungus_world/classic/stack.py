@@ -323,16 +323,7 @@ class WorldStack(WindowCutting, RobotSteps):
         if ids.size:
             self._occupancy_flat[start[moved]] = placement.NO_ROBOT
             self._occupancy_flat[new] = self._local[ids]
-            local = new - self._offset[ids]
-            self._flat[ids] = local
-            row, col = np.divmod(local, self._width)
-            self._pos[ids, 0] = row - self._pad
-            self._pos[ids, 1] = col - self._pad
-        turned = moves != 0
-        if everyone:
-            np.copyto(self._heading, moves, where=turned)
-        else:
-            self._heading[living[turned]] = moves[turned]
+        self._settle(ids, new - self._offset[ids], moves, living, everyone)
         return moved, new
 
     def _priorities(self, active: list[FungusWorld]) -> np.ndarray:

@@ -10,8 +10,30 @@ from fungus_world.classic import placement
 
 
 class RobotSteps:
-    """Steps over arrays indexed by robot (``_energy``, ``_diseased``) and a flat padded
-    grid (``_cells_flat``), with ``table``, ``config``, ``n_robots`` and ``_recorder``."""
+    """Steps over arrays indexed by robot (``_energy``, ``_diseased``, ``_flat``, ``_pos``,
+    ``_heading``) and a flat padded grid (``_cells_flat``, ``_width`` wide, ``_pad``
+    around), with ``table``, ``config``, ``n_robots`` and ``_recorder``."""
+
+    def _settle(
+        self,
+        movers: np.ndarray,
+        cells: np.ndarray,
+        moves: np.ndarray,
+        living: np.ndarray,
+        everyone: bool,
+    ) -> None:
+        """Put the movers on their new flat ``cells`` of their own grid (position too) and
+        turn every living robot that chose a move to face it, moved or blocked."""
+        if movers.size:
+            self._flat[movers] = cells
+            row, col = np.divmod(cells, self._width)
+            self._pos[movers, 0] = row - self._pad
+            self._pos[movers, 1] = col - self._pad
+        turned = moves != 0
+        if everyone:
+            np.copyto(self._heading, moves, where=turned)
+        else:
+            self._heading[living[turned]] = moves[turned]
 
     def _consume(self, movers: np.ndarray, new: np.ndarray) -> np.ndarray:
         """Apply the effect of each entered cell and empty it; returns, per robot, the code

@@ -284,15 +284,7 @@ class FungusWorld(WorldPlacement, WorldPerception, RobotSteps):
             # Clear every old cell before filling the new ones, so a chain of followers works.
             self._occupancy_flat[start[moved]] = placement.NO_ROBOT
             self._occupancy_flat[new] = ids
-            self._flat[ids] = new
-            row, col = np.divmod(new, self._width)
-            self._pos[ids, 0] = row - self._pad
-            self._pos[ids, 1] = col - self._pad
-        turned = moves != 0
-        if everyone:
-            np.copyto(self._heading, moves, where=turned)
-        else:
-            self._heading[living[turned]] = moves[turned]
+        self._settle(ids, new, moves, living, everyone)
         return moved, new
 
     def _kill(self, died: np.ndarray) -> None:
