@@ -59,6 +59,52 @@ class WindowCutting:
             array.setflags(write=False)
         return windows, blocked, others
 
+    def _percepts_by_radius(
+        self, centres: np.ndarray, numbers: np.ndarray | None = None
+    ) -> list[tuple[PerceptBatch, np.ndarray]]:
+        """The living robots' percepts, one :class:`PerceptBatch` per radius in use, each
+        with its rows' robots: ``centres`` are every robot's flat padded cell, ``numbers``
+        what a batch's ``index`` names each robot by (default: its own index). Needs the
+        robot arrays of :class:`~fungus_world.classic.steps.RobotSteps` and ``_living``,
+        ``_radius``, ``_failed``, ``_recorder``, ``cycle``."""
+        living = self._living
+        everyone = living.size == self.n_robots
+        radii = self._radius if everyone else self._radius[living]
+        single = radii.size and radii.min() == radii.max()
+        used = [int(radii[0])] if single else np.unique(radii).tolist()
+        score, failed = self._recorder.score, self._failed
+        out = []
+        for radius in used:
+            robots = living if len(used) == 1 else living[radii == radius]
+            whole = everyone and len(used) == 1
+            windows, blocked, others = self._windows_at(
+                centres if whole else centres[robots], radius
+            )
+            if numbers is None:
+                index = robots
+            else:
+                index = numbers if whole else numbers[robots]
+            batch = PerceptBatch(
+                cycle=self.cycle,
+                index=index,
+                positions=self._pos.copy() if whole else self._pos[robots],
+                headings=self._heading.copy() if whole else self._heading[robots],
+                energy=self._energy.copy() if whole else self._energy[robots],
+                energy_cap=self._energy_cap if whole else self._energy_cap[robots],
+                diseased=self._diseased.copy() if whole else self._diseased[robots],
+                windows=windows,
+                blocked=blocked,
+                robots=others,
+                legend=self.table.legend,
+                radius=radius,
+                score=score.copy() if whole else score[robots],
+                extras=MappingProxyType(
+                    {"move_failed": failed.copy() if whole else failed[robots]}
+                ),
+            )
+            out.append((batch, robots))
+        return out
+
     def _window_views_of(self, radius: int) -> tuple[np.ndarray, np.ndarray]:
         """Read-only views of every window of ``radius`` in the cell and occupancy grids,
         indexed by the flat padded index of the window's top-left cell."""
@@ -98,38 +144,7 @@ class WorldPerception(WindowCutting):
     def percept_batches(self) -> list[PerceptBatch]:
         """The living robots' percepts as arrays over robots, one :class:`PerceptBatch` per
         radius in use: what :meth:`percepts` holds, for minds that decide in batch."""
-        living = self._living
-        everyone = living.size == self.n_robots
-        radii = self._radius if everyone else self._radius[living]
-        out = []
-        single = radii.size and radii.min() == radii.max()
-        used = [int(radii[0])] if single else np.unique(radii).tolist()
-        for radius in used:
-            robots = living if len(used) == 1 else living[radii == radius]
-            whole = everyone and len(used) == 1
-            centres = self._flat if whole else self._flat[robots]
-            windows, blocked, others = self._windows_at(centres, radius)
-            out.append(
-                PerceptBatch(
-                    cycle=self.cycle,
-                    index=robots,
-                    positions=self._pos.copy() if whole else self._pos[robots],
-                    headings=self._heading.copy() if whole else self._heading[robots],
-                    energy=self._energy.copy() if whole else self._energy[robots],
-                    energy_cap=self._energy_cap if whole else self._energy_cap[robots],
-                    diseased=self._diseased.copy() if whole else self._diseased[robots],
-                    windows=windows,
-                    blocked=blocked,
-                    robots=others,
-                    legend=self.table.legend,
-                    radius=radius,
-                    score=self._recorder.score.copy() if whole else self._recorder.score[robots],
-                    extras=MappingProxyType(
-                        {"move_failed": self._failed.copy() if whole else self._failed[robots]}
-                    ),
-                )
-            )
-        return out
+        return [batch for batch, _ in self._percepts_by_radius(self._flat)]
 
     def percepts(self) -> list[Percept]:
         """One percept per living robot, in robot order; ``extras`` holds ``robot`` (its

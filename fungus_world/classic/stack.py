@@ -20,7 +20,6 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from types import MappingProxyType
 
 import numpy as np
 
@@ -183,38 +182,7 @@ class WorldStack(WindowCutting, RobotSteps):
         every world, each with the stack's numbers of its rows' robots. A batch's
         ``index`` holds each row's robot number in its own world, as the world alone
         would hand it out (the worlds share one legend)."""
-        living, n = self._living, self.n_robots
-        everyone = living.size == n
-        radii = self._radius if everyone else self._radius[living]
-        single = radii.size and radii.min() == radii.max()
-        used = [int(radii[0])] if single else np.unique(radii).tolist()
-        score, failed = self._recorder.score, self._failed
-        out = []
-        for radius in used:
-            robots = living if len(used) == 1 else living[radii == radius]
-            whole = everyone and len(used) == 1
-            centres = self._flat + self._offset if whole else (self._flat + self._offset)[robots]
-            windows, blocked, others = self._windows_at(centres, radius)
-            batch = PerceptBatch(
-                cycle=self.cycle,
-                index=self._local if whole else self._local[robots],
-                positions=self._pos.copy() if whole else self._pos[robots],
-                headings=self._heading.copy() if whole else self._heading[robots],
-                energy=self._energy.copy() if whole else self._energy[robots],
-                energy_cap=self._energy_cap if whole else self._energy_cap[robots],
-                diseased=self._diseased.copy() if whole else self._diseased[robots],
-                windows=windows,
-                blocked=blocked,
-                robots=others,
-                legend=self.table.legend,
-                radius=radius,
-                score=score.copy() if whole else score[robots],
-                extras=MappingProxyType(
-                    {"move_failed": failed.copy() if whole else failed[robots]}
-                ),
-            )
-            out.append((batch, robots))
-        return out
+        return self._percepts_by_radius(self._flat + self._offset, self._local)
 
     # -- one cycle --------------------------------------------------------------------
 
