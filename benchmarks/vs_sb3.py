@@ -30,6 +30,10 @@ LR = 0.01
 SYNC = 1
 
 
+SB3_TARGET = 3.0
+"""MADQRL's training slots/s over SB3 DQN's on the same network, the figure to reach."""
+
+
 def _madqrl(slots: int, seed: int, compute: str = "matmul") -> float:
     import torch
 
@@ -178,7 +182,7 @@ def main(argv: Sequence[str] | None = None) -> dict[str, float]:
     console = Console()
     console.print(table)
     console.print(
-        f"MADQRL / SB3 = {result['madqrl_over_sb3']:.2f} (target >= 1.5); with the nn "
+        f"MADQRL / SB3 = {result['madqrl_over_sb3']:.2f} (target >= {SB3_TARGET:g}); with the nn "
         f"modules and autograd: {result['madqrl_modules_over_sb3']:.2f}"
     )
     if args.json:
