@@ -29,7 +29,6 @@ from fungus_world.classic.perception import WindowCutting
 from fungus_world.classic.steps import RobotSteps
 from fungus_world.classic.world import FungusWorld, StepResult
 from smca.batch import PerceptBatch
-from smca.core.action import MOVES
 
 _ROBOT_ARRAYS = (
     "_pos",
@@ -193,14 +192,7 @@ class WorldStack(WindowCutting, RobotSteps):
         if self.done:
             raise RuntimeError("every world of the stack is done")
         n, k = self.n_robots, self.robots_per_world
-        moves = np.asarray(moves, dtype=np.int64)
-        cost = np.zeros(n) if decision_cost is None else np.asarray(decision_cost, dtype=float)
-        if moves.shape != (n,) or cost.shape != (n,):
-            raise ValueError(f"moves and decision_cost need shape ({n},)")
-        if moves.view(np.uint64).max() >= len(MOVES):
-            raise ValueError("move codes must lie in 0..8")
-        if not (cost.min() >= 0.0 and cost.max() < np.inf):
-            raise ValueError("decision costs must be finite and >= 0")
+        moves, cost = self._step_inputs(moves, decision_cost, np.zeros(n))
 
         stepped = self._active.copy()
         active = [self.worlds[w] for w in stepped.nonzero()[0].tolist()]

@@ -7,12 +7,30 @@ from __future__ import annotations
 import numpy as np
 
 from fungus_world.classic import placement
+from smca.core.action import MOVES
 
 
 class RobotSteps:
     """Steps over arrays indexed by robot (``_energy``, ``_diseased``, ``_flat``, ``_pos``,
     ``_heading``) and a flat padded grid (``_cells_flat``, ``_width`` wide, ``_pad``
     around), with ``table``, ``config``, ``n_robots`` and ``_recorder``."""
+
+    def _step_inputs(
+        self, moves: np.ndarray, decision_cost: np.ndarray | None, no_cost: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """A step's move codes and decision costs as arrays over the robots, checked
+        (``no_cost``: the zeros to use when no cost is given)."""
+        n = self.n_robots
+        moves = np.asarray(moves, dtype=np.int64)
+        cost = no_cost if decision_cost is None else np.asarray(decision_cost, dtype=float)
+        if moves.shape != (n,) or cost.shape != (n,):
+            raise ValueError(f"moves and decision_cost need shape ({n},)")
+        # As unsigned, a negative code is huge: one reduction checks both ends.
+        if moves.view(np.uint64).max() >= len(MOVES):
+            raise ValueError("move codes must lie in 0..8")
+        if not (cost.min() >= 0.0 and cost.max() < np.inf):  # NaN fails the first test
+            raise ValueError("decision costs must be finite and >= 0")
+        return moves, cost
 
     def _settle(
         self,

@@ -195,15 +195,7 @@ class FungusWorld(WorldPlacement, WorldPerception, RobotSteps):
         if self.done:
             raise RuntimeError("the run is over (all robots dead or max_cycles reached)")
         k = self.n_robots
-        moves = np.asarray(moves, dtype=np.int64)
-        cost = self._no_cost if decision_cost is None else np.asarray(decision_cost, dtype=float)
-        if moves.shape != (k,) or cost.shape != (k,):
-            raise ValueError(f"moves and decision_cost need shape ({k},)")
-        # As unsigned, a negative code is huge: one reduction checks both ends.
-        if moves.view(np.uint64).max() >= len(MOVES):
-            raise ValueError("move codes must lie in 0..8")
-        if not (cost.min() >= 0.0 and cost.max() < np.inf):  # NaN fails the first test
-            raise ValueError("decision costs must be finite and >= 0")
+        moves, cost = self._step_inputs(moves, decision_cost, self._no_cost)
 
         cfg = self.config
         living = self._living
