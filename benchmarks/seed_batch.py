@@ -444,17 +444,24 @@ def worlds_round(side: str, size: int, robots: int, worlds: int, mind: str, seed
     runs as ``benchmarks.vs_mesa`` clocks a whole run (compiling the batch plan, every
     cycle, telling the minds, the metrics); ``*_building`` add building the worlds and
     the minds, which batching does not share. Robot-cycles are the sum of the robots'
-    lives (the default rules revive no one). One world of another seed runs first,
-    unclocked, as a sweep's worker has run others before: imports and first compiles
-    are a process's, not a batch's."""
+    lives (the default rules revive no one). Worlds of other seeds run first, unclocked,
+    both ways (two as one batch, one alone) whichever side this is, as a sweep's worker
+    has run others before: imports and first compiles (numpy loads ``numpy.ma`` on a
+    first ``np.unique``, say) are a process's, not a batch's."""
     from fungus_world.classic import FungusWorld, WorldConfig, WorldsSimulation
     from fungus_world.classic.worlds import mind_seeds
     from fungus_world.hosting import run_minds
     from smca.minds import build_mind
 
     config = WorldConfig.scaled(size, robots)
-    warm = FungusWorld(config, seed=10**6 + seed)  # imports and first compiles: a worker's
-    run_minds(warm, [build_mind(mind, seed=m) for m in mind_seeds(10**6 + seed, robots)])
+    warm = [10**6 + 3 * seed + j for j in range(3)]  # imports and first compiles: a worker's
+    warm_minds = [[build_mind(mind, seed=m) for m in mind_seeds(s, robots)] for s in warm]
+    simulation = WorldsSimulation(
+        [FungusWorld(config, seed=s) for s in warm[:2]], warm_minds[:2], record=False
+    )
+    simulation.run(None)
+    simulation.end()
+    run_minds(FungusWorld(config, seed=warm[2]), warm_minds[2])
     seeds = [seed * 100 + j for j in range(worlds)]
     wall0, cpu0 = perf_counter(), process_time()
     stack = [FungusWorld(config, seed=s) for s in seeds]

@@ -13,6 +13,10 @@ import numpy as np
 EMPTY_CODE = 0
 NO_ROBOT = -1
 
+SpawnDraw = tuple[np.ndarray, np.ndarray]
+"""Items drawn to respawn: their codes (n,) and each one's tries (n, attempts), flat
+cells of the unpadded grid."""
+
 
 def free_cells(cells: np.ndarray, occupancy: np.ndarray) -> np.ndarray:
     """Flat indices of every empty cell without a robot (a full-grid scan)."""
@@ -40,22 +44,6 @@ def sample_free_cells(
         return np.empty((0, 2), dtype=np.int64), np.empty(0, dtype=np.int64)
     rows, cols = cells.shape
     tries = rng.integers(0, rows * cols, size=(n, attempts))
-    return _first_free_tries(tries, cells, occupancy)
-
-
-def sample_free_among(
-    rng: np.random.Generator,
-    cells: np.ndarray,
-    occupancy: np.ndarray,
-    candidates: np.ndarray,
-    n: int,
-    attempts: int,
-) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`sample_free_cells` with the tries drawn from ``candidates`` (flat indices
-    of ``cells``) instead of the whole grid: respawning inside patches."""
-    if n <= 0 or candidates.size == 0:
-        return np.empty((0, 2), dtype=np.int64), np.empty(0, dtype=np.int64)
-    tries = candidates[rng.integers(0, candidates.size, size=(n, attempts))]
     return _first_free_tries(tries, cells, occupancy)
 
 
@@ -188,36 +176,44 @@ class WorldPlacement:
     def _respawn_items(self) -> None:
         """New items of each respawning kind: a Poisson count, placed by rejection
         (inside the patches for clustered kinds)."""
+        for drawn in self._respawn_draws():
+            if drawn is None:
+                continue
+            codes, tries = drawn
+            where, items = _first_free_tries(tries, self._cells_in, self._occupancy_in)
+            codes = codes[items]
+            self._cells_in[where[:, 0], where[:, 1]] = codes
+            self._recorder.respawned(codes)
+
+    def _respawn_draws(self) -> tuple[SpawnDraw | None, SpawnDraw | None]:
+        """This cycle's new items as drawn from the world's generator, before any is
+        placed: the clustered kinds' (tries inside the patches), then the others'; each
+        ``(codes, tries)`` with (n, attempts) tries as flat cells of the unpadded grid,
+        or ``None`` for no items. The draws do not depend on the grid, so a caller may
+        draw first and place later (:class:`~fungus_world.classic.stack.WorldStack`
+        places every world's at once), as long as the clustered ones go down first."""
         if self._spawning.size == 0:
-            return
+            return None, None
         # One scalar draw per kind: the numbers an array draw makes, at a fifth of its cost.
-        poisson = self._rng.poisson
+        rng = self._rng
+        poisson = rng.poisson
         counts = [poisson(rate) for rate in self._spawn_rates]
-        total = sum(counts)
-        if total == 0:
-            return
+        if sum(counts) == 0:
+            return None, None
         codes = np.repeat(self._spawning, counts)
+        attempts = self.config.respawn_attempts
+        clustered = None
         if self._patch.size:
             patched = self._patched[codes]
-            self._spawn(codes[patched], self._patch)
+            inside = codes[patched]
+            if inside.size:
+                cells = self._patch[rng.integers(0, self._patch.size, size=(inside.size, attempts))]
+                clustered = (inside, cells)
             codes = codes[~patched]
-        self._spawn(codes)
-
-    def _spawn(self, codes: np.ndarray, among: np.ndarray | None = None) -> None:
         if codes.size == 0:
-            return
-        attempts = self.config.respawn_attempts
-        if among is None:
-            where, items = sample_free_cells(
-                self._rng, self._cells_in, self._occupancy_in, codes.size, attempts
-            )
-        else:
-            where, items = sample_free_among(
-                self._rng, self._cells_in, self._occupancy_in, among, codes.size, attempts
-            )
-        codes = codes[items]
-        self._cells_in[where[:, 0], where[:, 1]] = codes
-        self._recorder.respawned(codes)
+            return clustered, None
+        rows, cols = self.config.shape
+        return clustered, (codes, rng.integers(0, rows * cols, size=(codes.size, attempts)))
 
     def _revive(self) -> None:
         """Dead robots come back with start energy at random free cells (when found)."""

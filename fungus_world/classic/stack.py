@@ -117,7 +117,8 @@ class WorldStack(WindowCutting, RobotSteps):
         robots = np.arange(n)
         self._world_of = robots // k
         self._local = _read_only(robots % k)
-        self._offset = self._world_of * cells[0].size
+        self._grid_size = cells[0].size
+        self._offset = self._world_of * self._grid_size
         """Each robot's world's first cell in the flat grids."""
         self._rank_offset = self._world_of * k
         for name in _ROBOT_ARRAYS:
@@ -211,14 +212,15 @@ class WorldStack(WindowCutting, RobotSteps):
         died = self._burn(tried, cost, living, everyone, was_alive)
         if np.count_nonzero(died):
             self._kill(died)
-        revived = False
-        for world in active:
-            world._respawn_items()
-            if self.config.respawn_dead and world._living.size < k:
-                world._revive()
-                revived = True
-        if revived:
-            self._living = self._alive.nonzero()[0]
+        self._respawn(stepped.nonzero()[0].tolist(), active)
+        if self.config.respawn_dead:
+            revived = False
+            for world in active:
+                if world._living.size < k:
+                    world._revive()
+                    revived = True
+            if revived:
+                self._living = self._alive.nonzero()[0]
 
         moved = np.zeros(n, dtype=bool)
         moved[movers] = True
@@ -285,6 +287,46 @@ class WorldStack(WindowCutting, RobotSteps):
             self._occupancy_flat[new] = self._local[ids]
         self._settle(ids, new - self._offset[ids], moves, living, everyone)
         return moved, new
+
+    def _respawn(self, indices: list[int], active: list[FungusWorld]) -> None:
+        """The stepped worlds' new items: each world draws its own from its generator as
+        it does alone, and every world's are placed at once, the clustered kinds first
+        and then the others (the order a world alone places them in)."""
+        draws = [world._respawn_draws() for world in active]
+        for which in (0, 1):
+            parts = [(w, drawn[which]) for w, drawn in zip(indices, draws, strict=True)]
+            parts = [(w, part) for w, part in parts if part is not None]
+            if parts:
+                self._place_items(parts)
+
+    def _place_items(self, parts: list[tuple[int, placement.SpawnDraw]]) -> None:
+        """Place drawn items of several worlds (``(world, (codes, tries))``), each on its
+        first free try, the first item at a cell keeping it (as
+        ``placement._first_free_tries`` does for one world), and add each world's placed
+        value to its metrics."""
+        sizes = [codes.size for _, (codes, _) in parts]
+        if len(parts) == 1:
+            codes, tries = parts[0][1]
+        else:
+            codes = np.concatenate([codes for _, (codes, _) in parts])
+            tries = np.concatenate([tries for _, (_, tries) in parts])
+        pad, width = self._pad, self._width
+        first_cell = np.repeat([w * self._grid_size + pad * width + pad for w, _ in parts], sizes)
+        row, col = np.divmod(tries, self.config.cols)
+        flat = row * width + col + first_cell[:, None]
+        free = (self._cells_flat[flat] == placement.EMPTY_CODE) & (
+            self._occupancy_flat[flat] == placement.NO_ROBOT
+        )
+        items = free.any(axis=1).nonzero()[0]
+        picked = flat[items, free[items].argmax(axis=1)]
+        first = placement._first_of_each(picked)  # cells of two worlds never coincide
+        placed = codes[items[first]]
+        self._cells_flat[picked[first]] = placed
+        ends = np.searchsorted(items[first], np.cumsum(sizes)).tolist()
+        start = 0
+        for (w, _), end in zip(parts, ends, strict=True):
+            self.worlds[w]._recorder.respawned(placed[start:end])
+            start = end
 
     def _priorities(self, active: list[FungusWorld]) -> np.ndarray:
         """Each stepped world's movement priorities, drawn from its own generator as it

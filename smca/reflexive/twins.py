@@ -142,7 +142,9 @@ class WindowBits:
         if self._all_at_once:
             missing = (~self._built).nonzero()[0]
         else:
-            missing = np.unique(index[~self._built[index]])
+            wanted = np.zeros(self._built.size, dtype=bool)  # sorted and distinct, as
+            wanted[index[~self._built[index]]] = True  # np.unique, at a few codes' cost
+            missing = wanted.nonzero()[0]
         if missing.size * self._codes.size <= _SMALL:
             wanted = (missing - 1).astype(self._codes.dtype)[:, None, None, None]
             self._table[missing] = _pack(self._codes[None] == wanted)
