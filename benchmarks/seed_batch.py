@@ -71,7 +71,7 @@ import numpy as np
 TARGET_SPEEDUP = 5.0
 WORLDS_TARGET = 3.0
 LADDER_MAP_TARGET_S = 600.0
-PARTS = ("learners", "link", "estimate", "backends", "worlds")
+PARTS = ("learners", "link", "estimate", "backends", "worlds", "sizes")
 
 
 def _observations(slots: int, seeds: int, seed: int = 0) -> np.ndarray:
@@ -528,6 +528,90 @@ def worlds_ratio(size: int, robots: int, worlds: int, mind: str, rounds: int) ->
     }
 
 
+# --- seed batch sizes ---------------------------------------------------------------
+
+SIZES_CONDITIONS = ("default", "patchy")
+"""The ladder map's conditions the batch sizes are timed on: its default world and one
+whose kinds grow in patches (the other respawn path)."""
+
+
+def batch_size_round(size: int, seeds: int, train_episodes: int) -> dict:
+    """One batch size, in this process: the ladder map's runs of every mind in
+    :data:`SIZES_CONDITIONS` on ``seeds`` seeds of the map's development root, its
+    lives cut to ``train_episodes`` training lives, run in seed batches of ``size`` as a
+    sweep's worker runs them (1: ``run_one`` each). CPU seconds per world-run (a life
+    of one robot in its world: ``train_episodes + 1`` per run of a mind that learns, 1
+    otherwise) and a digest of the results, which must not depend on the size."""
+    import hashlib
+
+    from smca_experiments.executors import seed_batches
+    from smca_experiments.ladder import BATCH_FUNCTION, run_one, run_seeds
+    from smca_experiments.ladder_map import load_grid, map_specs
+    from smca_experiments.specs import canonical_json
+
+    from smca.minds import LADDER, build_mind, learns
+
+    grid = load_grid()
+    grid = grid.model_copy(
+        update={"conditions": tuple(c for c in grid.conditions if c.name in SIZES_CONDITIONS)}
+    )
+    run_size = grid.full.model_copy(update={"seeds": seeds, "train_episodes": train_episodes})
+    specs = map_specs(grid, run_size, LADDER, grid.root_seed)
+    warm = map_specs(grid, grid.quick, LADDER, grid.root_seed + 1)  # imports, first compiles
+    run_seeds(warm[:2])
+    run_one(warm[0])
+    if size == 1:
+        tasks = [(spec,) for spec in specs]
+    else:
+        tasks = [task.specs for task in seed_batches(BATCH_FUNCTION, specs, size)]
+    results: dict[str, object] = {}
+    begin = process_time()
+    for task in tasks:
+        done = [run_one(task[0])] if size == 1 else run_seeds(task)
+        results.update((spec.key, result) for spec, result in zip(task, done, strict=True))
+    cpu = process_time() - begin
+    learning = {name: learns(build_mind(name)) for name in LADDER}
+    lives = sum(train_episodes + 1 if learning[s.config["mind"]] else 1 for s in specs)
+    ordered = [results[spec.key] for spec in specs]
+    return {
+        "seed_batch": size,
+        "runs": len(specs),
+        "world_runs": lives,
+        "cpu_s": cpu,
+        "cpu_ms_per_world_run": cpu / lives * 1e3,
+        "results_digest": hashlib.sha256(canonical_json(ordered).encode()).hexdigest(),
+    }
+
+
+def batch_sizes(sizes: list[int], seeds: int, train_episodes: int, rounds: int) -> dict:
+    """:func:`batch_size_round` for each size, each in a fresh process, the sizes in
+    turn ascending then descending over ``rounds`` rounds; the median per size."""
+    measured: dict[int, list[dict]] = {size: [] for size in sizes}
+    for r in range(rounds):
+        for size in sizes if r % 2 == 0 else sizes[::-1]:
+            command = [sys.executable, "-m", "benchmarks.seed_batch", "--one-size"]
+            command += [str(size), str(seeds), str(train_episodes)]
+            done = subprocess.run(command, capture_output=True, text=True, check=False)
+            if done.returncode != 0:
+                raise RuntimeError(f"seed batch {size} failed:\n{done.stderr.strip()[-2000:]}")
+            measured[size].append(json.loads(done.stdout.strip().splitlines()[-1]))
+    digests = {row["results_digest"] for rows in measured.values() for row in rows}
+    if len(digests) != 1:
+        raise RuntimeError("seed batches of different sizes gave different results")
+    return {
+        "conditions": list(SIZES_CONDITIONS),
+        "seeds": seeds,
+        "train_episodes": train_episodes,
+        "rounds": rounds,
+        "results_equal_across_sizes": True,
+        "cpu_ms_per_world_run_median": {
+            str(size): statistics.median(row["cpu_ms_per_world_run"] for row in rows)
+            for size, rows in measured.items()
+        },
+        "rounds_measured": {str(size): rows for size, rows in measured.items()},
+    }
+
+
 def ladder_map_wall(seeds: int, seed_batch: int, workers: int) -> dict:
     """Wall-clock seconds of the ladder map at ``seeds`` seeds into a scratch folder."""
     with tempfile.TemporaryDirectory(prefix="ladder_map_bench_") as scratch:
@@ -578,8 +662,17 @@ def main(argv: list[str] | None = None) -> dict:
         help="where the link part's batched networks run (cuda: its wall seconds)",
     )
     parser.add_argument("--json", type=Path, default=None)
+    parser.add_argument(
+        "--sizes", type=int, nargs="+", default=[1, 5, 10, 20, 30], help="seed batches timed"
+    )
+    parser.add_argument("--size-seeds", type=int, default=30, help="seeds of the sizes part")
+    parser.add_argument("--size-train", type=int, default=2, help="training lives per run there")
     parser.add_argument("--one-worlds", nargs=6, metavar="ARG", help=argparse.SUPPRESS)
+    parser.add_argument("--one-size", nargs=3, type=int, metavar="ARG", help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
+    if args.one_size:  # a child process: one seed batch size, as JSON on stdout
+        print(json.dumps(batch_size_round(*args.one_size)))
+        return {}
     if args.one_worlds:  # a child process: one side of one round, as JSON on stdout
         side, size, robots, worlds, mind, seed = args.one_worlds
         print(json.dumps(worlds_round(side, int(size), int(robots), int(worlds), mind, int(seed))))
@@ -607,6 +700,12 @@ def main(argv: list[str] | None = None) -> dict:
         result["classic_worlds_speedup"] = worlds["speedup_cpu_median"]
         result["classic_worlds_target"] = WORLDS_TARGET
         print(f"classic worlds: {worlds['speedup_cpu_median']:.2f}x (CPU)", flush=True)
+    if "sizes" in parts:
+        load = os.getloadavg()
+        sizes = batch_sizes(args.sizes, args.size_seeds, args.size_train, args.rounds)
+        sizes["load_before"], sizes["load_after"] = load, os.getloadavg()
+        result["seed_batch_sizes"] = sizes
+        print("CPU ms per world-run by seed batch:", sizes["cpu_ms_per_world_run_median"])
     if args.ladder_map:
         result["ladder_map"] = ladder_map_wall(args.seeds, 10, 2)
         print(f"ladder map: {result['ladder_map']['wall_s']:.0f} s wall", flush=True)
