@@ -332,6 +332,8 @@ class WorldStack(WindowCutting, RobotSteps):
         """Each stepped world's movement priorities, drawn from its own generator as it
         draws them alone, made distinct across worlds (a contest is always inside one)."""
         k = self.robots_per_world
+        if k == 1:  # a robot alone in its world meets no one, and permutation(1) draws nothing
+            return self._rank_offset
         drawn = [world._rng.permutation(k) for world in active]
         if len(active) == len(self.worlds):
             priority = np.concatenate(drawn)
