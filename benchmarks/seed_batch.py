@@ -38,15 +38,24 @@ calls one after the other; each side's clock holds everything a user waits for
 runs in a fresh process and the sides take turns; the ratio is the loop's CPU seconds
 over the batch's for the same worlds, median over rounds.
 
+Seed batch sizes (``sizes``): CPU milliseconds per world-run (one robot's life in its
+world) of the ladder map's runs of all six minds in two of its conditions, on 30 seeds of
+its development root with two training lives a run, in seed batches of K = 1, 5, 10, 20,
+30 (``--sizes``), each K in a fresh process; the results must be the same at every K.
+What the ``--seed-batch`` default of ``smca experiment ladder`` and ``ladder-map`` is
+chosen from.
+
 The ladder map (``--ladder-map``): ``smca experiment ladder-map --seeds 30 --seed-batch
-10 --workers 2`` into a scratch folder, its wall-clock seconds and the sum of its runs'
+K --workers 2`` (K: ``--seed-batch``, default the sweeps' own) into a scratch folder, its
+wall-clock seconds, the CPU seconds of it and its workers, and the sum of its runs'
 seconds (the machine's load beside them).
 
 ``--json FILE`` writes the parts measured into FILE and keeps the parts already there
 that were not measured this time (``--parts`` names them).
 
-    python -m benchmarks.seed_batch [--parts learners link estimate backends worlds] [--seeds 30]
-        [--slots 40] [--link-slots 40] [--rounds 3] [--worlds 10] [--ladder-map] [--json FILE]
+    python -m benchmarks.seed_batch [--parts learners link estimate backends worlds sizes]
+        [--seeds 30] [--slots 40] [--link-slots 40] [--rounds 3] [--worlds 10]
+        [--sizes 1 5 10 20 30] [--ladder-map] [--seed-batch K] [--json FILE]
 """
 
 from __future__ import annotations
@@ -72,6 +81,8 @@ TARGET_SPEEDUP = 5.0
 WORLDS_TARGET = 3.0
 LADDER_MAP_TARGET_S = 600.0
 PARTS = ("learners", "link", "estimate", "backends", "worlds", "sizes")
+DEFAULT_PARTS = PARTS[:-1]
+"""What a plain run measures: the seed batch sizes take minutes of their own."""
 
 
 def _observations(slots: int, seeds: int, seed: int = 0) -> np.ndarray:
@@ -612,24 +623,40 @@ def batch_sizes(sizes: list[int], seeds: int, train_episodes: int, rounds: int) 
     }
 
 
-def ladder_map_wall(seeds: int, seed_batch: int, workers: int) -> dict:
-    """Wall-clock seconds of the ladder map at ``seeds`` seeds into a scratch folder."""
+def ladder_map_wall(seeds: int, seed_batch: int | None, workers: int) -> dict:
+    """Wall-clock seconds of the ladder map at ``seeds`` seeds (the grid's development
+    root) into a scratch folder, and the CPU seconds of the command and its workers
+    (``getrusage`` of this process's children, user and system)."""
+    import resource
+
+    def children_cpu() -> float:
+        usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+        return usage.ru_utime + usage.ru_stime
+
+    if seed_batch is None:
+        from smca_experiments.specs import SEED_BATCH
+
+        seed_batch = SEED_BATCH
     with tempfile.TemporaryDirectory(prefix="ladder_map_bench_") as scratch:
         out = Path(scratch) / "map"
         command = [sys.executable, "-m", "smca", "experiment", "ladder-map", "--seeds",
                    str(seeds), "--seed-batch", str(seed_batch), "--workers", str(workers),
                    "--out", str(out)]  # fmt: skip
-        load_before, wall = os.getloadavg(), perf_counter()
+        load_before, cpu, wall = os.getloadavg(), children_cpu(), perf_counter()
         done = subprocess.run(command, capture_output=True, text=True, check=False)
-        wall = perf_counter() - wall
+        wall, cpu = perf_counter() - wall, children_cpu() - cpu
         if done.returncode != 0:
             raise RuntimeError(f"the ladder map failed:\n{done.stderr.strip()[-2000:]}")
         summary = json.loads((out / "ladder_map.json").read_text())
+        runs = len((out / "ladder_map_runs.jsonl").read_text().splitlines())
     return {
         "seeds": seeds,
         "seed_batch": seed_batch,
         "workers": workers,
+        "runs": runs,
         "wall_s": wall,
+        "cpu_s": cpu,
+        "share_of_cores": cpu / wall / workers,
         "sum_of_run_seconds": summary["sum_of_run_seconds"],
         "target_wall_s": LADDER_MAP_TARGET_S,
         "load_before": load_before,
@@ -640,7 +667,7 @@ def ladder_map_wall(seeds: int, seed_batch: int, workers: int) -> dict:
 def main(argv: list[str] | None = None) -> dict:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument(
-        "--parts", nargs="+", choices=PARTS, default=list(PARTS), help="what to measure"
+        "--parts", nargs="+", choices=PARTS, default=list(DEFAULT_PARTS), help="what to measure"
     )
     parser.add_argument("--seeds", type=int, default=30)
     parser.add_argument("--slots", type=int, default=40, help="timed slots per round")
@@ -662,6 +689,9 @@ def main(argv: list[str] | None = None) -> dict:
         help="where the link part's batched networks run (cuda: its wall seconds)",
     )
     parser.add_argument("--json", type=Path, default=None)
+    parser.add_argument(
+        "--seed-batch", type=int, default=None, help="the ladder map's (default: its own)"
+    )
     parser.add_argument(
         "--sizes", type=int, nargs="+", default=[1, 5, 10, 20, 30], help="seed batches timed"
     )
@@ -707,7 +737,7 @@ def main(argv: list[str] | None = None) -> dict:
         result["seed_batch_sizes"] = sizes
         print("CPU ms per world-run by seed batch:", sizes["cpu_ms_per_world_run_median"])
     if args.ladder_map:
-        result["ladder_map"] = ladder_map_wall(args.seeds, 10, 2)
+        result["ladder_map"] = ladder_map_wall(args.seeds, args.seed_batch, 2)
         print(f"ladder map: {result['ladder_map']['wall_s']:.0f} s wall", flush=True)
     if args.json is not None:
         args.json.write_text(json.dumps(result, indent=2) + "\n")

@@ -63,6 +63,15 @@ def test_the_worlds_ratio_joins_the_parts_already_written(tmp_path):
     assert written["classic_worlds"]["worlds"] == 2
 
 
+def test_seed_batch_sizes_give_the_same_ladder_map_results():
+    one = seed_batch.batch_size_round(1, 2, 0)
+    two = seed_batch.batch_size_round(2, 2, 0)
+    assert one["results_digest"] == two["results_digest"]
+    assert one["runs"] == two["runs"] == 2 * 6 * len(seed_batch.SIZES_CONDITIONS)
+    assert one["world_runs"] == one["runs"]  # no training lives
+    assert one["cpu_ms_per_world_run"] > 0 and two["seed_batch"] == 2
+
+
 def test_cuda_without_a_gpu_is_refused_before_anything_runs(tmp_path, capsys):
     import pytest
     import torch
