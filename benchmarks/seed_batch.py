@@ -609,6 +609,13 @@ def batch_sizes(sizes: list[int], seeds: int, train_episodes: int, rounds: int) 
     digests = {row["results_digest"] for rows in measured.values() for row in rows}
     if len(digests) != 1:
         raise RuntimeError("seed batches of different sizes gave different results")
+    base = sizes[0]
+    by_round = {  # each size against the first in the same round: the load drifts between
+        str(size): [
+            row["cpu_s"] / first["cpu_s"] for row, first in zip(rows, measured[base], strict=True)
+        ]
+        for size, rows in measured.items()
+    }
     return {
         "conditions": list(SIZES_CONDITIONS),
         "seeds": seeds,
@@ -619,6 +626,8 @@ def batch_sizes(sizes: list[int], seeds: int, train_episodes: int, rounds: int) 
             str(size): statistics.median(row["cpu_ms_per_world_run"] for row in rows)
             for size, rows in measured.items()
         },
+        f"cpu_against_{base}_by_round": by_round,
+        f"cpu_against_{base}_median": {k: statistics.median(v) for k, v in by_round.items()},
         "rounds_measured": {str(size): rows for size, rows in measured.items()},
     }
 

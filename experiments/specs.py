@@ -16,9 +16,15 @@ from typing import Any
 import numpy as np
 
 SEED_BATCH = 10
-"""Seeds of one config that a sweep of the classic world runs as one batch by default
-(``--seed-batch``), chosen from the ladder's timings (EXPERIMENTS.md, "Seeds as one
-batch")."""
+"""Seeds of one config that a sweep runs as one batch by default (``--seed-batch``).
+Chosen for the classic world's sweeps (``ladder``, ``ladder-map``) from the CPU per
+world-run of the ladder map's runs at 1, 5, 10, 20 and 30 seeds a batch
+(``python -m benchmarks.seed_batch --parts sizes``; benchmarks/results/seed_batch.json,
+``seed_batch_sizes``): 10, 20 and 30 cost 0.83, 0.79 and 0.84 of one seed at a time
+(medians of 3 rounds, within each other's spread), 5 costs as much as 1. 10 is the
+smallest on that level; it leaves the ladder's 6 minds x 30 seeds 18 tasks for the
+workers to share (30 would leave 6) and an interrupted batch loses at most 10 runs. The
+link's paper sweep and the confirmation runs take the same default."""
 
 
 def canonical_json(value: Any) -> str:

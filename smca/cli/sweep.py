@@ -20,19 +20,27 @@ def add_sweep_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--workers", type=positive_int, help="worker processes (default: CPUs)")
 
 
+CLASSIC_SEED_BATCH = "seeds of one mind run as one batch of worlds"
+CLASSIC_SEED_BATCH_NOTE = (
+    ", measured: the smallest batch at which the ladder map's CPU per run levels off, "
+    "about 0.8 of one seed at a time"
+)
+
+
 def add_seed_batch_argument(
-    parser: argparse.ArgumentParser, what: str = "seeds of one mind run as one batch of worlds"
+    parser: argparse.ArgumentParser, what: str = CLASSIC_SEED_BATCH
 ) -> None:
     """``--seed-batch K``, for the sweeps whose runs batch seeds (``what`` says how)."""
     from smca_experiments.specs import SEED_BATCH
 
+    note = CLASSIC_SEED_BATCH_NOTE if what == CLASSIC_SEED_BATCH else ""
     parser.add_argument(
         "--seed-batch",
         type=positive_int,
         default=SEED_BATCH,
         metavar="K",
-        help=f"{what} (default {SEED_BATCH}; 1: one at a time); the records are the same "
-        "either way, so a sweep resumes under any K",
+        help=f"{what} (default {SEED_BATCH}{note}; 1: one at a time); the records are the "
+        "same either way, so a sweep resumes under any K",
     )
 
 
