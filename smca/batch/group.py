@@ -11,7 +11,7 @@ from smca.batch.contract import BatchKernel, Slot
 from smca.batch.members import Members
 from smca.batch.percepts import PerceptBatch
 from smca.batch.plan import compile_plan
-from smca.batch.rows import RowAsker
+from smca.batch.rows import RowAsker, collector_paused
 from smca.batch.state import BatchState
 from smca.core.action import Action
 from smca.core.mind import Mind
@@ -105,7 +105,8 @@ class MindGroup:
             return self._decide(state, slots, slots_of_runs, None)
         asker = RowAsker(self.members, self.plan, state, slots)
         try:
-            return self._decide(state, slots, slots_of_runs, asker)
+            with collector_paused():
+                return self._decide(state, slots, slots_of_runs, asker)
         finally:
             if self.members.dirty:
                 self.update(self.members.dirty)

@@ -3,7 +3,9 @@ position, its state and its generator."""
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from types import FunctionType
+from typing import Any
 
 import numpy as np
 
@@ -22,6 +24,7 @@ class Members:
         """Per member, its agents by position."""
         self.order = np.arange(len(self.minds))
         self._columns: dict[int, list[Agent]] = {}
+        self._proposers: dict[int, Callable[..., Any] | None] = {}
         self.dirty: set[int] = set()
         """Members whose agents' parameters a proposal changed during a decision."""
         self.refresh()
@@ -33,6 +36,9 @@ class Members:
         """Read every member's state and generator again (a hook may have reset a mind)."""
         self.states: list[MindState] = [mind.state for mind in self.minds]
         self.generators = Generators([state.rng for state in self.states])
+        self.plain = all(type(state) is MindState for state in self.states)
+        """Whether every member's state is a plain :class:`MindState`."""
+        self._proposers.clear()
 
     def column(self, position: int) -> list[Agent]:
         """The agent at ``position`` of every member."""
@@ -40,3 +46,35 @@ class Members:
         if column is None:
             column = self._columns[position] = [agents[position] for agents in self.agents]
         return column
+
+    def proposer(self, position: int) -> Callable[..., Any] | None:
+        """The one ``propose`` function that the agent at ``position`` of every member
+        runs (called as ``propose(agent, percept, state)``), or ``None`` where they may
+        differ: agents of several classes, an agent with a ``propose`` of its own, a
+        class that looks its attributes up its own way. Read when built and on
+        :meth:`refresh`, as the agents' parameters are."""
+        if position in self._proposers:
+            return self._proposers[position]
+        column = self.column(position)
+        kind = type(column[0])
+        function = _function_of(kind, "propose")
+        if function is not None and not all(
+            type(agent) is kind and "propose" not in getattr(agent, "__dict__", ())
+            for agent in column
+        ):
+            function = None
+        self._proposers[position] = function
+        return function
+
+
+def _function_of(kind: type, name: str) -> Callable[..., Any] | None:
+    """The plain function ``kind`` defines as its method ``name``, or ``None`` where
+    ``instance.name`` may be something else (a descriptor of another kind, an attribute
+    lookup of the class's own)."""
+    if kind.__getattribute__ is not object.__getattribute__:
+        return None
+    for klass in kind.__mro__:
+        if name in vars(klass):
+            method = vars(klass)[name]
+            return method if type(method) is FunctionType else None
+    return None

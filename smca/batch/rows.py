@@ -8,6 +8,15 @@ what the twins' perceiving agents have written by then: each twin's kernel write
 (:meth:`BatchKernel.write`) or, for a kernel that has no writer, its agent perceives
 robot by robot.
 
+Where one agent is asked for every robot (the usual place of a user's agent, first in
+its layer, all of whose robots run one ``propose``), each robot's state is begun, its
+view made, its agent asked and the answer checked in one loop, while the robot's objects
+are at hand: at a thousand robots a pass over them costs more in memory traffic than
+in work. The usual answer, an abstention that changed nothing the twins read, costs no
+more; any other is taken robot by robot after the loop, in robot order, and where an
+agent raises, the robots before it are settled first, as deciding one by one settles
+them. The decision holds Python's cyclic collector off (:func:`collector_paused`).
+
 The answer joins the batch: an abstention leaves the robot to the agents below, an
 action decides it, and the kinds the agent adds to ``state.avoid`` reach the guard.
 Anything the twins cannot follow from there (a delegation, a proposal that only tunes,
@@ -23,17 +32,19 @@ and the cycle in ``state.cycle``, as deciding alone leaves them; ``state.last_tr
 
 from __future__ import annotations
 
+import gc
 from collections import deque
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
+from contextlib import contextmanager
 from itertools import compress, repeat
-from operator import attrgetter, eq, is_, itemgetter, methodcaller
+from operator import attrgetter, eq, is_, itemgetter, methodcaller, ne
 from typing import Any
 
 import numpy as np
 
-from smca.batch.contract import Slot
+from smca.batch.contract import Notes, Slot
 from smca.batch.members import Members
-from smca.batch.percepts import RowPercept, row_view, row_views
+from smca.batch.percepts import RowPercept, _new, _set_batch, _set_row, row_view, row_views
 from smca.batch.plan import GroupPlan, RowStep, Tier
 from smca.batch.state import NO_TRACE, BatchState
 from smca.core.action import Action, Move
@@ -45,6 +56,8 @@ from smca.core.trace import CycleTrace
 
 _ABSENT = object()
 """Noted for a robot whose ``scratch`` lacks an entry the twins read."""
+_NO_NOTES: dict[str, Any] = {}
+"""The notes of a robot no perceive step so far wrote a ``scratch`` entry for."""
 
 
 class RowAsker:
@@ -63,6 +76,8 @@ class RowAsker:
         self.cycle = batch.cycle
         self.member: list[int] = state.members.tolist()
         """Row ``j`` is member ``member[j]``."""
+        self._in_order = m == len(members) and bool((state.members == members.order).all())
+        """Whether row ``j`` is member ``j``, for every member."""
         self.views: list[RowPercept | None] = [None] * m
         self.states: list[MindState | None] = [None] * m
         """Row ``j``'s state once begun for this cycle."""
@@ -84,6 +99,8 @@ class RowAsker:
         """How many rows have their state begun (``states`` not ``None``)."""
         self._viewed = 0
         """How many rows have their view."""
+        self._gathered: list[Notes] | None = None
+        """The perceive steps' notes for the pending rows, where gathered and not used."""
 
     # -- a robot's percept and state -----------------------------------------------
     def view(self, row: int) -> RowPercept:
@@ -104,36 +121,54 @@ class RowAsker:
             self._viewed += len(missing)
             _scatter(views, missing, row_views(self.batch, missing))
 
-    def begin(self, rows: list[int]) -> None:
+    def begin(self, rows: list[int], steps: list[Notes] | None = None) -> None:
         """Begin the states of ``rows`` not begun yet, and write into them what the
-        perceive steps run so far wrote."""
+        perceive steps run so far wrote (``steps``: their notes for ``rows``, where
+        already gathered)."""
         states = self.states
         fresh = rows if self._begun == 0 else [row for row in rows if states[row] is None]
         if not fresh:
             return
         self._begun += len(fresh)
-        begun = list(map(self.members.states.__getitem__, map(self.member.__getitem__, fresh)))
+        begun = self._of_members(self.members.states, fresh)
         _scatter(states, fresh, begun)
-        if self.step and self._begin_noted(fresh, begun):
-            return
+        if self.step:
+            if steps is None or fresh is not rows:
+                steps = self._notes_so_far(fresh, begun)
+            if steps is not None:
+                self._begin_noted(fresh, begun, steps)
+                return
         _each(methodcaller("begin_cycle", self.cycle), begun)
         for index in range(self.step):
             self._write(index, fresh, begun)
         self._note(fresh, begun)
 
-    def _begin_noted(self, rows: list[int], states: list[MindState]) -> bool:
-        """Begin ``states`` (of ``rows``) with every twin's notes so far in one step per
-        robot, and note what they hold from the notes themselves, when every perceive
-        step so far is a twin's that gives its :class:`~smca.batch.contract.Notes`: the
-        few distinct notes are composed once, not once per robot. Whether it did."""
-        if not all(map(is_, map(type, states), repeat(MindState))):
-            return False  # a state of its own kind begins as its class says
+    def _of_members(self, values: list[Any], rows: list[int]) -> list[Any]:
+        """``values`` (one per member) of the members of ``rows``."""
+        if self._in_order and len(rows) == len(values):
+            return list(values)
+        return list(map(values.__getitem__, map(self.member.__getitem__, rows)))
+
+    def _notes_so_far(self, rows: list[int], states: list[MindState]) -> list[Notes] | None:
+        """Every perceive step's notes so far for ``rows`` (of ``states``), where each is
+        a twin's that gives its :class:`~smca.batch.contract.Notes` and every state is a
+        plain :class:`MindState` (a state of its own kind begins as its class says)."""
+        if not self.members.plain and not all(map(is_, map(type, states), repeat(MindState))):
+            return None
         steps = []
         for position, kernel in self.plan.perceive_steps[: self.step]:
             notes = None if kernel is None else kernel.notes(self.slots[position], self.state, rows)
             if notes is None:
-                return False
+                return None
             steps.append(notes)
+        return steps
+
+    def _begin_noted(self, rows: list[int], states: list[MindState], steps: list[Notes]) -> None:
+        """Begin ``states`` (of ``rows``) with every twin's notes so far (``steps``) in
+        one step per robot, and note what they hold from the notes themselves: the few
+        distinct notes are composed once, not once per robot."""
+        if self._begin_alike(rows, states, steps):
+            return
         columns = [c for notes in steps for c in (notes.scratch, notes.avoid) if c is not None]
         varying = [c for c in columns if not all(map(is_, c, repeat(c[0])))]
         if not varying:  # every robot noted alike
@@ -157,11 +192,34 @@ class RowAsker:
             noted = () if read is None else _read_or_absent(read, scratch)
             composed[key] = (scratch, frozenset(avoid), noted)
         mine = list(map(composed.__getitem__, keys))
-        _begin(states, self.cycle, mine)
+        _begin(states, self.cycle, map(_zeroth, mine), map(_second, mine))
         _scatter(self.avoided, rows, list(map(_second, mine)))
         if read is not None:
             _scatter(self.noted, rows, list(map(_third, mine)))
+
+    def _begin_alike(self, rows: list[int], states: list[MindState], steps: list[Notes]) -> bool:
+        """:meth:`_begin_noted` where the notes are alike (:func:`_alike_notes`): each
+        robot's scratch begins as a copy of its own notes, nothing composed. Whether it
+        applied."""
+        alike = _alike_notes(steps, len(rows))
+        if alike is None:
+            return False
+        column, avoid = alike
+        _begin(states, self.cycle, column, repeat(avoid))
+        self._noted_alike(rows, column, avoid)
         return True
+
+    def _noted_alike(self, rows: list[int], column: Sequence[Any], avoid: frozenset[str]) -> None:
+        """Note what the twins take the states of ``rows`` to hold, begun with the
+        scratch notes ``column`` (one per row) and the avoid notes ``avoid``."""
+        _scatter(self.avoided, rows, [avoid] * len(rows))
+        read = self._watched
+        if read is not None:
+            try:
+                noted = list(map(read, column))
+            except KeyError:  # some robot's notes lack an entry
+                noted = [_read_or_absent(read, notes) for notes in column]
+            _scatter(self.noted, rows, noted)
 
     def _write(self, index: int, rows: list[int], states: list[MindState]) -> None:
         """What the twin of perceive step ``index`` wrote, written into ``states`` (of
@@ -274,16 +332,107 @@ class RowAsker:
     def ask(self, tier: Tier, step: RowStep, cost: np.ndarray) -> None:
         """The agents of ``step`` answer for every pending robot, in order."""
         rows = self.state.pending.nonzero()[0].tolist()
-        self.begin(rows)
         decided: list[int] = []
         moves: list[int] = []
-        if len(step.positions) == 1 and not step.layer_wide:
-            self._ask_one(tier, step, cost, rows, decided, moves)
-        else:
-            self._ask_each(tier, step, cost, rows, decided, moves)
+        one = len(step.positions) == 1 and not step.layer_wide
+        if not (
+            one and self._begun == 0 and self._begin_and_ask(tier, step, cost, rows, decided, moves)
+        ):
+            self.begin(rows, self._gathered)
+            if one:
+                self._ask_one(tier, step, cost, rows, decided, moves)
+            else:
+                self._ask_each(tier, step, cost, rows, decided, moves)
         self._flush_avoid()
         if decided:
             self.state.decide(np.array(decided, dtype=np.int64), np.array(moves, dtype=np.int64))
+
+    def _begin_and_ask(
+        self,
+        tier: Tier,
+        step: RowStep,
+        cost: np.ndarray,
+        rows: list[int],
+        decided: list[int],
+        moves: list[int],
+    ) -> bool:
+        """Begin and ask every robot of ``rows``, none begun yet, in one loop: each
+        robot's state begun (:func:`_begin`), its percept view made, its agent asked,
+        and its answer checked, while the robot's objects are at hand. For one agent per
+        robot whose members all run one ``propose``, states begun with notes alike
+        (:func:`_alike_notes`); whether it applied. Answers other than an abstention
+        that changed nothing the twins read are taken robot by robot after the loop, in
+        robot order (:meth:`_settle`)."""
+        self._gathered = None
+        position = step.positions[0]
+        propose = self.members.proposer(position)
+        if propose is None or not self.members.plain:
+            return False
+        states = self._of_members(self.members.states, rows)
+        steps = self._notes_so_far(rows, states) if self.step else []
+        alike = None if steps is None else _alike_notes(steps, len(rows))
+        if alike is None:
+            self._gathered = steps
+            return False
+        column, avoid = alike
+        if not all(map(is_, map(type, column), repeat(dict))):
+            self._gathered = steps
+            return False
+        agents = self._of_members(self.members.column(position), rows)
+        self._begun = len(rows)
+        _scatter(self.states, rows, states)
+        self._noted_alike(rows, column, avoid)
+        noted = _picked(self.noted, rows)
+        read = self._watched
+        if read is None:
+            noted = [None] * len(rows)
+        views: list[RowPercept] = []
+        keep = views.append
+        suspects: list[tuple[int, Agent, MindState, Proposal | None]] = []
+        flag = suspects.append
+        copy, batch, cycle = dict.copy, self.batch, self.cycle
+        for row, state, agent, notes, seen in zip(rows, states, agents, column, noted, strict=True):
+            view = _new(RowPercept)
+            _set_batch(view, batch)
+            _set_row(view, row)
+            keep(view)
+            state.cycle = cycle
+            state.scratch = copy(notes)
+            state.avoid = set(avoid)
+            state.delegated = False
+            state.selected_by = None
+            state.intent = None
+            state.body = {}
+            state.requests = []
+            try:
+                proposal = propose(agent, view, state)
+            except BaseException as exc:
+                error = agent_failure(agent, "propose", cycle, exc)
+                if not isinstance(error, AgentError):
+                    raise  # an interrupt: at once
+                _scatter(self.views, rows[: len(views)], views)
+                self._settle(tier, step, cost, suspects, decided, moves)
+                self._named(error, row)
+                raise error  # noqa: B904  (its cause is set)
+            if (
+                proposal is None
+                and not state.delegated
+                and state.selected_by is None
+                and not (state.avoid != avoid)
+            ):
+                if read is None:
+                    continue
+                try:
+                    if read(state.scratch) == seen:
+                        continue
+                except (KeyError, ValueError, TypeError):
+                    pass  # a lost entry, a value without a plain truth: _settle looks closer
+            flag((row, agent, state, proposal))
+        _scatter(self.views, rows, views)
+        self._viewed = len(views)
+        if suspects:
+            self._settle(tier, step, cost, suspects, decided, moves)
+        return True
 
     def _ask_one(
         self,
@@ -294,25 +443,77 @@ class RowAsker:
         decided: list[int],
         moves: list[int],
     ) -> None:
-        """One agent answers for each robot of ``rows``. The usual answer, an abstention
-        that changed nothing the twins read, costs the call and a look at the state."""
-        agents, member, states = self.members.column(step.positions[0]), self.member, self.states
+        """One agent answers for each robot of ``rows``. The usual answers, abstentions
+        that changed nothing the twins read, are asked for in one loop and checked
+        together; any other answer is taken robot by robot, in robot order. Where an
+        agent raises, the robots before it are settled first, as robot by robot."""
+        position = step.positions[0]
         self._views(rows)
-        views, avoided, noted, read, cycle = (
-            self.views,
-            self.avoided,
-            self.noted,
-            self._watched,
-            self.cycle,
-        )
+        agents = self._of_members(self.members.column(position), rows)
+        views, states = _picked(self.views, rows), _picked(self.states, rows)
+        propose = self.members.proposer(position)
+        proposals: list[Proposal | None] = []
+        failure: AgentError | None = None
+        try:
+            if propose is not None:
+                proposals.extend(map(propose, agents, views, states))  # a loop in C
+            else:
+                for agent, view, state in zip(agents, views, states, strict=True):
+                    proposals.append(agent.propose(view, state))
+        except BaseException as exc:
+            error = agent_failure(agents[len(proposals)], "propose", self.cycle, exc)
+            if not isinstance(error, AgentError):
+                raise  # an interrupt: at once
+            failure, failed = error, rows[len(proposals)]
+        asked = len(proposals)
+        if asked < len(rows):
+            rows, agents, states = rows[:asked], agents[:asked], states[:asked]
+        if proposals.count(None) < asked or not self._untouched(rows, states):
+            answers = zip(rows, agents, states, proposals, strict=True)
+            self._settle(tier, step, cost, answers, decided, moves)
+        if failure is not None:
+            self._named(failure, failed)
+            raise failure
+
+    def _untouched(self, rows: list[int], states: list[MindState]) -> bool:
+        """Whether each of ``states`` (of ``rows``, whose agents abstained) holds what the
+        twins take it to hold: not delegated, no selector, the avoid set and the watched
+        ``scratch`` entries as noted. The checks of :meth:`_settle`, over every robot at
+        once; ``False`` sends the robots there."""
+        if any(map(_delegated_of, states)):
+            return False
+        if not all(map(is_, map(_selected_by_of, states), repeat(None))):
+            return False
+        avoided, avoids = _picked(self.avoided, rows), list(map(_avoid_of, states))
+        if avoided and _alike(avoided):
+            if any(map(ne, avoids, repeat(avoided[0]))):
+                return False
+        elif any(map(ne, avoids, avoided)):
+            return False
+        read = self._watched
+        if read is None:
+            return True
+        try:
+            return all(map(eq, map(read, map(_scratch_of, states)), _picked(self.noted, rows)))
+        except (KeyError, ValueError, TypeError):  # a lost entry, a value without a plain truth
+            return False
+
+    def _settle(
+        self,
+        tier: Tier,
+        step: RowStep,
+        cost: np.ndarray,
+        answers: Iterable[tuple[int, Agent, MindState, Proposal | None]],
+        decided: list[int],
+        moves: list[int],
+    ) -> None:
+        """The ``(row, agent, state, proposal)`` answers of one agent per robot, robot
+        by robot: an abstention that changed what the twins read takes the rest of the
+        cycle robot by robot, a proposal is checked and joins the batch or leaves it."""
+        avoided, noted, read, cycle = self.avoided, self.noted, self._watched, self.cycle
         row = -1
         try:
-            for row in rows:
-                state, agent = states[row], agents[member[row]]
-                try:
-                    proposal = agent.propose(views[row], state)
-                except BaseException as exc:
-                    raise agent_failure(agent, "propose", cycle, exc)  # noqa: B904
+            for row, agent, state, proposal in answers:
                 if proposal is None:
                     if read is not None:
                         try:
@@ -464,9 +665,13 @@ class RowAsker:
             moves[row] = action.move
             cost[row] = action.decision_cost
         states, intended = self.states, self.intended
-        every = list(range(len(states)))
-        asked = every if self._begun == len(states) else [r for r in every if states[r] is not None]
-        bodies = map(_body_of, map(states.__getitem__, asked))
+        m = len(states)
+        if self._begun == m:
+            asked: Iterable[int] = range(m)
+            bodies = list(map(_body_of, states)) if any(map(_body_of, states)) else []
+        else:
+            asked = [row for row in range(m) if states[row] is not None]
+            bodies = list(map(_body_of, map(states.__getitem__, asked)))
         for row in intended.keys() | set(compress(asked, bodies)):
             if row in self.solo:
                 continue
@@ -474,17 +679,35 @@ class RowAsker:
             if body or (mine is not None and mine.power_level is not None):
                 move = Move(int(moves[row]))
                 actions[row] = Mind.action(move, mine, body, float(cost[row]))
-        self._views(every)
-        untouched = [] if len(asked) == len(states) else [r for r in every if states[r] is None]
-        if untouched:
-            left = list(
-                map(self.members.states.__getitem__, map(self.member.__getitem__, untouched))
-            )
+        if self._viewed < m:
+            self._views(list(range(m)))
+        if self._begun < m:
+            untouched = [row for row in range(m) if states[row] is None]
+            left = self._of_members(self.members.states, untouched)
             _each(setattr, left, repeat("cycle"), repeat(self.cycle))
             _scatter(states, untouched, left)
         _each(setattr, states, repeat("last_percept"), self.views)
-        _each(setattr, states, repeat("last_trace"), repeat(NO_TRACE))
+        if not all(map(is_, map(_last_trace_of, states), repeat(NO_TRACE))):
+            _each(setattr, states, repeat("last_trace"), repeat(NO_TRACE))
         return actions
+
+
+@contextmanager
+def collector_paused() -> Iterator[None]:
+    """Python's cyclic garbage collector held off for one decision that asks agents
+    robot by robot (and back on after it, if it was on). Such a decision makes a few
+    objects per robot (a percept view, the states' new per-cycle fields) and frees as
+    many, last cycle's, when it ends: the collector would otherwise run during it, about
+    once a cycle, and walk every object made so far, all of them alive. What it would
+    find is found at its next run after the decision."""
+    if not gc.isenabled():
+        yield
+        return
+    gc.disable()
+    try:
+        yield
+    finally:
+        gc.enable()
 
 
 def _first(
@@ -500,6 +723,10 @@ def _first(
 
 
 _avoid_of = attrgetter("avoid")
+_delegated_of = attrgetter("delegated")
+_selected_by_of = attrgetter("selected_by")
+_last_trace_of = attrgetter("last_trace")
+_zeroth = itemgetter(0)
 _second = itemgetter(1)
 _third = itemgetter(2)
 _body_of = attrgetter("body")
@@ -515,20 +742,47 @@ def _each(function: Callable[..., Any], *iterables: Iterable[Any]) -> None:
 def _begin(
     states: list[MindState],
     cycle: int,
-    notes: list[tuple[dict[str, Any], frozenset[str], Any]],
+    scratches: Iterable[Mapping[str, Any]],
+    avoids: Iterable[Iterable[str]],
 ) -> None:
-    """:meth:`MindState.begin_cycle` of each of ``states``, its ``scratch`` and ``avoid``
-    begun holding its notes (``(scratch, avoid, _)``): the fields begin_cycle sets, set
-    in one loop (a test holds the two equal)."""
-    for state, (scratch, avoid, _) in zip(states, notes, strict=True):
+    """:meth:`MindState.begin_cycle` of each of ``states``, its ``scratch`` begun as a
+    copy of its notes in ``scratches`` and its ``avoid`` holding its kinds in ``avoids``:
+    the fields begin_cycle sets, set in one loop (a test holds the two equal)."""
+    fields = zip(states, map(dict, scratches), map(set, avoids), strict=False)  # one may repeat
+    for state, scratch, avoid in fields:
         state.cycle = cycle
-        state.scratch = scratch.copy()
-        state.avoid = set(avoid)
+        state.scratch = scratch
+        state.avoid = avoid
         state.delegated = False
         state.selected_by = None
         state.intent = None
         state.body = {}
         state.requests = []
+
+
+def _alike_notes(steps: Sequence[Notes], rows: int) -> tuple[Sequence[Any], frozenset[str]] | None:
+    """Each of ``rows`` robots' scratch notes and the avoid notes they all share, where at
+    most one step notes ``scratch`` entries and every robot gets the same avoid notes
+    (the usual case: the border sense's notes, the hazard avoider's kinds); else
+    ``None``. A robot's scratch then begins as a copy of its own notes."""
+    scratches = [notes.scratch for notes in steps if notes.scratch is not None]
+    avoids = [notes.avoid for notes in steps if notes.avoid is not None]
+    if len(scratches) > 1 or not all(map(_alike, avoids)):
+        return None
+    avoid = frozenset().union(*(column[0] for column in avoids)) if avoids else frozenset()
+    return (scratches[0] if scratches else [_NO_NOTES] * rows), avoid
+
+
+def _picked(values: list[Any], rows: list[int]) -> list[Any]:
+    """``values[row]`` for each of ``rows`` (``values`` itself for every row, in order)."""
+    if len(rows) == len(values):
+        return values
+    return list(map(values.__getitem__, rows))
+
+
+def _alike(values: Sequence[Any]) -> bool:
+    """Whether every one of ``values`` is its first (rows noted alike share one object)."""
+    return all(map(is_, values, repeat(values[0]))) if values else True
 
 
 def _scatter(target: list[Any], rows: list[int], values: list[Any]) -> None:

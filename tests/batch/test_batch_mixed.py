@@ -535,7 +535,7 @@ def test_a_state_begun_with_notes_is_the_state_begin_cycle_leaves_with_them():
 
     notes = {"at_border": False, "toward_middle": None}
     begun, reference = used(MindState(0)), used(MindState(0))
-    _begin([begun], 7, [(notes, frozenset({"bad_fungus"}), ())])
+    _begin([begun], 7, [notes], [frozenset({"bad_fungus"})])
     reference.begin_cycle(7)
     reference.scratch.update(notes)
     reference.avoid.update({"bad_fungus"})
@@ -544,3 +544,127 @@ def test_a_state_begun_with_notes_is_the_state_begin_cycle_leaves_with_them():
     for name in mine.keys() - {"rng", "agents"}:
         assert mine[name] == theirs[name] and type(mine[name]) is type(theirs[name]), name
     assert begun.scratch is not notes
+
+
+def test_an_agent_raising_at_one_robot_leaves_the_robots_before_it_settled_first():
+    """Robot 1's agent returns junk, robot 3's raises: robot by robot, robot 1's error
+    comes first; in batch too, though robot 3 is asked before robot 1's answer is taken."""
+
+    class Flaky(PROBES["reactive", Probe]):
+        def propose(self, percept, state):
+            robot = percept.extras["robot"]
+            if robot == 1 and self.behaviour == "junk":
+                return Proposal(reason="junk", action="N")
+            if robot == 3:
+                raise ValueError("robot three")
+            return None
+
+    def make(behaviour):
+        reactive = [Flaky("flaky", behaviour=behaviour), *reactive_agents()]
+        return Mind([Layer("reflexive", reflexive_agents()), Layer("reactive", reactive)])
+
+    batch = random_batch(0, 5)
+    for behaviour, robot, start in (("junk", 1, "proposed the action 'N'"), ("", 3, "propose")):
+        alone = [make(behaviour) for _ in range(5)]
+        with pytest.raises(AgentError) as first:
+            for row in range(5):
+                alone[row].decide(batch.percept(row))
+        with pytest.raises(AgentError) as together:
+            BatchMinds([make(behaviour) for _ in range(5)]).decide(batch)
+        assert first.value.robot == together.value.robot == robot
+        assert str(together.value) == str(first.value)
+        assert f"robot {robot}: {start}" in str(together.value)
+
+
+def test_agents_of_several_classes_or_with_a_propose_of_their_own_at_one_position():
+    """Minds whose agent at one position differs in class, or has its own ``propose``,
+    share a group and decide as one by one (each robot's own ``propose`` is called)."""
+
+    class Quiet(PROBES["reactive", Probe]):
+        def propose(self, percept, state):
+            return None
+
+    def make(robot):
+        kind = (Quiet, PROBES["reactive", Probe])[robot % 2]
+        agent = kind("user", behaviour=("act", "draw", "note")[robot % 3])
+        if robot % 4 == 3:
+            agent.propose = lambda percept, state: Proposal.act(Move.S, "own")
+        reactive = [agent, *reactive_agents()]
+        return Mind(
+            [Layer("reflexive", reflexive_agents()), Layer("reactive", reactive)], seed=robot
+        )
+
+    minds = [make(robot) for robot in range(10)]
+    assert len(BatchMinds(minds).groups) == 1
+    check_batch_mind(make, batches(9))
+
+
+def test_the_collector_is_held_off_only_while_a_decision_asks_robot_by_robot():
+    import gc
+
+    seen = []
+
+    class Watching(PROBES["reactive", Probe]):
+        def propose(self, percept, state):
+            seen.append(gc.isenabled())
+            if percept.extras["robot"] == 1 and percept.cycle == 1:
+                raise RuntimeError("stop")
+            return None
+
+    def make(seed):
+        reactive = [Watching("watching", behaviour="abstain"), *reactive_agents()]
+        return Mind(
+            [Layer("reflexive", reflexive_agents()), Layer("reactive", reactive)], seed=seed
+        )
+
+    plan = BatchMinds([make(i) for i in range(3)])
+    assert gc.isenabled()
+    plan.decide(random_batch(0, 3, cycle=0))
+    assert gc.isenabled() and seen == [False] * 3
+    with pytest.raises(AgentError, match="robot 1: propose"):
+        plan.decide(random_batch(1, 3, cycle=1))
+    assert gc.isenabled()
+    gc.disable()
+    try:
+        plan.decide(random_batch(2, 3, cycle=2))
+        assert not gc.isenabled()
+    finally:
+        gc.enable()
+
+
+def test_a_state_begun_in_the_one_loop_is_the_state_begin_cycle_leaves():
+    """The state a user's agent first in its layer is asked with, in batch, holds what
+    deciding alone gives it: every field, of the same type, the avoid set and notes as
+    the twins' agents write them, fresh objects each cycle."""
+    seen: dict[str, list] = {"alone": [], "batch": []}
+
+    class Snapshot(PROBES["reactive", Probe]):
+        def propose(self, percept, state):
+            fields = {k: v for k, v in vars(state).items() if k not in ("rng", "agents")}
+            ids = {k: id(fields[k]) for k in ("scratch", "avoid", "body", "requests")}
+            self.where.append(({k: (type(v), copy.copy(v)) for k, v in fields.items()}, ids))
+            return None
+
+    def make(where, seed):
+        agent = Snapshot("snapshot", behaviour="abstain")
+        agent.where = seen[where]
+        reactive = [agent, *reactive_agents()]
+        return Mind(
+            [Layer("reflexive", reflexive_agents()), Layer("reactive", reactive)], seed=seed
+        )
+
+    import copy
+
+    together = BatchMinds([make("batch", i) for i in range(4)])
+    alone = [make("alone", i) for i in range(4)]
+    for batch in batches(5, robots=4, cycles=3):
+        together.decide(batch)
+        for robot, mind in enumerate(alone):
+            mind.decide(batch.percept(robot))
+    assert len(seen["batch"]) == len(seen["alone"]) == 12
+    for (mine, _), (theirs, _) in zip(seen["batch"], seen["alone"], strict=True):
+        assert mine.keys() == theirs.keys()
+        for name in mine.keys() - {"last_percept", "last_trace"}:
+            assert mine[name] == theirs[name], name
+    first, later = seen["batch"][0][1], seen["batch"][4][1]
+    assert all(first[k] != later[k] for k in first)  # each cycle's fields are new objects
