@@ -100,6 +100,11 @@ class RowAsker:
         self._viewed = 0
         """How many rows have their view."""
         self._gathered: list[Notes] | None = None
+        self._told: list[int] | None = None
+        """Where the one loop left every robot as the cycle leaves it (its percept in
+        ``last_percept``, ``last_trace`` :data:`NO_TRACE`) but these rows."""
+        self._bodied: list[int] = []
+        """Rows the one loop saw ask the body for something."""
         """The perceive steps' notes for the pending rows, where gathered and not used."""
 
     # -- a robot's percept and state -----------------------------------------------
@@ -390,7 +395,9 @@ class RowAsker:
         keep = views.append
         suspects: list[tuple[int, Agent, MindState, Proposal | None]] = []
         flag = suspects.append
-        copy, batch, cycle = dict.copy, self.batch, self.cycle
+        bodied = self._bodied
+        tell = len(rows) == len(self.member) and self._last_asked(tier, step)
+        copy, batch, cycle, none = dict.copy, self.batch, self.cycle, NO_TRACE
         for row, state, agent, notes, seen in zip(rows, states, agents, column, noted, strict=True):
             view = _new(RowPercept)
             _set_batch(view, batch)
@@ -420,19 +427,38 @@ class RowAsker:
                 and state.selected_by is None
                 and not (state.avoid != avoid)
             ):
-                if read is None:
-                    continue
                 try:
-                    if read(state.scratch) == seen:
-                        continue
+                    clean = True if read is None or read(state.scratch) == seen else False
                 except (KeyError, ValueError, TypeError):
-                    pass  # a lost entry, a value without a plain truth: _settle looks closer
+                    clean = False  # a lost entry, a value without a plain truth: _settle looks
+                if clean:
+                    if tell:  # nothing asks this robot again: the cycle's end, told now
+                        state.last_percept = view
+                        if state.last_trace is not none:
+                            state.last_trace = none
+                        if state.body:
+                            bodied.append(row)
+                    continue
             flag((row, agent, state, proposal))
         _scatter(self.views, rows, views)
         self._viewed = len(views)
+        if tell:
+            self._told = [suspect[0] for suspect in suspects]
         if suspects:
             self._settle(tier, step, cost, suspects, decided, moves)
         return True
+
+    def _last_asked(self, tier: Tier, step: RowStep) -> bool:
+        """Whether ``step`` of ``tier`` is the plan's last step that asks robot by robot:
+        after it only twins decide, and twins read no robot's state."""
+        later = False
+        for each in self.plan.tiers:
+            for other in each.steps:
+                if later and other.kernel is None:
+                    return False
+                if other is step and each is tier:
+                    later = True
+        return later
 
     def _ask_one(
         self,
@@ -666,19 +692,28 @@ class RowAsker:
             cost[row] = action.decision_cost
         states, intended = self.states, self.intended
         m = len(states)
-        if self._begun == m:
-            asked: Iterable[int] = range(m)
+        told = self._told
+        if told is not None:  # the one loop told every robot but these
+            asked: Iterable[int] = told
+            bodies = list(map(_body_of, map(states.__getitem__, told)))
+        elif self._begun == m:
+            asked = range(m)
             bodies = list(map(_body_of, states)) if any(map(_body_of, states)) else []
         else:
             asked = [row for row in range(m) if states[row] is not None]
             bodies = list(map(_body_of, map(states.__getitem__, asked)))
-        for row in intended.keys() | set(compress(asked, bodies)):
+        for row in intended.keys() | set(compress(asked, bodies)) | set(self._bodied):
             if row in self.solo:
                 continue
             body, mine = states[row].body, intended.get(row)
             if body or (mine is not None and mine.power_level is not None):
                 move = Move(int(moves[row]))
                 actions[row] = Mind.action(move, mine, body, float(cost[row]))
+        if told is not None:
+            rest = list(map(states.__getitem__, told))
+            _each(setattr, rest, repeat("last_percept"), map(self.views.__getitem__, told))
+            _each(setattr, rest, repeat("last_trace"), repeat(NO_TRACE))
+            return actions
         if self._viewed < m:
             self._views(list(range(m)))
         if self._begun < m:

@@ -668,3 +668,23 @@ def test_a_state_begun_in_the_one_loop_is_the_state_begin_cycle_leaves():
             assert mine[name] == theirs[name], name
     first, later = seen["batch"][0][1], seen["batch"][4][1]
     assert all(first[k] != later[k] for k in first)  # each cycle's fields are new objects
+
+
+@pytest.mark.parametrize(
+    "placements",
+    [
+        [("memory", "reactive", 0, False)],  # the last robot-by-robot step: told in its loop
+        [("keep", "reactive", 0, False)],
+        [("memory", "reactive", 0, False), ("memory", "reflexive", 0, False)],  # asked again
+        [("body", "reactive", 0, False)],
+    ],
+)
+def test_states_after_a_decision_equal_deciding_alone_in_shadow_mode(placements):
+    """Shadow mode compares every robot's last_percept, cycle and memory after each
+    decision, here where the one loop leaves robots as the cycle leaves them."""
+    minds = [mixed_mind(seed, placements, None, None) for seed in range(12)]
+    plan = BatchMinds(minds, shadow=True)
+    for batch in batches(13, robots=12, cycles=5):
+        plan.decide(batch)
+    assert all(repr(mind.state.last_trace) == "NO_TRACE" for mind in minds)
+    assert [mind.state.last_percept.cycle for mind in minds] == [4] * 12
