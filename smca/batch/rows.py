@@ -100,12 +100,12 @@ class RowAsker:
         self._viewed = 0
         """How many rows have their view."""
         self._gathered: list[Notes] | None = None
+        """The perceive steps' notes for the pending rows, where gathered and not used."""
         self._told: list[int] | None = None
         """Where the one loop left every robot as the cycle leaves it (its percept in
         ``last_percept``, ``last_trace`` :data:`NO_TRACE`) but these rows."""
         self._bodied: list[int] = []
         """Rows the one loop saw ask the body for something."""
-        """The perceive steps' notes for the pending rows, where gathered and not used."""
 
     # -- a robot's percept and state -----------------------------------------------
     def view(self, row: int) -> RowPercept:
@@ -469,7 +469,8 @@ class RowAsker:
         decided: list[int],
         moves: list[int],
     ) -> None:
-        """One agent answers for each robot of ``rows``. The usual answers, abstentions
+        """One agent answers for each robot of ``rows`` (begun already, or of states of
+        their own kinds: else :meth:`_begin_and_ask`). The usual answers, abstentions
         that changed nothing the twins read, are asked for in one loop and checked
         together; any other answer is taken robot by robot, in robot order. Where an
         agent raises, the robots before it are settled first, as robot by robot."""
@@ -480,12 +481,14 @@ class RowAsker:
         propose = self.members.proposer(position)
         proposals: list[Proposal | None] = []
         failure: AgentError | None = None
+        answer = proposals.append
         try:
             if propose is not None:
-                proposals.extend(map(propose, agents, views, states))  # a loop in C
+                for agent, view, state in zip(agents, views, states, strict=True):
+                    answer(propose(agent, view, state))
             else:
                 for agent, view, state in zip(agents, views, states, strict=True):
-                    proposals.append(agent.propose(view, state))
+                    answer(agent.propose(view, state))
         except BaseException as exc:
             error = agent_failure(agents[len(proposals)], "propose", self.cycle, exc)
             if not isinstance(error, AgentError):
@@ -782,7 +785,8 @@ def _begin(
 ) -> None:
     """:meth:`MindState.begin_cycle` of each of ``states``, its ``scratch`` begun as a
     copy of its notes in ``scratches`` and its ``avoid`` holding its kinds in ``avoids``:
-    the fields begin_cycle sets, set in one loop (a test holds the two equal)."""
+    the fields begin_cycle sets, set in one loop (tests hold the two equal, and the one
+    loop of :meth:`RowAsker._begin_and_ask`, which sets them inline)."""
     fields = zip(states, map(dict, scratches), map(set, avoids), strict=False)  # one may repeat
     for state, scratch, avoid in fields:
         state.cycle = cycle
