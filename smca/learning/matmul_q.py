@@ -153,6 +153,7 @@ class NumpyQNetwork:
         layout = MatmulQNetwork(net, grid_side)  # validates the layers, gives the index
         conv1, conv2, fc, out = layout.conv1, layout.conv2, layout.fc, layout.out
         self.c1, self.c2 = conv1.out_channels, conv2.out_channels
+        self.side = grid_side
         self.k2 = layout.k2
         self.w1 = conv1.weight.detach().numpy().reshape(self.c1, -1)  # (C1, k1*k1) view
         self.b1 = conv1.bias.detach().numpy()

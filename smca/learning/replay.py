@@ -141,13 +141,31 @@ class ReplayMemory:
             torch.index_select(t["dones"], 0, index),
         )
 
+    def sample_index(self, batch_size: int, rng: np.random.Generator) -> np.ndarray:
+        """The rows :meth:`sample_arrays` reads: ``batch_size`` drawn uniformly, with
+        replacement, using ``rng``."""
+        if self._size == 0:
+            raise ValueError("cannot sample from an empty replay memory")
+        return rng.integers(0, self._size, size=batch_size)
+
+    def transition(
+        self, row: int
+    ) -> tuple[np.ndarray, np.int64, np.float32, np.ndarray, np.float32]:
+        """Stored transition ``row`` (state and next state as views, valid until the
+        memory grows)."""
+        return (
+            self._states[row],
+            self._actions[row],
+            self._rewards[row],
+            self._next_states[row],
+            self._dones[row],
+        )
+
     def sample_arrays(
         self, batch_size: int, rng: np.random.Generator
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """:meth:`sample` as numpy arrays (the same draw from ``rng``, the same rows)."""
-        if self._size == 0:
-            raise ValueError("cannot sample from an empty replay memory")
-        index = rng.integers(0, self._size, size=batch_size)
+        index = self.sample_index(batch_size, rng)
         return (
             self._states[index],
             self._actions[index],

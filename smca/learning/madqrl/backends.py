@@ -19,6 +19,7 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
+from smca.learning.madqrl.single_step import SingleExperienceStep
 from smca.learning.madqrl.state import LearnerState
 from smca.learning.matmul_q import MatmulQNetwork, NumpyQNetwork
 
@@ -126,12 +127,21 @@ class NumpyUpdate:
     def __init__(self, learner: LearnerState) -> None:
         self.learner = learner
         side = learner.config.grid_side
+        c = learner.config
         self.net = NumpyQNetwork(learner.online, side)
         self.target = None if learner.target is None else NumpyQNetwork(learner.target, side)
         self._stack = self.target is None or _stacks(learner)
+        single = c.batch_size == 1 and c.loss == "mse" and not c.weight_decay
+        self._single = (
+            SingleExperienceStep(self.net, self.target, self._stack)
+            if single and c.grad_clip_norm is None
+            else None
+        )
 
     def update(self) -> float:
         learner, c = self.learner, self.learner.config
+        if self._single is not None:
+            return self._single_update()
         states, actions, rewards, next_states, dones = learner.replay.sample_arrays(
             c.batch_size, learner.rng
         )
@@ -170,6 +180,21 @@ class NumpyUpdate:
         for p, g in zip(net.params, grads, strict=True):
             p -= step * g
         return loss
+
+    def _single_update(self) -> float:
+        """:meth:`update` at a batch of one (mse, plain SGD, no decay or clipping), as
+        :class:`~smca.learning.madqrl.single_step.SingleExperienceStep`: every float
+        operation of the general step, in buffers, on numpy scalars where it has one
+        element."""
+        learner = self.learner
+        replay = learner.replay
+        row = int(replay.sample_index(1, learner.rng)[0])
+        state, action, reward, next_state, done = replay.transition(row)
+        q, next_q = self._single.q_pair(state, next_state)
+        target = reward + np.float32(learner.config.gamma) * (1.0 - done) * next_q
+        error = q[action] - target
+        self._single.step(int(action), error * np.float32(2.0), np.float32(learner.learning_rate))
+        return float(error * error)
 
 
 BACKENDS = {"modules": ModulesUpdate, "matmul": MatmulUpdate, "numpy": NumpyUpdate}
