@@ -34,6 +34,10 @@ def _steps(offset: tuple[int, int]) -> int:
     return max(abs(offset[0]), abs(offset[1]))
 
 
+def _best_first(option: tuple[float, tuple[int, int]]) -> tuple[float, tuple[int, int]]:
+    return -option[0], option[1]
+
+
 def _toward(offset: tuple[int, int]) -> Move:
     dr = (offset[0] > 0) - (offset[0] < 0)
     dc = (offset[1] > 0) - (offset[1] < 0)
@@ -108,12 +112,13 @@ class BDIWork(FieldBDI):
 
     def options(self, percept: Percept) -> list[tuple[float, tuple[int, int]]]:
         """(utility, absolute cell) of every known ready cell, best first."""
-        here = percept.position
-        out = []
-        for dr, dc in percept.extras.get("known_tasks", ()):
-            utility = 1.0 - self.path_cost * _steps((dr, dc))
-            out.append((utility, (here[0] + dr, here[1] + dc)))
-        out.sort(key=lambda item: (-item[0], item[1]))
+        row, col = percept.position
+        cost = self.path_cost
+        out = [
+            (1.0 - cost * max(abs(dr), abs(dc)), (row + dr, col + dc))
+            for dr, dc in percept.extras.get("known_tasks", ())
+        ]
+        out.sort(key=_best_first)
         return out
 
     def propose(self, percept: Percept, state: MindState) -> Proposal | None:

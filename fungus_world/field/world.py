@@ -599,9 +599,7 @@ class FieldWorld:
                 "on_charger": bool(self.map.cells[row, col] == CHARGER),
                 "nearest_task": _nearest(ready_cells[kind], self._pos[i]),
                 "nearest_charger": _nearest(self._chargers, self._pos[i]),
-                "known_tasks": tuple(
-                    (int(dr), int(dc)) for dr, dc in (ready_cells[kind] - self._pos[i])
-                ),
+                "known_tasks": tuple(map(tuple, (ready_cells[kind] - self._pos[i]).tolist())),
                 "incoming": int(incoming[i]),
                 "sends": bool(sends[i]),
                 "repositioned": bool(self._repositioned[i]),

@@ -148,10 +148,12 @@ def _table_success(config: RadioConfig, snr_db: np.ndarray, inr_db: np.ndarray) 
         config.packet_bits,
     )
     step = 0.25
-    fx = np.clip((snr_db - _SNR_GRID[0]) / step, 0.0, len(_SNR_GRID) - 1.0)
-    fy = np.clip(
-        (np.nan_to_num(inr_db, neginf=-1e9) - _INR_GRID[0]) / step, 0.0, len(_INR_GRID) - 1.0
-    )
+    # clip as max then min (the same values, without np.clip's wrappers); -inf and +inf
+    # INRs land on the grid's ends as np.nan_to_num's -1e9 and float max did, NaN on 0
+    inr_db = np.asarray(inr_db, dtype=float)
+    inr_db = np.where(np.isnan(inr_db), 0.0, inr_db)
+    fx = np.minimum(np.maximum((snr_db - _SNR_GRID[0]) / step, 0.0), len(_SNR_GRID) - 1.0)
+    fy = np.minimum(np.maximum((inr_db - _INR_GRID[0]) / step, 0.0), len(_INR_GRID) - 1.0)
     ix = np.minimum(fx.astype(int), len(_SNR_GRID) - 2)
     iy = np.minimum(fy.astype(int), len(_INR_GRID) - 2)
     tx, ty = fx - ix, fy - iy

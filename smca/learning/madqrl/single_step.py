@@ -22,6 +22,7 @@ gradient's outer products and one-hot products are written as what BLAS makes of
 from __future__ import annotations
 
 import numpy as np
+import torch
 
 from smca.learning.matmul_q import NumpyQNetwork
 
@@ -89,6 +90,9 @@ class SingleExperienceStep:
         self._out_row = np.empty(hidden, F32)
         self._d3 = np.empty((1, hidden), F32)
         self._fc_grad = np.empty(net.wf.shape, F32)
+        self._fc_tensor = torch.from_numpy(self._fc_grad)
+        self._d3_column = torch.from_numpy(self._d3).T
+        self._flat_row = torch.from_numpy(self._flat)
         self._d_flat = np.empty((1, net.wf.shape[1]), F32)
         # d2 as the general step has it at b = 1: a view of d_flat, (P, C2) in column order
         self._d2 = self._d_flat.reshape(1, c2, p).transpose(0, 2, 1).reshape(p, c2)
@@ -129,7 +133,9 @@ class SingleExperienceStep:
         # hidden layer
         np.matmul(d3, net.wf, out=self._d_flat)
         fc = self._fc_grad
-        np.multiply(d3.T, self._flat, out=fc)  # d3^T @ flat at K = 1
+        # d3^T @ flat at K = 1; torch's broadcast multiply rounds each element as numpy's
+        # and runs several times faster on this shape
+        torch.mul(self._d3_column, self._flat_row, out=self._fc_tensor)
         fc += F32(0.0)
         fc *= lr
         net.wf -= fc
