@@ -48,7 +48,6 @@ from typing import Protocol
 import numpy as np
 
 from fungus_world.classic import movement
-from fungus_world.classic.perception import cut
 from fungus_world.field.config import FieldConfig
 from fungus_world.field.links import co_channel, reposition_steps
 from fungus_world.field.metrics import FieldMetrics
@@ -569,63 +568,94 @@ class FieldWorld:
         last slot) and ``reception`` (its reading of the latest such transmission: RSSI,
         SINR, delivered)."""
         cfg, pad, r = self.config, self._pad, self.config.radius
-        views = self._views()
+        k = cfg.n_robots
+        views = np.stack(self._views())
         occupancy = np.full(self._static.shape, -1, dtype=np.int64)
-        occupancy[self._pos[:, 0] + pad, self._pos[:, 1] + pad] = np.arange(cfg.n_robots)
+        occupancy[self._pos[:, 0] + pad, self._pos[:, 1] + pad] = np.arange(k)
+        # every robot's windows in one fancy index each (rows of the batch, read-only)
+        span = np.arange(-r, r + 1)
+        rows = (self._pos[:, 0] + pad)[:, None, None] + span[None, :, None]
+        cols = (self._pos[:, 1] + pad)[:, None, None] + span[None, None, :]
+        windows = views[self.kinds[:, None, None], rows, cols]
+        robots = occupancy[rows, cols] >= 0
+        robots[:, r, r] = False
+        blocked = BLOCKING[windows]
+        for array in (windows, robots, blocked):
+            array.setflags(write=False)
         ready_cells = [np.argwhere(self.ready_known(kind)) for kind in range(len(views))]
-        incoming = self.incoming()
-        sends = self.sends()
+        nearest_task: list[tuple[int, int] | None] = [None] * k
+        known: list[tuple[tuple[int, int], ...]] = [()] * k
+        for kind, cells in enumerate(ready_cells):
+            crew = np.flatnonzero(self.kinds == kind)
+            if not len(crew) or not len(cells):
+                continue
+            delta = cells[None, :, :] - self._pos[crew][:, None, :]  # (crew, cells, 2)
+            best = _nearest_rows(delta)
+            for j, i in enumerate(crew.tolist()):
+                nearest_task[i] = best[j]
+                known[i] = tuple(map(tuple, delta[j].tolist()))
+        nearest_charger: list[tuple[int, int] | None] = [None] * k
+        if len(self._chargers):
+            nearest_charger = _nearest_rows(self._chargers[None, :, :] - self._pos[:, None, :])
+        incoming = self.incoming().tolist()
+        sends = self.sends().tolist()
+        on_charger = (self.map.cells[self._pos[:, 0], self._pos[:, 1]] == CHARGER).tolist()
         stream = cfg.transmission == "stream"
         rate = cfg.radio.bit_rate_bps / 1e6
+        kinds = self.kinds.tolist()
+        positions = self._pos.tolist()
+        heading = self._heading.tolist()
+        battery = self._battery.tolist()
+        completed = self._completed_by.tolist()
+        queued = [len(q) for q in self._queues]
+        transmitted = self._transmitted.tolist()
+        fraction = self._fraction.tolist()
+        last_failed = self._last_failed.tolist()
+        move_failed = self._move_failed.tolist()
+        repositioned = self._repositioned.tolist()
+        reposition_failed = self._reposition_failed.tolist()
+        heard = self._heard.tolist()
+        rx_rssi, rx_sinr = self._rx_rssi.tolist(), self._rx_sinr.tolist()
+        rx_delivered = self._rx_delivered.tolist()
+        rssi, sinr, delivered = self._rssi.tolist(), self._sinr.tolist(), self._delivered.tolist()
         out = []
-        for i in range(cfg.n_robots):
-            kind = int(self.kinds[i])
-            here = self._pos[i : i + 1]
-            window = cut(views[kind], pad, here, r)[0]
-            others = cut(occupancy, pad, here, r)[0] >= 0
-            others[r, r] = False
-            blocked = BLOCKING[window]
-            for array in (window, others, blocked):
-                array.setflags(write=False)
-            row, col = (int(v) for v in self._pos[i])
+        for i in range(k):
+            kind = kinds[i]
+            row, col = positions[i]
             extras = {
                 "robot": i,
                 "task": self.task_names[kind],
-                "pending_messages": len(self._queues[i]),
-                "transmitted": bool(self._transmitted[i]),
-                "delivered_rate_mbps": rate * float(self._fraction[i]) if stream else None,
-                "last_tx_failed": bool(self._last_failed[i]),
-                "move_failed": bool(self._move_failed[i]),
-                "on_charger": bool(self.map.cells[row, col] == CHARGER),
-                "nearest_task": _nearest(ready_cells[kind], self._pos[i]),
-                "nearest_charger": _nearest(self._chargers, self._pos[i]),
-                "known_tasks": tuple(map(tuple, (ready_cells[kind] - self._pos[i]).tolist())),
-                "incoming": int(incoming[i]),
-                "sends": bool(sends[i]),
-                "repositioned": bool(self._repositioned[i]),
-                "reposition_failed": bool(self._reposition_failed[i]),
-                "heard": bool(self._heard[i]),
-                "reception": RadioReading(
-                    float(self._rx_rssi[i]), float(self._rx_sinr[i]), bool(self._rx_delivered[i])
-                ),
+                "pending_messages": queued[i],
+                "transmitted": transmitted[i],
+                "delivered_rate_mbps": rate * fraction[i] if stream else None,
+                "last_tx_failed": last_failed[i],
+                "move_failed": move_failed[i],
+                "on_charger": on_charger[i],
+                "nearest_task": nearest_task[i],
+                "nearest_charger": nearest_charger[i],
+                "known_tasks": known[i],
+                "incoming": incoming[i],
+                "sends": sends[i],
+                "repositioned": repositioned[i],
+                "reposition_failed": reposition_failed[i],
+                "heard": heard[i],
+                "reception": RadioReading(rx_rssi[i], rx_sinr[i], rx_delivered[i]),
             }
             out.append(
                 Percept(
                     cycle=self.cycle,
                     position=(row, col),
-                    heading=MOVES[int(self._heading[i])],
-                    energy=float(self._battery[i]),
+                    heading=MOVES[heading[i]],
+                    energy=battery[i],
                     energy_cap=cfg.battery_capacity_j,
                     diseased=False,
-                    window=window,
-                    blocked=blocked,
-                    robots=others,
+                    window=windows[i],
+                    blocked=blocked[i],
+                    robots=robots[i],
                     legend=LEGEND,
                     radius=r,
-                    score=float(self._completed_by[i]),
-                    radio=RadioReading(
-                        float(self._rssi[i]), float(self._sinr[i]), bool(self._delivered[i])
-                    ),
+                    score=float(completed[i]),
+                    radio=RadioReading(rssi[i], sinr[i], delivered[i]),
                     extras=MappingProxyType(extras),
                 )
             )
@@ -725,12 +755,10 @@ class FieldWorld:
         return snapshot
 
 
-def _nearest(cells: np.ndarray, here: np.ndarray) -> tuple[int, int] | None:
-    """(dr, dc) to the nearest of ``cells`` by moves (Chebyshev), then straight distance."""
-    if len(cells) == 0:
-        return None
-    delta = cells - here
-    moves = np.abs(delta).max(axis=1)
-    score = moves * 1e6 + (delta**2).sum(axis=1)
-    best = delta[int(np.argmin(score))]
-    return int(best[0]), int(best[1])
+def _nearest_rows(delta: np.ndarray) -> list[tuple[int, int]]:
+    """The nearest of each row of ``delta`` (robots, cells, 2) offsets by moves
+    (Chebyshev), then straight distance; the first on ties."""
+    moves = np.abs(delta).max(axis=2)
+    score = moves * 1e6 + (delta**2).sum(axis=2)
+    best = delta[np.arange(len(delta)), np.argmin(score, axis=1)]
+    return list(map(tuple, best.tolist()))
