@@ -188,7 +188,9 @@ class NumpyUpdate:
         element."""
         learner = self.learner
         replay = learner.replay
-        row = int(replay.sample_index(1, learner.rng)[0])
+        # the draw of sample_index(1, rng): numpy's bounded draw of one value is the same
+        # with and without a size, and cheaper without
+        row = int(learner.rng.integers(0, len(replay)))
         state, action, reward, next_state, done = replay.transition(row)
         q, next_q = self._single.q_pair(state, next_state)
         target = reward + np.float32(learner.config.gamma) * (1.0 - done) * next_q

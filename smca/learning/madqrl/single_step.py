@@ -55,7 +55,7 @@ class ForwardBuffers:
     def run(self) -> np.ndarray:
         """Q-values (b, actions) of the states in :attr:`x`."""
         net = self.net
-        np.take(self.x, net.index, axis=1, out=self.pixels, mode="clip")
+        self.x.take(net.index, axis=1, out=self.pixels, mode="clip")
         np.matmul(self.patches, net.w1.T, out=self.h1)
         self.h1 += net.b1
         np.maximum(self.h1, 0.0, out=self.h1)
@@ -139,14 +139,14 @@ class SingleExperienceStep:
         fc += F32(0.0)
         fc *= lr
         net.wf -= fc
-        net.bf -= lr * d3.sum(0)
+        net.bf -= lr * np.add.reduce(d3, 0)  # d3.sum(0), without its wrappers
         # conv2
         d2 = self._d2
         np.multiply(d2, self._h2 > 0, out=d2)
         np.matmul(d2.T, self._h1_rows, out=self._conv2_grad)
         self._conv2_grad *= lr
         net.w2 -= self._conv2_taps
-        net.b2 -= lr * d2.sum(0)
+        net.b2 -= lr * np.add.reduce(d2, 0)
         # conv1
         np.matmul(d2, self.online.w2, out=self._d1_rows)
         d1 = self._d1
@@ -154,4 +154,4 @@ class SingleExperienceStep:
         np.matmul(d1.T, self._patches, out=self._conv1_grad)
         self._conv1_grad *= lr
         net.w1 -= self._conv1_grad
-        net.b1 -= lr * d1.sum(0)
+        net.b1 -= lr * np.add.reduce(d1, 0)
