@@ -72,6 +72,8 @@ from fungus_world.radio import (
 from smca.core import MOVES, Action, Move, Percept, RadioReading
 
 LEGEND = MappingProxyType({name: code for code, name in enumerate(KIND_NAMES)})
+_FOLIAGE_SAMPLES = (np.arange(16) + 0.5) / 16
+"""Where along a path its canopy depth is sampled (fractions of the path)."""
 
 
 class SlotPolicy(Protocol):
@@ -139,6 +141,7 @@ class FieldWorld:
         ]
         self.kinds = np.repeat(np.arange(len(cfg.tasks)), [t.robots for t in cfg.tasks])
         self._cell_h, self._cell_w = cfg.cell_size_m
+        self._tree = self.map.cells == TREE
         self.channel = RadioChannel(
             cfg.radio,
             cfg.size_m,
@@ -185,13 +188,14 @@ class FieldWorld:
     def _foliage_depth(self, tx: np.ndarray, rx: np.ndarray) -> np.ndarray:
         """Canopy depth along each path: tree cells crossed (sampled at 16 points) times
         ``tree_canopy_m``."""
-        samples = (np.arange(16) + 0.5) / 16
-        points = tx[:, None, :] + samples[None, :, None] * (rx - tx)[:, None, :]
-        col = np.clip((points[..., 0] / self._cell_w).astype(int), 0, self.config.cols - 1)
-        row = np.clip((points[..., 1] / self._cell_h).astype(int), 0, self.config.rows - 1)
-        in_tree = (self.map.cells[row, col] == TREE).mean(axis=1)
-        crossed = in_tree * np.hypot(*(rx - tx).T) / min(self._cell_h, self._cell_w)
-        return crossed * self.config.tree_canopy_m
+        cfg = self.config
+        path = rx - tx
+        points = tx[:, None, :] + _FOLIAGE_SAMPLES[None, :, None] * path[:, None, :]
+        col = np.minimum(np.maximum((points[..., 0] / self._cell_w).astype(int), 0), cfg.cols - 1)
+        row = np.minimum(np.maximum((points[..., 1] / self._cell_h).astype(int), 0), cfg.rows - 1)
+        in_tree = self._tree[row, col].mean(axis=1)
+        crossed = in_tree * np.hypot(*path.T) / min(self._cell_h, self._cell_w)
+        return crossed * cfg.tree_canopy_m
 
     # --- life cycle -------------------------------------------------------------------------
     def reset(self, seed: int | None = None) -> list[Percept]:

@@ -43,8 +43,9 @@ class RegularGrid:
     def sample(self, x: ArrayLike, y: ArrayLike) -> np.ndarray:
         """Bilinearly interpolated values at metre coordinates (x, y), any matching shape."""
         ny, nx = self.values.shape
-        fx = np.clip((np.asarray(x, dtype=float) - self.x0) / self.dx, 0.0, nx - 1.0)
-        fy = np.clip((np.asarray(y, dtype=float) - self.y0) / self.dy, 0.0, ny - 1.0)
+        # clipped as max then min: np.clip's values, without its Python wrappers
+        fx = np.minimum(np.maximum((np.asarray(x, dtype=float) - self.x0) / self.dx, 0.0), nx - 1.0)
+        fy = np.minimum(np.maximum((np.asarray(y, dtype=float) - self.y0) / self.dy, 0.0), ny - 1.0)
         ix = np.minimum(np.floor(fx).astype(int), max(nx - 2, 0))
         iy = np.minimum(np.floor(fy).astype(int), max(ny - 2, 0))
         tx = fx - ix
