@@ -157,8 +157,14 @@ def _table_success(config: RadioConfig, snr_db: np.ndarray, inr_db: np.ndarray) 
     ix = np.minimum(fx.astype(int), len(_SNR_GRID) - 2)
     iy = np.minimum(fy.astype(int), len(_INR_GRID) - 2)
     tx, ty = fx - ix, fy - iy
-    top = table[ix, iy] * (1 - ty) + table[ix, iy + 1] * ty
-    bottom = table[ix + 1, iy] * (1 - ty) + table[ix + 1, iy + 1] * ty
+    # the four corners read as flat indices (the same entries as table[ix, iy] etc.)
+    columns = len(_INR_GRID)
+    flat = table.reshape(-1)
+    corner = ix * columns + iy
+    below = corner + columns
+    stay = 1 - ty
+    top = flat.take(corner) * stay + flat.take(corner + 1) * ty
+    bottom = flat.take(below) * stay + flat.take(below + 1) * ty
     return top * (1 - tx) + bottom * tx
 
 

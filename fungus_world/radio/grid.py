@@ -52,7 +52,10 @@ class RegularGrid:
         ty = fy - iy
         ix1 = np.minimum(ix + 1, nx - 1)
         iy1 = np.minimum(iy + 1, ny - 1)
-        v = self.values
-        top = v[iy, ix] * (1.0 - tx) + v[iy, ix1] * tx
-        bottom = v[iy1, ix] * (1.0 - tx) + v[iy1, ix1] * tx
+        # the four corners read as flat indices (the same entries as values[iy, ix] etc.)
+        v = self.values.reshape(-1)
+        row, row1 = iy * nx, iy1 * nx
+        stay = 1.0 - tx
+        top = v.take(row + ix) * stay + v.take(row + ix1) * tx
+        bottom = v.take(row1 + ix) * stay + v.take(row1 + ix1) * tx
         return top * (1.0 - ty) + bottom * ty
