@@ -216,15 +216,26 @@ class MADQRLLearner:
         if len(self.replay) < self._learning_starts or self.config.updates_per_slot == 0:
             return None
         if self.target is not None and self.learn_slots % self.config.target_sync_interval == 0:
-            with torch.no_grad():
-                for target, online in zip(self._target_params, self.online_params, strict=True):
-                    target.copy_(online)
+            self._sync_target()
         self.learn_slots += 1
         total = 0.0
         update = self.backend.update
         for _ in range(self.config.updates_per_slot):
             total += update()
         return total / self.config.updates_per_slot
+
+    def _sync_target(self) -> None:
+        """theta(l-1) <- theta(l): copy the online weights into the target network
+        (through the numpy views where the numpy backend has them: a copy without
+        torch's per-call cost)."""
+        backend = self.backend
+        if isinstance(backend, NumpyUpdate) and backend.target is not None:
+            for target, online in zip(backend.target.params, backend.net.params, strict=True):
+                np.copyto(target, online)
+            return
+        with torch.no_grad():
+            for target, online in zip(self._target_params, self.online_params, strict=True):
+                target.copy_(online)
 
     def finite(self) -> bool:
         """Whether every weight is finite (False once an update has diverged)."""
