@@ -23,6 +23,7 @@ integers.
 
 from __future__ import annotations
 
+import itertools
 import json
 import os
 import sys
@@ -310,10 +311,24 @@ class TabularQLearner:
         a state sequence) and values."""
         parts = {"q_table": int(self._q.nbytes)}
         if self._row_of is not None:
-            index = sys.getsizeof(self._row_of)
-            index += sum(sys.getsizeof(s) + sys.getsizeof(r) for s, r in self._row_of.items())
-            parts["state_index"] = index
+            parts["state_index"] = sys.getsizeof(self._row_of) + self._entry_bytes()
         return parts
+
+    def _entry_bytes(self) -> int:
+        """CPython's size of the state index's keys and values, summed. Entries are only
+        ever added (a state keeps its row), in insertion order, so the sum is carried
+        over and only new entries are sized, while the index is the same dict object."""
+        index = self._row_of
+        assert index is not None
+        cached = getattr(self, "_sized", None)
+        if cached is None or cached[0] is not index or cached[1] > len(index):
+            cached = (index, 0, 0)
+        _, counted, total = cached
+        if counted < len(index):
+            new = itertools.islice(index.items(), counted, None)
+            total += sum(sys.getsizeof(s) + sys.getsizeof(r) for s, r in new)
+        self._sized = (index, len(index), total)
+        return total
 
     def memory_bytes(self) -> int:
         return sum(self.memory_breakdown().values())
