@@ -68,8 +68,9 @@ def best_response_levels(
     chosen = np.zeros(k, dtype=np.int64)
     seen: dict[bytes, float] = {}
     links = np.arange(k)
+    success = slot.success_sweep(levels_dbm[:, None])  # every level, against others' levels
     for _ in range(max_rounds):
-        every = slot.success(levels_dbm[:, None], levels_dbm[chosen])  # (levels, k)
+        every = success(levels_dbm[chosen])  # (levels, k)
         worth = every * value[0] - value[1:, None]
         seen[chosen.tobytes()] = float(worth[chosen, links].sum())
         new = np.argmax(worth, axis=0)

@@ -88,11 +88,8 @@ def averaged_success(
     heard = np.isfinite(interference)
     if m == 0 or heard.sum(axis=1).max() <= 1:
         noise = float(noise_dbm)
-        inr = np.full(k, -np.inf)
-        if m:
-            loudest = np.max(np.where(heard, interference, -np.inf), axis=1)
-            inr = np.where(heard.any(axis=1), loudest, -np.inf)
-        return _table_success(config, signal - noise, np.broadcast_to(inr - noise, signal.shape))
+        inr = _loudest_inr_db(heard, interference, noise)
+        return _table_success(config, signal - noise, np.broadcast_to(inr, signal.shape))
     return _quadrature_success(config, signal, interference, noise_dbm)
 
 
@@ -138,8 +135,8 @@ def _success_table(
     return table
 
 
-def _table_success(config: RadioConfig, snr_db: np.ndarray, inr_db: np.ndarray) -> np.ndarray:
-    table = _success_table(
+def _table_of(config: RadioConfig) -> np.ndarray:
+    return _success_table(
         config.fading_model,
         config.rician_k_db,
         config.bandwidth_hz,
@@ -147,17 +144,26 @@ def _table_success(config: RadioConfig, snr_db: np.ndarray, inr_db: np.ndarray) 
         config.modulation,
         config.packet_bits,
     )
-    step = 0.25
-    # clip as max then min (the same values, without np.clip's wrappers); -inf and +inf
-    # INRs land on the grid's ends as np.nan_to_num's -1e9 and float max did, NaN on 0
-    inr_db = np.asarray(inr_db, dtype=float)
-    inr_db = np.where(np.isnan(inr_db), 0.0, inr_db)
-    fx = np.minimum(np.maximum((snr_db - _SNR_GRID[0]) / step, 0.0), len(_SNR_GRID) - 1.0)
-    fy = np.minimum(np.maximum((inr_db - _INR_GRID[0]) / step, 0.0), len(_INR_GRID) - 1.0)
-    ix = np.minimum(fx.astype(int), len(_SNR_GRID) - 2)
-    iy = np.minimum(fy.astype(int), len(_INR_GRID) - 2)
-    tx, ty = fx - ix, fy - iy
-    # the four corners read as flat indices (the same entries as table[ix, iy] etc.)
+
+
+def _grid_place(values: np.ndarray, grid: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(cell index, fraction into the cell) of ``values`` on a 0.25 dB grid, clipped to
+    its ends (as max then min: np.clip's values, without its wrappers)."""
+    f = np.minimum(np.maximum((values - grid[0]) / 0.25, 0.0), len(grid) - 1.0)
+    i = np.minimum(f.astype(int), len(grid) - 2)
+    return i, f - i
+
+
+def _inr_place(inr_db: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`_grid_place` of INRs: -inf and +inf land on the grid's ends (as
+    np.nan_to_num's -1e9 and float max did), NaN on 0 dB."""
+    inr = np.asarray(inr_db, dtype=float)
+    return _grid_place(np.where(np.isnan(inr), 0.0, inr), _INR_GRID)
+
+
+def _bilinear(table: np.ndarray, ix, tx, iy, ty) -> np.ndarray:
+    """The table read between its four corners (flat takes: the same entries as
+    ``table[ix, iy]`` etc.); the arguments broadcast."""
     columns = len(_INR_GRID)
     flat = table.reshape(-1)
     corner = ix * columns + iy
@@ -166,6 +172,44 @@ def _table_success(config: RadioConfig, snr_db: np.ndarray, inr_db: np.ndarray) 
     top = flat.take(corner) * stay + flat.take(corner + 1) * ty
     bottom = flat.take(below) * stay + flat.take(below + 1) * ty
     return top * (1 - tx) + bottom * tx
+
+
+def _table_success(config: RadioConfig, snr_db: np.ndarray, inr_db: np.ndarray) -> np.ndarray:
+    ix, tx = _grid_place(snr_db, _SNR_GRID)
+    iy, ty = _inr_place(inr_db)
+    return _bilinear(_table_of(config), ix, tx, iy, ty)
+
+
+def _loudest_inr_db(heard: np.ndarray, interference: np.ndarray, noise: float) -> np.ndarray:
+    """(k,) the loudest heard interferer's power over the noise (-inf: none)."""
+    k, m = interference.shape
+    inr = np.full(k, -np.inf)
+    if m:
+        loudest = np.max(np.where(heard, interference, -np.inf), axis=1)
+        inr = np.where(heard.any(axis=1), loudest, -np.inf)
+    return inr - noise
+
+
+class AveragedSweep:
+    """:func:`averaged_success` of one signal (..., k) against interference that changes
+    from call to call (a power-control iteration's rounds): the signal's place on the
+    table is found once, each call places only the k links' INRs (the same values the
+    full computation gives each element)."""
+
+    def __init__(self, config: RadioConfig, signal_dbm: ArrayLike, noise_dbm: float) -> None:
+        self.config = config
+        self.signal = np.asarray(signal_dbm, dtype=float)
+        self.noise_dbm = noise_dbm
+        self._table = _table_of(config)
+        self._ix, self._tx = _grid_place(self.signal - float(noise_dbm), _SNR_GRID)
+
+    def __call__(self, interference_dbm: ArrayLike) -> np.ndarray:
+        interference = np.asarray(interference_dbm, dtype=float)
+        heard = np.isfinite(interference)
+        if interference.shape[1] and heard.sum(axis=1).max() > 1:
+            return _quadrature_success(self.config, self.signal, interference, self.noise_dbm)
+        iy, ty = _inr_place(_loudest_inr_db(heard, interference, float(self.noise_dbm)))
+        return _bilinear(self._table, self._ix, self._tx, iy, ty)
 
 
 def mean_success(config: RadioConfig, snr_db: ArrayLike, inr_db: ArrayLike | None = None):

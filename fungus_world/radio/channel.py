@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
-from fungus_world.radio.averaged import averaged_success
+from fungus_world.radio.averaged import AveragedSweep, averaged_success
 from fungus_world.radio.config import RadioConfig
 from fungus_world.radio.fading import FadingProcess, rayleigh_power, slot_correlation
 from fungus_world.radio.foliage import weissberger_loss_db
@@ -136,6 +136,18 @@ class SlotChannel:
         signal = self._signal_dbm(tx_power_dbm, faded=False)
         interference = self._interference_dbm(interferer_power_dbm, faded=False)
         return averaged_success(self.config, signal, interference, self.noise_dbm)
+
+    def success_sweep(self, tx_power_dbm: ArrayLike) -> Callable[[ArrayLike], np.ndarray]:
+        """``f`` with ``f(q)`` equal to ``success(tx_power_dbm, q)``, for many ``q`` at the
+        same ``tx_power_dbm`` (a power-control iteration): averaged over the fading, the
+        signal's part is computed once."""
+        if not self.averaged:
+            return lambda interferer_power_dbm: self.success(tx_power_dbm, interferer_power_dbm)
+        signal = self._signal_dbm(tx_power_dbm, faded=False)
+        sweep = AveragedSweep(self.config, signal, self.noise_dbm)
+        return lambda interferer_power_dbm: sweep(
+            self._interference_dbm(interferer_power_dbm, faded=False)
+        )
 
     def _interference_dbm(self, power_dbm: ArrayLike | None, faded: bool = True) -> np.ndarray:
         """Received power (k, m) of each interferer at each receiver; -inf where it does

@@ -174,3 +174,25 @@ def test_bad_shapes_are_rejected():
         ch.measure(np.vstack([TX, TX]), RX, 20.0)
     with pytest.raises(ValueError, match="interferer_power_dbm"):
         ch.measure(TX, RX, 20.0, [[0.0, 0.0]])
+
+
+@pytest.mark.parametrize("slot_fading", ["average", "draw"])
+@pytest.mark.parametrize("mask", ["pairs", "all"])
+def test_a_success_sweep_equals_success_bit_for_bit(slot_fading, mask):
+    """One interferer heard per receiver reads the table, several the quadrature."""
+    config = RadioConfig(slot_fading=slot_fading)
+    rng = np.random.default_rng(4)
+    tx, rx = rng.uniform(0, 1000, (4, 2)), rng.uniform(0, 1000, (4, 2))
+    reach = (
+        ~np.eye(4, dtype=bool)
+        if mask == "all"
+        else np.array([[0, 1, 0, 0], [1, 0, 0, 0], [0, 0, 0, 1], [0, 0, 1, 0]], bool)
+    )
+    slot = _channel(config, seed=2).draw_slot(tx, rx, tx, interference_mask=reach)
+    levels = np.linspace(-10.0, 20.0, 7)
+    sweep = slot.success_sweep(levels[:, None])
+    for others in ([20.0, 20.0, 20.0, 20.0], [-10.0, 5.0, -np.inf, 20.0], [0.0, 0.0, 0.0, -5.0]):
+        expected = slot.success(levels[:, None], np.array(others))
+        got = sweep(np.array(others))
+        assert got.shape == expected.shape == (7, 4)
+        assert np.array_equal(got.view(np.int64), expected.view(np.int64))
