@@ -16,7 +16,10 @@ gradient's outer products and one-hot products are written as what BLAS makes of
   zero outside that row: the step leaves the other rows as ``p - lr * 0.0`` does;
 - each weight is stepped once its own layer's backward no longer needs it.
 
-``tests/learning/test_madqrl_pinned.py`` holds the bits this step must give.
+``tests/learning/test_madqrl_pinned.py`` holds the bits this step must give. They are
+the general step's while the weights and activations are finite: once a learner has
+diverged, its infinities spread otherwise (BLAS's ``0 * inf`` is NaN along rows the
+one-hot step leaves alone), so two diverged runs differ in which entries are NaN.
 """
 
 from __future__ import annotations
