@@ -17,7 +17,7 @@ Seeds one at a time. There is no ``run_field_seeds`` (the link's ``run_link_seed
 steps many seeds as one batch): a field seed's CPU time is split between the world and
 the minds' Python, per robot and slot (every arm pays it), and MADQRL's single-experience
 SGD steps (about 140k a seed: 4 a slot for each of the 11 or so learners that act), each
-some 25 numpy calls on a 70k-parameter network, so numpy's per-call cost, not the
+some 50 numpy calls on a 70k-parameter network, so numpy's per-call cost, not the
 arithmetic, sets their price. Sharing those calls across seeds (or across a seed's own
 learners, which are independent networks) needs the stacked networks of
 :mod:`smca.learning.stacked`, and a place to gather the steps: today a learner is
