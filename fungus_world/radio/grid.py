@@ -43,15 +43,19 @@ class RegularGrid:
     def sample(self, x: ArrayLike, y: ArrayLike) -> np.ndarray:
         """Bilinearly interpolated values at metre coordinates (x, y), any matching shape."""
         ny, nx = self.values.shape
-        fx = np.clip((np.asarray(x, dtype=float) - self.x0) / self.dx, 0.0, nx - 1.0)
-        fy = np.clip((np.asarray(y, dtype=float) - self.y0) / self.dy, 0.0, ny - 1.0)
+        # clipped as max then min: np.clip's values, without its Python wrappers
+        fx = np.minimum(np.maximum((np.asarray(x, dtype=float) - self.x0) / self.dx, 0.0), nx - 1.0)
+        fy = np.minimum(np.maximum((np.asarray(y, dtype=float) - self.y0) / self.dy, 0.0), ny - 1.0)
         ix = np.minimum(np.floor(fx).astype(int), max(nx - 2, 0))
         iy = np.minimum(np.floor(fy).astype(int), max(ny - 2, 0))
         tx = fx - ix
         ty = fy - iy
         ix1 = np.minimum(ix + 1, nx - 1)
         iy1 = np.minimum(iy + 1, ny - 1)
-        v = self.values
-        top = v[iy, ix] * (1.0 - tx) + v[iy, ix1] * tx
-        bottom = v[iy1, ix] * (1.0 - tx) + v[iy1, ix1] * tx
+        # the four corners read as flat indices (the same entries as values[iy, ix] etc.)
+        v = self.values.reshape(-1)
+        row, row1 = iy * nx, iy1 * nx
+        stay = 1.0 - tx
+        top = v.take(row + ix) * stay + v.take(row + ix1) * tx
+        bottom = v.take(row1 + ix) * stay + v.take(row1 + ix1) * tx
         return top * (1.0 - ty) + bottom * ty
