@@ -70,13 +70,12 @@ class StateQuantiser(FiniteModel):
             raise ValueError(f"observation has {len(values)} values, quantiser {len(self.bins)}")
         flat = 0
         for x, (lo, hi, per_unit, n, stride) in zip(values, self._plan, strict=True):
-            if x <= lo:
-                continue  # bin 0
-            if x >= hi:
+            if lo < x < hi:  # the usual case first; a conditional is cheaper than min()
+                cell = int((x - lo) * per_unit)
+                flat += (cell if cell < n else n - 1) * stride
+            elif x >= hi:
                 flat += (n - 1) * stride
-            elif lo < x < hi:
-                flat += min(int((x - lo) * per_unit), n - 1) * stride
-            else:
+            elif not x <= lo:  # x <= lo is bin 0
                 raise ValueError(f"observation {list(values)} contains NaN")
         return flat
 

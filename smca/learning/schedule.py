@@ -42,6 +42,13 @@ class EpsilonSchedule(FiniteModel):
         """A schedule that always gives ``epsilon``."""
         return cls(start=epsilon, end=epsilon, kind="constant")
 
+    def settled(self) -> tuple[int, float]:
+        """(step, epsilon): from that step on :meth:`value` is that epsilon, so a learner
+        past it need not evaluate the schedule."""
+        if self.kind == "constant":
+            return 0, self.start
+        return self.warmup_steps + self.decay_steps, self.end
+
     def value(self, step: int) -> float:
         """Epsilon at ``step`` (0-based count of steps taken so far)."""
         if self.kind == "constant":

@@ -154,6 +154,8 @@ class TabularQLearner:
         self._rng = np.random.default_rng(config.seed)
         self._quantise = config.quantiser.index
         self._schedule = config.epsilon.value
+        self._settled_step, self._settled_epsilon = config.epsilon.settled()
+        self._window = config.window
         # the last two observations binned, and their states (see _row)
         self._newer_key: list | None = None
         self._newer_state = 0
@@ -174,6 +176,8 @@ class TabularQLearner:
         # are its bytes with the current s appended.
         self._key_dtype = np.dtype(np.int16 if config.quantiser.n_states < 2**15 else np.int64)
         self._history = np.full(2 * config.window, -1, self._key_dtype)
+        # A dense table over the current observation: the row is the quantiser cell.
+        self._cell_rows = self._row_of is None and not config.window
 
     # --- acting --------------------------------------------------------------------------
 
@@ -184,11 +188,24 @@ class TabularQLearner:
 
     def act(self, observation: np.ndarray) -> int:
         """Epsilon-greedy action for ``observation``; advances the step count."""
-        epsilon = self._schedule(self.steps) if self.epsilon is None else self.epsilon
-        self.steps += 1
-        if self._rng.random() < epsilon:
-            return int(self._rng.integers(self.n_actions))
-        return self._best(self._row(observation))
+        steps = self.steps
+        epsilon = self.epsilon
+        if epsilon is None:
+            if steps >= self._settled_step:
+                epsilon = self._settled_epsilon
+            else:
+                epsilon = self._schedule(steps)
+        self.steps = steps + 1
+        rng = self._rng
+        if rng.random() < epsilon:
+            return int(rng.integers(self.n_actions))
+        row = self._state_of(observation) if self._cell_rows else self._row(observation)
+        values = self._q[row].tolist()  # _best, inlined: this is the learner's hot path
+        top = max(values)
+        if values.count(top) == 1:
+            return values.index(top)
+        ties = [a for a, v in enumerate(values) if v == top]
+        return ties[int(rng.integers(len(ties)))]
 
     def greedy(self, observation: np.ndarray) -> int:
         """Best action for ``observation`` (ties broken at random), no exploration."""
@@ -219,13 +236,16 @@ class TabularQLearner:
         """One Q-learning update from a transition; returns the TD error before it."""
         if not 0 <= action < self.n_actions:
             raise ValueError(f"action {action} outside 0..{self.n_actions - 1}")
-        row = self._row(observation, True)  # allocate: may grow (replace) the table
-        if self.config.window:
-            self._push_window(self._state_of(observation), action)
-        next_row = self._row(next_observation)
+        if self._cell_rows:
+            row, next_row = self._state_of(observation), self._state_of(next_observation)
+        else:
+            row = self._row(observation, True)  # allocate: may grow (replace) the table
+            if self._window:
+                self._push_window(self._state_of(observation), action)
+            next_row = self._row(next_observation)
         q = self._q
         bootstrap = 0.0 if done else self._gamma * max(q[next_row].tolist())
-        td_error = reward + bootstrap - float(q[row, action])
+        td_error = reward + bootstrap - q.item(row, action)
         q[row, action] += self.learning_rate * td_error
         return td_error
 
@@ -265,7 +285,7 @@ class TabularQLearner:
         sequence state). Sparse tables answer row 0 (the initial values) for an unvisited
         state, unless ``allocate`` gives it a row."""
         state: int | bytes = self._state_of(observation)
-        if self.config.window:
+        if self._window:
             cell = np.array([state], self._key_dtype)
             state = self._history.tobytes() + cell.tobytes()
         if self._row_of is None:
