@@ -38,6 +38,11 @@ calls one after the other; each side's clock holds everything a user waits for
 runs in a fresh process and the sides take turns; the ratio is the loop's CPU seconds
 over the batch's for the same worlds, median over rounds.
 
+Seed batch sizes (``sizes``): CPU seconds per seed-slot of the link's MADQRL and
+tabular arms (paper preset, ``late`` and ``fresh`` regimes) batched at K = 1, 5, 10, 15,
+20, 30 seeds, the sizes taking turns in each round: what ``--seed-batch K`` saves per seed
+(the default of ``smca experiment paper`` and ``confirm`` is chosen from it).
+
 The ladder map (``--ladder-map``): ``smca experiment ladder-map --seeds 30 --seed-batch
 10 --workers 2`` into a scratch folder, its wall-clock seconds and the sum of its runs'
 seconds (the machine's load beside them).
@@ -45,7 +50,8 @@ seconds (the machine's load beside them).
 ``--json FILE`` writes the parts measured into FILE and keeps the parts already there
 that were not measured this time (``--parts`` names them).
 
-    python -m benchmarks.seed_batch [--parts learners link estimate backends worlds] [--seeds 30]
+    python -m benchmarks.seed_batch [--parts learners link estimate backends worlds sizes]
+        [--seeds 30]
         [--slots 40] [--link-slots 40] [--rounds 3] [--worlds 10] [--ladder-map] [--json FILE]
 """
 
@@ -71,7 +77,9 @@ import numpy as np
 TARGET_SPEEDUP = 5.0
 WORLDS_TARGET = 3.0
 LADDER_MAP_TARGET_S = 600.0
-PARTS = ("learners", "link", "estimate", "backends", "worlds")
+PARTS = ("learners", "link", "estimate", "backends", "worlds", "sizes")
+BATCH_SIZES = (1, 5, 10, 15, 20, 30)
+"""The seed batches K at which ``sizes`` measures the link's cost per seed-slot."""
 
 
 def _observations(slots: int, seeds: int, seed: int = 0) -> np.ndarray:
@@ -238,6 +246,38 @@ def link_ratio(
         "speedup_median": statistics.median(ratios),
         "speedup_rounds": ratios,
     }
+
+
+def link_batch_sizes(
+    sizes: tuple[int, ...], slots: int, rounds: int, arms: tuple[str, ...] = ("madqrl",)
+) -> dict:
+    """CPU seconds per seed-slot of one iteration of K seeds batched (paper preset), at
+    each K of ``sizes``, in the ``late`` and ``fresh`` regimes; the sizes take turns in
+    each round (reversed every other round) and the median over rounds is reported,
+    with each K's cost relative to the largest K's."""
+    ids = list(range(7000, 7000 + max(sizes)))  # literal development seeds of this part
+    out: dict = {"sizes": list(sizes), "slots": slots, "rounds": rounds}
+    for arm in arms:
+        for regime in ("late", "fresh"):
+            config = _link_config("paper", slots, regime)
+            _batch_iteration(_link_config("paper", 3, regime), arm, ids[:2])  # warm-up
+            samples: dict[int, list[float]] = {k: [] for k in sizes}
+            for r in range(rounds):
+                for k in sizes if r % 2 == 0 else tuple(reversed(sizes)):
+                    samples[k].append(_batch_iteration(config, arm, ids[:k]) / (k * slots))
+            per_slot = {k: statistics.median(v) for k, v in samples.items()}
+            top = per_slot[max(sizes)]
+            out[f"{arm}/{regime}"] = {
+                "cpu_ms_per_seed_slot": {str(k): 1e3 * v for k, v in per_slot.items()},
+                "over_largest": {str(k): v / top for k, v in per_slot.items()},
+                "rounds_ms": {str(k): [1e3 * x for x in v] for k, v in samples.items()},
+            }
+            print(
+                f"{arm} {regime}: ms per seed-slot",
+                {k: round(1e3 * v, 3) for k, v in per_slot.items()},
+                flush=True,
+            )
+    return out
 
 
 def link_paper_estimate(seeds: int, batch: int = 15) -> dict:
@@ -590,7 +630,7 @@ def main(argv: list[str] | None = None) -> dict:
     result: dict = {}
     if args.json is not None and args.json.is_file():  # keep the parts not measured now
         result = json.loads(args.json.read_text())
-    if parts & {"learners", "link", "estimate", "backends"}:
+    if parts & {"learners", "link", "estimate", "backends", "sizes"}:
         result.update(_learners(args, parts))
     if "worlds" in parts:
         load = os.getloadavg()
@@ -645,6 +685,10 @@ def _learners(args: argparse.Namespace, parts: set[str]) -> dict:
         result["link_paper_estimate"] = estimate
         walls = {k: round(estimate[k]["wall_s_2_cores"]) for k in ("six_arms", "five_arms")}
         print("link paper experiment, estimated wall s on 2 cores:", walls, flush=True)
+    if "sizes" in parts:
+        sizes = link_batch_sizes(BATCH_SIZES, args.link_slots, args.rounds, ("madqrl", "qlearning"))
+        sizes["load_before"], sizes["load_after"] = result["load_before"], os.getloadavg()
+        result["link_batch_sizes"] = sizes
     if "backends" in parts:
         result["backends_ms_per_step"] = backend_times([1, 5, 10, 30], [1, 32], repeats=5)
         for key, row in result["backends_ms_per_step"].items():

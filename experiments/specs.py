@@ -16,9 +16,12 @@ from typing import Any
 import numpy as np
 
 SEED_BATCH = 10
-"""Seeds of one config that a sweep of the classic world runs as one batch by default
-(``--seed-batch``), chosen from the ladder's timings (EXPERIMENTS.md, "Seeds as one
-batch")."""
+"""Seeds of one config that a sweep runs as one batch by default (``--seed-batch``):
+chosen from the ladder's timings (EXPERIMENTS.md, "Seeds as one batch") and, for the
+link's paper and confirmation runs, from ``benchmarks.seed_batch --parts sizes``
+(EXPERIMENTS.md, "The link's seed batch size": MADQRL's cost per seed-slot is lowest at
+10-15 seeds, a batch of 10 loses at most 10 runs if interrupted, and 20 seeds still make
+2 batches for 2 workers)."""
 
 
 def canonical_json(value: Any) -> str:

@@ -74,3 +74,14 @@ def test_cuda_without_a_gpu_is_refused_before_anything_runs(tmp_path, capsys):
         seed_batch.main(["--parts", "link", "--device", "cuda", "--json", str(out)])
     assert exited.value.code == 2 and "no CUDA GPU" in capsys.readouterr().err
     assert not out.exists()
+
+
+def test_the_batch_sizes_are_measured_per_arm_and_regime():
+    sizes = seed_batch.link_batch_sizes((1, 2), slots=2, rounds=2, arms=("madqrl", "random"))
+    assert sizes["sizes"] == [1, 2]
+    for key in ("madqrl/late", "madqrl/fresh", "random/late", "random/fresh"):
+        row = sizes[key]
+        assert set(row["cpu_ms_per_seed_slot"]) == {"1", "2"}
+        assert all(ms > 0 for ms in row["cpu_ms_per_seed_slot"].values())
+        assert row["over_largest"]["2"] == 1.0
+        assert all(len(v) == 2 for v in row["rounds_ms"].values())
