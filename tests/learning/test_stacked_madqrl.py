@@ -174,6 +174,18 @@ def test_blocks_of_seeds_give_the_same_run():
     assert_same_weights(stack, singles)
 
 
+def test_a_stack_past_one_numpy_block_steps_in_equal_blocks():
+    from smca.learning.stacked.madqrl import NUMPY_BLOCK
+
+    seeds = list(range(NUMPY_BLOCK + 2))
+    cs = configs(PAPER | SMALL_NET, seeds)
+    singles = [MADQRLLearner(c) for c in cs]
+    stack = StackedMADQRL(cs)
+    assert stack.backend == "numpy" and stack._block() == -(-len(seeds) // 2)
+    drive(stack, singles, 12)
+    assert_same_weights(stack, singles)
+
+
 def test_a_diverging_seed_diverges_as_its_own_learner():
     settings = PAPER | {"learning_rate": 0.5, "reward_scale": 1.0}
     cs = configs(settings, [0, 1])

@@ -49,6 +49,13 @@ from smca.learning.stacked.optim import StackedOptimizerState
 from smca.learning.stacked.replay import StackedReplay
 from smca.learning.stacked.torch_net import StackedTorchNetwork
 
+NUMPY_BLOCK = 15
+"""Most seeds the numpy backend steps as one block when the stack's ``chunk`` is None:
+a seed's weights, target and gradient take about 0.9 MB, and past 15 seeds a block's C
+steps outgrow the cache (the link's cost per seed-slot is lowest at 10-15 seeds,
+``benchmarks.seed_batch --parts sizes``). Blocks change no number: each network's
+operations are the same whatever networks share its call."""
+
 TIE_TOLERANCE = 1e-3
 """Relative gap of the two best Q-values under which a matmul-config seed's greedy action
 is taken from its own modules (far above the 1e-6 the two computations differ by)."""
@@ -397,7 +404,7 @@ class StackedMADQRL:
         c = self.config
         total = np.zeros(len(seeds))
         if len(seeds) == self.n_seeds:
-            chunk = self.n_seeds if self.chunk is None else self.chunk
+            chunk = self._block() if self.chunk is None else self.chunk
             for start in range(0, self.n_seeds, chunk):
                 part = slice(start, start + chunk)
                 whole = chunk >= self.n_seeds
@@ -425,6 +432,14 @@ class StackedMADQRL:
         with torch.no_grad():
             self.online.flat[torch.as_tensor(seeds, device=self.device)] = online.flat
         return total
+
+    def _block(self) -> int:
+        """Seeds per block when no ``chunk`` was given: all of them, or for the numpy
+        backend equal blocks of at most :data:`NUMPY_BLOCK`."""
+        if self.backend != "numpy" or self.n_seeds <= NUMPY_BLOCK:
+            return self.n_seeds
+        blocks = -(-self.n_seeds // NUMPY_BLOCK)
+        return -(-self.n_seeds // blocks)
 
     @torch.no_grad()
     def _sync(self, rows: slice | np.ndarray, due: np.ndarray) -> None:
