@@ -10,7 +10,10 @@ values and builds the same window itself. MADQRL runs twice: as configured by de
 (updates as plain matrix products with the gradient written out,
 ``network_compute="matmul"``) and with ``network_compute="modules"`` (nn modules and
 autograd, as SB3 computes). Each learner runs in a fresh process (torch on one thread),
-taking turns, and the median of the rounds is reported.
+taking turns, and the median of the rounds is reported. Each side's clock starts once it
+is built, optimiser included: SB3's DQN builds its optimiser in its constructor, and
+MADQRL's is built on first use (a torch optimiser's construction imports
+``torch._dynamo``, over a second on this machine), so the benchmark builds it first.
 
     python -m benchmarks.vs_sb3 [--slots 1500] [--rounds 3]
 """
@@ -57,6 +60,7 @@ def _madqrl(slots: int, seed: int, compute: str = "matmul") -> float:
             seed=seed,
         )
     )
+    _ = learner.optimizer  # built before the clock, as SB3's DQN builds its own in __init__
     obs, _ = env.reset(seed=seed)
     start = perf_counter()
     for _ in range(slots):
