@@ -199,7 +199,14 @@ class TabularQLearner:
         rng = self._rng
         if rng.random() < epsilon:
             return int(rng.integers(self.n_actions))
-        row = self._state_of(observation) if self._cell_rows else self._row(observation)
+        if self._cell_rows:  # the row is the cell: _state_of's usual hit, inlined (act(o')
+            try:  # after observe(o, a, r, o') finds o' binned already)
+                key = observation.tolist()
+            except AttributeError:
+                key = list(observation)
+            row = self._newer_state if key == self._newer_key else self._state_of(observation)
+        else:
+            row = self._row(observation)
         values = self._q[row].tolist()  # _best, inlined: this is the learner's hot path
         top = max(values)
         if values.count(top) == 1:
@@ -236,8 +243,13 @@ class TabularQLearner:
         """One Q-learning update from a transition; returns the TD error before it."""
         if not 0 <= action < self.n_actions:
             raise ValueError(f"action {action} outside 0..{self.n_actions - 1}")
-        if self._cell_rows:
-            row, next_row = self._state_of(observation), self._state_of(next_observation)
+        if self._cell_rows:  # o was binned by act(o) just before: _state_of's hit, inlined
+            try:
+                key = observation.tolist()
+            except AttributeError:
+                key = list(observation)
+            row = self._newer_state if key == self._newer_key else self._state_of(observation)
+            next_row = self._state_of(next_observation)
         else:
             row = self._row(observation, True)  # allocate: may grow (replace) the table
             if self._window:
