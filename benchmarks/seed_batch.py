@@ -38,21 +38,30 @@ calls one after the other; each side's clock holds everything a user waits for
 runs in a fresh process and the sides take turns; the ratio is the loop's CPU seconds
 over the batch's for the same worlds, median over rounds.
 
-Seed batch sizes (``sizes``): CPU seconds per seed-slot of the link's MADQRL and
-tabular arms (paper preset, ``late`` and ``fresh`` regimes) batched at K = 1, 5, 10, 15,
-20, 30 seeds, the sizes taking turns in each round: what ``--seed-batch K`` saves per seed
-(the default of ``smca experiment paper`` and ``confirm`` is chosen from it).
+Seed batch sizes (``sizes``): CPU milliseconds per world-run (one robot's life in its
+world) of the ladder map's runs of all six minds in two of its conditions, on 30 seeds of
+its development root with two training lives a run, in seed batches of K = 1, 5, 10, 20,
+30 (``--sizes``), each K in a fresh process; the results must be the same at every K.
+What the ``--seed-batch`` default of ``smca experiment ladder`` and ``ladder-map`` is
+chosen from.
+
+The link's seed batch sizes (``link-sizes``): CPU seconds per seed-slot of the link's
+MADQRL and tabular arms (paper preset, ``late`` and ``fresh`` regimes) batched at K = 1,
+5, 10, 15, 20, 30 seeds, the sizes taking turns in each round: what ``--seed-batch K``
+saves per seed in ``smca experiment paper`` and ``confirm``.
 
 The ladder map (``--ladder-map``): ``smca experiment ladder-map --seeds 30 --seed-batch
-10 --workers 2`` into a scratch folder, its wall-clock seconds and the sum of its runs'
+K --workers 2`` (K: ``--seed-batch``, default the sweeps' own) into a scratch folder, its
+wall-clock seconds, the CPU seconds of it and its workers, and the sum of its runs'
 seconds (the machine's load beside them).
 
 ``--json FILE`` writes the parts measured into FILE and keeps the parts already there
 that were not measured this time (``--parts`` names them).
 
-    python -m benchmarks.seed_batch [--parts learners link estimate backends worlds sizes]
-        [--seeds 30]
-        [--slots 40] [--link-slots 40] [--rounds 3] [--worlds 10] [--ladder-map] [--json FILE]
+    python -m benchmarks.seed_batch [--parts learners link estimate backends worlds sizes
+        link-sizes]
+        [--seeds 30] [--slots 40] [--link-slots 40] [--rounds 3] [--worlds 10]
+        [--sizes 1 5 10 20 30] [--ladder-map] [--seed-batch K] [--json FILE]
 """
 
 from __future__ import annotations
@@ -77,9 +86,11 @@ import numpy as np
 TARGET_SPEEDUP = 5.0
 WORLDS_TARGET = 3.0
 LADDER_MAP_TARGET_S = 600.0
-PARTS = ("learners", "link", "estimate", "backends", "worlds", "sizes")
+PARTS = ("learners", "link", "estimate", "backends", "worlds", "sizes", "link-sizes")
+DEFAULT_PARTS = PARTS[:-2]
+"""What a plain run measures: the seed batch sizes take minutes of their own."""
 BATCH_SIZES = (1, 5, 10, 15, 20, 30)
-"""The seed batches K at which ``sizes`` measures the link's cost per seed-slot."""
+"""The seed batches K at which ``link-sizes`` measures the link's cost per seed-slot."""
 
 
 def _observations(slots: int, seeds: int, seed: int = 0) -> np.ndarray:
@@ -484,17 +495,24 @@ def worlds_round(side: str, size: int, robots: int, worlds: int, mind: str, seed
     runs as ``benchmarks.vs_mesa`` clocks a whole run (compiling the batch plan, every
     cycle, telling the minds, the metrics); ``*_building`` add building the worlds and
     the minds, which batching does not share. Robot-cycles are the sum of the robots'
-    lives (the default rules revive no one). One world of another seed runs first,
-    unclocked, as a sweep's worker has run others before: imports and first compiles
-    are a process's, not a batch's."""
+    lives (the default rules revive no one). Worlds of other seeds run first, unclocked,
+    both ways (two as one batch, one alone) whichever side this is, as a sweep's worker
+    has run others before: imports and first compiles (numpy loads ``numpy.ma`` on a
+    first ``np.unique``, say) are a process's, not a batch's."""
     from fungus_world.classic import FungusWorld, WorldConfig, WorldsSimulation
     from fungus_world.classic.worlds import mind_seeds
     from fungus_world.hosting import run_minds
     from smca.minds import build_mind
 
     config = WorldConfig.scaled(size, robots)
-    warm = FungusWorld(config, seed=10**6 + seed)  # imports and first compiles: a worker's
-    run_minds(warm, [build_mind(mind, seed=m) for m in mind_seeds(10**6 + seed, robots)])
+    warm = [10**6 + 3 * seed + j for j in range(3)]  # imports and first compiles: a worker's
+    warm_minds = [[build_mind(mind, seed=m) for m in mind_seeds(s, robots)] for s in warm]
+    simulation = WorldsSimulation(
+        [FungusWorld(config, seed=s) for s in warm[:2]], warm_minds[:2], record=False
+    )
+    simulation.run(None)
+    simulation.end()
+    run_minds(FungusWorld(config, seed=warm[2]), warm_minds[2])
     seeds = [seed * 100 + j for j in range(worlds)]
     wall0, cpu0 = perf_counter(), process_time()
     stack = [FungusWorld(config, seed=s) for s in seeds]
@@ -561,24 +579,133 @@ def worlds_ratio(size: int, robots: int, worlds: int, mind: str, rounds: int) ->
     }
 
 
-def ladder_map_wall(seeds: int, seed_batch: int, workers: int) -> dict:
-    """Wall-clock seconds of the ladder map at ``seeds`` seeds into a scratch folder."""
+# --- seed batch sizes ---------------------------------------------------------------
+
+SIZES_CONDITIONS = ("default", "patchy")
+"""The ladder map's conditions the batch sizes are timed on: its default world and one
+whose kinds grow in patches (the other respawn path)."""
+
+
+def batch_size_round(size: int, seeds: int, train_episodes: int) -> dict:
+    """One batch size, in this process: the ladder map's runs of every mind in
+    :data:`SIZES_CONDITIONS` on ``seeds`` seeds of the map's development root, its
+    lives cut to ``train_episodes`` training lives, run in seed batches of ``size`` as a
+    sweep's worker runs them (1: ``run_one`` each). CPU seconds per world-run (a life
+    of one robot in its world: ``train_episodes + 1`` per run of a mind that learns, 1
+    otherwise) and a digest of the results, which must not depend on the size."""
+    import hashlib
+
+    from smca_experiments.executors import seed_batches
+    from smca_experiments.ladder import BATCH_FUNCTION, run_one, run_seeds
+    from smca_experiments.ladder_map import load_grid, map_specs
+    from smca_experiments.specs import canonical_json
+
+    from smca.minds import LADDER, build_mind, learns
+
+    grid = load_grid()
+    grid = grid.model_copy(
+        update={"conditions": tuple(c for c in grid.conditions if c.name in SIZES_CONDITIONS)}
+    )
+    run_size = grid.full.model_copy(update={"seeds": seeds, "train_episodes": train_episodes})
+    specs = map_specs(grid, run_size, LADDER, grid.root_seed)
+    warm = map_specs(grid, grid.quick, LADDER, grid.root_seed + 1)  # imports, first compiles
+    run_seeds(warm[:2])
+    run_one(warm[0])
+    if size == 1:
+        tasks = [(spec,) for spec in specs]
+    else:
+        tasks = [task.specs for task in seed_batches(BATCH_FUNCTION, specs, size)]
+    results: dict[str, object] = {}
+    begin = process_time()
+    for task in tasks:
+        done = [run_one(task[0])] if size == 1 else run_seeds(task)
+        results.update((spec.key, result) for spec, result in zip(task, done, strict=True))
+    cpu = process_time() - begin
+    learning = {name: learns(build_mind(name)) for name in LADDER}
+    lives = sum(train_episodes + 1 if learning[s.config["mind"]] else 1 for s in specs)
+    ordered = [results[spec.key] for spec in specs]
+    return {
+        "seed_batch": size,
+        "runs": len(specs),
+        "world_runs": lives,
+        "cpu_s": cpu,
+        "cpu_ms_per_world_run": cpu / lives * 1e3,
+        "results_digest": hashlib.sha256(canonical_json(ordered).encode()).hexdigest(),
+    }
+
+
+def batch_sizes(sizes: list[int], seeds: int, train_episodes: int, rounds: int) -> dict:
+    """:func:`batch_size_round` for each size, each in a fresh process, the sizes in
+    turn ascending then descending over ``rounds`` rounds; the median per size."""
+    measured: dict[int, list[dict]] = {size: [] for size in sizes}
+    for r in range(rounds):
+        for size in sizes if r % 2 == 0 else sizes[::-1]:
+            command = [sys.executable, "-m", "benchmarks.seed_batch", "--one-size"]
+            command += [str(size), str(seeds), str(train_episodes)]
+            done = subprocess.run(command, capture_output=True, text=True, check=False)
+            if done.returncode != 0:
+                raise RuntimeError(f"seed batch {size} failed:\n{done.stderr.strip()[-2000:]}")
+            measured[size].append(json.loads(done.stdout.strip().splitlines()[-1]))
+    digests = {row["results_digest"] for rows in measured.values() for row in rows}
+    if len(digests) != 1:
+        raise RuntimeError("seed batches of different sizes gave different results")
+    base = sizes[0]
+    by_round = {  # each size against the first in the same round: the load drifts between
+        str(size): [
+            row["cpu_s"] / first["cpu_s"] for row, first in zip(rows, measured[base], strict=True)
+        ]
+        for size, rows in measured.items()
+    }
+    return {
+        "conditions": list(SIZES_CONDITIONS),
+        "seeds": seeds,
+        "train_episodes": train_episodes,
+        "rounds": rounds,
+        "results_equal_across_sizes": True,
+        "cpu_ms_per_world_run_median": {
+            str(size): statistics.median(row["cpu_ms_per_world_run"] for row in rows)
+            for size, rows in measured.items()
+        },
+        f"cpu_against_{base}_by_round": by_round,
+        f"cpu_against_{base}_median": {k: statistics.median(v) for k, v in by_round.items()},
+        "rounds_measured": {str(size): rows for size, rows in measured.items()},
+    }
+
+
+def ladder_map_wall(seeds: int, seed_batch: int | None, workers: int) -> dict:
+    """Wall-clock seconds of the ladder map at ``seeds`` seeds (the grid's development
+    root) into a scratch folder, and the CPU seconds of the command and its workers
+    (``getrusage`` of this process's children, user and system)."""
+    import resource
+
+    def children_cpu() -> float:
+        usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+        return usage.ru_utime + usage.ru_stime
+
+    if seed_batch is None:
+        from smca_experiments.specs import SEED_BATCH
+
+        seed_batch = SEED_BATCH
     with tempfile.TemporaryDirectory(prefix="ladder_map_bench_") as scratch:
         out = Path(scratch) / "map"
         command = [sys.executable, "-m", "smca", "experiment", "ladder-map", "--seeds",
                    str(seeds), "--seed-batch", str(seed_batch), "--workers", str(workers),
                    "--out", str(out)]  # fmt: skip
-        load_before, wall = os.getloadavg(), perf_counter()
+        load_before, cpu, wall = os.getloadavg(), children_cpu(), perf_counter()
         done = subprocess.run(command, capture_output=True, text=True, check=False)
-        wall = perf_counter() - wall
+        wall, cpu = perf_counter() - wall, children_cpu() - cpu
         if done.returncode != 0:
             raise RuntimeError(f"the ladder map failed:\n{done.stderr.strip()[-2000:]}")
         summary = json.loads((out / "ladder_map.json").read_text())
+        runs = len((out / "ladder_map_runs.jsonl").read_text().splitlines())
     return {
         "seeds": seeds,
         "seed_batch": seed_batch,
         "workers": workers,
+        "runs": runs,
         "wall_s": wall,
+        "cpu_s": cpu,
+        "share_of_cores": cpu / wall / workers,
         "sum_of_run_seconds": summary["sum_of_run_seconds"],
         "target_wall_s": LADDER_MAP_TARGET_S,
         "load_before": load_before,
@@ -589,7 +716,7 @@ def ladder_map_wall(seeds: int, seed_batch: int, workers: int) -> dict:
 def main(argv: list[str] | None = None) -> dict:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument(
-        "--parts", nargs="+", choices=PARTS, default=list(PARTS), help="what to measure"
+        "--parts", nargs="+", choices=PARTS, default=list(DEFAULT_PARTS), help="what to measure"
     )
     parser.add_argument("--seeds", type=int, default=30)
     parser.add_argument("--slots", type=int, default=40, help="timed slots per round")
@@ -611,8 +738,20 @@ def main(argv: list[str] | None = None) -> dict:
         help="where the link part's batched networks run (cuda: its wall seconds)",
     )
     parser.add_argument("--json", type=Path, default=None)
+    parser.add_argument(
+        "--seed-batch", type=int, default=None, help="the ladder map's (default: its own)"
+    )
+    parser.add_argument(
+        "--sizes", type=int, nargs="+", default=[1, 5, 10, 20, 30], help="seed batches timed"
+    )
+    parser.add_argument("--size-seeds", type=int, default=30, help="seeds of the sizes part")
+    parser.add_argument("--size-train", type=int, default=2, help="training lives per run there")
     parser.add_argument("--one-worlds", nargs=6, metavar="ARG", help=argparse.SUPPRESS)
+    parser.add_argument("--one-size", nargs=3, type=int, metavar="ARG", help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
+    if args.one_size:  # a child process: one seed batch size, as JSON on stdout
+        print(json.dumps(batch_size_round(*args.one_size)))
+        return {}
     if args.one_worlds:  # a child process: one side of one round, as JSON on stdout
         side, size, robots, worlds, mind, seed = args.one_worlds
         print(json.dumps(worlds_round(side, int(size), int(robots), int(worlds), mind, int(seed))))
@@ -630,7 +769,7 @@ def main(argv: list[str] | None = None) -> dict:
     result: dict = {}
     if args.json is not None and args.json.is_file():  # keep the parts not measured now
         result = json.loads(args.json.read_text())
-    if parts & {"learners", "link", "estimate", "backends", "sizes"}:
+    if parts & {"learners", "link", "estimate", "backends", "link-sizes"}:
         result.update(_learners(args, parts))
     if "worlds" in parts:
         load = os.getloadavg()
@@ -640,8 +779,14 @@ def main(argv: list[str] | None = None) -> dict:
         result["classic_worlds_speedup"] = worlds["speedup_cpu_median"]
         result["classic_worlds_target"] = WORLDS_TARGET
         print(f"classic worlds: {worlds['speedup_cpu_median']:.2f}x (CPU)", flush=True)
+    if "sizes" in parts:
+        load = os.getloadavg()
+        sizes = batch_sizes(args.sizes, args.size_seeds, args.size_train, args.rounds)
+        sizes["load_before"], sizes["load_after"] = load, os.getloadavg()
+        result["seed_batch_sizes"] = sizes
+        print("CPU ms per world-run by seed batch:", sizes["cpu_ms_per_world_run_median"])
     if args.ladder_map:
-        result["ladder_map"] = ladder_map_wall(args.seeds, 10, 2)
+        result["ladder_map"] = ladder_map_wall(args.seeds, args.seed_batch, 2)
         print(f"ladder map: {result['ladder_map']['wall_s']:.0f} s wall", flush=True)
     if args.json is not None:
         args.json.write_text(json.dumps(result, indent=2) + "\n")
@@ -685,7 +830,7 @@ def _learners(args: argparse.Namespace, parts: set[str]) -> dict:
         result["link_paper_estimate"] = estimate
         walls = {k: round(estimate[k]["wall_s_2_cores"]) for k in ("six_arms", "five_arms")}
         print("link paper experiment, estimated wall s on 2 cores:", walls, flush=True)
-    if "sizes" in parts:
+    if "link-sizes" in parts:
         sizes = link_batch_sizes(BATCH_SIZES, args.link_slots, args.rounds, ("madqrl", "qlearning"))
         sizes["load_before"], sizes["load_after"] = result["load_before"], os.getloadavg()
         result["link_batch_sizes"] = sizes
