@@ -23,8 +23,10 @@ world-run of the ladder map's runs at 1, 5, 10, 20 and 30 seeds a batch
 ``seed_batch_sizes``): 10, 20 and 30 cost 0.83, 0.79 and 0.84 of one seed at a time
 (medians of 3 rounds, within each other's spread), 5 costs as much as 1. 10 is the
 smallest on that level; it leaves the ladder's 6 minds x 30 seeds 18 tasks for the
-workers to share (30 would leave 6) and an interrupted batch loses at most 10 runs. The
-link's paper sweep and the confirmation runs take the same default."""
+workers to share (30 would leave 6) and an interrupted batch loses at most 10 runs. For
+the link's paper sweep and the confirmation runs, from ``--parts link-sizes``
+(``link_batch_sizes``; EXPERIMENTS.md, "The link's seed batch size"): MADQRL's cost per
+seed-slot is lowest at 10-15 seeds, and 20 seeds still make 2 batches for 2 workers."""
 
 
 def canonical_json(value: Any) -> str:
