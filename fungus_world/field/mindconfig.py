@@ -121,7 +121,9 @@ class FieldMinds(FiniteModel):
         "joules there, E_PA being the amplifier's energy of a full-power slot "
         "(P_max T / eta) and E_move the energy of one move (a repositioning step of "
         "reposition_m, or a task cell for the other mobility modes). 10.0 dB for the "
-        "field's 10 m step (76.9 J) against E_PA = 33.3 J. Ours.",
+        "field's 10 m step (76.9 J) against E_PA = 33.3 J. With transmission = "
+        "\"packet\" a slot's amplifier energy is one packet's, so the formula prices a "
+        "move at some 10^5 dB and the receivers' learners diverge: set D_S there. Ours.",
     )
     low_battery: float = Field(
         0.3, gt=0, lt=1, description="Head for a charger at this battery fraction; ours."

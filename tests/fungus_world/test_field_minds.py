@@ -40,6 +40,8 @@ TINY = FieldConfig(
     slots=40,
     transmission="packet",
     radio={"slot_fading": "draw"},  # these tests are about the minds and the pipeline
+    # a packet's amplifier energy would price a move at 3.8e5 dB (D_S's default formula)
+    minds={"move_cost_db": 10.0},
 )
 
 
@@ -155,6 +157,7 @@ def test_every_arm_runs_and_keeps_its_learners_across_iterations(arm):
     assert len(result.learners) == 2 * 4 and result.decisions.shape == (2, 8)
     acted = [x for x in result.learners if x["acted"]]
     assert acted and all(x["decisions"] > 0 for x in acted)
+    assert all(x["finite"] for x in result.learners)  # no learner diverged
     if arm != "random":
         assert result.memory_bytes[-1] == sum(x["memory_bytes"] for x in acted)
     if arm == "madqrl":  # what E holds, for the memory at other capacities of E
