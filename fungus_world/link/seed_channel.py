@@ -47,20 +47,13 @@ class SeedShadowing:
             if not same or grid.values.shape != first.values.shape:
                 raise ValueError("the seeds' shadowing maps differ in their grids")
         self.values = np.stack([grid.values for grid in grids])
-        self.x0, self.y0, self.dx, self.dy = first.x0, first.y0, first.dx, first.dy
+        self.grid = first
 
     def value_db(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         """Shadowing loss (dB) at (x, y), both of shape (S, ...): seed s reads its map."""
         _, ny, nx = self.values.shape
-        fx = np.clip((np.asarray(x, dtype=float) - self.x0) / self.dx, 0.0, nx - 1.0)
-        fy = np.clip((np.asarray(y, dtype=float) - self.y0) / self.dy, 0.0, ny - 1.0)
-        ix = np.minimum(np.floor(fx).astype(int), max(nx - 2, 0))
-        iy = np.minimum(np.floor(fy).astype(int), max(ny - 2, 0))
-        tx = fx - ix
-        ty = fy - iy
-        ix1 = np.minimum(ix + 1, nx - 1)
-        iy1 = np.minimum(iy + 1, ny - 1)
-        seed = np.arange(len(self.values)).reshape((-1,) + (1,) * (fx.ndim - 1))
+        ix, iy, ix1, iy1, tx, ty = self.grid.cells(x, y, nx, ny)
+        seed = np.arange(len(self.values)).reshape((-1,) + (1,) * (ix.ndim - 1))
         v = self.values
         top = v[seed, iy, ix] * (1.0 - tx) + v[seed, iy, ix1] * tx
         bottom = v[seed, iy1, ix] * (1.0 - tx) + v[seed, iy1, ix1] * tx

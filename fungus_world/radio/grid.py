@@ -40,18 +40,23 @@ class RegularGrid:
         dx, dy = width_m / nx, height_m / ny
         return cls(values, x0=dx / 2.0, y0=dy / 2.0, dx=dx, dy=dy)
 
-    def sample(self, x: ArrayLike, y: ArrayLike) -> np.ndarray:
-        """Bilinearly interpolated values at metre coordinates (x, y), any matching shape."""
-        ny, nx = self.values.shape
+    def cells(self, x: ArrayLike, y: ArrayLike, nx: int, ny: int) -> tuple[np.ndarray, ...]:
+        """(ix, iy, ix1, iy1, tx, ty): the corners of the cell each (x, y) falls in on a
+        grid of this origin and spacing with ``nx`` by ``ny`` values, and the fractions
+        into it (the ends clipped), for a bilinear read of one map or of a stack of them."""
         # clipped as max then min: np.clip's values, without its Python wrappers
         fx = np.minimum(np.maximum((np.asarray(x, dtype=float) - self.x0) / self.dx, 0.0), nx - 1.0)
         fy = np.minimum(np.maximum((np.asarray(y, dtype=float) - self.y0) / self.dy, 0.0), ny - 1.0)
         ix = np.minimum(np.floor(fx).astype(int), max(nx - 2, 0))
         iy = np.minimum(np.floor(fy).astype(int), max(ny - 2, 0))
-        tx = fx - ix
-        ty = fy - iy
         ix1 = np.minimum(ix + 1, nx - 1)
         iy1 = np.minimum(iy + 1, ny - 1)
+        return ix, iy, ix1, iy1, fx - ix, fy - iy
+
+    def sample(self, x: ArrayLike, y: ArrayLike) -> np.ndarray:
+        """Bilinearly interpolated values at metre coordinates (x, y), any matching shape."""
+        ny, nx = self.values.shape
+        ix, iy, ix1, iy1, tx, ty = self.cells(x, y, nx, ny)
         # the four corners read as flat indices (the same entries as values[iy, ix] etc.)
         v = self.values.reshape(-1)
         row, row1 = iy * nx, iy1 * nx
