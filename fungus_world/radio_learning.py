@@ -28,6 +28,10 @@ LEARNER_KINDS: tuple[str, ...] = ("madqrl", "qlearning", "qlearning-compact")
 """madqrl: the CNN over mu; qlearning: the paper's baseline, a sparse table over the
 same quantised mu; qlearning-compact: a dense table over the quantised current t."""
 
+ARMS: tuple[str, ...] = (*LEARNER_KINDS, "full-power", "random", "oracle")
+"""The arms of both radio scenarios (the link and the field): three learners, two
+policies without learning, and the oracle that bounds what any policy could win."""
+
 ROLES: tuple[str, ...] = ("transmitter", "receiver")
 
 

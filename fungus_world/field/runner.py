@@ -48,17 +48,11 @@ from fungus_world.field.world import FieldWorld
 from fungus_world.link.presets import LEARNER_KINDS
 from fungus_world.radio import move_energy_j
 from fungus_world.radio.report import HEADLINE_KEYS, headline_first
+from fungus_world.radio_learning import ARMS as RADIO_ARMS
 from smca.core import Move
 from smca.learning.agent import LearningAgent
 
-FIELD_ARMS: tuple[str, ...] = (
-    "madqrl",
-    "qlearning",
-    "qlearning-compact",
-    "full-power",
-    "random",
-    "oracle",
-)
+FIELD_ARMS = RADIO_ARMS  # the field runs every arm of the radio scenarios, as the link
 
 
 def field_arm(arm: str, deliberative: bool = True) -> tuple[str, str]:

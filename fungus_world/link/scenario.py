@@ -61,6 +61,7 @@ from fungus_world.link.config import LinkConfig
 from fungus_world.link.result import SLOT_ARRAYS, LinkResult, window_summary
 from fungus_world.radio import RadioChannel, move_energy_j, transmit_energy_j
 from fungus_world.radio.report import HEADLINE_KEYS, headline_first
+from fungus_world.radio_learning import ARMS as RADIO_ARMS
 from fungus_world.radio_learning import LEARNER_KINDS
 from fungus_world.radio_minds import MobilityRole, PowerRole, learning_agents, radio_mind
 from smca.core import Layer, Mind, Move, Percept, RadioReading
@@ -71,16 +72,7 @@ from smca.reflexive.guard import StrictGuard
 Policy = Literal["learn", "random", "full-power", "oracle"]
 _PLACEMENT_TRIES = 1000
 POLICIES: tuple[str, ...] = ("learn", "random", "full-power", "oracle")
-ARMS: tuple[str, ...] = (
-    "madqrl",
-    "qlearning",
-    "qlearning-compact",
-    "full-power",
-    "random",
-    "oracle",
-)
-"""The arms of the experiment: three learners, two policies without learning, and the
-oracle that bounds what any policy could win."""
+ARMS = RADIO_ARMS  # the link runs every arm of the radio scenarios
 
 _LEGEND = MappingProxyType({"open": 0})
 _OPEN = np.zeros((3, 3), dtype=np.int64)
