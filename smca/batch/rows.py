@@ -16,6 +16,11 @@ in work. The usual answer, an abstention that changed nothing the twins read, co
 more; any other is taken robot by robot after the loop, in robot order, and where an
 agent raises, the robots before it are settled first, as deciding one by one settles
 them. The decision holds Python's cyclic collector off (:func:`collector_paused`).
+A state's per-cycle containers are cleared in place, as :meth:`MindState.begin_cycle`
+clears them; where the loop left them holding just the robot's notes (its agent
+abstained and wrote nothing) and the next cycle's notes are the same object, they hold
+what beginning would leave and are not touched (:attr:`Members.left`): at a thousand
+robots, touching each robot's containers costs more than the rest of its begin.
 
 The answer joins the batch: an abstention leaves the robot to the agents below, an
 action decides it, and the kinds the agent adds to ``state.avoid`` reach the guard.
@@ -135,6 +140,7 @@ class RowAsker:
         if not fresh:
             return
         self._begun += len(fresh)
+        _forget(self.members, self.member, fresh)
         begun = self._of_members(self.members.states, fresh)
         _scatter(states, fresh, begun)
         if self.step:
@@ -391,32 +397,55 @@ class RowAsker:
         read = self._watched
         if read is None:
             noted = [None] * len(rows)
+        members = self.members
+        if avoid == members.left_avoid:
+            avoid = members.left_avoid  # one object while the kinds stay: marks compare it
+        else:
+            members.left_avoid = avoid
+        marks = self._of_members(members.left, rows)
+        tell = len(rows) == len(self.member) and self._last_asked(tier, step)
+        left: list[tuple[Any, int, frozenset[str]] | None] = [None] * len(rows)
         views: list[RowPercept] = []
         keep = views.append
         suspects: list[tuple[int, Agent, MindState, Proposal | None]] = []
         flag = suspects.append
         bodied = self._bodied
-        tell = len(rows) == len(self.member) and self._last_asked(tier, step)
-        copy, batch, cycle, none = dict.copy, self.batch, self.cycle, NO_TRACE
-        for row, state, agent, notes, seen in zip(rows, states, agents, column, noted, strict=True):
+        batch, cycle, none = self.batch, self.cycle, NO_TRACE
+        for row, state, agent, notes, seen, mark in zip(
+            rows, states, agents, column, noted, marks, strict=True
+        ):
             view = _new(RowPercept)
             _set_batch(view, batch)
             _set_row(view, row)
             keep(view)
+            if (
+                mark is None
+                or mark[0] is not notes
+                or mark[2] is not avoid
+                or (mark[1] != state.cycle)
+            ):  # else its containers hold what begin_cycle and these notes leave
+                scratch = state.scratch
+                scratch.clear()
+                scratch.update(notes)
+                kinds = state.avoid
+                kinds.clear()
+                kinds.update(avoid)
+                if state.body:
+                    state.body.clear()
+                if state.requests:
+                    state.requests.clear()
             state.cycle = cycle
-            state.scratch = copy(notes)
-            state.avoid = set(avoid)
             state.delegated = False
             state.selected_by = None
             state.intent = None
-            state.body = {}
-            state.requests = []
             try:
                 proposal = propose(agent, view, state)
             except BaseException as exc:
                 error = agent_failure(agent, "propose", cycle, exc)
                 if not isinstance(error, AgentError):
+                    _forget(members, self.member, rows)
                     raise  # an interrupt: at once
+                _forget(members, self.member, rows)
                 _scatter(self.views, rows[: len(views)], views)
                 self._settle(tier, step, cost, suspects, decided, moves)
                 self._named(error, row)
@@ -428,9 +457,10 @@ class RowAsker:
                 and not (state.avoid != avoid)
             ):
                 try:
-                    clean = True if read is None or read(state.scratch) == seen else False
+                    unchanged = state.scratch == notes
+                    clean = unchanged or read is None or read(state.scratch) == seen
                 except (KeyError, ValueError, TypeError):
-                    clean = False  # a lost entry, a value without a plain truth: _settle looks
+                    unchanged = clean = False  # a lost entry, a value without a plain truth
                 if clean:
                     if tell:  # nothing asks this robot again: the cycle's end, told now
                         state.last_percept = view
@@ -438,10 +468,16 @@ class RowAsker:
                             state.last_trace = none
                         if state.body:
                             bodied.append(row)
+                        elif unchanged and not state.requests:
+                            left[row] = (notes, cycle, avoid)  # rows are 0..m-1 here
                     continue
             flag((row, agent, state, proposal))
         _scatter(self.views, rows, views)
         self._viewed = len(views)
+        if self._in_order and len(rows) == len(members.left):
+            members.left[:] = left
+        else:
+            _each(members.left.__setitem__, map(self.member.__getitem__, rows), left)
         if tell:
             self._told = [suspect[0] for suspect in suspects]
         if suspects:
@@ -783,20 +819,30 @@ def _begin(
     scratches: Iterable[Mapping[str, Any]],
     avoids: Iterable[Iterable[str]],
 ) -> None:
-    """:meth:`MindState.begin_cycle` of each of ``states``, its ``scratch`` begun as a
-    copy of its notes in ``scratches`` and its ``avoid`` holding its kinds in ``avoids``:
-    the fields begin_cycle sets, set in one loop (tests hold the two equal, and the one
-    loop of :meth:`RowAsker._begin_and_ask`, which sets them inline)."""
-    fields = zip(states, map(dict, scratches), map(set, avoids), strict=False)  # one may repeat
-    for state, scratch, avoid in fields:
+    """:meth:`MindState.begin_cycle` of each of ``states``, its ``scratch`` cleared and
+    filled with its notes in ``scratches`` and its ``avoid`` holding its kinds in
+    ``avoids``: the fields begin_cycle sets, set in one loop, the containers cleared in
+    place as begin_cycle clears them (tests hold the two equal, and the one loop of
+    :meth:`RowAsker._begin_and_ask`, which sets them inline)."""
+    for state, notes, kinds in zip(states, scratches, avoids, strict=False):  # one may repeat
         state.cycle = cycle
-        state.scratch = scratch
-        state.avoid = avoid
+        scratch = state.scratch
+        scratch.clear()
+        scratch.update(notes)
+        avoid = state.avoid
+        avoid.clear()
+        avoid.update(kinds)
         state.delegated = False
         state.selected_by = None
         state.intent = None
-        state.body = {}
-        state.requests = []
+        state.body.clear()
+        state.requests.clear()
+
+
+def _forget(members: Members, member: list[int], rows: Iterable[int]) -> None:
+    """Forget what the one loop knew of the states of ``rows``: begun some other way
+    (or left by an error), each is cleared in full when it next begins."""
+    _each(members.left.__setitem__, map(member.__getitem__, rows), repeat(None))
 
 
 def _alike_notes(steps: Sequence[Notes], rows: int) -> tuple[Sequence[Any], frozenset[str]] | None:

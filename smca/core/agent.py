@@ -185,6 +185,15 @@ class MindState:
     reflexive layer must treat as blocked this cycle. ``delegated`` tells the agent
     being asked whether a higher layer chose it (so it should act on the higher
     layer's behalf) or it is acting on its own initiative.
+
+    The per-cycle containers (``scratch``, ``avoid``, ``body``, ``requests``) are the
+    state's own for the whole episode: each cycle begins by clearing them in place
+    (:meth:`begin_cycle`), deciding alone or in batch. An agent that keeps one keeps
+    the robot's current container, emptied when the next cycle begins; to keep what it
+    held, keep a copy (``dict(state.scratch)``, ``set(state.avoid)``) or write it to
+    ``memory``. Change them while an agent is being asked (``perceive``, ``propose``);
+    a host that changes them between cycles calls ``BatchMinds.refresh`` (as
+    :class:`~fungus_world.hosting.Simulation` does after its hook).
     """
 
     def __init__(self, seed: int | np.random.SeedSequence | None = None) -> None:
@@ -206,14 +215,16 @@ class MindState:
         """The mind's agents by name, so higher layers can read lower layers' parameters."""
 
     def begin_cycle(self, cycle: int) -> None:
+        """Begin cycle ``cycle``: the per-cycle containers cleared in place (the same
+        objects all episode), the flags of the last cycle's descent reset."""
         self.cycle = cycle
-        self.scratch = {}
-        self.avoid = set()
+        self.scratch.clear()
+        self.avoid.clear()
         self.delegated = False
         self.selected_by = None
         self.intent = None
-        self.body = {}
-        self.requests = []
+        self.body.clear()
+        self.requests.clear()
 
     def request(self, agent: Agent, parameter: str, value: Any, reason: str = "") -> None:
         """Ask the body for ``parameter`` (one of :data:`BODY_PARAMETERS`) this cycle, without
@@ -271,6 +282,12 @@ class Agent:
         dominates: names of lower agents this agent may hand control to; ``None``
             means every agent of the next lower layer in the mind.
         tunable: attribute names a higher layer may change at run time.
+
+    What an agent may keep between calls: a percept (percepts are immutable; a batch's
+    view of one robot shows that robot's cycle for good) and anything it copied. The
+    state's per-cycle containers are the robot's own, cleared in place when each cycle
+    begins (:class:`MindState`): one kept from an earlier call holds this cycle's
+    entries, not the ones it held then.
     """
 
     level: ClassVar[str] = ""

@@ -635,7 +635,8 @@ def test_the_collector_is_held_off_only_while_a_decision_asks_robot_by_robot():
 def test_a_state_begun_in_the_one_loop_is_the_state_begin_cycle_leaves():
     """The state a user's agent first in its layer is asked with, in batch, holds what
     deciding alone gives it: every field, of the same type, the avoid set and notes as
-    the twins' agents write them, fresh objects each cycle."""
+    the twins' agents write them, in the state's own containers, the same objects each
+    cycle (cleared in place) both ways."""
     seen: dict[str, list] = {"alone": [], "batch": []}
 
     class Snapshot(PROBES["reactive", Probe]):
@@ -666,8 +667,9 @@ def test_a_state_begun_in_the_one_loop_is_the_state_begin_cycle_leaves():
         assert mine.keys() == theirs.keys()
         for name in mine.keys() - {"last_percept", "last_trace"}:
             assert mine[name] == theirs[name], name
-    first, later = seen["batch"][0][1], seen["batch"][4][1]
-    assert all(first[k] != later[k] for k in first)  # each cycle's fields are new objects
+    for where in ("batch", "alone"):
+        first, later = seen[where][0][1], seen[where][4][1]  # robot 0, cycles 0 and 1
+        assert first == later, where  # the same containers, cleared in place
 
 
 @pytest.mark.parametrize(

@@ -14,6 +14,7 @@ from smca.core import (
     Layer,
     Mind,
     MindError,
+    MindState,
     Move,
     Proposal,
     only_when_selected,
@@ -658,3 +659,23 @@ def test_an_agent_error_names_the_robot_the_percept_is_of():
     ending.decide(percept)
     with pytest.raises(AgentError, match="'ending' at cycle 4, robot 7: on_end\\(\\) raised"):
         ending.end(died=True)
+
+
+def test_begin_cycle_clears_the_per_cycle_containers_in_place():
+    """The state's per-cycle containers are its own all episode: a kept one is the
+    state's current one, emptied when a cycle begins; memory stays."""
+    state = MindState(0)
+    kept = (state.scratch, state.avoid, state.body, state.requests)
+    state.scratch["path"], state.body["perception_radius"] = 1, 2
+    state.avoid.add("ore")
+    state.requests.append(("reactive", "a", "perception_radius", 2, ""))
+    state.memory["beliefs"] = 3
+    state.delegated, state.selected_by, state.intent = True, "x", Move.N
+    state.begin_cycle(4)
+    assert (state.scratch, state.avoid, state.body, state.requests) == ({}, set(), {}, [])
+    assert all(
+        a is b
+        for a, b in zip(kept, (state.scratch, state.avoid, state.body, state.requests), strict=True)
+    )
+    assert (state.cycle, state.delegated, state.selected_by, state.intent) == (4, False, None, None)
+    assert state.memory == {"beliefs": 3}
