@@ -43,6 +43,9 @@ class Members:
         such loop, if the state's ``cycle`` is still that cycle and the notes object and
         kinds are the same, they have nothing to clear: only an agent being asked
         changes them (a host that changes them between cycles calls :meth:`refresh`)."""
+        self.views_left: dict[int, list[Any]] = {}
+        """Per window radius, the percept views the last one loop made (the robots'
+        ``last_percept``), held until the next one replaces them."""
         self.left_avoid: frozenset[str] = frozenset()
         """The avoid kinds of the last one loop (one object while they stay the same)."""
         self.generators = Generators([state.rng for state in self.states])

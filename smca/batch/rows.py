@@ -49,7 +49,7 @@ import numpy as np
 
 from smca.batch.contract import Notes, Slot
 from smca.batch.members import Members
-from smca.batch.percepts import RowPercept, _new, _set_batch, _set_row, row_view, row_views
+from smca.batch.percepts import RowPercept, row_view, row_views
 from smca.batch.plan import GroupPlan, RowStep, Tier
 from smca.batch.state import NO_TRACE, BatchState
 from smca.core.action import Action, Move
@@ -405,19 +405,14 @@ class RowAsker:
         marks = self._of_members(members.left, rows)
         tell = len(rows) == len(self.member) and self._last_asked(tier, step)
         left: list[tuple[Any, int, frozenset[str]] | None] = [None] * len(rows)
-        views: list[RowPercept] = []
-        keep = views.append
+        views = row_views(self.batch, rows)
         suspects: list[tuple[int, Agent, MindState, Proposal | None]] = []
         flag = suspects.append
         bodied = self._bodied
         batch, cycle, none = self.batch, self.cycle, NO_TRACE
-        for row, state, agent, notes, seen, mark in zip(
-            rows, states, agents, column, noted, marks, strict=True
+        for row, state, agent, notes, seen, mark, view in zip(
+            rows, states, agents, column, noted, marks, views, strict=True
         ):
-            view = _new(RowPercept)
-            _set_batch(view, batch)
-            _set_row(view, row)
-            keep(view)
             if (
                 mark is None
                 or mark[0] is not notes
@@ -446,7 +441,7 @@ class RowAsker:
                     _forget(members, self.member, rows)
                     raise  # an interrupt: at once
                 _forget(members, self.member, rows)
-                _scatter(self.views, rows[: len(views)], views)
+                _scatter(self.views, rows, views)
                 self._settle(tier, step, cost, suspects, decided, moves)
                 self._named(error, row)
                 raise error  # noqa: B904  (its cause is set)
@@ -474,6 +469,9 @@ class RowAsker:
             flag((row, agent, state, proposal))
         _scatter(self.views, rows, views)
         self._viewed = len(views)
+        # Last cycle's views of these robots, no longer their last_percept, are freed
+        # here, one after the other, where each was freed inside the loop before.
+        members.views_left[batch.radius] = views
         if self._in_order and len(rows) == len(members.left):
             members.left[:] = left
         else:
