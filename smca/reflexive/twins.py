@@ -240,15 +240,17 @@ class SenseBoundaryKernel(WindowKernel):
 
     def notes(self, slot: Slot, state: BatchState, rows: Sequence[int]) -> Notes:
         """The notes :meth:`SenseBoundary.perceive` writes, from the border's bit plane:
-        the same few border shapes recur, so each shape's notes are worked out once."""
+        the same few border shapes recur, so each shape's notes are worked out once
+        (:func:`_notes`), and most robots see no border: they share the notes of none."""
         batch = state.batch
-        border = batch.code(BORDER)
-        if border < 0:
-            words = [0] * len(rows)
-        else:
-            words = WindowBits.of(state).plane(border)[rows].tolist()
-        notes = {word: _notes(word, batch.radius) for word in set(words)}
-        return Notes(scratch=list(map(notes.__getitem__, words)))
+        border, radius = batch.code(BORDER), batch.radius
+        scratch = [_notes(0, radius)] * len(rows)
+        if border >= 0:
+            words = WindowBits.of(state).plane(border)[rows]
+            at = words.nonzero()[0]
+            for row, word in zip(at.tolist(), words[at].tolist(), strict=True):
+                scratch[row] = _notes(word, radius)
+        return Notes(scratch=scratch)
 
 
 @lru_cache(maxsize=4096)
