@@ -164,3 +164,20 @@ def test_whole_run_parts_add_up_to_every_living_robot_cycle(tmp_path):
     )  # the same worlds, run by run_minds
     assert sum(p["robot_cycles"] for p in parts.values()) == whole
     assert json.loads(record.read_text())["parts"] == parts
+
+
+def test_the_paired_user_agent_benchmark_times_both_minds_on_twin_worlds(tmp_path, monkeypatch):
+    from benchmarks import user_agent
+
+    batch, user = user_agent.paired_round(20, 8, 1, warmup=1, cycles=3, worlds=2)
+    assert batch > 0 and user > 0
+    monkeypatch.setattr(user_agent, "CASES", ((20, 8), (24, 12)))
+    monkeypatch.setattr(user_agent, "worlds_per_round", lambda robots: 1)
+    record = tmp_path / "pairs.json"
+    argv = ["--rounds", "2", "--warmup", "1", "--cycles", "2"]
+    out = user_agent.main([*argv, "--json", str(record)])
+    assert json.loads(record.read_text()) == out
+    assert [(c["grid"], c["robots"]) for c in out["cases"]] == [(20, 8), (24, 12)]
+    assert all(len(c["ratios"]) == 2 and c["median_ratio"] > 0 for c in out["cases"])
+    with pytest.raises(SystemExit):
+        user_agent.main(["--warmup", "40", "--cycles", "40"])
