@@ -35,14 +35,15 @@ class Members:
     def refresh(self) -> None:
         """Read every member's state and generator again (a hook may have reset a mind)."""
         self.states: list[MindState] = [mind.state for mind in self.minds]
-        self.left: list[tuple[Any, int, frozenset[str]] | None] = [None] * len(self.minds)
+        self.left: list[tuple[Any, int, frozenset[str], Any] | None] = [None] * len(self.minds)
         """Per member, what the one loop of :mod:`smca.batch.rows` left its state's
         per-cycle containers holding, where it left them as
         :meth:`MindState.begin_cycle` and its notes leave them (scratch equal to the
-        notes, avoid the kinds, no body request): ``(notes, cycle, kinds)``. At the next
-        such loop, if the state's ``cycle`` is still that cycle and the notes object and
-        kinds are the same, they have nothing to clear: only an agent being asked
-        changes them (a host that changes them between cycles calls :meth:`refresh`)."""
+        notes, avoid the kinds, no body request): ``(notes, cycle, kinds, view)``. At the
+        next such loop, if the state's ``cycle`` and ``last_percept`` are still that
+        cycle and view (no decision since) and the notes object and kinds are the same,
+        they have nothing to clear: only an agent being asked changes them (a host that
+        changes them between cycles calls :meth:`refresh`)."""
         self.views_left: dict[int, list[Any]] = {}
         """Per window radius, the percept views the last one loop made (the robots'
         ``last_percept``), held until the next one replaces them."""

@@ -404,7 +404,7 @@ class RowAsker:
             members.left_avoid = avoid
         marks = self._of_members(members.left, rows)
         tell = len(rows) == len(self.member) and self._last_asked(tier, step)
-        left: list[tuple[Any, int, frozenset[str]] | None] = [None] * len(rows)
+        left: list[tuple[Any, int, frozenset[str], RowPercept] | None] = [None] * len(rows)
         views = row_views(self.batch, rows)
         suspects: list[tuple[int, Agent, MindState, Proposal | None]] = []
         flag = suspects.append
@@ -417,7 +417,8 @@ class RowAsker:
                 mark is None
                 or mark[0] is not notes
                 or mark[2] is not avoid
-                or (mark[1] != state.cycle)
+                or mark[1] != state.cycle
+                or mark[3] is not state.last_percept  # decided some other way since
             ):  # else its containers hold what begin_cycle and these notes leave
                 scratch = state.scratch
                 scratch.clear()
@@ -464,7 +465,7 @@ class RowAsker:
                         if state.body:
                             bodied.append(row)
                         elif unchanged and not state.requests:
-                            left[row] = (notes, cycle, avoid)  # rows are 0..m-1 here
+                            left[row] = (notes, cycle, avoid, view)  # rows: 0..m-1 here
                     continue
             flag((row, agent, state, proposal))
         _scatter(self.views, rows, views)

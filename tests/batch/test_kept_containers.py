@@ -152,3 +152,27 @@ def test_the_one_loop_marks_the_states_it_leaves_with_nothing_to_clear():
     assert [mark is not None for mark in left] == [True, False] * 3
     plan.refresh()
     assert plan.groups[0].members.left == [None] * 6
+
+
+def test_a_cycle_decided_again_alone_then_in_batch_is_begun_in_full():
+    """A mind decided in batch, then alone for the same cycle (its agent writing this
+    time), then in batch for it once more: the last decision clears what the one alone
+    wrote, as deciding alone three times does."""
+    alone = [mind(Keeper(False), seed) for seed in range(3)]
+    together = [mind(Keeper(False), seed) for seed in range(3)]
+    plan = BatchMinds(together)
+    batch = random_batch(40, 3, 3, cycle=0)
+    for step in ("batch", "alone", "batch"):
+        for one in [*alone, *together]:
+            one.agent("keeper").write = step == "alone"
+        if step == "batch":
+            plan.decide(batch)
+        else:
+            for robot, one in enumerate(together):
+                one.decide(batch.percept(robot))
+        for robot, one in enumerate(alone):
+            one.decide(batch.percept(robot))
+    for one, other in zip(alone, together, strict=True):
+        mine, theirs = one.agent("keeper").seen, other.agent("keeper").seen
+        assert mine == theirs and len(mine) == 3
+        assert "mine" not in mine[2][2] and "ore" not in mine[2][3]
