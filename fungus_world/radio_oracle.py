@@ -45,6 +45,7 @@ def rehearsal(channel: RadioChannel) -> RadioChannel:
     peek = copy.copy(channel)
     peek.rng, peek.fading = copy.deepcopy((channel.rng, channel.fading))
     peek._link_index = dict(channel._link_index)
+    peek._known_ids = {}  # indices of links only the copy may add are its own
     return peek
 
 

@@ -43,7 +43,7 @@ from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass
 from types import MappingProxyType
-from typing import Protocol
+from typing import NamedTuple, Protocol
 
 import numpy as np
 
@@ -86,6 +86,21 @@ class SlotPolicy(Protocol):
     def levels(self, world: FieldWorld, slot: SlotChannel, mask: np.ndarray) -> np.ndarray:
         """(links,) the power level of each of the slot's transmissions, chosen from the
         slot's drawn channel; ``mask[i, j]``: transmission j interferes at receiver i."""
+
+
+class _LiveLinks(NamedTuple):
+    """The stream's links whose two robots have battery, and what follows from them."""
+
+    senders: np.ndarray
+    receivers: np.ndarray
+    mask: np.ndarray
+    """(links, links) co-channel interference among them."""
+    ids: list[tuple[int, int]]
+    """(sender, receiver) of each: the channel's fading ids."""
+    incoming: np.ndarray
+    """(robots,) live links into each robot."""
+    sends: np.ndarray
+    """(robots,) whether each robot sends on a live link."""
 
 
 @dataclass
@@ -140,6 +155,8 @@ class FieldWorld:
             tuple(index[s] for s in graph.successors(name)) for name in self.task_names
         ]
         self.kinds = np.repeat(np.arange(len(cfg.tasks)), [t.robots for t in cfg.tasks])
+        self._kind_of: list[int] = self.kinds.tolist()
+        self._crews = [np.flatnonzero(self.kinds == kind) for kind in range(len(cfg.tasks))]
         self._cell_h, self._cell_w = cfg.cell_size_m
         self._tree = self.map.cells == TREE
         self.channel = RadioChannel(
@@ -170,6 +187,8 @@ class FieldWorld:
             self._first_in[self.link_receiver[i]] = i
         self._steps = reposition_steps(cfg.reposition_m)
         self._step_energy = move_energy_j(cfg.radio, np.hypot(*self._steps.T))
+        self._live_links: dict[bytes, _LiveLinks] = {}
+        self._nearest_charger: dict[tuple[int, int], tuple[int, int] | None] = {}
         self.reset()
 
     # --- geometry ---------------------------------------------------------------------------
@@ -241,6 +260,7 @@ class FieldWorld:
         self._reposition_failed = np.zeros(k, dtype=bool)
         self._reposition_energy = np.zeros(k)
         self._completed_by = np.zeros(k, dtype=np.int64)
+        self._knowledge_changed()
         self.cycle = 0
         self._metrics = FieldMetrics(robots=k, workable_cells=int(self.map.workable.sum()))
         self._battery_sum = 0.0
@@ -268,10 +288,26 @@ class FieldWorld:
     # --- knowledge --------------------------------------------------------------------------
     def ready_known(self, kind: int) -> np.ndarray:
         """(rows, cols) cells the crew of ``kind`` knows are ready for its task."""
-        ready = self.map.workable & ~self._done[kind]
-        for task in self.predecessors[kind]:
-            ready &= self._told[kind, task]
+        return self._ready(kind).copy()
+
+    def _ready(self, kind: int) -> np.ndarray:
+        """:meth:`ready_known`, kept (read-only) until a task is done or a crew told."""
+        ready = self._ready_of[kind]
+        if ready is None:
+            ready = self.map.workable & ~self._done[kind]
+            for task in self.predecessors[kind]:
+                ready &= self._told[kind, task]
+            ready.setflags(write=False)
+            self._ready_of[kind] = ready
         return ready
+
+    def _knowledge_changed(self) -> None:
+        """Drop what was derived from ``_done`` and ``_told`` (they just changed)."""
+        n_tasks = len(self.task_names)
+        self._ready_of: list[np.ndarray | None] = [None] * n_tasks
+        self._views_of: np.ndarray | None = None
+        self._known_of: dict[tuple[int, int, int], tuple] = {}
+        self._all_done: bool | None = None
 
     def ready_true(self, kind: int) -> np.ndarray:
         """(rows, cols) cells where every predecessor of ``kind`` is really done."""
@@ -347,6 +383,13 @@ class FieldWorld:
         repositioning step if it stays within reach of its cell's centre (links.py)."""
         reach = self.config.reach_m + 1e-9
         want = (steps != 0) & ~moved & (self._battery > 0)
+        if not want.any():  # no step asked: nothing moves, nothing is charged
+            k = self.config.n_robots
+            self._repositioned = np.zeros(k, dtype=bool)
+            self._reposition_failed = np.zeros(k, dtype=bool)
+            self._reposition_energy = np.zeros(k)
+            self._metrics.reposition_energy_j += 0.0
+            return
         target = self._offset + self._steps[steps]
         inside = (np.abs(target) <= reach).all(axis=1)
         done = want & inside
@@ -362,6 +405,13 @@ class FieldWorld:
     def _move(self, moves: np.ndarray) -> np.ndarray:
         cfg, k = self.config, self.config.n_robots
         tried = moves != 0
+        if not tried.any():  # everyone stays: what the resolution would give, same draw
+            self._rng.permutation(k)
+            self._motion = np.zeros(k)
+            self._moved = np.zeros(k, dtype=bool)
+            self._move_failed = np.zeros(k, dtype=bool)
+            self._metrics.motion_energy_j += 0.0
+            return self._moved
         target = self._pos + movement.OFFSETS[moves]
         inside = (
             (target[:, 0] >= 0)
@@ -408,9 +458,8 @@ class FieldWorld:
         message's kind, all interfering."""
         battery = self._battery
         if self.config.transmission == "stream":
-            alive = (battery[self.link_sender] > 0) & (battery[self.link_receiver] > 0)
-            mask = self.co_channel[np.ix_(alive, alive)]
-            return self.link_sender[alive], self.link_receiver[alive], mask
+            live = self._live()
+            return live.senders, live.receivers, live.mask
         senders, receivers = [], []
         for i in range(self.config.n_robots):
             if self._queues[i] and battery[i] > 0 and levels[i] > 0:
@@ -420,6 +469,30 @@ class FieldWorld:
                     receivers.append(receiver)
         s = np.array(senders, dtype=np.int64)
         return s, np.array(receivers, dtype=np.int64), ~np.eye(len(s), dtype=bool)
+
+    def _live(self) -> _LiveLinks:
+        """The stream's live links (both robots with battery), kept per set of live links."""
+        alive = (self._battery[self.link_sender] > 0) & (self._battery[self.link_receiver] > 0)
+        key = alive.tobytes()
+        live = self._live_links.get(key)
+        if live is None:
+            senders, receivers = self.link_sender[alive], self.link_receiver[alive]
+            incoming = np.zeros(self.config.n_robots, dtype=np.int64)
+            np.add.at(incoming, receivers, 1)
+            sends = np.zeros(self.config.n_robots, dtype=bool)
+            sends[senders] = True
+            live = _LiveLinks(
+                senders,
+                receivers,
+                self.co_channel[np.ix_(alive, alive)],
+                [(int(a), int(b)) for a, b in zip(senders, receivers, strict=True)],
+                incoming,
+                sends,
+            )
+            for array in (senders, receivers, live.mask, incoming, sends):
+                array.setflags(write=False)
+            self._live_links[key] = live
+        return live
 
     def _message(self, sender: int, receiver: int) -> Message | None:
         """The message a transmission from ``sender`` to ``receiver`` carries: the first
@@ -442,14 +515,14 @@ class FieldWorld:
         s, r, mask = self._slot_links(levels)
         if not len(s):
             return transmitted, delivered
-        tx_xy = self.antenna_xy(s)
+        if cfg.transmission == "stream":
+            ids = self._live().ids
+        else:
+            ids = [(int(a), int(b)) for a, b in zip(s, r, strict=True)]
+        antennas = self.antenna_xy()
+        tx_xy = antennas[s]
         slot = self.channel.draw_slot(
-            tx_xy,
-            self.antenna_xy(r),
-            tx_xy,
-            link_ids=[(int(a), int(b)) for a, b in zip(s, r, strict=True)],
-            interference_mask=mask,
-            dt_s=cfg.slot_s,
+            tx_xy, antennas[r], tx_xy, link_ids=ids, interference_mask=mask, dt_s=cfg.slot_s
         )
         level = levels[s] if policy is None else np.asarray(policy.levels(self, slot, mask))
         sending = level > 0
@@ -475,11 +548,15 @@ class FieldWorld:
             m.delivered_bits += float(result.delivered_bits[sending].sum())
         else:  # expected goodput of the slot's stream
             m.delivered_bits += cfg.bits_per_slot * float(result.success_probability[sending].sum())
-        for j in reversed(range(len(s))):  # the first link of a robot sets its readings
-            i, rx = int(s[j]), int(r[j])
-            if not sending[j]:
+        sends, oks = sending.tolist(), result.delivered.tolist()
+        rssis, sinrs = result.rssi_dbm.tolist(), result.sinr_db.tolist()
+        fractions = result.success_probability.tolist()
+        floor = cfg.sinr_floor_db
+        for j in reversed(range(len(ids))):  # the first link of a robot sets its readings
+            if not sends[j]:
                 continue
-            ok = bool(result.delivered[j])
+            i, rx = ids[j]
+            ok = oks[j]
             message = self._message(i, rx)
             if message is not None:
                 if message.attempts > 0:
@@ -488,17 +565,19 @@ class FieldWorld:
                 if ok:
                     self._queues[i].remove(message)
                     self._told[message.to_kind, message.task][message.cell] = True
+                    self._knowledge_changed()
                     m.messages_delivered += 1
+            rssi, sinr = rssis[j], max(sinrs[j], floor)
             transmitted[i] = True
             delivered[i] = ok
-            self._rssi[i] = float(result.rssi_dbm[j])
-            self._sinr[i] = max(float(result.sinr_db[j]), cfg.sinr_floor_db)
+            self._rssi[i] = rssi
+            self._sinr[i] = sinr
             self._delivered[i] = ok
-            self._fraction[i] = float(result.success_probability[j])
+            self._fraction[i] = fractions[j]
             self._last_failed[i] = not ok
             self._heard[rx] = True
-            self._rx_rssi[rx] = self._rssi[i]
-            self._rx_sinr[rx] = self._sinr[i]
+            self._rx_rssi[rx] = rssi
+            self._rx_sinr[rx] = sinr
             self._rx_delivered[rx] = ok
         self._transmitted[:] = transmitted
         return transmitted, delivered
@@ -507,13 +586,10 @@ class FieldWorld:
         cfg = self.config
         worked = np.zeros(cfg.n_robots, dtype=bool)
         finished = []
-        ready = {}
-        for i in np.flatnonzero(staying & (self._battery > 0)):
-            kind = int(self.kinds[i])
-            if kind not in ready:
-                ready[kind] = self.ready_known(kind)
-            r, c = (int(v) for v in self._pos[i])
-            if not ready[kind][r, c]:
+        for i in np.flatnonzero(staying & (self._battery > 0)).tolist():
+            kind = self._kind_of[i]
+            r, c = self._pos[i].tolist()
+            if not self._ready(kind)[r, c]:
                 continue
             worked[i] = True
             energy = min(float(self._work_energy[kind]), float(self._battery[i]))
@@ -522,9 +598,9 @@ class FieldWorld:
             self._progress[kind, r, c] += 1
             if self._progress[kind, r, c] >= self.map.durations[kind, r, c]:
                 self._done[kind, r, c] = True
-                ready[kind][r, c] = False
+                self._knowledge_changed()
                 self._completed_by[i] += 1
-                finished.append((int(i), self.task_names[kind], (r, c)))
+                finished.append((i, self.task_names[kind], (r, c)))
                 for succ in self.successors[kind]:
                     if cfg.tasks[succ].robots > 0:
                         self._queues[i].append(Message(succ, kind, (r, c)))
@@ -542,17 +618,55 @@ class FieldWorld:
         self._metrics.charged_energy_j += float((after - before).sum())
 
     # --- perception -------------------------------------------------------------------------
-    def _views(self) -> list[np.ndarray]:
-        """Padded cell-kind grid of each task kind's point of view."""
+    def _views(self) -> np.ndarray:
+        """(kinds, rows + 2 pad, cols + 2 pad) padded cell-kind grid of each task kind's
+        point of view (read-only, kept until the knowledge changes)."""
+        if self._views_of is not None:
+            return self._views_of
         pad = self._pad
         views = []
         for kind in range(len(self.task_names)):
             view = self._static.copy()
             inner = view[pad:-pad, pad:-pad]
-            inner[self.ready_known(kind)] = TASK
+            inner[self._ready(kind)] = TASK
             inner[self._done[kind] & self.map.workable] = DONE
             views.append(view)
-        return views
+        self._views_of = np.stack(views)
+        self._views_of.setflags(write=False)
+        return self._views_of
+
+    def _known_work(self, kind: int, robots: list[int]) -> list[tuple]:
+        """(nearest offset, every offset) of the cells the crew of ``kind`` knows are
+        ready, from each of ``robots``' cells (None, () without any), kept per cell until
+        the knowledge changes."""
+        keys = [(kind, *self._pos[i].tolist()) for i in robots]
+        known = self._known_of
+        missing = [j for j, key in enumerate(keys) if key not in known]
+        if missing:
+            cells = np.argwhere(self._ready(kind))
+            if not len(cells):
+                for j in missing:
+                    known[keys[j]] = (None, ())
+            else:
+                at = self._pos[[robots[j] for j in missing]]
+                delta = cells[None, :, :] - at[:, None, :]  # (robots, cells, 2)
+                best = _nearest_rows(delta)
+                for row, j in enumerate(missing):
+                    known[keys[j]] = (best[row], tuple(map(tuple, delta[row].tolist())))
+        return [known[key] for key in keys]
+
+    def _charger_offsets(self) -> list[tuple[int, int] | None]:
+        """Each robot's offset to its nearest charger (None without chargers), kept per cell."""
+        if not len(self._chargers):
+            return [None] * self.config.n_robots
+        positions = self._pos.tolist()
+        kept = self._nearest_charger
+        missing = [i for i, cell in enumerate(positions) if tuple(cell) not in kept]
+        if missing:
+            delta = self._chargers[None, :, :] - self._pos[missing][:, None, :]
+            for i, best in zip(missing, _nearest_rows(delta), strict=True):
+                kept[tuple(positions[i])] = best
+        return [kept[tuple(cell)] for cell in positions]
 
     def percepts(self) -> list[Percept]:
         """One percept per robot, in robot order. ``extras``: ``robot`` (index), ``task``
@@ -573,7 +687,7 @@ class FieldWorld:
         SINR, delivered)."""
         cfg, pad, r = self.config, self._pad, self.config.radius
         k = cfg.n_robots
-        views = np.stack(self._views())
+        views = self._views()
         occupancy = np.full(self._static.shape, -1, dtype=np.int64)
         occupancy[self._pos[:, 0] + pad, self._pos[:, 1] + pad] = np.arange(k)
         # every robot's windows in one fancy index each (rows of the batch, read-only)
@@ -586,21 +700,16 @@ class FieldWorld:
         blocked = BLOCKING[windows]
         for array in (windows, robots, blocked):
             array.setflags(write=False)
-        ready_cells = [np.argwhere(self.ready_known(kind)) for kind in range(len(views))]
         nearest_task: list[tuple[int, int] | None] = [None] * k
         known: list[tuple[tuple[int, int], ...]] = [()] * k
-        for kind, cells in enumerate(ready_cells):
-            crew = np.flatnonzero(self.kinds == kind)
-            if not len(crew) or not len(cells):
+        for kind, crew in enumerate(self._crews):
+            if not len(crew):
                 continue
-            delta = cells[None, :, :] - self._pos[crew][:, None, :]  # (crew, cells, 2)
-            best = _nearest_rows(delta)
-            for j, i in enumerate(crew.tolist()):
-                nearest_task[i] = best[j]
-                known[i] = tuple(map(tuple, delta[j].tolist()))
-        nearest_charger: list[tuple[int, int] | None] = [None] * k
-        if len(self._chargers):
-            nearest_charger = _nearest_rows(self._chargers[None, :, :] - self._pos[:, None, :])
+            members = crew.tolist()
+            for i, (nearest, offsets) in zip(members, self._known_work(kind, members), strict=True):
+                nearest_task[i] = nearest
+                known[i] = offsets
+        nearest_charger = self._charger_offsets()
         incoming = self.incoming().tolist()
         sends = self.sends().tolist()
         on_charger = (self.map.cells[self._pos[:, 0], self._pos[:, 1]] == CHARGER).tolist()
@@ -669,11 +778,9 @@ class FieldWorld:
         """(robots,) transmissions waiting for each robot now: the links to it whose two
         robots have battery (stream), or queued messages at the head of a queue whose
         receiver it is."""
-        count = np.zeros(self.config.n_robots, dtype=np.int64)
         if self.config.transmission == "stream":
-            alive = (self._battery[self.link_sender] > 0) & (self._battery[self.link_receiver] > 0)
-            np.add.at(count, self.link_receiver[alive], 1)
-            return count
+            return self._live().incoming.copy()
+        count = np.zeros(self.config.n_robots, dtype=np.int64)
         for i, queue in enumerate(self._queues):
             if queue and self._battery[i] > 0:
                 receiver = self._receiver(i, queue[0].to_kind)
@@ -685,10 +792,7 @@ class FieldWorld:
         """(robots,) whether each robot transmits this slot if its level is above 0: it
         has a live link to stream on (stream), or a queued message and battery."""
         if self.config.transmission == "stream":
-            out = np.zeros(self.config.n_robots, dtype=bool)
-            alive = (self._battery[self.link_sender] > 0) & (self._battery[self.link_receiver] > 0)
-            out[self.link_sender[alive]] = True
-            return out
+            return self._live().sends.copy()
         return np.array([bool(q) for q in self._queues]) & (self._battery > 0)
 
     @property
@@ -740,7 +844,9 @@ class FieldWorld:
     @property
     def done(self) -> bool:
         """Every task is done on every workable cell."""
-        return bool(self._done[:, self.map.workable].all())
+        if self._all_done is None:
+            self._all_done = bool(self._done[:, self.map.workable].all())
+        return self._all_done
 
     @property
     def metrics(self) -> FieldMetrics:

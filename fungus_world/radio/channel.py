@@ -41,6 +41,10 @@ TerrainHeight = Callable[[np.ndarray, np.ndarray], np.ndarray]
 FoliageDepth = Callable[[np.ndarray, np.ndarray], np.ndarray]
 """Canopy depth (m) crossed by each path, from tx positions (n, 2) to rx positions (n, 2)."""
 
+_SQRT2 = np.sqrt(2.0)
+_KNOWN_ID_SETS = 4096
+"""Most link-id tuples a channel keeps the fading indices of (a world has a few)."""
+
 
 @dataclass(frozen=True)
 class LinkMeasurement:
@@ -255,6 +259,9 @@ class RadioChannel:
         )
         self.fading = FadingProcess(config.fading_model, config.rician_k_db, rng)
         self._link_index: dict[Hashable, int] = {}
+        self._known_ids: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
+        """Link-id tuples seen in full -> their fading indices (all known)."""
+        self._correlations: dict[tuple[float, float], np.ndarray] = {}
 
     def _terrain_function(self, terrain: TerrainHeight | ArrayLike | None) -> TerrainHeight:
         if terrain is None:
@@ -280,11 +287,12 @@ class RadioChannel:
         cfg = self.config
         tx = np.asarray(tx_xy, dtype=float)
         rx = np.asarray(rx_xy, dtype=float)
-        tx, rx = np.broadcast_arrays(tx, rx)
+        if tx.shape != rx.shape:
+            tx, rx = np.broadcast_arrays(tx, rx)
         delta = rx - tx
         ground = np.hypot(delta[..., 0], delta[..., 1])
-        h_t = self.effective_height_m(tx)
-        h_r = self.effective_height_m(rx)
+        ends = np.stack([tx, rx])  # both ends read off each map in one pass
+        h_t, h_r = self.config.antenna_height_m + self._terrain(ends[..., 0], ends[..., 1])
         if cfg.path_loss_model == "two_ray":
             loss = two_ray_loss_db(
                 np.maximum(ground, cfg.min_distance_m),
@@ -313,7 +321,7 @@ class RadioChannel:
             return self.shadowing.value_db(rx[..., 0], rx[..., 1])
         both = np.stack([tx, rx])
         at_tx, at_rx = self.shadowing.value_db(both[..., 0], both[..., 1])
-        return (at_tx + at_rx) / np.sqrt(2.0)
+        return (at_tx + at_rx) / _SQRT2
 
     def mean_received_power_dbm(
         self, tx_xy: ArrayLike, rx_xy: ArrayLike, tx_power_dbm: ArrayLike
@@ -325,8 +333,27 @@ class RadioChannel:
         )
 
     # --- per-link fading state ----------------------------------------------------------------
+    def _correlation(self, speed_mps: ArrayLike, dt_s: ArrayLike) -> np.ndarray:
+        """:func:`slot_correlation` at the carrier, kept per scalar (speed, dt): a world
+        asks the same every slot."""
+        if np.ndim(speed_mps) or np.ndim(dt_s):
+            return slot_correlation(speed_mps, self.config.carrier_frequency_hz, dt_s)
+        key = (float(speed_mps), float(dt_s))
+        rho = self._correlations.get(key)
+        if rho is None:
+            rho = slot_correlation(speed_mps, self.config.carrier_frequency_hz, dt_s)
+            rho.setflags(write=False)
+            self._correlations[key] = rho
+        return rho
+
     def _fading_indices(self, link_ids: Sequence[Hashable]) -> tuple[np.ndarray, np.ndarray]:
-        """Fading indices of ``link_ids`` and a mask of those seen before (new ones are added)."""
+        """Fading indices of ``link_ids`` and a mask of those seen before (new ones are
+        added); a set of ids seen before in full is answered from :attr:`_known_ids`."""
+        key = tuple(link_ids)
+        try:
+            return self._known_ids[key]
+        except (KeyError, TypeError):  # new, or an id that is hashable only alone
+            pass
         if len(set(link_ids)) != len(link_ids):
             raise ValueError("link_ids must be distinct within one measurement")
         known = np.array([lid in self._link_index for lid in link_ids], dtype=bool)
@@ -335,6 +362,10 @@ class RadioChannel:
             self._link_index[lid] = self.fading.n_links + offset
         self.fading.add_links(len(new))
         idx = np.array([self._link_index[lid] for lid in link_ids], dtype=int)
+        if known.all() and len(self._known_ids) < _KNOWN_ID_SETS:
+            idx.setflags(write=False)
+            known.setflags(write=False)
+            self._known_ids[key] = idx, known
         return idx, known
 
     def forget_links(self) -> None:
@@ -342,6 +373,7 @@ class RadioChannel:
         cfg = self.config
         self.fading = FadingProcess(cfg.fading_model, cfg.rician_k_db, self.rng)
         self._link_index.clear()
+        self._known_ids = {}
 
     # --- one slot -------------------------------------------------------------------------
     def measure(
@@ -416,11 +448,20 @@ class RadioChannel:
         idx, known = self._fading_indices(ids)
         speed = cfg.robot_speed_mps if speed_mps is None else speed_mps
         dt = cfg.slot_duration_s if dt_s is None else dt_s
-        rho = np.broadcast_to(slot_correlation(speed, cfg.carrier_frequency_hz, dt), (k,))
-        self.fading.advance(rho[known], idx[known])
+        rho = np.broadcast_to(self._correlation(speed, dt), (k,))
+        if known.all():
+            self.fading.advance(rho, idx)
+        else:
+            self.fading.advance(rho[known], idx[known])
         fading_db = linear_to_db(self.fading.power(idx))
-        large_scale = self.large_scale_loss_db(tx, rx)
+        # the senders interfering at every receiver (a slot's links among robots): the
+        # wanted paths are the matrix's diagonal, the same numbers as on their own
+        senders_interfere = interferer_positions is tx_positions
         loss, fading, reach = self._interferers(rx, interferer_positions, interference_mask)
+        if senders_interfere and loss.shape == (k, k):
+            large_scale = loss.diagonal().copy()
+        else:
+            large_scale = self.large_scale_loss_db(tx, rx)
         uniforms = self.rng.random(k)
         return SlotChannel(
             config=cfg,

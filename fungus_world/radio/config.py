@@ -8,6 +8,7 @@ say "our default". Scenarios build one :class:`RadioConfig` and hand it to
 from __future__ import annotations
 
 import math
+from functools import lru_cache
 from typing import Literal
 
 import numpy as np
@@ -23,6 +24,12 @@ FadingModel = Literal["rician", "rayleigh", "none"]
 Modulation = Literal["bpsk", "qpsk", "16qam"]
 ShadowingEnds = Literal["both", "receiver"]
 SlotFading = Literal["draw", "average"]
+
+
+@lru_cache(maxsize=64)
+def _noise_floor_dbm(bandwidth_hz: float, noise_figure_db: float) -> float:
+    """:func:`noise_floor_dbm` as a float, kept: every slot's measurement reads it."""
+    return float(noise_floor_dbm(bandwidth_hz, noise_figure_db))
 
 
 class RadioConfig(FiniteModel):
@@ -206,7 +213,7 @@ class RadioConfig(FiniteModel):
     @property
     def noise_floor_dbm(self) -> float:
         """Thermal noise over the bandwidth plus the noise figure."""
-        return float(noise_floor_dbm(self.bandwidth_hz, self.noise_figure_db))
+        return _noise_floor_dbm(self.bandwidth_hz, self.noise_figure_db)
 
     @property
     def packet_airtime_s(self) -> float:
