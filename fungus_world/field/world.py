@@ -49,7 +49,7 @@ import numpy as np
 
 from fungus_world.classic import movement
 from fungus_world.field.config import FieldConfig
-from fungus_world.field.links import co_channel, reposition_steps
+from fungus_world.field.links import co_channel, reachable_offsets, reposition_steps
 from fungus_world.field.metrics import FieldMetrics
 from fungus_world.field.terrain import (
     BLOCKING,
@@ -72,8 +72,8 @@ from fungus_world.radio import (
 from smca.core import MOVES, Action, Move, Percept, RadioReading
 
 LEGEND = MappingProxyType({name: code for code, name in enumerate(KIND_NAMES)})
-_FOLIAGE_SAMPLES = (np.arange(16) + 0.5) / 16
-"""Where along a path its canopy depth is sampled (fractions of the path)."""
+_FOLIAGE_SAMPLES = ((np.arange(16) + 0.5) / 16)[:, None]
+"""Where along a path its canopy depth is sampled (fractions of the path; (16, 1))."""
 
 
 class SlotPolicy(Protocol):
@@ -159,6 +159,7 @@ class FieldWorld:
         self._crews = [np.flatnonzero(self.kinds == kind) for kind in range(len(cfg.tasks))]
         self._cell_h, self._cell_w = cfg.cell_size_m
         self._tree = self.map.cells == TREE
+        self._tree_flat = self._tree.reshape(-1).astype(float)
         self.channel = RadioChannel(
             cfg.radio,
             cfg.size_m,
@@ -187,6 +188,10 @@ class FieldWorld:
             self._first_in[self.link_receiver[i]] = i
         self._steps = reposition_steps(cfg.reposition_m)
         self._step_energy = move_energy_j(cfg.radio, np.hypot(*self._steps.T))
+        # every spot an antenna can stand on: the channel reads the maps there once
+        cells = np.indices((cfg.rows, cfg.cols)).reshape(2, -1).T
+        offsets = reachable_offsets(cfg.reposition_m, cfg.reach_m)
+        self.channel.remember_points((self.metres(cells)[:, None, :] + offsets).reshape(-1, 2))
         self._live_links: dict[bytes, _LiveLinks] = {}
         self._nearest_charger: dict[tuple[int, int], tuple[int, int] | None] = {}
         self.reset()
@@ -209,11 +214,14 @@ class FieldWorld:
         ``tree_canopy_m``."""
         cfg = self.config
         path = rx - tx
-        points = tx[:, None, :] + _FOLIAGE_SAMPLES[None, :, None] * path[:, None, :]
-        col = np.minimum(np.maximum((points[..., 0] / self._cell_w).astype(int), 0), cfg.cols - 1)
-        row = np.minimum(np.maximum((points[..., 1] / self._cell_h).astype(int), 0), cfg.rows - 1)
-        in_tree = self._tree[row, col].mean(axis=1)
-        crossed = in_tree * np.hypot(*path.T) / min(self._cell_h, self._cell_w)
+        # (samples, paths): each sample point's column and row, clipped to the field
+        x = tx[:, 0] + _FOLIAGE_SAMPLES * path[:, 0]
+        y = tx[:, 1] + _FOLIAGE_SAMPLES * path[:, 1]
+        col = np.minimum(np.maximum((x / self._cell_w).astype(int), 0), cfg.cols - 1)
+        row = np.minimum(np.maximum((y / self._cell_h).astype(int), 0), cfg.rows - 1)
+        in_tree = self._tree_flat.take(row * cfg.cols + col)  # 1.0 on a tree cell
+        share = np.add.reduce(in_tree, axis=0) / len(_FOLIAGE_SAMPLES)  # exact counts
+        crossed = share * np.hypot(path[:, 0], path[:, 1]) / min(self._cell_h, self._cell_w)
         return crossed * cfg.tree_canopy_m
 
     # --- life cycle -------------------------------------------------------------------------

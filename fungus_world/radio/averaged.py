@@ -89,7 +89,9 @@ def averaged_success(
     if m == 0 or heard.sum(axis=1).max() <= 1:
         noise = float(noise_dbm)
         inr = _loudest_inr_db(heard, interference, noise)
-        return _table_success(config, signal - noise, np.broadcast_to(inr, signal.shape))
+        if inr.shape != signal.shape:
+            inr = np.broadcast_to(inr, signal.shape)
+        return _table_success(config, signal - noise, inr)
     return _quadrature_success(config, signal, interference, noise_dbm)
 
 
@@ -183,11 +185,10 @@ def _table_success(config: RadioConfig, snr_db: np.ndarray, inr_db: np.ndarray) 
 def _loudest_inr_db(heard: np.ndarray, interference: np.ndarray, noise: float) -> np.ndarray:
     """(k,) the loudest heard interferer's power over the noise (-inf: none)."""
     k, m = interference.shape
-    inr = np.full(k, -np.inf)
-    if m:
-        loudest = np.max(np.where(heard, interference, -np.inf), axis=1)
-        inr = np.where(heard.any(axis=1), loudest, -np.inf)
-    return inr - noise
+    if not m:
+        return np.full(k, -np.inf) - noise
+    # a row that hears none is all -inf here, so its maximum is the -inf it gets
+    return np.maximum.reduce(np.where(heard, interference, -np.inf), axis=1) - noise
 
 
 class AveragedSweep:

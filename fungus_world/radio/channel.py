@@ -15,6 +15,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Hashable, Sequence
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -29,8 +30,9 @@ from fungus_world.radio.phy import (
     ber,
     ebn0_from_sinr,
     packet_success_probability,
-    rssi_dbm,
+    rssi_dbm_of_mw,
     sinr_db,
+    sinr_db_of_mw,
 )
 from fungus_world.radio.shadowing import ShadowingMap
 from fungus_world.radio.units import db_to_linear, dbm_to_mw, linear_to_db, mw_to_dbm
@@ -44,6 +46,9 @@ FoliageDepth = Callable[[np.ndarray, np.ndarray], np.ndarray]
 _SQRT2 = np.sqrt(2.0)
 _KNOWN_ID_SETS = 4096
 """Most link-id tuples a channel keeps the fading indices of (a world has a few)."""
+_KEPT_POINTS = 1 << 16
+"""Most points a channel keeps the heights and shadowing of (a 10 x 10 field's robots
+stand on 8100)."""
 
 
 @dataclass(frozen=True)
@@ -161,7 +166,9 @@ class SlotChannel:
             return np.full((k, 0), -np.inf)
         if power_dbm is None:
             raise ValueError("interferer_power_dbm is required with interferers")
-        p = np.broadcast_to(np.asarray(power_dbm, dtype=float), (m,))
+        p = np.asarray(power_dbm, dtype=float)
+        if p.shape != (m,):
+            p = np.broadcast_to(p, (m,))
         antennas = 2.0 * self.config.antenna_gain_dbi
         if faded:
             received = p[None, :] + antennas - self.interferer_loss_db + self.interferer_fading_db
@@ -179,25 +186,30 @@ class SlotChannel:
         the fading."""
         cfg = self.config
         k = self.large_scale_loss_db.shape[0]
-        p_tx = np.broadcast_to(np.asarray(tx_power_dbm, dtype=float), (k,))
+        p_tx = np.asarray(tx_power_dbm, dtype=float)
+        if p_tx.shape != (k,):
+            p_tx = np.broadcast_to(p_tx, (k,))
         faded = not self.averaged
+        noise_dbm = cfg.noise_floor_dbm
         signal = self._signal_dbm(p_tx, faded)
         interference = self._interference_dbm(interferer_power_dbm, faded)
-        noise = np.full(k, cfg.noise_floor_dbm)
-        sinr = sinr_db(signal, interference, noise)
+        noise = np.full(k, noise_dbm)
+        # each power in mW once: the SINR, the RSSI and the interference total share them
+        signal_mw, noise_mw = dbm_to_mw(signal), dbm_to_mw(noise)
+        interference_mw = np.add.reduce(dbm_to_mw(interference), axis=-1)
+        sinr = sinr_db_of_mw(signal_mw, interference_mw, noise_mw)
         ebn0 = ebn0_from_sinr(db_to_linear(sinr), cfg.bandwidth_hz, cfg.bit_rate_bps)
         bit_error = ber(cfg.modulation, ebn0)
         if faded:
             success = packet_success_probability(bit_error, cfg.packet_bits)
         else:
-            success = averaged_success(cfg, signal, interference, cfg.noise_floor_dbm)
+            success = averaged_success(cfg, signal, interference, noise_dbm)
         delivered = self.uniforms < success
-        interference_total = mw_to_dbm(np.sum(dbm_to_mw(interference), axis=-1))
         return LinkMeasurement(
             signal_dbm=signal,
-            interference_dbm=interference_total,
+            interference_dbm=mw_to_dbm(interference_mw),
             noise_dbm=noise,
-            rssi_dbm=rssi_dbm(signal, interference, noise),
+            rssi_dbm=rssi_dbm_of_mw(signal_mw, interference_mw, noise_mw),
             sinr_db=sinr,
             ber=bit_error,
             success_probability=success,
@@ -207,6 +219,18 @@ class SlotChannel:
             large_scale_loss_db=self.large_scale_loss_db,
             fading_db=self.fading_db,
         )
+
+
+@lru_cache(maxsize=64)
+def _sender_receiver_index(k: int) -> tuple[np.ndarray, np.ndarray]:
+    """(k, k) indices of sender j and receiver i (the points after the k senders) at
+    [i, j]: a slot's interference matrix over its 2k points."""
+    ends = np.arange(k)
+    senders = np.broadcast_to(ends[None, :], (k, k)).copy()
+    receivers = np.broadcast_to(k + ends[:, None], (k, k)).copy()
+    senders.setflags(write=False)
+    receivers.setflags(write=False)
+    return senders, receivers
 
 
 def _positions(xy: ArrayLike, name: str) -> np.ndarray:
@@ -262,6 +286,8 @@ class RadioChannel:
         self._known_ids: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
         """Link-id tuples seen in full -> their fading indices (all known)."""
         self._correlations: dict[tuple[float, float], np.ndarray] = {}
+        self._points: dict[tuple[float, float], tuple[float, float]] = {}
+        """(x, y) -> (effective height, shadowing) of points :meth:`pair_loss_db` read."""
 
     def _terrain_function(self, terrain: TerrainHeight | ArrayLike | None) -> TerrainHeight:
         if terrain is None:
@@ -289,10 +315,54 @@ class RadioChannel:
         rx = np.asarray(rx_xy, dtype=float)
         if tx.shape != rx.shape:
             tx, rx = np.broadcast_arrays(tx, rx)
+        ends = np.stack([tx, rx])  # both ends read off the terrain in one pass
+        h_t, h_r = cfg.antenna_height_m + self._terrain(ends[..., 0], ends[..., 1])
+        return self._path_loss_db(tx, rx, h_t, h_r) + self._shadowing_db(tx, rx)
+
+    def pair_loss_db(self, points: ArrayLike, tx_index: ArrayLike, rx_index: ArrayLike):
+        """:meth:`large_scale_loss_db` from ``points[tx_index]`` to ``points[rx_index]``
+        (broadcastable index arrays; points (n, 2)): the same numbers, each point's
+        effective height and shadowing read once and kept for points seen before (a
+        slot's robots among themselves, where most robots stand where they stood)."""
+        points = _positions(points, "points")
+        height, shadow = self._point_values(points)
+        ti, ri = np.asarray(tx_index), np.asarray(rx_index)
+        if ti.shape != ri.shape:
+            ti, ri = np.broadcast_arrays(ti, ri)
+        loss = self._path_loss_db(points[ti], points[ri], height[ti], height[ri])
+        return loss + self._shadowing_of(shadow[ti], shadow[ri])
+
+    def remember_points(self, points: ArrayLike) -> None:
+        """Read and keep the effective height and shadowing of ``points`` (n, 2) in one
+        pass (the spots a world's robots can stand on) for :meth:`pair_loss_db`."""
+        self._point_values(_positions(points, "points"))
+
+    def _point_values(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(n,) effective heights and (n,) shadowing (dB) at ``points`` (n, 2), kept per
+        point."""
+        memo = self._points
+        if len(memo) > _KEPT_POINTS:
+            memo.clear()
+        keys = list(map(tuple, points.tolist()))
+        values = [memo.get(key) for key in keys]
+        missing = [j for j, value in enumerate(values) if value is None]
+        if missing:
+            at = points[missing]
+            height = self.config.antenna_height_m + self._terrain(at[:, 0], at[:, 1])
+            shadow = self.shadowing.value_db(at[:, 0], at[:, 1])
+            for j, h, x in zip(missing, height.tolist(), shadow.tolist(), strict=True):
+                values[j] = memo[keys[j]] = (h, x)
+        table = np.array(values, dtype=float).reshape(len(keys), 2)
+        return table[:, 0], table[:, 1]
+
+    def _path_loss_db(
+        self, tx: np.ndarray, rx: np.ndarray, h_t: np.ndarray, h_r: np.ndarray
+    ) -> np.ndarray:
+        """Path loss + foliage (dB) between positions of one shape (..., 2) whose antennas
+        stand ``h_t`` and ``h_r`` above the reflecting plane."""
+        cfg = self.config
         delta = rx - tx
         ground = np.hypot(delta[..., 0], delta[..., 1])
-        ends = np.stack([tx, rx])  # both ends read off each map in one pass
-        h_t, h_r = self.config.antenna_height_m + self._terrain(ends[..., 0], ends[..., 1])
         if cfg.path_loss_model == "two_ray":
             loss = two_ray_loss_db(
                 np.maximum(ground, cfg.min_distance_m),
@@ -308,7 +378,7 @@ class RadioChannel:
             )
         if cfg.foliage_enabled:
             loss = loss + weissberger_loss_db(self._depth(tx, rx, ground), cfg.carrier_frequency_hz)
-        return loss + self._shadowing_db(tx, rx)
+        return loss
 
     def _depth(self, tx: np.ndarray, rx: np.ndarray, ground: np.ndarray) -> np.ndarray:
         if self._foliage_depth is None:
@@ -321,6 +391,12 @@ class RadioChannel:
             return self.shadowing.value_db(rx[..., 0], rx[..., 1])
         both = np.stack([tx, rx])
         at_tx, at_rx = self.shadowing.value_db(both[..., 0], both[..., 1])
+        return self._shadowing_of(at_tx, at_rx)
+
+    def _shadowing_of(self, at_tx: np.ndarray, at_rx: np.ndarray) -> np.ndarray:
+        """A path's shadowing from the map's values at its two ends."""
+        if self.config.shadowing_ends == "receiver":
+            return at_rx
         return (at_tx + at_rx) / _SQRT2
 
     def mean_received_power_dbm(
@@ -454,14 +530,16 @@ class RadioChannel:
         else:
             self.fading.advance(rho[known], idx[known])
         fading_db = linear_to_db(self.fading.power(idx))
-        # the senders interfering at every receiver (a slot's links among robots): the
-        # wanted paths are the matrix's diagonal, the same numbers as on their own
-        senders_interfere = interferer_positions is tx_positions
-        loss, fading, reach = self._interferers(rx, interferer_positions, interference_mask)
-        if senders_interfere and loss.shape == (k, k):
+        if interferer_positions is tx_positions and k:
+            # the senders interfere at every receiver (a slot's links among robots): one
+            # matrix over the slot's points, the wanted paths on its diagonal (the same
+            # numbers as on their own)
+            loss = self.pair_loss_db(np.concatenate([tx, rx]), *_sender_receiver_index(k))
             large_scale = loss.diagonal().copy()
         else:
+            loss = None
             large_scale = self.large_scale_loss_db(tx, rx)
+        loss, fading, reach = self._interferers(rx, interferer_positions, interference_mask, loss)
         uniforms = self.rng.random(k)
         return SlotChannel(
             config=cfg,
@@ -475,16 +553,22 @@ class RadioChannel:
         )
 
     def _interferers(
-        self, rx: np.ndarray, positions: ArrayLike | None, mask: ArrayLike | None
+        self,
+        rx: np.ndarray,
+        positions: ArrayLike | None,
+        mask: ArrayLike | None,
+        loss: np.ndarray | None = None,
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
-        """Large-scale loss (k, m) and this slot's fading (k, m) from each interferer to
-        each receiver, and where it reaches (None: everywhere)."""
+        """Large-scale loss (k, m) (``loss`` when the caller has it) and this slot's
+        fading (k, m) from each interferer to each receiver, and where it reaches (None:
+        everywhere)."""
         k = rx.shape[0]
         if positions is None or np.size(positions) == 0:
             return np.zeros((k, 0)), np.zeros((k, 0)), None
         src = _positions(positions, "interferer_positions")
         m = src.shape[0]
-        loss = self.large_scale_loss_db(src[None, :, :], rx[:, None, :])
+        if loss is None:
+            loss = self.large_scale_loss_db(src[None, :, :], rx[:, None, :])
         if self.config.fading_model == "none":
             fading_db = np.zeros((k, m))
         else:

@@ -36,16 +36,32 @@ def _total_interference_mw(interference_dbm: ArrayLike) -> np.ndarray:
 
 def sinr_db(signal_dbm: ArrayLike, interference_dbm: ArrayLike, noise_dbm: ArrayLike) -> np.ndarray:
     """Signal over interference plus noise (dB); interferers lie along the last axis."""
-    denom = _total_interference_mw(interference_dbm) + dbm_to_mw(noise_dbm)
-    return linear_to_db(dbm_to_mw(signal_dbm) / denom)
+    return sinr_db_of_mw(
+        dbm_to_mw(signal_dbm), _total_interference_mw(interference_dbm), dbm_to_mw(noise_dbm)
+    )
 
 
 def rssi_dbm(
     signal_dbm: ArrayLike, interference_dbm: ArrayLike, noise_dbm: ArrayLike
 ) -> np.ndarray:
     """Total in-band power the radio reports: signal + interference + noise (dBm)."""
-    total = dbm_to_mw(signal_dbm) + _total_interference_mw(interference_dbm) + dbm_to_mw(noise_dbm)
-    return mw_to_dbm(total)
+    return rssi_dbm_of_mw(
+        dbm_to_mw(signal_dbm), _total_interference_mw(interference_dbm), dbm_to_mw(noise_dbm)
+    )
+
+
+def sinr_db_of_mw(
+    signal_mw: np.ndarray, interference_mw: np.ndarray, noise_mw: np.ndarray
+) -> np.ndarray:
+    """:func:`sinr_db` from the powers in mW (the interference summed over interferers)."""
+    return linear_to_db(signal_mw / (interference_mw + noise_mw))
+
+
+def rssi_dbm_of_mw(
+    signal_mw: np.ndarray, interference_mw: np.ndarray, noise_mw: np.ndarray
+) -> np.ndarray:
+    """:func:`rssi_dbm` from the powers in mW (the interference summed over interferers)."""
+    return mw_to_dbm(signal_mw + interference_mw + noise_mw)
 
 
 def ebn0_from_sinr(sinr_linear: ArrayLike, bandwidth_hz: float, bit_rate_bps: float) -> np.ndarray:
