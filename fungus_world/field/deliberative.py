@@ -121,16 +121,32 @@ class BDIWork(FieldBDI):
         out.sort(key=_best_first)
         return out
 
-    def propose(self, percept: Percept, state: MindState) -> Proposal | None:
+    def appraise(
+        self, percept: Percept
+    ) -> tuple[tuple[float, tuple[int, int]] | None, dict[tuple[int, int], float]]:
+        """The best of :meth:`options` (None without any) and the utility of each known
+        ready cell, kept while the robot's cell, its known work and the path cost stay
+        as they were (a robot waits or works on one cell for many slots)."""
+        known = percept.extras.get("known_tasks", ())
+        key = (percept.position, self.path_cost)
+        memo = getattr(self, "_appraisal", None)
+        if memo is not None and memo[1] == key and (memo[0] is known or memo[0] == known):
+            return memo[2], memo[3]
         options = self.options(percept)
-        if not options:
+        best = options[0] if options else None
+        utility_of = {cell: u for u, cell in options}
+        self._appraisal = (known, key, best, utility_of)
+        return best, utility_of
+
+    def propose(self, percept: Percept, state: MindState) -> Proposal | None:
+        best_option, utility_of = self.appraise(percept)
+        if best_option is None:
             state.memory[INTENTION] = None
             if self.wait_when_idle:
                 return Proposal.act(Move.STAY, "no known work: waiting for word of some")
             return None  # nothing known: the reactive and reflexive layers explore
-        utility_of = {cell: u for u, cell in options}
         target = state.memory.get(INTENTION)
-        best_u, best = options[0]
+        best_u, best = best_option
         why = "committed"
         if target not in utility_of:
             target, why = best, "new intention" if target is None else "target no longer ready"

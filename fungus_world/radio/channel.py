@@ -286,8 +286,8 @@ class RadioChannel:
         self._known_ids: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
         """Link-id tuples seen in full -> their fading indices (all known)."""
         self._correlations: dict[tuple[float, float], np.ndarray] = {}
-        self._points: dict[tuple[float, float], tuple[float, float]] = {}
-        """(x, y) -> (effective height, shadowing) of points :meth:`pair_loss_db` read."""
+        self._points: dict[complex, complex] = {}
+        """x + iy -> effective height + i shadowing of points :meth:`pair_loss_db` read."""
 
     def _terrain_function(self, terrain: TerrainHeight | ArrayLike | None) -> TerrainHeight:
         if terrain is None:
@@ -343,17 +343,21 @@ class RadioChannel:
         memo = self._points
         if len(memo) > _KEPT_POINTS:
             memo.clear()
-        keys = list(map(tuple, points.tolist()))
+        # a point's (x, y) as the bits of one complex number, its (height, shadowing) too:
+        # keys and values the garbage collector need not track
+        keys = np.ascontiguousarray(points).view(np.complex128).reshape(-1).tolist()
         values = [memo.get(key) for key in keys]
         missing = [j for j, value in enumerate(values) if value is None]
         if missing:
             at = points[missing]
-            height = self.config.antenna_height_m + self._terrain(at[:, 0], at[:, 1])
-            shadow = self.shadowing.value_db(at[:, 0], at[:, 1])
-            for j, h, x in zip(missing, height.tolist(), shadow.tolist(), strict=True):
-                values[j] = memo[keys[j]] = (h, x)
-        table = np.array(values, dtype=float).reshape(len(keys), 2)
-        return table[:, 0], table[:, 1]
+            read = np.empty((len(missing), 2))
+            read[:, 0] = self.config.antenna_height_m + self._terrain(at[:, 0], at[:, 1])
+            read[:, 1] = self.shadowing.value_db(at[:, 0], at[:, 1])
+            read_values = read.view(np.complex128).reshape(-1).tolist()
+            for j, value in zip(missing, read_values, strict=True):
+                values[j] = memo[keys[j]] = value
+        table = np.array(values, dtype=np.complex128)
+        return table.real, table.imag
 
     def _path_loss_db(
         self, tx: np.ndarray, rx: np.ndarray, h_t: np.ndarray, h_r: np.ndarray
