@@ -69,12 +69,13 @@ def best_response_levels(
     seen: dict[bytes, float] = {}
     links = np.arange(k)
     success = slot.success_sweep(levels_dbm[:, None])  # every level, against others' levels
+    bits, energy_worth = value[0], value[1:, None]
     for _ in range(max_rounds):
         every = success(levels_dbm[chosen])  # (levels, k)
-        worth = every * value[0] - value[1:, None]
+        worth = every * bits - energy_worth
         seen[chosen.tobytes()] = float(worth[chosen, links].sum())
         new = np.argmax(worth, axis=0)
-        if np.array_equal(new, chosen):
+        if (new == chosen).all():
             return chosen
         if new.tobytes() in seen:  # a cycle: the best profile visited
             break
@@ -173,6 +174,12 @@ class FieldOracle:
         """lambda: bits per joule of a delivering full-power slot."""
         self._offsets = reachable_offsets(cfg.reposition_m, cfg.reach_m)
         self._cache: dict[tuple, np.ndarray] = {}
+        """(link, robot, the positions and levels its value depends on) -> its spot values."""
+        self._walks: dict[tuple[float, float], tuple[int, np.ndarray]] = {}
+        """A receiver's offset -> (its index in the offsets, lambda times each walk's energy)."""
+        self._level_offset = (self._levels_dbm - float(self._levels_dbm[-1]))[:, None]
+        self._energy_worth = self.price * self._energy[:, None]
+        self._roles: tuple[object, dict[int, list[tuple[int, np.ndarray]]]] | None = None
 
     # --- power --------------------------------------------------------------------------
     def levels(self, world: FieldWorld, slot: SlotChannel, mask: np.ndarray) -> np.ndarray:
@@ -198,34 +205,74 @@ class FieldOracle:
         if not cfg.oracle.repositions or cfg.transmission != "stream" or not world.links:
             return out
         slots_left = self.slots - world.cycle
-        for robot in np.unique(world.link_receiver):
-            stay = min(self._stay(world, int(robot)), slots_left)
+        # what every receiver's decision reads, once a slot (the accessors copy)
+        battery, moved, positions = world.battery, world.moved_last, world.positions
+        progress, offsets = world.progress, world.offsets
+        antennas, levels = world.antenna_xy(), world.last_levels
+        power = np.where(levels > 0, self.config.radio.tx_power_dbm(np.maximum(levels, 1)), -np.inf)
+        roles = self._links_of(world)
+        for robot in roles:
+            stay = self._stay(world, robot, battery, moved, positions, progress)
+            stay = min(stay, slots_left)
             if stay <= 0:
                 continue
-            here = world.offsets[robot]
-            value = self._spot_values(world, int(robot))
-            now = value[self._offset_index(here)]
-            walk = path_length_m(here[None, :], self._offsets, cfg.reposition_m)
-            walk_energy = self._walk_energy(walk)
-            gain = stay * (value - now) - self.price * walk_energy
+            here = offsets[robot]
+            value = self._spot_values(world, robot, roles[robot], positions, antennas, power)
+            index, walk_worth = self._walk(here)
+            gain = stay * (value - value[index]) - walk_worth
             best = int(np.argmax(gain))
             if gain[best] > 1e-9 * self._bits:
                 out[robot] = first_step(here, self._offsets[best])
         return out
 
+    def _links_of(self, world: FieldWorld) -> dict[int, list[tuple[int, np.ndarray]]]:
+        """Each receiver (in robot order) -> (link, its co-channel senders) of each link
+        it is an end of."""
+        if self._roles is None or self._roles[0] is not world:
+            roles = {}
+            for robot in np.unique(world.link_receiver).tolist():
+                roles[robot] = [
+                    (i, world.link_sender[np.flatnonzero(world.co_channel[i])])
+                    for i, link in enumerate(world.links)
+                    if robot in (link.sender, link.receiver)
+                ]
+            self._roles = (world, roles)
+        return self._roles[1]
+
+    def _walk(self, here: np.ndarray) -> tuple[int, np.ndarray]:
+        """The index of offset ``here`` among the reachable offsets, and lambda times
+        the energy of the walk from it to each of them (kept per offset)."""
+        key = tuple(here.tolist())
+        kept = self._walks.get(key)
+        if kept is None:
+            walk = path_length_m(here[None, :], self._offsets, self.config.reposition_m)
+            kept = (self._offset_index(here), self.price * self._walk_energy(walk))
+            if len(self._walks) > 4096:
+                self._walks.clear()
+            self._walks[key] = kept
+        return kept
+
     def _walk_energy(self, walk_m: np.ndarray) -> np.ndarray:
         """Motion energy of walks of these lengths (every step costs its own length)."""
         return np.asarray(move_energy_j(self.config.radio, walk_m), dtype=float)
 
-    def _stay(self, world: FieldWorld, robot: int) -> int:
-        """Slots the robot will stay on its cell, as the oracle foresees them."""
-        if world.battery[robot] <= 0 or world.moved_last[robot]:
+    def _stay(
+        self,
+        world: FieldWorld,
+        robot: int,
+        battery: np.ndarray,
+        moved: np.ndarray,
+        positions: np.ndarray,
+        progress: np.ndarray,
+    ) -> int:
+        """Slots the robot will stay on its cell, as the oracle foresees them (from the
+        world's battery, moves, positions and progress of this slot)."""
+        if battery[robot] <= 0 or moved[robot]:
             return 0
         kind = int(world.kinds[robot])
-        row, col = (int(v) for v in world.positions[robot])
-        ready = world.ready_known(kind)
-        if ready[row, col]:
-            need = int(world.map.durations[kind, row, col]) - int(world.progress[kind, row, col])
+        row, col = (int(v) for v in positions[robot])
+        if world.knows_ready(kind, row, col):
+            need = int(world.map.durations[kind, row, col]) - int(progress[kind, row, col])
             return max(need, 0)
         return 0  # it drives to known work, or waits for word it cannot foresee
 
@@ -233,66 +280,95 @@ class FieldOracle:
         """Index of a lattice offset in the reachable offsets."""
         return int(np.argmin(np.abs(self._offsets - offset[None, :]).sum(axis=1)))
 
-    def _spot_values(self, world: FieldWorld, robot: int) -> np.ndarray:
+    def _spot_values(
+        self,
+        world: FieldWorld,
+        robot: int,
+        links: list[tuple[int, np.ndarray]],
+        positions: np.ndarray,
+        antennas: np.ndarray,
+        power: np.ndarray,
+    ) -> np.ndarray:
         """(n,) bits - lambda * energy per slot, over the robot's links, if its antenna
         stood at each offset from its cell's centre, on each spot's mean channel (path
         loss, foliage, shadowing, noise and the co-channel senders' mean interference at
-        their latest levels; no fading), each link at the level the oracle's rule gives
-        it there. The receiver's shadowing is shared by the wanted and the interfering
-        paths, so a spot buys an interference-limited link little."""
-        centre = world.metres(world.positions[robot])
-        antennas = world.antenna_xy()
-        levels = world.last_levels
-        links = [i for i, link in enumerate(world.links) if robot in (link.sender, link.receiver)]
-        others = {i: world.link_sender[np.flatnonzero(world.co_channel[i])] for i in links}
+        their latest levels, ``power`` dBm; no fading), each link at the level the
+        oracle's rule gives it there. The receiver's shadowing is shared by the wanted
+        and the interfering paths, so a spot buys an interference-limited link little."""
+        centre = world.metres(positions[robot])
+        total = np.zeros(len(self._offsets))
+        for i, senders in links:
+            total += self._link_spot_values(world, robot, i, senders, centre, antennas, power)
+        return total
+
+    def _link_spot_values(
+        self,
+        world: FieldWorld,
+        robot: int,
+        i: int,
+        senders: np.ndarray,
+        centre: np.ndarray,
+        antennas: np.ndarray,
+        power: np.ndarray,
+    ) -> np.ndarray:
+        """Link ``i``'s part of :meth:`_spot_values`, kept per the positions and levels
+        it depends on."""
+        link = world.links[i]
+        # the value reads the link's other end and the co-channel senders, never the
+        # robot's own antenna (its spots replace it) or level
+        other = link.sender if link.receiver == robot else link.receiver
+        ends = [other, *senders.tolist()]
         key = (
+            i,
             robot,
-            *centre,
-            *(
-                float(v)
-                for i in links
-                for r in (world.links[i].sender, world.links[i].receiver, *others[i])
-                for v in (*antennas[r], levels[r])
-            ),
+            *centre.tolist(),
+            *antennas[ends].ravel().tolist(),
+            *power[senders].tolist(),
         )
-        if key in self._cache:
-            return self._cache[key]
+        kept = self._cache.get(key)
+        if kept is not None:
+            return kept
         spots = centre[None, :] + self._offsets
+        n, m = len(spots), len(senders)
         radio = self.config.radio
         full = float(self._levels_dbm[-1])
         gains = 2.0 * radio.antenna_gain_dbi
         noise = radio.noise_floor_dbm
-        power = np.where(levels > 0, radio.tx_power_dbm(np.maximum(levels, 1)), -np.inf)
-        total = np.zeros(len(spots))
-        for i in links:
-            link, senders = world.links[i], others[i]
-            if link.receiver == robot:  # the spot moves the receiving end
-                loss = world.channel.large_scale_loss_db(antennas[link.sender][None, :], spots)
-                heard = world.channel.large_scale_loss_db(
-                    antennas[senders][None, :, :], spots[:, None, :]
-                )  # (spots, senders)
-            else:  # the spot moves the sending end; the interference at the receiver stays
-                receiver = antennas[link.receiver][None, :]
-                loss = world.channel.large_scale_loss_db(spots, receiver)
-                heard = np.broadcast_to(
-                    world.channel.large_scale_loss_db(antennas[senders], receiver),
-                    (len(spots), len(senders)),
-                )
-            interference_mw = dbm_to_mw(power[senders][None, :] + gains - heard).sum(axis=1)
-            inr = mw_to_dbm(interference_mw) - noise
-            total += self._link_value(full + gains - loss - noise, inr, full)
+        channel = world.channel
+        if link.receiver == robot:  # the spot moves the receiving end
+            # points: the sender, the co-channel senders, the spots; one (spots, 1 + m)
+            # matrix: column 0 the wanted path, the rest the interferers'
+            points = np.concatenate([antennas[[link.sender]], antennas[senders], spots])
+            paths = channel.pair_loss_db(
+                points, np.arange(1 + m)[None, :], (1 + m + np.arange(n))[:, None]
+            )
+            loss = paths[:, 0]
+            heard = np.ascontiguousarray(paths[:, 1:])  # (spots, senders)
+        else:  # the spot moves the sending end; the interference at the receiver stays
+            # points: the receiver, the co-channel senders, the spots; the spots' paths
+            # to it, then the senders'
+            points = np.concatenate([antennas[[link.receiver]], antennas[senders], spots])
+            paths = channel.pair_loss_db(points, np.r_[1 + m + np.arange(n), 1 + np.arange(m)], 0)
+            loss = paths[:n]
+            heard = np.broadcast_to(paths[n:], (n, m))
+        interference_mw = dbm_to_mw(power[senders][None, :] + gains - heard).sum(axis=1)
+        inr = mw_to_dbm(interference_mw) - noise
+        value = self._link_value(full + gains - loss - noise, inr, full)
         if len(self._cache) > 4096:
             self._cache.clear()
-        self._cache[key] = total
-        return total
+        self._cache[key] = value
+        return value
 
     def _link_value(self, snr_full_db: np.ndarray, inr_db: np.ndarray, full_dbm: float):
         """bits - lambda * energy of a slot on links of these mean SNRs at full power and
         INRs, at the level the oracle's rule picks (the best one, or the lowest that
         delivers; where none does, the best)."""
-        offset = (self._levels_dbm - full_dbm)[:, None]
+        if full_dbm == float(self._levels_dbm[-1]):
+            offset = self._level_offset
+        else:
+            offset = (self._levels_dbm - full_dbm)[:, None]
         success = mean_success(self.config.radio, snr_full_db[None, :] + offset, inr_db[None, :])
-        value = self._bits * success - self.price * self._energy[:, None]
+        value = self._bits * success - self._energy_worth
         if self.config.oracle.rule == "best":
             return value.max(axis=0)
         ok = success >= self.config.oracle.success

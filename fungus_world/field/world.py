@@ -298,6 +298,10 @@ class FieldWorld:
         """(rows, cols) cells the crew of ``kind`` knows are ready for its task."""
         return self._ready(kind).copy()
 
+    def knows_ready(self, kind: int, row: int, col: int) -> bool:
+        """Whether the crew of ``kind`` knows cell (row, col) is ready for its task."""
+        return bool(self._ready(kind)[row, col])
+
     def _ready(self, kind: int) -> np.ndarray:
         """:meth:`ready_known`, kept (read-only) until a task is done or a crew told."""
         ready = self._ready_of[kind]

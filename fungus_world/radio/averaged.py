@@ -88,9 +88,7 @@ def averaged_success(
     heard = np.isfinite(interference)
     if m == 0 or heard.sum(axis=1).max() <= 1:
         noise = float(noise_dbm)
-        inr = _loudest_inr_db(heard, interference, noise)
-        if inr.shape != signal.shape:
-            inr = np.broadcast_to(inr, signal.shape)
+        inr = _loudest_inr_db(heard, interference, noise)  # (k,): broadcast in the read
         return _table_success(config, signal - noise, inr)
     return _quadrature_success(config, signal, interference, noise_dbm)
 
@@ -166,17 +164,24 @@ def _inr_place(inr_db: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
 def _bilinear(table: np.ndarray, ix, tx, iy, ty) -> np.ndarray:
     """The table read between its four corners (flat takes: the same entries as
     ``table[ix, iy]`` etc.); the arguments broadcast."""
+    return _bilinear_rows(table.reshape(-1), ix * len(_INR_GRID), 1 - tx, tx, iy, ty)
+
+
+def _bilinear_rows(flat: np.ndarray, row_start, stay_x, tx, iy, ty) -> np.ndarray:
+    """:func:`_bilinear` with the SNR side's flat row starts ``ix * columns`` and
+    weights ``1 - tx`` given (a sweep computes them once)."""
     columns = len(_INR_GRID)
-    flat = table.reshape(-1)
-    corner = ix * columns + iy
+    corner = row_start + iy
     below = corner + columns
     stay = 1 - ty
     top = flat.take(corner) * stay + flat.take(corner + 1) * ty
     bottom = flat.take(below) * stay + flat.take(below + 1) * ty
-    return top * (1 - tx) + bottom * tx
+    return top * stay_x + bottom * tx
 
 
 def _table_success(config: RadioConfig, snr_db: np.ndarray, inr_db: np.ndarray) -> np.ndarray:
+    """The table read at SNRs ``snr_db`` and INRs ``inr_db`` that broadcast to its shape
+    (each INR placed once, on its own shape)."""
     ix, tx = _grid_place(snr_db, _SNR_GRID)
     iy, ty = _inr_place(inr_db)
     return _bilinear(_table_of(config), ix, tx, iy, ty)
@@ -201,8 +206,9 @@ class AveragedSweep:
         self.config = config
         self.signal = np.asarray(signal_dbm, dtype=float)
         self.noise_dbm = noise_dbm
-        self._table = _table_of(config)
-        self._ix, self._tx = _grid_place(self.signal - float(noise_dbm), _SNR_GRID)
+        self._flat = _table_of(config).reshape(-1)
+        ix, self._tx = _grid_place(self.signal - float(noise_dbm), _SNR_GRID)
+        self._row_start, self._stay_x = ix * len(_INR_GRID), 1 - self._tx
 
     def __call__(self, interference_dbm: ArrayLike) -> np.ndarray:
         interference = np.asarray(interference_dbm, dtype=float)
@@ -210,7 +216,7 @@ class AveragedSweep:
         if interference.shape[1] and heard.sum(axis=1).max() > 1:
             return _quadrature_success(self.config, self.signal, interference, self.noise_dbm)
         iy, ty = _inr_place(_loudest_inr_db(heard, interference, float(self.noise_dbm)))
-        return _bilinear(self._table, self._ix, self._tx, iy, ty)
+        return _bilinear_rows(self._flat, self._row_start, self._stay_x, self._tx, iy, ty)
 
 
 def mean_success(config: RadioConfig, snr_db: ArrayLike, inr_db: ArrayLike | None = None):
@@ -218,7 +224,12 @@ def mean_success(config: RadioConfig, snr_db: ArrayLike, inr_db: ArrayLike | Non
     (None or -inf: none), noise-normalised: averaged over the fading with
     ``slot_fading="average"``, at the mean SINR otherwise."""
     snr = np.asarray(snr_db, dtype=float)
-    inr = np.full(snr.shape, -np.inf) if inr_db is None else np.broadcast_to(inr_db, snr.shape)
+    if inr_db is None:
+        inr = np.full(snr.shape, -np.inf)
+    else:
+        inr = np.asarray(inr_db, dtype=float)
+        if inr.shape != snr.shape:
+            np.broadcast_to(inr, snr.shape)  # refuses INRs that do not fit the SNRs
     if config.slot_fading == "average":
         return _table_success(config, snr, inr)
     sinr = snr - 10.0 * np.log10(1.0 + db_to_linear(inr))
