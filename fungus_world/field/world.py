@@ -186,6 +186,9 @@ class FieldWorld:
         for i in reversed(range(len(self.links))):
             self._first_out[self.link_sender[i]] = i
             self._first_in[self.link_receiver[i]] = i
+        # each power level's transmit power and slot energy (a slot looks its levels up)
+        self._level_power = cfg.radio.tx_power_dbm(np.arange(cfg.power_levels + 1))
+        self._level_energy = self._slot_energy_j(self._level_power)
         self._steps = reposition_steps(cfg.reposition_m)
         self._step_energy = move_energy_j(cfg.radio, np.hypot(*self._steps.T))
         # every spot an antenna can stand on: the channel reads the maps there once
@@ -431,20 +434,21 @@ class FieldWorld:
             & (target[:, 1] >= 0)
             & (target[:, 1] < cfg.cols)
         )
-        rows = np.clip(target[:, 0], 0, cfg.rows - 1)
-        cols = np.clip(target[:, 1], 0, cfg.cols - 1)
+        rows = np.minimum(np.maximum(target[:, 0], 0), cfg.rows - 1)  # np.clip's values
+        cols = np.minimum(np.maximum(target[:, 1], 0), cfg.cols - 1)
         legal = inside & ~BLOCKING[self.map.cells[rows, cols]]
         target[~legal] = self._pos[~legal]
         start = self._pos[:, 0] * cfg.cols + self._pos[:, 1]
         want = target[:, 0] * cfg.cols + target[:, 1]
         final = movement.resolve(start, want, self._rng.permutation(k))
         moved = final != start
-        step = np.stack(np.divmod(final, cfg.cols), axis=1) - self._pos
+        arrived = np.stack(np.divmod(final, cfg.cols), axis=1)
+        step = arrived - self._pos
         distance = np.hypot(step[:, 0] * self._cell_h, step[:, 1] * self._cell_w)
         energy = move_energy_j(cfg.radio, distance)
         self._motion = energy
         self._battery = np.maximum(self._battery - energy, 0.0)
-        self._pos = np.stack(np.divmod(final, cfg.cols), axis=1)
+        self._pos = arrived
         self._offset[moved] = 0.0  # a task move arrives at the cell's centre
         self._moved = moved
         self._heading[tried] = moves[tried]
@@ -452,6 +456,16 @@ class FieldWorld:
         self._metrics.motion_energy_j += float(energy.sum())
         self._metrics.moves += int(moved.sum())
         return moved
+
+    def _slot_energy_j(self, power_dbm: np.ndarray) -> np.ndarray:
+        """What a slot's transmission at ``power_dbm`` costs its sender."""
+        cfg = self.config
+        if cfg.transmission == "packet":
+            return slot_transmit_energy_j(cfg.radio, power_dbm)
+        radio = cfg.radio  # the sender streams for the whole slot (the link's model)
+        return transmit_energy_j(
+            power_dbm, cfg.slot_s, radio.pa_efficiency, radio.circuit_power_w, cfg.slot_s
+        )
 
     def _receiver(self, sender: int, kind: int) -> int | None:
         """The nearest powered robot of ``kind`` other than ``sender`` (lowest index on ties)."""
@@ -538,16 +552,14 @@ class FieldWorld:
         )
         level = levels[s] if policy is None else np.asarray(policy.levels(self, slot, mask))
         sending = level > 0
-        power = cfg.radio.tx_power_dbm(level)
+        integral = level.dtype.kind in "iu" and level.shape == s.shape
+        if integral and 0 <= level.min() <= level.max() <= cfg.power_levels:
+            power, energy = self._level_power[level], self._level_energy[level]
+        else:  # what the radio makes of other levels (and its refusal of those out of range)
+            power = cfg.radio.tx_power_dbm(level)
+            energy = self._slot_energy_j(power)
         result = slot.measure(power, power)
         self._last_level[s] = level
-        if cfg.transmission == "packet":
-            energy = slot_transmit_energy_j(cfg.radio, power)
-        else:  # the sender streams for the whole slot (the link's model)
-            radio = cfg.radio
-            energy = transmit_energy_j(
-                power, cfg.slot_s, radio.pa_efficiency, radio.circuit_power_w, cfg.slot_s
-            )
         energy = np.where(sending, energy, 0.0)
         np.subtract.at(self._battery, s, energy)
         np.maximum(self._battery, 0.0, out=self._battery)
