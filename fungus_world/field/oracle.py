@@ -68,10 +68,20 @@ def best_response_levels(
     chosen = np.zeros(k, dtype=np.int64)
     seen: dict[bytes, float] = {}
     links = np.arange(k)
-    success = slot.success_sweep(levels_dbm[:, None])  # every level, against others' levels
+    # every level, against others' levels: read off one table where each link hears one
+    # interferer at most (the numbers the sweep gives), else swept round by round
+    by_level = slot.success_by_level(levels_dbm[:, None], levels_dbm)
+    if by_level is None:
+        success = slot.success_sweep(levels_dbm[:, None])
+    else:
+        table, heard = by_level
+        hears, interferer = heard.any(axis=1), heard.argmax(axis=1)
     bits, energy_worth = value[0], value[1:, None]
     for _ in range(max_rounds):
-        every = success(levels_dbm[chosen])  # (levels, k)
+        if by_level is None:
+            every = success(levels_dbm[chosen])  # (levels, k)
+        else:  # each link against its interferer's chosen level (any level: none heard)
+            every = table[:, np.where(hears, chosen[interferer], 0), links]
         worth = every * bits - energy_worth
         seen[chosen.tobytes()] = float(worth[chosen, links].sum())
         new = np.argmax(worth, axis=0)

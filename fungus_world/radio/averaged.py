@@ -218,6 +218,25 @@ class AveragedSweep:
         iy, ty = _inr_place(_loudest_inr_db(heard, interference, float(self.noise_dbm)))
         return _bilinear_rows(self._flat, self._row_start, self._stay_x, self._tx, iy, ty)
 
+    def against_each(self, interference_dbm: ArrayLike) -> np.ndarray | None:
+        """(..., n, k): what this sweep gives for each of the n interference matrices
+        ``interference_dbm`` (n, k, m), read off the table in one pass, when every link
+        hears at most one interferer and the same ones in all n (each element the number
+        the call on its matrix gives it); None otherwise."""
+        interference = np.asarray(interference_dbm, dtype=float)
+        heard = np.isfinite(interference)
+        if not interference.shape[2] or (heard != heard[0]).any():
+            return None
+        if heard[0].sum(axis=1).max() > 1:
+            return None
+        # a row's one heard interferer is its maximum, as in _loudest_inr_db
+        loudest = np.maximum.reduce(np.where(heard, interference, -np.inf), axis=2)
+        iy, ty = _inr_place(loudest - float(self.noise_dbm))
+        ahead = (..., None, slice(None))  # the signal's rows against each matrix's INRs
+        return _bilinear_rows(
+            self._flat, self._row_start[ahead], self._stay_x[ahead], self._tx[ahead], iy, ty
+        )
+
 
 def mean_success(config: RadioConfig, snr_db: ArrayLike, inr_db: ArrayLike | None = None):
     """Packet success at mean SNR ``snr_db`` against one interferer of mean INR ``inr_db``

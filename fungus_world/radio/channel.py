@@ -158,22 +158,45 @@ class SlotChannel:
             self._interference_dbm(interferer_power_dbm, faded=False)
         )
 
+    def success_by_level(
+        self, tx_power_dbm: ArrayLike, levels_dbm: ArrayLike
+    ) -> tuple[np.ndarray, np.ndarray] | None:
+        """For a power-control iteration whose interferers each send at one of
+        ``levels_dbm`` (n,): ``(table, heard)``, ``table[..., l, i]`` being link i's
+        success at ``tx_power_dbm`` (..., k) when the one interferer it hears sends at
+        ``levels_dbm[l]`` (the number :meth:`success` gives it then) and ``heard``
+        (k, m) which interferer each link hears; None unless the slot is averaged over
+        the fading and every link hears at most one interferer, the same at every level."""
+        m = self.interferer_loss_db.shape[1]
+        if not self.averaged or not m:
+            return None
+        levels = np.asarray(levels_dbm, dtype=float)
+        interference = self._interference_dbm(
+            np.broadcast_to(levels[:, None], (len(levels), m)), faded=False
+        )  # (n, k, m)
+        signal = self._signal_dbm(tx_power_dbm, faded=False)
+        table = AveragedSweep(self.config, signal, self.noise_dbm).against_each(interference)
+        if table is None:
+            return None
+        return table, np.isfinite(interference[0])
+
     def _interference_dbm(self, power_dbm: ArrayLike | None, faded: bool = True) -> np.ndarray:
         """Received power (k, m) of each interferer at each receiver; -inf where it does
-        not reach."""
+        not reach. Powers (..., m) with leading axes give (..., k, m)."""
         k, m = self.interferer_loss_db.shape
         if m == 0:
             return np.full((k, 0), -np.inf)
         if power_dbm is None:
             raise ValueError("interferer_power_dbm is required with interferers")
         p = np.asarray(power_dbm, dtype=float)
-        if p.shape != (m,):
+        if p.shape[-1:] != (m,):
             p = np.broadcast_to(p, (m,))
         antennas = 2.0 * self.config.antenna_gain_dbi
+        p = p[..., None, :]  # leading axes (powers (..., m)) come first: (..., k, m)
         if faded:
-            received = p[None, :] + antennas - self.interferer_loss_db + self.interferer_fading_db
+            received = p + antennas - self.interferer_loss_db + self.interferer_fading_db
         else:
-            received = p[None, :] + antennas - self.interferer_loss_db
+            received = p + antennas - self.interferer_loss_db
         if self.interferer_reach is not None:
             received = np.where(self.interferer_reach, received, -np.inf)
         return received

@@ -411,3 +411,34 @@ def test_every_field_metric_on_a_hand_built_case():
     idle = FieldMetrics()
     assert idle.delivery_ratio == idle.success_rate == idle.radio_energy_efficiency == 0.0
     assert idle.mean_power_level == idle.pipeline_completion == 0.0
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.sampled_from(["rician", "none"]))
+def test_the_oracle_reads_a_one_interferer_slot_off_one_table_with_the_sweeps_numbers(seed, fading):
+    """Where each link hears one interferer at most, the best response reads every round
+    off one table over the interferers' levels: the numbers the sweep gives that round,
+    bit for bit, so the same levels come out."""
+    radio = QUIET.model_copy(update={"slot_fading": "average", "fading_model": fading})
+    rng = np.random.default_rng(seed)
+    k = 4
+    levels_dbm = np.asarray(radio.tx_power_dbm(np.arange(1, 11)))
+    gain = radio.noise_floor_dbm - levels_dbm[-1] + rng.uniform(-5.0, 25.0, k)
+    cross = gain[:, None] - rng.uniform(0.0, 30.0, (k, k))
+    mask = np.zeros((k, k), dtype=bool)
+    mask[[0, 1, 2], [1, 0, 3]] = True  # link 3 hears none
+    slot = _slot(gain, cross, mask, radio)
+    table, heard = slot.success_by_level(levels_dbm[:, None], levels_dbm)
+    assert heard.tolist() == mask.tolist()
+    chosen = rng.integers(0, 10, k)
+    swept = slot.success_sweep(levels_dbm[:, None])(levels_dbm[chosen])
+    pick = np.where(heard.any(axis=1), chosen[heard.argmax(axis=1)], 0)
+    assert np.array_equal(table[:, pick, np.arange(k)], swept)
+    # two interferers at one receiver: no table, the sweep decides
+    mask[3, 0] = mask[3, 1] = True
+    assert (
+        SlotChannel(**{**slot.__dict__, "interferer_reach": mask}).success_by_level(
+            levels_dbm[:, None], levels_dbm
+        )
+        is None
+    )
