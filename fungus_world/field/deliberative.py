@@ -132,9 +132,13 @@ class BDIWork(FieldBDI):
         memo = getattr(self, "_appraisal", None)
         if memo is not None and memo[1] == key and (memo[0] is known or memo[0] == known):
             return memo[2], memo[3]
-        options = self.options(percept)
-        best = options[0] if options else None
-        utility_of = {cell: u for u, cell in options}
+        row, col = percept.position
+        cost = self.path_cost
+        utility_of = {(row + dr, col + dc): 1.0 - cost * max(abs(dr), abs(dc)) for dr, dc in known}
+        best = None
+        if utility_of:  # options()'s first: the most utility, then the lowest cell
+            top = max(utility_of.values())
+            best = (top, min(cell for cell, u in utility_of.items() if u == top))
         self._appraisal = (known, key, best, utility_of)
         return best, utility_of
 

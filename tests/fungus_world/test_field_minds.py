@@ -4,6 +4,8 @@ the arms, learners kept across iterations, summaries."""
 from __future__ import annotations
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from fungus_world import ConfigError
 from fungus_world.field import (
@@ -17,7 +19,7 @@ from fungus_world.field import (
     run_field,
 )
 from fungus_world.link import LinkConfig
-from smca.core import Mind
+from smca.core import Mind, Move
 from smca.learning import MADQRLLearner, TabularQLearner
 from smca.learning.radio_agents import (
     LinkMobilityLearner,
@@ -199,3 +201,39 @@ def test_run_field_is_deterministic():
     assert a == b
     reactive = run_field(TINY, "madqrl", "reactive", seed=3, iterations=1).summary()
     assert reactive["learner_memory_bytes"] == 0 and reactive["mind"] == "reactive"
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    st.lists(st.tuples(st.integers(-6, 6), st.integers(-6, 6)), unique=True, max_size=30),
+    st.sampled_from([0.0, 0.1, 0.25, 1.0 / 3.0, -0.2]),
+    st.tuples(st.integers(0, 9), st.integers(0, 9)),
+)
+def test_the_bdi_appraisal_is_the_first_of_the_sorted_options(known, cost, position):
+    """The work agent's kept appraisal (best option, each cell's utility) is what its
+    sorted options give: most utility first, the lowest cell on ties; a second look at
+    the same percept reads the kept one."""
+    import numpy as np
+
+    from smca.core import Percept
+
+    percept = Percept(
+        cycle=0,
+        position=position,
+        heading=Move.N,
+        energy=1.0,
+        energy_cap=1.0,
+        diseased=False,
+        window=np.zeros((1, 1), dtype=np.int8),
+        blocked=np.zeros((1, 1), dtype=bool),
+        robots=np.zeros((1, 1), dtype=bool),
+        legend={"empty": 0},
+        radius=0,
+        extras={"known_tasks": tuple(known)},
+    )
+    agent = BDIWork("bdi_work", path_cost=cost)
+    options = agent.options(percept)
+    for _ in range(2):
+        best, utility_of = agent.appraise(percept)
+        assert best == (options[0] if options else None)
+        assert utility_of == {cell: u for u, cell in options}
