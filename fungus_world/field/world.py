@@ -160,6 +160,13 @@ class FieldWorld:
         self._cell_h, self._cell_w = cfg.cell_size_m
         self._tree = self.map.cells == TREE
         self._tree_flat = self._tree.reshape(-1).astype(float)
+        self._blocked_ring = np.ones((cfg.rows + 2, cfg.cols + 2), dtype=bool)
+        self._blocked_ring[1:-1, 1:-1] = BLOCKING[self.map.cells]
+        # the motion energy of a task move by each (row, col) step in -1..1, row-major
+        steps = np.indices((3, 3)).reshape(2, -1).T - 1
+        self._step_move_energy = move_energy_j(
+            cfg.radio, np.hypot(steps[:, 0] * self._cell_h, steps[:, 1] * self._cell_w)
+        )
         self.channel = RadioChannel(
             cfg.radio,
             cfg.size_m,
@@ -171,6 +178,8 @@ class FieldWorld:
         self._rng = np.random.default_rng(episode_seq)
         pad = cfg.radius
         self._pad = pad
+        span = pad + np.arange(-cfg.radius, cfg.radius + 1)  # a window's padded rows
+        self._window_rows, self._window_cols = span[None, :, None], span[None, None, :]
         self._static = np.full((cfg.rows + 2 * pad, cfg.cols + 2 * pad), BORDER_CODE, dtype=np.int8)
         self._static[pad:-pad, pad:-pad] = self.map.cells
         self._chargers = self.map.chargers
@@ -428,15 +437,8 @@ class FieldWorld:
             self._metrics.motion_energy_j += 0.0
             return self._moved
         target = self._pos + movement.OFFSETS[moves]
-        inside = (
-            (target[:, 0] >= 0)
-            & (target[:, 0] < cfg.rows)
-            & (target[:, 1] >= 0)
-            & (target[:, 1] < cfg.cols)
-        )
-        rows = np.minimum(np.maximum(target[:, 0], 0), cfg.rows - 1)  # np.clip's values
-        cols = np.minimum(np.maximum(target[:, 1], 0), cfg.cols - 1)
-        legal = inside & ~BLOCKING[self.map.cells[rows, cols]]
+        # outside the field or onto a rock or tree: the ring of blocked cells around it
+        legal = ~self._blocked_ring[target[:, 0] + 1, target[:, 1] + 1]
         target[~legal] = self._pos[~legal]
         start = self._pos[:, 0] * cfg.cols + self._pos[:, 1]
         want = target[:, 0] * cfg.cols + target[:, 1]
@@ -444,8 +446,7 @@ class FieldWorld:
         moved = final != start
         arrived = np.stack(np.divmod(final, cfg.cols), axis=1)
         step = arrived - self._pos
-        distance = np.hypot(step[:, 0] * self._cell_h, step[:, 1] * self._cell_w)
-        energy = move_energy_j(cfg.radio, distance)
+        energy = self._step_move_energy.take((step[:, 0] + 1) * 3 + step[:, 1] + 1)
         self._motion = energy
         self._battery = np.maximum(self._battery - energy, 0.0)
         self._pos = arrived
@@ -564,15 +565,15 @@ class FieldWorld:
         np.subtract.at(self._battery, s, energy)
         np.maximum(self._battery, 0.0, out=self._battery)
         m = self._metrics
+        sends, oks = sending.tolist(), result.delivered.tolist()
         m.transmit_energy_j += float(energy.sum())
-        m.transmissions_attempted += int(sending.sum())
-        m.power_level_sum += int(level[sending].sum())
-        m.transmissions_succeeded += int((result.delivered & sending).sum())
+        m.transmissions_attempted += sum(sends)
+        m.power_level_sum += sum(v for v, on in zip(level.tolist(), sends, strict=True) if on)
+        m.transmissions_succeeded += sum(ok and on for ok, on in zip(oks, sends, strict=True))
         if cfg.transmission == "packet":
             m.delivered_bits += float(result.delivered_bits[sending].sum())
         else:  # expected goodput of the slot's stream
             m.delivered_bits += cfg.bits_per_slot * float(result.success_probability[sending].sum())
-        sends, oks = sending.tolist(), result.delivered.tolist()
         rssis, sinrs = result.rssi_dbm.tolist(), result.sinr_db.tolist()
         fractions = result.success_probability.tolist()
         floor = cfg.sinr_floor_db
@@ -715,9 +716,8 @@ class FieldWorld:
         occupancy = np.full(self._static.shape, -1, dtype=np.int64)
         occupancy[self._pos[:, 0] + pad, self._pos[:, 1] + pad] = np.arange(k)
         # every robot's windows in one fancy index each (rows of the batch, read-only)
-        span = np.arange(-r, r + 1)
-        rows = (self._pos[:, 0] + pad)[:, None, None] + span[None, :, None]
-        cols = (self._pos[:, 1] + pad)[:, None, None] + span[None, None, :]
+        rows = self._pos[:, 0, None, None] + self._window_rows
+        cols = self._pos[:, 1, None, None] + self._window_cols
         windows = views[self.kinds[:, None, None], rows, cols]
         robots = occupancy[rows, cols] >= 0
         robots[:, r, r] = False

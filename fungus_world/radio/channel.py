@@ -257,6 +257,8 @@ def _sender_receiver_index(k: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _positions(xy: ArrayLike, name: str) -> np.ndarray:
+    if isinstance(xy, np.ndarray) and xy.ndim == 2 and xy.shape[1] == 2 and xy.dtype == float:
+        return xy
     arr = np.atleast_2d(np.asarray(xy, dtype=float))
     if arr.ndim != 2 or arr.shape[1] != 2:
         raise ValueError(f"{name} must have shape (n, 2) in metres, got {np.shape(xy)}")
@@ -439,7 +441,8 @@ class RadioChannel:
     def _correlation(self, speed_mps: ArrayLike, dt_s: ArrayLike) -> np.ndarray:
         """:func:`slot_correlation` at the carrier, kept per scalar (speed, dt): a world
         asks the same every slot."""
-        if np.ndim(speed_mps) or np.ndim(dt_s):
+        scalars = isinstance(speed_mps, float | int) and isinstance(dt_s, float | int)
+        if not scalars and (np.ndim(speed_mps) or np.ndim(dt_s)):
             return slot_correlation(speed_mps, self.config.carrier_frequency_hz, dt_s)
         key = (float(speed_mps), float(dt_s))
         rho = self._correlations.get(key)
