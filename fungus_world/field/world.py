@@ -185,7 +185,7 @@ class FieldWorld:
         self._chargers = self.map.chargers
         self._work_energy = np.array([t.work_energy_j for t in cfg.tasks])
         self.links = cfg.links()
-        k = cfg.n_robots
+        self._n = k = cfg.n_robots  # the config's property sums its crews at each call
         self.link_sender = np.array([link.sender for link in self.links], dtype=np.int64)
         self.link_receiver = np.array([link.receiver for link in self.links], dtype=np.int64)
         self.co_channel = co_channel(self.links)
@@ -218,7 +218,7 @@ class FieldWorld:
 
     def antenna_xy(self, robots: np.ndarray | None = None) -> np.ndarray:
         """(n, 2) [x, y] metres of the robots' antennas: cell centre plus offset."""
-        idx = np.arange(self.config.n_robots) if robots is None else np.asarray(robots)
+        idx = np.arange(self._n) if robots is None else np.asarray(robots)
         return self.metres(self._pos[idx]) + self._offset[idx]
 
     def _foliage_depth(self, tx: np.ndarray, rx: np.ndarray) -> np.ndarray:
@@ -353,7 +353,7 @@ class FieldWorld:
         actions' repositioning steps, once the task moves are made, and the links' power
         levels, once the slot's channel is drawn."""
         cfg = self.config
-        k = cfg.n_robots
+        k = self._n
         if len(actions) != k:
             raise ValueError(f"step needs one action per robot ({k}), got {len(actions)}")
         moves = np.zeros(k, dtype=np.int64)
@@ -408,7 +408,7 @@ class FieldWorld:
         reach = self.config.reach_m + 1e-9
         want = (steps != 0) & ~moved & (self._battery > 0)
         if not want.any():  # no step asked: nothing moves, nothing is charged
-            k = self.config.n_robots
+            k = self._n
             self._repositioned = np.zeros(k, dtype=bool)
             self._reposition_failed = np.zeros(k, dtype=bool)
             self._reposition_energy = np.zeros(k)
@@ -427,7 +427,7 @@ class FieldWorld:
         self._metrics.repositions += int(done.sum())
 
     def _move(self, moves: np.ndarray) -> np.ndarray:
-        cfg, k = self.config, self.config.n_robots
+        cfg, k = self.config, self._n
         tried = moves != 0
         if not tried.any():  # everyone stays: what the resolution would give, same draw
             self._rng.permutation(k)
@@ -488,7 +488,7 @@ class FieldWorld:
             live = self._live()
             return live.senders, live.receivers, live.mask
         senders, receivers = [], []
-        for i in range(self.config.n_robots):
+        for i in range(self._n):
             if self._queues[i] and battery[i] > 0 and levels[i] > 0:
                 receiver = self._receiver(i, self._queues[i][0].to_kind)
                 if receiver is not None:
@@ -504,9 +504,9 @@ class FieldWorld:
         live = self._live_links.get(key)
         if live is None:
             senders, receivers = self.link_sender[alive], self.link_receiver[alive]
-            incoming = np.zeros(self.config.n_robots, dtype=np.int64)
+            incoming = np.zeros(self._n, dtype=np.int64)
             np.add.at(incoming, receivers, 1)
-            sends = np.zeros(self.config.n_robots, dtype=bool)
+            sends = np.zeros(self._n, dtype=bool)
             sends[senders] = True
             live = _LiveLinks(
                 senders,
@@ -533,7 +533,7 @@ class FieldWorld:
     def _radio(
         self, levels: np.ndarray, policy: SlotPolicy | None = None
     ) -> tuple[np.ndarray, np.ndarray]:
-        cfg, k = self.config, self.config.n_robots
+        cfg, k = self.config, self._n
         transmitted = np.zeros(k, dtype=bool)
         delivered = np.zeros(k, dtype=bool)
         self._transmitted[:] = False
@@ -609,7 +609,7 @@ class FieldWorld:
 
     def _work(self, staying: np.ndarray) -> tuple[np.ndarray, list]:
         cfg = self.config
-        worked = np.zeros(cfg.n_robots, dtype=bool)
+        worked = np.zeros(self._n, dtype=bool)
         finished = []
         for i in np.flatnonzero(staying & (self._battery > 0)).tolist():
             kind = self._kind_of[i]
@@ -683,7 +683,7 @@ class FieldWorld:
     def _charger_offsets(self) -> list[tuple[int, int] | None]:
         """Each robot's offset to its nearest charger (None without chargers), kept per cell."""
         if not len(self._chargers):
-            return [None] * self.config.n_robots
+            return [None] * self._n
         positions = self._pos.tolist()
         kept = self._nearest_charger
         missing = [i for i, cell in enumerate(positions) if tuple(cell) not in kept]
@@ -711,7 +711,7 @@ class FieldWorld:
         last slot) and ``reception`` (its reading of the latest such transmission: RSSI,
         SINR, delivered)."""
         cfg, pad, r = self.config, self._pad, self.config.radius
-        k = cfg.n_robots
+        k = self._n
         views = self._views()
         occupancy = np.full(self._static.shape, -1, dtype=np.int64)
         occupancy[self._pos[:, 0] + pad, self._pos[:, 1] + pad] = np.arange(k)
@@ -804,7 +804,7 @@ class FieldWorld:
         receiver it is."""
         if self.config.transmission == "stream":
             return self._live().incoming.copy()
-        count = np.zeros(self.config.n_robots, dtype=np.int64)
+        count = np.zeros(self._n, dtype=np.int64)
         for i, queue in enumerate(self._queues):
             if queue and self._battery[i] > 0:
                 receiver = self._receiver(i, queue[0].to_kind)
@@ -837,7 +837,7 @@ class FieldWorld:
     # --- state ------------------------------------------------------------------------------
     @property
     def n_robots(self) -> int:
-        return self.config.n_robots
+        return self._n
 
     @property
     def positions(self) -> np.ndarray:
