@@ -325,12 +325,19 @@ class FieldWorld:
             self._ready_of[kind] = ready
         return ready
 
-    def _knowledge_changed(self) -> None:
-        """Drop what was derived from ``_done`` and ``_told`` (they just changed)."""
+    def _knowledge_changed(self, kind: int | None = None) -> None:
+        """Drop what was derived from the crew of ``kind``'s ``_done`` and ``_told``
+        rows (they just changed; None: every crew's). A crew's ready cells, view and
+        known work read its own rows only."""
         n_tasks = len(self.task_names)
-        self._ready_of: list[np.ndarray | None] = [None] * n_tasks
+        if kind is None:
+            self._ready_of: list[np.ndarray | None] = [None] * n_tasks
+            self._view_of: list[np.ndarray | None] = [None] * n_tasks
+            self._known_of: list[dict[tuple[int, int], tuple]] = [{} for _ in range(n_tasks)]
+        else:
+            self._ready_of[kind] = self._view_of[kind] = None
+            self._known_of[kind] = {}
         self._views_of: np.ndarray | None = None
-        self._known_of: dict[tuple[int, int, int], tuple] = {}
         self._all_done: bool | None = None
 
     def ready_true(self, kind: int) -> np.ndarray:
@@ -590,7 +597,7 @@ class FieldWorld:
                 if ok:
                     self._queues[i].remove(message)
                     self._told[message.to_kind, message.task][message.cell] = True
-                    self._knowledge_changed()
+                    self._knowledge_changed(message.to_kind)
                     m.messages_delivered += 1
             rssi, sinr = rssis[j], max(sinrs[j], floor)
             transmitted[i] = True
@@ -623,7 +630,7 @@ class FieldWorld:
             self._progress[kind, r, c] += 1
             if self._progress[kind, r, c] >= self.map.durations[kind, r, c]:
                 self._done[kind, r, c] = True
-                self._knowledge_changed()
+                self._knowledge_changed(kind)
                 self._completed_by[i] += 1
                 finished.append((i, self.task_names[kind], (r, c)))
                 for succ in self.successors[kind]:
@@ -649,14 +656,14 @@ class FieldWorld:
         if self._views_of is not None:
             return self._views_of
         pad = self._pad
-        views = []
-        for kind in range(len(self.task_names)):
-            view = self._static.copy()
-            inner = view[pad:-pad, pad:-pad]
-            inner[self._ready(kind)] = TASK
-            inner[self._done[kind] & self.map.workable] = DONE
-            views.append(view)
-        self._views_of = np.stack(views)
+        for kind, view in enumerate(self._view_of):
+            if view is None:
+                view = self._static.copy()
+                inner = view[pad:-pad, pad:-pad]
+                inner[self._ready(kind)] = TASK
+                inner[self._done[kind] & self.map.workable] = DONE
+                self._view_of[kind] = view
+        self._views_of = np.stack(self._view_of)
         self._views_of.setflags(write=False)
         return self._views_of
 
@@ -664,8 +671,8 @@ class FieldWorld:
         """(nearest offset, every offset) of the cells the crew of ``kind`` knows are
         ready, from each of ``robots``' cells (None, () without any), kept per cell until
         the knowledge changes."""
-        keys = [(kind, *self._pos[i].tolist()) for i in robots]
-        known = self._known_of
+        keys = [tuple(self._pos[i].tolist()) for i in robots]
+        known = self._known_of[kind]
         missing = [j for j, key in enumerate(keys) if key not in known]
         if missing:
             cells = np.argwhere(self._ready(kind))
