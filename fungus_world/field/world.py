@@ -206,6 +206,7 @@ class FieldWorld:
         self.channel.remember_points((self.metres(cells)[:, None, :] + offsets).reshape(-1, 2))
         self._live_links: dict[bytes, _LiveLinks] = {}
         self._nearest_charger: dict[tuple[int, int], tuple[int, int] | None] = {}
+        self._readings: dict[tuple[float, float, bool], RadioReading] = {}
         self.reset()
 
     # --- geometry ---------------------------------------------------------------------------
@@ -783,7 +784,7 @@ class FieldWorld:
                 "repositioned": repositioned[i],
                 "reposition_failed": reposition_failed[i],
                 "heard": heard[i],
-                "reception": RadioReading(rx_rssi[i], rx_sinr[i], rx_delivered[i]),
+                "reception": self._reading(rx_rssi[i], rx_sinr[i], rx_delivered[i]),
             }
             out.append(
                 Percept(
@@ -799,11 +800,25 @@ class FieldWorld:
                     legend=LEGEND,
                     radius=r,
                     score=float(completed[i]),
-                    radio=RadioReading(rssi[i], sinr[i], delivered[i]),
+                    radio=self._reading(rssi[i], sinr[i], delivered[i]),
                     extras=MappingProxyType(extras),
                 )
             )
         return out
+
+    def _reading(self, rssi_dbm: float, sinr_db: float, delivered: bool) -> RadioReading:
+        """A RadioReading of these values, one object per values seen (a reading is an
+        immutable value, and most robots report last slot's unchanged)."""
+        if not (rssi_dbm and sinr_db):  # a zero: 0.0 and -0.0 would share a key
+            return RadioReading(rssi_dbm, sinr_db, delivered)
+        key = (rssi_dbm, sinr_db, delivered)
+        reading = self._readings.get(key)
+        if reading is None:
+            reading = RadioReading(rssi_dbm, sinr_db, delivered)
+            if len(self._readings) > 4096:
+                self._readings.clear()
+            self._readings[key] = reading
+        return reading
 
     def incoming(self) -> np.ndarray:
         """(robots,) transmissions waiting for each robot now: the links to it whose two
