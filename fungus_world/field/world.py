@@ -197,6 +197,11 @@ class FieldWorld:
             self._first_in[self.link_receiver[i]] = i
         # each power level's transmit power and slot energy (a slot looks its levels up)
         self._level_power = cfg.radio.tx_power_dbm(np.arange(cfg.power_levels + 1))
+        # the config's derived numbers a slot reads (its properties compute them per call)
+        self._slot_s, self._bits_per_slot = cfg.slot_s, cfg.bits_per_slot
+        self._reach = cfg.reach_m + 1e-9
+        self._max_level, self._default_level = cfg.power_levels, cfg.power_level
+        self._rate_mbps = cfg.radio.bit_rate_bps / 1e6
         self._level_energy = self._slot_energy_j(self._level_power)
         self._steps = reposition_steps(cfg.reposition_m)
         self._step_energy = move_energy_j(cfg.radio, np.hypot(*self._steps.T))
@@ -366,7 +371,7 @@ class FieldWorld:
             raise ValueError(f"step needs one action per robot ({k}), got {len(actions)}")
         moves = np.zeros(k, dtype=np.int64)
         repositions = np.zeros(k, dtype=np.int64)
-        levels = np.full(k, cfg.power_level, dtype=np.int64)
+        levels = np.full(k, self._default_level, dtype=np.int64)
         for i, action in enumerate(actions):
             if action is None:
                 continue
@@ -375,7 +380,7 @@ class FieldWorld:
                 repositions[i] = int(Move(action.reposition))
             if action.power_level is not None:
                 level = int(action.power_level)
-                if not 0 <= level <= cfg.power_levels:
+                if not 0 <= level <= self._max_level:
                     raise ValueError(
                         f"robot {i}: power level {level} outside 0..{cfg.power_levels}"
                     )
@@ -393,9 +398,10 @@ class FieldWorld:
         self.cycle += 1
         m = self._metrics
         m.slots = self.cycle
-        self._battery_sum += float(self._battery.mean())
-        self._battery_min = min(self._battery_min, float(self._battery.min()))
-        m.stranded_robot_slots += int((self._battery <= 0).sum())
+        # np.mean's and np.min's reductions, without their wrappers
+        self._battery_sum += float(np.add.reduce(self._battery) / k)
+        self._battery_min = min(self._battery_min, float(np.minimum.reduce(self._battery)))
+        m.stranded_robot_slots += int(np.count_nonzero(self._battery <= 0))
         return FieldStep(
             cycle=self.cycle,
             percepts=self.percepts() if observe else None,
@@ -413,7 +419,7 @@ class FieldWorld:
     def _reposition(self, steps: np.ndarray, moved: np.ndarray) -> None:
         """Each robot that did not make a task move and has battery makes its
         repositioning step if it stays within reach of its cell's centre (links.py)."""
-        reach = self.config.reach_m + 1e-9
+        reach = self._reach
         want = (steps != 0) & ~moved & (self._battery > 0)
         if not want.any():  # no step asked: nothing moves, nothing is charged
             k = self._n
@@ -423,7 +429,7 @@ class FieldWorld:
             self._metrics.reposition_energy_j += 0.0
             return
         target = self._offset + self._steps[steps]
-        inside = (np.abs(target) <= reach).all(axis=1)
+        inside = np.logical_and.reduce(np.abs(target) <= reach, axis=1)
         done = want & inside
         energy = np.where(done, self._step_energy[steps], 0.0)
         self._battery = np.maximum(self._battery - energy, 0.0)
@@ -547,22 +553,23 @@ class FieldWorld:
         self._transmitted[:] = False
         self._last_level[:] = 0
         self._fraction[:] = 0.0
-        s, r, mask = self._slot_links(levels)
+        if cfg.transmission == "stream":
+            live = self._live()
+            s, r, mask, ids = live.senders, live.receivers, live.mask, live.ids
+        else:
+            s, r, mask = self._slot_links(levels)
+            ids = [(int(a), int(b)) for a, b in zip(s, r, strict=True)]
         if not len(s):
             return transmitted, delivered
-        if cfg.transmission == "stream":
-            ids = self._live().ids
-        else:
-            ids = [(int(a), int(b)) for a, b in zip(s, r, strict=True)]
         antennas = self.antenna_xy()
         tx_xy = antennas[s]
         slot = self.channel.draw_slot(
-            tx_xy, antennas[r], tx_xy, link_ids=ids, interference_mask=mask, dt_s=cfg.slot_s
+            tx_xy, antennas[r], tx_xy, link_ids=ids, interference_mask=mask, dt_s=self._slot_s
         )
         level = levels[s] if policy is None else np.asarray(policy.levels(self, slot, mask))
         sending = level > 0
         integral = level.dtype.kind in "iu" and level.shape == s.shape
-        if integral and 0 <= level.min() <= level.max() <= cfg.power_levels:
+        if integral and 0 <= level.min() <= level.max() <= self._max_level:
             power, energy = self._level_power[level], self._level_energy[level]
         else:  # what the radio makes of other levels (and its refusal of those out of range)
             power = cfg.radio.tx_power_dbm(level)
@@ -581,7 +588,9 @@ class FieldWorld:
         if cfg.transmission == "packet":
             m.delivered_bits += float(result.delivered_bits[sending].sum())
         else:  # expected goodput of the slot's stream
-            m.delivered_bits += cfg.bits_per_slot * float(result.success_probability[sending].sum())
+            m.delivered_bits += self._bits_per_slot * float(
+                result.success_probability[sending].sum()
+            )
         rssis, sinrs = result.rssi_dbm.tolist(), result.sinr_db.tolist()
         fractions = result.success_probability.tolist()
         floor = cfg.sinr_floor_db
@@ -742,11 +751,14 @@ class FieldWorld:
                 nearest_task[i] = nearest
                 known[i] = offsets
         nearest_charger = self._charger_offsets()
-        incoming = self.incoming().tolist()
-        sends = self.sends().tolist()
+        if cfg.transmission == "stream":
+            live = self._live()
+            incoming, sends = live.incoming.tolist(), live.sends.tolist()
+        else:
+            incoming, sends = self.incoming().tolist(), self.sends().tolist()
         on_charger = (self.map.cells[self._pos[:, 0], self._pos[:, 1]] == CHARGER).tolist()
         stream = cfg.transmission == "stream"
-        rate = cfg.radio.bit_rate_bps / 1e6
+        rate = self._rate_mbps
         kinds = self.kinds.tolist()
         positions = self._pos.tolist()
         heading = self._heading.tolist()
