@@ -43,13 +43,13 @@ from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass
 from types import MappingProxyType
-from typing import Protocol
+from typing import NamedTuple, Protocol
 
 import numpy as np
 
 from fungus_world.classic import movement
 from fungus_world.field.config import FieldConfig
-from fungus_world.field.links import co_channel, reposition_steps
+from fungus_world.field.links import co_channel, reachable_offsets, reposition_steps
 from fungus_world.field.metrics import FieldMetrics
 from fungus_world.field.terrain import (
     BLOCKING,
@@ -72,8 +72,8 @@ from fungus_world.radio import (
 from smca.core import MOVES, Action, Move, Percept, RadioReading
 
 LEGEND = MappingProxyType({name: code for code, name in enumerate(KIND_NAMES)})
-_FOLIAGE_SAMPLES = (np.arange(16) + 0.5) / 16
-"""Where along a path its canopy depth is sampled (fractions of the path)."""
+_FOLIAGE_SAMPLES = ((np.arange(16) + 0.5) / 16)[:, None]
+"""Where along a path its canopy depth is sampled (fractions of the path; (16, 1))."""
 
 
 class SlotPolicy(Protocol):
@@ -86,6 +86,21 @@ class SlotPolicy(Protocol):
     def levels(self, world: FieldWorld, slot: SlotChannel, mask: np.ndarray) -> np.ndarray:
         """(links,) the power level of each of the slot's transmissions, chosen from the
         slot's drawn channel; ``mask[i, j]``: transmission j interferes at receiver i."""
+
+
+class _LiveLinks(NamedTuple):
+    """The stream's links whose two robots have battery, and what follows from them."""
+
+    senders: np.ndarray
+    receivers: np.ndarray
+    mask: np.ndarray
+    """(links, links) co-channel interference among them."""
+    ids: list[tuple[int, int]]
+    """(sender, receiver) of each: the channel's fading ids."""
+    incoming: np.ndarray
+    """(robots,) live links into each robot."""
+    sends: np.ndarray
+    """(robots,) whether each robot sends on a live link."""
 
 
 @dataclass
@@ -140,8 +155,18 @@ class FieldWorld:
             tuple(index[s] for s in graph.successors(name)) for name in self.task_names
         ]
         self.kinds = np.repeat(np.arange(len(cfg.tasks)), [t.robots for t in cfg.tasks])
+        self._kind_of: list[int] = self.kinds.tolist()
+        self._crews = [np.flatnonzero(self.kinds == kind) for kind in range(len(cfg.tasks))]
         self._cell_h, self._cell_w = cfg.cell_size_m
         self._tree = self.map.cells == TREE
+        self._tree_flat = self._tree.reshape(-1).astype(float)
+        self._blocked_ring = np.ones((cfg.rows + 2, cfg.cols + 2), dtype=bool)
+        self._blocked_ring[1:-1, 1:-1] = BLOCKING[self.map.cells]
+        # the motion energy of a task move by each (row, col) step in -1..1, row-major
+        steps = np.indices((3, 3)).reshape(2, -1).T - 1
+        self._step_move_energy = move_energy_j(
+            cfg.radio, np.hypot(steps[:, 0] * self._cell_h, steps[:, 1] * self._cell_w)
+        )
         self.channel = RadioChannel(
             cfg.radio,
             cfg.size_m,
@@ -153,12 +178,14 @@ class FieldWorld:
         self._rng = np.random.default_rng(episode_seq)
         pad = cfg.radius
         self._pad = pad
+        span = pad + np.arange(-cfg.radius, cfg.radius + 1)  # a window's padded rows
+        self._window_rows, self._window_cols = span[None, :, None], span[None, None, :]
         self._static = np.full((cfg.rows + 2 * pad, cfg.cols + 2 * pad), BORDER_CODE, dtype=np.int8)
         self._static[pad:-pad, pad:-pad] = self.map.cells
         self._chargers = self.map.chargers
         self._work_energy = np.array([t.work_energy_j for t in cfg.tasks])
         self.links = cfg.links()
-        k = cfg.n_robots
+        self._n = k = cfg.n_robots  # the config's property sums its crews at each call
         self.link_sender = np.array([link.sender for link in self.links], dtype=np.int64)
         self.link_receiver = np.array([link.receiver for link in self.links], dtype=np.int64)
         self.co_channel = co_channel(self.links)
@@ -168,8 +195,23 @@ class FieldWorld:
         for i in reversed(range(len(self.links))):
             self._first_out[self.link_sender[i]] = i
             self._first_in[self.link_receiver[i]] = i
+        # each power level's transmit power and slot energy (a slot looks its levels up)
+        self._level_power = cfg.radio.tx_power_dbm(np.arange(cfg.power_levels + 1))
+        # the config's derived numbers a slot reads (its properties compute them per call)
+        self._slot_s, self._bits_per_slot = cfg.slot_s, cfg.bits_per_slot
+        self._reach = cfg.reach_m + 1e-9
+        self._max_level, self._default_level = cfg.power_levels, cfg.power_level
+        self._rate_mbps = cfg.radio.bit_rate_bps / 1e6
+        self._level_energy = self._slot_energy_j(self._level_power)
         self._steps = reposition_steps(cfg.reposition_m)
         self._step_energy = move_energy_j(cfg.radio, np.hypot(*self._steps.T))
+        # every spot an antenna can stand on: the channel reads the maps there once
+        cells = np.indices((cfg.rows, cfg.cols)).reshape(2, -1).T
+        offsets = reachable_offsets(cfg.reposition_m, cfg.reach_m)
+        self.channel.remember_points((self.metres(cells)[:, None, :] + offsets).reshape(-1, 2))
+        self._live_links: dict[bytes, _LiveLinks] = {}
+        self._nearest_charger: dict[tuple[int, int], tuple[int, int] | None] = {}
+        self._readings: dict[tuple[float, float, bool], RadioReading] = {}
         self.reset()
 
     # --- geometry ---------------------------------------------------------------------------
@@ -182,7 +224,7 @@ class FieldWorld:
 
     def antenna_xy(self, robots: np.ndarray | None = None) -> np.ndarray:
         """(n, 2) [x, y] metres of the robots' antennas: cell centre plus offset."""
-        idx = np.arange(self.config.n_robots) if robots is None else np.asarray(robots)
+        idx = np.arange(self._n) if robots is None else np.asarray(robots)
         return self.metres(self._pos[idx]) + self._offset[idx]
 
     def _foliage_depth(self, tx: np.ndarray, rx: np.ndarray) -> np.ndarray:
@@ -190,11 +232,14 @@ class FieldWorld:
         ``tree_canopy_m``."""
         cfg = self.config
         path = rx - tx
-        points = tx[:, None, :] + _FOLIAGE_SAMPLES[None, :, None] * path[:, None, :]
-        col = np.minimum(np.maximum((points[..., 0] / self._cell_w).astype(int), 0), cfg.cols - 1)
-        row = np.minimum(np.maximum((points[..., 1] / self._cell_h).astype(int), 0), cfg.rows - 1)
-        in_tree = self._tree[row, col].mean(axis=1)
-        crossed = in_tree * np.hypot(*path.T) / min(self._cell_h, self._cell_w)
+        # (samples, paths): each sample point's column and row, clipped to the field
+        x = tx[:, 0] + _FOLIAGE_SAMPLES * path[:, 0]
+        y = tx[:, 1] + _FOLIAGE_SAMPLES * path[:, 1]
+        col = np.minimum(np.maximum((x / self._cell_w).astype(int), 0), cfg.cols - 1)
+        row = np.minimum(np.maximum((y / self._cell_h).astype(int), 0), cfg.rows - 1)
+        in_tree = self._tree_flat.take(row * cfg.cols + col)  # 1.0 on a tree cell
+        share = np.add.reduce(in_tree, axis=0) / len(_FOLIAGE_SAMPLES)  # exact counts
+        crossed = share * np.hypot(path[:, 0], path[:, 1]) / min(self._cell_h, self._cell_w)
         return crossed * cfg.tree_canopy_m
 
     # --- life cycle -------------------------------------------------------------------------
@@ -241,6 +286,7 @@ class FieldWorld:
         self._reposition_failed = np.zeros(k, dtype=bool)
         self._reposition_energy = np.zeros(k)
         self._completed_by = np.zeros(k, dtype=np.int64)
+        self._knowledge_changed()
         self.cycle = 0
         self._metrics = FieldMetrics(robots=k, workable_cells=int(self.map.workable.sum()))
         self._battery_sum = 0.0
@@ -268,10 +314,37 @@ class FieldWorld:
     # --- knowledge --------------------------------------------------------------------------
     def ready_known(self, kind: int) -> np.ndarray:
         """(rows, cols) cells the crew of ``kind`` knows are ready for its task."""
-        ready = self.map.workable & ~self._done[kind]
-        for task in self.predecessors[kind]:
-            ready &= self._told[kind, task]
+        return self._ready(kind).copy()
+
+    def knows_ready(self, kind: int, row: int, col: int) -> bool:
+        """Whether the crew of ``kind`` knows cell (row, col) is ready for its task."""
+        return bool(self._ready(kind)[row, col])
+
+    def _ready(self, kind: int) -> np.ndarray:
+        """:meth:`ready_known`, kept (read-only) until a task is done or a crew told."""
+        ready = self._ready_of[kind]
+        if ready is None:
+            ready = self.map.workable & ~self._done[kind]
+            for task in self.predecessors[kind]:
+                ready &= self._told[kind, task]
+            ready.setflags(write=False)
+            self._ready_of[kind] = ready
         return ready
+
+    def _knowledge_changed(self, kind: int | None = None) -> None:
+        """Drop what was derived from the crew of ``kind``'s ``_done`` and ``_told``
+        rows (they just changed; None: every crew's). A crew's ready cells, view and
+        known work read its own rows only."""
+        n_tasks = len(self.task_names)
+        if kind is None:
+            self._ready_of: list[np.ndarray | None] = [None] * n_tasks
+            self._view_of: list[np.ndarray | None] = [None] * n_tasks
+            self._known_of: list[dict[tuple[int, int], tuple]] = [{} for _ in range(n_tasks)]
+        else:
+            self._ready_of[kind] = self._view_of[kind] = None
+            self._known_of[kind] = {}
+        self._views_of: np.ndarray | None = None
+        self._all_done: bool | None = None
 
     def ready_true(self, kind: int) -> np.ndarray:
         """(rows, cols) cells where every predecessor of ``kind`` is really done."""
@@ -293,12 +366,12 @@ class FieldWorld:
         actions' repositioning steps, once the task moves are made, and the links' power
         levels, once the slot's channel is drawn."""
         cfg = self.config
-        k = cfg.n_robots
+        k = self._n
         if len(actions) != k:
             raise ValueError(f"step needs one action per robot ({k}), got {len(actions)}")
         moves = np.zeros(k, dtype=np.int64)
         repositions = np.zeros(k, dtype=np.int64)
-        levels = np.full(k, cfg.power_level, dtype=np.int64)
+        levels = np.full(k, self._default_level, dtype=np.int64)
         for i, action in enumerate(actions):
             if action is None:
                 continue
@@ -307,7 +380,7 @@ class FieldWorld:
                 repositions[i] = int(Move(action.reposition))
             if action.power_level is not None:
                 level = int(action.power_level)
-                if not 0 <= level <= cfg.power_levels:
+                if not 0 <= level <= self._max_level:
                     raise ValueError(
                         f"robot {i}: power level {level} outside 0..{cfg.power_levels}"
                     )
@@ -325,9 +398,10 @@ class FieldWorld:
         self.cycle += 1
         m = self._metrics
         m.slots = self.cycle
-        self._battery_sum += float(self._battery.mean())
-        self._battery_min = min(self._battery_min, float(self._battery.min()))
-        m.stranded_robot_slots += int((self._battery <= 0).sum())
+        # np.mean's and np.min's reductions, without their wrappers
+        self._battery_sum += float(np.add.reduce(self._battery) / k)
+        self._battery_min = min(self._battery_min, float(np.minimum.reduce(self._battery)))
+        m.stranded_robot_slots += int(np.count_nonzero(self._battery <= 0))
         return FieldStep(
             cycle=self.cycle,
             percepts=self.percepts() if observe else None,
@@ -345,10 +419,17 @@ class FieldWorld:
     def _reposition(self, steps: np.ndarray, moved: np.ndarray) -> None:
         """Each robot that did not make a task move and has battery makes its
         repositioning step if it stays within reach of its cell's centre (links.py)."""
-        reach = self.config.reach_m + 1e-9
+        reach = self._reach
         want = (steps != 0) & ~moved & (self._battery > 0)
+        if not want.any():  # no step asked: nothing moves, nothing is charged
+            k = self._n
+            self._repositioned = np.zeros(k, dtype=bool)
+            self._reposition_failed = np.zeros(k, dtype=bool)
+            self._reposition_energy = np.zeros(k)
+            self._metrics.reposition_energy_j += 0.0
+            return
         target = self._offset + self._steps[steps]
-        inside = (np.abs(target) <= reach).all(axis=1)
+        inside = np.logical_and.reduce(np.abs(target) <= reach, axis=1)
         done = want & inside
         energy = np.where(done, self._step_energy[steps], 0.0)
         self._battery = np.maximum(self._battery - energy, 0.0)
@@ -360,29 +441,29 @@ class FieldWorld:
         self._metrics.repositions += int(done.sum())
 
     def _move(self, moves: np.ndarray) -> np.ndarray:
-        cfg, k = self.config, self.config.n_robots
+        cfg, k = self.config, self._n
         tried = moves != 0
+        if not tried.any():  # everyone stays: what the resolution would give, same draw
+            self._rng.permutation(k)
+            self._motion = np.zeros(k)
+            self._moved = np.zeros(k, dtype=bool)
+            self._move_failed = np.zeros(k, dtype=bool)
+            self._metrics.motion_energy_j += 0.0
+            return self._moved
         target = self._pos + movement.OFFSETS[moves]
-        inside = (
-            (target[:, 0] >= 0)
-            & (target[:, 0] < cfg.rows)
-            & (target[:, 1] >= 0)
-            & (target[:, 1] < cfg.cols)
-        )
-        rows = np.clip(target[:, 0], 0, cfg.rows - 1)
-        cols = np.clip(target[:, 1], 0, cfg.cols - 1)
-        legal = inside & ~BLOCKING[self.map.cells[rows, cols]]
+        # outside the field or onto a rock or tree: the ring of blocked cells around it
+        legal = ~self._blocked_ring[target[:, 0] + 1, target[:, 1] + 1]
         target[~legal] = self._pos[~legal]
         start = self._pos[:, 0] * cfg.cols + self._pos[:, 1]
         want = target[:, 0] * cfg.cols + target[:, 1]
         final = movement.resolve(start, want, self._rng.permutation(k))
         moved = final != start
-        step = np.stack(np.divmod(final, cfg.cols), axis=1) - self._pos
-        distance = np.hypot(step[:, 0] * self._cell_h, step[:, 1] * self._cell_w)
-        energy = move_energy_j(cfg.radio, distance)
+        arrived = np.stack(np.divmod(final, cfg.cols), axis=1)
+        step = arrived - self._pos
+        energy = self._step_move_energy.take((step[:, 0] + 1) * 3 + step[:, 1] + 1)
         self._motion = energy
         self._battery = np.maximum(self._battery - energy, 0.0)
-        self._pos = np.stack(np.divmod(final, cfg.cols), axis=1)
+        self._pos = arrived
         self._offset[moved] = 0.0  # a task move arrives at the cell's centre
         self._moved = moved
         self._heading[tried] = moves[tried]
@@ -390,6 +471,16 @@ class FieldWorld:
         self._metrics.motion_energy_j += float(energy.sum())
         self._metrics.moves += int(moved.sum())
         return moved
+
+    def _slot_energy_j(self, power_dbm: np.ndarray) -> np.ndarray:
+        """What a slot's transmission at ``power_dbm`` costs its sender."""
+        cfg = self.config
+        if cfg.transmission == "packet":
+            return slot_transmit_energy_j(cfg.radio, power_dbm)
+        radio = cfg.radio  # the sender streams for the whole slot (the link's model)
+        return transmit_energy_j(
+            power_dbm, cfg.slot_s, radio.pa_efficiency, radio.circuit_power_w, cfg.slot_s
+        )
 
     def _receiver(self, sender: int, kind: int) -> int | None:
         """The nearest powered robot of ``kind`` other than ``sender`` (lowest index on ties)."""
@@ -408,11 +499,10 @@ class FieldWorld:
         message's kind, all interfering."""
         battery = self._battery
         if self.config.transmission == "stream":
-            alive = (battery[self.link_sender] > 0) & (battery[self.link_receiver] > 0)
-            mask = self.co_channel[np.ix_(alive, alive)]
-            return self.link_sender[alive], self.link_receiver[alive], mask
+            live = self._live()
+            return live.senders, live.receivers, live.mask
         senders, receivers = [], []
-        for i in range(self.config.n_robots):
+        for i in range(self._n):
             if self._queues[i] and battery[i] > 0 and levels[i] > 0:
                 receiver = self._receiver(i, self._queues[i][0].to_kind)
                 if receiver is not None:
@@ -420,6 +510,30 @@ class FieldWorld:
                     receivers.append(receiver)
         s = np.array(senders, dtype=np.int64)
         return s, np.array(receivers, dtype=np.int64), ~np.eye(len(s), dtype=bool)
+
+    def _live(self) -> _LiveLinks:
+        """The stream's live links (both robots with battery), kept per set of live links."""
+        alive = (self._battery[self.link_sender] > 0) & (self._battery[self.link_receiver] > 0)
+        key = alive.tobytes()
+        live = self._live_links.get(key)
+        if live is None:
+            senders, receivers = self.link_sender[alive], self.link_receiver[alive]
+            incoming = np.zeros(self._n, dtype=np.int64)
+            np.add.at(incoming, receivers, 1)
+            sends = np.zeros(self._n, dtype=bool)
+            sends[senders] = True
+            live = _LiveLinks(
+                senders,
+                receivers,
+                self.co_channel[np.ix_(alive, alive)],
+                [(int(a), int(b)) for a, b in zip(senders, receivers, strict=True)],
+                incoming,
+                sends,
+            )
+            for array in (senders, receivers, live.mask, incoming, sends):
+                array.setflags(write=False)
+            self._live_links[key] = live
+        return live
 
     def _message(self, sender: int, receiver: int) -> Message | None:
         """The message a transmission from ``sender`` to ``receiver`` carries: the first
@@ -433,53 +547,58 @@ class FieldWorld:
     def _radio(
         self, levels: np.ndarray, policy: SlotPolicy | None = None
     ) -> tuple[np.ndarray, np.ndarray]:
-        cfg, k = self.config, self.config.n_robots
+        cfg, k = self.config, self._n
         transmitted = np.zeros(k, dtype=bool)
         delivered = np.zeros(k, dtype=bool)
         self._transmitted[:] = False
         self._last_level[:] = 0
         self._fraction[:] = 0.0
-        s, r, mask = self._slot_links(levels)
+        if cfg.transmission == "stream":
+            live = self._live()
+            s, r, mask, ids = live.senders, live.receivers, live.mask, live.ids
+        else:
+            s, r, mask = self._slot_links(levels)
+            ids = [(int(a), int(b)) for a, b in zip(s, r, strict=True)]
         if not len(s):
             return transmitted, delivered
-        tx_xy = self.antenna_xy(s)
+        antennas = self.antenna_xy()
+        tx_xy = antennas[s]
         slot = self.channel.draw_slot(
-            tx_xy,
-            self.antenna_xy(r),
-            tx_xy,
-            link_ids=[(int(a), int(b)) for a, b in zip(s, r, strict=True)],
-            interference_mask=mask,
-            dt_s=cfg.slot_s,
+            tx_xy, antennas[r], tx_xy, link_ids=ids, interference_mask=mask, dt_s=self._slot_s
         )
         level = levels[s] if policy is None else np.asarray(policy.levels(self, slot, mask))
         sending = level > 0
-        power = cfg.radio.tx_power_dbm(level)
+        integral = level.dtype.kind in "iu" and level.shape == s.shape
+        if integral and 0 <= level.min() <= level.max() <= self._max_level:
+            power, energy = self._level_power[level], self._level_energy[level]
+        else:  # what the radio makes of other levels (and its refusal of those out of range)
+            power = cfg.radio.tx_power_dbm(level)
+            energy = self._slot_energy_j(power)
         result = slot.measure(power, power)
         self._last_level[s] = level
-        if cfg.transmission == "packet":
-            energy = slot_transmit_energy_j(cfg.radio, power)
-        else:  # the sender streams for the whole slot (the link's model)
-            radio = cfg.radio
-            energy = transmit_energy_j(
-                power, cfg.slot_s, radio.pa_efficiency, radio.circuit_power_w, cfg.slot_s
-            )
         energy = np.where(sending, energy, 0.0)
         np.subtract.at(self._battery, s, energy)
         np.maximum(self._battery, 0.0, out=self._battery)
         m = self._metrics
+        sends, oks = sending.tolist(), result.delivered.tolist()
         m.transmit_energy_j += float(energy.sum())
-        m.transmissions_attempted += int(sending.sum())
-        m.power_level_sum += int(level[sending].sum())
-        m.transmissions_succeeded += int((result.delivered & sending).sum())
+        m.transmissions_attempted += sum(sends)
+        m.power_level_sum += sum(v for v, on in zip(level.tolist(), sends, strict=True) if on)
+        m.transmissions_succeeded += sum(ok and on for ok, on in zip(oks, sends, strict=True))
         if cfg.transmission == "packet":
             m.delivered_bits += float(result.delivered_bits[sending].sum())
         else:  # expected goodput of the slot's stream
-            m.delivered_bits += cfg.bits_per_slot * float(result.success_probability[sending].sum())
-        for j in reversed(range(len(s))):  # the first link of a robot sets its readings
-            i, rx = int(s[j]), int(r[j])
-            if not sending[j]:
+            m.delivered_bits += self._bits_per_slot * float(
+                result.success_probability[sending].sum()
+            )
+        rssis, sinrs = result.rssi_dbm.tolist(), result.sinr_db.tolist()
+        fractions = result.success_probability.tolist()
+        floor = cfg.sinr_floor_db
+        for j in reversed(range(len(ids))):  # the first link of a robot sets its readings
+            if not sends[j]:
                 continue
-            ok = bool(result.delivered[j])
+            i, rx = ids[j]
+            ok = oks[j]
             message = self._message(i, rx)
             if message is not None:
                 if message.attempts > 0:
@@ -488,32 +607,31 @@ class FieldWorld:
                 if ok:
                     self._queues[i].remove(message)
                     self._told[message.to_kind, message.task][message.cell] = True
+                    self._knowledge_changed(message.to_kind)
                     m.messages_delivered += 1
+            rssi, sinr = rssis[j], max(sinrs[j], floor)
             transmitted[i] = True
             delivered[i] = ok
-            self._rssi[i] = float(result.rssi_dbm[j])
-            self._sinr[i] = max(float(result.sinr_db[j]), cfg.sinr_floor_db)
+            self._rssi[i] = rssi
+            self._sinr[i] = sinr
             self._delivered[i] = ok
-            self._fraction[i] = float(result.success_probability[j])
+            self._fraction[i] = fractions[j]
             self._last_failed[i] = not ok
             self._heard[rx] = True
-            self._rx_rssi[rx] = self._rssi[i]
-            self._rx_sinr[rx] = self._sinr[i]
+            self._rx_rssi[rx] = rssi
+            self._rx_sinr[rx] = sinr
             self._rx_delivered[rx] = ok
         self._transmitted[:] = transmitted
         return transmitted, delivered
 
     def _work(self, staying: np.ndarray) -> tuple[np.ndarray, list]:
         cfg = self.config
-        worked = np.zeros(cfg.n_robots, dtype=bool)
+        worked = np.zeros(self._n, dtype=bool)
         finished = []
-        ready = {}
-        for i in np.flatnonzero(staying & (self._battery > 0)):
-            kind = int(self.kinds[i])
-            if kind not in ready:
-                ready[kind] = self.ready_known(kind)
-            r, c = (int(v) for v in self._pos[i])
-            if not ready[kind][r, c]:
+        for i in np.flatnonzero(staying & (self._battery > 0)).tolist():
+            kind = self._kind_of[i]
+            r, c = self._pos[i].tolist()
+            if not self._ready(kind)[r, c]:
                 continue
             worked[i] = True
             energy = min(float(self._work_energy[kind]), float(self._battery[i]))
@@ -522,9 +640,9 @@ class FieldWorld:
             self._progress[kind, r, c] += 1
             if self._progress[kind, r, c] >= self.map.durations[kind, r, c]:
                 self._done[kind, r, c] = True
-                ready[kind][r, c] = False
+                self._knowledge_changed(kind)
                 self._completed_by[i] += 1
-                finished.append((int(i), self.task_names[kind], (r, c)))
+                finished.append((i, self.task_names[kind], (r, c)))
                 for succ in self.successors[kind]:
                     if cfg.tasks[succ].robots > 0:
                         self._queues[i].append(Message(succ, kind, (r, c)))
@@ -542,17 +660,55 @@ class FieldWorld:
         self._metrics.charged_energy_j += float((after - before).sum())
 
     # --- perception -------------------------------------------------------------------------
-    def _views(self) -> list[np.ndarray]:
-        """Padded cell-kind grid of each task kind's point of view."""
+    def _views(self) -> np.ndarray:
+        """(kinds, rows + 2 pad, cols + 2 pad) padded cell-kind grid of each task kind's
+        point of view (read-only, kept until the knowledge changes)."""
+        if self._views_of is not None:
+            return self._views_of
         pad = self._pad
-        views = []
-        for kind in range(len(self.task_names)):
-            view = self._static.copy()
-            inner = view[pad:-pad, pad:-pad]
-            inner[self.ready_known(kind)] = TASK
-            inner[self._done[kind] & self.map.workable] = DONE
-            views.append(view)
-        return views
+        for kind, view in enumerate(self._view_of):
+            if view is None:
+                view = self._static.copy()
+                inner = view[pad:-pad, pad:-pad]
+                inner[self._ready(kind)] = TASK
+                inner[self._done[kind] & self.map.workable] = DONE
+                self._view_of[kind] = view
+        self._views_of = np.stack(self._view_of)
+        self._views_of.setflags(write=False)
+        return self._views_of
+
+    def _known_work(self, kind: int, robots: list[int]) -> list[tuple]:
+        """(nearest offset, every offset) of the cells the crew of ``kind`` knows are
+        ready, from each of ``robots``' cells (None, () without any), kept per cell until
+        the knowledge changes."""
+        keys = [tuple(self._pos[i].tolist()) for i in robots]
+        known = self._known_of[kind]
+        missing = [j for j, key in enumerate(keys) if key not in known]
+        if missing:
+            cells = np.argwhere(self._ready(kind))
+            if not len(cells):
+                for j in missing:
+                    known[keys[j]] = (None, ())
+            else:
+                at = self._pos[[robots[j] for j in missing]]
+                delta = cells[None, :, :] - at[:, None, :]  # (robots, cells, 2)
+                best = _nearest_rows(delta)
+                for row, j in enumerate(missing):
+                    known[keys[j]] = (best[row], tuple(map(tuple, delta[row].tolist())))
+        return [known[key] for key in keys]
+
+    def _charger_offsets(self) -> list[tuple[int, int] | None]:
+        """Each robot's offset to its nearest charger (None without chargers), kept per cell."""
+        if not len(self._chargers):
+            return [None] * self._n
+        positions = self._pos.tolist()
+        kept = self._nearest_charger
+        missing = [i for i, cell in enumerate(positions) if tuple(cell) not in kept]
+        if missing:
+            delta = self._chargers[None, :, :] - self._pos[missing][:, None, :]
+            for i, best in zip(missing, _nearest_rows(delta), strict=True):
+                kept[tuple(positions[i])] = best
+        return [kept[tuple(cell)] for cell in positions]
 
     def percepts(self) -> list[Percept]:
         """One percept per robot, in robot order. ``extras``: ``robot`` (index), ``task``
@@ -572,40 +728,37 @@ class FieldWorld:
         last slot) and ``reception`` (its reading of the latest such transmission: RSSI,
         SINR, delivered)."""
         cfg, pad, r = self.config, self._pad, self.config.radius
-        k = cfg.n_robots
-        views = np.stack(self._views())
+        k = self._n
+        views = self._views()
         occupancy = np.full(self._static.shape, -1, dtype=np.int64)
         occupancy[self._pos[:, 0] + pad, self._pos[:, 1] + pad] = np.arange(k)
         # every robot's windows in one fancy index each (rows of the batch, read-only)
-        span = np.arange(-r, r + 1)
-        rows = (self._pos[:, 0] + pad)[:, None, None] + span[None, :, None]
-        cols = (self._pos[:, 1] + pad)[:, None, None] + span[None, None, :]
+        rows = self._pos[:, 0, None, None] + self._window_rows
+        cols = self._pos[:, 1, None, None] + self._window_cols
         windows = views[self.kinds[:, None, None], rows, cols]
         robots = occupancy[rows, cols] >= 0
         robots[:, r, r] = False
         blocked = BLOCKING[windows]
         for array in (windows, robots, blocked):
             array.setflags(write=False)
-        ready_cells = [np.argwhere(self.ready_known(kind)) for kind in range(len(views))]
         nearest_task: list[tuple[int, int] | None] = [None] * k
         known: list[tuple[tuple[int, int], ...]] = [()] * k
-        for kind, cells in enumerate(ready_cells):
-            crew = np.flatnonzero(self.kinds == kind)
-            if not len(crew) or not len(cells):
+        for kind, crew in enumerate(self._crews):
+            if not len(crew):
                 continue
-            delta = cells[None, :, :] - self._pos[crew][:, None, :]  # (crew, cells, 2)
-            best = _nearest_rows(delta)
-            for j, i in enumerate(crew.tolist()):
-                nearest_task[i] = best[j]
-                known[i] = tuple(map(tuple, delta[j].tolist()))
-        nearest_charger: list[tuple[int, int] | None] = [None] * k
-        if len(self._chargers):
-            nearest_charger = _nearest_rows(self._chargers[None, :, :] - self._pos[:, None, :])
-        incoming = self.incoming().tolist()
-        sends = self.sends().tolist()
+            members = crew.tolist()
+            for i, (nearest, offsets) in zip(members, self._known_work(kind, members), strict=True):
+                nearest_task[i] = nearest
+                known[i] = offsets
+        nearest_charger = self._charger_offsets()
+        if cfg.transmission == "stream":
+            live = self._live()
+            incoming, sends = live.incoming.tolist(), live.sends.tolist()
+        else:
+            incoming, sends = self.incoming().tolist(), self.sends().tolist()
         on_charger = (self.map.cells[self._pos[:, 0], self._pos[:, 1]] == CHARGER).tolist()
         stream = cfg.transmission == "stream"
-        rate = cfg.radio.bit_rate_bps / 1e6
+        rate = self._rate_mbps
         kinds = self.kinds.tolist()
         positions = self._pos.tolist()
         heading = self._heading.tolist()
@@ -643,7 +796,7 @@ class FieldWorld:
                 "repositioned": repositioned[i],
                 "reposition_failed": reposition_failed[i],
                 "heard": heard[i],
-                "reception": RadioReading(rx_rssi[i], rx_sinr[i], rx_delivered[i]),
+                "reception": self._reading(rx_rssi[i], rx_sinr[i], rx_delivered[i]),
             }
             out.append(
                 Percept(
@@ -659,21 +812,33 @@ class FieldWorld:
                     legend=LEGEND,
                     radius=r,
                     score=float(completed[i]),
-                    radio=RadioReading(rssi[i], sinr[i], delivered[i]),
+                    radio=self._reading(rssi[i], sinr[i], delivered[i]),
                     extras=MappingProxyType(extras),
                 )
             )
         return out
 
+    def _reading(self, rssi_dbm: float, sinr_db: float, delivered: bool) -> RadioReading:
+        """A RadioReading of these values, one object per values seen (a reading is an
+        immutable value, and most robots report last slot's unchanged)."""
+        if not (rssi_dbm and sinr_db):  # a zero: 0.0 and -0.0 would share a key
+            return RadioReading(rssi_dbm, sinr_db, delivered)
+        key = (rssi_dbm, sinr_db, delivered)
+        reading = self._readings.get(key)
+        if reading is None:
+            reading = RadioReading(rssi_dbm, sinr_db, delivered)
+            if len(self._readings) > 4096:
+                self._readings.clear()
+            self._readings[key] = reading
+        return reading
+
     def incoming(self) -> np.ndarray:
         """(robots,) transmissions waiting for each robot now: the links to it whose two
         robots have battery (stream), or queued messages at the head of a queue whose
         receiver it is."""
-        count = np.zeros(self.config.n_robots, dtype=np.int64)
         if self.config.transmission == "stream":
-            alive = (self._battery[self.link_sender] > 0) & (self._battery[self.link_receiver] > 0)
-            np.add.at(count, self.link_receiver[alive], 1)
-            return count
+            return self._live().incoming.copy()
+        count = np.zeros(self._n, dtype=np.int64)
         for i, queue in enumerate(self._queues):
             if queue and self._battery[i] > 0:
                 receiver = self._receiver(i, queue[0].to_kind)
@@ -685,10 +850,7 @@ class FieldWorld:
         """(robots,) whether each robot transmits this slot if its level is above 0: it
         has a live link to stream on (stream), or a queued message and battery."""
         if self.config.transmission == "stream":
-            out = np.zeros(self.config.n_robots, dtype=bool)
-            alive = (self._battery[self.link_sender] > 0) & (self._battery[self.link_receiver] > 0)
-            out[self.link_sender[alive]] = True
-            return out
+            return self._live().sends.copy()
         return np.array([bool(q) for q in self._queues]) & (self._battery > 0)
 
     @property
@@ -709,7 +871,7 @@ class FieldWorld:
     # --- state ------------------------------------------------------------------------------
     @property
     def n_robots(self) -> int:
-        return self.config.n_robots
+        return self._n
 
     @property
     def positions(self) -> np.ndarray:
@@ -740,7 +902,9 @@ class FieldWorld:
     @property
     def done(self) -> bool:
         """Every task is done on every workable cell."""
-        return bool(self._done[:, self.map.workable].all())
+        if self._all_done is None:
+            self._all_done = bool(self._done[:, self.map.workable].all())
+        return self._all_done
 
     @property
     def metrics(self) -> FieldMetrics:

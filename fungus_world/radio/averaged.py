@@ -88,8 +88,8 @@ def averaged_success(
     heard = np.isfinite(interference)
     if m == 0 or heard.sum(axis=1).max() <= 1:
         noise = float(noise_dbm)
-        inr = _loudest_inr_db(heard, interference, noise)
-        return _table_success(config, signal - noise, np.broadcast_to(inr, signal.shape))
+        inr = _loudest_inr_db(heard, interference, noise)  # (k,): broadcast in the read
+        return _table_success(config, signal - noise, inr)
     return _quadrature_success(config, signal, interference, noise_dbm)
 
 
@@ -164,17 +164,24 @@ def _inr_place(inr_db: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
 def _bilinear(table: np.ndarray, ix, tx, iy, ty) -> np.ndarray:
     """The table read between its four corners (flat takes: the same entries as
     ``table[ix, iy]`` etc.); the arguments broadcast."""
+    return _bilinear_rows(table.reshape(-1), ix * len(_INR_GRID), 1 - tx, tx, iy, ty)
+
+
+def _bilinear_rows(flat: np.ndarray, row_start, stay_x, tx, iy, ty) -> np.ndarray:
+    """:func:`_bilinear` with the SNR side's flat row starts ``ix * columns`` and
+    weights ``1 - tx`` given (a sweep computes them once)."""
     columns = len(_INR_GRID)
-    flat = table.reshape(-1)
-    corner = ix * columns + iy
+    corner = row_start + iy
     below = corner + columns
     stay = 1 - ty
     top = flat.take(corner) * stay + flat.take(corner + 1) * ty
     bottom = flat.take(below) * stay + flat.take(below + 1) * ty
-    return top * (1 - tx) + bottom * tx
+    return top * stay_x + bottom * tx
 
 
 def _table_success(config: RadioConfig, snr_db: np.ndarray, inr_db: np.ndarray) -> np.ndarray:
+    """The table read at SNRs ``snr_db`` and INRs ``inr_db`` that broadcast to its shape
+    (each INR placed once, on its own shape)."""
     ix, tx = _grid_place(snr_db, _SNR_GRID)
     iy, ty = _inr_place(inr_db)
     return _bilinear(_table_of(config), ix, tx, iy, ty)
@@ -183,11 +190,10 @@ def _table_success(config: RadioConfig, snr_db: np.ndarray, inr_db: np.ndarray) 
 def _loudest_inr_db(heard: np.ndarray, interference: np.ndarray, noise: float) -> np.ndarray:
     """(k,) the loudest heard interferer's power over the noise (-inf: none)."""
     k, m = interference.shape
-    inr = np.full(k, -np.inf)
-    if m:
-        loudest = np.max(np.where(heard, interference, -np.inf), axis=1)
-        inr = np.where(heard.any(axis=1), loudest, -np.inf)
-    return inr - noise
+    if not m:
+        return np.full(k, -np.inf) - noise
+    # a row that hears none is all -inf here, so its maximum is the -inf it gets
+    return np.maximum.reduce(np.where(heard, interference, -np.inf), axis=1) - noise
 
 
 class AveragedSweep:
@@ -200,8 +206,9 @@ class AveragedSweep:
         self.config = config
         self.signal = np.asarray(signal_dbm, dtype=float)
         self.noise_dbm = noise_dbm
-        self._table = _table_of(config)
-        self._ix, self._tx = _grid_place(self.signal - float(noise_dbm), _SNR_GRID)
+        self._flat = _table_of(config).reshape(-1)
+        ix, self._tx = _grid_place(self.signal - float(noise_dbm), _SNR_GRID)
+        self._row_start, self._stay_x = ix * len(_INR_GRID), 1 - self._tx
 
     def __call__(self, interference_dbm: ArrayLike) -> np.ndarray:
         interference = np.asarray(interference_dbm, dtype=float)
@@ -209,7 +216,26 @@ class AveragedSweep:
         if interference.shape[1] and heard.sum(axis=1).max() > 1:
             return _quadrature_success(self.config, self.signal, interference, self.noise_dbm)
         iy, ty = _inr_place(_loudest_inr_db(heard, interference, float(self.noise_dbm)))
-        return _bilinear(self._table, self._ix, self._tx, iy, ty)
+        return _bilinear_rows(self._flat, self._row_start, self._stay_x, self._tx, iy, ty)
+
+    def against_each(self, interference_dbm: ArrayLike) -> np.ndarray | None:
+        """(..., n, k): what this sweep gives for each of the n interference matrices
+        ``interference_dbm`` (n, k, m), read off the table in one pass, when every link
+        hears at most one interferer and the same ones in all n (each element the number
+        the call on its matrix gives it); None otherwise."""
+        interference = np.asarray(interference_dbm, dtype=float)
+        heard = np.isfinite(interference)
+        if not interference.shape[2] or (heard != heard[0]).any():
+            return None
+        if heard[0].sum(axis=1).max() > 1:
+            return None
+        # a row's one heard interferer is its maximum, as in _loudest_inr_db
+        loudest = np.maximum.reduce(np.where(heard, interference, -np.inf), axis=2)
+        iy, ty = _inr_place(loudest - float(self.noise_dbm))
+        ahead = (..., None, slice(None))  # the signal's rows against each matrix's INRs
+        return _bilinear_rows(
+            self._flat, self._row_start[ahead], self._stay_x[ahead], self._tx[ahead], iy, ty
+        )
 
 
 def mean_success(config: RadioConfig, snr_db: ArrayLike, inr_db: ArrayLike | None = None):
@@ -217,7 +243,12 @@ def mean_success(config: RadioConfig, snr_db: ArrayLike, inr_db: ArrayLike | Non
     (None or -inf: none), noise-normalised: averaged over the fading with
     ``slot_fading="average"``, at the mean SINR otherwise."""
     snr = np.asarray(snr_db, dtype=float)
-    inr = np.full(snr.shape, -np.inf) if inr_db is None else np.broadcast_to(inr_db, snr.shape)
+    if inr_db is None:
+        inr = np.full(snr.shape, -np.inf)
+    else:
+        inr = np.asarray(inr_db, dtype=float)
+        if inr.shape != snr.shape:
+            np.broadcast_to(inr, snr.shape)  # refuses INRs that do not fit the SNRs
     if config.slot_fading == "average":
         return _table_success(config, snr, inr)
     sinr = snr - 10.0 * np.log10(1.0 + db_to_linear(inr))

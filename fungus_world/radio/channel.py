@@ -15,6 +15,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Hashable, Sequence
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -29,8 +30,9 @@ from fungus_world.radio.phy import (
     ber,
     ebn0_from_sinr,
     packet_success_probability,
-    rssi_dbm,
+    rssi_dbm_of_mw,
     sinr_db,
+    sinr_db_of_mw,
 )
 from fungus_world.radio.shadowing import ShadowingMap
 from fungus_world.radio.units import db_to_linear, dbm_to_mw, linear_to_db, mw_to_dbm
@@ -40,6 +42,13 @@ TerrainHeight = Callable[[np.ndarray, np.ndarray], np.ndarray]
 
 FoliageDepth = Callable[[np.ndarray, np.ndarray], np.ndarray]
 """Canopy depth (m) crossed by each path, from tx positions (n, 2) to rx positions (n, 2)."""
+
+_SQRT2 = np.sqrt(2.0)
+_KNOWN_ID_SETS = 4096
+"""Most link-id tuples a channel keeps the fading indices of (a world has a few)."""
+_KEPT_POINTS = 1 << 16
+"""Most points a channel keeps the heights and shadowing of (a 10 x 10 field's robots
+stand on 8100)."""
 
 
 @dataclass(frozen=True)
@@ -149,20 +158,45 @@ class SlotChannel:
             self._interference_dbm(interferer_power_dbm, faded=False)
         )
 
+    def success_by_level(
+        self, tx_power_dbm: ArrayLike, levels_dbm: ArrayLike
+    ) -> tuple[np.ndarray, np.ndarray] | None:
+        """For a power-control iteration whose interferers each send at one of
+        ``levels_dbm`` (n,): ``(table, heard)``, ``table[..., l, i]`` being link i's
+        success at ``tx_power_dbm`` (..., k) when the one interferer it hears sends at
+        ``levels_dbm[l]`` (the number :meth:`success` gives it then) and ``heard``
+        (k, m) which interferer each link hears; None unless the slot is averaged over
+        the fading and every link hears at most one interferer, the same at every level."""
+        m = self.interferer_loss_db.shape[1]
+        if not self.averaged or not m:
+            return None
+        levels = np.asarray(levels_dbm, dtype=float)
+        interference = self._interference_dbm(
+            np.broadcast_to(levels[:, None], (len(levels), m)), faded=False
+        )  # (n, k, m)
+        signal = self._signal_dbm(tx_power_dbm, faded=False)
+        table = AveragedSweep(self.config, signal, self.noise_dbm).against_each(interference)
+        if table is None:
+            return None
+        return table, np.isfinite(interference[0])
+
     def _interference_dbm(self, power_dbm: ArrayLike | None, faded: bool = True) -> np.ndarray:
         """Received power (k, m) of each interferer at each receiver; -inf where it does
-        not reach."""
+        not reach. Powers (..., m) with leading axes give (..., k, m)."""
         k, m = self.interferer_loss_db.shape
         if m == 0:
             return np.full((k, 0), -np.inf)
         if power_dbm is None:
             raise ValueError("interferer_power_dbm is required with interferers")
-        p = np.broadcast_to(np.asarray(power_dbm, dtype=float), (m,))
+        p = np.asarray(power_dbm, dtype=float)
+        if p.shape[-1:] != (m,):
+            p = np.broadcast_to(p, (m,))
         antennas = 2.0 * self.config.antenna_gain_dbi
+        p = p[..., None, :]  # leading axes (powers (..., m)) come first: (..., k, m)
         if faded:
-            received = p[None, :] + antennas - self.interferer_loss_db + self.interferer_fading_db
+            received = p + antennas - self.interferer_loss_db + self.interferer_fading_db
         else:
-            received = p[None, :] + antennas - self.interferer_loss_db
+            received = p + antennas - self.interferer_loss_db
         if self.interferer_reach is not None:
             received = np.where(self.interferer_reach, received, -np.inf)
         return received
@@ -175,25 +209,30 @@ class SlotChannel:
         the fading."""
         cfg = self.config
         k = self.large_scale_loss_db.shape[0]
-        p_tx = np.broadcast_to(np.asarray(tx_power_dbm, dtype=float), (k,))
+        p_tx = np.asarray(tx_power_dbm, dtype=float)
+        if p_tx.shape != (k,):
+            p_tx = np.broadcast_to(p_tx, (k,))
         faded = not self.averaged
+        noise_dbm = cfg.noise_floor_dbm
         signal = self._signal_dbm(p_tx, faded)
         interference = self._interference_dbm(interferer_power_dbm, faded)
-        noise = np.full(k, cfg.noise_floor_dbm)
-        sinr = sinr_db(signal, interference, noise)
+        noise = np.full(k, noise_dbm)
+        # each power in mW once: the SINR, the RSSI and the interference total share them
+        signal_mw, noise_mw = dbm_to_mw(signal), dbm_to_mw(noise)
+        interference_mw = np.add.reduce(dbm_to_mw(interference), axis=-1)
+        sinr = sinr_db_of_mw(signal_mw, interference_mw, noise_mw)
         ebn0 = ebn0_from_sinr(db_to_linear(sinr), cfg.bandwidth_hz, cfg.bit_rate_bps)
         bit_error = ber(cfg.modulation, ebn0)
         if faded:
             success = packet_success_probability(bit_error, cfg.packet_bits)
         else:
-            success = averaged_success(cfg, signal, interference, cfg.noise_floor_dbm)
+            success = averaged_success(cfg, signal, interference, noise_dbm)
         delivered = self.uniforms < success
-        interference_total = mw_to_dbm(np.sum(dbm_to_mw(interference), axis=-1))
         return LinkMeasurement(
             signal_dbm=signal,
-            interference_dbm=interference_total,
+            interference_dbm=mw_to_dbm(interference_mw),
             noise_dbm=noise,
-            rssi_dbm=rssi_dbm(signal, interference, noise),
+            rssi_dbm=rssi_dbm_of_mw(signal_mw, interference_mw, noise_mw),
             sinr_db=sinr,
             ber=bit_error,
             success_probability=success,
@@ -205,7 +244,21 @@ class SlotChannel:
         )
 
 
+@lru_cache(maxsize=64)
+def _sender_receiver_index(k: int) -> tuple[np.ndarray, np.ndarray]:
+    """(k, k) indices of sender j and receiver i (the points after the k senders) at
+    [i, j]: a slot's interference matrix over its 2k points."""
+    ends = np.arange(k)
+    senders = np.broadcast_to(ends[None, :], (k, k)).copy()
+    receivers = np.broadcast_to(k + ends[:, None], (k, k)).copy()
+    senders.setflags(write=False)
+    receivers.setflags(write=False)
+    return senders, receivers
+
+
 def _positions(xy: ArrayLike, name: str) -> np.ndarray:
+    if isinstance(xy, np.ndarray) and xy.ndim == 2 and xy.shape[1] == 2 and xy.dtype == float:
+        return xy
     arr = np.atleast_2d(np.asarray(xy, dtype=float))
     if arr.ndim != 2 or arr.shape[1] != 2:
         raise ValueError(f"{name} must have shape (n, 2) in metres, got {np.shape(xy)}")
@@ -255,6 +308,11 @@ class RadioChannel:
         )
         self.fading = FadingProcess(config.fading_model, config.rician_k_db, rng)
         self._link_index: dict[Hashable, int] = {}
+        self._known_ids: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
+        """Link-id tuples seen in full -> their fading indices (all known)."""
+        self._correlations: dict[tuple[float, float], np.ndarray] = {}
+        self._points: dict[complex, complex] = {}
+        """x + iy -> effective height + i shadowing of points :meth:`pair_loss_db` read."""
 
     def _terrain_function(self, terrain: TerrainHeight | ArrayLike | None) -> TerrainHeight:
         if terrain is None:
@@ -280,11 +338,60 @@ class RadioChannel:
         cfg = self.config
         tx = np.asarray(tx_xy, dtype=float)
         rx = np.asarray(rx_xy, dtype=float)
-        tx, rx = np.broadcast_arrays(tx, rx)
+        if tx.shape != rx.shape:
+            tx, rx = np.broadcast_arrays(tx, rx)
+        ends = np.stack([tx, rx])  # both ends read off the terrain in one pass
+        h_t, h_r = cfg.antenna_height_m + self._terrain(ends[..., 0], ends[..., 1])
+        return self._path_loss_db(tx, rx, h_t, h_r) + self._shadowing_db(tx, rx)
+
+    def pair_loss_db(self, points: ArrayLike, tx_index: ArrayLike, rx_index: ArrayLike):
+        """:meth:`large_scale_loss_db` from ``points[tx_index]`` to ``points[rx_index]``
+        (broadcastable index arrays; points (n, 2)): the same numbers, each point's
+        effective height and shadowing read once and kept for points seen before (a
+        slot's robots among themselves, where most robots stand where they stood)."""
+        points = _positions(points, "points")
+        height, shadow = self._point_values(points)
+        ti, ri = np.asarray(tx_index), np.asarray(rx_index)
+        if ti.shape != ri.shape:
+            ti, ri = np.broadcast_arrays(ti, ri)
+        loss = self._path_loss_db(points[ti], points[ri], height[ti], height[ri])
+        return loss + self._shadowing_of(shadow[ti], shadow[ri])
+
+    def remember_points(self, points: ArrayLike) -> None:
+        """Read and keep the effective height and shadowing of ``points`` (n, 2) in one
+        pass (the spots a world's robots can stand on) for :meth:`pair_loss_db`."""
+        self._point_values(_positions(points, "points"))
+
+    def _point_values(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(n,) effective heights and (n,) shadowing (dB) at ``points`` (n, 2), kept per
+        point."""
+        memo = self._points
+        if len(memo) > _KEPT_POINTS:
+            memo.clear()
+        # a point's (x, y) as the bits of one complex number, its (height, shadowing) too:
+        # keys and values the garbage collector need not track
+        keys = np.ascontiguousarray(points).view(np.complex128).reshape(-1).tolist()
+        values = [memo.get(key) for key in keys]
+        missing = [j for j, value in enumerate(values) if value is None]
+        if missing:
+            at = points[missing]
+            read = np.empty((len(missing), 2))
+            read[:, 0] = self.config.antenna_height_m + self._terrain(at[:, 0], at[:, 1])
+            read[:, 1] = self.shadowing.value_db(at[:, 0], at[:, 1])
+            read_values = read.view(np.complex128).reshape(-1).tolist()
+            for j, value in zip(missing, read_values, strict=True):
+                values[j] = memo[keys[j]] = value
+        table = np.array(values, dtype=np.complex128)
+        return table.real, table.imag
+
+    def _path_loss_db(
+        self, tx: np.ndarray, rx: np.ndarray, h_t: np.ndarray, h_r: np.ndarray
+    ) -> np.ndarray:
+        """Path loss + foliage (dB) between positions of one shape (..., 2) whose antennas
+        stand ``h_t`` and ``h_r`` above the reflecting plane."""
+        cfg = self.config
         delta = rx - tx
         ground = np.hypot(delta[..., 0], delta[..., 1])
-        h_t = self.effective_height_m(tx)
-        h_r = self.effective_height_m(rx)
         if cfg.path_loss_model == "two_ray":
             loss = two_ray_loss_db(
                 np.maximum(ground, cfg.min_distance_m),
@@ -300,7 +407,7 @@ class RadioChannel:
             )
         if cfg.foliage_enabled:
             loss = loss + weissberger_loss_db(self._depth(tx, rx, ground), cfg.carrier_frequency_hz)
-        return loss + self._shadowing_db(tx, rx)
+        return loss
 
     def _depth(self, tx: np.ndarray, rx: np.ndarray, ground: np.ndarray) -> np.ndarray:
         if self._foliage_depth is None:
@@ -313,7 +420,13 @@ class RadioChannel:
             return self.shadowing.value_db(rx[..., 0], rx[..., 1])
         both = np.stack([tx, rx])
         at_tx, at_rx = self.shadowing.value_db(both[..., 0], both[..., 1])
-        return (at_tx + at_rx) / np.sqrt(2.0)
+        return self._shadowing_of(at_tx, at_rx)
+
+    def _shadowing_of(self, at_tx: np.ndarray, at_rx: np.ndarray) -> np.ndarray:
+        """A path's shadowing from the map's values at its two ends."""
+        if self.config.shadowing_ends == "receiver":
+            return at_rx
+        return (at_tx + at_rx) / _SQRT2
 
     def mean_received_power_dbm(
         self, tx_xy: ArrayLike, rx_xy: ArrayLike, tx_power_dbm: ArrayLike
@@ -325,8 +438,28 @@ class RadioChannel:
         )
 
     # --- per-link fading state ----------------------------------------------------------------
+    def _correlation(self, speed_mps: ArrayLike, dt_s: ArrayLike) -> np.ndarray:
+        """:func:`slot_correlation` at the carrier, kept per scalar (speed, dt): a world
+        asks the same every slot."""
+        scalars = isinstance(speed_mps, float | int) and isinstance(dt_s, float | int)
+        if not scalars and (np.ndim(speed_mps) or np.ndim(dt_s)):
+            return slot_correlation(speed_mps, self.config.carrier_frequency_hz, dt_s)
+        key = (float(speed_mps), float(dt_s))
+        rho = self._correlations.get(key)
+        if rho is None:
+            rho = slot_correlation(speed_mps, self.config.carrier_frequency_hz, dt_s)
+            rho.setflags(write=False)
+            self._correlations[key] = rho
+        return rho
+
     def _fading_indices(self, link_ids: Sequence[Hashable]) -> tuple[np.ndarray, np.ndarray]:
-        """Fading indices of ``link_ids`` and a mask of those seen before (new ones are added)."""
+        """Fading indices of ``link_ids`` and a mask of those seen before (new ones are
+        added); a set of ids seen before in full is answered from :attr:`_known_ids`."""
+        key = tuple(link_ids)
+        try:
+            return self._known_ids[key]
+        except (KeyError, TypeError):  # new, or an id that is hashable only alone
+            pass
         if len(set(link_ids)) != len(link_ids):
             raise ValueError("link_ids must be distinct within one measurement")
         known = np.array([lid in self._link_index for lid in link_ids], dtype=bool)
@@ -335,6 +468,10 @@ class RadioChannel:
             self._link_index[lid] = self.fading.n_links + offset
         self.fading.add_links(len(new))
         idx = np.array([self._link_index[lid] for lid in link_ids], dtype=int)
+        if known.all() and len(self._known_ids) < _KNOWN_ID_SETS:
+            idx.setflags(write=False)
+            known.setflags(write=False)
+            self._known_ids[key] = idx, known
         return idx, known
 
     def forget_links(self) -> None:
@@ -342,6 +479,7 @@ class RadioChannel:
         cfg = self.config
         self.fading = FadingProcess(cfg.fading_model, cfg.rician_k_db, self.rng)
         self._link_index.clear()
+        self._known_ids = {}
 
     # --- one slot -------------------------------------------------------------------------
     def measure(
@@ -416,11 +554,22 @@ class RadioChannel:
         idx, known = self._fading_indices(ids)
         speed = cfg.robot_speed_mps if speed_mps is None else speed_mps
         dt = cfg.slot_duration_s if dt_s is None else dt_s
-        rho = np.broadcast_to(slot_correlation(speed, cfg.carrier_frequency_hz, dt), (k,))
-        self.fading.advance(rho[known], idx[known])
+        rho = np.broadcast_to(self._correlation(speed, dt), (k,))
+        if known.all():
+            self.fading.advance(rho, idx)
+        else:
+            self.fading.advance(rho[known], idx[known])
         fading_db = linear_to_db(self.fading.power(idx))
-        large_scale = self.large_scale_loss_db(tx, rx)
-        loss, fading, reach = self._interferers(rx, interferer_positions, interference_mask)
+        if interferer_positions is tx_positions and k:
+            # the senders interfere at every receiver (a slot's links among robots): one
+            # matrix over the slot's points, the wanted paths on its diagonal (the same
+            # numbers as on their own)
+            loss = self.pair_loss_db(np.concatenate([tx, rx]), *_sender_receiver_index(k))
+            large_scale = loss.diagonal().copy()
+        else:
+            loss = None
+            large_scale = self.large_scale_loss_db(tx, rx)
+        loss, fading, reach = self._interferers(rx, interferer_positions, interference_mask, loss)
         uniforms = self.rng.random(k)
         return SlotChannel(
             config=cfg,
@@ -434,16 +583,22 @@ class RadioChannel:
         )
 
     def _interferers(
-        self, rx: np.ndarray, positions: ArrayLike | None, mask: ArrayLike | None
+        self,
+        rx: np.ndarray,
+        positions: ArrayLike | None,
+        mask: ArrayLike | None,
+        loss: np.ndarray | None = None,
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
-        """Large-scale loss (k, m) and this slot's fading (k, m) from each interferer to
-        each receiver, and where it reaches (None: everywhere)."""
+        """Large-scale loss (k, m) (``loss`` when the caller has it) and this slot's
+        fading (k, m) from each interferer to each receiver, and where it reaches (None:
+        everywhere)."""
         k = rx.shape[0]
         if positions is None or np.size(positions) == 0:
             return np.zeros((k, 0)), np.zeros((k, 0)), None
         src = _positions(positions, "interferer_positions")
         m = src.shape[0]
-        loss = self.large_scale_loss_db(src[None, :, :], rx[:, None, :])
+        if loss is None:
+            loss = self.large_scale_loss_db(src[None, :, :], rx[:, None, :])
         if self.config.fading_model == "none":
             fading_db = np.zeros((k, m))
         else:
