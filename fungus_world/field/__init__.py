@@ -31,6 +31,7 @@ from fungus_world.field.runner import (
     field_summary,
     learner_record,
     run_field,
+    run_field_seeds,
 )
 from fungus_world.field.terrain import KIND_NAMES, FieldMap, build_map, smooth_field
 from fungus_world.field.world import LEGEND, FieldStep, FieldWorld, Message
@@ -70,5 +71,6 @@ __all__ = [
     "field_summary",
     "field_reactive_agents",
     "run_field",
+    "run_field_seeds",
     "smooth_field",
 ]

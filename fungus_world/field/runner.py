@@ -35,6 +35,7 @@ loop (the world's share is Python per robot, which a batch does not shrink).
 from __future__ import annotations
 
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -49,7 +50,7 @@ from fungus_world.link.presets import LEARNER_KINDS
 from fungus_world.radio import move_energy_j
 from fungus_world.radio.report import HEADLINE_KEYS, headline_first
 from fungus_world.radio_learning import ARMS as RADIO_ARMS
-from smca.core import Move
+from smca.core import AgentError, Move
 from smca.learning.agent import LearningAgent
 
 FIELD_ARMS = RADIO_ARMS  # the field runs every arm of the radio scenarios, as the link
@@ -157,6 +158,123 @@ def learner_record(agent: LearningAgent, robot: int, task: str) -> dict[str, Any
     }
 
 
+class _FieldRun:
+    """One seed's world, minds and tallies, stepped iteration by iteration and slot by
+    slot: what :func:`run_field` runs, and :func:`run_field_seeds` runs S of side by
+    side."""
+
+    def __init__(
+        self,
+        cfg: FieldConfig,
+        arm: str,
+        mind_level: str | None,
+        seed: int,
+        slots: int,
+        mind_options: dict[str, Any],
+    ) -> None:
+        level, chooser = field_arm(arm, cfg.minds.deliberative)
+        if mind_level is not None:
+            if mind_level not in MIND_LEVELS:
+                raise ValueError(
+                    f"unknown field mind level {mind_level!r}; use one of {', '.join(MIND_LEVELS)}"
+                )
+            level = mind_level
+        self.arm, self.mind_level, self.level, self.chooser = arm, mind_level, level, chooser
+        self.seed, self.slots = seed, slots
+        world_seq, minds_seq = np.random.SeedSequence(seed).spawn(2)
+        self.world = world = FieldWorld(cfg, seed=int(world_seq.generate_state(1)[0]))
+        cell = float(move_energy_j(cfg.radio, min(cfg.cell_size_m)))
+        options: dict[str, Any] = {
+            "minds": cfg.resolved_minds,
+            "power_levels": cfg.power_levels,
+            "sinr_floor_db": cfg.sinr_floor_db,
+            "move_energy_per_cell_j": cell,
+            "link_rate_mbps": cfg.radio.bit_rate_bps / 1e6,
+        }
+        options.update(mind_options)
+        self.minds = minds = [
+            field_mind(level, chooser, s, **options) for s in minds_seq.spawn(world.n_robots)
+        ]
+        self.oracle = FieldOracle(cfg, slots) if arm == "oracle" and mind_level is None else None
+        self.owners = [
+            (agent, i)
+            for i, m in enumerate(minds)
+            for agent in m.agents()
+            if isinstance(agent, LearningAgent)
+        ]
+        self.learners = [agent for agent, _ in self.owners]
+        self.movers = [
+            {a.name for a in m.agents() if isinstance(a, LearningAgent) and "mobility" in a.name}
+            for m in minds
+        ]
+        self.results: list[FieldMetrics] = []
+        self.memory: list[int] = []
+        self.decisions: list[list[int]] = []
+        self.rewards, self.choices = 0.0, 0
+        self.percepts: list[Any] = []
+
+    def begin(self) -> None:
+        """A new iteration: the world and every mind reset."""
+        self._steps_before = [a.learner.steps for a in self.learners]
+        self.percepts = self.world.reset()
+        for mind in self.minds:
+            mind.reset()
+        self._link_moves, self._link_energy = 0, 0.0
+
+    def step(self, actions: list[Any]) -> None:
+        """One slot of the robots' ``actions`` (their minds' decisions on
+        :attr:`percepts`), the link moves counted."""
+        step = self.world.step(actions, policy=self.oracle)
+        movers, minds = self.movers, self.minds
+        for i, mind in enumerate(minds):
+            if not step.moved[i] or not movers[i]:
+                continue
+            trace = mind.last_trace
+            dominant = trace.dominant if trace is not None else None
+            if (
+                dominant is not None
+                and dominant.agent in movers[i]
+                and (actions[i].move != Move.STAY)
+            ):
+                self._link_moves += 1
+                self._link_energy += float(step.motion_energy_j[i])
+        self.percepts = step.percepts
+
+    def end(self) -> None:
+        """The iteration's end: minds told, its metrics, decisions and memory kept."""
+        learners = self.learners
+        for mind in self.minds:
+            mind.end(died=False)
+        self.rewards += sum(a.total_reward for a in learners)
+        now = [a.learner.steps for a in learners]
+        self.decisions.append([b - a for a, b in zip(self._steps_before, now, strict=True)])
+        self.choices += sum(self.decisions[-1])
+        metrics = self.world.metrics
+        metrics.link_moves = self._link_moves
+        metrics.link_motion_energy_j = self._link_energy
+        self.results.append(metrics)
+        self.memory.append(sum(a.memory_bytes() for a in learners if a.learner.steps > 0))
+
+    def result(self, wall_time_s: float) -> FieldResult:
+        world, learners, iterations = self.world, self.learners, len(self.results)
+        task_of = [world.task_names[int(k)] for k in world.kinds]
+        return FieldResult(
+            learner_kind=self.chooser if self.level == "learning" else "none",
+            mind_level=self.level,
+            seed=self.seed,
+            iterations=self.results,
+            memory_bytes=np.array(self.memory, dtype=np.int64),
+            wall_time_s=wall_time_s,
+            arm=self.arm if self.mind_level is None else self.level,
+            learners=[learner_record(a, i, task_of[i]) for a, i in self.owners],
+            decisions=np.array(self.decisions, dtype=np.int64).reshape(iterations, len(learners)),
+            extra={
+                "mean_utility": self.rewards / self.choices if self.choices else 0.0,
+                "learner_choices": self.choices,
+            },
+        )
+
+
 def run_field(
     config: FieldConfig | None = None,
     arm: str = "madqrl",
@@ -171,94 +289,100 @@ def run_field(
     with the settings of ``config.minds``. ``mind_level`` ("reactive", "deliberative")
     runs minds without learners instead; ``mind_options`` go to ``field_mind``."""
     cfg = config if config is not None else FieldConfig()
-    level, chooser = field_arm(arm, cfg.minds.deliberative)
-    if mind_level is not None:
-        if mind_level not in MIND_LEVELS:
-            raise ValueError(
-                f"unknown field mind level {mind_level!r}; use one of {', '.join(MIND_LEVELS)}"
-            )
-        level = mind_level
     if iterations < 1:
         raise ValueError(f"iterations must be >= 1, got {iterations}")
     slots = cfg.slots if slots is None else slots
     started = time.perf_counter()
-    world_seq, minds_seq = np.random.SeedSequence(seed).spawn(2)
-    world = FieldWorld(cfg, seed=int(world_seq.generate_state(1)[0]))
-    cell = float(move_energy_j(cfg.radio, min(cfg.cell_size_m)))
-    options: dict[str, Any] = {
-        "minds": cfg.resolved_minds,
-        "power_levels": cfg.power_levels,
-        "sinr_floor_db": cfg.sinr_floor_db,
-        "move_energy_per_cell_j": cell,
-        "link_rate_mbps": cfg.radio.bit_rate_bps / 1e6,
-    }
-    options.update(mind_options)
-    minds = [field_mind(level, chooser, s, **options) for s in minds_seq.spawn(world.n_robots)]
-    oracle = FieldOracle(cfg, slots) if arm == "oracle" and mind_level is None else None
-    owners = [
-        (agent, i)
-        for i, m in enumerate(minds)
-        for agent in m.agents()
-        if isinstance(agent, LearningAgent)
-    ]
-    learners = [agent for agent, _ in owners]
-    movers = [
-        {a.name for a in m.agents() if isinstance(a, LearningAgent) and "mobility" in a.name}
-        for m in minds
-    ]
-    results: list[FieldMetrics] = []
-    memory: list[int] = []
-    decisions: list[list[int]] = []
-    rewards, choices = 0.0, 0
+    run = _FieldRun(cfg, arm, mind_level, seed, slots, mind_options)
+    return _run_alone(run, iterations, started)
+
+
+def _run_alone(run: _FieldRun, iterations: int, started: float) -> FieldResult:
+    """Every iteration of one seed, its robots deciding one after the other."""
+    minds = run.minds
     for _ in range(iterations):
-        steps_before = [a.learner.steps for a in learners]
-        percepts = world.reset()
-        for mind in minds:
-            mind.reset()
-        link_moves, link_energy = 0, 0.0
+        run.begin()
+        for _ in range(run.slots):
+            run.step([mind.decide(p) for mind, p in zip(minds, run.percepts, strict=True)])
+        run.end()
+    return run.result(time.perf_counter() - started)
+
+
+def run_field_seeds(
+    config: FieldConfig | None,
+    arm: str,
+    seeds: Sequence[int],
+    iterations: int = 1,
+    slots: int | None = None,
+    mind_level: str | None = None,
+    **mind_options: Any,
+) -> list[FieldResult]:
+    """:func:`run_field` for each of ``seeds``, the MADQRL learners of every robot of
+    every seed stepped as stacked computations (:class:`~smca.learning.stacked.hub.
+    LearnerHub`): each seed's result is the one :func:`run_field` gives it, but for
+    ``wall_time_s`` (its share of the batch's). Arms without stackable learners (the
+    tables, random, full power, the oracle) and a batch of one seed run their seeds one
+    after the other, as :func:`run_field` does.
+
+    A stack holds one robot's learner of one role over the seeds (its rows wait
+    together: a robot of one seed decides at the moments it decides in another, mostly),
+    so a batch of S seeds steps stacks of S networks; an agent's error stops the batch
+    as :func:`run_field` stops (an :class:`~smca.core.AgentError` naming the agent, the
+    cycle and the robot, with a note naming the seed)."""
+    from smca.learning.stacked.hub import LearnerHub, stackable  # torch, on first use
+
+    cfg = config if config is not None else FieldConfig()
+    if iterations < 1:
+        raise ValueError(f"iterations must be >= 1, got {iterations}")
+    seeds = [int(s) for s in seeds]
+    if not seeds:
+        raise ValueError("run_field_seeds needs at least one seed")
+    slots = cfg.slots if slots is None else slots
+    started = time.perf_counter()
+    runs = [_FieldRun(cfg, arm, mind_level, s, slots, mind_options) for s in seeds]
+    agents = [agent for run in runs for agent in run.learners]
+    if len(runs) == 1 or not any(stackable(agent.learner) for agent in agents):
+        # nothing to stack, or a stack of one (slower than the learner alone)
+        return [_run_alone(run, iterations, time.perf_counter()) for run in runs]
+    # a stack per robot and agent across the seeds: the rows that wait together
+    groups = [(i, agent.name) for run in runs for agent, i in run.owners]
+    hub = LearnerHub([agent.learner for agent in agents], groups)
+    for agent, stand_in in zip(agents, hub.stand_ins, strict=True):
+        agent.learner = stand_in
+    for _ in range(iterations):
+        for run in runs:
+            run.begin()
         for _ in range(slots):
-            actions = [mind.decide(p) for mind, p in zip(minds, percepts, strict=True)]
-            step = world.step(actions, policy=oracle)
-            for i, mind in enumerate(minds):
-                if not step.moved[i] or not movers[i]:
-                    continue
-                trace = mind.last_trace
-                dominant = trace.dominant if trace is not None else None
-                if (
-                    dominant is not None
-                    and dominant.agent in movers[i]
-                    and (actions[i].move != Move.STAY)
-                ):
-                    link_moves += 1
-                    link_energy += float(step.motion_energy_j[i])
-            percepts = step.percepts
-        for mind in minds:
-            mind.end(died=False)
-        rewards += sum(a.total_reward for a in learners)
-        now = [a.learner.steps for a in learners]
-        decisions.append([b - a for a, b in zip(steps_before, now, strict=True)])
-        choices += sum(decisions[-1])
-        metrics = world.metrics
-        metrics.link_moves = link_moves
-        metrics.link_motion_energy_j = link_energy
-        results.append(metrics)
-        memory.append(sum(a.memory_bytes() for a in learners if a.learner.steps > 0))
-    task_of = [world.task_names[int(k)] for k in world.kinds]
-    return FieldResult(
-        learner_kind=chooser if level == "learning" else "none",
-        mind_level=level,
-        seed=seed,
-        iterations=results,
-        memory_bytes=np.array(memory, dtype=np.int64),
-        wall_time_s=time.perf_counter() - started,
-        arm=arm if mind_level is None else level,
-        learners=[learner_record(a, i, task_of[i]) for a, i in owners],
-        decisions=np.array(decisions, dtype=np.int64).reshape(iterations, len(learners)),
-        extra={
-            "mean_utility": rewards / choices if choices else 0.0,
-            "learner_choices": choices,
-        },
-    )
+            calls = [
+                _decide(mind, percept, run.seed)
+                for run in runs
+                for mind, percept in zip(run.minds, run.percepts, strict=True)
+            ]
+            actions = hub.run(calls)
+            start = 0
+            for run in runs:
+                end = start + len(run.minds)
+                run.step(actions[start:end])
+                start = end
+        for run in runs:
+            run.end()
+    for agent, learner in zip(agents, hub.read_out(), strict=True):
+        agent.learner = learner
+    share = (time.perf_counter() - started) / len(runs)
+    return [run.result(share) for run in runs]
+
+
+def _decide(mind: Any, percept: Any, seed: int) -> Any:
+    """``mind.decide(percept)`` as a call for the hub; an agent's error names its seed."""
+
+    def decide() -> Any:
+        try:
+            return mind.decide(percept)
+        except AgentError as error:
+            error.add_note(f"in field seed {seed}")
+            raise
+
+    return decide
 
 
 SUMMARY_KEYS = HEADLINE_KEYS

@@ -195,6 +195,9 @@ def test_a_diverging_seed_diverges_as_its_own_learner():
         drive(stack, singles, 40, reward_gain=[1e6, 1e-3])
     assert [learner.finite() for learner in singles] == [False, True]
     assert stack.finite().tolist() == [False, True]
+    for i, learner in enumerate(singles):  # the single learner's own step: NaNs where its are
+        for mine, theirs in zip(stack.online.row(i), learner.online_params, strict=True):
+            np.testing.assert_array_equal(mine.numpy(), theirs.detach().numpy())
 
 
 def test_a_seed_read_out_continues_as_its_own_learner(tmp_path):

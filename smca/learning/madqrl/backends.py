@@ -19,7 +19,7 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
-from smca.learning.madqrl.single_step import SingleExperienceStep
+from smca.learning.madqrl.single_step import SingleExperienceStep, single_network
 from smca.learning.madqrl.state import LearnerState
 from smca.learning.matmul_q import MatmulQNetwork, NumpyQNetwork
 
@@ -133,10 +133,15 @@ class NumpyUpdate:
         self._stack = self.target is None or _stacks(learner)
         single = c.batch_size == 1 and c.loss == "mse" and not c.weight_decay
         self._single = (
-            SingleExperienceStep(self.net, self.target, self._stack)
+            SingleExperienceStep(
+                single_network(self.net),
+                None if self.target is None else single_network(self.target),
+                self._stack,
+            )
             if single and c.grad_clip_norm is None
             else None
         )
+        self._taken = np.zeros(1, np.int64)  # the sampled action, as the step takes it
 
     def update(self) -> float:
         learner, c = self.learner, self.learner.config
@@ -192,10 +197,12 @@ class NumpyUpdate:
         # with and without a size, and cheaper without
         row = int(learner.rng.integers(0, len(replay)))
         state, action, reward, next_state, done = replay.transition(row)
-        q, next_q = self._single.q_pair(state, next_state)
-        target = reward + np.float32(learner.config.gamma) * (1.0 - done) * next_q
-        error = q[action] - target
-        self._single.step(int(action), error * np.float32(2.0), np.float32(learner.learning_rate))
+        q, next_q = self._single.q_pair(state.reshape(1, -1), next_state.reshape(1, -1))
+        target = reward + np.float32(learner.config.gamma) * (1.0 - done) * next_q[0]
+        error = q[0, action] - target
+        taken = self._taken
+        taken[0] = action
+        self._single.step(taken, (error * np.float32(2.0))[None], np.float32(learner.learning_rate))
         return float(error * error)
 
 

@@ -45,6 +45,7 @@ from smca.learning.stacked import exchange
 from smca.learning.stacked.device import resolve_device
 from smca.learning.stacked.layout import StackedParameters, parameter_shapes
 from smca.learning.stacked.numpy_net import StackedNumpyNetwork
+from smca.learning.stacked.numpy_single import SingleExperienceBlocks, single_experience
 from smca.learning.stacked.optim import StackedOptimizerState
 from smca.learning.stacked.replay import StackedReplay
 from smca.learning.stacked.torch_net import StackedTorchNetwork
@@ -145,6 +146,7 @@ class StackedMADQRL:
         if backend == "numpy" and (c.compute != "numpy" or self.device.type != "cpu"):
             backend = "torch"  # numpy runs plain SGD on a CPU only
         self.backend = backend
+        self._single: SingleExperienceBlocks | None = None
         if self.backend == "numpy":
             self._net = StackedNumpyNetwork(c)
         else:
@@ -168,6 +170,8 @@ class StackedMADQRL:
         self.replay = StackedReplay(s, c.replay_capacity, (1, side, side))
         self._all = np.arange(s)
         self._init_weights()
+        if self.backend == "numpy" and single_experience(c):
+            self._single = SingleExperienceBlocks(self)  # the single learner's own step
 
     def _init_weights(self) -> None:
         """Each seed's initial weights, drawn as its own learner draws them."""
@@ -401,6 +405,8 @@ class StackedMADQRL:
         All seeds: contiguous blocks of ``chunk`` seeds, each block synced and stepped C
         times on views of its rows before the next (its weights stay in cache over the C
         steps). Some seeds: their rows are gathered, stepped and written back."""
+        if self._single is not None:
+            return self._learn_single(seeds, due)
         c = self.config
         total = np.zeros(len(seeds))
         if len(seeds) == self.n_seeds:
@@ -433,13 +439,35 @@ class StackedMADQRL:
             self.online.flat[torch.as_tensor(seeds, device=self.device)] = online.flat
         return total
 
+    def _learn_single(self, seeds: np.ndarray, due: np.ndarray) -> np.ndarray:
+        """:meth:`_learn` through the single learner's batch-1 step: all seeds in blocks
+        on views of their rows, some seeds gathered in blocks of at most the same size."""
+        single = self._single
+        total = np.zeros(len(seeds))
+        if len(seeds) == self.n_seeds:
+            chunk = self._block() if self.chunk is None else self.chunk
+            for start in range(0, self.n_seeds, chunk):
+                part = slice(start, min(start + chunk, self.n_seeds))
+                self._sync(part, due[part])
+                total[part] = single.learn(seeds[part], single.block(part.start, part.stop))
+            return total
+        self._sync(seeds, due)
+        chunk = self._block_of(len(seeds)) if self.chunk is None else self.chunk
+        for start in range(0, len(seeds), chunk):
+            part = slice(start, start + chunk)
+            total[part] = single.learn_rows(seeds[part])
+        return total
+
     def _block(self) -> int:
         """Seeds per block when no ``chunk`` was given: all of them, or for the numpy
         backend equal blocks of at most :data:`NUMPY_BLOCK`."""
-        if self.backend != "numpy" or self.n_seeds <= NUMPY_BLOCK:
-            return self.n_seeds
-        blocks = -(-self.n_seeds // NUMPY_BLOCK)
-        return -(-self.n_seeds // blocks)
+        return self._block_of(self.n_seeds)
+
+    def _block_of(self, n: int) -> int:
+        if self.backend != "numpy" or n <= NUMPY_BLOCK:
+            return n
+        blocks = -(-n // NUMPY_BLOCK)
+        return -(-n // blocks)
 
     @torch.no_grad()
     def _sync(self, rows: slice | np.ndarray, due: np.ndarray) -> None:
