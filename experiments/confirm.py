@@ -67,8 +67,7 @@ def run_one(spec: RunSpec) -> dict[str, Any]:
 def run_seeds(specs: Sequence[RunSpec]) -> list[dict[str, Any]]:
     """:func:`run_one` for several seeds of one config, as one batch: a ladder claim's
     (:func:`smca_experiments.ladder.run_seeds`) and a paper claim's
-    (:func:`smca_experiments.paper.run_seeds`: the link's seeds batched, the field's one
-    after another)."""
+    (:func:`smca_experiments.paper.run_seeds`: the link's and the field's seeds batched)."""
     if specs[0].config["experiment"].startswith("paper"):
         from smca_experiments.paper import run_seeds as paper_seeds
 

@@ -121,7 +121,11 @@ def _field_run(settings: dict[str, Any], arm: str, seed: int, iterations: int) -
     from fungus_world.field import FieldConfig, run_field
 
     config = FieldConfig.from_mapping(settings)
-    result = run_field(config, arm, seed=seed, iterations=iterations)
+    return _field_record(run_field(config, arm, seed=seed, iterations=iterations))
+
+
+def _field_record(result: Any) -> dict:
+    """What a field run records, from its :class:`~fungus_world.field.FieldResult`."""
     its = result.iterations
     per = {
         "delivered_bits": [m.delivered_bits for m in its],
@@ -164,28 +168,33 @@ def run_one(spec: RunSpec) -> dict[str, Any]:
 
 
 def run_seeds(specs: list[RunSpec]) -> list[dict[str, Any]]:
-    """:func:`run_one` for several seeds of one config. The link's seeds run as one batch
-    (:func:`fungus_world.link.run_link_seeds`: each seed's record is the one
-    :func:`run_one` gives it, but for the seconds, here its share of the batch's); the
-    field's run one after another (its robots' loop has no seed axis yet). A config's
-    ``device`` ("cuda") places the link's stacked MADQRL networks on that GPU."""
+    """:func:`run_one` for several seeds of one config, as one batch
+    (:func:`fungus_world.link.run_link_seeds`, :func:`fungus_world.field.run_field_seeds`):
+    each seed's record is the one :func:`run_one` gives it, but for the seconds, here its
+    share of the batch's. A config's ``device`` ("cuda") places the link's stacked MADQRL
+    networks on that GPU (the field's learners run on the CPU only)."""
     config = specs[0].config
     if any(spec.config != config for spec in specs):
         raise ValueError("the runs of one batch share one config (only their seeds differ)")
     device = config.get("device", "cpu")
-    if config["scenario"] != "link":
-        if device != "cpu":
-            raise ValueError(f"device {device!r}: the field's learners run on the CPU only")
-        return [run_one(spec) for spec in specs]
-    from fungus_world.link import LinkConfig, run_link_seeds
-
+    if config["scenario"] != "link" and device != "cpu":
+        raise ValueError(f"device {device!r}: the field's learners run on the CPU only")
     cpu_started = time.process_time()
     started = time.perf_counter()
-    link = LinkConfig.from_mapping(config["settings"])
     iterations = int(config["iterations"])
     seeds = [spec.seed for spec in specs]
-    results = run_link_seeds(link, config["arm"], seeds, iterations, device=device)
-    outs = [_link_record(link, result, iterations) for result in results]
+    if config["scenario"] == "link":
+        from fungus_world.link import LinkConfig, run_link_seeds
+
+        link = LinkConfig.from_mapping(config["settings"])
+        results = run_link_seeds(link, config["arm"], seeds, iterations, device=device)
+        outs = [_link_record(link, result, iterations) for result in results]
+    else:
+        from fungus_world.field import FieldConfig, run_field_seeds
+
+        field = FieldConfig.from_mapping(config["settings"])
+        results = run_field_seeds(field, config["arm"], seeds, iterations)
+        outs = [_field_record(result) for result in results]
     cpu = (time.process_time() - cpu_started) / len(specs)
     wall = (time.perf_counter() - started) / len(specs)
     for out in outs:

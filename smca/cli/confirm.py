@@ -38,8 +38,9 @@ def add_parser(experiments: Any) -> None:
     confirm.add_argument("--workers", type=positive_int, help="worker processes (default: CPUs)")
     add_seed_batch_argument(
         confirm,
-        "seeds of one mind or arm run as one batch (the ladder's and the link's; 10: the "
-        "link's cost per seed is lowest at 10-15 and 20 seeds make 2 batches, EXPERIMENTS.md)",
+        "seeds of one mind or arm run as one batch (the ladder's, the link's and the field's; "
+        "10: the link's cost per seed is lowest at 10-15 and 20 seeds make 2 batches, "
+        "EXPERIMENTS.md)",
     )
     confirm.set_defaults(handler=experiment_confirm)
 

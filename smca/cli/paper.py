@@ -72,7 +72,7 @@ def add_parser(experiments: Any) -> None:
     add_sweep_arguments(paper)
     add_seed_batch_argument(
         paper,
-        "seeds of one arm run as one batch (the link's; the field's run one at a time; 10: "
+        "seeds of one arm run as one batch (the link's and the field's; 10: "
         "the link's cost per seed is lowest at 10-15, EXPERIMENTS.md)",
     )
     paper.add_argument(

@@ -57,13 +57,13 @@ def test_a_batch_of_link_seeds_records_what_each_seed_records_alone(arms):
             assert result["cpu_seconds"] > 0 and result["wall_seconds"] > 0
 
 
-def test_a_batch_of_one_seed_and_the_field_one_seed_after_another():
+def test_a_batch_of_one_seed_and_a_batch_of_field_seeds():
     [spec] = paper.paper_specs(small(["madqrl", "random"], seeds=1))[:1]
     assert untimed(paper.run_seeds([spec])[0]) == untimed(paper.run_one(spec))
-    field = paper.paper_specs(small(["random", "full-power"], seeds=2, scenario="field"))[:2]
-    assert [untimed(r) for r in paper.run_seeds(field)] == [
-        untimed(paper.run_one(s)) for s in field
-    ]
+    for group in by_config(paper.paper_specs(small(["madqrl", "random"], 2, "field"))):
+        assert [untimed(r) for r in paper.run_seeds(group)] == [
+            untimed(paper.run_one(s)) for s in group
+        ]
     specs = paper.paper_specs(small(["madqrl", "random"], seeds=1))
     with pytest.raises(ValueError, match="share one config"):
         paper.run_seeds(specs)  # two arms are two configs
@@ -92,6 +92,17 @@ def test_a_sweep_of_seed_batches_resumes_and_matches_one_run_at_a_time(tmp_path)
     alone = sweep(specs, tmp_path / "alone.jsonl", seed_batch=1)
     assert untimed_records(full) == untimed_records(alone)
     assert sweep(specs, out, seed_batch=2) == full  # all done: nothing runs
+
+
+def test_a_field_sweep_of_seed_batches_resumes_and_matches_one_run_at_a_time(tmp_path):
+    specs = paper.paper_specs(small(["madqrl", "random"], seeds=3, scenario="field"))[:3]
+    assert {s.config["arm"] for s in specs} == {"madqrl"}
+    out = tmp_path / "paper_runs.jsonl"
+    first = sweep(specs[1:2], out, seed_batch=1)  # a sweep cut off early
+    full = sweep(specs, out, seed_batch=2)
+    assert full[1] == first[0]  # kept, not rerun
+    alone = sweep(specs, tmp_path / "alone.jsonl", seed_batch=1)
+    assert untimed_records(full) == untimed_records(alone)
 
 
 def test_the_cli_takes_a_seed_batch(tmp_path, monkeypatch, capsys):
