@@ -13,23 +13,23 @@ slot's true channel and the shadowing map: the headroom, not a learner). A move 
 as a link move when the dominating agent of the robot's cycle was its mobility learner
 and the robot moved (the task-cell moves of the minds before the stream mode).
 
-Seeds one at a time. There is no ``run_field_seeds`` (the link's ``run_link_seeds``
-steps many seeds as one batch): a field seed's CPU time is split between the world and
-the minds' Python, per robot and slot (every arm pays it), and MADQRL's single-experience
-SGD steps (about 140k a seed: 4 a slot for each of the 11 or so learners that act), each
-some 50 numpy calls on a 70k-parameter network, so numpy's per-call cost, not the
-arithmetic, sets their price. Sharing those calls across seeds (or across a seed's own
-learners, which are independent networks) needs the stacked networks of
-:mod:`smca.learning.stacked`, and a place to gather the steps: today a learner is
-reached only inside its robot's ``Mind.decide``, where
-:meth:`~smca.learning.agent.LearningAgent.propose` first closes the previous transition
-(``observe``: the replay write and the C SGD steps) and then picks the next action
-(``act``: a forward pass on the weights those steps left), and the mind's arbitration
-goes on with that action. A batch needs that cycle split at the learner: every robot
-of every seed runs its mind up to the learning layer and hands over its pending
-observe and act, one stacked update and one stacked forward pass serve them all, and
-each mind then finishes its cycle on its own action; with S field worlds stepped in a
-loop (the world's share is Python per robot, which a batch does not shrink).
+Many seeds as one batch: :func:`run_field_seeds`. A field seed's CPU time is split
+between the world and the minds' Python, per robot and slot (every arm pays it), and
+MADQRL's single-experience SGD steps (about 140k a seed: 4 a slot for each of the 11 or
+so learners that act). A learner is reached only inside its robot's ``Mind.decide``,
+where :meth:`~smca.learning.agent.LearningAgent.propose` first closes the previous
+transition (``observe``) and then picks the next action (``act``), and the arbitration
+goes on with it; so the batch runs every robot's cycle of every seed as a greenlet of a
+:class:`~smca.learning.stacked.hub.LearnerHub`, whose stand-in learners hand their
+observes and greedy passes to the hub: one stacked update (the single learner's own
+batch-1 step with a network axis) and one stacked forward pass serve the waiting robots
+of all seeds, and each mind then finishes its cycle on its own action. The S worlds step
+in a loop (the world's share is Python per robot, which a batch does not shrink), and a
+stack holds one robot's learner of one role over the S seeds (those wait together).
+What it saves is bounded by the step itself: at a batch of one the step's arithmetic
+(the 65k-weight hidden layer's four element-wise passes, exact as the pinned bits
+require) already costs more than its calls, so stacking S networks takes off the calls'
+share only (``python -m benchmarks.field_arms --seed-batches 1,5,10``, EXPERIMENTS.md).
 """
 
 from __future__ import annotations

@@ -86,11 +86,18 @@ class SingleExperienceBlocks:
         c, replay = stack.config, stack.replay
         gamma, lr = F32(c.gamma), F32(stack.learning_rate)
         nets = step._nets
-        total = np.zeros(len(seeds))
+        n = len(seeds)
+        total = np.zeros(n)
+        generators = [stack.rngs[i] for i in seeds.tolist()]
+        sizes = replay.size[seeds].tolist()
+        index = np.empty((n, 1), np.int64)
         for _ in range(c.updates_per_slot):
-            batch = replay.gather(seeds, replay.draw(seeds, 1, stack.rngs))
+            # each learner's draw of one row: numpy's bounded draw of one value is the
+            # same with and without a size (smca.learning.madqrl.backends), and cheaper
+            for row, (rng, size) in enumerate(zip(generators, sizes, strict=True)):
+                index[row, 0] = rng.integers(0, size)
+            batch = replay.gather(seeds, index)
             states, actions, rewards, next_states, dones = (x[:, 0] for x in batch)
-            n = len(seeds)
             q, next_q = step.q_pair(states.reshape(n, -1), next_states.reshape(n, -1))
             target = rewards + gamma * (1.0 - dones) * next_q
             error = q[nets, actions] - target
