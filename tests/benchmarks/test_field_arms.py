@@ -32,3 +32,32 @@ def test_field_seed_batches_compare_batches_with_the_loop_on_the_same_seeds(tmp_
     for figures in result["batches"].values():
         assert figures["equal_to_alone"] and figures["ratio"] > 0
         assert figures["cpu_s_per_seed"] == figures["cpu_s"] / len(figures["seeds"])
+
+
+def test_field_records_recomputed_as_a_batch_are_checked_against_the_file(tmp_path):
+    from smca_experiments import paper
+    from smca_experiments.paper_config import PaperExperiment
+    from smca_experiments.runner import run_sweep
+
+    from benchmarks import field_batch_records
+
+    experiment = PaperExperiment(
+        scenario="field",
+        arms=["madqrl", "random"],
+        seeds=2,
+        iterations=[1, 2],
+        root_seed=5,
+        field={**PaperExperiment().field, "slots": 4},
+    )
+    runs = tmp_path / "paper_runs.jsonl"
+    run_sweep(paper.RUN_FUNCTION, paper.paper_specs(experiment), runs, workers=1, progress=False)
+    result = field_batch_records.main(["--runs", str(runs), "--seeds", "2"])
+    assert result["all_equal"] and len(result["records"]) == 2
+    tampered = tmp_path / "tampered.jsonl"
+    lines = runs.read_text().splitlines()
+    record = json.loads(lines[0])
+    record["result"]["per_iteration"]["attempts"][0] += 1
+    tampered.write_text("\n".join([json.dumps(record), *lines[1:]]) + "\n")
+    result = field_batch_records.main(["--runs", str(tampered), "--seeds", "2"])
+    assert not result["all_equal"]
+    assert result["records"][0]["differing"] == ["per_iteration"]
