@@ -61,3 +61,15 @@ def test_field_records_recomputed_as_a_batch_are_checked_against_the_file(tmp_pa
     result = field_batch_records.main(["--runs", str(tampered), "--seeds", "2"])
     assert not result["all_equal"]
     assert result["records"][0]["differing"] == ["per_iteration"]
+
+
+def test_the_stacked_step_benchmark_reports_each_size(tmp_path):
+    from benchmarks import stacked_step
+
+    out = tmp_path / "step.json"
+    result = stacked_step.main(
+        ["--sizes", "1,3", "--steps", "3", "--rounds", "1", "--json", str(out)]
+    )
+    assert json.loads(out.read_text()) == result
+    assert list(result["sizes"]) == ["1", "3"]
+    assert all(f["total_ms_per_network"] > 0 for f in result["sizes"].values())
