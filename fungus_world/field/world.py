@@ -532,6 +532,8 @@ class FieldWorld:
             )
             for array in (senders, receivers, live.mask, incoming, sends):
                 array.setflags(write=False)
+            if len(self._live_links) >= 4096:  # many robots dying and recharging: bounded
+                self._live_links.clear()
             self._live_links[key] = live
         return live
 

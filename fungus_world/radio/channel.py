@@ -449,6 +449,8 @@ class RadioChannel:
         if rho is None:
             rho = slot_correlation(speed_mps, self.config.carrier_frequency_hz, dt_s)
             rho.setflags(write=False)
+            if len(self._correlations) >= 4096:  # a host varying the speed: bounded
+                self._correlations.clear()
             self._correlations[key] = rho
         return rho
 
