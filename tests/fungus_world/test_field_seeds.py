@@ -3,23 +3,12 @@
 import numpy as np
 import pytest
 import torch
+from smca_experiments.paper_config import PAPER_FIELD
 
 from fungus_world.field import FIELD_ARMS, FieldConfig, run_field, run_field_seeds
 from smca.core import AgentError
 from smca.learning.radio_agents import ReceiverMobilityLearner
 
-PAPER_FIELD = {  # the paper experiment's field (smca_experiments.paper_config.PAPER_FIELD)
-    "rows": 10,
-    "cols": 10,
-    "chargers": 2,
-    "slots": 30,
-    "tasks": [
-        {"name": "ploughing", "robots": 2, "base_slots": 6, "moisture_factor": -1.0},
-        {"name": "levelling", "robots": 2, "base_slots": 4, "slope_factor": 5.0},
-        {"name": "manuring", "robots": 2, "base_slots": 2},
-        {"name": "sowing", "robots": 2, "base_slots": 3},
-    ],
-}
 CONFIG = FieldConfig.preset("paper", PAPER_FIELD)
 
 
