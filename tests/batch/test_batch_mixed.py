@@ -401,24 +401,15 @@ def test_states_decided_in_batch_hold_what_the_agents_without_a_twin_saw():
         [("unavoid", "reactive", 1, False), ("avoid", "reflexive", 0, True)],
     ],
 )
-def test_mixed_minds_run_the_same_world_both_ways(placements):
+def test_mixed_minds_run_the_same_world_both_ways(placements, logged_run):
     config = WorldConfig.scaled(24, 30, max_cycles=60, max_radius=3)
 
     def run(batch):
-        world = FungusWorld(config, seed=5)
-        moves = []
-        step = world.step_batch
-
-        def logged(m, cost=None, **kw):
-            moves.append((np.array(m), np.array(cost)))
-            return step(m, cost, **kw)
-
-        world.step_batch = logged
         minds = [
             mixed_mind(s, placements, "reactive", ["helper", "seek_ore"]) for s in mind_seeds(5, 30)
         ]
-        metrics = run_minds(world, minds, batch=batch)
-        return moves, metrics.summary(), world.radius
+        moves, summary, world = logged_run(config, 5, minds, batch)
+        return moves, summary, world.radius
 
     alone, together = run(False), run(True)
     assert len(alone[0]) == len(together[0]) > 0

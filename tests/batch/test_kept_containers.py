@@ -8,8 +8,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from fungus_world.classic import FungusWorld, WorldConfig
-from fungus_world.hosting import mind_seeds, run_minds
+from fungus_world.classic import WorldConfig
+from fungus_world.hosting import mind_seeds
 from smca.batch import BatchMinds
 from smca.core import Layer, Mind, Move, Proposal
 from smca.reactive import ReactiveAgent, reactive_agents
@@ -83,24 +83,15 @@ def test_a_kept_container_is_the_state_s_own_and_emptied_each_cycle_both_ways(wr
             assert scratch and scratch.keys() <= {"at_border", "in_middle", "toward_middle"}
 
 
-def test_an_agent_that_keeps_a_copy_runs_the_same_world_both_ways():
+def test_an_agent_that_keeps_a_copy_runs_the_same_world_both_ways(logged_run):
     """A whole run, where most robots' notes repeat cycle after cycle (their states then
     need no clearing in batch): the same moves and costs, cycle by cycle."""
     config = WorldConfig.scaled(20, 24, max_cycles=40, max_radius=3)
 
     def run(batch):
-        world = FungusWorld(config, seed=3)
-        moves = []
-        step = world.step_batch
-
-        def logged(m, cost=None, **kw):
-            moves.append((np.array(m), np.array(cost)))
-            return step(m, cost, **kw)
-
-        world.step_batch = logged
         minds = [mind(Copier(), s) for s in mind_seeds(3, 24)]
-        metrics = run_minds(world, minds, batch=batch)
-        return moves, metrics.summary(), [m.state.memory["notes"] for m in minds]
+        moves, summary, _ = logged_run(config, 3, minds, batch)
+        return moves, summary, [m.state.memory["notes"] for m in minds]
 
     alone, together = run(False), run(True)
     assert len(alone[0]) == len(together[0]) > 10
