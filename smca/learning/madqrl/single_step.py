@@ -14,7 +14,14 @@ gradient's outer products and one-hot products are written as what BLAS makes of
 - d loss / d Q is zero but for the taken action, so ``grad_q @ wo`` is that action's
   row of ``wo`` times its entry (plus ``0.0``), and the output layer's gradient is
   zero outside that row: the step leaves the other rows as ``p - lr * 0.0`` does;
-- each weight is stepped once its own layer's backward no longer needs it.
+- each weight is stepped once its own layer's backward no longer needs it;
+- the hidden layer's gradient (the step's one large array: 180 x 360 at the paper's
+  sizes) is made and applied one network at a time through one buffer that stays in
+  the core's cache, instead of n buffers streamed through memory three times. It skips
+  the ``+ 0.0``: a ``-0.0`` there changes ``p - lr * g`` only where ``p`` is ``-0.0``,
+  which a weight here never is (initialised from a uniform draw, stepped by
+  round-to-nearest subtractions, neither of which makes a ``-0.0``); a checkpoint's
+  ``-0.0`` weight would become ``+0.0``, the same number.
 
 The step runs on a stack of n networks of one shape at once (:class:`StepWeights`:
 each parameter ``(n, *shape)``, each network's matrices laid out as its own): numpy's
@@ -134,11 +141,16 @@ class SingleExperienceStep:
         hidden, inputs = net.wf.shape[1:]
         self._out_row = np.empty((n, hidden), F32)
         self._d3 = np.empty((n, 1, hidden), F32)
-        self._fc_grad = np.empty((n, hidden, inputs), F32)
-        self._fc_tensor = torch.from_numpy(self._fc_grad)
         self._d3_column = torch.from_numpy(self._d3).transpose(1, 2)
         self._flat_row = torch.from_numpy(self._flat)
         self._d_flat = np.empty((n, 1, inputs), F32)
+        # one network at a time, through one gradient buffer that stays in cache
+        self._fc_one = np.empty((hidden, inputs), F32)
+        fc_one = torch.from_numpy(self._fc_one)
+        self._hidden_parts = [
+            (self._d3[i], net.wf[i], self._d_flat[i], self._d3_column[i], self._flat_row[i], fc_one)
+            for i in range(n)
+        ]
         # d2 as the general step has it at b = 1: a view of d_flat, (P, C2) in column order
         self._d2 = self._d_flat.reshape(n, c2, p).transpose(0, 2, 1)
         self._d2_t = self._d_flat.reshape(n, c2, p)
@@ -183,14 +195,14 @@ class SingleExperienceStep:
         net.wo[nets, actions] -= row
         net.bo[nets, actions] -= lr * grad
         # hidden layer
-        np.matmul(d3, net.wf, out=self._d_flat)
-        fc = self._fc_grad
         # d3^T @ flat at K = 1; torch's broadcast multiply rounds each element as numpy's
         # and runs several times faster on this shape
-        torch.mul(self._d3_column, self._flat_row, out=self._fc_tensor)
-        fc += F32(0.0)
-        fc *= lr
-        net.wf -= fc
+        fc = self._fc_one
+        for d3_i, wf_i, d_flat_i, d3_column_i, flat_row_i, fc_tensor in self._hidden_parts:
+            np.matmul(d3_i, wf_i, out=d_flat_i)
+            torch.mul(d3_column_i, flat_row_i, out=fc_tensor)
+            fc *= lr
+            wf_i -= fc
         net.bf -= lr * np.add.reduce(d3, 1)  # d3.sum(1), without its wrappers
         # conv2
         d2 = self._d2
