@@ -43,6 +43,7 @@ from smca.core.tunable import PositiveFloat, Probability, Tunable, check_value
 from smca.learning.madqrl import MADQRLConfig, MADQRLLearner, q_network
 from smca.learning.stacked import exchange
 from smca.learning.stacked.device import resolve_device
+from smca.learning.stacked.exploration import explore
 from smca.learning.stacked.layout import StackedParameters, parameter_shapes
 from smca.learning.stacked.numpy_net import StackedNumpyNetwork
 from smca.learning.stacked.numpy_single import SingleExperienceBlocks, single_experience
@@ -273,17 +274,10 @@ class StackedMADQRL:
         seeds = self._seeds(active)
         t = self._normalised(observations, seeds)
         actions = np.full(self.n_seeds, -1, np.int64)
-        greedy = []
-        for row, i in enumerate(seeds):
-            epsilon = self.current_epsilon(i)
-            self.steps[i] += 1
-            rng = self.rngs[i]
-            if rng.random() < epsilon:
-                actions[i] = rng.integers(self.n_actions)
-            else:
-                greedy.append(row)
-        if greedy:
-            rows = np.asarray(greedy)
+        epsilons = [self.current_epsilon(i) for i in seeds.tolist()]
+        self.steps[seeds] += 1
+        rows = explore(self.rngs, seeds.tolist(), epsilons, self.n_actions, actions)
+        if len(rows):
             chosen = seeds[rows]
             actions[chosen] = self._greedy(chosen, self._sequence(chosen, t[rows]))
         return actions

@@ -19,6 +19,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from smca.core.tunable import Probability, Tunable
+from smca.learning.stacked.exploration import explore
 from smca.learning.tabular import LearningRate, TabularQConfig, TabularQLearner
 
 _FIRST_SPARSE_ROWS = 64  # as TabularQLearner
@@ -230,20 +231,12 @@ class StackedTabularQ:
         seeds = self._seeds(active)
         cells = self._cells(observations, seeds)
         actions = np.full(self.n_seeds, -1, np.int64)
-        greedy = []
         fixed = self.epsilon
         steps = self.steps[seeds].tolist()
         self.steps[seeds] += 1
-        rngs = self.rngs
-        for j, i in enumerate(seeds.tolist()):
-            epsilon = self._scheduled(steps[j]) if fixed is None else fixed
-            rng = rngs[i]
-            if rng.random() < epsilon:
-                actions[i] = rng.integers(self.n_actions)
-            else:
-                greedy.append(j)
-        if greedy:
-            picked = np.asarray(greedy)
+        epsilons = [self._scheduled(s) for s in steps] if fixed is None else [fixed] * len(steps)
+        picked = explore(self.rngs, seeds.tolist(), epsilons, self.n_actions, actions)
+        if len(picked):
             chosen = seeds[picked]
             actions[chosen] = self._best(chosen, self._rows(chosen, cells[picked]))
         return actions
