@@ -43,12 +43,12 @@ from smca.core.tunable import PositiveFloat, Probability, Tunable, check_value
 from smca.learning.madqrl import MADQRLConfig, MADQRLLearner, q_network
 from smca.learning.stacked import exchange
 from smca.learning.stacked.device import resolve_device
-from smca.learning.stacked.exploration import explore
 from smca.learning.stacked.layout import StackedParameters, parameter_shapes
 from smca.learning.stacked.numpy_net import StackedNumpyNetwork
 from smca.learning.stacked.numpy_single import SingleExperienceBlocks, single_experience
 from smca.learning.stacked.optim import StackedOptimizerState
 from smca.learning.stacked.replay import StackedReplay
+from smca.learning.stacked.seed_axis import active_seeds, explore, taken_actions
 from smca.learning.stacked.torch_net import StackedTorchNetwork
 
 NUMPY_BLOCK = 15
@@ -224,12 +224,7 @@ class StackedMADQRL:
     # --- the state sequence mu(l) --------------------------------------------------------
 
     def _seeds(self, active) -> np.ndarray:
-        if active is None:
-            return self._all
-        mask = np.asarray(active, dtype=bool)
-        if mask.shape != (self.n_seeds,):
-            raise ValueError(f"active has shape {mask.shape}, expected ({self.n_seeds},)")
-        return np.flatnonzero(mask)
+        return active_seeds(active, self._all)
 
     def _normalised(self, observations, seeds: np.ndarray) -> np.ndarray:
         values = np.asarray(observations, np.float32)
@@ -358,16 +353,7 @@ class StackedMADQRL:
         """Store each seed's (mu, y, v, mu') and run its C minibatch updates; returns the
         mean loss per seed (NaN where its learner would return None)."""
         seeds = self._seeds(active)
-        actions = np.asarray(actions)
-        if actions.shape != (self.n_seeds,):
-            raise ValueError(f"actions of shape {actions.shape}, expected ({self.n_seeds},)")
-        taken = actions[seeds].astype(np.int64)
-        bad = (taken < 0) | (taken >= self.n_actions)
-        if bad.any():
-            i = int(seeds[np.flatnonzero(bad)[0]])
-            raise ValueError(
-                f"action {actions[i]} of seed index {i} outside 0..{self.n_actions - 1}"
-            )
+        taken = taken_actions(actions, seeds, self.n_seeds, self.n_actions)
         t = self._normalised(observations, seeds)
         t_next = self._normalised(next_observations, seeds)
         state = self._sequence(seeds, t)  # mu(l)

@@ -19,7 +19,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from smca.core.tunable import Probability, Tunable
-from smca.learning.stacked.exploration import explore
+from smca.learning.stacked.seed_axis import active_seeds, explore, taken_actions
 from smca.learning.tabular import LearningRate, TabularQConfig, TabularQLearner
 
 _FIRST_SPARSE_ROWS = 64  # as TabularQLearner
@@ -143,12 +143,7 @@ class StackedTabularQ:
     # --- rows ------------------------------------------------------------------------------
 
     def _seeds(self, active) -> np.ndarray:
-        if active is None:
-            return self._all
-        mask = np.asarray(active, dtype=bool)
-        if mask.shape != (self.n_seeds,):
-            raise ValueError(f"active has shape {mask.shape}, expected ({self.n_seeds},)")
-        return np.flatnonzero(mask)
+        return active_seeds(active, self._all)
 
     def _cells(self, observations, seeds: np.ndarray) -> np.ndarray:
         """Each seed's quantiser cell: ``StateQuantiser.indices`` with its arrays kept."""
@@ -277,16 +272,7 @@ class StackedTabularQ:
     ) -> np.ndarray:
         """One Q-learning update per seed; returns the TD errors (NaN: inactive)."""
         seeds = self._seeds(active)
-        actions = np.asarray(actions)
-        if actions.shape != (self.n_seeds,):
-            raise ValueError(f"actions of shape {actions.shape}, expected ({self.n_seeds},)")
-        taken = actions[seeds].astype(np.int64)
-        bad = (taken < 0) | (taken >= self.n_actions)
-        if bad.any():
-            i = int(seeds[np.flatnonzero(bad)[0]])
-            raise ValueError(
-                f"action {actions[i]} of seed index {i} outside 0..{self.n_actions - 1}"
-            )
+        taken = taken_actions(actions, seeds, self.n_seeds, self.n_actions)
         cells = self._cells(observations, seeds)
         rows = self._rows(seeds, cells, allocate=True)
         if self.config.window:
