@@ -107,3 +107,20 @@ class StackedParameters:
         if self._numpy is None:
             self._numpy = [view.numpy() for view in self.views]
         return self._numpy
+
+
+def activations_head(acts: tuple, b: int, positions: int) -> tuple:
+    """The first ``b`` samples of each network of a stacked forward pass's activations
+    ``(patches, h1, w2m, h2, flat, h3)`` (numpy arrays or tensors, sample-major along
+    axis 1; ``positions`` is conv2's output positions P), as views."""
+    patches, h1, w2m, h2, flat, h3 = acts
+    rows = b * positions
+    taps = h1.shape[1] // h2.shape[1]
+    return (
+        patches[:, : rows * taps],
+        h1[:, : rows * taps],
+        w2m,
+        h2[:, :rows],
+        flat[:, :b],
+        h3[:, :b],
+    )

@@ -25,7 +25,7 @@ import torch
 
 from smca.learning.madqrl import MADQRLConfig
 from smca.learning.matmul_q import MatmulQNetwork
-from smca.learning.stacked.layout import StackedParameters
+from smca.learning.stacked.layout import StackedParameters, activations_head
 
 Arrays = list[np.ndarray]
 
@@ -83,18 +83,8 @@ class StackedNumpyNetwork:
         return q, (patches, h1, w2m, h2, flat, h3)
 
     def head(self, acts: tuple, b: int) -> tuple:
-        """The activations of the first ``b`` samples of each network."""
-        patches, h1, w2m, h2, flat, h3 = acts
-        rows = b * self.p
-        taps = h1.shape[1] // h2.shape[1]
-        return (
-            patches[:, : rows * taps],
-            h1[:, : rows * taps],
-            w2m,
-            h2[:, :rows],
-            flat[:, :b],
-            h3[:, :b],
-        )
+        """The activations of the first ``b`` samples of each network (views)."""
+        return activations_head(acts, b, self.p)
 
     def _weight_gradient(self, d: np.ndarray, x: np.ndarray, out: np.ndarray) -> None:
         """``d^T @ x`` per network into ``out``, (N, m, k) from (N, b, m) and (N, b, k)."""

@@ -18,6 +18,7 @@ import torch
 from torch import Tensor
 
 from smca.learning.matmul_q import _relu_grad
+from smca.learning.stacked.layout import activations_head
 from smca.learning.stacked.numpy_net import patch_index
 
 
@@ -81,17 +82,7 @@ class StackedTorchNetwork:
 
     def head(self, acts: tuple, b: int) -> tuple:
         """The activations of the first ``b`` samples of each network (views)."""
-        patches, h1, w2m, h2, flat, h3 = acts
-        rows = b * self.p
-        taps = h1.shape[1] // h2.shape[1]
-        return (
-            patches[:, : rows * taps],
-            h1[:, : rows * taps],
-            w2m,
-            h2[:, :rows],
-            flat[:, :b],
-            h3[:, :b],
-        )
+        return activations_head(acts, b, self.p)
 
     @torch.no_grad()
     def backward(
