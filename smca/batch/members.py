@@ -35,18 +35,22 @@ class Members:
     def refresh(self) -> None:
         """Read every member's state and generator again (a hook may have reset a mind)."""
         self.states: list[MindState] = [mind.state for mind in self.minds]
-        self.left: list[tuple[Any, int, frozenset[str], Any] | None] = [None] * len(self.minds)
-        """Per member, what the one loop of :mod:`smca.batch.rows` left its state's
-        per-cycle containers holding, where it left them as
-        :meth:`MindState.begin_cycle` and its notes leave them (scratch equal to the
-        notes, avoid the kinds, no body request): ``(notes, cycle, kinds, view)``. At the
-        next such loop, if the state's ``cycle`` and ``last_percept`` are still that
-        cycle and view (no decision since) and the notes object and kinds are the same,
-        they have nothing to clear: only an agent being asked changes them (a host that
-        changes them between cycles calls :meth:`refresh`)."""
-        self.views_left: dict[int, list[Any]] = {}
-        """Per window radius, the percept views the last one loop made (the robots'
-        ``last_percept``), held until the next one replaces them."""
+        n = len(self.minds)
+        self.left: list[Any] = [None] * n
+        """Per member, the notes the one loop of :mod:`smca.batch.rows` left its
+        state's per-cycle containers holding, where it left them as
+        :meth:`MindState.begin_cycle` and those notes leave them (scratch equal to the
+        notes, avoid the kinds :attr:`left_avoid`, no body request, the flags of the
+        descent reset): ``None`` where it did not. At the next such loop, if the state's
+        ``last_percept`` and ``cycle`` are still the view and cycle it left
+        (:attr:`left_views`, :attr:`left_cycles`: no decision since) and the notes object
+        and kinds are the same, they have nothing to clear: only an agent being asked
+        changes them (a host that changes them between cycles calls :meth:`refresh`)."""
+        self.left_views: list[Any] = [None] * n
+        """Per member, the percept view the last one loop gave it (its
+        ``last_percept``); held until the next one replaces it."""
+        self.left_cycles: list[int] = [-1] * n
+        """Per member, the cycle of the last one loop that asked it."""
         self.left_avoid: frozenset[str] = frozenset()
         """The avoid kinds of the last one loop (one object while they stay the same)."""
         self.generators = Generators([state.rng for state in self.states])

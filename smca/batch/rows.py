@@ -42,7 +42,7 @@ from collections import deque
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from itertools import compress, repeat
-from operator import attrgetter, eq, is_, itemgetter, methodcaller, ne
+from operator import attrgetter, eq, is_, is_not, itemgetter, methodcaller, ne
 from typing import Any
 
 import numpy as np
@@ -224,6 +224,11 @@ class RowAsker:
         """Note what the twins take the states of ``rows`` to hold, begun with the
         scratch notes ``column`` (one per row) and the avoid notes ``avoid``."""
         _scatter(self.avoided, rows, [avoid] * len(rows))
+        self._noted_from(rows, column)
+
+    def _noted_from(self, rows: list[int], column: Sequence[Any]) -> None:
+        """Note the ``scratch`` entries the twins read of the states of ``rows``, begun
+        with the scratch notes ``column`` (one per row)."""
         read = self._watched
         if read is not None:
             try:
@@ -386,41 +391,37 @@ class RowAsker:
             self._gathered = steps
             return False
         column, avoid = alike
-        if not all(map(is_, map(type, column), repeat(dict))):
+        members = self.members
+        m = len(rows)
+        kept = avoid == members.left_avoid  # else no state holds these kinds yet
+        marks = self._of_members(members.left, rows) if kept else [None] * m
+        # A marked robot's notes are the object it was marked with, a dict then as now.
+        if not all(map(is_, map(type, compress(column, map(is_not, marks, column))), repeat(dict))):
             self._gathered = steps
             return False
-        agents = self._of_members(self.members.column(position), rows)
-        self._begun = len(rows)
-        _scatter(self.states, rows, states)
-        self._noted_alike(rows, column, avoid)
-        noted = _picked(self.noted, rows)
-        read = self._watched
-        if read is None:
-            noted = [None] * len(rows)
-        members = self.members
-        if avoid == members.left_avoid:
-            avoid = members.left_avoid  # one object while the kinds stay: marks compare it
+        if kept:
+            avoid = members.left_avoid  # one object while the kinds stay
         else:
             members.left_avoid = avoid
-        marks = self._of_members(members.left, rows)
-        tell = len(rows) == len(self.member) and self._last_asked(tier, step)
-        left: list[tuple[Any, int, frozenset[str], RowPercept] | None] = [None] * len(rows)
+        agents = self._of_members(members.column(position), rows)
+        self._begun = m
+        _scatter(self.states, rows, states)
+        _scatter(self.avoided, rows, [avoid] * m)
+        read = self._watched
+        was = self._of_members(members.left_views, rows)
+        then = self._of_members(members.left_cycles, rows)
+        tell = m == len(self.member) and self._last_asked(tier, step)
+        left: list[Any] = [None] * m
         views = row_views(self.batch, rows)
         suspects: list[tuple[int, Agent, MindState, Proposal | None]] = []
         flag = suspects.append
         bodied = self._bodied
-        batch, cycle, none = self.batch, self.cycle, NO_TRACE
-        for row, state, agent, notes, seen, mark, view in zip(
-            rows, states, agents, column, noted, marks, views, strict=True
+        cycle, none = self.cycle, NO_TRACE
+        for row, state, agent, notes, mark, last, at, view in zip(
+            rows, states, agents, column, marks, was, then, views, strict=True
         ):
-            if (
-                mark is None
-                or mark[0] is not notes
-                or mark[2] is not avoid
-                or mark[1] != state.cycle
-                or mark[3] is not state.last_percept  # decided some other way since
-            ):  # else its containers hold what begin_cycle and these notes leave
-                scratch = state.scratch
+            if mark is not notes or state.last_percept is not last or state.cycle != at:
+                scratch = state.scratch  # else it holds what begin_cycle and its notes leave
                 scratch.clear()
                 scratch.update(notes)
                 kinds = state.avoid
@@ -430,19 +431,19 @@ class RowAsker:
                     state.body.clear()
                 if state.requests:
                     state.requests.clear()
+                state.delegated = False
+                state.selected_by = None
+                state.intent = None
             state.cycle = cycle
-            state.delegated = False
-            state.selected_by = None
-            state.intent = None
             try:
                 proposal = propose(agent, view, state)
             except BaseException as exc:
                 error = agent_failure(agent, "propose", cycle, exc)
-                if not isinstance(error, AgentError):
-                    _forget(members, self.member, rows)
-                    raise  # an interrupt: at once
                 _forget(members, self.member, rows)
+                if not isinstance(error, AgentError):
+                    raise  # an interrupt: at once
                 _scatter(self.views, rows, views)
+                self._noted_from(rows, column)
                 self._settle(tier, step, cost, suspects, decided, moves)
                 self._named(error, row)
                 raise error  # noqa: B904  (its cause is set)
@@ -450,33 +451,38 @@ class RowAsker:
                 proposal is None
                 and not state.delegated
                 and state.selected_by is None
-                and not (state.avoid != avoid)
+                and state.avoid == avoid
             ):
                 try:
                     unchanged = state.scratch == notes
-                    clean = unchanged or read is None or read(state.scratch) == seen
-                except (KeyError, ValueError, TypeError):
-                    unchanged = clean = False  # a lost entry, a value without a plain truth
-                if clean:
+                except (ValueError, TypeError):  # a value without a plain truth
+                    unchanged = False
+                if unchanged or read is None or _same_as_notes(read, state.scratch, notes):
                     if tell:  # nothing asks this robot again: the cycle's end, told now
                         state.last_percept = view
                         if state.last_trace is not none:
                             state.last_trace = none
                         if state.body:
                             bodied.append(row)
-                        elif unchanged and not state.requests:
-                            left[row] = (notes, cycle, avoid, view)  # rows: 0..m-1 here
+                        elif unchanged and not state.requests and state.intent is None:
+                            left[row] = notes  # rows: 0..m-1 here
                     continue
             flag((row, agent, state, proposal))
         _scatter(self.views, rows, views)
-        self._viewed = len(views)
+        self._viewed = m
+        if suspects or not tell:
+            self._noted_from(rows, column)
         # Last cycle's views of these robots, no longer their last_percept, are freed
         # here, one after the other, where each was freed inside the loop before.
-        members.views_left[batch.radius] = views
-        if self._in_order and len(rows) == len(members.left):
+        if self._in_order and m == len(members.left):
             members.left[:] = left
+            members.left_views = views
+            members.left_cycles = [cycle] * m
         else:
-            _each(members.left.__setitem__, map(self.member.__getitem__, rows), left)
+            at_members = list(map(self.member.__getitem__, rows))
+            _each(members.left.__setitem__, at_members, left)
+            _each(members.left_views.__setitem__, at_members, views)
+            _each(members.left_cycles.__setitem__, at_members, repeat(cycle))
         if tell:
             self._told = [suspect[0] for suspect in suspects]
         if suspects:
@@ -893,6 +899,17 @@ def _same(read: Callable[[dict[str, Any]], Any], scratch: dict[str, Any], noted:
     except (ValueError, TypeError):  # values without a plain truth (arrays): by identity
         values = read(scratch)
         return type(noted) is tuple and all(map(is_, values, noted)) or values is noted
+
+
+def _same_as_notes(
+    read: Callable[[dict[str, Any]], Any], scratch: dict[str, Any], notes: dict[str, Any]
+) -> bool:
+    """Whether ``scratch`` holds the entries the twins read as ``notes`` holds them
+    (``False`` where either lacks one or a value has no plain truth)."""
+    try:
+        return read(scratch) == read(notes)
+    except (KeyError, ValueError, TypeError):
+        return False
 
 
 def _read_or_absent(read: Callable[[dict[str, Any]], Any], scratch: dict[str, Any]) -> Any:
