@@ -17,10 +17,11 @@ more; any other is taken robot by robot after the loop, in robot order, and wher
 agent raises, the robots before it are settled first, as deciding one by one settles
 them. The decision holds Python's cyclic collector off (:func:`collector_paused`).
 A state's per-cycle containers are cleared in place, as :meth:`MindState.begin_cycle`
-clears them; where the loop left them holding just the robot's notes (its agent
-abstained and wrote nothing) and the next cycle's notes are the same object, they hold
-what beginning would leave and are not touched (:attr:`Members.left`): at a thousand
-robots, touching each robot's containers costs more than the rest of its begin.
+clears them; where the loop left them holding just the robot's notes and the descent's
+flags as beginning sets them (its agent abstained and wrote nothing) and the next
+cycle's notes are the same object, they hold what beginning would leave and only the
+state's ``cycle`` is set (:attr:`Members.left`): at a thousand robots, touching each
+robot's containers costs more than the rest of its begin.
 
 The answer joins the batch: an abstention leaves the robot to the agents below, an
 action decides it, and the kinds the agent adds to ``state.avoid`` reach the guard.
@@ -464,7 +465,12 @@ class RowAsker:
                             state.last_trace = none
                         if state.body:
                             bodied.append(row)
-                        elif unchanged and not state.requests and state.intent is None:
+                        elif (  # nothing to reset at its next begin: marked
+                            unchanged
+                            and not state.requests
+                            and state.delegated is False
+                            and state.intent is None
+                        ):
                             left[row] = notes  # rows: 0..m-1 here
                     continue
             flag((row, agent, state, proposal))

@@ -167,3 +167,44 @@ def test_a_cycle_decided_again_alone_then_in_batch_is_begun_in_full():
         mine, theirs = one.agent("keeper").seen, other.agent("keeper").seen
         assert mine == theirs and len(mine) == 3
         assert "mine" not in mine[2][2] and "ore" not in mine[2][3]
+
+
+class FlagSetter(ReactiveAgent):
+    """Abstains, but leaves a descent flag of its own set in some cycles (``intent``, a
+    falsy ``delegated`` that is not ``False``), and notes the flags it is handed."""
+
+    def __init__(self) -> None:
+        super().__init__("flag_setter")
+        self.seen: list[tuple] = []
+
+    def propose(self, percept, state):
+        flags = (state.delegated, state.selected_by, state.intent)
+        self.seen.append((percept.cycle, flags, tuple(type(flag) for flag in flags)))
+        if percept.cycle == 1:
+            state.intent = Move.N
+        elif percept.cycle == 3:
+            state.delegated = 0
+        return None
+
+
+def test_a_state_left_with_a_descent_flag_set_is_begun_in_full():
+    """A state left clean is not touched at its next begin, flags included: one whose
+    agent left ``intent`` or a falsy non-``False`` ``delegated`` is reset, as
+    ``begin_cycle`` resets it alone."""
+    alone = [mind(FlagSetter(), seed) for seed in range(3)]
+    together = [mind(FlagSetter(), seed) for seed in range(3)]
+    plan = BatchMinds(together)
+    marked = []
+    for cycle in range(5):
+        batch = random_batch(40, 3, 3, cycle=cycle)  # the same windows: notes repeat
+        plan.decide(batch)
+        marked.append([mark is not None for mark in plan.groups[0].members.left])
+        for robot, one in enumerate(alone):
+            one.decide(batch.percept(robot))
+    # Left clean after cycles 0, 2 and 4; not after cycles 1 and 3, which set a flag.
+    assert marked == [[True] * 3, [False] * 3, [True] * 3, [False] * 3, [True] * 3]
+    for one, other in zip(alone, together, strict=True):
+        mine, theirs = one.agent("flag_setter").seen, other.agent("flag_setter").seen
+        assert mine == theirs and len(mine) == 5
+        assert all(flags == (False, None, None) for _, flags, _ in mine)
+        assert all(types == (bool, type(None), type(None)) for *_, types in mine)
