@@ -402,8 +402,9 @@ class RowAsker:
             return False
         if kept:
             avoid = members.left_avoid  # one object while the kinds stay
-        else:
+        else:  # every mark is of the old kinds, those of robots of other batches too
             members.left_avoid = avoid
+            members.left[:] = repeat(None, len(members.left))
         agents = self._of_members(members.column(position), rows)
         self._begun = m
         _scatter(self.states, rows, states)

@@ -208,3 +208,30 @@ def test_a_state_left_with_a_descent_flag_set_is_begun_in_full():
         assert mine == theirs and len(mine) == 5
         assert all(flags == (False, None, None) for _, flags, _ in mine)
         assert all(types == (bool, type(None), type(None)) for *_, types in mine)
+
+
+def test_a_loop_with_other_avoid_kinds_drops_every_mark():
+    """Two batches of one group whose robots avoid different kinds (their ``AvoidHarm``
+    differs): a loop with the other kinds drops every mark, those of the other batch's
+    robots too, so no mark vouches for kinds its state does not hold."""
+
+    def make(seed, kinds):
+        reactive = reactive_agents()
+        reactive[0].kinds = kinds
+        layers = [
+            Layer("reflexive", reflexive_agents()),
+            Layer("reactive", [Keeper(False), *reactive]),
+        ]
+        return Mind(layers, seed=seed)
+
+    kinds = [("bad_fungus",), ("bad_fungus",), ("ore",), ("ore",)]
+    plan = BatchMinds([make(seed, kind) for seed, kind in enumerate(kinds)])
+    assert len(plan.groups) == 1
+    left = plan.groups[0].members.left
+    batch = random_batch(40, 2, 3, cycle=0)
+    plan.decide(batch, np.array([0, 1]))
+    assert [mark is not None for mark in left] == [True, True, False, False]
+    plan.decide(batch, np.array([2, 3]))
+    assert [mark is not None for mark in left] == [False, False, True, True]
+    for robot, mind_ in enumerate(plan.minds):
+        assert mind_.state.avoid == set(kinds[robot])
