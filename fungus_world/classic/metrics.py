@@ -106,6 +106,18 @@ class WorldMetrics:
         return out
 
 
+_RUN_FIELDS = tuple(RunMetrics.__dataclass_fields__)
+
+
+def _run_metrics(*values: Any) -> RunMetrics:
+    """``RunMetrics(*values)``, its fields filled at once: a frozen dataclass's
+    ``__init__`` sets each field through ``object.__setattr__``, which at a thousand
+    robots a snapshot is most of the snapshot's cost."""
+    record = object.__new__(RunMetrics)
+    record.__dict__.update(zip(_RUN_FIELDS, values))
+    return record
+
+
 def _mean(values: Any) -> float:
     array = np.fromiter(values, dtype=float)
     return float(array.mean()) if array.size else 0.0
@@ -204,7 +216,7 @@ class MetricsRecorder:
         traces = repeat(None, k) if trace is None else trace.T
         robots = tuple(
             map(
-                RunMetrics,
+                _run_metrics,
                 range(k),
                 self.alive.tolist(),
                 life.tolist(),

@@ -4,6 +4,7 @@ decision, which follows the group's plan (:mod:`smca.batch.plan`)."""
 from __future__ import annotations
 
 from collections.abc import Hashable, Sequence
+from operator import attrgetter
 
 import numpy as np
 
@@ -15,6 +16,9 @@ from smca.batch.rows import RowAsker, collector_paused
 from smca.batch.state import BatchState
 from smca.core.action import Action
 from smca.core.mind import Mind
+
+
+_DECISION_COSTS = attrgetter("decision_costs")
 
 
 class MindGroup:
@@ -31,26 +35,33 @@ class MindGroup:
     def refresh(self) -> None:
         """Read every agent's parameters, the minds' states, generators and decision
         costs again."""
-        kernels, agents = self.plan.kernels, self.members.agents
+        kernels = self.plan.kernels
         self.values: list[tuple[Hashable, ...]] = []
         self._index: list[dict[Hashable, int]] = []
         self.ids = np.zeros((len(kernels), len(self.minds)), dtype=np.int64)
         for position, kernel in enumerate(kernels):
-            seen: dict[Hashable, int] = {}
             if kernel is None or type(kernel).parameters is BatchKernel.parameters:
-                seen[()] = 0
+                seen: dict[Hashable, int] = {(): 0}
             else:
-                ids = self.ids[position]
-                for member, mine in enumerate(agents):
-                    ids[member] = seen.setdefault(kernel.parameters(mine[position]), len(seen))
+                # Each member's value, numbered in order of first appearance: C loops over
+                # the members (a thousand minds are a thousand values a position).
+                values = list(map(kernel.parameters, self.members.column(position)))
+                seen = {value: i for i, value in enumerate(dict.fromkeys(values))}
+                if len(seen) > 1:
+                    self.ids[position] = list(map(seen.__getitem__, values))
             self._index.append(seen)
             self.values.append(tuple(seen))
         self._slots: tuple[np.ndarray, list[Slot | None], list[list[list[Slot]]]] | None = None
         self.members.refresh()
         self.costs: dict[str, float | np.ndarray] = {}
+        by_mind = list(map(_DECISION_COSTS, self.minds))
         for tier in self.plan.tiers:
-            costs = np.array([m.decision_costs[tier.level] for m in self.minds], dtype=float)
-            self.costs[tier.level] = float(costs[0]) if (costs == costs[0]).all() else costs
+            level = [costs[tier.level] for costs in by_mind]
+            first = level[0]
+            if level.count(first) == len(level) and first == first:  # one value (not NaN)
+                self.costs[tier.level] = float(first)
+            else:
+                self.costs[tier.level] = np.array(level, dtype=float)
         self.members.dirty.clear()
 
     def update(self, members: set[int]) -> None:

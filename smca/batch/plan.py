@@ -10,6 +10,8 @@ place. Nothing here runs: :mod:`smca.batch.group` follows the plan.
 from __future__ import annotations
 
 from collections.abc import Hashable, Sequence
+from itertools import chain
+from operator import attrgetter
 from typing import NamedTuple
 
 from smca.batch.contract import BatchKernel, kernel_for, mirrored_names, registrations
@@ -132,6 +134,7 @@ def _tiers(
 
 
 _SHAPES: dict[Hashable, tuple[Hashable, ...] | str] = {}
+_LEVEL = attrgetter("level")
 
 
 def structure(mind: Mind) -> tuple[Hashable, ...] | str:
@@ -144,14 +147,16 @@ def structure(mind: Mind) -> tuple[Hashable, ...] | str:
         return "it records its decision trace (record_trace=True)"
     layers = mind.layers
     agents = [agent for layer in layers for agent in layer]
-    mirrored = mirrored_names()
-    if not all(map(mirrored.isdisjoint, map(vars, agents))):
+    if not mirrored_names().isdisjoint(chain.from_iterable(map(vars, agents))):
         return _structure(mind)
-    key = (
+    key = (  # flat, in C loops: a sweep builds this for every mind of every world
         registrations(),
         layers[0].agents.index(mind.guard),
-        tuple((layer.level, type(layer), len(layer)) for layer in layers),
-        tuple(map(type, agents)),
+        len(layers),
+        *map(_LEVEL, layers),
+        *map(type, layers),
+        *map(len, layers),
+        *map(type, agents),
     )
     shape = _SHAPES.get(key)
     if shape is None:

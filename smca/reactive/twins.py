@@ -153,10 +153,27 @@ class SeekKindKernel(WindowKernel):
 
     def __init__(self) -> None:
         self._plans: dict[int, tuple[Sequence[Slot], object, tuple[_PathGroup, ...]]] = {}
+        self._parameters: dict[Hashable, Hashable] = {}
 
     def parameters(self, agent: SeekKind) -> Hashable:
         """The agent's drive as the energy at or below which it acts (+inf: always,
-        -inf: only when diseased), its kinds and the kinds its paths avoid."""
+        -inf: only when diseased), its kinds and the kinds its paths avoid. Worked out
+        once per distinct settings (a mind group reads every member's agents)."""
+        drive = agent.drive
+        settings = (drive, agent.kinds, agent.avoid, agent.hungry_below if drive == "hungry" else 0)
+        try:
+            return self._parameters[settings]
+        except KeyError:
+            pass
+        except TypeError:  # a list of kinds, say: not a key
+            return self._parameters_of(agent)
+        if len(self._parameters) > 4096:
+            self._parameters.clear()
+        value = self._parameters[settings] = self._parameters_of(agent)
+        return value
+
+    @staticmethod
+    def _parameters_of(agent: SeekKind) -> Hashable:
         drive = agent.drive
         hungry = float(agent.hungry_below) if drive == "hungry" else 0.0
         avoid = frozenset(agent.avoid) - frozenset(agent.kinds)
