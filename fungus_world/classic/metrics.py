@@ -114,7 +114,7 @@ def _run_metrics(*values: Any) -> RunMetrics:
     ``__init__`` sets each field through ``object.__setattr__``, which at a thousand
     robots a snapshot is most of the snapshot's cost."""
     record = object.__new__(RunMetrics)
-    record.__dict__.update(zip(_RUN_FIELDS, values))
+    record.__dict__.update(zip(_RUN_FIELDS, values, strict=True))
     return record
 
 

@@ -17,7 +17,6 @@ from smca.batch.state import BatchState
 from smca.core.action import Action
 from smca.core.mind import Mind
 
-
 _DECISION_COSTS = attrgetter("decision_costs")
 
 

@@ -15,7 +15,6 @@ from smca.batch.state import Generators
 from smca.core.agent import Agent, MindState
 from smca.core.mind import Mind
 
-
 _STATE = attrgetter("state")
 _RNG = attrgetter("rng")
 
