@@ -46,13 +46,17 @@ def path_layers(
     """The twin of ``PathMap.build`` for ``rows`` (all rows by default), in that order:
     cells of ``avoid`` codes, blocks and robots are impassable; the robot's own cell is
     never entered again. With ``until`` (one word per row) the search stops once every
-    passable cell of it has been reached; farther layers are not asked for."""
+    passable cell of it has been reached; farther layers are not asked for (in a batch
+    of :data:`_DROP_ROWS` rows or more, each row's may be left empty once its own are
+    reached)."""
     geo = bits.geometry
     stop = bits.stop if rows is None else bits.stop[rows]
     passable = ~(stop | bits.union(sorted(avoid), rows)) & geo.full & ~geo.centre
     # Column 0: the layer; columns 1-8: the layer split by first move. One spread grows all.
     grown = passable[:, None] & geo.seeds
     unvisited = passable & ~geo.near
+    if until is not None and len(grown) >= _DROP_ROWS:
+        return _layers_until(grown, unvisited, until)
     found = []
     while np.count_nonzero(grown[:, 0]):
         found.append(grown)
@@ -66,6 +70,44 @@ def path_layers(
         stacked = np.concatenate(found).reshape(len(found), *found[0].shape)
     else:
         stacked = np.zeros((0, len(passable), 9), dtype=np.uint64)
+    return PathLayers(stacked[:, :, 0], stacked[:, :, 1:])
+
+
+_DROP_ROWS = 128
+"""Rows from which a search with ``until`` drops the rows that are done: below it, the
+calls that find them cost more than searching on with them."""
+
+
+def _layers_until(grown: np.ndarray, unvisited: np.ndarray, until: np.ndarray) -> PathLayers:
+    """:func:`path_layers`' search with ``until``, the rows that have reached every
+    passable cell of their ``until`` word or run out of cells dropped as they add up:
+    the rows of a big batch (the robots of many worlds) mostly find their targets in a
+    layer or two, and the one that searches its whole window no longer takes every
+    row's search along."""
+    m = len(grown)
+    found: list[tuple[np.ndarray | None, np.ndarray]] = []
+    at: np.ndarray | None = None  # the rows still searching (None: all)
+    while np.count_nonzero(grown[:, 0]):
+        found.append((at, grown))
+        going = (until & unvisited) != 0
+        going &= grown[:, 0] != 0
+        count = np.count_nonzero(going)
+        if count == 0:
+            break
+        if 4 * count < 3 * going.size:  # a quarter done: search on without them
+            keep = going.nonzero()[0]
+            at = keep if at is None else at[keep]
+            grown, unvisited, until = grown[keep], unvisited[keep], until[keep]
+        grown = spread(grown)
+        layer = grown[:, 0] & unvisited
+        unvisited ^= layer
+        grown &= layer[:, None]
+    stacked = np.zeros((len(found), m, 9), dtype=np.uint64)
+    for s, (at, layer) in enumerate(found):
+        if at is None:
+            stacked[s] = layer
+        else:
+            stacked[s, at] = layer
     return PathLayers(stacked[:, :, 0], stacked[:, :, 1:])
 
 

@@ -100,6 +100,30 @@ def test_first_move_is_path_map_nearest(seed, radius, walls):
             assert nearest[0].value == moves[np.searchsorted(rows, row)]
 
 
+@settings(max_examples=10, deadline=None)
+@given(seed=st.integers(0, 10_000), walls=st.floats(0.0, 0.4))
+def test_a_big_batch_searching_until_its_targets_finds_what_the_whole_search_finds(seed, walls):
+    # From _DROP_ROWS rows on, rows that have reached their targets leave the search;
+    # the nearest target and the first move toward it stay those of the whole search.
+    batch = maze(seed, 300, 3, walls)
+    bits = WindowBits(batch)
+    avoid = frozenset({LEGEND["bad_fungus"]})
+    planes = bits.planes(np.array([[LEGEND["ore"]], [LEGEND["standard_fungus"]]]))[:, 0]
+    until = np.where(np.arange(300) % 3 == 0, planes[0], planes[0] | planes[1])
+    whole, partial = path_layers(bits, avoid), path_layers(bits, avoid, until=until)
+    assert len(partial.layers) <= len(whole.layers)
+    for task in range(2):
+        targets = planes[task] & until  # a task asks only where its targets are sought
+        found, layer = first_hits(whole, targets[None])
+        got, got_layer = first_hits(partial, targets[None])
+        assert np.array_equal(found, got)
+        rows = np.flatnonzero(found[0])
+        assert np.array_equal(layer[0, rows], got_layer[0, rows])
+        expected = first_move(whole, rows, layer[0, rows], targets[rows, None])
+        moves = first_move(partial, rows, layer[0, rows], targets[rows, None])
+        assert np.array_equal(moves, expected)
+
+
 def test_seek_kernel_mirrors_only_the_known_drives():
     kernel = kernel_for(SeekStandardFungus())
     assert isinstance(kernel, SeekKindKernel)
