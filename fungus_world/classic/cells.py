@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
+from functools import cached_property
 from types import MappingProxyType
 
 import numpy as np
@@ -40,6 +41,11 @@ class CellTable:
     @property
     def border(self) -> int:
         return len(self.names) - 1
+
+    @cached_property
+    def blocking(self) -> tuple[int, ...]:
+        """The codes that block (the border among them), ascending."""
+        return tuple(np.flatnonzero(self.blocks).tolist())
 
     def code(self, name: str) -> int:
         return self.legend[name]

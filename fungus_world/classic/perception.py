@@ -39,6 +39,10 @@ def cut(padded: np.ndarray, pad: int, positions: np.ndarray, radius: int) -> np.
     return padded[rows, cols]
 
 
+_COMPARED = 3
+"""Blocking codes up to which windows are compared with each rather than looked up."""
+
+
 class WindowCutting:
     """Windows cut from flat padded grids (``_cells_flat``, ``_occupancy_flat``, ``_width``
     columns) around flat centres: the views are made once per radius and kept in
@@ -54,7 +58,13 @@ class WindowCutting:
         windows = cells[corner]
         others = occupancy[corner] >= 0
         others[:, radius, radius] = False
-        blocked = self.table.blocks.take(windows)
+        blocking = self.table.blocking
+        if 0 < len(blocking) <= _COMPARED:  # a comparison a code: cheaper than a lookup
+            blocked = windows == blocking[0]
+            for code in blocking[1:]:
+                blocked |= windows == code
+        else:
+            blocked = self.table.blocks.take(windows)
         for array in (windows, blocked, others):
             array.setflags(write=False)
         return windows, blocked, others

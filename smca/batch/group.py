@@ -29,11 +29,16 @@ class MindGroup:
         self.minds = self.members.minds
         self.plan = compile_plan(self.minds[0])
         self._distinct_kernels = self.plan.distinct_kernels
-        self.refresh()
+        self._read()  # the members have just read their states and generators
 
     def refresh(self) -> None:
         """Read every agent's parameters, the minds' states, generators and decision
         costs again."""
+        self.members.refresh()
+        self._read()
+
+    def _read(self) -> None:
+        """Read every agent's parameters and the minds' decision costs."""
         kernels = self.plan.kernels
         self.values: list[tuple[Hashable, ...]] = []
         self._index: list[dict[Hashable, int]] = []
@@ -51,7 +56,6 @@ class MindGroup:
             self._index.append(seen)
             self.values.append(tuple(seen))
         self._slots: tuple[np.ndarray, list[Slot | None], list[list[list[Slot]]]] | None = None
-        self.members.refresh()
         self.costs: dict[str, float | np.ndarray] = {}
         by_mind = list(map(_DECISION_COSTS, self.minds))
         for tier in self.plan.tiers:
