@@ -25,17 +25,9 @@ _WORD = 1 << 32
 _LOW = _WORD - 1
 
 
-class _BitGen(ctypes.Structure):
-    """numpy's ``bitgen_t`` (``numpy/random/bitgen.h``)."""
-
-    _fields_ = (
-        ("state", ctypes.c_void_p),
-        ("next_uint64", ctypes.c_void_p),
-        ("next_uint32", ctypes.c_void_p),
-        ("next_double", ctypes.c_void_p),
-        ("next_raw", ctypes.c_void_p),
-    )
-
+_BITGEN_HEAD = ctypes.c_void_p * 3
+"""The first fields of numpy's ``bitgen_t`` (``numpy/random/bitgen.h``): ``state``,
+``next_uint64``, ``next_uint32``."""
 
 _NEXT_UINT32 = ctypes.CFUNCTYPE(ctypes.c_uint32, ctypes.c_void_p)
 _FUNCTIONS: dict[int, Callable[[int], int]] = {}
@@ -58,15 +50,16 @@ def _words_of(bits: np.random.BitGenerator) -> tuple[object, Callable[[int], int
     if _capsule_pointer is None:
         return None
     try:
-        bitgen = _BitGen.from_address(_capsule_pointer(bits.capsule, b"BitGenerator"))
+        head = _BITGEN_HEAD.from_address(_capsule_pointer(bits.capsule, b"BitGenerator"))
     except (AttributeError, TypeError, ValueError):
         return None
-    function = _FUNCTIONS.get(bitgen.next_uint32)
+    state, pointer = head[0], head[2]
+    function = _FUNCTIONS.get(pointer)
     if function is None:
-        function = _FUNCTIONS[bitgen.next_uint32] = _NEXT_UINT32(bitgen.next_uint32)
+        function = _FUNCTIONS[pointer] = _NEXT_UINT32(pointer)
     if len(_WORDS) >= _MAX_KEPT:
         _WORDS.clear()
-    entry = _WORDS[id(bits)] = (bits, function, bitgen.state)
+    entry = _WORDS[id(bits)] = (bits, function, state)
     return entry
 
 
