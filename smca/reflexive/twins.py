@@ -89,6 +89,23 @@ def _pack(mask: np.ndarray) -> np.ndarray:
     return words.astype(np.uint64, copy=False).reshape(mask.shape[:-2])
 
 
+def _into_corner(planes: np.ndarray, windows: np.ndarray) -> None:
+    """``planes[:, :w, :w] = windows`` for (m, 8, 8) ``planes`` and (m, w, w) windows of
+    one dtype, a window row at a time: numpy copies a strided block cell by cell, and
+    w cells as one (void) item cost about as much as one."""
+    m, w = windows.shape[:2]
+    if m == 0:
+        return
+    item = f"V{w * planes.itemsize}"
+    rows = np.ndarray(
+        (m, w),
+        dtype=item,
+        buffer=planes,
+        strides=(STRIDE * STRIDE * planes.itemsize, STRIDE * planes.itemsize),
+    )
+    rows[...] = np.ascontiguousarray(windows, dtype=planes.dtype).view(item).reshape(m, w)
+
+
 _SMALL = 1 << 16
 """Bytes of temporary arrays below which building several planes at once pays off."""
 
@@ -98,13 +115,13 @@ class WindowBits:
     of one decision (``WindowBits.of(state)``)."""
 
     def __init__(self, batch: PerceptBatch) -> None:
-        m, w = len(batch), 2 * batch.radius + 1
+        m = len(batch)
         self.geometry = geometry(batch.radius)
         signed = batch.windows.dtype.kind == "i"
         self._codes = np.full((m, STRIDE, STRIDE), -1, dtype=batch.windows.dtype if signed else int)
-        self._codes[:, :w, :w] = batch.windows
+        _into_corner(self._codes, batch.windows)
         stop = np.zeros((m, STRIDE, STRIDE), dtype=bool)
-        np.logical_or(batch.blocked, batch.robots, out=stop[:, :w, :w])
+        _into_corner(stop, batch.blocked | batch.robots)
         self.stop = _pack(stop)
         """Cells a body cannot step into: blocked or holding another robot."""
         # Row code + 1 holds the cells of that code; row 0 (code -1, unknown) stays empty.
