@@ -55,8 +55,9 @@ class WindowCutting:
         padded cells ``centres``: one fancy index into the strided views per array."""
         cells, occupancy = self._window_views_of(radius)
         corner = centres - radius * (self._width + 1)
-        windows = cells[corner]
-        others = occupancy[corner] >= 0
+        size = 2 * radius + 1
+        windows = cells[corner].view(self._cells_flat.dtype).reshape(-1, size, size)
+        others = occupancy[corner].view(self._occupancy_flat.dtype).reshape(-1, size, size) >= 0
         others[:, radius, radius] = False
         blocking = self.table.blocking
         if 0 < len(blocking) <= _COMPARED:  # a comparison a code: cheaper than a lookup
@@ -116,8 +117,9 @@ class WindowCutting:
         return out
 
     def _window_views_of(self, radius: int) -> tuple[np.ndarray, np.ndarray]:
-        """Read-only views of every window of ``radius`` in the cell and occupancy grids,
-        indexed by the flat padded index of the window's top-left cell."""
+        """Read-only views of every window of ``radius`` in the cell and occupancy grids
+        (rows as items, see :func:`_windows`), indexed by the flat padded index of the
+        window's top-left cell."""
         views = self._window_views.get(radius)
         if views is None:
             views = self._window_views[radius] = (
@@ -193,9 +195,19 @@ class WorldPerception(WindowCutting):
 
 
 def _windows(flat: np.ndarray, width: int, radius: int) -> np.ndarray:
-    """A read-only view (n, 2r + 1, 2r + 1) of every window of a padded grid of ``width``
-    columns, flattened to ``flat``: ``[i]`` is the window whose top-left cell is ``flat[i]``."""
+    """A read-only view (n, 2r + 1) of every window of a padded grid of ``width``
+    columns, flattened to ``flat``: ``[i]`` is the window whose top-left cell is
+    ``flat[i]``, each of its rows one item of 2r + 1 cells (a void dtype), so that
+    cutting windows copies a row at a time instead of a cell at a time."""
     size = 2 * radius + 1
     step = flat.strides[0]
-    shape = (flat.size - (size - 1) * (width + 1), size, size)
-    return np.lib.stride_tricks.as_strided(flat, shape, (step, width * step, step), writeable=False)
+    shape = (flat.size - (size - 1) * (width + 1), size)
+    view = np.ndarray(
+        shape,
+        dtype=f"V{size * flat.itemsize}",
+        buffer=flat,
+        offset=0,
+        strides=(step, width * step),
+    )
+    view.setflags(write=False)
+    return view
