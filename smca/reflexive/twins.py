@@ -106,10 +106,8 @@ def _into_corner(planes: np.ndarray, windows: np.ndarray) -> None:
     rows[...] = np.ascontiguousarray(windows, dtype=planes.dtype).view(item).reshape(m, w)
 
 
-_SMALL = 1 << 21
-"""Bytes of temporary arrays below which building several planes at once pays off (the
-ten codes of a thousand windows, 640 KB: 216 us plane by plane, 164 us at once; 2000
-windows 311 against 271)."""
+_SMALL = 1 << 16
+"""Bytes of temporary arrays below which building several planes at once pays off."""
 
 
 class WindowBits:
