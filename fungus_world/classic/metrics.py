@@ -8,6 +8,7 @@ score of every scoring item placed at reset plus every one that respawned since.
 
 from __future__ import annotations
 
+from collections import deque
 from collections.abc import Mapping
 from dataclasses import dataclass
 from itertools import repeat
@@ -109,13 +110,15 @@ class WorldMetrics:
 _RUN_FIELDS = tuple(RunMetrics.__dataclass_fields__)
 
 
-def _run_metrics(*values: Any) -> RunMetrics:
-    """``RunMetrics(*values)``, its fields filled at once: a frozen dataclass's
-    ``__init__`` sets each field through ``object.__setattr__``, which at a thousand
-    robots a snapshot is most of the snapshot's cost."""
-    record = object.__new__(RunMetrics)
-    record.__dict__.update(zip(_RUN_FIELDS, values, strict=True))
-    return record
+def _run_metrics(k: int, values: Any) -> tuple[RunMetrics, ...]:
+    """``RunMetrics(*v)`` for each of the ``k`` tuples of ``values``, their fields filled
+    at once in C loops: a frozen dataclass's ``__init__`` sets each field through
+    ``object.__setattr__``, which at a thousand robots a snapshot is most of the
+    snapshot's cost."""
+    records = tuple(map(object.__new__, repeat(RunMetrics, k)))
+    fields = map(zip, repeat(_RUN_FIELDS), values)
+    deque(map(dict.update, map(vars, records), fields), maxlen=0)
+    return records
 
 
 def _mean(values: Any) -> float:
@@ -214,9 +217,9 @@ class MetricsRecorder:
         # that run in C: the same values, without a numpy scalar or a Python loop step
         # per field and robot (a run of a thousand robots makes a thousand records).
         traces = repeat(None, k) if trace is None else trace.T
-        robots = tuple(
-            map(
-                _run_metrics,
+        robots = _run_metrics(
+            k,
+            zip(
                 range(k),
                 self.alive.tolist(),
                 life.tolist(),
@@ -233,7 +236,8 @@ class MetricsRecorder:
                 self.decision_cost.astype(float).tolist(),
                 self.moves.tolist(),
                 self.failed_moves.tolist(),
-            )
+                strict=True,
+            ),
         )
         collected = float((self.consumed[:, scoring] * table.score[scoring]).sum())
         return WorldMetrics(
