@@ -125,7 +125,9 @@ class WindowBits:
         self.stop = _pack(stop)
         """Cells a body cannot step into: blocked or holding another robot."""
         # Row code + 1 holds the cells of that code; row 0 (code -1, unknown) stays empty.
-        self._table = np.zeros((batch.codes + 1, m), dtype=np.uint64)
+        # A row is read only once built (``_built``), so the others need no zeros.
+        self._table = np.empty((batch.codes + 1, m), dtype=np.uint64)
+        self._table[0] = 0
         self._built = np.zeros(batch.codes + 1, dtype=bool)
         self._built[0] = True
         self._complete = batch.codes == 0
