@@ -89,12 +89,18 @@ def _pack(mask: np.ndarray) -> np.ndarray:
     return words.astype(np.uint64, copy=False).reshape(mask.shape[:-2])
 
 
+_ROWS_AS_ITEMS = 150
+"""Windows from which copying them a row at a time pays for making the views."""
+
+
 def _into_corner(planes: np.ndarray, windows: np.ndarray) -> None:
     """``planes[:, :w, :w] = windows`` for (m, 8, 8) ``planes`` and (m, w, w) windows of
-    one dtype, a window row at a time: numpy copies a strided block cell by cell, and
-    w cells as one (void) item cost about as much as one."""
+    one dtype, a window row at a time in a batch of many: numpy copies a strided block
+    cell by cell, and w cells as one (void) item cost about as much as one (1000
+    windows 46 -> 30 us; below :data:`_ROWS_AS_ITEMS` the views cost more)."""
     m, w = windows.shape[:2]
-    if m == 0:
+    if m < _ROWS_AS_ITEMS:
+        planes[:, :w, :w] = windows
         return
     item = f"V{w * planes.itemsize}"
     rows = np.ndarray(
