@@ -4,8 +4,6 @@ position, its state and its generator."""
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from itertools import repeat
-from operator import attrgetter, is_
 from types import FunctionType
 from typing import Any
 
@@ -14,9 +12,6 @@ import numpy as np
 from smca.batch.state import Generators
 from smca.core.agent import Agent, MindState
 from smca.core.mind import Mind
-
-_STATE = attrgetter("state")
-_RNG = attrgetter("rng")
 
 
 class Members:
@@ -39,7 +34,7 @@ class Members:
 
     def refresh(self) -> None:
         """Read every member's state and generator again (a hook may have reset a mind)."""
-        self.states: list[MindState] = list(map(_STATE, self.minds))
+        self.states: list[MindState] = [mind.state for mind in self.minds]
         self.left: list[tuple[Any, int, frozenset[str], Any] | None] = [None] * len(self.minds)
         """Per member, what the one loop of :mod:`smca.batch.rows` left its state's
         per-cycle containers holding, where it left them as
@@ -54,8 +49,8 @@ class Members:
         ``last_percept``), held until the next one replaces them."""
         self.left_avoid: frozenset[str] = frozenset()
         """The avoid kinds of the last one loop (one object while they stay the same)."""
-        self.generators = Generators(list(map(_RNG, self.states)))
-        self.plain = all(map(is_, map(type, self.states), repeat(MindState)))
+        self.generators = Generators([state.rng for state in self.states])
+        self.plain = all(type(state) is MindState for state in self.states)
         """Whether every member's state is a plain :class:`MindState`."""
         self._proposers.clear()
 
