@@ -76,6 +76,13 @@ def test_worlds_of_several_robots_that_die_at_different_cycles(name):
     assert len(lengths) > 1  # some worlds ended before others and stopped
 
 
+def test_a_batch_of_many_rows_runs_each_world_as_alone():
+    # 180 rows a cycle: the seekers' search drops rows that are done and the window bits
+    # copy rows as items from these sizes on, which smaller batches do not reach.
+    config = WorldConfig.scaled(30, 60, max_cycles=60)
+    assert_each_world_runs_as_alone(config, "reactive", SEEDS)
+
+
 def test_revived_robots_shifted_patches_and_a_stack_of_one():
     config = WorldConfig.scaled(
         18,
