@@ -115,15 +115,22 @@ class MindGroup:
         something or left the batch, for ``batch`` (row ``j`` is member ``members[j]``)."""
         state = BatchState(batch, self.members.generators, members)
         slots, slots_of_runs = self.slots(members)
-        if not self.plan.mixed:
-            return self._decide(state, slots, slots_of_runs, None)
-        asker = RowAsker(self.members, self.plan, state, slots)
         try:
-            with collector_paused():
-                return self._decide(state, slots, slots_of_runs, asker)
+            if not self.plan.mixed:
+                return self._decide(state, slots, slots_of_runs, None)
+            asker = RowAsker(self.members, self.plan, state, slots)
+            try:
+                with collector_paused():
+                    return self._decide(state, slots, slots_of_runs, asker)
+            finally:
+                if self.members.dirty:
+                    self.update(self.members.dirty)
         finally:
-            if self.members.dirty:
-                self.update(self.members.dirty)
+            # The kernels' shared work of this decision (window bit planes, a sense that
+            # points back at the state) goes now: held in a cycle through the state, it
+            # would wait for the collector, and a batch of many worlds' windows left a
+            # few hundred KB a cycle to it, fresh pages every cycle.
+            state.scratch.clear()
 
     def _decide(
         self,
