@@ -93,10 +93,15 @@ class MindGroup:
         cached = self._slots
         if cached is not None and np.array_equal(cached[0], members):
             return cached[1], cached[2]
-        ids = self.ids[:, members]
         plan = self.plan
+        # A position whose agents all share one value reads no ids: one row of zeros for
+        # all of them, not a gather of every position's ids each time robots die.
+        same = np.zeros(len(members), dtype=self.ids.dtype)
+        same.setflags(write=False)
         slots: list[Slot | None] = [
-            None if kernel is None else Slot(kernel, level, values, ids[p])
+            None
+            if kernel is None
+            else Slot(kernel, level, values, same if len(values) == 1 else self.ids[p, members])
             for p, (kernel, level, values) in enumerate(
                 zip(plan.kernels, plan.levels, self.values, strict=True)
             )

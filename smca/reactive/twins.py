@@ -195,6 +195,7 @@ class SeekKindKernel(WindowKernel):
 
     def __init__(self) -> None:
         self._plans: dict[int, tuple[Sequence[Slot], object, tuple[_PathGroup, ...]]] = {}
+        self._plans_by_values: dict[tuple, tuple[object, tuple[_PathGroup, ...]]] = {}
         self._parameters: dict[Hashable, Hashable] = {}
 
     def parameters(self, agent: SeekKind) -> Hashable:
@@ -224,11 +225,27 @@ class SeekKindKernel(WindowKernel):
     def plan(self, slots: Sequence[Slot], state: BatchState) -> tuple[_PathGroup, ...]:
         """The run's tasks grouped by avoided codes, cached while the list of slots and the
         legend stay the same objects (a mind group hands over the same list while its
-        members and their parameters stay)."""
+        members and their parameters stay), and while the slots' parameter values and the
+        legend stay (a batch whose robots die hands over new lists of the same values)."""
         legend = state.batch.legend
         cached = self._plans.get(id(slots))
         if cached is not None and cached[0] is slots and cached[1] is legend:
             return cached[2]
+        values = tuple(slot.values for slot in slots)
+        known = self._plans_by_values.get(values)
+        if known is not None and known[0] is legend:
+            plan = known[1]
+        else:
+            plan = self._plan(slots, state)
+            if len(self._plans_by_values) > 64:
+                self._plans_by_values.clear()
+            self._plans_by_values[values] = (legend, plan)
+        if len(self._plans) > 64:
+            self._plans.clear()
+        self._plans[id(slots)] = (slots, legend, plan)
+        return plan
+
+    def _plan(self, slots: Sequence[Slot], state: BatchState) -> tuple[_PathGroup, ...]:
         grouped: dict[frozenset[int], list[tuple[_Task, list[int]]]] = {}
         for j, slot in enumerate(slots):
             for value, (drive, kinds, avoid, hungry) in enumerate(slot.values):
@@ -249,9 +266,6 @@ class SeekKindKernel(WindowKernel):
             )
             for avoid, group in grouped.items()
         )
-        if len(self._plans) > 64:
-            self._plans.clear()
-        self._plans[id(slots)] = (slots, legend, plan)
         return plan
 
     def propose(self, slots: Sequence[Slot], state: BatchState) -> None:
