@@ -196,7 +196,8 @@ class WorldStack(WindowCutting, RobotSteps):
         moves, cost = self._step_inputs(moves, decision_cost, np.zeros(n))
 
         stepped = self._active.copy()
-        active = [self.worlds[w] for w in stepped.nonzero()[0].tolist()]
+        indices = stepped.nonzero()[0].tolist()
+        active = [self.worlds[w] for w in indices]
         living = self._living
         everyone = living.size == n
         was_alive = self._alive.copy()
@@ -212,7 +213,7 @@ class WorldStack(WindowCutting, RobotSteps):
         died = self._burn(tried, cost, living, everyone, was_alive)
         if np.count_nonzero(died):
             self._kill(died)
-        self._respawn(stepped.nonzero()[0].tolist(), active)
+        self._respawn(indices, active)
         if self.config.respawn_dead:
             revived = False
             for world in active:
@@ -245,11 +246,14 @@ class WorldStack(WindowCutting, RobotSteps):
             decision_cost=cost,
             died=died,
         )
-        for world in active:
+        energy = None  # one copy of every world's energies, each world's trace its part
+        for w, world in zip(indices, active, strict=True):
             recorder = world._recorder
             recorder.cycles += 1
             if recorder.trace is not None:
-                recorder.trace.append(world._energy.copy())
+                if energy is None:
+                    energy = self._energy.copy()
+                recorder.trace.append(energy[w * k : (w + 1) * k])
         self._active = np.array([not world.done for world in self.worlds])
         return StackStep(
             moved=moved,
