@@ -4,6 +4,7 @@ decision, which follows the group's plan (:mod:`smca.batch.plan`)."""
 from __future__ import annotations
 
 from collections.abc import Hashable, Sequence
+from operator import attrgetter
 
 import numpy as np
 
@@ -16,6 +17,8 @@ from smca.batch.state import BatchState
 from smca.core.action import Action
 from smca.core.mind import Mind
 
+_DECISION_COSTS = attrgetter("decision_costs")
+
 
 class MindGroup:
     """Minds of one structure: their plan, their agents' parameters by position, and
@@ -26,31 +29,42 @@ class MindGroup:
         self.minds = self.members.minds
         self.plan = compile_plan(self.minds[0])
         self._distinct_kernels = self.plan.distinct_kernels
-        self.refresh()
+        self._read()  # the members have just read their states and generators
 
     def refresh(self) -> None:
         """Read every agent's parameters, the minds' states, generators and decision
         costs again."""
-        kernels, agents = self.plan.kernels, self.members.agents
+        self.members.refresh()
+        self._read()
+
+    def _read(self) -> None:
+        """Read every agent's parameters and the minds' decision costs."""
+        kernels = self.plan.kernels
         self.values: list[tuple[Hashable, ...]] = []
         self._index: list[dict[Hashable, int]] = []
         self.ids = np.zeros((len(kernels), len(self.minds)), dtype=np.int64)
         for position, kernel in enumerate(kernels):
-            seen: dict[Hashable, int] = {}
             if kernel is None or type(kernel).parameters is BatchKernel.parameters:
-                seen[()] = 0
+                seen: dict[Hashable, int] = {(): 0}
             else:
-                ids = self.ids[position]
-                for member, mine in enumerate(agents):
-                    ids[member] = seen.setdefault(kernel.parameters(mine[position]), len(seen))
+                # Each member's value, numbered in order of first appearance: C loops over
+                # the members (a thousand minds are a thousand values a position).
+                values = list(map(kernel.parameters, self.members.column(position)))
+                seen = {value: i for i, value in enumerate(dict.fromkeys(values))}
+                if len(seen) > 1:
+                    self.ids[position] = list(map(seen.__getitem__, values))
             self._index.append(seen)
             self.values.append(tuple(seen))
         self._slots: tuple[np.ndarray, list[Slot | None], list[list[list[Slot]]]] | None = None
-        self.members.refresh()
         self.costs: dict[str, float | np.ndarray] = {}
+        by_mind = list(map(_DECISION_COSTS, self.minds))
         for tier in self.plan.tiers:
-            costs = np.array([m.decision_costs[tier.level] for m in self.minds], dtype=float)
-            self.costs[tier.level] = float(costs[0]) if (costs == costs[0]).all() else costs
+            level = [costs[tier.level] for costs in by_mind]
+            first = level[0]
+            if level.count(first) == len(level) and first == first:  # one value (not NaN)
+                self.costs[tier.level] = float(first)
+            else:
+                self.costs[tier.level] = np.array(level, dtype=float)
         self.members.dirty.clear()
 
     def update(self, members: set[int]) -> None:
@@ -79,10 +93,15 @@ class MindGroup:
         cached = self._slots
         if cached is not None and np.array_equal(cached[0], members):
             return cached[1], cached[2]
-        ids = self.ids[:, members]
         plan = self.plan
+        # A position whose agents all share one value reads no ids: one row of zeros for
+        # all of them, not a gather of every position's ids each time robots die.
+        same = np.zeros(len(members), dtype=self.ids.dtype)
+        same.setflags(write=False)
         slots: list[Slot | None] = [
-            None if kernel is None else Slot(kernel, level, values, ids[p])
+            None
+            if kernel is None
+            else Slot(kernel, level, values, same if len(values) == 1 else self.ids[p, members])
             for p, (kernel, level, values) in enumerate(
                 zip(plan.kernels, plan.levels, self.values, strict=True)
             )
@@ -101,15 +120,22 @@ class MindGroup:
         something or left the batch, for ``batch`` (row ``j`` is member ``members[j]``)."""
         state = BatchState(batch, self.members.generators, members)
         slots, slots_of_runs = self.slots(members)
-        if not self.plan.mixed:
-            return self._decide(state, slots, slots_of_runs, None)
-        asker = RowAsker(self.members, self.plan, state, slots)
         try:
-            with collector_paused():
-                return self._decide(state, slots, slots_of_runs, asker)
+            if not self.plan.mixed:
+                return self._decide(state, slots, slots_of_runs, None)
+            asker = RowAsker(self.members, self.plan, state, slots)
+            try:
+                with collector_paused():
+                    return self._decide(state, slots, slots_of_runs, asker)
+            finally:
+                if self.members.dirty:
+                    self.update(self.members.dirty)
         finally:
-            if self.members.dirty:
-                self.update(self.members.dirty)
+            # The kernels' shared work of this decision (window bit planes, a sense that
+            # points back at the state) goes now: held in a cycle through the state, it
+            # would wait for the collector, and a batch of many worlds' windows left a
+            # few hundred KB a cycle to it, fresh pages every cycle.
+            state.scratch.clear()
 
     def _decide(
         self,

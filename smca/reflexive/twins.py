@@ -18,6 +18,7 @@ from operator import attrgetter
 import numpy as np
 
 from smca.batch.contract import BatchKernel, Notes, Slot, twin_of
+from smca.batch.draws import integers
 from smca.batch.percepts import PerceptBatch
 from smca.batch.state import BatchState
 from smca.core import BORDER, COMPASS, Move
@@ -88,6 +89,29 @@ def _pack(mask: np.ndarray) -> np.ndarray:
     return words.astype(np.uint64, copy=False).reshape(mask.shape[:-2])
 
 
+_ROWS_AS_ITEMS = 150
+"""Windows from which copying them a row at a time pays for making the views."""
+
+
+def _into_corner(planes: np.ndarray, windows: np.ndarray) -> None:
+    """``planes[:, :w, :w] = windows`` for (m, 8, 8) ``planes`` and (m, w, w) windows of
+    one dtype, a window row at a time in a batch of many: numpy copies a strided block
+    cell by cell, and w cells as one (void) item cost about as much as one (1000
+    windows 46 -> 30 us; below :data:`_ROWS_AS_ITEMS` the views cost more)."""
+    m, w = windows.shape[:2]
+    if m < _ROWS_AS_ITEMS:
+        planes[:, :w, :w] = windows
+        return
+    item = f"V{w * planes.itemsize}"
+    rows = np.ndarray(
+        (m, w),
+        dtype=item,
+        buffer=planes,
+        strides=(STRIDE * STRIDE * planes.itemsize, STRIDE * planes.itemsize),
+    )
+    rows[...] = np.ascontiguousarray(windows, dtype=planes.dtype).view(item).reshape(m, w)
+
+
 _SMALL = 1 << 16
 """Bytes of temporary arrays below which building several planes at once pays off."""
 
@@ -97,17 +121,19 @@ class WindowBits:
     of one decision (``WindowBits.of(state)``)."""
 
     def __init__(self, batch: PerceptBatch) -> None:
-        m, w = len(batch), 2 * batch.radius + 1
+        m = len(batch)
         self.geometry = geometry(batch.radius)
         signed = batch.windows.dtype.kind == "i"
         self._codes = np.full((m, STRIDE, STRIDE), -1, dtype=batch.windows.dtype if signed else int)
-        self._codes[:, :w, :w] = batch.windows
+        _into_corner(self._codes, batch.windows)
         stop = np.zeros((m, STRIDE, STRIDE), dtype=bool)
-        np.logical_or(batch.blocked, batch.robots, out=stop[:, :w, :w])
+        _into_corner(stop, batch.blocked | batch.robots)
         self.stop = _pack(stop)
         """Cells a body cannot step into: blocked or holding another robot."""
         # Row code + 1 holds the cells of that code; row 0 (code -1, unknown) stays empty.
-        self._table = np.zeros((batch.codes + 1, m), dtype=np.uint64)
+        # A row is read only once built (``_built``), so the others need no zeros.
+        self._table = np.empty((batch.codes + 1, m), dtype=np.uint64)
+        self._table[0] = 0
         self._built = np.zeros(batch.codes + 1, dtype=bool)
         self._built[0] = True
         self._complete = batch.codes == 0
@@ -301,14 +327,14 @@ class WanderKernel(BatchKernel):
         draw[back] = False
         drawing = draw.nonzero()[0]
         # Wander.propose draws rng.random() < p, then rng.integers(4) into TURNS; each row
-        # draws from its own mind's generator.
+        # draws from its own mind's generator (smca.batch.draws: the same numbers).
         chance = slot.values[0] if slot.uniform else slot.per_row(np.array(slot.values))[rows]
         if not slot.uniform:
             chance = chance[drawing]
         turning = (state.uniforms(rows[drawing]) < chance).nonzero()[0]
         if turning.size:
             at = drawing[turning]
-            turns = _TURNS[[rng.integers(4) for rng in state.generators(rows[at])]]
+            turns = _TURNS[integers(state.generators(rows[at]), 4)]
             heading[at] = (heading[at] - 1 + turns) % 8 + 1
         heading[back] = toward
         state.decide(rows, heading)
@@ -365,7 +391,6 @@ class CollisionGuardKernel(WindowKernel):
         nth = np.zeros(blocked.size, dtype=np.int64)
         ties = (count > 1).nonzero()[0]  # the per-robot guard draws only here
         if ties.size:
-            draws = zip(state.generators(blocked[ties]), count[ties].tolist(), strict=True)
-            nth[ties] = [rng.integers(n) for rng, n in draws]
+            nth[ties] = integers(state.generators(blocked[ties]), count[ties].tolist())
         moves[blocked] = np.take(_CLOSEST, case * 8 + nth)  # STAY when nothing is open
         return moves
