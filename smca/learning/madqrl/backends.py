@@ -19,6 +19,7 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
+from smca.learning.madqrl.sgd_step import DirectSGDStep
 from smca.learning.madqrl.single_step import SingleExperienceStep, single_network
 from smca.learning.madqrl.state import LearnerState
 from smca.learning.matmul_q import MatmulQNetwork, NumpyQNetwork
@@ -71,6 +72,7 @@ class MatmulUpdate:
         self.flat_grad = torch.zeros(sum(sizes))
         pieces = torch.split(self.flat_grad, sizes)
         self.grads = [g.view_as(p) for g, p in zip(pieces, params, strict=True)]
+        self._step = DirectSGDStep(params, self.grads)
 
     @torch.no_grad()
     def update(self) -> float:
@@ -88,11 +90,9 @@ class MatmulUpdate:
         q_taken = q.gather(1, taken).squeeze(1)
         grad_taken = self._loss_gradient(q_taken - target).unsqueeze(1)
         self.net.backward(acts, torch.zeros_like(q).scatter_(1, taken, grad_taken), self.grads)
-        for p, grad in zip(learner.online_params, self.grads, strict=True):
-            p.grad = grad  # (re)attach: survives a zero_grad(set_to_none=True) elsewhere
         if c.grad_clip_norm is not None:
             self._clip(c.grad_clip_norm)
-        learner.optimizer.step()
+        self._step.step(learner.optimizer)
         return self._loss(q_taken, target).item()
 
     def _loss_gradient(self, error: torch.Tensor) -> torch.Tensor:

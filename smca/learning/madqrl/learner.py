@@ -227,15 +227,14 @@ class MADQRLLearner:
     def _sync_target(self) -> None:
         """theta(l-1) <- theta(l): copy the online weights into the target network
         (through the numpy views where the numpy backend has them: a copy without
-        torch's per-call cost)."""
+        torch.s per-call cost; else one foreach copy)."""
         backend = self.backend
         if isinstance(backend, NumpyUpdate) and backend.target is not None:
             for target, online in zip(backend.target.params, backend.net.params, strict=True):
                 np.copyto(target, online)
             return
         with torch.no_grad():
-            for target, online in zip(self._target_params, self.online_params, strict=True):
-                target.copy_(online)
+            torch._foreach_copy_(self._target_params, self.online_params)
 
     def finite(self) -> bool:
         """Whether every weight is finite (False once an update has diverged)."""
