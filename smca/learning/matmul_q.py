@@ -90,13 +90,25 @@ class MatmulQNetwork:
         ]
         return torch.tensor(pixels, dtype=torch.long)
 
+    @property
+    def pixel_index(self) -> np.ndarray:
+        """The flat input pixel of each column of :meth:`forward_pixels`' ``pixels``."""
+        return self._index.numpy()
+
     @torch.no_grad()
     def forward(self, states: Tensor) -> tuple[Tensor, Activations]:
         """Q-values of (b, 1, side, side) ``states`` and the activations for
         :meth:`backward`."""
-        b = states.shape[0]
+        pixels = torch.index_select(states.reshape(states.shape[0], -1), 1, self._index)
+        return self.forward_pixels(pixels)
+
+    @torch.no_grad()
+    def forward_pixels(self, pixels: Tensor) -> tuple[Tensor, Activations]:
+        """:meth:`forward` from the states' pixels already read in :attr:`pixel_index`
+        order, (b, len(pixel_index)), contiguous (a caller gathering its states from
+        memory reads them so in one pass)."""
+        b = pixels.shape[0]
         c1, c2, fc, out = self.conv1, self.conv2, self.fc, self.out
-        pixels = torch.index_select(states.reshape(b, -1), 1, self._index)
         patches = pixels.view(-1, self.k1 * self.k1)
         h1 = torch.addmm(c1.bias, patches, c1.weight.view(c1.out_channels, -1).t()).relu_()
         w2 = c2.weight.permute(0, 2, 3, 1).reshape(c2.out_channels, -1)

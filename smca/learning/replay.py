@@ -103,6 +103,12 @@ class ReplayMemory:
     def __len__(self) -> int:
         return self._size
 
+    @property
+    def arrays(self) -> dict[str, np.ndarray]:
+        """The columns as numpy arrays, by :attr:`COLUMNS` name (the torch
+        :attr:`tensors` share their memory); valid until an unbounded memory grows."""
+        return self._arrays
+
     def add(
         self,
         state: np.ndarray,

@@ -59,49 +59,90 @@ class ModulesUpdate:
 
 class MatmulUpdate:
     """The update with the network as matrix products: the gradient lands in views of one
-    flat buffer, so clipping is one norm and one scale."""
+    flat buffer, so clipping is one norm and one scale.
+
+    The minibatch is read straight from the replay's numpy columns: the pixels of mu and
+    mu' in the network's patch order in one ``take`` each, into one preallocated input;
+    the targets and the loss gradient on the few Q-values in numpy (the same float32
+    operations, in the same order, as torch's on them), so the torch calls left are the
+    network's own and the loss."""
 
     def __init__(self, learner: LearnerState) -> None:
         self.learner = learner
-        side = learner.config.grid_side
-        self._loss = F.mse_loss if learner.config.loss == "mse" else F.huber_loss
-        self.net = MatmulQNetwork(learner.online, side)  # params in online_params order
-        self.target = None if _stacks(learner) else MatmulQNetwork(learner.target, side)
+        c = learner.config
+        self._loss = torch._C._nn.mse_loss if c.loss == "mse" else torch._C._nn.huber_loss
+        self._loss_args = () if c.loss == "mse" else (1.0,)  # huber's delta
+        self._mean = torch.nn._reduction.get_enum("mean")
+        self.net = MatmulQNetwork(learner.online, c.grid_side)  # params in online_params order
+        self.target = None if _stacks(learner) else MatmulQNetwork(learner.target, c.grid_side)
         params = learner.online_params
         sizes = [p.numel() for p in params]
         self.flat_grad = torch.zeros(sum(sizes))
         pieces = torch.split(self.flat_grad, sizes)
         self.grads = [g.view_as(p) for g, p in zip(pieces, params, strict=True)]
         self._step = DirectSGDStep(params, self.grads)
+        n = c.batch_size
+        index = self.net.pixel_index
+        self._state_pixels = c.grid_side * c.grid_side
+        self._pixel_index = index
+        self._flat_index = np.empty((n, len(index)), np.int64)
+        self._pixels = np.empty((2 * n, len(index)), np.float32)  # mu rows, then mu' rows
+        self._pixels_t = torch.from_numpy(self._pixels)
+        self._rows = np.arange(n)
+        self._grad_q = np.zeros((n, c.n_actions), np.float32)
+        self._grad_q_t = torch.from_numpy(self._grad_q)
+        self._gamma = np.float32(c.gamma)  # torch multiplies a float32 tensor in float32
+        scale = 2.0 if c.loss == "mse" else 1.0
+        self._grad_scale = np.float32(scale / n)
+
+    def _read(self, rows: np.ndarray, columns: dict[str, np.ndarray]) -> None:
+        """The pixels of the states and next states at ``rows`` into :attr:`_pixels`."""
+        n = len(rows)
+        flat = self._flat_index
+        np.add((rows * self._state_pixels)[:, None], self._pixel_index, out=flat)
+        pixels = self._pixels
+        np.take(columns["states"].reshape(-1), flat, out=pixels[:n], mode="clip")
+        np.take(columns["next_states"].reshape(-1), flat, out=pixels[n:], mode="clip")
 
     @torch.no_grad()
     def update(self) -> float:
         learner, c = self.learner, self.learner.config
-        batch = learner.replay.sample(c.batch_size, learner.rng)
-        n = len(batch.actions)
+        replay = learner.replay
+        rows = replay.sample_index(c.batch_size, learner.rng)  # the draw of replay.sample
+        n = len(rows)
+        columns = replay.arrays
+        self._read(rows, columns)
         if self.target is None:  # one pass over mu and mu' with the same weights
-            q_both, acts = self.net.forward(torch.cat((batch.states, batch.next_states)))
-            q, next_q, acts = q_both[:n], q_both[n:].amax(dim=1), acts.head(n)
+            q_both, acts = self.net.forward_pixels(self._pixels_t)
+            acts = acts.head(n)
+            q_all = q_both.numpy()
+            q, next_q = q_all[:n], q_all[n:].max(axis=1)
         else:
-            q, acts = self.net.forward(batch.states)
-            next_q = self.target.q_values(batch.next_states).amax(dim=1)
-        target = batch.rewards + c.gamma * (1.0 - batch.dones) * next_q
-        taken = batch.actions.unsqueeze(1)
-        q_taken = q.gather(1, taken).squeeze(1)
-        grad_taken = self._loss_gradient(q_taken - target).unsqueeze(1)
-        self.net.backward(acts, torch.zeros_like(q).scatter_(1, taken, grad_taken), self.grads)
+            q_t, acts = self.net.forward_pixels(self._pixels_t[:n])
+            q = q_t.numpy()
+            next_q = self.target.forward_pixels(self._pixels_t[n:])[0].numpy().max(axis=1)
+        not_done = 1.0 - columns["dones"][rows]
+        target = columns["rewards"][rows] + self._gamma * not_done * next_q
+        actions = columns["actions"][rows]
+        q_taken = q[self._rows, actions]
+        grad_q = self._grad_q
+        grad_q[self._rows, actions] = self._loss_gradient(q_taken - target)
+        self.net.backward(acts, self._grad_q_t, self.grads)
+        grad_q[self._rows, actions] = 0.0
         if c.grad_clip_norm is not None:
             self._clip(c.grad_clip_norm)
         self._step.step(learner.optimizer)
-        return self._loss(q_taken, target).item()
+        q_taken_t, target_t = torch.from_numpy(q_taken), torch.from_numpy(target)
+        return self._loss(q_taken_t, target_t, self._mean, *self._loss_args).item()
 
-    def _loss_gradient(self, error: torch.Tensor) -> torch.Tensor:
+    def _loss_gradient(self, error: np.ndarray) -> np.ndarray:
         """d loss / d Q(mu, y) of the mean loss, given ``error`` = Q(mu, y) - target
         (overwritten): 2 error / n for mse, the error clamped to +-1 (delta 1) / n for
         huber, as torch's mse_loss and huber_loss backwards."""
-        if self.learner.config.loss == "mse":
-            return error.mul_(2.0 / len(error))
-        return error.clamp_(-1.0, 1.0).mul_(1.0 / len(error))
+        if self.learner.config.loss != "mse":
+            np.clip(error, -1.0, 1.0, out=error)
+        error *= self._grad_scale
+        return error
 
     def _clip(self, max_norm: float) -> None:
         """``clip_grad_norm_`` on the flat gradient buffer: one norm and at most one scale
