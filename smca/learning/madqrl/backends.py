@@ -61,8 +61,9 @@ class MatmulUpdate:
     """The update with the network as matrix products: the gradient lands in views of one
     flat buffer, so clipping is one norm and one scale.
 
-    The minibatch is read straight from the replay's numpy columns: the pixels of mu and
-    mu' in the network's patch order in one ``take`` each, into one preallocated input;
+    The minibatch is read straight from the replay's numpy columns into one
+    preallocated input (the rows of mu, then those of mu') and gathered into the network's patch
+    order in one pass;
     the targets and the loss gradient on the few Q-values in numpy (the same float32
     operations, in the same order, as torch's on them), so the torch calls left are the
     network's own and the loss."""
@@ -82,12 +83,10 @@ class MatmulUpdate:
         self.grads = [g.view_as(p) for g, p in zip(pieces, params, strict=True)]
         self._step = DirectSGDStep(params, self.grads)
         n = c.batch_size
-        index = self.net.pixel_index
-        self._state_pixels = c.grid_side * c.grid_side
-        self._pixel_index = index
-        self._flat_index = np.empty((n, len(index)), np.int64)
-        self._pixels = np.empty((2 * n, len(index)), np.float32)  # mu rows, then mu' rows
-        self._pixels_t = torch.from_numpy(self._pixels)
+        self._pixel_index = torch.from_numpy(self.net.pixel_index)
+        self._images = np.empty((2 * n, c.grid_side * c.grid_side), np.float32)  # mu, mu'
+        self._images_t = torch.from_numpy(self._images)
+        self._pixels_t = torch.empty(2 * n, len(self._pixel_index))
         self._rows = np.arange(n)
         self._grad_q = np.zeros((n, c.n_actions), np.float32)
         self._grad_q_t = torch.from_numpy(self._grad_q)
@@ -96,13 +95,13 @@ class MatmulUpdate:
         self._grad_scale = np.float32(scale / n)
 
     def _read(self, rows: np.ndarray, columns: dict[str, np.ndarray]) -> None:
-        """The pixels of the states and next states at ``rows`` into :attr:`_pixels`."""
-        n = len(rows)
-        flat = self._flat_index
-        np.add((rows * self._state_pixels)[:, None], self._pixel_index, out=flat)
-        pixels = self._pixels
-        np.take(columns["states"].reshape(-1), flat, out=pixels[:n], mode="clip")
-        np.take(columns["next_states"].reshape(-1), flat, out=pixels[n:], mode="clip")
+        """The states and next states at ``rows``, as the network's input pixels, into
+        :attr:`_pixels_t` (the rows of mu, then those of mu')."""
+        n, images = len(rows), self._images
+        for name, out in (("states", images[:n]), ("next_states", images[n:])):
+            column = columns[name]
+            np.take(column.reshape(len(column), -1), rows, axis=0, out=out, mode="clip")
+        torch.index_select(self._images_t, 1, self._pixel_index, out=self._pixels_t)
 
     @torch.no_grad()
     def update(self) -> float:

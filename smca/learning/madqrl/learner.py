@@ -33,7 +33,7 @@ from smca.core.tunable import PositiveFloat, Probability, Tunable, check_value
 from smca.learning.madqrl import checkpoint
 from smca.learning.madqrl.backends import BACKENDS, NumpyUpdate
 from smca.learning.madqrl.config import MADQRLConfig
-from smca.learning.madqrl.network import q_network, tensor_bytes
+from smca.learning.madqrl.network import ModuleKernels, q_network, tensor_bytes
 from smca.learning.replay import ReplayMemory
 
 
@@ -76,6 +76,7 @@ class MADQRLLearner:
         self._optimizer: torch.optim.Optimizer | None = None  # see the optimizer property
         self.backend = BACKENDS[config.compute](self)
         self._numpy = self.backend.net if isinstance(self.backend, NumpyUpdate) else None
+        self._forward = ModuleKernels(self.online)  # the modules' forward, without their calls
 
         # Preallocated buffers: the (t, y) window and the two state images of a slot.
         side, d = config.grid_side, config.observation_size
@@ -183,7 +184,7 @@ class MADQRLLearner:
         self._write_sequence(self._state, self._normalised(observation))
         if self._numpy is not None:
             return int(self._numpy.q_values(self._state.reshape(1, -1)).argmax())
-        return int(self.online(self._state_input).argmax())
+        return int(self._forward(self._state_input).argmax())
 
     @torch.no_grad()
     def q_values(self, observation: np.ndarray) -> np.ndarray:
@@ -191,7 +192,7 @@ class MADQRLLearner:
         self._write_sequence(self._state, self._normalised(observation))
         if self._numpy is not None:
             return self._numpy.q_values(self._state.reshape(1, -1))[0].copy()
-        return self.online(self._state_input)[0].numpy().copy()
+        return self._forward(self._state_input)[0].numpy().copy()
 
     # --- learning (the algorithm) --------------------------------------------------------
 

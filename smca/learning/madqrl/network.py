@@ -3,6 +3,7 @@ anti-jamming DQN): conv 20@3x3, ReLU; conv 40@2x2, ReLU; FC 180, ReLU; linear ou
 
 from __future__ import annotations
 
+import torch
 from torch import nn
 
 from smca.learning.madqrl.config import MADQRLConfig
@@ -21,6 +22,35 @@ def q_network(config: MADQRLConfig) -> nn.Sequential:
         nn.ReLU(),
         nn.Linear(config.hidden_units, config.n_actions),
     )
+
+
+class ModuleKernels:
+    """:func:`q_network`'s forward as the kernels its modules call, in their order and
+    with their arguments (so the same floats), without ``nn.Module``'s per-call Python:
+    at one state image a pass is a few small kernels, and the modules' calls cost about
+    as much again. Reads the modules' parameters at every call."""
+
+    def __init__(self, net: nn.Sequential) -> None:
+        kinds = (nn.Conv2d, nn.ReLU, nn.Conv2d, nn.ReLU, nn.Flatten, nn.Linear, nn.ReLU, nn.Linear)
+        layers = list(net)
+        if len(layers) != len(kinds) or not all(
+            type(m) is k for m, k in zip(layers, kinds, strict=True)
+        ):
+            raise ValueError("expects q_network's layers")
+        conv1, _, conv2, _, flatten, fc, _, out = layers
+        if any(c.padding_mode != "zeros" for c in (conv1, conv2)):
+            raise ValueError("expects q_network's zero-padded convolutions")
+        self.conv1, self.conv2, self.fc, self.out = conv1, conv2, fc, out
+        self.flatten_dims = (flatten.start_dim, flatten.end_dim)
+
+    def __call__(self, x: torch.Tensor) -> torch.Tensor:
+        c1, c2, fc, out = self.conv1, self.conv2, self.fc, self.out
+        h = torch.conv2d(x, c1.weight, c1.bias, c1.stride, c1.padding, c1.dilation, c1.groups)
+        h = torch.relu(h)
+        h = torch.conv2d(h, c2.weight, c2.bias, c2.stride, c2.padding, c2.dilation, c2.groups)
+        h = torch.relu(h).flatten(*self.flatten_dims)
+        h = torch.relu(nn.functional.linear(h, fc.weight, fc.bias))
+        return nn.functional.linear(h, out.weight, out.bias)
 
 
 def tensor_bytes(tensors) -> int:
