@@ -172,6 +172,10 @@ class LinkScenario:
 
             self.oracle = LinkOracle(self)
         self._interferer_levels = np.zeros(cfg.interferers, dtype=np.int64)
+        self._power_dbm = cfg.radio.tx_power_dbm(np.arange(cfg.power_levels + 1))
+        """The dBm of every level 0..L, as tx_power_dbm computes each (read every slot)."""
+        self._power_dbm.setflags(write=False)
+        self._bits_per_slot, self._slot_s = cfg.bits_per_slot, cfg.slot_s  # read every slot
         angles = 2.0 * np.pi * np.arange(cfg.moves) / cfg.moves
         self._steps = cfg.step_length_m * np.stack(
             [np.zeros(2), *np.stack([np.sin(angles), np.cos(angles)], axis=1)]
@@ -255,16 +259,28 @@ class LinkScenario:
         levels = traffic.integers(1, cfg.power_levels + 1, k)
         if interferer_levels is not None:
             active, levels = interferer_levels > 0, interferer_levels
-        power = np.where(active, cfg.radio.tx_power_dbm(levels), -np.inf)
+            self._check_levels(levels)
+        self._check_levels(level)
+        power = np.where(active, self._power_dbm[levels], -np.inf)
         return channel.measure(
             a,
             b,
-            cfg.radio.tx_power_dbm(level),
+            self._power_dbm[level],
             interferers if k else None,
             power if k else None,
             link_ids=("ab",),
             dt_s=cfg.slot_s,
         )
+
+    def _check_levels(self, levels: int | np.ndarray) -> None:
+        """Refuse a power level outside 0..L (as tx_power_dbm does)."""
+        top = self.config.power_levels
+        if isinstance(levels, int | np.integer) or np.ndim(levels) == 0:
+            ok = 0 <= levels <= top
+        else:
+            ok = not len(levels) or (levels.min() >= 0 and levels.max() <= top)
+        if not ok:
+            raise ValueError(f"power level must lie in 0..{top}")
 
     # --- the robots' minds ----------------------------------------------------------------
     def _minds(
@@ -434,7 +450,7 @@ class LinkScenario:
         cfg = self.config
         if cfg.transmitter_utility == "sinr":
             return sinr - cfg.power_cost_db * level
-        rate = cfg.bits_per_slot * success / cfg.slot_s / 1e6 if level > 0 else 0.0
+        rate = self._bits_per_slot * success / self._slot_s / 1e6 if level > 0 else 0.0
         return rate - cfg.power_cost_mbps * level
 
     def _interferer_utility(self, rssi: float, sinr: float, level: int) -> float:
@@ -477,14 +493,15 @@ class LinkScenario:
         rssi, sinr, delivered, success = self._measure(
             state.a, state.b, state.interferers, level, jam
         )
-        rate = cfg.bits_per_slot * success / cfg.slot_s / 1e6 if level > 0 else 0.0
+        bits, slot_s = self._bits_per_slot, self._slot_s
+        rate = bits * success / slot_s / 1e6 if level > 0 else 0.0
         record = {
             "utility_a": self.transmitter_utility(level, sinr, success),
             "utility_b": sinr - cfg.move_cost_db * moved,
             "sinr_db": sinr,
             "rssi_dbm": rssi,
             "delivered": delivered,
-            "delivered_bits": cfg.bits_per_slot * success if level > 0 else 0.0,
+            "delivered_bits": bits * success if level > 0 else 0.0,
             "transmit_energy_j": self._slot_energy[level],
             "motion_energy_j": self._move_energy if moved else 0.0,
             "power_level": level,

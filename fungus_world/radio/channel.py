@@ -210,7 +210,7 @@ class SlotChannel:
         cfg = self.config
         k = self.large_scale_loss_db.shape[0]
         p_tx = np.asarray(tx_power_dbm, dtype=float)
-        if p_tx.shape != (k,):
+        if p_tx.shape != (k,) and p_tx.ndim:  # one power for all: the sums broadcast it
             p_tx = np.broadcast_to(p_tx, (k,))
         faded = not self.averaged
         noise_dbm = cfg.noise_floor_dbm
@@ -251,6 +251,18 @@ def _sender_receiver_index(k: int) -> tuple[np.ndarray, np.ndarray]:
     ends = np.arange(k)
     senders = np.broadcast_to(ends[None, :], (k, k)).copy()
     receivers = np.broadcast_to(k + ends[:, None], (k, k)).copy()
+    senders.setflags(write=False)
+    receivers.setflags(write=False)
+    return senders, receivers
+
+
+@lru_cache(maxsize=64)
+def _link_index(k: int, m: int) -> tuple[np.ndarray, np.ndarray]:
+    """Sender and receiver indices, over a slot's points (k senders, their k receivers,
+    m interferers), of the k wanted paths and then the (k, m) interferer paths, flat."""
+    links = np.arange(k)
+    senders = np.concatenate([links, 2 * k + np.tile(np.arange(m), k)])
+    receivers = np.concatenate([k + links, k + np.repeat(links, m)])
     senders.setflags(write=False)
     receivers.setflags(write=False)
     return senders, receivers
@@ -556,11 +568,11 @@ class RadioChannel:
         idx, known = self._fading_indices(ids)
         speed = cfg.robot_speed_mps if speed_mps is None else speed_mps
         dt = cfg.slot_duration_s if dt_s is None else dt_s
-        rho = np.broadcast_to(self._correlation(speed, dt), (k,))
+        rho = self._correlation(speed, dt)
         if known.all():
-            self.fading.advance(rho, idx)
+            self.fading.advance(rho, idx)  # it broadcasts rho over the links itself
         else:
-            self.fading.advance(rho[known], idx[known])
+            self.fading.advance(np.broadcast_to(rho, (k,))[known], idx[known])
         fading_db = linear_to_db(self.fading.power(idx))
         if interferer_positions is tx_positions and k:
             # the senders interfere at every receiver (a slot's links among robots): one
@@ -568,6 +580,14 @@ class RadioChannel:
             # numbers as on their own)
             loss = self.pair_loss_db(np.concatenate([tx, rx]), *_sender_receiver_index(k))
             large_scale = loss.diagonal().copy()
+        elif k:
+            # the wanted paths and the interferers' in one pass over the slot's points,
+            # each point's height and shadowing kept (the same numbers as on their own)
+            m = 0 if interferer_positions is None else int(np.size(interferer_positions)) // 2
+            src = _positions(interferer_positions, "interferer_positions") if m else tx[:0]
+            both = self.pair_loss_db(np.concatenate([tx, rx, src]), *_link_index(k, len(src)))
+            large_scale = both[:k]
+            loss = both[k:].reshape(k, len(src)) if m else None
         else:
             loss = None
             large_scale = self.large_scale_loss_db(tx, rx)

@@ -24,15 +24,23 @@ _ERFC_COEFFS = (
     0.17087277,
 )
 
+_ERFC_HORNER = tuple(reversed(_ERFC_COEFFS[1:]))
+
 
 def erfc(x: ArrayLike) -> np.ndarray:
     """Complementary error function, elementwise."""
     x = np.asarray(x, dtype=float)
     z = np.abs(x)
     t = 1.0 / (1.0 + 0.5 * z)
-    poly = np.zeros_like(t)
-    for c in reversed(_ERFC_COEFFS[1:]):
-        poly = (poly + c) * t
+    if t.size == 1:  # one value (a link's slot): the same float64 steps on a Python float
+        u = float(t.reshape(-1)[0])
+        poly = 0.0
+        for c in _ERFC_HORNER:
+            poly = (poly + c) * u
+    else:
+        poly = np.zeros_like(t)
+        for c in _ERFC_HORNER:
+            poly = (poly + c) * t
     with np.errstate(under="ignore"):
         ans = t * np.exp(-z * z + _ERFC_COEFFS[0] + poly)
     return np.where(x >= 0.0, ans, 2.0 - ans)
