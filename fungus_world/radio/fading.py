@@ -54,6 +54,7 @@ class FadingProcess:
         self._scatter_amplitude = np.sqrt(1.0 / (k + 1.0))
         self._scatter = np.zeros(0, dtype=complex)
         self._los = np.zeros(0, dtype=complex)
+        self._gains: tuple | None = None  # see _step_gains
         self.add_links(n_links)
 
     @property
@@ -78,9 +79,21 @@ class FadingProcess:
         if self.model == "none":
             return
         idx = np.arange(self.n_links) if links is None else np.asarray(links, dtype=int)
-        r = np.clip(np.broadcast_to(np.asarray(rho, dtype=float), idx.shape), -1.0, 1.0)
+        r, gain = self._step_gains(rho, idx.shape)
         innovation = _complex_normal(self.rng, idx.size)
-        self._scatter[idx] = r * self._scatter[idx] + np.sqrt(1.0 - r * r) * innovation
+        self._scatter[idx] = r * self._scatter[idx] + gain * innovation
+
+    def _step_gains(self, rho: ArrayLike, shape: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray]:
+        """rho clipped to [-1, 1] over ``shape`` and sqrt(1 - rho^2): kept for the last
+        read-only rho seen (a channel asks with the same one every slot)."""
+        kept = self._gains
+        if kept is not None and kept[0] is rho and kept[1] == shape:
+            return kept[2], kept[3]
+        r = np.clip(np.broadcast_to(np.asarray(rho, dtype=float), shape), -1.0, 1.0)
+        gain = np.sqrt(1.0 - r * r)
+        if isinstance(rho, np.ndarray) and not rho.flags.writeable:
+            self._gains = (rho, shape, r, gain)
+        return r, gain
 
     def power(self, links: ArrayLike | None = None) -> np.ndarray:
         """Current |h|^2 of ``links`` (default all); mean 1."""

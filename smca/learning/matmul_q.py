@@ -107,6 +107,11 @@ class MatmulQNetwork:
         """:meth:`forward` from the states' pixels already read in :attr:`pixel_index`
         order, (b, len(pixel_index)), contiguous (a caller gathering its states from
         memory reads them so in one pass)."""
+        return self.forward_pixels_in_no_grad(pixels)
+
+    def forward_pixels_in_no_grad(self, pixels: Tensor) -> tuple[Tensor, Activations]:
+        """:meth:`forward_pixels` for a caller already under ``torch.no_grad`` (an
+        update), without a second context."""
         b = pixels.shape[0]
         c1, c2, fc, out = self.conv1, self.conv2, self.fc, self.out
         patches = pixels.view(-1, self.k1 * self.k1)
@@ -126,6 +131,12 @@ class MatmulQNetwork:
     def backward(self, acts: Activations, grad_q: Tensor, grads: Sequence[Tensor]) -> None:
         """Write d loss / d parameter into ``grads`` (one tensor per parameter, in
         :attr:`params` order), given ``grad_q`` = d loss / d Q-values, (b, n_actions)."""
+        self.backward_in_no_grad(acts, grad_q, grads)
+
+    def backward_in_no_grad(
+        self, acts: Activations, grad_q: Tensor, grads: Sequence[Tensor]
+    ) -> None:
+        """:meth:`backward` for a caller already under ``torch.no_grad``."""
         g1w, g1b, g2w, g2b, gfw, gfb, gow, gob = grads
         c1, c2, fc = self.conv1, self.conv2, self.fc
         b, p = grad_q.shape[0], self.o2 * self.o2

@@ -112,21 +112,22 @@ class MatmulUpdate:
         columns = replay.arrays
         self._read(rows, columns)
         if self.target is None:  # one pass over mu and mu' with the same weights
-            q_both, acts = self.net.forward_pixels(self._pixels_t)
+            q_both, acts = self.net.forward_pixels_in_no_grad(self._pixels_t)
             acts = acts.head(n)
             q_all = q_both.numpy()
             q, next_q = q_all[:n], q_all[n:].max(axis=1)
         else:
-            q_t, acts = self.net.forward_pixels(self._pixels_t[:n])
+            q_t, acts = self.net.forward_pixels_in_no_grad(self._pixels_t[:n])
             q = q_t.numpy()
-            next_q = self.target.forward_pixels(self._pixels_t[n:])[0].numpy().max(axis=1)
+            following = self.target.forward_pixels_in_no_grad(self._pixels_t[n:])[0]
+            next_q = following.numpy().max(axis=1)
         not_done = 1.0 - columns["dones"][rows]
         target = columns["rewards"][rows] + self._gamma * not_done * next_q
         actions = columns["actions"][rows]
         q_taken = q[self._rows, actions]
         grad_q = self._grad_q
         grad_q[self._rows, actions] = self._loss_gradient(q_taken - target)
-        self.net.backward(acts, self._grad_q_t, self.grads)
+        self.net.backward_in_no_grad(acts, self._grad_q_t, self.grads)
         grad_q[self._rows, actions] = 0.0
         if c.grad_clip_norm is not None:
             self._clip(c.grad_clip_norm)
