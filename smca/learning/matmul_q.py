@@ -160,6 +160,91 @@ class MatmulQNetwork:
         torch.sum(d1, 0, out=g1b)
 
 
+class BufferedPasses:
+    """:meth:`MatmulQNetwork.forward_pixels` on ``2 n`` samples and
+    :meth:`MatmulQNetwork.backward` on the first ``n``, writing every activation and
+    intermediate gradient into buffers allocated once (the same kernels with ``out=``,
+    so the same floats): an update at a fixed batch size allocates no tensors, and the
+    views the backward reads are made once. For a caller under ``torch.no_grad``."""
+
+    def __init__(self, net: MatmulQNetwork, n: int) -> None:
+        self.net, self.n = net, n
+        c1, c2, fc, out = net.conv1, net.conv2, net.fc, net.out
+        p, taps = net.o2 * net.o2, net.k2 * net.k2
+        rows = 2 * n * p
+        self.h1 = torch.empty(rows * taps, c1.out_channels)
+        self.w2 = torch.empty(c2.out_channels, taps * c1.out_channels)
+        self._w2_taps = self.w2.view(c2.out_channels, net.k2, net.k2, c1.out_channels)
+        self.h2 = torch.empty(rows, c2.out_channels)
+        self.flat = torch.empty(2 * n, c2.out_channels * p)
+        self._flat_cp = self.flat.view(2 * n, c2.out_channels, p)
+        self._h2_pc = self.h2.view(2 * n, p, c2.out_channels).transpose(1, 2)
+        self.h3 = torch.empty(2 * n, fc.out_features)
+        self.q = torch.empty(2 * n, out.out_features)
+        self._h1_patches = self.h1.view(rows, -1)  # conv2's im2col patches
+        # the first n samples, as the backward reads them
+        self.h1_n, self.h2_n = self.h1[: n * p * taps], self.h2[: n * p]
+        self.h1_n_patches = self.h1_n.view(n * p, -1)
+        self.flat_n, self.h3_n = self.flat[:n], self.h3[:n]
+        self.d3 = torch.empty(n, fc.out_features)
+        self.r3 = torch.empty(n, fc.out_features)
+        self.d_flat = torch.empty(n, c2.out_channels * p)
+        self.d_h2 = torch.empty(n * p, c2.out_channels)
+        self._d_h2_cp = self.d_h2.view(n, p, c2.out_channels).transpose(1, 2)
+        self._d_flat_cp = self.d_flat.view(n, c2.out_channels, p)
+        self.d2 = torch.empty(n * p, c2.out_channels)
+        self.d_w2 = torch.empty(c2.out_channels, taps * c1.out_channels)
+        self._d_w2_taps = self.d_w2.view(c2.out_channels, net.k2, net.k2, -1)
+        self.dd = torch.empty(n * p, taps * c1.out_channels)
+        self._dd_rows = self.dd.view(-1, c1.out_channels)
+        self.d1 = torch.empty(n * p * taps, c1.out_channels)
+
+    def forward(self, pixels: Tensor) -> Tensor:
+        """Q-values (2 n, n_actions) of the (2 n, len(pixel_index)) ``pixels``; the
+        activations stay in the buffers for :meth:`backward`."""
+        net = self.net
+        c1, c2, fc, out = net.conv1, net.conv2, net.fc, net.out
+        patches = pixels.view(-1, net.k1 * net.k1)
+        self.patches_n = patches[: len(self.h1_n)]
+        torch.addmm(c1.bias, patches, c1.weight.view(c1.out_channels, -1).t(), out=self.h1)
+        self.h1.relu_()
+        self._w2_taps.copy_(c2.weight.permute(0, 2, 3, 1))
+        torch.addmm(c2.bias, self._h1_patches, self.w2.t(), out=self.h2)
+        self.h2.relu_()
+        self._flat_cp.copy_(self._h2_pc)
+        torch.addmm(fc.bias, self.flat, fc.weight.t(), out=self.h3)
+        self.h3.relu_()
+        return torch.addmm(out.bias, self.h3, out.weight.t(), out=self.q)
+
+    def backward(self, grad_q: Tensor, grads: Sequence[Tensor]) -> None:
+        """:meth:`MatmulQNetwork.backward` of the first n samples of the last
+        :meth:`forward`, given ``grad_q`` (n, n_actions)."""
+        net = self.net
+        g1w, g1b, g2w, g2b, gfw, gfb, gow, gob = grads
+        c1, fc = net.conv1, net.fc
+        relu_grad = torch.ops.aten.threshold_backward.grad_input
+
+        torch.mm(grad_q.t(), self.h3_n, out=gow)
+        torch.sum(grad_q, 0, out=gob)
+        torch.mm(grad_q, net.out.weight, out=self.r3)
+        d3 = relu_grad(self.r3, self.h3_n, 0, grad_input=self.d3)
+
+        torch.mm(d3.t(), self.flat_n, out=gfw)
+        torch.sum(d3, 0, out=gfb)
+        torch.mm(d3, fc.weight, out=self.d_flat)  # (n, C2 * P), channel-major
+        self._d_h2_cp.copy_(self._d_flat_cp)
+        d2 = relu_grad(self.d_h2, self.h2_n, 0, grad_input=self.d2)
+
+        torch.mm(d2.t(), self.h1_n_patches, out=self.d_w2)
+        g2w.copy_(self._d_w2_taps.permute(0, 3, 1, 2))
+        torch.sum(d2, 0, out=g2b)
+        torch.mm(d2, self.w2, out=self.dd)
+        d1 = relu_grad(self._dd_rows, self.h1_n, 0, grad_input=self.d1)
+
+        torch.mm(d1.t(), self.patches_n, out=g1w.view(c1.out_channels, -1))
+        torch.sum(d1, 0, out=g1b)
+
+
 class NumpyQNetwork:
     """:func:`~smca.learning.madqrl.q_network` ``net`` in numpy on views of its own
     parameter tensors, for the paper's single-experience SGD.

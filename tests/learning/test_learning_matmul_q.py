@@ -173,3 +173,34 @@ def test_numpy_compute_refuses_momentum_and_adam():
         MADQRLConfig(n_actions=3, network_compute="numpy", momentum=0.9)
     with pytest.raises(ValueError, match="plain SGD"):
         MADQRLConfig(n_actions=3, network_compute="numpy", optimizer="adam", momentum=0.0)
+
+
+@SHAPES
+def test_buffered_passes_give_the_networks_bits(shape):
+    """BufferedPasses (the update's passes into buffers allocated once) against
+    MatmulQNetwork's own, bit for bit, over several passes (the buffers reused)."""
+    from smca.learning.matmul_q import BufferedPasses
+
+    config, net, _ = net_and_states(shape, 1)
+    matmul = MatmulQNetwork(net, config.grid_side)
+    n = 6
+    passes = BufferedPasses(matmul, n)
+    sizes = [p.numel() for p in matmul.params]
+    for step in range(3):
+        torch.manual_seed(10 + step)
+        states = torch.rand(2 * n, 1, config.grid_side, config.grid_side)
+        grad_q = torch.randn(n, config.n_actions)
+        pixels = torch.index_select(states.reshape(2 * n, -1), 1, matmul._index)
+        with torch.no_grad():
+            q_ref, acts = matmul.forward(states)
+            ref = [torch.empty(s).view_as(p) for s, p in zip(sizes, matmul.params, strict=True)]
+            matmul.backward(acts.head(n), grad_q, ref)
+            q = passes.forward(pixels).clone()
+            got = [torch.empty_like(g) for g in ref]
+            passes.backward(grad_q, got)
+        assert torch.equal(q, q_ref)
+        for a, b in zip(got, ref, strict=True):
+            assert torch.equal(a, b)
+        with torch.no_grad():  # the next pass sees the changed weights
+            for p in matmul.params:
+                p.add_(0.01)

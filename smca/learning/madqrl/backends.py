@@ -22,7 +22,7 @@ from torch import nn
 from smca.learning.madqrl.sgd_step import DirectSGDStep
 from smca.learning.madqrl.single_step import SingleExperienceStep, single_network
 from smca.learning.madqrl.state import LearnerState
-from smca.learning.matmul_q import MatmulQNetwork, NumpyQNetwork
+from smca.learning.matmul_q import BufferedPasses, MatmulQNetwork, NumpyQNetwork
 
 
 def _stacks(learner: LearnerState) -> bool:
@@ -82,6 +82,8 @@ class MatmulUpdate:
         pieces = torch.split(self.flat_grad, sizes)
         self.grads = [g.view_as(p) for g, p in zip(pieces, params, strict=True)]
         self._step = DirectSGDStep(params, self.grads)
+        stacked = self.target is None
+        self._passes = BufferedPasses(self.net, c.batch_size) if stacked else None
         n = c.batch_size
         self._pixel_index = torch.from_numpy(self.net.pixel_index)
         self._images = np.empty((2 * n, c.grid_side * c.grid_side), np.float32)  # mu, mu'
@@ -111,10 +113,9 @@ class MatmulUpdate:
         n = len(rows)
         columns = replay.arrays
         self._read(rows, columns)
-        if self.target is None:  # one pass over mu and mu' with the same weights
-            q_both, acts = self.net.forward_pixels_in_no_grad(self._pixels_t)
-            acts = acts.head(n)
-            q_all = q_both.numpy()
+        passes = self._passes
+        if passes is not None:  # one pass over mu and mu' with the same weights
+            q_all = passes.forward(self._pixels_t).numpy()
             q, next_q = q_all[:n], q_all[n:].max(axis=1)
         else:
             q_t, acts = self.net.forward_pixels_in_no_grad(self._pixels_t[:n])
@@ -127,7 +128,10 @@ class MatmulUpdate:
         q_taken = q[self._rows, actions]
         grad_q = self._grad_q
         grad_q[self._rows, actions] = self._loss_gradient(q_taken - target)
-        self.net.backward_in_no_grad(acts, self._grad_q_t, self.grads)
+        if passes is not None:
+            passes.backward(self._grad_q_t, self.grads)
+        else:
+            self.net.backward_in_no_grad(acts, self._grad_q_t, self.grads)
         grad_q[self._rows, actions] = 0.0
         if c.grad_clip_norm is not None:
             self._clip(c.grad_clip_norm)
