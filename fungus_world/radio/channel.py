@@ -320,7 +320,7 @@ class RadioChannel:
         )
         self.fading = FadingProcess(config.fading_model, config.rician_k_db, rng)
         self._link_index: dict[Hashable, int] = {}
-        self._known_ids: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
+        self._known_ids: dict[tuple, tuple[np.ndarray, None]] = {}
         """Link-id tuples seen in full -> their fading indices (all known)."""
         self._correlations: dict[tuple[float, float], np.ndarray] = {}
         self._points: dict[complex, complex] = {}
@@ -466,9 +466,10 @@ class RadioChannel:
             self._correlations[key] = rho
         return rho
 
-    def _fading_indices(self, link_ids: Sequence[Hashable]) -> tuple[np.ndarray, np.ndarray]:
+    def _fading_indices(self, link_ids: Sequence[Hashable]) -> tuple[np.ndarray, np.ndarray | None]:
         """Fading indices of ``link_ids`` and a mask of those seen before (new ones are
-        added); a set of ids seen before in full is answered from :attr:`_known_ids`."""
+        added), None where all were; a set of ids seen before in full is answered from
+        :attr:`_known_ids`."""
         key = tuple(link_ids)
         try:
             return self._known_ids[key]
@@ -482,11 +483,12 @@ class RadioChannel:
             self._link_index[lid] = self.fading.n_links + offset
         self.fading.add_links(len(new))
         idx = np.array([self._link_index[lid] for lid in link_ids], dtype=int)
-        if known.all() and len(self._known_ids) < _KNOWN_ID_SETS:
+        if not known.all():
+            return idx, known
+        if len(self._known_ids) < _KNOWN_ID_SETS:
             idx.setflags(write=False)
-            known.setflags(write=False)
-            self._known_ids[key] = idx, known
-        return idx, known
+            self._known_ids[key] = idx, None
+        return idx, None
 
     def forget_links(self) -> None:
         """Drop all fading states (e.g. at a new episode); the shadowing map is kept."""
@@ -569,7 +571,7 @@ class RadioChannel:
         speed = cfg.robot_speed_mps if speed_mps is None else speed_mps
         dt = cfg.slot_duration_s if dt_s is None else dt_s
         rho = self._correlation(speed, dt)
-        if known.all():
+        if known is None:
             self.fading.advance(rho, idx)  # it broadcasts rho over the links itself
         else:
             self.fading.advance(np.broadcast_to(rho, (k,))[known], idx[known])

@@ -20,8 +20,11 @@ def db_to_linear(db: ArrayLike) -> np.ndarray:
 
 def linear_to_db(ratio: ArrayLike) -> np.ndarray:
     """Value in dB for a power ratio; a zero ratio gives -inf."""
+    r = np.asarray(ratio, dtype=float)
+    if np.count_nonzero(r) == r.size:  # no zero, no division by zero to silence
+        return 10.0 * np.log10(r)
     with np.errstate(divide="ignore"):
-        return 10.0 * np.log10(np.asarray(ratio, dtype=float))
+        return 10.0 * np.log10(r)
 
 
 def dbm_to_mw(dbm: ArrayLike) -> np.ndarray:
