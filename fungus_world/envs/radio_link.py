@@ -186,9 +186,9 @@ class RadioLinkEnv(gym.Env[np.ndarray, np.int64]):
         if episode is None or self._slot >= self.config.slots:
             raise RuntimeError("the episode is over (or never began): call reset() first")
         mine = action_code(action, self.n_actions)
-        theirs = self._other_choice(np.array([episode.rssi, episode.sinr]))
+        theirs = self._other_choice(episode)
         level, move = (theirs, mine) if self.control == "receiver" else (mine, theirs)
-        t = self._normalised()
+        t = self._normalised() if self.window else None  # the window's last t
         record = episode.slot(level, move)
         self._push(t, mine)
         for name, value in record.items():
@@ -225,12 +225,12 @@ class RadioLinkEnv(gym.Env[np.ndarray, np.int64]):
         )
 
     # --- helpers --------------------------------------------------------------------------
-    def _other_choice(self, t_raw: np.ndarray) -> int:
+    def _other_choice(self, episode: _LinkEpisode) -> int:
         if self.other == "fixed":
             return self.other_action
         if self.other == "random":
             return int(self.np_random.integers(self.other_actions))
-        choice = int(self.other(t_raw))
+        choice = int(self.other(np.array([episode.rssi, episode.sinr])))
         if not 0 <= choice < self.other_actions:
             raise ValueError(
                 f"the other robot's policy chose {choice}, outside 0..{self.other_actions - 1}"
@@ -242,7 +242,7 @@ class RadioLinkEnv(gym.Env[np.ndarray, np.int64]):
         raw = np.array([self._episode.rssi, self._episode.sinr])
         return (raw + self._offset) / self._scale
 
-    def _push(self, t: np.ndarray, action: int) -> None:
+    def _push(self, t: np.ndarray | None, action: int) -> None:
         """Drop the oldest (t, y) pair of the window and append this slot's."""
         if self.window:
             h = self._history

@@ -45,11 +45,13 @@ class ModuleKernels:
 
     def __call__(self, x: torch.Tensor) -> torch.Tensor:
         c1, c2, fc, out = self.conv1, self.conv2, self.fc, self.out
+        # ReLU in place on each fresh output: the same kernel and values as the module's
         h = torch.conv2d(x, c1.weight, c1.bias, c1.stride, c1.padding, c1.dilation, c1.groups)
-        h = torch.relu(h)
-        h = torch.conv2d(h, c2.weight, c2.bias, c2.stride, c2.padding, c2.dilation, c2.groups)
-        h = torch.relu(h).flatten(*self.flatten_dims)
-        h = torch.relu(nn.functional.linear(h, fc.weight, fc.bias))
+        h = torch.conv2d(
+            h.relu_(), c2.weight, c2.bias, c2.stride, c2.padding, c2.dilation, c2.groups
+        )
+        h = h.relu_().flatten(*self.flatten_dims)
+        h = nn.functional.linear(h, fc.weight, fc.bias).relu_()
         return nn.functional.linear(h, out.weight, out.bias)
 
 
