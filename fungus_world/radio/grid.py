@@ -8,6 +8,7 @@ value of the nearest edge.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -56,6 +57,10 @@ class RegularGrid:
     def sample(self, x: ArrayLike, y: ArrayLike) -> np.ndarray:
         """Bilinearly interpolated values at metre coordinates (x, y), any matching shape."""
         ny, nx = self.values.shape
+        if isinstance(x, np.ndarray) and x.size == 1 and x.ndim and x.shape == np.shape(y):
+            value = self._sample_one(float(x.reshape(-1)[0]), float(np.reshape(y, -1)[0]))
+            if value is not None:
+                return np.full(x.shape, value)
         ix, iy, ix1, iy1, tx, ty = self.cells(x, y, nx, ny)
         # the four corners read as flat indices (the same entries as values[iy, ix] etc.)
         v = self.values.reshape(-1)
@@ -63,4 +68,23 @@ class RegularGrid:
         stay = 1.0 - tx
         top = v.take(row + ix) * stay + v.take(row + ix1) * tx
         bottom = v.take(row1 + ix) * stay + v.take(row1 + ix1) * tx
+        return top * (1.0 - ty) + bottom * ty
+
+    def _sample_one(self, x: float, y: float) -> float | None:
+        """:meth:`sample` of one finite point on Python floats: the same float64
+        operations in the same order (a robot's new spot, read each slot it moves),
+        without an array per step; None for a point that is not finite."""
+        if not (math.isfinite(x) and math.isfinite(y)):
+            return None
+        ny, nx = self.values.shape
+        fx = min(max((x - self.x0) / self.dx, 0.0), nx - 1.0)
+        fy = min(max((y - self.y0) / self.dy, 0.0), ny - 1.0)
+        ix = min(math.floor(fx), max(nx - 2, 0))
+        iy = min(math.floor(fy), max(ny - 2, 0))
+        ix1, iy1 = min(ix + 1, nx - 1), min(iy + 1, ny - 1)
+        tx, ty = fx - ix, fy - iy
+        v = self.values
+        stay = 1.0 - tx
+        top = float(v[iy, ix]) * stay + float(v[iy, ix1]) * tx
+        bottom = float(v[iy1, ix]) * stay + float(v[iy1, ix1]) * tx
         return top * (1.0 - ty) + bottom * ty
