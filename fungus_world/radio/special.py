@@ -6,6 +6,8 @@ correlation of Clarke/Jakes fading. Both are vectorised and accurate to about 1e
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import ArrayLike
 
@@ -30,20 +32,33 @@ _ERFC_HORNER = tuple(reversed(_ERFC_COEFFS[1:]))
 def erfc(x: ArrayLike) -> np.ndarray:
     """Complementary error function, elementwise."""
     x = np.asarray(x, dtype=float)
+    if x.size == 1 and x.ndim:  # one value (a link's slot)
+        value = _erfc_one(float(x.reshape(-1)[0]))
+        if value is not None:
+            return np.full(x.shape, value)
     z = np.abs(x)
     t = 1.0 / (1.0 + 0.5 * z)
-    if t.size == 1:  # one value (a link's slot): the same float64 steps on a Python float
-        u = float(t.reshape(-1)[0])
-        poly = 0.0
-        for c in _ERFC_HORNER:
-            poly = (poly + c) * u
-    else:
-        poly = np.zeros_like(t)
-        for c in _ERFC_HORNER:
-            poly = (poly + c) * t
+    poly = np.zeros_like(t)
+    for c in _ERFC_HORNER:
+        poly = (poly + c) * t
     with np.errstate(under="ignore"):
         ans = t * np.exp(-z * z + _ERFC_COEFFS[0] + poly)
     return np.where(x >= 0.0, ans, 2.0 - ans)
+
+
+def _erfc_one(x: float) -> float | None:
+    """:func:`erfc` of one finite value: the same float64 steps on Python floats (numpy's
+    exp on the one value), without an array per step; None for a value not finite."""
+    if not math.isfinite(x):
+        return None
+    z = abs(x)
+    t = 1.0 / (1.0 + 0.5 * z)
+    poly = 0.0
+    for c in _ERFC_HORNER:
+        poly = (poly + c) * t
+    with np.errstate(under="ignore"):
+        ans = t * float(np.exp(np.float64(-z * z + _ERFC_COEFFS[0] + poly)))
+    return ans if x >= 0.0 else 2.0 - ans
 
 
 # Abramowitz & Stegun 9.4.1 (|x| <= 3, error < 5e-8) and 9.4.3 (x >= 3, modulus and

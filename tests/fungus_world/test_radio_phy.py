@@ -119,3 +119,15 @@ def test_config_is_frozen_and_strict():
         RadioConfig(fading_model="nakagami")
     with pytest.raises(ValidationError):
         cfg.bandwidth_hz = 5e6
+
+
+def test_erfc_of_one_value_gives_the_array_bits():
+    """erfc of a single value (Python floats) equals the same values computed together."""
+    from fungus_world.radio.special import erfc
+
+    rng = np.random.default_rng(11)
+    x = np.concatenate([rng.normal(0.0, 3.0, 4000), [0.0, -0.0, 1e-300, 26.0, -40.0, 40.0]])
+    together = erfc(x)
+    alone = np.array([erfc(x[i : i + 1])[0] for i in range(len(x))])
+    assert alone.view(np.int64).tolist() == together.view(np.int64).tolist()
+    assert erfc(np.array([[0.5]])).shape == (1, 1)
