@@ -198,51 +198,59 @@ class BufferedPasses:
         self.dd = torch.empty(n * p, taps * c1.out_channels)
         self._dd_rows = self.dd.view(-1, c1.out_channels)
         self.d1 = torch.empty(n * p * taps, c1.out_channels)
+        # the parameters' memory and the views the products take of it, made once (the
+        # optimiser and load_state_dict write the parameters in place, so they see it)
+        w1, self.b1, w2, self.b2, self.wf, self.bf, self.wo, self.bo = (
+            param.detach() for param in net.params
+        )
+        self.w1_t = w1.view(c1.out_channels, -1).t()
+        self.w2_taps_of_param = w2.permute(0, 2, 3, 1)
+        self.w2_t, self.wf_t, self.wo_t = self.w2.t(), self.wf.t(), self.wo.t()
+        self.d2_t, self.d3_t = self.d2.t(), self.d3.t()
+        self.d1_t = self.d1.t()
+        self._g2w_taps = self._d_w2_taps.permute(0, 3, 1, 2)
 
     def forward(self, pixels: Tensor) -> Tensor:
         """Q-values (2 n, n_actions) of the (2 n, len(pixel_index)) ``pixels``; the
         activations stay in the buffers for :meth:`backward`."""
         net = self.net
-        c1, c2, fc, out = net.conv1, net.conv2, net.fc, net.out
         patches = pixels.view(-1, net.k1 * net.k1)
         self.patches_n = patches[: len(self.h1_n)]
-        torch.addmm(c1.bias, patches, c1.weight.view(c1.out_channels, -1).t(), out=self.h1)
+        torch.addmm(self.b1, patches, self.w1_t, out=self.h1)
         self.h1.relu_()
-        self._w2_taps.copy_(c2.weight.permute(0, 2, 3, 1))
-        torch.addmm(c2.bias, self._h1_patches, self.w2.t(), out=self.h2)
+        self._w2_taps.copy_(self.w2_taps_of_param)
+        torch.addmm(self.b2, self._h1_patches, self.w2_t, out=self.h2)
         self.h2.relu_()
         self._flat_cp.copy_(self._h2_pc)
-        torch.addmm(fc.bias, self.flat, fc.weight.t(), out=self.h3)
+        torch.addmm(self.bf, self.flat, self.wf_t, out=self.h3)
         self.h3.relu_()
-        return torch.addmm(out.bias, self.h3, out.weight.t(), out=self.q)
+        return torch.addmm(self.bo, self.h3, self.wo_t, out=self.q)
 
     def backward(self, grad_q: Tensor, grads: Sequence[Tensor]) -> None:
         """:meth:`MatmulQNetwork.backward` of the first n samples of the last
         :meth:`forward`, given ``grad_q`` (n, n_actions)."""
-        net = self.net
         g1w, g1b, g2w, g2b, gfw, gfb, gow, gob = grads
-        c1, fc = net.conv1, net.fc
         relu_grad = torch.ops.aten.threshold_backward.grad_input
 
         torch.mm(grad_q.t(), self.h3_n, out=gow)
         torch.sum(grad_q, 0, out=gob)
-        torch.mm(grad_q, net.out.weight, out=self.r3)
-        d3 = relu_grad(self.r3, self.h3_n, 0, grad_input=self.d3)
+        torch.mm(grad_q, self.wo, out=self.r3)
+        relu_grad(self.r3, self.h3_n, 0, grad_input=self.d3)
 
-        torch.mm(d3.t(), self.flat_n, out=gfw)
-        torch.sum(d3, 0, out=gfb)
-        torch.mm(d3, fc.weight, out=self.d_flat)  # (n, C2 * P), channel-major
+        torch.mm(self.d3_t, self.flat_n, out=gfw)
+        torch.sum(self.d3, 0, out=gfb)
+        torch.mm(self.d3, self.wf, out=self.d_flat)  # (n, C2 * P), channel-major
         self._d_h2_cp.copy_(self._d_flat_cp)
-        d2 = relu_grad(self.d_h2, self.h2_n, 0, grad_input=self.d2)
+        relu_grad(self.d_h2, self.h2_n, 0, grad_input=self.d2)
 
-        torch.mm(d2.t(), self.h1_n_patches, out=self.d_w2)
-        g2w.copy_(self._d_w2_taps.permute(0, 3, 1, 2))
-        torch.sum(d2, 0, out=g2b)
-        torch.mm(d2, self.w2, out=self.dd)
-        d1 = relu_grad(self._dd_rows, self.h1_n, 0, grad_input=self.d1)
+        torch.mm(self.d2_t, self.h1_n_patches, out=self.d_w2)
+        g2w.copy_(self._g2w_taps)
+        torch.sum(self.d2, 0, out=g2b)
+        torch.mm(self.d2, self.w2, out=self.dd)
+        relu_grad(self._dd_rows, self.h1_n, 0, grad_input=self.d1)
 
-        torch.mm(d1.t(), self.patches_n, out=g1w.view(c1.out_channels, -1))
-        torch.sum(d1, 0, out=g1b)
+        torch.mm(self.d1_t, self.patches_n, out=g1w.view(g1w.shape[0], -1))
+        torch.sum(self.d1, 0, out=g1b)
 
 
 class NumpyQNetwork:

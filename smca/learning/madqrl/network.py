@@ -28,7 +28,8 @@ class ModuleKernels:
     """:func:`q_network`'s forward as the kernels its modules call, in their order and
     with their arguments (so the same floats), without ``nn.Module``'s per-call Python:
     at one state image a pass is a few small kernels, and the modules' calls cost about
-    as much again. Reads the modules' parameters at every call."""
+    as much again. Holds the parameters' memory (detached: the optimiser and
+    ``load_state_dict`` write it in place, so every call sees the current weights)."""
 
     def __init__(self, net: nn.Sequential) -> None:
         kinds = (nn.Conv2d, nn.ReLU, nn.Conv2d, nn.ReLU, nn.Flatten, nn.Linear, nn.ReLU, nn.Linear)
@@ -40,19 +41,19 @@ class ModuleKernels:
         conv1, _, conv2, _, flatten, fc, _, out = layers
         if any(c.padding_mode != "zeros" for c in (conv1, conv2)):
             raise ValueError("expects q_network's zero-padded convolutions")
-        self.conv1, self.conv2, self.fc, self.out = conv1, conv2, fc, out
+        self.conv1, self.conv2 = (
+            (c.weight.detach(), c.bias.detach(), c.stride, c.padding, c.dilation, c.groups)
+            for c in (conv1, conv2)
+        )
+        self.fc, self.out = ((m.weight.detach(), m.bias.detach()) for m in (fc, out))
         self.flatten_dims = (flatten.start_dim, flatten.end_dim)
 
     def __call__(self, x: torch.Tensor) -> torch.Tensor:
-        c1, c2, fc, out = self.conv1, self.conv2, self.fc, self.out
         # ReLU in place on each fresh output: the same kernel and values as the module's
-        h = torch.conv2d(x, c1.weight, c1.bias, c1.stride, c1.padding, c1.dilation, c1.groups)
-        h = torch.conv2d(
-            h.relu_(), c2.weight, c2.bias, c2.stride, c2.padding, c2.dilation, c2.groups
-        )
-        h = h.relu_().flatten(*self.flatten_dims)
-        h = nn.functional.linear(h, fc.weight, fc.bias).relu_()
-        return nn.functional.linear(h, out.weight, out.bias)
+        h = torch.conv2d(x, *self.conv1).relu_()
+        h = torch.conv2d(h, *self.conv2).relu_().flatten(*self.flatten_dims)
+        h = nn.functional.linear(h, *self.fc).relu_()
+        return nn.functional.linear(h, *self.out)
 
 
 def tensor_bytes(tensors) -> int:
