@@ -14,6 +14,8 @@ and the model has nulls; there the gain over free space is floored so a null is 
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 from numpy.typing import ArrayLike
 
@@ -34,8 +36,18 @@ def log_distance_loss_db(
 ) -> np.ndarray:
     """Rappaport log-distance loss FSPL(d0) + 10 n log10(d / d0), without shadowing."""
     d = np.asarray(distance_m, dtype=float)
-    fspl_d0 = free_space_loss_db(reference_distance_m, frequency_hz)
+    if isinstance(reference_distance_m, float | int) and isinstance(frequency_hz, float | int):
+        fspl_d0 = _reference_loss_db(reference_distance_m, frequency_hz)
+    else:
+        fspl_d0 = free_space_loss_db(reference_distance_m, frequency_hz)
     return fspl_d0 + 10.0 * exponent * np.log10(d / reference_distance_m)
+
+
+@lru_cache(maxsize=64)
+def _reference_loss_db(reference_distance_m: float, frequency_hz: float) -> np.float64:
+    """:func:`free_space_loss_db` at one reference distance, kept (a channel asks for the
+    same one every slot)."""
+    return free_space_loss_db(reference_distance_m, frequency_hz)
 
 
 def two_ray_breakpoint_m(

@@ -88,6 +88,7 @@ class MatmulUpdate:
         self._pixel_index = torch.from_numpy(self.net.pixel_index)
         self._images = np.empty((2 * n, c.grid_side * c.grid_side), np.float32)  # mu, mu'
         self._images_t = torch.from_numpy(self._images)
+        self._image_halves = (self._images[:n], self._images[n:])
         self._pixels_t = torch.empty(2 * n, len(self._pixel_index))
         self._rows = np.arange(n)
         self._grad_q = np.zeros((n, c.n_actions), np.float32)
@@ -99,10 +100,10 @@ class MatmulUpdate:
     def _read(self, rows: np.ndarray, columns: dict[str, np.ndarray]) -> None:
         """The states and next states at ``rows``, as the network's input pixels, into
         :attr:`_pixels_t` (the rows of mu, then those of mu')."""
-        n, images = len(rows), self._images
-        for name, out in (("states", images[:n]), ("next_states", images[n:])):
-            column = columns[name]
-            np.take(column.reshape(len(column), -1), rows, axis=0, out=out, mode="clip")
+        states, following = columns["states"], columns["next_states"]
+        mu, mu_next = self._image_halves
+        np.take(states.reshape(len(states), -1), rows, axis=0, out=mu, mode="clip")
+        np.take(following.reshape(len(states), -1), rows, axis=0, out=mu_next, mode="clip")
         torch.index_select(self._images_t, 1, self._pixel_index, out=self._pixels_t)
 
     @torch.no_grad()
@@ -143,8 +144,9 @@ class MatmulUpdate:
         """d loss / d Q(mu, y) of the mean loss, given ``error`` = Q(mu, y) - target
         (overwritten): 2 error / n for mse, the error clamped to +-1 (delta 1) / n for
         huber, as torch's mse_loss and huber_loss backwards."""
-        if self.learner.config.loss != "mse":
-            np.clip(error, -1.0, 1.0, out=error)
+        if self.learner.config.loss != "mse":  # clamp: max then min, as np.clip and torch
+            np.maximum(error, -1.0, out=error)
+            np.minimum(error, 1.0, out=error)
         error *= self._grad_scale
         return error
 
