@@ -389,6 +389,17 @@ class LinkScenario:
             ok &= np.hypot(offset[..., 0], offset[..., 1]) <= cfg.roam_radius_m + 1e-9
         return ok
 
+    def _may_stand(self, target: np.ndarray, home: np.ndarray) -> bool:
+        """:meth:`move_allowed` of one target (2,), on Python floats: the same comparisons
+        and numpy's hypot of the same differences."""
+        cfg = self.config
+        size, roam = cfg.field_size_m, cfg.roam_radius_m
+        x, y = float(target[0]), float(target[1])
+        ok = 0.0 <= x <= size and 0.0 <= y <= size
+        if ok and roam is not None:
+            ok = float(np.hypot(x - float(home[0]), y - float(home[1]))) <= roam + 1e-9
+        return bool(ok)
+
     def _allowed_moves(self, state: LinkSlotState) -> list[bool]:
         """:meth:`move_allowed` of B's 8 moves from where it stands, in plain floats (the
         percept's window is built every slot)."""
@@ -486,7 +497,7 @@ class LinkScenario:
         moved = False
         if move:
             target = state.b + self._steps[move]
-            if bool(self.move_allowed(target, state.home)):
+            if self._may_stand(target, state.home):
                 state.b, moved = target, True
         if self.oracle is not None:
             level = self.oracle.level(state)

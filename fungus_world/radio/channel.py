@@ -218,7 +218,7 @@ class SlotChannel:
         interference = self._interference_dbm(interferer_power_dbm, faded)
         noise = np.full(k, noise_dbm)
         # each power in mW once: the SINR, the RSSI and the interference total share them
-        signal_mw, noise_mw = dbm_to_mw(signal), dbm_to_mw(noise)
+        signal_mw, noise_mw = dbm_to_mw(signal), _noise_mw(noise_dbm, k)
         interference_mw = np.add.reduce(dbm_to_mw(interference), axis=-1)
         sinr = sinr_db_of_mw(signal_mw, interference_mw, noise_mw)
         ebn0 = ebn0_from_sinr(db_to_linear(sinr), cfg.bandwidth_hz, cfg.bit_rate_bps)
@@ -242,6 +242,14 @@ class SlotChannel:
             large_scale_loss_db=self.large_scale_loss_db,
             fading_db=self.fading_db,
         )
+
+
+@lru_cache(maxsize=64)
+def _noise_mw(noise_dbm: float, k: int) -> np.ndarray:
+    """(k,) noise powers in mW, dbm_to_mw of the noise floor, kept (read-only)."""
+    mw = dbm_to_mw(np.full(k, noise_dbm))
+    mw.setflags(write=False)
+    return mw
 
 
 @lru_cache(maxsize=64)
