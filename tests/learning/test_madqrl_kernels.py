@@ -24,6 +24,7 @@ def test_the_kernels_give_the_modules_bits(settings):
         net[5].weight.mul_(-1.5)  # read at every call: a changed weight is seen
         x = torch.rand(1, 1, side, side)
         assert torch.equal(kernels(x), net(x))
+    assert not kernels(x).requires_grad  # detached weights: no graph without no_grad
 
 
 def test_other_networks_are_refused():

@@ -178,15 +178,14 @@ class MADQRLLearner:
             return int(self.rng.integers(self.n_actions))
         return self.greedy(observation)
 
-    @torch.no_grad()
     def greedy(self, observation: np.ndarray) -> int:
-        """The action of highest Q-value for ``observation`` after the current window."""
+        """The action of highest Q-value for ``observation`` after the current window
+        (no autograd context needed: the kernels read the weights detached)."""
         self._write_sequence(self._state, self._normalised(observation))
         if self._numpy is not None:
             return int(self._numpy.q_values(self._state.reshape(1, -1)).argmax())
         return int(self._forward(self._state_input).argmax())
 
-    @torch.no_grad()
     def q_values(self, observation: np.ndarray) -> np.ndarray:
         """Q-values of every action for ``observation`` after the current window."""
         self._write_sequence(self._state, self._normalised(observation))
