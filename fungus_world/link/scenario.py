@@ -172,6 +172,10 @@ class LinkScenario:
 
             self.oracle = LinkOracle(self)
         self._interferer_levels = np.zeros(cfg.interferers, dtype=np.int64)
+        self._power_dbm = cfg.radio.tx_power_dbm(np.arange(cfg.power_levels + 1))
+        """The dBm of every level 0..L, as tx_power_dbm computes each (read every slot)."""
+        self._power_dbm.setflags(write=False)
+        self._bits_per_slot, self._slot_s = cfg.bits_per_slot, cfg.slot_s  # read every slot
         angles = 2.0 * np.pi * np.arange(cfg.moves) / cfg.moves
         self._steps = cfg.step_length_m * np.stack(
             [np.zeros(2), *np.stack([np.sin(angles), np.cos(angles)], axis=1)]
@@ -255,16 +259,28 @@ class LinkScenario:
         levels = traffic.integers(1, cfg.power_levels + 1, k)
         if interferer_levels is not None:
             active, levels = interferer_levels > 0, interferer_levels
-        power = np.where(active, cfg.radio.tx_power_dbm(levels), -np.inf)
+            self._check_levels(levels)
+        self._check_levels(level)
+        power = np.where(active, self._power_dbm[levels], -np.inf)
         return channel.measure(
             a,
             b,
-            cfg.radio.tx_power_dbm(level),
+            self._power_dbm[level],
             interferers if k else None,
             power if k else None,
             link_ids=("ab",),
             dt_s=cfg.slot_s,
         )
+
+    def _check_levels(self, levels: int | np.ndarray) -> None:
+        """Refuse a power level outside 0..L (as tx_power_dbm does)."""
+        top = self.config.power_levels
+        if isinstance(levels, int | np.integer) or np.ndim(levels) == 0:
+            ok = 0 <= levels <= top
+        else:
+            ok = not len(levels) or (levels.min() >= 0 and levels.max() <= top)
+        if not ok:
+            raise ValueError(f"power level must lie in 0..{top}")
 
     # --- the robots' minds ----------------------------------------------------------------
     def _minds(
@@ -373,6 +389,17 @@ class LinkScenario:
             ok &= np.hypot(offset[..., 0], offset[..., 1]) <= cfg.roam_radius_m + 1e-9
         return ok
 
+    def _may_stand(self, target: np.ndarray, home: np.ndarray) -> bool:
+        """:meth:`move_allowed` of one target (2,), on Python floats: the same comparisons
+        and numpy's hypot of the same differences."""
+        cfg = self.config
+        size, roam = cfg.field_size_m, cfg.roam_radius_m
+        x, y = float(target[0]), float(target[1])
+        ok = 0.0 <= x <= size and 0.0 <= y <= size
+        if ok and roam is not None:
+            ok = float(np.hypot(x - float(home[0]), y - float(home[1]))) <= roam + 1e-9
+        return bool(ok)
+
     def _allowed_moves(self, state: LinkSlotState) -> list[bool]:
         """:meth:`move_allowed` of B's 8 moves from where it stands, in plain floats (the
         percept's window is built every slot)."""
@@ -434,7 +461,7 @@ class LinkScenario:
         cfg = self.config
         if cfg.transmitter_utility == "sinr":
             return sinr - cfg.power_cost_db * level
-        rate = cfg.bits_per_slot * success / cfg.slot_s / 1e6 if level > 0 else 0.0
+        rate = self._bits_per_slot * success / self._slot_s / 1e6 if level > 0 else 0.0
         return rate - cfg.power_cost_mbps * level
 
     def _interferer_utility(self, rssi: float, sinr: float, level: int) -> float:
@@ -470,21 +497,22 @@ class LinkScenario:
         moved = False
         if move:
             target = state.b + self._steps[move]
-            if bool(self.move_allowed(target, state.home)):
+            if self._may_stand(target, state.home):
                 state.b, moved = target, True
         if self.oracle is not None:
             level = self.oracle.level(state)
         rssi, sinr, delivered, success = self._measure(
             state.a, state.b, state.interferers, level, jam
         )
-        rate = cfg.bits_per_slot * success / cfg.slot_s / 1e6 if level > 0 else 0.0
+        bits, slot_s = self._bits_per_slot, self._slot_s
+        rate = bits * success / slot_s / 1e6 if level > 0 else 0.0
         record = {
             "utility_a": self.transmitter_utility(level, sinr, success),
             "utility_b": sinr - cfg.move_cost_db * moved,
             "sinr_db": sinr,
             "rssi_dbm": rssi,
             "delivered": delivered,
-            "delivered_bits": cfg.bits_per_slot * success if level > 0 else 0.0,
+            "delivered_bits": bits * success if level > 0 else 0.0,
             "transmit_energy_j": self._slot_energy[level],
             "motion_energy_j": self._move_energy if moved else 0.0,
             "power_level": level,

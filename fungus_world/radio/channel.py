@@ -210,7 +210,7 @@ class SlotChannel:
         cfg = self.config
         k = self.large_scale_loss_db.shape[0]
         p_tx = np.asarray(tx_power_dbm, dtype=float)
-        if p_tx.shape != (k,):
+        if p_tx.shape != (k,) and p_tx.ndim:  # one power for all: the sums broadcast it
             p_tx = np.broadcast_to(p_tx, (k,))
         faded = not self.averaged
         noise_dbm = cfg.noise_floor_dbm
@@ -218,7 +218,7 @@ class SlotChannel:
         interference = self._interference_dbm(interferer_power_dbm, faded)
         noise = np.full(k, noise_dbm)
         # each power in mW once: the SINR, the RSSI and the interference total share them
-        signal_mw, noise_mw = dbm_to_mw(signal), dbm_to_mw(noise)
+        signal_mw, noise_mw = dbm_to_mw(signal), _noise_mw(noise_dbm, k)
         interference_mw = np.add.reduce(dbm_to_mw(interference), axis=-1)
         sinr = sinr_db_of_mw(signal_mw, interference_mw, noise_mw)
         ebn0 = ebn0_from_sinr(db_to_linear(sinr), cfg.bandwidth_hz, cfg.bit_rate_bps)
@@ -245,12 +245,32 @@ class SlotChannel:
 
 
 @lru_cache(maxsize=64)
+def _noise_mw(noise_dbm: float, k: int) -> np.ndarray:
+    """(k,) noise powers in mW, dbm_to_mw of the noise floor, kept (read-only)."""
+    mw = dbm_to_mw(np.full(k, noise_dbm))
+    mw.setflags(write=False)
+    return mw
+
+
+@lru_cache(maxsize=64)
 def _sender_receiver_index(k: int) -> tuple[np.ndarray, np.ndarray]:
     """(k, k) indices of sender j and receiver i (the points after the k senders) at
     [i, j]: a slot's interference matrix over its 2k points."""
     ends = np.arange(k)
     senders = np.broadcast_to(ends[None, :], (k, k)).copy()
     receivers = np.broadcast_to(k + ends[:, None], (k, k)).copy()
+    senders.setflags(write=False)
+    receivers.setflags(write=False)
+    return senders, receivers
+
+
+@lru_cache(maxsize=64)
+def _link_index(k: int, m: int) -> tuple[np.ndarray, np.ndarray]:
+    """Sender and receiver indices, over a slot's points (k senders, their k receivers,
+    m interferers), of the k wanted paths and then the (k, m) interferer paths, flat."""
+    links = np.arange(k)
+    senders = np.concatenate([links, 2 * k + np.tile(np.arange(m), k)])
+    receivers = np.concatenate([k + links, k + np.repeat(links, m)])
     senders.setflags(write=False)
     receivers.setflags(write=False)
     return senders, receivers
@@ -308,7 +328,7 @@ class RadioChannel:
         )
         self.fading = FadingProcess(config.fading_model, config.rician_k_db, rng)
         self._link_index: dict[Hashable, int] = {}
-        self._known_ids: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
+        self._known_ids: dict[tuple, tuple[np.ndarray, None]] = {}
         """Link-id tuples seen in full -> their fading indices (all known)."""
         self._correlations: dict[tuple[float, float], np.ndarray] = {}
         self._points: dict[complex, complex] = {}
@@ -454,9 +474,10 @@ class RadioChannel:
             self._correlations[key] = rho
         return rho
 
-    def _fading_indices(self, link_ids: Sequence[Hashable]) -> tuple[np.ndarray, np.ndarray]:
+    def _fading_indices(self, link_ids: Sequence[Hashable]) -> tuple[np.ndarray, np.ndarray | None]:
         """Fading indices of ``link_ids`` and a mask of those seen before (new ones are
-        added); a set of ids seen before in full is answered from :attr:`_known_ids`."""
+        added), None where all were; a set of ids seen before in full is answered from
+        :attr:`_known_ids`."""
         key = tuple(link_ids)
         try:
             return self._known_ids[key]
@@ -470,11 +491,12 @@ class RadioChannel:
             self._link_index[lid] = self.fading.n_links + offset
         self.fading.add_links(len(new))
         idx = np.array([self._link_index[lid] for lid in link_ids], dtype=int)
-        if known.all() and len(self._known_ids) < _KNOWN_ID_SETS:
+        if not known.all():
+            return idx, known
+        if len(self._known_ids) < _KNOWN_ID_SETS:
             idx.setflags(write=False)
-            known.setflags(write=False)
-            self._known_ids[key] = idx, known
-        return idx, known
+            self._known_ids[key] = idx, None
+        return idx, None
 
     def forget_links(self) -> None:
         """Drop all fading states (e.g. at a new episode); the shadowing map is kept."""
@@ -556,11 +578,11 @@ class RadioChannel:
         idx, known = self._fading_indices(ids)
         speed = cfg.robot_speed_mps if speed_mps is None else speed_mps
         dt = cfg.slot_duration_s if dt_s is None else dt_s
-        rho = np.broadcast_to(self._correlation(speed, dt), (k,))
-        if known.all():
-            self.fading.advance(rho, idx)
+        rho = self._correlation(speed, dt)
+        if known is None:
+            self.fading.advance(rho, idx)  # it broadcasts rho over the links itself
         else:
-            self.fading.advance(rho[known], idx[known])
+            self.fading.advance(np.broadcast_to(rho, (k,))[known], idx[known])
         fading_db = linear_to_db(self.fading.power(idx))
         if interferer_positions is tx_positions and k:
             # the senders interfere at every receiver (a slot's links among robots): one
@@ -568,6 +590,14 @@ class RadioChannel:
             # numbers as on their own)
             loss = self.pair_loss_db(np.concatenate([tx, rx]), *_sender_receiver_index(k))
             large_scale = loss.diagonal().copy()
+        elif k:
+            # the wanted paths and the interferers' in one pass over the slot's points,
+            # each point's height and shadowing kept (the same numbers as on their own)
+            m = 0 if interferer_positions is None else int(np.size(interferer_positions)) // 2
+            src = _positions(interferer_positions, "interferer_positions") if m else tx[:0]
+            both = self.pair_loss_db(np.concatenate([tx, rx, src]), *_link_index(k, len(src)))
+            large_scale = both[:k]
+            loss = both[k:].reshape(k, len(src)) if m else None
         else:
             loss = None
             large_scale = self.large_scale_loss_db(tx, rx)

@@ -90,13 +90,30 @@ class MatmulQNetwork:
         ]
         return torch.tensor(pixels, dtype=torch.long)
 
+    @property
+    def pixel_index(self) -> np.ndarray:
+        """The flat input pixel of each column of :meth:`forward_pixels`' ``pixels``."""
+        return self._index.numpy()
+
     @torch.no_grad()
     def forward(self, states: Tensor) -> tuple[Tensor, Activations]:
         """Q-values of (b, 1, side, side) ``states`` and the activations for
         :meth:`backward`."""
-        b = states.shape[0]
+        pixels = torch.index_select(states.reshape(states.shape[0], -1), 1, self._index)
+        return self.forward_pixels(pixels)
+
+    @torch.no_grad()
+    def forward_pixels(self, pixels: Tensor) -> tuple[Tensor, Activations]:
+        """:meth:`forward` from the states' pixels already read in :attr:`pixel_index`
+        order, (b, len(pixel_index)), contiguous (a caller gathering its states from
+        memory reads them so in one pass)."""
+        return self.forward_pixels_in_no_grad(pixels)
+
+    def forward_pixels_in_no_grad(self, pixels: Tensor) -> tuple[Tensor, Activations]:
+        """:meth:`forward_pixels` for a caller already under ``torch.no_grad`` (an
+        update), without a second context."""
+        b = pixels.shape[0]
         c1, c2, fc, out = self.conv1, self.conv2, self.fc, self.out
-        pixels = torch.index_select(states.reshape(b, -1), 1, self._index)
         patches = pixels.view(-1, self.k1 * self.k1)
         h1 = torch.addmm(c1.bias, patches, c1.weight.view(c1.out_channels, -1).t()).relu_()
         w2 = c2.weight.permute(0, 2, 3, 1).reshape(c2.out_channels, -1)
@@ -114,6 +131,12 @@ class MatmulQNetwork:
     def backward(self, acts: Activations, grad_q: Tensor, grads: Sequence[Tensor]) -> None:
         """Write d loss / d parameter into ``grads`` (one tensor per parameter, in
         :attr:`params` order), given ``grad_q`` = d loss / d Q-values, (b, n_actions)."""
+        self.backward_in_no_grad(acts, grad_q, grads)
+
+    def backward_in_no_grad(
+        self, acts: Activations, grad_q: Tensor, grads: Sequence[Tensor]
+    ) -> None:
+        """:meth:`backward` for a caller already under ``torch.no_grad``."""
         g1w, g1b, g2w, g2b, gfw, gfb, gow, gob = grads
         c1, c2, fc = self.conv1, self.conv2, self.fc
         b, p = grad_q.shape[0], self.o2 * self.o2
@@ -135,6 +158,99 @@ class MatmulQNetwork:
 
         torch.mm(d1.t(), acts.patches, out=g1w.view(c1.out_channels, -1))
         torch.sum(d1, 0, out=g1b)
+
+
+class BufferedPasses:
+    """:meth:`MatmulQNetwork.forward_pixels` on ``2 n`` samples and
+    :meth:`MatmulQNetwork.backward` on the first ``n``, writing every activation and
+    intermediate gradient into buffers allocated once (the same kernels with ``out=``,
+    so the same floats): an update at a fixed batch size allocates no tensors, and the
+    views the backward reads are made once. For a caller under ``torch.no_grad``."""
+
+    def __init__(self, net: MatmulQNetwork, n: int) -> None:
+        self.net, self.n = net, n
+        c1, c2, fc, out = net.conv1, net.conv2, net.fc, net.out
+        p, taps = net.o2 * net.o2, net.k2 * net.k2
+        rows = 2 * n * p
+        self.h1 = torch.empty(rows * taps, c1.out_channels)
+        self.w2 = torch.empty(c2.out_channels, taps * c1.out_channels)
+        self._w2_taps = self.w2.view(c2.out_channels, net.k2, net.k2, c1.out_channels)
+        self.h2 = torch.empty(rows, c2.out_channels)
+        self.flat = torch.empty(2 * n, c2.out_channels * p)
+        self._flat_cp = self.flat.view(2 * n, c2.out_channels, p)
+        self._h2_pc = self.h2.view(2 * n, p, c2.out_channels).transpose(1, 2)
+        self.h3 = torch.empty(2 * n, fc.out_features)
+        self.q = torch.empty(2 * n, out.out_features)
+        self._h1_patches = self.h1.view(rows, -1)  # conv2's im2col patches
+        # the first n samples, as the backward reads them
+        self.h1_n, self.h2_n = self.h1[: n * p * taps], self.h2[: n * p]
+        self.h1_n_patches = self.h1_n.view(n * p, -1)
+        self.flat_n, self.h3_n = self.flat[:n], self.h3[:n]
+        self.d3 = torch.empty(n, fc.out_features)
+        self.r3 = torch.empty(n, fc.out_features)
+        self.d_flat = torch.empty(n, c2.out_channels * p)
+        self.d_h2 = torch.empty(n * p, c2.out_channels)
+        self._d_h2_cp = self.d_h2.view(n, p, c2.out_channels).transpose(1, 2)
+        self._d_flat_cp = self.d_flat.view(n, c2.out_channels, p)
+        self.d2 = torch.empty(n * p, c2.out_channels)
+        self.d_w2 = torch.empty(c2.out_channels, taps * c1.out_channels)
+        self._d_w2_taps = self.d_w2.view(c2.out_channels, net.k2, net.k2, -1)
+        self.dd = torch.empty(n * p, taps * c1.out_channels)
+        self._dd_rows = self.dd.view(-1, c1.out_channels)
+        self.d1 = torch.empty(n * p * taps, c1.out_channels)
+        # the parameters' memory and the views the products take of it, made once (the
+        # optimiser and load_state_dict write the parameters in place, so they see it)
+        w1, self.b1, w2, self.b2, self.wf, self.bf, self.wo, self.bo = (
+            param.detach() for param in net.params
+        )
+        self.w1_t = w1.view(c1.out_channels, -1).t()
+        self.w2_taps_of_param = w2.permute(0, 2, 3, 1)
+        self.w2_t, self.wf_t, self.wo_t = self.w2.t(), self.wf.t(), self.wo.t()
+        self.d2_t, self.d3_t = self.d2.t(), self.d3.t()
+        self.d1_t = self.d1.t()
+        self._g2w_taps = self._d_w2_taps.permute(0, 3, 1, 2)
+
+    def forward(self, pixels: Tensor) -> Tensor:
+        """Q-values (2 n, n_actions) of the (2 n, len(pixel_index)) ``pixels``; the
+        activations stay in the buffers for :meth:`backward`."""
+        net = self.net
+        patches = pixels.view(-1, net.k1 * net.k1)
+        self.patches_n = patches[: len(self.h1_n)]
+        torch.addmm(self.b1, patches, self.w1_t, out=self.h1)
+        self.h1.relu_()
+        self._w2_taps.copy_(self.w2_taps_of_param)
+        torch.addmm(self.b2, self._h1_patches, self.w2_t, out=self.h2)
+        self.h2.relu_()
+        self._flat_cp.copy_(self._h2_pc)
+        torch.addmm(self.bf, self.flat, self.wf_t, out=self.h3)
+        self.h3.relu_()
+        return torch.addmm(self.bo, self.h3, self.wo_t, out=self.q)
+
+    def backward(self, grad_q: Tensor, grads: Sequence[Tensor]) -> None:
+        """:meth:`MatmulQNetwork.backward` of the first n samples of the last
+        :meth:`forward`, given ``grad_q`` (n, n_actions)."""
+        g1w, g1b, g2w, g2b, gfw, gfb, gow, gob = grads
+        relu_grad = torch.ops.aten.threshold_backward.grad_input
+
+        torch.mm(grad_q.t(), self.h3_n, out=gow)
+        torch.sum(grad_q, 0, out=gob)
+        torch.mm(grad_q, self.wo, out=self.r3)
+        relu_grad(self.r3, self.h3_n, 0, grad_input=self.d3)
+
+        torch.mm(self.d3_t, self.flat_n, out=gfw)
+        torch.sum(self.d3, 0, out=gfb)
+        torch.mm(self.d3, self.wf, out=self.d_flat)  # (n, C2 * P), channel-major
+        self._d_h2_cp.copy_(self._d_flat_cp)
+        relu_grad(self.d_h2, self.h2_n, 0, grad_input=self.d2)
+
+        torch.mm(self.d2_t, self.h1_n_patches, out=self.d_w2)
+        g2w.copy_(self._g2w_taps)
+        torch.sum(self.d2, 0, out=g2b)
+        torch.mm(self.d2, self.w2, out=self.dd)
+        relu_grad(self._dd_rows, self.h1_n, 0, grad_input=self.d1)
+
+        torch.mm(self.d1_t, self.patches_n, out=g1w.view(g1w.shape[0], -1))
+        torch.sum(self.d1, 0, out=g1b)
 
 
 class NumpyQNetwork:

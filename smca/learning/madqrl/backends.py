@@ -19,9 +19,10 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
+from smca.learning.madqrl.sgd_step import DirectSGDStep
 from smca.learning.madqrl.single_step import SingleExperienceStep, single_network
 from smca.learning.madqrl.state import LearnerState
-from smca.learning.matmul_q import MatmulQNetwork, NumpyQNetwork
+from smca.learning.matmul_q import BufferedPasses, MatmulQNetwork, NumpyQNetwork
 
 
 def _stacks(learner: LearnerState) -> bool:
@@ -58,50 +59,96 @@ class ModulesUpdate:
 
 class MatmulUpdate:
     """The update with the network as matrix products: the gradient lands in views of one
-    flat buffer, so clipping is one norm and one scale."""
+    flat buffer, so clipping is one norm and one scale.
+
+    The minibatch is read straight from the replay's numpy columns into one
+    preallocated input (the rows of mu, then those of mu') and gathered into the network's patch
+    order in one pass;
+    the targets and the loss gradient on the few Q-values in numpy (the same float32
+    operations, in the same order, as torch's on them), so the torch calls left are the
+    network's own and the loss."""
 
     def __init__(self, learner: LearnerState) -> None:
         self.learner = learner
-        side = learner.config.grid_side
-        self._loss = F.mse_loss if learner.config.loss == "mse" else F.huber_loss
-        self.net = MatmulQNetwork(learner.online, side)  # params in online_params order
-        self.target = None if _stacks(learner) else MatmulQNetwork(learner.target, side)
+        c = learner.config
+        self._loss = torch._C._nn.mse_loss if c.loss == "mse" else torch._C._nn.huber_loss
+        self._loss_args = () if c.loss == "mse" else (1.0,)  # huber's delta
+        self._mean = torch.nn._reduction.get_enum("mean")
+        self.net = MatmulQNetwork(learner.online, c.grid_side)  # params in online_params order
+        self.target = None if _stacks(learner) else MatmulQNetwork(learner.target, c.grid_side)
         params = learner.online_params
         sizes = [p.numel() for p in params]
         self.flat_grad = torch.zeros(sum(sizes))
         pieces = torch.split(self.flat_grad, sizes)
         self.grads = [g.view_as(p) for g, p in zip(pieces, params, strict=True)]
+        self._step = DirectSGDStep(params, self.grads)
+        stacked = self.target is None
+        self._passes = BufferedPasses(self.net, c.batch_size) if stacked else None
+        n = c.batch_size
+        self._pixel_index = torch.from_numpy(self.net.pixel_index)
+        self._images = np.empty((2 * n, c.grid_side * c.grid_side), np.float32)  # mu, mu'
+        self._images_t = torch.from_numpy(self._images)
+        self._image_halves = (self._images[:n], self._images[n:])
+        self._pixels_t = torch.empty(2 * n, len(self._pixel_index))
+        self._rows = np.arange(n)
+        self._grad_q = np.zeros((n, c.n_actions), np.float32)
+        self._grad_q_t = torch.from_numpy(self._grad_q)
+        self._gamma = np.float32(c.gamma)  # torch multiplies a float32 tensor in float32
+        scale = 2.0 if c.loss == "mse" else 1.0
+        self._grad_scale = np.float32(scale / n)
+
+    def _read(self, rows: np.ndarray, columns: dict[str, np.ndarray]) -> None:
+        """The states and next states at ``rows``, as the network's input pixels, into
+        :attr:`_pixels_t` (the rows of mu, then those of mu')."""
+        states, following = columns["states"], columns["next_states"]
+        mu, mu_next = self._image_halves
+        np.take(states.reshape(len(states), -1), rows, axis=0, out=mu, mode="clip")
+        np.take(following.reshape(len(states), -1), rows, axis=0, out=mu_next, mode="clip")
+        torch.index_select(self._images_t, 1, self._pixel_index, out=self._pixels_t)
 
     @torch.no_grad()
     def update(self) -> float:
         learner, c = self.learner, self.learner.config
-        batch = learner.replay.sample(c.batch_size, learner.rng)
-        n = len(batch.actions)
-        if self.target is None:  # one pass over mu and mu' with the same weights
-            q_both, acts = self.net.forward(torch.cat((batch.states, batch.next_states)))
-            q, next_q, acts = q_both[:n], q_both[n:].amax(dim=1), acts.head(n)
+        replay = learner.replay
+        rows = replay.sample_index(c.batch_size, learner.rng)  # the draw of replay.sample
+        n = len(rows)
+        columns = replay.arrays
+        self._read(rows, columns)
+        passes = self._passes
+        if passes is not None:  # one pass over mu and mu' with the same weights
+            q_all = passes.forward(self._pixels_t).numpy()
+            q, next_q = q_all[:n], q_all[n:].max(axis=1)
         else:
-            q, acts = self.net.forward(batch.states)
-            next_q = self.target.q_values(batch.next_states).amax(dim=1)
-        target = batch.rewards + c.gamma * (1.0 - batch.dones) * next_q
-        taken = batch.actions.unsqueeze(1)
-        q_taken = q.gather(1, taken).squeeze(1)
-        grad_taken = self._loss_gradient(q_taken - target).unsqueeze(1)
-        self.net.backward(acts, torch.zeros_like(q).scatter_(1, taken, grad_taken), self.grads)
-        for p, grad in zip(learner.online_params, self.grads, strict=True):
-            p.grad = grad  # (re)attach: survives a zero_grad(set_to_none=True) elsewhere
+            q_t, acts = self.net.forward_pixels_in_no_grad(self._pixels_t[:n])
+            q = q_t.numpy()
+            following = self.target.forward_pixels_in_no_grad(self._pixels_t[n:])[0]
+            next_q = following.numpy().max(axis=1)
+        not_done = 1.0 - columns["dones"][rows]
+        target = columns["rewards"][rows] + self._gamma * not_done * next_q
+        actions = columns["actions"][rows]
+        q_taken = q[self._rows, actions]
+        grad_q = self._grad_q
+        grad_q[self._rows, actions] = self._loss_gradient(q_taken - target)
+        if passes is not None:
+            passes.backward(self._grad_q_t, self.grads)
+        else:
+            self.net.backward_in_no_grad(acts, self._grad_q_t, self.grads)
+        grad_q[self._rows, actions] = 0.0
         if c.grad_clip_norm is not None:
             self._clip(c.grad_clip_norm)
-        learner.optimizer.step()
-        return self._loss(q_taken, target).item()
+        self._step.step(learner.optimizer)
+        q_taken_t, target_t = torch.from_numpy(q_taken), torch.from_numpy(target)
+        return self._loss(q_taken_t, target_t, self._mean, *self._loss_args).item()
 
-    def _loss_gradient(self, error: torch.Tensor) -> torch.Tensor:
+    def _loss_gradient(self, error: np.ndarray) -> np.ndarray:
         """d loss / d Q(mu, y) of the mean loss, given ``error`` = Q(mu, y) - target
         (overwritten): 2 error / n for mse, the error clamped to +-1 (delta 1) / n for
         huber, as torch's mse_loss and huber_loss backwards."""
-        if self.learner.config.loss == "mse":
-            return error.mul_(2.0 / len(error))
-        return error.clamp_(-1.0, 1.0).mul_(1.0 / len(error))
+        if self.learner.config.loss != "mse":  # clamp: max then min, as np.clip and torch
+            np.maximum(error, -1.0, out=error)
+            np.minimum(error, 1.0, out=error)
+        error *= self._grad_scale
+        return error
 
     def _clip(self, max_norm: float) -> None:
         """``clip_grad_norm_`` on the flat gradient buffer: one norm and at most one scale

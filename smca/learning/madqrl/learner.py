@@ -33,7 +33,7 @@ from smca.core.tunable import PositiveFloat, Probability, Tunable, check_value
 from smca.learning.madqrl import checkpoint
 from smca.learning.madqrl.backends import BACKENDS, NumpyUpdate
 from smca.learning.madqrl.config import MADQRLConfig
-from smca.learning.madqrl.network import q_network, tensor_bytes
+from smca.learning.madqrl.network import ModuleKernels, q_network, tensor_bytes
 from smca.learning.replay import ReplayMemory
 
 
@@ -76,6 +76,7 @@ class MADQRLLearner:
         self._optimizer: torch.optim.Optimizer | None = None  # see the optimizer property
         self.backend = BACKENDS[config.compute](self)
         self._numpy = self.backend.net if isinstance(self.backend, NumpyUpdate) else None
+        self._forward = ModuleKernels(self.online)  # the modules' forward, without their calls
 
         # Preallocated buffers: the (t, y) window and the two state images of a slot.
         side, d = config.grid_side, config.observation_size
@@ -177,21 +178,20 @@ class MADQRLLearner:
             return int(self.rng.integers(self.n_actions))
         return self.greedy(observation)
 
-    @torch.no_grad()
     def greedy(self, observation: np.ndarray) -> int:
-        """The action of highest Q-value for ``observation`` after the current window."""
+        """The action of highest Q-value for ``observation`` after the current window
+        (no autograd context needed: the kernels read the weights detached)."""
         self._write_sequence(self._state, self._normalised(observation))
         if self._numpy is not None:
             return int(self._numpy.q_values(self._state.reshape(1, -1)).argmax())
-        return int(self.online(self._state_input).argmax())
+        return int(self._forward(self._state_input).argmax())
 
-    @torch.no_grad()
     def q_values(self, observation: np.ndarray) -> np.ndarray:
         """Q-values of every action for ``observation`` after the current window."""
         self._write_sequence(self._state, self._normalised(observation))
         if self._numpy is not None:
             return self._numpy.q_values(self._state.reshape(1, -1))[0].copy()
-        return self.online(self._state_input)[0].numpy().copy()
+        return self._forward(self._state_input)[0].numpy().copy()
 
     # --- learning (the algorithm) --------------------------------------------------------
 
@@ -227,15 +227,14 @@ class MADQRLLearner:
     def _sync_target(self) -> None:
         """theta(l-1) <- theta(l): copy the online weights into the target network
         (through the numpy views where the numpy backend has them: a copy without
-        torch's per-call cost)."""
+        torch.s per-call cost; else one foreach copy)."""
         backend = self.backend
         if isinstance(backend, NumpyUpdate) and backend.target is not None:
             for target, online in zip(backend.target.params, backend.net.params, strict=True):
                 np.copyto(target, online)
             return
         with torch.no_grad():
-            for target, online in zip(self._target_params, self.online_params, strict=True):
-                target.copy_(online)
+            torch._foreach_copy_(self._target_params, self.online_params)
 
     def finite(self) -> bool:
         """Whether every weight is finite (False once an update has diverged)."""
