@@ -97,3 +97,22 @@ def test_hooks_and_other_optimisers_go_through_step():
         stepper.step(adam)
     assert all(not torch.equal(a, b) for a, b in zip(params, before, strict=True))
     assert len(adam.state) == 2  # Adam's own step ran
+
+
+def test_a_torch_without_the_fused_kernel_steps_through_step(monkeypatch):
+    from smca.learning.madqrl import sgd_step
+
+    monkeypatch.setattr(sgd_step, "_FUSED_SGD", None)
+    ours, _ = _run(CASES["momentum"], direct=False)
+    params = _params()
+    optimizer = torch.optim.SGD(params, fused=True, **CASES["momentum"])
+    grads = [torch.zeros_like(p) for p in params]
+    stepper = DirectSGDStep(params, grads)
+    for k in range(5):
+        for g, new in zip(grads, _grads(k, params), strict=True):
+            g.copy_(new)
+        with torch.no_grad():
+            stepper.step(optimizer)
+    assert all(p.grad is not None for p in params)  # step() ran, with the gradients attached
+    for a, b in zip(params, ours, strict=True):
+        assert torch.equal(a, b)

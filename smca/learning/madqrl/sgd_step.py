@@ -19,14 +19,21 @@ from collections.abc import Sequence
 import torch
 from torch.optim import optimizer as torch_optimizer
 
+_FUSED_SGD = getattr(torch, "_fused_sgd_", None)
+"""The fused SGD kernel ``torch.optim.SGD(fused=True)`` calls; ``None`` in a torch
+without it (every step then goes through ``step()``)."""
+
 
 def _no_hooks(optimizer: torch.optim.Optimizer) -> bool:
-    return not (
-        optimizer._optimizer_step_pre_hooks
-        or optimizer._optimizer_step_post_hooks
-        or torch_optimizer._global_optimizer_pre_hooks
-        or torch_optimizer._global_optimizer_post_hooks
-    )
+    try:
+        return not (
+            optimizer._optimizer_step_pre_hooks
+            or optimizer._optimizer_step_post_hooks
+            or torch_optimizer._global_optimizer_pre_hooks
+            or torch_optimizer._global_optimizer_post_hooks
+        )
+    except AttributeError:  # a torch that keeps its hooks elsewhere: let step() run them
+        return False
 
 
 class DirectSGDStep:
@@ -44,13 +51,13 @@ class DirectSGDStep:
         if len(groups) == 1 and groups[0] is self._group:
             return self._group if _no_hooks(optimizer) else None
         self._group = None
-        if type(optimizer) is not torch.optim.SGD or len(groups) != 1:
+        if _FUSED_SGD is None or type(optimizer) is not torch.optim.SGD or len(groups) != 1:
             return None
         group = groups[0]
         same = len(group["params"]) == len(self.params) and all(
             p is q for p, q in zip(group["params"], self.params, strict=True)
         )
-        if not (same and group["fused"]) or group["differentiable"]:
+        if not (same and group.get("fused")) or group.get("differentiable", True):
             return None
         if getattr(optimizer, "grad_scale", None) is not None:
             return None
@@ -76,7 +83,7 @@ class DirectSGDStep:
                 self._step_through(optimizer)  # a partial state: step() says what it makes of it
                 return
             buffers = [torch.empty_like(g) for g in self.grads] if first else held
-        torch._fused_sgd_(
+        _FUSED_SGD(
             self.params,
             self.grads,
             buffers,
