@@ -86,3 +86,9 @@ class Learner(Protocol):
 
 
 __all__ = ["Learner"]
+
+
+def action_error(action: int, n_actions: int) -> ValueError:
+    """The error of an observed ``action`` outside ``0..n_actions - 1``, one message for
+    every learner (each tests the bound inline on its hot path and raises this)."""
+    return ValueError(f"action {action} outside 0..{n_actions - 1}")

@@ -50,6 +50,7 @@ from smca.learning.checkpoint import (
     saved_count,
     unreadable,
 )
+from smca.learning.protocol import action_error
 from smca.learning.quantise import StateQuantiser
 from smca.learning.schedule import EpsilonSchedule
 
@@ -243,7 +244,7 @@ class TabularQLearner:
     ) -> float:
         """One Q-learning update from a transition; returns the TD error before it."""
         if not 0 <= action < self.n_actions:
-            raise ValueError(f"action {action} outside 0..{self.n_actions - 1}")
+            raise action_error(action, self.n_actions)
         if self._cell_rows:  # o was binned by act(o) just before: _state_of's hit, inlined
             try:
                 key = observation.tolist()

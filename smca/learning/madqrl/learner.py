@@ -34,6 +34,7 @@ from smca.learning.madqrl import checkpoint
 from smca.learning.madqrl.backends import BACKENDS, NumpyUpdate
 from smca.learning.madqrl.config import MADQRLConfig
 from smca.learning.madqrl.network import ModuleKernels, q_network, tensor_bytes
+from smca.learning.protocol import action_error
 from smca.learning.replay import ReplayMemory
 
 
@@ -206,7 +207,7 @@ class MADQRLLearner:
         """Store (mu, y, v, mu') and run C minibatch updates; returns their mean loss, or
         None while the replay holds fewer than ``learning_starts`` transitions."""
         if not 0 <= action < self.n_actions:
-            raise ValueError(f"action {action} outside 0..{self.n_actions - 1}")
+            raise action_error(action, self.n_actions)
         t, t_next = self._normalised(observation), self._normalised(next_observation)
         self._write_sequence(self._state, t)  # mu(l)
         self._push_window(t, action)

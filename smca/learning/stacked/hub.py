@@ -41,7 +41,7 @@ from greenlet import getcurrent, greenlet
 
 from smca.core.tunable import PositiveFloat, Probability, Tunable, check_value
 from smca.learning.madqrl import MADQRLLearner
-from smca.learning.protocol import Learner
+from smca.learning.protocol import Learner, action_error
 from smca.learning.stacked.madqrl import StackedMADQRL
 
 T = TypeVar("T")
@@ -117,7 +117,7 @@ class HubLearner:
         done: bool = False,
     ) -> float | None:
         if not 0 <= action < self.n_actions:
-            raise ValueError(f"action {action} outside 0..{self.n_actions - 1}")
+            raise action_error(action, self.n_actions)
         MADQRLLearner._normalised(self, observation)
         MADQRLLearner._normalised(self, next_observation)
         return self.hub.request(
