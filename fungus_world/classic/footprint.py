@@ -68,15 +68,25 @@ def estimated_bytes(config: Any) -> int:
 
 def minds_parts(minds: Sequence[Any], rows: int, cols: int) -> dict[str, int]:
     """What the minds' own settings add, by setting (``margin``: a BDI mind's planning
-    grid): each agent with a ``memory_estimate(rows, cols)`` names its parts; agents of
-    one mind that share a structure (the BDI society's one planner) count it once."""
+    grid): each agent whose class has a ``memory_estimate(rows, cols)`` names its parts;
+    agents of one mind that share a structure (the BDI society's one planner) count it
+    once. Classes are looked up once, not each of a sweep's thousand minds' agents."""
     parts: dict[str, int] = {}
+    classes: set[type] = set()
+    estimating: set[type] = set()
     for mind in minds:
+        agents = mind.agents()
+        kinds = set(map(type, agents))
+        for kind in kinds - classes:
+            classes.add(kind)
+            if callable(getattr(kind, "memory_estimate", None)):
+                estimating.add(kind)
+        if kinds.isdisjoint(estimating):
+            continue
         mine: dict[str, int] = {}
-        for agent in mind.agents():
-            estimate = getattr(agent, "memory_estimate", None)
-            if callable(estimate):
-                for name, count in estimate(rows, cols).items():
+        for agent in agents:
+            if type(agent) in estimating:
+                for name, count in agent.memory_estimate(rows, cols).items():
                     mine[name] = max(mine.get(name, 0), int(count))
         for name, count in mine.items():
             parts[name] = parts.get(name, 0) + count

@@ -9,6 +9,7 @@ from typing import Any
 
 import numpy as np
 
+from smca.batch.plan import positions
 from smca.batch.state import Generators
 from smca.core.agent import Agent, MindState
 from smca.core.mind import Mind
@@ -20,7 +21,7 @@ class Members:
 
     def __init__(self, minds: Sequence[Mind]) -> None:
         self.minds = list(minds)
-        self.agents = [[a for layer in m.layers for a in layer] for m in self.minds]
+        self.agents = list(map(positions, self.minds))
         """Per member, its agents by position."""
         self.order = np.arange(len(self.minds))
         self._columns: dict[int, list[Agent]] = {}

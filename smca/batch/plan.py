@@ -75,9 +75,18 @@ class GroupPlan(NamedTuple):
         return tuple(k for k in dict.fromkeys(self.kernels) if k is not None)
 
 
+_AGENTS = attrgetter("agents")
+
+
+def positions(mind: Mind) -> list[Agent]:
+    """The mind's agents by position, bottom layer first (in C loops: a sweep lists
+    every agent of a thousand minds)."""
+    return list(chain.from_iterable(map(_AGENTS, mind.layers)))
+
+
 def compile_plan(mind: Mind) -> GroupPlan:
     """The plan of the group whose first member is ``mind`` (see :func:`structure`)."""
-    flat = [a for layer in mind.layers for a in layer]
+    flat = positions(mind)
     position = {id(agent): p for p, agent in enumerate(flat)}
     kernels = tuple(kernel_for(a) for a in flat)
     perceive_steps = tuple(
@@ -146,7 +155,7 @@ def structure(mind: Mind) -> tuple[Hashable, ...] | str:
     if mind.record_trace:
         return "it records its decision trace (record_trace=True)"
     layers = mind.layers
-    agents = [agent for layer in layers for agent in layer]
+    agents = positions(mind)
     if not mirrored_names().isdisjoint(chain.from_iterable(map(vars, agents))):
         return _structure(mind)
     key = (  # flat, in C loops: a sweep builds this for every mind of every world
