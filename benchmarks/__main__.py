@@ -14,13 +14,14 @@ from __future__ import annotations
 import argparse
 import contextlib
 import io
-import json
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from rich.console import Console
 from rich.table import Table
+
+from benchmarks.output import json_target, write_json
 
 
 def _quietly(main: Callable[[list[str]], dict], argv: list[str]) -> dict:
@@ -112,6 +113,7 @@ def main(argv: Sequence[str] | None = None) -> dict[str, dict[str, float]]:
     parser.add_argument("--only", nargs="*", choices=list(BENCHMARKS), help="run only these")
     parser.add_argument("--json", type=Path, default=Path("benchmarks.json"))
     args = parser.parse_args(argv)
+    args.json = json_target(parser, args.json)
     console = Console()
     results: dict[str, dict[str, float]] = {}
     for name, run in BENCHMARKS.items():
@@ -130,7 +132,7 @@ def main(argv: Sequence[str] | None = None) -> dict[str, dict[str, float]]:
         for key, value in _flat(values):
             table.add_row(name, key, _text(value))
     console.print(table)
-    args.json.write_text(json.dumps(results, indent=2))
+    write_json(args.json, results)
     console.print(f"wrote {args.json}")
     return results
 

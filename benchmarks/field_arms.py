@@ -47,6 +47,8 @@ from pathlib import Path
 from rich.console import Console
 from rich.table import Table
 
+from benchmarks.output import json_target, write_json
+
 EXPERIMENT_ITERATIONS = 100
 """Iterations of one seed of the paper experiment (its last reported iteration)."""
 
@@ -221,6 +223,7 @@ def main(argv: Sequence[str] | None = None) -> dict:
     parser.add_argument("--baseline", type=Path, default=None)
     parser.add_argument("--rounds", type=int, default=3)
     args = parser.parse_args(argv)
+    args.json = json_target(parser, args.json)
     if args.seed_batches is not None and args.arms == ",".join(FIELD_ARMS):
         args.arms = "madqrl"
     arms = [a for a in args.arms.split(",") if a]
@@ -251,8 +254,7 @@ def main(argv: Sequence[str] | None = None) -> dict:
         table.add_row(arm, f"{figures['cpu_s_per_seed']:.1f}", f"{figures['load_1min']:.2f}")
     table.add_row("all arms", f"{result['cpu_s_per_seed_all_arms']:.1f}", "")
     Console().print(table)
-    if args.json is not None:
-        args.json.write_text(json.dumps(result, indent=2) + "\n")
+    write_json(args.json, result)
     return result
 
 
@@ -281,8 +283,7 @@ def _report_comparison(args: argparse.Namespace, arms: list[str]) -> dict:
                     f"{result['ratio'][arm][key]:.3f}",
                 )
     Console().print(table)
-    if args.json is not None:
-        args.json.write_text(json.dumps(result, indent=2) + "\n")
+    write_json(args.json, result)
     return result
 
 
@@ -307,8 +308,7 @@ def _seed_batches(args: argparse.Namespace, arms: list[str], parser) -> dict:
             f"{figures['load_1min']:.2f}",
         )
     Console().print(table)
-    if args.json is not None:
-        args.json.write_text(json.dumps(result, indent=2) + "\n")
+    write_json(args.json, result)
     return result
 
 

@@ -23,6 +23,8 @@ import time
 from collections.abc import Sequence
 from pathlib import Path
 
+from benchmarks.output import json_target, write_json
+
 TIMING = ("cpu_seconds", "wall_seconds")
 CONFIRM_RUNS = Path("experiments/results/confirm/confirm_runs.jsonl")
 
@@ -81,6 +83,7 @@ def main(argv: Sequence[str] | None = None) -> dict:
     parser.add_argument("--seeds", type=int, default=3)
     parser.add_argument("--json", type=Path, default=None)
     args = parser.parse_args(argv)
+    args.json = json_target(parser, args.json)
     if args.seeds < 1:
         parser.error("--seeds must be >= 1")
     result = check(args.runs, args.arm, args.seeds)
@@ -88,8 +91,7 @@ def main(argv: Sequence[str] | None = None) -> dict:
         verdict = "equal but seconds" if record["equal_but_seconds"] else "DIFFERENT"
         print(f"seed {record['seed']}: {verdict} {' '.join(record['differing'])}")
     print(f"{len(result['records'])} records, batch {result['batch_cpu_s']:.1f} CPU s")
-    if args.json is not None:
-        args.json.write_text(json.dumps(result, indent=2) + "\n")
+    write_json(args.json, result)
     return result
 
 

@@ -19,7 +19,6 @@ reported ratio is the median over rounds of learner rate / plain rate (targets: 
 from __future__ import annotations
 
 import argparse
-import json
 import statistics
 import sys
 from collections.abc import Callable, Sequence
@@ -35,6 +34,7 @@ import torch.nn.functional as F
 from rich.console import Console
 from rich.table import Table
 
+from benchmarks.output import json_target, write_json
 from smca.learning import (
     EpsilonSchedule,
     MADQRLConfig,
@@ -298,6 +298,7 @@ def main(argv: Sequence[str] | None = None) -> dict:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--json", type=Path, help="also write the results to this file")
     args = parser.parse_args(argv)
+    args.json = json_target(parser, args.json)
 
     torch.set_num_threads(1)
     observations = radio_observations(4096, args.seed)
@@ -346,8 +347,7 @@ def main(argv: Sequence[str] | None = None) -> dict:
             "" if res["target"] is None else f">= {res['target']}",
         )
     Console().print(table)
-    if args.json:
-        args.json.write_text(json.dumps(results, indent=2))
+    write_json(args.json, results)
     return results
 
 

@@ -83,6 +83,8 @@ if __package__ in (None, ""):  # run as a script: make the repository importable
 
 import numpy as np
 
+from benchmarks.output import earlier_figures, json_target, write_json
+
 TARGET_SPEEDUP = 5.0
 WORLDS_TARGET = 3.0
 LADDER_MAP_TARGET_S = 600.0
@@ -756,6 +758,7 @@ def main(argv: list[str] | None = None) -> dict:
         side, size, robots, worlds, mind, seed = args.one_worlds
         print(json.dumps(worlds_round(side, int(size), int(robots), int(worlds), mind, int(seed))))
         return {}
+    args.json = json_target(parser, args.json)
     if min(args.seeds, args.slots, args.rounds, args.worlds) < 1:
         parser.error("--seeds, --slots, --rounds and --worlds must be at least 1")
     parts = set(args.parts) - ({"backends"} if args.no_backends else set())
@@ -766,9 +769,7 @@ def main(argv: list[str] | None = None) -> dict:
             resolve_device(args.device)
         except ValueError as error:
             parser.error(f"--device {args.device}: {str(error).split(': ', 1)[-1]}")
-    result: dict = {}
-    if args.json is not None and args.json.is_file():  # keep the parts not measured now
-        result = json.loads(args.json.read_text())
+    result = earlier_figures(parser, args.json)  # keep the parts not measured now
     if parts & {"learners", "link", "estimate", "backends", "link-sizes"}:
         result.update(_learners(args, parts))
     if "worlds" in parts:
@@ -788,8 +789,7 @@ def main(argv: list[str] | None = None) -> dict:
     if args.ladder_map:
         result["ladder_map"] = ladder_map_wall(args.seeds, args.seed_batch, 2)
         print(f"ladder map: {result['ladder_map']['wall_s']:.0f} s wall", flush=True)
-    if args.json is not None:
-        args.json.write_text(json.dumps(result, indent=2) + "\n")
+    write_json(args.json, result)
     return result
 
 

@@ -14,12 +14,13 @@ learner's own step.
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import statistics
 import time
 from collections.abc import Sequence
 from pathlib import Path
+
+from benchmarks.output import json_target, write_json
 
 
 def step_of(n: int):
@@ -80,6 +81,7 @@ def main(argv: Sequence[str] | None = None) -> dict:
     parser.add_argument("--rounds", type=int, default=3)
     parser.add_argument("--json", type=Path, default=None)
     args = parser.parse_args(argv)
+    args.json = json_target(parser, args.json)
     sizes = [int(x) for x in args.sizes.split(",") if x]
     if not sizes or min(sizes) < 1 or args.steps < 1 or args.rounds < 1:
         parser.error("sizes, --steps and --rounds must be >= 1")
@@ -109,8 +111,7 @@ def main(argv: Sequence[str] | None = None) -> dict:
             f"{figures['step_ms_per_network']:.4f} ms, together "
             f"{figures['total_ms_per_network']:.4f} ms a network"
         )
-    if args.json is not None:
-        args.json.write_text(json.dumps(result, indent=2) + "\n")
+    write_json(args.json, result)
     return result
 
 

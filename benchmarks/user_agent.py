@@ -20,12 +20,12 @@ mind's). The median and range over rounds are printed per case.
 from __future__ import annotations
 
 import argparse
-import json
 import statistics
 from collections.abc import Sequence
 from pathlib import Path
 from time import perf_counter
 
+from benchmarks.output import json_target, write_json
 from benchmarks.vs_mesa import CASES, ENERGY, benchmark_config, smca_minds, worlds_per_round
 
 PAIR = ("smca batch", "smca batch + user agent")
@@ -83,6 +83,7 @@ def main(argv: Sequence[str] | None = None) -> dict:
     parser.add_argument("--cycles", type=int, default=30, help="cycles timed per world")
     parser.add_argument("--json", type=Path, help="write every round here")
     args = parser.parse_args(argv)
+    args.json = json_target(parser, args.json)
     if args.rounds < 1 or args.warmup < 1 or args.cycles < 1:
         parser.error("--rounds, --warmup and --cycles must be at least 1")
     if args.warmup + args.cycles > ENERGY / 2:
@@ -113,9 +114,7 @@ def main(argv: Sequence[str] | None = None) -> dict:
             f"{size}x{size}, {robots} robots: the user agent at {case['median_ratio']:.3f}x "
             f"the batch mind (median of {args.rounds}, {min(ratios):.3f}-{max(ratios):.3f})"
         )
-    if args.json:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(json.dumps(out, indent=1) + "\n")
+    write_json(args.json, out, indent=1)
     return out
 
 

@@ -50,6 +50,7 @@ import numpy as np
 from rich.console import Console
 from rich.table import Table
 
+from benchmarks.output import json_target, write_json
 from fungus_world.classic import FungusWorld, WorldConfig
 from smca.batch import RowsAgent
 from smca.core import Layer, Mind
@@ -284,6 +285,7 @@ def main(argv: Sequence[str] | None = None) -> dict[str, float | list[float]]:
         size, robots, warmup, cycles, seed = map(int, numbers)
         print(json.dumps(measure(figure, implementation, size, robots, warmup, cycles, seed)))
         return {}
+    args.json = json_target(parser, args.json)
 
     console = Console()
     if mesa_missing():
@@ -312,9 +314,7 @@ def main(argv: Sequence[str] | None = None) -> dict[str, float | list[float]]:
     out: dict[str, float | list[float]] = {}
     for figure in args.figures:
         console.print(_table(figure, rates, args, out))
-    if args.json:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(json.dumps(_record(rates, args, out), indent=1) + "\n")
+    write_json(args.json, _record(rates, args, out), indent=1)
     console.print(
         "wall: robot-cycles per second of wall-clock time; CPU: per second of the measuring "
         "process's CPU time (steadier on a shared machine). x Mesa, x batch: ratios to Mesa "

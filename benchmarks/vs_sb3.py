@@ -21,12 +21,13 @@ MADQRL's is built on first use (a torch optimiser's construction imports
 from __future__ import annotations
 
 import argparse
-import json
 import statistics
 import subprocess
 import sys
 from collections.abc import Sequence
 from time import perf_counter
+
+from benchmarks.output import json_target, write_json
 
 W = 11
 LR = 0.01
@@ -151,6 +152,7 @@ def main(argv: Sequence[str] | None = None) -> dict[str, float]:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--json", metavar="FILE")
     args = parser.parse_args(argv)
+    args.json = json_target(parser, args.json)
     try:
         import stable_baselines3  # noqa: F401
     except ImportError:
@@ -189,9 +191,7 @@ def main(argv: Sequence[str] | None = None) -> dict[str, float]:
         f"MADQRL / SB3 = {result['madqrl_over_sb3']:.2f} (target >= {SB3_TARGET:g}); with the nn "
         f"modules and autograd: {result['madqrl_modules_over_sb3']:.2f}"
     )
-    if args.json:
-        with open(args.json, "w") as handle:
-            json.dump(result, handle, indent=2)
+    write_json(args.json, result)
     return result
 
 

@@ -14,7 +14,6 @@ the final metrics). Building the world and the minds is outside, as in ``vs_mesa
 from __future__ import annotations
 
 import argparse
-import json
 from collections.abc import Sequence
 from pathlib import Path
 from time import process_time
@@ -22,6 +21,7 @@ from time import process_time
 from rich.console import Console
 from rich.table import Table
 
+from benchmarks.output import json_target, write_json
 from fungus_world.classic import FungusWorld, WorldConfig
 from fungus_world.hosting import Simulation, mind_seeds
 from smca.minds import build_mind
@@ -69,6 +69,7 @@ def main(argv: Sequence[str] | None = None) -> dict:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--json", type=Path, help="write the parts here")
     args = parser.parse_args(argv)
+    args.json = json_target(parser, args.json)
     if args.worlds < 1 or args.robots < 1:
         parser.error("--worlds and --robots must be at least 1")
     parts = measure(args.size, args.robots, args.worlds, args.mind, args.seed)
@@ -101,9 +102,7 @@ def main(argv: Sequence[str] | None = None) -> dict:
         "robot_cycles_per_cpu_s": total_rc / total_cpu,
     }
     Console().print(f"whole runs: {total_rc / total_cpu:,.0f} robot-cycles per CPU second")
-    if args.json:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(json.dumps(out, indent=1) + "\n")
+    write_json(args.json, out, indent=1)
     return out
 
 
