@@ -35,8 +35,10 @@ robots of the standard ``reactive`` mind under the default rules, run until ever
 is dead, as one :func:`~fungus_world.classic.run_worlds` call against W ``run_minds``
 calls one after the other; each side's clock holds everything a user waits for
 (building the worlds and minds, every cycle, the final metrics). Each side of each round
-runs in a fresh process and the sides take turns; the ratio is the loop's CPU seconds
-over the batch's for the same worlds, median over rounds.
+runs in a fresh process, three sweeps of W worlds of other seeds (``--worlds-sweeps``: a
+sweep is about 0.1 CPU second batched, too short to time on a shared machine), and the
+sides take turns; the ratio is the loop's CPU seconds over the batch's for the same
+worlds, median over rounds.
 
 Seed batch sizes (``sizes``): CPU milliseconds per world-run (one robot's life in its
 world) of the ladder map's runs of all six minds in two of its conditions, on 30 seeds of
@@ -490,17 +492,22 @@ def backend_times(seed_counts: list[int], batches: list[int], repeats: int) -> d
 # --- classic worlds ----------------------------------------------------------------------
 
 
-def worlds_round(side: str, size: int, robots: int, worlds: int, mind: str, seed: int) -> dict:
-    """One side of a round, in this process: ``worlds`` fresh worlds (seeds ``seed * 100
-    + j``) of the ``mind`` as one batch (``"batched"``, what :func:`run_worlds` does) or
-    one ``run_minds`` call after another (``"loop"``). ``cpu_s`` and ``wall_s`` clock the
-    runs as ``benchmarks.vs_mesa`` clocks a whole run (compiling the batch plan, every
-    cycle, telling the minds, the metrics); ``*_building`` add building the worlds and
-    the minds, which batching does not share. Robot-cycles are the sum of the robots'
-    lives (the default rules revive no one). Worlds of other seeds run first, unclocked,
-    both ways (two as one batch, one alone) whichever side this is, as a sweep's worker
-    has run others before: imports and first compiles (numpy loads ``numpy.ma`` on a
-    first ``np.unique``, say) are a process's, not a batch's."""
+def worlds_round(
+    side: str, size: int, robots: int, worlds: int, mind: str, seed: int, repeats: int = 1
+) -> dict:
+    """One side of a round, in this process: ``repeats`` sweeps of ``worlds`` fresh worlds
+    (seeds ``seed * 100 + k * worlds + j`` in sweep ``k``) of the ``mind``, each as one
+    batch (``"batched"``, what :func:`run_worlds` does) or one ``run_minds`` call after
+    another (``"loop"``). ``cpu_s`` and ``wall_s`` clock the sweeps' runs as
+    ``benchmarks.vs_mesa`` clocks a whole run (compiling the batch plan, every cycle,
+    telling the minds, the metrics); ``*_building`` add building the worlds and the
+    minds, which batching does not share. Several sweeps a round make it last long
+    enough to time on a shared machine (one sweep of ten 50x50 worlds is about 0.1 CPU
+    second batched). Robot-cycles are the sum of the robots' lives (the default rules
+    revive no one). Worlds of other seeds run first, unclocked, both ways (two as one
+    batch, one alone) whichever side this is, as a sweep's worker has run others before:
+    imports and first compiles (numpy loads ``numpy.ma`` on a first ``np.unique``, say)
+    are a process's, not a batch's."""
     from fungus_world.classic import FungusWorld, WorldConfig, WorldsSimulation
     from fungus_world.classic.worlds import mind_seeds
     from fungus_world.hosting import run_minds
@@ -515,26 +522,27 @@ def worlds_round(side: str, size: int, robots: int, worlds: int, mind: str, seed
     simulation.run(None)
     simulation.end()
     run_minds(FungusWorld(config, seed=warm[2]), warm_minds[2])
-    seeds = [seed * 100 + j for j in range(worlds)]
-    wall0, cpu0 = perf_counter(), process_time()
-    stack = [FungusWorld(config, seed=s) for s in seeds]
-    minds = [[build_mind(mind, seed=m) for m in mind_seeds(s, config.robots)] for s in seeds]
-    wall1, cpu1 = perf_counter(), process_time()
-    if side == "batched":
-        simulation = WorldsSimulation(stack, minds, record=False)
-        metrics = simulation.run(None)
-        simulation.end()
-    else:
-        metrics = [run_minds(world, own) for world, own in zip(stack, minds, strict=True)]
-    wall2, cpu2 = perf_counter(), process_time()
-    lives = sum(r.life_expectancy for m in metrics for r in m.robots)
-    return {
-        "robot_cycles": lives,
-        "wall_s": wall2 - wall1,
-        "cpu_s": cpu2 - cpu1,
-        "wall_s_building": wall2 - wall0,
-        "cpu_s_building": cpu2 - cpu0,
-    }
+    out = dict.fromkeys(("wall_s", "cpu_s", "wall_s_building", "cpu_s_building"), 0.0)
+    lives = 0
+    for k in range(repeats):
+        seeds = [seed * 100 + k * worlds + j for j in range(worlds)]
+        wall0, cpu0 = perf_counter(), process_time()
+        stack = [FungusWorld(config, seed=s) for s in seeds]
+        minds = [[build_mind(mind, seed=m) for m in mind_seeds(s, config.robots)] for s in seeds]
+        wall1, cpu1 = perf_counter(), process_time()
+        if side == "batched":
+            simulation = WorldsSimulation(stack, minds, record=False)
+            metrics = simulation.run(None)
+            simulation.end()
+        else:
+            metrics = [run_minds(world, own) for world, own in zip(stack, minds, strict=True)]
+        wall2, cpu2 = perf_counter(), process_time()
+        lives += sum(r.life_expectancy for m in metrics for r in m.robots)
+        out["wall_s"] += wall2 - wall1
+        out["cpu_s"] += cpu2 - cpu1
+        out["wall_s_building"] += wall2 - wall0
+        out["cpu_s_building"] += cpu2 - cpu0
+    return {"robot_cycles": lives, **out}
 
 
 def _worlds_in_subprocess(side: str, *numbers: int | str) -> dict:
@@ -546,13 +554,16 @@ def _worlds_in_subprocess(side: str, *numbers: int | str) -> dict:
     return json.loads(done.stdout.strip().splitlines()[-1])
 
 
-def worlds_ratio(size: int, robots: int, worlds: int, mind: str, rounds: int) -> dict:
-    """Batched worlds against the same worlds one at a time, rounds in fresh processes."""
+def worlds_ratio(
+    size: int, robots: int, worlds: int, mind: str, rounds: int, repeats: int = 1
+) -> dict:
+    """Batched worlds against the same worlds one at a time, rounds in fresh processes,
+    ``repeats`` sweeps of ``worlds`` worlds a round."""
     sides: dict[str, list[dict]] = {"batched": [], "loop": []}
     for r in range(rounds):
         order = ("batched", "loop") if r % 2 == 0 else ("loop", "batched")
         for side in order:
-            sides[side].append(_worlds_in_subprocess(side, size, robots, worlds, mind, r))
+            sides[side].append(_worlds_in_subprocess(side, size, robots, worlds, mind, r, repeats))
     for b, lo in zip(sides["batched"], sides["loop"], strict=True):
         if b["robot_cycles"] != lo["robot_cycles"]:
             raise RuntimeError("the batched worlds lived other lives than the worlds alone")
@@ -566,6 +577,7 @@ def worlds_ratio(size: int, robots: int, worlds: int, mind: str, rounds: int) ->
         "worlds": worlds,
         "mind": mind,
         "rounds": rounds,
+        "sweeps_per_round": repeats,
         "batched_robot_cycles_per_cpu_s": statistics.median(
             b["robot_cycles"] / b["cpu_s"] for b in sides["batched"]
         ),
@@ -748,19 +760,23 @@ def main(argv: list[str] | None = None) -> dict:
     )
     parser.add_argument("--size-seeds", type=int, default=30, help="seeds of the sizes part")
     parser.add_argument("--size-train", type=int, default=2, help="training lives per run there")
-    parser.add_argument("--one-worlds", nargs=6, metavar="ARG", help=argparse.SUPPRESS)
+    parser.add_argument(
+        "--worlds-sweeps", type=int, default=3, help="sweeps of --worlds worlds a round"
+    )
+    parser.add_argument("--one-worlds", nargs=7, metavar="ARG", help=argparse.SUPPRESS)
     parser.add_argument("--one-size", nargs=3, type=int, metavar="ARG", help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     if args.one_size:  # a child process: one seed batch size, as JSON on stdout
         print(json.dumps(batch_size_round(*args.one_size)))
         return {}
     if args.one_worlds:  # a child process: one side of one round, as JSON on stdout
-        side, size, robots, worlds, mind, seed = args.one_worlds
-        print(json.dumps(worlds_round(side, int(size), int(robots), int(worlds), mind, int(seed))))
+        side, size, robots, worlds, mind, seed, sweeps = args.one_worlds
+        numbers = int(size), int(robots), int(worlds), mind, int(seed), int(sweeps)
+        print(json.dumps(worlds_round(side, *numbers)))
         return {}
     args.json = json_target(parser, args.json)
-    if min(args.seeds, args.slots, args.rounds, args.worlds) < 1:
-        parser.error("--seeds, --slots, --rounds and --worlds must be at least 1")
+    if min(args.seeds, args.slots, args.rounds, args.worlds, args.worlds_sweeps) < 1:
+        parser.error("--seeds, --slots, --rounds, --worlds and --worlds-sweeps must be at least 1")
     parts = set(args.parts) - ({"backends"} if args.no_backends else set())
     if args.device != "cpu":
         from smca.learning.stacked.device import resolve_device
@@ -774,7 +790,9 @@ def main(argv: list[str] | None = None) -> dict:
         result.update(_learners(args, parts))
     if "worlds" in parts:
         load = os.getloadavg()
-        worlds = worlds_ratio(50, 100, args.worlds, args.worlds_mind, args.rounds)
+        worlds = worlds_ratio(
+            50, 100, args.worlds, args.worlds_mind, args.rounds, args.worlds_sweeps
+        )
         worlds["load_before"], worlds["load_after"] = load, os.getloadavg()
         result["classic_worlds"] = worlds
         result["classic_worlds_speedup"] = worlds["speedup_cpu_median"]
@@ -789,7 +807,7 @@ def main(argv: list[str] | None = None) -> dict:
     if args.ladder_map:
         result["ladder_map"] = ladder_map_wall(args.seeds, args.seed_batch, 2)
         print(f"ladder map: {result['ladder_map']['wall_s']:.0f} s wall", flush=True)
-    write_json(args.json, result)
+    write_json(args.json, result, indent=1)
     return result
 
 

@@ -49,18 +49,23 @@ def test_worlds_batched_and_alone_live_the_same_lives():
     alone = seed_batch.worlds_round("loop", 20, 6, 3, "reactive", 0)
     assert batched["robot_cycles"] == alone["robot_cycles"] > 0
     assert all(batched[k] > 0 for k in ("cpu_s", "wall_s", "cpu_s_building"))
+    two = seed_batch.worlds_round("batched", 20, 6, 3, "reactive", 0, repeats=2)
+    two_alone = seed_batch.worlds_round("loop", 20, 6, 3, "reactive", 0, repeats=2)
+    assert two["robot_cycles"] == two_alone["robot_cycles"] > batched["robot_cycles"]
 
 
 def test_the_worlds_ratio_joins_the_parts_already_written(tmp_path):
     out = tmp_path / "seed_batch.json"
     out.write_text(json.dumps({"learners": {"kept": 1}}))
     result = seed_batch.main(
-        ["--parts", "worlds", "--rounds", "1", "--worlds", "2"] + ["--json", str(out)]
+        ["--parts", "worlds", "--rounds", "1", "--worlds", "2", "--worlds-sweeps", "2"]
+        + ["--json", str(out)]
     )
     written = json.loads(out.read_text())
     assert written["learners"] == {"kept": 1}
     assert written["classic_worlds_speedup"] == result["classic_worlds"]["speedup_cpu_median"] > 0
     assert written["classic_worlds"]["worlds"] == 2
+    assert written["classic_worlds"]["sweeps_per_round"] == 2
 
 
 def test_seed_batch_sizes_give_the_same_ladder_map_results():
