@@ -23,10 +23,10 @@ def json_target(parser: argparse.ArgumentParser, path: str | Path | None) -> Pat
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         return check_output_path(path, "benchmark figures")
+    except OutputError as error:  # an OSError too: its message names the path already
+        parser.error(f"--json {error}")
     except OSError as error:
         parser.error(f"--json {path}: {error.strerror or error}")
-    except OutputError as error:
-        parser.error(f"--json {error}")
     return None  # pragma: no cover - parser.error exits
 
 

@@ -6,7 +6,7 @@ import json
 import pytest
 
 
-def test_benchmark_figures_go_only_where_they_can_be_written_whole(tmp_path):
+def test_benchmark_figures_go_only_where_they_can_be_written_whole(tmp_path, capsys):
     from benchmarks.output import earlier_figures, json_target, write_json
 
     parser = argparse.ArgumentParser()
@@ -17,6 +17,8 @@ def test_benchmark_figures_go_only_where_they_can_be_written_whole(tmp_path):
     with pytest.raises(SystemExit) as refused:
         json_target(parser, link)
     assert refused.value.code == 2
+    message = capsys.readouterr().err.strip().splitlines()[-1]
+    assert message.count(str(link)) == 1 and "symbolic link" in message
     target = json_target(parser, tmp_path / "new" / "figures.json")
     assert target is not None and target.parent.is_dir() and not target.exists()
     write_json(target, {"ratio": 3.0})
