@@ -507,7 +507,8 @@ def worlds_round(
     revive no one). Worlds of other seeds run first, unclocked, both ways (two as one
     batch, one alone) whichever side this is, as a sweep's worker has run others before:
     imports and first compiles (numpy loads ``numpy.ma`` on a first ``np.unique``, say)
-    are a process's, not a batch's."""
+    are a process's, not a batch's. A sweep's minds and worlds are freed after its
+    clocks, on both sides (freeing a thousand minds takes 7-10 ms)."""
     from fungus_world.classic import FungusWorld, WorldConfig, WorldsSimulation
     from fungus_world.classic.worlds import mind_seeds
     from fungus_world.hosting import run_minds
@@ -522,6 +523,7 @@ def worlds_round(
     simulation.run(None)
     simulation.end()
     run_minds(FungusWorld(config, seed=warm[2]), warm_minds[2])
+    del simulation, warm_minds
     out = dict.fromkeys(("wall_s", "cpu_s", "wall_s_building", "cpu_s_building"), 0.0)
     lives = 0
     for k in range(repeats):
@@ -530,10 +532,11 @@ def worlds_round(
         stack = [FungusWorld(config, seed=s) for s in seeds]
         minds = [[build_mind(mind, seed=m) for m in mind_seeds(s, config.robots)] for s in seeds]
         wall1, cpu1 = perf_counter(), process_time()
-        if side == "batched":
+        if side == "batched":  # as run_worlds: its simulation goes, the minds stay
             simulation = WorldsSimulation(stack, minds, record=False)
             metrics = simulation.run(None)
             simulation.end()
+            del simulation
         else:
             metrics = [run_minds(world, own) for world, own in zip(stack, minds, strict=True)]
         wall2, cpu2 = perf_counter(), process_time()
@@ -542,6 +545,9 @@ def worlds_round(
         out["cpu_s"] += cpu2 - cpu1
         out["wall_s_building"] += wall2 - wall0
         out["cpu_s_building"] += cpu2 - cpu0
+        # Freed here, after both clocks, on both sides: else the batched side's next run
+        # (its old simulation held them) and the loop's next building would free them.
+        del stack, minds, metrics
     return {"robot_cycles": lives, **out}
 
 
