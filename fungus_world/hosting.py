@@ -26,6 +26,7 @@ from fungus_world.classic.world import FungusWorld, StepResult
 from fungus_world.classic.worlds import AUTO_BATCH_MIN, batch_plan, cycle_record, mind_seeds
 from fungus_world.robot_records import RobotRecords, RobotReporter
 from smca.batch import BatchMinds, PerceptBatch
+from smca.collector import collector_paused
 from smca.core import Action, AgentError, Mind
 
 if TYPE_CHECKING:
@@ -126,7 +127,8 @@ class Simulation:
         if world.done:
             raise RuntimeError("the run is over (all robots dead or max_cycles reached)")
         try:
-            result, costs = self._decide_and_step()
+            with collector_paused():  # see smca.collector: a cycle frees what it makes
+                result, costs = self._decide_and_step()
         except AgentError as error:
             error.partial_metrics = world.metrics
             raise

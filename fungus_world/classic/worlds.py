@@ -24,6 +24,7 @@ from fungus_world.classic.metrics import WorldMetrics
 from fungus_world.classic.stack import StackStep, WorldStack
 from fungus_world.classic.world import FungusWorld, StepResult
 from smca.batch import BatchMinds
+from smca.collector import collector_paused
 from smca.core import AgentError, Mind
 
 AUTO_BATCH_MIN = 4
@@ -148,7 +149,8 @@ class WorldsSimulation:
         if stack.done:
             raise RuntimeError("the run is over in every world")
         try:
-            step, costs = self._decide_and_step()
+            with collector_paused():  # see smca.collector: a cycle frees what it makes
+                step, costs = self._decide_and_step()
         except AgentError as error:
             error.partial_metrics = stack.metrics
             raise

@@ -12,8 +12,9 @@ from smca.batch.contract import BatchKernel, Slot
 from smca.batch.members import Members
 from smca.batch.percepts import PerceptBatch
 from smca.batch.plan import compile_plan
-from smca.batch.rows import RowAsker, collector_paused
+from smca.batch.rows import RowAsker
 from smca.batch.state import BatchState
+from smca.collector import collector_paused
 from smca.core.action import Action
 from smca.core.mind import Mind
 

@@ -15,7 +15,8 @@ are at hand: at a thousand robots a pass over them costs more in memory traffic 
 in work. The usual answer, an abstention that changed nothing the twins read, costs no
 more; any other is taken robot by robot after the loop, in robot order, and where an
 agent raises, the robots before it are settled first, as deciding one by one settles
-them. The decision holds Python's cyclic collector off (:func:`collector_paused`).
+them. The decision holds Python's cyclic collector off
+(:func:`smca.collector.collector_paused`).
 A state's per-cycle containers are cleared in place, as :meth:`MindState.begin_cycle`
 clears them; where the loop left them holding just the robot's notes and the descent's
 flags as beginning sets them (its agent abstained and wrote nothing) and the next
@@ -38,10 +39,8 @@ and the cycle in ``state.cycle``, as deciding alone leaves them; ``state.last_tr
 
 from __future__ import annotations
 
-import gc
 from collections import deque
-from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
-from contextlib import contextmanager
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from itertools import compress, repeat
 from operator import attrgetter, eq, is_, is_not, itemgetter, methodcaller, ne
 from typing import Any
@@ -776,24 +775,6 @@ class RowAsker:
         if not all(map(is_, map(_last_trace_of, states), repeat(NO_TRACE))):
             _each(setattr, states, repeat("last_trace"), repeat(NO_TRACE))
         return actions
-
-
-@contextmanager
-def collector_paused() -> Iterator[None]:
-    """Python's cyclic garbage collector held off for one decision that asks agents
-    robot by robot (and back on after it, if it was on). Such a decision makes a few
-    objects per robot (a percept view, the states' new per-cycle fields) and frees as
-    many, last cycle's, when it ends: the collector would otherwise run during it, about
-    once a cycle, and walk every object made so far, all of them alive. What it would
-    find is found at its next run after the decision."""
-    if not gc.isenabled():
-        yield
-        return
-    gc.disable()
-    try:
-        yield
-    finally:
-        gc.enable()
 
 
 def _first(
