@@ -18,7 +18,8 @@ from contextlib import contextmanager
 @contextmanager
 def collector_paused() -> Iterator[None]:
     """The collector off for the ``with`` block, and back on after it if it was on (a
-    block inside another, or a caller who turned it off, changes nothing)."""
+    block inside another, or a caller who turned it off, changes nothing). The switch is
+    the process's: another thread's garbage also waits for the block's end."""
     if not gc.isenabled():
         yield
         return
