@@ -53,24 +53,29 @@ def collector_on():
         gc.disable()
 
 
-@pytest.mark.parametrize("batch", [True, False])
-def test_a_cycle_runs_with_the_collector_off_and_gives_it_back(batch):
-    seen: list[bool] = []
-    simulation = Simulation(
+def one_world(seen: list[bool], batch: bool) -> Simulation:
+    return Simulation(
         FungusWorld(CONFIG, seed=1), probed(seen, CONFIG.robots, 1), batch=batch, record=False
     )
-    for _ in range(3):
-        simulation.step()
-        assert gc.isenabled()
-    assert seen and not any(seen)
 
 
-def test_a_stack_of_worlds_runs_its_cycles_with_the_collector_off():
-    seen: list[bool] = []
+def two_worlds(seen: list[bool]) -> WorldsSimulation:
     minds = [probed(seen, CONFIG.robots, seed) for seed in (2, 3)]
-    simulation = WorldsSimulation(
-        [FungusWorld(CONFIG, seed=s) for s in (2, 3)], minds, batch=True, record=False
-    )
+    worlds = [FungusWorld(CONFIG, seed=s) for s in (2, 3)]
+    return WorldsSimulation(worlds, minds, batch=True, record=False)
+
+
+HOSTS = {
+    "one world in batch": lambda seen: one_world(seen, batch=True),
+    "one world robot by robot": lambda seen: one_world(seen, batch=False),
+    "a stack of worlds": two_worlds,
+}
+
+
+@pytest.mark.parametrize("host", list(HOSTS))
+def test_a_cycle_runs_with_the_collector_off_and_gives_it_back(host):
+    seen: list[bool] = []
+    simulation = HOSTS[host](seen)
     for _ in range(3):
         simulation.step()
         assert gc.isenabled()
