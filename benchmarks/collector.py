@@ -42,13 +42,14 @@ PER_ROBOT_CYCLES = 15
 
 
 def clocked(case: str, side: str, torch_loaded: bool, count: int) -> float:
-    """CPU seconds of ``count`` sweeps (``worlds``, after one unclocked) or of
+    """CPU seconds of ``count`` sweeps (``worlds``: the batched side of
+    :func:`benchmarks.seed_batch.worlds_round`, after its unclocked worlds) or of
     :data:`PER_ROBOT_CYCLES` cycles (``per-robot``), in this process."""
     if torch_loaded:
         import torch  # noqa: F401  (its objects are what the collector walks)
     import fungus_world.classic.worlds as worlds_module
     import fungus_world.hosting as hosting
-    from fungus_world.classic import FungusWorld, WorldConfig, WorldsSimulation
+    from fungus_world.classic import FungusWorld, WorldConfig
     from fungus_world.classic.worlds import mind_seeds
     from smca.minds import build_mind
 
@@ -67,22 +68,10 @@ def clocked(case: str, side: str, torch_loaded: bool, count: int) -> float:
         for _ in range(PER_ROBOT_CYCLES):
             simulation.step()
         return process_time() - begin
+    from benchmarks.seed_batch import worlds_round  # its batched side: the same sweeps
+
     worlds, side_cells, robots = WORLDS
-    config = WorldConfig.scaled(side_cells, robots)
-    spent = 0.0
-    for k in range(count + 1):
-        seeds = [9000 + worlds * k + j for j in range(worlds)]
-        stack = [FungusWorld(config, seed=s) for s in seeds]
-        minds = [[build_mind("reactive", seed=m) for m in mind_seeds(s, robots)] for s in seeds]
-        begin = process_time()
-        simulation = WorldsSimulation(stack, minds, record=False)
-        simulation.run(None)
-        simulation.end()
-        del simulation
-        if k:
-            spent += process_time() - begin
-        del stack, minds
-    return spent
+    return worlds_round("batched", side_cells, robots, worlds, "reactive", 90, count)["cpu_s"]
 
 
 def _in_subprocess(case: str, side: str, torch_loaded: bool, count: int) -> float:
