@@ -4,8 +4,9 @@ in a process that has imported torch and in one that has not.
 Two cases. ``worlds``: a sweep of ten fresh 50x50 worlds of 100 standard reactive robots
 run as one :class:`~fungus_world.classic.WorldsSimulation` until the last robot dies, as
 the batched side of :func:`benchmarks.seed_batch.worlds_round` runs it (worlds of other
-seeds first, unclocked; the worlds and minds built outside the clock, freed after it). ``per-robot``: one 200x200
-world of 1000 reactive robots decided robot by robot (``batch=False``), 15 cycles after 2.
+seeds first, unclocked; the worlds and minds built outside the clock, freed after it).
+``per-robot``: one 200x200 world of 1000 reactive robots decided robot by robot
+(``batch=False``), 15 cycles after 2.
 The hosts hold the collector off for each cycle (``paused``); the baseline is the same
 run with that pause taken out of both hosts (``unpaused``; a decision that asks agents
 robot by robot inside a batch still holds it off itself). Each side of each round runs in
