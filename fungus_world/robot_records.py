@@ -11,17 +11,30 @@ gives a ``DataFrame`` indexed by ``(cycle, robot)`` where pandas is installed.
 from __future__ import annotations
 
 from collections.abc import Callable, Iterator, Mapping, Sequence
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
 if TYPE_CHECKING:
     import pandas
 
-    from fungus_world.classic.world import StepResult
-    from fungus_world.hosting import Simulation
+    from fungus_world.classic.world import FungusWorld, StepResult
+    from smca.core.mind import Mind
 
-RobotReporter = Callable[["Simulation", int], Any]
+
+class Simulation(Protocol):
+    """What the records read of the simulation they keep (a
+    :class:`~fungus_world.hosting.Simulation`): its world and its minds. Declared here,
+    so that the records need nothing of the host that holds them."""
+
+    @property
+    def world(self) -> FungusWorld: ...
+
+    @property
+    def minds(self) -> Sequence[Mind]: ...
+
+
+RobotReporter = Callable[[Simulation, int], Any]
 
 
 def _array(read: Callable[[Any], np.ndarray], kind: Callable[[Any], Any]):

@@ -1,8 +1,64 @@
-"""Make the repository importable when pytest runs without an installed package."""
+"""Make the repository importable when pytest runs without an installed package; the
+import graph that the structure tests read."""
 
+from __future__ import annotations
+
+import ast
 import sys
+from collections.abc import Callable
 from pathlib import Path
 
-ROOT = str(Path(__file__).resolve().parents[1])
-if ROOT not in sys.path:
-    sys.path.insert(0, ROOT)
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+
+def module_name(path: Path, root: Path = ROOT) -> str:
+    parts = path.relative_to(root).with_suffix("").parts
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def package_imports(package: str, root: Path = ROOT):
+    """Module -> the modules of ``package`` (a folder of ``root``) it imports (anywhere in
+    the file, type checking and deferred imports too), as a ``networkx.DiGraph``."""
+    import networkx as nx
+
+    graph = nx.DiGraph()
+    modules = {module_name(path, root): path for path in (root / package).rglob("*.py")}
+    for name, path in modules.items():
+        graph.add_node(name)
+        for node in ast.walk(ast.parse(path.read_text())):
+            targets = []
+            if isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+                targets = [node.module, *(f"{node.module}.{a.name}" for a in node.names)]
+            elif isinstance(node, ast.Import):
+                targets = [a.name for a in node.names]
+            for target in targets:
+                if target in modules and target != name and not name.startswith(target + "."):
+                    graph.add_edge(name, target)
+    return graph
+
+
+def import_circles(package: str, root: Path = ROOT) -> list[list[str]]:
+    """The loops of imports among ``package``'s modules, each as its sorted modules, its
+    packages' faces left out (a face only hands names on)."""
+    import networkx as nx
+
+    graph = package_imports(package, root)
+    faces = {n for n in graph if (root / n.replace(".", "/") / "__init__.py").exists()}
+    loops = nx.simple_cycles(graph.subgraph(n for n in graph if n not in faces))
+    return sorted(sorted(loop) for loop in loops)
+
+
+@pytest.fixture
+def imports_of() -> Callable[..., object]:
+    """:func:`package_imports`, for the structure tests."""
+    return package_imports
+
+
+@pytest.fixture
+def circles_of() -> Callable[..., list[list[str]]]:
+    """:func:`import_circles`, for the structure tests."""
+    return import_circles

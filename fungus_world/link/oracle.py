@@ -14,7 +14,7 @@ bounds what the learners could win (the headroom over full power).
 from __future__ import annotations
 
 import copy
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
@@ -29,13 +29,48 @@ from fungus_world.radio_oracle import (
 )
 
 if TYPE_CHECKING:
-    from fungus_world.link.scenario import LinkScenario, LinkSlotState
+    from fungus_world.link.config import LinkConfig
+    from fungus_world.link.slot_state import LinkSlotState
+    from fungus_world.radio import RadioChannel
+
+
+class LinkWorld(Protocol):
+    """What the oracle reads of the scenario it plays in (a
+    :class:`~fungus_world.link.scenario.LinkScenario`): declared here, so that the oracle
+    needs nothing of the scenario's module, which makes it."""
+
+    config: LinkConfig
+    channel: RadioChannel
+
+    @property
+    def move_steps(self) -> np.ndarray: ...
+
+    @property
+    def energy_per_move_j(self) -> float: ...
+
+    @property
+    def traffic(self) -> np.random.Generator: ...
+
+    def move_allowed(self, targets: np.ndarray, home: np.ndarray) -> np.ndarray: ...
+
+    def slot_energy_j(self, level: int | np.ndarray) -> np.ndarray: ...
+
+    def slot_measurement(
+        self,
+        channel: RadioChannel,
+        traffic: np.random.Generator,
+        a: np.ndarray,
+        b: np.ndarray,
+        interferers: np.ndarray,
+        level: int,
+        interferer_levels: np.ndarray | None = None,
+    ): ...
 
 
 class LinkOracle:
-    """The oracle's two decisions for one :class:`LinkScenario`."""
+    """The oracle's two decisions for one scenario (a :class:`LinkWorld`)."""
 
-    def __init__(self, scenario: LinkScenario) -> None:
+    def __init__(self, scenario: LinkWorld) -> None:
         self.scenario = scenario
         cfg = scenario.config
         low = 0 if cfg.silent_level else 1
@@ -48,12 +83,12 @@ class LinkOracle:
         s, cfg = self.scenario, self.scenario.config
         spots, paths = reachable_spots(
             state.b,
-            s._steps,
+            s.move_steps,
             lambda targets: s.move_allowed(targets, state.home),
             cfg.oracle_max_moves,
         )
         plan = best_reposition(
-            spots, paths, lambda xy: self._mean_slot(state.a, xy), cfg.slots, s._move_energy
+            spots, paths, lambda xy: self._mean_slot(state.a, xy), cfg.slots, s.energy_per_move_j
         )
         self.plan = list(plan.moves)
 
@@ -87,7 +122,7 @@ class LinkOracle:
         s, cfg = self.scenario, self.scenario.config
         look = s.slot_measurement(
             rehearsal(s.channel),
-            copy.deepcopy(s._traffic),
+            copy.deepcopy(s.traffic),
             state.a,
             state.b,
             state.interferers,

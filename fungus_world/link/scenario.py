@@ -51,7 +51,6 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass
 from types import MappingProxyType
 from typing import Literal
 
@@ -59,6 +58,7 @@ import numpy as np
 
 from fungus_world.link.config import LinkConfig
 from fungus_world.link.result import SLOT_ARRAYS, LinkResult, window_summary
+from fungus_world.link.slot_state import LinkSlotState
 from fungus_world.radio import RadioChannel, move_energy_j, transmit_energy_j
 from fungus_world.radio.report import HEADLINE_KEYS, headline_first
 from fungus_world.radio_learning import ARMS as RADIO_ARMS
@@ -90,29 +90,6 @@ def arm_policy(arm: str) -> tuple[str, str]:
     if arm in ("random", "full-power", "oracle"):
         return "madqrl", arm
     raise ValueError(f"unknown arm {arm!r}; use one of {', '.join(ARMS)}")
-
-
-@dataclass
-class LinkSlotState:
-    """Where an iteration stands: the robots' positions, B's home (its roam disc's
-    centre) and the last slot's reading (what the feedback channel reports)."""
-
-    a: np.ndarray
-    b: np.ndarray
-    home: np.ndarray
-    interferers: np.ndarray
-    rssi: float
-    sinr: float
-    delivered: bool = False
-    delivered_rate_mbps: float = 0.0
-    level: int = 0
-    moved: bool = False
-    slot: int = 0
-
-    @property
-    def observation(self) -> np.ndarray:
-        """t(l) = [RSSI(l-1), SINR(l-1)]."""
-        return np.array([self.rssi, self.sinr])
 
 
 class LinkScenario:
@@ -429,6 +406,22 @@ class LinkScenario:
             for agent in learning_agents(mind):
                 agent.conclude(percept, mind.state)
             mind.end(died=False)
+
+    @property
+    def move_steps(self) -> np.ndarray:
+        """(moves + 1, 2): B's displacement in metres for each move code (0: stay)."""
+        return self._steps
+
+    @property
+    def energy_per_move_j(self) -> float:
+        """The motion energy of one of B's steps."""
+        return self._move_energy
+
+    @property
+    def traffic(self) -> np.random.Generator:
+        """The generator of the interferers' traffic (activity and levels), which the
+        slots draw from in turn: an oracle rehearses a slot on a copy of it."""
+        return self._traffic
 
     def slot_energy_j(self, level: int | np.ndarray) -> np.ndarray:
         """A's energy for a slot at ``level``: radiated power / eta_PA and, while it

@@ -87,7 +87,7 @@ class LinkSeeds:
             _check_radio_mind(scenario.mind_b)
         self.channel = SeedChannel(
             [s.channel for s in self.scenarios],
-            [s._traffic for s in self.scenarios],
+            [s.traffic for s in self.scenarios],
             interferers=cfg.interferers,
             activity=cfg.interferer_activity,
             power_levels=cfg.power_levels,
@@ -107,9 +107,9 @@ class LinkSeeds:
             stack_learners([s.interferer_learners[j] for s in self.scenarios])
             for j in range(len(first.interferer_learners))
         ]
-        self._steps = first._steps
+        self._steps = first.move_steps
         self._slot_energy = np.asarray(first._slot_energy)
-        self._move_energy = first._move_energy
+        self._move_energy = first.energy_per_move_j
         self._records: list[dict[str, np.ndarray]] = []
         self._jamming: list[np.ndarray] = []
         self._memory: list[np.ndarray] = []

@@ -15,31 +15,8 @@ import pytest
 SMCA = Path(__file__).resolve().parents[2] / "smca"
 
 
-def module_name(path: Path) -> str:
-    parts = path.relative_to(SMCA.parent).with_suffix("").parts
-    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
-
-
-def imports() -> nx.DiGraph:
-    """Module -> the smca modules it imports (anywhere in the file, type-checking too)."""
-    graph = nx.DiGraph()
-    modules = {module_name(path): path for path in SMCA.rglob("*.py")}
-    for name, path in modules.items():
-        graph.add_node(name)
-        for node in ast.walk(ast.parse(path.read_text())):
-            targets = []
-            if isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
-                targets = [node.module, *(f"{node.module}.{a.name}" for a in node.names)]
-            elif isinstance(node, ast.Import):
-                targets = [a.name for a in node.names]
-            for target in targets:
-                if target in modules and target != name and not name.startswith(target + "."):
-                    graph.add_edge(name, target)
-    return graph
-
-
-def test_the_reference_cycle_imports_nothing_of_the_batch_engine():
-    graph = imports()
+def test_the_reference_cycle_imports_nothing_of_the_batch_engine(imports_of):
+    graph = imports_of("smca")
     core = [n for n in graph if n.startswith("smca.core")]
     reached = set().union(*(nx.descendants(graph, n) for n in core))
     assert not {n for n in reached if n.startswith("smca.batch")}
@@ -58,11 +35,8 @@ def test_the_architecture_imports_no_world_and_no_experiment():
                 )
 
 
-def test_no_two_modules_import_each_other():
-    graph = imports()
-    faces = {n for n in graph if (SMCA.parent / n.replace(".", "/") / "__init__.py").exists()}
-    modules = graph.subgraph(n for n in graph if n not in faces)  # a face only hands names on
-    assert list(nx.simple_cycles(modules)) == []
+def test_no_two_modules_import_each_other(circles_of):
+    assert circles_of("smca") == []
 
 
 @pytest.mark.parametrize(
