@@ -33,12 +33,14 @@ and batched linear layers, autograd) and ``vmap`` (``torch.func.vmap`` of
 Classic worlds (``classic_worlds_speedup``): W = 10 fresh worlds of 50x50 with 100
 robots of the standard ``reactive`` mind under the default rules, run until every robot
 is dead, as one :func:`~fungus_world.classic.run_worlds` call against W ``run_minds``
-calls one after the other; each side's clock holds everything a user waits for
-(building the worlds and minds, every cycle, the final metrics). Each side of each round
-runs in a fresh process, three sweeps of W worlds of other seeds (``--worlds-sweeps``: a
-sweep is about 0.1 CPU second batched, too short to time on a shared machine), and the
-sides take turns; the ratio is the loop's CPU seconds over the batch's for the same
-worlds, median over rounds.
+calls one after the other; each side's clock holds the runs as ``benchmarks.vs_mesa``
+clocks a whole run (compiling the batch plan, every cycle, telling the minds, the final
+metrics), the worlds and minds built before it (``speedup_cpu_with_building_*`` adds
+building them, which batching does not share). Each side of each round runs in a fresh
+process, three sweeps of W worlds of other seeds (``--worlds-sweeps``: a sweep is about
+0.1 CPU second batched, too short to time on a shared machine), and the sides take
+turns; the ratio is the loop's CPU seconds over the batch's for the same worlds, median
+over rounds.
 
 Seed batch sizes (``sizes``): CPU milliseconds per world-run (one robot's life in its
 world) of the ladder map's runs of all six minds in two of its conditions, on 30 seeds of
