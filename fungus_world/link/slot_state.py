@@ -1,5 +1,6 @@
-"""Where an iteration of the link stands, slot by slot: what the scenario, its oracle and
-its seed batch pass between their steps."""
+"""Where an iteration of the link stands, slot by slot: what the scenario hands its
+steps and its oracle, in a module of its own so that the oracle needs nothing of the
+scenario's."""
 
 from __future__ import annotations
 
