@@ -30,10 +30,10 @@ from smca_experiments.ladder import (
     ladder_specs,
 )
 from smca_experiments.ladder import paired_comparisons as pair_minds
+from smca_experiments.ladder_map_figure import heat_map
 from smca_experiments.ladder_map_report import (
     UPPER_LAYERS,
     condition_label,
-    heat_map,
     markdown_report,
     wins,
 )

@@ -33,12 +33,12 @@ def heat_map(path: Path, summary: Mapping[str, Any]) -> Path:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     import numpy as np
-    from smca_experiments.ladder_map_report import UPPER_LAYERS, _below, condition_label
+    from smca_experiments.ladder_map_report import UPPER_LAYERS, condition_label, layer_below
 
     conditions = summary["conditions"]
     quick = bool(summary.get("quick"))
     own = summary.get("own_minds") or {}
-    rows = [f"{layer} - {_below(layer)}" for layer in UPPER_LAYERS]
+    rows = [f"{layer} - {layer_below(layer)}" for layer in UPPER_LAYERS]
     rows += [f"{label} - {about['against']}" for label, about in own.items()]
     columns = [condition_label(c) for c in conditions]
     width = max(7.0, 2.6 + 0.95 * len(columns))

@@ -9,7 +9,6 @@ caption names n, the interval (paired Student-t) and the correction. Minds of on
 from __future__ import annotations
 
 from collections.abc import Mapping
-from pathlib import Path
 from typing import Any
 
 from smca_experiments.formatting import (
@@ -126,7 +125,7 @@ def markdown_report(summary: Mapping[str, Any]) -> str:
         if quick:
             where = "not said (a quick map makes no claim)"
         lines.append(
-            f"- {layer} beats {_below(layer)} (Holm's p < 0.05 over the map's family, either "
+            f"- {layer} beats {layer_below(layer)} (Holm's p < 0.05 over the map's family, either "
             f"metric, primary conditions): {where}"
         )
     lines += ["", "## Flags", ""]
@@ -216,7 +215,8 @@ def _lives(count: int) -> str:
     return f"{count} training {'life' if count == 1 else 'lives'}"
 
 
-def _below(layer: str) -> str:
+def layer_below(layer: str) -> str:
+    """The standard mind one layer below ``layer``'s, which the map pairs it with."""
     from smca.minds import LADDER
 
     return LADDER[LADDER.index(layer) - 1]
@@ -224,10 +224,3 @@ def _below(layer: str) -> str:
 
 def _interval(value: Mapping[str, float]) -> str:
     return estimate(value)
-
-
-def heat_map(path: Path, summary: Mapping[str, Any]) -> Path:
-    """The map's figure, one heat map per metric (:mod:`smca_experiments.ladder_map_figure`)."""
-    from smca_experiments.ladder_map_figure import heat_map as draw
-
-    return draw(path, summary)

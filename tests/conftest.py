@@ -15,18 +15,21 @@ if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
 
-def module_name(path: Path, root: Path = ROOT) -> str:
+def module_name(path: Path, root: Path = ROOT, imported_as: str | None = None) -> str:
     parts = path.relative_to(root).with_suffix("").parts
+    if imported_as is not None:
+        parts = (imported_as, *parts[1:])
     return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
 
 
-def package_imports(package: str, root: Path = ROOT):
-    """Module -> the modules of ``package`` (a folder of ``root``) it imports (anywhere in
-    the file, type checking and deferred imports too), as a ``networkx.DiGraph``."""
+def package_imports(package: str, root: Path = ROOT, imported_as: str | None = None):
+    """Module -> the modules of ``package`` (a folder of ``root``, imported under its own
+    name or ``imported_as``) it imports (anywhere in the file, type checking and deferred
+    imports too), as a ``networkx.DiGraph``."""
     import networkx as nx
 
     graph = nx.DiGraph()
-    modules = {module_name(path, root): path for path in (root / package).rglob("*.py")}
+    modules = _paths(package, root, imported_as)
     for name, path in modules.items():
         graph.add_node(name)
         for node in ast.walk(ast.parse(path.read_text())):
@@ -41,15 +44,25 @@ def package_imports(package: str, root: Path = ROOT):
     return graph
 
 
-def import_circles(package: str, root: Path = ROOT) -> list[list[str]]:
+def import_circles(
+    package: str, root: Path = ROOT, imported_as: str | None = None
+) -> list[list[str]]:
     """The loops of imports among ``package``'s modules, each as its sorted modules, its
     packages' faces left out (a face only hands names on)."""
     import networkx as nx
 
-    graph = package_imports(package, root)
-    faces = {n for n in graph if (root / n.replace(".", "/") / "__init__.py").exists()}
+    graph = package_imports(package, root, imported_as)
+    faces = {
+        name
+        for name, path in _paths(package, root, imported_as).items()
+        if path.name == "__init__.py"
+    }
     loops = nx.simple_cycles(graph.subgraph(n for n in graph if n not in faces))
     return sorted(sorted(loop) for loop in loops)
+
+
+def _paths(package: str, root: Path, imported_as: str | None) -> dict[str, Path]:
+    return {module_name(p, root, imported_as): p for p in (root / package).rglob("*.py")}
 
 
 @pytest.fixture
