@@ -418,6 +418,12 @@ class LinkScenario:
         return self._move_energy
 
     @property
+    def idle_energy_per_slot_j(self) -> float:
+        """Both robots' idle energy over one slot, which the summary's whole-robot energy
+        and ``energy_efficiency`` count."""
+        return self._idle_energy_per_slot
+
+    @property
     def traffic(self) -> np.random.Generator:
         """The generator of the interferers' traffic (activity and levels), which the
         slots draw from in turn: an oracle rehearses a slot on a copy of it."""

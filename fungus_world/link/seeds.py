@@ -108,7 +108,7 @@ class LinkSeeds:
             for j in range(len(first.interferer_learners))
         ]
         self._steps = first.move_steps
-        self._slot_energy = np.asarray(first._slot_energy)
+        self._slot_energy = first.slot_energy_j(np.arange(cfg.power_levels + 1))
         self._move_energy = first.energy_per_move_j
         self._records: list[dict[str, np.ndarray]] = []
         self._jamming: list[np.ndarray] = []
@@ -330,7 +330,7 @@ class LinkSeeds:
                     memory_bytes_a=memory[:, 0],
                     memory_bytes_b=memory[:, 1],
                     wall_time_s=self._wall / self.n,
-                    idle_energy_per_slot_j=scenario._idle_energy_per_slot,
+                    idle_energy_per_slot_j=scenario.idle_energy_per_slot_j,
                     interferer_levels=jamming,
                     **arrays,
                 )
