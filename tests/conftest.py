@@ -25,13 +25,14 @@ def module_name(path: Path, root: Path = ROOT, imported_as: str | None = None) -
 def package_imports(package: str, root: Path = ROOT, imported_as: str | None = None):
     """Module -> the modules of ``package`` (a folder of ``root``, imported under its own
     name or ``imported_as``) it imports (anywhere in the file, type checking and deferred
-    imports too), as a ``networkx.DiGraph``."""
+    imports too), as a ``networkx.DiGraph`` whose nodes keep their file (``path``)."""
     import networkx as nx
 
     graph = nx.DiGraph()
-    modules = _paths(package, root, imported_as)
+    files = (root / package).rglob("*.py")
+    modules = {module_name(path, root, imported_as): path for path in files}
     for name, path in modules.items():
-        graph.add_node(name)
+        graph.add_node(name, path=path)
         for node in ast.walk(ast.parse(path.read_text())):
             targets = []
             if isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
@@ -52,17 +53,9 @@ def import_circles(
     import networkx as nx
 
     graph = package_imports(package, root, imported_as)
-    faces = {
-        name
-        for name, path in _paths(package, root, imported_as).items()
-        if path.name == "__init__.py"
-    }
+    faces = {name for name, path in graph.nodes(data="path") if path.name == "__init__.py"}
     loops = nx.simple_cycles(graph.subgraph(n for n in graph if n not in faces))
     return sorted(sorted(loop) for loop in loops)
-
-
-def _paths(package: str, root: Path, imported_as: str | None) -> dict[str, Path]:
-    return {module_name(p, root, imported_as): p for p in (root / package).rglob("*.py")}
 
 
 @pytest.fixture
