@@ -16,6 +16,7 @@ robot; only the decision traces are not kept.
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
+from contextlib import AbstractContextManager, nullcontext
 from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
@@ -132,7 +133,10 @@ class Simulation:
         except AgentError as error:
             error.partial_metrics = world.metrics
             raise
-        for robot in result.died.nonzero()[0].tolist():
+        died = result.died.nonzero()[0].tolist()
+        if died and self.plan is not None:
+            self.plan.settle(died)
+        for robot in died:
             self.minds[robot].end(died=True)
         if self.record:
             self.records.append(self._record(result, costs))
@@ -149,17 +153,26 @@ class Simulation:
     def run(self, cycles: int | None = None) -> WorldMetrics:
         """Run ``cycles`` cycles, or until the world is done; returns the metrics."""
         limit = self.world.config.max_cycles if cycles is None else cycles
-        for _ in range(limit):
-            if self.world.done:
-                break
-            self.step()
+        with self._drawing_ahead():
+            for _ in range(limit):
+                if self.world.done:
+                    break
+                self.step()
         return self.world.metrics
+
+    def _drawing_ahead(self) -> AbstractContextManager[None]:
+        """The batch's words drawn ahead over :meth:`run` (:mod:`smca.batch.ahead`),
+        where no hook, reporter or robot reporter runs between cycles."""
+        quiet = self.on_cycle is None and not self.reporters and not self.robot_records.reporters
+        return self.plan.drawing_ahead() if quiet and self.plan is not None else nullcontext()
 
     def end(self) -> None:
         """Tell the minds of the living robots that the run is over (once)."""
         if self.ended:
             return
         self.ended = True
+        if self.plan is not None:
+            self.plan.settle()
         for robot in np.flatnonzero(self.world.alive).tolist():
             self.minds[robot].end(died=False)
 

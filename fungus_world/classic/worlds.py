@@ -14,6 +14,7 @@ once per world.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
+from contextlib import nullcontext
 from typing import Any, Literal
 
 import numpy as np
@@ -155,7 +156,10 @@ class WorldsSimulation:
             error.partial_metrics = stack.metrics
             raise
         minds = self.all_minds
-        for robot in step.died.nonzero()[0].tolist():
+        died = step.died.nonzero()[0].tolist()
+        if died and self.plan is not None:
+            self.plan.settle(died)
+        for robot in died:
             minds[robot].end(died=True)
         k = stack.robots_per_world
         for w in step.stepped.nonzero()[0].tolist():
@@ -170,10 +174,12 @@ class WorldsSimulation:
     def run(self, cycles: int | None = None) -> list[WorldMetrics]:
         """Run ``cycles`` cycles, or until every world is done; returns the metrics."""
         limit = self.stack.config.max_cycles if cycles is None else cycles
-        for _ in range(limit):
-            if self.stack.done:
-                break
-            self.step()
+        ahead = nullcontext() if self.plan is None else self.plan.drawing_ahead()
+        with ahead:  # nobody runs between these cycles: see BatchMinds.drawing_ahead
+            for _ in range(limit):
+                if self.stack.done:
+                    break
+                self.step()
         return self.stack.metrics
 
     def end(self) -> None:
@@ -186,6 +192,9 @@ class WorldsSimulation:
         if self.ended[w]:
             return
         self.ended[w] = True
+        if self.plan is not None:
+            k = self.stack.robots_per_world
+            self.plan.settle(range(w * k, (w + 1) * k))
         for robot in np.flatnonzero(self.stack.worlds[w].alive).tolist():
             self.minds[w][robot].end(died=False)
 

@@ -45,13 +45,26 @@ except (AttributeError, OSError):  # no CPython C API to call
     _capsule_pointer = None
 
 
-def _words_of(bits: np.random.BitGenerator) -> tuple[object, Callable[[int], int], int] | None:
-    """The entry of :data:`_WORDS` for ``bits`` (made now), or ``None``."""
+def _head_of(bits: np.random.BitGenerator) -> _BITGEN_HEAD | None:
     if _capsule_pointer is None:
         return None
     try:
-        head = _BITGEN_HEAD.from_address(_capsule_pointer(bits.capsule, b"BitGenerator"))
+        return _BITGEN_HEAD.from_address(_capsule_pointer(bits.capsule, b"BitGenerator"))
     except (AttributeError, TypeError, ValueError):
+        return None
+
+
+def state_address(bits: np.random.BitGenerator) -> int | None:
+    """The address of the state ``bits`` keeps (``bitgen_t.state``), or ``None`` where
+    the C interface cannot be reached."""
+    head = _head_of(bits)
+    return None if head is None else head[0]
+
+
+def _words_of(bits: np.random.BitGenerator) -> tuple[object, Callable[[int], int], int] | None:
+    """The entry of :data:`_WORDS` for ``bits`` (made now), or ``None``."""
+    head = _head_of(bits)
+    if head is None:
         return None
     state, pointer = head[0], head[2]
     function = _FUNCTIONS.get(pointer)

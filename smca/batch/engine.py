@@ -32,7 +32,8 @@ the cheaper spelling where two are equal (``mask.nonzero()[0]`` for ``np.flatnon
 from __future__ import annotations
 
 import warnings
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 
 import numpy as np
 
@@ -112,6 +113,39 @@ class BatchMinds:
         """Read the agents' parameters and the minds' decision costs again."""
         for group in self.groups:
             group.refresh()
+
+    @contextmanager
+    def drawing_ahead(self) -> Iterator[None]:
+        """Draw the words of large groups' generators ahead for the ``with`` block
+        (:mod:`smca.batch.ahead`), and settle every generator when it ends.
+
+        For a host that runs cycles with nobody else between them: inside the block a
+        mind's ``state.rng`` may be ahead of its draws until :meth:`settle` gives its
+        words back, so the host settles a robot before its mind hears of anything
+        (``end``). Not in shadow mode, and not for groups that ask some agent robot by
+        robot (that agent draws from ``state.rng`` itself)."""
+        held = []
+        if not self.shadow:
+            for group in self.groups:
+                if not group.plan.mixed and group.members.generators.hold():
+                    held.append(group)
+        try:
+            yield
+        finally:
+            for group in held:
+                group.members.generators.release()
+
+    def settle(self, minds: Sequence[int] | None = None) -> None:
+        """Put the generators of ``minds`` (indices; all) where their draws leave them."""
+        if minds is None:
+            for group in self.groups:
+                group.members.generators.settle()
+            return
+        which = np.asarray(minds, dtype=np.int64)
+        groups = self.group_of[which]
+        for g in np.unique(groups[groups >= 0]).tolist():
+            members = self.member_of[which[groups == g]]
+            self.groups[g].members.generators.settle(members)
 
     def decide(self, batch: PerceptBatch, which: np.ndarray | None = None) -> BatchDecision:
         """Decide every row of ``batch``; row ``j`` belongs to ``self.minds[which[j]]``

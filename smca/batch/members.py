@@ -54,7 +54,13 @@ class Members:
         """Per member, the cycle of the last one loop that asked it."""
         self.left_avoid: frozenset[str] = frozenset()
         """The avoid kinds of the last one loop (one object while they stay the same)."""
+        before: Generators | None = getattr(self, "generators", None)
+        held = before is not None and before.ahead is not None
+        if held:
+            before.release()  # a mind's generator may have been replaced: read them afresh
         self.generators = Generators([state.rng for state in self.states])
+        if held:
+            self.generators.hold()
         self.plain = all(type(state) is MindState for state in self.states)
         """Whether every member's state is a plain :class:`MindState`."""
         self._proposers.clear()

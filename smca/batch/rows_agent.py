@@ -36,7 +36,8 @@ class RowsAgent(Agent):
     :meth:`propose_rows` decides any of ``rows`` (all of them pending, none decided by a
     higher agent yet) with ``state.decide(rows, moves)``, may add cell codes to their
     avoid sets with ``state.avoid(codes, rows)``, and draws, where it must, from
-    ``state.uniforms(rows)`` or ``state.generators(rows)`` (each robot's own generator).
+    ``state.uniforms(rows)``, ``state.integers(rows, n)`` or ``state.generators(rows)``
+    (each robot's own generator, as ``rng.random()`` and ``rng.integers(n)`` draw).
     It reads nothing of the mind state but that: what differs from one agent of the class
     to another is :meth:`rows_key`, by default every attribute of the agent. It acts on
     its own initiative; chosen by a higher layer (``state.delegated``) it decides as

@@ -8,24 +8,58 @@ from typing import TYPE_CHECKING, Any, NamedTuple, NoReturn
 
 import numpy as np
 
+from smca.batch.draws import integers
 from smca.core.action import Action
 from smca.core.errors import MindError
 
 if TYPE_CHECKING:
+    from smca.batch.ahead import WordsAhead
     from smca.batch.percepts import PerceptBatch
 
 _RANDOM_RAW = np.random.PCG64.random_raw
 
 
+AHEAD_MIN = 200
+"""Generators a group needs before :meth:`Generators.hold` draws their words ahead:
+below it, a Python call per robot costs less than the numpy passes over the rows."""
+
+
 class Generators:
     """The robots' generators (their minds' ``state.rng``), looked up once: reaching
-    ``mind.state.rng`` chases three pointers per robot, every cycle, otherwise."""
+    ``mind.state.rng`` chases three pointers per robot, every cycle, otherwise.
+
+    While held (:meth:`hold`), PCG64 generators draw their words ahead
+    (:class:`~smca.batch.ahead.WordsAhead`); :meth:`settle` puts members' generators
+    back where their draws leave them, :meth:`release` all of them."""
 
     def __init__(self, generators: Sequence[np.random.Generator]) -> None:
         self.generators = list(generators)
         self.bit_generators = [rng.bit_generator for rng in self.generators]
         # PCG64's random() is (next 64 bits >> 11) / 2**53: read the raw words directly.
         self.raw_doubles = all(type(bits) is np.random.PCG64 for bits in self.bit_generators)
+        self.ahead: WordsAhead | None = None
+
+    def hold(self) -> bool:
+        """Draw the words of PCG64 generators ahead from now on (if there are at least
+        :data:`AHEAD_MIN` of them and distinct); returns whether they are held."""
+        bits = self.bit_generators
+        if self.ahead is None and self.raw_doubles and len(bits) >= AHEAD_MIN:
+            if len({id(b) for b in bits}) == len(bits):
+                from smca.batch.ahead import WordsAhead
+
+                self.ahead = WordsAhead(bits)
+        return self.ahead is not None
+
+    def settle(self, members: np.ndarray | None = None) -> None:
+        """Put the generators of ``members`` (all) where their draws leave them."""
+        if self.ahead is not None:
+            self.ahead.settle(members)
+
+    def release(self) -> None:
+        """Settle every generator and stop drawing ahead."""
+        if self.ahead is not None:
+            self.ahead.settle()
+            self.ahead = None
 
 
 class BatchState:
@@ -64,18 +98,35 @@ class BatchState:
 
     def generators(self, rows: np.ndarray) -> list[np.random.Generator]:
         """The generators (``state.rng``) of the robots of ``rows``, the ones the
-        per-robot path would draw from."""
+        per-robot path would draw from (words drawn ahead given back first)."""
+        members = self.members[rows]
+        self._generators.settle(members)
         known = self._generators.generators
-        return [known[i] for i in self.members[rows].tolist()]
+        return [known[i] for i in members.tolist()]
 
     def uniforms(self, rows: np.ndarray) -> np.ndarray:
         """One ``rng.random()`` from the generator of each of ``rows``, in row order."""
+        ahead = self._generators.ahead
+        if ahead is not None:
+            return ahead.random(self.members[rows])
         if self._generators.raw_doubles:
             known = self._generators.bit_generators
             members = self.members[rows].tolist()
             raw = np.fromiter(map(_RANDOM_RAW, map(known.__getitem__, members)), np.uint64)
             return (raw >> np.uint64(11)).astype(float) * 2.0**-53
         return np.array([rng.random() for rng in self.generators(rows)], dtype=float)
+
+    def integers(self, rows: np.ndarray, bounds: int | np.ndarray) -> np.ndarray:
+        """One ``rng.integers(n)`` from the generator of each of ``rows``, in row order,
+        for one bound ``n`` or one per row (each ``1 <= n < 2**32``)."""
+        members = self.members[rows]
+        each = np.broadcast_to(np.asarray(bounds, dtype=np.int64), members.shape)
+        ahead = self._generators.ahead
+        if ahead is not None:
+            return ahead.integers(members, each)
+        known = self._generators.generators
+        generators = [known[i] for i in members.tolist()]
+        return np.array(integers(generators, each.tolist()), dtype=np.int64)
 
     def decide(self, rows: np.ndarray | int, moves: np.ndarray | int) -> None:
         """Fix the intended step of ``rows`` (a mask or indices of pending rows)."""

@@ -18,7 +18,6 @@ from operator import attrgetter
 import numpy as np
 
 from smca.batch.contract import BatchKernel, Notes, Slot, twin_of
-from smca.batch.draws import integers
 from smca.batch.percepts import PerceptBatch
 from smca.batch.state import BatchState
 from smca.core import BORDER, COMPASS, Move
@@ -327,14 +326,14 @@ class WanderKernel(BatchKernel):
         draw[back] = False
         drawing = draw.nonzero()[0]
         # Wander.propose draws rng.random() < p, then rng.integers(4) into TURNS; each row
-        # draws from its own mind's generator (smca.batch.draws: the same numbers).
+        # draws from its own mind's generator (BatchState: the same numbers).
         chance = slot.values[0] if slot.uniform else slot.per_row(np.array(slot.values))[rows]
         if not slot.uniform:
             chance = chance[drawing]
         turning = (state.uniforms(rows[drawing]) < chance).nonzero()[0]
         if turning.size:
             at = drawing[turning]
-            turns = _TURNS[integers(state.generators(rows[at]), 4)]
+            turns = _TURNS[state.integers(rows[at], 4)]
             heading[at] = (heading[at] - 1 + turns) % 8 + 1
         heading[back] = toward
         state.decide(rows, heading)
@@ -391,6 +390,6 @@ class CollisionGuardKernel(WindowKernel):
         nth = np.zeros(blocked.size, dtype=np.int64)
         ties = (count > 1).nonzero()[0]  # the per-robot guard draws only here
         if ties.size:
-            nth[ties] = integers(state.generators(blocked[ties]), count[ties].tolist())
+            nth[ties] = state.integers(blocked[ties], count[ties])
         moves[blocked] = np.take(_CLOSEST, case * 8 + nth)  # STAY when nothing is open
         return moves

@@ -198,3 +198,78 @@ def test_the_readme_worlds_example_runs_as_shown():
     assert metrics_json(metrics[7]) == metrics_json(
         run_minds(FungusWorld(config, seed=7), minds_of("reactive", 7, config.robots))
     )
+
+
+def _count_words_ahead(monkeypatch) -> list[int]:
+    """A count of the draws made from words drawn ahead (smca.batch.ahead)."""
+    import smca.batch.ahead as ahead
+
+    drawn = [0]
+    original = ahead.WordsAhead.next64
+
+    def next64(self, members):
+        drawn[0] += len(members)
+        return original(self, members)
+
+    monkeypatch.setattr(ahead.WordsAhead, "next64", next64)
+    return drawn
+
+
+def test_a_large_batch_draws_ahead_and_leaves_each_world_as_alone(monkeypatch):
+    # 3 x 70 minds: over AHEAD_MIN, so the guards' and wanderers' draws come from words
+    # drawn ahead, and every mind's generator is settled where drawing alone leaves it.
+    drawn = _count_words_ahead(monkeypatch)
+    config = WorldConfig.scaled(24, 70, max_cycles=40)
+    assert_each_world_runs_as_alone(config, "reactive", SEEDS)
+    assert drawn[0] > 1000
+
+
+@pytest.mark.parametrize("name", LADDER)
+def test_every_standard_mind_with_words_drawn_ahead_runs_as_alone(name, monkeypatch):
+    monkeypatch.setattr("smca.batch.state.AHEAD_MIN", 1)
+    drawn = _count_words_ahead(monkeypatch)
+    config = WorldConfig.scaled(
+        16, 6, max_cycles=80, respawn_dead=True, hazard_density=2.0, energy_start=60.0
+    )
+    simulation = assert_each_world_runs_as_alone(config, name, (0, 1, 2, 5))
+    mixed = simulation.plan is None or any(g.plan.mixed for g in simulation.plan.groups)
+    assert (drawn[0] > 0) == (not mixed)  # a group asking agents robot by robot is not held
+
+
+class Last(Mind):
+    """A mind that keeps its generator's state as it hears of its end."""
+
+    def end(self, died: bool) -> None:
+        self.state_at_end = (died, self.state.rng.bit_generator.state)
+        super().end(died)
+
+
+def test_a_mind_hears_of_its_end_with_its_generator_in_place(monkeypatch):
+    monkeypatch.setattr("smca.batch.state.AHEAD_MIN", 1)
+    drawn = _count_words_ahead(monkeypatch)
+    config = WorldConfig.scaled(14, 6, max_cycles=90, energy_start=40.0)
+
+    def minds(seed):
+        return [
+            Last(
+                [Layer("reflexive", reflexive_agents()), Layer("reactive", reactive_agents())],
+                seed=s,
+            )
+            for s in mind_seeds(seed, config.robots)
+        ]
+
+    batched = [minds(seed) for seed in SEEDS]
+    simulation = WorldsSimulation([FungusWorld(config, seed=s) for s in SEEDS], batched)
+    simulation.run()
+    simulation.end()
+    alone_run = Simulation(FungusWorld(config, seed=SEEDS[0]), minds(SEEDS[0]), batch=True)
+    alone_run.run()
+    alone_run.end()
+    assert drawn[0] > 0
+    for w, seed in enumerate(SEEDS):
+        reference = minds(seed)
+        Simulation(FungusWorld(config, seed=seed), reference, batch=False).run()
+        ends = [mind.state_at_end for mind in batched[w]]
+        assert any(died for died, _ in ends)  # some heard of their death mid-run
+        assert ends == [mind.state_at_end for mind in reference]
+    assert [m.state_at_end for m in alone_run.minds] == [m.state_at_end for m in batched[0]]

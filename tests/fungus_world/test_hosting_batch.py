@@ -229,3 +229,34 @@ def test_percept_batches_hold_what_percepts_hold():
             assert dict(mine.extras) == dict(theirs.extras)
             for field in ("window", "blocked", "robots"):
                 np.testing.assert_array_equal(getattr(mine, field), getattr(theirs, field))
+
+
+def test_hooks_see_the_generators_where_the_robots_draws_leave_them(monkeypatch):
+    # Words are drawn ahead only over a run with nobody between its cycles: a hook that
+    # reads and draws from the robots' generators sees them as robot by robot.
+    monkeypatch.setattr("smca.batch.state.AHEAD_MIN", 1)
+    seen: dict[bool, list] = {True: [], False: []}
+
+    def watcher(batch):
+        def hook(world, minds, result):
+            seen[batch].append([m.state.rng.bit_generator.state for m in minds])
+            if result.cycle % 7 == 0:
+                minds[result.cycle % len(minds)].state.rng.random()
+
+        return hook
+
+    config = WorldConfig.scaled(20, 12, max_cycles=50)
+    for batch in (True, False):
+        run(config, lambda s: build_mind("reactive", seed=s), 3, batch, on_cycle=watcher(batch))
+    assert len(seen[True]) > 20 and seen[True] == seen[False]
+
+
+def test_run_minds_draws_ahead_and_settles_every_generator(monkeypatch):
+    monkeypatch.setattr("smca.batch.state.AHEAD_MIN", 1)
+    config = WorldConfig.scaled(20, 12, max_cycles=70)
+    make = lambda s: build_mind("reactive", seed=s)  # noqa: E731
+    minds = assert_same_run(config, make, 4)
+    _, _, _, alone = run(config, make, 4, batch=False)
+    assert [m.state.rng.bit_generator.state for m in minds] == [
+        m.state.rng.bit_generator.state for m in alone
+    ]
