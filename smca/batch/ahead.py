@@ -25,8 +25,9 @@ import numpy as np
 
 from smca.batch.draws import state_address
 
-WORDS = 64
-"""Words drawn ahead per generator and fill (512 bytes a robot)."""
+WORDS = 32
+"""Words drawn ahead per generator and fill (256 bytes a robot; 16, 32 and 64 measured
+within a few percent of each other, 32 the fastest: `classic_worlds_words_ahead.json`)."""
 
 _LOW = np.uint64((1 << 32) - 1)
 _SHIFT32 = np.uint64(32)
