@@ -4,7 +4,7 @@ machine in one stretch of time (a shared machine's speed wanders by a third in a
 
 ``python -m benchmarks.worlds_trees OLD NEW --rounds 12 --json FILE``: each round runs,
 for each checkout in turn (the order reversed every other round), one batched sweep and
-one looped sweep of ``benchmarks.seed_batch``'s classic worlds (``--one-worlds``: 3
+one looped side of ``benchmarks.seed_batch``'s classic worlds (``--one-worlds``: 3
 sweeps of 10 worlds of 50x50 with 100 reactive robots, fresh processes), and the figure
 is each checkout's median over rounds of loop CPU / batched CPU. The checkouts must live
 the same lives: their robot-cycles are compared round by round.
@@ -22,9 +22,9 @@ from pathlib import Path
 from benchmarks.output import json_target, write_json
 
 
-def one_side(tree: Path, side: str, seed: int) -> dict:
+def one_side(tree: Path, side: str, seed: int, worlds: int = 10, sweeps: int = 3) -> dict:
     command = [sys.executable, "-m", "benchmarks.seed_batch", "--one-worlds", side]
-    command += ["50", "100", "10", "reactive", str(seed), "3"]
+    command += ["50", "100", str(worlds), "reactive", str(seed), str(sweeps)]
     done = subprocess.run(
         command, cwd=tree, env={"PYTHONPATH": "."}, capture_output=True, text=True, check=False
     )
@@ -33,12 +33,12 @@ def one_side(tree: Path, side: str, seed: int) -> dict:
     return json.loads(done.stdout.strip().splitlines()[-1])
 
 
-def compare(trees: list[Path], rounds: int) -> dict:
+def compare(trees: list[Path], rounds: int, worlds: int = 10, sweeps: int = 3) -> dict:
     measured = {str(t): {"batched": [], "loop": []} for t in trees}
     for r in range(rounds):
         for tree in trees if r % 2 == 0 else trees[::-1]:
             for side in ("batched", "loop") if r % 2 == 0 else ("loop", "batched"):
-                measured[str(tree)][side].append(one_side(tree, side, r))
+                measured[str(tree)][side].append(one_side(tree, side, r, worlds, sweeps))
     lives = {str(t): [b["robot_cycles"] for b in measured[str(t)]["batched"]] for t in trees}
     if len({tuple(v) for v in lives.values()}) != 1:
         raise RuntimeError("the checkouts' worlds lived other lives")
@@ -61,15 +61,20 @@ def main(argv: list[str] | None = None) -> dict:
     parser = argparse.ArgumentParser(prog="python -m benchmarks.worlds_trees")
     parser.add_argument("trees", nargs="+", type=Path, help="checkouts of this project")
     parser.add_argument("--rounds", type=int, default=12)
+    parser.add_argument("--worlds", type=int, default=10, help="worlds of a sweep")
+    parser.add_argument("--sweeps", type=int, default=3, help="sweeps of a round's side")
     parser.add_argument("--json", type=Path, help="write every round and figure here")
     args = parser.parse_args(argv)
-    if args.rounds < 1:
-        parser.error("--rounds must be at least 1")
+    if min(args.rounds, args.worlds, args.sweeps) < 1:
+        parser.error("--rounds, --worlds and --sweeps must be at least 1")
     for tree in args.trees:
         if not (tree / "benchmarks" / "seed_batch.py").is_file():
             parser.error(f"{tree} is not a checkout of this project")
     target = json_target(parser, args.json)
-    result = compare([t.resolve() for t in args.trees], args.rounds)
+    trees = [t.resolve() for t in args.trees]
+    if len(set(trees)) != len(trees):
+        parser.error("a checkout is named twice")
+    result = compare(trees, args.rounds, args.worlds, args.sweeps)
     for tree, figures in result.items():
         rounds = ", ".join(f"{x:.2f}" for x in figures["speedup_cpu_rounds"])
         print(f"{tree}: {figures['speedup_cpu_median']:.2f}x (rounds {rounds})")

@@ -3,6 +3,8 @@ themselves are machine-dependent and not asserted)."""
 
 import json
 
+import pytest
+
 from benchmarks import seed_batch
 
 
@@ -99,3 +101,24 @@ def test_the_batch_sizes_are_measured_per_arm_and_regime():
         assert all(ms > 0 for ms in row["cpu_ms_per_seed_slot"].values())
         assert row["over_largest"]["2"] == 1.0
         assert all(len(v) == 2 for v in row["rounds_ms"].values())
+
+
+def test_checkouts_take_turns_and_must_live_the_same_lives(tmp_path, capsys):
+    from pathlib import Path
+
+    from benchmarks import worlds_trees
+
+    root = Path(worlds_trees.__file__).resolve().parents[1]
+    out = tmp_path / "trees.json"
+    args = [str(root), "--rounds", "1", "--worlds", "2", "--sweeps", "1"]
+    result = worlds_trees.main([*args, "--json", str(out)])
+    written = json.loads(out.read_text())
+    assert written["command"].startswith("python -m benchmarks.worlds_trees")
+    figures = result[str(root)]
+    assert written[str(root)] == figures and len(figures["speedup_cpu_rounds"]) == 1
+    sides = figures["rounds_measured"]
+    assert sides["batched"][0]["robot_cycles"] == sides["loop"][0]["robot_cycles"] > 0
+    for wrong, message in (([str(tmp_path)], "not a checkout"), ([str(root)] * 2, "twice")):
+        with pytest.raises(SystemExit) as refused:
+            worlds_trees.main([*wrong, "--rounds", "1"])
+        assert refused.value.code == 2 and message in capsys.readouterr().err
