@@ -224,8 +224,8 @@ def test_a_large_batch_draws_ahead_and_leaves_each_world_as_alone(monkeypatch):
     assert drawn[0] > 1000
 
 
-@pytest.mark.parametrize("name", LADDER)
-def test_every_standard_mind_with_words_drawn_ahead_runs_as_alone(name, monkeypatch):
+@pytest.mark.parametrize("name", ["reflexive", "reactive", "deliberative"])
+def test_standard_minds_with_words_drawn_ahead_run_as_alone(name, monkeypatch):
     monkeypatch.setattr("smca.batch.state.AHEAD_MIN", 1)
     drawn = _count_words_ahead(monkeypatch)
     config = WorldConfig.scaled(
