@@ -32,6 +32,7 @@ the cheaper spelling where two are equal (``mask.nonzero()[0]`` for ``np.flatnon
 from __future__ import annotations
 
 import warnings
+from collections import Counter
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 
@@ -122,12 +123,20 @@ class BatchMinds:
         For a host that runs cycles with nobody else between them: inside the block a
         mind's ``state.rng`` may be ahead of its draws until :meth:`settle` gives its
         words back, so the host settles a robot before its mind hears of anything
-        (``end``). Not in shadow mode, and not for groups that ask some agent robot by
-        robot (that agent draws from ``state.rng`` itself)."""
+        (``end``). Not in shadow mode, not for groups that ask some agent robot by robot
+        (that agent draws from ``state.rng`` itself), and not for a group with a
+        generator that another mind draws from too."""
         held = []
         if not self.shadow:
+            uses = Counter(
+                id(self.minds[i].state.rng.bit_generator) for i in self.reasons
+            )  # the minds decided one by one, then every group's
             for group in self.groups:
-                if not group.plan.mixed and group.members.generators.hold():
+                uses.update(map(id, group.members.generators.bit_generators))
+            for group in self.groups:
+                generators = group.members.generators
+                own = all(uses[id(bits)] == 1 for bits in generators.bit_generators)
+                if own and not group.plan.mixed and generators.hold():
                     held.append(group)
         try:
             yield

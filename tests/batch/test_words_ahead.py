@@ -136,3 +136,20 @@ def test_a_kernel_asking_for_the_generators_gets_them_settled(monkeypatch):
     assert state.uniforms(rows).tolist() == [ref.random() for ref in reference]
     generators.release()
     assert [m.bit_generator.state for m in mine] == [r.bit_generator.state for r in reference]
+
+
+def test_a_group_is_held_only_with_generators_no_other_mind_draws_from(monkeypatch):
+    from smca.batch import BatchMinds
+    from smca.minds import build_mind
+
+    monkeypatch.setattr(batch_state, "AHEAD_MIN", 1)
+    reactive = [build_mind("reactive", seed=s) for s in range(3)]
+    reflexive = [build_mind("reflexive", seed=10 + s) for s in range(2)]
+    plan = BatchMinds([*reactive, *reflexive])
+    with plan.drawing_ahead():
+        assert all(g.members.generators.ahead is not None for g in plan.groups)
+    assert all(g.members.generators.ahead is None for g in plan.groups)
+    reflexive[0].state.rng = reactive[1].state.rng  # one generator, two minds, two groups
+    plan = BatchMinds([*reactive, *reflexive])
+    with plan.drawing_ahead():
+        assert all(g.members.generators.ahead is None for g in plan.groups)
