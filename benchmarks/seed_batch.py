@@ -553,12 +553,16 @@ def worlds_round(
     return {"robot_cycles": lives, **out}
 
 
-def _worlds_in_subprocess(side: str, *numbers: int | str) -> dict:
+def worlds_in_subprocess(side: str, *numbers: int | str, tree: Path | None = None) -> dict:
+    """One side of a round of :func:`worlds_round` in a fresh process (``numbers``: its
+    arguments after ``side``), run by the checkout ``tree`` (default: this one)."""
     command = [sys.executable, "-m", "benchmarks.seed_batch", "--one-worlds", side]
     command += [str(n) for n in numbers]
-    done = subprocess.run(command, capture_output=True, text=True, check=False)
+    env = None if tree is None else {**os.environ, "PYTHONPATH": "."}
+    done = subprocess.run(command, cwd=tree, env=env, capture_output=True, text=True, check=False)
     if done.returncode != 0:
-        raise RuntimeError(f"{side} round failed:\n{done.stderr.strip()}")
+        where = "" if tree is None else f"{tree}: "
+        raise RuntimeError(f"{where}{side} round failed:\n{done.stderr.strip()}")
     return json.loads(done.stdout.strip().splitlines()[-1])
 
 
@@ -571,7 +575,7 @@ def worlds_ratio(
     for r in range(rounds):
         order = ("batched", "loop") if r % 2 == 0 else ("loop", "batched")
         for side in order:
-            sides[side].append(_worlds_in_subprocess(side, size, robots, worlds, mind, r, repeats))
+            sides[side].append(worlds_in_subprocess(side, size, robots, worlds, mind, r, repeats))
     for b, lo in zip(sides["batched"], sides["loop"], strict=True):
         if b["robot_cycles"] != lo["robot_cycles"]:
             raise RuntimeError("the batched worlds lived other lives than the worlds alone")

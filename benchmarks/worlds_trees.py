@@ -13,24 +13,16 @@ the same lives: their robot-cycles are compared round by round.
 from __future__ import annotations
 
 import argparse
-import json
 import statistics
-import subprocess
 import sys
 from pathlib import Path
 
 from benchmarks.output import json_target, write_json
+from benchmarks.seed_batch import worlds_in_subprocess
 
 
 def one_side(tree: Path, side: str, seed: int, worlds: int = 10, sweeps: int = 3) -> dict:
-    command = [sys.executable, "-m", "benchmarks.seed_batch", "--one-worlds", side]
-    command += ["50", "100", str(worlds), "reactive", str(seed), str(sweeps)]
-    done = subprocess.run(
-        command, cwd=tree, env={"PYTHONPATH": "."}, capture_output=True, text=True, check=False
-    )
-    if done.returncode != 0:
-        raise RuntimeError(f"{tree}: {side} round failed:\n{done.stderr.strip()}")
-    return json.loads(done.stdout.strip().splitlines()[-1])
+    return worlds_in_subprocess(side, 50, 100, worlds, "reactive", seed, sweeps, tree=tree)
 
 
 def compare(trees: list[Path], rounds: int, worlds: int = 10, sweeps: int = 3) -> dict:

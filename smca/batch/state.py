@@ -124,9 +124,7 @@ class BatchState:
         ahead = self._generators.ahead
         if ahead is not None:
             return ahead.integers(members, each)
-        known = self._generators.generators
-        generators = [known[i] for i in members.tolist()]
-        return np.array(integers(generators, each.tolist()), dtype=np.int64)
+        return np.array(integers(self.generators(rows), each.tolist()), dtype=np.int64)
 
     def decide(self, rows: np.ndarray | int, moves: np.ndarray | int) -> None:
         """Fix the intended step of ``rows`` (a mask or indices of pending rows)."""
